@@ -1,0 +1,70 @@
+//! Feedback law: task-space PD with joint damping and the learned feedforward (eq. 2), and the
+//! choice of joint damping from the inertia matrix (eq. 21).
+
+use crate::jvec::JointVector;
+use crate::kinematics::Workspace;
+use nalgebra::Vector2;
+
+/// Gains of the task-space feedback.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskGains {
+    /// Task stiffness k (N/m).
+    pub k: f64,
+    /// Damping ratio ζ_0 used by eq. 21 to choose the joint damping c_i.
+    pub zeta0: f64,
+    /// Task damping factor ζ_1: the task damping is ζ_1 √k (N s/m, eq. 2).
+    pub zeta1: f64,
+}
+
+impl TaskGains {
+    /// Upper end of the sufficient convergence condition 0 < Φ < 2 ζ_1 √k of the learning gain.
+    pub fn phi_bound(&self) -> f64 {
+        2.0 * self.zeta1 * self.k.sqrt()
+    }
+}
+
+/// Joint damping from the inertia matrix at the start posture (eq. 21):
+/// `c_i = ζ_0 √k √(Σ_j |H_ij(q(0))|)` (N m s). `ws.mass` must hold H(q(0)).
+pub fn damping_from_inertia(ws: &Workspace, k: f64, zeta0: f64) -> JointVector {
+    let n = ws.n;
+    let mut c = JointVector::zeros(n);
+    for i in 0..n {
+        let row: f64 = (0..n).map(|j| ws.mass[i * n + j].abs()).sum();
+        c[i] = zeta0 * k.sqrt() * row.sqrt();
+    }
+    c
+}
+
+/// The feedback law of eq. 2:
+/// `u = -C q-dot - J(q)^T (k Δx + ζ_1 √k Δx-dot - v_n)`, with `Δx = x - x_d`,
+/// `Δx-dot = x-dot - x_d-dot` and `C = diag(c_i)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FeedbackLaw {
+    /// Task gains.
+    pub gains: TaskGains,
+    /// Joint damping c_i (N m s).
+    pub damping: JointVector,
+}
+
+impl FeedbackLaw {
+    /// The joint torques u (N m) of eq. 2 after forward kinematics at the current q
+    /// (for J), given the errors and the feedforward v_n(t) (N).
+    #[inline]
+    pub fn torque(
+        &self,
+        ws: &Workspace,
+        qd: &[f64],
+        dx: Vector2<f64>,
+        dx_dot: Vector2<f64>,
+        v: Vector2<f64>,
+    ) -> JointVector {
+        let g = &self.gains;
+        let f = g.k * dx + g.zeta1 * g.k.sqrt() * dx_dot - v;
+        let mut u = JointVector::zeros(qd.len());
+        for i in 0..qd.len() {
+            let col = &ws.jac[i];
+            u[i] = -self.damping[i] * qd[i] - (col.x * f.x + col.y * f.y);
+        }
+        u
+    }
+}

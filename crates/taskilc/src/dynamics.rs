@@ -1,0 +1,178 @@
+//! Dynamics of the free chain: H(q) by the composite-rigid-body algorithm, bias torques
+//! h(q, q-dot) = (1/2 H-dot + S) q-dot + g(q) by recursive Newton-Euler, and forward dynamics
+//! H q-ddot = tau - h (eq. 1).
+//!
+//! All quantities are in the world frame (see [`crate::model`]); each function expects
+//! [`forward_kinematics`](crate::kinematics::forward_kinematics) to have been run on `ws` at the
+//! same q.
+//!
+//! References: [1] R. Featherstone, *Rigid Body Dynamics Algorithms*, Springer 2008 (RNEA
+//! section 5.3, CRBA section 6.2). [2] J. J. Craig, *Introduction to Robotics*, 3rd ed., section
+//! 6.5 (Newton-Euler in vector form).
+
+use crate::jvec::JointVector;
+use crate::kinematics::Workspace;
+use crate::linalg;
+use crate::model::Robot;
+use nalgebra::Vector3;
+
+/// Forward dynamics failed.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum DynamicsError {
+    /// H(q) is not numerically positive definite (a degenerate inertia distribution).
+    #[error("the inertia matrix H(q) is not positive definite")]
+    SingularInertia,
+}
+
+/// Recursive Newton-Euler inverse dynamics: the torques that give joint accelerations `qdd`
+/// at velocities `qd`, with gravity if `with_gravity` ([1] section 5.3, [2] section 6.5).
+///
+/// Forward pass (base at rest, accelerating at `-g` to include gravity):
+/// `ω_i = ω_{i-1} + z_i qd_i`, `α_i = α_{i-1} + z_i qdd_i + ω_{i-1} × z_i qd_i`,
+/// `a_{p_i} = a_{p_{i-1}} + α_{i-1} × d_i + ω_{i-1} × (ω_{i-1} × d_i)`,
+/// `a_{c_i} = a_{p_i} + α_i × r_i + ω_i × (ω_i × r_i)` with `r_i = c_i - p_i`;
+/// `f_i = m_i a_{c_i}`, `n_i = I_i α_i + ω_i × I_i ω_i`.
+/// Backward pass: `F_i = f_i + F_{i+1}`,
+/// `N_i = n_i + r_i × f_i + N_{i+1} + (p_{i+1} - p_i) × F_{i+1}`, `tau_i = z_i · N_i`.
+pub fn inverse_dynamics(
+    robot: &Robot,
+    ws: &mut Workspace,
+    qd: &[f64],
+    qdd: Option<&[f64]>,
+    with_gravity: bool,
+) -> JointVector {
+    let n = ws.n;
+    let links = robot.links();
+    let mut omega = Vector3::zeros();
+    let mut alpha = Vector3::zeros();
+    let mut a_p = if with_gravity {
+        -robot.gravity()
+    } else {
+        Vector3::zeros()
+    };
+    let mut p_prev = ws.p[0];
+    // forward: velocities and accelerations, then each link's own inertial wrench
+    for i in 0..n {
+        let d = ws.p[i] - p_prev;
+        a_p += alpha.cross(&d) + omega.cross(&omega.cross(&d));
+        let w = ws.z[i] * qd[i];
+        alpha += omega.cross(&w);
+        if let Some(qdd) = qdd {
+            alpha += ws.z[i] * qdd[i];
+        }
+        omega += w;
+        let r = ws.c[i] - ws.p[i];
+        let a_c = a_p + alpha.cross(&r) + omega.cross(&omega.cross(&r));
+        ws.force[i] = links[i].mass * a_c;
+        ws.moment[i] = ws.inertia[i] * alpha + omega.cross(&(ws.inertia[i] * omega));
+        p_prev = ws.p[i];
+    }
+    // backward: accumulate wrenches about each joint and project on its axis
+    let mut tau = JointVector::zeros(n);
+    let mut f_next = Vector3::zeros();
+    let mut n_next = Vector3::zeros();
+    let mut p_next = ws.p[n - 1];
+    for i in (0..n).rev() {
+        let r = ws.c[i] - ws.p[i];
+        let nn = ws.moment[i] + r.cross(&ws.force[i]) + n_next + (p_next - ws.p[i]).cross(&f_next);
+        f_next += ws.force[i];
+        n_next = nn;
+        p_next = ws.p[i];
+        tau[i] = ws.z[i].dot(&nn);
+    }
+    tau
+}
+
+/// Bias torques h(q, q-dot) = (1/2 H-dot + S) q-dot + g(q): Coriolis, centrifugal and gravity
+/// (eq. 1), by RNEA with q-ddot = 0.
+pub fn bias_torques(robot: &Robot, ws: &mut Workspace, qd: &[f64]) -> JointVector {
+    inverse_dynamics(robot, ws, qd, None, true)
+}
+
+/// Gravity torques g(q) (N m): RNEA at rest.
+pub fn gravity_torques(robot: &Robot, ws: &mut Workspace) -> JointVector {
+    let zero = JointVector::zeros(ws.n);
+    inverse_dynamics(robot, ws, &zero, None, true)
+}
+
+/// Joint-space inertia matrix H(q) into `ws.mass` by the composite-rigid-body algorithm
+/// ([1] section 6.2), with spatial quantities taken at the world origin.
+///
+/// For `i = n..1`: accumulate the composite of links `i..n` (mass `M`, first moment
+/// `s = Σ m c`, rotational inertia about the origin `Ī = Σ I_k + m_k [c_k]×[c_k]×^T`); its
+/// wrench for unit q-ddot_i (twist `(z_i, p_i × z_i)`) is `n = Ī z_i + s × v`,
+/// `f = M v - s × z_i`; then `H_ji = z_j · n + (p_j × z_j) · f` for `j <= i`.
+pub fn mass_matrix(robot: &Robot, ws: &mut Workspace) {
+    let n = ws.n;
+    let links = robot.links();
+    let mut m_c = 0.0;
+    let mut s_c = Vector3::zeros();
+    let mut i_c = nalgebra::Matrix3::zeros();
+    for i in (0..n).rev() {
+        let m = links[i].mass;
+        let c = ws.c[i];
+        m_c += m;
+        s_c += m * c;
+        // parallel-axis term m (|c|² E - c c^T)
+        let cc = c.dot(&c);
+        let mut pa = -(c * c.transpose());
+        pa[(0, 0)] += cc;
+        pa[(1, 1)] += cc;
+        pa[(2, 2)] += cc;
+        i_c += ws.inertia[i] + m * pa;
+        let z = ws.z[i];
+        let v = ws.p[i].cross(&z);
+        let nn = i_c * z + s_c.cross(&v);
+        let f = m_c * v - s_c.cross(&z);
+        for j in 0..=i {
+            let hji = ws.z[j].dot(&nn) + ws.p[j].cross(&ws.z[j]).dot(&f);
+            ws.mass[j * n + i] = hji;
+            ws.mass[i * n + j] = hji;
+        }
+    }
+}
+
+/// Forward dynamics of the free chain (eq. 1): q-ddot = H(q)^-1 (tau - h(q, q-dot)).
+/// Fills `ws.mass` and its Cholesky factor on the way.
+pub fn forward_dynamics(
+    robot: &Robot,
+    ws: &mut Workspace,
+    qd: &[f64],
+    tau: &[f64],
+) -> Result<JointVector, DynamicsError> {
+    let h = bias_torques(robot, ws, qd);
+    mass_matrix(robot, ws);
+    let n = ws.n;
+    if !linalg::cholesky(&ws.mass, &mut ws.chol, n) {
+        return Err(DynamicsError::SingularInertia);
+    }
+    let mut qdd = JointVector::zeros(n);
+    for i in 0..n {
+        qdd[i] = tau[i] - h[i];
+    }
+    linalg::cholesky_solve(&ws.chol, &mut qdd, n);
+    Ok(qdd)
+}
+
+/// Kinetic energy 1/2 q-dot^T H q-dot (J), after [`mass_matrix`].
+pub fn kinetic_energy(ws: &Workspace, qd: &[f64]) -> f64 {
+    let n = ws.n;
+    let mut e = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            e += qd[i] * ws.mass[i * n + j] * qd[j];
+        }
+    }
+    0.5 * e
+}
+
+/// Potential energy of gravity, `-Σ m_i g · c_i` (J), after forward kinematics.
+pub fn potential_energy(robot: &Robot, ws: &Workspace) -> f64 {
+    let g = robot.gravity();
+    -robot
+        .links()
+        .iter()
+        .zip(&ws.c)
+        .map(|(l, c)| l.mass * g.dot(c))
+        .sum::<f64>()
+}

@@ -1,0 +1,286 @@
+//! An experiment (robot, start posture, desired motion, gains, learning law, grid) and the
+//! learning loop that runs it trial after trial.
+
+use crate::control::{FeedbackLaw, TaskGains, damping_from_inertia};
+use crate::dynamics;
+use crate::jvec::JointVector;
+use crate::kinematics::{self, Workspace};
+use crate::learning::LearningLaw;
+use crate::model::Robot;
+use crate::record::{TrialMetrics, TrialRecord};
+use crate::sim::{SimError, Simulator};
+use crate::trajectory::DesiredMotion;
+use nalgebra::Vector2;
+use std::sync::Arc;
+
+/// How the joint damping C = diag(c_i) of eq. 2 is chosen.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Damping {
+    /// From H(q(0)) by eq. 21 with ζ_0.
+    FromInertia,
+    /// Given c_i (N m s).
+    Given(JointVector),
+}
+
+/// Why an experiment cannot be run as specified.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExperimentError {
+    /// A scalar parameter out of range.
+    #[error("{field} = {value} {reason}")]
+    Parameter {
+        /// Parameter name.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must be.
+        reason: &'static str,
+    },
+    /// A joint list of the wrong length.
+    #[error("{field} has {got} entries, the robot has {expected} joints")]
+    Length {
+        /// Parameter name.
+        field: &'static str,
+        /// Entries given.
+        got: usize,
+        /// Joints of the robot.
+        expected: usize,
+    },
+    /// dt does not divide the horizon T + hold into a whole number of steps.
+    #[error("dt = {dt} s does not divide the horizon T + hold = {horizon} s into whole steps")]
+    Grid {
+        /// Step (s).
+        dt: f64,
+        /// Horizon (s).
+        horizon: f64,
+    },
+}
+
+/// Everything that defines one learning experiment. Plain data: build it in code or from a file.
+#[derive(Clone, Debug)]
+pub struct Experiment {
+    /// Name, used for output folders and reports.
+    pub name: String,
+    /// The robot.
+    pub robot: Robot,
+    /// Start posture q(0) of every trial (rad); every trial starts at rest.
+    pub q0: JointVector,
+    /// Desired endpoint motion over [0, T], held after T.
+    pub motion: Arc<dyn DesiredMotion>,
+    /// Hold time after T (s); the paper uses 1 s.
+    pub hold: f64,
+    /// Feedback gains of eq. 2.
+    pub gains: TaskGains,
+    /// Joint damping choice.
+    pub damping: Damping,
+    /// Learning law (eq. 3, eq. 23, ...).
+    pub learning: Arc<dyn LearningLaw>,
+    /// Number of trials.
+    pub trials: usize,
+    /// Integration step (s), default 1e-3.
+    pub dt: f64,
+    /// Runaway limit on any joint speed (rad/s).
+    pub max_joint_speed: f64,
+}
+
+impl Experiment {
+    /// Horizon of one trial, T + hold (s).
+    pub fn horizon(&self) -> f64 {
+        self.motion.duration() + self.hold
+    }
+
+    /// Number of grid samples N = horizon/dt + 1.
+    pub fn samples(&self) -> usize {
+        (self.horizon() / self.dt).round() as usize + 1
+    }
+
+    /// Checks the ranges the algorithms rely on.
+    pub fn validate(&self) -> Result<(), ExperimentError> {
+        let positive = |field, value: f64| {
+            if value > 0.0 && value.is_finite() {
+                Ok(())
+            } else {
+                Err(ExperimentError::Parameter {
+                    field,
+                    value,
+                    reason: "must be positive and finite",
+                })
+            }
+        };
+        positive("dt", self.dt)?;
+        positive("k", self.gains.k)?;
+        positive("zeta1", self.gains.zeta1)?;
+        positive("duration", self.motion.duration())?;
+        positive("max_joint_speed", self.max_joint_speed)?;
+        if matches!(self.damping, Damping::FromInertia) {
+            positive("zeta0", self.gains.zeta0)?;
+        }
+        if !(self.hold >= 0.0 && self.hold.is_finite()) {
+            return Err(ExperimentError::Parameter {
+                field: "hold",
+                value: self.hold,
+                reason: "must be non-negative and finite",
+            });
+        }
+        if self.trials == 0 {
+            return Err(ExperimentError::Parameter {
+                field: "trials",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
+        }
+        if self.q0.len() != self.robot.dof() {
+            return Err(ExperimentError::Length {
+                field: "q0",
+                got: self.q0.len(),
+                expected: self.robot.dof(),
+            });
+        }
+        if let Damping::Given(c) = &self.damping {
+            if c.len() != self.robot.dof() {
+                return Err(ExperimentError::Length {
+                    field: "damping",
+                    got: c.len(),
+                    expected: self.robot.dof(),
+                });
+            }
+            if let Some(&bad) = c.iter().find(|c| !(**c >= 0.0 && c.is_finite())) {
+                return Err(ExperimentError::Parameter {
+                    field: "damping",
+                    value: bad,
+                    reason: "must be non-negative and finite",
+                });
+            }
+        }
+        let steps = self.horizon() / self.dt;
+        if (steps - steps.round()).abs() > 1e-6 * steps.max(1.0) || steps.round() < 1.0 {
+            return Err(ExperimentError::Grid {
+                dt: self.dt,
+                horizon: self.horizon(),
+            });
+        }
+        Ok(())
+    }
+
+    /// H(q(0)) (row-major) and the workspace evaluated at q(0).
+    pub fn start_workspace(&self) -> Workspace {
+        let mut ws = Workspace::new(&self.robot);
+        kinematics::forward_kinematics(&self.robot, &mut ws, &self.q0);
+        dynamics::mass_matrix(&self.robot, &mut ws);
+        ws
+    }
+
+    /// The joint damping c_i actually used (eq. 21 or given).
+    pub fn damping_values(&self) -> JointVector {
+        match &self.damping {
+            Damping::Given(c) => *c,
+            Damping::FromInertia => {
+                damping_from_inertia(&self.start_workspace(), self.gains.k, self.gains.zeta0)
+            }
+        }
+    }
+
+    /// True when the learning gain meets the sufficient condition 0 < Φ < 2 ζ_1 √k.
+    pub fn condition_holds(&self) -> bool {
+        let phi = self.learning.phi();
+        phi > 0.0 && phi < self.gains.phi_bound()
+    }
+
+    /// The learning loop for this experiment, with v_1 = 0.
+    pub fn learner(&self) -> Result<Learner, ExperimentError> {
+        self.validate()?;
+        let law = FeedbackLaw {
+            gains: self.gains,
+            damping: self.damping_values(),
+        };
+        let samples = self.samples();
+        Ok(Learner {
+            sim: Simulator::new(
+                self.robot.clone(),
+                law,
+                self.motion.clone(),
+                self.q0,
+                self.dt,
+                samples,
+                self.max_joint_speed,
+            ),
+            law: self.learning.clone(),
+            v: vec![Vector2::zeros(); samples],
+            trials_done: 0,
+            motion_end: self.motion.duration(),
+        })
+    }
+
+    /// Runs every trial, calling `on_trial` after each, and returns all records.
+    pub fn run(
+        &self,
+        mut on_trial: impl FnMut(&TrialRecord, &TrialMetrics),
+    ) -> Result<Vec<TrialRecord>, RunError> {
+        let mut learner = self.learner()?;
+        let mut records = Vec::with_capacity(self.trials);
+        for _ in 0..self.trials {
+            let mut rec = learner.new_record();
+            let m = learner.run_trial(&mut rec)?;
+            on_trial(&rec, &m);
+            records.push(rec);
+        }
+        Ok(records)
+    }
+}
+
+/// Either the experiment was invalid or a trial failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunError {
+    /// Invalid experiment.
+    #[error(transparent)]
+    Experiment(#[from] ExperimentError),
+    /// A trial stopped.
+    #[error(transparent)]
+    Simulation(#[from] SimError),
+}
+
+/// The learning loop: runs a trial with the current v_n, then applies the learning law.
+#[derive(Debug)]
+pub struct Learner {
+    sim: Simulator,
+    law: Arc<dyn LearningLaw>,
+    v: Vec<Vector2<f64>>,
+    trials_done: usize,
+    motion_end: f64,
+}
+
+impl Learner {
+    /// A zeroed record that fits this learner's grid.
+    pub fn new_record(&self) -> TrialRecord {
+        TrialRecord::new(self.sim.samples(), self.sim.robot().dof())
+    }
+
+    /// The feedforward the next trial will use (N, one value per sample).
+    pub fn feedforward(&self) -> &[Vector2<f64>] {
+        &self.v
+    }
+
+    /// Replaces the feedforward (for warm starts, or a v_n learned on a real robot).
+    pub fn set_feedforward(&mut self, v: &[Vector2<f64>]) {
+        self.v.copy_from_slice(v);
+    }
+
+    /// Trials run so far.
+    pub fn trials_done(&self) -> usize {
+        self.trials_done
+    }
+
+    /// The simulator (robot, feedback law, grid).
+    pub fn simulator(&mut self) -> &mut Simulator {
+        &mut self.sim
+    }
+
+    /// Runs the next trial into `rec` (preallocated, see [`new_record`](Self::new_record)),
+    /// then updates v by the learning law. Does not allocate.
+    pub fn run_trial(&mut self, rec: &mut TrialRecord) -> Result<TrialMetrics, SimError> {
+        let trial = self.trials_done + 1;
+        self.sim.run_trial(trial, &self.v, rec)?;
+        self.law.update(&mut self.v, &rec.dx, &rec.dx_dot);
+        self.trials_done = trial;
+        Ok(rec.metrics(self.motion_end))
+    }
+}

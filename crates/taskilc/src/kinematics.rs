@@ -1,0 +1,175 @@
+//! Kinematics: joint frames in the world, the task point x, the task Jacobian J and J-dot q-dot.
+//!
+//! Every function here is `algo(robot, ws, ...)`: it reads the immutable [`Robot`] and writes
+//! its results into the preallocated [`Workspace`], which later stages (dynamics, feedback law)
+//! read. Nothing allocates after [`Workspace::new`].
+
+use crate::model::Robot;
+use nalgebra::{Matrix3, Vector2, Vector3};
+
+/// Preallocated results and scratch for one robot (the "Data" of the Model/Data split).
+///
+/// Fields are grouped by what fills them; each vector has one entry per joint.
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    pub(crate) n: usize,
+    // --- filled by `forward_kinematics(q)` ---
+    /// World rotation of each link frame.
+    pub rot: Vec<Matrix3<f64>>,
+    /// World position of each joint (m).
+    pub p: Vec<Vector3<f64>>,
+    /// World direction of each joint axis (unit).
+    pub z: Vec<Vector3<f64>>,
+    /// World position of each link's centre of mass (m).
+    pub c: Vec<Vector3<f64>>,
+    /// Each link's inertia about its centre of mass, world axes (kg m²).
+    pub inertia: Vec<Matrix3<f64>>,
+    /// World position of the tool point (m).
+    pub tool: Vector3<f64>,
+    /// Columns of the tool's linear-velocity Jacobian, `z_i × (tool - p_i)` (m/rad).
+    pub jac: Vec<Vector3<f64>>,
+    // --- filled by dynamics ---
+    /// Joint-space inertia matrix H(q), row-major n×n (kg m²); filled by `mass_matrix`.
+    pub mass: Vec<f64>,
+    /// Cholesky factor of H (lower, row-major); filled by `forward_dynamics`.
+    pub(crate) chol: Vec<f64>,
+    // recursion scratch for the Newton-Euler passes
+    pub(crate) force: Vec<Vector3<f64>>,
+    pub(crate) moment: Vec<Vector3<f64>>,
+}
+
+impl Workspace {
+    /// Allocates everything a robot of this size needs, once.
+    pub fn new(robot: &Robot) -> Self {
+        let n = robot.dof();
+        let v3 = vec![Vector3::zeros(); n];
+        let m3 = vec![Matrix3::identity(); n];
+        Self {
+            n,
+            rot: m3.clone(),
+            p: v3.clone(),
+            z: v3.clone(),
+            c: v3.clone(),
+            inertia: m3,
+            tool: Vector3::zeros(),
+            jac: v3.clone(),
+            mass: vec![0.0; n * n],
+            chol: vec![0.0; n * n],
+            force: v3.clone(),
+            moment: v3,
+        }
+    }
+
+    /// The task coordinates x = (tool x, tool y) after [`forward_kinematics`] (m).
+    #[inline]
+    pub fn task_position(&self) -> Vector2<f64> {
+        Vector2::new(self.tool.x, self.tool.y)
+    }
+
+    /// Task velocity x-dot = J q-dot after [`forward_kinematics`] (m/s).
+    #[inline]
+    pub fn task_velocity(&self, qd: &[f64]) -> Vector2<f64> {
+        let mut v = Vector2::zeros();
+        for (col, w) in self.jac.iter().zip(qd) {
+            v.x += col.x * w;
+            v.y += col.y * w;
+        }
+        v
+    }
+
+    /// Entry (row, col) of the 2×n task Jacobian J = ∂x/∂q after [`forward_kinematics`].
+    #[inline]
+    pub fn task_jacobian(&self, row: usize, col: usize) -> f64 {
+        self.jac[col][row]
+    }
+
+    /// Entry (i, j) of H(q) after `mass_matrix`.
+    #[inline]
+    pub fn mass_matrix(&self, i: usize, j: usize) -> f64 {
+        self.mass[i * self.n + j]
+    }
+}
+
+/// Rotation by angle `q` about the unit axis `a` (Rodrigues' formula).
+#[inline]
+fn axis_rotation(a: &Vector3<f64>, q: f64) -> Matrix3<f64> {
+    let (s, c) = q.sin_cos();
+    let t = 1.0 - c;
+    Matrix3::new(
+        c + t * a.x * a.x,
+        t * a.x * a.y - s * a.z,
+        t * a.x * a.z + s * a.y,
+        t * a.x * a.y + s * a.z,
+        c + t * a.y * a.y,
+        t * a.y * a.z - s * a.x,
+        t * a.x * a.z - s * a.y,
+        t * a.y * a.z + s * a.x,
+        c + t * a.z * a.z,
+    )
+}
+
+/// Places every link in the world at joint angles `q` and fills the tool position and the
+/// Jacobian columns.
+///
+/// Pass: `R_i = R_{i-1} R0_i Rot(a_i, q_i)`, `p_i = p_{i-1} + R_{i-1} o_i`, `z_i = R_{i-1} R0_i a_i`,
+/// `c_i = p_i + R_i com_i`, `I_i = R_i Ic_i R_i^T`, tool `= p_n + R_n t`,
+/// `J_i = z_i × (tool - p_i)`.
+pub fn forward_kinematics(robot: &Robot, ws: &mut Workspace, q: &[f64]) {
+    debug_assert_eq!(q.len(), robot.dof());
+    let joints = robot.joints();
+    let links = robot.links();
+    let planar = robot.is_planar_z();
+    let mut r_parent = Matrix3::identity();
+    let mut p_parent = Vector3::zeros();
+    let mut theta = 0.0;
+    for i in 0..ws.n {
+        let j = &joints[i];
+        let p = p_parent + r_parent * j.origin;
+        let (r, z) = if planar {
+            // all axes along world z: the link rotation is Rz of the summed angle
+            theta += q[i];
+            let (s, c) = theta.sin_cos();
+            (
+                Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
+                Vector3::z(),
+            )
+        } else {
+            let r_joint = r_parent * j.rotation;
+            let z = r_joint * j.axis.into_inner();
+            (r_joint * axis_rotation(&j.axis, q[i]), z)
+        };
+        ws.rot[i] = r;
+        ws.p[i] = p;
+        ws.z[i] = z;
+        ws.c[i] = p + r * links[i].com;
+        ws.inertia[i] = r * links[i].inertia * r.transpose();
+        r_parent = r;
+        p_parent = p;
+    }
+    ws.tool = p_parent + r_parent * robot.tool();
+    for i in 0..ws.n {
+        ws.jac[i] = ws.z[i].cross(&(ws.tool - ws.p[i]));
+    }
+}
+
+/// The tool's acceleration at zero joint acceleration and zero gravity, J-dot q-dot (m/s²),
+/// after [`forward_kinematics`]. Its x and y are the task part.
+///
+/// Forward pass: `ω_i = ω_{i-1} + z_i qd_i`, `a_{p_i} = a_{p_{i-1}} + ω_{i-1} × (ω_{i-1} × d_i)`
+/// plus `α_{i-1} × d_i` with `α_i = α_{i-1} + ω_{i-1} × z_i qd_i`, `d_i = p_i - p_{i-1}`.
+pub fn jdot_qdot(ws: &Workspace, qd: &[f64]) -> Vector3<f64> {
+    let mut omega = Vector3::zeros();
+    let mut alpha = Vector3::zeros();
+    let mut a = Vector3::zeros();
+    let mut p_prev = ws.p.first().copied().unwrap_or_else(Vector3::zeros);
+    for i in 0..ws.n {
+        let d = ws.p[i] - p_prev;
+        a += alpha.cross(&d) + omega.cross(&omega.cross(&d));
+        let w = ws.z[i] * qd[i];
+        alpha += omega.cross(&w);
+        omega += w;
+        p_prev = ws.p[i];
+    }
+    let d = ws.tool - p_prev;
+    a + alpha.cross(&d) + omega.cross(&omega.cross(&d))
+}

@@ -1,0 +1,303 @@
+//! Robot model: the immutable parameters of a serial chain of revolute joints.
+//!
+//! # Conventions
+//!
+//! | quantity | convention |
+//! |---|---|
+//! | frames | world frame fixed at the base; link `i` frame moves with joint `i` |
+//! | joint `i` | placed at `origin` (m) in the frame of link `i-1` (world for `i = 0`), fixed rotation `rotation`, then a rotation by `q_i` about the unit `axis` (in the joint frame) |
+//! | angles | relative joint angles in radians (degrees only in experiment files) |
+//! | links | mass (kg), centre of mass (m, link frame), inertia tensor about the centre of mass (kg m², link frame) |
+//! | task | the tool point (m, last link frame); the task coordinates are its world x and y |
+//! | gravity | acceleration vector in the world frame (m/s²), e.g. `[0, 0, -9.81]` |
+//! | ordering | joints from base to tip, `q = (q_1, ..., q_n)` |
+//!
+//! [`Robot`] is never modified by an algorithm: every result goes into a
+//! [`Workspace`](crate::kinematics::Workspace) (the Model/Data split of Pinocchio).
+
+use crate::jvec::MAX_DOF;
+use nalgebra::{Matrix3, Unit, Vector3};
+
+/// One revolute joint and where it sits on its parent link.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joint {
+    /// Position of the joint in the parent link frame (m).
+    pub origin: Vector3<f64>,
+    /// Fixed rotation from the parent link frame to the joint frame at q = 0.
+    pub rotation: Matrix3<f64>,
+    /// Rotation axis in the joint frame (unit vector).
+    pub axis: Unit<Vector3<f64>>,
+}
+
+/// Inertial parameters of the link moved by a joint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Link {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Centre of mass in the link frame (m).
+    pub com: Vector3<f64>,
+    /// Inertia tensor about the centre of mass, link frame (kg m²).
+    pub inertia: Matrix3<f64>,
+}
+
+/// Why a set of robot parameters was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// No joints, or more than [`MAX_DOF`].
+    #[error("a chain needs between 1 and {MAX_DOF} joints, got {0}")]
+    JointCount(usize),
+    /// Lists of different lengths.
+    #[error("{what} has {got} entries, expected {expected}")]
+    Length {
+        /// Which list.
+        what: &'static str,
+        /// Its length.
+        got: usize,
+        /// The number of joints.
+        expected: usize,
+    },
+    /// A mass, length or inertia that must be positive is not.
+    #[error("{what}[{index}] = {value} must be positive and finite")]
+    NotPositive {
+        /// Which parameter.
+        what: &'static str,
+        /// Zero-based joint index.
+        index: usize,
+        /// The value given.
+        value: f64,
+    },
+    /// An inertia tensor that is not symmetric positive semi-definite, or a non-finite entry.
+    #[error("link {index}: {reason}")]
+    BadLink {
+        /// Zero-based link index.
+        index: usize,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+/// A serial chain of revolute joints: immutable parameters only.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Robot {
+    /// Short name (`planar4`, ...).
+    pub name: String,
+    joints: Vec<Joint>,
+    links: Vec<Link>,
+    tool: Vector3<f64>,
+    gravity: Vector3<f64>,
+    planar_z: bool,
+}
+
+impl Robot {
+    /// Builds a chain and checks it: 1..=MAX_DOF joints, positive finite masses, symmetric
+    /// positive semi-definite inertia tensors, finite geometry.
+    pub fn new(
+        name: impl Into<String>,
+        joints: Vec<Joint>,
+        links: Vec<Link>,
+        tool: Vector3<f64>,
+        gravity: Vector3<f64>,
+    ) -> Result<Self, ModelError> {
+        let n = joints.len();
+        if n == 0 || n > MAX_DOF {
+            return Err(ModelError::JointCount(n));
+        }
+        if links.len() != n {
+            return Err(ModelError::Length {
+                what: "links",
+                got: links.len(),
+                expected: n,
+            });
+        }
+        for (i, l) in links.iter().enumerate() {
+            if !(l.mass > 0.0 && l.mass.is_finite()) {
+                return Err(ModelError::NotPositive {
+                    what: "mass",
+                    index: i,
+                    value: l.mass,
+                });
+            }
+            if !l.com.iter().chain(l.inertia.iter()).all(|x| x.is_finite()) {
+                return Err(ModelError::BadLink {
+                    index: i,
+                    reason: "non-finite centre of mass or inertia".into(),
+                });
+            }
+            let asym = (l.inertia - l.inertia.transpose()).amax();
+            if asym > 1e-12 * l.inertia.amax().max(1e-300) {
+                return Err(ModelError::BadLink {
+                    index: i,
+                    reason: "inertia tensor is not symmetric".into(),
+                });
+            }
+            let eig = l.inertia.symmetric_eigenvalues();
+            if eig.min() < -1e-12 * l.inertia.amax() {
+                return Err(ModelError::BadLink {
+                    index: i,
+                    reason: format!("inertia tensor has a negative eigenvalue {:e}", eig.min()),
+                });
+            }
+        }
+        for (i, j) in joints.iter().enumerate() {
+            if !j
+                .origin
+                .iter()
+                .chain(j.rotation.iter())
+                .all(|x| x.is_finite())
+            {
+                return Err(ModelError::BadLink {
+                    index: i,
+                    reason: "non-finite joint placement".into(),
+                });
+            }
+        }
+        let z = Vector3::z();
+        let planar_z = joints.iter().all(|j| {
+            (j.rotation - Matrix3::identity()).amax() == 0.0
+                && (j.axis.into_inner() - z).amax() == 0.0
+                && j.origin.z == 0.0
+        }) && gravity.x == 0.0
+            && gravity.y == 0.0;
+        Ok(Self {
+            name: name.into(),
+            joints,
+            links,
+            tool,
+            gravity,
+            planar_z,
+        })
+    }
+
+    /// A planar chain in the horizontal x-y plane: every joint about world z, link `i` along its
+    /// own x axis with length `lengths[i]`, centre of mass at `coms[i]` on that axis, moment of
+    /// inertia `inertias_z[i]` about the vertical through the centre of mass; no gravity in the
+    /// plane. The tool point is the tip of the last link.
+    pub fn planar(
+        name: impl Into<String>,
+        lengths: &[f64],
+        coms: &[f64],
+        masses: &[f64],
+        inertias_z: &[f64],
+    ) -> Result<Self, ModelError> {
+        let n = lengths.len();
+        if n == 0 || n > MAX_DOF {
+            return Err(ModelError::JointCount(n));
+        }
+        for (what, v) in [
+            ("coms", coms),
+            ("masses", masses),
+            ("inertias_z", inertias_z),
+        ] {
+            if v.len() != n {
+                return Err(ModelError::Length {
+                    what,
+                    got: v.len(),
+                    expected: n,
+                });
+            }
+        }
+        for (what, v) in [("lengths", lengths), ("inertias_z", inertias_z)] {
+            if let Some((index, &value)) = v
+                .iter()
+                .enumerate()
+                .find(|(_, x)| !(**x > 0.0 && x.is_finite()))
+            {
+                return Err(ModelError::NotPositive { what, index, value });
+            }
+        }
+        let mut joints = Vec::with_capacity(n);
+        let mut links = Vec::with_capacity(n);
+        for i in 0..n {
+            let origin = if i == 0 {
+                Vector3::zeros()
+            } else {
+                Vector3::new(lengths[i - 1], 0.0, 0.0)
+            };
+            joints.push(Joint {
+                origin,
+                rotation: Matrix3::identity(),
+                axis: Vector3::z_axis(),
+            });
+            // a thin bar along x: no inertia about its own axis, Iz about the other two
+            links.push(Link {
+                mass: masses[i],
+                com: Vector3::new(coms[i], 0.0, 0.0),
+                inertia: Matrix3::from_diagonal(&Vector3::new(0.0, inertias_z[i], inertias_z[i])),
+            });
+        }
+        Self::new(
+            name,
+            joints,
+            links,
+            Vector3::new(lengths[n - 1], 0.0, 0.0),
+            Vector3::zeros(),
+        )
+    }
+
+    /// The paper's planar four-joint arm with the parameters of Table I.
+    ///
+    /// | link | l (m) | l_c (m) | m (kg) | I_z (kg m²) |
+    /// |---|---|---|---|---|
+    /// | 1 | 0.28 | 0.14 | 1.407 | 9.758e-3 |
+    /// | 2 | 0.28 | 0.14 | 1.078 | 7.370e-3 |
+    /// | 3 | 0.095 | 0.0475 | 0.2423 | 2.004e-4 |
+    /// | 4 | 0.09 | 0.045 | 0.02552 | 1.780e-5 |
+    pub fn planar4() -> Self {
+        Self::planar(
+            "planar4",
+            &PLANAR4_LENGTHS,
+            &PLANAR4_COMS,
+            &PLANAR4_MASSES,
+            &PLANAR4_INERTIAS,
+        )
+        .expect("Table I parameters are valid")
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+    /// The joints, base to tip.
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+    /// The links, base to tip.
+    pub fn links(&self) -> &[Link] {
+        &self.links
+    }
+    /// Tool point in the last link frame (m).
+    pub fn tool(&self) -> &Vector3<f64> {
+        &self.tool
+    }
+    /// Gravity acceleration in the world frame (m/s²).
+    pub fn gravity(&self) -> &Vector3<f64> {
+        &self.gravity
+    }
+    /// True when every joint turns about world z with no fixed rotation and no offset along z and
+    /// gravity has no in-plane part: the chain moves in the x-y plane.
+    pub fn is_planar_z(&self) -> bool {
+        self.planar_z
+    }
+    /// Sum of the distances between consecutive joints and to the tool: an upper bound on reach (m).
+    pub fn reach(&self) -> f64 {
+        self.joints
+            .iter()
+            .skip(1)
+            .map(|j| j.origin.norm())
+            .sum::<f64>()
+            + self.tool.norm()
+    }
+    /// Total mass (kg).
+    pub fn total_mass(&self) -> f64 {
+        self.links.iter().map(|l| l.mass).sum()
+    }
+}
+
+/// Table I: link lengths l_i (m).
+pub const PLANAR4_LENGTHS: [f64; 4] = [0.28, 0.28, 0.095, 0.09];
+/// Table I: distances l_ci from joint i to the centre of mass of link i (m).
+pub const PLANAR4_COMS: [f64; 4] = [0.14, 0.14, 0.0475, 0.045];
+/// Table I: link masses m_i (kg).
+pub const PLANAR4_MASSES: [f64; 4] = [1.407, 1.078, 0.2423, 0.02552];
+/// Table I: moments of inertia I_i about the centre of mass, axis normal to the plane (kg m²).
+pub const PLANAR4_INERTIAS: [f64; 4] = [9.758e-3, 7.370e-3, 2.004e-4, 1.780e-5];

@@ -1,0 +1,134 @@
+//! Recorder: the sampled signals of one trial and the figures of merit computed from them.
+
+use nalgebra::Vector2;
+
+/// Length of the final window of the hold over which self-motion is measured (s).
+pub const SELF_MOTION_WINDOW_S: f64 = 0.5;
+
+/// Every signal of one trial on its time grid `t_k = k dt`, k = 0..N-1 (SI units).
+///
+/// Preallocated by [`TrialRecord::new`]; the simulator writes by index and never grows it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialRecord {
+    /// Trial number, from 1.
+    pub trial: usize,
+    /// Number of joints.
+    pub dof: usize,
+    /// Sample times (s).
+    pub t: Vec<f64>,
+    /// Endpoint position x (m).
+    pub x: Vec<Vector2<f64>>,
+    /// Desired position x_d (m).
+    pub xd: Vec<Vector2<f64>>,
+    /// Endpoint velocity x-dot (m/s).
+    pub xdot: Vec<Vector2<f64>>,
+    /// Desired velocity x_d-dot (m/s).
+    pub xd_dot: Vec<Vector2<f64>>,
+    /// Joint angles, sample-major (`q[k * dof + i]`, rad).
+    pub q: Vec<f64>,
+    /// Joint velocities, sample-major (rad/s).
+    pub qd: Vec<f64>,
+    /// Feedforward v_n used in this trial (N).
+    pub v: Vec<Vector2<f64>>,
+    /// Joint torques u of eq. 2, sample-major (N m).
+    pub u: Vec<f64>,
+    /// Position error Δx = x - x_d (m).
+    pub dx: Vec<Vector2<f64>>,
+    /// Velocity error Δx-dot (m/s).
+    pub dx_dot: Vec<Vector2<f64>>,
+}
+
+impl TrialRecord {
+    /// A record for `samples` grid points and `dof` joints, zero-filled.
+    pub fn new(samples: usize, dof: usize) -> Self {
+        let z2 = vec![Vector2::zeros(); samples];
+        Self {
+            trial: 0,
+            dof,
+            t: vec![0.0; samples],
+            x: z2.clone(),
+            xd: z2.clone(),
+            xdot: z2.clone(),
+            xd_dot: z2.clone(),
+            q: vec![0.0; samples * dof],
+            qd: vec![0.0; samples * dof],
+            v: z2.clone(),
+            u: vec![0.0; samples * dof],
+            dx: z2.clone(),
+            dx_dot: z2,
+        }
+    }
+
+    /// Number of samples N.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// True if the record has no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Joint angles at sample k.
+    pub fn q_at(&self, k: usize) -> &[f64] {
+        &self.q[k * self.dof..(k + 1) * self.dof]
+    }
+
+    /// Joint velocities at sample k.
+    pub fn qd_at(&self, k: usize) -> &[f64] {
+        &self.qd[k * self.dof..(k + 1) * self.dof]
+    }
+
+    /// Torques at sample k.
+    pub fn u_at(&self, k: usize) -> &[f64] {
+        &self.u[k * self.dof..(k + 1) * self.dof]
+    }
+
+    /// Figures of merit of this trial; `motion_end` is T (s), the start of the hold.
+    pub fn metrics(&self, motion_end: f64) -> TrialMetrics {
+        let n = self.len().max(1) as f64;
+        let (mut ss, mut mx, mut ssv) = (0.0, 0.0_f64, 0.0);
+        for (e, ev) in self.dx.iter().zip(&self.dx_dot) {
+            let en = e.norm();
+            ss += en * en;
+            mx = mx.max(en);
+            ssv += ev.norm_squared();
+        }
+        let t_end = self.t.last().copied().unwrap_or(0.0);
+        let window_start = (t_end - SELF_MOTION_WINDOW_S).max(motion_end);
+        let mut max_speed = 0.0_f64;
+        for k in 0..self.len() {
+            if self.t[k] >= window_start - 1e-12 {
+                for w in self.qd_at(k) {
+                    max_speed = max_speed.max(w.abs());
+                }
+            }
+        }
+        TrialMetrics {
+            trial: self.trial,
+            rms_error_m: (ss / n).sqrt(),
+            max_error_m: mx,
+            final_error_m: self.dx.last().map_or(0.0, |e| e.norm()),
+            rms_velocity_error_mps: (ssv / n).sqrt(),
+            max_joint_speed_after_t_radps: max_speed,
+        }
+    }
+}
+
+/// Figures of merit of one trial.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrialMetrics {
+    /// Trial number, from 1.
+    pub trial: usize,
+    /// RMS over all samples of |x - x_d| (m).
+    pub rms_error_m: f64,
+    /// Largest |x - x_d| (m).
+    pub max_error_m: f64,
+    /// |x - x_d| at the last sample (m).
+    pub final_error_m: f64,
+    /// RMS over all samples of |x-dot - x_d-dot| (m/s).
+    pub rms_velocity_error_mps: f64,
+    /// Largest |q-dot_i| over the last [`SELF_MOTION_WINDOW_S`] of the hold after T (rad/s):
+    /// self-motion of the redundant joints while the endpoint is meant to rest.
+    pub max_joint_speed_after_t_radps: f64,
+}

@@ -1,0 +1,160 @@
+//! Desired task-space motions x_d(t) with analytic velocity: timing laws (eqs. 20, 29), paths
+//! (eq. 19) and the hold of x_d(T) after the motion ends.
+
+use nalgebra::Vector2;
+use std::f64::consts::TAU;
+
+/// A desired endpoint motion: position and velocity at any time (m, m/s).
+pub trait DesiredMotion: Send + Sync + std::fmt::Debug {
+    /// x_d(t) and x_d-dot(t). For `t >= duration()` the motion holds still at x_d(T).
+    fn desired(&self, t: f64) -> (Vector2<f64>, Vector2<f64>);
+    /// Length T of the moving part (s).
+    fn duration(&self) -> f64;
+}
+
+/// How the path parameter σ ∈ [0, 1] advances with normalised time s = t/T.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Timing {
+    /// Minimum jerk, σ = 10 s³ - 15 s⁴ + 6 s⁵ (eq. 20, divided by 2π): zero velocity and
+    /// acceleration at both ends.
+    MinJerk,
+    /// Cubic, σ = 3 s² - 2 s³ (eq. 29, divided by 2π): zero velocity at both ends.
+    Cubic,
+}
+
+impl Timing {
+    /// σ(s) and dσ/ds, with s clamped to [0, 1].
+    #[inline]
+    pub fn eval(self, s: f64) -> (f64, f64) {
+        if s <= 0.0 {
+            return (0.0, 0.0);
+        }
+        if s >= 1.0 {
+            return (1.0, 0.0);
+        }
+        let s2 = s * s;
+        match self {
+            Timing::MinJerk => (
+                s2 * s * (10.0 - 15.0 * s + 6.0 * s2),
+                s2 * (30.0 - 60.0 * s + 30.0 * s2),
+            ),
+            Timing::Cubic => (s2 * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s)),
+        }
+    }
+}
+
+/// A geometric path in the task plane, parametrised by σ ∈ [0, 1].
+pub trait Path: Send + Sync + std::fmt::Debug {
+    /// Point at σ and its derivative d/dσ (m).
+    fn point(&self, sigma: f64) -> (Vector2<f64>, Vector2<f64>);
+}
+
+/// The Lissajous figure of eq. 19 with w = 2π σ:
+/// `x = c_x + a_x cos(n_x w)`, `y = c_y + a_y sin(n_y w)`.
+/// The paper's: c = (0, 0.40) m, a = (0.075, 0.10) m, n = (1, 2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lissajous {
+    /// Centre (m).
+    pub center: Vector2<f64>,
+    /// Amplitudes (m).
+    pub amplitude: Vector2<f64>,
+    /// Harmonic numbers of x and y.
+    pub harmonics: Vector2<f64>,
+}
+
+impl Path for Lissajous {
+    #[inline]
+    fn point(&self, sigma: f64) -> (Vector2<f64>, Vector2<f64>) {
+        let w = TAU * sigma;
+        let (sx, cx) = (self.harmonics.x * w).sin_cos();
+        let (sy, cy) = (self.harmonics.y * w).sin_cos();
+        (
+            Vector2::new(
+                self.center.x + self.amplitude.x * cx,
+                self.center.y + self.amplitude.y * sy,
+            ),
+            Vector2::new(
+                -self.amplitude.x * self.harmonics.x * TAU * sx,
+                self.amplitude.y * self.harmonics.y * TAU * cy,
+            ),
+        )
+    }
+}
+
+/// A path traversed once in time T with a timing law, then held at its end point.
+#[derive(Clone, Debug)]
+pub struct TimedPath<P: Path> {
+    /// The geometric path.
+    pub path: P,
+    /// Timing law σ(t/T).
+    pub timing: Timing,
+    /// Duration T of the motion (s).
+    pub duration: f64,
+}
+
+impl<P: Path> DesiredMotion for TimedPath<P> {
+    #[inline]
+    fn desired(&self, t: f64) -> (Vector2<f64>, Vector2<f64>) {
+        let (sigma, dsigma) = self.timing.eval(t / self.duration);
+        let (x, dx) = self.path.point(sigma);
+        (x, dx * (dsigma / self.duration))
+    }
+    fn duration(&self) -> f64 {
+        self.duration
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check_velocity(m: &dyn DesiredMotion) {
+        // central differences of x_d against the analytic x_d-dot
+        let h = 1e-6;
+        for i in 1..200 {
+            let t = i as f64 * 0.0123;
+            let (xp, _) = m.desired(t + h);
+            let (xm, _) = m.desired(t - h);
+            let (_, v) = m.desired(t);
+            let fd = (xp - xm) / (2.0 * h);
+            assert!((fd - v).norm() < 1e-6, "t = {t}: fd {fd:?} analytic {v:?}");
+        }
+    }
+
+    #[test]
+    fn lissajous_velocity_is_the_derivative_of_position() {
+        let m = TimedPath {
+            path: Lissajous {
+                center: Vector2::new(0.0, 0.4),
+                amplitude: Vector2::new(0.075, 0.1),
+                harmonics: Vector2::new(1.0, 2.0),
+            },
+            timing: Timing::MinJerk,
+            duration: 2.0,
+        };
+        check_velocity(&m);
+        let (x0, v0) = m.desired(0.0);
+        let (x_t, v_t) = m.desired(2.0);
+        assert!((x0 - Vector2::new(0.075, 0.4)).norm() < 1e-15);
+        assert!((x_t - x0).norm() < 1e-12 && v0.norm() == 0.0 && v_t.norm() == 0.0);
+        // held after T
+        assert_eq!(m.desired(2.7).0, m.desired(2.0).0);
+    }
+
+    #[test]
+    fn timing_laws_have_the_right_end_conditions() {
+        for timing in [Timing::MinJerk, Timing::Cubic] {
+            assert_eq!(timing.eval(0.0), (0.0, 0.0));
+            assert_eq!(timing.eval(1.0), (1.0, 0.0));
+            let (mid, _) = timing.eval(0.5);
+            assert!((mid - 0.5).abs() < 1e-15);
+            let h = 1e-7;
+            let (a, _) = timing.eval(0.3 + h);
+            let (b, _) = timing.eval(0.3 - h);
+            assert!(((a - b) / (2.0 * h) - timing.eval(0.3).1).abs() < 1e-7);
+        }
+        // minimum jerk: zero acceleration at the ends
+        let h = 1e-4;
+        assert!(Timing::MinJerk.eval(h).1 / h < 1e-2);
+    }
+}
