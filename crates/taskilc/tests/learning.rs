@@ -15,7 +15,7 @@ fn rms_per_trial(exp: &taskilc::Experiment) -> Vec<f64> {
 #[test]
 fn d_type_learning_cuts_the_error_tenfold_in_ten_trials() {
     let rms = rms_per_trial(&paper::lissajous());
-    eprintln!("D-type RMS per trial: {rms:.3e?}");
+    eprintln!("D-type RMS per trial: {rms:.3?}");
     assert_eq!(rms.len(), 10);
     assert!(
         rms[9] <= rms[0] / 10.0,
@@ -32,7 +32,7 @@ fn pi_type_learning_converges_too() {
     let mut exp = paper::lissajous();
     exp.learning = Arc::new(PiType { phi: 8.0, psi: 4.0 });
     let rms = rms_per_trial(&exp);
-    eprintln!("PI-type RMS per trial: {rms:.3e?}");
+    eprintln!("PI-type RMS per trial: {rms:.3?}");
     assert!(rms[9] <= rms[0] / 10.0);
 }
 
