@@ -19,7 +19,7 @@ pub enum Damping {
     /// From H(q(0)) by eq. 21 with ζ_0.
     FromInertia,
     /// Given c_i (N m s).
-    Given(JointVector),
+    Given(Vec<f64>),
 }
 
 /// Why an experiment cannot be run as specified.
@@ -172,7 +172,7 @@ impl Experiment {
     /// The joint damping c_i actually used (eq. 21 or given).
     pub fn damping_values(&self) -> JointVector {
         match &self.damping {
-            Damping::Given(c) => *c,
+            Damping::Given(c) => JointVector::from_slice(c),
             Damping::FromInertia => {
                 damping_from_inertia(&self.start_workspace(), self.gains.k, self.gains.zeta0)
             }

@@ -162,13 +162,13 @@ pub fn jdot_qdot(ws: &Workspace, qd: &[f64]) -> Vector3<f64> {
     let mut alpha = Vector3::zeros();
     let mut a = Vector3::zeros();
     let mut p_prev = ws.p.first().copied().unwrap_or_else(Vector3::zeros);
-    for i in 0..ws.n {
-        let d = ws.p[i] - p_prev;
+    for ((p, z), &w) in ws.p.iter().zip(&ws.z).zip(qd) {
+        let d = p - p_prev;
         a += alpha.cross(&d) + omega.cross(&omega.cross(&d));
-        let w = ws.z[i] * qd[i];
+        let w = z * w;
         alpha += omega.cross(&w);
         omega += w;
-        p_prev = ws.p[i];
+        p_prev = *p;
     }
     let d = ws.tool - p_prev;
     a + alpha.cross(&d) + omega.cross(&omega.cross(&d))

@@ -12,7 +12,7 @@ pub fn cholesky(a: &[f64], l: &mut [f64], n: usize) -> bool {
                 s -= l[i * n + k] * l[j * n + k];
             }
             if i == j {
-                if !(s > 0.0) {
+                if s <= 0.0 || s.is_nan() {
                     return false;
                 }
                 l[i * n + i] = s.sqrt();

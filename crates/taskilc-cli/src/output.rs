@@ -1,0 +1,141 @@
+//! Output folders that appear whole or not at all, and the CSV and JSON files of a run.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use taskilc::TrialRecord;
+
+/// A folder being written: files go to a hidden sibling, which replaces the target only on
+/// [`commit`](Self::commit). Dropped uncommitted, it is removed, so a failed run leaves nothing.
+pub struct StagedDir {
+    target: PathBuf,
+    staging: PathBuf,
+    committed: bool,
+}
+
+impl StagedDir {
+    /// Prepares to write `target`. Refuses a target that exists and is not an earlier output of
+    /// this tool (no `summary.json` in it), so that a mistyped `--out` cannot remove user files.
+    pub fn new(target: &Path, marker: &str) -> Result<Self, String> {
+        if target.exists() {
+            let ours = target.is_dir()
+                && (target.join(marker).is_file() || dir_is_empty(target).unwrap_or(false));
+            if !ours {
+                return Err(format!(
+                    "{}: exists and is not an earlier taskilc output (no {marker}); choose another --out",
+                    target.display()
+                ));
+            }
+        }
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "out".into());
+        let parent = target
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let staging = parent.join(format!(".{name}.partial-{}", std::process::id()));
+        if staging.exists() {
+            let _ = std::fs::remove_dir_all(&staging);
+        }
+        std::fs::create_dir_all(&staging).map_err(|e| {
+            format!(
+                "{}: cannot create the output folder: {e}",
+                staging.display()
+            )
+        })?;
+        Ok(Self {
+            target: target.to_path_buf(),
+            staging,
+            committed: false,
+        })
+    }
+
+    /// Path of a file inside the folder being written.
+    pub fn file(&self, name: &str) -> PathBuf {
+        self.staging.join(name)
+    }
+
+    /// Moves the finished folder into place, replacing an earlier output.
+    pub fn commit(mut self) -> Result<PathBuf, String> {
+        let fail = |e: std::io::Error| {
+            format!(
+                "{}: cannot move the output into place: {e}",
+                self.target.display()
+            )
+        };
+        if self.target.exists() {
+            let old = self.staging.with_extension("old");
+            std::fs::rename(&self.target, &old).map_err(fail)?;
+            std::fs::rename(&self.staging, &self.target).map_err(fail)?;
+            let _ = std::fs::remove_dir_all(&old);
+        } else {
+            std::fs::rename(&self.staging, &self.target).map_err(fail)?;
+        }
+        self.committed = true;
+        Ok(self.target.clone())
+    }
+}
+
+impl Drop for StagedDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.staging);
+        }
+    }
+}
+
+fn dir_is_empty(p: &Path) -> std::io::Result<bool> {
+    Ok(std::fs::read_dir(p)?.next().is_none())
+}
+
+/// A float as the shortest text that reads back to the same value.
+fn num(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || (1e-4..1e7).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// Writes one trial as CSV: `t, x, y, xd, yd, xdot, ydot, q1..qn, qd1..qdn, v1, v2, u1..un`.
+pub fn write_trial_csv(path: &Path, rec: &TrialRecord) -> Result<(), String> {
+    let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let file = std::fs::File::create(path).map_err(|e| fail(&e))?;
+    let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
+    let n = rec.dof;
+    let mut header: Vec<String> = ["t", "x", "y", "xd", "yd", "xdot", "ydot"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    header.extend((1..=n).map(|i| format!("q{i}")));
+    header.extend((1..=n).map(|i| format!("qd{i}")));
+    header.extend(["v1".to_string(), "v2".to_string()]);
+    header.extend((1..=n).map(|i| format!("u{i}")));
+    w.write_record(&header).map_err(|e| fail(&e))?;
+    let mut row: Vec<String> = Vec::with_capacity(header.len());
+    for k in 0..rec.len() {
+        row.clear();
+        let (x, xd, xdot, v) = (rec.x[k], rec.xd[k], rec.xdot[k], rec.v[k]);
+        for value in [rec.t[k], x.x, x.y, xd.x, xd.y, xdot.x, xdot.y] {
+            row.push(num(value));
+        }
+        row.extend(rec.q_at(k).iter().map(|&q| num(q)));
+        row.extend(rec.qd_at(k).iter().map(|&q| num(q)));
+        row.push(num(v.x));
+        row.push(num(v.y));
+        row.extend(rec.u_at(k).iter().map(|&u| num(u)));
+        w.write_record(&row).map_err(|e| fail(&e))?;
+    }
+    w.flush().map_err(|e| fail(&e))?;
+    Ok(())
+}
+
+/// Writes a JSON value, pretty-printed, with a trailing newline.
+pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), String> {
+    let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let mut f = std::fs::File::create(path).map_err(|e| fail(&e))?;
+    serde_json::to_writer_pretty(&mut f, value).map_err(|e| fail(&e))?;
+    f.write_all(b"\n").map_err(|e| fail(&e))
+}

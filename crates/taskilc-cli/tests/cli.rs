@@ -1,0 +1,387 @@
+//! End-to-end tests of the `taskilc` binary: the default run, inspect, and bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const EXPERIMENT: &str = include_str!("../../../experiments/lissajous.toml");
+
+fn taskilc(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_taskilc"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run taskilc")
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn run_of_the_default_writes_summary_csvs_and_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("res");
+    let o = taskilc(&["run", "--out", out.to_str().unwrap()], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("trial") && stdout.contains("rms error"),
+        "{stdout}"
+    );
+
+    let s = json(&out.join("summary.json"));
+    assert_eq!(s["experiment"], "lissajous");
+    let trials = s["trials"].as_array().unwrap();
+    assert_eq!(trials.len(), 10);
+    for (i, t) in trials.iter().enumerate() {
+        assert_eq!(t["trial"], i + 1);
+        for key in [
+            "rms_error_m",
+            "max_error_m",
+            "final_error_m",
+            "rms_velocity_error_mps",
+            "max_joint_speed_after_T_radps",
+        ] {
+            let v = t[key].as_f64().unwrap_or_else(|| panic!("{key} missing"));
+            assert!(v.is_finite() && v >= 0.0, "{key} = {v}");
+        }
+        assert!(t["max_error_m"].as_f64() >= t["rms_error_m"].as_f64());
+    }
+    let rms = |i: usize| trials[i]["rms_error_m"].as_f64().unwrap();
+    assert!(
+        rms(9) <= rms(0) / 10.0,
+        "trial 1 {} trial 10 {}",
+        rms(0),
+        rms(9)
+    );
+    assert!(s["timing"]["simulate_s"].as_f64().unwrap() > 0.0);
+    assert_eq!(s["condition"]["holds"], true);
+
+    // one CSV per trial with the contract's columns and one row per grid sample
+    for trial in 1..=10 {
+        let text = std::fs::read_to_string(out.join(format!("trial-{trial:02}.csv"))).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(
+            lines.next().unwrap(),
+            "t,x,y,xd,yd,xdot,ydot,q1,q2,q3,q4,qd1,qd2,qd3,qd4,v1,v2,u1,u2,u3,u4"
+        );
+        let rows: Vec<&str> = lines.collect();
+        assert_eq!(rows.len(), 3001);
+        let last: Vec<f64> = rows[3000].split(',').map(|x| x.parse().unwrap()).collect();
+        assert_eq!(last.len(), 21);
+        assert!((last[0] - 3.0).abs() < 1e-12);
+        // the CSV's own columns agree with the summary: final error from x, y, xd, yd
+        let fe = ((last[1] - last[3]).powi(2) + (last[2] - last[4]).powi(2)).sqrt();
+        let summary_fe = trials[trial - 1]["final_error_m"].as_f64().unwrap();
+        assert!((fe - summary_fe).abs() < 1e-12 * (1.0 + summary_fe));
+    }
+    // the figure is a real PNG of some size
+    let png = std::fs::read(out.join("fig03-paths.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(png.len() > 20_000, "PNG only {} bytes", png.len());
+    // nothing else left beside the output
+    let siblings: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+    assert_eq!(siblings.len(), 1);
+}
+
+#[test]
+fn the_built_in_default_is_the_experiment_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/lissajous.toml");
+    let a = taskilc(&["run", "--quiet", "--out", "a"], dir.path());
+    let b = taskilc(
+        &["run", file.to_str().unwrap(), "--quiet", "--out", "b"],
+        dir.path(),
+    );
+    assert!(a.status.success() && b.status.success());
+    let (sa, sb) = (
+        json(&dir.path().join("a/summary.json")),
+        json(&dir.path().join("b/summary.json")),
+    );
+    assert_eq!(sa["trials"], sb["trials"]);
+    assert_eq!(sa["parameters"], sb["parameters"]);
+    // and the CSVs are bit-identical: runs are reproducible
+    for f in ["trial-01.csv", "trial-10.csv"] {
+        assert_eq!(
+            std::fs::read(dir.path().join("a").join(f)).unwrap(),
+            std::fs::read(dir.path().join("b").join(f)).unwrap()
+        );
+    }
+}
+
+#[test]
+fn default_output_folder_is_out_slash_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = taskilc(&["run", "--quiet"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.path().join("out/lissajous/summary.json").is_file());
+    // a second run replaces the first
+    let o = taskilc(&["run", "--quiet"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let names: Vec<_> = std::fs::read_dir(dir.path().join("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names, vec![std::ffi::OsString::from("lissajous")]);
+}
+
+#[test]
+fn inspect_reports_the_start_posture() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = taskilc(&["inspect"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["dof"], 4);
+    let q0: Vec<f64> = serde_json::from_value(j["q0_rad"].clone()).unwrap();
+    assert!((q0[0] - 21.02f64.to_radians()).abs() < 1e-12);
+    let x0: Vec<f64> = serde_json::from_value(j["x0_m"].clone()).unwrap();
+    assert!((x0[0] - 0.075).abs() < 1e-5 && (x0[1] - 0.40).abs() < 1e-5);
+    let h: Vec<Vec<f64>> = serde_json::from_value(j["mass_matrix"].clone()).unwrap();
+    assert!((h[0][0] - 0.2260).abs() < 1e-3 && (h[0][1] - h[1][0]).abs() < 1e-15);
+    let jac: Vec<Vec<f64>> = serde_json::from_value(j["jacobian"].clone()).unwrap();
+    assert_eq!((jac.len(), jac[0].len()), (2, 4));
+    let bias: Vec<f64> = serde_json::from_value(j["bias_torque"].clone()).unwrap();
+    assert!(
+        bias.iter().all(|b| *b == 0.0),
+        "at rest, no gravity: {bias:?}"
+    );
+    let c: Vec<f64> = serde_json::from_value(j["damping"].clone()).unwrap();
+    assert!((c[0] - 0.862).abs() < 1e-3);
+    assert_eq!(j["k"], 10.0);
+    assert_eq!(j["zeta0"], 0.5);
+    assert_eq!(j["zeta1"], 2.0);
+    assert_eq!(j["phi"], 8.0);
+    assert!((j["phi_bound"].as_f64().unwrap() - 4.0 * 10f64.sqrt()).abs() < 1e-12);
+    assert_eq!(j["condition_holds"], true);
+}
+
+#[test]
+fn inspect_at_a_given_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = taskilc(
+        &["inspect", "--q", "0,90,0,0", "--qd", "1,0,0,0"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let x0: Vec<f64> = serde_json::from_value(j["x0_m"].clone()).unwrap();
+    // links 2-4 straight up from the tip of link 1
+    assert!((x0[0] - 0.28).abs() < 1e-12 && (x0[1] - (0.28 + 0.095 + 0.09)).abs() < 1e-12);
+    let bias: Vec<f64> = serde_json::from_value(j["bias_torque"].clone()).unwrap();
+    assert!(
+        bias[1].abs() > 1e-3,
+        "centrifugal torque on joint 2 expected: {bias:?}"
+    );
+    let o = taskilc(&["inspect", "--q", "1,2,3"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--q"), "{}", stderr(&o));
+}
+
+/// Writes `text` as an experiment file, runs it, and checks the refusal: exit code 2, one
+/// line naming the file and every `expect`ed fragment, no panic, nothing written.
+fn refused(name: &str, text: &str, expect: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join(format!("{name}.toml"));
+    std::fs::write(&file, text).unwrap();
+    let o = taskilc(&["run", file.to_str().unwrap(), "--out", "res"], dir.path());
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+    assert!(!err.contains("panicked"), "{name}: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "{name}: not one line: {err}"
+    );
+    assert!(
+        err.contains(&format!("{name}.toml")),
+        "{name}: file not named: {err}"
+    );
+    for e in expect {
+        assert!(err.contains(e), "{name}: {e:?} not in: {err}");
+    }
+    assert!(
+        !dir.path().join("res").exists(),
+        "{name}: output left behind"
+    );
+    let left: Vec<PathBuf> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(left, vec![file], "{name}: stray files");
+}
+
+fn edit(from: &str, to: &str) -> String {
+    assert!(EXPERIMENT.contains(from), "fixture line {from:?} not found");
+    EXPERIMENT.replacen(from, to, 1)
+}
+
+#[test]
+fn unknown_key_is_refused() {
+    refused(
+        "unknown-key",
+        &edit("zeta0 = 0.5", "zeta0 = 0.5\nstiffnes = 3.0"),
+        &["control", "stiffnes"],
+    );
+}
+
+#[test]
+fn missing_field_is_refused() {
+    refused(
+        "missing-field",
+        &edit("zeta1 = 2.0", ""),
+        &["control", "zeta1", "missing"],
+    );
+}
+
+#[test]
+fn wrong_type_is_refused() {
+    refused(
+        "wrong-type",
+        &edit("k_npm = 10.0", "k_npm = \"ten\""),
+        &["control.k_npm", "\"ten\""],
+    );
+}
+
+#[test]
+fn non_positive_mass_is_refused() {
+    refused(
+        "negative-mass",
+        &edit("masses_kg = [1.407, 1.078,", "masses_kg = [1.407, -1.078,"),
+        &["robot.masses_kg[1]", "-1.078", "positive"],
+    );
+}
+
+#[test]
+fn non_positive_length_is_refused() {
+    refused(
+        "zero-length",
+        &edit("lengths_m = [0.28, 0.28,", "lengths_m = [0.28, 0.0,"),
+        &["robot.lengths_m[1]", "= 0", "positive"],
+    );
+}
+
+#[test]
+fn non_positive_dt_is_refused() {
+    refused(
+        "zero-dt",
+        &edit("dt_s = 0.001", "dt_s = 0.0"),
+        &["simulation.dt_s", "= 0", "positive"],
+    );
+}
+
+#[test]
+fn non_positive_gain_is_refused() {
+    refused(
+        "negative-k",
+        &edit("k_npm = 10.0", "k_npm = -10.0"),
+        &["control.k_npm", "-10", "positive"],
+    );
+    refused(
+        "zero-zeta1",
+        &edit("zeta1 = 2.0", "zeta1 = 0.0"),
+        &["control.zeta1", "positive"],
+    );
+}
+
+#[test]
+fn dt_that_does_not_divide_the_horizon_is_refused() {
+    refused(
+        "odd-dt",
+        &edit("dt_s = 0.001", "dt_s = 0.0007"),
+        &["simulation.dt_s", "0.0007", "divide"],
+    );
+}
+
+#[test]
+fn q0_of_the_wrong_length_is_refused() {
+    refused(
+        "short-q0",
+        &edit(
+            "q0_deg = [21.02, 75.4754, 44.1896, 64.8724]",
+            "q0_deg = [21.02, 75.4754, 44.1896]",
+        ),
+        &["initial.q0_deg", "3 entries", "4 joints"],
+    );
+}
+
+#[test]
+fn unreachable_path_is_refused() {
+    refused(
+        "far-path",
+        &edit("center_m = [0.0, 0.40]", "center_m = [0.0, 0.90]"),
+        &["motion.lissajous", "reach"],
+    );
+}
+
+#[test]
+fn malformed_toml_is_refused() {
+    refused("malformed", &edit("[control]", "[control"), &["line"]);
+}
+
+#[test]
+fn missing_file_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = taskilc(&["run", "nonexistent.toml", "--out", "res"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(
+        err.contains("nonexistent.toml") && err.trim_end().lines().count() == 1,
+        "{err}"
+    );
+    assert!(std::fs::read_dir(dir.path()).unwrap().next().is_none());
+}
+
+#[test]
+fn a_state_that_blows_up_stops_the_run_with_trial_time_and_quantity() {
+    // dt = 4 ms is beyond RK4's stability limit for the light last link: the state runs away
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("unstable.toml");
+    std::fs::write(&file, edit("dt_s = 0.001", "dt_s = 0.004")).unwrap();
+    let o = taskilc(&["run", file.to_str().unwrap(), "--out", "res"], dir.path());
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("unstable.toml") && err.contains("trial 1") && err.contains("t = "),
+        "{err}"
+    );
+    assert!(err.contains("joint"), "{err}");
+    assert!(!dir.path().join("res").exists());
+}
+
+#[test]
+fn phi_outside_its_bound_is_warned_about_and_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("big-phi.toml");
+    std::fs::write(
+        &file,
+        edit("phi = 8.0", "phi = 13.0").replace("trials = 10", "trials = 3"),
+    )
+    .unwrap();
+    let o = taskilc(
+        &["run", file.to_str().unwrap(), "--quiet", "--out", "res"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("warning") && err.contains("learning.phi = 13"),
+        "{err}"
+    );
+    let s = json(&dir.path().join("res/summary.json"));
+    assert_eq!(s["condition"]["holds"], false);
+    assert!(s["warnings"][0].as_str().unwrap().contains("phi"));
+}
+
+#[test]
+fn refuses_to_overwrite_a_folder_that_is_not_its_own() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("precious")).unwrap();
+    std::fs::write(dir.path().join("precious/thesis.tex"), "x").unwrap();
+    let o = taskilc(&["run", "--quiet", "--out", "precious"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(dir.path().join("precious/thesis.tex").is_file());
+}
