@@ -58,13 +58,27 @@ impl FeedbackLaw {
         dx_dot: Vector2<f64>,
         v: Vector2<f64>,
     ) -> JointVector {
+        let mut u = JointVector::zeros(qd.len());
+        self.torque_into(ws, qd, dx, dx_dot, v, &mut u);
+        u
+    }
+
+    /// [`torque`](Self::torque) writing into `u`; allocation-free.
+    #[inline]
+    pub fn torque_into(
+        &self,
+        ws: &Workspace,
+        qd: &[f64],
+        dx: Vector2<f64>,
+        dx_dot: Vector2<f64>,
+        v: Vector2<f64>,
+        u: &mut [f64],
+    ) {
         let g = &self.gains;
         let f = g.k * dx + g.zeta1 * g.k.sqrt() * dx_dot - v;
-        let mut u = JointVector::zeros(qd.len());
         for i in 0..qd.len() {
             let col = &ws.jac[i];
             u[i] = -self.damping[i] * qd[i] - (col.x * f.x + col.y * f.y);
         }
-        u
     }
 }

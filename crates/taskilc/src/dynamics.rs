@@ -41,6 +41,23 @@ pub fn inverse_dynamics(
     qdd: Option<&[f64]>,
     with_gravity: bool,
 ) -> JointVector {
+    let mut tau = JointVector::zeros(ws.n);
+    inverse_dynamics_into(robot, ws, qd, qdd, with_gravity, &mut tau);
+    tau
+}
+
+/// [`inverse_dynamics`] writing the torques into `tau` (one entry per joint).
+pub fn inverse_dynamics_into(
+    robot: &Robot,
+    ws: &mut Workspace,
+    qd: &[f64],
+    qdd: Option<&[f64]>,
+    with_gravity: bool,
+    tau: &mut [f64],
+) {
+    if robot.is_planar_z() {
+        return planar::inverse_dynamics(robot, ws, qd, qdd, tau);
+    }
     let n = ws.n;
     let links = robot.links();
     let mut omega = Vector3::zeros();
@@ -68,7 +85,6 @@ pub fn inverse_dynamics(
         p_prev = ws.p[i];
     }
     // backward: accumulate wrenches about each joint and project on its axis
-    let mut tau = JointVector::zeros(n);
     let mut f_next = Vector3::zeros();
     let mut n_next = Vector3::zeros();
     let mut p_next = ws.p[n - 1];
@@ -80,7 +96,6 @@ pub fn inverse_dynamics(
         p_next = ws.p[i];
         tau[i] = ws.z[i].dot(&nn);
     }
-    tau
 }
 
 /// Bias torques h(q, q-dot) = (1/2 H-dot + S) q-dot + g(q): Coriolis, centrifugal and gravity
@@ -103,6 +118,9 @@ pub fn gravity_torques(robot: &Robot, ws: &mut Workspace) -> JointVector {
 /// wrench for unit q-ddot_i (twist `(z_i, p_i × z_i)`) is `n = Ī z_i + s × v`,
 /// `f = M v - s × z_i`; then `H_ji = z_j · n + (p_j × z_j) · f` for `j <= i`.
 pub fn mass_matrix(robot: &Robot, ws: &mut Workspace) {
+    if robot.is_planar_z() {
+        return planar::mass_matrix(robot, ws);
+    }
     let n = ws.n;
     let links = robot.links();
     let mut m_c = 0.0;
@@ -140,18 +158,31 @@ pub fn forward_dynamics(
     qd: &[f64],
     tau: &[f64],
 ) -> Result<JointVector, DynamicsError> {
-    let h = bias_torques(robot, ws, qd);
-    mass_matrix(robot, ws);
+    let mut qdd = JointVector::zeros(ws.n);
+    forward_dynamics_into(robot, ws, qd, tau, &mut qdd)?;
+    Ok(qdd)
+}
+
+/// [`forward_dynamics`] writing q-ddot into `qdd`; allocation-free.
+pub fn forward_dynamics_into(
+    robot: &Robot,
+    ws: &mut Workspace,
+    qd: &[f64],
+    tau: &[f64],
+    qdd: &mut [f64],
+) -> Result<(), DynamicsError> {
     let n = ws.n;
+    // h into qdd, then tau - h, then solve H qdd = tau - h
+    inverse_dynamics_into(robot, ws, qd, None, true, qdd);
+    for i in 0..n {
+        qdd[i] = tau[i] - qdd[i];
+    }
+    mass_matrix(robot, ws);
     if !linalg::cholesky(&ws.mass, &mut ws.chol, n) {
         return Err(DynamicsError::SingularInertia);
     }
-    let mut qdd = JointVector::zeros(n);
-    for i in 0..n {
-        qdd[i] = tau[i] - h[i];
-    }
-    linalg::cholesky_solve(&ws.chol, &mut qdd, n);
-    Ok(qdd)
+    linalg::cholesky_solve(&ws.chol, qdd, n);
+    Ok(())
 }
 
 /// Kinetic energy 1/2 q-dot^T H q-dot (J), after [`mass_matrix`].
@@ -175,4 +206,87 @@ pub fn potential_energy(robot: &Robot, ws: &Workspace) -> f64 {
         .zip(&ws.c)
         .map(|(l, c)| l.mass * g.dot(c))
         .sum::<f64>()
+}
+
+/// The same algorithms for chains whose joints all turn about world z ([`Robot::is_planar_z`]):
+/// every angular quantity is a scalar about z, every linear one lies in the x-y plane, and
+/// gravity (along z, if any) does no work. Checked against the general path in the tests.
+mod planar {
+    use super::*;
+
+    /// 2D cross product, the z component of `a × b`.
+    #[inline]
+    fn cross(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+        a.x * b.y - a.y * b.x
+    }
+
+    /// RNEA in the plane: `ω_i = ω_{i-1} + qd_i`, `α_i = α_{i-1} + qdd_i`,
+    /// `a_{p_i} = a_{p_{i-1}} + α_{i-1} d^⊥ - ω_{i-1}² d`, `a_c = a_p + α_i r^⊥ - ω_i² r`;
+    /// `N_i = I_zz α_i + r × f_i + N_{i+1} + (p_{i+1} - p_i) × F_{i+1}`, `tau_i = N_i`.
+    pub(super) fn inverse_dynamics(
+        robot: &Robot,
+        ws: &mut Workspace,
+        qd: &[f64],
+        qdd: Option<&[f64]>,
+        tau: &mut [f64],
+    ) {
+        let n = ws.n;
+        let links = robot.links();
+        let (mut omega, mut alpha) = (0.0, 0.0);
+        let (mut ax, mut ay) = (0.0, 0.0);
+        let mut p_prev = ws.p[0];
+        for i in 0..n {
+            let d = ws.p[i] - p_prev;
+            ax += -alpha * d.y - omega * omega * d.x;
+            ay += alpha * d.x - omega * omega * d.y;
+            omega += qd[i];
+            if let Some(qdd) = qdd {
+                alpha += qdd[i];
+            }
+            let r = ws.c[i] - ws.p[i];
+            let m = links[i].mass;
+            ws.force[i].x = m * (ax - alpha * r.y - omega * omega * r.x);
+            ws.force[i].y = m * (ay + alpha * r.x - omega * omega * r.y);
+            ws.moment[i].z = links[i].inertia[(2, 2)] * alpha;
+            p_prev = ws.p[i];
+        }
+        let (mut fx, mut fy, mut nz) = (0.0, 0.0, 0.0);
+        let mut p_next = ws.p[n - 1];
+        for i in (0..n).rev() {
+            let r = ws.c[i] - ws.p[i];
+            let d = p_next - ws.p[i];
+            let nn = ws.moment[i].z + cross(&r, &ws.force[i]) + nz + (d.x * fy - d.y * fx);
+            fx += ws.force[i].x;
+            fy += ws.force[i].y;
+            nz = nn;
+            p_next = ws.p[i];
+            tau[i] = nn;
+        }
+    }
+
+    /// CRBA in the plane: composite mass `M`, first moment `s`, inertia about the origin
+    /// `I_O = Σ I_zz + m |c|²`; for unit q-ddot_i the twist at the origin is
+    /// `(1, v_i = (p_i,y, -p_i,x))`, the wrench `n = I_O + s × v_i`, `f = M v_i - (s_y, -s_x)`,
+    /// and `H_ji = n + v_j · f`.
+    pub(super) fn mass_matrix(robot: &Robot, ws: &mut Workspace) {
+        let n = ws.n;
+        let links = robot.links();
+        let (mut m_c, mut sx, mut sy, mut i_o) = (0.0, 0.0, 0.0, 0.0);
+        for i in (0..n).rev() {
+            let l = &links[i];
+            let c = ws.c[i];
+            m_c += l.mass;
+            sx += l.mass * c.x;
+            sy += l.mass * c.y;
+            i_o += l.inertia[(2, 2)] + l.mass * (c.x * c.x + c.y * c.y);
+            let (vx, vy) = (ws.p[i].y, -ws.p[i].x);
+            let nn = i_o + (sx * vy - sy * vx);
+            let (fx, fy) = (m_c * vx - sy, m_c * vy + sx);
+            for j in 0..=i {
+                let hji = nn + ws.p[j].y * fx - ws.p[j].x * fy;
+                ws.mass[j * n + i] = hji;
+                ws.mass[i * n + j] = hji;
+            }
+        }
+    }
 }

@@ -22,7 +22,8 @@ pub struct Workspace {
     pub z: Vec<Vector3<f64>>,
     /// World position of each link's centre of mass (m).
     pub c: Vec<Vector3<f64>>,
-    /// Each link's inertia about its centre of mass, world axes (kg m²).
+    /// Each link's inertia about its centre of mass, world axes (kg m²). Left untouched for
+    /// planar chains ([`Robot::is_planar_z`]), whose algorithms need only the constant I_zz.
     pub inertia: Vec<Matrix3<f64>>,
     /// World position of the tool point (m).
     pub tool: Vector3<f64>,
@@ -116,28 +117,19 @@ fn axis_rotation(a: &Vector3<f64>, q: f64) -> Matrix3<f64> {
 /// `J_i = z_i × (tool - p_i)`.
 pub fn forward_kinematics(robot: &Robot, ws: &mut Workspace, q: &[f64]) {
     debug_assert_eq!(q.len(), robot.dof());
+    if robot.is_planar_z() {
+        return forward_kinematics_planar(robot, ws, q);
+    }
     let joints = robot.joints();
     let links = robot.links();
-    let planar = robot.is_planar_z();
     let mut r_parent = Matrix3::identity();
     let mut p_parent = Vector3::zeros();
-    let mut theta = 0.0;
     for i in 0..ws.n {
         let j = &joints[i];
         let p = p_parent + r_parent * j.origin;
-        let (r, z) = if planar {
-            // all axes along world z: the link rotation is Rz of the summed angle
-            theta += q[i];
-            let (s, c) = theta.sin_cos();
-            (
-                Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
-                Vector3::z(),
-            )
-        } else {
-            let r_joint = r_parent * j.rotation;
-            let z = r_joint * j.axis.into_inner();
-            (r_joint * axis_rotation(&j.axis, q[i]), z)
-        };
+        let r_joint = r_parent * j.rotation;
+        let z = r_joint * j.axis.into_inner();
+        let r = r_joint * axis_rotation(&j.axis, q[i]);
         ws.rot[i] = r;
         ws.p[i] = p;
         ws.z[i] = z;
@@ -149,6 +141,35 @@ pub fn forward_kinematics(robot: &Robot, ws: &mut Workspace, q: &[f64]) {
     ws.tool = p_parent + r_parent * robot.tool();
     for i in 0..ws.n {
         ws.jac[i] = ws.z[i].cross(&(ws.tool - ws.p[i]));
+    }
+}
+
+/// [`forward_kinematics`] for chains turning about world z only: the rotation of link i is
+/// `Rz(q_1 + ... + q_i)`, so positions need one sine and cosine per joint and 2D arithmetic.
+fn forward_kinematics_planar(robot: &Robot, ws: &mut Workspace, q: &[f64]) {
+    let joints = robot.joints();
+    let links = robot.links();
+    let rotate =
+        |c: f64, s: f64, v: &Vector3<f64>| Vector3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z);
+    let (mut c_parent, mut s_parent) = (1.0, 0.0);
+    let mut p_parent = Vector3::zeros();
+    let mut theta = 0.0;
+    for i in 0..ws.n {
+        let p = p_parent + rotate(c_parent, s_parent, &joints[i].origin);
+        theta += q[i];
+        let (s, c) = theta.sin_cos();
+        ws.rot[i] = Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0);
+        ws.p[i] = p;
+        ws.z[i] = Vector3::z();
+        ws.c[i] = p + rotate(c, s, &links[i].com);
+        c_parent = c;
+        s_parent = s;
+        p_parent = p;
+    }
+    ws.tool = p_parent + rotate(c_parent, s_parent, robot.tool());
+    for i in 0..ws.n {
+        let d = ws.tool - ws.p[i];
+        ws.jac[i] = Vector3::new(-d.y, d.x, 0.0);
     }
 }
 

@@ -278,6 +278,12 @@ impl Robot {
     pub fn is_planar_z(&self) -> bool {
         self.planar_z
     }
+    /// The same robot with the planar specialisation switched off, so that the general spatial
+    /// algorithms run (for checking one against the other).
+    pub fn without_planar_specialisation(mut self) -> Self {
+        self.planar_z = false;
+        self
+    }
     /// Sum of the distances between consecutive joints and to the tool: an upper bound on reach (m).
     pub fn reach(&self) -> f64 {
         self.joints

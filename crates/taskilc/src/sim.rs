@@ -65,14 +65,31 @@ pub struct StageOutput {
     pub qdd: JointVector,
     /// Torques u of eq. 2 (N m).
     pub u: JointVector,
-    /// Endpoint position (m).
+    /// Task-space signals at the evaluation.
+    pub task: TaskSample,
+}
+
+/// Endpoint and desired motion at one evaluation (m, m/s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskSample {
+    /// Endpoint position x.
     pub x: Vector2<f64>,
-    /// Endpoint velocity (m/s).
+    /// Endpoint velocity x-dot.
     pub xdot: Vector2<f64>,
-    /// Desired position (m).
+    /// Desired position x_d.
     pub xd: Vector2<f64>,
-    /// Desired velocity (m/s).
+    /// Desired velocity x_d-dot.
     pub xd_dot: Vector2<f64>,
+}
+
+/// Preallocated RK4 stage storage: stage states 2-4, the four accelerations, the torques.
+#[derive(Clone, Debug)]
+struct Scratch {
+    q: [JointVector; 3],
+    qd: [JointVector; 3],
+    qdd: [JointVector; 4],
+    u: JointVector,
+    u_first: JointVector,
 }
 
 /// Integrates trials of one experiment. Owns its robot copy and workspace.
@@ -86,6 +103,40 @@ pub struct Simulator {
     dt: f64,
     samples: usize,
     max_joint_speed: f64,
+    scratch: Scratch,
+}
+
+/// One evaluation of the closed loop: kinematics (x, J) -> desired motion -> feedback law
+/// (eq. 2) -> forward dynamics (eq. 1). Writes u and q-ddot; allocation-free.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn evaluate(
+    robot: &Robot,
+    ws: &mut Workspace,
+    law: &FeedbackLaw,
+    motion: &dyn DesiredMotion,
+    t: f64,
+    q: &[f64],
+    qd: &[f64],
+    v: Vector2<f64>,
+    u: &mut [f64],
+    qdd: &mut [f64],
+) -> Result<TaskSample, DynamicsError> {
+    // kinematics: x, J, x-dot = J q-dot
+    kinematics::forward_kinematics(robot, ws, q);
+    let x = ws.task_position();
+    let xdot = ws.task_velocity(qd);
+    // desired motion and feedback law (eq. 2)
+    let (xd, xd_dot) = motion.desired(t);
+    law.torque_into(ws, qd, x - xd, xdot - xd_dot, v, u);
+    // dynamics (eq. 1)
+    dynamics::forward_dynamics_into(robot, ws, qd, u, qdd)?;
+    Ok(TaskSample {
+        x,
+        xdot,
+        xd,
+        xd_dot,
+    })
 }
 
 impl Simulator {
@@ -101,6 +152,7 @@ impl Simulator {
         max_joint_speed: f64,
     ) -> Self {
         let ws = Workspace::new(&robot);
+        let z = JointVector::zeros(robot.dof());
         Self {
             robot,
             ws,
@@ -110,6 +162,13 @@ impl Simulator {
             dt,
             samples,
             max_joint_speed,
+            scratch: Scratch {
+                q: [z; 3],
+                qd: [z; 3],
+                qdd: [z; 4],
+                u: z,
+                u_first: z,
+            },
         }
     }
 
@@ -135,67 +194,115 @@ impl Simulator {
     }
 
     /// One evaluation of the closed loop at time `t`, state `s` and feedforward `v`.
-    #[inline]
     pub fn stage(
         &mut self,
         t: f64,
         s: &State,
         v: Vector2<f64>,
     ) -> Result<StageOutput, DynamicsError> {
-        // kinematics: x, J, x-dot = J q-dot
-        kinematics::forward_kinematics(&self.robot, &mut self.ws, &s.q);
-        let x = self.ws.task_position();
-        let xdot = self.ws.task_velocity(&s.qd);
-        // desired motion and feedback law (eq. 2)
-        let (xd, xd_dot) = self.motion.desired(t);
-        let u = self.law.torque(&self.ws, &s.qd, x - xd, xdot - xd_dot, v);
-        // dynamics (eq. 1)
-        let qdd = dynamics::forward_dynamics(&self.robot, &mut self.ws, &s.qd, &u)?;
-        Ok(StageOutput {
-            qdd,
-            u,
-            x,
-            xdot,
-            xd,
-            xd_dot,
-        })
+        let n = self.robot.dof();
+        let mut out = StageOutput {
+            qdd: JointVector::zeros(n),
+            u: JointVector::zeros(n),
+            task: TaskSample {
+                x: Vector2::zeros(),
+                xdot: Vector2::zeros(),
+                xd: Vector2::zeros(),
+                xd_dot: Vector2::zeros(),
+            },
+        };
+        out.task = evaluate(
+            &self.robot,
+            &mut self.ws,
+            &self.law,
+            self.motion.as_ref(),
+            t,
+            &s.q,
+            &s.qd,
+            v,
+            &mut out.u,
+            &mut out.qdd,
+        )?;
+        Ok(out)
     }
 
-    /// One classical RK4 step of length dt from `(t, s)`, with feedforward `v0` at t and `v1`
-    /// at t + dt. Returns the new state and the stage evaluated at `(t, s)`.
+    /// One classical RK4 step of length dt, advancing `s` from t to t + dt in place, with
+    /// feedforward `v0` at t, `v1` at t + dt and their mean at the half step. Returns the
+    /// task signals at `(t, s)`; the torques there are then [`last_torque`](Self::last_torque).
+    /// Allocation-free.
     #[inline]
     pub fn step(
         &mut self,
         t: f64,
-        s: &State,
+        s: &mut State,
         v0: Vector2<f64>,
         v1: Vector2<f64>,
-    ) -> Result<(State, StageOutput), DynamicsError> {
+    ) -> Result<TaskSample, DynamicsError> {
+        let n = s.dof();
         let dt = self.dt;
         let vm = 0.5 * (v0 + v1);
-        let k1 = self.stage(t, s, v0)?;
-        let s2 = State {
-            q: s.q.add_scaled(0.5 * dt, &s.qd),
-            qd: s.qd.add_scaled(0.5 * dt, &k1.qdd),
-        };
-        let k2 = self.stage(t + 0.5 * dt, &s2, vm)?;
-        let s3 = State {
-            q: s.q.add_scaled(0.5 * dt, &s2.qd),
-            qd: s.qd.add_scaled(0.5 * dt, &k2.qdd),
-        };
-        let k3 = self.stage(t + 0.5 * dt, &s3, vm)?;
-        let s4 = State {
-            q: s.q.add_scaled(dt, &s3.qd),
-            qd: s.qd.add_scaled(dt, &k3.qdd),
-        };
-        let k4 = self.stage(t + dt, &s4, v1)?;
-        let mut next = *s;
-        let w = dt / 6.0;
-        for i in 0..s.dof() {
-            next.q[i] += w * (s.qd[i] + 2.0 * s2.qd[i] + 2.0 * s3.qd[i] + s4.qd[i]);
-            next.qd[i] += w * (k1.qdd[i] + 2.0 * k2.qdd[i] + 2.0 * k3.qdd[i] + k4.qdd[i]);
+        let Self {
+            robot,
+            ws,
+            law,
+            motion,
+            scratch: sc,
+            ..
+        } = self;
+        let motion = motion.as_ref();
+        // k1 at (t, q, qd)
+        let first = evaluate(
+            robot,
+            ws,
+            law,
+            motion,
+            t,
+            &s.q,
+            &s.qd,
+            v0,
+            &mut sc.u_first,
+            &mut sc.qdd[0],
+        )?;
+        // stages 2..4: state = start + h * (derivative of the previous stage)
+        let times = [t + 0.5 * dt, t + 0.5 * dt, t + dt];
+        let vs = [vm, vm, v1];
+        let hs = [0.5 * dt, 0.5 * dt, dt];
+        for st in 0..3 {
+            for i in 0..n {
+                let (qd_prev, qdd_prev) = if st == 0 {
+                    (s.qd[i], sc.qdd[0][i])
+                } else {
+                    (sc.qd[st - 1][i], sc.qdd[st][i])
+                };
+                sc.q[st][i] = s.q[i] + hs[st] * qd_prev;
+                sc.qd[st][i] = s.qd[i] + hs[st] * qdd_prev;
+            }
+            let (q_st, qd_st) = (&sc.q[st], &sc.qd[st]);
+            evaluate(
+                robot,
+                ws,
+                law,
+                motion,
+                times[st],
+                q_st,
+                qd_st,
+                vs[st],
+                &mut sc.u,
+                &mut sc.qdd[st + 1],
+            )?;
         }
-        Ok((next, k1))
+        // combine
+        let w = dt / 6.0;
+        for i in 0..n {
+            s.q[i] += w * (s.qd[i] + 2.0 * sc.qd[0][i] + 2.0 * sc.qd[1][i] + sc.qd[2][i]);
+            s.qd[i] += w * (sc.qdd[0][i] + 2.0 * sc.qdd[1][i] + 2.0 * sc.qdd[2][i] + sc.qdd[3][i]);
+        }
+        Ok(first)
+    }
+
+    /// Torques u of eq. 2 at the start of the last [`step`](Self::step) (N m).
+    pub fn last_torque(&self) -> &[f64] {
+        &self.scratch.u_first
     }
 
     /// Runs trial number `trial` with feedforward `v` (one value per grid sample, N) from the
@@ -223,44 +330,53 @@ impl Simulator {
         let mut s = self.start;
         for k in 0..n {
             let t = k as f64 * self.dt;
-            let out = if k + 1 < n {
-                let (next, out) =
-                    self.step(t, &s, v[k], v[k + 1])
-                        .map_err(|source| SimError::Dynamics {
-                            trial,
-                            time: t,
-                            source,
-                        })?;
-                self.check(trial, t + self.dt, &next)?;
-                Some((next, out))
-            } else {
-                None
-            };
-            let stage = match &out {
-                Some((_, o)) => *o,
-                None => self
-                    .stage(t, &s, v[k])
-                    .map_err(|source| SimError::Dynamics {
-                        trial,
-                        time: t,
-                        source,
-                    })?,
-            };
-            // record the sample at t_k
-            rec.t[k] = t;
-            rec.x[k] = stage.x;
-            rec.xd[k] = stage.xd;
-            rec.xdot[k] = stage.xdot;
-            rec.xd_dot[k] = stage.xd_dot;
-            rec.dx[k] = stage.x - stage.xd;
-            rec.dx_dot[k] = stage.xdot - stage.xd_dot;
-            rec.v[k] = v[k];
+            // record the state at t_k before stepping past it
             rec.q[k * dof..(k + 1) * dof].copy_from_slice(&s.q);
             rec.qd[k * dof..(k + 1) * dof].copy_from_slice(&s.qd);
-            rec.u[k * dof..(k + 1) * dof].copy_from_slice(&stage.u);
-            if let Some((next, _)) = out {
-                s = next;
-            }
+            let dynamics_error = |source| SimError::Dynamics {
+                trial,
+                time: t,
+                source,
+            };
+            let task = if k + 1 < n {
+                let task = self
+                    .step(t, &mut s, v[k], v[k + 1])
+                    .map_err(dynamics_error)?;
+                self.check(trial, t + self.dt, &s)?;
+                task
+            } else {
+                // last sample: evaluate only, nothing to integrate
+                let Self {
+                    robot,
+                    ws,
+                    law,
+                    motion,
+                    scratch: sc,
+                    ..
+                } = self;
+                evaluate(
+                    robot,
+                    ws,
+                    law,
+                    motion.as_ref(),
+                    t,
+                    &s.q,
+                    &s.qd,
+                    v[k],
+                    &mut sc.u_first,
+                    &mut sc.qdd[0],
+                )
+                .map_err(dynamics_error)?
+            };
+            rec.t[k] = t;
+            rec.x[k] = task.x;
+            rec.xd[k] = task.xd;
+            rec.xdot[k] = task.xdot;
+            rec.xd_dot[k] = task.xd_dot;
+            rec.dx[k] = task.x - task.xd;
+            rec.dx_dot[k] = task.xdot - task.xd_dot;
+            rec.v[k] = v[k];
+            rec.u[k * dof..(k + 1) * dof].copy_from_slice(&self.scratch.u_first);
         }
         Ok(())
     }

@@ -397,3 +397,33 @@ fn rk4_error_falls_sixteen_fold_when_dt_halves() {
         "ratios {r1:.2} {r2:.2} (errors {e4:.2e} {e2:.2e} {e1:.2e})"
     );
 }
+
+#[test]
+fn planar_specialisation_agrees_with_the_general_algorithms() {
+    let fast = Robot::planar4();
+    let general = Robot::planar4().without_planar_specialisation();
+    assert!(fast.is_planar_z() && !general.is_planar_z());
+    let (mut wf, mut wg) = (Workspace::new(&fast), Workspace::new(&general));
+    let mut rng = Rng(37);
+    for _ in 0..50 {
+        let q = rng.joints(4, -3.1, 3.1);
+        let qd = rng.joints(4, -5.0, 5.0);
+        let qdd = rng.joints(4, -20.0, 20.0);
+        kinematics::forward_kinematics(&fast, &mut wf, &q);
+        kinematics::forward_kinematics(&general, &mut wg, &q);
+        assert!((wf.tool - wg.tool).norm() < 1e-15);
+        mass_matrix(&fast, &mut wf);
+        mass_matrix(&general, &mut wg);
+        for k in 0..16 {
+            assert!((wf.mass[k] - wg.mass[k]).abs() < 1e-14, "H differs");
+        }
+        let tf = inverse_dynamics(&fast, &mut wf, &qd, Some(&qdd), true);
+        let tg = inverse_dynamics(&general, &mut wg, &qd, Some(&qdd), true);
+        for i in 0..4 {
+            assert!(
+                (tf[i] - tg[i]).abs() < 1e-12 * (1.0 + tg[i].abs()),
+                "{tf:?} vs {tg:?}"
+            );
+        }
+    }
+}
