@@ -1,44 +1,60 @@
 //! Small dense kernels on preallocated row-major buffers (Cholesky factor and solve).
 
-/// Cholesky factorisation `A = L L^T` of the symmetric positive-definite n×n matrix `a`
-/// (row-major, lower triangle read) into `l` (row-major, lower triangle written).
+/// Square-root-free Cholesky factorisation `A = L D L^T` of the symmetric positive-definite
+/// n×n matrix `a` (row-major, lower triangle read). Writes the unit-lower `L` below the
+/// diagonal of `l` (row-major) and `1 / D_jj` on its diagonal, so that solving needs no division.
 /// Returns `false` if a pivot is not positive (the matrix is not positive definite).
 pub fn cholesky(a: &[f64], l: &mut [f64], n: usize) -> bool {
     debug_assert!(a.len() >= n * n && l.len() >= n * n);
-    for i in 0..n {
-        for j in 0..=i {
+    for j in 0..n {
+        // d_j = a_jj - Σ_k L_jk² d_k, with L_jk d_k kept in the row while it is built
+        let (above, rest) = l.split_at_mut(j * n);
+        let (row_j, below) = rest.split_at_mut(n);
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            // row_j[k] holds L_jk d_k until it is scaled below
+            let ljk_dk = row_j[k];
+            let ljk = ljk_dk * above[k * n + k];
+            d -= ljk * ljk_dk;
+            row_j[k] = ljk;
+        }
+        if d <= 0.0 || d.is_nan() {
+            return false;
+        }
+        row_j[j] = 1.0 / d;
+        // the rows below get L_ij d_j = a_ij - Σ_k L_ik d_k L_jk, to be scaled when they are reached
+        let row_j: &[f64] = row_j;
+        for i in j + 1..n {
+            let row_i = &mut below[(i - j - 1) * n..(i - j) * n];
             let mut s = a[i * n + j];
             for k in 0..j {
-                s -= l[i * n + k] * l[j * n + k];
+                s -= row_i[k] * row_j[k];
             }
-            if i == j {
-                if s <= 0.0 || s.is_nan() {
-                    return false;
-                }
-                l[i * n + i] = s.sqrt();
-            } else {
-                l[i * n + j] = s / l[j * n + j];
-            }
+            row_i[j] = s;
         }
     }
     true
 }
 
-/// Solves `L L^T x = b` in place (`b` becomes `x`) with the factor from [`cholesky`].
+/// Solves `L D L^T x = b` in place (`b` becomes `x`) with the factor from [`cholesky`].
 pub fn cholesky_solve(l: &[f64], b: &mut [f64], n: usize) {
+    // L y = b (unit diagonal)
     for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i * n + k] * b[k];
-        }
-        b[i] = s / l[i * n + i];
+        let row = &l[i * n..i * n + i];
+        let s: f64 = row.iter().zip(&b[..i]).map(|(a, x)| a * x).sum();
+        b[i] -= s;
     }
+    // D z = y
+    for i in 0..n {
+        b[i] *= l[i * n + i];
+    }
+    // L^T x = z
     for i in (0..n).rev() {
         let mut s = b[i];
         for k in i + 1..n {
             s -= l[k * n + i] * b[k];
         }
-        b[i] = s / l[i * n + i];
+        b[i] = s;
     }
 }
 
