@@ -330,6 +330,7 @@ fn energy_is_conserved_without_torque() {
     };
     // the energy exchanged in the swing is about (m1 lc1 + m2 l1) g * 0.5 m ~ 2.7 J
     let (d1, d2) = (drift(1e-3, &mut ws), drift(5e-4, &mut ws));
+    eprintln!("energy drift over 5 s: {d1:.3e} J at dt = 1 ms, {d2:.3e} J at 0.5 ms");
     assert!(d1 < 1e-6, "energy drift {d1:.3e} J at dt = 1 ms");
     // and what drift there is is the integrator's: it falls with dt like dt^4
     assert!(
@@ -392,6 +393,7 @@ fn rk4_error_falls_sixteen_fold_when_dt_halves() {
     // (dt = 2 ms is beyond RK4's stability limit for the light last link under its damping c_4)
     let (e4, e2, e1) = (err(1e-3), err(5e-4), err(2.5e-4));
     let (r1, r2) = (e4 / e2, e2 / e1);
+    eprintln!("RK4 errors {e4:.3e} {e2:.3e} {e1:.3e}, ratios {r1:.2} {r2:.2}");
     assert!(
         (12.0..20.0).contains(&r1) && (12.0..20.0).contains(&r2),
         "ratios {r1:.2} {r2:.2} (errors {e4:.2e} {e2:.2e} {e1:.2e})"
