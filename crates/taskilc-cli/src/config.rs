@@ -2,12 +2,13 @@
 //! strictly and checked field by field, so that every mistake gets one line naming the file,
 //! the field and the value.
 
+use nalgebra::Vector2;
 use serde::Deserialize;
 use std::path::Path;
 use std::sync::Arc;
 use taskilc::{
-    DType, Damping, Experiment, JointVector, Lissajous, PiType, Robot, TaskGains, TimedPath,
-    Timing, kinematics,
+    DType, Damping, DesiredMotion, Experiment, JointVector, Lissajous, PiType, Polyline, Robot,
+    TaskGains, TimedPath, Timing, kinematics,
 };
 
 /// The built-in default experiment: exactly `experiments/lissajous.toml`.
@@ -32,6 +33,8 @@ struct ExperimentFile {
     control: ControlSpec,
     learning: LearningSpec,
     simulation: SimulationSpec,
+    #[serde(default)]
+    provenance: ProvenanceSpec,
 }
 
 #[derive(Debug, Deserialize)]
@@ -53,10 +56,28 @@ struct InitialSpec {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct MotionSpec {
-    duration_s: f64,
+    duration_s: Option<f64>,
     hold_s: f64,
     timing: String,
     lissajous: Option<LissajousSpec>,
+    polyline: Option<PolylineSpec>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PolylineSpec {
+    vertices_m: Vec<[f64; 2]>,
+    edge_time_s: f64,
+    dwell_s: f64,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ProvenanceSpec {
+    #[serde(default)]
+    derived: Vec<String>,
+    #[serde(default)]
+    reconstructed: Vec<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -104,6 +125,34 @@ pub struct Loaded {
     pub description: String,
     /// Conditions that do not stop a run but a user should know of.
     pub warnings: Vec<String>,
+    /// Every parameter of the file, flattened, with where its value comes from.
+    pub parameters: Vec<Parameter>,
+}
+
+/// One parameter of an experiment file, for reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parameter {
+    /// Dotted path, e.g. `control.zeta1`.
+    pub path: String,
+    /// The value as written (TOML syntax).
+    pub value: String,
+    /// `"derived"`, `"reconstructed"`, or `""` (as given).
+    pub origin: &'static str,
+}
+
+/// Flattens a TOML table into dotted paths and values, skipping metadata tables.
+fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<(String, String)>) {
+    for (key, value) in table {
+        let path = if prefix.is_empty() {
+            key.clone()
+        } else {
+            format!("{prefix}.{key}")
+        };
+        match value {
+            toml::Value::Table(t) => flatten(&path, t, out),
+            v => out.push((path, v.to_string())),
+        }
+    }
 }
 
 /// Reads and checks an experiment file, or the built-in default when `path` is `None`.
@@ -127,7 +176,48 @@ pub fn load(path: Option<&Path>) -> Result<Loaded, InputError> {
 /// Parses and checks experiment text; `source` names it in messages.
 pub fn parse(text: &str, source: &str) -> Result<Loaded, InputError> {
     let file: ExperimentFile = deserialize(text, source)?;
-    build(file, source)
+    // the same text as a plain table, for the parameter list and the provenance check
+    let table: toml::Table = toml::from_str(text)
+        .map_err(|e| InputError(format!("{source}: {}", describe_toml(&e, text, None))))?;
+    let mut flat = Vec::new();
+    flatten("", &table, &mut flat);
+    flat.retain(|(p, _)| !p.starts_with("provenance.") && p != "name" && p != "description");
+    let prov = &file.provenance;
+    for (list, field) in [
+        (&prov.derived, "provenance.derived"),
+        (&prov.reconstructed, "provenance.reconstructed"),
+    ] {
+        for (i, p) in list.iter().enumerate() {
+            if !flat.iter().any(|(q, _)| q == p) {
+                return Err(bad(
+                    source,
+                    &format!("{field}[{i}]"),
+                    format!("{p:?}"),
+                    "names no parameter of this file",
+                ));
+            }
+        }
+    }
+    let parameters = flat
+        .into_iter()
+        .map(|(path, value)| {
+            let origin = if prov.reconstructed.contains(&path) {
+                "reconstructed"
+            } else if prov.derived.contains(&path) {
+                "derived"
+            } else {
+                ""
+            };
+            Parameter {
+                path,
+                value,
+                origin,
+            }
+        })
+        .collect();
+    let mut loaded = build(file, source)?;
+    loaded.parameters = parameters;
+    Ok(loaded)
 }
 
 fn deserialize(text: &str, source: &str) -> Result<ExperimentFile, InputError> {
@@ -284,7 +374,6 @@ fn build(f: ExperimentFile, source: &str) -> Result<Loaded, InputError> {
 
     // motion
     let m = &f.motion;
-    let duration = positive(source, "motion.duration_s", m.duration_s)?;
     if !(m.hold_s >= 0.0 && m.hold_s.is_finite()) {
         return Err(bad(
             source,
@@ -305,29 +394,91 @@ fn build(f: ExperimentFile, source: &str) -> Result<Loaded, InputError> {
             ));
         }
     };
-    let Some(l) = &m.lissajous else {
-        return Err(InputError(format!(
-            "{source}: motion: missing the path table [motion.lissajous]"
-        )));
-    };
-    for (field, v) in [
-        ("motion.lissajous.center_m", &l.center_m),
-        ("motion.lissajous.amplitude_m", &l.amplitude_m),
-        ("motion.lissajous.harmonics", &l.harmonics),
-    ] {
-        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-            return Err(bad(source, field, x, "must be finite"));
+    let (motion, path_field): (Arc<dyn DesiredMotion>, &str) = match (&m.lissajous, &m.polyline) {
+        (Some(l), None) => {
+            let Some(duration) = m.duration_s else {
+                return Err(InputError(format!(
+                    "{source}: motion: missing field `duration_s` (the time T of the Lissajous figure)"
+                )));
+            };
+            let duration = positive(source, "motion.duration_s", duration)?;
+            for (field, v) in [
+                ("motion.lissajous.center_m", &l.center_m),
+                ("motion.lissajous.amplitude_m", &l.amplitude_m),
+                ("motion.lissajous.harmonics", &l.harmonics),
+            ] {
+                if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+                    return Err(bad(source, field, x, "must be finite"));
+                }
+            }
+            let motion = TimedPath {
+                path: Lissajous {
+                    center: l.center_m.into(),
+                    amplitude: l.amplitude_m.into(),
+                    harmonics: l.harmonics.into(),
+                },
+                timing,
+                duration,
+            };
+            (Arc::new(motion), "motion.lissajous")
         }
-    }
-    let motion = Arc::new(TimedPath {
-        path: Lissajous {
-            center: l.center_m.into(),
-            amplitude: l.amplitude_m.into(),
-            harmonics: l.harmonics.into(),
-        },
-        timing,
-        duration,
-    });
+        (None, Some(p)) => {
+            if let Some(d) = m.duration_s {
+                return Err(bad(
+                    source,
+                    "motion.duration_s",
+                    d,
+                    "is not used by a polyline, whose duration is edges x (edge_time_s + dwell_s); remove it",
+                ));
+            }
+            if p.vertices_m.len() < 2 {
+                return Err(bad(
+                    source,
+                    "motion.polyline.vertices_m",
+                    format!("{:?}", p.vertices_m),
+                    "needs at least two vertices",
+                ));
+            }
+            for (i, v) in p.vertices_m.iter().enumerate() {
+                if !(v[0].is_finite() && v[1].is_finite()) {
+                    return Err(bad(
+                        source,
+                        &format!("motion.polyline.vertices_m[{i}]"),
+                        format!("{v:?}"),
+                        "must be finite",
+                    ));
+                }
+            }
+            positive(source, "motion.polyline.edge_time_s", p.edge_time_s)?;
+            if !(p.dwell_s >= 0.0 && p.dwell_s.is_finite()) {
+                return Err(bad(
+                    source,
+                    "motion.polyline.dwell_s",
+                    p.dwell_s,
+                    "must be zero or positive",
+                ));
+            }
+            let vertices = p
+                .vertices_m
+                .iter()
+                .map(|v| Vector2::new(v[0], v[1]))
+                .collect();
+            let motion = Polyline::new(vertices, p.edge_time_s, p.dwell_s, timing)
+                .map_err(|e| InputError(format!("{source}: motion.polyline: {e}")))?;
+            (Arc::new(motion), "motion.polyline")
+        }
+        (None, None) => {
+            return Err(InputError(format!(
+                "{source}: motion: missing the path, a [motion.lissajous] or [motion.polyline] table"
+            )));
+        }
+        (Some(_), Some(_)) => {
+            return Err(InputError(format!(
+                "{source}: motion: both [motion.lissajous] and [motion.polyline] given; keep one"
+            )));
+        }
+    };
+    let duration = motion.duration();
 
     // feedback gains
     let c = &f.control;
@@ -446,18 +597,38 @@ fn build(f: ExperimentFile, source: &str) -> Result<Loaded, InputError> {
         .validate()
         .map_err(|e| InputError(format!("{source}: {e}")))?;
 
-    // reachability: every desired point within the arm's reach from the base
-    let reach = experiment.robot.reach();
-    let samples = 2000;
+    // reachability: a planar chain reaches the annulus r_in <= |x| <= r_out around its base
+    let r_out: f64 = r.lengths_m.iter().sum();
+    let longest = r.lengths_m.iter().fold(0.0_f64, |a, &b| a.max(b));
+    let r_in = (2.0 * longest - r_out).max(0.0);
+    let out_of_reach = |p: Vector2<f64>| p.norm() > r_out || p.norm() < r_in;
+    let why = |p: Vector2<f64>| {
+        format!(
+            "({:.4}, {:.4}) m is {:.4} m from the base, outside the arm's reach of {r_in:.4} to {r_out:.4} m",
+            p.x,
+            p.y,
+            p.norm()
+        )
+    };
+    if let Some(p) = &f.motion.polyline {
+        for (i, v) in p.vertices_m.iter().enumerate() {
+            let v = Vector2::new(v[0], v[1]);
+            if out_of_reach(v) {
+                return Err(InputError(format!(
+                    "{source}: motion.polyline.vertices_m[{i}] = {}",
+                    why(v)
+                )));
+            }
+        }
+    }
+    let samples = 4000;
     for i in 0..=samples {
         let t = duration * i as f64 / samples as f64;
         let (xd, _) = experiment.motion.desired(t);
-        if xd.norm() > reach {
+        if out_of_reach(xd) {
             return Err(InputError(format!(
-                "{source}: motion.lissajous: the desired point ({:.4}, {:.4}) m at t = {t:.3} s is {:.4} m from the base, beyond the arm's reach of {reach:.4} m",
-                xd.x,
-                xd.y,
-                xd.norm()
+                "{source}: {path_field}: the desired point at t = {t:.3} s, {}",
+                why(xd)
             )));
         }
     }
@@ -486,5 +657,6 @@ fn build(f: ExperimentFile, source: &str) -> Result<Loaded, InputError> {
         source: source.to_string(),
         description: f.description,
         warnings,
+        parameters: Vec::new(),
     })
 }

@@ -7,13 +7,15 @@
 mod config;
 mod output;
 mod plot;
+mod report;
+mod run;
+mod svgtext;
 
 use clap::{Parser, Subcommand};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Instant;
-use taskilc::{JointVector, TrialMetrics, Workspace, dynamics, kinematics};
+use taskilc::{JointVector, Workspace, dynamics, kinematics};
 
 #[derive(Parser)]
 #[command(
@@ -42,6 +44,15 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run every experiment of the paper and write its figures and an HTML report.
+    Paper {
+        /// Output folder (default: out/paper).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Do not show progress bars.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Print, as JSON, the robot, the gains and the dynamics at q(0) or at a given state.
     Inspect {
         /// Experiment file (TOML); the built-in Lissajous experiment if omitted.
@@ -63,6 +74,7 @@ fn main() -> ExitCode {
             out,
             quiet,
         } => run(experiment.as_deref(), out.as_deref(), quiet),
+        Command::Paper { out, quiet } => report::paper(out.as_deref(), quiet),
         Command::Inspect { experiment, q, qd } => inspect(experiment.as_deref(), q, qd),
     };
     match result {
@@ -74,114 +86,20 @@ fn main() -> ExitCode {
     }
 }
 
-fn metrics_json(m: &TrialMetrics) -> serde_json::Value {
-    json!({
-        "trial": m.trial,
-        "rms_error_m": m.rms_error_m,
-        "max_error_m": m.max_error_m,
-        "final_error_m": m.final_error_m,
-        "rms_velocity_error_mps": m.rms_velocity_error_mps,
-        "max_joint_speed_after_T_radps": m.max_joint_speed_after_t_radps,
-    })
-}
-
 fn run(path: Option<&Path>, out: Option<&Path>, quiet: bool) -> Result<(), String> {
     let loaded = config::load(path).map_err(|e| e.0)?;
     for w in &loaded.warnings {
         eprintln!("warning: {}: {w}", loaded.source);
     }
-    let exp = &loaded.experiment;
     let out_dir = out
         .map(Path::to_path_buf)
-        .unwrap_or_else(|| Path::new("out").join(&exp.name));
-
-    // simulate and learn, files excluded from the timing
-    let progress = if quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        indicatif::ProgressBar::new(exp.trials as u64)
-    };
-    progress.set_style(
-        indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] trial {pos}/{len} {msg}")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
-    progress.set_prefix(exp.name.clone());
-    let started = Instant::now();
-    let records = exp
-        .run(|_, m| {
-            progress.set_message(format!("rms {:.3e} m", m.rms_error_m));
-            progress.inc(1);
-        })
-        .map_err(|e| {
-            let hint = match e {
-                taskilc::RunError::Simulation(_) => {
-                    " (the closed loop is unstable: try a smaller simulation.dt_s or gentler gains)"
-                }
-                _ => "",
-            };
-            format!("{}: {e}{hint}", loaded.source)
-        })?;
-    let simulate_s = started.elapsed().as_secs_f64();
-    progress.finish_and_clear();
-
-    let t_end = exp.motion.duration();
-    let metrics: Vec<TrialMetrics> = records.iter().map(|r| r.metrics(t_end)).collect();
-    println!(
-        "{}: {} trials, {:.3} s simulated compute",
-        exp.name,
-        metrics.len(),
-        simulate_s
-    );
-    println!("trial   rms error (m)   max error (m)   final error (m)");
-    for m in &metrics {
-        println!(
-            "{:5}   {:13.6e}   {:13.6e}   {:15.6e}",
-            m.trial, m.rms_error_m, m.max_error_m, m.final_error_m
-        );
-    }
-
+        .unwrap_or_else(|| Path::new("out").join(&loaded.experiment.name));
+    let outcome = run::simulate(&loaded, quiet)?;
+    run::print_table(&loaded, &outcome);
     // write everything into a staging folder, then move it into place
     let staged = output::StagedDir::new(&out_dir, "summary.json")?;
-    for rec in &records {
-        output::write_trial_csv(&staged.file(&format!("trial-{:02}.csv", rec.trial)), rec)?;
-    }
-    let fig = plot::PathFigure {
-        title: format!("{}: endpoint paths (Fig. 3)", exp.name),
-        robot: &exp.robot,
-        records: &records,
-        shown: plot::fig3_trials(records.len()),
-    };
-    plot::write_path_png(&staged.file("fig03-paths.png"), &fig)?;
-    let summary = json!({
-        "experiment": exp.name,
-        "description": loaded.description,
-        "source": loaded.source,
-        "robot": { "name": exp.robot.name, "dof": exp.robot.dof() },
-        "parameters": {
-            "q0_deg": exp.q0.iter().map(|q| q.to_degrees()).collect::<Vec<_>>(),
-            "duration_s": exp.motion.duration(),
-            "hold_s": exp.hold,
-            "k_npm": exp.gains.k,
-            "zeta0": exp.gains.zeta0,
-            "zeta1": exp.gains.zeta1,
-            "damping_nms": exp.damping_values().to_vec(),
-            "learning_law": exp.learning.name(),
-            "phi": exp.learning.phi(),
-            "trials": exp.trials,
-            "dt_s": exp.dt,
-            "samples_per_trial": exp.samples(),
-        },
-        "condition": {
-            "phi": exp.learning.phi(),
-            "phi_bound": exp.gains.phi_bound(),
-            "holds": exp.condition_holds(),
-        },
-        "warnings": loaded.warnings,
-        "trials": metrics.iter().map(metrics_json).collect::<Vec<_>>(),
-        "timing": { "simulate_s": simulate_s },
-    });
-    output::write_json(&staged.file("summary.json"), &summary)?;
+    run::write_data(staged.path(), &loaded, &outcome)?;
+    run::write_figures(staged.path(), &loaded, &outcome)?;
     let dir = staged.commit()?;
     println!("wrote {}", dir.display());
     Ok(())

@@ -51,9 +51,9 @@ impl StagedDir {
         })
     }
 
-    /// Path of a file inside the folder being written.
-    pub fn file(&self, name: &str) -> PathBuf {
-        self.staging.join(name)
+    /// The folder being written.
+    pub fn path(&self) -> &Path {
+        &self.staging
     }
 
     /// Moves the finished folder into place, replacing an earlier output.

@@ -1,6 +1,8 @@
-//! Figures: drawn with plotters and an embedded font (no system font needed), so that the same
-//! input gives the same image on any machine.
+//! Figures, each written as PNG and SVG: drawn with plotters and an embedded font (no system
+//! font needed; SVG text is drawn as glyph outlines), so that the same input gives the same
+//! files on any machine.
 
+use crate::svgtext;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -9,28 +11,66 @@ use taskilc::{Robot, TrialRecord, Workspace, kinematics};
 
 static FONT: Once = Once::new();
 const FONT_NAME: &str = "sans-serif";
+const FONT_DATA: &[u8] = epaint_default_fonts::UBUNTU_LIGHT;
+
+/// Result of drawing.
+pub type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
 /// Registers the embedded font once per process.
 fn ensure_font() {
     FONT.call_once(|| {
         // Ubuntu Light, embedded by the epaint_default_fonts crate
-        let _ = plotters::style::register_font(
-            FONT_NAME,
-            FontStyle::Normal,
-            epaint_default_fonts::UBUNTU_LIGHT,
-        );
+        let _ = plotters::style::register_font(FONT_NAME, FontStyle::Normal, FONT_DATA);
     });
 }
 
-/// The colour of trial `i` among `n` drawn trials.
+/// Something that can draw itself on any plotters backend.
+pub trait Figure {
+    /// Pixel size (width, height).
+    fn size(&self) -> (u32, u32) {
+        (1000, 800)
+    }
+    /// Draws the whole figure.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static;
+}
+
+/// Writes `<stem>.png` and `<stem>.svg` in `dir`.
+pub fn write_figure(fig: &impl Figure, dir: &Path, stem: &str) -> Result<(), String> {
+    ensure_font();
+    let png = dir.join(format!("{stem}.png"));
+    {
+        let root = BitMapBackend::new(&png, fig.size()).into_drawing_area();
+        fig.draw(&root)
+            .and_then(|_| root.present().map_err(|e| e.into()))
+            .map_err(|e| format!("{}: cannot draw: {e}", png.display()))?;
+    }
+    let svg = dir.join(format!("{stem}.svg"));
+    let mut buf = String::new();
+    let texts = svgtext::Texts::default();
+    {
+        let backend = svgtext::OutlinedSvg::new(&mut buf, fig.size(), FONT_DATA, texts.clone());
+        let root = backend.into_drawing_area();
+        fig.draw(&root)
+            .and_then(|_| root.present().map_err(|e| e.into()))
+            .map_err(|e| format!("{}: cannot draw: {e}", svg.display()))?;
+    }
+    std::fs::write(&svg, svgtext::finish(&buf, &texts))
+        .map_err(|e| format!("{}: cannot write: {e}", svg.display()))
+}
+
+/// The colour of the i-th trial drawn.
 fn trial_color(i: usize) -> RGBColor {
-    const C: [RGBColor; 6] = [
+    const C: [RGBColor; 8] = [
         RGBColor(214, 39, 40),
         RGBColor(31, 119, 180),
         RGBColor(44, 160, 44),
         RGBColor(148, 103, 189),
         RGBColor(255, 127, 14),
         RGBColor(23, 190, 207),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
     ];
     C[i % C.len()]
 }
@@ -46,21 +86,8 @@ pub fn arm_points(robot: &Robot, q: &[f64]) -> Vec<(f64, f64)> {
     pts
 }
 
-/// What Fig. 3 (and Fig. 8) show: the desired path, endpoint paths of some trials, the arm at
-/// its initial and final posture.
-pub struct PathFigure<'a> {
-    /// Title line.
-    pub title: String,
-    /// The robot, to draw the arm.
-    pub robot: &'a Robot,
-    /// All trials of the run; `shown` picks which paths to draw.
-    pub records: &'a [TrialRecord],
-    /// Trial numbers (from 1) whose endpoint paths are drawn.
-    pub shown: Vec<usize>,
-}
-
-/// Trials 1, 3 and the last (those that exist), as in Fig. 3.
-pub fn fig3_trials(n: usize) -> Vec<usize> {
+/// Trials 1, 3 and the last (those that exist), as in the paper's figures.
+pub fn paper_trials(n: usize) -> Vec<usize> {
     let mut v: Vec<usize> = [1, 3, n]
         .into_iter()
         .filter(|&t| t >= 1 && t <= n)
@@ -69,103 +96,432 @@ pub fn fig3_trials(n: usize) -> Vec<usize> {
     v
 }
 
-/// Writes the figure as a PNG.
-pub fn write_path_png(path: &Path, fig: &PathFigure) -> Result<(), String> {
-    ensure_font();
-    let root = BitMapBackend::new(path, (900, 900)).into_drawing_area();
-    draw_paths(&root, fig).map_err(|e| format!("{}: cannot draw: {e}", path.display()))?;
-    root.present()
-        .map_err(|e| format!("{}: cannot write: {e}", path.display()))
+fn bounds(points: impl Iterator<Item = (f64, f64)>) -> (f64, f64, f64, f64) {
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for (x, y) in points {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    (x0, x1, y0, y1)
 }
 
-fn draw_paths<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    fig: &PathFigure,
-) -> Result<(), Box<dyn std::error::Error + 'static>>
-where
-    DB::ErrorType: 'static,
-{
-    root.fill(&WHITE)?;
-    let first = &fig.records[0];
-    let last = fig.records.last().expect("at least one trial");
-    let arm0 = arm_points(fig.robot, first.q_at(0));
-    let arm1 = arm_points(fig.robot, last.q_at(last.len() - 1));
-    // a square window around everything drawn, so that the arm keeps its shape
-    let mut pts: Vec<(f64, f64)> = arm0.iter().chain(&arm1).copied().collect();
-    pts.extend(first.xd.iter().map(|p| (p.x, p.y)));
-    for &t in &fig.shown {
-        pts.extend(fig.records[t - 1].x.iter().map(|p| (p.x, p.y)));
+fn legend_line(color: RGBColor, width: u32) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(width))
+}
+
+/// Figs. 3, 8, 9, 10: the desired path, endpoint paths of some trials, the arm at its initial
+/// and final posture, on equal axes.
+pub struct PathFigure<'a> {
+    /// Title line.
+    pub title: String,
+    /// The robot, to draw the arm.
+    pub robot: &'a Robot,
+    /// All trials of the run.
+    pub records: &'a [TrialRecord],
+    /// Trial numbers (from 1) whose endpoint paths are drawn.
+    pub shown: Vec<usize>,
+    /// Draw the arm.
+    pub arm: bool,
+}
+
+impl Figure for PathFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (900, 900)
     }
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for (x, y) in &pts {
-        x0 = x0.min(*x);
-        x1 = x1.max(*x);
-        y0 = y0.min(*y);
-        y1 = y1.max(*y);
-    }
-    let span = (x1 - x0).max(y1 - y0) * 1.08 + 1e-3;
-    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-    let mut chart = ChartBuilder::on(root)
-        .caption(&fig.title, (FONT_NAME, 24))
-        .margin(20)
-        .x_label_area_size(50)
-        .y_label_area_size(65)
-        .build_cartesian_2d(
-            cx - span / 2.0..cx + span / 2.0,
-            cy - span / 2.0..cy + span / 2.0,
-        )?;
-    chart
-        .configure_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .label_style((FONT_NAME, 16))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()?;
-    // the arm at its initial and final posture
-    for (pts, color, label) in [
-        (&arm0, RGBColor(150, 150, 150), "arm at q(0)"),
-        (
-            &arm1,
-            RGBColor(40, 40, 40),
-            "arm at the end of the last trial",
-        ),
-    ] {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE)?;
+        let first = &self.records[0];
+        let last = self.records.last().expect("at least one trial");
+        let (arm0, arm1) = if self.arm {
+            (
+                arm_points(self.robot, first.q_at(0)),
+                arm_points(self.robot, last.q_at(last.len() - 1)),
+            )
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        let mut pts: Vec<(f64, f64)> = arm0.iter().chain(&arm1).copied().collect();
+        pts.extend(first.xd.iter().map(|p| (p.x, p.y)));
+        for &t in &self.shown {
+            pts.extend(self.records[t - 1].x.iter().map(|p| (p.x, p.y)));
+        }
+        let (x0, x1, y0, y1) = bounds(pts.into_iter());
+        let span = (x1 - x0).max(y1 - y0) * 1.1 + 1e-3;
+        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, (FONT_NAME, 24))
+            .margin(20)
+            .x_label_area_size(50)
+            .y_label_area_size(70)
+            .build_cartesian_2d(
+                cx - span / 2.0..cx + span / 2.0,
+                cy - span / 2.0..cy + span / 2.0,
+            )?;
         chart
-            .draw_series(LineSeries::new(pts.clone(), color.stroke_width(4)))?
-            .label(label)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(4))
-            });
-        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, color.filled())))?;
-    }
-    for (i, &t) in fig.shown.iter().enumerate() {
-        let color = trial_color(i);
+            .configure_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .label_style((FONT_NAME, 16))
+            .axis_desc_style((FONT_NAME, 18))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()?;
+        if self.arm {
+            for (pts, color, label) in [
+                (&arm0, RGBColor(150, 150, 150), "arm at q(0)"),
+                (
+                    &arm1,
+                    RGBColor(40, 40, 40),
+                    "arm at the end of the last trial",
+                ),
+            ] {
+                chart
+                    .draw_series(LineSeries::new(pts.clone(), color.stroke_width(4)))?
+                    .label(label)
+                    .legend(legend_line(color, 4));
+                chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, color.filled())))?;
+            }
+        }
+        for (i, &t) in self.shown.iter().enumerate() {
+            let color = trial_color(i);
+            chart
+                .draw_series(LineSeries::new(
+                    self.records[t - 1].x.iter().map(|p| (p.x, p.y)),
+                    color.stroke_width(2),
+                ))?
+                .label(format!("trial {t}"))
+                .legend(legend_line(color, 2));
+        }
         chart
-            .draw_series(LineSeries::new(
-                fig.records[t - 1].x.iter().map(|p| (p.x, p.y)),
-                color.stroke_width(2),
+            .draw_series(DashedLineSeries::new(
+                first.xd.iter().map(|p| (p.x, p.y)),
+                8,
+                5,
+                BLACK.stroke_width(2),
             ))?
-            .label(format!("trial {t}"))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
-            });
+            .label("desired x_d")
+            .legend(legend_line(BLACK, 2));
+        chart
+            .configure_series_labels()
+            .label_font((FONT_NAME, 16))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::LowerRight)
+            .draw()?;
+        Ok(())
     }
-    // desired path, on top
-    chart
-        .draw_series(DashedLineSeries::new(
-            first.xd.iter().map(|p| (p.x, p.y)),
-            8,
-            5,
-            BLACK.stroke_width(2),
-        ))?
-        .label("desired x_d")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .label_font((FONT_NAME, 16))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()?;
-    Ok(())
+}
+
+/// Fig. 4: the endpoint path of each shown trial in its own panel, against the desired path.
+pub struct PathPanels<'a> {
+    /// Title line.
+    pub title: String,
+    /// All trials.
+    pub records: &'a [TrialRecord],
+    /// Trials shown, one panel each.
+    pub shown: Vec<usize>,
+}
+
+impl Figure for PathPanels<'_> {
+    fn size(&self) -> (u32, u32) {
+        (420 * self.shown.len() as u32 + 40, 520)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE)?;
+        let root = root.titled(&self.title, (FONT_NAME, 24))?;
+        let panels = root.split_evenly((1, self.shown.len()));
+        let first = &self.records[0];
+        let mut pts: Vec<(f64, f64)> = first.xd.iter().map(|p| (p.x, p.y)).collect();
+        for &t in &self.shown {
+            pts.extend(self.records[t - 1].x.iter().map(|p| (p.x, p.y)));
+        }
+        let (x0, x1, y0, y1) = bounds(pts.into_iter());
+        let span = (x1 - x0).max(y1 - y0) * 1.1 + 1e-3;
+        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        for (i, (panel, &t)) in panels.iter().zip(&self.shown).enumerate() {
+            let mut chart = ChartBuilder::on(panel)
+                .caption(format!("trial {t}"), (FONT_NAME, 20))
+                .margin(12)
+                .x_label_area_size(45)
+                .y_label_area_size(60)
+                .build_cartesian_2d(
+                    cx - span / 2.0..cx + span / 2.0,
+                    cy - span / 2.0..cy + span / 2.0,
+                )?;
+            chart
+                .configure_mesh()
+                .x_desc("x (m)")
+                .y_desc("y (m)")
+                .x_labels(5)
+                .y_labels(5)
+                .label_style((FONT_NAME, 14))
+                .axis_desc_style((FONT_NAME, 16))
+                .light_line_style(RGBColor(235, 235, 235))
+                .draw()?;
+            let color = trial_color(i);
+            chart
+                .draw_series(LineSeries::new(
+                    self.records[t - 1].x.iter().map(|p| (p.x, p.y)),
+                    color.stroke_width(2),
+                ))?
+                .label(format!("trial {t}"))
+                .legend(legend_line(color, 2));
+            chart
+                .draw_series(DashedLineSeries::new(
+                    first.xd.iter().map(|p| (p.x, p.y)),
+                    8,
+                    5,
+                    BLACK.stroke_width(1),
+                ))?
+                .label("desired")
+                .legend(legend_line(BLACK, 1));
+            chart
+                .configure_series_labels()
+                .label_font((FONT_NAME, 14))
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::LowerRight)
+                .draw()?;
+        }
+        Ok(())
+    }
+}
+
+/// A signal of a trial at sample k.
+pub type Signal<'a> = Box<dyn Fn(&TrialRecord, usize) -> f64 + 'a>;
+
+/// One channel of a time-response figure.
+pub struct Channel<'a> {
+    /// Axis label with unit, e.g. "x (m)".
+    pub label: String,
+    /// The signal of a trial at sample k.
+    pub value: Signal<'a>,
+    /// The desired signal, if any.
+    pub desired: Option<Signal<'a>>,
+    /// Convert for display (e.g. rad to deg).
+    pub scale: f64,
+}
+
+/// Figs. 5, 6, 7, 12: signals against time for some trials, one panel per channel, the end of
+/// the motion T marked.
+pub struct TimeFigure<'a> {
+    /// Title line.
+    pub title: String,
+    /// All trials.
+    pub records: &'a [TrialRecord],
+    /// Trials drawn.
+    pub shown: Vec<usize>,
+    /// Panels, top to bottom.
+    pub channels: Vec<Channel<'a>>,
+    /// End of the motion T (s), marked by a vertical line.
+    pub motion_end: f64,
+}
+
+impl Figure for TimeFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1000, 80 + 280 * self.channels.len() as u32)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE)?;
+        let root = root.titled(&self.title, (FONT_NAME, 24))?;
+        let panels = root.split_evenly((self.channels.len(), 1));
+        let t_end = self.records[0].t.last().copied().unwrap_or(1.0);
+        // thin the samples for drawing: at most about 1500 points per line
+        let n = self.records[0].len();
+        let stride = (n / 1500).max(1);
+        let ks: Vec<usize> = (0..n)
+            .step_by(stride)
+            .chain(std::iter::once(n - 1))
+            .collect();
+        for (panel, ch) in panels.iter().zip(&self.channels) {
+            let mut lo = f64::MAX;
+            let mut hi = f64::MIN;
+            for &t in &self.shown {
+                for &k in &ks {
+                    let v = (ch.value)(&self.records[t - 1], k) * ch.scale;
+                    lo = lo.min(v);
+                    hi = hi.max(v);
+                }
+            }
+            if let Some(d) = &ch.desired {
+                for &k in &ks {
+                    let v = d(&self.records[0], k) * ch.scale;
+                    lo = lo.min(v);
+                    hi = hi.max(v);
+                }
+            }
+            let pad = ((hi - lo) * 0.08).max(1e-9);
+            let mut chart = ChartBuilder::on(panel)
+                .margin(10)
+                .x_label_area_size(40)
+                .y_label_area_size(80)
+                .build_cartesian_2d(0.0..t_end, lo - pad..hi + pad)?;
+            chart
+                .configure_mesh()
+                .x_desc("t (s)")
+                .y_desc(ch.label.as_str())
+                .label_style((FONT_NAME, 14))
+                .axis_desc_style((FONT_NAME, 16))
+                .light_line_style(RGBColor(235, 235, 235))
+                .draw()?;
+            chart.draw_series(DashedLineSeries::new(
+                [(self.motion_end, lo - pad), (self.motion_end, hi + pad)],
+                4,
+                4,
+                RGBColor(120, 120, 120).stroke_width(1),
+            ))?;
+            for (i, &t) in self.shown.iter().enumerate() {
+                let color = trial_color(i);
+                let rec = &self.records[t - 1];
+                chart
+                    .draw_series(LineSeries::new(
+                        ks.iter()
+                            .map(|&k| (rec.t[k], (ch.value)(rec, k) * ch.scale)),
+                        color.stroke_width(2),
+                    ))?
+                    .label(format!("trial {t}"))
+                    .legend(legend_line(color, 2));
+            }
+            if let Some(d) = &ch.desired {
+                let rec = &self.records[0];
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        ks.iter().map(|&k| (rec.t[k], d(rec, k) * ch.scale)),
+                        8,
+                        5,
+                        BLACK.stroke_width(2),
+                    ))?
+                    .label("desired")
+                    .legend(legend_line(BLACK, 2));
+            }
+            chart
+                .configure_series_labels()
+                .label_font((FONT_NAME, 14))
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()?;
+        }
+        Ok(())
+    }
+}
+
+/// RMS endpoint error against trial, log scale, one line per experiment.
+pub struct ConvergenceFigure {
+    /// Title line.
+    pub title: String,
+    /// (experiment name, RMS error per trial in m).
+    pub series: Vec<(String, Vec<f64>)>,
+}
+
+impl Figure for ConvergenceFigure {
+    fn size(&self) -> (u32, u32) {
+        (1000, 650)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE)?;
+        let n = self.series.iter().map(|(_, v)| v.len()).max().unwrap_or(1);
+        let all = self.series.iter().flat_map(|(_, v)| v.iter().copied());
+        let lo = all.clone().fold(f64::MAX, f64::min).max(1e-12);
+        let hi = all.fold(f64::MIN, f64::max).max(lo * 10.0);
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, (FONT_NAME, 24))
+            .margin(20)
+            .x_label_area_size(50)
+            .y_label_area_size(90)
+            .build_cartesian_2d(0.5..n as f64 + 0.5, (lo / 2.0..hi * 2.0).log_scale())?;
+        chart
+            .configure_mesh()
+            .x_desc("trial")
+            .y_desc("RMS endpoint error (m)")
+            .x_labels(n.min(20))
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_label_formatter(&|y| format!("{y:.0e}"))
+            .label_style((FONT_NAME, 16))
+            .axis_desc_style((FONT_NAME, 18))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()?;
+        for (i, (name, rms)) in self.series.iter().enumerate() {
+            let color = trial_color(i);
+            let pts: Vec<(f64, f64)> = rms
+                .iter()
+                .enumerate()
+                .map(|(k, &e)| ((k + 1) as f64, e))
+                .collect();
+            chart
+                .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))?
+                .label(name.as_str())
+                .legend(legend_line(color, 2));
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FONT_NAME, 16))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()?;
+        Ok(())
+    }
+}
+
+/// Fig. 5: x and y against t.
+pub fn position_channels<'a>() -> Vec<Channel<'a>> {
+    vec![
+        Channel {
+            label: "x (m)".into(),
+            value: Box::new(|r, k| r.x[k].x),
+            desired: Some(Box::new(|r, k| r.xd[k].x)),
+            scale: 1.0,
+        },
+        Channel {
+            label: "y (m)".into(),
+            value: Box::new(|r, k| r.x[k].y),
+            desired: Some(Box::new(|r, k| r.xd[k].y)),
+            scale: 1.0,
+        },
+    ]
+}
+
+/// Fig. 6: x-dot and y-dot against t.
+pub fn velocity_channels<'a>() -> Vec<Channel<'a>> {
+    vec![
+        Channel {
+            label: "x-dot (m/s)".into(),
+            value: Box::new(|r, k| r.xdot[k].x),
+            desired: Some(Box::new(|r, k| r.xd_dot[k].x)),
+            scale: 1.0,
+        },
+        Channel {
+            label: "y-dot (m/s)".into(),
+            value: Box::new(|r, k| r.xdot[k].y),
+            desired: Some(Box::new(|r, k| r.xd_dot[k].y)),
+            scale: 1.0,
+        },
+    ]
+}
+
+/// Fig. 7: joint angles against t, in degrees.
+pub fn joint_channels<'a>(dof: usize) -> Vec<Channel<'a>> {
+    (0..dof)
+        .map(|i| Channel {
+            label: format!("q{} (deg)", i + 1),
+            value: Box::new(move |r: &TrialRecord, k| r.q_at(k)[i]),
+            desired: None,
+            scale: 180.0 / std::f64::consts::PI,
+        })
+        .collect()
 }

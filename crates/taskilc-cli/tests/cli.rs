@@ -79,10 +79,24 @@ fn run_of_the_default_writes_summary_csvs_and_figure() {
         let summary_fe = trials[trial - 1]["final_error_m"].as_f64().unwrap();
         assert!((fe - summary_fe).abs() < 1e-12 * (1.0 + summary_fe));
     }
-    // the figure is a real PNG of some size
-    let png = std::fs::read(out.join("fig03-paths.png")).unwrap();
-    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
-    assert!(png.len() > 20_000, "PNG only {} bytes", png.len());
+    // the figures are real PNGs and SVGs of some size
+    for stem in [
+        "paths",
+        "path-panels",
+        "position",
+        "velocity",
+        "joints",
+        "convergence",
+    ] {
+        let png = std::fs::read(out.join(format!("{stem}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+        assert!(png.len() > 20_000, "{stem}.png only {} bytes", png.len());
+        let svg = std::fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
+            "{stem}.svg"
+        );
+    }
     // nothing else left beside the output
     let siblings: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
     assert_eq!(siblings.len(), 1);
@@ -318,6 +332,57 @@ fn unreachable_path_is_refused() {
 }
 
 #[test]
+fn polyline_with_one_vertex_is_refused() {
+    let tri = include_str!("../../../experiments/triangle.toml");
+    let text = tri.replace(
+        "vertices_m = [[0.10, 0.40], [0.00, 0.573], [-0.10, 0.40], [0.10, 0.40]]",
+        "vertices_m = [[0.10, 0.40]]",
+    );
+    assert_ne!(text, tri);
+    refused(
+        "one-vertex",
+        &text,
+        &["motion.polyline.vertices_m", "at least two"],
+    );
+}
+
+#[test]
+fn negative_dwell_is_refused() {
+    let tri = include_str!("../../../experiments/triangle.toml");
+    let text = tri.replace("dwell_s = 0.5", "dwell_s = -0.5");
+    assert_ne!(text, tri);
+    refused(
+        "negative-dwell",
+        &text,
+        &["motion.polyline.dwell_s", "-0.5"],
+    );
+}
+
+#[test]
+fn vertex_out_of_reach_is_refused_before_simulating() {
+    let tri = include_str!("../../../experiments/triangle.toml");
+    let text = tri.replace("[0.00, 0.573]", "[0.00, 0.80]");
+    assert_ne!(text, tri);
+    refused(
+        "far-vertex",
+        &text,
+        &["motion.polyline.vertices_m[1]", "reach"],
+    );
+}
+
+#[test]
+fn provenance_naming_no_parameter_is_refused() {
+    refused(
+        "bad-provenance",
+        &edit(
+            "reconstructed = [\"control.zeta1\"",
+            "reconstructed = [\"control.zeta9\"",
+        ),
+        &["provenance.reconstructed[0]", "control.zeta9"],
+    );
+}
+
+#[test]
 fn malformed_toml_is_refused() {
     refused("malformed", &edit("[control]", "[control"), &["line"]);
 }
@@ -384,4 +449,39 @@ fn refuses_to_overwrite_a_folder_that_is_not_its_own() {
     let o = taskilc(&["run", "--quiet", "--out", "precious"], dir.path());
     assert_eq!(o.status.code(), Some(2));
     assert!(dir.path().join("precious/thesis.tex").is_file());
+}
+
+#[test]
+fn experiment_files_agree_with_the_library_presets() {
+    // the same numbers reach the simulator from experiments/*.toml and from taskilc::paper
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments");
+    for exp in [
+        taskilc::paper::lissajous(),
+        taskilc::paper::lissajous_posture2(),
+        taskilc::paper::triangle(),
+        taskilc::paper::triangle_pi(),
+    ] {
+        let file = root.join(format!("{}.toml", exp.name));
+        let o = taskilc(
+            &["run", file.to_str().unwrap(), "--quiet", "--out", &exp.name],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let s = json(&dir.path().join(&exp.name).join("summary.json"));
+        let t = exp.motion.duration();
+        let lib: Vec<f64> = exp
+            .run(|_, _| {})
+            .unwrap()
+            .iter()
+            .map(|r| r.metrics(t).rms_error_m)
+            .collect();
+        let cli: Vec<f64> = s["trials"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| t["rms_error_m"].as_f64().unwrap())
+            .collect();
+        assert_eq!(lib, cli, "{}", exp.name);
+    }
 }

@@ -46,4 +46,4 @@ pub use learning::{DType, LearningLaw, PiType};
 pub use model::{Joint, Link, ModelError, Robot};
 pub use record::{TrialMetrics, TrialRecord};
 pub use sim::{SimError, Simulator};
-pub use trajectory::{DesiredMotion, Lissajous, Path, TimedPath, Timing};
+pub use trajectory::{DesiredMotion, Lissajous, Path, PathError, Polyline, TimedPath, Timing};

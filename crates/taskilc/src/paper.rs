@@ -7,15 +7,15 @@
 use crate::control::TaskGains;
 use crate::experiment::{Damping, Experiment};
 use crate::jvec::JointVector;
-use crate::learning::DType;
+use crate::learning::{DType, PiType};
 use crate::model::Robot;
-use crate::trajectory::{Lissajous, TimedPath, Timing};
+use crate::trajectory::{Lissajous, Polyline, TimedPath, Timing};
 use nalgebra::Vector2;
 use std::sync::Arc;
 
 /// Start posture of the Lissajous experiment (deg). q_1 = 21.02 deg is printed in Table II;
-/// q_2..q_4 are *reconstructed*: the posture that puts the endpoint on x_d(0) = (0.075, 0.40) m
-/// and reproduces H(q(0)) of Table III.
+/// q_2..q_4 are *derived*: H(q) depends on them alone and Table III fixes them, refined so that
+/// the endpoint starts exactly on x_d(0) = (0.075, 0.40) m.
 pub const LISSAJOUS_Q0_DEG: [f64; 4] = [21.02, 75.4754, 44.1896, 64.8724];
 
 /// Task stiffness k of Table II (N/m).
@@ -63,5 +63,67 @@ pub fn lissajous() -> Experiment {
         trials: 10,
         dt: 1e-3,
         max_joint_speed: 1e3,
+    }
+}
+
+/// Second start posture of Fig. 8 (deg), printed in its caption; it also puts the endpoint on
+/// x_d(0), which confirms the angle convention.
+pub const POSTURE2_Q0_DEG: [f64; 4] = [18.84, 78.83, 38.88, 65.13];
+
+/// Fig. 8: the Lissajous experiment from the second posture, same gains.
+pub fn lissajous_posture2() -> Experiment {
+    Experiment {
+        name: "lissajous-posture2".into(),
+        q0: JointVector::from_degrees(&POSTURE2_Q0_DEG),
+        ..lissajous()
+    }
+}
+
+/// Triangle vertices of Table IV (m), closed back to the first.
+pub const TRIANGLE_VERTICES: [[f64; 2]; 4] =
+    [[0.10, 0.40], [0.00, 0.573], [-0.10, 0.40], [0.10, 0.40]];
+/// Time per edge T (s), *reconstructed* (Table V lost). With T = 1 s D-type learning reaches
+/// the paper's "accomplishes the desired trajectory" at trial 10 (RMS 20 times below trial 1);
+/// with T = 2 s, as for the Lissajous figure, it needs about 16 trials for a tenfold reduction.
+pub const TRIANGLE_EDGE_TIME: f64 = 1.0;
+/// Rest at each vertex (s): T_(n) = n (T + 0.5) in eq. 22.
+pub const TRIANGLE_DWELL: f64 = 0.5;
+/// Start posture of the triangle (deg), *reconstructed* (Table V lost): the posture nearest the
+/// Lissajous q(0) that puts the endpoint on the first vertex (0.10, 0.40) m.
+pub const TRIANGLE_Q0_DEG: [f64; 4] = [18.5751, 74.0200, 44.2837, 65.2093];
+/// Ψ of the PI-type law (eq. 23), printed with Fig. 10.
+pub const TRIANGLE_PSI: f64 = 4.0;
+
+/// Fig. 9: the triangle of eq. 22 with D-type learning, gains as for the Lissajous figure.
+pub fn triangle() -> Experiment {
+    let vertices = TRIANGLE_VERTICES
+        .iter()
+        .map(|v| Vector2::new(v[0], v[1]))
+        .collect();
+    Experiment {
+        name: "triangle".into(),
+        q0: JointVector::from_degrees(&TRIANGLE_Q0_DEG),
+        motion: Arc::new(
+            Polyline::new(
+                vertices,
+                TRIANGLE_EDGE_TIME,
+                TRIANGLE_DWELL,
+                Timing::MinJerk,
+            )
+            .expect("Table IV path is valid"),
+        ),
+        ..lissajous()
+    }
+}
+
+/// Fig. 10: the triangle with PI-type learning (eq. 23), Ψ = 4.0.
+pub fn triangle_pi() -> Experiment {
+    Experiment {
+        name: "triangle-pi".into(),
+        learning: Arc::new(PiType {
+            phi: LISSAJOUS_PHI,
+            psi: TRIANGLE_PSI,
+        }),
+        ..triangle()
     }
 }

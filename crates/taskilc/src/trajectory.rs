@@ -104,6 +104,120 @@ impl<P: Path> DesiredMotion for TimedPath<P> {
     }
 }
 
+/// Why a piecewise path was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PathError {
+    /// Fewer than two vertices.
+    #[error("a polyline needs at least two vertices, got {0}")]
+    TooFewVertices(usize),
+    /// A non-finite vertex coordinate.
+    #[error("vertex {0} is not finite")]
+    NonFinite(usize),
+    /// Edge time not positive, or dwell negative.
+    #[error("{field} = {value} {reason}")]
+    Time {
+        /// Which time.
+        field: &'static str,
+        /// Its value (s).
+        value: f64,
+        /// What it must be.
+        reason: &'static str,
+    },
+}
+
+/// A piecewise-straight path through vertices, each edge traversed in `edge_time` with a
+/// normalised timing law, then a `dwell` at the vertex reached (eq. 22):
+///
+/// `x_d(t) = x_v(n) + (x_v(n+1) - x_v(n)) σ((t - T_(n)) / T)` for `T_(n) <= t < T_(n) + T`,
+/// `x_d(t) = x_v(n+1)` for `T_(n) + T <= t < T_(n+1)`, with `T_(n) = n (T + dwell)`.
+///
+/// Its [`duration`](DesiredMotion::duration) is `edges × (T + dwell)` = `T_(edges)`, the end of
+/// eq. 22's domain; after it the last vertex is held.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Polyline {
+    vertices: Vec<Vector2<f64>>,
+    edge_time: f64,
+    dwell: f64,
+    timing: Timing,
+}
+
+impl Polyline {
+    /// Checks and builds the path: at least two finite vertices, `edge_time > 0`, `dwell >= 0`.
+    pub fn new(
+        vertices: Vec<Vector2<f64>>,
+        edge_time: f64,
+        dwell: f64,
+        timing: Timing,
+    ) -> Result<Self, PathError> {
+        if vertices.len() < 2 {
+            return Err(PathError::TooFewVertices(vertices.len()));
+        }
+        if let Some(i) = vertices
+            .iter()
+            .position(|v| !(v.x.is_finite() && v.y.is_finite()))
+        {
+            return Err(PathError::NonFinite(i));
+        }
+        if !(edge_time > 0.0 && edge_time.is_finite()) {
+            return Err(PathError::Time {
+                field: "edge_time",
+                value: edge_time,
+                reason: "must be positive",
+            });
+        }
+        if !(dwell >= 0.0 && dwell.is_finite()) {
+            return Err(PathError::Time {
+                field: "dwell",
+                value: dwell,
+                reason: "must be zero or positive",
+            });
+        }
+        Ok(Self {
+            vertices,
+            edge_time,
+            dwell,
+            timing,
+        })
+    }
+
+    /// The vertices, in order (m).
+    pub fn vertices(&self) -> &[Vector2<f64>] {
+        &self.vertices
+    }
+    /// Time per edge T (s).
+    pub fn edge_time(&self) -> f64 {
+        self.edge_time
+    }
+    /// Rest at each vertex reached (s).
+    pub fn dwell(&self) -> f64 {
+        self.dwell
+    }
+}
+
+impl DesiredMotion for Polyline {
+    fn desired(&self, t: f64) -> (Vector2<f64>, Vector2<f64>) {
+        let edges = self.vertices.len() - 1;
+        if t <= 0.0 {
+            return (self.vertices[0], Vector2::zeros());
+        }
+        let period = self.edge_time + self.dwell;
+        let n = (t / period).floor() as usize;
+        if n >= edges {
+            return (self.vertices[edges], Vector2::zeros());
+        }
+        let tau = (t - n as f64 * period) / self.edge_time;
+        let (a, b) = (self.vertices[n], self.vertices[n + 1]);
+        if tau >= 1.0 {
+            return (b, Vector2::zeros());
+        }
+        let (sigma, dsigma) = self.timing.eval(tau);
+        (a + (b - a) * sigma, (b - a) * (dsigma / self.edge_time))
+    }
+    fn duration(&self) -> f64 {
+        (self.vertices.len() - 1) as f64 * (self.edge_time + self.dwell)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -139,6 +253,34 @@ mod tests {
         assert!((x_t - x0).norm() < 1e-12 && v0.norm() == 0.0 && v_t.norm() == 0.0);
         // held after T
         assert_eq!(m.desired(2.7).0, m.desired(2.0).0);
+    }
+
+    #[test]
+    fn polyline_follows_eq_22() {
+        let v = vec![
+            Vector2::new(0.10, 0.40),
+            Vector2::new(0.00, 0.573),
+            Vector2::new(-0.10, 0.40),
+            Vector2::new(0.10, 0.40),
+        ];
+        let p = Polyline::new(v.clone(), 2.0, 0.5, Timing::MinJerk).unwrap();
+        assert_eq!(p.duration(), 7.5);
+        check_velocity(&p);
+        // at T_(n) the path is at vertex n, and it dwells there for 0.5 s after each edge
+        for n in 0..3 {
+            let t0 = n as f64 * 2.5;
+            assert!((p.desired(t0).0 - v[n]).norm() < 1e-15);
+            assert!((p.desired(t0 + 2.0).0 - v[n + 1]).norm() < 1e-15);
+            assert!((p.desired(t0 + 2.25).0 - v[n + 1]).norm() < 1e-15);
+            assert_eq!(p.desired(t0 + 2.25).1, Vector2::zeros());
+            // halfway along an edge in time is halfway in space (the profile is symmetric)
+            let mid = p.desired(t0 + 1.0).0;
+            assert!((mid - 0.5 * (v[n] + v[n + 1])).norm() < 1e-15);
+        }
+        assert_eq!(p.desired(9.0).0, v[3]);
+        assert!(Polyline::new(vec![v[0]], 2.0, 0.5, Timing::MinJerk).is_err());
+        assert!(Polyline::new(v.clone(), 2.0, -0.5, Timing::MinJerk).is_err());
+        assert!(Polyline::new(v, 0.0, 0.5, Timing::MinJerk).is_err());
     }
 
     #[test]

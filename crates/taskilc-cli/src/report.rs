@@ -1,0 +1,348 @@
+//! `taskilc paper`: every experiment of the paper, its figures under their captions, and an
+//! HTML report.
+
+use crate::config::{self, Loaded};
+use crate::run::{self, Outcome};
+use crate::{output, plot};
+use std::fmt::Write;
+use std::path::Path;
+use std::time::Instant;
+
+/// The paper's experiments, as shipped in `experiments/` and built into the binary.
+pub const EXPERIMENTS: [(&str, &str); 4] = [
+    (
+        "experiments/lissajous.toml",
+        include_str!("../../../experiments/lissajous.toml"),
+    ),
+    (
+        "experiments/lissajous-posture2.toml",
+        include_str!("../../../experiments/lissajous-posture2.toml"),
+    ),
+    (
+        "experiments/triangle.toml",
+        include_str!("../../../experiments/triangle.toml"),
+    ),
+    (
+        "experiments/triangle-pi.toml",
+        include_str!("../../../experiments/triangle-pi.toml"),
+    ),
+];
+
+/// What a figure of the report shows.
+#[derive(Clone, Copy)]
+enum Kind {
+    Paths,
+    PathPanels,
+    Position,
+    Velocity,
+    Joints,
+}
+
+/// (figure number, experiment index, kind, file slug, the paper's caption)
+const FIGURES: [(u32, usize, Kind, &str, &str); 10] = [
+    (
+        3,
+        0,
+        Kind::Paths,
+        "lissajous-paths",
+        "Endpoint trajectories and the initial and final postures of the arm (trials 1, 3, 10).",
+    ),
+    (
+        4,
+        0,
+        Kind::PathPanels,
+        "lissajous-path-panels",
+        "Endpoint trajectories.",
+    ),
+    (
+        5,
+        0,
+        Kind::Position,
+        "lissajous-position",
+        "Time responses of the endpoint position.",
+    ),
+    (
+        6,
+        0,
+        Kind::Velocity,
+        "lissajous-velocity",
+        "Time responses of the endpoint velocity.",
+    ),
+    (
+        7,
+        0,
+        Kind::Joints,
+        "lissajous-joints",
+        "Time responses of the joint angles, including the second after T = 2 s: the joints still move at trials 1 and 3 and are at rest by trial 10.",
+    ),
+    (
+        8,
+        1,
+        Kind::Paths,
+        "lissajous-posture2-paths",
+        "Endpoint trajectories and the initial and final postures of the arm when a different initial posture (q(0) = (18.84, 78.83, 38.88, 65.13) deg) is set.",
+    ),
+    (
+        9,
+        2,
+        Kind::Paths,
+        "triangle-paths",
+        "Transient responses when a desired trajectory of triangle figure is given (D-type learning, eq. 3).",
+    ),
+    (
+        9,
+        2,
+        Kind::Position,
+        "triangle-position",
+        "Transient responses when a desired trajectory of triangle figure is given: endpoint position against time.",
+    ),
+    (
+        10,
+        3,
+        Kind::Paths,
+        "triangle-pi-paths",
+        "Transient responses when a desired trajectory of triangle figure is given and the learning update law of PI-type (eq. 23, Psi = 4.0) is used.",
+    ),
+    (
+        10,
+        3,
+        Kind::Position,
+        "triangle-pi-position",
+        "The same, endpoint position against time.",
+    ),
+];
+
+fn draw(kind: Kind, loaded: &Loaded, out: &Outcome, dir: &Path, stem: &str) -> Result<(), String> {
+    let exp = &loaded.experiment;
+    let recs = &out.records;
+    let shown = plot::paper_trials(recs.len());
+    let name = &exp.name;
+    let t_end = exp.motion.duration();
+    let time = |what: &str, channels| plot::TimeFigure {
+        title: format!("{name}: {what} against time (T = {t_end} s dashed)"),
+        records: recs,
+        shown: shown.clone(),
+        channels,
+        motion_end: t_end,
+    };
+    match kind {
+        Kind::Paths => plot::write_figure(
+            &plot::PathFigure {
+                title: format!("{name}: endpoint paths and postures"),
+                robot: &exp.robot,
+                records: recs,
+                shown: shown.clone(),
+                arm: true,
+            },
+            dir,
+            stem,
+        ),
+        Kind::PathPanels => plot::write_figure(
+            &plot::PathPanels {
+                title: format!("{name}: endpoint paths"),
+                records: recs,
+                shown: shown.clone(),
+            },
+            dir,
+            stem,
+        ),
+        Kind::Position => plot::write_figure(
+            &time("endpoint position", plot::position_channels()),
+            dir,
+            stem,
+        ),
+        Kind::Velocity => plot::write_figure(
+            &time("endpoint velocity", plot::velocity_channels()),
+            dir,
+            stem,
+        ),
+        Kind::Joints => plot::write_figure(
+            &time("joint angles", plot::joint_channels(exp.robot.dof())),
+            dir,
+            stem,
+        ),
+    }
+}
+
+/// Runs every experiment of the paper and writes figures, data and `report.html` into `out`.
+pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), String> {
+    let out_dir = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| Path::new("out").join("paper"));
+    let mut loaded = Vec::new();
+    for (source, text) in EXPERIMENTS {
+        loaded.push(config::parse(text, source).map_err(|e| e.0)?);
+    }
+    let mut outcomes = Vec::new();
+    for l in &loaded {
+        for w in &l.warnings {
+            eprintln!("warning: {}: {w}", l.source);
+        }
+        outcomes.push(run::simulate(l, quiet)?);
+    }
+    let simulate_s: f64 = outcomes.iter().map(|o| o.simulate_s).sum();
+    for (l, o) in loaded.iter().zip(&outcomes) {
+        let m = &o.metrics;
+        println!(
+            "{:20} trial 1 rms {:.3e} m, trial {} rms {:.3e} m",
+            l.experiment.name,
+            m[0].rms_error_m,
+            m.len(),
+            m[m.len() - 1].rms_error_m
+        );
+    }
+
+    let staged = output::StagedDir::new(&out_dir, "report.html")?;
+    let dir = staged.path();
+    let started = Instant::now();
+    for (l, o) in loaded.iter().zip(&outcomes) {
+        let sub = dir.join(&l.experiment.name);
+        std::fs::create_dir(&sub).map_err(|e| format!("{}: {e}", sub.display()))?;
+        run::write_data(&sub, l, o)?;
+    }
+    let data_s = started.elapsed().as_secs_f64();
+    let started = Instant::now();
+    let mut figures = Vec::new();
+    for (number, index, kind, slug, caption) in FIGURES {
+        let stem = format!("fig{number:02}-{slug}");
+        draw(kind, &loaded[index], &outcomes[index], dir, &stem)?;
+        figures.push((number, stem, caption, loaded[index].experiment.name.clone()));
+    }
+    plot::write_figure(
+        &plot::ConvergenceFigure {
+            title: "Section III: RMS endpoint error per trial".into(),
+            series: loaded
+                .iter()
+                .zip(&outcomes)
+                .map(|(l, o)| {
+                    (
+                        l.experiment.name.clone(),
+                        o.metrics.iter().map(|m| m.rms_error_m).collect(),
+                    )
+                })
+                .collect(),
+        },
+        dir,
+        "convergence",
+    )?;
+    let figures_s = started.elapsed().as_secs_f64();
+    let html = report_html(&loaded, &outcomes, &figures, simulate_s);
+    std::fs::write(dir.join("report.html"), html).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let final_dir = staged.commit()?;
+    println!("simulation {simulate_s:.3} s, data files {data_s:.3} s, figures {figures_s:.3} s");
+    println!("report: {}", final_dir.join("report.html").display());
+    Ok(())
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn report_html(
+    loaded: &[Loaded],
+    outcomes: &[Outcome],
+    figures: &[(u32, String, &str, String)],
+    simulate_s: f64,
+) -> String {
+    let mut h = String::new();
+    let _ = write!(
+        h,
+        r#"<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8">
+<title>taskilc: the paper's experiments</title>
+<style>
+body {{ font-family: sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em; color: #222; }}
+figure {{ margin: 2em 0; }} figure img {{ max-width: 100%; border: 1px solid #ddd; }}
+figcaption {{ margin-top: .4em; }} table {{ border-collapse: collapse; margin: 1em 0; }}
+td, th {{ border: 1px solid #ccc; padding: .25em .6em; text-align: right; }}
+th {{ background: #f3f3f3; }} td.l, th.l {{ text-align: left; }}
+.rec {{ background: #fff1c9; }} .der {{ background: #e3f1ff; }}
+</style></head><body>
+<h1>Iterative learning of specified motions in task space: the paper's experiments</h1>
+<p>Reproduced by taskilc: Section III (planar four-joint arm: Lissajous figure, a second
+posture, triangle with D- and PI-type learning). Simulation and learning took {simulate_s:.3} s of
+compute. Values the paper lost and the project reconstructed are marked
+<span class="rec">reconstructed</span>; values that follow from the paper's own numbers,
+<span class="der">derived</span>.</p>
+"#
+    );
+    h.push_str("<h2>Figures</h2>\n");
+    for (number, stem, caption, name) in figures {
+        let _ = writeln!(
+            h,
+            r#"<figure id="{stem}"><a href="{stem}.svg"><img src="{stem}.png" alt="Fig. {number}"></a>
+<figcaption><b>Fig. {number}.</b> {} <i>(experiment {}; <a href="{stem}.svg">SVG</a>, <a href="{stem}.png">PNG</a>)</i></figcaption></figure>"#,
+            esc(caption),
+            esc(name)
+        );
+    }
+    h.push_str(
+        r#"<figure id="convergence"><a href="convergence.svg"><img src="convergence.png" alt="convergence"></a>
+<figcaption><b>Convergence.</b> RMS endpoint error against trial, every experiment (<a href="convergence.svg">SVG</a>, <a href="convergence.png">PNG</a>).</figcaption></figure>
+"#,
+    );
+    h.push_str("<h2>Experiments</h2>\n");
+    for (l, o) in loaded.iter().zip(outcomes) {
+        let e = &l.experiment;
+        let _ = writeln!(
+            h,
+            r#"<h3 id="{0}">{0}</h3><p>{1} Source: <code>{2}</code>; data: <a href="{0}/summary.json">summary.json</a>, <a href="{0}/trial-01.csv">trial-01.csv</a> ... one CSV per trial.</p>"#,
+            esc(&e.name),
+            esc(&l.description),
+            esc(&l.source)
+        );
+        h.push_str("<table><tr><th>trial</th><th>RMS error (m)</th><th>max error (m)</th><th>final error (m)</th><th>RMS velocity error (m/s)</th><th>joint speed after T (rad/s)</th></tr>\n");
+        for m in &o.metrics {
+            let _ = writeln!(
+                h,
+                "<tr><td>{}</td><td>{:.3e}</td><td>{:.3e}</td><td>{:.3e}</td><td>{:.3e}</td><td>{:.2e}</td></tr>",
+                m.trial,
+                m.rms_error_m,
+                m.max_error_m,
+                m.final_error_m,
+                m.rms_velocity_error_mps,
+                m.max_joint_speed_after_t_radps
+            );
+        }
+        h.push_str("</table>\n<table><tr><th class=\"l\">parameter</th><th class=\"l\">value</th><th class=\"l\">origin</th></tr>\n");
+        for p in &l.parameters {
+            let class = match p.origin {
+                "reconstructed" => " class=\"rec\"",
+                "derived" => " class=\"der\"",
+                _ => "",
+            };
+            let _ = writeln!(
+                h,
+                "<tr{class}><td class=\"l\"><code>{}</code></td><td class=\"l\"><code>{}</code></td><td class=\"l\">{}</td></tr>",
+                esc(&p.path),
+                esc(&p.value),
+                if p.origin.is_empty() {
+                    "given"
+                } else {
+                    p.origin
+                }
+            );
+        }
+        let _ = writeln!(
+            h,
+            "<tr><td class=\"l\">damping c_i (eq. 21)</td><td class=\"l\"><code>{:.4?}</code></td><td class=\"l\">computed</td></tr>",
+            e.damping_values().to_vec()
+        );
+        let _ = writeln!(
+            h,
+            "<tr><td class=\"l\">0 &lt; Phi &lt; 2 zeta1 sqrt(k)</td><td class=\"l\">{} &lt; {:.4}: {}</td><td class=\"l\">computed</td></tr></table>",
+            e.learning.phi(),
+            e.gains.phi_bound(),
+            if e.condition_holds() {
+                "holds"
+            } else {
+                "does not hold"
+            }
+        );
+    }
+    h.push_str("</body></html>\n");
+    h
+}
