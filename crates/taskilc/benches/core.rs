@@ -33,7 +33,8 @@ fn kernels(c: &mut Criterion) {
     c.bench_function("planar4/rk4_step (4 closed-loop evaluations)", |b| {
         b.iter(|| {
             let mut s = s0;
-            sim.step(black_box(0.5), &mut s, v, v).unwrap();
+            sim.step(black_box(0.5), &mut s, (v, 0.0), (v, 0.0))
+                .unwrap();
             s
         })
     });

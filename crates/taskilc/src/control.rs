@@ -44,6 +44,28 @@ pub struct FeedbackLaw {
     pub gains: TaskGains,
     /// Joint damping c_i (N m s).
     pub damping: JointVector,
+    /// Add the gravity torques g(q) (eq. 26); off for a chain moving in a horizontal plane.
+    pub gravity_compensation: bool,
+}
+
+/// The contact terms of eq. 26: `u += -A^T (λ_d - σ_n)`, and `+ g(q)` if `with_gravity`:
+/// press the pen on the paper with λ_d less the learned correction σ_n, along A = ∂φ/∂q.
+#[inline]
+pub fn add_force_terms(
+    u: &mut [f64],
+    a: &[f64],
+    g: &[f64],
+    with_gravity: bool,
+    lambda_d: f64,
+    sigma: f64,
+) {
+    let f = lambda_d - sigma;
+    for i in 0..u.len() {
+        u[i] -= a[i] * f;
+        if with_gravity {
+            u[i] += g[i];
+        }
+    }
 }
 
 impl FeedbackLaw {

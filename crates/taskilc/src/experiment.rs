@@ -1,14 +1,15 @@
 //! An experiment (robot, start posture, desired motion, gains, learning law, grid) and the
 //! learning loop that runs it trial after trial.
 
+use crate::constraint::{PointOnPlane, Stabilization};
 use crate::control::{FeedbackLaw, TaskGains, damping_from_inertia};
 use crate::dynamics;
 use crate::jvec::JointVector;
 use crate::kinematics::{self, Workspace};
-use crate::learning::LearningLaw;
+use crate::learning::{ForceLearning, LearningLaw};
 use crate::model::Robot;
 use crate::record::{TrialMetrics, TrialRecord};
-use crate::sim::{SimError, Simulator};
+use crate::sim::{Contact, SimError, Simulator};
 use crate::trajectory::DesiredMotion;
 use nalgebra::Vector2;
 use std::sync::Arc;
@@ -45,6 +46,16 @@ pub enum ExperimentError {
         /// Joints of the robot.
         expected: usize,
     },
+    /// The start posture does not satisfy the contact constraint.
+    #[error("q0 puts the pen {phi:.3e} m {side} the paper (|phi| must be below {tol:e} m)")]
+    OffConstraint {
+        /// φ(q0) (m).
+        phi: f64,
+        /// "above" or "below".
+        side: &'static str,
+        /// Tolerance (m).
+        tol: f64,
+    },
     /// dt does not divide the horizon T + hold into a whole number of steps.
     #[error("dt = {dt} s does not divide the horizon T + hold = {horizon} s into whole steps")]
     Grid {
@@ -54,6 +65,24 @@ pub enum ExperimentError {
         horizon: f64,
     },
 }
+
+/// The pen held on the paper and the learning of its pressing force (Section IV).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactSetup {
+    /// The constraint φ(q) = 0 (eq. 25 for the paper z = 0).
+    pub constraint: PointOnPlane,
+    /// Drift stabilisation.
+    pub stabilization: Stabilization,
+    /// Desired contact force λ_d (N), positive.
+    pub lambda_d: f64,
+    /// Force learning gain Λ of eq. 27.
+    pub force_gain: f64,
+    /// Project onto the constraint after every step.
+    pub project: bool,
+}
+
+/// Largest |φ(q(0))| accepted as "on the paper" (m).
+pub const CONSTRAINT_TOLERANCE: f64 = 1e-9;
 
 /// Everything that defines one learning experiment. Plain data: build it in code or from a file.
 #[derive(Clone, Debug)]
@@ -80,6 +109,10 @@ pub struct Experiment {
     pub dt: f64,
     /// Runaway limit on any joint speed (rad/s).
     pub max_joint_speed: f64,
+    /// Add g(q) to the torques (eq. 26).
+    pub gravity_compensation: bool,
+    /// The pen on the paper, for constrained experiments.
+    pub contact: Option<ContactSetup>,
 }
 
 impl Experiment {
@@ -151,6 +184,30 @@ impl Experiment {
                 });
             }
         }
+        if let Some(c) = &self.contact {
+            positive("lambda_d", c.lambda_d)?;
+            for (field, value) in [
+                ("force_gain", c.force_gain),
+                ("stabilization omega", c.stabilization.omega),
+                ("stabilization zeta", c.stabilization.zeta),
+            ] {
+                if !(value >= 0.0 && value.is_finite()) {
+                    return Err(ExperimentError::Parameter {
+                        field,
+                        value,
+                        reason: "must be non-negative and finite",
+                    });
+                }
+            }
+            let phi = self.start_constraint_value().unwrap_or(0.0);
+            if phi.abs() > CONSTRAINT_TOLERANCE {
+                return Err(ExperimentError::OffConstraint {
+                    phi: phi.abs(),
+                    side: if phi > 0.0 { "above" } else { "below" },
+                    tol: CONSTRAINT_TOLERANCE,
+                });
+            }
+        }
         let steps = self.horizon() / self.dt;
         if (steps - steps.round()).abs() > 1e-6 * steps.max(1.0) || steps.round() < 1.0 {
             return Err(ExperimentError::Grid {
@@ -167,6 +224,37 @@ impl Experiment {
         kinematics::forward_kinematics(&self.robot, &mut ws, &self.q0);
         dynamics::mass_matrix(&self.robot, &mut ws);
         ws
+    }
+
+    /// φ(q(0)) for constrained experiments (m).
+    pub fn start_constraint_value(&self) -> Option<f64> {
+        let c = self.contact?;
+        let mut ws = Workspace::new(&self.robot);
+        kinematics::forward_kinematics(&self.robot, &mut ws, &self.q0);
+        Some(c.constraint.phi(&ws))
+    }
+
+    /// The posture nearest q(0) (minimum-norm Newton steps) that satisfies the constraint, for
+    /// constrained experiments whose q(0) is off the paper.
+    pub fn projected_start_posture(&self) -> Option<JointVector> {
+        let c = self.contact?;
+        let mut ws = Workspace::new(&self.robot);
+        let mut q = self.q0;
+        let mut a = JointVector::zeros(q.len());
+        for _ in 0..50 {
+            kinematics::forward_kinematics(&self.robot, &mut ws, &q);
+            let phi = c.constraint.phi(&ws);
+            if phi.abs() < 1e-14 {
+                return Some(q);
+            }
+            c.constraint.gradient(&ws, &mut a);
+            let aa = a.dot(&a);
+            if aa <= 1e-300 {
+                return None;
+            }
+            q = q.add_scaled(-phi / aa, &a);
+        }
+        None
     }
 
     /// The joint damping c_i actually used (eq. 21 or given).
@@ -191,20 +279,34 @@ impl Experiment {
         let law = FeedbackLaw {
             gains: self.gains,
             damping: self.damping_values(),
+            gravity_compensation: self.gravity_compensation,
         };
+        let contact = self.contact.map(|c| Contact {
+            constraint: c.constraint,
+            stabilization: c.stabilization,
+            lambda_d: c.lambda_d,
+            project: c.project,
+        });
+        let force = self.contact.map(|c| ForceLearning {
+            lambda_d: c.lambda_d,
+            gain: c.force_gain,
+        });
         let samples = self.samples();
         Ok(Learner {
             sim: Simulator::new(
                 self.robot.clone(),
                 law,
                 self.motion.clone(),
+                contact,
                 self.q0,
                 self.dt,
                 samples,
                 self.max_joint_speed,
             ),
             law: self.learning.clone(),
+            force,
             v: vec![Vector2::zeros(); samples],
+            sigma: vec![0.0; samples],
             trials_done: 0,
             motion_end: self.motion.duration(),
         })
@@ -243,7 +345,9 @@ pub enum RunError {
 pub struct Learner {
     sim: Simulator,
     law: Arc<dyn LearningLaw>,
+    force: Option<ForceLearning>,
     v: Vec<Vector2<f64>>,
+    sigma: Vec<f64>,
     trials_done: usize,
     motion_end: f64,
 }
@@ -264,6 +368,11 @@ impl Learner {
         self.v.copy_from_slice(v);
     }
 
+    /// The learned force correction σ the next trial will use (N, eq. 27); zeros without contact.
+    pub fn force_feedforward(&self) -> &[f64] {
+        &self.sigma
+    }
+
     /// Trials run so far.
     pub fn trials_done(&self) -> usize {
         self.trials_done
@@ -275,11 +384,14 @@ impl Learner {
     }
 
     /// Runs the next trial into `rec` (preallocated, see [`new_record`](Self::new_record)),
-    /// then updates v by the learning law. Does not allocate.
+    /// then updates v by the learning law (and σ by eq. 27 with contact). Does not allocate.
     pub fn run_trial(&mut self, rec: &mut TrialRecord) -> Result<TrialMetrics, SimError> {
         let trial = self.trials_done + 1;
-        self.sim.run_trial(trial, &self.v, rec)?;
+        self.sim.run_trial(trial, &self.v, &self.sigma, rec)?;
         self.law.update(&mut self.v, &rec.dx, &rec.dx_dot);
+        if let Some(f) = &self.force {
+            f.update(&mut self.sigma, &rec.lambda);
+        }
         self.trials_done = trial;
         Ok(rec.metrics(self.motion_end))
     }

@@ -63,6 +63,27 @@ impl LearningLaw for PiType {
     }
 }
 
+/// Learning of the pressing force (eq. 27): `σ_n = σ_{n-1} + Λ (λ_{n-1} - λ_d)`.
+///
+/// σ_n is subtracted from the commanded force in eq. 26: a trial that pressed too hard presses
+/// less the next time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForceLearning {
+    /// Desired contact force λ_d (N).
+    pub lambda_d: f64,
+    /// Learning gain Λ (dimensionless).
+    pub gain: f64,
+}
+
+impl ForceLearning {
+    /// Updates σ in place from the contact force λ of the trial just run.
+    pub fn update(&self, sigma: &mut [f64], lambda: &[f64]) {
+        for (s, l) in sigma.iter_mut().zip(lambda) {
+            *s += self.gain * (l - self.lambda_d);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -25,6 +25,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod constraint;
 pub mod control;
 pub mod dynamics;
 pub mod experiment;
@@ -43,7 +44,9 @@ pub use experiment::{Damping, Experiment, ExperimentError, Learner, RunError};
 pub use jvec::{JointVector, MAX_DOF, State};
 pub use kinematics::Workspace;
 pub use learning::{DType, LearningLaw, PiType};
-pub use model::{Joint, Link, ModelError, Robot};
+pub use model::{HANDWRITING4, HandwritingParams, Joint, Link, ModelError, Robot};
 pub use record::{TrialMetrics, TrialRecord};
 pub use sim::{SimError, Simulator};
-pub use trajectory::{DesiredMotion, Lissajous, Path, PathError, Polyline, TimedPath, Timing};
+pub use trajectory::{
+    Circle, DesiredMotion, Lissajous, Path, PathError, Polyline, TimedPath, Timing,
+};

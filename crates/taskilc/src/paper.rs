@@ -4,12 +4,13 @@
 //! project (see `docs/reconstruction.md`); values marked *derived* follow from the paper's own
 //! numbers.
 
+use crate::constraint::{PointOnPlane, Stabilization};
 use crate::control::TaskGains;
-use crate::experiment::{Damping, Experiment};
+use crate::experiment::{ContactSetup, Damping, Experiment};
 use crate::jvec::JointVector;
 use crate::learning::{DType, PiType};
 use crate::model::Robot;
-use crate::trajectory::{Lissajous, Polyline, TimedPath, Timing};
+use crate::trajectory::{Circle, Lissajous, Polyline, TimedPath, Timing};
 use nalgebra::Vector2;
 use std::sync::Arc;
 
@@ -63,6 +64,8 @@ pub fn lissajous() -> Experiment {
         trials: 10,
         dt: 1e-3,
         max_joint_speed: 1e3,
+        gravity_compensation: false,
+        contact: None,
     }
 }
 
@@ -126,4 +129,69 @@ pub fn triangle_pi() -> Experiment {
         }),
         ..triangle()
     }
+}
+
+/// Start posture of the hand-writing robot (deg), *reconstructed* (Table VII lost): column
+/// turned to +y (q_1 = 90 deg), pen tip on x_d(0) = (0, 0.18) m with the pen inclined 70 deg
+/// below the horizontal (q_2 + q_3 + q_4 = -70 deg), elbow up.
+pub const HANDWRITING_Q0_DEG: [f64; 4] = [90.0, 31.823, -110.724, 8.902];
+/// Desired pressing force λ_d (N), *reconstructed* (Table VII lost).
+pub const HANDWRITING_LAMBDA_D: f64 = 0.5;
+/// Force learning gain Λ of eq. 27, *reconstructed* (Table VII lost).
+pub const HANDWRITING_FORCE_GAIN: f64 = 0.5;
+/// Time T of the circle (s), *reconstructed* (Table VII lost), as for the planar arm.
+pub const HANDWRITING_T: f64 = 2.0;
+
+/// The circle of eq. 28: centre (0, 0.23) m, radius 0.05 m.
+pub fn handwriting_circle_path() -> Circle {
+    Circle {
+        center: Vector2::new(0.0, 0.23),
+        radius: 0.05,
+    }
+}
+
+/// Section IV (Figs. 11-12): the hand-writing robot writes the circle of eq. 28 with the cubic
+/// timing of eq. 29 while pressing on the paper with λ_d, under eq. 26 with path learning (eq. 3)
+/// and force learning (eq. 27). Gains as for the planar arm.
+pub fn handwriting_circle() -> Experiment {
+    let exact = q0_on_paper(&Robot::handwriting4(), &HANDWRITING_Q0_DEG);
+    Experiment {
+        name: "handwriting-circle".into(),
+        robot: Robot::handwriting4(),
+        q0: exact,
+        motion: Arc::new(TimedPath {
+            path: handwriting_circle_path(),
+            timing: Timing::Cubic,
+            duration: HANDWRITING_T,
+        }),
+        gravity_compensation: true,
+        contact: Some(ContactSetup {
+            constraint: PointOnPlane::horizontal(0.0),
+            stabilization: Stabilization::default(),
+            lambda_d: HANDWRITING_LAMBDA_D,
+            force_gain: HANDWRITING_FORCE_GAIN,
+            project: false,
+        }),
+        ..lissajous()
+    }
+}
+
+/// The posture given in degrees, moved onto the paper exactly (the printed digits leave the pen
+/// about 1e-6 m off): minimum-norm Newton steps on eq. 25.
+fn q0_on_paper(robot: &Robot, q0_deg: &[f64]) -> JointVector {
+    let probe = Experiment {
+        robot: robot.clone(),
+        q0: JointVector::from_degrees(q0_deg),
+        contact: Some(ContactSetup {
+            constraint: PointOnPlane::horizontal(0.0),
+            stabilization: Stabilization::default(),
+            lambda_d: HANDWRITING_LAMBDA_D,
+            force_gain: HANDWRITING_FORCE_GAIN,
+            project: false,
+        }),
+        ..lissajous()
+    };
+    probe
+        .projected_start_posture()
+        .expect("the posture is near the paper")
 }

@@ -36,6 +36,16 @@ pub struct TrialRecord {
     pub dx: Vec<Vector2<f64>>,
     /// Velocity error Δx-dot (m/s).
     pub dx_dot: Vec<Vector2<f64>>,
+    /// Desired contact force λ_d (N), for constrained experiments.
+    pub lambda_d: Option<f64>,
+    /// Contact force λ (N), zero without contact.
+    pub lambda: Vec<f64>,
+    /// Learned force correction σ_n used in this trial (N, eq. 27).
+    pub sigma: Vec<f64>,
+    /// Constraint value φ (m): the pen's height above the paper.
+    pub phi: Vec<f64>,
+    /// Lowest height above the paper of joints 2..n (m); infinite without contact.
+    pub min_joint_height: Vec<f64>,
 }
 
 impl TrialRecord {
@@ -56,6 +66,11 @@ impl TrialRecord {
             u: vec![0.0; samples * dof],
             dx: z2.clone(),
             dx_dot: z2,
+            lambda_d: None,
+            lambda: vec![0.0; samples],
+            sigma: vec![0.0; samples],
+            phi: vec![0.0; samples],
+            min_joint_height: vec![f64::INFINITY; samples],
         }
     }
 
@@ -104,6 +119,31 @@ impl TrialRecord {
                 }
             }
         }
+        let contact =
+            self.lambda_d.map(|lambda_d| {
+                let sf: f64 = self.lambda.iter().map(|l| (l - lambda_d).powi(2)).sum();
+                let (min_lambda, at) = self.lambda.iter().zip(&self.t).fold(
+                    (f64::INFINITY, 0.0),
+                    |(m, tm), (&l, &t)| if l < m { (l, t) } else { (m, tm) },
+                );
+                ContactMetrics {
+                    rms_force_error_n: (sf / n).sqrt(),
+                    max_constraint_violation_m: self.phi.iter().fold(0.0, |m, p| m.max(p.abs())),
+                    min_joint_height_m: self
+                        .min_joint_height
+                        .iter()
+                        .copied()
+                        .fold(f64::INFINITY, f64::min),
+                    min_lambda_n: min_lambda,
+                    min_lambda_t_s: at,
+                    first_lift_off_t_s: self
+                        .lambda
+                        .iter()
+                        .zip(&self.t)
+                        .find(|(l, _)| **l < 0.0)
+                        .map(|(_, t)| *t),
+                }
+            });
         TrialMetrics {
             trial: self.trial,
             rms_error_m: (ss / n).sqrt(),
@@ -111,8 +151,26 @@ impl TrialRecord {
             final_error_m: self.dx.last().map_or(0.0, |e| e.norm()),
             rms_velocity_error_mps: (ssv / n).sqrt(),
             max_joint_speed_after_t_radps: max_speed,
+            contact,
         }
     }
+}
+
+/// Figures of merit of a trial with the pen on the paper.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactMetrics {
+    /// RMS over all samples of λ - λ_d (N).
+    pub rms_force_error_n: f64,
+    /// Largest |φ|: how far the pen left the paper's plane numerically (m).
+    pub max_constraint_violation_m: f64,
+    /// Lowest height above the paper of any joint but the tip (joint 1 stands at the base) (m).
+    pub min_joint_height_m: f64,
+    /// Smallest contact force (N); negative means a real pen would lift off.
+    pub min_lambda_n: f64,
+    /// When the smallest contact force occurred (s).
+    pub min_lambda_t_s: f64,
+    /// First time λ < 0, if it happened (s).
+    pub first_lift_off_t_s: Option<f64>,
 }
 
 /// Figures of merit of one trial.
@@ -131,4 +189,6 @@ pub struct TrialMetrics {
     /// Largest |q-dot_i| over the last [`SELF_MOTION_WINDOW_S`] of the hold after T (rad/s):
     /// self-motion of the redundant joints while the endpoint is meant to rest.
     pub max_joint_speed_after_t_radps: f64,
+    /// Contact figures, for constrained experiments.
+    pub contact: Option<ContactMetrics>,
 }

@@ -1,11 +1,14 @@
-//! Trial simulator: the closed loop of eq. 1 with the feedback law of eq. 2, integrated by
-//! classical fourth-order Runge-Kutta on the trial's fixed time grid.
+//! Trial simulator: the closed loop of eq. 1 (free endpoint) or eq. 24 (pen held on the paper)
+//! with the feedback law of eq. 2 or eq. 26, integrated by classical fourth-order Runge-Kutta on
+//! the trial's fixed time grid.
 //!
 //! Each step reads as the pipeline: kinematics (x, J) -> desired motion -> feedback law u ->
-//! dynamics (H, h) -> q-ddot. The feedforward v_n is given on the grid; at the half step it is
-//! the mean of its two neighbours (linear interpolation). The step does not allocate.
+//! dynamics (H, h) -> [constraint solve for λ] -> q-ddot. The learned signals v_n and σ_n are
+//! given on the grid; at the half step each is the mean of its two neighbours (linear
+//! interpolation). The step does not allocate.
 
-use crate::control::FeedbackLaw;
+use crate::constraint::{self, ConstraintError, ContactState, PointOnPlane, Stabilization};
+use crate::control::{self, FeedbackLaw};
 use crate::dynamics::{self, DynamicsError};
 use crate::jvec::{JointVector, State};
 use crate::kinematics::{self, Workspace};
@@ -54,19 +57,33 @@ pub enum SimError {
         /// Time within the trial (s).
         time: f64,
         /// The failure.
-        source: DynamicsError,
+        source: SolveError,
     },
 }
 
-/// What one evaluation of the closed loop yields.
-#[derive(Clone, Copy, Debug)]
-pub struct StageOutput {
-    /// Joint accelerations q-ddot (rad/s²).
-    pub qdd: JointVector,
-    /// Torques u of eq. 2 (N m).
-    pub u: JointVector,
-    /// Task-space signals at the evaluation.
-    pub task: TaskSample,
+/// Why one evaluation of the closed loop failed.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// The free dynamics.
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+    /// The constraint solve.
+    #[error(transparent)]
+    Constraint(#[from] ConstraintError),
+}
+
+/// The pen held on the paper: the constraint, its stabilisation, the commanded force.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    /// The holonomic constraint (eq. 25 for the paper z = 0).
+    pub constraint: PointOnPlane,
+    /// Drift stabilisation.
+    pub stabilization: Stabilization,
+    /// Desired contact force λ_d (N), positive: the pen presses on the paper (eq. 26).
+    pub lambda_d: f64,
+    /// Project q and q-dot back onto the constraint after every step (Euclidean, one or more
+    /// Newton steps for q): on top of the stabilisation, keeps φ at round-off level.
+    pub project: bool,
 }
 
 /// Endpoint and desired motion at one evaluation (m, m/s).
@@ -80,9 +97,12 @@ pub struct TaskSample {
     pub xd: Vector2<f64>,
     /// Desired velocity x_d-dot.
     pub xd_dot: Vector2<f64>,
+    /// Contact force and constraint value, for constrained experiments.
+    pub contact: Option<ContactState>,
 }
 
-/// Preallocated RK4 stage storage: stage states 2-4, the four accelerations, the torques.
+/// Preallocated RK4 stage storage: stage states 2-4, the four accelerations, the torques, and
+/// the vectors of the constraint solve.
 #[derive(Clone, Debug)]
 struct Scratch {
     q: [JointVector; 3],
@@ -90,6 +110,10 @@ struct Scratch {
     qdd: [JointVector; 4],
     u: JointVector,
     u_first: JointVector,
+    gravity: JointVector,
+    zero: JointVector,
+    a: JointVector,
+    y: JointVector,
 }
 
 /// Integrates trials of one experiment. Owns its robot copy and workspace.
@@ -99,6 +123,7 @@ pub struct Simulator {
     ws: Workspace,
     law: FeedbackLaw,
     motion: Arc<dyn DesiredMotion>,
+    contact: Option<Contact>,
     start: State,
     dt: f64,
     samples: usize,
@@ -106,8 +131,9 @@ pub struct Simulator {
     scratch: Scratch,
 }
 
-/// One evaluation of the closed loop: kinematics (x, J) -> desired motion -> feedback law
-/// (eq. 2) -> forward dynamics (eq. 1). Writes u and q-ddot; allocation-free.
+/// One evaluation of the closed loop at time `t`, state (q, q-dot), feedforward v and σ:
+/// kinematics -> desired motion -> feedback law (eq. 2, plus the terms of eq. 26 with contact)
+/// -> forward dynamics (eq. 1) -> constraint force (eq. 24). Writes u and q-ddot.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn evaluate(
@@ -115,13 +141,16 @@ fn evaluate(
     ws: &mut Workspace,
     law: &FeedbackLaw,
     motion: &dyn DesiredMotion,
+    contact: Option<&Contact>,
+    sc: &mut Scratch,
     t: f64,
     q: &[f64],
     qd: &[f64],
     v: Vector2<f64>,
+    sigma: f64,
     u: &mut [f64],
     qdd: &mut [f64],
-) -> Result<TaskSample, DynamicsError> {
+) -> Result<TaskSample, SolveError> {
     // kinematics: x, J, x-dot = J q-dot
     kinematics::forward_kinematics(robot, ws, q);
     let x = ws.task_position();
@@ -129,23 +158,58 @@ fn evaluate(
     // desired motion and feedback law (eq. 2)
     let (xd, xd_dot) = motion.desired(t);
     law.torque_into(ws, qd, x - xd, xdot - xd_dot, v, u);
-    // dynamics (eq. 1)
+    // gravity compensation and commanded pressing force (eq. 26)
+    if law.gravity_compensation {
+        dynamics::inverse_dynamics_into(robot, ws, &sc.zero, None, true, &mut sc.gravity);
+    }
+    if let Some(c) = contact {
+        c.constraint.gradient(ws, &mut sc.a);
+        control::add_force_terms(
+            u,
+            &sc.a,
+            &sc.gravity,
+            law.gravity_compensation,
+            c.lambda_d,
+            sigma,
+        );
+    } else if law.gravity_compensation {
+        for (u, g) in u.iter_mut().zip(sc.gravity.iter()) {
+            *u += g;
+        }
+    }
+    // dynamics (eq. 1), then the constraint force (eq. 24)
     dynamics::forward_dynamics_into(robot, ws, qd, u, qdd)?;
+    let state = match contact {
+        Some(c) => Some(constraint::constrained_accelerations(
+            &c.constraint,
+            &c.stabilization,
+            ws,
+            qd,
+            qdd,
+            &mut sc.a,
+            &mut sc.y,
+        )?),
+        None => None,
+    };
     Ok(TaskSample {
         x,
         xdot,
         xd,
         xd_dot,
+        contact: state,
     })
 }
 
 impl Simulator {
     /// A simulator on the grid `t_k = k dt`, `k = 0..samples-1`, every trial starting at rest
-    /// at `q0`. `max_joint_speed` (rad/s) is the runaway limit.
+    /// at `q0`. `max_joint_speed` (rad/s) is the runaway limit; `contact` holds the pen on the
+    /// paper.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         robot: Robot,
         law: FeedbackLaw,
         motion: Arc<dyn DesiredMotion>,
+        contact: Option<Contact>,
         q0: JointVector,
         dt: f64,
         samples: usize,
@@ -158,6 +222,7 @@ impl Simulator {
             ws,
             law,
             motion,
+            contact,
             start: State::at_rest(q0),
             dt,
             samples,
@@ -168,6 +233,10 @@ impl Simulator {
                 qdd: [z; 4],
                 u: z,
                 u_first: z,
+                gravity: z,
+                zero: z,
+                a: z,
+                y: z,
             },
         }
     }
@@ -188,84 +257,51 @@ impl Simulator {
     pub fn feedback(&self) -> &FeedbackLaw {
         &self.law
     }
+    /// The contact, if the pen is held on the paper.
+    pub fn contact(&self) -> Option<&Contact> {
+        self.contact.as_ref()
+    }
     /// The start state of every trial.
     pub fn start(&self) -> State {
         self.start
     }
 
-    /// One evaluation of the closed loop at time `t`, state `s` and feedforward `v`.
-    pub fn stage(
-        &mut self,
-        t: f64,
-        s: &State,
-        v: Vector2<f64>,
-    ) -> Result<StageOutput, DynamicsError> {
-        let n = self.robot.dof();
-        let mut out = StageOutput {
-            qdd: JointVector::zeros(n),
-            u: JointVector::zeros(n),
-            task: TaskSample {
-                x: Vector2::zeros(),
-                xdot: Vector2::zeros(),
-                xd: Vector2::zeros(),
-                xd_dot: Vector2::zeros(),
-            },
-        };
-        out.task = evaluate(
-            &self.robot,
-            &mut self.ws,
-            &self.law,
-            self.motion.as_ref(),
-            t,
-            &s.q,
-            &s.qd,
-            v,
-            &mut out.u,
-            &mut out.qdd,
-        )?;
-        Ok(out)
-    }
-
-    /// One classical RK4 step of length dt, advancing `s` from t to t + dt in place, with
-    /// feedforward `v0` at t, `v1` at t + dt and their mean at the half step. Returns the
-    /// task signals at `(t, s)`; the torques there are then [`last_torque`](Self::last_torque).
-    /// Allocation-free.
+    /// One classical RK4 step of length dt, advancing `s` from t to t + dt in place, with the
+    /// learned signals `(v0, σ0)` at t, `(v1, σ1)` at t + dt and their means at the half step.
+    /// Returns the task signals at `(t, s)`; the torques there are then
+    /// [`last_torque`](Self::last_torque). Allocation-free.
     #[inline]
     pub fn step(
         &mut self,
         t: f64,
         s: &mut State,
-        v0: Vector2<f64>,
-        v1: Vector2<f64>,
-    ) -> Result<TaskSample, DynamicsError> {
+        (v0, sigma0): (Vector2<f64>, f64),
+        (v1, sigma1): (Vector2<f64>, f64),
+    ) -> Result<TaskSample, SolveError> {
         let n = s.dof();
         let dt = self.dt;
-        let vm = 0.5 * (v0 + v1);
+        let (vm, sigma_m) = (0.5 * (v0 + v1), 0.5 * (sigma0 + sigma1));
         let Self {
             robot,
             ws,
             law,
             motion,
+            contact,
             scratch: sc,
             ..
         } = self;
         let motion = motion.as_ref();
+        let contact = contact.as_ref();
         // k1 at (t, q, qd)
+        let (mut u, mut k) = (sc.u_first, sc.qdd[0]);
         let first = evaluate(
-            robot,
-            ws,
-            law,
-            motion,
-            t,
-            &s.q,
-            &s.qd,
-            v0,
-            &mut sc.u_first,
-            &mut sc.qdd[0],
+            robot, ws, law, motion, contact, sc, t, &s.q, &s.qd, v0, sigma0, &mut u, &mut k,
         )?;
+        sc.u_first = u;
+        sc.qdd[0] = k;
         // stages 2..4: state = start + h * (derivative of the previous stage)
         let times = [t + 0.5 * dt, t + 0.5 * dt, t + dt];
-        let vs = [vm, vm, v1];
+        let vs = [(vm, sigma_m), (vm, sigma_m), (v1, sigma1)];
         let hs = [0.5 * dt, 0.5 * dt, dt];
         for st in 0..3 {
             for i in 0..n {
@@ -277,19 +313,13 @@ impl Simulator {
                 sc.q[st][i] = s.q[i] + hs[st] * qd_prev;
                 sc.qd[st][i] = s.qd[i] + hs[st] * qdd_prev;
             }
-            let (q_st, qd_st) = (&sc.q[st], &sc.qd[st]);
+            let (q_st, qd_st) = (sc.q[st], sc.qd[st]);
+            let (mut u, mut k) = (sc.u, sc.qdd[st + 1]);
             evaluate(
-                robot,
-                ws,
-                law,
-                motion,
-                times[st],
-                q_st,
-                qd_st,
-                vs[st],
-                &mut sc.u,
-                &mut sc.qdd[st + 1],
+                robot, ws, law, motion, contact, sc, times[st], &q_st, &qd_st, vs[st].0, vs[st].1,
+                &mut u, &mut k,
             )?;
+            sc.qdd[st + 1] = k;
         }
         // combine
         let w = dt / 6.0;
@@ -297,21 +327,65 @@ impl Simulator {
             s.q[i] += w * (s.qd[i] + 2.0 * sc.qd[0][i] + 2.0 * sc.qd[1][i] + sc.qd[2][i]);
             s.qd[i] += w * (sc.qdd[0][i] + 2.0 * sc.qdd[1][i] + 2.0 * sc.qdd[2][i] + sc.qdd[3][i]);
         }
+        if let Some(c) = contact.filter(|c| c.project) {
+            project(robot, ws, &c.constraint, s, &mut sc.a);
+        }
         Ok(first)
     }
 
-    /// Torques u of eq. 2 at the start of the last [`step`](Self::step) (N m).
+    /// One evaluation of the closed loop without stepping: the sample at `(t, s)`.
+    pub fn evaluate(
+        &mut self,
+        t: f64,
+        s: &State,
+        v: Vector2<f64>,
+        sigma: f64,
+    ) -> Result<TaskSample, SolveError> {
+        let Self {
+            robot,
+            ws,
+            law,
+            motion,
+            contact,
+            scratch: sc,
+            ..
+        } = self;
+        let (mut u, mut k) = (sc.u_first, sc.qdd[0]);
+        let out = evaluate(
+            robot,
+            ws,
+            law,
+            motion.as_ref(),
+            contact.as_ref(),
+            sc,
+            t,
+            &s.q,
+            &s.qd,
+            v,
+            sigma,
+            &mut u,
+            &mut k,
+        )?;
+        sc.u_first = u;
+        sc.qdd[0] = k;
+        Ok(out)
+    }
+
+    /// Torques u at the start of the last [`step`](Self::step) or [`evaluate`](Self::evaluate)
+    /// (N m).
     pub fn last_torque(&self) -> &[f64] {
         &self.scratch.u_first
     }
 
-    /// Runs trial number `trial` with feedforward `v` (one value per grid sample, N) from the
-    /// start state, writing every sample into `rec` (which must have N samples and the robot's
-    /// number of joints). Stops with an error at the first non-finite or runaway state.
+    /// Runs trial number `trial` with the learned signals `v` (N) and `sigma` (N), one value per
+    /// grid sample, from the start state, writing every sample into `rec` (which must have N
+    /// samples and the robot's number of joints). Stops with an error at the first non-finite
+    /// or runaway state.
     pub fn run_trial(
         &mut self,
         trial: usize,
         v: &[Vector2<f64>],
+        sigma: &[f64],
         rec: &mut TrialRecord,
     ) -> Result<(), SimError> {
         let n = self.samples;
@@ -322,63 +396,81 @@ impl Simulator {
             "feedforward has {} samples, the grid {n}",
             v.len()
         );
+        assert_eq!(
+            sigma.len(),
+            n,
+            "force feedforward has {} samples, the grid {n}",
+            sigma.len()
+        );
         assert!(
             rec.len() == n && rec.dof == dof,
             "record does not fit the grid"
         );
         rec.trial = trial;
+        rec.lambda_d = self.contact.map(|c| c.lambda_d);
         let mut s = self.start;
         for k in 0..n {
             let t = k as f64 * self.dt;
             // record the state at t_k before stepping past it
             rec.q[k * dof..(k + 1) * dof].copy_from_slice(&s.q);
             rec.qd[k * dof..(k + 1) * dof].copy_from_slice(&s.qd);
+            if self.contact.is_some() {
+                rec.min_joint_height[k] = self.min_joint_height(&s);
+            }
             let dynamics_error = |source| SimError::Dynamics {
                 trial,
                 time: t,
                 source,
             };
-            let task = if k + 1 < n {
-                let task = self
-                    .step(t, &mut s, v[k], v[k + 1])
+            let sample = if k + 1 < n {
+                let sample = self
+                    .step(t, &mut s, (v[k], sigma[k]), (v[k + 1], sigma[k + 1]))
                     .map_err(dynamics_error)?;
                 self.check(trial, t + self.dt, &s)?;
-                task
+                sample
             } else {
                 // last sample: evaluate only, nothing to integrate
-                let Self {
-                    robot,
-                    ws,
-                    law,
-                    motion,
-                    scratch: sc,
-                    ..
-                } = self;
-                evaluate(
-                    robot,
-                    ws,
-                    law,
-                    motion.as_ref(),
-                    t,
-                    &s.q,
-                    &s.qd,
-                    v[k],
-                    &mut sc.u_first,
-                    &mut sc.qdd[0],
-                )
-                .map_err(dynamics_error)?
+                self.evaluate(t, &s, v[k], sigma[k])
+                    .map_err(dynamics_error)?
             };
             rec.t[k] = t;
-            rec.x[k] = task.x;
-            rec.xd[k] = task.xd;
-            rec.xdot[k] = task.xdot;
-            rec.xd_dot[k] = task.xd_dot;
-            rec.dx[k] = task.x - task.xd;
-            rec.dx_dot[k] = task.xdot - task.xd_dot;
+            rec.x[k] = sample.x;
+            rec.xd[k] = sample.xd;
+            rec.xdot[k] = sample.xdot;
+            rec.xd_dot[k] = sample.xd_dot;
+            rec.dx[k] = sample.x - sample.xd;
+            rec.dx_dot[k] = sample.xdot - sample.xd_dot;
             rec.v[k] = v[k];
+            rec.sigma[k] = sigma[k];
+            if let Some(c) = sample.contact {
+                if !c.lambda.is_finite() {
+                    return Err(SimError::NonFinite {
+                        trial,
+                        time: t,
+                        quantity: "contact force lambda".into(),
+                        value: c.lambda,
+                    });
+                }
+                rec.lambda[k] = c.lambda;
+                rec.phi[k] = c.phi;
+            }
             rec.u[k * dof..(k + 1) * dof].copy_from_slice(&self.scratch.u_first);
         }
         Ok(())
+    }
+
+    /// Lowest height above the contact plane of joints 2..n (joint 1 stands at the base) (m).
+    fn min_joint_height(&mut self, s: &State) -> f64 {
+        let Some(c) = self.contact else {
+            return f64::INFINITY;
+        };
+        kinematics::forward_kinematics(&self.robot, &mut self.ws, &s.q);
+        self.ws
+            .p
+            .iter()
+            .skip(1)
+            .map(|p| c.constraint.normal.dot(p) - c.constraint.offset)
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Stops a trial whose state is not finite or whose joints run away.
@@ -405,5 +497,34 @@ impl Simulator {
             }
         }
         Ok(())
+    }
+}
+
+/// Projects q onto φ(q) = 0 (Newton steps along the gradient, minimum norm) and then q-dot onto
+/// A q-dot = 0. Allocation-free; `a` is scratch.
+fn project(robot: &Robot, ws: &mut Workspace, c: &PointOnPlane, s: &mut State, a: &mut [f64]) {
+    for _ in 0..3 {
+        kinematics::forward_kinematics(robot, ws, &s.q);
+        let phi = c.phi(ws);
+        c.gradient(ws, a);
+        let aa: f64 = a.iter().map(|x| x * x).sum();
+        if aa <= 0.0 {
+            return;
+        }
+        for (q, a) in s.q.iter_mut().zip(a.iter()) {
+            *q -= a * phi / aa;
+        }
+        if phi.abs() < 1e-15 {
+            break;
+        }
+    }
+    kinematics::forward_kinematics(robot, ws, &s.q);
+    c.gradient(ws, a);
+    let aa: f64 = a.iter().map(|x| x * x).sum();
+    let aq: f64 = a.iter().zip(s.qd.iter()).map(|(a, w)| a * w).sum();
+    if aa > 0.0 {
+        for (w, a) in s.qd.iter_mut().zip(a.iter()) {
+            *w -= a * aq / aa;
+        }
     }
 }

@@ -81,6 +81,30 @@ impl Path for Lissajous {
     }
 }
 
+/// The circle of eq. 28 with w = 2π σ: `x = c_x + r sin w`, `y = c_y - r cos w`, starting at the
+/// bottom point and running counter-clockwise. The paper's: c = (0, 0.23) m, r = 0.05 m.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Circle {
+    /// Centre (m).
+    pub center: Vector2<f64>,
+    /// Radius (m).
+    pub radius: f64,
+}
+
+impl Path for Circle {
+    #[inline]
+    fn point(&self, sigma: f64) -> (Vector2<f64>, Vector2<f64>) {
+        let (s, c) = (TAU * sigma).sin_cos();
+        (
+            Vector2::new(
+                self.center.x + self.radius * s,
+                self.center.y - self.radius * c,
+            ),
+            Vector2::new(self.radius * TAU * c, self.radius * TAU * s),
+        )
+    }
+}
+
 /// A path traversed once in time T with a timing law, then held at its end point.
 #[derive(Clone, Debug)]
 pub struct TimedPath<P: Path> {
@@ -253,6 +277,27 @@ mod tests {
         assert!((x_t - x0).norm() < 1e-12 && v0.norm() == 0.0 && v_t.norm() == 0.0);
         // held after T
         assert_eq!(m.desired(2.7).0, m.desired(2.0).0);
+    }
+
+    #[test]
+    fn circle_follows_eqs_28_and_29() {
+        let m = TimedPath {
+            path: Circle {
+                center: Vector2::new(0.0, 0.23),
+                radius: 0.05,
+            },
+            timing: Timing::Cubic,
+            duration: 2.0,
+        };
+        check_velocity(&m);
+        assert!((m.desired(0.0).0 - Vector2::new(0.0, 0.18)).norm() < 1e-15);
+        // a quarter of the way round at s with 3 s² - 2 s³ = 1/4
+        for i in 0..50 {
+            let t = 0.04 * i as f64;
+            let r = (m.desired(t).0 - Vector2::new(0.0, 0.23)).norm();
+            assert!((r - 0.05).abs() < 1e-15);
+        }
+        assert!((m.desired(1.0).0 - Vector2::new(0.0, 0.28)).norm() < 1e-15);
     }
 
     #[test]

@@ -286,6 +286,7 @@ fn free_run(
             zeta1: 0.0,
         },
         damping,
+        gravity_compensation: false,
     };
     let motion = Arc::new(TimedPath {
         path: taskilc::paper::lissajous_path(),
@@ -293,10 +294,15 @@ fn free_run(
         duration: 1.0,
     });
     let samples = (horizon / dt).round() as usize + 1;
-    let mut sim = Simulator::new(robot.clone(), law, motion, q0, dt, samples, 1e3);
+    let mut sim = Simulator::new(robot.clone(), law, motion, None, q0, dt, samples, 1e3);
     let mut rec = TrialRecord::new(samples, robot.dof());
-    sim.run_trial(1, &vec![Vector2::zeros(); samples], &mut rec)
-        .unwrap();
+    sim.run_trial(
+        1,
+        &vec![Vector2::zeros(); samples],
+        &vec![0.0; samples],
+        &mut rec,
+    )
+    .unwrap();
     rec
 }
 

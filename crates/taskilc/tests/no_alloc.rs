@@ -44,13 +44,8 @@ fn step_and_trial_loop_do_not_allocate() {
     let mut s = sim.start();
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     for k in 0..1000 {
-        sim.step(
-            k as f64 * 1e-3,
-            &mut s,
-            Vector2::new(0.01, 0.0),
-            Vector2::new(0.01, 0.0),
-        )
-        .unwrap();
+        let v = (Vector2::new(0.01, 0.0), 0.0);
+        sim.step(k as f64 * 1e-3, &mut s, v, v).unwrap();
     }
     assert_eq!(
         ALLOCATIONS.load(Ordering::Relaxed),

@@ -1,0 +1,139 @@
+//! Holonomic constraints φ(q) = 0 and the constrained forward dynamics of eq. 24.
+//!
+//! The pen of the hand-writing robot is held on the paper: φ(q) is the height of the tool point
+//! above a plane (eq. 25 for the plane z = 0), its gradient A = ∂φ/∂q the plane normal through
+//! the tool Jacobian, and the constraint force is A^T λ with λ the Lagrange multiplier: the
+//! contact force in newtons, positive when the paper pushes the pen up.
+//!
+//! Drift of φ under integration is stabilised after Baumgarte: the solver asks for
+//! `φ̈ + 2 ζ ω φ̇ + ω² φ = 0` instead of `φ̈ = 0`, i.e. a constraint that behaves like a stiff
+//! critically damped spring of natural frequency ω. References: [1] J. Baumgarte, Comput.
+//! Methods Appl. Mech. Eng. 1 (1972) 1-16. [2] R. Featherstone, *Rigid Body Dynamics
+//! Algorithms*, section 8.1 (constrained dynamics by the Schur complement).
+
+use crate::kinematics::{self, Workspace};
+use crate::linalg;
+use nalgebra::Vector3;
+
+/// The tool point held on a plane: φ(q) = n · p_tool(q) - offset (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointOnPlane {
+    /// Unit normal of the plane, pointing to the side where φ > 0.
+    pub normal: Vector3<f64>,
+    /// Plane offset along the normal (m): the plane is n · p = offset.
+    pub offset: f64,
+}
+
+impl PointOnPlane {
+    /// The horizontal plane z = `height`: φ is the tool's height above it (eq. 25 for height 0).
+    pub fn horizontal(height: f64) -> Self {
+        Self {
+            normal: Vector3::z(),
+            offset: height,
+        }
+    }
+
+    /// φ(q) after forward kinematics (m).
+    #[inline]
+    pub fn phi(&self, ws: &Workspace) -> f64 {
+        self.normal.dot(&ws.tool) - self.offset
+    }
+
+    /// The gradient A = ∂φ/∂q into `a` (m/rad): `A_i = n · (z_i × (tool - p_i))`.
+    #[inline]
+    pub fn gradient(&self, ws: &Workspace, a: &mut [f64]) {
+        for (a, col) in a.iter_mut().zip(&ws.jac) {
+            *a = self.normal.dot(col);
+        }
+    }
+
+    /// A-dot q-dot = n · (J-dot q-dot) (m/s²), the velocity-product part of φ̈.
+    #[inline]
+    pub fn accel_bias(&self, ws: &Workspace, qd: &[f64]) -> f64 {
+        self.normal.dot(&kinematics::jdot_qdot(ws, qd))
+    }
+}
+
+/// Baumgarte stabilisation, stated physically.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stabilization {
+    /// Natural frequency ω of the constraint error's decay (rad/s); 0 switches it off.
+    pub omega: f64,
+    /// Damping ratio ζ (1 = critically damped).
+    pub zeta: f64,
+}
+
+impl Default for Stabilization {
+    /// ω = 50 rad/s, ζ = 1: errors decay within about 0.1 s, far below the trial's time scale,
+    /// and ω dt = 0.05 at dt = 1 ms, well inside RK4's stability region.
+    fn default() -> Self {
+        Self {
+            omega: 50.0,
+            zeta: 1.0,
+        }
+    }
+}
+
+/// Constrained forward dynamics failed.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum ConstraintError {
+    /// A H^-1 A^T vanished: the constraint gradient is zero (a singular posture for the contact).
+    #[error("the constraint is singular at this posture (A H^-1 A^T = {0:e})")]
+    Singular(f64),
+}
+
+/// What the constrained solve yields besides q-ddot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactState {
+    /// Contact force λ (N).
+    pub lambda: f64,
+    /// Constraint value φ (m).
+    pub phi: f64,
+    /// Its rate φ̇ = A q-dot (m/s).
+    pub phi_dot: f64,
+}
+
+/// Solves eq. 24 with the constraint: given the Cholesky factor of H in `ws` (from
+/// [`forward_dynamics_into`](crate::dynamics::forward_dynamics_into), which also leaves the
+/// unconstrained accelerations `qdd = H^-1 (tau - h)`), adds the constraint force. The KKT system
+///
+/// ```text
+/// [ H  -A^T ] [ q̈ ]   [ τ - h                      ]
+/// [ A   0   ] [ λ ] = [ -Ȧq̇ - 2ζω φ̇ - ω² φ ]
+/// ```
+///
+/// is solved by its Schur complement: `y = H^-1 A^T`, `λ = (γ - A q̈_0) / (A y)`,
+/// `q̈ = q̈_0 + y λ`. `a` receives the gradient A and `y` the vector H^-1 A^T. Allocation-free.
+#[allow(clippy::too_many_arguments)]
+pub fn constrained_accelerations(
+    constraint: &PointOnPlane,
+    stabilization: &Stabilization,
+    ws: &Workspace,
+    qd: &[f64],
+    qdd: &mut [f64],
+    a: &mut [f64],
+    y: &mut [f64],
+) -> Result<ContactState, ConstraintError> {
+    let n = qd.len();
+    constraint.gradient(ws, a);
+    y.copy_from_slice(a);
+    linalg::cholesky_solve(&ws.chol, y, n);
+    let s: f64 = a.iter().zip(y.iter()).map(|(a, y)| a * y).sum();
+    if !(s > 1e-300) {
+        return Err(ConstraintError::Singular(s));
+    }
+    let phi = constraint.phi(ws);
+    let phi_dot: f64 = a.iter().zip(qd).map(|(a, w)| a * w).sum();
+    let Stabilization { omega, zeta } = *stabilization;
+    let gamma = -constraint.accel_bias(ws, qd) - 2.0 * zeta * omega * phi_dot - omega * omega * phi;
+    let a_qdd0: f64 = a.iter().zip(qdd.iter()).map(|(a, q)| a * q).sum();
+    let lambda = (gamma - a_qdd0) / s;
+    for (q, y) in qdd.iter_mut().zip(y.iter()) {
+        *q += y * lambda;
+    }
+    Ok(ContactState {
+        lambda,
+        phi,
+        phi_dot,
+    })
+}
