@@ -6,9 +6,11 @@ use nalgebra::Vector2;
 use serde::Deserialize;
 use std::path::Path;
 use std::sync::Arc;
+use taskilc::constraint::{PointOnPlane, Stabilization};
+use taskilc::experiment::{CONSTRAINT_TOLERANCE, ContactSetup};
 use taskilc::{
-    DType, Damping, DesiredMotion, Experiment, JointVector, Lissajous, PiType, Polyline, Robot,
-    TaskGains, TimedPath, Timing, kinematics,
+    Circle, DType, Damping, DesiredMotion, Experiment, JointVector, Lissajous, PiType, Polyline,
+    Robot, TaskGains, TimedPath, Timing, kinematics,
 };
 
 /// The built-in default experiment: exactly `experiments/lissajous.toml`.
@@ -33,6 +35,7 @@ struct ExperimentFile {
     control: ControlSpec,
     learning: LearningSpec,
     simulation: SimulationSpec,
+    contact: Option<ContactSpec>,
     #[serde(default)]
     provenance: ProvenanceSpec,
 }
@@ -41,16 +44,53 @@ struct ExperimentFile {
 #[serde(deny_unknown_fields)]
 struct RobotSpec {
     kind: String,
-    lengths_m: Vec<f64>,
-    com_m: Vec<f64>,
-    masses_kg: Vec<f64>,
-    inertias_kgm2: Vec<f64>,
+    // kind = "planar"
+    lengths_m: Option<Vec<f64>>,
+    com_m: Option<Vec<f64>>,
+    masses_kg: Option<Vec<f64>>,
+    inertias_kgm2: Option<Vec<f64>>,
+    // kind = "serial"
+    gravity_mps2: Option<[f64; 3]>,
+    tool_m: Option<[f64; 3]>,
+    joints: Option<Vec<JointSpec>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JointSpec {
+    origin_m: [f64; 3],
+    rotation_rpy_deg: Option<[f64; 3]>,
+    axis: [f64; 3],
+    mass_kg: f64,
+    com_m: [f64; 3],
+    inertia_kgm2: [f64; 6],
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ContactSpec {
+    plane_height_m: f64,
+    lambda_d_n: f64,
+    force_gain: f64,
+    stabilization_omega_radps: f64,
+    stabilization_zeta: f64,
+    #[serde(default)]
+    project: bool,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CircleSpec {
+    center_m: [f64; 2],
+    radius_m: f64,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct InitialSpec {
     q0_deg: Vec<f64>,
+    #[serde(default)]
+    project_q0: bool,
 }
 
 #[derive(Debug, Deserialize)]
@@ -61,6 +101,7 @@ struct MotionSpec {
     timing: String,
     lissajous: Option<LissajousSpec>,
     polyline: Option<PolylineSpec>,
+    circle: Option<CircleSpec>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -95,6 +136,8 @@ struct ControlSpec {
     zeta0: f64,
     zeta1: f64,
     damping_nms: Option<Vec<f64>>,
+    #[serde(default)]
+    gravity_compensation: bool,
 }
 
 #[derive(Debug, Deserialize)]
@@ -304,59 +347,8 @@ fn build(f: ExperimentFile, source: &str) -> Result<Loaded, InputError> {
     }
 
     // robot
-    let r = &f.robot;
-    if r.kind != "planar" {
-        return Err(bad(
-            source,
-            "robot.kind",
-            format!("{:?}", r.kind),
-            "unknown robot kind (expected \"planar\")",
-        ));
-    }
-    let n = r.lengths_m.len();
-    if n == 0 || n > taskilc::MAX_DOF {
-        return Err(bad(
-            source,
-            "robot.lengths_m",
-            fmt_list(&r.lengths_m),
-            &format!("needs 1 to {} links", taskilc::MAX_DOF),
-        ));
-    }
-    for (field, v) in [
-        ("robot.com_m", &r.com_m),
-        ("robot.masses_kg", &r.masses_kg),
-        ("robot.inertias_kgm2", &r.inertias_kgm2),
-    ] {
-        if v.len() != n {
-            return Err(bad(
-                source,
-                field,
-                fmt_list(v),
-                &format!("has {} entries, robot.lengths_m has {n}", v.len()),
-            ));
-        }
-    }
-    all_positive(source, "robot.lengths_m", &r.lengths_m)?;
-    all_positive(source, "robot.masses_kg", &r.masses_kg)?;
-    all_positive(source, "robot.inertias_kgm2", &r.inertias_kgm2)?;
-    for (i, &c) in r.com_m.iter().enumerate() {
-        if !c.is_finite() {
-            return Err(bad(
-                source,
-                &format!("robot.com_m[{i}]"),
-                c,
-                "must be finite",
-            ));
-        }
-    }
-    let robot = Robot::planar(
-        f.name.clone(),
-        &r.lengths_m,
-        &r.com_m,
-        &r.masses_kg,
-        &r.inertias_kgm2,
-    )
-    .map_err(|e| InputError(format!("{source}: robot: {e}")))?;
+    let robot = build_robot(&f.robot, &f.name, source)?;
+    let n = robot.dof();
 
     // start posture
     let q0 = &f.initial.q0_deg;
@@ -394,14 +386,44 @@ fn build(f: ExperimentFile, source: &str) -> Result<Loaded, InputError> {
             ));
         }
     };
+    let given = [
+        m.lissajous.is_some(),
+        m.polyline.is_some(),
+        m.circle.is_some(),
+    ];
+    if given.iter().filter(|g| **g).count() > 1 {
+        return Err(InputError(format!(
+            "{source}: motion: more than one path table ([motion.lissajous], [motion.polyline], [motion.circle]); keep one"
+        )));
+    }
+    let duration_of = |what: &str| -> Result<f64, InputError> {
+        let Some(duration) = m.duration_s else {
+            return Err(InputError(format!(
+                "{source}: motion: missing field `duration_s` (the time T of the {what})"
+            )));
+        };
+        positive(source, "motion.duration_s", duration)
+    };
     let (motion, path_field): (Arc<dyn DesiredMotion>, &str) = match (&m.lissajous, &m.polyline) {
-        (Some(l), None) => {
-            let Some(duration) = m.duration_s else {
-                return Err(InputError(format!(
-                    "{source}: motion: missing field `duration_s` (the time T of the Lissajous figure)"
-                )));
+        (None, None) if m.circle.is_some() => {
+            let c = m.circle.as_ref().expect("checked");
+            let duration = duration_of("circle")?;
+            if let Some(x) = c.center_m.iter().find(|x| !x.is_finite()) {
+                return Err(bad(source, "motion.circle.center_m", x, "must be finite"));
+            }
+            positive(source, "motion.circle.radius_m", c.radius_m)?;
+            let motion = TimedPath {
+                path: Circle {
+                    center: c.center_m.into(),
+                    radius: c.radius_m,
+                },
+                timing,
+                duration,
             };
-            let duration = positive(source, "motion.duration_s", duration)?;
+            (Arc::new(motion), "motion.circle")
+        }
+        (Some(l), None) => {
+            let duration = duration_of("Lissajous figure")?;
             for (field, v) in [
                 ("motion.lissajous.center_m", &l.center_m),
                 ("motion.lissajous.amplitude_m", &l.amplitude_m),
@@ -469,14 +491,10 @@ fn build(f: ExperimentFile, source: &str) -> Result<Loaded, InputError> {
         }
         (None, None) => {
             return Err(InputError(format!(
-                "{source}: motion: missing the path, a [motion.lissajous] or [motion.polyline] table"
+                "{source}: motion: missing the path, a [motion.lissajous], [motion.polyline] or [motion.circle] table"
             )));
         }
-        (Some(_), Some(_)) => {
-            return Err(InputError(format!(
-                "{source}: motion: both [motion.lissajous] and [motion.polyline] given; keep one"
-            )));
-        }
+        (Some(_), Some(_)) => unreachable!("checked above"),
     };
     let duration = motion.duration();
 
@@ -580,7 +598,53 @@ fn build(f: ExperimentFile, source: &str) -> Result<Loaded, InputError> {
         ));
     }
 
-    let experiment = Experiment {
+    // the pen on the paper (Section IV)
+    let contact = match &f.contact {
+        None => None,
+        Some(c) => {
+            if !c.plane_height_m.is_finite() {
+                return Err(bad(
+                    source,
+                    "contact.plane_height_m",
+                    c.plane_height_m,
+                    "must be finite",
+                ));
+            }
+            positive(source, "contact.lambda_d_n", c.lambda_d_n)?;
+            for (field, v) in [
+                ("contact.force_gain", c.force_gain),
+                (
+                    "contact.stabilization_omega_radps",
+                    c.stabilization_omega_radps,
+                ),
+                ("contact.stabilization_zeta", c.stabilization_zeta),
+            ] {
+                if !(v >= 0.0 && v.is_finite()) {
+                    return Err(bad(source, field, v, "must be zero or positive"));
+                }
+            }
+            Some(ContactSetup {
+                constraint: PointOnPlane::horizontal(c.plane_height_m),
+                stabilization: Stabilization {
+                    omega: c.stabilization_omega_radps,
+                    zeta: c.stabilization_zeta,
+                },
+                lambda_d: c.lambda_d_n,
+                force_gain: c.force_gain,
+                project: c.project,
+            })
+        }
+    };
+    if f.initial.project_q0 && contact.is_none() {
+        return Err(bad(
+            source,
+            "initial.project_q0",
+            true,
+            "needs a [contact] table: there is no constraint to project onto",
+        ));
+    }
+
+    let mut experiment = Experiment {
         name: f.name.clone(),
         robot,
         q0: JointVector::from_degrees(q0),
@@ -592,28 +656,59 @@ fn build(f: ExperimentFile, source: &str) -> Result<Loaded, InputError> {
         trials: lr.trials,
         dt,
         max_joint_speed: max_speed,
+        gravity_compensation: c.gravity_compensation,
+        contact,
     };
+    // a start posture off the paper: say by how much, offer the nearest posture on it
+    if let Some(phi) = experiment
+        .start_constraint_value()
+        .filter(|phi| phi.abs() > CONSTRAINT_TOLERANCE)
+    {
+        let projected = experiment.projected_start_posture();
+        match (f.initial.project_q0, projected) {
+            (true, Some(q)) => experiment.q0 = q,
+            (_, projected) => {
+                let offer = match projected {
+                    Some(q) => format!(
+                        "; set initial.project_q0 = true to start from the nearest posture on it, q0_deg = {}",
+                        fmt_list(&q.iter().map(|x| x.to_degrees()).collect::<Vec<_>>())
+                    ),
+                    None => "; no posture on the paper was found near it".to_string(),
+                };
+                return Err(bad(
+                    source,
+                    "initial.q0_deg",
+                    fmt_list(q0),
+                    &format!(
+                        "puts the pen {:.3e} m {} the paper (it must be within {CONSTRAINT_TOLERANCE:e} m){offer}",
+                        phi.abs(),
+                        if phi > 0.0 { "above" } else { "below" }
+                    ),
+                ));
+            }
+        }
+    }
     experiment
         .validate()
         .map_err(|e| InputError(format!("{source}: {e}")))?;
 
-    // reachability: a planar chain reaches the annulus r_in <= |x| <= r_out around its base
-    let r_out: f64 = r.lengths_m.iter().sum();
-    let longest = r.lengths_m.iter().fold(0.0_f64, |a, &b| a.max(b));
-    let r_in = (2.0 * longest - r_out).max(0.0);
-    let out_of_reach = |p: Vector2<f64>| p.norm() > r_out || p.norm() < r_in;
+    // reachability, before anything is simulated
+    let reach = Reach::of(&f.robot, &experiment);
     let why = |p: Vector2<f64>| {
         format!(
-            "({:.4}, {:.4}) m is {:.4} m from the base, outside the arm's reach of {r_in:.4} to {r_out:.4} m",
+            "({:.4}, {:.4}) m is {:.4} m from {}, outside the arm's reach of {:.4} to {:.4} m",
             p.x,
             p.y,
-            p.norm()
+            reach.distance(p),
+            reach.from,
+            reach.r_in,
+            reach.r_out
         )
     };
     if let Some(p) = &f.motion.polyline {
         for (i, v) in p.vertices_m.iter().enumerate() {
             let v = Vector2::new(v[0], v[1]);
-            if out_of_reach(v) {
+            if !reach.contains(v) {
                 return Err(InputError(format!(
                     "{source}: motion.polyline.vertices_m[{i}] = {}",
                     why(v)
@@ -625,7 +720,7 @@ fn build(f: ExperimentFile, source: &str) -> Result<Loaded, InputError> {
     for i in 0..=samples {
         let t = duration * i as f64 / samples as f64;
         let (xd, _) = experiment.motion.desired(t);
-        if out_of_reach(xd) {
+        if !reach.contains(xd) {
             return Err(InputError(format!(
                 "{source}: {path_field}: the desired point at t = {t:.3} s, {}",
                 why(xd)
@@ -659,4 +754,234 @@ fn build(f: ExperimentFile, source: &str) -> Result<Loaded, InputError> {
         warnings,
         parameters: Vec::new(),
     })
+}
+
+/// A region the tool can reach: for a planar chain the annulus `r_in <= |x| <= r_out` around its
+/// base; for a serial chain a ball around the first joint that the others turn about (or the
+/// base), cut by the contact plane if there is one (an upper bound: necessary, not sufficient).
+struct Reach {
+    center: nalgebra::Vector3<f64>,
+    height: Option<f64>,
+    r_in: f64,
+    r_out: f64,
+    from: &'static str,
+}
+
+impl Reach {
+    fn of(spec: &RobotSpec, exp: &Experiment) -> Self {
+        if let Some(l) = spec.lengths_m.as_ref().filter(|_| spec.kind == "planar") {
+            let r_out: f64 = l.iter().sum();
+            let longest = l.iter().fold(0.0_f64, |a, &b| a.max(b));
+            return Self {
+                center: nalgebra::Vector3::zeros(),
+                height: None,
+                r_in: (2.0 * longest - r_out).max(0.0),
+                r_out,
+                from: "the base",
+            };
+        }
+        let robot = &exp.robot;
+        let joints = robot.joints();
+        // joint 2 at q = 0, if it sits on joint 1's axis (through the base origin)
+        let axis = joints[0].rotation * joints[0].axis.into_inner();
+        let j2 = joints
+            .get(1)
+            .map(|j| joints[0].origin + joints[0].rotation * j.origin);
+        let on_axis = j2.filter(|p| (p - joints[0].origin).cross(&axis).norm() < 1e-12);
+        let (center, r_out, from) = match on_axis {
+            Some(c) => (
+                c,
+                joints.iter().skip(2).map(|j| j.origin.norm()).sum::<f64>() + robot.tool().norm(),
+                "joint 2",
+            ),
+            None => (
+                joints[0].origin,
+                robot.reach() + joints[0].origin.norm(),
+                "the base",
+            ),
+        };
+        Self {
+            center,
+            height: exp.contact.map(|c| c.constraint.offset),
+            r_in: 0.0,
+            r_out,
+            from,
+        }
+    }
+
+    fn distance(&self, p: Vector2<f64>) -> f64 {
+        let dz = self.height.map_or(0.0, |h| h - self.center.z);
+        ((p.x - self.center.x).powi(2) + (p.y - self.center.y).powi(2) + dz * dz).sqrt()
+    }
+
+    fn contains(&self, p: Vector2<f64>) -> bool {
+        let d = self.distance(p);
+        d <= self.r_out && d >= self.r_in
+    }
+}
+
+/// Builds the robot of `[robot]`: a planar chain from link lists, or a serial chain joint by joint.
+fn build_robot(r: &RobotSpec, name: &str, source: &str) -> Result<Robot, InputError> {
+    let planar_fields = [
+        ("lengths_m", r.lengths_m.is_some()),
+        ("com_m", r.com_m.is_some()),
+        ("masses_kg", r.masses_kg.is_some()),
+        ("inertias_kgm2", r.inertias_kgm2.is_some()),
+    ];
+    let serial_fields = [
+        ("gravity_mps2", r.gravity_mps2.is_some()),
+        ("tool_m", r.tool_m.is_some()),
+        ("joints", r.joints.is_some()),
+    ];
+    let (needed, unused) = match r.kind.as_str() {
+        "planar" => (planar_fields, &serial_fields[..]),
+        "serial" => {
+            for (field, given) in serial_fields {
+                if !given {
+                    return Err(InputError(format!(
+                        "{source}: robot: missing field `{field}` (kind = \"serial\")"
+                    )));
+                }
+            }
+            (planar_fields, &[][..])
+        }
+        other => {
+            return Err(bad(
+                source,
+                "robot.kind",
+                format!("{other:?}"),
+                "unknown robot kind (expected \"planar\" or \"serial\")",
+            ));
+        }
+    };
+    let planar = r.kind == "planar";
+    let unused: Vec<&str> = if planar {
+        unused.iter().filter(|(_, g)| *g).map(|(f, _)| *f).collect()
+    } else {
+        needed.iter().filter(|(_, g)| *g).map(|(f, _)| *f).collect()
+    };
+    if let Some(field) = unused.first() {
+        return Err(InputError(format!(
+            "{source}: robot.{field}: not used by kind = {:?}; remove it",
+            r.kind
+        )));
+    }
+    if planar {
+        for (field, given) in needed {
+            if !given {
+                return Err(InputError(format!(
+                    "{source}: robot: missing field `{field}` (kind = \"planar\")"
+                )));
+            }
+        }
+        let (lengths, coms, masses, inertias) = (
+            r.lengths_m.as_deref().unwrap_or_default(),
+            r.com_m.as_deref().unwrap_or_default(),
+            r.masses_kg.as_deref().unwrap_or_default(),
+            r.inertias_kgm2.as_deref().unwrap_or_default(),
+        );
+        let n = lengths.len();
+        if n == 0 || n > taskilc::MAX_DOF {
+            return Err(bad(
+                source,
+                "robot.lengths_m",
+                fmt_list(lengths),
+                &format!("needs 1 to {} links", taskilc::MAX_DOF),
+            ));
+        }
+        for (field, v) in [
+            ("robot.com_m", coms),
+            ("robot.masses_kg", masses),
+            ("robot.inertias_kgm2", inertias),
+        ] {
+            if v.len() != n {
+                return Err(bad(
+                    source,
+                    field,
+                    fmt_list(v),
+                    &format!("has {} entries, robot.lengths_m has {n}", v.len()),
+                ));
+            }
+        }
+        all_positive(source, "robot.lengths_m", lengths)?;
+        all_positive(source, "robot.masses_kg", masses)?;
+        all_positive(source, "robot.inertias_kgm2", inertias)?;
+        for (i, &c) in coms.iter().enumerate() {
+            if !c.is_finite() {
+                return Err(bad(
+                    source,
+                    &format!("robot.com_m[{i}]"),
+                    c,
+                    "must be finite",
+                ));
+            }
+        }
+        return Robot::planar(name, lengths, coms, masses, inertias)
+            .map_err(|e| InputError(format!("{source}: robot: {e}")));
+    }
+    // serial chain
+    let specs = r.joints.as_deref().unwrap_or_default();
+    if specs.is_empty() || specs.len() > taskilc::MAX_DOF {
+        return Err(InputError(format!(
+            "{source}: robot.joints: needs 1 to {} joints, got {}",
+            taskilc::MAX_DOF,
+            specs.len()
+        )));
+    }
+    let finite3 = |field: String, v: &[f64]| -> Result<(), InputError> {
+        match v.iter().find(|x| !x.is_finite()) {
+            Some(x) => Err(bad(source, &field, x, "must be finite")),
+            None => Ok(()),
+        }
+    };
+    finite3(
+        "robot.gravity_mps2".into(),
+        &r.gravity_mps2.unwrap_or_default(),
+    )?;
+    finite3("robot.tool_m".into(), &r.tool_m.unwrap_or_default())?;
+    let mut joints = Vec::new();
+    let mut links = Vec::new();
+    for (i, j) in specs.iter().enumerate() {
+        let at = |f: &str| format!("robot.joints[{i}].{f}");
+        finite3(at("origin_m"), &j.origin_m)?;
+        finite3(at("axis"), &j.axis)?;
+        finite3(at("com_m"), &j.com_m)?;
+        finite3(at("inertia_kgm2"), &j.inertia_kgm2)?;
+        let axis = nalgebra::Vector3::from(j.axis);
+        if axis.norm() < 1e-12 {
+            return Err(bad(
+                source,
+                &at("axis"),
+                fmt_list(&j.axis),
+                "must not be zero",
+            ));
+        }
+        positive(source, &at("mass_kg"), j.mass_kg)?;
+        let rpy = j.rotation_rpy_deg.unwrap_or_default();
+        finite3(at("rotation_rpy_deg"), &rpy)?;
+        let [ixx, iyy, izz, ixy, ixz, iyz] = j.inertia_kgm2;
+        joints.push(taskilc::Joint {
+            origin: j.origin_m.into(),
+            rotation: *nalgebra::Rotation3::from_euler_angles(
+                rpy[0].to_radians(),
+                rpy[1].to_radians(),
+                rpy[2].to_radians(),
+            )
+            .matrix(),
+            axis: nalgebra::Unit::new_normalize(axis),
+        });
+        links.push(taskilc::Link {
+            mass: j.mass_kg,
+            com: j.com_m.into(),
+            inertia: nalgebra::Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz),
+        });
+    }
+    Robot::new(
+        name,
+        joints,
+        links,
+        r.tool_m.unwrap_or_default().into(),
+        r.gravity_mps2.unwrap_or_default().into(),
+    )
+    .map_err(|e| InputError(format!("{source}: robot: {e}")))
 }

@@ -113,6 +113,10 @@ pub fn write_trial_csv(path: &Path, rec: &TrialRecord) -> Result<(), String> {
     header.extend((1..=n).map(|i| format!("qd{i}")));
     header.extend(["v1".to_string(), "v2".to_string()]);
     header.extend((1..=n).map(|i| format!("u{i}")));
+    let contact = rec.lambda_d.is_some();
+    if contact {
+        header.extend(["lambda".to_string(), "sigma".to_string(), "phi".to_string()]);
+    }
     w.write_record(&header).map_err(|e| fail(&e))?;
     let mut row: Vec<String> = Vec::with_capacity(header.len());
     for k in 0..rec.len() {
@@ -126,6 +130,9 @@ pub fn write_trial_csv(path: &Path, rec: &TrialRecord) -> Result<(), String> {
         row.push(num(v.x));
         row.push(num(v.y));
         row.extend(rec.u_at(k).iter().map(|&u| num(u)));
+        if contact {
+            row.extend([num(rec.lambda[k]), num(rec.sigma[k]), num(rec.phi[k])]);
+        }
         w.write_record(&row).map_err(|e| fail(&e))?;
     }
     w.flush().map_err(|e| fail(&e))?;

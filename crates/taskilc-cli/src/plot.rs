@@ -478,6 +478,122 @@ impl Figure for ConvergenceFigure {
     }
 }
 
+/// Fig. 12: x, y and the contact force λ against t, λ_d dashed.
+pub fn contact_channels<'a>() -> Vec<Channel<'a>> {
+    let mut ch = position_channels();
+    ch.push(Channel {
+        label: "lambda (N)".into(),
+        value: Box::new(|r, k| r.lambda[k]),
+        desired: Some(Box::new(|r, _| r.lambda_d.unwrap_or(0.0))),
+        scale: 1.0,
+    });
+    ch
+}
+
+/// Fig. 11 seen from the side: the arm in its own vertical plane (horizontal distance from the
+/// base axis against height) at q(0) and at the end of the first and last trials, with the paper.
+pub struct SideFigure<'a> {
+    /// Title line.
+    pub title: String,
+    /// The robot.
+    pub robot: &'a Robot,
+    /// All trials.
+    pub records: &'a [TrialRecord],
+}
+
+/// Base, joints and tool in the arm's vertical plane: (signed horizontal distance along the
+/// direction of the tool, height) (m).
+fn side_points(robot: &Robot, q: &[f64]) -> Vec<(f64, f64)> {
+    let mut ws = Workspace::new(robot);
+    kinematics::forward_kinematics(robot, &mut ws, q);
+    let dir = nalgebra::Vector2::new(ws.tool.x, ws.tool.y);
+    let dir = if dir.norm() > 1e-12 {
+        dir / dir.norm()
+    } else {
+        nalgebra::Vector2::x()
+    };
+    let mut pts = vec![(0.0, 0.0)];
+    pts.extend(ws.p.iter().map(|p| (p.x * dir.x + p.y * dir.y, p.z)));
+    pts.push((ws.tool.x * dir.x + ws.tool.y * dir.y, ws.tool.z));
+    pts.dedup();
+    pts
+}
+
+impl Figure for SideFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1000, 600)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE)?;
+        let first = &self.records[0];
+        let last = self.records.last().expect("at least one trial");
+        let poses = [
+            (
+                side_points(self.robot, first.q_at(0)),
+                RGBColor(150, 150, 150),
+                "q(0)".to_string(),
+            ),
+            (
+                side_points(self.robot, first.q_at(first.len() - 1)),
+                trial_color(0),
+                "end of trial 1".to_string(),
+            ),
+            (
+                side_points(self.robot, last.q_at(last.len() - 1)),
+                RGBColor(40, 40, 40),
+                format!("end of trial {}", last.trial),
+            ),
+        ];
+        let (x0, x1, y0, y1) = bounds(poses.iter().flat_map(|(p, _, _)| p.iter().copied()));
+        let span = (x1 - x0).max(y1 - y0) * 1.15 + 1e-3;
+        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        let (w, h) = (span * 1.6, span);
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, (FONT_NAME, 24))
+            .margin(20)
+            .x_label_area_size(50)
+            .y_label_area_size(70)
+            .build_cartesian_2d(
+                cx - w / 2.0..cx + w / 2.0,
+                (cy - h / 2.0).min(-0.02)..cy + h / 2.0,
+            )?;
+        chart
+            .configure_mesh()
+            .x_desc("horizontal distance from the base axis (m)")
+            .y_desc("height above the paper (m)")
+            .label_style((FONT_NAME, 16))
+            .axis_desc_style((FONT_NAME, 18))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()?;
+        chart
+            .draw_series(LineSeries::new(
+                [(cx - w / 2.0, 0.0), (cx + w / 2.0, 0.0)],
+                RGBColor(120, 90, 40).stroke_width(3),
+            ))?
+            .label("paper")
+            .legend(legend_line(RGBColor(120, 90, 40), 3));
+        for (pts, color, label) in &poses {
+            let color = *color;
+            chart
+                .draw_series(LineSeries::new(pts.clone(), color.stroke_width(3)))?
+                .label(label.as_str())
+                .legend(legend_line(color, 3));
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, color.filled())))?;
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FONT_NAME, 16))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()?;
+        Ok(())
+    }
+}
+
 /// Fig. 5: x and y against t.
 pub fn position_channels<'a>() -> Vec<Channel<'a>> {
     vec![

@@ -9,7 +9,7 @@ use std::path::Path;
 use std::time::Instant;
 
 /// The paper's experiments, as shipped in `experiments/` and built into the binary.
-pub const EXPERIMENTS: [(&str, &str); 4] = [
+pub const EXPERIMENTS: [(&str, &str); 5] = [
     (
         "experiments/lissajous.toml",
         include_str!("../../../experiments/lissajous.toml"),
@@ -26,6 +26,10 @@ pub const EXPERIMENTS: [(&str, &str); 4] = [
         "experiments/triangle-pi.toml",
         include_str!("../../../experiments/triangle-pi.toml"),
     ),
+    (
+        "experiments/handwriting-circle.toml",
+        include_str!("../../../experiments/handwriting-circle.toml"),
+    ),
 ];
 
 /// What a figure of the report shows.
@@ -36,10 +40,12 @@ enum Kind {
     Position,
     Velocity,
     Joints,
+    Side,
+    Contact,
 }
 
 /// (figure number, experiment index, kind, file slug, the paper's caption)
-const FIGURES: [(u32, usize, Kind, &str, &str); 10] = [
+const FIGURES: [(u32, usize, Kind, &str, &str); 13] = [
     (
         3,
         0,
@@ -110,6 +116,27 @@ const FIGURES: [(u32, usize, Kind, &str, &str); 10] = [
         "triangle-pi-position",
         "The same, endpoint position against time.",
     ),
+    (
+        11,
+        4,
+        Kind::Paths,
+        "handwriting-circle-top",
+        "Endpoint trajectories and the initial and final postures of the robot, seen from above: the pen on the paper for trials 1, 3, 10.",
+    ),
+    (
+        11,
+        4,
+        Kind::Side,
+        "handwriting-circle-side",
+        "The same robot seen from the side, in the plane of its arm: the posture stays natural and the 3rd joint never touches the paper.",
+    ),
+    (
+        12,
+        4,
+        Kind::Contact,
+        "handwriting-circle-responses",
+        "Transient responses in the case of movement by the hand-writing robot: x, y and the pressing force lambda against time, lambda_d dashed.",
+    ),
 ];
 
 fn draw(kind: Kind, loaded: &Loaded, out: &Outcome, dir: &Path, stem: &str) -> Result<(), String> {
@@ -158,6 +185,20 @@ fn draw(kind: Kind, loaded: &Loaded, out: &Outcome, dir: &Path, stem: &str) -> R
         ),
         Kind::Joints => plot::write_figure(
             &time("joint angles", plot::joint_channels(exp.robot.dof())),
+            dir,
+            stem,
+        ),
+        Kind::Side => plot::write_figure(
+            &plot::SideFigure {
+                title: format!("{name}: the arm seen from the side, in its plane"),
+                robot: &exp.robot,
+                records: recs,
+            },
+            dir,
+            stem,
+        ),
+        Kind::Contact => plot::write_figure(
+            &time("x, y and contact force", plot::contact_channels()),
             dir,
             stem,
         ),
@@ -210,7 +251,7 @@ pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), String> {
     }
     plot::write_figure(
         &plot::ConvergenceFigure {
-            title: "Section III: RMS endpoint error per trial".into(),
+            title: "RMS endpoint error per trial, every experiment".into(),
             series: loaded
                 .iter()
                 .zip(&outcomes)
@@ -263,7 +304,8 @@ th {{ background: #f3f3f3; }} td.l, th.l {{ text-align: left; }}
 </style></head><body>
 <h1>Iterative learning of specified motions in task space: the paper's experiments</h1>
 <p>Reproduced by taskilc: Section III (planar four-joint arm: Lissajous figure, a second
-posture, triangle with D- and PI-type learning). Simulation and learning took {simulate_s:.3} s of
+posture, triangle with D- and PI-type learning) and Section IV (hand-writing robot: a circle on
+the paper with a commanded pressing force). Simulation and learning took {simulate_s:.3} s of
 compute. Values the paper lost and the project reconstructed are marked
 <span class="rec">reconstructed</span>; values that follow from the paper's own numbers,
 <span class="der">derived</span>.</p>
@@ -307,7 +349,7 @@ compute. Values the paper lost and the project reconstructed are marked
                 m.max_joint_speed_after_t_radps
             );
         }
-        h.push_str("</table>\n<table><tr><th class=\"l\">parameter</th><th class=\"l\">value</th><th class=\"l\">origin</th></tr>\n");
+        h.push_str("<tr><th class=\"l\">parameter</th><th class=\"l\">value</th><th class=\"l\">origin</th></tr>\n");
         for p in &l.parameters {
             let class = match p.origin {
                 "reconstructed" => " class=\"rec\"",

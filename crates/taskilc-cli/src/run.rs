@@ -16,6 +16,8 @@ pub struct Outcome {
     pub metrics: Vec<TrialMetrics>,
     /// Compute time of simulation and learning (s).
     pub simulate_s: f64,
+    /// What the run noticed (a pen lifting off).
+    pub warnings: Vec<String>,
 }
 
 /// Runs every trial with a progress bar on stderr (unless `quiet`).
@@ -50,12 +52,32 @@ pub fn simulate(loaded: &Loaded, quiet: bool) -> Result<Outcome, String> {
     let simulate_s = started.elapsed().as_secs_f64();
     progress.finish_and_clear();
     let t_end = exp.motion.duration();
-    let metrics = records.iter().map(|r| r.metrics(t_end)).collect();
+    let metrics: Vec<TrialMetrics> = records.iter().map(|r| r.metrics(t_end)).collect();
+    let lift_offs = lift_off_warnings(&metrics);
+    for w in &lift_offs {
+        eprintln!("warning: {}: {w}", loaded.source);
+    }
     Ok(Outcome {
         records,
         metrics,
         simulate_s,
+        warnings: lift_offs,
     })
+}
+
+/// A contact force that turns negative means a real pen would lift off the paper.
+fn lift_off_warnings(metrics: &[TrialMetrics]) -> Vec<String> {
+    metrics
+        .iter()
+        .filter_map(|m| {
+            let c = m.contact?;
+            let t = c.first_lift_off_t_s?;
+            Some(format!(
+                "trial {}: the contact force turns negative at t = {t:.3} s (lowest {:.4} N at t = {:.3} s): a real pen would lift off the paper",
+                m.trial, c.min_lambda_n, c.min_lambda_t_s
+            ))
+        })
+        .collect()
 }
 
 /// Prints the per-trial table.
@@ -66,27 +88,62 @@ pub fn print_table(loaded: &Loaded, out: &Outcome) {
         out.metrics.len(),
         out.simulate_s
     );
-    println!(
-        "trial   rms error (m)   max error (m)   final error (m)   joint speed after T (rad/s)"
-    );
-    for m in &out.metrics {
+    let contact = out.metrics.first().is_some_and(|m| m.contact.is_some());
+    if contact {
         println!(
-            "{:5}   {:13.6e}   {:13.6e}   {:15.6e}   {:27.3e}",
-            m.trial, m.rms_error_m, m.max_error_m, m.final_error_m, m.max_joint_speed_after_t_radps
+            "trial   rms error (m)   max error (m)   rms force error (N)   min lambda (N)   max |phi| (m)   min joint height (m)"
         );
+    } else {
+        println!(
+            "trial   rms error (m)   max error (m)   final error (m)   joint speed after T (rad/s)"
+        );
+    }
+    for m in &out.metrics {
+        match m.contact {
+            Some(c) => println!(
+                "{:5}   {:13.6e}   {:13.6e}   {:19.6e}   {:14.4}   {:13.3e}   {:20.4}",
+                m.trial,
+                m.rms_error_m,
+                m.max_error_m,
+                c.rms_force_error_n,
+                c.min_lambda_n,
+                c.max_constraint_violation_m,
+                c.min_joint_height_m
+            ),
+            None => println!(
+                "{:5}   {:13.6e}   {:13.6e}   {:15.6e}   {:27.3e}",
+                m.trial,
+                m.rms_error_m,
+                m.max_error_m,
+                m.final_error_m,
+                m.max_joint_speed_after_t_radps
+            ),
+        }
     }
 }
 
 /// One trial's metrics as JSON, with the contract's names.
 pub fn metrics_json(m: &TrialMetrics) -> serde_json::Value {
-    json!({
+    let mut v = json!({
         "trial": m.trial,
         "rms_error_m": m.rms_error_m,
         "max_error_m": m.max_error_m,
         "final_error_m": m.final_error_m,
         "rms_velocity_error_mps": m.rms_velocity_error_mps,
         "max_joint_speed_after_T_radps": m.max_joint_speed_after_t_radps,
-    })
+    });
+    if let (Some(c), Some(obj)) = (m.contact, v.as_object_mut()) {
+        obj.insert("rms_force_error_n".into(), json!(c.rms_force_error_n));
+        obj.insert(
+            "max_constraint_violation_m".into(),
+            json!(c.max_constraint_violation_m),
+        );
+        obj.insert("min_joint_height_m".into(), json!(c.min_joint_height_m));
+        obj.insert("min_lambda_n".into(), json!(c.min_lambda_n));
+        obj.insert("min_lambda_t_s".into(), json!(c.min_lambda_t_s));
+        obj.insert("lift_off_t_s".into(), json!(c.first_lift_off_t_s));
+    }
+    v
 }
 
 /// The summary of a run.
@@ -132,7 +189,7 @@ pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
             "phi_bound": exp.gains.phi_bound(),
             "holds": exp.condition_holds(),
         },
-        "warnings": loaded.warnings,
+        "warnings": loaded.warnings.iter().chain(&out.warnings).collect::<Vec<_>>(),
         "trials": out.metrics.iter().map(metrics_json).collect::<Vec<_>>(),
         "timing": { "simulate_s": out.simulate_s },
     })
@@ -193,6 +250,30 @@ pub fn write_figures(dir: &Path, loaded: &Loaded, out: &Outcome) -> Result<(), S
             },
             dir,
             stem,
+        )?;
+    }
+    if exp.contact.is_some() {
+        plot::write_figure(
+            &plot::SideFigure {
+                title: format!("{name}: the arm seen from the side, in its plane"),
+                robot: &exp.robot,
+                records: recs,
+            },
+            dir,
+            "side",
+        )?;
+        plot::write_figure(
+            &plot::TimeFigure {
+                title: format!(
+                    "{name}: x, y and contact force against time (T = {t_end} s dashed)"
+                ),
+                records: recs,
+                shown: shown.clone(),
+                channels: plot::contact_channels(),
+                motion_end: t_end,
+            },
+            dir,
+            "force",
         )?;
     }
     plot::write_figure(

@@ -461,6 +461,7 @@ fn experiment_files_agree_with_the_library_presets() {
         taskilc::paper::lissajous_posture2(),
         taskilc::paper::triangle(),
         taskilc::paper::triangle_pi(),
+        taskilc::paper::handwriting_circle(),
     ] {
         let file = root.join(format!("{}.toml", exp.name));
         let o = taskilc(
@@ -484,4 +485,140 @@ fn experiment_files_agree_with_the_library_presets() {
             .collect();
         assert_eq!(lib, cli, "{}", exp.name);
     }
+}
+
+const HANDWRITING: &str = include_str!("../../../experiments/handwriting-circle.toml");
+
+fn edit_hw(from: &str, to: &str) -> String {
+    assert!(
+        HANDWRITING.contains(from),
+        "fixture line {from:?} not found"
+    );
+    HANDWRITING.replacen(from, to, 1)
+}
+
+#[test]
+fn handwriting_run_reports_contact_fields_and_lift_off() {
+    let dir = tempfile::tempdir().unwrap();
+    let file =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/handwriting-circle.toml");
+    let o = taskilc(
+        &["run", file.to_str().unwrap(), "--quiet", "--out", "hw"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("trial 1") && err.contains("lift off"),
+        "no lift-off warning: {err}"
+    );
+    let s = json(&dir.path().join("hw/summary.json"));
+    let trials = s["trials"].as_array().unwrap();
+    for t in trials {
+        for key in [
+            "rms_force_error_n",
+            "max_constraint_violation_m",
+            "min_joint_height_m",
+            "min_lambda_n",
+        ] {
+            assert!(t[key].as_f64().is_some(), "{key} missing");
+        }
+        assert!(t["max_constraint_violation_m"].as_f64().unwrap() < 1e-8);
+        assert!(t["min_joint_height_m"].as_f64().unwrap() > 0.0);
+    }
+    let f = |i: usize| trials[i]["rms_force_error_n"].as_f64().unwrap();
+    assert!(f(9) * 5.0 <= f(0));
+    assert!(
+        s["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("lift off"))
+    );
+    let csv = std::fs::read_to_string(dir.path().join("hw/trial-01.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().ends_with("u4,lambda,sigma,phi"));
+    for stem in ["paths", "side", "force"] {
+        assert!(
+            dir.path().join(format!("hw/{stem}.png")).is_file()
+                && dir.path().join(format!("hw/{stem}.svg")).is_file()
+        );
+    }
+}
+
+fn refused_hw(name: &str, text: &str, expect: &[&str]) {
+    refused(name, text, expect)
+}
+
+#[test]
+fn posture_off_the_paper_is_refused_with_an_offer() {
+    refused_hw(
+        "off-paper",
+        &edit_hw(
+            "q0_deg = [90.0, 31.823, -110.724, 8.902]\nproject_q0 = true",
+            "q0_deg = [90.0, 33.0, -110.724, 8.902]",
+        ),
+        &[
+            "initial.q0_deg",
+            "above the paper",
+            "project_q0 = true",
+            "q0_deg = [",
+        ],
+    );
+}
+
+#[test]
+fn posture_off_the_paper_can_be_projected() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("lifted.toml");
+    std::fs::write(
+        &file,
+        edit_hw(
+            "q0_deg = [90.0, 31.823, -110.724, 8.902]",
+            "q0_deg = [90.0, 32.0, -110.724, 8.902]",
+        )
+        .replace("trials = 10", "trials = 2"),
+    )
+    .unwrap();
+    let o = taskilc(
+        &["run", file.to_str().unwrap(), "--quiet", "--out", "res"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn circle_out_of_reach_is_refused() {
+    refused_hw(
+        "far-circle",
+        &edit_hw("center_m = [0.0, 0.23]", "center_m = [0.0, 0.40]"),
+        &["motion.circle", "reach"],
+    );
+}
+
+#[test]
+fn non_positive_lambda_d_is_refused() {
+    refused_hw(
+        "zero-force",
+        &edit_hw("lambda_d_n = 0.5", "lambda_d_n = 0.0"),
+        &["contact.lambda_d_n", "positive"],
+    );
+    refused_hw(
+        "pulling-pen",
+        &edit_hw("lambda_d_n = 0.5", "lambda_d_n = -0.5"),
+        &["contact.lambda_d_n", "-0.5"],
+    );
+}
+
+#[test]
+fn serial_robot_errors_name_the_joint() {
+    refused_hw(
+        "zero-axis",
+        &edit_hw("axis = [0.0, 0.0, 1.0]", "axis = [0.0, 0.0, 0.0]"),
+        &["robot.joints[0].axis", "zero"],
+    );
+    refused_hw(
+        "negative-joint-mass",
+        &edit_hw("mass_kg = 0.15", "mass_kg = -0.15"),
+        &["robot.joints[1].mass_kg", "-0.15"],
+    );
 }

@@ -27,6 +27,9 @@ fn paper_writes_every_figure_summary_and_the_report() {
         "fig09-triangle-position",
         "fig10-triangle-pi-paths",
         "fig10-triangle-pi-position",
+        "fig11-handwriting-circle-top",
+        "fig11-handwriting-circle-side",
+        "fig12-handwriting-circle-responses",
         "convergence",
     ];
     for stem in stems {
@@ -43,7 +46,13 @@ fn paper_writes_every_figure_summary_and_the_report() {
         html.contains("class=\"rec\""),
         "no reconstructed parameter marked"
     );
-    for name in ["lissajous", "lissajous-posture2", "triangle", "triangle-pi"] {
+    for name in [
+        "lissajous",
+        "lissajous-posture2",
+        "triangle",
+        "triangle-pi",
+        "handwriting-circle",
+    ] {
         let s: serde_json::Value = serde_json::from_str(
             &std::fs::read_to_string(out.join(name).join("summary.json")).unwrap(),
         )

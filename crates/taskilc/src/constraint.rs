@@ -119,7 +119,7 @@ pub fn constrained_accelerations(
     y.copy_from_slice(a);
     linalg::cholesky_solve(&ws.chol, y, n);
     let s: f64 = a.iter().zip(y.iter()).map(|(a, y)| a * y).sum();
-    if !(s > 1e-300) {
+    if s.is_nan() || s <= 1e-300 {
         return Err(ConstraintError::Singular(s));
     }
     let phi = constraint.phi(ws);
