@@ -29,6 +29,7 @@ pub mod constraint;
 pub mod control;
 pub mod dynamics;
 pub mod experiment;
+pub mod ideal;
 pub mod jvec;
 pub mod kinematics;
 pub mod learning;

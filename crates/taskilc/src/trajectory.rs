@@ -10,6 +10,12 @@ pub trait DesiredMotion: Send + Sync + std::fmt::Debug {
     fn desired(&self, t: f64) -> (Vector2<f64>, Vector2<f64>);
     /// Length T of the moving part (s).
     fn duration(&self) -> f64;
+    /// x_d-ddot(t) (m/s²). The default differentiates the velocity numerically (central
+    /// differences); the built-in motions override it with the analytic value.
+    fn acceleration(&self, t: f64) -> Vector2<f64> {
+        let h = 1e-6 * self.duration().max(1e-3);
+        (self.desired(t + h).1 - self.desired(t - h).1) / (2.0 * h)
+    }
 }
 
 /// How the path parameter σ ∈ [0, 1] advances with normalised time s = t/T.
@@ -23,6 +29,18 @@ pub enum Timing {
 }
 
 impl Timing {
+    /// d²σ/ds², zero outside (0, 1).
+    #[inline]
+    pub fn second(self, s: f64) -> f64 {
+        if s <= 0.0 || s >= 1.0 {
+            return 0.0;
+        }
+        match self {
+            Timing::MinJerk => s * (60.0 - 180.0 * s + 120.0 * s * s),
+            Timing::Cubic => 6.0 - 12.0 * s,
+        }
+    }
+
     /// σ(s) and dσ/ds, with s clamped to [0, 1].
     #[inline]
     pub fn eval(self, s: f64) -> (f64, f64) {
@@ -47,6 +65,11 @@ impl Timing {
 pub trait Path: Send + Sync + std::fmt::Debug {
     /// Point at σ and its derivative d/dσ (m).
     fn point(&self, sigma: f64) -> (Vector2<f64>, Vector2<f64>);
+    /// Second derivative d²/dσ² (m); numerical by default.
+    fn second(&self, sigma: f64) -> Vector2<f64> {
+        let h = 1e-6;
+        (self.point(sigma + h).1 - self.point(sigma - h).1) / (2.0 * h)
+    }
 }
 
 /// The Lissajous figure of eq. 19 with w = 2π σ:
@@ -79,6 +102,14 @@ impl Path for Lissajous {
             ),
         )
     }
+    fn second(&self, sigma: f64) -> Vector2<f64> {
+        let w = TAU * sigma;
+        let (nx, ny) = (self.harmonics.x * TAU, self.harmonics.y * TAU);
+        Vector2::new(
+            -self.amplitude.x * nx * nx * (self.harmonics.x * w).cos(),
+            -self.amplitude.y * ny * ny * (self.harmonics.y * w).sin(),
+        )
+    }
 }
 
 /// The circle of eq. 28 with w = 2π σ: `x = c_x + r sin w`, `y = c_y - r cos w`, starting at the
@@ -103,6 +134,10 @@ impl Path for Circle {
             Vector2::new(self.radius * TAU * c, self.radius * TAU * s),
         )
     }
+    fn second(&self, sigma: f64) -> Vector2<f64> {
+        let (s, c) = (TAU * sigma).sin_cos();
+        Vector2::new(-self.radius * TAU * TAU * s, self.radius * TAU * TAU * c)
+    }
 }
 
 /// A path traversed once in time T with a timing law, then held at its end point.
@@ -125,6 +160,16 @@ impl<P: Path> DesiredMotion for TimedPath<P> {
     }
     fn duration(&self) -> f64 {
         self.duration
+    }
+    fn acceleration(&self, t: f64) -> Vector2<f64> {
+        let s = t / self.duration;
+        if s <= 0.0 || s >= 1.0 {
+            return Vector2::zeros();
+        }
+        let (sigma, ds) = self.timing.eval(s);
+        let (_, dx) = self.path.point(sigma);
+        let t2 = self.duration * self.duration;
+        (self.path.second(sigma) * (ds * ds) + dx * self.timing.second(s)) / t2
     }
 }
 
@@ -240,11 +285,38 @@ impl DesiredMotion for Polyline {
     fn duration(&self) -> f64 {
         (self.vertices.len() - 1) as f64 * (self.edge_time + self.dwell)
     }
+    fn acceleration(&self, t: f64) -> Vector2<f64> {
+        let edges = self.vertices.len() - 1;
+        if t <= 0.0 {
+            return Vector2::zeros();
+        }
+        let period = self.edge_time + self.dwell;
+        let n = (t / period).floor() as usize;
+        if n >= edges {
+            return Vector2::zeros();
+        }
+        let tau = (t - n as f64 * period) / self.edge_time;
+        let (a, b) = (self.vertices[n], self.vertices[n + 1]);
+        (b - a) * (self.timing.second(tau) / (self.edge_time * self.edge_time))
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn check_acceleration(m: &dyn DesiredMotion) {
+        let h = 1e-6;
+        for i in 1..200 {
+            let t = i as f64 * 0.0123;
+            let fd = (m.desired(t + h).1 - m.desired(t - h).1) / (2.0 * h);
+            let a = m.acceleration(t);
+            assert!(
+                (fd - a).norm() < 1e-5 * (1.0 + a.norm()),
+                "t = {t}: fd {fd:?} analytic {a:?}"
+            );
+        }
+    }
 
     fn check_velocity(m: &dyn DesiredMotion) {
         // central differences of x_d against the analytic x_d-dot
@@ -271,6 +343,7 @@ mod tests {
             duration: 2.0,
         };
         check_velocity(&m);
+        check_acceleration(&m);
         let (x0, v0) = m.desired(0.0);
         let (x_t, v_t) = m.desired(2.0);
         assert!((x0 - Vector2::new(0.075, 0.4)).norm() < 1e-15);
@@ -290,6 +363,7 @@ mod tests {
             duration: 2.0,
         };
         check_velocity(&m);
+        check_acceleration(&m);
         assert!((m.desired(0.0).0 - Vector2::new(0.0, 0.18)).norm() < 1e-15);
         // a quarter of the way round at s with 3 s² - 2 s³ = 1/4
         for i in 0..50 {
@@ -311,6 +385,7 @@ mod tests {
         let p = Polyline::new(v.clone(), 2.0, 0.5, Timing::MinJerk).unwrap();
         assert_eq!(p.duration(), 7.5);
         check_velocity(&p);
+        check_acceleration(&p);
         // at T_(n) the path is at vertex n, and it dwells there for 0.5 s after each edge
         for n in 0..3 {
             let t0 = n as f64 * 2.5;

@@ -1,0 +1,466 @@
+//! The theory of Section II made computable: the ideal motion q_d(t) and the ideal input v_d(t)
+//! that the learning converges to (eqs. 5-13, 30-31), and per-trial checks of the convergence
+//! argument: the input error |v_n - v_d|, the energy E_dn of eq. 18, the dissipation of eq. 17
+//! and the eigenvalues of (J_n^+)^T C J_n^+ whose positive definiteness Appendix A assumes.
+//!
+//! # The ideal motion
+//!
+//! Joint velocities split into task and null-space parts (eq. 5): `q-dot = J^+ x-dot + P y-dot`
+//! with `J^+ = J^T (J J^T)^-1` (eq. 6) and P an n×(n-2) orthonormal basis of the null space of J
+//! (`J P = 0`, `P^T P = I`). The ideal motion follows the desired path exactly, `x-dot = x_d-dot`,
+//! and its null-space coordinates obey the second block row of eq. 11 (eq. 13), integrated with
+//! `y-dot_d(0) = 0` (eqs. 30-31). In joint terms that row reads
+//! `P^T (H q-ddot + h + C q-dot) = 0` with
+//! `q-ddot = d/dt(J^+) x_d-dot + J^+ x_d-ddot + P-dot y-dot + P y-ddot`, which gives y-ddot from
+//! `H_22 = P^T H P`. The first block row then gives the ideal input,
+//! `v_d = (J^+)^T (H q-ddot + h + C q-dot)`.
+//!
+//! # The choice of P
+//!
+//! P must be continuous along the motion. It is a smooth function of q: the null-space
+//! projection of a fixed reference basis P_0 (the null space of J(q(0)) from its SVD),
+//! orthonormalised symmetrically (Löwdin): `N = (I - J^+ J) P_0`, `P = N (N^T N)^-1/2`, the
+//! orthonormal basis of the null space closest to P_0. It is defined while N keeps full rank
+//! (the null space has not turned 90 degrees away from P_0); the smallest singular value of N,
+//! the *basis margin*, is reported. d/dt(J^+) and P-dot are directional derivatives along
+//! q-dot, by central differences.
+
+use crate::dynamics;
+use crate::experiment::Experiment;
+use crate::jvec::JointVector;
+use crate::kinematics::{self, Workspace};
+use crate::model::Robot;
+use crate::record::TrialRecord;
+use nalgebra::{DMatrix, DVector, Vector2};
+
+/// Condition number of J J^T above which a posture counts as near-singular.
+pub const NEAR_SINGULAR: f64 = 1e6;
+/// Condition number of J J^T above which the analysis stops.
+pub const SINGULAR: f64 = 1e12;
+
+/// Why the ideal motion could not be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum IdealError {
+    /// The theory of Section II is for a free endpoint.
+    #[error(
+        "the ideal input of Section II is defined for a free endpoint; this experiment holds the pen on a contact plane"
+    )]
+    Constrained,
+    /// The task has as many coordinates as the arm has joints, or more.
+    #[error("the arm has {dof} joints, fewer than the task's 2 coordinates")]
+    TooFewJoints {
+        /// Joints.
+        dof: usize,
+    },
+    /// J J^T is singular.
+    #[error(
+        "t = {t:.4} s: J J^T is singular (condition number {condition:.3e}); the arm is stretched or folded onto a singular posture"
+    )]
+    Singular {
+        /// Time (s).
+        t: f64,
+        /// Condition number of J J^T.
+        condition: f64,
+    },
+    /// The continuous null-space basis lost rank.
+    #[error(
+        "t = {t:.4} s: the null space turned away from its initial basis (margin {margin:.3e}); the basis cannot be continued"
+    )]
+    Basis {
+        /// Time (s).
+        t: f64,
+        /// Smallest singular value of the projected reference basis.
+        margin: f64,
+    },
+    /// A quantity became non-finite.
+    #[error("t = {t:.4} s: the ideal motion is not finite")]
+    NonFinite {
+        /// Time (s).
+        t: f64,
+    },
+}
+
+/// J, J^+, P at one posture.
+struct Frame {
+    jplus: DMatrix<f64>,
+    p: DMatrix<f64>,
+    condition: f64,
+    margin: f64,
+}
+
+/// Condition number and inverse of a symmetric positive 2×2 matrix [[a, b], [b, c]].
+fn sym2(a: f64, b: f64, c: f64) -> (f64, f64, f64) {
+    let tr = 0.5 * (a + c);
+    let d = (0.25 * (a - c) * (a - c) + b * b).sqrt();
+    (tr + d, tr - d, a * c - b * b)
+}
+
+fn frame(robot: &Robot, ws: &mut Workspace, q: &[f64], p_ref: &DMatrix<f64>) -> Frame {
+    let n = q.len();
+    kinematics::forward_kinematics(robot, ws, q);
+    let jac = DMatrix::from_fn(2, n, |r, c| ws.task_jacobian(r, c));
+    let jjt = &jac * jac.transpose();
+    let (hi, lo, det) = sym2(jjt[(0, 0)], jjt[(0, 1)], jjt[(1, 1)]);
+    let condition = if lo > 0.0 { hi / lo } else { f64::INFINITY };
+    let inv = DMatrix::from_row_slice(
+        2,
+        2,
+        &[
+            jjt[(1, 1)] / det,
+            -jjt[(0, 1)] / det,
+            -jjt[(1, 0)] / det,
+            jjt[(0, 0)] / det,
+        ],
+    );
+    let jplus = jac.transpose() * inv;
+    let m = p_ref.ncols();
+    let (p, margin) = if m == 0 {
+        (DMatrix::zeros(n, 0), 1.0)
+    } else {
+        let proj = DMatrix::identity(n, n) - &jplus * &jac;
+        let nmat = proj * p_ref;
+        let eig = (nmat.transpose() * &nmat).symmetric_eigen();
+        let margin = eig.eigenvalues.min().max(0.0).sqrt();
+        let inv_sqrt = &eig.eigenvectors
+            * DMatrix::from_diagonal(
+                &eig.eigenvalues
+                    .map(|l| if l > 0.0 { 1.0 / l.sqrt() } else { 0.0 }),
+            )
+            * eig.eigenvectors.transpose();
+        (nmat * inv_sqrt, margin)
+    };
+    Frame {
+        jplus,
+        p,
+        condition,
+        margin,
+    }
+}
+
+/// The ideal motion and input on the experiment's grid.
+#[derive(Clone, Debug)]
+pub struct IdealMotion {
+    /// Sample times (s).
+    pub t: Vec<f64>,
+    /// Ideal joint angles q_d (rad).
+    pub q: Vec<JointVector>,
+    /// Ideal joint velocities (rad/s).
+    pub qd: Vec<JointVector>,
+    /// Ideal joint accelerations (rad/s²).
+    pub qdd: Vec<JointVector>,
+    /// Null-space velocities y-dot_d (n - 2 per sample).
+    pub yd: Vec<Vec<f64>>,
+    /// Ideal input v_d (N), eq. 11.
+    pub v: Vec<Vector2<f64>>,
+    /// |x(q_d(t)) - x_d(t)| (m): how well the ideal joint motion reproduces the path.
+    pub path_error: Vec<f64>,
+    /// Largest condition number of J J^T along the motion, and when.
+    pub worst_condition: (f64, f64),
+    /// Smallest basis margin along the motion (1 = P_0 itself).
+    pub basis_margin: f64,
+}
+
+impl IdealMotion {
+    /// Largest path error (m).
+    pub fn max_path_error(&self) -> f64 {
+        self.path_error.iter().fold(0.0, |m, e| m.max(*e))
+    }
+    /// True if the motion passes near a singular posture.
+    pub fn near_singular(&self) -> bool {
+        self.worst_condition.0 > NEAR_SINGULAR
+    }
+}
+
+struct Rhs<'a> {
+    exp: &'a Experiment,
+    ws: Workspace,
+    c: JointVector,
+    p_ref: DMatrix<f64>,
+}
+
+/// What one evaluation of eqs. 30-31 gives.
+struct Deriv {
+    qd: DVector<f64>,
+    ydd: DVector<f64>,
+    qdd: DVector<f64>,
+    v: Vector2<f64>,
+    condition: f64,
+    margin: f64,
+}
+
+impl Rhs<'_> {
+    fn eval(&mut self, t: f64, q: &DVector<f64>, y: &DVector<f64>) -> Result<Deriv, IdealError> {
+        let exp = self.exp;
+        let robot = &exp.robot;
+        let n = q.len();
+        let f0 = frame(robot, &mut self.ws, q.as_slice(), &self.p_ref);
+        if f0.condition.is_nan() || f0.condition >= SINGULAR {
+            return Err(IdealError::Singular {
+                t,
+                condition: f0.condition,
+            });
+        }
+        if f0.margin < 1e-3 {
+            return Err(IdealError::Basis {
+                t,
+                margin: f0.margin,
+            });
+        }
+        let (_, xd_dot) = exp.motion.desired(t);
+        let xdd = exp.motion.acceleration(t);
+        let xv = DVector::from_column_slice(xd_dot.as_slice());
+        let xa = DVector::from_column_slice(xdd.as_slice());
+        // eq. 30: q-dot = J^+ x_d-dot + P y-dot
+        let qd = &f0.jplus * &xv + &f0.p * y;
+        // directional derivatives of J^+ and P along q-dot
+        let speed = qd.norm();
+        let (djp, dp) = if speed > 0.0 {
+            let eps = 1e-6 / speed;
+            let fp = frame(robot, &mut self.ws, (q + &qd * eps).as_slice(), &self.p_ref);
+            let fm = frame(robot, &mut self.ws, (q - &qd * eps).as_slice(), &self.p_ref);
+            (
+                (fp.jplus - fm.jplus) / (2.0 * eps),
+                (fp.p - fm.p) / (2.0 * eps),
+            )
+        } else {
+            (DMatrix::zeros(n, 2), DMatrix::zeros(n, f0.p.ncols()))
+        };
+        // dynamics at (q, q-dot): H, h (less g if the law compensates gravity), C q-dot
+        kinematics::forward_kinematics(robot, &mut self.ws, q.as_slice());
+        dynamics::mass_matrix(robot, &mut self.ws);
+        let h_mat = DMatrix::from_fn(n, n, |i, j| self.ws.mass_matrix(i, j));
+        let mut h = dynamics::bias_torques(robot, &mut self.ws, qd.as_slice());
+        if exp.gravity_compensation {
+            let g = dynamics::gravity_torques(robot, &mut self.ws);
+            for i in 0..n {
+                h[i] -= g[i];
+            }
+        }
+        let nonlinear = DVector::from_fn(n, |i, _| h[i] + self.c[i] * qd[i]);
+        // eq. 31 in joint terms: P^T (H (a0 + P y-ddot) + h + C q-dot) = 0
+        let a0 = &djp * &xv + &f0.jplus * &xa + &dp * y;
+        let m = f0.p.ncols();
+        let ydd = if m > 0 {
+            let h22 = f0.p.transpose() * &h_mat * &f0.p;
+            let rhs = -(f0.p.transpose() * (&h_mat * &a0 + &nonlinear));
+            h22.cholesky()
+                .map(|ch| ch.solve(&rhs))
+                .ok_or(IdealError::NonFinite { t })?
+        } else {
+            DVector::zeros(0)
+        };
+        let qdd = &a0 + &f0.p * &ydd;
+        // eq. 11, first block row: v_d = J^+T (H q-ddot + h + C q-dot)
+        let force = f0.jplus.transpose() * (&h_mat * &qdd + &nonlinear);
+        Ok(Deriv {
+            qd,
+            ydd,
+            qdd,
+            v: Vector2::new(force[0], force[1]),
+            condition: f0.condition,
+            margin: f0.margin,
+        })
+    }
+}
+
+/// Integrates eqs. 30-31 by RK4 on the experiment's grid from q(0) with y-dot_d(0) = 0 and
+/// returns the ideal motion and input v_d (eq. 11).
+pub fn ideal_motion(exp: &Experiment) -> Result<IdealMotion, IdealError> {
+    if exp.contact.is_some() {
+        return Err(IdealError::Constrained);
+    }
+    let n = exp.robot.dof();
+    if n < 2 {
+        return Err(IdealError::TooFewJoints { dof: n });
+    }
+    let mut ws = Workspace::new(&exp.robot);
+    // reference null-space basis: the last n - 2 right singular vectors of J(q(0))
+    kinematics::forward_kinematics(&exp.robot, &mut ws, &exp.q0);
+    let j0 = DMatrix::from_fn(2, n, |r, c| ws.task_jacobian(r, c));
+    let p_ref = if n > 2 {
+        let svd = (j0.transpose() * &j0).symmetric_eigen();
+        // eigenvectors of J^T J with the n - 2 smallest eigenvalues (zero) span the null space
+        let mut idx: Vec<usize> = (0..n).collect();
+        idx.sort_by(|&a, &b| svd.eigenvalues[a].total_cmp(&svd.eigenvalues[b]));
+        DMatrix::from_fn(n, n - 2, |r, c| svd.eigenvectors[(r, idx[c])])
+    } else {
+        DMatrix::zeros(n, 0)
+    };
+    let mut rhs = Rhs {
+        exp,
+        ws,
+        c: exp.damping_values(),
+        p_ref,
+    };
+    let samples = exp.samples();
+    let dt = exp.dt;
+    let m = n - 2;
+    let mut q = DVector::from_column_slice(&exp.q0);
+    let mut y = DVector::zeros(m);
+    let mut out = IdealMotion {
+        t: Vec::with_capacity(samples),
+        q: Vec::with_capacity(samples),
+        qd: Vec::with_capacity(samples),
+        qdd: Vec::with_capacity(samples),
+        yd: Vec::with_capacity(samples),
+        v: Vec::with_capacity(samples),
+        path_error: Vec::with_capacity(samples),
+        worst_condition: (0.0, 0.0),
+        basis_margin: 1.0,
+    };
+    let mut ws = Workspace::new(&exp.robot);
+    for k in 0..samples {
+        let t = k as f64 * dt;
+        let d1 = rhs.eval(t, &q, &y)?;
+        // record the sample
+        kinematics::forward_kinematics(&exp.robot, &mut ws, q.as_slice());
+        let (xd, _) = exp.motion.desired(t);
+        out.t.push(t);
+        out.q.push(JointVector::from_slice(q.as_slice()));
+        out.qd.push(JointVector::from_slice(d1.qd.as_slice()));
+        out.qdd.push(JointVector::from_slice(d1.qdd.as_slice()));
+        out.yd.push(y.as_slice().to_vec());
+        out.v.push(d1.v);
+        out.path_error.push((ws.task_position() - xd).norm());
+        if d1.condition > out.worst_condition.0 {
+            out.worst_condition = (d1.condition, t);
+        }
+        out.basis_margin = out.basis_margin.min(d1.margin);
+        if !(d1.v.x.is_finite() && d1.v.y.is_finite()) {
+            return Err(IdealError::NonFinite { t });
+        }
+        if k + 1 == samples {
+            break;
+        }
+        // RK4 on (q, y-dot)
+        let d2 = rhs.eval(
+            t + 0.5 * dt,
+            &(&q + &d1.qd * (0.5 * dt)),
+            &(&y + &d1.ydd * (0.5 * dt)),
+        )?;
+        let d3 = rhs.eval(
+            t + 0.5 * dt,
+            &(&q + &d2.qd * (0.5 * dt)),
+            &(&y + &d2.ydd * (0.5 * dt)),
+        )?;
+        let d4 = rhs.eval(t + dt, &(&q + &d3.qd * dt), &(&y + &d3.ydd * dt))?;
+        q += (&d1.qd + &d2.qd * 2.0 + &d3.qd * 2.0 + &d4.qd) * (dt / 6.0);
+        y += (&d1.ydd + &d2.ydd * 2.0 + &d3.ydd * 2.0 + &d4.ydd) * (dt / 6.0);
+    }
+    Ok(out)
+}
+
+/// The convergence quantities of one trial against the ideal motion.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialAnalysis {
+    /// Trial number.
+    pub trial: usize,
+    /// RMS over t of |v_n(t) - v_d(t)| (N).
+    pub rms_input_error: f64,
+    /// Smallest eigenvalue of (J_n^+)^T C J_n^+ over the trial (N s/m), and when.
+    pub min_eigenvalue: (f64, f64),
+    /// Both eigenvalues at every sample, ascending.
+    pub eigenvalues: Vec<[f64; 2]>,
+    /// E_dn at the end of the trial (eq. 18, linearised about q_d) (J).
+    pub energy_final: f64,
+    /// ∫ ζ_1 √k |Δx-dot|² + Δq-dot^T C Δq-dot dt over the trial, the integral of eq. 17 (J).
+    pub dissipation: f64,
+    /// ∫ Δx-dot^T Δv dt, the supply of eq. 17 (J).
+    pub supply: f64,
+    /// Largest condition number of J_n J_n^T over the trial, and when.
+    pub worst_condition: (f64, f64),
+}
+
+/// Evaluates one recorded trial against the ideal motion.
+///
+/// In the linearised view of eqs. 15-18, (Δx-dot, Δy-dot) = Q_d^-1 Δq-dot, so
+/// `E_dn = 1/2 Δq-dot^T H(q_d) Δq-dot + 1/2 k |Δx|²` and the dissipation's second term is
+/// `Δq-dot^T C Δq-dot`, whatever the choice of P.
+pub fn analyze_trial(exp: &Experiment, ideal: &IdealMotion, rec: &TrialRecord) -> TrialAnalysis {
+    let robot = &exp.robot;
+    let n = robot.dof();
+    let c = exp.damping_values();
+    let mut ws = Workspace::new(robot);
+    let (k, z1) = (exp.gains.k, exp.gains.zeta1);
+    let len = rec.len().min(ideal.t.len());
+    let mut sum_dv = 0.0;
+    let mut eigenvalues = Vec::with_capacity(len);
+    let mut min_eig = (f64::INFINITY, 0.0);
+    let mut worst = (0.0, 0.0);
+    let mut dissipation = 0.0;
+    let mut supply = 0.0;
+    let mut prev: Option<(f64, f64)> = None;
+    for i in 0..len {
+        let dv = rec.v[i] - ideal.v[i];
+        sum_dv += dv.norm_squared();
+        // (J^+)^T C J^+ at the trial's posture
+        kinematics::forward_kinematics(robot, &mut ws, rec.q_at(i));
+        let jac = DMatrix::from_fn(2, n, |r, cc| ws.task_jacobian(r, cc));
+        let jjt = &jac * jac.transpose();
+        let (hi, lo, det) = sym2(jjt[(0, 0)], jjt[(0, 1)], jjt[(1, 1)]);
+        let cond = if lo > 0.0 { hi / lo } else { f64::INFINITY };
+        if cond > worst.0 {
+            worst = (cond, rec.t[i]);
+        }
+        let eig = if det > 0.0 && cond < SINGULAR {
+            let inv = DMatrix::from_row_slice(
+                2,
+                2,
+                &[
+                    jjt[(1, 1)] / det,
+                    -jjt[(0, 1)] / det,
+                    -jjt[(1, 0)] / det,
+                    jjt[(0, 0)] / det,
+                ],
+            );
+            let jplus = jac.transpose() * inv;
+            let m = jplus.transpose()
+                * DMatrix::from_diagonal(&DVector::from_column_slice(&c))
+                * &jplus;
+            let (big, small, _) = sym2(m[(0, 0)], 0.5 * (m[(0, 1)] + m[(1, 0)]), m[(1, 1)]);
+            [small, big]
+        } else {
+            [f64::NAN, f64::NAN]
+        };
+        if eig[0] < min_eig.0 {
+            min_eig = (eig[0], rec.t[i]);
+        }
+        eigenvalues.push(eig);
+        // dissipation and supply integrands (trapezoid)
+        let dq: Vec<f64> = (0..n).map(|j| rec.qd_at(i)[j] - ideal.qd[i][j]).collect();
+        let dxd = rec.dx_dot[i];
+        let diss =
+            z1 * k.sqrt() * dxd.norm_squared() + (0..n).map(|j| c[j] * dq[j] * dq[j]).sum::<f64>();
+        let sup = dxd.dot(&dv);
+        if let Some((pd, ps)) = prev {
+            let dt = rec.t[i] - rec.t[i - 1];
+            dissipation += 0.5 * dt * (pd + diss);
+            supply += 0.5 * dt * (ps + sup);
+        }
+        prev = Some((diss, sup));
+    }
+    // E_dn at the last sample
+    let last = len - 1;
+    kinematics::forward_kinematics(robot, &mut ws, &ideal.q[last]);
+    dynamics::mass_matrix(robot, &mut ws);
+    let dq: Vec<f64> = (0..n)
+        .map(|j| rec.qd_at(last)[j] - ideal.qd[last][j])
+        .collect();
+    let mut kinetic = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            kinetic += dq[i] * ws.mass_matrix(i, j) * dq[j];
+        }
+    }
+    let energy_final = 0.5 * kinetic + 0.5 * k * rec.dx[last].norm_squared();
+    TrialAnalysis {
+        trial: rec.trial,
+        rms_input_error: (sum_dv / len as f64).sqrt(),
+        min_eigenvalue: min_eig,
+        eigenvalues,
+        energy_final,
+        dissipation,
+        supply,
+        worst_condition: worst,
+    }
+}
