@@ -4,6 +4,7 @@
 //! and writes CSV, JSON and figures ([`output`], [`plot`]). Every failure the user can fix is one
 //! line on stderr and exit code 2.
 
+mod analysis;
 mod config;
 mod output;
 mod plot;
@@ -44,6 +45,20 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Compare the learned input with the ideal one (eqs. 30-31), check eigenvalues and energy.
+    Analyze {
+        /// Experiment file (TOML); the built-in Lissajous experiment if omitted.
+        experiment: Option<PathBuf>,
+        /// Number of trials (default: the experiment's).
+        #[arg(long)]
+        trials: Option<usize>,
+        /// Output folder (default: out/<experiment name>-analysis).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Do not show the progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Run every experiment of the paper and write its figures and an HTML report.
     Paper {
         /// Output folder (default: out/paper).
@@ -75,6 +90,12 @@ fn main() -> ExitCode {
             quiet,
         } => run(experiment.as_deref(), out.as_deref(), quiet),
         Command::Paper { out, quiet } => report::paper(out.as_deref(), quiet),
+        Command::Analyze {
+            experiment,
+            trials,
+            out,
+            quiet,
+        } => analysis::command(experiment.as_deref(), trials, out.as_deref(), quiet),
         Command::Inspect { experiment, q, qd } => inspect(experiment.as_deref(), q, qd),
     };
     match result {

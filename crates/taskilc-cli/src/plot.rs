@@ -322,6 +322,8 @@ pub struct TimeFigure<'a> {
     pub channels: Vec<Channel<'a>>,
     /// End of the motion T (s), marked by a vertical line.
     pub motion_end: f64,
+    /// Legend label of the dashed reference signal.
+    pub reference: &'a str,
 }
 
 impl Figure for TimeFigure<'_> {
@@ -401,7 +403,7 @@ impl Figure for TimeFigure<'_> {
                         5,
                         BLACK.stroke_width(2),
                     ))?
-                    .label("desired")
+                    .label(self.reference)
                     .legend(legend_line(BLACK, 2));
             }
             chart

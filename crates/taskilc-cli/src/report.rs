@@ -151,6 +151,7 @@ fn draw(kind: Kind, loaded: &Loaded, out: &Outcome, dir: &Path, stem: &str) -> R
         shown: shown.clone(),
         channels,
         motion_end: t_end,
+        reference: "desired",
     };
     match kind {
         Kind::Paths => plot::write_figure(
@@ -249,6 +250,32 @@ pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), String> {
         draw(kind, &loaded[index], &outcomes[index], dir, &stem)?;
         figures.push((number, stem, caption, loaded[index].experiment.name.clone()));
     }
+    // Section II's theory on the Lissajous experiment (Figs. 13-14)
+    let ideal = crate::analysis::ideal_of(&loaded[0])?;
+    let theory = crate::analysis::analyze(&loaded[0], ideal, &outcomes[0]);
+    crate::analysis::write_figures(
+        dir,
+        &loaded[0],
+        &outcomes[0],
+        &theory,
+        ("fig13-lissajous-inputs", "fig14-lissajous-eigenvalues"),
+    )?;
+    output::write_json(
+        &dir.join(&loaded[0].experiment.name).join("analysis.json"),
+        &crate::analysis::analysis_json(&loaded[0], &outcomes[0], &theory),
+    )?;
+    figures.push((
+        13,
+        "fig13-lissajous-inputs".into(),
+        "Transient responses of the ILC term v_n = (v_n1, v_n2)^T: the learned input approaches the ideal input v_d of eqs. 11 and 30-31 (dashed).",
+        loaded[0].experiment.name.clone(),
+    ));
+    figures.push((
+        14,
+        "fig14-lissajous-eigenvalues".into(),
+        "Transient behaviours of the eigenvalues of (J_n^+)^T C J_n^+, whose positive definiteness the convergence proof assumes (Appendix A).",
+        loaded[0].experiment.name.clone(),
+    ));
     plot::write_figure(
         &plot::ConvergenceFigure {
             title: "RMS endpoint error per trial, every experiment".into(),

@@ -30,6 +30,8 @@ fn paper_writes_every_figure_summary_and_the_report() {
         "fig11-handwriting-circle-top",
         "fig11-handwriting-circle-side",
         "fig12-handwriting-circle-responses",
+        "fig13-lissajous-inputs",
+        "fig14-lissajous-eigenvalues",
         "convergence",
     ];
     for stem in stems {
@@ -40,6 +42,7 @@ fn paper_writes_every_figure_summary_and_the_report() {
             "{stem} not in report"
         );
     }
+    assert!(out.join("lissajous/analysis.json").is_file());
     // captions and reconstructed values appear
     assert!(html.contains("Endpoint trajectories and the initial and final postures"));
     assert!(

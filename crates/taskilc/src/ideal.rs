@@ -17,13 +17,15 @@
 //!
 //! # The choice of P
 //!
-//! P must be continuous along the motion. It is a smooth function of q: the null-space
-//! projection of a fixed reference basis P_0 (the null space of J(q(0)) from its SVD),
-//! orthonormalised symmetrically (Löwdin): `N = (I - J^+ J) P_0`, `P = N (N^T N)^-1/2`, the
-//! orthonormal basis of the null space closest to P_0. It is defined while N keeps full rank
-//! (the null space has not turned 90 degrees away from P_0); the smallest singular value of N,
-//! the *basis margin*, is reported. d/dt(J^+) and P-dot are directional derivatives along
-//! q-dot, by central differences.
+//! P must be continuous along the motion. Within each integration step it is a smooth function
+//! of q: the null-space projection of a reference basis P_ref, orthonormalised symmetrically
+//! (Löwdin): `N = (I - J^+ J) P_ref`, `P = N (N^T N)^-1/2`, the orthonormal basis of the null
+//! space closest to P_ref. P_ref starts as the null space of J(q(0)) (from the eigenvectors of
+//! J^T J) and is re-anchored to P(q) after every step, which leaves P unchanged there (P is
+//! already in the null space and orthonormal), so P is continuous along the whole motion and
+//! follows the null space however far it turns. The *basis margin*, the smallest singular value
+//! of N within a step, says how far it turned in one step (1 = not at all). d/dt(J^+) and P-dot
+//! are directional derivatives along q-dot, by central differences.
 
 use crate::dynamics;
 use crate::experiment::Experiment;
@@ -156,7 +158,8 @@ pub struct IdealMotion {
     pub path_error: Vec<f64>,
     /// Largest condition number of J J^T along the motion, and when.
     pub worst_condition: (f64, f64),
-    /// Smallest basis margin along the motion (1 = P_0 itself).
+    /// Smallest basis margin along the motion: how far the null space turned within one step
+    /// (1 = not at all).
     pub basis_margin: f64,
 }
 
@@ -346,6 +349,11 @@ pub fn ideal_motion(exp: &Experiment) -> Result<IdealMotion, IdealError> {
         let d4 = rhs.eval(t + dt, &(&q + &d3.qd * dt), &(&y + &d3.ydd * dt))?;
         q += (&d1.qd + &d2.qd * 2.0 + &d3.qd * 2.0 + &d4.qd) * (dt / 6.0);
         y += (&d1.ydd + &d2.ydd * 2.0 + &d3.ydd * 2.0 + &d4.ydd) * (dt / 6.0);
+        // re-anchor the basis where the step ended: P(q) is unchanged there, continuous onwards
+        if m > 0 {
+            let f = frame(&exp.robot, &mut ws, q.as_slice(), &rhs.p_ref);
+            rhs.p_ref = f.p;
+        }
     }
     Ok(out)
 }

@@ -1,0 +1,219 @@
+//! `taskilc analyze`: the ideal input v_d, the learned v_n against it (Fig. 13), the eigenvalues
+//! of (J^+)^T C J^+ (Fig. 14), E_dn and the dissipation of eqs. 17-18, the convergence condition.
+
+use crate::config::Loaded;
+use crate::run::{self, Outcome};
+use crate::{output, plot};
+use serde_json::json;
+use std::path::Path;
+use taskilc::ideal::{self, IdealMotion, TrialAnalysis};
+
+/// Everything the analysis computed.
+pub struct Analysis {
+    /// The ideal motion and input.
+    pub ideal: IdealMotion,
+    /// Per trial.
+    pub trials: Vec<TrialAnalysis>,
+    /// Near-singular postures and the like.
+    pub warnings: Vec<String>,
+}
+
+/// The ideal motion of an experiment, or a one-line reason why there is none.
+pub fn ideal_of(loaded: &Loaded) -> Result<IdealMotion, String> {
+    ideal::ideal_motion(&loaded.experiment).map_err(|e| format!("{}: {e}", loaded.source))
+}
+
+/// Analyses recorded trials against the ideal motion.
+pub fn analyze(loaded: &Loaded, ideal: IdealMotion, outcome: &Outcome) -> Analysis {
+    let exp = &loaded.experiment;
+    let mut warnings = Vec::new();
+    if ideal.near_singular() {
+        warnings.push(format!(
+            "the ideal motion passes near a singular posture at t = {:.3} s (condition number of J J^T {:.3e}); J^+ and v_d are ill-conditioned there",
+            ideal.worst_condition.1, ideal.worst_condition.0
+        ));
+    }
+    if ideal.basis_margin < 0.5 {
+        warnings.push(format!(
+            "the null space turned fast within one step (basis margin {:.3}); a smaller simulation.dt_s would follow it more closely",
+            ideal.basis_margin
+        ));
+    }
+    let trials: Vec<TrialAnalysis> = outcome
+        .records
+        .iter()
+        .map(|r| ideal::analyze_trial(exp, &ideal, r))
+        .collect();
+    for a in &trials {
+        if a.worst_condition.0 > ideal::NEAR_SINGULAR {
+            warnings.push(format!(
+                "trial {}: near-singular posture at t = {:.3} s (condition number of J J^T {:.3e})",
+                a.trial, a.worst_condition.1, a.worst_condition.0
+            ));
+        }
+        if a.min_eigenvalue.0 <= 0.0 || a.min_eigenvalue.0.is_nan() {
+            warnings.push(format!(
+                "trial {}: (J^+)^T C J^+ is not positive definite at t = {:.3} s (smallest eigenvalue {:.3e}); the convergence proof's assumption fails there",
+                a.trial, a.min_eigenvalue.1, a.min_eigenvalue.0
+            ));
+        }
+    }
+    for w in &warnings {
+        eprintln!("warning: {}: {w}", loaded.source);
+    }
+    Analysis {
+        ideal,
+        trials,
+        warnings,
+    }
+}
+
+/// `analysis.json`.
+pub fn analysis_json(loaded: &Loaded, outcome: &Outcome, a: &Analysis) -> serde_json::Value {
+    let exp = &loaded.experiment;
+    let rms_vd =
+        (a.ideal.v.iter().map(|v| v.norm_squared()).sum::<f64>() / a.ideal.v.len() as f64).sqrt();
+    json!({
+        "experiment": exp.name,
+        "source": loaded.source,
+        "ideal_input": {
+            "max_path_error_m": a.ideal.max_path_error(),
+            "rms_v_d_n": rms_vd,
+            "worst_condition_jjt": a.ideal.worst_condition.0,
+            "worst_condition_t_s": a.ideal.worst_condition.1,
+            "basis_margin": a.ideal.basis_margin,
+        },
+        "trials": a.trials.iter().zip(&outcome.metrics).map(|(t, m)| json!({
+            "trial": t.trial,
+            "rms_input_error": t.rms_input_error,
+            "min_eigenvalue": t.min_eigenvalue.0,
+            "min_eigenvalue_t_s": t.min_eigenvalue.1,
+            "energy_final": t.energy_final,
+            "dissipation": t.dissipation,
+            "supply": t.supply,
+            "passivity_residual": t.supply - t.energy_final - t.dissipation,
+            "rms_error_m": m.rms_error_m,
+        })).collect::<Vec<_>>(),
+        "condition": {
+            "phi": exp.learning.phi(),
+            "phi_bound": exp.gains.phi_bound(),
+            "holds": exp.condition_holds(),
+        },
+        "warnings": loaded.warnings.iter().chain(&outcome.warnings).chain(&a.warnings).collect::<Vec<_>>(),
+        "timing": { "simulate_s": outcome.simulate_s },
+    })
+}
+
+/// Writes Fig. 13 (`<prefix>inputs`) and Fig. 14 (`<prefix>eigenvalues`) into `dir`.
+pub fn write_figures(
+    dir: &Path,
+    loaded: &Loaded,
+    outcome: &Outcome,
+    a: &Analysis,
+    stems: (&str, &str),
+) -> Result<(), String> {
+    let name = &loaded.experiment.name;
+    let recs = &outcome.records;
+    let shown = plot::paper_trials(recs.len());
+    let t_end = loaded.experiment.motion.duration();
+    let ideal = &a.ideal;
+    let inputs: Vec<plot::Channel> = (0..2)
+        .map(|i| plot::Channel {
+            label: format!("v{} (N)", i + 1),
+            value: Box::new(move |r: &taskilc::TrialRecord, k| r.v[k][i]),
+            desired: Some(Box::new(move |_: &taskilc::TrialRecord, k| ideal.v[k][i])),
+            scale: 1.0,
+        })
+        .collect();
+    plot::write_figure(
+        &plot::TimeFigure {
+            title: format!("{name}: learned input v_n against the ideal v_d (dashed)"),
+            records: recs,
+            shown: shown.clone(),
+            channels: inputs,
+            motion_end: t_end,
+            reference: "ideal v_d",
+        },
+        dir,
+        stems.0,
+    )?;
+    let trials = &a.trials;
+    let eig: Vec<plot::Channel> = (0..2)
+        .map(|i| plot::Channel {
+            label: format!(
+                "{} eigenvalue (N s/m)",
+                if i == 0 { "smaller" } else { "larger" }
+            ),
+            value: Box::new(move |r: &taskilc::TrialRecord, k| {
+                trials[r.trial - 1].eigenvalues[k][i]
+            }),
+            desired: None,
+            scale: 1.0,
+        })
+        .collect();
+    plot::write_figure(
+        &plot::TimeFigure {
+            title: format!("{name}: eigenvalues of (J+)^T C J+"),
+            records: recs,
+            shown,
+            channels: eig,
+            motion_end: t_end,
+            reference: "",
+        },
+        dir,
+        stems.1,
+    )
+}
+
+/// `taskilc analyze`.
+pub fn command(
+    path: Option<&Path>,
+    trials: Option<usize>,
+    out: Option<&Path>,
+    quiet: bool,
+) -> Result<(), String> {
+    let mut loaded = crate::config::load(path).map_err(|e| e.0)?;
+    for w in &loaded.warnings {
+        eprintln!("warning: {}: {w}", loaded.source);
+    }
+    if let Some(n) = trials {
+        if n == 0 {
+            return Err("--trials: must be at least 1".into());
+        }
+        loaded.experiment.trials = n;
+    }
+    let out_dir = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| Path::new("out").join(format!("{}-analysis", loaded.experiment.name)));
+    let ideal = ideal_of(&loaded)?;
+    let outcome = run::simulate(&loaded, quiet)?;
+    let a = analyze(&loaded, ideal, &outcome);
+    println!(
+        "{}: ideal motion reproduces the path to {:.3e} m; rms |v_d| = {:.4} N",
+        loaded.experiment.name,
+        a.ideal.max_path_error(),
+        (a.ideal.v.iter().map(|v| v.norm_squared()).sum::<f64>() / a.ideal.v.len() as f64).sqrt()
+    );
+    println!("trial   rms |v_n - v_d| (N)   min eig (N s/m)   E_dn(end) (J)   dissipation (J)");
+    for t in &a.trials {
+        println!(
+            "{:5}   {:19.4e}   {:15.4}   {:13.3e}   {:15.3e}",
+            t.trial, t.rms_input_error, t.min_eigenvalue.0, t.energy_final, t.dissipation
+        );
+    }
+    let staged = output::StagedDir::new(&out_dir, "analysis.json")?;
+    output::write_json(
+        &staged.path().join("analysis.json"),
+        &analysis_json(&loaded, &outcome, &a),
+    )?;
+    write_figures(
+        staged.path(),
+        &loaded,
+        &outcome,
+        &a,
+        ("fig13-inputs", "fig14-eigenvalues"),
+    )?;
+    let dir = staged.commit()?;
+    println!("wrote {}", dir.display());
+    Ok(())
+}
