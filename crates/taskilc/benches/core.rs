@@ -61,7 +61,99 @@ fn trials(c: &mut Criterion) {
         })
     });
     group.finish();
+
+    let hw = paper::handwriting_circle();
+    let mut group = c.benchmark_group("handwriting");
+    group.sample_size(20);
+    let mut learner = hw.learner().unwrap();
+    let mut rec = learner.new_record();
+    group.bench_function(
+        "one trial (3000 RK4 steps with the constraint solve, recorded)",
+        |b| b.iter(|| learner.run_trial(&mut rec).unwrap()),
+    );
+    let mut learner = hw.learner().unwrap();
+    let sim = learner.simulator();
+    let s0 = sim.start();
+    group.bench_function("rk4_step (4 constrained evaluations)", |b| {
+        b.iter(|| {
+            let mut s = s0;
+            sim.step(
+                black_box(0.5),
+                &mut s,
+                (Vector2::zeros(), 0.0),
+                (Vector2::zeros(), 0.0),
+            )
+            .unwrap();
+            s
+        })
+    });
+    group.finish();
 }
 
-criterion_group!(benches, kernels, trials);
+/// A planar chain of `n` joints with the planar4 arm's total length and mass, links equal, and
+/// an experiment on it: a 1 s trial drawing a small Lissajous figure from a curled posture.
+fn chain(n: usize) -> taskilc::Experiment {
+    let l = vec![0.745 / n as f64; n];
+    let lc: Vec<f64> = l.iter().map(|l| l / 2.0).collect();
+    let m = vec![2.75 / n as f64; n];
+    let iz: Vec<f64> = m.iter().zip(&l).map(|(m, l)| m * l * l / 12.0).collect();
+    let robot = taskilc::Robot::planar(format!("planar{n}"), &l, &lc, &m, &iz).unwrap();
+    let q0: Vec<f64> = (0..n)
+        .map(|i| if i == 0 { 0.3 } else { 2.0 / n as f64 })
+        .collect();
+    let mut exp = paper::lissajous();
+    exp.name = format!("planar{n}");
+    exp.robot = robot;
+    exp.q0 = taskilc::JointVector::from_slice(&q0);
+    exp.hold = 0.0;
+    exp.motion = std::sync::Arc::new(taskilc::TimedPath {
+        path: taskilc::Lissajous {
+            center: Vector2::new(0.1, 0.3),
+            amplitude: Vector2::new(0.02, 0.02),
+            harmonics: Vector2::new(1.0, 2.0),
+        },
+        timing: taskilc::Timing::MinJerk,
+        duration: 1.0,
+    });
+    // eq. 21 makes the light tip joints stiff for long chains; a light uniform damping keeps the
+    // same RK4 step stable for every n, so that only the chain length changes
+    exp.damping = taskilc::Damping::Given(vec![0.01; n]);
+    exp.dt = 2.5e-4;
+    exp
+}
+
+fn growth(c: &mut Criterion) {
+    let mut group = c.benchmark_group("growth");
+    group.sample_size(20);
+    for n in [4usize, 7, 12, 24] {
+        let exp = chain(n);
+        let robot = &exp.robot;
+        let mut ws = Workspace::new(robot);
+        let q = exp.q0;
+        let qd = taskilc::JointVector::from_slice(&vec![0.2; n]);
+        let tau = taskilc::JointVector::from_slice(&vec![0.01; n]);
+        group.bench_function(format!("bias torques (RNEA), {n} joints"), |b| {
+            kinematics::forward_kinematics(robot, &mut ws, &q);
+            b.iter(|| dynamics::bias_torques(robot, &mut ws, black_box(&qd)))
+        });
+        group.bench_function(format!("mass matrix (CRBA), {n} joints"), |b| {
+            kinematics::forward_kinematics(robot, &mut ws, &q);
+            b.iter(|| dynamics::mass_matrix(robot, &mut ws))
+        });
+        group.bench_function(format!("forward dynamics, {n} joints"), |b| {
+            b.iter(|| {
+                kinematics::forward_kinematics(robot, &mut ws, black_box(&q));
+                dynamics::forward_dynamics(robot, &mut ws, black_box(&qd), black_box(&tau)).unwrap()
+            })
+        });
+        let mut learner = exp.learner().unwrap();
+        let mut rec = learner.new_record();
+        group.bench_function(format!("one trial (4000 steps), {n} joints"), |b| {
+            b.iter(|| learner.run_trial(&mut rec).unwrap())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, kernels, trials, growth);
 criterion_main!(benches);

@@ -126,6 +126,10 @@ pub fn mass_matrix(robot: &Robot, ws: &mut Workspace) {
     let mut m_c = 0.0;
     let mut s_c = Vector3::zeros();
     let mut i_c = nalgebra::Matrix3::zeros();
+    // the joint twists' linear parts p_j × z_j, the same for every composite (`force` as scratch)
+    for j in 0..n {
+        ws.force[j] = ws.p[j].cross(&ws.z[j]);
+    }
     for i in (0..n).rev() {
         let m = links[i].mass;
         let c = ws.c[i];
@@ -139,11 +143,11 @@ pub fn mass_matrix(robot: &Robot, ws: &mut Workspace) {
         pa[(2, 2)] += cc;
         i_c += ws.inertia[i] + m * pa;
         let z = ws.z[i];
-        let v = ws.p[i].cross(&z);
+        let v = ws.force[i];
         let nn = i_c * z + s_c.cross(&v);
         let f = m_c * v - s_c.cross(&z);
         for j in 0..=i {
-            let hji = ws.z[j].dot(&nn) + ws.p[j].cross(&ws.z[j]).dot(&f);
+            let hji = ws.z[j].dot(&nn) + ws.force[j].dot(&f);
             ws.mass[j * n + i] = hji;
             ws.mass[i * n + j] = hji;
         }
@@ -171,9 +175,22 @@ pub fn forward_dynamics_into(
     tau: &[f64],
     qdd: &mut [f64],
 ) -> Result<(), DynamicsError> {
+    forward_dynamics_with(robot, ws, qd, tau, qdd, true)
+}
+
+/// [`forward_dynamics_into`] with gravity in the bias torques or not (`with_gravity = false`
+/// when tau leaves out a gravity compensation that would cancel it).
+pub fn forward_dynamics_with(
+    robot: &Robot,
+    ws: &mut Workspace,
+    qd: &[f64],
+    tau: &[f64],
+    qdd: &mut [f64],
+    with_gravity: bool,
+) -> Result<(), DynamicsError> {
     let n = ws.n;
     // h into qdd, then tau - h, then solve H qdd = tau - h
-    inverse_dynamics_into(robot, ws, qd, None, true, qdd);
+    inverse_dynamics_into(robot, ws, qd, None, with_gravity, qdd);
     for i in 0..n {
         qdd[i] = tau[i] - qdd[i];
     }

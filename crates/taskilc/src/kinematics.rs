@@ -14,11 +14,12 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 pub struct Workspace {
     pub(crate) n: usize,
     // --- filled by `forward_kinematics(q)` ---
-    /// World rotation of each link frame.
+    /// World rotation of each link frame. Not filled for planar chains
+    /// ([`Robot::is_planar_z`]), where link i is turned by Rz(q_1 + ... + q_i).
     pub rot: Vec<Matrix3<f64>>,
     /// World position of each joint (m).
     pub p: Vec<Vector3<f64>>,
-    /// World direction of each joint axis (unit).
+    /// World direction of each joint axis (unit); world z for planar chains, set once.
     pub z: Vec<Vector3<f64>>,
     /// World position of each link's centre of mass (m).
     pub c: Vec<Vector3<f64>>,
@@ -49,7 +50,7 @@ impl Workspace {
             n,
             rot: m3.clone(),
             p: v3.clone(),
-            z: v3.clone(),
+            z: vec![Vector3::z(); n],
             c: v3.clone(),
             inertia: m3,
             tool: Vector3::zeros(),
@@ -122,19 +123,50 @@ pub fn forward_kinematics(robot: &Robot, ws: &mut Workspace, q: &[f64]) {
     }
     let joints = robot.joints();
     let links = robot.links();
+    let hints = robot.hints();
     let mut r_parent = Matrix3::identity();
     let mut p_parent = Vector3::zeros();
     for i in 0..ws.n {
-        let j = &joints[i];
+        let (j, hint) = (&joints[i], &hints[i]);
         let p = p_parent + r_parent * j.origin;
-        let r_joint = r_parent * j.rotation;
-        let z = r_joint * j.axis.into_inner();
-        let r = r_joint * axis_rotation(&j.axis, q[i]);
+        let r_joint = if hint.identity_rotation {
+            r_parent
+        } else {
+            r_parent * j.rotation
+        };
+        let (r, z) = match hint.axis {
+            // about a coordinate axis of the joint frame: mix the other two columns
+            Some((k, sign)) => {
+                let (s, c) = crate::trig::sin_cos(sign * q[i]);
+                let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+                let (ca, cb) = (
+                    r_joint.column(a).into_owned(),
+                    r_joint.column(b).into_owned(),
+                );
+                let mut r = r_joint;
+                r.set_column(a, &(ca * c + cb * s));
+                r.set_column(b, &(cb * c - ca * s));
+                (r, r_joint.column(k) * sign)
+            }
+            None => (
+                r_joint * axis_rotation(&j.axis, q[i]),
+                r_joint * j.axis.into_inner(),
+            ),
+        };
         ws.rot[i] = r;
         ws.p[i] = p;
         ws.z[i] = z;
         ws.c[i] = p + r * links[i].com;
-        ws.inertia[i] = r * links[i].inertia * r.transpose();
+        ws.inertia[i] = if hint.diagonal_inertia {
+            // R diag(d) R^T = Σ_k d_k r_k r_k^T
+            let d = &links[i].inertia;
+            let (r0, r1, r2) = (r.column(0), r.column(1), r.column(2));
+            r0 * r0.transpose() * d[(0, 0)]
+                + r1 * r1.transpose() * d[(1, 1)]
+                + r2 * r2.transpose() * d[(2, 2)]
+        } else {
+            r * links[i].inertia * r.transpose()
+        };
         r_parent = r;
         p_parent = p;
     }
@@ -157,10 +189,8 @@ fn forward_kinematics_planar(robot: &Robot, ws: &mut Workspace, q: &[f64]) {
     for i in 0..ws.n {
         let p = p_parent + rotate(c_parent, s_parent, &joints[i].origin);
         theta += q[i];
-        let (s, c) = theta.sin_cos();
-        ws.rot[i] = Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0);
+        let (s, c) = crate::trig::sin_cos(theta);
         ws.p[i] = p;
-        ws.z[i] = Vector3::z();
         ws.c[i] = p + rotate(c, s, &links[i].com);
         c_parent = c;
         s_parent = s;

@@ -39,6 +39,7 @@ pub mod paper;
 pub mod record;
 pub mod sim;
 pub mod trajectory;
+mod trig;
 
 pub use control::{FeedbackLaw, TaskGains};
 pub use experiment::{Damping, Experiment, ExperimentError, Learner, RunError};

@@ -86,6 +86,19 @@ pub struct Robot {
     tool: Vector3<f64>,
     gravity: Vector3<f64>,
     planar_z: bool,
+    hints: Vec<JointHints>,
+}
+
+/// Structure of a joint that the kinematics exploits: which coordinate axis it turns about (if
+/// any), whether its fixed rotation is the identity, whether its link's inertia is diagonal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct JointHints {
+    /// `Some((k, sign))` if the axis is `sign * e_k`.
+    pub axis: Option<(usize, f64)>,
+    /// The fixed rotation is exactly the identity.
+    pub identity_rotation: bool,
+    /// The link inertia tensor is diagonal in the link frame.
+    pub diagonal_inertia: bool,
 }
 
 impl Robot {
@@ -158,6 +171,28 @@ impl Robot {
                 && j.origin.z == 0.0
         }) && gravity.x == 0.0
             && gravity.y == 0.0;
+        let hints = joints
+            .iter()
+            .zip(&links)
+            .map(|(j, l)| {
+                let a = j.axis.into_inner();
+                let axis = (0..3).find_map(|k| {
+                    let others_zero = (0..3).all(|m| m == k || a[m] == 0.0);
+                    (others_zero && a[k].abs() == 1.0).then_some((k, a[k]))
+                });
+                let i = &l.inertia;
+                JointHints {
+                    axis,
+                    identity_rotation: j.rotation == Matrix3::identity(),
+                    diagonal_inertia: i[(0, 1)] == 0.0
+                        && i[(0, 2)] == 0.0
+                        && i[(1, 2)] == 0.0
+                        && i[(1, 0)] == 0.0
+                        && i[(2, 0)] == 0.0
+                        && i[(2, 1)] == 0.0,
+                }
+            })
+            .collect();
         Ok(Self {
             name: name.into(),
             joints,
@@ -165,6 +200,7 @@ impl Robot {
             tool,
             gravity,
             planar_z,
+            hints,
         })
     }
 
@@ -256,6 +292,9 @@ impl Robot {
     /// Number of joints.
     pub fn dof(&self) -> usize {
         self.joints.len()
+    }
+    pub(crate) fn hints(&self) -> &[JointHints] {
+        &self.hints
     }
     /// The joints, base to tip.
     pub fn joints(&self) -> &[Joint] {

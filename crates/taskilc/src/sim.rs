@@ -101,8 +101,17 @@ pub struct TaskSample {
     pub contact: Option<ContactState>,
 }
 
-/// Preallocated RK4 stage storage: stage states 2-4, the four accelerations, the torques, and
-/// the vectors of the constraint solve.
+/// Scratch of one closed-loop evaluation: gravity torques, a zero vector, the constraint
+/// gradient A and H^-1 A^T.
+#[derive(Clone, Debug)]
+struct Solve {
+    gravity: JointVector,
+    zero: JointVector,
+    a: JointVector,
+    y: JointVector,
+}
+
+/// Preallocated RK4 stage storage: stage states 2-4, the four accelerations, the torques.
 #[derive(Clone, Debug)]
 struct Scratch {
     q: [JointVector; 3],
@@ -110,10 +119,7 @@ struct Scratch {
     qdd: [JointVector; 4],
     u: JointVector,
     u_first: JointVector,
-    gravity: JointVector,
-    zero: JointVector,
-    a: JointVector,
-    y: JointVector,
+    solve: Solve,
 }
 
 /// Integrates trials of one experiment. Owns its robot copy and workspace.
@@ -123,6 +129,9 @@ pub struct Simulator {
     ws: Workspace,
     law: FeedbackLaw,
     motion: Arc<dyn DesiredMotion>,
+    /// x_d and x_d-dot at every half step `i dt / 2`, i = 0..2N-2: the same in every trial, so
+    /// computed once.
+    desired: Vec<(Vector2<f64>, Vector2<f64>)>,
     contact: Option<Contact>,
     start: State,
     dt: f64,
@@ -131,54 +140,44 @@ pub struct Simulator {
     scratch: Scratch,
 }
 
-/// One evaluation of the closed loop at time `t`, state (q, q-dot), feedforward v and σ:
-/// kinematics -> desired motion -> feedback law (eq. 2, plus the terms of eq. 26 with contact)
-/// -> forward dynamics (eq. 1) -> constraint force (eq. 24). Writes u and q-ddot.
+/// One evaluation of the closed loop at state (q, q-dot) with the desired motion
+/// `(x_d, x_d-dot)`, feedforward v and σ: kinematics -> feedback law (eq. 2, plus the terms of
+/// eq. 26 with contact) -> forward dynamics (eq. 1) -> constraint force (eq. 24). Writes q-ddot,
+/// and u if `torque_out` (the torque actually applied, gravity compensation included).
+///
+/// With gravity compensation, u contains +g(q) and h contains g(q): they cancel in
+/// `H q-ddot = u - h`, so the dynamics are solved without gravity on either side and g(q) is
+/// computed only when the applied torque is wanted (the recorded samples).
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn evaluate(
     robot: &Robot,
     ws: &mut Workspace,
     law: &FeedbackLaw,
-    motion: &dyn DesiredMotion,
     contact: Option<&Contact>,
-    sc: &mut Scratch,
-    t: f64,
+    sv: &mut Solve,
+    (xd, xd_dot): (Vector2<f64>, Vector2<f64>),
     q: &[f64],
     qd: &[f64],
     v: Vector2<f64>,
     sigma: f64,
     u: &mut [f64],
+    torque_out: bool,
     qdd: &mut [f64],
 ) -> Result<TaskSample, SolveError> {
     // kinematics: x, J, x-dot = J q-dot
     kinematics::forward_kinematics(robot, ws, q);
     let x = ws.task_position();
     let xdot = ws.task_velocity(qd);
-    // desired motion and feedback law (eq. 2)
-    let (xd, xd_dot) = motion.desired(t);
+    // feedback law (eq. 2), and the commanded pressing force (eq. 26)
     law.torque_into(ws, qd, x - xd, xdot - xd_dot, v, u);
-    // gravity compensation and commanded pressing force (eq. 26)
-    if law.gravity_compensation {
-        dynamics::inverse_dynamics_into(robot, ws, &sc.zero, None, true, &mut sc.gravity);
-    }
     if let Some(c) = contact {
-        c.constraint.gradient(ws, &mut sc.a);
-        control::add_force_terms(
-            u,
-            &sc.a,
-            &sc.gravity,
-            law.gravity_compensation,
-            c.lambda_d,
-            sigma,
-        );
-    } else if law.gravity_compensation {
-        for (u, g) in u.iter_mut().zip(sc.gravity.iter()) {
-            *u += g;
-        }
+        c.constraint.gradient(ws, &mut sv.a);
+        control::add_force_terms(u, &sv.a, &sv.gravity, false, c.lambda_d, sigma);
     }
-    // dynamics (eq. 1), then the constraint force (eq. 24)
-    dynamics::forward_dynamics_into(robot, ws, qd, u, qdd)?;
+    // dynamics (eq. 1), then the constraint force (eq. 24); + g(q) of eq. 26 cancels gravity
+    let with_gravity = !law.gravity_compensation;
+    dynamics::forward_dynamics_with(robot, ws, qd, u, qdd, with_gravity)?;
     let state = match contact {
         Some(c) => Some(constraint::constrained_accelerations(
             &c.constraint,
@@ -186,11 +185,17 @@ fn evaluate(
             ws,
             qd,
             qdd,
-            &mut sc.a,
-            &mut sc.y,
+            &mut sv.a,
+            &mut sv.y,
         )?),
         None => None,
     };
+    if torque_out && law.gravity_compensation {
+        dynamics::inverse_dynamics_into(robot, ws, &sv.zero, None, true, &mut sv.gravity);
+        for (u, g) in u.iter_mut().zip(sv.gravity.iter()) {
+            *u += g;
+        }
+    }
     Ok(TaskSample {
         x,
         xdot,
@@ -217,11 +222,16 @@ impl Simulator {
     ) -> Self {
         let ws = Workspace::new(&robot);
         let z = JointVector::zeros(robot.dof());
+        let half = 0.5 * dt;
+        let desired = (0..(2 * samples).saturating_sub(1))
+            .map(|i| motion.desired(i as f64 * half))
+            .collect();
         Self {
             robot,
             ws,
             law,
             motion,
+            desired,
             contact,
             start: State::at_rest(q0),
             dt,
@@ -233,10 +243,12 @@ impl Simulator {
                 qdd: [z; 4],
                 u: z,
                 u_first: z,
-                gravity: z,
-                zero: z,
-                a: z,
-                y: z,
+                solve: Solve {
+                    gravity: z,
+                    zero: z,
+                    a: z,
+                    y: z,
+                },
             },
         }
     }
@@ -266,6 +278,22 @@ impl Simulator {
         self.start
     }
 
+    /// x_d and x_d-dot at t: from the half-step table when t is on it, else computed.
+    #[inline]
+    fn desired_at(
+        table: &[(Vector2<f64>, Vector2<f64>)],
+        motion: &dyn DesiredMotion,
+        dt: f64,
+        t: f64,
+    ) -> (Vector2<f64>, Vector2<f64>) {
+        let i = (2.0 * t / dt).round();
+        if i >= 0.0 && (i as usize) < table.len() && (2.0 * t / dt - i).abs() < 1e-6 {
+            table[i as usize]
+        } else {
+            motion.desired(t)
+        }
+    }
+
     /// One classical RK4 step of length dt, advancing `s` from t to t + dt in place, with the
     /// learned signals `(v0, σ0)` at t, `(v1, σ1)` at t + dt and their means at the half step.
     /// Returns the task signals at `(t, s)`; the torques there are then
@@ -286,40 +314,60 @@ impl Simulator {
             ws,
             law,
             motion,
+            desired,
             contact,
             scratch: sc,
             ..
         } = self;
         let motion = motion.as_ref();
         let contact = contact.as_ref();
-        // k1 at (t, q, qd)
-        let (mut u, mut k) = (sc.u_first, sc.qdd[0]);
+        let d = |t: f64| Self::desired_at(desired, motion, dt, t);
+        // k1 at (t, q, qd), with the applied torque for the record
         let first = evaluate(
-            robot, ws, law, motion, contact, sc, t, &s.q, &s.qd, v0, sigma0, &mut u, &mut k,
+            robot,
+            ws,
+            law,
+            contact,
+            &mut sc.solve,
+            d(t),
+            &s.q,
+            &s.qd,
+            v0,
+            sigma0,
+            &mut sc.u_first,
+            true,
+            &mut sc.qdd[0],
         )?;
-        sc.u_first = u;
-        sc.qdd[0] = k;
         // stages 2..4: state = start + h * (derivative of the previous stage)
         let times = [t + 0.5 * dt, t + 0.5 * dt, t + dt];
         let vs = [(vm, sigma_m), (vm, sigma_m), (v1, sigma1)];
         let hs = [0.5 * dt, 0.5 * dt, dt];
         for st in 0..3 {
+            let (qs, qds, qdds) = (&mut sc.q, &mut sc.qd, &mut sc.qdd);
             for i in 0..n {
                 let (qd_prev, qdd_prev) = if st == 0 {
-                    (s.qd[i], sc.qdd[0][i])
+                    (s.qd[i], qdds[0][i])
                 } else {
-                    (sc.qd[st - 1][i], sc.qdd[st][i])
+                    (qds[st - 1][i], qdds[st][i])
                 };
-                sc.q[st][i] = s.q[i] + hs[st] * qd_prev;
-                sc.qd[st][i] = s.qd[i] + hs[st] * qdd_prev;
+                qs[st][i] = s.q[i] + hs[st] * qd_prev;
+                qds[st][i] = s.qd[i] + hs[st] * qdd_prev;
             }
-            let (q_st, qd_st) = (sc.q[st], sc.qd[st]);
-            let (mut u, mut k) = (sc.u, sc.qdd[st + 1]);
             evaluate(
-                robot, ws, law, motion, contact, sc, times[st], &q_st, &qd_st, vs[st].0, vs[st].1,
-                &mut u, &mut k,
+                robot,
+                ws,
+                law,
+                contact,
+                &mut sc.solve,
+                d(times[st]),
+                &qs[st],
+                &qds[st],
+                vs[st].0,
+                vs[st].1,
+                &mut sc.u,
+                false,
+                &mut qdds[st + 1],
             )?;
-            sc.qdd[st + 1] = k;
         }
         // combine
         let w = dt / 6.0;
@@ -328,7 +376,7 @@ impl Simulator {
             s.qd[i] += w * (sc.qdd[0][i] + 2.0 * sc.qdd[1][i] + 2.0 * sc.qdd[2][i] + sc.qdd[3][i]);
         }
         if let Some(c) = contact.filter(|c| c.project) {
-            project(robot, ws, &c.constraint, s, &mut sc.a);
+            project(robot, ws, &c.constraint, s, &mut sc.solve.a);
         }
         Ok(first)
     }
@@ -346,29 +394,28 @@ impl Simulator {
             ws,
             law,
             motion,
+            desired,
             contact,
             scratch: sc,
+            dt,
             ..
         } = self;
-        let (mut u, mut k) = (sc.u_first, sc.qdd[0]);
-        let out = evaluate(
+        let xd = Self::desired_at(desired, motion.as_ref(), *dt, t);
+        evaluate(
             robot,
             ws,
             law,
-            motion.as_ref(),
             contact.as_ref(),
-            sc,
-            t,
+            &mut sc.solve,
+            xd,
             &s.q,
             &s.qd,
             v,
             sigma,
-            &mut u,
-            &mut k,
-        )?;
-        sc.u_first = u;
-        sc.qdd[0] = k;
-        Ok(out)
+            &mut sc.u_first,
+            true,
+            &mut sc.qdd[0],
+        )
     }
 
     /// Torques u at the start of the last [`step`](Self::step) or [`evaluate`](Self::evaluate)
