@@ -3,6 +3,9 @@
 //! Within 2 ulp of the correctly rounded values for |x| < 1e5 (checked in the tests against
 //! libm); beyond that it falls back to the standard library.
 
+// the constants as published, to more digits than an f64 holds
+#![allow(clippy::excessive_precision)]
+
 const DP1: f64 = 7.853_981_256_484_985_351_56e-1;
 const DP2: f64 = 3.774_894_707_930_798_176_68e-8;
 const DP3: f64 = 2.695_151_429_079_059_526_45e-15;
@@ -34,7 +37,7 @@ fn poly(c: &[f64; 6], z: f64) -> f64 {
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     let ax = x.abs();
-    if !(ax < 1e5) {
+    if ax.is_nan() || ax >= 1e5 {
         return x.sin_cos();
     }
     // octant: j = floor(|x| 4/π), made even; r = |x| - j π/4 in [-π/4, π/4]
