@@ -90,12 +90,16 @@ fn dir_is_empty(p: &Path) -> std::io::Result<bool> {
 }
 
 /// A float as the shortest text that reads back to the same value.
-fn num(x: f64) -> String {
-    let a = x.abs();
-    if x == 0.0 || (1e-4..1e7).contains(&a) {
-        format!("{x}")
+fn num(buf: &mut ryu::Buffer, x: f64) -> &[u8] {
+    // shortest text that reads back to the same value (Ryu), e.g. 0.075, 1.2e-7
+    if x.is_finite() {
+        buf.format_finite(x).as_bytes()
+    } else if x.is_nan() {
+        b"NaN"
+    } else if x > 0.0 {
+        b"inf"
     } else {
-        format!("{x:e}")
+        b"-inf"
     }
 }
 
@@ -118,22 +122,24 @@ pub fn write_trial_csv(path: &Path, rec: &TrialRecord) -> Result<(), String> {
         header.extend(["lambda".to_string(), "sigma".to_string(), "phi".to_string()]);
     }
     w.write_record(&header).map_err(|e| fail(&e))?;
-    let mut row: Vec<String> = Vec::with_capacity(header.len());
+    // one reusable buffer per number, fields written straight through: no allocation per row
+    let mut buf = ryu::Buffer::new();
+    let mut row: Vec<f64> = Vec::with_capacity(header.len());
     for k in 0..rec.len() {
         row.clear();
         let (x, xd, xdot, v) = (rec.x[k], rec.xd[k], rec.xdot[k], rec.v[k]);
-        for value in [rec.t[k], x.x, x.y, xd.x, xd.y, xdot.x, xdot.y] {
-            row.push(num(value));
-        }
-        row.extend(rec.q_at(k).iter().map(|&q| num(q)));
-        row.extend(rec.qd_at(k).iter().map(|&q| num(q)));
-        row.push(num(v.x));
-        row.push(num(v.y));
-        row.extend(rec.u_at(k).iter().map(|&u| num(u)));
+        row.extend([rec.t[k], x.x, x.y, xd.x, xd.y, xdot.x, xdot.y]);
+        row.extend_from_slice(rec.q_at(k));
+        row.extend_from_slice(rec.qd_at(k));
+        row.extend([v.x, v.y]);
+        row.extend_from_slice(rec.u_at(k));
         if contact {
-            row.extend([num(rec.lambda[k]), num(rec.sigma[k]), num(rec.phi[k])]);
+            row.extend([rec.lambda[k], rec.sigma[k], rec.phi[k]]);
         }
-        w.write_record(&row).map_err(|e| fail(&e))?;
+        for &value in &row {
+            w.write_field(num(&mut buf, value)).map_err(|e| fail(&e))?;
+        }
+        w.write_record(None::<&[u8]>).map_err(|e| fail(&e))?;
     }
     w.flush().map_err(|e| fail(&e))?;
     Ok(())
