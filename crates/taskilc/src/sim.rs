@@ -156,7 +156,7 @@ fn evaluate(
     law: &FeedbackLaw,
     contact: Option<&Contact>,
     sv: &mut Solve,
-    (xd, xd_dot): (Vector2<f64>, Vector2<f64>),
+    desired: (Vector2<f64>, Vector2<f64>),
     q: &[f64],
     qd: &[f64],
     v: Vector2<f64>,
@@ -165,6 +165,38 @@ fn evaluate(
     torque_out: bool,
     qdd: &mut [f64],
 ) -> Result<TaskSample, SolveError> {
+    let (xd, xd_dot) = desired;
+    // planar chains without contact: the fused kernel for the common sizes
+    if contact.is_none() && robot.is_planar_z() && !law.gravity_compensation {
+        let args = (robot, law, desired, q, qd, v);
+        let fused = match q.len() {
+            2 => Some(evaluate_planar::<2>(
+                args.0, args.1, args.2, args.3, args.4, args.5, u, qdd,
+            )),
+            3 => Some(evaluate_planar::<3>(
+                args.0, args.1, args.2, args.3, args.4, args.5, u, qdd,
+            )),
+            4 => Some(evaluate_planar::<4>(
+                args.0, args.1, args.2, args.3, args.4, args.5, u, qdd,
+            )),
+            5 => Some(evaluate_planar::<5>(
+                args.0, args.1, args.2, args.3, args.4, args.5, u, qdd,
+            )),
+            6 => Some(evaluate_planar::<6>(
+                args.0, args.1, args.2, args.3, args.4, args.5, u, qdd,
+            )),
+            7 => Some(evaluate_planar::<7>(
+                args.0, args.1, args.2, args.3, args.4, args.5, u, qdd,
+            )),
+            8 => Some(evaluate_planar::<8>(
+                args.0, args.1, args.2, args.3, args.4, args.5, u, qdd,
+            )),
+            _ => None,
+        };
+        if let Some(result) = fused {
+            return result;
+        }
+    }
     // kinematics: x, J, x-dot = J q-dot
     kinematics::forward_kinematics(robot, ws, q);
     let x = ws.task_position();
@@ -574,4 +606,152 @@ fn project(robot: &Robot, ws: &mut Workspace, c: &PointOnPlane, s: &mut State, a
             *w -= a * aq / aa;
         }
     }
+}
+
+/// [`evaluate`] for a planar chain of N joints without contact, fused into one pass over
+/// stack arrays: kinematics (x, J), the feedback law (eq. 2), the bias torques (RNEA at
+/// q-ddot = 0, scalar about z), H (CRBA), its LDL^T factor and q-ddot. The same algorithms as
+/// [`crate::dynamics`]'s planar path, checked against the general spatial path in the tests.
+/// Leaves the workspace untouched.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn evaluate_planar<const N: usize>(
+    robot: &Robot,
+    law: &FeedbackLaw,
+    (xd, xd_dot): (Vector2<f64>, Vector2<f64>),
+    q: &[f64],
+    qd: &[f64],
+    v: Vector2<f64>,
+    u: &mut [f64],
+    qdd: &mut [f64],
+) -> Result<TaskSample, SolveError> {
+    let joints = robot.joints();
+    let links = robot.links();
+    let (q, qd, u, qdd) = (&q[..N], &qd[..N], &mut u[..N], &mut qdd[..N]);
+    // kinematics: joint positions p, centres of mass c, the tool, J
+    let (mut px, mut py) = ([0.0; N], [0.0; N]);
+    let (mut cx, mut cy) = ([0.0; N], [0.0; N]);
+    let (mut c_prev, mut s_prev, mut theta) = (1.0, 0.0, 0.0);
+    let (mut x_prev, mut y_prev) = (0.0, 0.0);
+    for i in 0..N {
+        let o = &joints[i].origin;
+        px[i] = x_prev + c_prev * o.x - s_prev * o.y;
+        py[i] = y_prev + s_prev * o.x + c_prev * o.y;
+        theta += q[i];
+        let (s, c) = crate::trig::sin_cos(theta);
+        let com = &links[i].com;
+        cx[i] = px[i] + c * com.x - s * com.y;
+        cy[i] = py[i] + s * com.x + c * com.y;
+        (c_prev, s_prev, x_prev, y_prev) = (c, s, px[i], py[i]);
+    }
+    let tool = robot.tool();
+    let tx = x_prev + c_prev * tool.x - s_prev * tool.y;
+    let ty = y_prev + s_prev * tool.x + c_prev * tool.y;
+    let (mut jx, mut jy) = ([0.0; N], [0.0; N]);
+    let (mut vx, mut vy) = (0.0, 0.0);
+    for i in 0..N {
+        jx[i] = -(ty - py[i]);
+        jy[i] = tx - px[i];
+        vx += jx[i] * qd[i];
+        vy += jy[i] * qd[i];
+    }
+    let (x, xdot) = (Vector2::new(tx, ty), Vector2::new(vx, vy));
+    // feedback law (eq. 2)
+    let g = &law.gains;
+    let f = g.k * (x - xd) + g.zeta1 * g.k.sqrt() * (xdot - xd_dot) - v;
+    for i in 0..N {
+        u[i] = -law.damping[i] * qd[i] - (jx[i] * f.x + jy[i] * f.y);
+    }
+    // bias torques at q-ddot = 0: forward accelerations, backward moments about each joint
+    let (mut fx, mut fy) = ([0.0; N], [0.0; N]);
+    let (mut omega, mut ax, mut ay) = (0.0, 0.0, 0.0);
+    for i in 0..N {
+        let (dx, dy) = if i == 0 {
+            (0.0, 0.0)
+        } else {
+            (px[i] - px[i - 1], py[i] - py[i - 1])
+        };
+        ax -= omega * omega * dx;
+        ay -= omega * omega * dy;
+        omega += qd[i];
+        let (rx, ry) = (cx[i] - px[i], cy[i] - py[i]);
+        let m = links[i].mass;
+        fx[i] = m * (ax - omega * omega * rx);
+        fy[i] = m * (ay - omega * omega * ry);
+    }
+    let (mut fsx, mut fsy, mut moment) = (0.0, 0.0, 0.0);
+    for i in (0..N).rev() {
+        let (rx, ry) = (cx[i] - px[i], cy[i] - py[i]);
+        let (dx, dy) = if i + 1 < N {
+            (px[i + 1] - px[i], py[i + 1] - py[i])
+        } else {
+            (0.0, 0.0)
+        };
+        moment += rx * fy[i] - ry * fx[i] + dx * fsy - dy * fsx;
+        fsx += fx[i];
+        fsy += fy[i];
+        qdd[i] = u[i] - moment;
+    }
+    // H by composite bodies about the origin (as dynamics::planar::mass_matrix)
+    let mut h = [[0.0; N]; N];
+    let (mut m_c, mut sx, mut sy, mut i_o) = (0.0, 0.0, 0.0, 0.0);
+    for i in (0..N).rev() {
+        let l = &links[i];
+        m_c += l.mass;
+        sx += l.mass * cx[i];
+        sy += l.mass * cy[i];
+        i_o += l.inertia[(2, 2)] + l.mass * (cx[i] * cx[i] + cy[i] * cy[i]);
+        let (wx, wy) = (py[i], -px[i]);
+        let nn = i_o + (sx * wy - sy * wx);
+        let (gx, gy) = (m_c * wx - sy, m_c * wy + sx);
+        for j in 0..=i {
+            h[i][j] = nn + py[j] * gx - px[j] * gy;
+        }
+    }
+    // LDL^T (lower triangle of h holds L, d_inv the reciprocal pivots), then solve in place
+    let mut d_inv = [0.0; N];
+    for j in 0..N {
+        let mut d = h[j][j];
+        for k in 0..j {
+            let ljk_dk = h[j][k];
+            let ljk = ljk_dk * d_inv[k];
+            d -= ljk * ljk_dk;
+            h[j][k] = ljk;
+        }
+        if d <= 0.0 || d.is_nan() {
+            return Err(DynamicsError::SingularInertia.into());
+        }
+        d_inv[j] = 1.0 / d;
+        for i in j + 1..N {
+            let mut s = h[i][j];
+            for k in 0..j {
+                s -= h[i][k] * h[j][k];
+            }
+            h[i][j] = s;
+        }
+    }
+    for i in 0..N {
+        let mut s = qdd[i];
+        for k in 0..i {
+            s -= h[i][k] * qdd[k];
+        }
+        qdd[i] = s;
+    }
+    for i in 0..N {
+        qdd[i] *= d_inv[i];
+    }
+    for i in (0..N).rev() {
+        let mut s = qdd[i];
+        for k in i + 1..N {
+            s -= h[k][i] * qdd[k];
+        }
+        qdd[i] = s;
+    }
+    Ok(TaskSample {
+        x,
+        xdot,
+        xd,
+        xd_dot,
+        contact: None,
+    })
 }

@@ -435,3 +435,31 @@ fn planar_specialisation_agrees_with_the_general_algorithms() {
         }
     }
 }
+
+#[test]
+fn fused_planar_trial_agrees_with_the_general_path() {
+    // the fused planar kernel of the simulator against the spatial algorithms, a whole trial
+    let fast = taskilc::paper::lissajous();
+    let mut general = fast.clone();
+    general.robot = Robot::planar4().without_planar_specialisation();
+    let run = |e: &taskilc::Experiment| {
+        let mut learner = e.learner().unwrap();
+        let mut rec = learner.new_record();
+        learner.run_trial(&mut rec).unwrap();
+        learner.run_trial(&mut rec).unwrap();
+        rec
+    };
+    let (a, b) = (run(&fast), run(&general));
+    let dx =
+        a.x.iter()
+            .zip(&b.x)
+            .map(|(p, q)| (p - q).norm())
+            .fold(0.0, f64::max);
+    let du =
+        a.u.iter()
+            .zip(&b.u)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max);
+    eprintln!("fused planar vs general: |dx| <= {dx:.3e} m, |du| <= {du:.3e} N m over trial 2");
+    assert!(dx < 1e-10 && du < 1e-9, "{dx:e} {du:e}");
+}
