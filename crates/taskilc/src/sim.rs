@@ -613,7 +613,7 @@ fn project(robot: &Robot, ws: &mut Workspace, c: &PointOnPlane, s: &mut State, a
 /// q-ddot = 0, scalar about z), H (CRBA), its LDL^T factor and q-ddot. The same algorithms as
 /// [`crate::dynamics`]'s planar path, checked against the general spatial path in the tests.
 /// Leaves the workspace untouched.
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
 #[inline]
 fn evaluate_planar<const N: usize>(
     robot: &Robot,
