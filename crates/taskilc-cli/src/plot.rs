@@ -62,7 +62,7 @@ pub fn write_figure(fig: &impl Figure, dir: &Path, stem: &str) -> Result<(), Str
 
 /// The colour of the i-th trial drawn.
 fn trial_color(i: usize) -> RGBColor {
-    const C: [RGBColor; 8] = [
+    const C: [RGBColor; 10] = [
         RGBColor(214, 39, 40),
         RGBColor(31, 119, 180),
         RGBColor(44, 160, 44),
@@ -71,6 +71,8 @@ fn trial_color(i: usize) -> RGBColor {
         RGBColor(23, 190, 207),
         RGBColor(140, 86, 75),
         RGBColor(227, 119, 194),
+        RGBColor(127, 127, 127),
+        RGBColor(188, 189, 34),
     ];
     C[i % C.len()]
 }

@@ -135,7 +135,7 @@ const FIGURES: [(u32, usize, Kind, &str, &str); 13] = [
         4,
         Kind::Contact,
         "handwriting-circle-responses",
-        "Transient responses in the case of movement by the hand-writing robot: x, y and the pressing force lambda against time, lambda_d dashed.",
+        "Transient responses in the case of movement by the hand-writing robot: x, y and the pressing force lambda against time for each trial, lambda_d dashed.",
     ),
 ];
 
@@ -199,7 +199,13 @@ fn draw(kind: Kind, loaded: &Loaded, out: &Outcome, dir: &Path, stem: &str) -> R
             stem,
         ),
         Kind::Contact => plot::write_figure(
-            &time("x, y and contact force", plot::contact_channels()),
+            &plot::TimeFigure {
+                shown: (1..=recs.len()).collect(),
+                ..time(
+                    "x, y and contact force, every trial,",
+                    plot::contact_channels(),
+                )
+            },
             dir,
             stem,
         ),
