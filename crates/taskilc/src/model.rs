@@ -87,6 +87,7 @@ pub struct Robot {
     gravity: Vector3<f64>,
     planar_z: bool,
     hints: Vec<JointHints>,
+    fused: bool,
 }
 
 /// Structure of a joint that the kinematics exploits: which coordinate axis it turns about (if
@@ -201,6 +202,7 @@ impl Robot {
             gravity,
             planar_z,
             hints,
+            fused: true,
         })
     }
 
@@ -322,6 +324,16 @@ impl Robot {
     pub fn without_planar_specialisation(mut self) -> Self {
         self.planar_z = false;
         self
+    }
+    /// The same robot simulated through the modular kinematics, dynamics and constraint
+    /// functions instead of the simulator's fused kernels (for checking one against the other).
+    pub fn without_fused_kernels(mut self) -> Self {
+        self.fused = false;
+        self
+    }
+    /// Whether the simulator may use its fused kernels for this robot.
+    pub fn fused_kernels(&self) -> bool {
+        self.fused
     }
     /// Sum of the distances between consecutive joints and to the tool: an upper bound on reach (m).
     pub fn reach(&self) -> f64 {

@@ -99,6 +99,8 @@ pub struct TaskSample {
     pub xd_dot: Vector2<f64>,
     /// Contact force and constraint value, for constrained experiments.
     pub contact: Option<ContactState>,
+    /// Lowest height above the contact plane of joints 2..n (m); infinite without contact.
+    pub min_joint_height: f64,
 }
 
 /// Scratch of one closed-loop evaluation: gravity torques, a zero vector, the constraint
@@ -149,7 +151,7 @@ pub struct Simulator {
 /// `H q-ddot = u - h`, so the dynamics are solved without gravity on either side and g(q) is
 /// computed only when the applied torque is wanted (the recorded samples).
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn evaluate(
     robot: &Robot,
     ws: &mut Workspace,
@@ -167,7 +169,8 @@ fn evaluate(
 ) -> Result<TaskSample, SolveError> {
     let (xd, xd_dot) = desired;
     // planar chains without contact: the fused kernel for the common sizes
-    if contact.is_none() && robot.is_planar_z() && !law.gravity_compensation {
+    let fusable = robot.fused_kernels();
+    if fusable && contact.is_none() && robot.is_planar_z() && !law.gravity_compensation {
         let args = (robot, law, desired, q, qd, v);
         let fused = match q.len() {
             2 => Some(evaluate_planar::<2>(
@@ -197,10 +200,47 @@ fn evaluate(
             return result;
         }
     }
+    // spatial chains: the fused spatial kernel for the common sizes
+    if fusable && !robot.is_planar_z() {
+        let fused = match q.len() {
+            2 => Some(evaluate_spatial::<2>(
+                robot, law, contact, desired, q, qd, v, sigma, u, torque_out, qdd,
+            )),
+            3 => Some(evaluate_spatial::<3>(
+                robot, law, contact, desired, q, qd, v, sigma, u, torque_out, qdd,
+            )),
+            4 => Some(evaluate_spatial::<4>(
+                robot, law, contact, desired, q, qd, v, sigma, u, torque_out, qdd,
+            )),
+            5 => Some(evaluate_spatial::<5>(
+                robot, law, contact, desired, q, qd, v, sigma, u, torque_out, qdd,
+            )),
+            6 => Some(evaluate_spatial::<6>(
+                robot, law, contact, desired, q, qd, v, sigma, u, torque_out, qdd,
+            )),
+            7 => Some(evaluate_spatial::<7>(
+                robot, law, contact, desired, q, qd, v, sigma, u, torque_out, qdd,
+            )),
+            _ => None,
+        };
+        if let Some(result) = fused {
+            return result;
+        }
+    }
     // kinematics: x, J, x-dot = J q-dot
     kinematics::forward_kinematics(robot, ws, q);
     let x = ws.task_position();
     let xdot = ws.task_velocity(qd);
+    // how close the joints come to the paper (joint 1 stands on it at the base)
+    let min_joint_height = match contact {
+        Some(c) if torque_out => {
+            ws.p.iter()
+                .skip(1)
+                .map(|p| c.constraint.normal.dot(p) - c.constraint.offset)
+                .fold(f64::INFINITY, f64::min)
+        }
+        _ => f64::INFINITY,
+    };
     // feedback law (eq. 2), and the commanded pressing force (eq. 26)
     law.torque_into(ws, qd, x - xd, xdot - xd_dot, v, u);
     if let Some(c) = contact {
@@ -234,6 +274,7 @@ fn evaluate(
         xd,
         xd_dot,
         contact: state,
+        min_joint_height,
     })
 }
 
@@ -493,9 +534,6 @@ impl Simulator {
             // record the state at t_k before stepping past it
             rec.q[k * dof..(k + 1) * dof].copy_from_slice(&s.q);
             rec.qd[k * dof..(k + 1) * dof].copy_from_slice(&s.qd);
-            if self.contact.is_some() {
-                rec.min_joint_height[k] = self.min_joint_height(&s);
-            }
             let dynamics_error = |source| SimError::Dynamics {
                 trial,
                 time: t,
@@ -521,6 +559,7 @@ impl Simulator {
             rec.dx_dot[k] = sample.xdot - sample.xd_dot;
             rec.v[k] = v[k];
             rec.sigma[k] = sigma[k];
+            rec.min_joint_height[k] = sample.min_joint_height;
             if let Some(c) = sample.contact {
                 if !c.lambda.is_finite() {
                     return Err(SimError::NonFinite {
@@ -536,20 +575,6 @@ impl Simulator {
             rec.u[k * dof..(k + 1) * dof].copy_from_slice(&self.scratch.u_first);
         }
         Ok(())
-    }
-
-    /// Lowest height above the contact plane of joints 2..n (joint 1 stands at the base) (m).
-    fn min_joint_height(&mut self, s: &State) -> f64 {
-        let Some(c) = self.contact else {
-            return f64::INFINITY;
-        };
-        kinematics::forward_kinematics(&self.robot, &mut self.ws, &s.q);
-        self.ws
-            .p
-            .iter()
-            .skip(1)
-            .map(|p| c.constraint.normal.dot(p) - c.constraint.offset)
-            .fold(f64::INFINITY, f64::min)
     }
 
     /// Stops a trial whose state is not finite or whose joints run away.
@@ -708,7 +733,23 @@ fn evaluate_planar<const N: usize>(
             h[i][j] = nn + py[j] * gx - px[j] * gy;
         }
     }
-    // LDL^T (lower triangle of h holds L, d_inv the reciprocal pivots), then solve in place
+    let d_inv = ldlt_fixed(&mut h)?;
+    ldlt_solve(&h, &d_inv, qdd);
+    Ok(TaskSample {
+        x,
+        xdot,
+        xd,
+        xd_dot,
+        contact: None,
+        min_joint_height: f64::INFINITY,
+    })
+}
+
+/// In-place LDL^T of the symmetric matrix whose lower triangle is in `h`: L below the diagonal,
+/// the reciprocal pivots returned.
+#[allow(clippy::needless_range_loop)]
+#[inline]
+fn ldlt_fixed<const N: usize>(h: &mut [[f64; N]; N]) -> Result<[f64; N], SolveError> {
     let mut d_inv = [0.0; N];
     for j in 0..N {
         let mut d = h[j][j];
@@ -730,28 +771,263 @@ fn evaluate_planar<const N: usize>(
             h[i][j] = s;
         }
     }
+    Ok(d_inv)
+}
+
+/// Solves `L D L^T x = b` in place with the factor of [`ldlt_fixed`].
+#[allow(clippy::needless_range_loop)]
+#[inline]
+fn ldlt_solve<const N: usize>(l: &[[f64; N]; N], d_inv: &[f64; N], b: &mut [f64]) {
     for i in 0..N {
-        let mut s = qdd[i];
+        let mut s = b[i];
         for k in 0..i {
-            s -= h[i][k] * qdd[k];
+            s -= l[i][k] * b[k];
         }
-        qdd[i] = s;
+        b[i] = s;
     }
     for i in 0..N {
-        qdd[i] *= d_inv[i];
+        b[i] *= d_inv[i];
     }
     for i in (0..N).rev() {
-        let mut s = qdd[i];
+        let mut s = b[i];
         for k in i + 1..N {
-            s -= h[k][i] * qdd[k];
+            s -= l[k][i] * b[k];
         }
-        qdd[i] = s;
+        b[i] = s;
+    }
+}
+
+/// [`evaluate`] for a spatial chain of N joints, fused into one pass over stack arrays:
+/// kinematics (with the coordinate-axis and diagonal-inertia shortcuts), the feedback law of
+/// eq. 2 and the contact terms of eq. 26, the bias torques (RNEA at q-ddot = 0, whose forward
+/// pass also gives J-dot q-dot), H (CRBA), LDL^T, q-ddot, and the constraint force (eq. 24).
+/// The same algorithms as [`crate::kinematics`], [`crate::dynamics`] and [`crate::constraint`],
+/// checked against them in the tests. Leaves the workspace untouched.
+#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+#[inline(never)]
+fn evaluate_spatial<const N: usize>(
+    robot: &Robot,
+    law: &FeedbackLaw,
+    contact: Option<&Contact>,
+    (xd, xd_dot): (Vector2<f64>, Vector2<f64>),
+    q: &[f64],
+    qd: &[f64],
+    v: Vector2<f64>,
+    sigma: f64,
+    u: &mut [f64],
+    torque_out: bool,
+    qdd: &mut [f64],
+) -> Result<TaskSample, SolveError> {
+    use nalgebra::{Matrix3, Vector3};
+    let joints = robot.joints();
+    let links = robot.links();
+    let hints = robot.hints();
+    let (q, qd, u, qdd) = (&q[..N], &qd[..N], &mut u[..N], &mut qdd[..N]);
+    // kinematics
+    let mut p = [Vector3::zeros(); N];
+    let mut z = [Vector3::zeros(); N];
+    let mut c = [Vector3::zeros(); N];
+    let mut inertia = [Matrix3::zeros(); N];
+    let mut r_parent = Matrix3::identity();
+    let mut p_parent = Vector3::zeros();
+    for i in 0..N {
+        let (j, hint, link) = (&joints[i], &hints[i], &links[i]);
+        p[i] = p_parent + r_parent * j.origin;
+        let r_joint = if hint.identity_rotation {
+            r_parent
+        } else {
+            r_parent * j.rotation
+        };
+        let r = match hint.axis {
+            Some((k, sign)) => {
+                let (s, co) = crate::trig::sin_cos(sign * q[i]);
+                let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+                let (ca, cb) = (
+                    r_joint.column(a).into_owned(),
+                    r_joint.column(b).into_owned(),
+                );
+                let mut r = r_joint;
+                r.set_column(a, &(ca * co + cb * s));
+                r.set_column(b, &(cb * co - ca * s));
+                z[i] = r_joint.column(k) * sign;
+                r
+            }
+            None => {
+                z[i] = r_joint * j.axis.into_inner();
+                let (s, co) = crate::trig::sin_cos(q[i]);
+                let ax = j.axis.into_inner();
+                let t = 1.0 - co;
+                r_joint
+                    * Matrix3::new(
+                        co + t * ax.x * ax.x,
+                        t * ax.x * ax.y - s * ax.z,
+                        t * ax.x * ax.z + s * ax.y,
+                        t * ax.x * ax.y + s * ax.z,
+                        co + t * ax.y * ax.y,
+                        t * ax.y * ax.z - s * ax.x,
+                        t * ax.x * ax.z - s * ax.y,
+                        t * ax.y * ax.z + s * ax.x,
+                        co + t * ax.z * ax.z,
+                    )
+            }
+        };
+        c[i] = p[i] + r * link.com;
+        inertia[i] = if hint.diagonal_inertia {
+            let d = &link.inertia;
+            let (r0, r1, r2) = (r.column(0), r.column(1), r.column(2));
+            r0 * r0.transpose() * d[(0, 0)]
+                + r1 * r1.transpose() * d[(1, 1)]
+                + r2 * r2.transpose() * d[(2, 2)]
+        } else {
+            r * link.inertia * r.transpose()
+        };
+        r_parent = r;
+        p_parent = p[i];
+    }
+    let tool = p_parent + r_parent * robot.tool();
+    let mut jac = [Vector3::zeros(); N];
+    let mut xdot = Vector2::zeros();
+    for i in 0..N {
+        jac[i] = z[i].cross(&(tool - p[i]));
+        xdot.x += jac[i].x * qd[i];
+        xdot.y += jac[i].y * qd[i];
+    }
+    let x = Vector2::new(tool.x, tool.y);
+    // feedback law (eq. 2) and the commanded pressing force (eq. 26)
+    let g = &law.gains;
+    let f = g.k * (x - xd) + g.zeta1 * g.k.sqrt() * (xdot - xd_dot) - v;
+    let mut a = [0.0; N];
+    for i in 0..N {
+        u[i] = -law.damping[i] * qd[i] - (jac[i].x * f.x + jac[i].y * f.y);
+    }
+    if let Some(ct) = contact {
+        let push = ct.lambda_d - sigma;
+        for i in 0..N {
+            a[i] = ct.constraint.normal.dot(&jac[i]);
+            u[i] -= a[i] * push;
+        }
+    }
+    // bias torques at q-ddot = 0; + g(q) of eq. 26 cancels gravity, so it is left out then
+    let a_base = if law.gravity_compensation {
+        Vector3::zeros()
+    } else {
+        -robot.gravity()
+    };
+    let mut force = [Vector3::zeros(); N];
+    let mut moment = [Vector3::zeros(); N];
+    let (mut omega, mut alpha, mut a_p) = (Vector3::zeros(), Vector3::zeros(), a_base);
+    for i in 0..N {
+        let d = if i == 0 {
+            Vector3::zeros()
+        } else {
+            p[i] - p[i - 1]
+        };
+        a_p += alpha.cross(&d) + omega.cross(&omega.cross(&d));
+        let w = z[i] * qd[i];
+        alpha += omega.cross(&w);
+        omega += w;
+        let r = c[i] - p[i];
+        let a_c = a_p + alpha.cross(&r) + omega.cross(&omega.cross(&r));
+        force[i] = links[i].mass * a_c;
+        moment[i] = inertia[i] * alpha + omega.cross(&(inertia[i] * omega));
+    }
+    // the same forward pass carried to the tool is J-dot q-dot (less the base acceleration)
+    let rt = tool - p[N - 1];
+    let jdot_qdot = a_p + alpha.cross(&rt) + omega.cross(&omega.cross(&rt)) - a_base;
+    let (mut f_next, mut n_next) = (Vector3::zeros(), Vector3::zeros());
+    for i in (0..N).rev() {
+        let r = c[i] - p[i];
+        let d = if i + 1 < N {
+            p[i + 1] - p[i]
+        } else {
+            Vector3::zeros()
+        };
+        n_next = moment[i] + r.cross(&force[i]) + n_next + d.cross(&f_next);
+        f_next += force[i];
+        qdd[i] = u[i] - z[i].dot(&n_next);
+    }
+    // H by composite bodies about the origin (as dynamics::mass_matrix)
+    let mut twist = [Vector3::zeros(); N];
+    for j in 0..N {
+        twist[j] = p[j].cross(&z[j]);
+    }
+    let mut h = [[0.0; N]; N];
+    let (mut m_c, mut s_c, mut i_c) = (0.0, Vector3::zeros(), Matrix3::zeros());
+    for i in (0..N).rev() {
+        let m = links[i].mass;
+        m_c += m;
+        s_c += m * c[i];
+        let cc = c[i].dot(&c[i]);
+        let mut pa = -(c[i] * c[i].transpose());
+        pa[(0, 0)] += cc;
+        pa[(1, 1)] += cc;
+        pa[(2, 2)] += cc;
+        i_c += inertia[i] + m * pa;
+        let nn = i_c * z[i] + s_c.cross(&twist[i]);
+        let fi = m_c * twist[i] - s_c.cross(&z[i]);
+        for j in 0..=i {
+            h[i][j] = z[j].dot(&nn) + twist[j].dot(&fi);
+        }
+    }
+    let d_inv = ldlt_fixed(&mut h)?;
+    ldlt_solve(&h, &d_inv, qdd);
+    // the constraint force (eq. 24) by the Schur complement
+    let mut state = None;
+    let mut min_joint_height = f64::INFINITY;
+    if let Some(ct) = contact {
+        let mut y = a;
+        ldlt_solve(&h, &d_inv, &mut y);
+        let s: f64 = (0..N).map(|i| a[i] * y[i]).sum();
+        if s.is_nan() || s <= 1e-300 {
+            return Err(ConstraintError::Singular(s).into());
+        }
+        let cn = &ct.constraint;
+        let phi = cn.normal.dot(&tool) - cn.offset;
+        let phi_dot: f64 = (0..N).map(|i| a[i] * qd[i]).sum();
+        let Stabilization { omega: w0, zeta } = ct.stabilization;
+        let gamma = -cn.normal.dot(&jdot_qdot) - 2.0 * zeta * w0 * phi_dot - w0 * w0 * phi;
+        let a_qdd0: f64 = (0..N).map(|i| a[i] * qdd[i]).sum();
+        let lambda = (gamma - a_qdd0) / s;
+        for i in 0..N {
+            qdd[i] += y[i] * lambda;
+        }
+        state = Some(ContactState {
+            lambda,
+            phi,
+            phi_dot,
+        });
+        if torque_out {
+            min_joint_height = p
+                .iter()
+                .skip(1)
+                .map(|p| cn.normal.dot(p) - cn.offset)
+                .fold(f64::INFINITY, f64::min);
+        }
+    }
+    // the applied torque includes g(q): a gravity-only pass (at rest every link accelerates
+    // at -g), for the record
+    if torque_out && law.gravity_compensation {
+        let gvec = -robot.gravity();
+        let (mut f_next, mut n_next) = (Vector3::zeros(), Vector3::zeros());
+        for i in (0..N).rev() {
+            let fi = links[i].mass * gvec;
+            let r = c[i] - p[i];
+            let d = if i + 1 < N {
+                p[i + 1] - p[i]
+            } else {
+                Vector3::zeros()
+            };
+            n_next = r.cross(&fi) + n_next + d.cross(&f_next);
+            f_next += fi;
+            u[i] += z[i].dot(&n_next);
+        }
     }
     Ok(TaskSample {
         x,
         xdot,
         xd,
         xd_dot,
-        contact: None,
+        contact: state,
+        min_joint_height,
     })
 }

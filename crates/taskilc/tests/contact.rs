@@ -283,3 +283,48 @@ fn force_learning_is_what_fixes_the_force() {
     );
     assert!(f[9] * 5.0 > f[0]);
 }
+
+#[test]
+fn fused_spatial_kernel_agrees_with_the_modular_path() {
+    // the simulator's fused kernel against kinematics + dynamics + constraint, over trial 2
+    let fast = paper::handwriting_circle();
+    let mut modular = fast.clone();
+    modular.robot = fast.robot.clone().without_fused_kernels();
+    let run = |e: &taskilc::Experiment| {
+        let mut learner = e.learner().unwrap();
+        let mut rec = learner.new_record();
+        learner.run_trial(&mut rec).unwrap();
+        learner.run_trial(&mut rec).unwrap();
+        rec
+    };
+    let (a, b) = (run(&fast), run(&modular));
+    let dx =
+        a.x.iter()
+            .zip(&b.x)
+            .map(|(p, q)| (p - q).norm())
+            .fold(0.0, f64::max);
+    let dl = a
+        .lambda
+        .iter()
+        .zip(&b.lambda)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max);
+    let du =
+        a.u.iter()
+            .zip(&b.u)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max);
+    let dh = a
+        .min_joint_height
+        .iter()
+        .zip(&b.min_joint_height)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "fused spatial vs modular: |dx| {dx:.2e} m, |dlambda| {dl:.2e} N, |du| {du:.2e} N m, |dh| {dh:.2e} m"
+    );
+    assert!(
+        dx < 1e-10 && dl < 1e-8 && du < 1e-9 && dh < 1e-12,
+        "{dx:e} {dl:e} {du:e} {dh:e}"
+    );
+}
