@@ -2,7 +2,7 @@
 //! HTML report.
 
 use crate::config::{self, Loaded};
-use crate::run::{self, Outcome};
+use crate::run::{self, Kind, Outcome};
 use crate::{output, plot};
 use std::fmt::Write;
 use std::path::Path;
@@ -31,18 +31,6 @@ pub const EXPERIMENTS: [(&str, &str); 5] = [
         include_str!("../../../experiments/handwriting-circle.toml"),
     ),
 ];
-
-/// What a figure of the report shows.
-#[derive(Clone, Copy)]
-enum Kind {
-    Paths,
-    PathPanels,
-    Position,
-    Velocity,
-    Joints,
-    Side,
-    Contact,
-}
 
 /// (figure number, experiment index, kind, file slug, the paper's caption)
 const FIGURES: [(u32, usize, Kind, &str, &str); 13] = [
@@ -139,79 +127,6 @@ const FIGURES: [(u32, usize, Kind, &str, &str); 13] = [
     ),
 ];
 
-fn draw(kind: Kind, loaded: &Loaded, out: &Outcome, dir: &Path, stem: &str) -> Result<(), String> {
-    let exp = &loaded.experiment;
-    let recs = &out.records;
-    let shown = plot::paper_trials(recs.len());
-    let name = &exp.name;
-    let t_end = exp.motion.duration();
-    let time = |what: &str, channels| plot::TimeFigure {
-        title: format!("{name}: {what} against time (T = {t_end} s dashed)"),
-        records: recs,
-        shown: shown.clone(),
-        channels,
-        motion_end: t_end,
-        reference: "desired",
-    };
-    match kind {
-        Kind::Paths => plot::write_figure(
-            &plot::PathFigure {
-                title: format!("{name}: endpoint paths and postures"),
-                robot: &exp.robot,
-                records: recs,
-                shown: shown.clone(),
-                arm: true,
-            },
-            dir,
-            stem,
-        ),
-        Kind::PathPanels => plot::write_figure(
-            &plot::PathPanels {
-                title: format!("{name}: endpoint paths"),
-                records: recs,
-                shown: shown.clone(),
-            },
-            dir,
-            stem,
-        ),
-        Kind::Position => plot::write_figure(
-            &time("endpoint position", plot::position_channels()),
-            dir,
-            stem,
-        ),
-        Kind::Velocity => plot::write_figure(
-            &time("endpoint velocity", plot::velocity_channels()),
-            dir,
-            stem,
-        ),
-        Kind::Joints => plot::write_figure(
-            &time("joint angles", plot::joint_channels(exp.robot.dof())),
-            dir,
-            stem,
-        ),
-        Kind::Side => plot::write_figure(
-            &plot::SideFigure {
-                title: format!("{name}: the arm seen from the side, in its plane"),
-                robot: &exp.robot,
-                records: recs,
-            },
-            dir,
-            stem,
-        ),
-        Kind::Contact => plot::write_figure(
-            &plot::TimeFigure {
-                shown: (1..=recs.len()).collect(),
-                ..time(
-                    "x, y and contact force, every trial,",
-                    plot::contact_channels(),
-                )
-            },
-            dir,
-            stem,
-        ),
-    }
-}
-
 /// Runs every experiment of the paper and writes figures, data and `report.html` into `out`.
 pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), String> {
     let out_dir = out
@@ -253,7 +168,7 @@ pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), String> {
     let mut figures = Vec::new();
     for (number, index, kind, slug, caption) in FIGURES {
         let stem = format!("fig{number:02}-{slug}");
-        draw(kind, &loaded[index], &outcomes[index], dir, &stem)?;
+        run::draw(kind, &loaded[index], &outcomes[index], dir, &stem)?;
         figures.push((number, stem, caption, loaded[index].experiment.name.clone()));
     }
     // Section II's theory on the Lissajous experiment (Figs. 13-14)

@@ -94,8 +94,8 @@ impl Workspace {
 
 /// Rotation by angle `q` about the unit axis `a` (Rodrigues' formula).
 #[inline]
-fn axis_rotation(a: &Vector3<f64>, q: f64) -> Matrix3<f64> {
-    let (s, c) = q.sin_cos();
+pub(crate) fn axis_rotation(a: &Vector3<f64>, q: f64) -> Matrix3<f64> {
+    let (s, c) = crate::trig::sin_cos(q);
     let t = 1.0 - c;
     Matrix3::new(
         c + t * a.x * a.x,

@@ -165,14 +165,19 @@ pub fn handwriting_circle() -> Experiment {
             duration: HANDWRITING_T,
         }),
         gravity_compensation: true,
-        contact: Some(ContactSetup {
-            constraint: PointOnPlane::horizontal(0.0),
-            stabilization: Stabilization::default(),
-            lambda_d: HANDWRITING_LAMBDA_D,
-            force_gain: HANDWRITING_FORCE_GAIN,
-            project: false,
-        }),
+        contact: Some(handwriting_contact()),
         ..lissajous()
+    }
+}
+
+/// The pen on the paper z = 0, stabilised at 50 rad/s, pressing with λ_d, learning with Λ.
+fn handwriting_contact() -> ContactSetup {
+    ContactSetup {
+        constraint: PointOnPlane::horizontal(0.0),
+        stabilization: Stabilization::default(),
+        lambda_d: HANDWRITING_LAMBDA_D,
+        force_gain: HANDWRITING_FORCE_GAIN,
+        project: false,
     }
 }
 
@@ -182,13 +187,7 @@ fn q0_on_paper(robot: &Robot, q0_deg: &[f64]) -> JointVector {
     let probe = Experiment {
         robot: robot.clone(),
         q0: JointVector::from_degrees(q0_deg),
-        contact: Some(ContactSetup {
-            constraint: PointOnPlane::horizontal(0.0),
-            stabilization: Stabilization::default(),
-            lambda_d: HANDWRITING_LAMBDA_D,
-            force_gain: HANDWRITING_FORCE_GAIN,
-            project: false,
-        }),
+        contact: Some(handwriting_contact()),
         ..lissajous()
     };
     probe

@@ -168,61 +168,34 @@ fn evaluate(
     qdd: &mut [f64],
 ) -> Result<TaskSample, SolveError> {
     let (xd, xd_dot) = desired;
-    // planar chains without contact: the fused kernel for the common sizes
+    // the fused kernels for the common sizes: one monomorphised copy per number of joints
+    macro_rules! by_size {
+        ($kernel:ident, [$($n:literal),*], $args:tt) => {
+            match q.len() {
+                $($n => Some($kernel::<$n> $args),)*
+                _ => None,
+            }
+        };
+    }
     let fusable = robot.fused_kernels();
     if fusable && contact.is_none() && robot.is_planar_z() && !law.gravity_compensation {
-        let args = (robot, law, desired, q, qd, v);
-        let fused = match q.len() {
-            2 => Some(evaluate_planar::<2>(
-                args.0, args.1, args.2, args.3, args.4, args.5, u, qdd,
-            )),
-            3 => Some(evaluate_planar::<3>(
-                args.0, args.1, args.2, args.3, args.4, args.5, u, qdd,
-            )),
-            4 => Some(evaluate_planar::<4>(
-                args.0, args.1, args.2, args.3, args.4, args.5, u, qdd,
-            )),
-            5 => Some(evaluate_planar::<5>(
-                args.0, args.1, args.2, args.3, args.4, args.5, u, qdd,
-            )),
-            6 => Some(evaluate_planar::<6>(
-                args.0, args.1, args.2, args.3, args.4, args.5, u, qdd,
-            )),
-            7 => Some(evaluate_planar::<7>(
-                args.0, args.1, args.2, args.3, args.4, args.5, u, qdd,
-            )),
-            8 => Some(evaluate_planar::<8>(
-                args.0, args.1, args.2, args.3, args.4, args.5, u, qdd,
-            )),
-            _ => None,
-        };
+        let fused = by_size!(
+            evaluate_planar,
+            [2, 3, 4, 5, 6, 7, 8],
+            (robot, law, desired, q, qd, v, u, qdd)
+        );
         if let Some(result) = fused {
             return result;
         }
     }
-    // spatial chains: the fused spatial kernel for the common sizes
     if fusable && !robot.is_planar_z() {
-        let fused = match q.len() {
-            2 => Some(evaluate_spatial::<2>(
-                robot, law, contact, desired, q, qd, v, sigma, u, torque_out, qdd,
-            )),
-            3 => Some(evaluate_spatial::<3>(
-                robot, law, contact, desired, q, qd, v, sigma, u, torque_out, qdd,
-            )),
-            4 => Some(evaluate_spatial::<4>(
-                robot, law, contact, desired, q, qd, v, sigma, u, torque_out, qdd,
-            )),
-            5 => Some(evaluate_spatial::<5>(
-                robot, law, contact, desired, q, qd, v, sigma, u, torque_out, qdd,
-            )),
-            6 => Some(evaluate_spatial::<6>(
-                robot, law, contact, desired, q, qd, v, sigma, u, torque_out, qdd,
-            )),
-            7 => Some(evaluate_spatial::<7>(
-                robot, law, contact, desired, q, qd, v, sigma, u, torque_out, qdd,
-            )),
-            _ => None,
-        };
+        let fused = by_size!(
+            evaluate_spatial,
+            [2, 3, 4, 5, 6, 7],
+            (
+                robot, law, contact, desired, q, qd, v, sigma, u, torque_out, qdd
+            )
+        );
         if let Some(result) = fused {
             return result;
         }
@@ -854,21 +827,7 @@ fn evaluate_spatial<const N: usize>(
             }
             None => {
                 z[i] = r_joint * j.axis.into_inner();
-                let (s, co) = crate::trig::sin_cos(q[i]);
-                let ax = j.axis.into_inner();
-                let t = 1.0 - co;
-                r_joint
-                    * Matrix3::new(
-                        co + t * ax.x * ax.x,
-                        t * ax.x * ax.y - s * ax.z,
-                        t * ax.x * ax.z + s * ax.y,
-                        t * ax.x * ax.y + s * ax.z,
-                        co + t * ax.y * ax.y,
-                        t * ax.y * ax.z - s * ax.x,
-                        t * ax.x * ax.z - s * ax.y,
-                        t * ax.y * ax.z + s * ax.x,
-                        co + t * ax.z * ax.z,
-                    )
+                r_joint * kinematics::axis_rotation(&j.axis, q[i])
             }
         };
         c[i] = p[i] + r * link.com;
