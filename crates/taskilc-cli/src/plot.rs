@@ -4,6 +4,7 @@
 
 use crate::svgtext;
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
@@ -113,6 +114,82 @@ fn legend_line(color: RGBColor, width: u32) -> impl Fn((i32, i32)) -> PathElemen
     move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(width))
 }
 
+/// A square window (equal scales) around points, widened by `pad` (relative).
+fn square_window(
+    points: impl Iterator<Item = (f64, f64)>,
+    pad: f64,
+) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+    let (x0, x1, y0, y1) = bounds(points);
+    let span = (x1 - x0).max(y1 - y0) * (1.0 + pad) + 1e-3;
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    (
+        cx - span / 2.0..cx + span / 2.0,
+        cy - span / 2.0..cy + span / 2.0,
+    )
+}
+
+type XyChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The legend box, the same on every figure.
+fn legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut XyChart<'a, DB>,
+    font: u32,
+    position: SeriesLabelPosition,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .label_font((FONT_NAME, font))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(position)
+        .draw()?;
+    Ok(())
+}
+
+/// The endpoint path of one trial, labelled.
+fn trial_path<'a, DB: DrawingBackend + 'a>(
+    chart: &mut XyChart<'a, DB>,
+    rec: &TrialRecord,
+    color: RGBColor,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .draw_series(LineSeries::new(
+            rec.x.iter().map(|p| (p.x, p.y)),
+            color.stroke_width(2),
+        ))?
+        .label(format!("trial {}", rec.trial))
+        .legend(legend_line(color, 2));
+    Ok(())
+}
+
+/// The desired path, dashed black.
+fn desired_path<'a, DB: DrawingBackend + 'a>(
+    chart: &mut XyChart<'a, DB>,
+    rec: &TrialRecord,
+    width: u32,
+    label: &str,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .draw_series(DashedLineSeries::new(
+            rec.xd.iter().map(|p| (p.x, p.y)),
+            8,
+            5,
+            BLACK.stroke_width(width),
+        ))?
+        .label(label)
+        .legend(legend_line(BLACK, width));
+    Ok(())
+}
+
 /// Figs. 3, 8, 9, 10: the desired path, endpoint paths of some trials, the arm at its initial
 /// and final posture, on equal axes.
 pub struct PathFigure<'a> {
@@ -152,18 +229,13 @@ impl Figure for PathFigure<'_> {
         for &t in &self.shown {
             pts.extend(self.records[t - 1].x.iter().map(|p| (p.x, p.y)));
         }
-        let (x0, x1, y0, y1) = bounds(pts.into_iter());
-        let span = (x1 - x0).max(y1 - y0) * 1.1 + 1e-3;
-        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        let (xs, ys) = square_window(pts.into_iter(), 0.1);
         let mut chart = ChartBuilder::on(root)
             .caption(&self.title, (FONT_NAME, 24))
             .margin(20)
             .x_label_area_size(50)
             .y_label_area_size(70)
-            .build_cartesian_2d(
-                cx - span / 2.0..cx + span / 2.0,
-                cy - span / 2.0..cy + span / 2.0,
-            )?;
+            .build_cartesian_2d(xs, ys)?;
         chart
             .configure_mesh()
             .x_desc("x (m)")
@@ -189,32 +261,10 @@ impl Figure for PathFigure<'_> {
             }
         }
         for (i, &t) in self.shown.iter().enumerate() {
-            let color = trial_color(i);
-            chart
-                .draw_series(LineSeries::new(
-                    self.records[t - 1].x.iter().map(|p| (p.x, p.y)),
-                    color.stroke_width(2),
-                ))?
-                .label(format!("trial {t}"))
-                .legend(legend_line(color, 2));
+            trial_path(&mut chart, &self.records[t - 1], trial_color(i))?;
         }
-        chart
-            .draw_series(DashedLineSeries::new(
-                first.xd.iter().map(|p| (p.x, p.y)),
-                8,
-                5,
-                BLACK.stroke_width(2),
-            ))?
-            .label("desired x_d")
-            .legend(legend_line(BLACK, 2));
-        chart
-            .configure_series_labels()
-            .label_font((FONT_NAME, 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::LowerRight)
-            .draw()?;
-        Ok(())
+        desired_path(&mut chart, first, 2, "desired x_d")?;
+        legend(&mut chart, 16, SeriesLabelPosition::LowerRight)
     }
 }
 
@@ -244,19 +294,14 @@ impl Figure for PathPanels<'_> {
         for &t in &self.shown {
             pts.extend(self.records[t - 1].x.iter().map(|p| (p.x, p.y)));
         }
-        let (x0, x1, y0, y1) = bounds(pts.into_iter());
-        let span = (x1 - x0).max(y1 - y0) * 1.1 + 1e-3;
-        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        let (xs, ys) = square_window(pts.into_iter(), 0.1);
         for (i, (panel, &t)) in panels.iter().zip(&self.shown).enumerate() {
             let mut chart = ChartBuilder::on(panel)
                 .caption(format!("trial {t}"), (FONT_NAME, 20))
                 .margin(12)
                 .x_label_area_size(45)
                 .y_label_area_size(60)
-                .build_cartesian_2d(
-                    cx - span / 2.0..cx + span / 2.0,
-                    cy - span / 2.0..cy + span / 2.0,
-                )?;
+                .build_cartesian_2d(xs.clone(), ys.clone())?;
             chart
                 .configure_mesh()
                 .x_desc("x (m)")
@@ -267,30 +312,9 @@ impl Figure for PathPanels<'_> {
                 .axis_desc_style((FONT_NAME, 16))
                 .light_line_style(RGBColor(235, 235, 235))
                 .draw()?;
-            let color = trial_color(i);
-            chart
-                .draw_series(LineSeries::new(
-                    self.records[t - 1].x.iter().map(|p| (p.x, p.y)),
-                    color.stroke_width(2),
-                ))?
-                .label(format!("trial {t}"))
-                .legend(legend_line(color, 2));
-            chart
-                .draw_series(DashedLineSeries::new(
-                    first.xd.iter().map(|p| (p.x, p.y)),
-                    8,
-                    5,
-                    BLACK.stroke_width(1),
-                ))?
-                .label("desired")
-                .legend(legend_line(BLACK, 1));
-            chart
-                .configure_series_labels()
-                .label_font((FONT_NAME, 14))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .position(SeriesLabelPosition::LowerRight)
-                .draw()?;
+            trial_path(&mut chart, &self.records[t - 1], trial_color(i))?;
+            desired_path(&mut chart, first, 1, "desired")?;
+            legend(&mut chart, 14, SeriesLabelPosition::LowerRight)?;
         }
         Ok(())
     }
@@ -408,13 +432,7 @@ impl Figure for TimeFigure<'_> {
                     .label(self.reference)
                     .legend(legend_line(BLACK, 2));
             }
-            chart
-                .configure_series_labels()
-                .label_font((FONT_NAME, 14))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()?;
+            legend(&mut chart, 14, SeriesLabelPosition::UpperRight)?;
         }
         Ok(())
     }
@@ -587,14 +605,7 @@ impl Figure for SideFigure<'_> {
                 .legend(legend_line(color, 3));
             chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, color.filled())))?;
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT_NAME, 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
-        Ok(())
+        legend(&mut chart, 16, SeriesLabelPosition::UpperRight)
     }
 }
 
