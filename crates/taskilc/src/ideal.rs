@@ -97,7 +97,13 @@ fn sym2(a: f64, b: f64, c: f64) -> (f64, f64, f64) {
     (tr + d, tr - d, a * c - b * b)
 }
 
-fn frame(robot: &Robot, ws: &mut Workspace, q: &[f64], p_ref: &DMatrix<f64>) -> Frame {
+/// J (2×n) after forward kinematics at q, its pseudo-inverse J^+ = J^T (J J^T)^-1 (eq. 6) and
+/// the condition number of J J^T.
+fn pseudo_inverse(
+    robot: &Robot,
+    ws: &mut Workspace,
+    q: &[f64],
+) -> (DMatrix<f64>, DMatrix<f64>, f64) {
     let n = q.len();
     kinematics::forward_kinematics(robot, ws, q);
     let jac = DMatrix::from_fn(2, n, |r, c| ws.task_jacobian(r, c));
@@ -115,6 +121,12 @@ fn frame(robot: &Robot, ws: &mut Workspace, q: &[f64], p_ref: &DMatrix<f64>) -> 
         ],
     );
     let jplus = jac.transpose() * inv;
+    (jac, jplus, condition)
+}
+
+fn frame(robot: &Robot, ws: &mut Workspace, q: &[f64], p_ref: &DMatrix<f64>) -> Frame {
+    let n = q.len();
+    let (jac, jplus, condition) = pseudo_inverse(robot, ws, q);
     let m = p_ref.ncols();
     let (p, margin) = if m == 0 {
         (DMatrix::zeros(n, 0), 1.0)
@@ -402,26 +414,11 @@ pub fn analyze_trial(exp: &Experiment, ideal: &IdealMotion, rec: &TrialRecord) -
         let dv = rec.v[i] - ideal.v[i];
         sum_dv += dv.norm_squared();
         // (J^+)^T C J^+ at the trial's posture
-        kinematics::forward_kinematics(robot, &mut ws, rec.q_at(i));
-        let jac = DMatrix::from_fn(2, n, |r, cc| ws.task_jacobian(r, cc));
-        let jjt = &jac * jac.transpose();
-        let (hi, lo, det) = sym2(jjt[(0, 0)], jjt[(0, 1)], jjt[(1, 1)]);
-        let cond = if lo > 0.0 { hi / lo } else { f64::INFINITY };
+        let (_, jplus, cond) = pseudo_inverse(robot, &mut ws, rec.q_at(i));
         if cond > worst.0 {
             worst = (cond, rec.t[i]);
         }
-        let eig = if det > 0.0 && cond < SINGULAR {
-            let inv = DMatrix::from_row_slice(
-                2,
-                2,
-                &[
-                    jjt[(1, 1)] / det,
-                    -jjt[(0, 1)] / det,
-                    -jjt[(1, 0)] / det,
-                    jjt[(0, 0)] / det,
-                ],
-            );
-            let jplus = jac.transpose() * inv;
+        let eig = if cond < SINGULAR {
             let m = jplus.transpose()
                 * DMatrix::from_diagonal(&DVector::from_column_slice(&c))
                 * &jplus;
