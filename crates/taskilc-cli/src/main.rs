@@ -34,7 +34,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run an experiment's trials and write summary.json, one CSV per trial and a figure.
+    /// Run an experiment's trials and write summary.json, one CSV per trial and figures.
     Run {
         /// Experiment file (TOML); the built-in Lissajous experiment if omitted.
         experiment: Option<PathBuf>,
@@ -192,6 +192,20 @@ fn inspect(path: Option<&Path>, q: Option<Vec<f64>>, qd: Option<Vec<f64>>) -> Re
         "condition_holds": exp.condition_holds(),
         "learning_law": exp.learning.name(),
     });
+    let mut report = report;
+    if let (Some(c), Some(obj)) = (exp.contact, report.as_object_mut()) {
+        let mut a = JointVector::zeros(n);
+        c.constraint.gradient(&ws, &mut a);
+        obj.insert(
+            "contact".into(),
+            json!({
+                "phi_m": c.constraint.phi(&ws),
+                "constraint_gradient": a.to_vec(),
+                "lambda_d_n": c.lambda_d,
+                "force_gain": c.force_gain,
+            }),
+        );
+    }
     println!(
         "{}",
         serde_json::to_string_pretty(&report).expect("JSON of numbers")
