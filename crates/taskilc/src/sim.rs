@@ -832,11 +832,19 @@ fn evaluate_spatial<const N: usize>(
         };
         c[i] = p[i] + r * link.com;
         inertia[i] = if hint.diagonal_inertia {
-            let d = &link.inertia;
-            let (r0, r1, r2) = (r.column(0), r.column(1), r.column(2));
-            r0 * r0.transpose() * d[(0, 0)]
-                + r1 * r1.transpose() * d[(1, 1)]
-                + r2 * r2.transpose() * d[(2, 2)]
+            // R diag(d) R^T, symmetric: six entries of Σ_k d_k R_ak R_bk
+            let d = [
+                link.inertia[(0, 0)],
+                link.inertia[(1, 1)],
+                link.inertia[(2, 2)],
+            ];
+            let e = |a: usize, b: usize| {
+                d[0] * r[(a, 0)] * r[(b, 0)]
+                    + d[1] * r[(a, 1)] * r[(b, 1)]
+                    + d[2] * r[(a, 2)] * r[(b, 2)]
+            };
+            let (xx, yy, zz, xy, xz, yz) = (e(0, 0), e(1, 1), e(2, 2), e(0, 1), e(0, 2), e(1, 2));
+            Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
         } else {
             r * link.inertia * r.transpose()
         };
@@ -916,12 +924,15 @@ fn evaluate_spatial<const N: usize>(
         let m = links[i].mass;
         m_c += m;
         s_c += m * c[i];
-        let cc = c[i].dot(&c[i]);
-        let mut pa = -(c[i] * c[i].transpose());
-        pa[(0, 0)] += cc;
-        pa[(1, 1)] += cc;
-        pa[(2, 2)] += cc;
-        i_c += inertia[i] + m * pa;
+        // parallel-axis term m (|c|² E - c c^T), symmetric
+        let ci = c[i];
+        let (xx, yy, zz) = (
+            ci.y * ci.y + ci.z * ci.z,
+            ci.x * ci.x + ci.z * ci.z,
+            ci.x * ci.x + ci.y * ci.y,
+        );
+        let (xy, xz, yz) = (-ci.x * ci.y, -ci.x * ci.z, -ci.y * ci.z);
+        i_c += inertia[i] + m * Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
         let nn = i_c * z[i] + s_c.cross(&twist[i]);
         let fi = m_c * twist[i] - s_c.cross(&z[i]);
         for j in 0..=i {
