@@ -7,8 +7,8 @@
 //!
 //! Drift of φ under integration is stabilised after Baumgarte: the solver asks for
 //! `φ̈ + 2 ζ ω φ̇ + ω² φ = 0` instead of `φ̈ = 0`, i.e. a constraint that behaves like a stiff
-//! critically damped spring of natural frequency ω. References: [1] J. Baumgarte, Comput.
-//! Methods Appl. Mech. Eng. 1 (1972) 1-16. [2] R. Featherstone, *Rigid Body Dynamics
+//! critically damped spring of natural frequency ω. References: \[1\] J. Baumgarte, Comput.
+//! Methods Appl. Mech. Eng. 1 (1972) 1-16. \[2\] R. Featherstone, *Rigid Body Dynamics
 //! Algorithms*, section 8.1 (constrained dynamics by the Schur complement).
 
 use crate::kinematics::{self, Workspace};

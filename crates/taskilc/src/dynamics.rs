@@ -6,8 +6,8 @@
 //! [`forward_kinematics`](crate::kinematics::forward_kinematics) to have been run on `ws` at the
 //! same q.
 //!
-//! References: [1] R. Featherstone, *Rigid Body Dynamics Algorithms*, Springer 2008 (RNEA
-//! section 5.3, CRBA section 6.2). [2] J. J. Craig, *Introduction to Robotics*, 3rd ed., section
+//! References: \[1\] R. Featherstone, *Rigid Body Dynamics Algorithms*, Springer 2008 (RNEA
+//! section 5.3, CRBA section 6.2). \[2\] J. J. Craig, *Introduction to Robotics*, 3rd ed., section
 //! 6.5 (Newton-Euler in vector form).
 
 use crate::jvec::JointVector;
@@ -25,7 +25,7 @@ pub enum DynamicsError {
 }
 
 /// Recursive Newton-Euler inverse dynamics: the torques that give joint accelerations `qdd`
-/// at velocities `qd`, with gravity if `with_gravity` ([1] section 5.3, [2] section 6.5).
+/// at velocities `qd`, with gravity if `with_gravity` (\[1\] section 5.3, \[2\] section 6.5).
 ///
 /// Forward pass (base at rest, accelerating at `-g` to include gravity):
 /// `ω_i = ω_{i-1} + z_i qd_i`, `α_i = α_{i-1} + z_i qdd_i + ω_{i-1} × z_i qd_i`,
@@ -111,7 +111,7 @@ pub fn gravity_torques(robot: &Robot, ws: &mut Workspace) -> JointVector {
 }
 
 /// Joint-space inertia matrix H(q) into `ws.mass` by the composite-rigid-body algorithm
-/// ([1] section 6.2), with spatial quantities taken at the world origin.
+/// (\[1\] section 6.2), with spatial quantities taken at the world origin.
 ///
 /// For `i = n..1`: accumulate the composite of links `i..n` (mass `M`, first moment
 /// `s = Σ m c`, rotational inertia about the origin `Ī = Σ I_k + m_k [c_k]×[c_k]×^T`); its
