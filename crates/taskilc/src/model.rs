@@ -88,6 +88,7 @@ pub struct Robot {
     planar_z: bool,
     hints: Vec<JointHints>,
     fused: bool,
+    turntable: bool,
 }
 
 /// Structure of a joint that the kinematics exploits: which coordinate axis it turns about (if
@@ -172,7 +173,7 @@ impl Robot {
                 && j.origin.z == 0.0
         }) && gravity.x == 0.0
             && gravity.y == 0.0;
-        let hints = joints
+        let hints: Vec<JointHints> = joints
             .iter()
             .zip(&links)
             .map(|(j, l)| {
@@ -194,6 +195,7 @@ impl Robot {
                 }
             })
             .collect();
+        let turntable = Self::detect_turntable(&joints, &links, &hints, &tool, &gravity);
         Ok(Self {
             name: name.into(),
             joints,
@@ -203,6 +205,7 @@ impl Robot {
             planar_z,
             hints,
             fused: true,
+            turntable,
         })
     }
 
@@ -298,6 +301,42 @@ impl Robot {
     pub(crate) fn hints(&self) -> &[JointHints] {
         &self.hints
     }
+
+    /// A turntable carrying a planar chain (the hand-writing robot's shape): joint 1 about world
+    /// +z through the base, joints 2..n about parallel horizontal axes (±y of their frames, no
+    /// fixed rotations), joint 2 on the vertical axis, every origin, centre of mass and the
+    /// tool in the links' x-z planes, diagonal inertias, gravity along z.
+    fn detect_turntable(
+        joints: &[Joint],
+        links: &[Link],
+        hints: &[JointHints],
+        tool: &Vector3<f64>,
+        gravity: &Vector3<f64>,
+    ) -> bool {
+        let n = joints.len();
+        n >= 2
+            && hints[0].identity_rotation
+            && hints[0].axis == Some((2, 1.0))
+            && joints[0].origin.x == 0.0
+            && joints[0].origin.y == 0.0
+            && joints[1].origin.x == 0.0
+            && joints[1].origin.y == 0.0
+            && (1..n).all(|i| {
+                hints[i].identity_rotation
+                    && matches!(hints[i].axis, Some((1, _)))
+                    && hints[i].diagonal_inertia
+                    && joints[i].origin.y == 0.0
+                    && links[i].com.y == 0.0
+            })
+            && tool.y == 0.0
+            && gravity.x == 0.0
+            && gravity.y == 0.0
+    }
+
+    /// True for a turntable carrying a planar chain (see the hand-writing robot).
+    pub fn is_turntable(&self) -> bool {
+        self.turntable
+    }
     /// The joints, base to tip.
     pub fn joints(&self) -> &[Joint] {
         &self.joints
@@ -329,6 +368,12 @@ impl Robot {
     /// functions instead of the simulator's fused kernels (for checking one against the other).
     pub fn without_fused_kernels(mut self) -> Self {
         self.fused = false;
+        self
+    }
+    /// The same robot without the turntable specialisation: simulated by the fused spatial
+    /// kernel instead (for checking one against the other).
+    pub fn without_turntable_specialisation(mut self) -> Self {
+        self.turntable = false;
         self
     }
     /// Whether the simulator may use its fused kernels for this robot.

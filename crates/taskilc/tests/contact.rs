@@ -328,3 +328,127 @@ fn fused_spatial_kernel_agrees_with_the_modular_path() {
         "{dx:e} {dl:e} {du:e} {dh:e}"
     );
 }
+
+/// A turntable arm unlike the hand-writing robot: offsets along z, both axis signs, full
+/// diagonal inertias with I_xx != I_zz, a column with an off-axis centre of mass.
+fn odd_turntable() -> Robot {
+    let y = |s: f64| Unit::new_normalize(Vector3::new(0.0, s, 0.0));
+    let joint = |o: [f64; 3], axis: Unit<Vector3<f64>>| Joint {
+        origin: o.into(),
+        rotation: Matrix3::identity(),
+        axis,
+    };
+    let link = |m: f64, c: [f64; 3], d: [f64; 3]| Link {
+        mass: m,
+        com: c.into(),
+        inertia: Matrix3::from_diagonal(&d.into()),
+    };
+    Robot::new(
+        "odd-turntable",
+        vec![
+            joint([0.0, 0.0, 0.05], Vector3::z_axis()),
+            joint([0.0, 0.0, 0.1], y(1.0)),
+            joint([0.2, 0.0, 0.02], y(-1.0)),
+            joint([0.15, 0.0, -0.01], y(1.0)),
+        ],
+        vec![
+            link(0.4, [0.01, -0.02, 0.05], [2e-3, 3e-3, 1.5e-3]),
+            link(0.3, [0.09, 0.0, 0.01], [1e-4, 9e-4, 7e-4]),
+            link(0.2, [0.07, 0.0, -0.005], [5e-5, 4e-4, 3e-4]),
+            link(0.1, [0.03, 0.0, 0.004], [2e-5, 6e-5, 9e-5]),
+        ],
+        Vector3::new(0.06, 0.0, 0.01),
+        Vector3::new(0.0, 0.0, -9.81),
+    )
+    .unwrap()
+}
+
+#[test]
+fn turntable_kernel_agrees_with_the_spatial_ones_at_random_states() {
+    // one RK4 step from random states through the turntable kernel, the fused spatial kernel
+    // and the modular functions, free and pressing on a plane, with and without gravity
+    // compensation
+    let base = odd_turntable();
+    assert!(base.is_turntable() && Robot::handwriting4().is_turntable());
+    let variants = [
+        base.clone(),
+        base.clone().without_turntable_specialisation(),
+        base.clone().without_fused_kernels(),
+    ];
+    let mut seed = 0x9e3779b97f4a7c15u64;
+    let mut rnd = |lo: f64, hi: f64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    for case in 0..40 {
+        let q = JointVector::from_slice(&[
+            rnd(-3.0, 3.0),
+            rnd(-1.0, 1.0),
+            rnd(-1.5, 1.5),
+            rnd(-1.5, 1.5),
+        ]);
+        let qd = JointVector::from_slice(&[
+            rnd(-2.0, 2.0),
+            rnd(-2.0, 2.0),
+            rnd(-2.0, 2.0),
+            rnd(-2.0, 2.0),
+        ]);
+        let contact = (case % 2 == 0).then(|| Contact {
+            constraint: PointOnPlane::horizontal(rnd(-0.05, 0.05)),
+            stabilization: Stabilization::default(),
+            lambda_d: 0.4,
+            project: false,
+        });
+        let law = FeedbackLaw {
+            gains: taskilc::TaskGains {
+                k: 10.0,
+                zeta0: 0.5,
+                zeta1: 2.0,
+            },
+            damping: JointVector::from_slice(&[0.1, 0.08, 0.05, 0.02]),
+            gravity_compensation: case % 4 < 2,
+        };
+        let motion = paper::handwriting_circle().motion;
+        let mut results = Vec::new();
+        for robot in &variants {
+            let mut sim = Simulator::new(
+                robot.clone(),
+                law,
+                motion.clone(),
+                contact,
+                q,
+                1e-3,
+                10,
+                1e6,
+            );
+            let mut s = taskilc::State { q, qd };
+            let v = (Vector2::new(0.3, -0.2), 0.05);
+            let sample = sim.step(0.37, &mut s, v, v).unwrap();
+            results.push((s, sample, sim.last_torque().to_vec()));
+        }
+        for (i, (s, sample, u)) in results.iter().enumerate().skip(1) {
+            let (s0, sample0, u0) = &results[0];
+            let dq = (0..4)
+                .map(|k| (s.q[k] - s0.q[k]).abs() + (s.qd[k] - s0.qd[k]).abs())
+                .fold(0.0, f64::max);
+            let du = (0..4).map(|k| (u[k] - u0[k]).abs()).fold(0.0, f64::max);
+            let dx = (sample.x - sample0.x).norm() + (sample.xdot - sample0.xdot).norm();
+            let dl = match (sample.contact, sample0.contact) {
+                (Some(a), Some(b)) => (a.lambda - b.lambda).abs() + (a.phi - b.phi).abs(),
+                (None, None) => 0.0,
+                _ => f64::INFINITY,
+            };
+            let dh = (sample.min_joint_height - sample0.min_joint_height).abs();
+            assert!(
+                dq < 1e-11
+                    && du < 1e-11
+                    && dx < 1e-12
+                    && dl < 1e-10
+                    && (dh < 1e-12 || sample0.min_joint_height.is_infinite()),
+                "case {case}, variant {i}: dq {dq:e} du {du:e} dx {dx:e} dlambda {dl:e} dh {dh:e}"
+            );
+        }
+    }
+}
