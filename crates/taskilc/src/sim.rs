@@ -651,8 +651,10 @@ fn evaluate_planar<const N: usize>(
     u: &mut [f64],
     qdd: &mut [f64],
 ) -> Result<TaskSample, SolveError> {
-    let joints = robot.joints();
-    let links = robot.links();
+    // slices of the known length N: the loops below need no bounds checks
+    let joints = &robot.joints()[..N];
+    let links = &robot.links()[..N];
+    let damping = &law.damping[..N];
     let (q, qd, u, qdd) = (&q[..N], &qd[..N], &mut u[..N], &mut qdd[..N]);
     // kinematics: joint positions p, centres of mass c, the tool, J
     let (mut px, mut py) = ([0.0; N], [0.0; N]);
@@ -686,7 +688,7 @@ fn evaluate_planar<const N: usize>(
     let g = &law.gains;
     let f = g.k * (x - xd) + g.zeta1 * g.k.sqrt() * (xdot - xd_dot) - v;
     for i in 0..N {
-        u[i] = -law.damping[i] * qd[i] - (jx[i] * f.x + jy[i] * f.y);
+        u[i] = -damping[i] * qd[i] - (jx[i] * f.x + jy[i] * f.y);
     }
     // bias torques at q-ddot = 0: forward accelerations, backward moments about each joint
     let (mut fx, mut fy) = ([0.0; N], [0.0; N]);
