@@ -975,27 +975,18 @@ fn evaluate_spatial<const N: usize>(
     let mut state = None;
     let mut min_joint_height = f64::INFINITY;
     if let Some(ct) = contact {
-        let mut y = a;
-        ldlt_solve(&h, &d_inv, &mut y);
-        let s: f64 = (0..N).map(|i| a[i] * y[i]).sum();
-        if s.is_nan() || s <= 1e-300 {
-            return Err(ConstraintError::Singular(s).into());
-        }
         let cn = &ct.constraint;
         let phi = cn.normal.dot(&tool) - cn.offset;
-        let phi_dot: f64 = (0..N).map(|i| a[i] * qd[i]).sum();
-        let Stabilization { omega: w0, zeta } = ct.stabilization;
-        let gamma = -cn.normal.dot(&jdot_qdot) - 2.0 * zeta * w0 * phi_dot - w0 * w0 * phi;
-        let a_qdd0: f64 = (0..N).map(|i| a[i] * qdd[i]).sum();
-        let lambda = (gamma - a_qdd0) / s;
-        for i in 0..N {
-            qdd[i] += y[i] * lambda;
-        }
-        state = Some(ContactState {
-            lambda,
+        state = Some(schur_constraint(
+            &h,
+            &d_inv,
+            &a,
+            qd,
+            qdd,
             phi,
-            phi_dot,
-        });
+            cn.normal.dot(&jdot_qdot),
+            &ct.stabilization,
+        )?);
         if torque_out {
             min_joint_height = p
                 .iter()
@@ -1180,26 +1171,16 @@ fn evaluate_turntable<const M: usize>(
     let mut state = None;
     let mut min_joint_height = f64::INFINITY;
     if let Some(ct) = contact {
-        let mut y = dht;
-        ldlt_solve(&hp, &d_inv, &mut y);
-        let s: f64 = (0..M).map(|b| dht[b] * y[b]).sum();
-        if s.is_nan() || s <= 1e-300 {
-            return Err(ConstraintError::Singular(s).into());
-        }
-        let phi_c = ht - ct.constraint.offset;
-        let phi_dot: f64 = (0..M).map(|b| dht[b] * thd[b]).sum();
-        let Stabilization { omega: w0, zeta } = ct.stabilization;
-        let gamma = -tool_vert_acc - 2.0 * zeta * w0 * phi_dot - w0 * w0 * phi_c;
-        let a_qdd0: f64 = (0..M).map(|b| dht[b] * tp[b]).sum();
-        let lambda = (gamma - a_qdd0) / s;
-        for b in 0..M {
-            tp[b] += y[b] * lambda;
-        }
-        state = Some(ContactState {
-            lambda,
-            phi: phi_c,
-            phi_dot,
-        });
+        state = Some(schur_constraint(
+            &hp,
+            &d_inv,
+            &dht,
+            thd,
+            &mut tp,
+            ht - ct.constraint.offset,
+            tool_vert_acc,
+            &ct.stabilization,
+        )?);
         if torque_out {
             min_joint_height = ph
                 .iter()
@@ -1227,5 +1208,41 @@ fn evaluate_turntable<const M: usize>(
         xd_dot,
         contact: state,
         min_joint_height,
+    })
+}
+
+/// The constraint force by the Schur complement of eq. 24's KKT system on an LDL^T-factored
+/// inertia matrix: `y = H^-1 a`, `λ = (γ - a · q̈_0) / (a · y)`, `q̈ = q̈_0 + y λ`, with
+/// `γ = -Ȧq̇ - 2 ζ ω φ̇ - ω² φ` (Baumgarte). `qdd` holds q̈_0 on entry, q̈ on return.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn schur_constraint<const K: usize>(
+    h: &[[f64; K]; K],
+    d_inv: &[f64; K],
+    a: &[f64; K],
+    qd: &[f64],
+    qdd: &mut [f64],
+    phi: f64,
+    accel_bias: f64,
+    stabilization: &Stabilization,
+) -> Result<ContactState, SolveError> {
+    let mut y = *a;
+    ldlt_solve(h, d_inv, &mut y);
+    let s: f64 = a.iter().zip(&y).map(|(a, y)| a * y).sum();
+    if s.is_nan() || s <= 1e-300 {
+        return Err(ConstraintError::Singular(s).into());
+    }
+    let phi_dot: f64 = a.iter().zip(qd).map(|(a, w)| a * w).sum();
+    let Stabilization { omega, zeta } = *stabilization;
+    let gamma = -accel_bias - 2.0 * zeta * omega * phi_dot - omega * omega * phi;
+    let a_qdd0: f64 = a.iter().zip(qdd.iter()).map(|(a, q)| a * q).sum();
+    let lambda = (gamma - a_qdd0) / s;
+    for (q, y) in qdd.iter_mut().zip(&y) {
+        *q += y * lambda;
+    }
+    Ok(ContactState {
+        lambda,
+        phi,
+        phi_dot,
     })
 }
