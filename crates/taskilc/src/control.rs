@@ -48,23 +48,14 @@ pub struct FeedbackLaw {
     pub gravity_compensation: bool,
 }
 
-/// The contact terms of eq. 26: `u += -A^T (λ_d - σ_n)`, and `+ g(q)` if `with_gravity`:
-/// press the pen on the paper with λ_d less the learned correction σ_n, along A = ∂φ/∂q.
+/// The pressing term of eq. 26, `u += -A^T (λ_d - σ_n)`: press the pen on the paper with λ_d
+/// less the learned correction σ_n, along A = ∂φ/∂q. (Its other term, + g(q), the simulator adds
+/// where it cancels against gravity in the dynamics.)
 #[inline]
-pub fn add_force_terms(
-    u: &mut [f64],
-    a: &[f64],
-    g: &[f64],
-    with_gravity: bool,
-    lambda_d: f64,
-    sigma: f64,
-) {
+pub fn add_force_terms(u: &mut [f64], a: &[f64], lambda_d: f64, sigma: f64) {
     let f = lambda_d - sigma;
-    for i in 0..u.len() {
-        u[i] -= a[i] * f;
-        if with_gravity {
-            u[i] += g[i];
-        }
+    for (u, a) in u.iter_mut().zip(a) {
+        *u -= a * f;
     }
 }
 

@@ -246,7 +246,7 @@ fn evaluate(
     law.torque_into(ws, qd, x - xd, xdot - xd_dot, v, u);
     if let Some(c) = contact {
         c.constraint.gradient(ws, &mut sv.a);
-        control::add_force_terms(u, &sv.a, &sv.gravity, false, c.lambda_d, sigma);
+        control::add_force_terms(u, &sv.a, c.lambda_d, sigma);
     }
     // dynamics (eq. 1), then the constraint force (eq. 24); + g(q) of eq. 26 cancels gravity
     let with_gravity = !law.gravity_compensation;
