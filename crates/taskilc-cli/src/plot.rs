@@ -414,7 +414,9 @@ impl Figure for TimeFigure<'_> {
                 chart
                     .draw_series(LineSeries::new(
                         ks.iter()
-                            .map(|&k| (rec.t[k], (ch.value)(rec, k) * ch.scale)),
+                            .map(|&k| (rec.t[k], (ch.value)(rec, k) * ch.scale))
+                            // eigenvalues are NaN where J J^T is singular: leave a gap
+                            .filter(|(_, y)| y.is_finite()),
                         color.stroke_width(2),
                     ))?
                     .label(format!("trial {t}"))
