@@ -388,6 +388,10 @@ impl Figure for TimeFigure<'_> {
                     hi = hi.max(v);
                 }
             }
+            if lo > hi {
+                // nothing finite to draw
+                (lo, hi) = (0.0, 1.0);
+            }
             let pad = ((hi - lo) * 0.08).max(1e-9);
             let mut chart = ChartBuilder::on(panel)
                 .margin(10)
