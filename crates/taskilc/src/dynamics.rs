@@ -135,13 +135,7 @@ pub fn mass_matrix(robot: &Robot, ws: &mut Workspace) {
         let c = ws.c[i];
         m_c += m;
         s_c += m * c;
-        // parallel-axis term m (|c|² E - c c^T)
-        let cc = c.dot(&c);
-        let mut pa = -(c * c.transpose());
-        pa[(0, 0)] += cc;
-        pa[(1, 1)] += cc;
-        pa[(2, 2)] += cc;
-        i_c += ws.inertia[i] + m * pa;
+        i_c += ws.inertia[i] + parallel_axis(m, &c);
         let z = ws.z[i];
         let v = ws.force[i];
         let nn = i_c * z + s_c.cross(&v);
@@ -152,6 +146,23 @@ pub fn mass_matrix(robot: &Robot, ws: &mut Workspace) {
             ws.mass[i * n + j] = hji;
         }
     }
+}
+
+/// The parallel-axis term `m (|c|² E - c c^T)`: a point mass m at c, about the origin.
+#[inline]
+pub(crate) fn parallel_axis(m: f64, c: &Vector3<f64>) -> nalgebra::Matrix3<f64> {
+    let (xy, xz, yz) = (-c.x * c.y, -c.x * c.z, -c.y * c.z);
+    m * nalgebra::Matrix3::new(
+        c.y * c.y + c.z * c.z,
+        xy,
+        xz,
+        xy,
+        c.x * c.x + c.z * c.z,
+        yz,
+        xz,
+        yz,
+        c.x * c.x + c.y * c.y,
+    )
 }
 
 /// Forward dynamics of the free chain (eq. 1): q-ddot = H(q)^-1 (tau - h(q, q-dot)).

@@ -127,52 +127,96 @@ pub fn forward_kinematics(robot: &Robot, ws: &mut Workspace, q: &[f64]) {
     let mut r_parent = Matrix3::identity();
     let mut p_parent = Vector3::zeros();
     for i in 0..ws.n {
-        let (j, hint) = (&joints[i], &hints[i]);
-        let p = p_parent + r_parent * j.origin;
-        let r_joint = if hint.identity_rotation {
-            r_parent
-        } else {
-            r_parent * j.rotation
-        };
-        let (r, z) = match hint.axis {
-            // about a coordinate axis of the joint frame: mix the other two columns
-            Some((k, sign)) => {
-                let (s, c) = crate::trig::sin_cos(sign * q[i]);
-                let (a, b) = ((k + 1) % 3, (k + 2) % 3);
-                let (ca, cb) = (
-                    r_joint.column(a).into_owned(),
-                    r_joint.column(b).into_owned(),
-                );
-                let mut r = r_joint;
-                r.set_column(a, &(ca * c + cb * s));
-                r.set_column(b, &(cb * c - ca * s));
-                (r, r_joint.column(k) * sign)
-            }
-            None => (
-                r_joint * axis_rotation(&j.axis, q[i]),
-                r_joint * j.axis.into_inner(),
-            ),
-        };
-        ws.rot[i] = r;
-        ws.p[i] = p;
-        ws.z[i] = z;
-        ws.c[i] = p + r * links[i].com;
-        ws.inertia[i] = if hint.diagonal_inertia {
-            // R diag(d) R^T = Σ_k d_k r_k r_k^T
-            let d = &links[i].inertia;
-            let (r0, r1, r2) = (r.column(0), r.column(1), r.column(2));
-            r0 * r0.transpose() * d[(0, 0)]
-                + r1 * r1.transpose() * d[(1, 1)]
-                + r2 * r2.transpose() * d[(2, 2)]
-        } else {
-            r * links[i].inertia * r.transpose()
-        };
-        r_parent = r;
-        p_parent = p;
+        let pose = place_link(&r_parent, &p_parent, &joints[i], &hints[i], &links[i], q[i]);
+        ws.rot[i] = pose.rot;
+        ws.p[i] = pose.p;
+        ws.z[i] = pose.z;
+        ws.c[i] = pose.c;
+        ws.inertia[i] = pose.inertia;
+        r_parent = pose.rot;
+        p_parent = pose.p;
     }
     ws.tool = p_parent + r_parent * robot.tool();
     for i in 0..ws.n {
         ws.jac[i] = ws.z[i].cross(&(ws.tool - ws.p[i]));
+    }
+}
+
+/// Where one link sits in the world, given its parent's rotation and joint position.
+pub(crate) struct LinkPose {
+    /// World rotation of the link frame.
+    pub rot: Matrix3<f64>,
+    /// World position of the joint (m).
+    pub p: Vector3<f64>,
+    /// World direction of the joint axis.
+    pub z: Vector3<f64>,
+    /// World position of the centre of mass (m).
+    pub c: Vector3<f64>,
+    /// Inertia about the centre of mass, world axes (kg m²).
+    pub inertia: Matrix3<f64>,
+}
+
+/// One step of the kinematic recursion: `p = p_parent + R_parent o`, `R = R_parent R0 Rot(a, q)`,
+/// `z = R_parent R0 a`, `c = p + R com`, `I = R Ic R^T`. A joint about a coordinate axis mixes two
+/// columns instead of multiplying by a rotation; a diagonal inertia is rotated as the six entries
+/// of `Σ_k d_k r_k r_k^T`.
+#[inline]
+pub(crate) fn place_link(
+    r_parent: &Matrix3<f64>,
+    p_parent: &Vector3<f64>,
+    joint: &crate::model::Joint,
+    hint: &crate::model::JointHints,
+    link: &crate::model::Link,
+    q: f64,
+) -> LinkPose {
+    let p = p_parent + r_parent * joint.origin;
+    let r_joint = if hint.identity_rotation {
+        *r_parent
+    } else {
+        r_parent * joint.rotation
+    };
+    let (rot, z) = match hint.axis {
+        // about a coordinate axis of the joint frame: mix the other two columns
+        Some((k, sign)) => {
+            let (s, c) = crate::trig::sin_cos(sign * q);
+            let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+            let (ca, cb) = (
+                r_joint.column(a).into_owned(),
+                r_joint.column(b).into_owned(),
+            );
+            let mut r = r_joint;
+            r.set_column(a, &(ca * c + cb * s));
+            r.set_column(b, &(cb * c - ca * s));
+            (r, r_joint.column(k) * sign)
+        }
+        None => (
+            r_joint * axis_rotation(&joint.axis, q),
+            r_joint * joint.axis.into_inner(),
+        ),
+    };
+    let r = &rot;
+    let inertia = if hint.diagonal_inertia {
+        let d = [
+            link.inertia[(0, 0)],
+            link.inertia[(1, 1)],
+            link.inertia[(2, 2)],
+        ];
+        let e = |a: usize, b: usize| {
+            d[0] * r[(a, 0)] * r[(b, 0)]
+                + d[1] * r[(a, 1)] * r[(b, 1)]
+                + d[2] * r[(a, 2)] * r[(b, 2)]
+        };
+        let (xx, yy, zz, xy, xz, yz) = (e(0, 0), e(1, 1), e(2, 2), e(0, 1), e(0, 2), e(1, 2));
+        Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
+    } else {
+        r * link.inertia * r.transpose()
+    };
+    LinkPose {
+        c: p + r * link.com,
+        rot,
+        p,
+        z,
+        inertia,
     }
 }
 

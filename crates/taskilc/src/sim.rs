@@ -834,52 +834,11 @@ fn evaluate_spatial<const N: usize>(
     let mut r_parent = Matrix3::identity();
     let mut p_parent = Vector3::zeros();
     for i in 0..N {
-        let (j, hint, link) = (&joints[i], &hints[i], &links[i]);
-        p[i] = p_parent + r_parent * j.origin;
-        let r_joint = if hint.identity_rotation {
-            r_parent
-        } else {
-            r_parent * j.rotation
-        };
-        let r = match hint.axis {
-            Some((k, sign)) => {
-                let (s, co) = crate::trig::sin_cos(sign * q[i]);
-                let (a, b) = ((k + 1) % 3, (k + 2) % 3);
-                let (ca, cb) = (
-                    r_joint.column(a).into_owned(),
-                    r_joint.column(b).into_owned(),
-                );
-                let mut r = r_joint;
-                r.set_column(a, &(ca * co + cb * s));
-                r.set_column(b, &(cb * co - ca * s));
-                z[i] = r_joint.column(k) * sign;
-                r
-            }
-            None => {
-                z[i] = r_joint * j.axis.into_inner();
-                r_joint * kinematics::axis_rotation(&j.axis, q[i])
-            }
-        };
-        c[i] = p[i] + r * link.com;
-        inertia[i] = if hint.diagonal_inertia {
-            // R diag(d) R^T, symmetric: six entries of Σ_k d_k R_ak R_bk
-            let d = [
-                link.inertia[(0, 0)],
-                link.inertia[(1, 1)],
-                link.inertia[(2, 2)],
-            ];
-            let e = |a: usize, b: usize| {
-                d[0] * r[(a, 0)] * r[(b, 0)]
-                    + d[1] * r[(a, 1)] * r[(b, 1)]
-                    + d[2] * r[(a, 2)] * r[(b, 2)]
-            };
-            let (xx, yy, zz, xy, xz, yz) = (e(0, 0), e(1, 1), e(2, 2), e(0, 1), e(0, 2), e(1, 2));
-            Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
-        } else {
-            r * link.inertia * r.transpose()
-        };
-        r_parent = r;
-        p_parent = p[i];
+        let pose =
+            kinematics::place_link(&r_parent, &p_parent, &joints[i], &hints[i], &links[i], q[i]);
+        (p[i], z[i], c[i], inertia[i]) = (pose.p, pose.z, pose.c, pose.inertia);
+        r_parent = pose.rot;
+        p_parent = pose.p;
     }
     let tool = p_parent + r_parent * robot.tool();
     let mut jac = [Vector3::zeros(); N];
@@ -954,15 +913,7 @@ fn evaluate_spatial<const N: usize>(
         let m = links[i].mass;
         m_c += m;
         s_c += m * c[i];
-        // parallel-axis term m (|c|² E - c c^T), symmetric
-        let ci = c[i];
-        let (xx, yy, zz) = (
-            ci.y * ci.y + ci.z * ci.z,
-            ci.x * ci.x + ci.z * ci.z,
-            ci.x * ci.x + ci.y * ci.y,
-        );
-        let (xy, xz, yz) = (-ci.x * ci.y, -ci.x * ci.z, -ci.y * ci.z);
-        i_c += inertia[i] + m * Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+        i_c += inertia[i] + dynamics::parallel_axis(m, &c[i]);
         let nn = i_c * z[i] + s_c.cross(&twist[i]);
         let fi = m_c * twist[i] - s_c.cross(&z[i]);
         for j in 0..=i {
