@@ -142,6 +142,19 @@ pub struct Simulator {
     scratch: Scratch,
 }
 
+/// What one closed-loop evaluation reads besides the robot, the law and the contact: the
+/// desired motion `(x_d, x_d-dot)`, the state, the learned v and σ at that instant, and whether
+/// the applied torque is wanted (the recorded stage).
+#[derive(Clone, Copy)]
+struct Stage<'a> {
+    desired: (Vector2<f64>, Vector2<f64>),
+    q: &'a [f64],
+    qd: &'a [f64],
+    v: Vector2<f64>,
+    sigma: f64,
+    torque_out: bool,
+}
+
 /// One evaluation of the closed loop at state (q, q-dot) with the desired motion
 /// `(x_d, x_d-dot)`, feedforward v and σ: kinematics -> feedback law (eq. 2, plus the terms of
 /// eq. 26 with contact) -> forward dynamics (eq. 1) -> constraint force (eq. 24). Writes q-ddot,
@@ -158,75 +171,50 @@ fn evaluate(
     law: &FeedbackLaw,
     contact: Option<&Contact>,
     sv: &mut Solve,
-    desired: (Vector2<f64>, Vector2<f64>),
-    q: &[f64],
-    qd: &[f64],
-    v: Vector2<f64>,
-    sigma: f64,
+    st: &Stage,
     u: &mut [f64],
-    torque_out: bool,
     qdd: &mut [f64],
 ) -> Result<TaskSample, SolveError> {
-    let (xd, xd_dot) = desired;
+    let (xd, xd_dot) = st.desired;
+    let (q, qd, v, sigma, torque_out) = (st.q, st.qd, st.v, st.sigma, st.torque_out);
     // the fused kernels for the common sizes: one monomorphised copy per number of joints
+    // (the turntable kernel's size is that of its planar chain, one joint fewer)
     macro_rules! by_size {
-        ($kernel:ident, [$($n:literal),*], $args:tt) => {
+        ($kernel:ident, [$($n:literal => $m:literal),*], $args:tt) => {
             match q.len() {
-                $($n => Some($kernel::<$n> $args),)*
+                $($n => Some($kernel::<$m> $args),)*
                 _ => None,
             }
         };
     }
     let fusable = robot.fused_kernels();
-    if fusable && contact.is_none() && robot.is_planar_z() && !law.gravity_compensation {
-        let fused = by_size!(
+    let fused = if !fusable {
+        None
+    } else if contact.is_none() && robot.is_planar_z() && !law.gravity_compensation {
+        by_size!(
             evaluate_planar,
-            [2, 3, 4, 5, 6, 7, 8],
-            (robot, law, desired, q, qd, v, u, qdd)
-        );
-        if let Some(result) = fused {
-            return result;
-        }
-    }
-    let vertical_contact = contact.is_none_or(|c| c.constraint.normal == nalgebra::Vector3::z());
-    if fusable && robot.is_turntable() && vertical_contact {
-        let args = (robot, law, contact, desired, q, qd, v, sigma);
-        let fused = match q.len() {
-            2 => Some(evaluate_turntable::<1>(
-                args.0, args.1, args.2, args.3, args.4, args.5, args.6, args.7, u, torque_out, qdd,
-            )),
-            3 => Some(evaluate_turntable::<2>(
-                args.0, args.1, args.2, args.3, args.4, args.5, args.6, args.7, u, torque_out, qdd,
-            )),
-            4 => Some(evaluate_turntable::<3>(
-                args.0, args.1, args.2, args.3, args.4, args.5, args.6, args.7, u, torque_out, qdd,
-            )),
-            5 => Some(evaluate_turntable::<4>(
-                args.0, args.1, args.2, args.3, args.4, args.5, args.6, args.7, u, torque_out, qdd,
-            )),
-            6 => Some(evaluate_turntable::<5>(
-                args.0, args.1, args.2, args.3, args.4, args.5, args.6, args.7, u, torque_out, qdd,
-            )),
-            7 => Some(evaluate_turntable::<6>(
-                args.0, args.1, args.2, args.3, args.4, args.5, args.6, args.7, u, torque_out, qdd,
-            )),
-            _ => None,
-        };
-        if let Some(result) = fused {
-            return result;
-        }
-    }
-    if fusable && !robot.is_planar_z() {
-        let fused = by_size!(
+            [2 => 2, 3 => 3, 4 => 4, 5 => 5, 6 => 6, 7 => 7, 8 => 8],
+            (robot, law, st, u, qdd)
+        )
+    } else if robot.is_turntable()
+        && contact.is_none_or(|c| c.constraint.normal == nalgebra::Vector3::z())
+    {
+        by_size!(
+            evaluate_turntable,
+            [2 => 1, 3 => 2, 4 => 3, 5 => 4, 6 => 5, 7 => 6],
+            (robot, law, contact, st, u, qdd)
+        )
+    } else if !robot.is_planar_z() {
+        by_size!(
             evaluate_spatial,
-            [2, 3, 4, 5, 6, 7],
-            (
-                robot, law, contact, desired, q, qd, v, sigma, u, torque_out, qdd
-            )
-        );
-        if let Some(result) = fused {
-            return result;
-        }
+            [2 => 2, 3 => 3, 4 => 4, 5 => 5, 6 => 6, 7 => 7],
+            (robot, law, contact, st, u, qdd)
+        )
+    } else {
+        None
+    };
+    if let Some(result) = fused {
+        return result;
     }
     // kinematics: x, J, x-dot = J q-dot
     kinematics::forward_kinematics(robot, ws, q);
@@ -397,19 +385,22 @@ impl Simulator {
         let contact = contact.as_ref();
         let d = |t: f64| Self::desired_at(desired, motion, dt, t);
         // k1 at (t, q, qd), with the applied torque for the record
+        let stage = Stage {
+            desired: d(t),
+            q: &s.q,
+            qd: &s.qd,
+            v: v0,
+            sigma: sigma0,
+            torque_out: true,
+        };
         let first = evaluate(
             robot,
             ws,
             law,
             contact,
             &mut sc.solve,
-            d(t),
-            &s.q,
-            &s.qd,
-            v0,
-            sigma0,
+            &stage,
             &mut sc.u_first,
-            true,
             &mut sc.qdd[0],
         )?;
         // stages 2..4: state = start + h * (derivative of the previous stage)
@@ -427,19 +418,22 @@ impl Simulator {
                 qs[st][i] = s.q[i] + hs[st] * qd_prev;
                 qds[st][i] = s.qd[i] + hs[st] * qdd_prev;
             }
+            let stage = Stage {
+                desired: d(times[st]),
+                q: &qs[st],
+                qd: &qds[st],
+                v: vs[st].0,
+                sigma: vs[st].1,
+                torque_out: false,
+            };
             evaluate(
                 robot,
                 ws,
                 law,
                 contact,
                 &mut sc.solve,
-                d(times[st]),
-                &qs[st],
-                &qds[st],
-                vs[st].0,
-                vs[st].1,
+                &stage,
                 &mut sc.u,
-                false,
                 &mut qdds[st + 1],
             )?;
         }
@@ -474,20 +468,22 @@ impl Simulator {
             dt,
             ..
         } = self;
-        let xd = Self::desired_at(desired, motion.as_ref(), *dt, t);
+        let stage = Stage {
+            desired: Self::desired_at(desired, motion.as_ref(), *dt, t),
+            q: &s.q,
+            qd: &s.qd,
+            v,
+            sigma,
+            torque_out: true,
+        };
         evaluate(
             robot,
             ws,
             law,
             contact.as_ref(),
             &mut sc.solve,
-            xd,
-            &s.q,
-            &s.qd,
-            v,
-            sigma,
+            &stage,
             &mut sc.u_first,
-            true,
             &mut sc.qdd[0],
         )
     }
@@ -644,13 +640,11 @@ fn project(robot: &Robot, ws: &mut Workspace, c: &PointOnPlane, s: &mut State, a
 fn evaluate_planar<const N: usize>(
     robot: &Robot,
     law: &FeedbackLaw,
-    (xd, xd_dot): (Vector2<f64>, Vector2<f64>),
-    q: &[f64],
-    qd: &[f64],
-    v: Vector2<f64>,
+    st: &Stage,
     u: &mut [f64],
     qdd: &mut [f64],
 ) -> Result<TaskSample, SolveError> {
+    let ((xd, xd_dot), q, qd, v) = (st.desired, st.q, st.qd, st.v);
     // slices of the known length N: the loops below need no bounds checks
     let joints = &robot.joints()[..N];
     let links = &robot.links()[..N];
@@ -812,15 +806,12 @@ fn evaluate_spatial<const N: usize>(
     robot: &Robot,
     law: &FeedbackLaw,
     contact: Option<&Contact>,
-    (xd, xd_dot): (Vector2<f64>, Vector2<f64>),
-    q: &[f64],
-    qd: &[f64],
-    v: Vector2<f64>,
-    sigma: f64,
+    st: &Stage,
     u: &mut [f64],
-    torque_out: bool,
     qdd: &mut [f64],
 ) -> Result<TaskSample, SolveError> {
+    let ((xd, xd_dot), q, qd, v) = (st.desired, st.q, st.qd, st.v);
+    let (sigma, torque_out) = (st.sigma, st.torque_out);
     use nalgebra::{Matrix3, Vector3};
     let joints = robot.joints();
     let links = robot.links();
@@ -994,15 +985,12 @@ fn evaluate_turntable<const M: usize>(
     robot: &Robot,
     law: &FeedbackLaw,
     contact: Option<&Contact>,
-    (xd, xd_dot): (Vector2<f64>, Vector2<f64>),
-    q: &[f64],
-    qd: &[f64],
-    v: Vector2<f64>,
-    sigma: f64,
+    st: &Stage,
     u: &mut [f64],
-    torque_out: bool,
     qdd: &mut [f64],
 ) -> Result<TaskSample, SolveError> {
+    let ((xd, xd_dot), q, qd, v) = (st.desired, st.q, st.qd, st.v);
+    let (sigma, torque_out) = (st.sigma, st.torque_out);
     let joints = robot.joints();
     let links = robot.links();
     let hints = robot.hints();
