@@ -3,6 +3,7 @@
 //! files on any machine.
 
 use crate::svgtext;
+use nalgebra::Vector2;
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -615,40 +616,34 @@ impl Figure for SideFigure<'_> {
     }
 }
 
+/// A recorded task-space signal of a trial (x, x-dot, ...), one 2-vector per sample.
+type TaskSignal = fn(&TrialRecord) -> &[Vector2<f64>];
+
+/// Two panels, the x and y parts of a task-space signal against its desired one.
+fn xy_channels<'a>(
+    names: [&str; 2],
+    unit: &str,
+    actual: TaskSignal,
+    desired: TaskSignal,
+) -> Vec<Channel<'a>> {
+    (0..2)
+        .map(|i| Channel {
+            label: format!("{} ({unit})", names[i]),
+            value: Box::new(move |r: &TrialRecord, k| actual(r)[k][i]),
+            desired: Some(Box::new(move |r: &TrialRecord, k| desired(r)[k][i])),
+            scale: 1.0,
+        })
+        .collect()
+}
+
 /// Fig. 5: x and y against t.
 pub fn position_channels<'a>() -> Vec<Channel<'a>> {
-    vec![
-        Channel {
-            label: "x (m)".into(),
-            value: Box::new(|r, k| r.x[k].x),
-            desired: Some(Box::new(|r, k| r.xd[k].x)),
-            scale: 1.0,
-        },
-        Channel {
-            label: "y (m)".into(),
-            value: Box::new(|r, k| r.x[k].y),
-            desired: Some(Box::new(|r, k| r.xd[k].y)),
-            scale: 1.0,
-        },
-    ]
+    xy_channels(["x", "y"], "m", |r| &r.x, |r| &r.xd)
 }
 
 /// Fig. 6: x-dot and y-dot against t.
 pub fn velocity_channels<'a>() -> Vec<Channel<'a>> {
-    vec![
-        Channel {
-            label: "x-dot (m/s)".into(),
-            value: Box::new(|r, k| r.xdot[k].x),
-            desired: Some(Box::new(|r, k| r.xd_dot[k].x)),
-            scale: 1.0,
-        },
-        Channel {
-            label: "y-dot (m/s)".into(),
-            value: Box::new(|r, k| r.xdot[k].y),
-            desired: Some(Box::new(|r, k| r.xd_dot[k].y)),
-            scale: 1.0,
-        },
-    ]
+    xy_channels(["x-dot", "y-dot"], "m/s", |r| &r.xdot, |r| &r.xd_dot)
 }
 
 /// Fig. 7: joint angles against t, in degrees.
