@@ -1,21 +1,9 @@
 //! `taskilc analyze`: analysis.json, Figs. 13-14, and postures near or at a singularity.
 
+mod common;
+
+use common::{EXPERIMENT, stderr, taskilc};
 use std::path::Path;
-use std::process::{Command, Output};
-
-const EXPERIMENT: &str = include_str!("../../../experiments/lissajous.toml");
-
-fn taskilc(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_taskilc"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 #[test]
 fn analyze_writes_analysis_json_and_figures() {

@@ -1,25 +1,9 @@
 //! End-to-end tests of the `taskilc` binary: the default run, inspect, and bad input.
 
+mod common;
+
+use common::{EXPERIMENT, json, stderr, taskilc};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-const EXPERIMENT: &str = include_str!("../../../experiments/lissajous.toml");
-
-fn taskilc(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_taskilc"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run taskilc")
-}
-
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 #[test]
 fn run_of_the_default_writes_summary_csvs_and_figure() {
@@ -545,13 +529,9 @@ fn handwriting_run_reports_contact_fields_and_lift_off() {
     }
 }
 
-fn refused_hw(name: &str, text: &str, expect: &[&str]) {
-    refused(name, text, expect)
-}
-
 #[test]
 fn posture_off_the_paper_is_refused_with_an_offer() {
-    refused_hw(
+    refused(
         "off-paper",
         &edit_hw(
             "q0_deg = [90.0, 31.823, -110.724, 8.902]\nproject_q0 = true",
@@ -588,7 +568,7 @@ fn posture_off_the_paper_can_be_projected() {
 
 #[test]
 fn circle_out_of_reach_is_refused() {
-    refused_hw(
+    refused(
         "far-circle",
         &edit_hw("center_m = [0.0, 0.23]", "center_m = [0.0, 0.40]"),
         &["motion.circle", "reach"],
@@ -597,12 +577,12 @@ fn circle_out_of_reach_is_refused() {
 
 #[test]
 fn non_positive_lambda_d_is_refused() {
-    refused_hw(
+    refused(
         "zero-force",
         &edit_hw("lambda_d_n = 0.5", "lambda_d_n = 0.0"),
         &["contact.lambda_d_n", "positive"],
     );
-    refused_hw(
+    refused(
         "pulling-pen",
         &edit_hw("lambda_d_n = 0.5", "lambda_d_n = -0.5"),
         &["contact.lambda_d_n", "-0.5"],
@@ -611,12 +591,12 @@ fn non_positive_lambda_d_is_refused() {
 
 #[test]
 fn serial_robot_errors_name_the_joint() {
-    refused_hw(
+    refused(
         "zero-axis",
         &edit_hw("axis = [0.0, 0.0, 1.0]", "axis = [0.0, 0.0, 0.0]"),
         &["robot.joints[0].axis", "zero"],
     );
-    refused_hw(
+    refused(
         "negative-joint-mass",
         &edit_hw("mass_kg = 0.15", "mass_kg = -0.15"),
         &["robot.joints[1].mass_kg", "-0.15"],
