@@ -60,8 +60,21 @@ pub fn add_force_terms(u: &mut [f64], a: &[f64], lambda_d: f64, sigma: f64) {
 }
 
 impl FeedbackLaw {
-    /// The joint torques u (N m) of eq. 2 after forward kinematics at the current q
-    /// (for J), given the errors and the feedforward v_n(t) (N).
+    /// The task-space force of eq. 2, `F = k Δx + ζ_1 √k Δx-dot - v_n` (N); the torque is then
+    /// `u = -C q-dot - J^T F`.
+    #[inline]
+    pub fn task_force(
+        &self,
+        dx: Vector2<f64>,
+        dx_dot: Vector2<f64>,
+        v: Vector2<f64>,
+    ) -> Vector2<f64> {
+        let g = &self.gains;
+        g.k * dx + g.zeta1 * g.k.sqrt() * dx_dot - v
+    }
+
+    /// The joint torques u (N m) of eq. 2 into `u`, after forward kinematics at the current q
+    /// (for J), given the errors and the feedforward v_n(t) (N). Allocation-free.
     #[inline]
     pub fn torque(
         &self,
@@ -70,25 +83,9 @@ impl FeedbackLaw {
         dx: Vector2<f64>,
         dx_dot: Vector2<f64>,
         v: Vector2<f64>,
-    ) -> JointVector {
-        let mut u = JointVector::zeros(qd.len());
-        self.torque_into(ws, qd, dx, dx_dot, v, &mut u);
-        u
-    }
-
-    /// [`torque`](Self::torque) writing into `u`; allocation-free.
-    #[inline]
-    pub fn torque_into(
-        &self,
-        ws: &Workspace,
-        qd: &[f64],
-        dx: Vector2<f64>,
-        dx_dot: Vector2<f64>,
-        v: Vector2<f64>,
         u: &mut [f64],
     ) {
-        let g = &self.gains;
-        let f = g.k * dx + g.zeta1 * g.k.sqrt() * dx_dot - v;
+        let f = self.task_force(dx, dx_dot, v);
         for i in 0..qd.len() {
             let col = &ws.jac[i];
             u[i] = -self.damping[i] * qd[i] - (col.x * f.x + col.y * f.y);

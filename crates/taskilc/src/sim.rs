@@ -231,7 +231,7 @@ fn evaluate(
         _ => f64::INFINITY,
     };
     // feedback law (eq. 2), and the commanded pressing force (eq. 26)
-    law.torque_into(ws, qd, x - xd, xdot - xd_dot, v, u);
+    law.torque(ws, qd, x - xd, xdot - xd_dot, v, u);
     if let Some(c) = contact {
         c.constraint.gradient(ws, &mut sv.a);
         control::add_force_terms(u, &sv.a, c.lambda_d, sigma);
@@ -679,8 +679,7 @@ fn evaluate_planar<const N: usize>(
     }
     let (x, xdot) = (Vector2::new(tx, ty), Vector2::new(vx, vy));
     // feedback law (eq. 2)
-    let g = &law.gains;
-    let f = g.k * (x - xd) + g.zeta1 * g.k.sqrt() * (xdot - xd_dot) - v;
+    let f = law.task_force(x - xd, xdot - xd_dot, v);
     for i in 0..N {
         u[i] = -damping[i] * qd[i] - (jx[i] * f.x + jy[i] * f.y);
     }
@@ -841,8 +840,7 @@ fn evaluate_spatial<const N: usize>(
     }
     let x = Vector2::new(tool.x, tool.y);
     // feedback law (eq. 2) and the commanded pressing force (eq. 26)
-    let g = &law.gains;
-    let f = g.k * (x - xd) + g.zeta1 * g.k.sqrt() * (xdot - xd_dot) - v;
+    let f = law.task_force(x - xd, xdot - xd_dot, v);
     let mut a = [0.0; N];
     for i in 0..N {
         u[i] = -law.damping[i] * qd[i] - (jac[i].x * f.x + jac[i].y * f.y);
@@ -1028,8 +1026,7 @@ fn evaluate_turntable<const M: usize>(
     let rt_dot: f64 = (0..M).map(|b| drt[b] * thd[b]).sum();
     let xdot = Vector2::new(-rt * s1 * w1 + rt_dot * c1, rt * c1 * w1 + rt_dot * s1);
     // feedback law (eq. 2) and the commanded pressing force (eq. 26)
-    let g = &law.gains;
-    let f = g.k * (x - xd) + g.zeta1 * g.k.sqrt() * (xdot - xd_dot) - v;
+    let f = law.task_force(x - xd, xdot - xd_dot, v);
     u[0] = -law.damping[0] * w1 - rt * (-s1 * f.x + c1 * f.y);
     let f_radial = c1 * f.x + s1 * f.y;
     let push = contact.map_or(0.0, |ct| ct.lambda_d - sigma);

@@ -8,11 +8,10 @@ use taskilc::kinematics::{self, Workspace};
 use taskilc::sim::Contact;
 use taskilc::{FeedbackLaw, Joint, JointVector, Link, Robot, Simulator, TrialRecord, paper};
 
+mod common;
+
 fn trial(exp: &taskilc::Experiment) -> TrialRecord {
-    let mut learner = exp.learner().unwrap();
-    let mut rec = learner.new_record();
-    learner.run_trial(&mut rec).unwrap();
-    rec
+    common::nth_trial(exp, 1)
 }
 
 #[test]
@@ -290,14 +289,7 @@ fn fused_spatial_kernel_agrees_with_the_modular_path() {
     let fast = paper::handwriting_circle();
     let mut modular = fast.clone();
     modular.robot = fast.robot.clone().without_fused_kernels();
-    let run = |e: &taskilc::Experiment| {
-        let mut learner = e.learner().unwrap();
-        let mut rec = learner.new_record();
-        learner.run_trial(&mut rec).unwrap();
-        learner.run_trial(&mut rec).unwrap();
-        rec
-    };
-    let (a, b) = (run(&fast), run(&modular));
+    let (a, b) = (common::nth_trial(&fast, 2), common::nth_trial(&modular, 2));
     let dx =
         a.x.iter()
             .zip(&b.x)

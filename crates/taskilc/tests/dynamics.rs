@@ -1,5 +1,7 @@
 //! Dynamics checked by closed forms and identities, not against itself.
 
+mod common;
+
 use nalgebra::{Matrix3, Vector2, Vector3};
 use std::sync::Arc;
 use taskilc::dynamics::{self, bias_torques, inverse_dynamics, kinetic_energy, mass_matrix};
@@ -380,9 +382,7 @@ fn rk4_error_falls_sixteen_fold_when_dt_halves() {
     let final_state = |dt: f64| {
         let mut e = exp.clone();
         e.dt = dt;
-        let mut learner = e.learner().unwrap();
-        let mut rec = learner.new_record();
-        learner.run_trial(&mut rec).unwrap();
+        let rec = common::nth_trial(&e, 1);
         let k = rec.len() - 1;
         (
             JointVector::from_slice(rec.q_at(k)),
@@ -442,14 +442,7 @@ fn fused_planar_trial_agrees_with_the_general_path() {
     let fast = taskilc::paper::lissajous();
     let mut general = fast.clone();
     general.robot = Robot::planar4().without_planar_specialisation();
-    let run = |e: &taskilc::Experiment| {
-        let mut learner = e.learner().unwrap();
-        let mut rec = learner.new_record();
-        learner.run_trial(&mut rec).unwrap();
-        learner.run_trial(&mut rec).unwrap();
-        rec
-    };
-    let (a, b) = (run(&fast), run(&general));
+    let (a, b) = (common::nth_trial(&fast, 2), common::nth_trial(&general, 2));
     let dx =
         a.x.iter()
             .zip(&b.x)
