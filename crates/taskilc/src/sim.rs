@@ -635,7 +635,7 @@ fn project(robot: &Robot, ws: &mut Workspace, c: &PointOnPlane, s: &mut State, a
 /// q-ddot = 0, scalar about z), H (CRBA), its LDL^T factor and q-ddot. The same algorithms as
 /// [`crate::dynamics`]'s planar path, checked against the general spatial path in the tests.
 /// Leaves the workspace untouched.
-#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+#[allow(clippy::needless_range_loop)]
 #[inline]
 fn evaluate_planar<const N: usize>(
     robot: &Robot,
@@ -799,7 +799,7 @@ fn ldlt_solve<const N: usize>(l: &[[f64; N]; N], d_inv: &[f64; N], b: &mut [f64]
 /// pass also gives J-dot q-dot), H (CRBA), LDL^T, q-ddot, and the constraint force (eq. 24).
 /// The same algorithms as [`crate::kinematics`], [`crate::dynamics`] and [`crate::constraint`],
 /// checked against them in the tests. Leaves the workspace untouched.
-#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+#[allow(clippy::needless_range_loop)]
 #[inline(never)]
 fn evaluate_spatial<const N: usize>(
     robot: &Robot,
@@ -977,7 +977,7 @@ fn evaluate_spatial<const N: usize>(
 /// `H_p θ-ddot + c_p + g_p - 1/2 ∂H_11/∂θ q-dot_1² = τ_p`, with c_p, g_p from a planar RNEA and
 /// `∂H_11/∂θ_b = Σ_{a>=b} 2 m_a ρ_ca ∂ρ_ca/∂θ_b + 2 (I_xx,a - I_zz,a) sin φ_a cos φ_a s_b`,
 /// `∂ρ/∂θ_b = -s_b (h - h_b)`. Checked against the general spatial path over whole trials.
-#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+#[allow(clippy::needless_range_loop)]
 #[inline(never)]
 fn evaluate_turntable<const M: usize>(
     robot: &Robot,
