@@ -47,6 +47,50 @@ impl PointOnPlane {
         }
     }
 
+    /// Moves `q` onto φ(q) = 0 by minimum-norm Newton steps `q -= A^T φ / (A A^T)`, at most
+    /// `max_steps` of them, until |φ| < `tol` (m). Returns whether it got there; on return the
+    /// workspace holds the kinematics at the final q. Allocation-free; `a` is scratch.
+    pub fn project_positions(
+        &self,
+        robot: &crate::model::Robot,
+        ws: &mut Workspace,
+        q: &mut [f64],
+        a: &mut [f64],
+        max_steps: usize,
+        tol: f64,
+    ) -> bool {
+        for _ in 0..max_steps {
+            kinematics::forward_kinematics(robot, ws, q);
+            let phi = self.phi(ws);
+            if phi.abs() < tol {
+                return true;
+            }
+            self.gradient(ws, a);
+            let aa: f64 = a.iter().map(|x| x * x).sum();
+            if aa <= 1e-300 {
+                return false;
+            }
+            for (q, a) in q.iter_mut().zip(a.iter()) {
+                *q -= a * phi / aa;
+            }
+        }
+        kinematics::forward_kinematics(robot, ws, q);
+        self.phi(ws).abs() < tol
+    }
+
+    /// Removes the part of `qd` that leaves the constraint, `qd -= A^T (A qd) / (A A^T)`, after
+    /// forward kinematics at the current q. `a` is scratch.
+    pub fn project_velocities(&self, ws: &Workspace, qd: &mut [f64], a: &mut [f64]) {
+        self.gradient(ws, a);
+        let aa: f64 = a.iter().map(|x| x * x).sum();
+        let aq: f64 = a.iter().zip(qd.iter()).map(|(a, w)| a * w).sum();
+        if aa > 0.0 {
+            for (w, a) in qd.iter_mut().zip(a.iter()) {
+                *w -= a * aq / aa;
+            }
+        }
+    }
+
     /// A-dot q-dot = n · (J-dot q-dot) (m/s²), the velocity-product part of φ̈.
     #[inline]
     pub fn accel_bias(&self, ws: &Workspace, qd: &[f64]) -> f64 {

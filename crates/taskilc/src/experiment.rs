@@ -241,20 +241,9 @@ impl Experiment {
         let mut ws = Workspace::new(&self.robot);
         let mut q = self.q0;
         let mut a = JointVector::zeros(q.len());
-        for _ in 0..50 {
-            kinematics::forward_kinematics(&self.robot, &mut ws, &q);
-            let phi = c.constraint.phi(&ws);
-            if phi.abs() < 1e-14 {
-                return Some(q);
-            }
-            c.constraint.gradient(&ws, &mut a);
-            let aa = a.dot(&a);
-            if aa <= 1e-300 {
-                return None;
-            }
-            q = q.add_scaled(-phi / aa, &a);
-        }
-        None
+        c.constraint
+            .project_positions(&self.robot, &mut ws, &mut q, &mut a, 50, 1e-14)
+            .then_some(q)
     }
 
     /// The joint damping c_i actually used (eq. 21 or given).

@@ -604,30 +604,9 @@ impl Simulator {
 /// Projects q onto φ(q) = 0 (Newton steps along the gradient, minimum norm) and then q-dot onto
 /// A q-dot = 0. Allocation-free; `a` is scratch.
 fn project(robot: &Robot, ws: &mut Workspace, c: &PointOnPlane, s: &mut State, a: &mut [f64]) {
-    for _ in 0..3 {
-        kinematics::forward_kinematics(robot, ws, &s.q);
-        let phi = c.phi(ws);
-        c.gradient(ws, a);
-        let aa: f64 = a.iter().map(|x| x * x).sum();
-        if aa <= 0.0 {
-            return;
-        }
-        for (q, a) in s.q.iter_mut().zip(a.iter()) {
-            *q -= a * phi / aa;
-        }
-        if phi.abs() < 1e-15 {
-            break;
-        }
-    }
-    kinematics::forward_kinematics(robot, ws, &s.q);
-    c.gradient(ws, a);
-    let aa: f64 = a.iter().map(|x| x * x).sum();
-    let aq: f64 = a.iter().zip(s.qd.iter()).map(|(a, w)| a * w).sum();
-    if aa > 0.0 {
-        for (w, a) in s.qd.iter_mut().zip(a.iter()) {
-            *w -= a * aq / aa;
-        }
-    }
+    // up to three Newton steps, stopping once the pen is within 1e-16 m of the paper
+    c.project_positions(robot, ws, &mut s.q, a, 3, 1e-16);
+    c.project_velocities(ws, &mut s.qd, a);
 }
 
 /// [`evaluate`] for a planar chain of N joints without contact, fused into one pass over
