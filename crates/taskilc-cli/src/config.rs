@@ -578,8 +578,7 @@ fn build(f: ExperimentFile, source: &str) -> Result<Loaded, InputError> {
         s.max_joint_speed_radps,
     )?;
     let horizon = duration + m.hold_s;
-    let steps = horizon / dt;
-    if (steps - steps.round()).abs() > 1e-6 * steps.max(1.0) || steps.round() < 1.0 {
+    let Some(steps) = taskilc::experiment::whole_steps(horizon, dt) else {
         return Err(bad(
             source,
             "simulation.dt_s",
@@ -588,13 +587,13 @@ fn build(f: ExperimentFile, source: &str) -> Result<Loaded, InputError> {
                 "does not divide the horizon duration_s + hold_s = {horizon} s into whole steps"
             ),
         ));
-    }
-    if steps > 5e7 {
+    };
+    if steps > 50_000_000 {
         return Err(bad(
             source,
             "simulation.dt_s",
             dt,
-            &format!("gives {steps:.0} steps per trial; choose at most 5e7"),
+            &format!("gives {steps} steps per trial; choose at most 5e7"),
         ));
     }
 

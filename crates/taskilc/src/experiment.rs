@@ -81,6 +81,14 @@ pub struct ContactSetup {
     pub project: bool,
 }
 
+/// The number of steps of length `dt` in `horizon` if it is a whole number (to a relative 1e-6)
+/// and at least one, else `None`.
+pub fn whole_steps(horizon: f64, dt: f64) -> Option<usize> {
+    let steps = horizon / dt;
+    ((steps - steps.round()).abs() <= 1e-6 * steps.max(1.0) && steps.round() >= 1.0)
+        .then(|| steps.round() as usize)
+}
+
 /// Largest |φ(q(0))| accepted as "on the paper" (m).
 pub const CONSTRAINT_TOLERANCE: f64 = 1e-9;
 
@@ -208,8 +216,7 @@ impl Experiment {
                 });
             }
         }
-        let steps = self.horizon() / self.dt;
-        if (steps - steps.round()).abs() > 1e-6 * steps.max(1.0) || steps.round() < 1.0 {
+        if whole_steps(self.horizon(), self.dt).is_none() {
             return Err(ExperimentError::Grid {
                 dt: self.dt,
                 horizon: self.horizon(),
