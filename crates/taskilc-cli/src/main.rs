@@ -1,22 +1,17 @@
 //! `taskilc`: run iterative-learning experiments on redundant arms and write their reports.
 //!
-//! A thin front end: it reads experiment files ([`config`]), drives the library's learning loop,
-//! and writes CSV, JSON and figures ([`output`], [`plot`]). Every failure the user can fix is one
-//! line on stderr and exit code 2.
+//! A thin front end of clap commands: experiment files come from `taskilc-experiment`, the
+//! physics and learning from `taskilc`, files from `taskilc-output`, figures and reports from
+//! `taskilc-report`. This crate adds the terminal: arguments, progress bars, tables, exit codes.
+//! Every failure the user can fix is one line on stderr and exit code 2.
+// The argument docs below are clap's help text, written for a terminal, not for rustdoc.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
-mod analysis;
-mod config;
-mod output;
-mod plot;
-mod report;
-mod run;
-mod svgtext;
+mod commands;
 
-use clap::{Parser, Subcommand};
-use serde_json::json;
-use std::path::{Path, PathBuf};
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
 use std::process::ExitCode;
-use taskilc::{JointVector, Workspace, dynamics, kinematics};
 
 #[derive(Parser)]
 #[command(
@@ -24,20 +19,38 @@ use taskilc::{JointVector, Workspace, dynamics, kinematics};
     version,
     about = "Iterative learning control of redundant arms in task space",
     long_about = "Iterative learning control of redundant arms in task space, after Arimoto, \
-                  Sekimoto and Kawamura. With no experiment file, commands use the built-in \
-                  Lissajous experiment (experiments/lissajous.toml)."
+                  Sekimoto and Kawamura. EXPERIMENT is a TOML file or the name of a built-in \
+                  experiment (lissajous, lissajous-posture2, triangle, triangle-pi, \
+                  handwriting-circle); with none, commands use the built-in Lissajous experiment \
+                  (experiments/lissajous.toml).\n\nExit codes: 0 success; 2 bad input (the \
+                  file, an override, an argument) or a trial that failed numerically, with one \
+                  line on stderr and nothing written."
 )]
 struct Cli {
     #[command(subcommand)]
     command: Command,
 }
 
+/// The experiment and the overrides applied to it.
+#[derive(Args, Clone)]
+pub struct ExperimentArgs {
+    /// Experiment file (TOML) or built-in experiment name; the built-in Lissajous if omitted.
+    pub experiment: Option<PathBuf>,
+    /// Override a parameter by its path in the file, e.g. learning.phi=6,
+    /// control.zeta1=1.5, initial.q0_deg[2]=70 (list positions count from 1); repeatable.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run an experiment's trials and write summary.json, one CSV per trial and figures.
     Run {
-        /// Experiment file (TOML); the built-in Lissajous experiment if omitted.
-        experiment: Option<PathBuf>,
+        #[command(flatten)]
+        experiment: ExperimentArgs,
+        /// Number of trials (default: the experiment's learning.trials).
+        #[arg(long)]
+        trials: Option<usize>,
         /// Output folder (default: out/<experiment name>).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -47,9 +60,9 @@ enum Command {
     },
     /// Compare the learned input with the ideal one (eqs. 30-31), check eigenvalues and energy.
     Analyze {
-        /// Experiment file (TOML); the built-in Lissajous experiment if omitted.
-        experiment: Option<PathBuf>,
-        /// Number of trials (default: the experiment's).
+        #[command(flatten)]
+        experiment: ExperimentArgs,
+        /// Number of trials (default: the experiment's learning.trials).
         #[arg(long)]
         trials: Option<usize>,
         /// Output folder (default: out/<experiment name>-analysis).
@@ -70,8 +83,8 @@ enum Command {
     },
     /// Print, as JSON, the robot, the gains and the dynamics at q(0) or at a given state.
     Inspect {
-        /// Experiment file (TOML); the built-in Lissajous experiment if omitted.
-        experiment: Option<PathBuf>,
+        #[command(flatten)]
+        experiment: ExperimentArgs,
         /// Joint angles in degrees, comma-separated (default: the experiment's q(0)).
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         q: Option<Vec<f64>>,
@@ -86,17 +99,18 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run {
             experiment,
+            trials,
             out,
             quiet,
-        } => run(experiment.as_deref(), out.as_deref(), quiet),
-        Command::Paper { out, quiet } => report::paper(out.as_deref(), quiet),
+        } => commands::run(&experiment, trials, out.as_deref(), quiet),
+        Command::Paper { out, quiet } => commands::paper(out.as_deref(), quiet),
         Command::Analyze {
             experiment,
             trials,
             out,
             quiet,
-        } => analysis::command(experiment.as_deref(), trials, out.as_deref(), quiet),
-        Command::Inspect { experiment, q, qd } => inspect(experiment.as_deref(), q, qd),
+        } => commands::analyze(&experiment, trials, out.as_deref(), quiet),
+        Command::Inspect { experiment, q, qd } => commands::inspect(&experiment, q, qd),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -105,110 +119,4 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
-}
-
-fn run(path: Option<&Path>, out: Option<&Path>, quiet: bool) -> Result<(), String> {
-    let loaded = config::load(path).map_err(|e| e.0)?;
-    for w in &loaded.warnings {
-        eprintln!("warning: {}: {w}", loaded.source);
-    }
-    let out_dir = out
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| Path::new("out").join(&loaded.experiment.name));
-    let outcome = run::simulate(&loaded, quiet)?;
-    run::print_table(&loaded, &outcome);
-    // write everything into a staging folder, then move it into place
-    let staged = output::StagedDir::new(&out_dir, "summary.json")?;
-    run::write_data(staged.path(), &loaded, &outcome)?;
-    run::write_figures(staged.path(), &loaded, &outcome)?;
-    let dir = staged.commit()?;
-    println!("wrote {}", dir.display());
-    Ok(())
-}
-
-fn inspect(path: Option<&Path>, q: Option<Vec<f64>>, qd: Option<Vec<f64>>) -> Result<(), String> {
-    let loaded = config::load(path).map_err(|e| e.0)?;
-    for w in &loaded.warnings {
-        eprintln!("warning: {}: {w}", loaded.source);
-    }
-    let exp = &loaded.experiment;
-    let n = exp.robot.dof();
-    let check = |name: &str, v: &[f64]| -> Result<(), String> {
-        if v.len() != n {
-            return Err(format!(
-                "--{name}: {} values given, the robot has {n} joints",
-                v.len()
-            ));
-        }
-        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-            return Err(format!("--{name}: {x} is not a finite number"));
-        }
-        Ok(())
-    };
-    let q = match q {
-        Some(v) => {
-            check("q", &v)?;
-            JointVector::from_degrees(&v)
-        }
-        None => exp.q0,
-    };
-    let qd = match qd {
-        Some(v) => {
-            check("qd", &v)?;
-            JointVector::from_slice(&v)
-        }
-        None => JointVector::zeros(n),
-    };
-    let mut ws = Workspace::new(&exp.robot);
-    kinematics::forward_kinematics(&exp.robot, &mut ws, &q);
-    dynamics::mass_matrix(&exp.robot, &mut ws);
-    let h = dynamics::bias_torques(&exp.robot, &mut ws, &qd);
-    let x = ws.task_position();
-    let xdot = ws.task_velocity(&qd);
-    let mass: Vec<Vec<f64>> = (0..n)
-        .map(|i| (0..n).map(|j| ws.mass_matrix(i, j)).collect())
-        .collect();
-    let jac: Vec<Vec<f64>> = (0..2)
-        .map(|r| (0..n).map(|c| ws.task_jacobian(r, c)).collect())
-        .collect();
-    let report = json!({
-        "experiment": exp.name,
-        "robot": exp.robot.name,
-        "dof": n,
-        "q0_rad": exp.q0.to_vec(),
-        "q_rad": q.to_vec(),
-        "qd_radps": qd.to_vec(),
-        "x0_m": [x.x, x.y],
-        "xdot_mps": [xdot.x, xdot.y],
-        "mass_matrix": mass,
-        "bias_torque": h.to_vec(),
-        "jacobian": jac,
-        "damping": exp.damping_values().to_vec(),
-        "k": exp.gains.k,
-        "zeta0": exp.gains.zeta0,
-        "zeta1": exp.gains.zeta1,
-        "phi": exp.learning.phi(),
-        "phi_bound": exp.gains.phi_bound(),
-        "condition_holds": exp.condition_holds(),
-        "learning_law": exp.learning.name(),
-    });
-    let mut report = report;
-    if let (Some(c), Some(obj)) = (exp.contact, report.as_object_mut()) {
-        let mut a = JointVector::zeros(n);
-        c.constraint.gradient(&ws, &mut a);
-        obj.insert(
-            "contact".into(),
-            json!({
-                "phi_m": c.constraint.phi(&ws),
-                "constraint_gradient": a.to_vec(),
-                "lambda_d_n": c.lambda_d,
-                "force_gain": c.force_gain,
-            }),
-        );
-    }
-    println!(
-        "{}",
-        serde_json::to_string_pretty(&report).expect("JSON of numbers")
-    );
-    Ok(())
 }

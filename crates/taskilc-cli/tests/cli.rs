@@ -51,14 +51,14 @@ fn run_of_the_default_writes_summary_csvs_and_figure() {
         let mut lines = text.lines();
         assert_eq!(
             lines.next().unwrap(),
-            "t,x,y,xd,yd,xdot,ydot,q1,q2,q3,q4,qd1,qd2,qd3,qd4,v1,v2,u1,u2,u3,u4"
+            "t,x,y,x_d,y_d,xdot,ydot,q1,q2,q3,q4,qdot1,qdot2,qdot3,qdot4,v_x,v_y,u1,u2,u3,u4"
         );
         let rows: Vec<&str> = lines.collect();
         assert_eq!(rows.len(), 3001);
         let last: Vec<f64> = rows[3000].split(',').map(|x| x.parse().unwrap()).collect();
         assert_eq!(last.len(), 21);
         assert!((last[0] - 3.0).abs() < 1e-12);
-        // the CSV's own columns agree with the summary: final error from x, y, xd, yd
+        // the CSV's own columns agree with the summary: final error from x, y, x_d, y_d
         let fe = ((last[1] - last[3]).powi(2) + (last[2] - last[4]).powi(2)).sqrt();
         let summary_fe = trials[trial - 1]["final_error_m"].as_f64().unwrap();
         assert!((fe - summary_fe).abs() < 1e-12 * (1.0 + summary_fe));
@@ -249,7 +249,7 @@ fn non_positive_mass_is_refused() {
     refused(
         "negative-mass",
         &edit("masses_kg = [1.407, 1.078,", "masses_kg = [1.407, -1.078,"),
-        &["robot.masses_kg[1]", "-1.078", "positive"],
+        &["robot.masses_kg[2]", "-1.078", "positive"],
     );
 }
 
@@ -258,7 +258,7 @@ fn non_positive_length_is_refused() {
     refused(
         "zero-length",
         &edit("lengths_m = [0.28, 0.28,", "lengths_m = [0.28, 0.0,"),
-        &["robot.lengths_m[1]", "= 0", "positive"],
+        &["robot.lengths_m[2]", "= 0", "positive"],
     );
 }
 
@@ -350,7 +350,7 @@ fn vertex_out_of_reach_is_refused_before_simulating() {
     refused(
         "far-vertex",
         &text,
-        &["motion.polyline.vertices_m[1]", "reach"],
+        &["motion.polyline.vertices_m[2]", "reach"],
     );
 }
 
@@ -362,7 +362,7 @@ fn provenance_naming_no_parameter_is_refused() {
             "reconstructed = [\"control.zeta1\"",
             "reconstructed = [\"control.zeta9\"",
         ),
-        &["provenance.reconstructed[0]", "control.zeta9"],
+        &["provenance.reconstructed[1]", "control.zeta9"],
     );
 }
 
@@ -436,38 +436,118 @@ fn refuses_to_overwrite_a_folder_that_is_not_its_own() {
 }
 
 #[test]
-fn experiment_files_agree_with_the_library_presets() {
-    // the same numbers reach the simulator from experiments/*.toml and from taskilc::paper
+fn built_in_experiments_are_the_experiment_files() {
+    // `taskilc run NAME` runs the built-in experiment, which is the shipped file
     let dir = tempfile::tempdir().unwrap();
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments");
-    for exp in [
-        taskilc::paper::lissajous(),
-        taskilc::paper::lissajous_posture2(),
-        taskilc::paper::triangle(),
-        taskilc::paper::triangle_pi(),
-        taskilc::paper::handwriting_circle(),
-    ] {
-        let file = root.join(format!("{}.toml", exp.name));
-        let o = taskilc(
-            &["run", file.to_str().unwrap(), "--quiet", "--out", &exp.name],
+    for name in ["triangle-pi", "handwriting-circle"] {
+        let file = root.join(format!("{name}.toml"));
+        let a = taskilc(
+            &["run", name, "--quiet", "--trials", "2", "--out", "a"],
             dir.path(),
         );
-        assert!(o.status.success(), "{}", stderr(&o));
-        let s = json(&dir.path().join(&exp.name).join("summary.json"));
-        let t = exp.motion.duration();
-        let lib: Vec<f64> = exp
-            .run(|_, _| {})
-            .unwrap()
-            .iter()
-            .map(|r| r.metrics(t).rms_error_m)
-            .collect();
-        let cli: Vec<f64> = s["trials"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|t| t["rms_error_m"].as_f64().unwrap())
-            .collect();
-        assert_eq!(lib, cli, "{}", exp.name);
+        let b = taskilc(
+            &[
+                "run",
+                file.to_str().unwrap(),
+                "--quiet",
+                "--trials",
+                "2",
+                "--out",
+                "b",
+            ],
+            dir.path(),
+        );
+        assert!(a.status.success() && b.status.success(), "{}", stderr(&a));
+        let (sa, sb) = (
+            json(&dir.path().join("a/summary.json")),
+            json(&dir.path().join("b/summary.json")),
+        );
+        assert_eq!(sa["trials"], sb["trials"], "{name}");
+        assert_eq!(sa["trials"].as_array().unwrap().len(), 2);
+        assert_eq!(sa["source"], format!("<built-in {name}>"));
+    }
+}
+
+#[test]
+fn overrides_change_the_run_and_are_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = taskilc(
+        &[
+            "run",
+            "--quiet",
+            "--trials",
+            "3",
+            "--set",
+            "learning.phi=6",
+            "--set",
+            "control.zeta1=1.5",
+            "--out",
+            "res",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = json(&dir.path().join("res/summary.json"));
+    assert_eq!(s["trials"].as_array().unwrap().len(), 3);
+    assert_eq!(s["condition"]["phi"], 6.0);
+    assert_eq!(s["parameters"]["control.zeta1"], 1.5);
+    assert_eq!(s["parameters"]["learning.trials"], 3);
+    assert_eq!(
+        s["overrides"],
+        serde_json::json!(["learning.phi=6", "control.zeta1=1.5", "learning.trials=3"])
+    );
+    // an overridden value that is reconstructed in the paper is no longer marked so
+    let reconstructed: Vec<&str> = s["reconstructed"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert!(
+        !reconstructed.contains(&"learning.phi"),
+        "{reconstructed:?}"
+    );
+    assert!(!reconstructed.contains(&"control.zeta1"));
+}
+
+#[test]
+fn bad_overrides_are_refused_like_bad_files() {
+    let dir = tempfile::tempdir().unwrap();
+    for (args, expect) in [
+        (&["--set", "learning.phi=abc"][..], "learning.phi = \"abc\""),
+        (&["--set", "learning.phi"][..], "PATH=VALUE"),
+        (&["--set", "initial.q0_deg[9]=1"][..], "has 4 entries"),
+        (
+            &["--set", "control.stiffness=3"][..],
+            "unknown field `stiffness`",
+        ),
+        (
+            &["--set", "simulation.dt_s=1e-9"][..],
+            "simulation.dt_s = 0.000000001",
+        ),
+        (
+            &["--set", "learning.trials=1000000000000"][..],
+            "limit of 1000000 trials",
+        ),
+        (
+            &["--set", "initial.q0_deg[2]=nan"][..],
+            "initial.q0_deg[2] = NaN: must be finite",
+        ),
+        (
+            &["--trials", "0"][..],
+            "learning.trials = 0: must be at least 1",
+        ),
+    ] {
+        let mut all = vec!["run", "--quiet", "--out", "res"];
+        all.extend_from_slice(args);
+        let o = taskilc(&all, dir.path());
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(expect), "{args:?}: {expect:?} not in {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!dir.path().join("res").exists());
     }
 }
 
@@ -520,7 +600,12 @@ fn handwriting_run_reports_contact_fields_and_lift_off() {
             .any(|w| w.as_str().unwrap().contains("lift off"))
     );
     let csv = std::fs::read_to_string(dir.path().join("hw/trial-01.csv")).unwrap();
-    assert!(csv.lines().next().unwrap().ends_with("u4,lambda,sigma,phi"));
+    assert!(
+        csv.lines()
+            .next()
+            .unwrap()
+            .ends_with("u4,lambda_n,sigma_n,pen_height_m")
+    );
     for stem in ["paths", "side", "force"] {
         assert!(
             dir.path().join(format!("hw/{stem}.png")).is_file()
@@ -594,11 +679,11 @@ fn serial_robot_errors_name_the_joint() {
     refused(
         "zero-axis",
         &edit_hw("axis = [0.0, 0.0, 1.0]", "axis = [0.0, 0.0, 0.0]"),
-        &["robot.joints[0].axis", "zero"],
+        &["robot.joints[1].axis", "zero"],
     );
     refused(
         "negative-joint-mass",
         &edit_hw("mass_kg = 0.15", "mass_kg = -0.15"),
-        &["robot.joints[1].mass_kg", "-0.15"],
+        &["robot.joints[2].mass_kg", "-0.15"],
     );
 }

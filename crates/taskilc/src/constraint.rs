@@ -107,6 +107,17 @@ pub struct Stabilization {
     pub zeta: f64,
 }
 
+impl Stabilization {
+    /// What A q̈ must be for `φ̈ + 2 ζ ω φ̇ + ω² φ = 0`, with `φ̈ = A q̈ + Ȧq̇` and Ȧq̇ given
+    /// as `accel_bias`: `γ = -Ȧq̇ - 2 ζ ω φ̇ - ω² φ`, the right side of the constraint row of
+    /// eq. 24's KKT system.
+    #[inline]
+    pub fn gamma(&self, phi: f64, phi_dot: f64, accel_bias: f64) -> f64 {
+        let Self { omega, zeta } = *self;
+        -accel_bias - 2.0 * zeta * omega * phi_dot - omega * omega * phi
+    }
+}
+
 impl Default for Stabilization {
     /// ω = 50 rad/s, ζ = 1: errors decay within about 0.1 s, far below the trial's time scale,
     /// and ω dt = 0.05 at dt = 1 ms, well inside RK4's stability region.
@@ -137,7 +148,42 @@ pub struct ContactState {
     pub phi_dot: f64,
 }
 
-/// Solves eq. 24 with the constraint: given the Cholesky factor of H in `ws` (from
+/// One constraint at one state, as the solve of eq. 24 needs it: the gradient A = ∂φ/∂q, the
+/// value φ and the velocity-product part Ȧq̇ of φ̈.
+pub(crate) struct ConstraintRow<'a> {
+    /// A (one entry per joint the factor covers).
+    pub a: &'a [f64],
+    /// φ (m).
+    pub phi: f64,
+    /// Ȧq̇ (m/s²).
+    pub accel_bias: f64,
+}
+
+/// The constraint force of eq. 24 on an LDL^T factor of H (the workspace's or a fused kernel's):
+/// φ̇ = A q̇, γ by the stabilisation, then the Schur complement ([`linalg::schur_complement`]).
+/// `qdd` holds the unconstrained accelerations on entry and the constrained ones on return; `y`
+/// receives H^-1 A^T. The one implementation for the modular path and every fused kernel.
+#[inline(always)]
+pub(crate) fn constraint_force<S: linalg::Square>(
+    factor: &S,
+    row: &ConstraintRow,
+    stabilization: &Stabilization,
+    qd: &[f64],
+    qdd: &mut [f64],
+    y: &mut [f64],
+) -> Result<ContactState, ConstraintError> {
+    let phi_dot: f64 = row.a.iter().zip(qd).map(|(a, w)| a * w).sum();
+    let gamma = stabilization.gamma(row.phi, phi_dot, row.accel_bias);
+    let lambda = linalg::schur_complement(factor, row.a, y, gamma, qdd)
+        .map_err(ConstraintError::Singular)?;
+    Ok(ContactState {
+        lambda,
+        phi: row.phi,
+        phi_dot,
+    })
+}
+
+/// Solves eq. 24 with the constraint: given the LDL^T factor of H in `ws` (from
 /// [`forward_dynamics_into`](crate::dynamics::forward_dynamics_into), which also leaves the
 /// unconstrained accelerations `qdd = H^-1 (tau - h)`), adds the constraint force. The KKT system
 ///
@@ -148,7 +194,6 @@ pub struct ContactState {
 ///
 /// is solved by its Schur complement: `y = H^-1 A^T`, `λ = (γ - A q̈_0) / (A y)`,
 /// `q̈ = q̈_0 + y λ`. `a` receives the gradient A and `y` the vector H^-1 A^T. Allocation-free.
-#[allow(clippy::too_many_arguments)]
 pub fn constrained_accelerations(
     constraint: &PointOnPlane,
     stabilization: &Stabilization,
@@ -158,26 +203,12 @@ pub fn constrained_accelerations(
     a: &mut [f64],
     y: &mut [f64],
 ) -> Result<ContactState, ConstraintError> {
-    let n = qd.len();
     constraint.gradient(ws, a);
-    y.copy_from_slice(a);
-    linalg::cholesky_solve(&ws.chol, y, n);
-    let s: f64 = a.iter().zip(y.iter()).map(|(a, y)| a * y).sum();
-    if s.is_nan() || s <= 1e-300 {
-        return Err(ConstraintError::Singular(s));
-    }
-    let phi = constraint.phi(ws);
-    let phi_dot: f64 = a.iter().zip(qd).map(|(a, w)| a * w).sum();
-    let Stabilization { omega, zeta } = *stabilization;
-    let gamma = -constraint.accel_bias(ws, qd) - 2.0 * zeta * omega * phi_dot - omega * omega * phi;
-    let a_qdd0: f64 = a.iter().zip(qdd.iter()).map(|(a, q)| a * q).sum();
-    let lambda = (gamma - a_qdd0) / s;
-    for (q, y) in qdd.iter_mut().zip(y.iter()) {
-        *q += y * lambda;
-    }
-    Ok(ContactState {
-        lambda,
-        phi,
-        phi_dot,
-    })
+    let row = ConstraintRow {
+        a,
+        phi: constraint.phi(ws),
+        accel_bias: constraint.accel_bias(ws, qd),
+    };
+    let factor = linalg::RowMajor::new(&ws.chol[..], qd.len());
+    constraint_force(&factor, &row, stabilization, qd, qdd, y)
 }

@@ -206,10 +206,10 @@ pub fn forward_dynamics_with(
         qdd[i] = tau[i] - qdd[i];
     }
     mass_matrix(robot, ws);
-    if !linalg::cholesky(&ws.mass, &mut ws.chol, n) {
+    if !linalg::ldlt_rows(&ws.mass, &mut ws.chol, n) {
         return Err(DynamicsError::SingularInertia);
     }
-    linalg::cholesky_solve(&ws.chol, qdd, n);
+    linalg::ldlt_solve_rows(&ws.chol, qdd, n);
     Ok(())
 }
 

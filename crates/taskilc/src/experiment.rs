@@ -23,48 +23,7 @@ pub enum Damping {
     Given(Vec<f64>),
 }
 
-/// Why an experiment cannot be run as specified.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ExperimentError {
-    /// A scalar parameter out of range.
-    #[error("{field} = {value} {reason}")]
-    Parameter {
-        /// Parameter name.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-        /// What it must be.
-        reason: &'static str,
-    },
-    /// A joint list of the wrong length.
-    #[error("{field} has {got} entries, the robot has {expected} joints")]
-    Length {
-        /// Parameter name.
-        field: &'static str,
-        /// Entries given.
-        got: usize,
-        /// Joints of the robot.
-        expected: usize,
-    },
-    /// The start posture does not satisfy the contact constraint.
-    #[error("q0 puts the pen {phi:.3e} m {side} the paper (|phi| must be below {tol:e} m)")]
-    OffConstraint {
-        /// φ(q0) (m).
-        phi: f64,
-        /// "above" or "below".
-        side: &'static str,
-        /// Tolerance (m).
-        tol: f64,
-    },
-    /// dt does not divide the horizon T + hold into a whole number of steps.
-    #[error("dt = {dt} s does not divide the horizon T + hold = {horizon} s into whole steps")]
-    Grid {
-        /// Step (s).
-        dt: f64,
-        /// Horizon (s).
-        horizon: f64,
-    },
-}
+pub use crate::validate::ExperimentError;
 
 /// The pen held on the paper and the learning of its pressing force (Section IV).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -134,95 +93,20 @@ impl Experiment {
         (self.horizon() / self.dt).round() as usize + 1
     }
 
-    /// Checks the ranges the algorithms rely on.
+    /// Checks every rule the algorithms rely on, before anything is allocated: finiteness,
+    /// signs, list lengths, a grid of whole steps, at most
+    /// [`MAX_TRIALS`](crate::validate::MAX_TRIALS) trials and
+    /// [`MAX_SAMPLES`](crate::validate::MAX_SAMPLES) samples per trial, q(0) on the contact
+    /// constraint, the desired path inside the arm's reach. The refusal names the parameter by
+    /// its experiment-file path ([`crate::validate`]).
     pub fn validate(&self) -> Result<(), ExperimentError> {
-        let positive = |field, value: f64| {
-            if value > 0.0 && value.is_finite() {
-                Ok(())
-            } else {
-                Err(ExperimentError::Parameter {
-                    field,
-                    value,
-                    reason: "must be positive and finite",
-                })
-            }
-        };
-        positive("dt", self.dt)?;
-        positive("k", self.gains.k)?;
-        positive("zeta1", self.gains.zeta1)?;
-        positive("duration", self.motion.duration())?;
-        positive("max_joint_speed", self.max_joint_speed)?;
-        if matches!(self.damping, Damping::FromInertia) {
-            positive("zeta0", self.gains.zeta0)?;
-        }
-        if !(self.hold >= 0.0 && self.hold.is_finite()) {
-            return Err(ExperimentError::Parameter {
-                field: "hold",
-                value: self.hold,
-                reason: "must be non-negative and finite",
-            });
-        }
-        if self.trials == 0 {
-            return Err(ExperimentError::Parameter {
-                field: "trials",
-                value: 0.0,
-                reason: "must be at least 1",
-            });
-        }
-        if self.q0.len() != self.robot.dof() {
-            return Err(ExperimentError::Length {
-                field: "q0",
-                got: self.q0.len(),
-                expected: self.robot.dof(),
-            });
-        }
-        if let Damping::Given(c) = &self.damping {
-            if c.len() != self.robot.dof() {
-                return Err(ExperimentError::Length {
-                    field: "damping",
-                    got: c.len(),
-                    expected: self.robot.dof(),
-                });
-            }
-            if let Some(&bad) = c.iter().find(|c| !(**c >= 0.0 && c.is_finite())) {
-                return Err(ExperimentError::Parameter {
-                    field: "damping",
-                    value: bad,
-                    reason: "must be non-negative and finite",
-                });
-            }
-        }
-        if let Some(c) = &self.contact {
-            positive("lambda_d", c.lambda_d)?;
-            for (field, value) in [
-                ("force_gain", c.force_gain),
-                ("stabilization omega", c.stabilization.omega),
-                ("stabilization zeta", c.stabilization.zeta),
-            ] {
-                if !(value >= 0.0 && value.is_finite()) {
-                    return Err(ExperimentError::Parameter {
-                        field,
-                        value,
-                        reason: "must be non-negative and finite",
-                    });
-                }
-            }
-            let phi = self.start_constraint_value().unwrap_or(0.0);
-            if phi.abs() > CONSTRAINT_TOLERANCE {
-                return Err(ExperimentError::OffConstraint {
-                    phi: phi.abs(),
-                    side: if phi > 0.0 { "above" } else { "below" },
-                    tol: CONSTRAINT_TOLERANCE,
-                });
-            }
-        }
-        if whole_steps(self.horizon(), self.dt).is_none() {
-            return Err(ExperimentError::Grid {
-                dt: self.dt,
-                horizon: self.horizon(),
-            });
-        }
-        Ok(())
+        crate::validate::validate(self)
+    }
+
+    /// Conditions that do not stop a run but a user should know of: Φ outside the sufficient
+    /// convergence condition, a start posture whose endpoint is more than 1 mm off x_d(0).
+    pub fn warnings(&self) -> Vec<String> {
+        crate::validate::warnings(self)
     }
 
     /// H(q(0)) (row-major) and the workspace evaluated at q(0).
@@ -390,5 +274,51 @@ impl Learner {
         }
         self.trials_done = trial;
         Ok(rec.metrics(self.motion_end))
+    }
+}
+
+/// The robot's kinematics and dynamics at one state, for inspection (`taskilc inspect`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateReport {
+    /// Endpoint x(q) (m).
+    pub x: Vector2<f64>,
+    /// Endpoint velocity J(q) q-dot (m/s).
+    pub xdot: Vector2<f64>,
+    /// H(q), rows (kg m²).
+    pub mass_matrix: Vec<Vec<f64>>,
+    /// h(q, q-dot): Coriolis, centrifugal and gravity torques (N m).
+    pub bias_torque: Vec<f64>,
+    /// J(q), 2 × n rows (m/rad).
+    pub jacobian: Vec<Vec<f64>>,
+    /// With contact: φ(q) (m) and ∂φ/∂q (m/rad).
+    pub contact: Option<(f64, Vec<f64>)>,
+}
+
+impl Experiment {
+    /// Kinematics and dynamics at the state (q, q-dot) (rad, rad/s), which must have one entry
+    /// per joint.
+    pub fn state_report(&self, q: &JointVector, qdot: &JointVector) -> StateReport {
+        let n = self.robot.dof();
+        let mut ws = Workspace::new(&self.robot);
+        kinematics::forward_kinematics(&self.robot, &mut ws, q);
+        dynamics::mass_matrix(&self.robot, &mut ws);
+        let h = dynamics::bias_torques(&self.robot, &mut ws, qdot);
+        let contact = self.contact.map(|c| {
+            let mut a = JointVector::zeros(n);
+            c.constraint.gradient(&ws, &mut a);
+            (c.constraint.phi(&ws), a.to_vec())
+        });
+        StateReport {
+            x: ws.task_position(),
+            xdot: ws.task_velocity(qdot),
+            mass_matrix: (0..n)
+                .map(|i| (0..n).map(|j| ws.mass_matrix(i, j)).collect())
+                .collect(),
+            bias_torque: h.to_vec(),
+            jacobian: (0..2)
+                .map(|r| (0..n).map(|c| ws.task_jacobian(r, c)).collect())
+                .collect(),
+            contact,
+        }
     }
 }

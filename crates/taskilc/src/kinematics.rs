@@ -33,7 +33,8 @@ pub struct Workspace {
     // --- filled by dynamics ---
     /// Joint-space inertia matrix H(q), row-major n×n (kg m²); filled by `mass_matrix`.
     pub mass: Vec<f64>,
-    /// Cholesky factor of H (lower, row-major); filled by `forward_dynamics`.
+    /// LDL^T factor of H (row-major: unit-lower L below the diagonal, 1 / D on it); filled by
+    /// `forward_dynamics`.
     pub(crate) chol: Vec<f64>,
     // recursion scratch for the Newton-Euler passes
     pub(crate) force: Vec<Vector3<f64>>,

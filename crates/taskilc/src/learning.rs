@@ -12,6 +12,11 @@ pub trait LearningLaw: Send + Sync + std::fmt::Debug {
     fn name(&self) -> &'static str;
     /// The velocity-error gain Φ whose range the convergence condition restricts.
     fn phi(&self) -> f64;
+    /// The law's gains by their experiment-file names (`("phi", Φ)`, `("psi", Ψ)`), each of which
+    /// must be finite; checked by [`Experiment::validate`](crate::Experiment::validate).
+    fn gains(&self) -> Vec<(&'static str, f64)> {
+        vec![("phi", self.phi())]
+    }
     /// Updates `v` in place; all three slices have one entry per grid sample.
     fn update(&self, v: &mut [Vector2<f64>], dx: &[Vector2<f64>], dx_dot: &[Vector2<f64>]);
 }
@@ -52,6 +57,9 @@ pub struct PiType {
 impl LearningLaw for PiType {
     fn name(&self) -> &'static str {
         "PI"
+    }
+    fn gains(&self) -> Vec<(&'static str, f64)> {
+        vec![("phi", self.phi), ("psi", self.psi)]
     }
     fn phi(&self) -> f64 {
         self.phi

@@ -12,13 +12,53 @@
 //! ```
 //!
 //! The modules follow the pipeline, data flowing one way:
-//! [`model`] -> [`kinematics`] -> [`dynamics`] -> [`control`] -> [`learning`] ->
-//! [`trajectory`] -> [`sim`] -> [`record`], with [`experiment`] tying them into a learning loop
-//! and [`paper`] holding the paper's experiments. The library never touches files or terminals.
+//! [`model`] -> [`kinematics`] -> [`dynamics`] (with [`constraint`] for the pen on the paper)
+//! -> [`control`] -> [`learning`] -> [`trajectory`] -> [`sim`] -> [`record`], with
+//! [`experiment`] tying them into a learning loop, [`validate`] its one rule set (every
+//! refusal names the parameter by its path in the experiment file format) and [`ideal`]
+//! Section II's theory. [`notation`] maps the paper's symbols to names in code, files and CSVs.
+//! [`sim`] integrates the closed loop by RK4, one evaluation per stage done by a kernel chosen
+//! once per simulator ([`KernelChoice`]): the modular path through the modules above, or a fused
+//! one for planar, turntable and spatial chains. The library never touches files or terminals.
+//!
+//! The paper's experiments are experiment files, read by the `taskilc-experiment` crate; an
+//! experiment can as well be built field by field:
 //!
 //! ```
-//! let exp = taskilc::paper::lissajous();
-//! let records = exp.run(|_, _| {}).unwrap();
+//! use nalgebra::Vector2;
+//! use std::sync::Arc;
+//! use taskilc::{DType, Damping, Experiment, JointVector, Lissajous, Robot, TaskGains};
+//! use taskilc::{TimedPath, Timing};
+//!
+//! let robot = Robot::planar4(); // Table I
+//! let q0 = JointVector::from_degrees(&[20.0, 70.0, 40.0, 60.0]);
+//! let mut ws = taskilc::Workspace::new(&robot);
+//! taskilc::kinematics::forward_kinematics(&robot, &mut ws, &q0);
+//! let start = ws.task_position();
+//! let exp = Experiment {
+//!     name: "figure-eight".into(),
+//!     robot,
+//!     q0,
+//!     motion: Arc::new(TimedPath {
+//!         path: Lissajous {
+//!             center: start - Vector2::new(0.07, 0.0), // the figure starts where the arm is
+//!             amplitude: Vector2::new(0.07, 0.09),
+//!             harmonics: Vector2::new(1.0, 2.0),
+//!         },
+//!         timing: Timing::MinJerk,
+//!         duration: 2.0,
+//!     }),
+//!     hold: 1.0,
+//!     gains: TaskGains { k: 10.0, zeta0: 0.5, zeta1: 2.0 },
+//!     damping: Damping::FromInertia, // eq. 21
+//!     learning: Arc::new(DType { phi: 8.0 }), // eq. 3
+//!     trials: 10,
+//!     dt: 1e-3,
+//!     max_joint_speed: 1e3,
+//!     gravity_compensation: false,
+//!     contact: None,
+//! };
+//! let records = exp.run(|_, _| {}).unwrap(); // validated first, as a file would be
 //! let first = records[0].metrics(2.0).rms_error_m;
 //! let last = records[9].metrics(2.0).rms_error_m;
 //! assert!(last < first / 10.0);
@@ -35,11 +75,12 @@ pub mod kinematics;
 pub mod learning;
 mod linalg;
 pub mod model;
-pub mod paper;
+pub mod notation;
 pub mod record;
 pub mod sim;
 pub mod trajectory;
 mod trig;
+pub mod validate;
 
 pub use control::{FeedbackLaw, TaskGains};
 pub use experiment::{Damping, Experiment, ExperimentError, Learner, RunError};
@@ -48,7 +89,7 @@ pub use kinematics::Workspace;
 pub use learning::{DType, LearningLaw, PiType};
 pub use model::{HANDWRITING4, HandwritingParams, Joint, Link, ModelError, Robot};
 pub use record::{TrialMetrics, TrialRecord};
-pub use sim::{SimError, Simulator};
+pub use sim::{Kernel, KernelChoice, KernelError, SimError, Simulator};
 pub use trajectory::{
     Circle, DesiredMotion, Lissajous, Path, PathError, Polyline, TimedPath, Timing,
 };

@@ -1,137 +1,223 @@
-//! Small dense kernels on preallocated row-major buffers (Cholesky factor and solve).
+//! Small dense kernels: the square-root-free Cholesky factorisation `H = L D L^T` of a symmetric
+//! positive-definite matrix, its solve, and the Schur complement of a KKT system with one
+//! constraint row on that factor (eq. 24).
+//!
+//! One algorithm serves every storage: the fused kernels' stack arrays `[[f64; N]; N]`, whose
+//! size is known at compile time, and the workspace's row-major buffers of runtime size
+//! ([`RowMajor`]). Both go through the same generic functions below, so the operations and
+//! their order, and hence the results, are the same to the bit.
 
-/// Square-root-free Cholesky factorisation `A = L D L^T` of the symmetric positive-definite
-/// n×n matrix `a` (row-major, lower triangle read). Writes the unit-lower `L` below the
-/// diagonal of `l` (row-major) and `1 / D_jj` on its diagonal, so that solving needs no division.
-/// Returns `false` if a pivot is not positive (the matrix is not positive definite).
-pub fn cholesky(a: &[f64], l: &mut [f64], n: usize) -> bool {
-    // small sizes with the size known at compile time: the loops unroll and bounds checks go
-    match n {
-        2 => return ldlt_fixed::<2>(a, l),
-        3 => return ldlt_fixed::<3>(a, l),
-        4 => return ldlt_fixed::<4>(a, l),
-        5 => return ldlt_fixed::<5>(a, l),
-        6 => return ldlt_fixed::<6>(a, l),
-        7 => return ldlt_fixed::<7>(a, l),
-        _ => {}
+/// Square storage the LDL^T routines read, entry (i, j) at row i, column j. Only the lower
+/// triangle and the diagonal are touched.
+pub(crate) trait Square {
+    /// Number of rows (= columns).
+    fn dim(&self) -> usize;
+    /// Entry (i, j).
+    fn get(&self, i: usize, j: usize) -> f64;
+}
+
+/// [`Square`] storage that can be factored in place.
+pub(crate) trait SquareMut: Square {
+    /// Sets entry (i, j).
+    fn set(&mut self, i: usize, j: usize, value: f64);
+}
+
+impl<const N: usize> Square for [[f64; N]; N] {
+    #[inline(always)]
+    fn dim(&self) -> usize {
+        N
     }
-    debug_assert!(a.len() >= n * n && l.len() >= n * n);
+    #[inline(always)]
+    fn get(&self, i: usize, j: usize) -> f64 {
+        self[i][j]
+    }
+}
+
+impl<const N: usize> SquareMut for [[f64; N]; N] {
+    #[inline(always)]
+    fn set(&mut self, i: usize, j: usize, value: f64) {
+        self[i][j] = value;
+    }
+}
+
+/// An n×n row-major view of a buffer (`data[i * n + j]`), read-only (`&[f64]`) or writable
+/// (`&mut [f64]`).
+pub(crate) struct RowMajor<T> {
+    data: T,
+    n: usize,
+}
+
+impl<T: AsRef<[f64]>> RowMajor<T> {
+    /// Views the first n² entries of `data`.
+    #[inline(always)]
+    pub(crate) fn new(data: T, n: usize) -> Self {
+        assert!(data.as_ref().len() >= n * n, "buffer too small for {n}×{n}");
+        Self { data, n }
+    }
+}
+
+impl<T: AsRef<[f64]>> Square for RowMajor<T> {
+    #[inline(always)]
+    fn dim(&self) -> usize {
+        self.n
+    }
+    #[inline(always)]
+    fn get(&self, i: usize, j: usize) -> f64 {
+        self.data.as_ref()[i * self.n + j]
+    }
+}
+
+impl<T: AsRef<[f64]> + AsMut<[f64]>> SquareMut for RowMajor<T> {
+    #[inline(always)]
+    fn set(&mut self, i: usize, j: usize, value: f64) {
+        self.data.as_mut()[i * self.n + j] = value;
+    }
+}
+
+/// In-place square-root-free Cholesky factorisation `A = L D L^T` of the symmetric
+/// positive-definite matrix whose lower triangle is in `m`: afterwards the unit-lower `L` is
+/// below the diagonal and `1 / D_jj` on it, so that solving needs no division. Returns `false`
+/// if a pivot is not positive (the matrix is not positive definite); `m` is then garbage.
+///
+/// Column by column: `d_j = a_jj - Σ_k L_jk² d_k`, with `L_jk d_k` kept in row j while it is
+/// built and scaled to `L_jk` when column j is reached; the rows below get
+/// `L_ij d_j = a_ij - Σ_k L_ik d_k L_jk`.
+#[inline(always)]
+pub(crate) fn ldlt<S: SquareMut>(m: &mut S) -> bool {
+    let n = m.dim();
     for j in 0..n {
-        // d_j = a_jj - Σ_k L_jk² d_k, with L_jk d_k kept in the row while it is built
-        let (above, rest) = l.split_at_mut(j * n);
-        let (row_j, below) = rest.split_at_mut(n);
-        let mut d = a[j * n + j];
+        let mut d = m.get(j, j);
         for k in 0..j {
-            // row_j[k] holds L_jk d_k until it is scaled below
-            let ljk_dk = row_j[k];
-            let ljk = ljk_dk * above[k * n + k];
+            // (j, k) holds L_jk d_k until it is scaled here
+            let ljk_dk = m.get(j, k);
+            let ljk = ljk_dk * m.get(k, k);
             d -= ljk * ljk_dk;
-            row_j[k] = ljk;
+            m.set(j, k, ljk);
         }
         if d <= 0.0 || d.is_nan() {
             return false;
         }
-        row_j[j] = 1.0 / d;
-        // the rows below get L_ij d_j = a_ij - Σ_k L_ik d_k L_jk, to be scaled when they are reached
-        let row_j: &[f64] = row_j;
+        m.set(j, j, 1.0 / d);
         for i in j + 1..n {
-            let row_i = &mut below[(i - j - 1) * n..(i - j) * n];
-            let mut s = a[i * n + j];
+            let mut s = m.get(i, j);
             for k in 0..j {
-                s -= row_i[k] * row_j[k];
+                s -= m.get(i, k) * m.get(j, k);
             }
-            row_i[j] = s;
+            m.set(i, j, s);
         }
     }
     true
 }
 
-/// [`cholesky`] for a size fixed at compile time (same storage, same results).
-#[inline]
-fn ldlt_fixed<const N: usize>(a: &[f64], l: &mut [f64]) -> bool {
-    let a = &a[..N * N];
-    let l = &mut l[..N * N];
-    for j in 0..N {
-        let mut d = a[j * N + j];
-        for k in 0..j {
-            let ljk_dk = l[j * N + k];
-            let ljk = ljk_dk * l[k * N + k];
-            d -= ljk * ljk_dk;
-            l[j * N + k] = ljk;
-        }
-        if d <= 0.0 || d.is_nan() {
-            return false;
-        }
-        l[j * N + j] = 1.0 / d;
-        for i in j + 1..N {
-            let mut s = a[i * N + j];
-            for k in 0..j {
-                s -= l[i * N + k] * l[j * N + k];
-            }
-            l[i * N + j] = s;
-        }
-    }
-    true
-}
-
-/// [`cholesky_solve`] for a size fixed at compile time.
-#[inline]
-fn ldlt_solve_fixed<const N: usize>(l: &[f64], b: &mut [f64]) {
-    let l = &l[..N * N];
-    let b = &mut b[..N];
-    for i in 0..N {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i * N + k] * b[k];
-        }
-        b[i] = s;
-    }
-    for i in 0..N {
-        b[i] *= l[i * N + i];
-    }
-    for i in (0..N).rev() {
-        let mut s = b[i];
-        for k in i + 1..N {
-            s -= l[k * N + i] * b[k];
-        }
-        b[i] = s;
-    }
-}
-
-/// Solves `L D L^T x = b` in place (`b` becomes `x`) with the factor from [`cholesky`].
-pub fn cholesky_solve(l: &[f64], b: &mut [f64], n: usize) {
-    match n {
-        2 => return ldlt_solve_fixed::<2>(l, b),
-        3 => return ldlt_solve_fixed::<3>(l, b),
-        4 => return ldlt_solve_fixed::<4>(l, b),
-        5 => return ldlt_solve_fixed::<5>(l, b),
-        6 => return ldlt_solve_fixed::<6>(l, b),
-        7 => return ldlt_solve_fixed::<7>(l, b),
-        _ => {}
-    }
+/// Solves `L D L^T x = b` in place (`b` becomes `x`) with the factor of [`ldlt`].
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+pub(crate) fn ldlt_solve<S: Square>(l: &S, b: &mut [f64]) {
+    let n = l.dim();
+    let b = &mut b[..n];
     // L y = b (unit diagonal)
     for i in 0..n {
-        let row = &l[i * n..i * n + i];
-        let s: f64 = row.iter().zip(&b[..i]).map(|(a, x)| a * x).sum();
-        b[i] -= s;
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l.get(i, k) * b[k];
+        }
+        b[i] = s;
     }
     // D z = y
     for i in 0..n {
-        b[i] *= l[i * n + i];
+        b[i] *= l.get(i, i);
     }
     // L^T x = z
     for i in (0..n).rev() {
         let mut s = b[i];
         for k in i + 1..n {
-            s -= l[k * n + i] * b[k];
+            s -= l.get(k, i) * b[k];
         }
         b[i] = s;
     }
 }
 
+/// [`ldlt`] of the n×n row-major matrix `a` (lower triangle read) into `l` (row-major, lower
+/// triangle and diagonal written). The small sizes are dispatched with the size as a constant,
+/// so that the loops unroll.
+pub(crate) fn ldlt_rows(a: &[f64], l: &mut [f64], n: usize) -> bool {
+    for i in 0..n {
+        l[i * n..=i * n + i].copy_from_slice(&a[i * n..=i * n + i]);
+    }
+    let l = &mut l[..n * n];
+    match n {
+        2 => ldlt(&mut RowMajor::new(l, 2)),
+        3 => ldlt(&mut RowMajor::new(l, 3)),
+        4 => ldlt(&mut RowMajor::new(l, 4)),
+        5 => ldlt(&mut RowMajor::new(l, 5)),
+        6 => ldlt(&mut RowMajor::new(l, 6)),
+        7 => ldlt(&mut RowMajor::new(l, 7)),
+        _ => ldlt(&mut RowMajor::new(l, n)),
+    }
+}
+
+/// [`ldlt_solve`] with the row-major factor of [`ldlt_rows`].
+pub(crate) fn ldlt_solve_rows(l: &[f64], b: &mut [f64], n: usize) {
+    match n {
+        2 => ldlt_solve(&RowMajor::new(l, 2), b),
+        3 => ldlt_solve(&RowMajor::new(l, 3), b),
+        4 => ldlt_solve(&RowMajor::new(l, 4), b),
+        5 => ldlt_solve(&RowMajor::new(l, 5), b),
+        6 => ldlt_solve(&RowMajor::new(l, 6), b),
+        7 => ldlt_solve(&RowMajor::new(l, 7), b),
+        _ => ldlt_solve(&RowMajor::new(l, n), b),
+    }
+}
+
+/// The Schur complement of the KKT system with one constraint row,
+///
+/// ```text
+/// [ H  -a^T ] [ q̈ ]   [ τ - h ]
+/// [ a   0   ] [ λ ] = [ γ     ]
+/// ```
+///
+/// on the [`ldlt`] factor of H: `y = H^-1 a^T`, `s = a y`, `λ = (γ - a q̈_0) / s`,
+/// `q̈ = q̈_0 + y λ`. `qdd` holds the unconstrained `q̈_0 = H^-1 (τ - h)` on entry and q̈ on
+/// return; `y` receives H^-1 a^T. Returns λ, or `Err(s)` when s is not positive (a vanishing
+/// constraint gradient), leaving `qdd` untouched.
+#[inline(always)]
+pub(crate) fn schur_complement<S: Square>(
+    factor: &S,
+    a: &[f64],
+    y: &mut [f64],
+    gamma: f64,
+    qdd: &mut [f64],
+) -> Result<f64, f64> {
+    y.copy_from_slice(a);
+    ldlt_solve(factor, y);
+    let s: f64 = a.iter().zip(y.iter()).map(|(a, y)| a * y).sum();
+    if s.is_nan() || s <= 1e-300 {
+        return Err(s);
+    }
+    let a_qdd0: f64 = a.iter().zip(qdd.iter()).map(|(a, q)| a * q).sum();
+    let lambda = (gamma - a_qdd0) / s;
+    for (q, y) in qdd.iter_mut().zip(y.iter()) {
+        *q += y * lambda;
+    }
+    Ok(lambda)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A symmetric positive-definite n×n matrix, row-major: M M^T + I with a fixed pattern M.
+    fn spd(n: usize) -> Vec<f64> {
+        let m = |r: usize, c: usize| ((r * 7 + c * 3) % 5) as f64 * 0.1;
+        let mut a = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                a[i * n + j] =
+                    (0..n).map(|k| m(i, k) * m(j, k)).sum::<f64>() + if i == j { 1.0 } else { 0.0 };
+            }
+        }
+        a
+    }
 
     #[test]
     fn solves_a_known_system() {
@@ -143,43 +229,125 @@ mod tests {
             b[i] = (0..3).map(|j| a[i * 3 + j] * x[j]).sum();
         }
         let mut l = [0.0; 9];
-        assert!(cholesky(&a, &mut l, 3));
-        cholesky_solve(&l, &mut b, 3);
+        assert!(ldlt_rows(&a, &mut l, 3));
+        ldlt_solve_rows(&l, &mut b, 3);
         for i in 0..3 {
             assert!((b[i] - x[i]).abs() < 1e-14, "{b:?}");
         }
     }
 
     #[test]
-    fn fixed_and_general_sizes_agree() {
-        // the same SPD matrices through the unrolled (n <= 7) and the general (n = 9) paths
-        for n in [2usize, 3, 4, 5, 6, 7, 9] {
-            let mut a = vec![0.0; n * n];
-            for i in 0..n {
-                for j in 0..n {
-                    let m = |r: usize, c: usize| {
-                        ((r * 7 + c * 3) % 5) as f64 * 0.1 + if r == c { 1.0 } else { 0.0 }
-                    };
-                    a[i * n + j] = (0..n).map(|k| m(i, k) * m(j, k)).sum();
-                }
-            }
+    fn solves_every_size() {
+        // the unrolled (n <= 7) and the general (n = 1, 8, 9, 13) dispatch
+        for n in [1usize, 2, 3, 4, 5, 6, 7, 8, 9, 13] {
+            let a = spd(n);
             let x: Vec<f64> = (0..n).map(|i| 1.0 - 0.3 * i as f64).collect();
             let mut b: Vec<f64> = (0..n)
                 .map(|i| (0..n).map(|j| a[i * n + j] * x[j]).sum())
                 .collect();
             let mut l = vec![0.0; n * n];
-            assert!(cholesky(&a, &mut l, n));
-            cholesky_solve(&l, &mut b, n);
+            assert!(ldlt_rows(&a, &mut l, n));
+            ldlt_solve_rows(&l, &mut b, n);
             for i in 0..n {
                 assert!((b[i] - x[i]).abs() < 1e-12, "n = {n}: {b:?}");
             }
         }
     }
 
+    /// The fixed-size storage of the fused kernels and the row-major storage of the workspace,
+    /// through the size-dispatched and the general path, give the same factor and the same
+    /// solution to the bit.
+    fn storages_agree<const N: usize>() {
+        let a = spd(N);
+        let mut fixed = [[0.0; N]; N];
+        for i in 0..N {
+            for j in 0..=i {
+                fixed[i][j] = a[i * N + j];
+            }
+        }
+        let mut rows = vec![0.0; N * N];
+        let mut general = a.clone();
+        assert!(ldlt(&mut fixed));
+        assert!(ldlt_rows(&a, &mut rows, N));
+        assert!(ldlt(&mut RowMajor::new(&mut general[..], N)));
+        for i in 0..N {
+            for j in 0..=i {
+                assert_eq!(fixed[i][j].to_bits(), rows[i * N + j].to_bits(), "N = {N}");
+                assert_eq!(
+                    fixed[i][j].to_bits(),
+                    general[i * N + j].to_bits(),
+                    "N = {N}"
+                );
+            }
+        }
+        let b0: Vec<f64> = (0..N).map(|i| (i as f64 * 0.7).sin()).collect();
+        let (mut b1, mut b2, mut b3) = (b0.clone(), b0.clone(), b0.clone());
+        ldlt_solve(&fixed, &mut b1);
+        ldlt_solve_rows(&rows, &mut b2, N);
+        ldlt_solve(&RowMajor::new(&general[..], N), &mut b3);
+        for i in 0..N {
+            assert_eq!(b1[i].to_bits(), b2[i].to_bits(), "N = {N}");
+            assert_eq!(b1[i].to_bits(), b3[i].to_bits(), "N = {N}");
+        }
+        // and the Schur complement on either
+        let av: Vec<f64> = (0..N).map(|i| 0.3 + 0.1 * i as f64).collect();
+        let (mut y1, mut y2) = (vec![0.0; N], vec![0.0; N]);
+        let (mut q1, mut q2) = (b0.clone(), b0.clone());
+        let l1 = schur_complement(&fixed, &av, &mut y1, 0.25, &mut q1).unwrap();
+        let l2 =
+            schur_complement(&RowMajor::new(&rows[..], N), &av, &mut y2, 0.25, &mut q2).unwrap();
+        assert_eq!(l1.to_bits(), l2.to_bits());
+        assert!(q1.iter().zip(&q2).all(|(a, b)| a.to_bits() == b.to_bits()));
+    }
+
+    #[test]
+    fn fixed_and_row_major_storage_agree_to_the_bit() {
+        storages_agree::<1>();
+        storages_agree::<2>();
+        storages_agree::<3>();
+        storages_agree::<4>();
+        storages_agree::<5>();
+        storages_agree::<6>();
+        storages_agree::<7>();
+        storages_agree::<8>();
+        storages_agree::<11>();
+    }
+
+    #[test]
+    fn schur_complement_meets_the_constraint() {
+        // a q̈ = γ after the solve, and H q̈ - a^T λ = τ - h
+        let n = 5;
+        let a_mat = spd(n);
+        let mut l = vec![0.0; n * n];
+        assert!(ldlt_rows(&a_mat, &mut l, n));
+        let rhs: Vec<f64> = (0..n).map(|i| 0.5 - 0.2 * i as f64).collect();
+        let mut qdd = rhs.clone();
+        ldlt_solve_rows(&l, &mut qdd, n);
+        let a = [0.2, -0.4, 0.1, 0.7, -0.3];
+        let mut y = [0.0; 5];
+        let gamma = -0.8;
+        let lambda =
+            schur_complement(&RowMajor::new(&l[..], n), &a, &mut y, gamma, &mut qdd).unwrap();
+        let aq: f64 = a.iter().zip(&qdd).map(|(a, q)| a * q).sum();
+        assert!((aq - gamma).abs() < 1e-13);
+        for i in 0..n {
+            let hq: f64 = (0..n).map(|j| a_mat[i * n + j] * qdd[j]).sum();
+            assert!((hq - a[i] * lambda - rhs[i]).abs() < 1e-13);
+        }
+        // a zero gradient is refused
+        let mut q = rhs.clone();
+        assert!(
+            schur_complement(&RowMajor::new(&l[..], n), &[0.0; 5], &mut y, 1.0, &mut q).is_err()
+        );
+        assert_eq!(q, rhs);
+    }
+
     #[test]
     fn refuses_an_indefinite_matrix() {
         let a = [1.0, 2.0, 2.0, 1.0];
         let mut l = [0.0; 4];
-        assert!(!cholesky(&a, &mut l, 2));
+        assert!(!ldlt_rows(&a, &mut l, 2));
+        let mut m = [[1.0, 0.0], [2.0, 1.0]];
+        assert!(!ldlt(&mut m));
     }
 }

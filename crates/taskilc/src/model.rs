@@ -66,13 +66,24 @@ pub enum ModelError {
         /// The value given.
         value: f64,
     },
-    /// An inertia tensor that is not symmetric positive semi-definite, or a non-finite entry.
+    /// A link or the joint that moves it is malformed: a non-finite centre of mass or inertia
+    /// entry, an inertia tensor that is not symmetric positive semi-definite, a non-finite joint
+    /// origin or fixed rotation, a fixed rotation that is not a proper rotation, a joint axis
+    /// that is not a finite unit vector.
     #[error("link {index}: {reason}")]
     BadLink {
         /// Zero-based link index.
         index: usize,
         /// What is wrong.
         reason: String,
+    },
+    /// The tool point or the gravity vector has a non-finite entry.
+    #[error("{what} = [{}, {}, {}] must be finite", value[0], value[1], value[2])]
+    NotFinite {
+        /// `"tool"` or `"gravity"`.
+        what: &'static str,
+        /// The vector given.
+        value: [f64; 3],
     },
 }
 
@@ -87,7 +98,6 @@ pub struct Robot {
     gravity: Vector3<f64>,
     planar_z: bool,
     hints: Vec<JointHints>,
-    fused: bool,
     turntable: bool,
 }
 
@@ -104,8 +114,17 @@ pub(crate) struct JointHints {
 }
 
 impl Robot {
-    /// Builds a chain and checks it: 1..=MAX_DOF joints, positive finite masses, symmetric
-    /// positive semi-definite inertia tensors, finite geometry.
+    /// Builds a chain and checks it. Refuses, with the [`ModelError`] named:
+    ///
+    /// - no joints or more than [`MAX_DOF`] ([`JointCount`](ModelError::JointCount));
+    /// - a number of links different from the number of joints ([`Length`](ModelError::Length));
+    /// - a mass that is not positive and finite ([`NotPositive`](ModelError::NotPositive));
+    /// - a non-finite centre of mass or inertia entry, an inertia tensor that is not symmetric
+    ///   (to 1e-12 relative) or has a negative eigenvalue (below -1e-12 relative), a non-finite
+    ///   joint origin or fixed rotation, a fixed rotation that is not a proper rotation (R^T R = I
+    ///   and det R = 1, to 1e-9), a joint axis that is not a finite unit vector (to 1e-9)
+    ///   ([`BadLink`](ModelError::BadLink), with the joint's index);
+    /// - a non-finite tool point or gravity vector ([`NotFinite`](ModelError::NotFinite)).
     pub fn new(
         name: impl Into<String>,
         joints: Vec<Joint>,
@@ -154,15 +173,36 @@ impl Robot {
             }
         }
         for (i, j) in joints.iter().enumerate() {
+            let bad = |reason: &str| {
+                Err(ModelError::BadLink {
+                    index: i,
+                    reason: reason.into(),
+                })
+            };
             if !j
                 .origin
                 .iter()
                 .chain(j.rotation.iter())
                 .all(|x| x.is_finite())
             {
-                return Err(ModelError::BadLink {
-                    index: i,
-                    reason: "non-finite joint placement".into(),
+                return bad("non-finite joint placement");
+            }
+            let r = &j.rotation;
+            if (r.transpose() * r - Matrix3::identity()).amax() > 1e-9
+                || (r.determinant() - 1.0).abs() > 1e-9
+            {
+                return bad("the fixed rotation is not a proper rotation matrix");
+            }
+            let axis = j.axis.as_ref();
+            if !(axis.iter().all(|x| x.is_finite()) && (axis.norm() - 1.0).abs() <= 1e-9) {
+                return bad("the joint axis is not a finite unit vector");
+            }
+        }
+        for (what, v) in [("tool", &tool), ("gravity", &gravity)] {
+            if !v.iter().all(|x| x.is_finite()) {
+                return Err(ModelError::NotFinite {
+                    what,
+                    value: [v.x, v.y, v.z],
                 });
             }
         }
@@ -204,7 +244,6 @@ impl Robot {
             gravity,
             planar_z,
             hints,
-            fused: true,
             turntable,
         })
     }
@@ -213,6 +252,12 @@ impl Robot {
     /// own x axis with length `lengths[i]`, centre of mass at `coms[i]` on that axis, moment of
     /// inertia `inertias_z[i]` about the vertical through the centre of mass; no gravity in the
     /// plane. The tool point is the tip of the last link.
+    ///
+    /// Refuses, with the [`ModelError`] named: no lengths or more than [`MAX_DOF`]
+    /// ([`JointCount`](ModelError::JointCount)); `coms`, `masses` or `inertias_z` of another
+    /// length than `lengths` ([`Length`](ModelError::Length), naming the list); a length, mass or
+    /// moment of inertia that is not positive and finite ([`NotPositive`](ModelError::NotPositive),
+    /// naming the list); a non-finite centre of mass ([`BadLink`](ModelError::BadLink)).
     pub fn planar(
         name: impl Into<String>,
         lengths: &[f64],
@@ -237,7 +282,11 @@ impl Robot {
                 });
             }
         }
-        for (what, v) in [("lengths", lengths), ("inertias_z", inertias_z)] {
+        for (what, v) in [
+            ("lengths", lengths),
+            ("masses", masses),
+            ("inertias_z", inertias_z),
+        ] {
             if let Some((index, &value)) = v
                 .iter()
                 .enumerate()
@@ -363,22 +412,6 @@ impl Robot {
     pub fn without_planar_specialisation(mut self) -> Self {
         self.planar_z = false;
         self
-    }
-    /// The same robot simulated through the modular kinematics, dynamics and constraint
-    /// functions instead of the simulator's fused kernels (for checking one against the other).
-    pub fn without_fused_kernels(mut self) -> Self {
-        self.fused = false;
-        self
-    }
-    /// The same robot without the turntable specialisation: simulated by the fused spatial
-    /// kernel instead (for checking one against the other).
-    pub fn without_turntable_specialisation(mut self) -> Self {
-        self.turntable = false;
-        self
-    }
-    /// Whether the simulator may use its fused kernels for this robot.
-    pub fn fused_kernels(&self) -> bool {
-        self.fused
     }
     /// Sum of the distances between consecutive joints and to the tool: an upper bound on reach (m).
     pub fn reach(&self) -> f64 {

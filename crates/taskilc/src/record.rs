@@ -192,3 +192,16 @@ pub struct TrialMetrics {
     /// Contact figures, for constrained experiments.
     pub contact: Option<ContactMetrics>,
 }
+
+impl TrialMetrics {
+    /// A contact force that turned negative means a real pen would lift off the paper: the
+    /// warning for this trial, if it did.
+    pub fn lift_off_warning(&self) -> Option<String> {
+        let c = self.contact?;
+        let t = c.first_lift_off_t_s?;
+        Some(format!(
+            "trial {}: the contact force turns negative at t = {t:.3} s (lowest {:.4} N at t = {:.3} s): a real pen would lift off the paper",
+            self.trial, c.min_lambda_n, c.min_lambda_t_s
+        ))
+    }
+}

@@ -16,6 +16,17 @@ pub trait DesiredMotion: Send + Sync + std::fmt::Debug {
         let h = 1e-6 * self.duration().max(1e-3);
         (self.desired(t + h).1 - self.desired(t - h).1) / (2.0 * h)
     }
+    /// What kind of path this is, as the experiment file's `[motion.<kind>]` table names it
+    /// (`"lissajous"`, `"polyline"`, `"circle"`); `"path"` for other motions. Names the path in
+    /// refusals.
+    fn kind(&self) -> &'static str {
+        "path"
+    }
+    /// Points the motion must pass through exactly (a polyline's vertices), checked against the
+    /// arm's reach one by one; empty by default.
+    fn vertices(&self) -> &[Vector2<f64>] {
+        &[]
+    }
 }
 
 /// How the path parameter σ ∈ [0, 1] advances with normalised time s = t/T.
@@ -70,6 +81,10 @@ pub trait Path: Send + Sync + std::fmt::Debug {
         let h = 1e-6;
         (self.point(sigma + h).1 - self.point(sigma - h).1) / (2.0 * h)
     }
+    /// The path's kind, as [`DesiredMotion::kind`] reports it.
+    fn kind(&self) -> &'static str {
+        "path"
+    }
 }
 
 /// The Lissajous figure of eq. 19 with w = 2π σ:
@@ -86,6 +101,9 @@ pub struct Lissajous {
 }
 
 impl Path for Lissajous {
+    fn kind(&self) -> &'static str {
+        "lissajous"
+    }
     #[inline]
     fn point(&self, sigma: f64) -> (Vector2<f64>, Vector2<f64>) {
         let w = TAU * sigma;
@@ -123,6 +141,9 @@ pub struct Circle {
 }
 
 impl Path for Circle {
+    fn kind(&self) -> &'static str {
+        "circle"
+    }
     #[inline]
     fn point(&self, sigma: f64) -> (Vector2<f64>, Vector2<f64>) {
         let (s, c) = (TAU * sigma).sin_cos();
@@ -152,6 +173,9 @@ pub struct TimedPath<P: Path> {
 }
 
 impl<P: Path> DesiredMotion for TimedPath<P> {
+    fn kind(&self) -> &'static str {
+        self.path.kind()
+    }
     #[inline]
     fn desired(&self, t: f64) -> (Vector2<f64>, Vector2<f64>) {
         let (sigma, dsigma) = self.timing.eval(t / self.duration);
@@ -264,6 +288,12 @@ impl Polyline {
 }
 
 impl DesiredMotion for Polyline {
+    fn kind(&self) -> &'static str {
+        "polyline"
+    }
+    fn vertices(&self) -> &[Vector2<f64>] {
+        &self.vertices
+    }
     fn desired(&self, t: f64) -> (Vector2<f64>, Vector2<f64>) {
         let edges = self.vertices.len() - 1;
         if t <= 0.0 {

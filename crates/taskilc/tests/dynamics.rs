@@ -291,7 +291,11 @@ fn free_run(
         gravity_compensation: false,
     };
     let motion = Arc::new(TimedPath {
-        path: taskilc::paper::lissajous_path(),
+        path: taskilc::Lissajous {
+            center: Vector2::new(0.0, 0.40),
+            amplitude: Vector2::new(0.075, 0.10),
+            harmonics: Vector2::new(1.0, 2.0),
+        },
         timing: Timing::MinJerk,
         duration: 1.0,
     });
@@ -377,8 +381,8 @@ fn power_balance_with_joint_damping() {
 
 #[test]
 fn rk4_error_falls_sixteen_fold_when_dt_halves() {
-    // trial 1 of the Lissajous experiment, state at t = 3 s against a fine reference
-    let exp = taskilc::paper::lissajous();
+    // trial 1 of a Lissajous experiment, state at t = 3 s against a fine reference
+    let exp = common::planar_experiment();
     let final_state = |dt: f64| {
         let mut e = exp.clone();
         e.dt = dt;
@@ -439,10 +443,14 @@ fn planar_specialisation_agrees_with_the_general_algorithms() {
 #[test]
 fn fused_planar_trial_agrees_with_the_general_path() {
     // the fused planar kernel of the simulator against the spatial algorithms, a whole trial
-    let fast = taskilc::paper::lissajous();
+    let fast = common::planar_experiment();
     let mut general = fast.clone();
     general.robot = Robot::planar4().without_planar_specialisation();
-    let (a, b) = (common::nth_trial(&fast, 2), common::nth_trial(&general, 2));
+    let auto = taskilc::KernelChoice::Auto;
+    let (a, ka) = common::nth_trial_with(&fast, 2, auto);
+    let (b, kb) = common::nth_trial_with(&general, 2, auto);
+    assert_eq!(ka, taskilc::Kernel::Planar { joints: 4 });
+    assert_eq!(kb, taskilc::Kernel::Spatial { joints: 4 });
     let dx =
         a.x.iter()
             .zip(&b.x)

@@ -1,7 +1,9 @@
 //! Learning on the paper's Lissajous experiment.
 
+mod common;
+
 use std::sync::Arc;
-use taskilc::{PiType, paper};
+use taskilc::PiType;
 
 fn rms_per_trial(exp: &taskilc::Experiment) -> Vec<f64> {
     let t = exp.motion.duration();
@@ -14,7 +16,7 @@ fn rms_per_trial(exp: &taskilc::Experiment) -> Vec<f64> {
 
 #[test]
 fn d_type_learning_cuts_the_error_tenfold_in_ten_trials() {
-    let rms = rms_per_trial(&paper::lissajous());
+    let rms = rms_per_trial(&common::paper("lissajous"));
     eprintln!("D-type RMS per trial: {rms:.3?}");
     assert_eq!(rms.len(), 10);
     assert!(
@@ -29,7 +31,7 @@ fn d_type_learning_cuts_the_error_tenfold_in_ten_trials() {
 
 #[test]
 fn pi_type_learning_converges_too() {
-    let mut exp = paper::lissajous();
+    let mut exp = common::paper("lissajous");
     exp.learning = Arc::new(PiType { phi: 8.0, psi: 4.0 });
     let rms = rms_per_trial(&exp);
     eprintln!("PI-type RMS per trial: {rms:.3?}");
@@ -39,7 +41,7 @@ fn pi_type_learning_converges_too() {
 #[test]
 fn without_learning_the_error_stays() {
     // Φ = 0: every trial repeats the first, so convergence above is the learning law's doing
-    let mut exp = paper::lissajous();
+    let mut exp = common::paper("lissajous");
     exp.learning = Arc::new(taskilc::DType { phi: 0.0 });
     exp.trials = 3;
     let rms = rms_per_trial(&exp);
@@ -48,7 +50,7 @@ fn without_learning_the_error_stays() {
 
 #[test]
 fn every_trial_starts_from_the_same_posture_at_rest() {
-    let exp = paper::lissajous();
+    let exp = common::paper("lissajous");
     let records = exp.run(|_, _| {}).unwrap();
     for r in &records {
         assert_eq!(r.q_at(0), &exp.q0[..]);
@@ -68,10 +70,10 @@ fn metrics(exp: &taskilc::Experiment) -> Vec<taskilc::TrialMetrics> {
 #[test]
 fn every_section_iii_experiment_converges_tenfold() {
     for exp in [
-        paper::lissajous(),
-        paper::lissajous_posture2(),
-        paper::triangle(),
-        paper::triangle_pi(),
+        common::paper("lissajous"),
+        common::paper("lissajous-posture2"),
+        common::paper("triangle"),
+        common::paper("triangle-pi"),
     ] {
         let m = metrics(&exp);
         eprintln!(
@@ -88,7 +90,10 @@ fn every_section_iii_experiment_converges_tenfold() {
 #[test]
 fn pi_type_approaches_faster_than_d_type_on_the_triangle() {
     // Fig. 10 against Fig. 9: the same first trial, a smaller error by trial 3
-    let (d, pi) = (metrics(&paper::triangle()), metrics(&paper::triangle_pi()));
+    let (d, pi) = (
+        metrics(&common::paper("triangle")),
+        metrics(&common::paper("triangle-pi")),
+    );
     eprintln!(
         "trial 3: D {:.3e} m, PI {:.3e} m",
         d[2].rms_error_m, pi[2].rms_error_m
@@ -111,7 +116,7 @@ const AT_REST_RADPS: f64 = 0.01;
 fn no_self_motion_after_learning() {
     // Section III, Fig. 7: the joints still move after T at trials 1 and 3 (the endpoint is
     // still off and the feedback pulls it), and are at rest by trial 10
-    let exp = paper::lissajous();
+    let exp = common::paper("lissajous");
     let m = metrics(&exp);
     let speeds: Vec<f64> = m.iter().map(|m| m.max_joint_speed_after_t_radps).collect();
     eprintln!("lissajous, joint speed in the last 0.5 s: {speeds:.4?}");

@@ -1,9 +1,9 @@
 //! Runs the paper's Lissajous experiment from the library alone and prints the error per trial.
 //!
-//! `cargo run --release -p taskilc --example lissajous`
+//! `cargo run --release -p taskilc-experiment --example lissajous`
 
 fn main() {
-    let exp = taskilc::paper::lissajous();
+    let exp = paper("lissajous");
     let t = exp.motion.duration();
     let start = std::time::Instant::now();
     let records = match exp.run(|_, _| {}) {
@@ -27,4 +27,11 @@ fn main() {
         records.len(),
         elapsed.as_secs_f64() * 1e3
     );
+}
+
+/// A built-in experiment of the paper, by name.
+fn paper(name: &str) -> taskilc::Experiment {
+    taskilc_experiment::preset(name)
+        .expect("the built-in experiments are valid")
+        .experiment
 }

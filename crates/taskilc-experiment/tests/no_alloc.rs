@@ -2,10 +2,14 @@
 //! the trial loop (simulate, record, learn), free and constrained. Only allocations made on the
 //! test's own thread while counting is on are counted, so the harness cannot disturb it.
 
+mod common;
+
 use nalgebra::Vector2;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use taskilc::Kernel;
+use taskilc::KernelChoice::{Auto, Modular};
 
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
@@ -50,18 +54,36 @@ fn step_and_trial_loop_do_not_allocate() {
     // the counter works: a Vec allocates
     assert!(allocations(|| drop(std::hint::black_box(vec![1.0; 8]))) > 0);
 
-    for exp in [
-        taskilc::paper::lissajous(),
-        taskilc::paper::handwriting_circle(),
-        {
-            let mut e = taskilc::paper::lissajous();
-            e.robot = taskilc::Robot::planar4().without_planar_specialisation();
-            e
-        },
+    // every kernel: planar, turntable, spatial (planar4 seen as a spatial chain), and the
+    // modular path free and constrained
+    let planar4_spatial = {
+        let mut e = common::paper("lissajous");
+        e.robot = taskilc::Robot::planar4().without_planar_specialisation();
+        e
+    };
+    for (exp, choice, kernel) in [
+        (
+            common::paper("lissajous"),
+            Auto,
+            Kernel::Planar { joints: 4 },
+        ),
+        (
+            common::paper("handwriting-circle"),
+            Auto,
+            Kernel::Turntable { joints: 4 },
+        ),
+        (planar4_spatial.clone(), Auto, Kernel::Spatial { joints: 4 }),
+        (planar4_spatial, Modular, Kernel::Modular { joints: 4 }),
+        (
+            common::paper("handwriting-circle"),
+            Modular,
+            Kernel::Modular { joints: 4 },
+        ),
     ] {
         let mut learner = exp.learner().unwrap();
         let mut rec = learner.new_record();
         let sim = learner.simulator();
+        assert_eq!(sim.set_kernel(choice), Ok(kernel));
         let mut s = sim.start();
         let n = allocations(|| {
             for k in 0..1000 {
@@ -69,7 +91,7 @@ fn step_and_trial_loop_do_not_allocate() {
                 sim.step(k as f64 * 1e-3, &mut s, v, v).unwrap();
             }
         });
-        assert_eq!(n, 0, "{}: the RK4 step allocated", exp.name);
+        assert_eq!(n, 0, "{} ({kernel}): the RK4 step allocated", exp.name);
         let n = allocations(|| {
             for _ in 0..3 {
                 learner.run_trial(&mut rec).unwrap();
@@ -77,7 +99,7 @@ fn step_and_trial_loop_do_not_allocate() {
         });
         assert_eq!(
             n, 0,
-            "{}: the trial loop (simulate, record, learn) allocated",
+            "{} ({kernel}): the trial loop (simulate, record, learn) allocated",
             exp.name
         );
     }

@@ -1,6 +1,8 @@
 //! The paper's printed numbers: H(q(0)) of Table III, the damping c_i of Table II, x_d(0).
 
-use taskilc::{kinematics, paper};
+mod common;
+
+use taskilc::kinematics;
 
 /// Table III: H(q(0)) of the Lissajous posture (kg m²), as printed.
 const TABLE_III: [[f64; 4]; 4] = [
@@ -15,7 +17,7 @@ const TABLE_II_C: [f64; 4] = [0.862, 0.569, 0.129, 0.0356];
 
 #[test]
 fn mass_matrix_at_the_start_posture_reproduces_table_iii() {
-    let exp = paper::lissajous();
+    let exp = common::paper("lissajous");
     let ws = exp.start_workspace();
     for (i, row) in TABLE_III.iter().enumerate() {
         let scale = row.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
@@ -31,7 +33,7 @@ fn mass_matrix_at_the_start_posture_reproduces_table_iii() {
 
 #[test]
 fn damping_from_eq_21_reproduces_table_ii() {
-    let c = paper::lissajous().damping_values();
+    let c = common::paper("lissajous").damping_values();
     for (i, (&got, &printed)) in c.iter().zip(&TABLE_II_C).enumerate() {
         // printed to three significant figures, and c_1 = 0.86258 is printed 0.862 (truncated,
         // not rounded): allow one unit in the last printed digit
@@ -46,7 +48,7 @@ fn damping_from_eq_21_reproduces_table_ii() {
 
 #[test]
 fn the_start_posture_puts_the_endpoint_on_the_path() {
-    let exp = paper::lissajous();
+    let exp = common::paper("lissajous");
     let mut ws = taskilc::Workspace::new(&exp.robot);
     kinematics::forward_kinematics(&exp.robot, &mut ws, &exp.q0);
     let (xd0, _) = exp.motion.desired(0.0);

@@ -1,12 +1,12 @@
 //! `taskilc analyze`: the ideal input v_d, the learned v_n against it (Fig. 13), the eigenvalues
 //! of (J^+)^T C J^+ (Fig. 14), E_dn and the dissipation of eqs. 17-18, the convergence condition.
 
-use crate::config::Loaded;
-use crate::run::{self, Outcome};
-use crate::{output, plot};
+use crate::plot;
 use serde_json::json;
 use std::path::Path;
 use taskilc::ideal::{self, IdealMotion, TrialAnalysis};
+use taskilc_experiment::Loaded;
+use taskilc_output::Outcome;
 
 /// Everything the analysis computed.
 pub struct Analysis {
@@ -23,7 +23,7 @@ pub fn ideal_of(loaded: &Loaded) -> Result<IdealMotion, String> {
     ideal::ideal_motion(&loaded.experiment).map_err(|e| format!("{}: {e}", loaded.source))
 }
 
-/// Analyses recorded trials against the ideal motion.
+/// Analyses recorded trials against the ideal motion; what it notices is in the warnings.
 pub fn analyze(loaded: &Loaded, ideal: IdealMotion, outcome: &Outcome) -> Analysis {
     let exp = &loaded.experiment;
     let mut warnings = Vec::new();
@@ -57,9 +57,6 @@ pub fn analyze(loaded: &Loaded, ideal: IdealMotion, outcome: &Outcome) -> Analys
                 a.trial, a.min_eigenvalue.1, a.min_eigenvalue.0
             ));
         }
-    }
-    for w in &warnings {
-        eprintln!("warning: {}: {w}", loaded.source);
     }
     Analysis {
         ideal,
@@ -163,57 +160,4 @@ pub fn write_figures(
         dir,
         stems.1,
     )
-}
-
-/// `taskilc analyze`.
-pub fn command(
-    path: Option<&Path>,
-    trials: Option<usize>,
-    out: Option<&Path>,
-    quiet: bool,
-) -> Result<(), String> {
-    let mut loaded = crate::config::load(path).map_err(|e| e.0)?;
-    for w in &loaded.warnings {
-        eprintln!("warning: {}: {w}", loaded.source);
-    }
-    if let Some(n) = trials {
-        if n == 0 {
-            return Err("--trials: must be at least 1".into());
-        }
-        loaded.experiment.trials = n;
-    }
-    let out_dir = out
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| Path::new("out").join(format!("{}-analysis", loaded.experiment.name)));
-    let ideal = ideal_of(&loaded)?;
-    let outcome = run::simulate(&loaded, quiet)?;
-    let a = analyze(&loaded, ideal, &outcome);
-    println!(
-        "{}: ideal motion reproduces the path to {:.3e} m; rms |v_d| = {:.4} N",
-        loaded.experiment.name,
-        a.ideal.max_path_error(),
-        (a.ideal.v.iter().map(|v| v.norm_squared()).sum::<f64>() / a.ideal.v.len() as f64).sqrt()
-    );
-    println!("trial   rms |v_n - v_d| (N)   min eig (N s/m)   E_dn(end) (J)   dissipation (J)");
-    for t in &a.trials {
-        println!(
-            "{:5}   {:19.4e}   {:15.4}   {:13.3e}   {:15.3e}",
-            t.trial, t.rms_input_error, t.min_eigenvalue.0, t.energy_final, t.dissipation
-        );
-    }
-    let staged = output::StagedDir::new(&out_dir, "analysis.json")?;
-    output::write_json(
-        &staged.path().join("analysis.json"),
-        &analysis_json(&loaded, &outcome, &a),
-    )?;
-    write_figures(
-        staged.path(),
-        &loaded,
-        &outcome,
-        &a,
-        ("fig13-inputs", "fig14-eigenvalues"),
-    )?;
-    let dir = staged.commit()?;
-    println!("wrote {}", dir.display());
-    Ok(())
 }

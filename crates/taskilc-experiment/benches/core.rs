@@ -1,15 +1,15 @@
 //! Criterion benches of the kernels and the paper's learning run.
 //!
-//! `cargo bench -p taskilc --bench core`; the numbers, the machine and the comparison with the
+//! `cargo bench -p taskilc-experiment --bench core`; the numbers, the machine and the comparison with the
 //! C++ reference loop are in docs/benchmarks.md.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector2;
 use std::hint::black_box;
-use taskilc::{Workspace, dynamics, kinematics, paper};
+use taskilc::{Workspace, dynamics, kinematics};
 
 fn kernels(c: &mut Criterion) {
-    let exp = paper::lissajous();
+    let exp = paper("lissajous");
     let robot = &exp.robot;
     let mut ws = Workspace::new(robot);
     let q = exp.q0;
@@ -41,7 +41,7 @@ fn kernels(c: &mut Criterion) {
 }
 
 fn trials(c: &mut Criterion) {
-    let exp = paper::lissajous();
+    let exp = paper("lissajous");
     let mut group = c.benchmark_group("lissajous");
     group.sample_size(20);
     let mut learner = exp.learner().unwrap();
@@ -62,7 +62,7 @@ fn trials(c: &mut Criterion) {
     });
     group.finish();
 
-    let hw = paper::handwriting_circle();
+    let hw = paper("handwriting-circle");
     let mut group = c.benchmark_group("handwriting");
     group.sample_size(20);
     let mut learner = hw.learner().unwrap();
@@ -101,7 +101,7 @@ fn chain(n: usize) -> taskilc::Experiment {
     let q0: Vec<f64> = (0..n)
         .map(|i| if i == 0 { 0.3 } else { 2.0 / n as f64 })
         .collect();
-    let mut exp = paper::lissajous();
+    let mut exp = paper("lissajous");
     exp.name = format!("planar{n}");
     exp.robot = robot;
     exp.q0 = taskilc::JointVector::from_slice(&q0);
@@ -157,3 +157,10 @@ fn growth(c: &mut Criterion) {
 
 criterion_group!(benches, kernels, trials, growth);
 criterion_main!(benches);
+
+/// A built-in experiment of the paper, by name.
+fn paper(name: &str) -> taskilc::Experiment {
+    taskilc_experiment::preset(name)
+        .expect("the built-in experiments are valid")
+        .experiment
+}

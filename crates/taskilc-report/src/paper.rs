@@ -1,39 +1,16 @@
-//! `taskilc paper`: every experiment of the paper, its figures under their captions, and an
-//! HTML report.
+//! The paper's report: every experiment of the paper, its figures under their captions, per-trial
+//! tables and the parameters used, as `report.html` with PNG and SVG figures.
 
-use crate::config::{self, Loaded};
-use crate::run::{self, Kind, Outcome};
-use crate::{output, plot};
+use crate::figures::{self, Kind};
+use crate::{analysis, plot};
 use std::fmt::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
-
-/// The paper's experiments, as shipped in `experiments/` and built into the binary.
-pub const EXPERIMENTS: [(&str, &str); 5] = [
-    (
-        "experiments/lissajous.toml",
-        include_str!("../../../experiments/lissajous.toml"),
-    ),
-    (
-        "experiments/lissajous-posture2.toml",
-        include_str!("../../../experiments/lissajous-posture2.toml"),
-    ),
-    (
-        "experiments/triangle.toml",
-        include_str!("../../../experiments/triangle.toml"),
-    ),
-    (
-        "experiments/triangle-pi.toml",
-        include_str!("../../../experiments/triangle-pi.toml"),
-    ),
-    (
-        "experiments/handwriting-circle.toml",
-        include_str!("../../../experiments/handwriting-circle.toml"),
-    ),
-];
+use taskilc_experiment::Loaded;
+use taskilc_output::{self as output, Outcome};
 
 /// (figure number, experiment index, kind, file slug, the paper's caption)
-const FIGURES: [(u32, usize, Kind, &str, &str); 13] = [
+pub const FIGURES: [(u32, usize, Kind, &str, &str); 13] = [
     (
         3,
         0,
@@ -127,54 +104,45 @@ const FIGURES: [(u32, usize, Kind, &str, &str); 13] = [
     ),
 ];
 
-/// Runs every experiment of the paper and writes figures, data and `report.html` into `out`.
-pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), String> {
-    let out_dir = out
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| Path::new("out").join("paper"));
-    let mut loaded = Vec::new();
-    for (source, text) in EXPERIMENTS {
-        loaded.push(config::parse(text, source).map_err(|e| e.0)?);
-    }
-    let mut outcomes = Vec::new();
-    for l in &loaded {
-        for w in &l.warnings {
-            eprintln!("warning: {}: {w}", l.source);
-        }
-        outcomes.push(run::simulate(l, quiet)?);
-    }
-    let simulate_s: f64 = outcomes.iter().map(|o| o.simulate_s).sum();
-    for (l, o) in loaded.iter().zip(&outcomes) {
-        let m = &o.metrics;
-        println!(
-            "{:20} trial 1 rms {:.3e} m, trial {} rms {:.3e} m",
-            l.experiment.name,
-            m[0].rms_error_m,
-            m.len(),
-            m[m.len() - 1].rms_error_m
-        );
-    }
+/// How long writing the report took.
+#[derive(Clone, Copy, Debug)]
+pub struct PaperTimes {
+    /// Data files (CSV, JSON) (s).
+    pub data_s: f64,
+    /// Figures and the report (s).
+    pub figures_s: f64,
+}
 
-    let staged = output::StagedDir::new(&out_dir, "report.html")?;
+/// Writes the report of the paper's experiments, `loaded` in the order of
+/// [`taskilc_experiment::presets::NAMES`] with their `outcomes`, into `out_dir`: figures, each
+/// experiment's data in a subfolder named after it, Figs. 13-14 from Section II's theory on the
+/// Lissajous experiment, and `report.html`. The folder appears only when everything is written.
+pub fn write_paper(
+    out_dir: &Path,
+    loaded: &[Loaded],
+    outcomes: &[Outcome],
+) -> Result<(PathBuf, PaperTimes), String> {
+    let simulate_s: f64 = outcomes.iter().map(|o| o.simulate_s).sum();
+    let staged = output::StagedDir::new(out_dir, "report.html")?;
     let dir = staged.path();
     let started = Instant::now();
-    for (l, o) in loaded.iter().zip(&outcomes) {
+    for (l, o) in loaded.iter().zip(outcomes) {
         let sub = dir.join(&l.experiment.name);
         std::fs::create_dir(&sub).map_err(|e| format!("{}: {e}", sub.display()))?;
-        run::write_data(&sub, l, o)?;
+        output::write_data(&sub, l, o)?;
     }
     let data_s = started.elapsed().as_secs_f64();
     let started = Instant::now();
     let mut figures = Vec::new();
     for (number, index, kind, slug, caption) in FIGURES {
         let stem = format!("fig{number:02}-{slug}");
-        run::draw(kind, &loaded[index], &outcomes[index], dir, &stem)?;
+        figures::draw(kind, &loaded[index], &outcomes[index], dir, &stem)?;
         figures.push((number, stem, caption, loaded[index].experiment.name.clone()));
     }
     // Section II's theory on the Lissajous experiment (Figs. 13-14)
-    let ideal = crate::analysis::ideal_of(&loaded[0])?;
-    let theory = crate::analysis::analyze(&loaded[0], ideal, &outcomes[0]);
-    crate::analysis::write_figures(
+    let ideal = analysis::ideal_of(&loaded[0])?;
+    let theory = analysis::analyze(&loaded[0], ideal, &outcomes[0]);
+    analysis::write_figures(
         dir,
         &loaded[0],
         &outcomes[0],
@@ -183,7 +151,7 @@ pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), String> {
     )?;
     output::write_json(
         &dir.join(&loaded[0].experiment.name).join("analysis.json"),
-        &crate::analysis::analysis_json(&loaded[0], &outcomes[0], &theory),
+        &analysis::analysis_json(&loaded[0], &outcomes[0], &theory),
     )?;
     figures.push((
         13,
@@ -202,7 +170,7 @@ pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), String> {
             title: "RMS endpoint error per trial, every experiment".into(),
             series: loaded
                 .iter()
-                .zip(&outcomes)
+                .zip(outcomes)
                 .map(|(l, o)| {
                     (
                         l.experiment.name.clone(),
@@ -215,12 +183,10 @@ pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), String> {
         "convergence",
     )?;
     let figures_s = started.elapsed().as_secs_f64();
-    let html = report_html(&loaded, &outcomes, &figures, simulate_s);
+    let html = report_html(loaded, outcomes, &figures, simulate_s);
     std::fs::write(dir.join("report.html"), html).map_err(|e| format!("{}: {e}", dir.display()))?;
     let final_dir = staged.commit()?;
-    println!("simulation {simulate_s:.3} s, data files {data_s:.3} s, figures {figures_s:.3} s");
-    println!("report: {}", final_dir.join("report.html").display());
-    Ok(())
+    Ok((final_dir, PaperTimes { data_s, figures_s }))
 }
 
 fn esc(s: &str) -> String {

@@ -1,11 +1,13 @@
 //! The ideal motion and input of Section II (eqs. 5-13, 30-31) and the convergence quantities.
 
+mod common;
+
 use nalgebra::{DMatrix, DVector, Vector2};
 use std::sync::Arc;
 use taskilc::ideal::{analyze_trial, ideal_motion};
 use taskilc::kinematics::{self, Workspace};
 use taskilc::{
-    DesiredMotion, Experiment, JointVector, Lissajous, Robot, TimedPath, Timing, dynamics, paper,
+    DesiredMotion, Experiment, JointVector, Lissajous, Robot, TimedPath, Timing, dynamics,
 };
 
 const L: [f64; 2] = [0.30, 0.25];
@@ -68,7 +70,7 @@ fn without_redundancy_v_d_is_the_computed_torque_feedforward() {
         robot: Robot::planar("two-link", &L, &LC, &M, &IZ).unwrap(),
         q0: JointVector::from_slice(&q0),
         motion: motion.clone(),
-        ..paper::lissajous()
+        ..common::paper("lissajous")
     };
     let ideal = ideal_motion(&exp).unwrap();
     let c = exp.damping_values();
@@ -108,7 +110,7 @@ fn without_redundancy_v_d_is_the_computed_torque_feedforward() {
 
 #[test]
 fn ideal_joint_motion_reproduces_the_lissajous_path() {
-    let ideal = ideal_motion(&paper::lissajous()).unwrap();
+    let ideal = ideal_motion(&common::paper("lissajous")).unwrap();
     eprintln!(
         "max |x(q_d) - x_d| = {:.3e} m, worst cond(J J^T) = {:.2} at t = {:.3} s, basis margin {:.3}",
         ideal.max_path_error(),
@@ -176,7 +178,7 @@ fn ideal_in_joint_space(exp: &Experiment) -> (Vec<JointVector>, Vec<Vector2<f64>
 
 #[test]
 fn the_null_space_formulation_agrees_with_joint_space() {
-    let exp = paper::lissajous();
+    let exp = common::paper("lissajous");
     let ideal = ideal_motion(&exp).unwrap();
     let (q, v) = ideal_in_joint_space(&exp);
     let mut dq = 0.0_f64;
@@ -197,7 +199,7 @@ fn the_null_space_formulation_agrees_with_joint_space() {
 fn learned_input_approaches_the_ideal_one() {
     // Fig. 13: v_n -> v_d. The tenfold reduction of |v_n - v_d| takes 16 trials here (2.04 N to
     // 0.191 N); 20 are run
-    let mut exp = paper::lissajous();
+    let mut exp = common::paper("lissajous");
     exp.trials = 20;
     let ideal = ideal_motion(&exp).unwrap();
     let recs = exp.run(|_, _| {}).unwrap();
@@ -219,10 +221,10 @@ fn learned_input_approaches_the_ideal_one() {
 #[test]
 fn the_eigenvalue_assumption_holds_on_the_papers_experiments() {
     for exp in [
-        paper::lissajous(),
-        paper::lissajous_posture2(),
-        paper::triangle(),
-        paper::triangle_pi(),
+        common::paper("lissajous"),
+        common::paper("lissajous-posture2"),
+        common::paper("triangle"),
+        common::paper("triangle-pi"),
     ] {
         let ideal = ideal_motion(&exp).unwrap();
         let recs = exp.run(|_, _| {}).unwrap();
@@ -241,7 +243,7 @@ fn the_eigenvalue_assumption_holds_on_the_papers_experiments() {
 #[test]
 fn a_singular_posture_is_reported_not_a_crash() {
     // the arm stretched straight: J J^T is singular at q(0)
-    let mut exp = paper::lissajous();
+    let mut exp = common::paper("lissajous");
     exp.q0 = JointVector::from_slice(&[1.0, 0.0, 0.0, 0.0]);
     let err = ideal_motion(&exp).unwrap_err();
     assert!(
@@ -250,5 +252,5 @@ fn a_singular_posture_is_reported_not_a_crash() {
     );
     assert!(err.to_string().contains("singular"));
     // and a constrained experiment is refused with a reason
-    assert!(ideal_motion(&paper::handwriting_circle()).is_err());
+    assert!(ideal_motion(&common::paper("handwriting-circle")).is_err());
 }

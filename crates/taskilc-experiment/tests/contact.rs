@@ -6,7 +6,9 @@ use taskilc::constraint::{self, PointOnPlane, Stabilization};
 use taskilc::dynamics::{self, kinetic_energy, mass_matrix, potential_energy};
 use taskilc::kinematics::{self, Workspace};
 use taskilc::sim::Contact;
-use taskilc::{FeedbackLaw, Joint, JointVector, Link, Robot, Simulator, TrialRecord, paper};
+use taskilc::{
+    FeedbackLaw, Joint, JointVector, Kernel, KernelChoice, Link, Robot, Simulator, TrialRecord,
+};
 
 mod common;
 
@@ -38,7 +40,7 @@ fn eq_25_is_the_pen_height_of_handwriting4() {
 
 #[test]
 fn constraint_holds_to_1e_8_m_over_a_trial() {
-    let rec = trial(&paper::handwriting_circle());
+    let rec = trial(&common::paper("handwriting-circle"));
     let worst = rec.phi.iter().fold(0.0_f64, |m, p| m.max(p.abs()));
     eprintln!("max |phi| over trial 1: {worst:.3e} m");
     assert!(worst < 1e-8);
@@ -50,7 +52,7 @@ fn constraint_holds_to_1e_8_m_over_a_trial() {
 /// Runs trial 1 of the hand-writing experiment from a posture lifted `lift` m off the paper,
 /// with the given stabilisation, and returns |phi| over time.
 fn drift(omega: f64, lift: f64) -> Vec<f64> {
-    let exp = paper::handwriting_circle();
+    let exp = common::paper("handwriting-circle");
     let mut q0 = exp.q0;
     // raise the pen by turning joint 2: d phi / d q2 = r-ish, a small angle suffices
     let mut ws = Workspace::new(&exp.robot);
@@ -111,7 +113,7 @@ fn without_stabilisation_drift_shows_and_with_it_not() {
 
 #[test]
 fn projection_keeps_the_constraint_at_round_off() {
-    let mut exp = paper::handwriting_circle();
+    let mut exp = common::paper("handwriting-circle");
     let mut c = exp.contact.unwrap();
     c.project = true;
     exp.contact = Some(c);
@@ -186,7 +188,7 @@ fn statics_match_a_hand_calculation() {
 fn pressing_at_rest_gives_lambda_d() {
     // eq. 26 at rest on the path start with v = sigma = 0: u = g(q) - A^T lambda_d, so the
     // paper pushes back with exactly lambda_d and nothing moves
-    let exp = paper::handwriting_circle();
+    let exp = common::paper("handwriting-circle");
     let mut learner = exp.learner().unwrap();
     let sim = learner.simulator();
     let s = sim.start();
@@ -210,7 +212,7 @@ fn pressing_at_rest_gives_lambda_d() {
 #[test]
 fn the_constraint_force_does_no_work() {
     // E(t) - E(0) = ∫ u · q-dot dt: the actuators' work alone, the contact force adds none
-    let exp = paper::handwriting_circle();
+    let exp = common::paper("handwriting-circle");
     let rec = trial(&exp);
     let robot = &exp.robot;
     let mut ws = Workspace::new(robot);
@@ -242,7 +244,7 @@ fn the_constraint_force_does_no_work() {
 
 #[test]
 fn ten_trials_learn_path_and_force() {
-    let exp = paper::handwriting_circle();
+    let exp = common::paper("handwriting-circle");
     let t = exp.motion.duration();
     let recs = exp.run(|_, _| {}).unwrap();
     let m: Vec<_> = recs.iter().map(|r| r.metrics(t)).collect();
@@ -266,7 +268,7 @@ fn ten_trials_learn_path_and_force() {
 #[test]
 fn force_learning_is_what_fixes_the_force() {
     // with Lambda = 0 the force error does not shrink five-fold: eq. 27 does the work
-    let mut exp = paper::handwriting_circle();
+    let mut exp = common::paper("handwriting-circle");
     let mut c = exp.contact.unwrap();
     c.force_gain = 0.0;
     exp.contact = Some(c);
@@ -284,12 +286,13 @@ fn force_learning_is_what_fixes_the_force() {
 }
 
 #[test]
-fn fused_spatial_kernel_agrees_with_the_modular_path() {
+fn turntable_kernel_agrees_with_the_modular_path() {
     // the simulator's fused kernel against kinematics + dynamics + constraint, over trial 2
-    let fast = paper::handwriting_circle();
-    let mut modular = fast.clone();
-    modular.robot = fast.robot.clone().without_fused_kernels();
-    let (a, b) = (common::nth_trial(&fast, 2), common::nth_trial(&modular, 2));
+    let exp = common::paper("handwriting-circle");
+    let (a, fast) = common::nth_trial_with(&exp, 2, KernelChoice::Auto);
+    let (b, modular) = common::nth_trial_with(&exp, 2, KernelChoice::Modular);
+    assert_eq!(fast, Kernel::Turntable { joints: 4 });
+    assert_eq!(modular, Kernel::Modular { joints: 4 });
     let dx =
         a.x.iter()
             .zip(&b.x)
@@ -313,7 +316,7 @@ fn fused_spatial_kernel_agrees_with_the_modular_path() {
         .map(|(p, q)| (p - q).abs())
         .fold(0.0, f64::max);
     eprintln!(
-        "fused spatial vs modular: |dx| {dx:.2e} m, |dlambda| {dl:.2e} N, |du| {du:.2e} N m, |dh| {dh:.2e} m"
+        "turntable vs modular: |dx| {dx:.2e} m, |dlambda| {dl:.2e} N, |du| {du:.2e} N m, |dh| {dh:.2e} m"
     );
     assert!(
         dx < 1e-10 && dl < 1e-8 && du < 1e-9 && dh < 1e-12,
@@ -363,9 +366,9 @@ fn turntable_kernel_agrees_with_the_spatial_ones_at_random_states() {
     let base = odd_turntable();
     assert!(base.is_turntable() && Robot::handwriting4().is_turntable());
     let variants = [
-        base.clone(),
-        base.clone().without_turntable_specialisation(),
-        base.clone().without_fused_kernels(),
+        (KernelChoice::Turntable, Kernel::Turntable { joints: 4 }),
+        (KernelChoice::Spatial, Kernel::Spatial { joints: 4 }),
+        (KernelChoice::Modular, Kernel::Modular { joints: 4 }),
     ];
     let mut seed = 0x9e3779b97f4a7c15u64;
     let mut rnd = |lo: f64, hi: f64| {
@@ -402,19 +405,14 @@ fn turntable_kernel_agrees_with_the_spatial_ones_at_random_states() {
             damping: JointVector::from_slice(&[0.1, 0.08, 0.05, 0.02]),
             gravity_compensation: case % 4 < 2,
         };
-        let motion = paper::handwriting_circle().motion;
+        let motion = common::paper("handwriting-circle").motion;
         let mut results = Vec::new();
-        for robot in &variants {
-            let mut sim = Simulator::new(
-                robot.clone(),
-                law,
-                motion.clone(),
-                contact,
-                q,
-                1e-3,
-                10,
-                1e6,
-            );
+        for &(choice, kernel) in &variants {
+            let mut sim =
+                Simulator::new(base.clone(), law, motion.clone(), contact, q, 1e-3, 10, 1e6)
+                    .with_kernel(choice)
+                    .unwrap();
+            assert_eq!(sim.kernel(), kernel);
             let mut s = taskilc::State { q, qd };
             let v = (Vector2::new(0.3, -0.2), 0.05);
             let sample = sim.step(0.37, &mut s, v, v).unwrap();

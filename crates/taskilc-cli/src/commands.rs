@@ -1,0 +1,305 @@
+//! The commands: each loads its experiment, runs it with a progress bar, prints a table and
+//! writes its folder through the output and report crates.
+
+use crate::ExperimentArgs;
+use serde_json::json;
+use std::path::Path;
+use std::time::Instant;
+use taskilc::JointVector;
+use taskilc_experiment::{Loaded, Override, Source};
+use taskilc_output::{self as output, Outcome, StagedDir};
+use taskilc_report::{analysis, figures, paper as report};
+
+/// Loads the experiment with its `--set` overrides, and `--trials` as `learning.trials`; prints
+/// the warnings.
+fn load(args: &ExperimentArgs, trials: Option<usize>) -> Result<Loaded, String> {
+    let mut overrides = args
+        .set
+        .iter()
+        .map(|s| Override::parse(s))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| e.to_string())?;
+    if let Some(n) = trials {
+        let n = i64::try_from(n).map_err(|_| format!("--trials = {n}: too large"))?;
+        overrides.push(Override::integer("learning.trials", n));
+    }
+    let loaded = Source::resolve(args.experiment.as_deref())
+        .and_then(|s| s.load(&overrides))
+        .map_err(|e| e.to_string())?;
+    for w in &loaded.warnings {
+        eprintln!("warning: {}: {w}", loaded.source);
+    }
+    Ok(loaded)
+}
+
+/// Runs every trial with a progress bar on stderr (unless `quiet`).
+fn simulate(loaded: &Loaded, quiet: bool) -> Result<Outcome, String> {
+    let exp = &loaded.experiment;
+    let progress = if quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(exp.trials as u64)
+    };
+    progress.set_style(
+        indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] trial {pos}/{len} {msg}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    progress.set_prefix(exp.name.clone());
+    let started = Instant::now();
+    let records = exp
+        .run(|_, m| {
+            progress.set_message(format!("rms {:.3e} m", m.rms_error_m));
+            progress.inc(1);
+        })
+        .map_err(|e| {
+            let hint = match e {
+                taskilc::RunError::Simulation(_) => {
+                    " (the closed loop is unstable: try a smaller simulation.dt_s or gentler gains)"
+                }
+                _ => "",
+            };
+            format!("{}: {e}{hint}", loaded.source)
+        })?;
+    let simulate_s = started.elapsed().as_secs_f64();
+    progress.finish_and_clear();
+    let t_end = exp.motion.duration();
+    let metrics: Vec<_> = records.iter().map(|r| r.metrics(t_end)).collect();
+    let warnings: Vec<String> = metrics
+        .iter()
+        .filter_map(|m| m.lift_off_warning())
+        .collect();
+    for w in &warnings {
+        eprintln!("warning: {}: {w}", loaded.source);
+    }
+    Ok(Outcome {
+        records,
+        metrics,
+        simulate_s,
+        warnings,
+    })
+}
+
+/// Prints the per-trial table.
+fn print_table(loaded: &Loaded, out: &Outcome) {
+    println!(
+        "{}: {} trials, {:.3} s of compute",
+        loaded.experiment.name,
+        out.metrics.len(),
+        out.simulate_s
+    );
+    let contact = out.metrics.first().is_some_and(|m| m.contact.is_some());
+    if contact {
+        println!(
+            "trial   rms error (m)   max error (m)   rms force error (N)   min lambda (N)   max |phi| (m)   min joint height (m)"
+        );
+    } else {
+        println!(
+            "trial   rms error (m)   max error (m)   final error (m)   joint speed after T (rad/s)"
+        );
+    }
+    for m in &out.metrics {
+        match m.contact {
+            Some(c) => println!(
+                "{:5}   {:13.6e}   {:13.6e}   {:19.6e}   {:14.4}   {:13.3e}   {:20.4}",
+                m.trial,
+                m.rms_error_m,
+                m.max_error_m,
+                c.rms_force_error_n,
+                c.min_lambda_n,
+                c.max_constraint_violation_m,
+                c.min_joint_height_m
+            ),
+            None => println!(
+                "{:5}   {:13.6e}   {:13.6e}   {:15.6e}   {:27.3e}",
+                m.trial,
+                m.rms_error_m,
+                m.max_error_m,
+                m.final_error_m,
+                m.max_joint_speed_after_t_radps
+            ),
+        }
+    }
+}
+
+/// `taskilc run`.
+pub fn run(
+    args: &ExperimentArgs,
+    trials: Option<usize>,
+    out: Option<&Path>,
+    quiet: bool,
+) -> Result<(), String> {
+    let loaded = load(args, trials)?;
+    let out_dir = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| Path::new("out").join(&loaded.experiment.name));
+    let outcome = simulate(&loaded, quiet)?;
+    print_table(&loaded, &outcome);
+    // write everything into a staging folder, then move it into place
+    let staged = StagedDir::new(&out_dir, "summary.json")?;
+    output::write_data(staged.path(), &loaded, &outcome)?;
+    figures::write_figures(staged.path(), &loaded, &outcome)?;
+    let dir = staged.commit()?;
+    println!("wrote {}", dir.display());
+    Ok(())
+}
+
+/// `taskilc paper`.
+pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), String> {
+    let out_dir = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| Path::new("out").join("paper"));
+    let loaded = taskilc_experiment::presets::NAMES
+        .iter()
+        .map(|name| taskilc_experiment::preset(name).map_err(|e| e.to_string()))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut outcomes = Vec::new();
+    for l in &loaded {
+        for w in &l.warnings {
+            eprintln!("warning: {}: {w}", l.source);
+        }
+        outcomes.push(simulate(l, quiet)?);
+    }
+    let simulate_s: f64 = outcomes.iter().map(|o| o.simulate_s).sum();
+    for (l, o) in loaded.iter().zip(&outcomes) {
+        let m = &o.metrics;
+        println!(
+            "{:20} trial 1 rms {:.3e} m, trial {} rms {:.3e} m",
+            l.experiment.name,
+            m[0].rms_error_m,
+            m.len(),
+            m[m.len() - 1].rms_error_m
+        );
+    }
+    let (dir, times) = report::write_paper(&out_dir, &loaded, &outcomes)?;
+    println!(
+        "simulation {simulate_s:.3} s, data files {:.3} s, figures {:.3} s",
+        times.data_s, times.figures_s
+    );
+    println!("report: {}", dir.join("report.html").display());
+    Ok(())
+}
+
+/// `taskilc analyze`.
+pub fn analyze(
+    args: &ExperimentArgs,
+    trials: Option<usize>,
+    out: Option<&Path>,
+    quiet: bool,
+) -> Result<(), String> {
+    let loaded = load(args, trials)?;
+    let out_dir = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| Path::new("out").join(format!("{}-analysis", loaded.experiment.name)));
+    let ideal = analysis::ideal_of(&loaded)?;
+    let outcome = simulate(&loaded, quiet)?;
+    let a = analysis::analyze(&loaded, ideal, &outcome);
+    for w in &a.warnings {
+        eprintln!("warning: {}: {w}", loaded.source);
+    }
+    println!(
+        "{}: ideal motion reproduces the path to {:.3e} m; rms |v_d| = {:.4} N",
+        loaded.experiment.name,
+        a.ideal.max_path_error(),
+        (a.ideal.v.iter().map(|v| v.norm_squared()).sum::<f64>() / a.ideal.v.len() as f64).sqrt()
+    );
+    println!("trial   rms |v_n - v_d| (N)   min eig (N s/m)   E_dn(end) (J)   dissipation (J)");
+    for t in &a.trials {
+        println!(
+            "{:5}   {:19.4e}   {:15.4}   {:13.3e}   {:15.3e}",
+            t.trial, t.rms_input_error, t.min_eigenvalue.0, t.energy_final, t.dissipation
+        );
+    }
+    let staged = StagedDir::new(&out_dir, "analysis.json")?;
+    output::write_json(
+        &staged.path().join("analysis.json"),
+        &analysis::analysis_json(&loaded, &outcome, &a),
+    )?;
+    analysis::write_figures(
+        staged.path(),
+        &loaded,
+        &outcome,
+        &a,
+        ("fig13-inputs", "fig14-eigenvalues"),
+    )?;
+    let dir = staged.commit()?;
+    println!("wrote {}", dir.display());
+    Ok(())
+}
+
+/// `taskilc inspect`.
+pub fn inspect(
+    args: &ExperimentArgs,
+    q: Option<Vec<f64>>,
+    qd: Option<Vec<f64>>,
+) -> Result<(), String> {
+    let loaded = load(args, None)?;
+    let exp = &loaded.experiment;
+    let n = exp.robot.dof();
+    let check = |name: &str, v: &[f64]| -> Result<(), String> {
+        if v.len() != n {
+            return Err(format!(
+                "--{name}: {} values given, the robot has {n} joints",
+                v.len()
+            ));
+        }
+        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+            return Err(format!("--{name}: {x} is not a finite number"));
+        }
+        Ok(())
+    };
+    let q = match q {
+        Some(v) => {
+            check("q", &v)?;
+            JointVector::from_degrees(&v)
+        }
+        None => exp.q0,
+    };
+    let qd = match qd {
+        Some(v) => {
+            check("qd", &v)?;
+            JointVector::from_slice(&v)
+        }
+        None => JointVector::zeros(n),
+    };
+    let s = exp.state_report(&q, &qd);
+    let mut report = json!({
+        "experiment": exp.name,
+        "robot": exp.robot.name,
+        "dof": n,
+        "q0_rad": exp.q0.to_vec(),
+        "q_rad": q.to_vec(),
+        "qd_radps": qd.to_vec(),
+        "x0_m": [s.x.x, s.x.y],
+        "xdot_mps": [s.xdot.x, s.xdot.y],
+        "mass_matrix": s.mass_matrix,
+        "bias_torque": s.bias_torque,
+        "jacobian": s.jacobian,
+        "damping": exp.damping_values().to_vec(),
+        "k": exp.gains.k,
+        "zeta0": exp.gains.zeta0,
+        "zeta1": exp.gains.zeta1,
+        "phi": exp.learning.phi(),
+        "phi_bound": exp.gains.phi_bound(),
+        "condition_holds": exp.condition_holds(),
+        "learning_law": exp.learning.name(),
+    });
+    if let (Some(c), Some((phi, gradient)), Some(obj)) =
+        (exp.contact, s.contact, report.as_object_mut())
+    {
+        obj.insert(
+            "contact".into(),
+            json!({
+                "phi_m": phi,
+                "constraint_gradient": gradient,
+                "lambda_d_n": c.lambda_d,
+                "force_gain": c.force_gain,
+            }),
+        );
+    }
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&report).expect("JSON of numbers")
+    );
+    Ok(())
+}

@@ -1,0 +1,373 @@
+//! From the typed file to the core's [`Experiment`]: one builder per table. The builders turn
+//! units and shapes (degrees to radians, inertia lists to tensors, the path tables to motions)
+//! and name the file's fields in what the core refuses; every rule that needs no file is the
+//! core's [`Experiment::validate`], run last.
+
+use crate::error::InputError;
+use crate::schema::*;
+use nalgebra::{Matrix3, Rotation3, Unit, Vector2, Vector3};
+use std::sync::Arc;
+use taskilc::constraint::{PointOnPlane, Stabilization};
+use taskilc::experiment::{CONSTRAINT_TOLERANCE, ContactSetup};
+use taskilc::validate::list;
+use taskilc::{
+    Circle, DType, Damping, DesiredMotion, Experiment, Joint, JointVector, LearningLaw, Link,
+    Lissajous, ModelError, PathError, PiType, Polyline, Robot, TaskGains, TimedPath, Timing,
+};
+
+/// Builds and validates the experiment of `spec`; `source` names the file in refusals.
+pub fn experiment(spec: &ExperimentSpec, source: &str) -> Result<Experiment, InputError> {
+    let robot = robot(&spec.robot, &spec.name, source)?;
+    let n = robot.dof();
+    let q0 = &spec.initial.q0_deg;
+    if q0.len() != n {
+        return Err(InputError::new(
+            source,
+            "initial.q0_deg",
+            list(q0),
+            format!("has {} entries, the robot has {n} joints", q0.len()),
+        ));
+    }
+    let contact = spec.contact.as_ref().map(contact);
+    if spec.initial.project_q0 && contact.is_none() {
+        return Err(InputError::new(
+            source,
+            "initial.project_q0",
+            true,
+            "needs a [contact] table: there is no constraint to project onto",
+        ));
+    }
+    let c = &spec.control;
+    let damping = match &c.damping_nms {
+        None => Damping::FromInertia,
+        Some(d) => Damping::Given(d.clone()),
+    };
+    let mut experiment = Experiment {
+        name: spec.name.clone(),
+        robot,
+        q0: JointVector::from_degrees(q0),
+        motion: motion(&spec.motion, source)?,
+        hold: spec.motion.hold_s,
+        gains: TaskGains {
+            k: c.k_npm,
+            zeta0: c.zeta0,
+            zeta1: c.zeta1,
+        },
+        damping,
+        learning: learning(&spec.learning, source)?,
+        trials: spec.learning.trials,
+        dt: spec.simulation.dt_s,
+        max_joint_speed: spec.simulation.max_joint_speed_radps,
+        gravity_compensation: c.gravity_compensation,
+        contact,
+    };
+    if spec.initial.project_q0 || experiment.contact.is_some() {
+        start_on_paper(&mut experiment, spec, source)?;
+    }
+    experiment
+        .validate()
+        .map_err(|e| InputError::from_core(source, e))?;
+    Ok(experiment)
+}
+
+/// With contact, a start posture off the paper: moved onto it with `project_q0`, else refused
+/// with the distance and the nearest posture on it.
+fn start_on_paper(
+    experiment: &mut Experiment,
+    spec: &ExperimentSpec,
+    source: &str,
+) -> Result<(), InputError> {
+    if experiment.q0.iter().any(|q| !q.is_finite()) {
+        return Ok(()); // refused by validate, with the joint
+    }
+    let Some(phi) = experiment
+        .start_constraint_value()
+        .filter(|phi| phi.abs() > CONSTRAINT_TOLERANCE)
+    else {
+        return Ok(());
+    };
+    let projected = experiment.projected_start_posture();
+    match (spec.initial.project_q0, projected) {
+        (true, Some(q)) => {
+            experiment.q0 = q;
+            Ok(())
+        }
+        (_, projected) => {
+            let offer = match projected {
+                Some(q) => format!(
+                    "; set initial.project_q0 = true to start from the nearest posture on it, q0_deg = {}",
+                    list(&q.iter().map(|x| x.to_degrees()).collect::<Vec<_>>())
+                ),
+                None => "; no posture on the paper was found near it".to_string(),
+            };
+            Err(InputError::new(
+                source,
+                "initial.q0_deg",
+                list(&spec.initial.q0_deg),
+                format!(
+                    "puts the pen {:.3e} m {} the paper (it must be within {CONSTRAINT_TOLERANCE:e} m){offer}",
+                    phi.abs(),
+                    if phi > 0.0 { "above" } else { "below" }
+                ),
+            ))
+        }
+    }
+}
+
+/// `[robot]`: a planar chain from link lists, or a serial chain joint by joint.
+pub fn robot(spec: &RobotSpec, name: &str, source: &str) -> Result<Robot, InputError> {
+    match spec {
+        RobotSpec::Planar(p) => planar(p, name, source),
+        RobotSpec::Serial(s) => serial(s, name, source),
+    }
+}
+
+fn planar(p: &PlanarRobotSpec, name: &str, source: &str) -> Result<Robot, InputError> {
+    let n = p.lengths_m.len();
+    if n == 0 || n > taskilc::MAX_DOF {
+        return Err(InputError::new(
+            source,
+            "robot.lengths_m",
+            list(&p.lengths_m),
+            format!("needs 1 to {} links", taskilc::MAX_DOF),
+        ));
+    }
+    for (field, v) in [
+        ("robot.com_m", &p.com_m),
+        ("robot.masses_kg", &p.masses_kg),
+        ("robot.inertias_kgm2", &p.inertias_kgm2),
+    ] {
+        if v.len() != n {
+            return Err(InputError::new(
+                source,
+                field,
+                list(v),
+                format!("has {} entries, robot.lengths_m has {n}", v.len()),
+            ));
+        }
+    }
+    Robot::planar(name, &p.lengths_m, &p.com_m, &p.masses_kg, &p.inertias_kgm2).map_err(|e| {
+        let field = |what: &str| match what {
+            "lengths" => "robot.lengths_m",
+            "inertias_z" => "robot.inertias_kgm2",
+            "mass" | "masses" => "robot.masses_kg",
+            "coms" => "robot.com_m",
+            _ => "robot",
+        };
+        match e {
+            ModelError::NotPositive { what, index, value } => InputError::new(
+                source,
+                format!("{}[{}]", field(what), index + 1),
+                value,
+                "must be positive",
+            ),
+            ModelError::BadLink { index, reason } => InputError::new(
+                source,
+                format!("robot.com_m[{}]", index + 1),
+                p.com_m[index],
+                reason,
+            ),
+            other => InputError::about(source, "robot", other.to_string()),
+        }
+    })
+}
+
+fn serial(s: &SerialRobotSpec, name: &str, source: &str) -> Result<Robot, InputError> {
+    if s.joints.is_empty() || s.joints.len() > taskilc::MAX_DOF {
+        return Err(InputError::new(
+            source,
+            "robot.joints",
+            format!("{} joints", s.joints.len()),
+            format!("needs 1 to {} joints", taskilc::MAX_DOF),
+        ));
+    }
+    let finite = |field: String, v: &[f64]| -> Result<(), InputError> {
+        match v.iter().find(|x| !x.is_finite()) {
+            Some(x) => Err(InputError::new(source, field, x, "must be finite")),
+            None => Ok(()),
+        }
+    };
+    finite("robot.gravity_mps2".into(), &s.gravity_mps2)?;
+    finite("robot.tool_m".into(), &s.tool_m)?;
+    let mut joints = Vec::with_capacity(s.joints.len());
+    let mut links = Vec::with_capacity(s.joints.len());
+    for (i, j) in s.joints.iter().enumerate() {
+        let at = |f: &str| format!("robot.joints[{}].{f}", i + 1);
+        finite(at("origin_m"), &j.origin_m)?;
+        finite(at("axis"), &j.axis)?;
+        finite(at("com_m"), &j.com_m)?;
+        finite(at("inertia_kgm2"), &j.inertia_kgm2)?;
+        let rpy = j.rotation_rpy_deg.unwrap_or_default();
+        finite(at("rotation_rpy_deg"), &rpy)?;
+        let axis = Vector3::from(j.axis);
+        if axis.norm() < 1e-12 {
+            return Err(InputError::new(
+                source,
+                at("axis"),
+                list(&j.axis),
+                "must not be zero",
+            ));
+        }
+        let [ixx, iyy, izz, ixy, ixz, iyz] = j.inertia_kgm2;
+        joints.push(Joint {
+            origin: j.origin_m.into(),
+            rotation: *Rotation3::from_euler_angles(
+                rpy[0].to_radians(),
+                rpy[1].to_radians(),
+                rpy[2].to_radians(),
+            )
+            .matrix(),
+            axis: Unit::new_normalize(axis),
+        });
+        links.push(Link {
+            mass: j.mass_kg,
+            com: j.com_m.into(),
+            inertia: Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz),
+        });
+    }
+    Robot::new(name, joints, links, s.tool_m.into(), s.gravity_mps2.into()).map_err(|e| match e {
+        ModelError::NotPositive { index, value, .. } => InputError::new(
+            source,
+            format!("robot.joints[{}].mass_kg", index + 1),
+            value,
+            "must be positive",
+        ),
+        ModelError::BadLink { index, reason } => InputError::new(
+            source,
+            format!("robot.joints[{}].inertia_kgm2", index + 1),
+            list(&s.joints[index].inertia_kgm2),
+            reason,
+        ),
+        other => InputError::about(source, "robot.joints", other.to_string()),
+    })
+}
+
+fn timing(t: TimingSpec) -> Timing {
+    match t {
+        TimingSpec::MinJerk => Timing::MinJerk,
+        TimingSpec::Cubic => Timing::Cubic,
+    }
+}
+
+/// `[motion]` with its path table.
+pub fn motion(m: &MotionSpec, source: &str) -> Result<Arc<dyn DesiredMotion>, InputError> {
+    let timing = timing(m.timing);
+    let finite = |field: &str, v: &[f64]| -> Result<(), InputError> {
+        match v.iter().find(|x| !x.is_finite()) {
+            Some(x) => Err(InputError::new(source, field, x, "must be finite")),
+            None => Ok(()),
+        }
+    };
+    Ok(match &m.path {
+        PathSpec::Lissajous { duration_s, figure } => {
+            finite("motion.lissajous.center_m", &figure.center_m)?;
+            finite("motion.lissajous.amplitude_m", &figure.amplitude_m)?;
+            finite("motion.lissajous.harmonics", &figure.harmonics)?;
+            Arc::new(TimedPath {
+                path: Lissajous {
+                    center: figure.center_m.into(),
+                    amplitude: figure.amplitude_m.into(),
+                    harmonics: figure.harmonics.into(),
+                },
+                timing,
+                duration: *duration_s,
+            })
+        }
+        PathSpec::Circle { duration_s, circle } => {
+            finite("motion.circle.center_m", &circle.center_m)?;
+            if !(circle.radius_m > 0.0 && circle.radius_m.is_finite()) {
+                return Err(InputError::new(
+                    source,
+                    "motion.circle.radius_m",
+                    circle.radius_m,
+                    "must be positive",
+                ));
+            }
+            Arc::new(TimedPath {
+                path: Circle {
+                    center: circle.center_m.into(),
+                    radius: circle.radius_m,
+                },
+                timing,
+                duration: *duration_s,
+            })
+        }
+        PathSpec::Polyline(p) => {
+            let vertices = p
+                .vertices_m
+                .iter()
+                .map(|v| Vector2::new(v[0], v[1]))
+                .collect();
+            let polyline =
+                Polyline::new(vertices, p.edge_time_s, p.dwell_s, timing).map_err(|e| match e {
+                    PathError::TooFewVertices(_) => InputError::new(
+                        source,
+                        "motion.polyline.vertices_m",
+                        format!("{:?}", p.vertices_m),
+                        "needs at least two vertices",
+                    ),
+                    PathError::NonFinite(i) => InputError::new(
+                        source,
+                        format!("motion.polyline.vertices_m[{}]", i + 1),
+                        format!("{:?}", p.vertices_m[i]),
+                        "must be finite",
+                    ),
+                    PathError::Time {
+                        field,
+                        value,
+                        reason,
+                    } => InputError::new(
+                        source,
+                        match field {
+                            "edge_time" => "motion.polyline.edge_time_s",
+                            _ => "motion.polyline.dwell_s",
+                        },
+                        value,
+                        reason,
+                    ),
+                })?;
+            Arc::new(polyline)
+        }
+    })
+}
+
+/// `[learning]`: D-type (eq. 3) or PI-type (eq. 23).
+pub fn learning(l: &LearningSpec, source: &str) -> Result<Arc<dyn LearningLaw>, InputError> {
+    Ok(match l.law {
+        LawSpec::D => {
+            if let Some(psi) = l.psi.filter(|p| *p != 0.0) {
+                return Err(InputError::new(
+                    source,
+                    "learning.psi",
+                    psi,
+                    "is only used by law = \"PI\" (eq. 23)",
+                ));
+            }
+            Arc::new(DType { phi: l.phi })
+        }
+        LawSpec::Pi => {
+            let Some(psi) = l.psi else {
+                return Err(InputError::about(
+                    source,
+                    "learning",
+                    "missing field `psi` (law = \"PI\", eq. 23)",
+                ));
+            };
+            Arc::new(PiType { phi: l.phi, psi })
+        }
+    })
+}
+
+/// `[contact]`: the pen on the plane z = height, Baumgarte-stabilised, pressing with λ_d.
+pub fn contact(c: &ContactSpec) -> ContactSetup {
+    ContactSetup {
+        constraint: PointOnPlane::horizontal(c.plane_height_m),
+        stabilization: Stabilization {
+            omega: c.stabilization_omega_radps,
+            zeta: c.stabilization_zeta,
+        },
+        lambda_d: c.lambda_d_n,
+        force_gain: c.force_gain,
+        project: c.project,
+    }
+}

@@ -1,0 +1,334 @@
+//! # taskilc-experiment
+//!
+//! Experiment files of [taskilc]: TOML in SI units (angles in degrees where a person
+//! types them), read strictly into the typed [`ExperimentSpec`], overridden by dotted path
+//! ([`Override`]), built into the core's [`Experiment`] and checked by the core's one rule set
+//! ([`Experiment::validate`]). Every refusal is one [`InputError`] line naming the file, the field
+//! path as the file reads (`robot.joints[2].inertia_kgm2`, list positions from 1, as joints are
+//! numbered), the value and the reason, with the line when known.
+//!
+//! The paper's experiments are the `experiments/*.toml` files, embedded once ([`presets`]): the
+//! one source of the paper's values.
+//!
+//! ```
+//! let loaded = taskilc_experiment::preset("lissajous").unwrap();
+//! assert_eq!(loaded.experiment.trials, 10);
+//! let faster = taskilc_experiment::Source::preset("lissajous")
+//!     .unwrap()
+//!     .load(&[taskilc_experiment::Override::parse("learning.phi=6").unwrap()])
+//!     .unwrap();
+//! assert_eq!(faster.experiment.learning.phi(), 6.0);
+//! ```
+#![warn(missing_docs)]
+
+pub mod build;
+mod error;
+mod overrides;
+pub mod presets;
+pub mod schema;
+
+pub use error::InputError;
+pub use overrides::Override;
+pub use presets::preset;
+pub use schema::ExperimentSpec;
+
+use schema::*;
+use std::path::Path;
+use taskilc::Experiment;
+
+/// A parsed, built and checked experiment, with what the checks noticed but allowed.
+#[derive(Debug)]
+pub struct Loaded {
+    /// The experiment, ready to run.
+    pub experiment: Experiment,
+    /// The typed file content, overrides applied.
+    pub spec: ExperimentSpec,
+    /// Where it came from: a path or `<built-in NAME>`.
+    pub source: String,
+    /// One-line description from the file.
+    pub description: String,
+    /// Conditions that do not stop a run but a user should know of.
+    pub warnings: Vec<String>,
+    /// Every parameter of the file, flattened, with where its value comes from.
+    pub parameters: Vec<Parameter>,
+    /// The overrides applied, as given (`learning.phi=6`).
+    pub overrides: Vec<String>,
+}
+
+/// One parameter of an experiment file, for reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parameter {
+    /// Dotted path, e.g. `control.zeta1`.
+    pub path: String,
+    /// The value as written (TOML syntax).
+    pub value: String,
+    /// `"derived"`, `"reconstructed"`, `"override"` (set by an override), or `""` (as given).
+    pub origin: &'static str,
+}
+
+/// Experiment text and the name it goes by in messages.
+#[derive(Clone, Debug)]
+pub struct Source {
+    /// The TOML text.
+    pub text: String,
+    /// A path, or `<built-in NAME>`.
+    pub name: String,
+}
+
+impl Source {
+    /// Reads a file.
+    pub fn file(path: &Path) -> Result<Self, InputError> {
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            let why = match e.kind() {
+                std::io::ErrorKind::NotFound => "no such file".to_string(),
+                _ => e.to_string(),
+            };
+            InputError::about(
+                &shown,
+                "",
+                format!("cannot read the experiment file: {why}"),
+            )
+        })?;
+        Ok(Self { text, name: shown })
+    }
+
+    /// A built-in experiment by name ([`presets::NAMES`]).
+    pub fn preset(name: &str) -> Result<Self, InputError> {
+        presets::text(name)
+            .map(|text| Self {
+                text: text.to_string(),
+                name: presets::source_name(name),
+            })
+            .ok_or_else(|| {
+                InputError::new(
+                    "preset",
+                    "name",
+                    format!("{name:?}"),
+                    format!(
+                        "no such built-in experiment (there are {})",
+                        presets::NAMES.join(", ")
+                    ),
+                )
+            })
+    }
+
+    /// A file if `arg` names one, else a built-in experiment of that name; the default
+    /// experiment ([`presets::DEFAULT`]) for `None`.
+    pub fn resolve(arg: Option<&Path>) -> Result<Self, InputError> {
+        match arg {
+            None => Self::preset(presets::DEFAULT),
+            Some(p) if !p.exists() && presets::text(&p.to_string_lossy()).is_some() => {
+                Self::preset(&p.to_string_lossy())
+            }
+            Some(p) => Self::file(p),
+        }
+    }
+
+    /// Parses, applies `overrides`, builds and checks.
+    pub fn load(&self, overrides: &[Override]) -> Result<Loaded, InputError> {
+        parse_with(&self.text, &self.name, overrides)
+    }
+}
+
+/// Reads and checks an experiment file, a built-in experiment's name, or the default when `None`.
+pub fn load(path: Option<&Path>, overrides: &[Override]) -> Result<Loaded, InputError> {
+    Source::resolve(path)?.load(overrides)
+}
+
+/// Parses and checks experiment text; `source` names it in messages.
+pub fn parse(text: &str, source: &str) -> Result<Loaded, InputError> {
+    parse_with(text, source, &[])
+}
+
+/// Parses experiment text, applies the overrides in order, builds and checks.
+pub fn parse_with(text: &str, source: &str, overrides: &[Override]) -> Result<Loaded, InputError> {
+    let mut table: toml::Table =
+        toml::from_str(text).map_err(|e| error::from_toml(source, &e, Some(text), None))?;
+    for o in overrides {
+        o.apply(&mut table)?;
+    }
+    let spec = read_spec(text, &table, source, overrides)?;
+    let parameters = parameters(&table, &spec.provenance, overrides, source)?;
+    let experiment = build::experiment(&spec, source)?;
+    Ok(Loaded {
+        warnings: experiment.warnings(),
+        experiment,
+        description: spec.description.clone(),
+        spec,
+        source: source.to_string(),
+        parameters,
+        overrides: overrides.iter().map(|o| o.text.clone()).collect(),
+    })
+}
+
+/// The typed spec: the robot kind and the path table are read first, then the whole file as
+/// the shape they select, so that serde refuses a field that shape does not have, with its line.
+fn read_spec(
+    text: &str,
+    table: &toml::Table,
+    source: &str,
+    overrides: &[Override],
+) -> Result<ExperimentSpec, InputError> {
+    let serial = table
+        .get("robot")
+        .and_then(|r| r.get("kind"))
+        .and_then(|k| k.as_str())
+        == Some("serial");
+    let paths: Vec<&str> = match table.get("motion").and_then(|m| m.as_table()) {
+        Some(m) => ["lissajous", "polyline", "circle"]
+            .into_iter()
+            .filter(|k| m.contains_key(*k))
+            .collect(),
+        None => vec!["lissajous"], // serde reports the missing [motion]
+    };
+    if paths.len() > 1 {
+        return Err(InputError::about(
+            source,
+            "motion",
+            format!(
+                "more than one path table ({}); keep one",
+                paths
+                    .iter()
+                    .map(|p| format!("[motion.{p}]"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        ));
+    }
+    let Some(&path) = paths.first() else {
+        return Err(InputError::about(
+            source,
+            "motion",
+            "missing the path, a [motion.lissajous], [motion.polyline] or [motion.circle] table",
+        ));
+    };
+    let read = Reader {
+        text,
+        table,
+        source,
+        overrides,
+    };
+    match (serial, path) {
+        (false, "lissajous") => read.shape::<PlanarRobotSpec, LissajousMotion>(),
+        (false, "polyline") => read.shape::<PlanarRobotSpec, PolylineMotion>(),
+        (false, _) => read.shape::<PlanarRobotSpec, CircleMotion>(),
+        (true, "lissajous") => read.shape::<SerialRobotSpec, LissajousMotion>(),
+        (true, "polyline") => read.shape::<SerialRobotSpec, PolylineMotion>(),
+        (true, _) => read.shape::<SerialRobotSpec, CircleMotion>(),
+    }
+}
+
+struct Reader<'a> {
+    text: &'a str,
+    table: &'a toml::Table,
+    source: &'a str,
+    overrides: &'a [Override],
+}
+
+impl Reader<'_> {
+    /// Deserialises the file as `FileShape<R, M>`: from the text (errors get their line) when
+    /// nothing was overridden, else from the overridden table (errors in an overridden field
+    /// say so).
+    fn shape<R, M>(&self) -> Result<ExperimentSpec, InputError>
+    where
+        R: serde::de::DeserializeOwned + Into<RobotSpec>,
+        M: serde::de::DeserializeOwned + Into<MotionSpec>,
+    {
+        let fail = |e: serde_path_to_error::Error<toml::de::Error>, text: Option<&str>| {
+            let path = error::path_of(e.path());
+            let path = (!path.is_empty() && path != "?").then_some(path);
+            let mut err = error::from_toml(self.source, e.inner(), text, path.clone());
+            if text.is_none() {
+                let p = path.as_deref().unwrap_or("");
+                if let Some(o) = self.overrides.iter().find(|o| o.path == p) {
+                    err.value = taskilc::validate::cut(&o.value_text);
+                }
+                if let Some(o) = self
+                    .overrides
+                    .iter()
+                    .find(|o| p.starts_with(&o.path) || o.path.starts_with(p))
+                {
+                    err.reason.push_str(&format!(" (set by --set {})", o.text));
+                }
+            }
+            err
+        };
+        let file: FileShape<R, M> = if self.overrides.is_empty() {
+            let de = toml::Deserializer::parse(self.text)
+                .map_err(|e| error::from_toml(self.source, &e, Some(self.text), None))?;
+            serde_path_to_error::deserialize(de).map_err(|e| fail(e, Some(self.text)))?
+        } else {
+            serde_path_to_error::deserialize(toml::Value::Table(self.table.clone()))
+                .map_err(|e| fail(e, None))?
+        };
+        Ok(file.into())
+    }
+}
+
+/// Flattens a TOML table into dotted paths and values.
+fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<(String, String)>) {
+    for (key, value) in table {
+        let path = if prefix.is_empty() {
+            key.clone()
+        } else {
+            format!("{prefix}.{key}")
+        };
+        match value {
+            toml::Value::Table(t) => flatten(&path, t, out),
+            v => out.push((path, v.to_string())),
+        }
+    }
+}
+
+/// Every parameter with its origin; a provenance entry that names no parameter is refused.
+fn parameters(
+    table: &toml::Table,
+    prov: &ProvenanceSpec,
+    overrides: &[Override],
+    source: &str,
+) -> Result<Vec<Parameter>, InputError> {
+    let mut flat = Vec::new();
+    flatten("", table, &mut flat);
+    flat.retain(|(p, _)| !p.starts_with("provenance.") && p != "name" && p != "description");
+    for (entries, field) in [
+        (&prov.derived, "provenance.derived"),
+        (&prov.reconstructed, "provenance.reconstructed"),
+    ] {
+        for (i, p) in entries.iter().enumerate() {
+            if !flat.iter().any(|(q, _)| q == p) {
+                return Err(InputError::new(
+                    source,
+                    format!("{field}[{}]", i + 1),
+                    format!("{p:?}"),
+                    "names no parameter of this file",
+                ));
+            }
+        }
+    }
+    let overridden = |path: &str| {
+        overrides.iter().any(|o| {
+            let top = o.path.split('[').next().unwrap_or(&o.path);
+            top == path || top.starts_with(&format!("{path}."))
+        })
+    };
+    Ok(flat
+        .into_iter()
+        .map(|(path, value)| {
+            let origin = if overridden(&path) {
+                "override"
+            } else if prov.reconstructed.contains(&path) {
+                "reconstructed"
+            } else if prov.derived.contains(&path) {
+                "derived"
+            } else {
+                ""
+            };
+            Parameter {
+                path,
+                value,
+                origin,
+            }
+        })
+        .collect())
+}

@@ -1,0 +1,64 @@
+//! The paper's experiments, built in: the project's `experiments/*.toml` files, embedded once.
+//! They are the one source of the paper's values (printed, derived or reconstructed, as each
+//! file's comments and `[provenance]` table say).
+
+use crate::{InputError, Loaded, Source};
+
+/// The built-in experiments by name, with their text.
+pub const PRESETS: [(&str, &str); 5] = [
+    (
+        "lissajous",
+        include_str!("../../../experiments/lissajous.toml"),
+    ),
+    (
+        "lissajous-posture2",
+        include_str!("../../../experiments/lissajous-posture2.toml"),
+    ),
+    (
+        "triangle",
+        include_str!("../../../experiments/triangle.toml"),
+    ),
+    (
+        "triangle-pi",
+        include_str!("../../../experiments/triangle-pi.toml"),
+    ),
+    (
+        "handwriting-circle",
+        include_str!("../../../experiments/handwriting-circle.toml"),
+    ),
+];
+
+/// Their names, in the paper's order.
+pub const NAMES: [&str; 5] = [
+    PRESETS[0].0,
+    PRESETS[1].0,
+    PRESETS[2].0,
+    PRESETS[3].0,
+    PRESETS[4].0,
+];
+
+/// The experiment commands use when given none: Section III's Lissajous figure.
+pub const DEFAULT: &str = "lissajous";
+
+/// The text of a built-in experiment.
+pub fn text(name: &str) -> Option<&'static str> {
+    PRESETS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}
+
+/// How a built-in experiment is named in messages: `<built-in lissajous>`.
+pub fn source_name(name: &str) -> String {
+    format!("<built-in {name}>")
+}
+
+/// A built-in experiment, parsed, built and checked.
+pub fn preset(name: &str) -> Result<Loaded, InputError> {
+    Source::preset(name)?.load(&[])
+}
+
+/// Every built-in experiment, in the paper's order.
+pub fn all() -> Vec<Loaded> {
+    NAMES
+        .iter()
+        .map(|n| preset(n).expect("the built-in experiments are valid"))
+        .collect()
+}

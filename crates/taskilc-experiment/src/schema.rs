@@ -1,0 +1,392 @@
+//! The experiment file's schema: one type per TOML table, SI units, angles in degrees where a
+//! person types them. [`ExperimentSpec`] is the typed content of a file, with the robot kind, the
+//! path, the timing law and the learning law as enums; the file's own shape (a `kind` field, a
+//! `[motion.<path>]` sub-table) is read into it by [`crate::parse`].
+
+use serde::Deserialize;
+
+/// The typed content of an experiment file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExperimentSpec {
+    /// Names the output folder: letters, digits, '-' and '_'.
+    pub name: String,
+    /// One line for reports.
+    pub description: String,
+    /// `[robot]`.
+    pub robot: RobotSpec,
+    /// `[initial]`.
+    pub initial: InitialSpec,
+    /// `[motion]` with its path table.
+    pub motion: MotionSpec,
+    /// `[control]`.
+    pub control: ControlSpec,
+    /// `[learning]`.
+    pub learning: LearningSpec,
+    /// `[simulation]`.
+    pub simulation: SimulationSpec,
+    /// `[contact]`: the pen held on the paper (Section IV).
+    pub contact: Option<ContactSpec>,
+    /// `[provenance]`.
+    pub provenance: ProvenanceSpec,
+}
+
+/// `[robot]`, by its `kind`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RobotSpec {
+    /// `kind = "planar"`.
+    Planar(PlanarRobotSpec),
+    /// `kind = "serial"`.
+    Serial(SerialRobotSpec),
+}
+
+/// The values `robot.kind` may take.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RobotKind {
+    /// A planar chain in the horizontal plane, joints about the vertical.
+    Planar,
+    /// A serial chain of revolute joints, joint by joint.
+    Serial,
+}
+
+/// A planar chain in the x-y plane: joints about z, link i along its own x axis.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanarRobotSpec {
+    /// `"planar"`.
+    pub kind: RobotKind,
+    /// Link lengths l_i (m).
+    pub lengths_m: Vec<f64>,
+    /// Joint i to the centre of mass of link i, along the link (m).
+    pub com_m: Vec<f64>,
+    /// Link masses (kg).
+    pub masses_kg: Vec<f64>,
+    /// Moments of inertia about the centre of mass, axis normal to the plane (kg m²).
+    pub inertias_kgm2: Vec<f64>,
+}
+
+/// A serial chain of revolute joints in space.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SerialRobotSpec {
+    /// `"serial"`.
+    pub kind: RobotKind,
+    /// Gravity in the world frame (m/s²).
+    pub gravity_mps2: [f64; 3],
+    /// Tool point in the last link's frame (m).
+    pub tool_m: [f64; 3],
+    /// `[[robot.joints]]`, base to tip.
+    pub joints: Vec<JointSpec>,
+}
+
+/// One `[[robot.joints]]` entry: the joint and the link it moves.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointSpec {
+    /// Joint position in the parent link's frame (m).
+    pub origin_m: [f64; 3],
+    /// Fixed rotation from the parent frame to the joint frame at q = 0, roll-pitch-yaw (deg).
+    pub rotation_rpy_deg: Option<[f64; 3]>,
+    /// Rotation axis in the joint frame (any length but zero).
+    pub axis: [f64; 3],
+    /// Link mass (kg).
+    pub mass_kg: f64,
+    /// Centre of mass in the link frame (m).
+    pub com_m: [f64; 3],
+    /// Inertia about the centre of mass, link frame: [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] (kg m²).
+    pub inertia_kgm2: [f64; 6],
+}
+
+/// `[initial]`: the start posture of every trial, at rest.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSpec {
+    /// Relative joint angles (deg).
+    pub q0_deg: Vec<f64>,
+    /// With contact: move q(0) onto the constraint first.
+    #[serde(default)]
+    pub project_q0: bool,
+}
+
+/// `[motion]`: the path, its timing and the hold after it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionSpec {
+    /// Hold of the end point after the motion (s).
+    pub hold_s: f64,
+    /// Timing law of the path parameter.
+    pub timing: TimingSpec,
+    /// The path, by its table.
+    pub path: PathSpec,
+}
+
+/// `motion.timing`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TimingSpec {
+    /// Minimum jerk (eq. 20).
+    MinJerk,
+    /// Cubic (eq. 29).
+    Cubic,
+}
+
+/// The path table under `[motion]`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PathSpec {
+    /// `[motion.lissajous]` (eq. 19) traversed in `duration_s`.
+    Lissajous {
+        /// `motion.duration_s`: the time T of the figure (s).
+        duration_s: f64,
+        /// The figure.
+        figure: LissajousSpec,
+    },
+    /// `[motion.polyline]` (eq. 22), whose duration follows from its edges.
+    Polyline(PolylineSpec),
+    /// `[motion.circle]` (eq. 28) traversed in `duration_s`.
+    Circle {
+        /// `motion.duration_s`: the time T of the circle (s).
+        duration_s: f64,
+        /// The circle.
+        circle: CircleSpec,
+    },
+}
+
+impl PathSpec {
+    /// The table's name under `[motion]`: `lissajous`, `polyline` or `circle`.
+    pub fn table(&self) -> &'static str {
+        match self {
+            Self::Lissajous { .. } => "lissajous",
+            Self::Polyline(_) => "polyline",
+            Self::Circle { .. } => "circle",
+        }
+    }
+}
+
+/// `[motion.lissajous]`: x = c_x + a_x cos(n_x w), y = c_y + a_y sin(n_y w).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LissajousSpec {
+    /// Centre (m).
+    pub center_m: [f64; 2],
+    /// Amplitudes (m).
+    pub amplitude_m: [f64; 2],
+    /// Harmonic numbers n_x, n_y.
+    pub harmonics: [f64; 2],
+}
+
+/// `[motion.polyline]`: straight edges with the timing law, a dwell at each vertex reached.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolylineSpec {
+    /// Vertices, in order (m).
+    pub vertices_m: Vec<[f64; 2]>,
+    /// Time per edge T (s).
+    pub edge_time_s: f64,
+    /// Rest at each vertex reached (s).
+    pub dwell_s: f64,
+}
+
+/// `[motion.circle]`: x = c_x + r sin w, y = c_y - r cos w.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CircleSpec {
+    /// Centre (m).
+    pub center_m: [f64; 2],
+    /// Radius (m).
+    pub radius_m: f64,
+}
+
+/// `[control]`: the gains of eq. 2.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlSpec {
+    /// Task stiffness k (N/m).
+    pub k_npm: f64,
+    /// ζ_0 of eq. 21.
+    pub zeta0: f64,
+    /// ζ_1 of eq. 2.
+    pub zeta1: f64,
+    /// Joint damping c_i given instead of eq. 21 (N m s).
+    pub damping_nms: Option<Vec<f64>>,
+    /// Add g(q) to the torques (eq. 26).
+    #[serde(default)]
+    pub gravity_compensation: bool,
+}
+
+/// `learning.law`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+pub enum LawSpec {
+    /// D-type, eq. 3.
+    #[serde(rename = "D", alias = "d")]
+    D,
+    /// PI-type, eq. 23.
+    #[serde(rename = "PI", alias = "pi")]
+    Pi,
+}
+
+/// `[learning]`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LearningSpec {
+    /// The learning law.
+    pub law: LawSpec,
+    /// Φ (N s/m).
+    pub phi: f64,
+    /// Ψ (N/m), PI-type only.
+    pub psi: Option<f64>,
+    /// Number of trials.
+    pub trials: usize,
+}
+
+/// `[simulation]`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    /// RK4 step (s); must divide the horizon into whole steps.
+    pub dt_s: f64,
+    /// Runaway limit on any joint speed (rad/s).
+    pub max_joint_speed_radps: f64,
+}
+
+/// `[contact]`: the pen held on the plane z = `plane_height_m` (eq. 25).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    /// Height of the paper (m).
+    pub plane_height_m: f64,
+    /// Desired pressing force λ_d (N).
+    pub lambda_d_n: f64,
+    /// Λ of eq. 27.
+    pub force_gain: f64,
+    /// Baumgarte natural frequency (rad/s).
+    pub stabilization_omega_radps: f64,
+    /// Baumgarte damping ratio.
+    pub stabilization_zeta: f64,
+    /// Project q, q-dot onto the constraint after every step.
+    #[serde(default)]
+    pub project: bool,
+}
+
+/// `[provenance]`: parameter paths whose values were derived or reconstructed.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProvenanceSpec {
+    /// Values that follow from the paper's own numbers.
+    #[serde(default)]
+    pub derived: Vec<String>,
+    /// Values lost from the paper and recovered.
+    #[serde(default)]
+    pub reconstructed: Vec<String>,
+}
+
+/// The file's shape, generic in the robot and motion tables so that serde itself refuses a
+/// field the chosen kind does not use, with its line.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct FileShape<R, M> {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub robot: R,
+    pub initial: InitialSpec,
+    pub motion: M,
+    pub control: ControlSpec,
+    pub learning: LearningSpec,
+    pub simulation: SimulationSpec,
+    pub contact: Option<ContactSpec>,
+    #[serde(default)]
+    pub provenance: ProvenanceSpec,
+}
+
+/// `[motion]` with `[motion.lissajous]`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct LissajousMotion {
+    duration_s: f64,
+    hold_s: f64,
+    timing: TimingSpec,
+    lissajous: LissajousSpec,
+}
+
+/// `[motion]` with `[motion.polyline]` (no `duration_s`: it follows from the edges).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct PolylineMotion {
+    hold_s: f64,
+    timing: TimingSpec,
+    polyline: PolylineSpec,
+}
+
+/// `[motion]` with `[motion.circle]`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct CircleMotion {
+    duration_s: f64,
+    hold_s: f64,
+    timing: TimingSpec,
+    circle: CircleSpec,
+}
+
+impl From<LissajousMotion> for MotionSpec {
+    fn from(m: LissajousMotion) -> Self {
+        Self {
+            hold_s: m.hold_s,
+            timing: m.timing,
+            path: PathSpec::Lissajous {
+                duration_s: m.duration_s,
+                figure: m.lissajous,
+            },
+        }
+    }
+}
+
+impl From<PolylineMotion> for MotionSpec {
+    fn from(m: PolylineMotion) -> Self {
+        Self {
+            hold_s: m.hold_s,
+            timing: m.timing,
+            path: PathSpec::Polyline(m.polyline),
+        }
+    }
+}
+
+impl From<CircleMotion> for MotionSpec {
+    fn from(m: CircleMotion) -> Self {
+        Self {
+            hold_s: m.hold_s,
+            timing: m.timing,
+            path: PathSpec::Circle {
+                duration_s: m.duration_s,
+                circle: m.circle,
+            },
+        }
+    }
+}
+
+impl From<PlanarRobotSpec> for RobotSpec {
+    fn from(r: PlanarRobotSpec) -> Self {
+        Self::Planar(r)
+    }
+}
+
+impl From<SerialRobotSpec> for RobotSpec {
+    fn from(r: SerialRobotSpec) -> Self {
+        Self::Serial(r)
+    }
+}
+
+impl<R: Into<RobotSpec>, M: Into<MotionSpec>> From<FileShape<R, M>> for ExperimentSpec {
+    fn from(f: FileShape<R, M>) -> Self {
+        Self {
+            name: f.name,
+            description: f.description,
+            robot: f.robot.into(),
+            initial: f.initial,
+            motion: f.motion.into(),
+            control: f.control,
+            learning: f.learning,
+            simulation: f.simulation,
+            contact: f.contact,
+            provenance: f.provenance,
+        }
+    }
+}

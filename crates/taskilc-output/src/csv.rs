@@ -1,0 +1,81 @@
+//! One trial as CSV: one row per grid sample, SI units, the shortest text that reads back to
+//! the same number.
+
+use std::path::Path;
+use taskilc::TrialRecord;
+
+/// A float as the shortest text that reads back to the same value.
+fn num(buf: &mut ryu::Buffer, x: f64) -> &[u8] {
+    // shortest text that reads back to the same value (Ryu), e.g. 0.075, 1.2e-7
+    if x.is_finite() {
+        buf.format_finite(x).as_bytes()
+    } else if x.is_nan() {
+        b"NaN"
+    } else if x > 0.0 {
+        b"inf"
+    } else {
+        b"-inf"
+    }
+}
+
+/// The columns of a trial's CSV for `dof` joints, with or without contact: the one public
+/// contract of the trial files, in SI units.
+///
+/// | column | quantity |
+/// |---|---|
+/// | `t` | time (s) |
+/// | `x`, `y` | endpoint position (m) |
+/// | `x_d`, `y_d` | desired position x_d (m) |
+/// | `xdot`, `ydot` | endpoint velocity (m/s) |
+/// | `q1`..`qn` | joint angles (rad) |
+/// | `qdot1`..`qdotn` | joint velocities (rad/s) |
+/// | `v_x`, `v_y` | learned feedforward v_n of eqs. 2-3 (N) |
+/// | `u1`..`un` | joint torques (N m) |
+/// | `lambda_n` | contact force λ (N), with contact |
+/// | `sigma_n` | learned force correction σ_n of eq. 27 (N), with contact |
+/// | `pen_height_m` | the constraint φ(q): the pen's height above the paper (m), with contact |
+pub fn trial_columns(dof: usize, contact: bool) -> Vec<String> {
+    let mut header: Vec<String> = ["t", "x", "y", "x_d", "y_d", "xdot", "ydot"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    header.extend((1..=dof).map(|i| format!("q{i}")));
+    header.extend((1..=dof).map(|i| format!("qdot{i}")));
+    header.extend(["v_x".to_string(), "v_y".to_string()]);
+    header.extend((1..=dof).map(|i| format!("u{i}")));
+    if contact {
+        header.extend(["lambda_n", "sigma_n", "pen_height_m"].map(String::from));
+    }
+    header
+}
+
+/// Writes one trial as CSV with the columns of [`trial_columns`].
+pub fn write_trial_csv(path: &Path, rec: &TrialRecord) -> Result<(), String> {
+    let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let file = std::fs::File::create(path).map_err(|e| fail(&e))?;
+    let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
+    let contact = rec.lambda_d.is_some();
+    let header = trial_columns(rec.dof, contact);
+    w.write_record(&header).map_err(|e| fail(&e))?;
+    // one reusable buffer per number, fields written straight through: no allocation per row
+    let mut buf = ryu::Buffer::new();
+    let mut row: Vec<f64> = Vec::with_capacity(header.len());
+    for k in 0..rec.len() {
+        row.clear();
+        let (x, xd, xdot, v) = (rec.x[k], rec.xd[k], rec.xdot[k], rec.v[k]);
+        row.extend([rec.t[k], x.x, x.y, xd.x, xd.y, xdot.x, xdot.y]);
+        row.extend_from_slice(rec.q_at(k));
+        row.extend_from_slice(rec.qd_at(k));
+        row.extend([v.x, v.y]);
+        row.extend_from_slice(rec.u_at(k));
+        if contact {
+            row.extend([rec.lambda[k], rec.sigma[k], rec.phi[k]]);
+        }
+        for &value in &row {
+            w.write_field(num(&mut buf, value)).map_err(|e| fail(&e))?;
+        }
+        w.write_record(None::<&[u8]>).map_err(|e| fail(&e))?;
+    }
+    w.flush().map_err(|e| fail(&e))?;
+    Ok(())
+}

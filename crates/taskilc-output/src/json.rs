@@ -1,0 +1,94 @@
+//! The JSON files of a run: `summary.json` (parameters, the convergence condition, warnings,
+//! per-trial metrics, compute time).
+
+use crate::Outcome;
+use serde_json::json;
+use std::io::Write;
+use std::path::Path;
+use taskilc::TrialMetrics;
+use taskilc_experiment::Loaded;
+
+/// Writes a JSON value, pretty-printed, with a trailing newline.
+pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), String> {
+    let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let mut f = std::fs::File::create(path).map_err(|e| fail(&e))?;
+    serde_json::to_writer_pretty(&mut f, value).map_err(|e| fail(&e))?;
+    f.write_all(b"\n").map_err(|e| fail(&e))
+}
+
+/// One trial's metrics as JSON, with the contract's names.
+pub fn metrics_json(m: &TrialMetrics) -> serde_json::Value {
+    let mut v = json!({
+        "trial": m.trial,
+        "rms_error_m": m.rms_error_m,
+        "max_error_m": m.max_error_m,
+        "final_error_m": m.final_error_m,
+        "rms_velocity_error_mps": m.rms_velocity_error_mps,
+        "max_joint_speed_after_T_radps": m.max_joint_speed_after_t_radps,
+    });
+    if let (Some(c), Some(obj)) = (m.contact, v.as_object_mut()) {
+        obj.insert("rms_force_error_n".into(), json!(c.rms_force_error_n));
+        obj.insert(
+            "max_constraint_violation_m".into(),
+            json!(c.max_constraint_violation_m),
+        );
+        obj.insert("min_joint_height_m".into(), json!(c.min_joint_height_m));
+        obj.insert("min_lambda_n".into(), json!(c.min_lambda_n));
+        obj.insert("min_lambda_t_s".into(), json!(c.min_lambda_t_s));
+        obj.insert("lift_off_t_s".into(), json!(c.first_lift_off_t_s));
+    }
+    v
+}
+
+/// The summary of a run.
+pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
+    let exp = &loaded.experiment;
+    let parameters: serde_json::Map<String, serde_json::Value> = loaded
+        .parameters
+        .iter()
+        .map(|p| {
+            let value: serde_json::Value =
+                toml::from_str::<toml::Table>(&format!("v = {}", p.value))
+                    .ok()
+                    .and_then(|t| t.get("v").cloned())
+                    .and_then(|v| serde_json::to_value(v).ok())
+                    .unwrap_or_else(|| json!(p.value));
+            (p.path.clone(), value)
+        })
+        .collect();
+    let origin = |o: &str| -> Vec<&str> {
+        loaded
+            .parameters
+            .iter()
+            .filter(|p| p.origin == o)
+            .map(|p| p.path.as_str())
+            .collect()
+    };
+    let mut summary = json!({
+        "experiment": exp.name,
+        "description": loaded.description,
+        "source": loaded.source,
+        "robot": { "name": exp.robot.name, "dof": exp.robot.dof() },
+        "parameters": parameters,
+        "derived": origin("derived"),
+        "reconstructed": origin("reconstructed"),
+        "computed": {
+            "damping_nms": exp.damping_values().to_vec(),
+            "learning_law": exp.learning.name(),
+            "motion_duration_s": exp.motion.duration(),
+            "samples_per_trial": exp.samples(),
+        },
+        "condition": {
+            "phi": exp.learning.phi(),
+            "phi_bound": exp.gains.phi_bound(),
+            "holds": exp.condition_holds(),
+        },
+        "warnings": loaded.warnings.iter().chain(&out.warnings).collect::<Vec<_>>(),
+        "trials": out.metrics.iter().map(metrics_json).collect::<Vec<_>>(),
+        "timing": { "simulate_s": out.simulate_s },
+    });
+    if let (false, Some(obj)) = (loaded.overrides.is_empty(), summary.as_object_mut()) {
+        obj.insert("overrides".into(), json!(loaded.overrides));
+    }
+    summary
+}

@@ -1,0 +1,138 @@
+//! The figures of one experiment's run, as the paper draws them: paths with the arm, x-y
+//! panels, position, velocity and joint angles against time, the side view and the contact
+//! force, the convergence plot.
+
+use crate::plot;
+use std::path::Path;
+use taskilc_experiment::Loaded;
+use taskilc_output::Outcome;
+
+/// What a figure of the report shows.
+#[derive(Clone, Copy)]
+pub enum Kind {
+    /// Endpoint paths with the arm at its initial and final posture (Figs. 3, 8-11).
+    Paths,
+    /// Endpoint paths, one panel per trial (Fig. 4).
+    PathPanels,
+    /// x and y against time (Fig. 5).
+    Position,
+    /// x-dot and y-dot against time (Fig. 6).
+    Velocity,
+    /// Joint angles against time (Fig. 7).
+    Joints,
+    /// The arm seen from the side, in its plane (Fig. 11).
+    Side,
+    /// x, y and the contact force against time, every trial (Fig. 12).
+    Contact,
+}
+
+/// Draws one figure of an experiment's run as `<stem>.png` and `<stem>.svg` in `dir`.
+pub fn draw(
+    kind: Kind,
+    loaded: &Loaded,
+    out: &Outcome,
+    dir: &Path,
+    stem: &str,
+) -> Result<(), String> {
+    let exp = &loaded.experiment;
+    let recs = &out.records;
+    let shown = plot::paper_trials(recs.len());
+    let name = &exp.name;
+    let t_end = exp.motion.duration();
+    let time = |what: &str, channels| plot::TimeFigure {
+        title: format!("{name}: {what} against time (T = {t_end} s dashed)"),
+        records: recs,
+        shown: shown.clone(),
+        channels,
+        motion_end: t_end,
+        reference: "desired",
+    };
+    match kind {
+        Kind::Paths => plot::write_figure(
+            &plot::PathFigure {
+                title: format!("{name}: endpoint paths and postures"),
+                robot: &exp.robot,
+                records: recs,
+                shown: shown.clone(),
+                arm: true,
+            },
+            dir,
+            stem,
+        ),
+        Kind::PathPanels => plot::write_figure(
+            &plot::PathPanels {
+                title: format!("{name}: endpoint paths"),
+                records: recs,
+                shown: shown.clone(),
+            },
+            dir,
+            stem,
+        ),
+        Kind::Position => plot::write_figure(
+            &time("endpoint position", plot::position_channels()),
+            dir,
+            stem,
+        ),
+        Kind::Velocity => plot::write_figure(
+            &time("endpoint velocity", plot::velocity_channels()),
+            dir,
+            stem,
+        ),
+        Kind::Joints => plot::write_figure(
+            &time("joint angles", plot::joint_channels(exp.robot.dof())),
+            dir,
+            stem,
+        ),
+        Kind::Side => plot::write_figure(
+            &plot::SideFigure {
+                title: format!("{name}: the arm seen from the side, in its plane"),
+                robot: &exp.robot,
+                records: recs,
+            },
+            dir,
+            stem,
+        ),
+        Kind::Contact => plot::write_figure(
+            &plot::TimeFigure {
+                shown: (1..=recs.len()).collect(),
+                ..time(
+                    "x, y and contact force, every trial,",
+                    plot::contact_channels(),
+                )
+            },
+            dir,
+            stem,
+        ),
+    }
+}
+
+/// Writes the standard figures of one experiment into `dir`: paths with the arm, x-y panels,
+/// position, velocity and joint angles against time, (with contact) the side view and the
+/// contact force, and the convergence plot.
+pub fn write_figures(dir: &Path, loaded: &Loaded, out: &Outcome) -> Result<(), String> {
+    let mut kinds = vec![
+        (Kind::Paths, "paths"),
+        (Kind::PathPanels, "path-panels"),
+        (Kind::Position, "position"),
+        (Kind::Velocity, "velocity"),
+        (Kind::Joints, "joints"),
+    ];
+    if loaded.experiment.contact.is_some() {
+        kinds.extend([(Kind::Side, "side"), (Kind::Contact, "force")]);
+    }
+    for (kind, stem) in kinds {
+        draw(kind, loaded, out, dir, stem)?;
+    }
+    let name = &loaded.experiment.name;
+    plot::write_figure(
+        &plot::ConvergenceFigure {
+            title: format!("{name}: RMS endpoint error per trial"),
+            series: vec![(
+                name.clone(),
+                out.metrics.iter().map(|m| m.rms_error_m).collect(),
+            )],
+        },
+        dir,
+        "convergence",
+    )
+}

@@ -1,0 +1,292 @@
+//! The closed-loop kernels and their choice: one evaluation of kinematics -> feedback law ->
+//! dynamics -> constraint force, by the modular functions ([`modular`]) or fused into one pass
+//! over stack arrays for the common shapes ([`planar`], [`turntable`], [`spatial`]), each
+//! monomorphised per number of joints.
+//!
+//! The choice is made once, when the simulator is built ([`select`], [`auto`]): it yields the
+//! reported [`Kernel`] and a [`Dispatch`], the RK4 step and evaluation compiled for that kernel
+//! and size, so that no stage tests the robot again.
+
+mod modular;
+mod planar;
+mod spatial;
+mod turntable;
+
+use super::{Contact, SimError, Simulator, SolveError, Stage, TaskSample};
+use crate::control::FeedbackLaw;
+use crate::jvec::{JointVector, State};
+use crate::kinematics::Workspace;
+use crate::model::Robot;
+use crate::record::TrialRecord;
+use nalgebra::{Vector2, Vector3};
+use std::fmt;
+
+/// Which closed-loop kernel a [`Simulator`] uses. Every kernel computes the same dynamics (the
+/// tests hold them to round-off over whole trials); the fused ones are faster.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum KernelChoice {
+    /// The fastest kernel that serves the robot, contact and feedback law: planar, else
+    /// turntable, else spatial (for a chain not in the x-y plane), else modular.
+    #[default]
+    Auto,
+    /// The general path through the kinematics, dynamics and constraint modules: any robot.
+    Modular,
+    /// Fused, for a chain in the x-y plane ([`Robot::is_planar_z`]) of 2 to 8 joints, without
+    /// contact or gravity compensation.
+    Planar,
+    /// Fused, for a turntable carrying a planar chain ([`Robot::is_turntable`]) of 2 to 7 joints
+    /// in all, free or held on a plane of normal +z.
+    Turntable,
+    /// Fused, for any chain of 1 to 7 joints, free or held on any plane.
+    Spatial,
+}
+
+impl fmt::Display for KernelChoice {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Auto => "auto",
+            Self::Modular => "modular",
+            Self::Planar => "planar",
+            Self::Turntable => "turntable",
+            Self::Spatial => "spatial",
+        })
+    }
+}
+
+/// The kernel a [`Simulator`] resolved its [`KernelChoice`] to, with the robot's number of
+/// joints (for the turntable kernel, its planar chain has one joint fewer).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Kernel {
+    /// [`KernelChoice::Modular`].
+    Modular {
+        /// Number of joints.
+        joints: usize,
+    },
+    /// [`KernelChoice::Planar`].
+    Planar {
+        /// Number of joints.
+        joints: usize,
+    },
+    /// [`KernelChoice::Turntable`].
+    Turntable {
+        /// Number of joints, the turntable included.
+        joints: usize,
+    },
+    /// [`KernelChoice::Spatial`].
+    Spatial {
+        /// Number of joints.
+        joints: usize,
+    },
+}
+
+impl Kernel {
+    /// The choice that asks for this kernel.
+    pub fn choice(&self) -> KernelChoice {
+        match self {
+            Self::Modular { .. } => KernelChoice::Modular,
+            Self::Planar { .. } => KernelChoice::Planar,
+            Self::Turntable { .. } => KernelChoice::Turntable,
+            Self::Spatial { .. } => KernelChoice::Spatial,
+        }
+    }
+
+    /// Number of joints.
+    pub fn joints(&self) -> usize {
+        match *self {
+            Self::Modular { joints }
+            | Self::Planar { joints }
+            | Self::Turntable { joints }
+            | Self::Spatial { joints } => joints,
+        }
+    }
+}
+
+impl fmt::Display for Kernel {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} kernel, {} joints", self.choice(), self.joints())
+    }
+}
+
+/// A kernel asked for that cannot simulate the experiment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum KernelError {
+    /// The kernel does not implement this robot's shape, this contact or this feedback law.
+    #[error("the {kernel} kernel cannot simulate this: {reason}")]
+    Unsupported {
+        /// The kernel asked for.
+        kernel: KernelChoice,
+        /// What it lacks.
+        reason: &'static str,
+    },
+    /// The kernel has no instance for this number of joints.
+    #[error("the {kernel} kernel is built for {min} to {max} joints, the robot has {joints}")]
+    Size {
+        /// The kernel asked for.
+        kernel: KernelChoice,
+        /// The robot's number of joints.
+        joints: usize,
+        /// Fewest joints served.
+        min: usize,
+        /// Most joints served.
+        max: usize,
+    },
+}
+
+/// Scratch of the modular kernel: gravity torques, a zero vector, the constraint gradient A
+/// and H^-1 A^T (A also serves the projection onto the constraint).
+#[derive(Clone, Debug)]
+pub(in crate::sim) struct Solve {
+    pub(in crate::sim) gravity: JointVector,
+    pub(in crate::sim) zero: JointVector,
+    pub(in crate::sim) a: JointVector,
+    pub(in crate::sim) y: JointVector,
+}
+
+/// What every kernel evaluates: the robot, its workspace (the modular kernel's; the fused
+/// kernels leave it untouched), the feedback law, the contact, and the modular kernel's scratch.
+#[derive(Debug)]
+pub(in crate::sim) struct Plant {
+    pub(in crate::sim) robot: Robot,
+    pub(in crate::sim) ws: Workspace,
+    pub(in crate::sim) law: FeedbackLaw,
+    pub(in crate::sim) contact: Option<Contact>,
+    pub(in crate::sim) solve: Solve,
+}
+
+/// One closed-loop evaluation at a stage: writes q-ddot, and u (the torque actually applied,
+/// gravity compensation included) when the stage asks for it.
+pub(in crate::sim) trait Evaluate {
+    /// Evaluates the closed loop at `st`.
+    fn evaluate(
+        plant: &mut Plant,
+        st: &Stage,
+        u: &mut [f64],
+        qdd: &mut [f64],
+    ) -> Result<TaskSample, SolveError>;
+}
+
+/// An RK4 step compiled for one kernel ([`Simulator::step`]'s signature).
+type StepFn = fn(
+    &mut Simulator,
+    f64,
+    &mut State,
+    (Vector2<f64>, f64),
+    (Vector2<f64>, f64),
+) -> Result<TaskSample, SolveError>;
+
+/// An evaluation compiled for one kernel ([`Simulator::evaluate`]'s signature).
+type EvaluateFn =
+    fn(&mut Simulator, f64, &State, Vector2<f64>, f64) -> Result<TaskSample, SolveError>;
+
+/// A trial compiled for one kernel ([`Simulator::run_trial`]'s signature).
+type RunTrialFn =
+    fn(&mut Simulator, usize, &[Vector2<f64>], &[f64], &mut TrialRecord) -> Result<(), SimError>;
+
+/// The simulator's entry points compiled for the chosen kernel.
+#[derive(Clone, Copy)]
+pub(in crate::sim) struct Dispatch {
+    pub(in crate::sim) step: StepFn,
+    pub(in crate::sim) evaluate: EvaluateFn,
+    pub(in crate::sim) run_trial: RunTrialFn,
+}
+
+impl fmt::Debug for Dispatch {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("Dispatch")
+    }
+}
+
+impl Dispatch {
+    fn of<K: Evaluate>() -> Self {
+        Self {
+            step: Simulator::step_with::<K>,
+            evaluate: Simulator::evaluate_with::<K>,
+            run_trial: Simulator::run_trial_with::<K>,
+        }
+    }
+}
+
+/// The fused kernels' instances: `$kernel<M>` for `n` joints, by the table `n => M` (the
+/// turntable's M is its planar chain's size, one joint fewer).
+macro_rules! by_size {
+    ($kernel:ident, $choice:ident, $n:expr, [$($joints:literal => $m:literal),*]) => {{
+        const SIZES: &[usize] = &[$($joints),*];
+        match $n {
+            $($joints => Ok((Kernel::$choice { joints: $n }, Dispatch::of::<$kernel::<$m>>())),)*
+            n => Err(KernelError::Size {
+                kernel: KernelChoice::$choice,
+                joints: n,
+                min: SIZES[0],
+                max: SIZES[SIZES.len() - 1],
+            }),
+        }
+    }};
+}
+
+/// The kernel `choice` for this robot, contact and feedback law, or why it cannot serve them.
+pub(in crate::sim) fn select(
+    choice: KernelChoice,
+    plant: &Plant,
+) -> Result<(Kernel, Dispatch), KernelError> {
+    let (robot, law, contact) = (&plant.robot, &plant.law, plant.contact.as_ref());
+    let n = robot.dof();
+    let unsupported = |kernel, reason| Err(KernelError::Unsupported { kernel, reason });
+    use planar::Planar;
+    use spatial::Spatial;
+    use turntable::Turntable;
+    match choice {
+        KernelChoice::Auto => Ok(auto(plant)),
+        KernelChoice::Modular => Ok((
+            Kernel::Modular { joints: n },
+            Dispatch::of::<modular::Modular>(),
+        )),
+        KernelChoice::Planar => {
+            if !robot.is_planar_z() {
+                return unsupported(choice, "the chain does not move in the x-y plane");
+            }
+            if contact.is_some() {
+                return unsupported(choice, "it does not model contact");
+            }
+            if law.gravity_compensation {
+                return unsupported(choice, "it does not add gravity compensation");
+            }
+            by_size!(Planar, Planar, n, [2 => 2, 3 => 3, 4 => 4, 5 => 5, 6 => 6, 7 => 7, 8 => 8])
+        }
+        KernelChoice::Turntable => {
+            if !robot.is_turntable() {
+                return unsupported(
+                    choice,
+                    "the robot is not a turntable carrying a planar chain",
+                );
+            }
+            if contact.is_some_and(|c| c.constraint.normal != Vector3::z()) {
+                return unsupported(choice, "its contact plane must have the normal +z");
+            }
+            by_size!(Turntable, Turntable, n, [2 => 1, 3 => 2, 4 => 3, 5 => 4, 6 => 5, 7 => 6])
+        }
+        KernelChoice::Spatial => {
+            by_size!(Spatial, Spatial, n, [1 => 1, 2 => 2, 3 => 3, 4 => 4, 5 => 5, 6 => 6, 7 => 7])
+        }
+    }
+}
+
+/// [`KernelChoice::Auto`]: the first kernel that serves, planar, turntable, spatial (for a
+/// chain not in the x-y plane), else modular.
+pub(in crate::sim) fn auto(plant: &Plant) -> (Kernel, Dispatch) {
+    let spatial = !plant.robot.is_planar_z();
+    [
+        KernelChoice::Planar,
+        KernelChoice::Turntable,
+        KernelChoice::Spatial,
+    ]
+    .into_iter()
+    .filter(|&choice| choice != KernelChoice::Spatial || spatial)
+    .find_map(|choice| select(choice, plant).ok())
+    .unwrap_or_else(|| {
+        let joints = plant.robot.dof();
+        (
+            Kernel::Modular { joints },
+            Dispatch::of::<modular::Modular>(),
+        )
+    })
+}

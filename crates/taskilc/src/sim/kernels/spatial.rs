@@ -1,0 +1,204 @@
+//! The fused spatial kernel: any chain of 1 to 7 joints, free or held on any plane, with or
+//! without gravity compensation.
+
+use super::{Evaluate, Plant};
+use crate::constraint::{self, ConstraintRow};
+use crate::control::{self, FeedbackLaw};
+use crate::dynamics::{self, DynamicsError};
+use crate::kinematics;
+use crate::linalg;
+use crate::model::Robot;
+use crate::sim::{Contact, SolveError, Stage, TaskSample};
+use nalgebra::Vector2;
+
+/// The spatial kernel for N joints.
+pub(in crate::sim) struct Spatial<const N: usize>;
+
+impl<const N: usize> Evaluate for Spatial<N> {
+    #[inline(always)]
+    fn evaluate(
+        plant: &mut Plant,
+        st: &Stage,
+        u: &mut [f64],
+        qdd: &mut [f64],
+    ) -> Result<TaskSample, SolveError> {
+        evaluate::<N>(&plant.robot, &plant.law, plant.contact.as_ref(), st, u, qdd)
+    }
+}
+
+/// The closed loop for a spatial chain of N joints, fused into one pass over stack arrays:
+/// kinematics (with the coordinate-axis and diagonal-inertia shortcuts), the feedback law of
+/// eq. 2 and the contact terms of eq. 26, the bias torques (RNEA at q-ddot = 0, whose forward
+/// pass also gives J-dot q-dot), H (CRBA), LDL^T, q-ddot, and the constraint force (eq. 24).
+/// The same algorithms as [`crate::kinematics`], [`crate::dynamics`] and [`crate::constraint`],
+/// checked against them in the tests. Leaves the workspace untouched.
+#[allow(clippy::needless_range_loop)]
+#[inline(never)]
+fn evaluate<const N: usize>(
+    robot: &Robot,
+    law: &FeedbackLaw,
+    contact: Option<&Contact>,
+    st: &Stage,
+    u: &mut [f64],
+    qdd: &mut [f64],
+) -> Result<TaskSample, SolveError> {
+    let ((xd, xd_dot), q, qd, v) = (st.desired, st.q, st.qd, st.v);
+    let (sigma, torque_out) = (st.sigma, st.torque_out);
+    use nalgebra::{Matrix3, Vector3};
+    let joints = robot.joints();
+    let links = robot.links();
+    let hints = robot.hints();
+    let (q, qd, u, qdd) = (&q[..N], &qd[..N], &mut u[..N], &mut qdd[..N]);
+    // kinematics
+    let mut p = [Vector3::zeros(); N];
+    let mut z = [Vector3::zeros(); N];
+    let mut c = [Vector3::zeros(); N];
+    let mut inertia = [Matrix3::zeros(); N];
+    let mut r_parent = Matrix3::identity();
+    let mut p_parent = Vector3::zeros();
+    for i in 0..N {
+        let pose =
+            kinematics::place_link(&r_parent, &p_parent, &joints[i], &hints[i], &links[i], q[i]);
+        (p[i], z[i], c[i], inertia[i]) = (pose.p, pose.z, pose.c, pose.inertia);
+        r_parent = pose.rot;
+        p_parent = pose.p;
+    }
+    let tool = p_parent + r_parent * robot.tool();
+    let mut jac = [Vector3::zeros(); N];
+    let mut xdot = Vector2::zeros();
+    for i in 0..N {
+        jac[i] = z[i].cross(&(tool - p[i]));
+        xdot.x += jac[i].x * qd[i];
+        xdot.y += jac[i].y * qd[i];
+    }
+    let x = Vector2::new(tool.x, tool.y);
+    // feedback law (eq. 2) and the commanded pressing force (eq. 26)
+    let f = law.task_force(x - xd, xdot - xd_dot, v);
+    let mut a = [0.0; N];
+    for i in 0..N {
+        u[i] = -law.damping[i] * qd[i] - (jac[i].x * f.x + jac[i].y * f.y);
+    }
+    if let Some(ct) = contact {
+        // A = ∂φ/∂q = n · J_i
+        for i in 0..N {
+            a[i] = ct.constraint.normal.dot(&jac[i]);
+        }
+        control::add_force_terms(u, &a, ct.lambda_d, sigma);
+    }
+    // bias torques at q-ddot = 0; + g(q) of eq. 26 cancels gravity, so it is left out then
+    let a_base = if law.gravity_compensation {
+        Vector3::zeros()
+    } else {
+        -robot.gravity()
+    };
+    let mut force = [Vector3::zeros(); N];
+    let mut moment = [Vector3::zeros(); N];
+    let (mut omega, mut alpha, mut a_p) = (Vector3::zeros(), Vector3::zeros(), a_base);
+    for i in 0..N {
+        let d = if i == 0 {
+            Vector3::zeros()
+        } else {
+            p[i] - p[i - 1]
+        };
+        a_p += alpha.cross(&d) + omega.cross(&omega.cross(&d));
+        let w = z[i] * qd[i];
+        alpha += omega.cross(&w);
+        omega += w;
+        let r = c[i] - p[i];
+        let a_c = a_p + alpha.cross(&r) + omega.cross(&omega.cross(&r));
+        force[i] = links[i].mass * a_c;
+        moment[i] = inertia[i] * alpha + omega.cross(&(inertia[i] * omega));
+    }
+    // the same forward pass carried to the tool is J-dot q-dot (less the base acceleration)
+    let rt = tool - p[N - 1];
+    let jdot_qdot = a_p + alpha.cross(&rt) + omega.cross(&omega.cross(&rt)) - a_base;
+    let (mut f_next, mut n_next) = (Vector3::zeros(), Vector3::zeros());
+    for i in (0..N).rev() {
+        let r = c[i] - p[i];
+        let d = if i + 1 < N {
+            p[i + 1] - p[i]
+        } else {
+            Vector3::zeros()
+        };
+        n_next = moment[i] + r.cross(&force[i]) + n_next + d.cross(&f_next);
+        f_next += force[i];
+        qdd[i] = u[i] - z[i].dot(&n_next);
+    }
+    // H by composite bodies about the origin (as dynamics::mass_matrix)
+    let mut twist = [Vector3::zeros(); N];
+    for j in 0..N {
+        twist[j] = p[j].cross(&z[j]);
+    }
+    let mut mass = [[0.0; N]; N];
+    let (mut m_c, mut s_c, mut i_c) = (0.0, Vector3::zeros(), Matrix3::zeros());
+    for i in (0..N).rev() {
+        let m = links[i].mass;
+        m_c += m;
+        s_c += m * c[i];
+        i_c += inertia[i] + dynamics::parallel_axis(m, &c[i]);
+        let nn = i_c * z[i] + s_c.cross(&twist[i]);
+        let fi = m_c * twist[i] - s_c.cross(&z[i]);
+        for j in 0..=i {
+            mass[i][j] = z[j].dot(&nn) + twist[j].dot(&fi);
+        }
+    }
+    // q-ddot = H^-1 (u - h) by LDL^T
+    if !linalg::ldlt(&mut mass) {
+        return Err(DynamicsError::SingularInertia.into());
+    }
+    linalg::ldlt_solve(&mass, qdd);
+    // the constraint force (eq. 24) by the Schur complement
+    let mut state = None;
+    let mut min_joint_height = f64::INFINITY;
+    if let Some(ct) = contact {
+        let cn = &ct.constraint;
+        let phi = cn.normal.dot(&tool) - cn.offset;
+        let row = ConstraintRow {
+            a: &a,
+            phi,
+            accel_bias: cn.normal.dot(&jdot_qdot),
+        };
+        let mut y = [0.0; N];
+        state = Some(constraint::constraint_force(
+            &mass,
+            &row,
+            &ct.stabilization,
+            qd,
+            qdd,
+            &mut y,
+        )?);
+        if torque_out {
+            min_joint_height = p
+                .iter()
+                .skip(1)
+                .map(|p| cn.normal.dot(p) - cn.offset)
+                .fold(f64::INFINITY, f64::min);
+        }
+    }
+    // the applied torque includes g(q): a gravity-only pass (at rest every link accelerates
+    // at -g), for the record
+    if torque_out && law.gravity_compensation {
+        let gvec = -robot.gravity();
+        let (mut f_next, mut n_next) = (Vector3::zeros(), Vector3::zeros());
+        for i in (0..N).rev() {
+            let fi = links[i].mass * gvec;
+            let r = c[i] - p[i];
+            let d = if i + 1 < N {
+                p[i + 1] - p[i]
+            } else {
+                Vector3::zeros()
+            };
+            n_next = r.cross(&fi) + n_next + d.cross(&f_next);
+            f_next += fi;
+            u[i] += z[i].dot(&n_next);
+        }
+    }
+    Ok(TaskSample {
+        x,
+        xdot,
+        xd,
+        xd_dot,
+        contact: state,
+        min_joint_height,
+    })
+}

@@ -1,0 +1,221 @@
+//! The fused turntable kernel: a turntable carrying a planar chain
+//! ([`Robot::is_turntable`]), the hand-writing robot's shape, free or held on a horizontal
+//! plane, with or without gravity compensation.
+
+use super::{Evaluate, Plant};
+use crate::constraint::{self, ConstraintRow};
+use crate::control::{self, FeedbackLaw};
+use crate::dynamics::DynamicsError;
+use crate::linalg;
+use crate::model::Robot;
+use crate::sim::{Contact, SolveError, Stage, TaskSample};
+use nalgebra::Vector2;
+
+/// The turntable kernel for a planar chain of M joints (M + 1 in all).
+pub(in crate::sim) struct Turntable<const M: usize>;
+
+impl<const M: usize> Evaluate for Turntable<M> {
+    #[inline(always)]
+    fn evaluate(
+        plant: &mut Plant,
+        st: &Stage,
+        u: &mut [f64],
+        qdd: &mut [f64],
+    ) -> Result<TaskSample, SolveError> {
+        evaluate::<M>(&plant.robot, &plant.law, plant.contact.as_ref(), st, u, qdd)
+    }
+}
+
+/// The closed loop for a turntable carrying a planar chain of M joints ([`Robot::is_turntable`]),
+/// the hand-writing robot's shape, in planar arithmetic. With the arm's vertical plane
+/// described by (ρ, h), horizontal distance from the vertical axis and height, and link a's
+/// angle Θ_a = Σ_{b<=a} s_b θ_b in that plane (s_b = ±1 from the axis sign), the kinetic energy
+/// has no cross terms between the turntable and the plane:
+///
+/// `T = 1/2 H_11(θ) q-dot_1² + 1/2 θ-dot^T H_p(θ) θ-dot`,
+/// `H_11 = I_zz,1 + m_1 ρ_c1² + Σ_a (m_a ρ_ca² + I_xx,a sin² Θ_a + I_zz,a cos² Θ_a)`,
+///
+/// H_p the planar inertia matrix of the chain with I_yy about its axes. Lagrange's equations
+/// then give `H_11 q-ddot_1 + (Σ_b ∂H_11/∂θ_b θ-dot_b) q-dot_1 = τ_1` and
+/// `H_p θ-ddot + c_p + g_p - 1/2 ∂H_11/∂θ q-dot_1² = τ_p`, with c_p, g_p from a planar RNEA and
+/// `∂H_11/∂θ_b = Σ_{a>=b} 2 m_a ρ_ca ∂ρ_ca/∂θ_b + 2 (I_xx,a - I_zz,a) sin Θ_a cos Θ_a s_b`,
+/// `∂ρ/∂θ_b = -s_b (h - h_b)`. Checked against the modular path over whole trials
+/// (`tests/kernels.rs`).
+#[allow(clippy::needless_range_loop)]
+#[inline(never)]
+fn evaluate<const M: usize>(
+    robot: &Robot,
+    law: &FeedbackLaw,
+    contact: Option<&Contact>,
+    st: &Stage,
+    u: &mut [f64],
+    qdd: &mut [f64],
+) -> Result<TaskSample, SolveError> {
+    let ((xd, xd_dot), q, qd, v) = (st.desired, st.q, st.qd, st.v);
+    let (sigma, torque_out) = (st.sigma, st.torque_out);
+    let joints = robot.joints();
+    let links = robot.links();
+    let hints = robot.hints();
+    let (w1, th, thd) = (qd[0], &q[1..=M], &qd[1..=M]);
+    let (s1, c1) = crate::trig::sin_cos(q[0]);
+    // the planar chain in (ρ, h): joint positions P, centres of mass C, the tool
+    let mut sgn = [0.0; M];
+    let (mut pr, mut ph, mut cr, mut ch) = ([0.0; M], [0.0; M], [0.0; M], [0.0; M]);
+    let (mut sin_angle, mut cos_angle) = ([0.0; M], [0.0; M]);
+    let (mut angle, mut c_prev, mut s_prev) = (0.0, 1.0, 0.0);
+    let (mut r_prev, mut h_prev) = (0.0, joints[0].origin.z);
+    for a in 0..M {
+        let (j, link) = (&joints[a + 1], &links[a + 1]);
+        sgn[a] = -hints[a + 1].axis.map_or(1.0, |(_, s)| s);
+        let o = &j.origin;
+        pr[a] = r_prev + c_prev * o.x - s_prev * o.z;
+        ph[a] = h_prev + s_prev * o.x + c_prev * o.z;
+        angle += sgn[a] * th[a];
+        let (s, c) = crate::trig::sin_cos(angle);
+        (sin_angle[a], cos_angle[a]) = (s, c);
+        cr[a] = pr[a] + c * link.com.x - s * link.com.z;
+        ch[a] = ph[a] + s * link.com.x + c * link.com.z;
+        (c_prev, s_prev, r_prev, h_prev) = (c, s, pr[a], ph[a]);
+    }
+    let tool = robot.tool();
+    let rt = r_prev + c_prev * tool.x - s_prev * tool.z;
+    let ht = h_prev + s_prev * tool.x + c_prev * tool.z;
+    // task Jacobian (world x, y) and the contact gradient A = ∂h_t/∂q
+    let (mut drt, mut dht) = ([0.0; M], [0.0; M]);
+    for b in 0..M {
+        drt[b] = -sgn[b] * (ht - ph[b]);
+        dht[b] = sgn[b] * (rt - pr[b]);
+    }
+    let x = Vector2::new(rt * c1, rt * s1);
+    let rt_dot: f64 = (0..M).map(|b| drt[b] * thd[b]).sum();
+    let xdot = Vector2::new(-rt * s1 * w1 + rt_dot * c1, rt * c1 * w1 + rt_dot * s1);
+    // feedback law (eq. 2) and the commanded pressing force (eq. 26)
+    let f = law.task_force(x - xd, xdot - xd_dot, v);
+    u[0] = -law.damping[0] * w1 - rt * (-s1 * f.x + c1 * f.y);
+    let f_radial = c1 * f.x + s1 * f.y;
+    for b in 0..M {
+        u[b + 1] = -law.damping[b + 1] * thd[b] - drt[b] * f_radial;
+    }
+    if let Some(ct) = contact {
+        // A = ∂h_t/∂q: nothing on the turntable, dht on the planar chain
+        control::add_force_terms(&mut u[1..=M], &dht, ct.lambda_d, sigma);
+    }
+    // planar bias torques at θ-ddot = 0 (α = 0): forward accelerations, backward moments
+    let gravity = if law.gravity_compensation {
+        0.0
+    } else {
+        -robot.gravity().z
+    };
+    let (mut fr, mut fh) = ([0.0; M], [0.0; M]);
+    let (mut om, mut ar, mut ah) = (0.0, 0.0, gravity);
+    for a in 0..M {
+        if a > 0 {
+            ar -= om * om * (pr[a] - pr[a - 1]);
+            ah -= om * om * (ph[a] - ph[a - 1]);
+        }
+        om += sgn[a] * thd[a];
+        let m = links[a + 1].mass;
+        fr[a] = m * (ar - om * om * (cr[a] - pr[a]));
+        fh[a] = m * (ah - om * om * (ch[a] - ph[a]));
+    }
+    // the tool's vertical acceleration at θ-ddot = 0, without gravity: A-dot q-dot
+    let tool_vert_acc = ah - om * om * (ht - ph[M - 1]) - gravity;
+    // ∂H_11/∂θ_b and H_11
+    let l1 = &links[0];
+    let mut mass_11 = l1.inertia[(2, 2)] + l1.mass * (l1.com.x * l1.com.x + l1.com.y * l1.com.y);
+    let mut dmass_11 = [0.0; M];
+    for a in 0..M {
+        let l = &links[a + 1];
+        let (ixx, izz) = (l.inertia[(0, 0)], l.inertia[(2, 2)]);
+        mass_11 += l.mass * cr[a] * cr[a]
+            + ixx * sin_angle[a] * sin_angle[a]
+            + izz * cos_angle[a] * cos_angle[a];
+        let rot = 2.0 * (ixx - izz) * sin_angle[a] * cos_angle[a];
+        for b in 0..=a {
+            dmass_11[b] += 2.0 * l.mass * cr[a] * (-sgn[b] * (ch[a] - ph[b])) + rot * sgn[b];
+        }
+    }
+    let (mut fsr, mut fsh, mut moment) = (0.0, 0.0, 0.0);
+    let mut tp = [0.0; M];
+    for a in (0..M).rev() {
+        let (rr, rh) = (cr[a] - pr[a], ch[a] - ph[a]);
+        let (dr, dh) = if a + 1 < M {
+            (pr[a + 1] - pr[a], ph[a + 1] - ph[a])
+        } else {
+            (0.0, 0.0)
+        };
+        moment += rr * fh[a] - rh * fr[a] + dr * fsh - dh * fsr;
+        fsr += fr[a];
+        fsh += fh[a];
+        tp[a] = u[a + 1] - (sgn[a] * moment - 0.5 * dmass_11[a] * w1 * w1);
+    }
+    let turn_bias: f64 = (0..M).map(|b| dmass_11[b] * thd[b]).sum::<f64>() * w1;
+    qdd[0] = (u[0] - turn_bias) / mass_11;
+    // H_p by composite bodies about the plane's origin, with I_yy about the axes
+    let mut mass_p = [[0.0; M]; M];
+    let (mut m_c, mut sr, mut sh, mut i_o) = (0.0, 0.0, 0.0, 0.0);
+    for a in (0..M).rev() {
+        let l = &links[a + 1];
+        m_c += l.mass;
+        sr += l.mass * cr[a];
+        sh += l.mass * ch[a];
+        i_o += l.inertia[(1, 1)] + l.mass * (cr[a] * cr[a] + ch[a] * ch[a]);
+        let (wr, wh) = (ph[a], -pr[a]);
+        let nn = i_o + (sr * wh - sh * wr);
+        let (gr, gh) = (m_c * wr - sh, m_c * wh + sr);
+        for b in 0..=a {
+            mass_p[a][b] = sgn[a] * sgn[b] * (nn + ph[b] * gr - pr[b] * gh);
+        }
+    }
+    // θ-ddot = H_p^-1 (τ_p - c_p - g_p + 1/2 ∂H_11/∂θ q-dot_1²) by LDL^T
+    if !linalg::ldlt(&mut mass_p) {
+        return Err(DynamicsError::SingularInertia.into());
+    }
+    linalg::ldlt_solve(&mass_p, &mut tp);
+    // the constraint force (eq. 24), on the planar part only (A_1 = 0)
+    let mut state = None;
+    let mut min_joint_height = f64::INFINITY;
+    if let Some(ct) = contact {
+        let row = ConstraintRow {
+            a: &dht,
+            phi: ht - ct.constraint.offset,
+            accel_bias: tool_vert_acc,
+        };
+        let mut y = [0.0; M];
+        state = Some(constraint::constraint_force(
+            &mass_p,
+            &row,
+            &ct.stabilization,
+            thd,
+            &mut tp,
+            &mut y,
+        )?);
+        if torque_out {
+            min_joint_height = ph
+                .iter()
+                .fold(f64::INFINITY, |m, h| m.min(h - ct.constraint.offset));
+        }
+    }
+    qdd[1..=M].copy_from_slice(&tp);
+    // the applied torque includes g(q) (gravity compensation), for the record
+    if torque_out && law.gravity_compensation {
+        let gz = -robot.gravity().z;
+        let mut moment = 0.0;
+        let mut mass_out = 0.0;
+        for a in (0..M).rev() {
+            let m = links[a + 1].mass;
+            let dr = if a + 1 < M { pr[a + 1] - pr[a] } else { 0.0 };
+            moment += (cr[a] - pr[a]) * m * gz + dr * mass_out * gz;
+            mass_out += m;
+            u[a + 1] += sgn[a] * moment;
+        }
+    }
+    Ok(TaskSample {
+        x,
+        xdot,
+        xd,
+        xd_dot,
+        contact: state,
+        min_joint_height,
+    })
+}

@@ -1,0 +1,550 @@
+//! Trial simulator: the closed loop of eq. 1 (free endpoint) or eq. 24 (pen held on the paper)
+//! with the feedback law of eq. 2 or eq. 26, integrated by classical fourth-order Runge-Kutta on
+//! the trial's fixed time grid.
+//!
+//! Each step reads as the pipeline: kinematics (x, J) -> desired motion -> feedback law u ->
+//! dynamics (H, h) -> [constraint solve for λ] -> q-ddot. The learned signals v_n and σ_n are
+//! given on the grid; at the half step each is the mean of its two neighbours (linear
+//! interpolation). The step does not allocate.
+//!
+//! One evaluation of that pipeline is a *kernel* (see [Kernels](#kernels)): the modular path
+//! through [`kinematics`](crate::kinematics), [`dynamics`](crate::dynamics) and
+//! [`constraint`](crate::constraint), or one of the fused kernels that do the same in one pass
+//! over stack arrays for a planar chain, a turntable carrying a planar chain, or any spatial
+//! chain of up to seven joints. The kernel is chosen once, when the simulator is built
+//! ([`KernelChoice`], [`Simulator::kernel`]); the RK4 step is compiled once per kernel and size.
+//!
+//! # Kernels
+//!
+//! | kernel | serves | sizes |
+//! |---|---|---|
+//! | [`Kernel::Modular`] | every robot, contact and feedback law | 1..=[`MAX_DOF`](crate::MAX_DOF) |
+//! | [`Kernel::Planar`] | [`Robot::is_planar_z`], no contact, no gravity compensation | 2..=8 |
+//! | [`Kernel::Turntable`] | [`Robot::is_turntable`], no contact or a plane of normal +z | 2..=7 |
+//! | [`Kernel::Spatial`] | every robot and contact | 1..=7 |
+//!
+//! [`KernelChoice::Auto`] takes the first that serves, in the order planar, turntable, spatial
+//! (for chains not in the x-y plane), modular.
+
+mod kernels;
+
+pub use kernels::{Kernel, KernelChoice, KernelError};
+
+use crate::constraint::{ConstraintError, ContactState, PointOnPlane, Stabilization};
+use crate::control::FeedbackLaw;
+use crate::dynamics::DynamicsError;
+use crate::jvec::{JointVector, State};
+use crate::kinematics::Workspace;
+use crate::model::Robot;
+use crate::record::TrialRecord;
+use crate::trajectory::DesiredMotion;
+use kernels::{Dispatch, Evaluate, Plant, Solve};
+use nalgebra::Vector2;
+use std::sync::Arc;
+
+/// A trial that had to stop: the state left the physically meaningful range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// A state or acceleration entry became NaN or infinite.
+    #[error("trial {trial}, t = {time:.4} s: {quantity} is not finite ({value})")]
+    NonFinite {
+        /// Trial number, from 1.
+        trial: usize,
+        /// Time within the trial (s).
+        time: f64,
+        /// Which quantity, with its joint.
+        quantity: String,
+        /// The value.
+        value: f64,
+    },
+    /// A joint speed exceeded the runaway limit.
+    #[error(
+        "trial {trial}, t = {time:.4} s: {quantity} = {value:.4e} rad/s exceeds the runaway limit {limit:.4e} rad/s"
+    )]
+    Runaway {
+        /// Trial number, from 1.
+        trial: usize,
+        /// Time within the trial (s).
+        time: f64,
+        /// Which quantity, with its joint.
+        quantity: String,
+        /// The value (rad/s).
+        value: f64,
+        /// The limit (rad/s).
+        limit: f64,
+    },
+    /// The dynamics could not be solved.
+    #[error("trial {trial}, t = {time:.4} s: {source}")]
+    Dynamics {
+        /// Trial number, from 1.
+        trial: usize,
+        /// Time within the trial (s).
+        time: f64,
+        /// The failure.
+        source: SolveError,
+    },
+}
+
+/// Why one evaluation of the closed loop failed.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// The free dynamics.
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+    /// The constraint solve.
+    #[error(transparent)]
+    Constraint(#[from] ConstraintError),
+}
+
+/// The pen held on the paper: the constraint, its stabilisation, the commanded force.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    /// The holonomic constraint (eq. 25 for the paper z = 0).
+    pub constraint: PointOnPlane,
+    /// Drift stabilisation.
+    pub stabilization: Stabilization,
+    /// Desired contact force λ_d (N), positive: the pen presses on the paper (eq. 26).
+    pub lambda_d: f64,
+    /// Project q and q-dot back onto the constraint after every step (Euclidean, one or more
+    /// Newton steps for q): on top of the stabilisation, keeps φ at round-off level.
+    pub project: bool,
+}
+
+/// Endpoint and desired motion at one evaluation (m, m/s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskSample {
+    /// Endpoint position x.
+    pub x: Vector2<f64>,
+    /// Endpoint velocity x-dot.
+    pub xdot: Vector2<f64>,
+    /// Desired position x_d.
+    pub xd: Vector2<f64>,
+    /// Desired velocity x_d-dot.
+    pub xd_dot: Vector2<f64>,
+    /// Contact force and constraint value, for constrained experiments.
+    pub contact: Option<ContactState>,
+    /// Lowest height above the contact plane of joints 2..n (m); infinite without contact.
+    pub min_joint_height: f64,
+}
+
+/// Preallocated RK4 stage storage: stage states 2-4, the four accelerations, the torques.
+#[derive(Clone, Debug)]
+struct Scratch {
+    q: [JointVector; 3],
+    qd: [JointVector; 3],
+    qdd: [JointVector; 4],
+    u: JointVector,
+    u_first: JointVector,
+}
+
+/// Integrates trials of one experiment. Owns its robot copy and workspace.
+#[derive(Debug)]
+pub struct Simulator {
+    /// Robot, workspace, feedback law, contact: what the kernel evaluates.
+    plant: Plant,
+    motion: Arc<dyn DesiredMotion>,
+    /// x_d and x_d-dot at every half step `i dt / 2`, i = 0..2N-2: the same in every trial, so
+    /// computed once.
+    desired: Vec<(Vector2<f64>, Vector2<f64>)>,
+    start: State,
+    dt: f64,
+    samples: usize,
+    max_joint_speed: f64,
+    scratch: Scratch,
+    /// The kernel chosen when the simulator was built, and the step, evaluation and trial loop
+    /// compiled for it.
+    kernel: Kernel,
+    dispatch: Dispatch,
+}
+
+/// What one closed-loop evaluation reads besides the robot, the law and the contact: the
+/// desired motion `(x_d, x_d-dot)`, the state, the learned v and σ at that instant, and whether
+/// the applied torque is wanted (the recorded stage).
+#[derive(Clone, Copy)]
+struct Stage<'a> {
+    desired: (Vector2<f64>, Vector2<f64>),
+    q: &'a [f64],
+    qd: &'a [f64],
+    v: Vector2<f64>,
+    sigma: f64,
+    torque_out: bool,
+}
+
+impl Simulator {
+    /// A simulator on the grid `t_k = k dt`, `k = 0..samples-1`, every trial starting at rest
+    /// at `q0`. `max_joint_speed` (rad/s) is the runaway limit; `contact` holds the pen on the
+    /// paper. The kernel is [`KernelChoice::Auto`]'s; see [`with_kernel`](Self::with_kernel).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        robot: Robot,
+        law: FeedbackLaw,
+        motion: Arc<dyn DesiredMotion>,
+        contact: Option<Contact>,
+        q0: JointVector,
+        dt: f64,
+        samples: usize,
+        max_joint_speed: f64,
+    ) -> Self {
+        let ws = Workspace::new(&robot);
+        let z = JointVector::zeros(robot.dof());
+        let half = 0.5 * dt;
+        let desired = (0..(2 * samples).saturating_sub(1))
+            .map(|i| motion.desired(i as f64 * half))
+            .collect();
+        let plant = Plant {
+            robot,
+            ws,
+            law,
+            contact,
+            solve: Solve {
+                gravity: z,
+                zero: z,
+                a: z,
+                y: z,
+            },
+        };
+        let (kernel, dispatch) = kernels::auto(&plant);
+        Self {
+            plant,
+            motion,
+            desired,
+            start: State::at_rest(q0),
+            dt,
+            samples,
+            max_joint_speed,
+            scratch: Scratch {
+                q: [z; 3],
+                qd: [z; 3],
+                qdd: [z; 4],
+                u: z,
+                u_first: z,
+            },
+            kernel,
+            dispatch,
+        }
+    }
+
+    /// The same simulator with the kernel `choice` (for checking one kernel against another, or
+    /// timing them). A kernel that cannot serve this robot, contact or feedback law, or has no
+    /// instance for its number of joints, is refused.
+    pub fn with_kernel(mut self, choice: KernelChoice) -> Result<Self, KernelError> {
+        self.set_kernel(choice)?;
+        Ok(self)
+    }
+
+    /// Switches to the kernel `choice` and returns the kernel now used; on error the kernel is
+    /// left as it was. See [`with_kernel`](Self::with_kernel).
+    pub fn set_kernel(&mut self, choice: KernelChoice) -> Result<Kernel, KernelError> {
+        let (kernel, dispatch) = kernels::select(choice, &self.plant)?;
+        (self.kernel, self.dispatch) = (kernel, dispatch);
+        Ok(kernel)
+    }
+
+    /// The kernel that evaluates the closed loop, with its number of joints.
+    pub fn kernel(&self) -> Kernel {
+        self.kernel
+    }
+
+    /// Number of grid samples N per trial.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+    /// Step size (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.plant.robot
+    }
+    /// The feedback law.
+    pub fn feedback(&self) -> &FeedbackLaw {
+        &self.plant.law
+    }
+    /// The contact, if the pen is held on the paper.
+    pub fn contact(&self) -> Option<&Contact> {
+        self.plant.contact.as_ref()
+    }
+    /// The start state of every trial.
+    pub fn start(&self) -> State {
+        self.start
+    }
+
+    /// x_d and x_d-dot at t: from the half-step table when t is on it, else computed.
+    #[inline]
+    fn desired_at(
+        table: &[(Vector2<f64>, Vector2<f64>)],
+        motion: &dyn DesiredMotion,
+        dt: f64,
+        t: f64,
+    ) -> (Vector2<f64>, Vector2<f64>) {
+        let i = (2.0 * t / dt).round();
+        if i >= 0.0 && (i as usize) < table.len() && (2.0 * t / dt - i).abs() < 1e-6 {
+            table[i as usize]
+        } else {
+            motion.desired(t)
+        }
+    }
+
+    /// One classical RK4 step of length dt, advancing `s` from t to t + dt in place, with the
+    /// learned signals `(v0, σ0)` at t, `(v1, σ1)` at t + dt and their means at the half step.
+    /// Returns the task signals at `(t, s)`; the torques there are then
+    /// [`last_torque`](Self::last_torque). Allocation-free.
+    #[inline]
+    pub fn step(
+        &mut self,
+        t: f64,
+        s: &mut State,
+        first: (Vector2<f64>, f64),
+        last: (Vector2<f64>, f64),
+    ) -> Result<TaskSample, SolveError> {
+        let step = self.dispatch.step;
+        step(self, t, s, first, last)
+    }
+
+    /// [`step`](Self::step) with the kernel `K`: one copy per kernel and size, chosen once.
+    #[inline]
+    fn step_with<K: Evaluate>(
+        &mut self,
+        t: f64,
+        s: &mut State,
+        (v0, sigma0): (Vector2<f64>, f64),
+        (v1, sigma1): (Vector2<f64>, f64),
+    ) -> Result<TaskSample, SolveError> {
+        let n = s.dof();
+        let dt = self.dt;
+        let (vm, sigma_m) = (0.5 * (v0 + v1), 0.5 * (sigma0 + sigma1));
+        let Self {
+            plant,
+            motion,
+            desired,
+            scratch: sc,
+            ..
+        } = self;
+        let motion = motion.as_ref();
+        let d = |t: f64| Self::desired_at(desired, motion, dt, t);
+        // k1 at (t, q, qd), with the applied torque for the record
+        let stage = Stage {
+            desired: d(t),
+            q: &s.q,
+            qd: &s.qd,
+            v: v0,
+            sigma: sigma0,
+            torque_out: true,
+        };
+        let first = K::evaluate(plant, &stage, &mut sc.u_first, &mut sc.qdd[0])?;
+        // stages 2..4: state = start + h * (derivative of the previous stage)
+        let times = [t + 0.5 * dt, t + 0.5 * dt, t + dt];
+        let vs = [(vm, sigma_m), (vm, sigma_m), (v1, sigma1)];
+        let hs = [0.5 * dt, 0.5 * dt, dt];
+        for st in 0..3 {
+            let (qs, qds, qdds) = (&mut sc.q, &mut sc.qd, &mut sc.qdd);
+            for i in 0..n {
+                let (qd_prev, qdd_prev) = if st == 0 {
+                    (s.qd[i], qdds[0][i])
+                } else {
+                    (qds[st - 1][i], qdds[st][i])
+                };
+                qs[st][i] = s.q[i] + hs[st] * qd_prev;
+                qds[st][i] = s.qd[i] + hs[st] * qdd_prev;
+            }
+            let stage = Stage {
+                desired: d(times[st]),
+                q: &qs[st],
+                qd: &qds[st],
+                v: vs[st].0,
+                sigma: vs[st].1,
+                torque_out: false,
+            };
+            K::evaluate(plant, &stage, &mut sc.u, &mut qdds[st + 1])?;
+        }
+        // combine
+        let w = dt / 6.0;
+        for i in 0..n {
+            s.q[i] += w * (s.qd[i] + 2.0 * sc.qd[0][i] + 2.0 * sc.qd[1][i] + sc.qd[2][i]);
+            s.qd[i] += w * (sc.qdd[0][i] + 2.0 * sc.qdd[1][i] + 2.0 * sc.qdd[2][i] + sc.qdd[3][i]);
+        }
+        let Plant {
+            robot,
+            ws,
+            contact,
+            solve,
+            ..
+        } = plant;
+        if let Some(c) = contact.as_ref().filter(|c| c.project) {
+            project(robot, ws, &c.constraint, s, &mut solve.a);
+        }
+        Ok(first)
+    }
+
+    /// One evaluation of the closed loop without stepping: the sample at `(t, s)`.
+    pub fn evaluate(
+        &mut self,
+        t: f64,
+        s: &State,
+        v: Vector2<f64>,
+        sigma: f64,
+    ) -> Result<TaskSample, SolveError> {
+        let evaluate = self.dispatch.evaluate;
+        evaluate(self, t, s, v, sigma)
+    }
+
+    /// [`evaluate`](Self::evaluate) with the kernel `K`.
+    fn evaluate_with<K: Evaluate>(
+        &mut self,
+        t: f64,
+        s: &State,
+        v: Vector2<f64>,
+        sigma: f64,
+    ) -> Result<TaskSample, SolveError> {
+        let Self {
+            plant,
+            motion,
+            desired,
+            scratch: sc,
+            dt,
+            ..
+        } = self;
+        let stage = Stage {
+            desired: Self::desired_at(desired, motion.as_ref(), *dt, t),
+            q: &s.q,
+            qd: &s.qd,
+            v,
+            sigma,
+            torque_out: true,
+        };
+        K::evaluate(plant, &stage, &mut sc.u_first, &mut sc.qdd[0])
+    }
+
+    /// Torques u at the start of the last [`step`](Self::step) or [`evaluate`](Self::evaluate)
+    /// (N m).
+    pub fn last_torque(&self) -> &[f64] {
+        &self.scratch.u_first
+    }
+
+    /// Runs trial number `trial` with the learned signals `v` (N) and `sigma` (N), one value per
+    /// grid sample, from the start state, writing every sample into `rec` (which must have N
+    /// samples and the robot's number of joints). Stops with an error at the first non-finite
+    /// or runaway state.
+    pub fn run_trial(
+        &mut self,
+        trial: usize,
+        v: &[Vector2<f64>],
+        sigma: &[f64],
+        rec: &mut TrialRecord,
+    ) -> Result<(), SimError> {
+        let run_trial = self.dispatch.run_trial;
+        run_trial(self, trial, v, sigma, rec)
+    }
+
+    /// [`run_trial`](Self::run_trial) with the kernel `K`, whose steps are then inlined.
+    fn run_trial_with<K: Evaluate>(
+        &mut self,
+        trial: usize,
+        v: &[Vector2<f64>],
+        sigma: &[f64],
+        rec: &mut TrialRecord,
+    ) -> Result<(), SimError> {
+        let n = self.samples;
+        let dof = self.plant.robot.dof();
+        assert_eq!(
+            v.len(),
+            n,
+            "feedforward has {} samples, the grid {n}",
+            v.len()
+        );
+        assert_eq!(
+            sigma.len(),
+            n,
+            "force feedforward has {} samples, the grid {n}",
+            sigma.len()
+        );
+        assert!(
+            rec.len() == n && rec.dof == dof,
+            "record does not fit the grid"
+        );
+        rec.trial = trial;
+        rec.lambda_d = self.plant.contact.map(|c| c.lambda_d);
+        let mut s = self.start;
+        for k in 0..n {
+            let t = k as f64 * self.dt;
+            // record the state at t_k before stepping past it
+            rec.q[k * dof..(k + 1) * dof].copy_from_slice(&s.q);
+            rec.qd[k * dof..(k + 1) * dof].copy_from_slice(&s.qd);
+            let dynamics_error = |source| SimError::Dynamics {
+                trial,
+                time: t,
+                source,
+            };
+            let sample = if k + 1 < n {
+                let sample = self
+                    .step_with::<K>(t, &mut s, (v[k], sigma[k]), (v[k + 1], sigma[k + 1]))
+                    .map_err(dynamics_error)?;
+                self.check(trial, t + self.dt, &s)?;
+                sample
+            } else {
+                // last sample: evaluate only, nothing to integrate
+                self.evaluate_with::<K>(t, &s, v[k], sigma[k])
+                    .map_err(dynamics_error)?
+            };
+            rec.t[k] = t;
+            rec.x[k] = sample.x;
+            rec.xd[k] = sample.xd;
+            rec.xdot[k] = sample.xdot;
+            rec.xd_dot[k] = sample.xd_dot;
+            rec.dx[k] = sample.x - sample.xd;
+            rec.dx_dot[k] = sample.xdot - sample.xd_dot;
+            rec.v[k] = v[k];
+            rec.sigma[k] = sigma[k];
+            rec.min_joint_height[k] = sample.min_joint_height;
+            if let Some(c) = sample.contact {
+                if !c.lambda.is_finite() {
+                    return Err(SimError::NonFinite {
+                        trial,
+                        time: t,
+                        quantity: "contact force lambda".into(),
+                        value: c.lambda,
+                    });
+                }
+                rec.lambda[k] = c.lambda;
+                rec.phi[k] = c.phi;
+            }
+            rec.u[k * dof..(k + 1) * dof].copy_from_slice(&self.scratch.u_first);
+        }
+        Ok(())
+    }
+
+    /// Stops a trial whose state is not finite or whose joints run away.
+    fn check(&self, trial: usize, time: f64, s: &State) -> Result<(), SimError> {
+        for i in 0..s.dof() {
+            for (name, value) in [("q", s.q[i]), ("q-dot", s.qd[i])] {
+                if !value.is_finite() {
+                    return Err(SimError::NonFinite {
+                        trial,
+                        time,
+                        quantity: format!("{name} of joint {}", i + 1),
+                        value,
+                    });
+                }
+            }
+            if s.qd[i].abs() > self.max_joint_speed {
+                return Err(SimError::Runaway {
+                    trial,
+                    time,
+                    quantity: format!("q-dot of joint {}", i + 1),
+                    value: s.qd[i],
+                    limit: self.max_joint_speed,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Projects q onto φ(q) = 0 (Newton steps along the gradient, minimum norm) and then q-dot onto
+/// A q-dot = 0. Allocation-free; `a` is scratch.
+fn project(robot: &Robot, ws: &mut Workspace, c: &PointOnPlane, s: &mut State, a: &mut [f64]) {
+    // up to three Newton steps, stopping once the pen is within 1e-16 m of the paper
+    c.project_positions(robot, ws, &mut s.q, a, 3, 1e-16);
+    c.project_velocities(ws, &mut s.qd, a);
+}

@@ -1,0 +1,391 @@
+//! The one rule set an [`Experiment`] must satisfy before anything is allocated or simulated:
+//! finiteness, signs, lengths that must match, a grid of whole steps, caps on trials and
+//! samples, a start posture on the contact constraint, a desired path inside the arm's reach.
+//!
+//! Every refusal names the parameter by its path in the experiment file format
+//! (`simulation.dt_s`, `initial.q0_deg`, `control.damping_nms[2]`; list positions count from 1,
+//! as joints and links are numbered), so a program that builds an experiment in code and the
+//! command-line tool reading a file get the same message.
+
+use crate::experiment::{CONSTRAINT_TOLERANCE, Damping, Experiment};
+use crate::kinematics::{self, Workspace};
+use crate::model::Robot;
+use nalgebra::{Vector2, Vector3};
+
+/// Most trials an experiment may ask for.
+pub const MAX_TRIALS: usize = 1_000_000;
+/// Most grid samples one trial may have (5000 s at dt = 1 ms): a trial's record is allocated
+/// whole, so this bounds its memory (about 0.3 KB per sample for a four-joint arm).
+pub const MAX_SAMPLES: usize = 5_000_000;
+/// Points of the desired path checked against the arm's reach.
+const REACH_SAMPLES: usize = 4000;
+/// Longest value text shown in a refusal (characters); longer values are cut.
+const MAX_VALUE_CHARS: usize = 80;
+
+/// Why an experiment was refused: which parameter (its path in the experiment file format),
+/// its value as text (empty when the refusal is about a whole table), and what it must be.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}", self.line())]
+pub struct ExperimentError {
+    /// Path of the parameter, e.g. `simulation.dt_s` or `robot.joints[2].mass_kg`.
+    pub path: String,
+    /// The refused value as text (cut to a readable length), or empty.
+    pub value: String,
+    /// What is wrong, e.g. `must be positive`.
+    pub reason: String,
+}
+
+impl ExperimentError {
+    /// A refusal of `path = value` for `reason`.
+    pub fn new(
+        path: impl Into<String>,
+        value: impl std::fmt::Display,
+        reason: impl Into<String>,
+    ) -> Self {
+        Self {
+            path: path.into(),
+            value: cut(&value.to_string()),
+            reason: reason.into(),
+        }
+    }
+
+    /// A refusal about a whole table or a relation, with no single value.
+    pub fn about(path: impl Into<String>, reason: impl Into<String>) -> Self {
+        Self {
+            path: path.into(),
+            value: String::new(),
+            reason: reason.into(),
+        }
+    }
+
+    /// `path = value: reason`, or `path: reason` without a value.
+    pub fn line(&self) -> String {
+        if self.value.is_empty() {
+            format!("{}: {}", self.path, self.reason)
+        } else {
+            format!("{} = {}: {}", self.path, self.value, self.reason)
+        }
+    }
+}
+
+/// `text`, cut to 80 characters with an ellipsis, for values shown in refusals.
+pub fn cut(text: &str) -> String {
+    if text.chars().count() <= MAX_VALUE_CHARS {
+        text.to_string()
+    } else {
+        let head: String = text.chars().take(MAX_VALUE_CHARS - 1).collect();
+        format!("{head}…")
+    }
+}
+
+/// A list of numbers as the experiment file writes it, `[a, b, c]`.
+pub fn list(values: &[f64]) -> String {
+    let items: Vec<String> = values.iter().map(|x| format!("{x}")).collect();
+    format!("[{}]", items.join(", "))
+}
+
+fn positive(path: &str, value: f64) -> Result<(), ExperimentError> {
+    if value > 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(ExperimentError::new(path, value, "must be positive"))
+    }
+}
+
+fn non_negative(path: &str, value: f64) -> Result<(), ExperimentError> {
+    if value >= 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(ExperimentError::new(
+            path,
+            value,
+            "must be zero or positive",
+        ))
+    }
+}
+
+fn finite(path: &str, value: f64) -> Result<(), ExperimentError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(ExperimentError::new(path, value, "must be finite"))
+    }
+}
+
+/// The number of grid samples `horizon / dt + 1` if `dt` divides `horizon` into whole steps (to
+/// a relative 1e-6) and at most [`MAX_SAMPLES`] of them, else the refusal of `simulation.dt_s`.
+/// Counts without allocating, so an absurd grid is refused before any memory is taken.
+pub fn grid_samples(horizon: f64, dt: f64) -> Result<usize, ExperimentError> {
+    positive("simulation.dt_s", dt)?;
+    let steps = horizon / dt;
+    if !steps.is_finite() || steps > (MAX_SAMPLES - 1) as f64 * (1.0 + 1e-6) {
+        return Err(ExperimentError::new(
+            "simulation.dt_s",
+            dt,
+            format!(
+                "gives {steps:.3e} steps over the horizon duration_s + hold_s = {horizon} s, more than the limit of {MAX_SAMPLES} samples per trial"
+            ),
+        ));
+    }
+    match crate::experiment::whole_steps(horizon, dt) {
+        Some(steps) => Ok(steps + 1),
+        None => Err(ExperimentError::new(
+            "simulation.dt_s",
+            dt,
+            format!(
+                "does not divide the horizon duration_s + hold_s = {horizon} s into whole steps"
+            ),
+        )),
+    }
+}
+
+/// Checks every rule of an experiment, in the order of the file's tables.
+pub(crate) fn validate(e: &Experiment) -> Result<(), ExperimentError> {
+    name(&e.name)?;
+    let n = e.robot.dof();
+    // [initial]
+    if e.q0.len() != n {
+        return Err(ExperimentError::new(
+            "initial.q0_deg",
+            list(&degrees(&e.q0)),
+            format!("has {} entries, the robot has {n} joints", e.q0.len()),
+        ));
+    }
+    for (i, &q) in e.q0.iter().enumerate() {
+        finite(&format!("initial.q0_deg[{}]", i + 1), q.to_degrees())?;
+    }
+    // [motion]
+    non_negative("motion.hold_s", e.hold)?;
+    positive("motion.duration_s", e.motion.duration())?;
+    // [control]
+    positive("control.k_npm", e.gains.k)?;
+    positive("control.zeta0", e.gains.zeta0)?;
+    positive("control.zeta1", e.gains.zeta1)?;
+    if let Damping::Given(c) = &e.damping {
+        if c.len() != n {
+            return Err(ExperimentError::new(
+                "control.damping_nms",
+                list(c),
+                format!("has {} entries, the robot has {n} joints", c.len()),
+            ));
+        }
+        for (i, &c) in c.iter().enumerate() {
+            non_negative(&format!("control.damping_nms[{}]", i + 1), c)?;
+        }
+    }
+    // [learning]
+    for (gain, value) in e.learning.gains() {
+        finite(&format!("learning.{gain}"), value)?;
+    }
+    if e.trials == 0 {
+        return Err(ExperimentError::new(
+            "learning.trials",
+            0,
+            "must be at least 1",
+        ));
+    }
+    if e.trials > MAX_TRIALS {
+        return Err(ExperimentError::new(
+            "learning.trials",
+            e.trials,
+            format!("more than the limit of {MAX_TRIALS} trials"),
+        ));
+    }
+    // [simulation]
+    positive("simulation.max_joint_speed_radps", e.max_joint_speed)?;
+    grid_samples(e.horizon(), e.dt)?;
+    // [contact]
+    if let Some(c) = &e.contact {
+        let normal = c.constraint.normal;
+        if !(normal.iter().all(|x| x.is_finite()) && (normal.norm() - 1.0).abs() < 1e-12) {
+            return Err(ExperimentError::new(
+                "contact.normal",
+                list(normal.as_slice()),
+                "must be a unit vector",
+            ));
+        }
+        finite("contact.plane_height_m", c.constraint.offset)?;
+        positive("contact.lambda_d_n", c.lambda_d)?;
+        non_negative("contact.force_gain", c.force_gain)?;
+        non_negative("contact.stabilization_omega_radps", c.stabilization.omega)?;
+        non_negative("contact.stabilization_zeta", c.stabilization.zeta)?;
+        let phi = e.start_constraint_value().unwrap_or(0.0);
+        if phi.is_nan() || phi.abs() > CONSTRAINT_TOLERANCE {
+            return Err(ExperimentError::new(
+                "initial.q0_deg",
+                list(&degrees(&e.q0)),
+                format!(
+                    "puts the pen {:.3e} m {} the paper (it must be within {CONSTRAINT_TOLERANCE:e} m)",
+                    phi.abs(),
+                    if phi > 0.0 { "above" } else { "below" }
+                ),
+            ));
+        }
+    }
+    reach(e)
+}
+
+fn degrees(q: &[f64]) -> Vec<f64> {
+    q.iter().map(|q| q.to_degrees()).collect()
+}
+
+/// The experiment's name names its output folder: letters, digits, '-' and '_'.
+fn name(name: &str) -> Result<(), ExperimentError> {
+    let ok = !name.trim().is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+    if ok {
+        Ok(())
+    } else {
+        Err(ExperimentError::new(
+            "name",
+            format!("{name:?}"),
+            "must be a non-empty name of letters, digits, '-' and '_' (it names the output folder)",
+        ))
+    }
+}
+
+/// The desired path against the arm's reach: a polyline's vertices one by one, then the path
+/// sampled at [`REACH_SAMPLES`] points of [0, T], each finite and inside [`Reach`].
+fn reach(e: &Experiment) -> Result<(), ExperimentError> {
+    let reach = Reach::of(&e.robot, e.contact.map(|c| c.constraint.offset));
+    let kind = e.motion.kind();
+    let outside = |p: Vector2<f64>| {
+        format!(
+            "is {:.4} m from {}, outside the arm's reach of {:.4} to {:.4} m",
+            reach.distance(p),
+            reach.from,
+            reach.r_in,
+            reach.r_out
+        )
+    };
+    for (i, &v) in e.motion.vertices().iter().enumerate() {
+        if !reach.contains(v) {
+            return Err(ExperimentError::new(
+                format!("motion.{kind}.vertices_m[{}]", i + 1),
+                format!("({:.4}, {:.4}) m", v.x, v.y),
+                outside(v),
+            ));
+        }
+    }
+    let duration = e.motion.duration();
+    for i in 0..=REACH_SAMPLES {
+        let t = duration * i as f64 / REACH_SAMPLES as f64;
+        let (xd, xd_dot) = e.motion.desired(t);
+        if !(xd.iter().chain(xd_dot.iter()).all(|x| x.is_finite())) {
+            return Err(ExperimentError::about(
+                format!("motion.{kind}"),
+                format!("the desired motion at t = {t:.3} s is not finite"),
+            ));
+        }
+        if !reach.contains(xd) {
+            return Err(ExperimentError::about(
+                format!("motion.{kind}"),
+                format!(
+                    "the desired point at t = {t:.3} s, ({:.4}, {:.4}) m, {}",
+                    xd.x,
+                    xd.y,
+                    outside(xd)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A region the tool can reach: for a chain moving in the x-y plane the annulus
+/// `r_in <= |x - p_1| <= r_out` around joint 1, with the distances l_i between consecutive joint
+/// axes (and to the tool), `r_out = Σ l_i`, `r_in = max(0, 2 max l_i - Σ l_i)`; for a spatial
+/// chain a ball around the first joint the others turn about (joint 2, when it sits on joint 1's
+/// axis) or around the base, cut by the contact plane if there is one. Necessary, not sufficient.
+struct Reach {
+    center: Vector3<f64>,
+    height: Option<f64>,
+    r_in: f64,
+    r_out: f64,
+    from: &'static str,
+}
+
+impl Reach {
+    fn of(robot: &Robot, plane_height: Option<f64>) -> Self {
+        let joints = robot.joints();
+        if robot.is_planar_z() {
+            let xy = |v: &Vector3<f64>| v.xy().norm();
+            let lengths: Vec<f64> = joints
+                .iter()
+                .skip(1)
+                .map(|j| xy(&j.origin))
+                .chain([xy(robot.tool())])
+                .collect();
+            let r_out: f64 = lengths.iter().sum();
+            let longest = lengths.iter().fold(0.0_f64, |a, &b| a.max(b));
+            return Self {
+                center: joints[0].origin,
+                height: None,
+                r_in: (2.0 * longest - r_out).max(0.0),
+                r_out,
+                from: "the base",
+            };
+        }
+        // joint 2 at q = 0, if it sits on joint 1's axis
+        let axis = joints[0].rotation * joints[0].axis.into_inner();
+        let j2 = joints
+            .get(1)
+            .map(|j| joints[0].origin + joints[0].rotation * j.origin);
+        let on_axis = j2.filter(|p| (p - joints[0].origin).cross(&axis).norm() < 1e-12);
+        let (center, r_out, from) = match on_axis {
+            Some(c) => (
+                c,
+                joints.iter().skip(2).map(|j| j.origin.norm()).sum::<f64>() + robot.tool().norm(),
+                "joint 2",
+            ),
+            None => (
+                joints[0].origin,
+                robot.reach() + joints[0].origin.norm(),
+                "the base",
+            ),
+        };
+        Self {
+            center,
+            height: plane_height,
+            r_in: 0.0,
+            r_out,
+            from,
+        }
+    }
+
+    fn distance(&self, p: Vector2<f64>) -> f64 {
+        let dz = self.height.map_or(0.0, |h| h - self.center.z);
+        ((p.x - self.center.x).powi(2) + (p.y - self.center.y).powi(2) + dz * dz).sqrt()
+    }
+
+    fn contains(&self, p: Vector2<f64>) -> bool {
+        let d = self.distance(p);
+        d <= self.r_out && d >= self.r_in
+    }
+}
+
+/// Conditions that do not stop a run but a user should know of: a learning gain outside the
+/// sufficient convergence condition, a start posture whose endpoint is off x_d(0).
+pub(crate) fn warnings(e: &Experiment) -> Vec<String> {
+    let mut out = Vec::new();
+    if !e.condition_holds() {
+        out.push(format!(
+            "learning.phi = {} is outside the sufficient convergence condition 0 < Phi < 2 zeta1 sqrt(k) = {:.4}; learning may still converge, or may not",
+            e.learning.phi(),
+            e.gains.phi_bound()
+        ));
+    }
+    let mut ws = Workspace::new(&e.robot);
+    kinematics::forward_kinematics(&e.robot, &mut ws, &e.q0);
+    let (xd0, _) = e.motion.desired(0.0);
+    let gap = (ws.task_position() - xd0).norm();
+    if gap > 1e-3 {
+        out.push(format!(
+            "initial.q0_deg puts the endpoint {:.1} mm from the path's start x_d(0); the first trial begins with that error",
+            gap * 1e3
+        ));
+    }
+    out
+}

@@ -1,0 +1,281 @@
+//! The core's one rule set: an experiment built in code gets the same typed refusal as a file
+//! would, before any large allocation.
+
+use nalgebra::Vector2;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use taskilc::experiment::ContactSetup;
+use taskilc::validate::{MAX_SAMPLES, MAX_TRIALS};
+use taskilc::{
+    DType, Damping, Experiment, ExperimentError, JointVector, Lissajous, Robot, TaskGains,
+    TimedPath, Timing,
+};
+
+/// Counts the bytes this thread's test allocates.
+struct Counting;
+static BYTES: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        BYTES.fetch_add(layout.size(), Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// A small valid experiment: the planar four-joint arm drawing a Lissajous figure around a
+/// point its endpoint starts on.
+fn valid() -> Experiment {
+    let robot = Robot::planar4();
+    let q0 = JointVector::from_degrees(&[20.0, 70.0, 40.0, 60.0]);
+    let mut ws = taskilc::Workspace::new(&robot);
+    taskilc::kinematics::forward_kinematics(&robot, &mut ws, &q0);
+    let x0 = ws.task_position();
+    Experiment {
+        name: "valid".into(),
+        robot,
+        q0,
+        motion: Arc::new(TimedPath {
+            path: Lissajous {
+                center: x0 - Vector2::new(0.05, 0.0),
+                amplitude: Vector2::new(0.05, 0.05),
+                harmonics: Vector2::new(1.0, 2.0),
+            },
+            timing: Timing::MinJerk,
+            duration: 1.0,
+        }),
+        hold: 0.5,
+        gains: TaskGains {
+            k: 10.0,
+            zeta0: 0.5,
+            zeta1: 2.0,
+        },
+        damping: Damping::FromInertia,
+        learning: Arc::new(DType { phi: 8.0 }),
+        trials: 2,
+        dt: 1e-3,
+        max_joint_speed: 1e3,
+        gravity_compensation: false,
+        contact: None,
+    }
+}
+
+/// The refusal of `e`, and that checking it allocated less than 64 KiB.
+fn refusal(e: &Experiment) -> ExperimentError {
+    let before = BYTES.load(Ordering::Relaxed);
+    let err = e.validate().expect_err("must be refused");
+    let used = BYTES.load(Ordering::Relaxed) - before;
+    assert!(used < 64 * 1024, "validate allocated {used} bytes");
+    // the learner refuses the same, before building anything
+    assert_eq!(
+        e.learner().expect_err("refused").to_string(),
+        err.to_string()
+    );
+    err
+}
+
+#[test]
+fn the_fixture_is_valid() {
+    let e = valid();
+    e.validate().unwrap();
+    assert!(e.warnings().is_empty(), "{:?}", e.warnings());
+}
+
+#[test]
+fn absurd_counts_are_refused_before_allocating() {
+    let mut e = valid();
+    e.trials = 1_000_000_000_000;
+    let err = refusal(&e);
+    assert_eq!(err.path, "learning.trials");
+    assert_eq!(err.value, "1000000000000");
+    assert!(err.reason.contains(&MAX_TRIALS.to_string()), "{err}");
+
+    let mut e = valid();
+    e.dt = 1e-9;
+    let err = refusal(&e);
+    assert_eq!(err.path, "simulation.dt_s");
+    assert!(err.reason.contains(&MAX_SAMPLES.to_string()), "{err}");
+
+    let mut e = valid();
+    e.hold = 1e300;
+    assert_eq!(refusal(&e).path, "simulation.dt_s");
+
+    let mut e = valid();
+    e.trials = 0;
+    assert_eq!(
+        refusal(&e).line(),
+        "learning.trials = 0: must be at least 1"
+    );
+}
+
+#[test]
+fn non_finite_and_non_positive_values_are_refused_by_path() {
+    type Edit = fn(&mut Experiment);
+    let cases: [(Edit, &str); 12] = [
+        (
+            |e| e.q0[2] = f64::NAN,
+            "initial.q0_deg[3] = NaN: must be finite",
+        ),
+        (|e| e.dt = 0.0, "simulation.dt_s = 0: must be positive"),
+        (
+            |e| e.dt = f64::INFINITY,
+            "simulation.dt_s = inf: must be positive",
+        ),
+        (|e| e.gains.k = -1.0, "control.k_npm = -1: must be positive"),
+        (
+            |e| e.gains.zeta1 = 0.0,
+            "control.zeta1 = 0: must be positive",
+        ),
+        (
+            |e| e.gains.zeta0 = f64::NAN,
+            "control.zeta0 = NaN: must be positive",
+        ),
+        (
+            |e| e.hold = -1.0,
+            "motion.hold_s = -1: must be zero or positive",
+        ),
+        (
+            |e| e.max_joint_speed = 0.0,
+            "simulation.max_joint_speed_radps = 0: must be positive",
+        ),
+        (
+            |e| e.learning = Arc::new(DType { phi: f64::NAN }),
+            "learning.phi = NaN: must be finite",
+        ),
+        (
+            |e| e.damping = Damping::Given(vec![1.0, 1.0, -1.0, 1.0]),
+            "control.damping_nms[3] = -1: must be zero or positive",
+        ),
+        (
+            |e| e.damping = Damping::Given(vec![1.0]),
+            "control.damping_nms = [1]: has 1 entries, the robot has 4 joints",
+        ),
+        (
+            |e| e.name = "a/b".into(),
+            "name = \"a/b\": must be a non-empty name of letters, digits, '-' and '_' (it names the output folder)",
+        ),
+    ];
+    for (edit, expected) in cases {
+        let mut e = valid();
+        edit(&mut e);
+        assert_eq!(refusal(&e).line(), expected);
+    }
+    let mut e = valid();
+    e.q0 = JointVector::from_degrees(&[1.0, 2.0]);
+    assert_eq!(
+        refusal(&e).line(),
+        "initial.q0_deg = [1, 2]: has 2 entries, the robot has 4 joints"
+    );
+}
+
+#[test]
+fn grids_of_partial_steps_are_refused() {
+    let mut e = valid();
+    e.dt = 7e-4;
+    let err = refusal(&e);
+    assert_eq!(err.path, "simulation.dt_s");
+    assert!(err.reason.contains("whole steps"), "{err}");
+}
+
+#[test]
+fn unreachable_and_non_finite_paths_are_refused() {
+    let mut e = valid();
+    e.motion = Arc::new(TimedPath {
+        path: Lissajous {
+            center: Vector2::new(0.0, 0.9),
+            amplitude: Vector2::new(0.05, 0.05),
+            harmonics: Vector2::new(1.0, 2.0),
+        },
+        timing: Timing::MinJerk,
+        duration: 1.0,
+    });
+    let err = refusal(&e);
+    assert_eq!(err.path, "motion.lissajous");
+    assert!(
+        err.reason
+            .contains("outside the arm's reach of 0.0000 to 0.7450 m"),
+        "{err}"
+    );
+
+    // inside the inner hole of a chain whose first link is longer than the rest
+    let mut e = valid();
+    e.robot = Robot::planar(
+        "long-first",
+        &[0.5, 0.1],
+        &[0.25, 0.05],
+        &[1.0, 0.1],
+        &[0.02, 1e-4],
+    )
+    .unwrap();
+    e.q0 = JointVector::from_degrees(&[0.0, 0.0]);
+    e.motion = Arc::new(TimedPath {
+        path: taskilc::Circle {
+            center: Vector2::new(0.0, 0.0),
+            radius: 0.1,
+        },
+        timing: Timing::Cubic,
+        duration: 1.0,
+    });
+    let err = refusal(&e);
+    assert!(err.reason.contains("reach of 0.4000 to 0.6000 m"), "{err}");
+
+    let mut e = valid();
+    e.motion = Arc::new(TimedPath {
+        path: Lissajous {
+            center: Vector2::new(f64::NAN, 0.4),
+            amplitude: Vector2::new(0.05, 0.05),
+            harmonics: Vector2::new(1.0, 2.0),
+        },
+        timing: Timing::MinJerk,
+        duration: 1.0,
+    });
+    assert_eq!(
+        refusal(&e).line(),
+        "motion.lissajous: the desired motion at t = 0.000 s is not finite"
+    );
+
+    let mut e = valid();
+    let vertices = vec![Vector2::new(0.3, 0.3), Vector2::new(0.0, 0.8)];
+    e.motion = Arc::new(taskilc::Polyline::new(vertices, 1.0, 0.0, Timing::MinJerk).unwrap());
+    let err = refusal(&e);
+    assert_eq!(err.path, "motion.polyline.vertices_m[2]");
+    assert_eq!(err.value, "(0.0000, 0.8000) m");
+}
+
+#[test]
+fn a_start_off_the_contact_plane_is_refused() {
+    let mut e = valid();
+    e.robot = Robot::handwriting4();
+    e.q0 = JointVector::from_degrees(&[90.0, 30.0, -100.0, 0.0]);
+    e.gravity_compensation = true;
+    e.contact = Some(ContactSetup {
+        constraint: taskilc::constraint::PointOnPlane::horizontal(0.0),
+        stabilization: Default::default(),
+        lambda_d: 0.5,
+        force_gain: 0.5,
+        project: false,
+    });
+    let err = refusal(&e);
+    assert_eq!(err.path, "initial.q0_deg");
+    assert!(err.reason.contains("the paper"), "{err}");
+    e.contact.as_mut().unwrap().lambda_d = -1.0;
+    assert_eq!(
+        refusal(&e).line(),
+        "contact.lambda_d_n = -1: must be positive"
+    );
+}
+
+#[test]
+fn huge_values_are_cut_in_messages() {
+    let mut e = valid();
+    e.damping = Damping::Given(vec![1.0; 40]);
+    let err = refusal(&e);
+    assert!(err.value.chars().count() <= 80, "{}", err.value);
+    assert!(err.value.ends_with('…'));
+}
