@@ -2,10 +2,8 @@
 //! writes its folder through the output and report crates.
 
 use crate::ExperimentArgs;
-use serde_json::json;
 use std::path::Path;
 use std::time::Instant;
-use taskilc::JointVector;
 use taskilc_experiment::{Loaded, Override, Source};
 use taskilc_output::{self as output, Outcome, StagedDir};
 use taskilc_report::{analysis, figures, paper as report};
@@ -20,8 +18,7 @@ fn load(args: &ExperimentArgs, trials: Option<usize>) -> Result<Loaded, String> 
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| e.to_string())?;
     if let Some(n) = trials {
-        let n = i64::try_from(n).map_err(|_| format!("--trials = {n}: too large"))?;
-        overrides.push(Override::integer("learning.trials", n));
+        overrides.push(Override::trials(n));
     }
     let loaded = Source::resolve(args.experiment.as_deref())
         .and_then(|s| s.load(&overrides))
@@ -63,21 +60,11 @@ fn simulate(loaded: &Loaded, quiet: bool) -> Result<Outcome, String> {
         })?;
     let simulate_s = started.elapsed().as_secs_f64();
     progress.finish_and_clear();
-    let t_end = exp.motion.duration();
-    let metrics: Vec<_> = records.iter().map(|r| r.metrics(t_end)).collect();
-    let warnings: Vec<String> = metrics
-        .iter()
-        .filter_map(|m| m.lift_off_warning())
-        .collect();
-    for w in &warnings {
+    let outcome = Outcome::from_records(exp, records, simulate_s);
+    for w in &outcome.warnings {
         eprintln!("warning: {}: {w}", loaded.source);
     }
-    Ok(Outcome {
-        records,
-        metrics,
-        simulate_s,
-        warnings,
-    })
+    Ok(outcome)
 }
 
 /// Prints the per-trial table.
@@ -201,7 +188,7 @@ pub fn analyze(
         "{}: ideal motion reproduces the path to {:.3e} m; rms |v_d| = {:.4} N",
         loaded.experiment.name,
         a.ideal.max_path_error(),
-        (a.ideal.v.iter().map(|v| v.norm_squared()).sum::<f64>() / a.ideal.v.len() as f64).sqrt()
+        a.ideal.rms_input()
     );
     println!("trial   rms |v_n - v_d| (N)   min eig (N s/m)   E_dn(end) (J)   dissipation (J)");
     for t in &a.trials {
@@ -231,72 +218,30 @@ pub fn analyze(
 pub fn inspect(
     args: &ExperimentArgs,
     q: Option<Vec<f64>>,
-    qd: Option<Vec<f64>>,
+    qdot: Option<Vec<f64>>,
 ) -> Result<(), String> {
     let loaded = load(args, None)?;
     let exp = &loaded.experiment;
-    let n = exp.robot.dof();
-    let check = |name: &str, v: &[f64]| -> Result<(), String> {
-        if v.len() != n {
-            return Err(format!(
-                "--{name}: {} values given, the robot has {n} joints",
-                v.len()
-            ));
-        }
-        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-            return Err(format!("--{name}: {x} is not a finite number"));
-        }
-        Ok(())
-    };
+    let given_deg = q.clone();
     let q = match q {
-        Some(v) => {
-            check("q", &v)?;
-            JointVector::from_degrees(&v)
-        }
-        None => exp.q0,
+        Some(deg) => deg.iter().map(|d| d.to_radians()).collect(),
+        None => exp.q0.to_vec(),
     };
-    let qd = match qd {
-        Some(v) => {
-            check("qd", &v)?;
-            JointVector::from_slice(&v)
-        }
-        None => JointVector::zeros(n),
-    };
-    let s = exp.state_report(&q, &qd);
-    let mut report = json!({
-        "experiment": exp.name,
-        "robot": exp.robot.name,
-        "dof": n,
-        "q0_rad": exp.q0.to_vec(),
-        "q_rad": q.to_vec(),
-        "qd_radps": qd.to_vec(),
-        "x0_m": [s.x.x, s.x.y],
-        "xdot_mps": [s.xdot.x, s.xdot.y],
-        "mass_matrix": s.mass_matrix,
-        "bias_torque": s.bias_torque,
-        "jacobian": s.jacobian,
-        "damping": exp.damping_values().to_vec(),
-        "k": exp.gains.k,
-        "zeta0": exp.gains.zeta0,
-        "zeta1": exp.gains.zeta1,
-        "phi": exp.learning.phi(),
-        "phi_bound": exp.gains.phi_bound(),
-        "condition_holds": exp.condition_holds(),
-        "learning_law": exp.learning.name(),
-    });
-    if let (Some(c), Some((phi, gradient)), Some(obj)) =
-        (exp.contact, s.contact, report.as_object_mut())
-    {
-        obj.insert(
-            "contact".into(),
-            json!({
-                "phi_m": phi,
-                "constraint_gradient": gradient,
-                "lambda_d_n": c.lambda_d,
-                "force_gain": c.force_gain,
-            }),
-        );
-    }
+    let qdot = qdot.unwrap_or_else(|| vec![0.0; exp.robot.dof()]);
+    let s = exp.state_report(&q, &qdot).map_err(|e| {
+        // name the flag, and --q in the degrees it was given
+        let flag = if e.path == "q" { "--q" } else { "--qdot" };
+        let value = match (&given_deg, e.path.as_str()) {
+            (Some(deg), "q") if e.reason.contains("entries") => taskilc::validate::list(deg),
+            (Some(deg), "q") => deg
+                .iter()
+                .find(|d| !d.is_finite())
+                .map_or(e.value.clone(), |d| d.to_string()),
+            _ => e.value.clone(),
+        };
+        format!("{flag} = {value}: {}", e.reason)
+    })?;
+    let report = output::inspect_json(exp, &q, &qdot, &s);
     println!(
         "{}",
         serde_json::to_string_pretty(&report).expect("JSON of numbers")

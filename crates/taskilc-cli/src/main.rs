@@ -90,7 +90,7 @@ enum Command {
         q: Option<Vec<f64>>,
         /// Joint velocities in rad/s, comma-separated (default: at rest).
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-        qd: Option<Vec<f64>>,
+        qdot: Option<Vec<f64>>,
     },
 }
 
@@ -110,7 +110,11 @@ fn main() -> ExitCode {
             out,
             quiet,
         } => commands::analyze(&experiment, trials, out.as_deref(), quiet),
-        Command::Inspect { experiment, q, qd } => commands::inspect(&experiment, q, qd),
+        Command::Inspect {
+            experiment,
+            q,
+            qdot,
+        } => commands::inspect(&experiment, q, qdot),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

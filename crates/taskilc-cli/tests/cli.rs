@@ -161,7 +161,7 @@ fn inspect_reports_the_start_posture() {
 fn inspect_at_a_given_state() {
     let dir = tempfile::tempdir().unwrap();
     let o = taskilc(
-        &["inspect", "--q", "0,90,0,0", "--qd", "1,0,0,0"],
+        &["inspect", "--q", "0,90,0,0", "--qdot", "1,0,0,0"],
         dir.path(),
     );
     assert!(o.status.success(), "{}", stderr(&o));
@@ -176,7 +176,13 @@ fn inspect_at_a_given_state() {
     );
     let o = taskilc(&["inspect", "--q", "1,2,3"], dir.path());
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("--q"), "{}", stderr(&o));
+    assert_eq!(
+        stderr(&o).trim_end(),
+        "error: --q = [1, 2, 3]: has 3 entries, the robot has 4 joints"
+    );
+    let o = taskilc(&["inspect", "--qdot", "0,nan,0,0"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(stderr(&o).trim_end(), "error: --qdot = NaN: must be finite");
 }
 
 /// Writes `text` as an experiment file, runs it, and checks the refusal: exit code 2, one
@@ -512,6 +518,32 @@ fn overrides_change_the_run_and_are_recorded() {
 }
 
 #[test]
+fn a_mistyped_experiment_name_lists_the_built_in_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = taskilc(&["run", "lisajous"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("lisajous: cannot read the experiment file: no such file, nor a built-in experiment (lissajous, "), "{err}");
+}
+
+#[test]
+fn a_file_error_keeps_its_line_under_overrides() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("bad.toml");
+    std::fs::write(&file, edit("k_npm = 10.0", "k_npm = \"ten\"")).unwrap();
+    let o = taskilc(
+        &["run", file.to_str().unwrap(), "--set", "learning.phi=6"],
+        dir.path(),
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("control.k_npm = \"ten\"") && err.contains("(line "),
+        "{err}"
+    );
+}
+
+#[test]
 fn bad_overrides_are_refused_like_bad_files() {
     let dir = tempfile::tempdir().unwrap();
     for (args, expect) in [
@@ -604,7 +636,7 @@ fn handwriting_run_reports_contact_fields_and_lift_off() {
         csv.lines()
             .next()
             .unwrap()
-            .ends_with("u4,lambda_n,sigma_n,pen_height_m")
+            .ends_with("u4,lambda_n,force_correction_n,pen_height_m")
     );
     for stem in ["paths", "side", "force"] {
         assert!(

@@ -13,15 +13,16 @@ fn kernels(c: &mut Criterion) {
     let robot = &exp.robot;
     let mut ws = Workspace::new(robot);
     let q = exp.q0;
-    let mut qd = taskilc::JointVector::zeros(4);
-    qd.copy_from_slice(&[0.3, -0.2, 0.5, 0.1]);
+    let mut qdot = taskilc::JointVector::zeros(4);
+    qdot.copy_from_slice(&[0.3, -0.2, 0.5, 0.1]);
     let tau = taskilc::JointVector::from_slice(&[0.1, 0.05, -0.01, 0.002]);
     c.bench_function(
         "planar4/forward_dynamics (FK + CRBA + RNEA + Cholesky)",
         |b| {
             b.iter(|| {
                 kinematics::forward_kinematics(robot, &mut ws, black_box(&q));
-                dynamics::forward_dynamics(robot, &mut ws, black_box(&qd), black_box(&tau)).unwrap()
+                dynamics::forward_dynamics(robot, &mut ws, black_box(&qdot), black_box(&tau))
+                    .unwrap()
             })
         },
     );
@@ -130,11 +131,11 @@ fn growth(c: &mut Criterion) {
         let robot = &exp.robot;
         let mut ws = Workspace::new(robot);
         let q = exp.q0;
-        let qd = taskilc::JointVector::from_slice(&vec![0.2; n]);
+        let qdot = taskilc::JointVector::from_slice(&vec![0.2; n]);
         let tau = taskilc::JointVector::from_slice(&vec![0.01; n]);
         group.bench_function(format!("bias torques (RNEA), {n} joints"), |b| {
             kinematics::forward_kinematics(robot, &mut ws, &q);
-            b.iter(|| dynamics::bias_torques(robot, &mut ws, black_box(&qd)))
+            b.iter(|| dynamics::bias_torques(robot, &mut ws, black_box(&qdot)))
         });
         group.bench_function(format!("mass matrix (CRBA), {n} joints"), |b| {
             kinematics::forward_kinematics(robot, &mut ws, &q);
@@ -143,7 +144,8 @@ fn growth(c: &mut Criterion) {
         group.bench_function(format!("forward dynamics, {n} joints"), |b| {
             b.iter(|| {
                 kinematics::forward_kinematics(robot, &mut ws, black_box(&q));
-                dynamics::forward_dynamics(robot, &mut ws, black_box(&qd), black_box(&tau)).unwrap()
+                dynamics::forward_dynamics(robot, &mut ws, black_box(&qdot), black_box(&tau))
+                    .unwrap()
             })
         });
         let mut learner = exp.learner().unwrap();

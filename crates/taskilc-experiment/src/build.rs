@@ -15,6 +15,14 @@ use taskilc::{
     Lissajous, ModelError, PathError, PiType, Polyline, Robot, TaskGains, TimedPath, Timing,
 };
 
+/// Refuses the first non-finite entry of `values`, at `field`.
+fn finite(source: &str, field: &str, values: &[f64]) -> Result<(), InputError> {
+    match values.iter().find(|x| !x.is_finite()) {
+        Some(x) => Err(InputError::new(source, field, x, "must be finite")),
+        None => Ok(()),
+    }
+}
+
 /// Builds and validates the experiment of `spec`; `source` names the file in refusals.
 pub fn experiment(spec: &ExperimentSpec, source: &str) -> Result<Experiment, InputError> {
     let robot = robot(&spec.robot, &spec.name, source)?;
@@ -100,16 +108,9 @@ fn start_on_paper(
                 ),
                 None => "; no posture on the paper was found near it".to_string(),
             };
-            Err(InputError::new(
-                source,
-                "initial.q0_deg",
-                list(&spec.initial.q0_deg),
-                format!(
-                    "puts the pen {:.3e} m {} the paper (it must be within {CONSTRAINT_TOLERANCE:e} m){offer}",
-                    phi.abs(),
-                    if phi > 0.0 { "above" } else { "below" }
-                ),
-            ))
+            let mut e = taskilc::validate::off_the_paper(&spec.initial.q0_deg, phi);
+            e.reason.push_str(&offer);
+            Err(InputError::from_core(source, e))
         }
     }
 }
@@ -132,20 +133,6 @@ fn planar(p: &PlanarRobotSpec, name: &str, source: &str) -> Result<Robot, InputE
             format!("needs 1 to {} links", taskilc::MAX_DOF),
         ));
     }
-    for (field, v) in [
-        ("robot.com_m", &p.com_m),
-        ("robot.masses_kg", &p.masses_kg),
-        ("robot.inertias_kgm2", &p.inertias_kgm2),
-    ] {
-        if v.len() != n {
-            return Err(InputError::new(
-                source,
-                field,
-                list(v),
-                format!("has {} entries, robot.lengths_m has {n}", v.len()),
-            ));
-        }
-    }
     Robot::planar(name, &p.lengths_m, &p.com_m, &p.masses_kg, &p.inertias_kgm2).map_err(|e| {
         let field = |what: &str| match what {
             "lengths" => "robot.lengths_m",
@@ -155,6 +142,19 @@ fn planar(p: &PlanarRobotSpec, name: &str, source: &str) -> Result<Robot, InputE
             _ => "robot",
         };
         match e {
+            ModelError::Length { what, got, .. } => {
+                let values = match what {
+                    "coms" => &p.com_m,
+                    "masses" => &p.masses_kg,
+                    _ => &p.inertias_kgm2,
+                };
+                InputError::new(
+                    source,
+                    field(what),
+                    list(values),
+                    format!("has {got} entries, robot.lengths_m has {n}"),
+                )
+            }
             ModelError::NotPositive { what, index, value } => InputError::new(
                 source,
                 format!("{}[{}]", field(what), index + 1),
@@ -181,24 +181,18 @@ fn serial(s: &SerialRobotSpec, name: &str, source: &str) -> Result<Robot, InputE
             format!("needs 1 to {} joints", taskilc::MAX_DOF),
         ));
     }
-    let finite = |field: String, v: &[f64]| -> Result<(), InputError> {
-        match v.iter().find(|x| !x.is_finite()) {
-            Some(x) => Err(InputError::new(source, field, x, "must be finite")),
-            None => Ok(()),
-        }
-    };
-    finite("robot.gravity_mps2".into(), &s.gravity_mps2)?;
-    finite("robot.tool_m".into(), &s.tool_m)?;
+    finite(source, "robot.gravity_mps2", &s.gravity_mps2)?;
+    finite(source, "robot.tool_m", &s.tool_m)?;
     let mut joints = Vec::with_capacity(s.joints.len());
     let mut links = Vec::with_capacity(s.joints.len());
     for (i, j) in s.joints.iter().enumerate() {
         let at = |f: &str| format!("robot.joints[{}].{f}", i + 1);
-        finite(at("origin_m"), &j.origin_m)?;
-        finite(at("axis"), &j.axis)?;
-        finite(at("com_m"), &j.com_m)?;
-        finite(at("inertia_kgm2"), &j.inertia_kgm2)?;
+        finite(source, &at("origin_m"), &j.origin_m)?;
+        finite(source, &at("axis"), &j.axis)?;
+        finite(source, &at("com_m"), &j.com_m)?;
+        finite(source, &at("inertia_kgm2"), &j.inertia_kgm2)?;
         let rpy = j.rotation_rpy_deg.unwrap_or_default();
-        finite(at("rotation_rpy_deg"), &rpy)?;
+        finite(source, &at("rotation_rpy_deg"), &rpy)?;
         let axis = Vector3::from(j.axis);
         if axis.norm() < 1e-12 {
             return Err(InputError::new(
@@ -252,12 +246,7 @@ fn timing(t: TimingSpec) -> Timing {
 /// `[motion]` with its path table.
 pub fn motion(m: &MotionSpec, source: &str) -> Result<Arc<dyn DesiredMotion>, InputError> {
     let timing = timing(m.timing);
-    let finite = |field: &str, v: &[f64]| -> Result<(), InputError> {
-        match v.iter().find(|x| !x.is_finite()) {
-            Some(x) => Err(InputError::new(source, field, x, "must be finite")),
-            None => Ok(()),
-        }
-    };
+    let finite = |field: &str, v: &[f64]| finite(source, field, v);
     Ok(match &m.path {
         PathSpec::Lissajous { duration_s, figure } => {
             finite("motion.lissajous.center_m", &figure.center_m)?;
@@ -275,14 +264,6 @@ pub fn motion(m: &MotionSpec, source: &str) -> Result<Arc<dyn DesiredMotion>, In
         }
         PathSpec::Circle { duration_s, circle } => {
             finite("motion.circle.center_m", &circle.center_m)?;
-            if !(circle.radius_m > 0.0 && circle.radius_m.is_finite()) {
-                return Err(InputError::new(
-                    source,
-                    "motion.circle.radius_m",
-                    circle.radius_m,
-                    "must be positive",
-                ));
-            }
             Arc::new(TimedPath {
                 path: Circle {
                     center: circle.center_m.into(),

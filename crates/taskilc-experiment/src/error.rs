@@ -6,7 +6,7 @@
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{}", self.line_text())]
 pub struct InputError {
-    /// The file (or `<built-in NAME>`, or `--set`).
+    /// The file, `<built-in NAME>`, or `--set` for an override that cannot be applied.
     pub file: String,
     /// Field path, e.g. `robot.joints[2].inertia_kgm2`; empty for a syntax error.
     pub path: String,

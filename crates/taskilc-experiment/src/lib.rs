@@ -121,7 +121,15 @@ impl Source {
             Some(p) if !p.exists() && presets::text(&p.to_string_lossy()).is_some() => {
                 Self::preset(&p.to_string_lossy())
             }
-            Some(p) => Self::file(p),
+            Some(p) => Self::file(p).map_err(|mut e| {
+                if !p.exists() {
+                    e.reason.push_str(&format!(
+                        ", nor a built-in experiment ({})",
+                        presets::NAMES.join(", ")
+                    ));
+                }
+                e
+            }),
         }
     }
 
@@ -254,13 +262,24 @@ impl Reader<'_> {
             }
             err
         };
-        let file: FileShape<R, M> = if self.overrides.is_empty() {
+        let from_text = || -> Result<FileShape<R, M>, InputError> {
             let de = toml::Deserializer::parse(self.text)
                 .map_err(|e| error::from_toml(self.source, &e, Some(self.text), None))?;
-            serde_path_to_error::deserialize(de).map_err(|e| fail(e, Some(self.text)))?
+            serde_path_to_error::deserialize(de).map_err(|e| fail(e, Some(self.text)))
+        };
+        let file: FileShape<R, M> = if self.overrides.is_empty() {
+            from_text()?
         } else {
-            serde_path_to_error::deserialize(toml::Value::Table(self.table.clone()))
-                .map_err(|e| fail(e, None))?
+            serde_path_to_error::deserialize(toml::Value::Table(self.table.clone())).map_err(
+                |e| {
+                    let err = fail(e, None);
+                    // an error the overrides did not bring: the file's own, with its line
+                    match from_text() {
+                        Err(own) if own.path == err.path && !err.reason.contains("--set") => own,
+                        _ => err,
+                    }
+                },
+            )?
         };
         Ok(file.into())
     }

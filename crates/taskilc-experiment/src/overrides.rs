@@ -55,9 +55,9 @@ impl Override {
         })
     }
 
-    /// A whole-number override, e.g. `learning.trials` from `--trials N`.
-    pub fn integer(path: &str, value: i64) -> Self {
-        Self::parse(&format!("{path}={value}")).expect("a dotted path and an integer")
+    /// `learning.trials = n`, what `--trials N` means.
+    pub fn trials(n: usize) -> Self {
+        Self::parse(&format!("learning.trials={n}")).expect("a dotted path and a count")
     }
 
     /// Sets the value in `table`, creating tables on the way; a list position must exist.

@@ -162,15 +162,15 @@ fn statics_match_a_hand_calculation() {
         let mut ws = Workspace::new(&robot);
         kinematics::forward_kinematics(&robot, &mut ws, &q);
         let zero = JointVector::zeros(2);
-        let mut qdd = JointVector::zeros(2);
-        dynamics::forward_dynamics_into(&robot, &mut ws, &zero, &u, &mut qdd).unwrap();
+        let mut qddot = JointVector::zeros(2);
+        dynamics::forward_dynamics_into(&robot, &mut ws, &zero, &u, &mut qddot).unwrap();
         let (mut a, mut y) = (JointVector::zeros(2), JointVector::zeros(2));
         let c = constraint::constrained_accelerations(
             &PointOnPlane::horizontal(0.0),
             &Stabilization::default(),
             &ws,
             &zero,
-            &mut qdd,
+            &mut qddot,
             &mut a,
             &mut y,
         )
@@ -180,7 +180,7 @@ fn statics_match_a_hand_calculation() {
             "lambda {} vs {lambda_hand}",
             c.lambda
         );
-        assert!(qdd.max_abs() < 1e-10, "not in equilibrium: {qdd:?}");
+        assert!(qddot.max_abs() < 1e-10, "not in equilibrium: {qddot:?}");
     }
 }
 
@@ -196,7 +196,7 @@ fn pressing_at_rest_gives_lambda_d() {
     let c = sample.contact.unwrap();
     // q(0) is given to 1e-3 deg, so the pen starts within a few micrometres of x_d(0) and the
     // feedback k dx adds a few micronewtons
-    let dx = (sample.x - sample.xd).norm();
+    let dx = (sample.x - sample.x_d).norm();
     assert!(dx < 5e-6, "dx {dx:e}");
     let tol = 10.0 * 10.0 * dx + 1e-12;
     assert!(
@@ -219,12 +219,12 @@ fn the_constraint_force_does_no_work() {
     let energy = |ws: &mut Workspace, k: usize| {
         kinematics::forward_kinematics(robot, ws, rec.q_at(k));
         mass_matrix(robot, ws);
-        kinetic_energy(ws, rec.qd_at(k)) + potential_energy(robot, ws)
+        kinetic_energy(ws, rec.qdot_at(k)) + potential_energy(robot, ws)
     };
     let power = |k: usize| -> f64 {
         rec.u_at(k)
             .iter()
-            .zip(rec.qd_at(k))
+            .zip(rec.qdot_at(k))
             .map(|(u, w)| u * w)
             .sum()
     };
@@ -384,7 +384,7 @@ fn turntable_kernel_agrees_with_the_spatial_ones_at_random_states() {
             rnd(-1.5, 1.5),
             rnd(-1.5, 1.5),
         ]);
-        let qd = JointVector::from_slice(&[
+        let qdot = JointVector::from_slice(&[
             rnd(-2.0, 2.0),
             rnd(-2.0, 2.0),
             rnd(-2.0, 2.0),
@@ -413,7 +413,7 @@ fn turntable_kernel_agrees_with_the_spatial_ones_at_random_states() {
                     .with_kernel(choice)
                     .unwrap();
             assert_eq!(sim.kernel(), kernel);
-            let mut s = taskilc::State { q, qd };
+            let mut s = taskilc::State { q, qdot };
             let v = (Vector2::new(0.3, -0.2), 0.05);
             let sample = sim.step(0.37, &mut s, v, v).unwrap();
             results.push((s, sample, sim.last_torque().to_vec()));
@@ -421,7 +421,7 @@ fn turntable_kernel_agrees_with_the_spatial_ones_at_random_states() {
         for (i, (s, sample, u)) in results.iter().enumerate().skip(1) {
             let (s0, sample0, u0) = &results[0];
             let dq = (0..4)
-                .map(|k| (s.q[k] - s0.q[k]).abs() + (s.qd[k] - s0.qd[k]).abs())
+                .map(|k| (s.q[k] - s0.q[k]).abs() + (s.qdot[k] - s0.qdot[k]).abs())
                 .fold(0.0, f64::max);
             let du = (0..4).map(|k| (u[k] - u0[k]).abs()).fold(0.0, f64::max);
             let dx = (sample.x - sample0.x).norm() + (sample.xdot - sample0.xdot).norm();

@@ -24,7 +24,7 @@ fn ik(x: Vector2<f64>) -> [f64; 2] {
 }
 
 /// Closed-form J, H and h of the two-link arm.
-fn two_link(q: [f64; 2], qd: [f64; 2]) -> (DMatrix<f64>, DMatrix<f64>, DVector<f64>) {
+fn two_link(q: [f64; 2], qdot: [f64; 2]) -> (DMatrix<f64>, DMatrix<f64>, DVector<f64>) {
     let (s1, c1) = q[0].sin_cos();
     let (s12, c12) = (q[0] + q[1]).sin_cos();
     let j = DMatrix::from_row_slice(
@@ -45,8 +45,8 @@ fn two_link(q: [f64; 2], qd: [f64; 2]) -> (DMatrix<f64>, DMatrix<f64>, DVector<f
     let h22 = IZ[1] + M[1] * LC[1] * LC[1];
     let h = DMatrix::from_row_slice(2, 2, &[h11, h12, h12, h22]);
     let bias = DVector::from_column_slice(&[
-        -a * s2 * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]),
-        a * s2 * qd[0] * qd[0],
+        -a * s2 * (2.0 * qdot[0] * qdot[1] + qdot[1] * qdot[1]),
+        a * s2 * qdot[0] * qdot[0],
     ]);
     (j, h, bias)
 }
@@ -74,13 +74,13 @@ fn without_redundancy_v_d_is_the_computed_torque_feedforward() {
     };
     let ideal = ideal_motion(&exp).unwrap();
     let c = exp.damping_values();
-    let qdot = |t: f64| {
-        let (x, xd) = motion.desired(t);
+    let ideal_at = |t: f64| {
+        let (x, xdot) = motion.desired(t);
         let q = ik(x);
         let (j, _, _) = two_link(q, [0.0, 0.0]);
         let w = j
             .lu()
-            .solve(&DVector::from_column_slice(xd.as_slice()))
+            .solve(&DVector::from_column_slice(xdot.as_slice()))
             .unwrap();
         (q, [w[0], w[1]])
     };
@@ -88,16 +88,16 @@ fn without_redundancy_v_d_is_the_computed_torque_feedforward() {
     let mut scale = 0.0_f64;
     for k in (1..ideal.t.len() - 1).step_by(37) {
         let t = ideal.t[k];
-        let (q, qd) = qdot(t);
+        let (q, qdot) = ideal_at(t);
         let h = 1e-5;
         let (qdd0, qdd1) = (
-            (qdot(t + h).1[0] - qdot(t - h).1[0]) / (2.0 * h),
-            (qdot(t + h).1[1] - qdot(t - h).1[1]) / (2.0 * h),
+            (ideal_at(t + h).1[0] - ideal_at(t - h).1[0]) / (2.0 * h),
+            (ideal_at(t + h).1[1] - ideal_at(t - h).1[1]) / (2.0 * h),
         );
-        let (j, hm, bias) = two_link(q, qd);
+        let (j, hm, bias) = two_link(q, qdot);
         let tau = &hm * DVector::from_column_slice(&[qdd0, qdd1])
             + bias
-            + DVector::from_column_slice(&[c[0] * qd[0], c[1] * qd[1]]);
+            + DVector::from_column_slice(&[c[0] * qdot[0], c[1] * qdot[1]]);
         let v = j.transpose().lu().solve(&tau).unwrap();
         worst = worst.max((Vector2::new(v[0], v[1]) - ideal.v[k]).norm());
         scale = scale.max(v.norm());
@@ -121,7 +121,7 @@ fn ideal_joint_motion_reproduces_the_lissajous_path() {
     assert!(ideal.max_path_error() < 1e-6);
     assert!(!ideal.near_singular());
     // the null-space velocity starts at zero (eq. 30-31 initial condition) and the motion is real
-    assert!(ideal.yd[0].iter().all(|y| *y == 0.0));
+    assert!(ideal.ydot_d[0].iter().all(|y| *y == 0.0));
     assert!(ideal.v.iter().map(|v| v.norm()).fold(0.0, f64::max) > 0.5);
 }
 
@@ -132,46 +132,46 @@ fn ideal_in_joint_space(exp: &Experiment) -> (Vec<JointVector>, Vec<Vector2<f64>
     let n = robot.dof();
     let c = exp.damping_values();
     let mut ws = Workspace::new(robot);
-    let mut f = |t: f64, q: &DVector<f64>, qd: &DVector<f64>| {
+    let mut f = |t: f64, q: &DVector<f64>, qdot: &DVector<f64>| {
         kinematics::forward_kinematics(robot, &mut ws, q.as_slice());
         let j = DMatrix::from_fn(2, n, |r, cc| ws.task_jacobian(r, cc));
-        let jdqd = kinematics::jdot_qdot(&ws, qd.as_slice());
+        let jdqd = kinematics::jdot_qdot(&ws, qdot.as_slice());
         dynamics::mass_matrix(robot, &mut ws);
         let hm = DMatrix::from_fn(n, n, |a, b| ws.mass_matrix(a, b));
-        let h = dynamics::bias_torques(robot, &mut ws, qd.as_slice());
-        let nl = DVector::from_fn(n, |i, _| h[i] + c[i] * qd[i]);
+        let h = dynamics::bias_torques(robot, &mut ws, qdot.as_slice());
+        let nl = DVector::from_fn(n, |i, _| h[i] + c[i] * qdot[i]);
         let hinv = hm.try_inverse().unwrap();
         let xdd = exp.motion.acceleration(t);
         let s = &j * &hinv * j.transpose();
         let rhs = DVector::from_column_slice(&[xdd.x - jdqd.x, xdd.y - jdqd.y]) + &j * &hinv * &nl;
         let v = s.lu().solve(&rhs).unwrap();
-        let qdd = &hinv * (j.transpose() * &v - nl);
-        (qdd, Vector2::new(v[0], v[1]))
+        let qddot = &hinv * (j.transpose() * &v - nl);
+        (qddot, Vector2::new(v[0], v[1]))
     };
-    let (mut q, mut qd) = (DVector::from_column_slice(&exp.q0), DVector::zeros(n));
+    let (mut q, mut qdot) = (DVector::from_column_slice(&exp.q0), DVector::zeros(n));
     let dt = exp.dt;
     let (mut qs, mut vs) = (Vec::new(), Vec::new());
     for k in 0..exp.samples() {
         let t = k as f64 * dt;
-        let (a1, v) = f(t, &q, &qd);
+        let (a1, v) = f(t, &q, &qdot);
         qs.push(JointVector::from_slice(q.as_slice()));
         vs.push(v);
         let (a2, _) = f(
             t + dt / 2.0,
-            &(&q + &qd * (dt / 2.0)),
-            &(&qd + &a1 * (dt / 2.0)),
+            &(&q + &qdot * (dt / 2.0)),
+            &(&qdot + &a1 * (dt / 2.0)),
         );
-        let qd2 = &qd + &a1 * (dt / 2.0);
+        let qd2 = &qdot + &a1 * (dt / 2.0);
         let (a3, _) = f(
             t + dt / 2.0,
             &(&q + &qd2 * (dt / 2.0)),
-            &(&qd + &a2 * (dt / 2.0)),
+            &(&qdot + &a2 * (dt / 2.0)),
         );
-        let qd3 = &qd + &a2 * (dt / 2.0);
-        let (a4, _) = f(t + dt, &(&q + &qd3 * dt), &(&qd + &a3 * dt));
-        let qd4 = &qd + &a3 * dt;
-        q += (&qd + &qd2 * 2.0 + &qd3 * 2.0 + &qd4) * (dt / 6.0);
-        qd += (&a1 + &a2 * 2.0 + &a3 * 2.0 + &a4) * (dt / 6.0);
+        let qd3 = &qdot + &a2 * (dt / 2.0);
+        let (a4, _) = f(t + dt, &(&q + &qd3 * dt), &(&qdot + &a3 * dt));
+        let qd4 = &qdot + &a3 * dt;
+        q += (&qdot + &qd2 * 2.0 + &qd3 * 2.0 + &qd4) * (dt / 6.0);
+        qdot += (&a1 + &a2 * 2.0 + &a3 * 2.0 + &a4) * (dt / 6.0);
     }
     (qs, vs)
 }

@@ -54,7 +54,7 @@ fn every_trial_starts_from_the_same_posture_at_rest() {
     let records = exp.run(|_, _| {}).unwrap();
     for r in &records {
         assert_eq!(r.q_at(0), &exp.q0[..]);
-        assert!(r.qd_at(0).iter().all(|w| *w == 0.0));
+        assert!(r.qdot_at(0).iter().all(|w| *w == 0.0));
     }
 }
 
@@ -129,7 +129,7 @@ fn no_self_motion_after_learning() {
     // and the joints do move during the motion, so the threshold is not trivially met
     let recs = exp.run(|_, _| {}).unwrap();
     let peak = (0..recs[9].len())
-        .flat_map(|k| recs[9].qd_at(k).to_vec())
+        .flat_map(|k| recs[9].qdot_at(k).to_vec())
         .fold(0.0_f64, |a, w| a.max(w.abs()));
     assert!(peak > 1.0, "peak joint speed {peak}");
 }

@@ -32,7 +32,7 @@ fn num(buf: &mut ryu::Buffer, x: f64) -> &[u8] {
 /// | `v_x`, `v_y` | learned feedforward v_n of eqs. 2-3 (N) |
 /// | `u1`..`un` | joint torques (N m) |
 /// | `lambda_n` | contact force λ (N), with contact |
-/// | `sigma_n` | learned force correction σ_n of eq. 27 (N), with contact |
+/// | `force_correction_n` | learned force correction σ_n of eq. 27 (N), with contact |
 /// | `pen_height_m` | the constraint φ(q): the pen's height above the paper (m), with contact |
 pub fn trial_columns(dof: usize, contact: bool) -> Vec<String> {
     let mut header: Vec<String> = ["t", "x", "y", "x_d", "y_d", "xdot", "ydot"]
@@ -44,7 +44,7 @@ pub fn trial_columns(dof: usize, contact: bool) -> Vec<String> {
     header.extend(["v_x".to_string(), "v_y".to_string()]);
     header.extend((1..=dof).map(|i| format!("u{i}")));
     if contact {
-        header.extend(["lambda_n", "sigma_n", "pen_height_m"].map(String::from));
+        header.extend(["lambda_n", "force_correction_n", "pen_height_m"].map(String::from));
     }
     header
 }
@@ -62,10 +62,10 @@ pub fn write_trial_csv(path: &Path, rec: &TrialRecord) -> Result<(), String> {
     let mut row: Vec<f64> = Vec::with_capacity(header.len());
     for k in 0..rec.len() {
         row.clear();
-        let (x, xd, xdot, v) = (rec.x[k], rec.xd[k], rec.xdot[k], rec.v[k]);
-        row.extend([rec.t[k], x.x, x.y, xd.x, xd.y, xdot.x, xdot.y]);
+        let (x, x_d, xdot, v) = (rec.x[k], rec.x_d[k], rec.xdot[k], rec.v[k]);
+        row.extend([rec.t[k], x.x, x.y, x_d.x, x_d.y, xdot.x, xdot.y]);
         row.extend_from_slice(rec.q_at(k));
-        row.extend_from_slice(rec.qd_at(k));
+        row.extend_from_slice(rec.qdot_at(k));
         row.extend([v.x, v.y]);
         row.extend_from_slice(rec.u_at(k));
         if contact {

@@ -5,7 +5,8 @@ use crate::Outcome;
 use serde_json::json;
 use std::io::Write;
 use std::path::Path;
-use taskilc::TrialMetrics;
+use taskilc::experiment::StateReport;
+use taskilc::{Experiment, TrialMetrics};
 use taskilc_experiment::Loaded;
 
 /// Writes a JSON value, pretty-printed, with a trailing newline.
@@ -91,4 +92,48 @@ pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
         obj.insert("overrides".into(), json!(loaded.overrides));
     }
     summary
+}
+
+/// What `taskilc inspect` prints: the robot, the gains and the dynamics at the state (q, q-dot).
+pub fn inspect_json(
+    exp: &Experiment,
+    q: &[f64],
+    qdot: &[f64],
+    s: &StateReport,
+) -> serde_json::Value {
+    let mut report = json!({
+        "experiment": exp.name,
+        "robot": exp.robot.name,
+        "dof": exp.robot.dof(),
+        "q0_rad": exp.q0.to_vec(),
+        "q_rad": q,
+        "qdot_radps": qdot,
+        "x0_m": [s.x.x, s.x.y],
+        "xdot_mps": [s.xdot.x, s.xdot.y],
+        "mass_matrix": s.mass_matrix,
+        "bias_torque": s.bias_torque,
+        "jacobian": s.jacobian,
+        "damping": exp.damping_values().to_vec(),
+        "k": exp.gains.k,
+        "zeta0": exp.gains.zeta0,
+        "zeta1": exp.gains.zeta1,
+        "phi": exp.learning.phi(),
+        "phi_bound": exp.gains.phi_bound(),
+        "condition_holds": exp.condition_holds(),
+        "learning_law": exp.learning.name(),
+    });
+    if let (Some(c), Some((phi, gradient)), Some(obj)) =
+        (exp.contact, &s.contact, report.as_object_mut())
+    {
+        obj.insert(
+            "contact".into(),
+            json!({
+                "phi_m": phi,
+                "constraint_gradient": gradient,
+                "lambda_d_n": c.lambda_d,
+                "force_gain": c.force_gain,
+            }),
+        );
+    }
+    report
 }

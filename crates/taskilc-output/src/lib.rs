@@ -10,7 +10,7 @@ mod json;
 mod staged;
 
 pub use crate::csv::{trial_columns, write_trial_csv};
-pub use json::{metrics_json, summary_json, write_json};
+pub use json::{inspect_json, metrics_json, summary_json, write_json};
 pub use staged::StagedDir;
 
 use taskilc::{TrialMetrics, TrialRecord};
@@ -26,6 +26,29 @@ pub struct Outcome {
     pub simulate_s: f64,
     /// What the run noticed (a pen lifting off).
     pub warnings: Vec<String>,
+}
+
+impl Outcome {
+    /// The outcome of `exp`'s trials: each record's metrics, and the warning of every trial
+    /// whose contact force turned negative; `simulate_s` is the compute time they took.
+    pub fn from_records(
+        exp: &taskilc::Experiment,
+        records: Vec<TrialRecord>,
+        simulate_s: f64,
+    ) -> Self {
+        let t_end = exp.motion.duration();
+        let metrics: Vec<TrialMetrics> = records.iter().map(|r| r.metrics(t_end)).collect();
+        let warnings = metrics
+            .iter()
+            .filter_map(|m| m.lift_off_warning())
+            .collect();
+        Self {
+            records,
+            metrics,
+            simulate_s,
+            warnings,
+        }
+    }
 }
 
 /// Writes `summary.json` and `trial-NN.csv` into `dir`.

@@ -68,8 +68,7 @@ pub fn analyze(loaded: &Loaded, ideal: IdealMotion, outcome: &Outcome) -> Analys
 /// `analysis.json`.
 pub fn analysis_json(loaded: &Loaded, outcome: &Outcome, a: &Analysis) -> serde_json::Value {
     let exp = &loaded.experiment;
-    let rms_vd =
-        (a.ideal.v.iter().map(|v| v.norm_squared()).sum::<f64>() / a.ideal.v.len() as f64).sqrt();
+    let rms_vd = a.ideal.rms_input();
     json!({
         "experiment": exp.name,
         "source": loaded.source,

@@ -181,7 +181,7 @@ where
 {
     chart
         .draw_series(DashedLineSeries::new(
-            rec.xd.iter().map(|p| (p.x, p.y)),
+            rec.x_d.iter().map(|p| (p.x, p.y)),
             8,
             5,
             BLACK.stroke_width(width),
@@ -226,7 +226,7 @@ impl Figure for PathFigure<'_> {
             (Vec::new(), Vec::new())
         };
         let mut pts: Vec<(f64, f64)> = arm0.iter().chain(&arm1).copied().collect();
-        pts.extend(first.xd.iter().map(|p| (p.x, p.y)));
+        pts.extend(first.x_d.iter().map(|p| (p.x, p.y)));
         for &t in &self.shown {
             pts.extend(self.records[t - 1].x.iter().map(|p| (p.x, p.y)));
         }
@@ -291,7 +291,7 @@ impl Figure for PathPanels<'_> {
         let root = root.titled(&self.title, (FONT_NAME, 24))?;
         let panels = root.split_evenly((1, self.shown.len()));
         let first = &self.records[0];
-        let mut pts: Vec<(f64, f64)> = first.xd.iter().map(|p| (p.x, p.y)).collect();
+        let mut pts: Vec<(f64, f64)> = first.x_d.iter().map(|p| (p.x, p.y)).collect();
         for &t in &self.shown {
             pts.extend(self.records[t - 1].x.iter().map(|p| (p.x, p.y)));
         }
@@ -638,12 +638,12 @@ fn xy_channels<'a>(
 
 /// Fig. 5: x and y against t.
 pub fn position_channels<'a>() -> Vec<Channel<'a>> {
-    xy_channels(["x", "y"], "m", |r| &r.x, |r| &r.xd)
+    xy_channels(["x", "y"], "m", |r| &r.x, |r| &r.x_d)
 }
 
 /// Fig. 6: x-dot and y-dot against t.
 pub fn velocity_channels<'a>() -> Vec<Channel<'a>> {
-    xy_channels(["x-dot", "y-dot"], "m/s", |r| &r.xdot, |r| &r.xd_dot)
+    xy_channels(["x-dot", "y-dot"], "m/s", |r| &r.xdot, |r| &r.xdot_d)
 }
 
 /// Fig. 7: joint angles against t, in degrees.

@@ -78,14 +78,14 @@ impl PointOnPlane {
         self.phi(ws).abs() < tol
     }
 
-    /// Removes the part of `qd` that leaves the constraint, `qd -= A^T (A qd) / (A A^T)`, after
+    /// Removes the part of `qdot` that leaves the constraint, `qdot -= A^T (A qdot) / (A A^T)`, after
     /// forward kinematics at the current q. `a` is scratch.
-    pub fn project_velocities(&self, ws: &Workspace, qd: &mut [f64], a: &mut [f64]) {
+    pub fn project_velocities(&self, ws: &Workspace, qdot: &mut [f64], a: &mut [f64]) {
         self.gradient(ws, a);
         let aa: f64 = a.iter().map(|x| x * x).sum();
-        let aq: f64 = a.iter().zip(qd.iter()).map(|(a, w)| a * w).sum();
+        let aq: f64 = a.iter().zip(qdot.iter()).map(|(a, w)| a * w).sum();
         if aa > 0.0 {
-            for (w, a) in qd.iter_mut().zip(a.iter()) {
+            for (w, a) in qdot.iter_mut().zip(a.iter()) {
                 *w -= a * aq / aa;
             }
         }
@@ -93,8 +93,8 @@ impl PointOnPlane {
 
     /// A-dot q-dot = n · (J-dot q-dot) (m/s²), the velocity-product part of φ̈.
     #[inline]
-    pub fn accel_bias(&self, ws: &Workspace, qd: &[f64]) -> f64 {
-        self.normal.dot(&kinematics::jdot_qdot(ws, qd))
+    pub fn accel_bias(&self, ws: &Workspace, qdot: &[f64]) -> f64 {
+        self.normal.dot(&kinematics::jdot_qdot(ws, qdot))
     }
 }
 
@@ -161,20 +161,20 @@ pub(crate) struct ConstraintRow<'a> {
 
 /// The constraint force of eq. 24 on an LDL^T factor of H (the workspace's or a fused kernel's):
 /// φ̇ = A q̇, γ by the stabilisation, then the Schur complement ([`linalg::schur_complement`]).
-/// `qdd` holds the unconstrained accelerations on entry and the constrained ones on return; `y`
+/// `qddot` holds the unconstrained accelerations on entry and the constrained ones on return; `y`
 /// receives H^-1 A^T. The one implementation for the modular path and every fused kernel.
 #[inline(always)]
 pub(crate) fn constraint_force<S: linalg::Square>(
     factor: &S,
     row: &ConstraintRow,
     stabilization: &Stabilization,
-    qd: &[f64],
-    qdd: &mut [f64],
+    qdot: &[f64],
+    qddot: &mut [f64],
     y: &mut [f64],
 ) -> Result<ContactState, ConstraintError> {
-    let phi_dot: f64 = row.a.iter().zip(qd).map(|(a, w)| a * w).sum();
+    let phi_dot: f64 = row.a.iter().zip(qdot).map(|(a, w)| a * w).sum();
     let gamma = stabilization.gamma(row.phi, phi_dot, row.accel_bias);
-    let lambda = linalg::schur_complement(factor, row.a, y, gamma, qdd)
+    let lambda = linalg::schur_complement(factor, row.a, y, gamma, qddot)
         .map_err(ConstraintError::Singular)?;
     Ok(ContactState {
         lambda,
@@ -185,7 +185,7 @@ pub(crate) fn constraint_force<S: linalg::Square>(
 
 /// Solves eq. 24 with the constraint: given the LDL^T factor of H in `ws` (from
 /// [`forward_dynamics_into`](crate::dynamics::forward_dynamics_into), which also leaves the
-/// unconstrained accelerations `qdd = H^-1 (tau - h)`), adds the constraint force. The KKT system
+/// unconstrained accelerations `qddot = H^-1 (tau - h)`), adds the constraint force. The KKT system
 ///
 /// ```text
 /// [ H  -A^T ] [ q̈ ]   [ τ - h                      ]
@@ -198,8 +198,8 @@ pub fn constrained_accelerations(
     constraint: &PointOnPlane,
     stabilization: &Stabilization,
     ws: &Workspace,
-    qd: &[f64],
-    qdd: &mut [f64],
+    qdot: &[f64],
+    qddot: &mut [f64],
     a: &mut [f64],
     y: &mut [f64],
 ) -> Result<ContactState, ConstraintError> {
@@ -207,8 +207,8 @@ pub fn constrained_accelerations(
     let row = ConstraintRow {
         a,
         phi: constraint.phi(ws),
-        accel_bias: constraint.accel_bias(ws, qd),
+        accel_bias: constraint.accel_bias(ws, qdot),
     };
-    let factor = linalg::RowMajor::new(&ws.chol[..], qd.len());
-    constraint_force(&factor, &row, stabilization, qd, qdd, y)
+    let factor = linalg::RowMajor::new(&ws.chol[..], qdot.len());
+    constraint_force(&factor, &row, stabilization, qdot, qddot, y)
 }

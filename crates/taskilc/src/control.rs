@@ -79,16 +79,16 @@ impl FeedbackLaw {
     pub fn torque(
         &self,
         ws: &Workspace,
-        qd: &[f64],
+        qdot: &[f64],
         dx: Vector2<f64>,
         dx_dot: Vector2<f64>,
         v: Vector2<f64>,
         u: &mut [f64],
     ) {
         let f = self.task_force(dx, dx_dot, v);
-        for i in 0..qd.len() {
+        for i in 0..qdot.len() {
             let col = &ws.jac[i];
-            u[i] = -self.damping[i] * qd[i] - (col.x * f.x + col.y * f.y);
+            u[i] = -self.damping[i] * qdot[i] - (col.x * f.x + col.y * f.y);
         }
     }
 }

@@ -24,8 +24,8 @@ pub enum DynamicsError {
     SingularInertia,
 }
 
-/// Recursive Newton-Euler inverse dynamics: the torques that give joint accelerations `qdd`
-/// at velocities `qd`, with gravity if `with_gravity` (\[1\] section 5.3, \[2\] section 6.5).
+/// Recursive Newton-Euler inverse dynamics: the torques that give joint accelerations `qddot`
+/// at velocities `qdot`, with gravity if `with_gravity` (\[1\] section 5.3, \[2\] section 6.5).
 ///
 /// Forward pass (base at rest, accelerating at `-g` to include gravity):
 /// `ω_i = ω_{i-1} + z_i qd_i`, `α_i = α_{i-1} + z_i qdd_i + ω_{i-1} × z_i qd_i`,
@@ -37,12 +37,12 @@ pub enum DynamicsError {
 pub fn inverse_dynamics(
     robot: &Robot,
     ws: &mut Workspace,
-    qd: &[f64],
-    qdd: Option<&[f64]>,
+    qdot: &[f64],
+    qddot: Option<&[f64]>,
     with_gravity: bool,
 ) -> JointVector {
     let mut tau = JointVector::zeros(ws.n);
-    inverse_dynamics_into(robot, ws, qd, qdd, with_gravity, &mut tau);
+    inverse_dynamics_into(robot, ws, qdot, qddot, with_gravity, &mut tau);
     tau
 }
 
@@ -50,13 +50,13 @@ pub fn inverse_dynamics(
 pub fn inverse_dynamics_into(
     robot: &Robot,
     ws: &mut Workspace,
-    qd: &[f64],
-    qdd: Option<&[f64]>,
+    qdot: &[f64],
+    qddot: Option<&[f64]>,
     with_gravity: bool,
     tau: &mut [f64],
 ) {
     if robot.is_planar_z() {
-        return planar::inverse_dynamics(robot, ws, qd, qdd, tau);
+        return planar::inverse_dynamics(robot, ws, qdot, qddot, tau);
     }
     let n = ws.n;
     let links = robot.links();
@@ -72,10 +72,10 @@ pub fn inverse_dynamics_into(
     for i in 0..n {
         let d = ws.p[i] - p_prev;
         a_p += alpha.cross(&d) + omega.cross(&omega.cross(&d));
-        let w = ws.z[i] * qd[i];
+        let w = ws.z[i] * qdot[i];
         alpha += omega.cross(&w);
-        if let Some(qdd) = qdd {
-            alpha += ws.z[i] * qdd[i];
+        if let Some(qddot) = qddot {
+            alpha += ws.z[i] * qddot[i];
         }
         omega += w;
         let r = ws.c[i] - ws.p[i];
@@ -100,8 +100,8 @@ pub fn inverse_dynamics_into(
 
 /// Bias torques h(q, q-dot) = (1/2 H-dot + S) q-dot + g(q): Coriolis, centrifugal and gravity
 /// (eq. 1), by RNEA with q-ddot = 0.
-pub fn bias_torques(robot: &Robot, ws: &mut Workspace, qd: &[f64]) -> JointVector {
-    inverse_dynamics(robot, ws, qd, None, true)
+pub fn bias_torques(robot: &Robot, ws: &mut Workspace, qdot: &[f64]) -> JointVector {
+    inverse_dynamics(robot, ws, qdot, None, true)
 }
 
 /// Gravity torques g(q) (N m): RNEA at rest.
@@ -170,23 +170,23 @@ pub(crate) fn parallel_axis(m: f64, c: &Vector3<f64>) -> nalgebra::Matrix3<f64> 
 pub fn forward_dynamics(
     robot: &Robot,
     ws: &mut Workspace,
-    qd: &[f64],
+    qdot: &[f64],
     tau: &[f64],
 ) -> Result<JointVector, DynamicsError> {
-    let mut qdd = JointVector::zeros(ws.n);
-    forward_dynamics_into(robot, ws, qd, tau, &mut qdd)?;
-    Ok(qdd)
+    let mut qddot = JointVector::zeros(ws.n);
+    forward_dynamics_into(robot, ws, qdot, tau, &mut qddot)?;
+    Ok(qddot)
 }
 
-/// [`forward_dynamics`] writing q-ddot into `qdd`; allocation-free.
+/// [`forward_dynamics`] writing q-ddot into `qddot`; allocation-free.
 pub fn forward_dynamics_into(
     robot: &Robot,
     ws: &mut Workspace,
-    qd: &[f64],
+    qdot: &[f64],
     tau: &[f64],
-    qdd: &mut [f64],
+    qddot: &mut [f64],
 ) -> Result<(), DynamicsError> {
-    forward_dynamics_with(robot, ws, qd, tau, qdd, true)
+    forward_dynamics_with(robot, ws, qdot, tau, qddot, true)
 }
 
 /// [`forward_dynamics_into`] with gravity in the bias torques or not (`with_gravity = false`
@@ -194,32 +194,32 @@ pub fn forward_dynamics_into(
 pub fn forward_dynamics_with(
     robot: &Robot,
     ws: &mut Workspace,
-    qd: &[f64],
+    qdot: &[f64],
     tau: &[f64],
-    qdd: &mut [f64],
+    qddot: &mut [f64],
     with_gravity: bool,
 ) -> Result<(), DynamicsError> {
     let n = ws.n;
-    // h into qdd, then tau - h, then solve H qdd = tau - h
-    inverse_dynamics_into(robot, ws, qd, None, with_gravity, qdd);
+    // h into qddot, then tau - h, then solve H qddot = tau - h
+    inverse_dynamics_into(robot, ws, qdot, None, with_gravity, qddot);
     for i in 0..n {
-        qdd[i] = tau[i] - qdd[i];
+        qddot[i] = tau[i] - qddot[i];
     }
     mass_matrix(robot, ws);
     if !linalg::ldlt_rows(&ws.mass, &mut ws.chol, n) {
         return Err(DynamicsError::SingularInertia);
     }
-    linalg::ldlt_solve_rows(&ws.chol, qdd, n);
+    linalg::ldlt_solve_rows(&ws.chol, qddot, n);
     Ok(())
 }
 
 /// Kinetic energy 1/2 q-dot^T H q-dot (J), after [`mass_matrix`].
-pub fn kinetic_energy(ws: &Workspace, qd: &[f64]) -> f64 {
+pub fn kinetic_energy(ws: &Workspace, qdot: &[f64]) -> f64 {
     let n = ws.n;
     let mut e = 0.0;
     for i in 0..n {
         for j in 0..n {
-            e += qd[i] * ws.mass[i * n + j] * qd[j];
+            e += qdot[i] * ws.mass[i * n + j] * qdot[j];
         }
     }
     0.5 * e
@@ -254,8 +254,8 @@ mod planar {
     pub(super) fn inverse_dynamics(
         robot: &Robot,
         ws: &mut Workspace,
-        qd: &[f64],
-        qdd: Option<&[f64]>,
+        qdot: &[f64],
+        qddot: Option<&[f64]>,
         tau: &mut [f64],
     ) {
         let n = ws.n;
@@ -267,9 +267,9 @@ mod planar {
             let d = ws.p[i] - p_prev;
             ax += -alpha * d.y - omega * omega * d.x;
             ay += alpha * d.x - omega * omega * d.y;
-            omega += qd[i];
-            if let Some(qdd) = qdd {
-                alpha += qdd[i];
+            omega += qdot[i];
+            if let Some(qddot) = qddot {
+                alpha += qddot[i];
             }
             let r = ws.c[i] - ws.p[i];
             let m = links[i].mass;

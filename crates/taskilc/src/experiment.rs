@@ -72,7 +72,7 @@ pub struct Experiment {
     pub learning: Arc<dyn LearningLaw>,
     /// Number of trials.
     pub trials: usize,
-    /// Integration step (s), default 1e-3.
+    /// Integration step (s); the paper's experiments use 1e-3.
     pub dt: f64,
     /// Runaway limit on any joint speed (rad/s).
     pub max_joint_speed: f64,
@@ -197,6 +197,8 @@ impl Experiment {
         &self,
         mut on_trial: impl FnMut(&TrialRecord, &TrialMetrics),
     ) -> Result<Vec<TrialRecord>, RunError> {
+        self.validate()?;
+        crate::validate::recorded_bytes(self)?;
         let mut learner = self.learner()?;
         let mut records = Vec::with_capacity(self.trials);
         for _ in 0..self.trials {
@@ -243,9 +245,25 @@ impl Learner {
         &self.v
     }
 
-    /// Replaces the feedforward (for warm starts, or a v_n learned on a real robot).
-    pub fn set_feedforward(&mut self, v: &[Vector2<f64>]) {
+    /// Replaces the feedforward (for warm starts, or a v_n learned on a real robot): one finite
+    /// value per grid sample, else refused and the feedforward kept.
+    pub fn set_feedforward(&mut self, v: &[Vector2<f64>]) -> Result<(), ExperimentError> {
+        if v.len() != self.v.len() {
+            return Err(ExperimentError::new(
+                "feedforward",
+                format!("{} samples", v.len()),
+                format!("must have one value per grid sample, {}", self.v.len()),
+            ));
+        }
+        if let Some(k) = v.iter().position(|x| !(x.x.is_finite() && x.y.is_finite())) {
+            return Err(ExperimentError::new(
+                format!("feedforward[{}]", k + 1),
+                format!("({}, {})", v[k].x, v[k].y),
+                "must be finite",
+            ));
+        }
         self.v.copy_from_slice(v);
+        Ok(())
     }
 
     /// The learned force correction σ the next trial will use (N, eq. 27); zeros without contact.
@@ -295,10 +313,22 @@ pub struct StateReport {
 }
 
 impl Experiment {
-    /// Kinematics and dynamics at the state (q, q-dot) (rad, rad/s), which must have one entry
-    /// per joint.
-    pub fn state_report(&self, q: &JointVector, qdot: &JointVector) -> StateReport {
+    /// Kinematics and dynamics at the state (q, q-dot) (rad, rad/s); each must have one finite
+    /// entry per joint, else the refusal names `q` or `qdot`.
+    pub fn state_report(&self, q: &[f64], qdot: &[f64]) -> Result<StateReport, ExperimentError> {
         let n = self.robot.dof();
+        for (name, v) in [("q", q), ("qdot", qdot)] {
+            if v.len() != n {
+                return Err(ExperimentError::new(
+                    name,
+                    crate::validate::list(v),
+                    format!("has {} entries, the robot has {n} joints", v.len()),
+                ));
+            }
+            if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+                return Err(ExperimentError::new(name, x, "must be finite"));
+            }
+        }
         let mut ws = Workspace::new(&self.robot);
         kinematics::forward_kinematics(&self.robot, &mut ws, q);
         dynamics::mass_matrix(&self.robot, &mut ws);
@@ -308,7 +338,7 @@ impl Experiment {
             c.constraint.gradient(&ws, &mut a);
             (c.constraint.phi(&ws), a.to_vec())
         });
-        StateReport {
+        Ok(StateReport {
             x: ws.task_position(),
             xdot: ws.task_velocity(qdot),
             mass_matrix: (0..n)
@@ -319,6 +349,6 @@ impl Experiment {
                 .map(|r| (0..n).map(|c| ws.task_jacobian(r, c)).collect())
                 .collect(),
             contact,
-        }
+        })
     }
 }

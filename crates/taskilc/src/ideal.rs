@@ -43,6 +43,9 @@ pub const SINGULAR: f64 = 1e12;
 /// Why the ideal motion could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IdealError {
+    /// The experiment breaks a rule of [`Experiment::validate`].
+    #[error(transparent)]
+    Invalid(#[from] crate::ExperimentError),
     /// The theory of Section II is for a free endpoint.
     #[error(
         "the ideal input of Section II is defined for a free endpoint; this experiment holds the pen on a contact plane"
@@ -159,11 +162,11 @@ pub struct IdealMotion {
     /// Ideal joint angles q_d (rad).
     pub q: Vec<JointVector>,
     /// Ideal joint velocities (rad/s).
-    pub qd: Vec<JointVector>,
+    pub qdot: Vec<JointVector>,
     /// Ideal joint accelerations (rad/s²).
-    pub qdd: Vec<JointVector>,
+    pub qddot: Vec<JointVector>,
     /// Null-space velocities y-dot_d (n - 2 per sample).
-    pub yd: Vec<Vec<f64>>,
+    pub ydot_d: Vec<Vec<f64>>,
     /// Ideal input v_d (N), eq. 11.
     pub v: Vec<Vector2<f64>>,
     /// |x(q_d(t)) - x_d(t)| (m): how well the ideal joint motion reproduces the path.
@@ -180,6 +183,10 @@ impl IdealMotion {
     pub fn max_path_error(&self) -> f64 {
         self.path_error.iter().fold(0.0, |m, e| m.max(*e))
     }
+    /// RMS over the samples of |v_d| (N).
+    pub fn rms_input(&self) -> f64 {
+        (self.v.iter().map(|v| v.norm_squared()).sum::<f64>() / self.v.len().max(1) as f64).sqrt()
+    }
     /// True if the motion passes near a singular posture.
     pub fn near_singular(&self) -> bool {
         self.worst_condition.0 > NEAR_SINGULAR
@@ -195,9 +202,9 @@ struct Rhs<'a> {
 
 /// What one evaluation of eqs. 30-31 gives.
 struct Deriv {
-    qd: DVector<f64>,
+    qdot: DVector<f64>,
     ydd: DVector<f64>,
-    qdd: DVector<f64>,
+    qddot: DVector<f64>,
     v: Vector2<f64>,
     condition: f64,
     margin: f64,
@@ -221,18 +228,28 @@ impl Rhs<'_> {
                 margin: f0.margin,
             });
         }
-        let (_, xd_dot) = exp.motion.desired(t);
+        let (_, xdot_d) = exp.motion.desired(t);
         let xdd = exp.motion.acceleration(t);
-        let xv = DVector::from_column_slice(xd_dot.as_slice());
+        let xv = DVector::from_column_slice(xdot_d.as_slice());
         let xa = DVector::from_column_slice(xdd.as_slice());
         // eq. 30: q-dot = J^+ x_d-dot + P y-dot
-        let qd = &f0.jplus * &xv + &f0.p * y;
+        let qdot = &f0.jplus * &xv + &f0.p * y;
         // directional derivatives of J^+ and P along q-dot
-        let speed = qd.norm();
+        let speed = qdot.norm();
         let (djp, dp) = if speed > 0.0 {
             let eps = 1e-6 / speed;
-            let fp = frame(robot, &mut self.ws, (q + &qd * eps).as_slice(), &self.p_ref);
-            let fm = frame(robot, &mut self.ws, (q - &qd * eps).as_slice(), &self.p_ref);
+            let fp = frame(
+                robot,
+                &mut self.ws,
+                (q + &qdot * eps).as_slice(),
+                &self.p_ref,
+            );
+            let fm = frame(
+                robot,
+                &mut self.ws,
+                (q - &qdot * eps).as_slice(),
+                &self.p_ref,
+            );
             (
                 (fp.jplus - fm.jplus) / (2.0 * eps),
                 (fp.p - fm.p) / (2.0 * eps),
@@ -244,14 +261,14 @@ impl Rhs<'_> {
         kinematics::forward_kinematics(robot, &mut self.ws, q.as_slice());
         dynamics::mass_matrix(robot, &mut self.ws);
         let h_mat = DMatrix::from_fn(n, n, |i, j| self.ws.mass_matrix(i, j));
-        let mut h = dynamics::bias_torques(robot, &mut self.ws, qd.as_slice());
+        let mut h = dynamics::bias_torques(robot, &mut self.ws, qdot.as_slice());
         if exp.gravity_compensation {
             let g = dynamics::gravity_torques(robot, &mut self.ws);
             for i in 0..n {
                 h[i] -= g[i];
             }
         }
-        let nonlinear = DVector::from_fn(n, |i, _| h[i] + self.c[i] * qd[i]);
+        let nonlinear = DVector::from_fn(n, |i, _| h[i] + self.c[i] * qdot[i]);
         // eq. 31 in joint terms: P^T (H (a0 + P y-ddot) + h + C q-dot) = 0
         let a0 = &djp * &xv + &f0.jplus * &xa + &dp * y;
         let m = f0.p.ncols();
@@ -264,13 +281,13 @@ impl Rhs<'_> {
         } else {
             DVector::zeros(0)
         };
-        let qdd = &a0 + &f0.p * &ydd;
+        let qddot = &a0 + &f0.p * &ydd;
         // eq. 11, first block row: v_d = J^+T (H q-ddot + h + C q-dot)
-        let force = f0.jplus.transpose() * (&h_mat * &qdd + &nonlinear);
+        let force = f0.jplus.transpose() * (&h_mat * &qddot + &nonlinear);
         Ok(Deriv {
-            qd,
+            qdot,
             ydd,
-            qdd,
+            qddot,
             v: Vector2::new(force[0], force[1]),
             condition: f0.condition,
             margin: f0.margin,
@@ -281,6 +298,7 @@ impl Rhs<'_> {
 /// Integrates eqs. 30-31 by RK4 on the experiment's grid from q(0) with y-dot_d(0) = 0 and
 /// returns the ideal motion and input v_d (eq. 11).
 pub fn ideal_motion(exp: &Experiment) -> Result<IdealMotion, IdealError> {
+    exp.validate()?;
     if exp.contact.is_some() {
         return Err(IdealError::Constrained);
     }
@@ -315,9 +333,9 @@ pub fn ideal_motion(exp: &Experiment) -> Result<IdealMotion, IdealError> {
     let mut out = IdealMotion {
         t: Vec::with_capacity(samples),
         q: Vec::with_capacity(samples),
-        qd: Vec::with_capacity(samples),
-        qdd: Vec::with_capacity(samples),
-        yd: Vec::with_capacity(samples),
+        qdot: Vec::with_capacity(samples),
+        qddot: Vec::with_capacity(samples),
+        ydot_d: Vec::with_capacity(samples),
         v: Vec::with_capacity(samples),
         path_error: Vec::with_capacity(samples),
         worst_condition: (0.0, 0.0),
@@ -329,14 +347,14 @@ pub fn ideal_motion(exp: &Experiment) -> Result<IdealMotion, IdealError> {
         let d1 = rhs.eval(t, &q, &y)?;
         // record the sample
         kinematics::forward_kinematics(&exp.robot, &mut ws, q.as_slice());
-        let (xd, _) = exp.motion.desired(t);
+        let (x_d, _) = exp.motion.desired(t);
         out.t.push(t);
         out.q.push(JointVector::from_slice(q.as_slice()));
-        out.qd.push(JointVector::from_slice(d1.qd.as_slice()));
-        out.qdd.push(JointVector::from_slice(d1.qdd.as_slice()));
-        out.yd.push(y.as_slice().to_vec());
+        out.qdot.push(JointVector::from_slice(d1.qdot.as_slice()));
+        out.qddot.push(JointVector::from_slice(d1.qddot.as_slice()));
+        out.ydot_d.push(y.as_slice().to_vec());
         out.v.push(d1.v);
-        out.path_error.push((ws.task_position() - xd).norm());
+        out.path_error.push((ws.task_position() - x_d).norm());
         if d1.condition > out.worst_condition.0 {
             out.worst_condition = (d1.condition, t);
         }
@@ -350,16 +368,16 @@ pub fn ideal_motion(exp: &Experiment) -> Result<IdealMotion, IdealError> {
         // RK4 on (q, y-dot)
         let d2 = rhs.eval(
             t + 0.5 * dt,
-            &(&q + &d1.qd * (0.5 * dt)),
+            &(&q + &d1.qdot * (0.5 * dt)),
             &(&y + &d1.ydd * (0.5 * dt)),
         )?;
         let d3 = rhs.eval(
             t + 0.5 * dt,
-            &(&q + &d2.qd * (0.5 * dt)),
+            &(&q + &d2.qdot * (0.5 * dt)),
             &(&y + &d2.ydd * (0.5 * dt)),
         )?;
-        let d4 = rhs.eval(t + dt, &(&q + &d3.qd * dt), &(&y + &d3.ydd * dt))?;
-        q += (&d1.qd + &d2.qd * 2.0 + &d3.qd * 2.0 + &d4.qd) * (dt / 6.0);
+        let d4 = rhs.eval(t + dt, &(&q + &d3.qdot * dt), &(&y + &d3.ydd * dt))?;
+        q += (&d1.qdot + &d2.qdot * 2.0 + &d3.qdot * 2.0 + &d4.qdot) * (dt / 6.0);
         y += (&d1.ydd + &d2.ydd * 2.0 + &d3.ydd * 2.0 + &d4.ydd) * (dt / 6.0);
         // re-anchor the basis where the step ended: P(q) is unchanged there, continuous onwards
         if m > 0 {
@@ -432,7 +450,9 @@ pub fn analyze_trial(exp: &Experiment, ideal: &IdealMotion, rec: &TrialRecord) -
         }
         eigenvalues.push(eig);
         // dissipation and supply integrands (trapezoid)
-        let dq: Vec<f64> = (0..n).map(|j| rec.qd_at(i)[j] - ideal.qd[i][j]).collect();
+        let dq: Vec<f64> = (0..n)
+            .map(|j| rec.qdot_at(i)[j] - ideal.qdot[i][j])
+            .collect();
         let dxd = rec.dx_dot[i];
         let diss =
             z1 * k.sqrt() * dxd.norm_squared() + (0..n).map(|j| c[j] * dq[j] * dq[j]).sum::<f64>();
@@ -449,7 +469,7 @@ pub fn analyze_trial(exp: &Experiment, ideal: &IdealMotion, rec: &TrialRecord) -
     kinematics::forward_kinematics(robot, &mut ws, &ideal.q[last]);
     dynamics::mass_matrix(robot, &mut ws);
     let dq: Vec<f64> = (0..n)
-        .map(|j| rec.qd_at(last)[j] - ideal.qd[last][j])
+        .map(|j| rec.qdot_at(last)[j] - ideal.qdot[last][j])
         .collect();
     let mut kinetic = 0.0;
     for i in 0..n {

@@ -94,7 +94,7 @@ pub struct State {
     /// Joint angles q (rad).
     pub q: JointVector,
     /// Joint velocities q-dot (rad/s).
-    pub qd: JointVector,
+    pub qdot: JointVector,
 }
 
 impl State {
@@ -102,7 +102,7 @@ impl State {
     pub fn at_rest(q: JointVector) -> Self {
         Self {
             q,
-            qd: JointVector::zeros(q.len()),
+            qdot: JointVector::zeros(q.len()),
         }
     }
 

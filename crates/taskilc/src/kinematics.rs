@@ -71,9 +71,9 @@ impl Workspace {
 
     /// Task velocity x-dot = J q-dot after [`forward_kinematics`] (m/s).
     #[inline]
-    pub fn task_velocity(&self, qd: &[f64]) -> Vector2<f64> {
+    pub fn task_velocity(&self, qdot: &[f64]) -> Vector2<f64> {
         let mut v = Vector2::zeros();
-        for (col, w) in self.jac.iter().zip(qd) {
+        for (col, w) in self.jac.iter().zip(qdot) {
             v.x += col.x * w;
             v.y += col.y * w;
         }
@@ -251,14 +251,14 @@ fn forward_kinematics_planar(robot: &Robot, ws: &mut Workspace, q: &[f64]) {
 /// The tool's acceleration at zero joint acceleration and zero gravity, J-dot q-dot (m/s²),
 /// after [`forward_kinematics`]. Its x and y are the task part.
 ///
-/// Forward pass: `ω_i = ω_{i-1} + z_i qd_i`, `a_{p_i} = a_{p_{i-1}} + ω_{i-1} × (ω_{i-1} × d_i)`
-/// plus `α_{i-1} × d_i` with `α_i = α_{i-1} + ω_{i-1} × z_i qd_i`, `d_i = p_i - p_{i-1}`.
-pub fn jdot_qdot(ws: &Workspace, qd: &[f64]) -> Vector3<f64> {
+/// Forward pass: `ω_i = ω_{i-1} + z_i q̇_i`, `a_{p_i} = a_{p_{i-1}} + ω_{i-1} × (ω_{i-1} × d_i)`
+/// plus `α_{i-1} × d_i` with `α_i = α_{i-1} + ω_{i-1} × z_i q̇_i`, `d_i = p_i - p_{i-1}`.
+pub fn jdot_qdot(ws: &Workspace, qdot: &[f64]) -> Vector3<f64> {
     let mut omega = Vector3::zeros();
     let mut alpha = Vector3::zeros();
     let mut a = Vector3::zeros();
     let mut p_prev = ws.p.first().copied().unwrap_or_else(Vector3::zeros);
-    for ((p, z), &w) in ws.p.iter().zip(&ws.z).zip(qd) {
+    for ((p, z), &w) in ws.p.iter().zip(&ws.z).zip(qdot) {
         let d = p - p_prev;
         a += alpha.cross(&d) + omega.cross(&omega.cross(&d));
         let w = z * w;

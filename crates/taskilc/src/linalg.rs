@@ -177,16 +177,16 @@ pub(crate) fn ldlt_solve_rows(l: &[f64], b: &mut [f64], n: usize) {
 /// ```
 ///
 /// on the [`ldlt`] factor of H: `y = H^-1 a^T`, `s = a y`, `λ = (γ - a q̈_0) / s`,
-/// `q̈ = q̈_0 + y λ`. `qdd` holds the unconstrained `q̈_0 = H^-1 (τ - h)` on entry and q̈ on
+/// `q̈ = q̈_0 + y λ`. `qddot` holds the unconstrained `q̈_0 = H^-1 (τ - h)` on entry and q̈ on
 /// return; `y` receives H^-1 a^T. Returns λ, or `Err(s)` when s is not positive (a vanishing
-/// constraint gradient), leaving `qdd` untouched.
+/// constraint gradient), leaving `qddot` untouched.
 #[inline(always)]
 pub(crate) fn schur_complement<S: Square>(
     factor: &S,
     a: &[f64],
     y: &mut [f64],
     gamma: f64,
-    qdd: &mut [f64],
+    qddot: &mut [f64],
 ) -> Result<f64, f64> {
     y.copy_from_slice(a);
     ldlt_solve(factor, y);
@@ -194,9 +194,9 @@ pub(crate) fn schur_complement<S: Square>(
     if s.is_nan() || s <= 1e-300 {
         return Err(s);
     }
-    let a_qdd0: f64 = a.iter().zip(qdd.iter()).map(|(a, q)| a * q).sum();
+    let a_qdd0: f64 = a.iter().zip(qddot.iter()).map(|(a, q)| a * q).sum();
     let lambda = (gamma - a_qdd0) / s;
-    for (q, y) in qdd.iter_mut().zip(y.iter()) {
+    for (q, y) in qddot.iter_mut().zip(y.iter()) {
         *q += y * lambda;
     }
     Ok(lambda)
@@ -321,17 +321,17 @@ mod tests {
         let mut l = vec![0.0; n * n];
         assert!(ldlt_rows(&a_mat, &mut l, n));
         let rhs: Vec<f64> = (0..n).map(|i| 0.5 - 0.2 * i as f64).collect();
-        let mut qdd = rhs.clone();
-        ldlt_solve_rows(&l, &mut qdd, n);
+        let mut qddot = rhs.clone();
+        ldlt_solve_rows(&l, &mut qddot, n);
         let a = [0.2, -0.4, 0.1, 0.7, -0.3];
         let mut y = [0.0; 5];
         let gamma = -0.8;
         let lambda =
-            schur_complement(&RowMajor::new(&l[..], n), &a, &mut y, gamma, &mut qdd).unwrap();
-        let aq: f64 = a.iter().zip(&qdd).map(|(a, q)| a * q).sum();
+            schur_complement(&RowMajor::new(&l[..], n), &a, &mut y, gamma, &mut qddot).unwrap();
+        let aq: f64 = a.iter().zip(&qddot).map(|(a, q)| a * q).sum();
         assert!((aq - gamma).abs() < 1e-13);
         for i in 0..n {
-            let hq: f64 = (0..n).map(|j| a_mat[i * n + j] * qdd[j]).sum();
+            let hq: f64 = (0..n).map(|j| a_mat[i * n + j] * qddot[j]).sum();
             assert!((hq - a[i] * lambda - rhs[i]).abs() < 1e-13);
         }
         // a zero gradient is refused

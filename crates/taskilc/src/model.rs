@@ -57,7 +57,7 @@ pub enum ModelError {
         expected: usize,
     },
     /// A mass, length or inertia that must be positive is not.
-    #[error("{what}[{index}] = {value} must be positive and finite")]
+    #[error("{what} of link {} = {value} must be positive and finite", index + 1)]
     NotPositive {
         /// Which parameter.
         what: &'static str,
@@ -70,7 +70,7 @@ pub enum ModelError {
     /// entry, an inertia tensor that is not symmetric positive semi-definite, a non-finite joint
     /// origin or fixed rotation, a fixed rotation that is not a proper rotation, a joint axis
     /// that is not a finite unit vector.
-    #[error("link {index}: {reason}")]
+    #[error("link {}: {reason}", index + 1)]
     BadLink {
         /// Zero-based link index.
         index: usize,

@@ -5,10 +5,10 @@
 //! |---|---|---|---|---|
 //! | t, T | time; duration of the motion, after which x_d(T) is held | s | `t`, `motion.duration()` | `t`, `motion.duration_s` |
 //! | x | endpoint (task) position | m | `x` | `x`, `y` |
-//! | x_d | desired endpoint position | m | `xd` (record, `TaskSample`) | `x_d`, `y_d` |
-//! | ẋ, ẋ_d | endpoint velocity and desired velocity | m/s | `xdot`, `xd_dot` | `xdot`, `ydot` |
+//! | x_d | desired endpoint position | m | `x_d` | `x_d`, `y_d` |
+//! | ẋ, ẋ_d | endpoint velocity and desired velocity | m/s | `xdot`, `xdot_d` | `xdot`, `ydot` |
 //! | Δx, Δẋ | x − x_d and ẋ − ẋ_d | m, m/s | `dx`, `dx_dot` | |
-//! | q, q̇, q̈ | relative joint angles, velocities, accelerations | rad, rad/s, rad/s² | `q`, `qd` (fields of `State` and `TrialRecord`), `qdd` | `q1..qn`, `qdot1..qdotn`, `initial.q0_deg` |
+//! | q, q̇, q̈ | relative joint angles, velocities, accelerations | rad, rad/s, rad/s² | `q`, `qdot` (fields of `State` and `TrialRecord`), `qddot` | `q1..qn`, `qdot1..qdotn`, `initial.q0_deg` |
 //! | u | joint torques of eq. 2 (eq. 26 with contact) | N m | `u` | `u1..un` |
 //! | H(q) | inertia (mass) matrix of eq. 1 | kg m² | `Workspace::mass`, `mass` in the kernels | `mass_matrix` (inspect) |
 //! | h(q, q̇) | bias torques: Coriolis, centrifugal and gravity, `(½ Ḣ + S) q̇ + g(q)` | N m | `dynamics::bias_torques` | `bias_torque` (inspect) |
@@ -22,7 +22,7 @@
 //! | A = ∂φ/∂q | constraint gradient | m/rad | `a` | `constraint_gradient` (inspect) |
 //! | λ, λ_d | contact force (Lagrange multiplier of eq. 24), desired pressing force | N | `lambda`, `lambda_d` | `lambda_n`, `contact.lambda_d_n` |
 //! | Λ | force learning gain of eq. 27 | 1 | `ForceLearning::gain` | `contact.force_gain` |
-//! | σ_n | learned force correction of trial n (eq. 27) | N | `sigma` (record, learner) | `sigma_n` |
+//! | σ_n | learned force correction of trial n (eq. 27) | N | `sigma` (record, learner) | `force_correction_n` |
 //! | σ | path parameter in [0, 1], advanced by the timing law (eqs. 20, 29) | 1 | `Timing::eval`, `Path::point(sigma)` | |
 //! | w = 2π σ | the angle parameter of eqs. 19 and 28 | rad | `w` | |
 //!

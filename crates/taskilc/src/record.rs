@@ -19,15 +19,15 @@ pub struct TrialRecord {
     /// Endpoint position x (m).
     pub x: Vec<Vector2<f64>>,
     /// Desired position x_d (m).
-    pub xd: Vec<Vector2<f64>>,
+    pub x_d: Vec<Vector2<f64>>,
     /// Endpoint velocity x-dot (m/s).
     pub xdot: Vec<Vector2<f64>>,
     /// Desired velocity x_d-dot (m/s).
-    pub xd_dot: Vec<Vector2<f64>>,
+    pub xdot_d: Vec<Vector2<f64>>,
     /// Joint angles, sample-major (`q[k * dof + i]`, rad).
     pub q: Vec<f64>,
     /// Joint velocities, sample-major (rad/s).
-    pub qd: Vec<f64>,
+    pub qdot: Vec<f64>,
     /// Feedforward v_n used in this trial (N).
     pub v: Vec<Vector2<f64>>,
     /// Joint torques u of eq. 2, sample-major (N m).
@@ -49,7 +49,8 @@ pub struct TrialRecord {
 }
 
 impl TrialRecord {
-    /// A record for `samples` grid points and `dof` joints, zero-filled.
+    /// A record for `samples` grid points and `dof` joints, zero-filled: [`bytes`](Self::bytes)
+    /// of memory, unchecked (an experiment's grid is capped by its validation).
     pub fn new(samples: usize, dof: usize) -> Self {
         let z2 = vec![Vector2::zeros(); samples];
         Self {
@@ -57,11 +58,11 @@ impl TrialRecord {
             dof,
             t: vec![0.0; samples],
             x: z2.clone(),
-            xd: z2.clone(),
+            x_d: z2.clone(),
             xdot: z2.clone(),
-            xd_dot: z2.clone(),
+            xdot_d: z2.clone(),
             q: vec![0.0; samples * dof],
-            qd: vec![0.0; samples * dof],
+            qdot: vec![0.0; samples * dof],
             v: z2.clone(),
             u: vec![0.0; samples * dof],
             dx: z2.clone(),
@@ -72,6 +73,13 @@ impl TrialRecord {
             phi: vec![0.0; samples],
             min_joint_height: vec![f64::INFINITY; samples],
         }
+    }
+
+    /// Heap bytes of a record of `samples` grid points and `dof` joints.
+    pub fn bytes(samples: usize, dof: usize) -> usize {
+        // t, x, x_d, xdot, xdot_d, v, dx, dx_dot, lambda, sigma, phi, min_joint_height; q, qdot, u
+        let per_sample = 8 * (1 + 7 * 2 + 4) + 8 * 3 * dof;
+        samples.saturating_mul(per_sample)
     }
 
     /// Number of samples N.
@@ -90,8 +98,8 @@ impl TrialRecord {
     }
 
     /// Joint velocities at sample k.
-    pub fn qd_at(&self, k: usize) -> &[f64] {
-        &self.qd[k * self.dof..(k + 1) * self.dof]
+    pub fn qdot_at(&self, k: usize) -> &[f64] {
+        &self.qdot[k * self.dof..(k + 1) * self.dof]
     }
 
     /// Torques at sample k.
@@ -114,7 +122,7 @@ impl TrialRecord {
         let mut max_speed = 0.0_f64;
         for k in 0..self.len() {
             if self.t[k] >= window_start - 1e-12 {
-                for w in self.qd_at(k) {
+                for w in self.qdot_at(k) {
                     max_speed = max_speed.max(w.abs());
                 }
             }

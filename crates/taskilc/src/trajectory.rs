@@ -22,6 +22,11 @@ pub trait DesiredMotion: Send + Sync + std::fmt::Debug {
     fn kind(&self) -> &'static str {
         "path"
     }
+    /// A parameter of the path out of its range: (its name in the `[motion.<kind>]` table, its
+    /// value, what it must be); `None` by default.
+    fn invalid(&self) -> Option<(&'static str, f64, &'static str)> {
+        None
+    }
     /// Points the motion must pass through exactly (a polyline's vertices), checked against the
     /// arm's reach one by one; empty by default.
     fn vertices(&self) -> &[Vector2<f64>] {
@@ -85,6 +90,11 @@ pub trait Path: Send + Sync + std::fmt::Debug {
     fn kind(&self) -> &'static str {
         "path"
     }
+    /// A parameter out of its range, as (its name in the `[motion.<kind>]` table, its value,
+    /// what it must be); `None` when the path is well-formed.
+    fn invalid(&self) -> Option<(&'static str, f64, &'static str)> {
+        None
+    }
 }
 
 /// The Lissajous figure of eq. 19 with w = 2π σ:
@@ -144,6 +154,10 @@ impl Path for Circle {
     fn kind(&self) -> &'static str {
         "circle"
     }
+    fn invalid(&self) -> Option<(&'static str, f64, &'static str)> {
+        let r = self.radius;
+        (!(r > 0.0 && r.is_finite())).then_some(("radius_m", r, "must be positive"))
+    }
     #[inline]
     fn point(&self, sigma: f64) -> (Vector2<f64>, Vector2<f64>) {
         let (s, c) = (TAU * sigma).sin_cos();
@@ -175,6 +189,9 @@ pub struct TimedPath<P: Path> {
 impl<P: Path> DesiredMotion for TimedPath<P> {
     fn kind(&self) -> &'static str {
         self.path.kind()
+    }
+    fn invalid(&self) -> Option<(&'static str, f64, &'static str)> {
+        self.path.invalid()
     }
     #[inline]
     fn desired(&self, t: f64) -> (Vector2<f64>, Vector2<f64>) {

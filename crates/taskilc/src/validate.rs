@@ -123,7 +123,7 @@ pub fn grid_samples(horizon: f64, dt: f64) -> Result<usize, ExperimentError> {
             "simulation.dt_s",
             dt,
             format!(
-                "gives {steps:.3e} steps over the horizon duration_s + hold_s = {horizon} s, more than the limit of {MAX_SAMPLES} samples per trial"
+                "gives {steps:.3e} steps over the horizon of {horizon} s (the motion and motion.hold_s), more than the limit of {MAX_SAMPLES} samples per trial"
             ),
         ));
     }
@@ -133,10 +133,32 @@ pub fn grid_samples(horizon: f64, dt: f64) -> Result<usize, ExperimentError> {
             "simulation.dt_s",
             dt,
             format!(
-                "does not divide the horizon duration_s + hold_s = {horizon} s into whole steps"
+                "does not divide the horizon of {horizon} s (the motion and motion.hold_s) into whole steps"
             ),
         )),
     }
+}
+
+/// Most bytes [`Experiment::run`] may hold for the records it returns (8 GiB); beyond, stream
+/// the trials through [`Experiment::learner`] instead.
+pub const MAX_RECORDED_BYTES: usize = 8 << 30;
+
+/// Refuses a [`Experiment::run`] whose records would not fit [`MAX_RECORDED_BYTES`].
+pub(crate) fn recorded_bytes(e: &Experiment) -> Result<usize, ExperimentError> {
+    let bytes =
+        crate::record::TrialRecord::bytes(e.samples(), e.robot.dof()).saturating_mul(e.trials);
+    if bytes > MAX_RECORDED_BYTES {
+        return Err(ExperimentError::new(
+            "learning.trials",
+            e.trials,
+            format!(
+                "would keep {:.1} GB of trial records (at most {} GB): run fewer trials, or step them with Experiment::learner and keep what you need",
+                bytes as f64 / 1e9,
+                MAX_RECORDED_BYTES >> 30
+            ),
+        ));
+    }
+    Ok(bytes)
 }
 
 /// Checks every rule of an experiment, in the order of the file's tables.
@@ -157,6 +179,13 @@ pub(crate) fn validate(e: &Experiment) -> Result<(), ExperimentError> {
     // [motion]
     non_negative("motion.hold_s", e.hold)?;
     positive("motion.duration_s", e.motion.duration())?;
+    if let Some((field, value, reason)) = e.motion.invalid() {
+        return Err(ExperimentError::new(
+            format!("motion.{}.{field}", e.motion.kind()),
+            value,
+            reason,
+        ));
+    }
     // [control]
     positive("control.k_npm", e.gains.k)?;
     positive("control.zeta0", e.gains.zeta0)?;
@@ -199,7 +228,7 @@ pub(crate) fn validate(e: &Experiment) -> Result<(), ExperimentError> {
         let normal = c.constraint.normal;
         if !(normal.iter().all(|x| x.is_finite()) && (normal.norm() - 1.0).abs() < 1e-12) {
             return Err(ExperimentError::new(
-                "contact.normal",
+                "contact (the plane's normal)",
                 list(normal.as_slice()),
                 "must be a unit vector",
             ));
@@ -211,18 +240,23 @@ pub(crate) fn validate(e: &Experiment) -> Result<(), ExperimentError> {
         non_negative("contact.stabilization_zeta", c.stabilization.zeta)?;
         let phi = e.start_constraint_value().unwrap_or(0.0);
         if phi.is_nan() || phi.abs() > CONSTRAINT_TOLERANCE {
-            return Err(ExperimentError::new(
-                "initial.q0_deg",
-                list(&degrees(&e.q0)),
-                format!(
-                    "puts the pen {:.3e} m {} the paper (it must be within {CONSTRAINT_TOLERANCE:e} m)",
-                    phi.abs(),
-                    if phi > 0.0 { "above" } else { "below" }
-                ),
-            ));
+            return Err(off_the_paper(&degrees(&e.q0), phi));
         }
     }
     reach(e)
+}
+
+/// The refusal of a start posture `q0_deg` (deg) that puts the pen `phi` (m) off the paper.
+pub fn off_the_paper(q0_deg: &[f64], phi: f64) -> ExperimentError {
+    ExperimentError::new(
+        "initial.q0_deg",
+        list(q0_deg),
+        format!(
+            "puts the pen {:.3e} m {} the paper (it must be within {CONSTRAINT_TOLERANCE:e} m)",
+            phi.abs(),
+            if phi > 0.0 { "above" } else { "below" }
+        ),
+    )
 }
 
 fn degrees(q: &[f64]) -> Vec<f64> {
@@ -272,21 +306,21 @@ fn reach(e: &Experiment) -> Result<(), ExperimentError> {
     let duration = e.motion.duration();
     for i in 0..=REACH_SAMPLES {
         let t = duration * i as f64 / REACH_SAMPLES as f64;
-        let (xd, xd_dot) = e.motion.desired(t);
-        if !(xd.iter().chain(xd_dot.iter()).all(|x| x.is_finite())) {
+        let (x_d, xdot_d) = e.motion.desired(t);
+        if !(x_d.iter().chain(xdot_d.iter()).all(|x| x.is_finite())) {
             return Err(ExperimentError::about(
                 format!("motion.{kind}"),
                 format!("the desired motion at t = {t:.3} s is not finite"),
             ));
         }
-        if !reach.contains(xd) {
+        if !reach.contains(x_d) {
             return Err(ExperimentError::about(
                 format!("motion.{kind}"),
                 format!(
                     "the desired point at t = {t:.3} s, ({:.4}, {:.4}) m, {}",
-                    xd.x,
-                    xd.y,
-                    outside(xd)
+                    x_d.x,
+                    x_d.y,
+                    outside(x_d)
                 ),
             ));
         }

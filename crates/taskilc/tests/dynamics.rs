@@ -106,10 +106,10 @@ fn two_link_arm_matches_its_closed_form() {
     let mut rng = Rng(7);
     for _ in 0..20 {
         let q = rng.joints(2, -3.0, 3.0);
-        let qd = rng.joints(2, -4.0, 4.0);
+        let qdot = rng.joints(2, -4.0, 4.0);
         kinematics::forward_kinematics(&robot, &mut ws, &q);
         mass_matrix(&robot, &mut ws);
-        let h = bias_torques(&robot, &mut ws, &qd);
+        let h = bias_torques(&robot, &mut ws, &qdot);
         let (c2, s2) = (q[1].cos(), q[1].sin());
         let a = M[1] * L1 * LC[1];
         let h11 =
@@ -119,8 +119,8 @@ fn two_link_arm_matches_its_closed_form() {
         let g1 =
             (M[0] * LC[0] + M[1] * L1) * G * q[0].cos() + M[1] * LC[1] * G * (q[0] + q[1]).cos();
         let g2 = M[1] * LC[1] * G * (q[0] + q[1]).cos();
-        let b1 = -a * s2 * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]) + g1;
-        let b2 = a * s2 * qd[0] * qd[0] + g2;
+        let b1 = -a * s2 * (2.0 * qdot[0] * qdot[1] + qdot[1] * qdot[1]) + g1;
+        let b2 = a * s2 * qdot[0] * qdot[0] + g2;
         let tol = 1e-12;
         assert!((ws.mass_matrix(0, 0) - h11).abs() < tol);
         assert!((ws.mass_matrix(0, 1) - h12).abs() < tol);
@@ -138,20 +138,20 @@ fn inverse_dynamics_equals_h_qdd_plus_bias_on_a_spatial_chain() {
     let mut ws = Workspace::new(&robot);
     for _ in 0..20 {
         let q = rng.joints(5, -3.0, 3.0);
-        let qd = rng.joints(5, -2.0, 2.0);
-        let qdd = rng.joints(5, -5.0, 5.0);
+        let qdot = rng.joints(5, -2.0, 2.0);
+        let qddot = rng.joints(5, -5.0, 5.0);
         kinematics::forward_kinematics(&robot, &mut ws, &q);
         mass_matrix(&robot, &mut ws);
-        let h = bias_torques(&robot, &mut ws, &qd);
-        let tau = inverse_dynamics(&robot, &mut ws, &qd, Some(&qdd), true);
+        let h = bias_torques(&robot, &mut ws, &qdot);
+        let tau = inverse_dynamics(&robot, &mut ws, &qdot, Some(&qddot), true);
         for i in 0..5 {
-            let hq: f64 = (0..5).map(|j| ws.mass_matrix(i, j) * qdd[j]).sum();
+            let hq: f64 = (0..5).map(|j| ws.mass_matrix(i, j) * qddot[j]).sum();
             assert!((tau[i] - hq - h[i]).abs() < 1e-12 * (1.0 + tau[i].abs()));
         }
         // forward dynamics inverts inverse dynamics
-        let back = dynamics::forward_dynamics(&robot, &mut ws, &qd, &tau).unwrap();
+        let back = dynamics::forward_dynamics(&robot, &mut ws, &qdot, &tau).unwrap();
         for i in 0..5 {
-            assert!((back[i] - qdd[i]).abs() < 1e-9, "{back:?} vs {qdd:?}");
+            assert!((back[i] - qddot[i]).abs() < 1e-9, "{back:?} vs {qddot:?}");
         }
     }
 }
@@ -201,16 +201,16 @@ fn christoffel_coriolis_matches_rnea_and_hdot_minus_2c_is_skew() {
         let mut ws = Workspace::new(&robot);
         for _ in 0..5 {
             let q = rng.joints(n, -2.5, 2.5);
-            let qd = rng.joints(n, -2.0, 2.0);
+            let qdot = rng.joints(n, -2.0, 2.0);
             let dh: Vec<_> = (0..n).map(|k| dmass(&robot, &q, k)).collect();
             // C_ij = Σ_k 1/2 (∂H_ij/∂q_k + ∂H_ik/∂q_j - ∂H_jk/∂q_i) qd_k (Christoffel symbols)
             let c = nalgebra::DMatrix::from_fn(n, n, |i, j| {
                 (0..n)
-                    .map(|k| 0.5 * (dh[k][(i, j)] + dh[j][(i, k)] - dh[i][(j, k)]) * qd[k])
+                    .map(|k| 0.5 * (dh[k][(i, j)] + dh[j][(i, k)] - dh[i][(j, k)]) * qdot[k])
                     .sum::<f64>()
             });
             let hdot = (0..n).fold(nalgebra::DMatrix::zeros(n, n), |acc, k| {
-                acc + &dh[k] * qd[k]
+                acc + &dh[k] * qdot[k]
             });
             let s = &hdot - 2.0 * &c;
             let scale = hdot.amax().max(1e-12);
@@ -220,8 +220,8 @@ fn christoffel_coriolis_matches_rnea_and_hdot_minus_2c_is_skew() {
             );
             // the velocity part of the RNEA bias equals C q-dot
             kinematics::forward_kinematics(&robot, &mut ws, &q);
-            let h = inverse_dynamics(&robot, &mut ws, &qd, None, false);
-            let cq = &c * nalgebra::DVector::from_column_slice(&qd);
+            let h = inverse_dynamics(&robot, &mut ws, &qdot, None, false);
+            let cq = &c * nalgebra::DVector::from_column_slice(&qdot);
             for i in 0..n {
                 assert!(
                     (h[i] - cq[i]).abs() < 1e-7 * (1.0 + cq.amax()),
@@ -244,11 +244,11 @@ fn jacobian_and_jdot_qdot_match_finite_differences() {
     };
     for _ in 0..5 {
         let q = rng.joints(n, -2.0, 2.0);
-        let qd = rng.joints(n, -2.0, 2.0);
+        let qdot = rng.joints(n, -2.0, 2.0);
         let eps = 1e-6;
         kinematics::forward_kinematics(&robot, &mut ws, &q);
         let jac = ws.jac.clone();
-        let acc = kinematics::jdot_qdot(&ws, &qd);
+        let acc = kinematics::jdot_qdot(&ws, &qdot);
         for k in 0..n {
             let (mut qp, mut qm) = (q, q);
             qp[k] += eps;
@@ -256,12 +256,12 @@ fn jacobian_and_jdot_qdot_match_finite_differences() {
             let fd = (tool_at(&mut ws, &qp) - tool_at(&mut ws, &qm)) / (2.0 * eps);
             assert!((fd - jac[k]).norm() < 1e-8);
         }
-        // d/dt (J q-dot) along q(t) = q + t qd
+        // d/dt (J q-dot) along q(t) = q + t qdot
         let vel = |ws: &mut Workspace, s: f64| {
-            kinematics::forward_kinematics(&robot, ws, &q.add_scaled(s, &qd));
+            kinematics::forward_kinematics(&robot, ws, &q.add_scaled(s, &qdot));
             ws.jac
                 .iter()
-                .zip(qd.iter())
+                .zip(qdot.iter())
                 .fold(Vector3::zeros(), |a, (c, w)| a + c * *w)
         };
         let fd = (vel(&mut ws, eps) - vel(&mut ws, -eps)) / (2.0 * eps);
@@ -312,10 +312,10 @@ fn free_run(
     rec
 }
 
-fn energy(robot: &Robot, ws: &mut Workspace, q: &[f64], qd: &[f64]) -> f64 {
+fn energy(robot: &Robot, ws: &mut Workspace, q: &[f64], qdot: &[f64]) -> f64 {
     kinematics::forward_kinematics(robot, ws, q);
     mass_matrix(robot, ws);
-    kinetic_energy(ws, qd) + dynamics::potential_energy(robot, ws)
+    kinetic_energy(ws, qdot) + dynamics::potential_energy(robot, ws)
 }
 
 #[test]
@@ -331,13 +331,13 @@ fn energy_is_conserved_without_torque() {
             dt,
             5.0,
         );
-        let e0 = energy(&robot, ws, rec.q_at(0), rec.qd_at(0));
+        let e0 = energy(&robot, ws, rec.q_at(0), rec.qdot_at(0));
         let swing = (0..rec.len())
-            .map(|k| rec.qd_at(k)[0].abs())
+            .map(|k| rec.qdot_at(k)[0].abs())
             .fold(0.0, f64::max);
         assert!(swing > 1.0, "the arm should swing, max speed {swing}");
         (0..rec.len())
-            .map(|k| (energy(&robot, ws, rec.q_at(k), rec.qd_at(k)) - e0).abs())
+            .map(|k| (energy(&robot, ws, rec.q_at(k), rec.qdot_at(k)) - e0).abs())
             .fold(0.0, f64::max)
     };
     // the energy exchanged in the swing is about (m1 lc1 + m2 l1) g * 0.5 m ~ 2.7 J
@@ -359,14 +359,14 @@ fn power_balance_with_joint_damping() {
     let c = JointVector::from_slice(&[0.05, 0.02]);
     let dt = 1e-3;
     let rec = free_run(&robot, JointVector::from_slice(&[0.3, 0.5]), c, dt, 3.0);
-    let e0 = energy(&robot, &mut ws, rec.q_at(0), rec.qd_at(0));
-    let p = |k: usize| -> f64 { (0..2).map(|i| c[i] * rec.qd_at(k)[i].powi(2)).sum() };
+    let e0 = energy(&robot, &mut ws, rec.q_at(0), rec.qdot_at(0));
+    let p = |k: usize| -> f64 { (0..2).map(|i| c[i] * rec.qdot_at(k)[i].powi(2)).sum() };
     // Simpson's rule over pairs of steps, so that quadrature error (~dt^4) stays below the check
     let mut dissipated = 0.0;
     let mut worst = 0.0_f64;
     for k in (2..rec.len()).step_by(2) {
         dissipated += dt / 3.0 * (p(k - 2) + 4.0 * p(k - 1) + p(k));
-        let e = energy(&robot, &mut ws, rec.q_at(k), rec.qd_at(k));
+        let e = energy(&robot, &mut ws, rec.q_at(k), rec.qdot_at(k));
         worst = worst.max((e0 - e - dissipated).abs());
     }
     assert!(
@@ -390,14 +390,14 @@ fn rk4_error_falls_sixteen_fold_when_dt_halves() {
         let k = rec.len() - 1;
         (
             JointVector::from_slice(rec.q_at(k)),
-            JointVector::from_slice(rec.qd_at(k)),
+            JointVector::from_slice(rec.qdot_at(k)),
         )
     };
     let reference = final_state(1.0 / 32000.0);
     let err = |dt: f64| {
-        let (q, qd) = final_state(dt);
+        let (q, qdot) = final_state(dt);
         (0..4)
-            .map(|i| (q[i] - reference.0[i]).abs() + 0.1 * (qd[i] - reference.1[i]).abs())
+            .map(|i| (q[i] - reference.0[i]).abs() + 0.1 * (qdot[i] - reference.1[i]).abs())
             .fold(0.0, f64::max)
     };
     // (dt = 2 ms is beyond RK4's stability limit for the light last link under its damping c_4)
@@ -419,8 +419,8 @@ fn planar_specialisation_agrees_with_the_general_algorithms() {
     let mut rng = Rng(37);
     for _ in 0..50 {
         let q = rng.joints(4, -3.1, 3.1);
-        let qd = rng.joints(4, -5.0, 5.0);
-        let qdd = rng.joints(4, -20.0, 20.0);
+        let qdot = rng.joints(4, -5.0, 5.0);
+        let qddot = rng.joints(4, -20.0, 20.0);
         kinematics::forward_kinematics(&fast, &mut wf, &q);
         kinematics::forward_kinematics(&general, &mut wg, &q);
         assert!((wf.tool - wg.tool).norm() < 1e-15);
@@ -429,8 +429,8 @@ fn planar_specialisation_agrees_with_the_general_algorithms() {
         for k in 0..16 {
             assert!((wf.mass[k] - wg.mass[k]).abs() < 1e-14, "H differs");
         }
-        let tf = inverse_dynamics(&fast, &mut wf, &qd, Some(&qdd), true);
-        let tg = inverse_dynamics(&general, &mut wg, &qd, Some(&qdd), true);
+        let tf = inverse_dynamics(&fast, &mut wf, &qdot, Some(&qddot), true);
+        let tg = inverse_dynamics(&general, &mut wg, &qdot, Some(&qddot), true);
         for i in 0..4 {
             assert!(
                 (tf[i] - tg[i]).abs() < 1e-12 * (1.0 + tg[i].abs()),

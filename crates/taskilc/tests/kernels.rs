@@ -187,7 +187,7 @@ fn agrees_with_modular(case: &Case, choice: KernelChoice, expect: Kernel) -> f64
         let xs = |r: &TrialRecord| r.x.iter().flat_map(|x| [x.x, x.y]).collect::<Vec<_>>();
         let mut diffs = vec![
             ("q", relative(ra.q.clone(), rb.q.clone())),
-            ("q-dot", relative(ra.qd.clone(), rb.qd.clone())),
+            ("q-dot", relative(ra.qdot.clone(), rb.qdot.clone())),
             ("u", relative(ra.u.clone(), rb.u.clone())),
             ("x", relative(xs(ra), xs(rb))),
         ];

@@ -152,9 +152,9 @@ fn new_accepts_a_valid_chain_and_refuses_each_bad_parameter() {
             ..
         })
     ));
-    // the messages name the link and the problem
+    // the messages name the link as joints are numbered, from 1, and the problem
     let e = new_with(|_, l, _, _| l[1].inertia[(0, 1)] = 1e-4).unwrap_err();
-    assert_eq!(e.to_string(), "link 1: inertia tensor is not symmetric");
+    assert_eq!(e.to_string(), "link 2: inertia tensor is not symmetric");
     let e = new_with(|_, _, t, _| t.y = f64::INFINITY).unwrap_err();
     assert_eq!(e.to_string(), "tool = [0.15, inf, 0] must be finite");
 }

@@ -279,3 +279,55 @@ fn huge_values_are_cut_in_messages() {
     assert!(err.value.chars().count() <= 80, "{}", err.value);
     assert!(err.value.ends_with('…'));
 }
+
+#[test]
+fn a_circle_of_no_radius_is_refused_in_code_as_in_a_file() {
+    let mut e = valid();
+    e.motion = Arc::new(TimedPath {
+        path: taskilc::Circle {
+            center: Vector2::new(0.0, 0.4),
+            radius: -0.05,
+        },
+        timing: Timing::Cubic,
+        duration: 1.0,
+    });
+    assert_eq!(
+        refusal(&e).line(),
+        "motion.circle.radius_m = -0.05: must be positive"
+    );
+}
+
+#[test]
+fn run_refuses_to_keep_more_records_than_fit_in_memory() {
+    // 10^6 trials pass the trial cap, but Experiment::run keeps every record: about 290 GB here
+    let mut e = valid();
+    e.trials = 1_000_000;
+    e.validate().unwrap();
+    let before = BYTES.load(Ordering::Relaxed);
+    let err = e.run(|_, _| {}).expect_err("refused");
+    assert!(BYTES.load(Ordering::Relaxed) - before < 64 * 1024);
+    let text = err.to_string();
+    assert!(
+        text.starts_with("learning.trials = 1000000: would keep") && text.contains("GB"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_feedforward_of_the_wrong_length_or_not_finite_is_refused() {
+    let e = valid();
+    let mut learner = e.learner().unwrap();
+    let n = learner.feedforward().len();
+    let err = learner
+        .set_feedforward(&vec![Vector2::zeros(); n - 1])
+        .unwrap_err();
+    assert_eq!(err.path, "feedforward");
+    let mut v = vec![Vector2::new(0.1, 0.2); n];
+    v[7].y = f64::NAN;
+    let err = learner.set_feedforward(&v).unwrap_err();
+    assert_eq!(err.line(), "feedforward[8] = (0.1, NaN): must be finite");
+    assert!(learner.feedforward().iter().all(|x| *x == Vector2::zeros()));
+    v[7].y = 0.2;
+    learner.set_feedforward(&v).unwrap();
+    assert_eq!(learner.feedforward()[7], Vector2::new(0.1, 0.2));
+}

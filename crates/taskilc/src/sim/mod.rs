@@ -118,9 +118,9 @@ pub struct TaskSample {
     /// Endpoint velocity x-dot.
     pub xdot: Vector2<f64>,
     /// Desired position x_d.
-    pub xd: Vector2<f64>,
+    pub x_d: Vector2<f64>,
     /// Desired velocity x_d-dot.
-    pub xd_dot: Vector2<f64>,
+    pub xdot_d: Vector2<f64>,
     /// Contact force and constraint value, for constrained experiments.
     pub contact: Option<ContactState>,
     /// Lowest height above the contact plane of joints 2..n (m); infinite without contact.
@@ -131,8 +131,8 @@ pub struct TaskSample {
 #[derive(Clone, Debug)]
 struct Scratch {
     q: [JointVector; 3],
-    qd: [JointVector; 3],
-    qdd: [JointVector; 4],
+    qdot: [JointVector; 3],
+    qddot: [JointVector; 4],
     u: JointVector,
     u_first: JointVector,
 }
@@ -164,7 +164,7 @@ pub struct Simulator {
 struct Stage<'a> {
     desired: (Vector2<f64>, Vector2<f64>),
     q: &'a [f64],
-    qd: &'a [f64],
+    qdot: &'a [f64],
     v: Vector2<f64>,
     sigma: f64,
     torque_out: bool,
@@ -174,6 +174,10 @@ impl Simulator {
     /// A simulator on the grid `t_k = k dt`, `k = 0..samples-1`, every trial starting at rest
     /// at `q0`. `max_joint_speed` (rad/s) is the runaway limit; `contact` holds the pen on the
     /// paper. The kernel is [`KernelChoice::Auto`]'s; see [`with_kernel`](Self::with_kernel).
+    ///
+    /// A building block: it trusts its arguments and allocates a table of `2 samples` desired
+    /// points. [`Experiment::learner`](crate::Experiment::learner) builds one after
+    /// [`Experiment::validate`](crate::Experiment::validate) has checked the grid and its caps.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         robot: Robot,
@@ -214,8 +218,8 @@ impl Simulator {
             max_joint_speed,
             scratch: Scratch {
                 q: [z; 3],
-                qd: [z; 3],
-                qdd: [z; 4],
+                qdot: [z; 3],
+                qddot: [z; 4],
                 u: z,
                 u_first: z,
             },
@@ -323,46 +327,47 @@ impl Simulator {
         } = self;
         let motion = motion.as_ref();
         let d = |t: f64| Self::desired_at(desired, motion, dt, t);
-        // k1 at (t, q, qd), with the applied torque for the record
+        // k1 at (t, q, qdot), with the applied torque for the record
         let stage = Stage {
             desired: d(t),
             q: &s.q,
-            qd: &s.qd,
+            qdot: &s.qdot,
             v: v0,
             sigma: sigma0,
             torque_out: true,
         };
-        let first = K::evaluate(plant, &stage, &mut sc.u_first, &mut sc.qdd[0])?;
+        let first = K::evaluate(plant, &stage, &mut sc.u_first, &mut sc.qddot[0])?;
         // stages 2..4: state = start + h * (derivative of the previous stage)
         let times = [t + 0.5 * dt, t + 0.5 * dt, t + dt];
         let vs = [(vm, sigma_m), (vm, sigma_m), (v1, sigma1)];
         let hs = [0.5 * dt, 0.5 * dt, dt];
         for st in 0..3 {
-            let (qs, qds, qdds) = (&mut sc.q, &mut sc.qd, &mut sc.qdd);
+            let (qs, qdots, qddots) = (&mut sc.q, &mut sc.qdot, &mut sc.qddot);
             for i in 0..n {
                 let (qd_prev, qdd_prev) = if st == 0 {
-                    (s.qd[i], qdds[0][i])
+                    (s.qdot[i], qddots[0][i])
                 } else {
-                    (qds[st - 1][i], qdds[st][i])
+                    (qdots[st - 1][i], qddots[st][i])
                 };
                 qs[st][i] = s.q[i] + hs[st] * qd_prev;
-                qds[st][i] = s.qd[i] + hs[st] * qdd_prev;
+                qdots[st][i] = s.qdot[i] + hs[st] * qdd_prev;
             }
             let stage = Stage {
                 desired: d(times[st]),
                 q: &qs[st],
-                qd: &qds[st],
+                qdot: &qdots[st],
                 v: vs[st].0,
                 sigma: vs[st].1,
                 torque_out: false,
             };
-            K::evaluate(plant, &stage, &mut sc.u, &mut qdds[st + 1])?;
+            K::evaluate(plant, &stage, &mut sc.u, &mut qddots[st + 1])?;
         }
         // combine
         let w = dt / 6.0;
         for i in 0..n {
-            s.q[i] += w * (s.qd[i] + 2.0 * sc.qd[0][i] + 2.0 * sc.qd[1][i] + sc.qd[2][i]);
-            s.qd[i] += w * (sc.qdd[0][i] + 2.0 * sc.qdd[1][i] + 2.0 * sc.qdd[2][i] + sc.qdd[3][i]);
+            s.q[i] += w * (s.qdot[i] + 2.0 * sc.qdot[0][i] + 2.0 * sc.qdot[1][i] + sc.qdot[2][i]);
+            s.qdot[i] +=
+                w * (sc.qddot[0][i] + 2.0 * sc.qddot[1][i] + 2.0 * sc.qddot[2][i] + sc.qddot[3][i]);
         }
         let Plant {
             robot,
@@ -408,12 +413,12 @@ impl Simulator {
         let stage = Stage {
             desired: Self::desired_at(desired, motion.as_ref(), *dt, t),
             q: &s.q,
-            qd: &s.qd,
+            qdot: &s.qdot,
             v,
             sigma,
             torque_out: true,
         };
-        K::evaluate(plant, &stage, &mut sc.u_first, &mut sc.qdd[0])
+        K::evaluate(plant, &stage, &mut sc.u_first, &mut sc.qddot[0])
     }
 
     /// Torques u at the start of the last [`step`](Self::step) or [`evaluate`](Self::evaluate)
@@ -470,7 +475,7 @@ impl Simulator {
             let t = k as f64 * self.dt;
             // record the state at t_k before stepping past it
             rec.q[k * dof..(k + 1) * dof].copy_from_slice(&s.q);
-            rec.qd[k * dof..(k + 1) * dof].copy_from_slice(&s.qd);
+            rec.qdot[k * dof..(k + 1) * dof].copy_from_slice(&s.qdot);
             let dynamics_error = |source| SimError::Dynamics {
                 trial,
                 time: t,
@@ -489,11 +494,11 @@ impl Simulator {
             };
             rec.t[k] = t;
             rec.x[k] = sample.x;
-            rec.xd[k] = sample.xd;
+            rec.x_d[k] = sample.x_d;
             rec.xdot[k] = sample.xdot;
-            rec.xd_dot[k] = sample.xd_dot;
-            rec.dx[k] = sample.x - sample.xd;
-            rec.dx_dot[k] = sample.xdot - sample.xd_dot;
+            rec.xdot_d[k] = sample.xdot_d;
+            rec.dx[k] = sample.x - sample.x_d;
+            rec.dx_dot[k] = sample.xdot - sample.xdot_d;
             rec.v[k] = v[k];
             rec.sigma[k] = sigma[k];
             rec.min_joint_height[k] = sample.min_joint_height;
@@ -517,7 +522,7 @@ impl Simulator {
     /// Stops a trial whose state is not finite or whose joints run away.
     fn check(&self, trial: usize, time: f64, s: &State) -> Result<(), SimError> {
         for i in 0..s.dof() {
-            for (name, value) in [("q", s.q[i]), ("q-dot", s.qd[i])] {
+            for (name, value) in [("q", s.q[i]), ("q-dot", s.qdot[i])] {
                 if !value.is_finite() {
                     return Err(SimError::NonFinite {
                         trial,
@@ -527,12 +532,12 @@ impl Simulator {
                     });
                 }
             }
-            if s.qd[i].abs() > self.max_joint_speed {
+            if s.qdot[i].abs() > self.max_joint_speed {
                 return Err(SimError::Runaway {
                     trial,
                     time,
                     quantity: format!("q-dot of joint {}", i + 1),
-                    value: s.qd[i],
+                    value: s.qdot[i],
                     limit: self.max_joint_speed,
                 });
             }
@@ -546,5 +551,5 @@ impl Simulator {
 fn project(robot: &Robot, ws: &mut Workspace, c: &PointOnPlane, s: &mut State, a: &mut [f64]) {
     // up to three Newton steps, stopping once the pen is within 1e-16 m of the paper
     c.project_positions(robot, ws, &mut s.q, a, 3, 1e-16);
-    c.project_velocities(ws, &mut s.qd, a);
+    c.project_velocities(ws, &mut s.qdot, a);
 }

@@ -161,7 +161,7 @@ pub(in crate::sim) trait Evaluate {
         plant: &mut Plant,
         st: &Stage,
         u: &mut [f64],
-        qdd: &mut [f64],
+        qddot: &mut [f64],
     ) -> Result<TaskSample, SolveError>;
 }
 

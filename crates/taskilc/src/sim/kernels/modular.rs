@@ -29,7 +29,7 @@ impl Evaluate for Modular {
         plant: &mut Plant,
         st: &Stage,
         u: &mut [f64],
-        qdd: &mut [f64],
+        qddot: &mut [f64],
     ) -> Result<TaskSample, SolveError> {
         let Plant {
             robot,
@@ -39,12 +39,12 @@ impl Evaluate for Modular {
             solve: sv,
         } = plant;
         let contact = contact.as_ref();
-        let (xd, xd_dot) = st.desired;
-        let (q, qd, v, sigma, torque_out) = (st.q, st.qd, st.v, st.sigma, st.torque_out);
+        let (x_d, xdot_d) = st.desired;
+        let (q, qdot, v, sigma, torque_out) = (st.q, st.qdot, st.v, st.sigma, st.torque_out);
         // kinematics: x, J, x-dot = J q-dot
         kinematics::forward_kinematics(robot, ws, q);
         let x = ws.task_position();
-        let xdot = ws.task_velocity(qd);
+        let xdot = ws.task_velocity(qdot);
         // how close the joints come to the paper (joint 1 stands on it at the base)
         let min_joint_height = match contact {
             Some(c) if torque_out => {
@@ -56,21 +56,21 @@ impl Evaluate for Modular {
             _ => f64::INFINITY,
         };
         // feedback law (eq. 2), and the commanded pressing force (eq. 26)
-        law.torque(ws, qd, x - xd, xdot - xd_dot, v, u);
+        law.torque(ws, qdot, x - x_d, xdot - xdot_d, v, u);
         if let Some(c) = contact {
             c.constraint.gradient(ws, &mut sv.a);
             control::add_force_terms(u, &sv.a, c.lambda_d, sigma);
         }
         // dynamics (eq. 1), then the constraint force (eq. 24); + g(q) of eq. 26 cancels gravity
         let with_gravity = !law.gravity_compensation;
-        dynamics::forward_dynamics_with(robot, ws, qd, u, qdd, with_gravity)?;
+        dynamics::forward_dynamics_with(robot, ws, qdot, u, qddot, with_gravity)?;
         let state = match contact {
             Some(c) => Some(constraint::constrained_accelerations(
                 &c.constraint,
                 &c.stabilization,
                 ws,
-                qd,
-                qdd,
+                qdot,
+                qddot,
                 &mut sv.a,
                 &mut sv.y,
             )?),
@@ -85,8 +85,8 @@ impl Evaluate for Modular {
         Ok(TaskSample {
             x,
             xdot,
-            xd,
-            xd_dot,
+            x_d,
+            xdot_d,
             contact: state,
             min_joint_height,
         })

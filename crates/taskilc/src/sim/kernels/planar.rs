@@ -19,9 +19,9 @@ impl<const N: usize> Evaluate for Planar<N> {
         plant: &mut Plant,
         st: &Stage,
         u: &mut [f64],
-        qdd: &mut [f64],
+        qddot: &mut [f64],
     ) -> Result<TaskSample, SolveError> {
-        evaluate::<N>(&plant.robot, &plant.law, st, u, qdd)
+        evaluate::<N>(&plant.robot, &plant.law, st, u, qddot)
     }
 }
 
@@ -37,14 +37,14 @@ fn evaluate<const N: usize>(
     law: &FeedbackLaw,
     st: &Stage,
     u: &mut [f64],
-    qdd: &mut [f64],
+    qddot: &mut [f64],
 ) -> Result<TaskSample, SolveError> {
-    let ((xd, xd_dot), q, qd, v) = (st.desired, st.q, st.qd, st.v);
+    let ((x_d, xdot_d), q, qdot, v) = (st.desired, st.q, st.qdot, st.v);
     // slices of the known length N: the loops below need no bounds checks
     let joints = &robot.joints()[..N];
     let links = &robot.links()[..N];
     let damping = &law.damping[..N];
-    let (q, qd, u, qdd) = (&q[..N], &qd[..N], &mut u[..N], &mut qdd[..N]);
+    let (q, qdot, u, qddot) = (&q[..N], &qdot[..N], &mut u[..N], &mut qddot[..N]);
     // kinematics: joint positions p, centres of mass c, the tool, J
     let (mut px, mut py) = ([0.0; N], [0.0; N]);
     let (mut cx, mut cy) = ([0.0; N], [0.0; N]);
@@ -69,14 +69,14 @@ fn evaluate<const N: usize>(
     for i in 0..N {
         jx[i] = -(ty - py[i]);
         jy[i] = tx - px[i];
-        vx += jx[i] * qd[i];
-        vy += jy[i] * qd[i];
+        vx += jx[i] * qdot[i];
+        vy += jy[i] * qdot[i];
     }
     let (x, xdot) = (Vector2::new(tx, ty), Vector2::new(vx, vy));
     // feedback law (eq. 2)
-    let f = law.task_force(x - xd, xdot - xd_dot, v);
+    let f = law.task_force(x - x_d, xdot - xdot_d, v);
     for i in 0..N {
-        u[i] = -damping[i] * qd[i] - (jx[i] * f.x + jy[i] * f.y);
+        u[i] = -damping[i] * qdot[i] - (jx[i] * f.x + jy[i] * f.y);
     }
     // bias torques at q-ddot = 0: forward accelerations, backward moments about each joint
     let (mut fx, mut fy) = ([0.0; N], [0.0; N]);
@@ -89,7 +89,7 @@ fn evaluate<const N: usize>(
         };
         ax -= omega * omega * dx;
         ay -= omega * omega * dy;
-        omega += qd[i];
+        omega += qdot[i];
         let (rx, ry) = (cx[i] - px[i], cy[i] - py[i]);
         let m = links[i].mass;
         fx[i] = m * (ax - omega * omega * rx);
@@ -106,7 +106,7 @@ fn evaluate<const N: usize>(
         moment += rx * fy[i] - ry * fx[i] + dx * fsy - dy * fsx;
         fsx += fx[i];
         fsy += fy[i];
-        qdd[i] = u[i] - moment;
+        qddot[i] = u[i] - moment;
     }
     // H by composite bodies about the origin (as dynamics::planar::mass_matrix)
     let mut mass = [[0.0; N]; N];
@@ -128,12 +128,12 @@ fn evaluate<const N: usize>(
     if !linalg::ldlt(&mut mass) {
         return Err(DynamicsError::SingularInertia.into());
     }
-    linalg::ldlt_solve(&mass, qdd);
+    linalg::ldlt_solve(&mass, qddot);
     Ok(TaskSample {
         x,
         xdot,
-        xd,
-        xd_dot,
+        x_d,
+        xdot_d,
         contact: None,
         min_joint_height: f64::INFINITY,
     })

@@ -20,9 +20,16 @@ impl<const N: usize> Evaluate for Spatial<N> {
         plant: &mut Plant,
         st: &Stage,
         u: &mut [f64],
-        qdd: &mut [f64],
+        qddot: &mut [f64],
     ) -> Result<TaskSample, SolveError> {
-        evaluate::<N>(&plant.robot, &plant.law, plant.contact.as_ref(), st, u, qdd)
+        evaluate::<N>(
+            &plant.robot,
+            &plant.law,
+            plant.contact.as_ref(),
+            st,
+            u,
+            qddot,
+        )
     }
 }
 
@@ -40,15 +47,15 @@ fn evaluate<const N: usize>(
     contact: Option<&Contact>,
     st: &Stage,
     u: &mut [f64],
-    qdd: &mut [f64],
+    qddot: &mut [f64],
 ) -> Result<TaskSample, SolveError> {
-    let ((xd, xd_dot), q, qd, v) = (st.desired, st.q, st.qd, st.v);
+    let ((x_d, xdot_d), q, qdot, v) = (st.desired, st.q, st.qdot, st.v);
     let (sigma, torque_out) = (st.sigma, st.torque_out);
     use nalgebra::{Matrix3, Vector3};
     let joints = robot.joints();
     let links = robot.links();
     let hints = robot.hints();
-    let (q, qd, u, qdd) = (&q[..N], &qd[..N], &mut u[..N], &mut qdd[..N]);
+    let (q, qdot, u, qddot) = (&q[..N], &qdot[..N], &mut u[..N], &mut qddot[..N]);
     // kinematics
     let mut p = [Vector3::zeros(); N];
     let mut z = [Vector3::zeros(); N];
@@ -68,15 +75,15 @@ fn evaluate<const N: usize>(
     let mut xdot = Vector2::zeros();
     for i in 0..N {
         jac[i] = z[i].cross(&(tool - p[i]));
-        xdot.x += jac[i].x * qd[i];
-        xdot.y += jac[i].y * qd[i];
+        xdot.x += jac[i].x * qdot[i];
+        xdot.y += jac[i].y * qdot[i];
     }
     let x = Vector2::new(tool.x, tool.y);
     // feedback law (eq. 2) and the commanded pressing force (eq. 26)
-    let f = law.task_force(x - xd, xdot - xd_dot, v);
+    let f = law.task_force(x - x_d, xdot - xdot_d, v);
     let mut a = [0.0; N];
     for i in 0..N {
-        u[i] = -law.damping[i] * qd[i] - (jac[i].x * f.x + jac[i].y * f.y);
+        u[i] = -law.damping[i] * qdot[i] - (jac[i].x * f.x + jac[i].y * f.y);
     }
     if let Some(ct) = contact {
         // A = ∂φ/∂q = n · J_i
@@ -101,7 +108,7 @@ fn evaluate<const N: usize>(
             p[i] - p[i - 1]
         };
         a_p += alpha.cross(&d) + omega.cross(&omega.cross(&d));
-        let w = z[i] * qd[i];
+        let w = z[i] * qdot[i];
         alpha += omega.cross(&w);
         omega += w;
         let r = c[i] - p[i];
@@ -122,7 +129,7 @@ fn evaluate<const N: usize>(
         };
         n_next = moment[i] + r.cross(&force[i]) + n_next + d.cross(&f_next);
         f_next += force[i];
-        qdd[i] = u[i] - z[i].dot(&n_next);
+        qddot[i] = u[i] - z[i].dot(&n_next);
     }
     // H by composite bodies about the origin (as dynamics::mass_matrix)
     let mut twist = [Vector3::zeros(); N];
@@ -146,7 +153,7 @@ fn evaluate<const N: usize>(
     if !linalg::ldlt(&mut mass) {
         return Err(DynamicsError::SingularInertia.into());
     }
-    linalg::ldlt_solve(&mass, qdd);
+    linalg::ldlt_solve(&mass, qddot);
     // the constraint force (eq. 24) by the Schur complement
     let mut state = None;
     let mut min_joint_height = f64::INFINITY;
@@ -163,8 +170,8 @@ fn evaluate<const N: usize>(
             &mass,
             &row,
             &ct.stabilization,
-            qd,
-            qdd,
+            qdot,
+            qddot,
             &mut y,
         )?);
         if torque_out {
@@ -196,8 +203,8 @@ fn evaluate<const N: usize>(
     Ok(TaskSample {
         x,
         xdot,
-        xd,
-        xd_dot,
+        x_d,
+        xdot_d,
         contact: state,
         min_joint_height,
     })

@@ -20,9 +20,16 @@ impl<const M: usize> Evaluate for Turntable<M> {
         plant: &mut Plant,
         st: &Stage,
         u: &mut [f64],
-        qdd: &mut [f64],
+        qddot: &mut [f64],
     ) -> Result<TaskSample, SolveError> {
-        evaluate::<M>(&plant.robot, &plant.law, plant.contact.as_ref(), st, u, qdd)
+        evaluate::<M>(
+            &plant.robot,
+            &plant.law,
+            plant.contact.as_ref(),
+            st,
+            u,
+            qddot,
+        )
     }
 }
 
@@ -49,14 +56,14 @@ fn evaluate<const M: usize>(
     contact: Option<&Contact>,
     st: &Stage,
     u: &mut [f64],
-    qdd: &mut [f64],
+    qddot: &mut [f64],
 ) -> Result<TaskSample, SolveError> {
-    let ((xd, xd_dot), q, qd, v) = (st.desired, st.q, st.qd, st.v);
+    let ((x_d, xdot_d), q, qdot, v) = (st.desired, st.q, st.qdot, st.v);
     let (sigma, torque_out) = (st.sigma, st.torque_out);
     let joints = robot.joints();
     let links = robot.links();
     let hints = robot.hints();
-    let (w1, th, thd) = (qd[0], &q[1..=M], &qd[1..=M]);
+    let (w1, th, thd) = (qdot[0], &q[1..=M], &qdot[1..=M]);
     let (s1, c1) = crate::trig::sin_cos(q[0]);
     // the planar chain in (ρ, h): joint positions P, centres of mass C, the tool
     let mut sgn = [0.0; M];
@@ -90,7 +97,7 @@ fn evaluate<const M: usize>(
     let rt_dot: f64 = (0..M).map(|b| drt[b] * thd[b]).sum();
     let xdot = Vector2::new(-rt * s1 * w1 + rt_dot * c1, rt * c1 * w1 + rt_dot * s1);
     // feedback law (eq. 2) and the commanded pressing force (eq. 26)
-    let f = law.task_force(x - xd, xdot - xd_dot, v);
+    let f = law.task_force(x - x_d, xdot - xdot_d, v);
     u[0] = -law.damping[0] * w1 - rt * (-s1 * f.x + c1 * f.y);
     let f_radial = c1 * f.x + s1 * f.y;
     for b in 0..M {
@@ -150,7 +157,7 @@ fn evaluate<const M: usize>(
         tp[a] = u[a + 1] - (sgn[a] * moment - 0.5 * dmass_11[a] * w1 * w1);
     }
     let turn_bias: f64 = (0..M).map(|b| dmass_11[b] * thd[b]).sum::<f64>() * w1;
-    qdd[0] = (u[0] - turn_bias) / mass_11;
+    qddot[0] = (u[0] - turn_bias) / mass_11;
     // H_p by composite bodies about the plane's origin, with I_yy about the axes
     let mut mass_p = [[0.0; M]; M];
     let (mut m_c, mut sr, mut sh, mut i_o) = (0.0, 0.0, 0.0, 0.0);
@@ -196,7 +203,7 @@ fn evaluate<const M: usize>(
                 .fold(f64::INFINITY, |m, h| m.min(h - ct.constraint.offset));
         }
     }
-    qdd[1..=M].copy_from_slice(&tp);
+    qddot[1..=M].copy_from_slice(&tp);
     // the applied torque includes g(q) (gravity compensation), for the record
     if torque_out && law.gravity_compensation {
         let gz = -robot.gravity().z;
@@ -213,8 +220,8 @@ fn evaluate<const M: usize>(
     Ok(TaskSample {
         x,
         xdot,
-        xd,
-        xd_dot,
+        x_d,
+        xdot_d,
         contact: state,
         min_joint_height,
     })
