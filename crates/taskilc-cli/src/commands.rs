@@ -29,6 +29,12 @@ fn load(args: &ExperimentArgs, trials: Option<usize>) -> Result<Loaded, String> 
     Ok(loaded)
 }
 
+/// `--out`, or `out/<name>`.
+fn out_dir(out: Option<&Path>, name: &str) -> std::path::PathBuf {
+    out.map(Path::to_path_buf)
+        .unwrap_or_else(|| Path::new("out").join(name))
+}
+
 /// Runs every trial with a progress bar on stderr (unless `quiet`).
 fn simulate(loaded: &Loaded, quiet: bool) -> Result<Outcome, String> {
     let exp = &loaded.experiment;
@@ -117,9 +123,7 @@ pub fn run(
     quiet: bool,
 ) -> Result<(), String> {
     let loaded = load(args, trials)?;
-    let out_dir = out
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| Path::new("out").join(&loaded.experiment.name));
+    let out_dir = out_dir(out, &loaded.experiment.name);
     let outcome = simulate(&loaded, quiet)?;
     print_table(&loaded, &outcome);
     // write everything into a staging folder, then move it into place
@@ -133,9 +137,7 @@ pub fn run(
 
 /// `taskilc paper`.
 pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), String> {
-    let out_dir = out
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| Path::new("out").join("paper"));
+    let out_dir = out_dir(out, "paper");
     let loaded = taskilc_experiment::presets::NAMES
         .iter()
         .map(|name| taskilc_experiment::preset(name).map_err(|e| e.to_string()))
@@ -175,9 +177,7 @@ pub fn analyze(
     quiet: bool,
 ) -> Result<(), String> {
     let loaded = load(args, trials)?;
-    let out_dir = out
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| Path::new("out").join(format!("{}-analysis", loaded.experiment.name)));
+    let out_dir = out_dir(out, &format!("{}-analysis", loaded.experiment.name));
     let ideal = analysis::ideal_of(&loaded)?;
     let outcome = simulate(&loaded, quiet)?;
     let a = analysis::analyze(&loaded, ideal, &outcome);

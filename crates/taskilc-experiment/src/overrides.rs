@@ -62,52 +62,36 @@ impl Override {
 
     /// Sets the value in `table`, creating tables on the way; a list position must exist.
     pub fn apply(&self, table: &mut toml::Table) -> Result<(), InputError> {
+        let mut root = toml::Value::Table(std::mem::take(table));
+        let result = self.set(&mut root);
+        if let toml::Value::Table(t) = root {
+            *table = t;
+        }
+        result
+    }
+
+    fn set(&self, root: &mut toml::Value) -> Result<(), InputError> {
         let fail = |reason: String| InputError::new(SOURCE, &self.text, "", reason);
-        let mut here = Slot::Table(table);
+        let mut here = root;
         let mut walked = String::new();
-        for (k, seg) in self.segments.iter().enumerate() {
-            let last = k + 1 == self.segments.len();
+        for seg in &self.segments {
             here = match (here, seg) {
-                (Slot::Table(t), Segment::Key(key)) => {
-                    if last {
-                        t.insert(key.clone(), self.value.clone());
-                        return Ok(());
-                    }
-                    let next = t
-                        .entry(key.clone())
-                        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-                    Slot::Value(next)
-                }
-                (Slot::Value(toml::Value::Table(t)), Segment::Key(key)) => {
-                    if last {
-                        t.insert(key.clone(), self.value.clone());
-                        return Ok(());
-                    }
-                    let next = t
-                        .entry(key.clone())
-                        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-                    Slot::Value(next)
-                }
-                (Slot::Value(toml::Value::Array(a)), Segment::Index(i)) => {
+                (toml::Value::Table(t), Segment::Key(key)) => t
+                    .entry(key.clone())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new())),
+                (toml::Value::Array(a), Segment::Index(i)) => {
                     let len = a.len();
-                    let Some(item) = (*i >= 1).then(|| a.get_mut(i - 1)).flatten() else {
-                        return Err(fail(format!(
-                            "{walked} has {len} entries; positions count from 1"
-                        )));
-                    };
-                    if last {
-                        *item = self.value.clone();
-                        return Ok(());
+                    match (*i >= 1).then(|| a.get_mut(i - 1)).flatten() {
+                        Some(item) => item,
+                        None => {
+                            return Err(fail(format!(
+                                "{walked} has {len} entries; positions count from 1"
+                            )));
+                        }
                     }
-                    Slot::Value(item)
                 }
-                (_, seg) => {
-                    let what = match seg {
-                        Segment::Key(k) => format!("has no field `{k}`"),
-                        Segment::Index(_) => "is not a list".to_string(),
-                    };
-                    return Err(fail(format!("{walked} {what}")));
-                }
+                (_, Segment::Key(k)) => return Err(fail(format!("{walked} has no field `{k}`"))),
+                (_, Segment::Index(_)) => return Err(fail(format!("{walked} is not a list"))),
             };
             match seg {
                 Segment::Key(key) if walked.is_empty() => walked.push_str(key),
@@ -118,13 +102,9 @@ impl Override {
                 Segment::Index(i) => walked.push_str(&format!("[{i}]")),
             }
         }
+        *here = self.value.clone();
         Ok(())
     }
-}
-
-enum Slot<'a> {
-    Table(&'a mut toml::Table),
-    Value(&'a mut toml::Value),
 }
 
 /// `a.b[2].c` as keys and positions; `None` if malformed.

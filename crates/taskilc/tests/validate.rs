@@ -1,6 +1,8 @@
 //! The core's one rule set: an experiment built in code gets the same typed refusal as a file
 //! would, before any large allocation.
 
+mod common;
+
 use nalgebra::Vector2;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::Arc;
@@ -29,41 +31,9 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-/// A small valid experiment: the planar four-joint arm drawing a Lissajous figure around a
-/// point its endpoint starts on.
+/// A valid experiment to break one rule at a time.
 fn valid() -> Experiment {
-    let robot = Robot::planar4();
-    let q0 = JointVector::from_degrees(&[20.0, 70.0, 40.0, 60.0]);
-    let mut ws = taskilc::Workspace::new(&robot);
-    taskilc::kinematics::forward_kinematics(&robot, &mut ws, &q0);
-    let x0 = ws.task_position();
-    Experiment {
-        name: "valid".into(),
-        robot,
-        q0,
-        motion: Arc::new(TimedPath {
-            path: Lissajous {
-                center: x0 - Vector2::new(0.05, 0.0),
-                amplitude: Vector2::new(0.05, 0.05),
-                harmonics: Vector2::new(1.0, 2.0),
-            },
-            timing: Timing::MinJerk,
-            duration: 1.0,
-        }),
-        hold: 0.5,
-        gains: TaskGains {
-            k: 10.0,
-            zeta0: 0.5,
-            zeta1: 2.0,
-        },
-        damping: Damping::FromInertia,
-        learning: Arc::new(DType { phi: 8.0 }),
-        trials: 2,
-        dt: 1e-3,
-        max_joint_speed: 1e3,
-        gravity_compensation: false,
-        contact: None,
-    }
+    common::planar_experiment()
 }
 
 /// The refusal of `e`, and that checking it allocated less than 64 KiB.
