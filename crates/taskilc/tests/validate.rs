@@ -10,8 +10,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use taskilc::experiment::ContactSetup;
 use taskilc::validate::{MAX_SAMPLES, MAX_TRIALS};
 use taskilc::{
-    DType, Damping, Experiment, ExperimentError, JointVector, Lissajous, Robot, TaskGains,
-    TimedPath, Timing,
+    DType, Damping, Experiment, ExperimentError, JointVector, Lissajous, Robot, TimedPath, Timing,
 };
 
 /// Counts the bytes this thread's test allocates.
