@@ -1,12 +1,35 @@
 //! The commands: each loads its experiment, runs it with a progress bar, prints a table and
 //! writes its folder through the output and report crates.
 
-use crate::ExperimentArgs;
+use crate::{ExperimentArgs, say};
 use std::path::Path;
 use std::time::Instant;
 use taskilc_experiment::{Loaded, Override, Source};
 use taskilc_output::{self as output, Outcome, StagedDir};
 use taskilc_report::{analysis, figures, paper as report};
+
+/// Why a command stopped: the message (one line) and the exit code.
+#[derive(Debug)]
+pub struct Failure {
+    /// Exit code: [`BAD_INPUT`] or [`NUMERICAL`].
+    pub code: u8,
+    /// One line for stderr.
+    pub message: String,
+}
+
+/// Exit code of a refused input: a file, an override, an argument.
+pub const BAD_INPUT: u8 = 2;
+/// Exit code of a run that failed numerically: a trial whose state blew up.
+pub const NUMERICAL: u8 = 3;
+
+impl From<String> for Failure {
+    fn from(message: String) -> Self {
+        Self {
+            code: BAD_INPUT,
+            message,
+        }
+    }
+}
 
 /// Loads the experiment with its `--set` overrides, and `--trials` as `learning.trials`; prints
 /// the warnings.
@@ -36,7 +59,7 @@ fn out_dir(out: Option<&Path>, name: &str) -> std::path::PathBuf {
 }
 
 /// Runs every trial with a progress bar on stderr (unless `quiet`).
-fn simulate(loaded: &Loaded, quiet: bool) -> Result<Outcome, String> {
+fn simulate(loaded: &Loaded, quiet: bool) -> Result<Outcome, Failure> {
     let exp = &loaded.experiment;
     let progress = if quiet {
         indicatif::ProgressBar::hidden()
@@ -55,14 +78,15 @@ fn simulate(loaded: &Loaded, quiet: bool) -> Result<Outcome, String> {
             progress.set_message(format!("rms {:.3e} m", m.rms_error_m));
             progress.inc(1);
         })
-        .map_err(|e| {
-            let hint = match e {
-                taskilc::RunError::Simulation(_) => {
-                    " (the closed loop is unstable: try a smaller simulation.dt_s or gentler gains)"
-                }
-                _ => "",
-            };
-            format!("{}: {e}{hint}", loaded.source)
+        .map_err(|e| match e {
+            taskilc::RunError::Simulation(_) => Failure {
+                code: NUMERICAL,
+                message: format!(
+                    "{}: {e} (the closed loop is unstable: try a smaller simulation.dt_s or gentler gains)",
+                    loaded.source
+                ),
+            },
+            _ => Failure::from(format!("{}: {e}", loaded.source)),
         })?;
     let simulate_s = started.elapsed().as_secs_f64();
     progress.finish_and_clear();
@@ -75,7 +99,7 @@ fn simulate(loaded: &Loaded, quiet: bool) -> Result<Outcome, String> {
 
 /// Prints the per-trial table.
 fn print_table(loaded: &Loaded, out: &Outcome) {
-    println!(
+    say!(
         "{}: {} trials, {:.3} s of compute",
         loaded.experiment.name,
         out.metrics.len(),
@@ -83,17 +107,17 @@ fn print_table(loaded: &Loaded, out: &Outcome) {
     );
     let contact = out.metrics.first().is_some_and(|m| m.contact.is_some());
     if contact {
-        println!(
+        say!(
             "trial   rms error (m)   max error (m)   rms force error (N)   min lambda (N)   max |phi| (m)   min joint height (m)"
         );
     } else {
-        println!(
+        say!(
             "trial   rms error (m)   max error (m)   final error (m)   joint speed after T (rad/s)"
         );
     }
     for m in &out.metrics {
         match m.contact {
-            Some(c) => println!(
+            Some(c) => say!(
                 "{:5}   {:13.6e}   {:13.6e}   {:19.6e}   {:14.4}   {:13.3e}   {:20.4}",
                 m.trial,
                 m.rms_error_m,
@@ -103,7 +127,7 @@ fn print_table(loaded: &Loaded, out: &Outcome) {
                 c.max_constraint_violation_m,
                 c.min_joint_height_m
             ),
-            None => println!(
+            None => say!(
                 "{:5}   {:13.6e}   {:13.6e}   {:15.6e}   {:27.3e}",
                 m.trial,
                 m.rms_error_m,
@@ -121,23 +145,26 @@ pub fn run(
     trials: Option<usize>,
     out: Option<&Path>,
     quiet: bool,
-) -> Result<(), String> {
+) -> Result<(), Failure> {
     let loaded = load(args, trials)?;
-    let out_dir = out_dir(out, &loaded.experiment.name);
+    // the output folder is checked (and staged) before anything is simulated
+    let staged = StagedDir::new(&out_dir(out, &loaded.experiment.name), "summary.json")?;
     let outcome = simulate(&loaded, quiet)?;
-    print_table(&loaded, &outcome);
-    // write everything into a staging folder, then move it into place
-    let staged = StagedDir::new(&out_dir, "summary.json")?;
+    // files first, then the table: a closed terminal loses no output
     output::write_data(staged.path(), &loaded, &outcome)?;
     figures::write_figures(staged.path(), &loaded, &outcome)?;
     let dir = staged.commit()?;
-    println!("wrote {}", dir.display());
+    print_table(&loaded, &outcome);
+    if let Some(v) = outcome.verdict() {
+        say!("{}", v.describe(&outcome.metrics));
+    }
+    say!("wrote {}", dir.display());
     Ok(())
 }
 
 /// `taskilc paper`.
-pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), String> {
-    let out_dir = out_dir(out, "paper");
+pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), Failure> {
+    let staged = StagedDir::new(&out_dir(out, "paper"), report::MARKER)?;
     let loaded = taskilc_experiment::presets::NAMES
         .iter()
         .map(|name| taskilc_experiment::preset(name).map_err(|e| e.to_string()))
@@ -150,9 +177,10 @@ pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), String> {
         outcomes.push(simulate(l, quiet)?);
     }
     let simulate_s: f64 = outcomes.iter().map(|o| o.simulate_s).sum();
+    let (dir, times) = report::write_paper(staged, &loaded, &outcomes)?;
     for (l, o) in loaded.iter().zip(&outcomes) {
         let m = &o.metrics;
-        println!(
+        say!(
             "{:20} trial 1 rms {:.3e} m, trial {} rms {:.3e} m",
             l.experiment.name,
             m[0].rms_error_m,
@@ -160,12 +188,12 @@ pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), String> {
             m[m.len() - 1].rms_error_m
         );
     }
-    let (dir, times) = report::write_paper(&out_dir, &loaded, &outcomes)?;
-    println!(
+    say!(
         "simulation {simulate_s:.3} s, data files {:.3} s, figures {:.3} s",
-        times.data_s, times.figures_s
+        times.data_s,
+        times.figures_s
     );
-    println!("report: {}", dir.join("report.html").display());
+    say!("report: {}", dir.join("report.html").display());
     Ok(())
 }
 
@@ -175,29 +203,18 @@ pub fn analyze(
     trials: Option<usize>,
     out: Option<&Path>,
     quiet: bool,
-) -> Result<(), String> {
+) -> Result<(), Failure> {
     let loaded = load(args, trials)?;
-    let out_dir = out_dir(out, &format!("{}-analysis", loaded.experiment.name));
+    let staged = StagedDir::new(
+        &out_dir(out, &format!("{}-analysis", loaded.experiment.name)),
+        "analysis.json",
+    )?;
     let ideal = analysis::ideal_of(&loaded)?;
     let outcome = simulate(&loaded, quiet)?;
     let a = analysis::analyze(&loaded, ideal, &outcome);
     for w in &a.warnings {
         eprintln!("warning: {}: {w}", loaded.source);
     }
-    println!(
-        "{}: ideal motion reproduces the path to {:.3e} m; rms |v_d| = {:.4} N",
-        loaded.experiment.name,
-        a.ideal.max_path_error(),
-        a.ideal.rms_input()
-    );
-    println!("trial   rms |v_n - v_d| (N)   min eig (N s/m)   E_dn(end) (J)   dissipation (J)");
-    for t in &a.trials {
-        println!(
-            "{:5}   {:19.4e}   {:15.4}   {:13.3e}   {:15.3e}",
-            t.trial, t.rms_input_error, t.min_eigenvalue.0, t.energy_final, t.dissipation
-        );
-    }
-    let staged = StagedDir::new(&out_dir, "analysis.json")?;
     output::write_json(
         &staged.path().join("analysis.json"),
         &analysis::analysis_json(&loaded, &outcome, &a),
@@ -210,7 +227,24 @@ pub fn analyze(
         ("fig13-inputs", "fig14-eigenvalues"),
     )?;
     let dir = staged.commit()?;
-    println!("wrote {}", dir.display());
+    say!(
+        "{}: ideal motion reproduces the path to {:.3e} m; rms |v_d| = {:.4} N",
+        loaded.experiment.name,
+        a.ideal.max_path_error(),
+        a.ideal.rms_input()
+    );
+    say!("trial   rms |v_n - v_d| (N)   min eig (N s/m)   E_dn(end) (J)   dissipation (J)");
+    for t in &a.trials {
+        say!(
+            "{:5}   {:19.4e}   {:15.4}   {:13.3e}   {:15.3e}",
+            t.trial,
+            t.rms_input_error,
+            t.min_eigenvalue.0,
+            t.energy_final,
+            t.dissipation
+        );
+    }
+    say!("wrote {}", dir.display());
     Ok(())
 }
 
@@ -219,7 +253,7 @@ pub fn inspect(
     args: &ExperimentArgs,
     q: Option<Vec<f64>>,
     qdot: Option<Vec<f64>>,
-) -> Result<(), String> {
+) -> Result<(), Failure> {
     let loaded = load(args, None)?;
     let exp = &loaded.experiment;
     let given_deg = q.clone();
@@ -229,20 +263,20 @@ pub fn inspect(
     };
     let qdot = qdot.unwrap_or_else(|| vec![0.0; exp.robot.dof()]);
     let s = exp.state_report(&q, &qdot).map_err(|e| {
-        // name the flag, and --q in the degrees it was given
-        let flag = if e.path == "q" { "--q" } else { "--qdot" };
-        let value = match (&given_deg, e.path.as_str()) {
-            (Some(deg), "q") if e.reason.contains("entries") => taskilc::validate::list(deg),
-            (Some(deg), "q") => deg
+        // name the flag (in the file's source), and --q in the degrees it was given
+        let flag = format!("--{}", e.path);
+        let value = match &given_deg {
+            Some(deg) if e.path == "q" => taskilc::validate::list(deg),
+            Some(deg) if e.path.starts_with("q[") => deg
                 .iter()
                 .find(|d| !d.is_finite())
                 .map_or(e.value.clone(), |d| d.to_string()),
             _ => e.value.clone(),
         };
-        format!("{flag} = {value}: {}", e.reason)
+        format!("{}: {flag} = {value}: {}", loaded.source, e.reason)
     })?;
     let report = output::inspect_json(exp, &q, &qdot, &s);
-    println!(
+    say!(
         "{}",
         serde_json::to_string_pretty(&report).expect("JSON of numbers")
     );

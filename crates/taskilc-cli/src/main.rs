@@ -9,6 +9,16 @@
 
 mod commands;
 
+/// `println!` that ends quietly when stdout is closed (`taskilc run | head -1`): the files are
+/// written before anything is printed, so a reader that stops early loses nothing.
+#[macro_export]
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+    }};
+}
+
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -22,9 +32,10 @@ use std::process::ExitCode;
                   Sekimoto and Kawamura. EXPERIMENT is a TOML file or the name of a built-in \
                   experiment (lissajous, lissajous-posture2, triangle, triangle-pi, \
                   handwriting-circle); with none, commands use the built-in Lissajous experiment \
-                  (experiments/lissajous.toml).\n\nExit codes: 0 success; 2 bad input (the \
-                  file, an override, an argument) or a trial that failed numerically, with one \
-                  line on stderr and nothing written."
+                  (experiments/lissajous.toml).\n\nExit codes: 0 the run finished (converged or \
+                  not: the verdict is printed and in summary.json); 2 bad input (the file, an \
+                  override, an argument, the output folder); 3 a trial that failed numerically \
+                  (its state blew up). Failures print one line on stderr and write nothing."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -49,7 +60,7 @@ enum Command {
         #[command(flatten)]
         experiment: ExperimentArgs,
         /// Number of trials (default: the experiment's learning.trials).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         trials: Option<usize>,
         /// Output folder (default: out/<experiment name>).
         #[arg(long)]
@@ -63,7 +74,7 @@ enum Command {
         #[command(flatten)]
         experiment: ExperimentArgs,
         /// Number of trials (default: the experiment's learning.trials).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         trials: Option<usize>,
         /// Output folder (default: out/<experiment name>-analysis).
         #[arg(long)]
@@ -88,14 +99,17 @@ enum Command {
         /// Joint angles in degrees, comma-separated (default: the experiment's q(0)).
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         q: Option<Vec<f64>>,
-        /// Joint velocities in rad/s, comma-separated (default: at rest).
-        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        /// Joint velocities in rad/s, comma-separated (default: at rest); --qd is the same.
+        #[arg(long, alias = "qd", value_delimiter = ',', allow_hyphen_values = true)]
         qdot: Option<Vec<f64>>,
     },
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return usage_error(e),
+    };
     let result = match cli.command {
         Command::Run {
             experiment,
@@ -118,9 +132,32 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(msg) => {
-            eprintln!("error: {msg}");
-            ExitCode::from(2)
+        Err(f) => {
+            eprintln!("error: {}", f.message);
+            ExitCode::from(f.code)
         }
     }
+}
+
+/// Help and version as clap prints them; a usage error as its first line and a pointer to the
+/// help, exit code 2.
+fn usage_error(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    if matches!(
+        e.kind(),
+        ErrorKind::DisplayHelp
+            | ErrorKind::DisplayVersion
+            | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    ) {
+        let _ = e.print();
+        return ExitCode::SUCCESS;
+    }
+    let text = e.render().to_string();
+    let first = text
+        .lines()
+        .next()
+        .unwrap_or("error: bad arguments")
+        .trim_end();
+    eprintln!("{first} (see taskilc --help)");
+    ExitCode::from(commands::BAD_INPUT)
 }

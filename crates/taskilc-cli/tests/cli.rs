@@ -178,11 +178,25 @@ fn inspect_at_a_given_state() {
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(
         stderr(&o).trim_end(),
-        "error: --q = [1, 2, 3]: has 3 entries, the robot has 4 joints"
+        "error: <built-in lissajous>: --q = [1, 2, 3]: has 3 entries, the robot has 4 joints"
     );
     let o = taskilc(&["inspect", "--qdot", "0,nan,0,0"], dir.path());
     assert_eq!(o.status.code(), Some(2));
-    assert_eq!(stderr(&o).trim_end(), "error: --qdot = NaN: must be finite");
+    assert_eq!(
+        stderr(&o).trim_end(),
+        "error: <built-in lissajous>: --qdot[2] = NaN: must be finite"
+    );
+    // --qd is --qdot, and a usage error is one line
+    let o = taskilc(&["inspect", "--qd", "0,1,0,0"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = taskilc(&["run", "--trials", "-1"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(stderr(&o).trim_end().lines().count(), 1, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("invalid value '-1' for '--trials"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 /// Writes `text` as an experiment file, runs it, and checks the refusal: exit code 2, one
@@ -398,7 +412,9 @@ fn a_state_that_blows_up_stops_the_run_with_trial_time_and_quantity() {
     std::fs::write(&file, edit("dt_s = 0.001", "dt_s = 0.004")).unwrap();
     let o = taskilc(&["run", file.to_str().unwrap(), "--out", "res"], dir.path());
     let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{err}");
+    // exit code 3: a run that failed numerically, not bad input
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
     assert!(
         err.contains("unstable.toml") && err.contains("trial 1") && err.contains("t = "),
         "{err}"
@@ -515,6 +531,96 @@ fn overrides_change_the_run_and_are_recorded() {
         "{reconstructed:?}"
     );
     assert!(!reconstructed.contains(&"control.zeta1"));
+}
+
+#[test]
+fn learning_ends_with_a_verdict_and_the_gain_is_warned_about_by_its_sign() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = taskilc(&["run", "--quiet", "--out", "good"], dir.path());
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stdout).contains("learning converged: RMS error"));
+    let v = &json(&dir.path().join("good/summary.json"))["verdict"];
+    assert_eq!(v["converged"], true);
+    assert_eq!(v["best_trial"], 10);
+    assert_eq!(v["growth"], 1.0);
+
+    // anti-learning: the run finishes (exit 0) with a verdict that says so
+    let o = taskilc(
+        &[
+            "run",
+            "--quiet",
+            "--out",
+            "anti",
+            "--set",
+            "learning.phi=-4",
+            "--trials",
+            "4",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("learning.phi = -4 is negative: anti-learning"),
+        "{err}"
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("learning did not converge"), "{stdout}");
+    let s = json(&dir.path().join("anti/summary.json"));
+    assert_eq!(s["verdict"]["converged"], false);
+    assert_eq!(s["verdict"]["best_trial"], 1);
+    assert_eq!(s["verdict"]["growing_trials"], 3);
+    assert!(s["warnings"][0].as_str().unwrap().contains("anti-learning"));
+
+    let o = taskilc(
+        &[
+            "run",
+            "--quiet",
+            "--out",
+            "none",
+            "--set",
+            "learning.phi=0",
+            "--trials",
+            "2",
+        ],
+        dir.path(),
+    );
+    assert!(
+        stderr(&o).contains("learning.phi = 0: no learning"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn output_goes_to_files_before_the_terminal_and_a_closed_stdout_is_quiet() {
+    // `taskilc run | head -1`: stdout closed after the first line
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_taskilc"))
+        .args(["run", "--quiet", "--out", "res"])
+        .current_dir(dir.path())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader goes away before anything is printed
+    let o = child.wait_with_output().unwrap();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(dir.path().join("res/summary.json").is_file());
+    assert!(dir.path().join("res/trial-10.csv").is_file());
+
+    // a folder that is not ours is refused before anything is simulated: this run would blow
+    // up (exit code 3) if it were simulated first
+    std::fs::create_dir(dir.path().join("mine")).unwrap();
+    std::fs::write(dir.path().join("mine/notes.txt"), "x").unwrap();
+    let o = taskilc(
+        &["run", "--out", "mine", "--set", "simulation.dt_s=0.004"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("mine: exists and is not an earlier taskilc output"));
 }
 
 #[test]

@@ -15,10 +15,15 @@ use taskilc::{
     Lissajous, ModelError, PathError, PiType, Polyline, Robot, TaskGains, TimedPath, Timing,
 };
 
-/// Refuses the first non-finite entry of `values`, at `field`.
+/// Refuses the first non-finite entry of `values`, at `field[i]` (from 1).
 fn finite(source: &str, field: &str, values: &[f64]) -> Result<(), InputError> {
-    match values.iter().find(|x| !x.is_finite()) {
-        Some(x) => Err(InputError::new(source, field, x, "must be finite")),
+    match values.iter().position(|x| !x.is_finite()) {
+        Some(i) => Err(InputError::new(
+            source,
+            format!("{field}[{}]", i + 1),
+            values[i],
+            "must be finite",
+        )),
         None => Ok(()),
     }
 }
@@ -159,7 +164,11 @@ fn planar(p: &PlanarRobotSpec, name: &str, source: &str) -> Result<Robot, InputE
                 source,
                 format!("{}[{}]", field(what), index + 1),
                 value,
-                "must be positive",
+                if value.is_finite() {
+                    "must be positive"
+                } else {
+                    "must be finite"
+                },
             ),
             ModelError::BadLink { index, reason } => InputError::new(
                 source,
@@ -224,7 +233,11 @@ fn serial(s: &SerialRobotSpec, name: &str, source: &str) -> Result<Robot, InputE
             source,
             format!("robot.joints[{}].mass_kg", index + 1),
             value,
-            "must be positive",
+            if value.is_finite() {
+                "must be positive"
+            } else {
+                "must be finite"
+            },
         ),
         ModelError::BadLink { index, reason } => InputError::new(
             source,
@@ -287,12 +300,16 @@ pub fn motion(m: &MotionSpec, source: &str) -> Result<Arc<dyn DesiredMotion>, In
                         format!("{:?}", p.vertices_m),
                         "needs at least two vertices",
                     ),
-                    PathError::NonFinite(i) => InputError::new(
-                        source,
-                        format!("motion.polyline.vertices_m[{}]", i + 1),
-                        format!("{:?}", p.vertices_m[i]),
-                        "must be finite",
-                    ),
+                    PathError::NonFinite(i) => {
+                        let v = p.vertices_m[i];
+                        let j = if v[0].is_finite() { 1 } else { 0 };
+                        InputError::new(
+                            source,
+                            format!("motion.polyline.vertices_m[{}][{}]", i + 1, j + 1),
+                            v[j],
+                            "must be finite",
+                        )
+                    }
                     PathError::Time {
                         field,
                         value,

@@ -154,7 +154,11 @@ pub fn parse_with(text: &str, source: &str, overrides: &[Override]) -> Result<Lo
     let mut table: toml::Table =
         toml::from_str(text).map_err(|e| error::from_toml(source, &e, Some(text), None))?;
     for o in overrides {
-        o.apply(&mut table)?;
+        o.apply(&mut table).map_err(|mut e| {
+            // the override that cannot be applied, in the file it applies to
+            e.file = source.to_string();
+            e
+        })?;
     }
     let spec = read_spec(text, &table, source, overrides)?;
     let parameters = parameters(&table, &spec.provenance, overrides, source)?;

@@ -71,7 +71,14 @@ impl Override {
     }
 
     fn set(&self, root: &mut toml::Value) -> Result<(), InputError> {
-        let fail = |reason: String| InputError::new(SOURCE, &self.text, "", reason);
+        let fail = |reason: String| {
+            InputError::new(
+                SOURCE,
+                &self.path,
+                &self.value_text,
+                format!("{reason} (set by --set {})", self.text),
+            )
+        };
         let mut here = root;
         let mut walked = String::new();
         for seg in &self.segments {

@@ -88,6 +88,19 @@ pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
         "trials": out.metrics.iter().map(metrics_json).collect::<Vec<_>>(),
         "timing": { "simulate_s": out.simulate_s },
     });
+    if let (Some(v), Some(obj)) = (out.verdict(), summary.as_object_mut()) {
+        obj.insert(
+            "verdict".into(),
+            json!({
+                "converged": v.converged,
+                "best_trial": v.best_trial,
+                "best_rms_error_m": v.best_rms_error_m,
+                "growth": v.growth,
+                "growing_trials": v.growing_trials,
+                "text": v.describe(&out.metrics),
+            }),
+        );
+    }
     if let (false, Some(obj)) = (loaded.overrides.is_empty(), summary.as_object_mut()) {
         obj.insert("overrides".into(), json!(loaded.overrides));
     }

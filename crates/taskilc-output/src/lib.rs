@@ -24,11 +24,16 @@ pub struct Outcome {
     pub metrics: Vec<TrialMetrics>,
     /// Compute time of simulation and learning (s).
     pub simulate_s: f64,
-    /// What the run noticed (a pen lifting off).
+    /// What the run noticed: a trial that strayed from the path, a pen lifting off.
     pub warnings: Vec<String>,
 }
 
 impl Outcome {
+    /// What the trials say about learning as a whole, with two trials or more.
+    pub fn verdict(&self) -> Option<taskilc::Verdict> {
+        taskilc::Verdict::of(&self.metrics)
+    }
+
     /// The outcome of `exp`'s trials: each record's metrics, and the warning of every trial
     /// whose contact force turned negative; `simulate_s` is the compute time they took.
     pub fn from_records(

@@ -4,7 +4,7 @@
 use crate::figures::{self, Kind};
 use crate::{analysis, plot};
 use std::fmt::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 use taskilc_experiment::Loaded;
 use taskilc_output::{self as output, Outcome};
@@ -113,17 +113,20 @@ pub struct PaperTimes {
     pub figures_s: f64,
 }
 
+/// The marker file of a report folder: an output folder holding it may be replaced.
+pub const MARKER: &str = "report.html";
+
 /// Writes the report of the paper's experiments, `loaded` in the order of
-/// [`taskilc_experiment::presets::NAMES`] with their `outcomes`, into `out_dir`: figures, each
-/// experiment's data in a subfolder named after it, Figs. 13-14 from Section II's theory on the
-/// Lissajous experiment, and `report.html`. The folder appears only when everything is written.
+/// [`taskilc_experiment::presets::NAMES`] with their `outcomes`, into `staged` (made with
+/// [`MARKER`]): figures, each experiment's data in a subfolder named after it, Figs. 13-14 from
+/// Section II's theory on the Lissajous experiment, and `report.html`. The folder appears only
+/// when everything is written.
 pub fn write_paper(
-    out_dir: &Path,
+    staged: output::StagedDir,
     loaded: &[Loaded],
     outcomes: &[Outcome],
 ) -> Result<(PathBuf, PaperTimes), String> {
     let simulate_s: f64 = outcomes.iter().map(|o| o.simulate_s).sum();
-    let staged = output::StagedDir::new(out_dir, "report.html")?;
     let dir = staged.path();
     let started = Instant::now();
     for (l, o) in loaded.iter().zip(outcomes) {

@@ -325,8 +325,12 @@ impl Experiment {
                     format!("has {} entries, the robot has {n} joints", v.len()),
                 ));
             }
-            if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-                return Err(ExperimentError::new(name, x, "must be finite"));
+            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                return Err(ExperimentError::new(
+                    format!("{name}[{}]", i + 1),
+                    v[i],
+                    "must be finite",
+                ));
             }
         }
         let mut ws = Workspace::new(&self.robot);

@@ -88,7 +88,7 @@ pub use jvec::{JointVector, MAX_DOF, State};
 pub use kinematics::Workspace;
 pub use learning::{DType, LearningLaw, PiType};
 pub use model::{HANDWRITING4, HandwritingParams, Joint, Link, ModelError, Robot};
-pub use record::{TrialMetrics, TrialRecord};
+pub use record::{TrialMetrics, TrialRecord, Verdict};
 pub use sim::{Kernel, KernelChoice, KernelError, SimError, Simulator};
 pub use trajectory::{
     Circle, DesiredMotion, Lissajous, Path, PathError, Polyline, TimedPath, Timing,

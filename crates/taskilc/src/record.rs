@@ -201,6 +201,116 @@ pub struct TrialMetrics {
     pub contact: Option<ContactMetrics>,
 }
 
+impl TrialRecord {
+    /// The size of the desired path over the trial: the diagonal of the box around x_d (m).
+    pub fn path_size(&self) -> f64 {
+        let (lo, hi) = self.x_d.iter().fold(
+            (
+                Vector2::repeat(f64::INFINITY),
+                Vector2::repeat(f64::NEG_INFINITY),
+            ),
+            |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+        );
+        if self.x_d.is_empty() {
+            0.0
+        } else {
+            (hi - lo).norm()
+        }
+    }
+
+    /// A trial whose endpoint strayed from the path by more than the path's own size is not
+    /// tracking at all: the warning, with the time of the largest error, if it did.
+    pub fn stray_warning(&self) -> Option<String> {
+        let size = self.path_size();
+        let (k, e) =
+            self.dx
+                .iter()
+                .map(|d| d.norm())
+                .enumerate()
+                .fold(
+                    (0, 0.0),
+                    |(km, em), (k, e)| if e > em { (k, e) } else { (km, em) },
+                );
+        (size > 0.0 && e > size).then(|| {
+            format!(
+                "trial {}: the endpoint strayed {e:.3} m from the desired path at t = {:.3} s, more than the path's own size of {size:.3} m: the closed loop is not following it (a start far from the path, gains, or a step dt too long)",
+                self.trial, self.t[k]
+            )
+        })
+    }
+}
+
+/// What the trials of a run say about learning as a whole.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Verdict {
+    /// The RMS error fell from the first trial to the last and is not growing at the end.
+    pub converged: bool,
+    /// The trial of least RMS error.
+    pub best_trial: usize,
+    /// Its RMS error (m).
+    pub best_rms_error_m: f64,
+    /// Last trial's RMS error over the least: 1 when the last trial is the best.
+    pub growth: f64,
+    /// How many trials at the end each had a larger RMS error than the one before.
+    pub growing_trials: usize,
+}
+
+impl Verdict {
+    /// The verdict on trials' metrics, in order; `None` for fewer than two trials.
+    pub fn of(metrics: &[TrialMetrics]) -> Option<Self> {
+        let (first, last) = (metrics.first()?, metrics.last()?);
+        if metrics.len() < 2 {
+            return None;
+        }
+        let best = metrics.iter().fold(
+            first,
+            |b, m| if m.rms_error_m < b.rms_error_m { m } else { b },
+        );
+        let growing_trials = metrics
+            .windows(2)
+            .rev()
+            .take_while(|w| w[1].rms_error_m > w[0].rms_error_m)
+            .count();
+        let growth = last.rms_error_m / best.rms_error_m;
+        Some(Self {
+            converged: last.rms_error_m < first.rms_error_m && growing_trials < 2 && growth < 2.0,
+            best_trial: best.trial,
+            best_rms_error_m: best.rms_error_m,
+            growth,
+            growing_trials,
+        })
+    }
+
+    /// One line for people: `learning converged: ...` or `learning did not converge: ...`.
+    pub fn describe(&self, metrics: &[TrialMetrics]) -> String {
+        let (first, last) = (&metrics[0], &metrics[metrics.len() - 1]);
+        if self.converged {
+            format!(
+                "learning converged: RMS error {:.3e} m at trial 1, {:.3e} m at trial {} ({:.1} times lower)",
+                first.rms_error_m,
+                last.rms_error_m,
+                last.trial,
+                first.rms_error_m / last.rms_error_m
+            )
+        } else {
+            format!(
+                "learning did not converge: RMS error {:.3e} m at trial 1, least {:.3e} m at trial {}, {:.3e} m at trial {} ({:.2} times the least{})",
+                first.rms_error_m,
+                self.best_rms_error_m,
+                self.best_trial,
+                last.rms_error_m,
+                last.trial,
+                self.growth,
+                if self.growing_trials > 0 {
+                    format!(", growing over the last {} trials", self.growing_trials)
+                } else {
+                    String::new()
+                }
+            )
+        }
+    }
+}
+
 impl TrialMetrics {
     /// A contact force that turned negative means a real pen would lift off the paper: the
     /// warning for this trial, if it did.

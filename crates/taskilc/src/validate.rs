@@ -404,7 +404,17 @@ impl Reach {
 /// sufficient convergence condition, a start posture whose endpoint is off x_d(0).
 pub(crate) fn warnings(e: &Experiment) -> Vec<String> {
     let mut out = Vec::new();
-    if !e.condition_holds() {
+    let phi = e.learning.phi();
+    if phi == 0.0 {
+        out.push(
+            "learning.phi = 0: no learning; v_n stays zero and every trial repeats the first"
+                .to_string(),
+        );
+    } else if phi < 0.0 {
+        out.push(format!(
+            "learning.phi = {phi} is negative: anti-learning, eq. 3 pushes v_n away from the desired motion; expect the error to grow from trial to trial"
+        ));
+    } else if !e.condition_holds() {
         out.push(format!(
             "learning.phi = {} is outside the sufficient convergence condition 0 < Phi < 2 zeta1 sqrt(k) = {:.4}; learning may still converge, or may not",
             e.learning.phi(),
