@@ -49,6 +49,16 @@ fn load(args: &ExperimentArgs, trials: Option<usize>) -> Result<Loaded, String> 
     for w in &loaded.warnings {
         eprintln!("warning: {}: {w}", loaded.source);
     }
+    if let Ok((m, stable)) = taskilc::stability::substeps(&loaded.experiment)
+        && m > 1
+    {
+        eprintln!(
+            "note: {}: {m} RK4 substeps per sample of {} s: the closed loop's stable step along the path is {:.4} ms",
+            loaded.source,
+            loaded.experiment.dt,
+            stable.limit_s * 1e3
+        );
+    }
     Ok(loaded)
 }
 
@@ -82,7 +92,7 @@ fn simulate(loaded: &Loaded, quiet: bool) -> Result<Outcome, Failure> {
             taskilc::RunError::Simulation(_) => Failure {
                 code: NUMERICAL,
                 message: format!(
-                    "{}: {e} (the closed loop is unstable: try a smaller simulation.dt_s or gentler gains)",
+                    "{}: {e} (if the motion needs such speeds, raise simulation.max_joint_speed_radps; else the closed loop is unstable: try gentler gains, a smaller learning.phi, or more simulation.substeps)",
                     loaded.source
                 ),
             },

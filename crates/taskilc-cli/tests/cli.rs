@@ -406,10 +406,17 @@ fn missing_file_is_refused() {
 
 #[test]
 fn a_state_that_blows_up_stops_the_run_with_trial_time_and_quantity() {
-    // dt = 4 ms is beyond RK4's stability limit for the light last link: the state runs away
+    // a runaway limit the motion itself exceeds: the trial stops where the joint passes it
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("unstable.toml");
-    std::fs::write(&file, edit("dt_s = 0.001", "dt_s = 0.004")).unwrap();
+    std::fs::write(
+        &file,
+        edit(
+            "max_joint_speed_radps = 1000.0",
+            "max_joint_speed_radps = 0.2",
+        ),
+    )
+    .unwrap();
     let o = taskilc(&["run", file.to_str().unwrap(), "--out", "res"], dir.path());
     let err = stderr(&o);
     // exit code 3: a run that failed numerically, not bad input
@@ -611,16 +618,67 @@ fn output_goes_to_files_before_the_terminal_and_a_closed_stdout_is_quiet() {
     assert!(dir.path().join("res/summary.json").is_file());
     assert!(dir.path().join("res/trial-10.csv").is_file());
 
-    // a folder that is not ours is refused before anything is simulated: this run would blow
-    // up (exit code 3) if it were simulated first
+    // a folder that is not ours is refused before anything is simulated: this run would stop
+    // (exit code 3) if it were simulated first
     std::fs::create_dir(dir.path().join("mine")).unwrap();
     std::fs::write(dir.path().join("mine/notes.txt"), "x").unwrap();
     let o = taskilc(
-        &["run", "--out", "mine", "--set", "simulation.dt_s=0.004"],
+        &[
+            "run",
+            "--out",
+            "mine",
+            "--set",
+            "simulation.max_joint_speed_radps=0.2",
+        ],
         dir.path(),
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("mine: exists and is not an earlier taskilc output"));
+}
+
+#[test]
+fn a_step_beyond_the_stable_one_is_refused_and_auto_substeps_make_it_stable() {
+    // dt = 4 ms: RK4 is unstable for the light last link under its damping c_4
+    let dir = tempfile::tempdir().unwrap();
+    let o = taskilc(
+        &[
+            "run",
+            "--set",
+            "simulation.dt_s=0.004",
+            "--set",
+            "simulation.substeps=1",
+        ],
+        dir.path(),
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("simulation.substeps = 1: an RK4 step of dt / substeps = 4.0000 ms is beyond the closed loop's stable step of 1.99")
+            && err.contains("use substeps = \"auto\" (here 3)"),
+        "{err}"
+    );
+    assert!(std::fs::read_dir(dir.path()).unwrap().next().is_none());
+    // "auto" (the default) integrates each 4 ms sample in 3 steps, and learning converges
+    let o = taskilc(
+        &[
+            "run",
+            "--quiet",
+            "--set",
+            "simulation.dt_s=0.004",
+            "--out",
+            "res",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = json(&dir.path().join("res/summary.json"));
+    assert_eq!(s["computed"]["substeps"], 3);
+    assert_eq!(s["verdict"]["converged"], true);
+    assert!(
+        stderr(&o).contains("3 RK4 substeps per sample"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]

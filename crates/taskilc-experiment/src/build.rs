@@ -9,6 +9,7 @@ use nalgebra::{Matrix3, Rotation3, Unit, Vector2, Vector3};
 use std::sync::Arc;
 use taskilc::constraint::{PointOnPlane, Stabilization};
 use taskilc::experiment::{CONSTRAINT_TOLERANCE, ContactSetup};
+use taskilc::stability::Substeps;
 use taskilc::validate::list;
 use taskilc::{
     Circle, DType, Damping, DesiredMotion, Experiment, Joint, JointVector, LearningLaw, Link,
@@ -73,6 +74,10 @@ pub fn experiment(spec: &ExperimentSpec, source: &str) -> Result<Experiment, Inp
         max_joint_speed: spec.simulation.max_joint_speed_radps,
         gravity_compensation: c.gravity_compensation,
         contact,
+        substeps: match spec.simulation.substeps {
+            SubstepsSpec::Default | SubstepsSpec::Auto(_) => Substeps::Auto,
+            SubstepsSpec::Count(m) => Substeps::Fixed(m),
+        },
     };
     if spec.initial.project_q0 || experiment.contact.is_some() {
         start_on_paper(&mut experiment, spec, source)?;

@@ -245,6 +245,31 @@ pub struct SimulationSpec {
     pub dt_s: f64,
     /// Runaway limit on any joint speed (rad/s).
     pub max_joint_speed_radps: f64,
+    /// RK4 steps per sample: `"auto"` (the default) or a count.
+    #[serde(default)]
+    pub substeps: SubstepsSpec,
+}
+
+/// `simulation.substeps`: `"auto"` or a number.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(untagged, expecting = "\"auto\" or a whole number of substeps")]
+pub enum SubstepsSpec {
+    /// `"auto"`.
+    #[default]
+    #[serde(skip_deserializing)]
+    Default,
+    /// `"auto"`, written.
+    Auto(AutoWord),
+    /// A count.
+    Count(usize),
+}
+
+/// The word `"auto"`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AutoWord {
+    /// `"auto"`.
+    Auto,
 }
 
 /// `[contact]`: the pen held on the plane z = `plane_height_m` (eq. 25).

@@ -44,6 +44,10 @@ pub fn metrics_json(m: &TrialMetrics) -> serde_json::Value {
 /// The summary of a run.
 pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
     let exp = &loaded.experiment;
+    let (substeps, stable_step_s) = match taskilc::stability::substeps(exp) {
+        Ok((m, s)) => (json!(m), json!(s.limit_s)),
+        Err(_) => (json!(null), json!(null)),
+    };
     let parameters: serde_json::Map<String, serde_json::Value> = loaded
         .parameters
         .iter()
@@ -78,6 +82,8 @@ pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
             "learning_law": exp.learning.name(),
             "motion_duration_s": exp.motion.duration(),
             "samples_per_trial": exp.samples(),
+            "substeps": substeps,
+            "stable_step_s": stable_step_s,
         },
         "condition": {
             "phi": exp.learning.phi(),

@@ -80,6 +80,9 @@ pub struct Experiment {
     pub gravity_compensation: bool,
     /// The pen on the paper, for constrained experiments.
     pub contact: Option<ContactSetup>,
+    /// RK4 steps per grid interval ([`Substeps::Auto`](crate::stability::Substeps::Auto): from
+    /// the closed loop's stable step along the path).
+    pub substeps: crate::stability::Substeps,
 }
 
 impl Experiment {
@@ -137,6 +140,16 @@ impl Experiment {
             .then_some(q)
     }
 
+    /// The posture nearest q(0) whose endpoint is on the path's start x_d(0): minimum-norm
+    /// Newton steps `q += J^T (J J^T)^-1 (x_d(0) - x(q))` from q(0), to 1e-12 m in at most 50
+    /// steps; `None` if they do not get there (x_d(0) out of reach, or a singular posture).
+    pub fn start_on_path(&self) -> Option<JointVector> {
+        let (target, _) = self.motion.desired(0.0);
+        let mut ws = Workspace::new(&self.robot);
+        let mut q = self.q0;
+        kinematics::reach_point(&self.robot, &mut ws, &mut q, target, 50, 1e-12).then_some(q)
+    }
+
     /// The joint damping c_i actually used (eq. 21 or given).
     pub fn damping_values(&self) -> JointVector {
         match &self.damping {
@@ -172,17 +185,20 @@ impl Experiment {
             gain: c.force_gain,
         });
         let samples = self.samples();
+        let (substeps, _) = crate::stability::substeps(self)?;
+        let mut sim = Simulator::new(
+            self.robot.clone(),
+            law,
+            self.motion.clone(),
+            contact,
+            self.q0,
+            self.dt,
+            samples,
+            self.max_joint_speed,
+        );
+        sim.set_substeps(substeps);
         Ok(Learner {
-            sim: Simulator::new(
-                self.robot.clone(),
-                law,
-                self.motion.clone(),
-                contact,
-                self.q0,
-                self.dt,
-                samples,
-                self.max_joint_speed,
-            ),
+            sim,
             law: self.learning.clone(),
             force,
             v: vec![Vector2::zeros(); samples],

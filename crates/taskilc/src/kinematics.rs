@@ -269,3 +269,44 @@ pub fn jdot_qdot(ws: &Workspace, qdot: &[f64]) -> Vector3<f64> {
     let d = ws.tool - p_prev;
     a + alpha.cross(&d) + omega.cross(&omega.cross(&d))
 }
+
+/// Moves `q` so that the endpoint reaches `target` by minimum-norm Newton steps
+/// `q += J^T (J J^T)^-1 (target - x(q))`, at most `max_steps` of them, until the error is below
+/// `tol` (m). Returns whether it got there; the workspace then holds the kinematics at the final
+/// q. Allocation-free. With a redundant arm the result is the posture nearest the start in the
+/// joint metric to first order: no self-motion is added.
+pub fn reach_point(
+    robot: &Robot,
+    ws: &mut Workspace,
+    q: &mut [f64],
+    target: Vector2<f64>,
+    max_steps: usize,
+    tol: f64,
+) -> bool {
+    for _ in 0..max_steps {
+        forward_kinematics(robot, ws, q);
+        let e = target - ws.task_position();
+        if e.norm() < tol {
+            return true;
+        }
+        let n = q.len();
+        // J J^T = [[a, b], [b, c]]
+        let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
+        for k in 0..n {
+            let (jx, jy) = (ws.task_jacobian(0, k), ws.task_jacobian(1, k));
+            a += jx * jx;
+            b += jx * jy;
+            c += jy * jy;
+        }
+        let det = a * c - b * b;
+        if det.abs() <= 1e-18 || det.is_nan() {
+            return false;
+        }
+        let (wx, wy) = ((c * e.x - b * e.y) / det, (a * e.y - b * e.x) / det);
+        for (k, qk) in q.iter_mut().enumerate() {
+            *qk += ws.task_jacobian(0, k) * wx + ws.task_jacobian(1, k) * wy;
+        }
+    }
+    forward_kinematics(robot, ws, q);
+    (target - ws.task_position()).norm() < tol
+}

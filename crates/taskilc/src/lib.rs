@@ -57,6 +57,7 @@
 //!     max_joint_speed: 1e3,
 //!     gravity_compensation: false,
 //!     contact: None,
+//!     substeps: Default::default(), // "auto": from the stable step at q(0)
 //! };
 //! let records = exp.run(|_, _| {}).unwrap(); // validated first, as a file would be
 //! let first = records[0].metrics(2.0).rms_error_m;
@@ -78,6 +79,7 @@ pub mod model;
 pub mod notation;
 pub mod record;
 pub mod sim;
+pub mod stability;
 pub mod trajectory;
 mod trig;
 pub mod validate;

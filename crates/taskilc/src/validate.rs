@@ -243,7 +243,9 @@ pub(crate) fn validate(e: &Experiment) -> Result<(), ExperimentError> {
             return Err(off_the_paper(&degrees(&e.q0), phi));
         }
     }
-    reach(e)
+    reach(e)?;
+    // [simulation] substeps: the step against the closed loop's stable step along the path
+    crate::stability::substeps(e).map(|_| ())
 }
 
 /// The refusal of a start posture `q0_deg` (deg) that puts the pen `phi` (m) off the paper.
@@ -420,6 +422,20 @@ pub(crate) fn warnings(e: &Experiment) -> Vec<String> {
             e.learning.phi(),
             e.gains.phi_bound()
         ));
+    }
+    if let (crate::stability::Substeps::Fixed(m), Ok((_, stable))) =
+        (e.substeps, crate::stability::substeps(e))
+    {
+        let h = e.dt / m as f64;
+        if h > crate::stability::AUTO_MARGIN * stable.limit_s {
+            out.push(format!(
+                "simulation.substeps = {m}: the RK4 step {:.4} ms is within {:.0} % of the closed loop's stable step {:.4} ms along the path; the trial's postures may be stiffer (\"auto\" keeps {:.0} % of it)",
+                h * 1e3,
+                100.0 * (1.0 - h / stable.limit_s),
+                stable.limit_s * 1e3,
+                100.0 * crate::stability::AUTO_MARGIN
+            ));
+        }
     }
     let mut ws = Workspace::new(&e.robot);
     kinematics::forward_kinematics(&e.robot, &mut ws, &e.q0);

@@ -5,21 +5,32 @@ mod common;
 
 use nalgebra::Vector2;
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use taskilc::experiment::ContactSetup;
 use taskilc::validate::{MAX_SAMPLES, MAX_TRIALS};
 use taskilc::{
     DType, Damping, Experiment, ExperimentError, JointVector, Lissajous, Robot, TimedPath, Timing,
 };
 
-/// Counts the bytes this thread's test allocates.
+/// Counts the bytes each thread allocates (tests run on several threads at once).
 struct Counting;
-static BYTES: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static BYTES: Cell<usize> = const { Cell::new(0) };
+}
+
+/// Bytes this thread has allocated so far.
+fn allocated() -> usize {
+    BYTES.with(|b| b.get())
+}
+
+/// The most a refusal may allocate: the rules' own small matrices (the stability estimate's
+/// eigenvalue problems at 65 postures), nothing that grows with trials or samples.
+const REFUSAL_BYTES: usize = 1 << 20;
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        BYTES.fetch_add(layout.size(), Ordering::Relaxed);
+        let _ = BYTES.try_with(|b| b.set(b.get() + layout.size()));
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -35,12 +46,12 @@ fn valid() -> Experiment {
     common::planar_experiment()
 }
 
-/// The refusal of `e`, and that checking it allocated less than 64 KiB.
+/// The refusal of `e`, and that checking it allocated less than [`REFUSAL_BYTES`].
 fn refusal(e: &Experiment) -> ExperimentError {
-    let before = BYTES.load(Ordering::Relaxed);
+    let before = allocated();
     let err = e.validate().expect_err("must be refused");
-    let used = BYTES.load(Ordering::Relaxed) - before;
-    assert!(used < 64 * 1024, "validate allocated {used} bytes");
+    let used = allocated() - before;
+    assert!(used < REFUSAL_BYTES, "validate allocated {used} bytes");
     // the learner refuses the same, before building anything
     assert_eq!(
         e.learner().expect_err("refused").to_string(),
@@ -272,9 +283,11 @@ fn run_refuses_to_keep_more_records_than_fit_in_memory() {
     let mut e = valid();
     e.trials = 1_000_000;
     e.validate().unwrap();
-    let before = BYTES.load(Ordering::Relaxed);
+    let before = allocated();
     let err = e.run(|_, _| {}).expect_err("refused");
-    assert!(BYTES.load(Ordering::Relaxed) - before < 64 * 1024);
+    let used = allocated() - before;
+    eprintln!("validate and the record budget allocated {used} bytes");
+    assert!(used < REFUSAL_BYTES, "{used} bytes");
     let text = err.to_string();
     assert!(
         text.starts_with("learning.trials = 1000000: would keep") && text.contains("GB"),

@@ -135,6 +135,8 @@ struct Scratch {
     qddot: [JointVector; 4],
     u: JointVector,
     u_first: JointVector,
+    /// The torque at a sample, kept while its later substeps overwrite `u_first`.
+    u_sample: JointVector,
 }
 
 /// Integrates trials of one experiment. Owns its robot copy and workspace.
@@ -155,6 +157,8 @@ pub struct Simulator {
     /// compiled for it.
     kernel: Kernel,
     dispatch: Dispatch,
+    /// RK4 steps per grid interval dt (1: one step of dt).
+    substeps: usize,
 }
 
 /// What one closed-loop evaluation reads besides the robot, the law and the contact: the
@@ -222,7 +226,9 @@ impl Simulator {
                 qddot: [z; 4],
                 u: z,
                 u_first: z,
+                u_sample: z,
             },
+            substeps: 1,
             kernel,
             dispatch,
         }
@@ -256,6 +262,16 @@ impl Simulator {
     /// Step size (s).
     pub fn dt(&self) -> f64 {
         self.dt
+    }
+    /// RK4 steps per grid interval in [`run_trial`](Self::run_trial) (1 by default).
+    pub fn substeps(&self) -> usize {
+        self.substeps
+    }
+    /// Integrates each grid interval dt by `substeps` RK4 steps of dt / substeps (at least 1),
+    /// the learned signals linearly interpolated between the samples; the record stays on the
+    /// grid. One substep is exactly the plain step.
+    pub fn set_substeps(&mut self, substeps: usize) {
+        self.substeps = substeps.max(1);
     }
     /// The robot.
     pub fn robot(&self) -> &Robot {
@@ -312,11 +328,26 @@ impl Simulator {
         &mut self,
         t: f64,
         s: &mut State,
+        first: (Vector2<f64>, f64),
+        last: (Vector2<f64>, f64),
+    ) -> Result<TaskSample, SolveError> {
+        let dt = self.dt;
+        self.substep_with::<K>(t, dt, s, first, last)
+    }
+
+    /// One RK4 step of length `dt` from t with the kernel `K` (the body of
+    /// [`step`](Self::step); a substep when `dt` is a fraction of the grid's).
+    #[inline]
+    fn substep_with<K: Evaluate>(
+        &mut self,
+        t: f64,
+        dt: f64,
+        s: &mut State,
         (v0, sigma0): (Vector2<f64>, f64),
         (v1, sigma1): (Vector2<f64>, f64),
     ) -> Result<TaskSample, SolveError> {
         let n = s.dof();
-        let dt = self.dt;
+        let grid = self.dt;
         let (vm, sigma_m) = (0.5 * (v0 + v1), 0.5 * (sigma0 + sigma1));
         let Self {
             plant,
@@ -326,7 +357,7 @@ impl Simulator {
             ..
         } = self;
         let motion = motion.as_ref();
-        let d = |t: f64| Self::desired_at(desired, motion, dt, t);
+        let d = |t: f64| Self::desired_at(desired, motion, grid, t);
         // k1 at (t, q, qdot), with the applied torque for the record
         let stage = Stage {
             desired: d(t),
@@ -481,11 +512,44 @@ impl Simulator {
                 time: t,
                 source,
             };
-            let sample = if k + 1 < n {
+            let sample = if k + 1 < n && self.substeps == 1 {
                 let sample = self
                     .step_with::<K>(t, &mut s, (v[k], sigma[k]), (v[k + 1], sigma[k + 1]))
                     .map_err(dynamics_error)?;
                 self.check(trial, t + self.dt, &s)?;
+                sample
+            } else if k + 1 < n {
+                // m substeps of dt / m, v and σ linearly interpolated between the samples
+                let m = self.substeps;
+                let h = self.dt / m as f64;
+                let at = |j: usize| {
+                    if j == 0 {
+                        (v[k], sigma[k])
+                    } else if j == m {
+                        (v[k + 1], sigma[k + 1])
+                    } else {
+                        let a = j as f64 / m as f64;
+                        (
+                            v[k] + (v[k + 1] - v[k]) * a,
+                            sigma[k] + (sigma[k + 1] - sigma[k]) * a,
+                        )
+                    }
+                };
+                let sample = self
+                    .substep_with::<K>(t, h, &mut s, at(0), at(1))
+                    .map_err(dynamics_error)?;
+                self.scratch.u_sample = self.scratch.u_first;
+                for j in 1..m {
+                    let tj = t + j as f64 * h;
+                    self.substep_with::<K>(tj, h, &mut s, at(j), at(j + 1))
+                        .map_err(|source| SimError::Dynamics {
+                            trial,
+                            time: tj,
+                            source,
+                        })?;
+                    self.check(trial, tj + h, &s)?;
+                }
+                self.scratch.u_first = self.scratch.u_sample;
                 sample
             } else {
                 // last sample: evaluate only, nothing to integrate

@@ -43,6 +43,7 @@ pub fn planar_experiment() -> Experiment {
         max_joint_speed: 1e3,
         gravity_compensation: false,
         contact: None,
+        substeps: Default::default(),
     }
 }
 

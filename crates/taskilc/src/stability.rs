@@ -1,0 +1,220 @@
+//! Step-size safety: the closed loop's modes at a posture and the longest RK4 step that keeps
+//! them stable.
+//!
+//! At rest on the path (Δx = 0, q-dot = 0, v_n frozen) the closed loop of eqs. 1-2 linearises to
+//!
+//! ```text
+//! H(q) δq̈ + D δq̇ + K δq = 0,   D = C + ζ_1 √k Jᵀ J,   K = k Jᵀ J
+//! ```
+//!
+//! (gravity, compensated or not, and the velocity products contribute nothing at rest to first
+//! order in a horizontal plane, and little elsewhere). Its modes are the eigenvalues λ of
+//! `[[0, I], [-H⁻¹K, -H⁻¹D]]`; classical RK4 with step h keeps a mode stable while
+//! `|R(λ h)| <= 1`, `R(z) = 1 + z + z²/2 + z³/6 + z⁴/24` (on the negative real axis up to
+//! `|λ h| = 2.785`). A light last link under its joint damping c_i is the stiffest mode: its
+//! eigenvalue is about `-c_i / H_ii`, which is why 2 ms is too long a step for the paper's arm.
+
+use crate::control::{TaskGains, damping_from_inertia};
+use crate::dynamics;
+use crate::experiment::{Damping, Experiment};
+use crate::kinematics::{self, Workspace};
+use nalgebra::{Complex, DMatrix};
+
+/// The stable step of an experiment's closed loop at one posture.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StableStep {
+    /// The longest RK4 step that keeps every mode stable (s).
+    pub limit_s: f64,
+    /// The stiffest mode's eigenvalue magnitude |λ| (1/s).
+    pub stiffest_per_s: f64,
+}
+
+/// |R(z)| of classical RK4.
+fn rk4_gain(z: Complex<f64>) -> f64 {
+    let z2 = z * z;
+    (Complex::new(1.0, 0.0) + z + z2 / 2.0 + z2 * z / 6.0 + z2 * z2 / 24.0).norm()
+}
+
+/// The longest h with `|R(λ h)| <= 1` on `[0, h]` for a mode with Re λ <= 0 (infinite for
+/// λ = 0; zero for an unstable mode).
+fn mode_limit(lambda: Complex<f64>) -> f64 {
+    let size = lambda.norm();
+    if size < 1e-12 {
+        return f64::INFINITY;
+    }
+    if lambda.re > 1e-9 * size {
+        return 0.0;
+    }
+    // |R| first exceeds 1 below |λ h| = 3 (RK4's region reaches 2.83 at most): scan, then bisect
+    let top = 3.0 / size;
+    let steps = 600;
+    let mut lo = 0.0;
+    for i in 1..=steps {
+        let h = top * i as f64 / steps as f64;
+        if rk4_gain(lambda * h) > 1.0 + 1e-12 {
+            let mut hi = h;
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if rk4_gain(lambda * mid) > 1.0 + 1e-12 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            return lo;
+        }
+        lo = h;
+    }
+    top
+}
+
+/// The stable RK4 step of `exp`'s closed loop linearised at rest at posture `q` (rad).
+pub fn stable_step(exp: &Experiment, q: &[f64]) -> StableStep {
+    let robot = &exp.robot;
+    let n = robot.dof();
+    let mut ws = Workspace::new(robot);
+    kinematics::forward_kinematics(robot, &mut ws, q);
+    dynamics::mass_matrix(robot, &mut ws);
+    let c = match &exp.damping {
+        Damping::Given(c) => c.clone(),
+        Damping::FromInertia => {
+            // eq. 21 uses H(q(0)), whatever the posture examined
+            let TaskGains { k, zeta0, .. } = exp.gains;
+            damping_from_inertia(&exp.start_workspace(), k, zeta0).to_vec()
+        }
+    };
+    let h = DMatrix::from_fn(n, n, |i, j| ws.mass_matrix(i, j));
+    let j = DMatrix::from_fn(2, n, |r, col| ws.task_jacobian(r, col));
+    let jtj = j.transpose() * &j;
+    let TaskGains { k, zeta1, .. } = exp.gains;
+    let d = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(c)) + &jtj * (zeta1 * k.sqrt());
+    let stiffness = &jtj * k;
+    let Some(h_inv) = h.try_inverse() else {
+        return StableStep {
+            limit_s: 0.0,
+            stiffest_per_s: f64::INFINITY,
+        };
+    };
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    for i in 0..n {
+        a[(i, n + i)] = 1.0;
+    }
+    a.view_mut((n, 0), (n, n)).copy_from(&(-&h_inv * stiffness));
+    a.view_mut((n, n), (n, n)).copy_from(&(-&h_inv * d));
+    let eig = a.complex_eigenvalues();
+    let stiffest_per_s = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
+    // the redundant joints' positions have no stiffness: their eigenvalues are zero, computed
+    // to round-off, and are no constraint on the step
+    let limit_s = eig
+        .iter()
+        .filter(|l| l.norm() > 1e-9 * stiffest_per_s)
+        .map(|l| mode_limit(*l))
+        .fold(f64::INFINITY, f64::min);
+    StableStep {
+        limit_s,
+        stiffest_per_s,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rk4_is_stable_to_2_785_on_the_real_axis_and_2_828_on_the_imaginary() {
+        let real = mode_limit(Complex::new(-1.0, 0.0));
+        assert!((real - 2.785_293_563).abs() < 1e-6, "{real}");
+        let imag = mode_limit(Complex::new(-1e-12, 1.0));
+        assert!((imag - 2.0 * 2f64.sqrt()).abs() < 1e-4, "{imag}");
+        assert_eq!(mode_limit(Complex::new(0.0, 0.0)), f64::INFINITY);
+        assert_eq!(mode_limit(Complex::new(1.0, 0.0)), 0.0);
+    }
+}
+
+/// The least stable step along the desired path: postures that follow x_d(t) from q(0) by
+/// minimum-norm Newton steps (no self-motion), at 64 instants of [0, T], and q(0) itself. The
+/// closed loop's postures differ by their self-motion, so this is an estimate, not a bound.
+pub fn stable_step_along_path(exp: &Experiment) -> StableStep {
+    let mut worst = stable_step(exp, &exp.q0);
+    let robot = &exp.robot;
+    let mut ws = Workspace::new(robot);
+    let mut q = exp.q0;
+    let duration = exp.motion.duration();
+    let points = 64;
+    for i in 1..=points {
+        let t = duration * i as f64 / points as f64;
+        let (target, _) = exp.motion.desired(t);
+        kinematics::reach_point(robot, &mut ws, &mut q, target, 8, 1e-10);
+        let s = stable_step(exp, &q);
+        if s.limit_s < worst.limit_s {
+            worst = s;
+        }
+    }
+    worst
+}
+
+/// How many RK4 steps integrate each grid interval dt.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Substeps {
+    /// As few as keep dt / m within [`AUTO_MARGIN`] of the stable step along the path: one for
+    /// the paper's experiments at dt = 1 ms.
+    #[default]
+    Auto,
+    /// Exactly this many; refused if dt / m is beyond the stable step along the path.
+    Fixed(usize),
+}
+
+/// Auto substeps keep the step within this fraction of the stable step along the path: the
+/// trial's postures differ by their self-motion, and the estimate is of the linearised loop.
+pub const AUTO_MARGIN: f64 = 0.75;
+/// Most substeps per grid interval.
+pub const MAX_SUBSTEPS: usize = 1000;
+
+/// The substeps an experiment integrates with, and the stable step along its path
+/// ([`stable_step_along_path`]) that chose them; the refusal (of `simulation.substeps`, naming
+/// dt, the stable limit and the fix) when a fixed count is unstable or more than
+/// [`MAX_SUBSTEPS`] are needed.
+pub fn substeps(exp: &Experiment) -> Result<(usize, StableStep), crate::ExperimentError> {
+    let stable = stable_step_along_path(exp);
+    let dt = exp.dt;
+    let limit_ms = stable.limit_s * 1e3;
+    match exp.substeps {
+        Substeps::Auto => {
+            let m = (dt / (AUTO_MARGIN * stable.limit_s)).ceil().max(1.0);
+            if m.is_nan() || m > MAX_SUBSTEPS as f64 {
+                return Err(crate::ExperimentError::new(
+                    "simulation.dt_s",
+                    dt,
+                    format!(
+                        "the closed loop's stiffest mode along the path ({:.3e} 1/s) needs a step of at most {limit_ms:.4} ms, more than {MAX_SUBSTEPS} substeps of dt: lower the damping or the gains",
+                        stable.stiffest_per_s
+                    ),
+                ));
+            }
+            Ok((m as usize, stable))
+        }
+        Substeps::Fixed(m) => {
+            if m == 0 || m > MAX_SUBSTEPS {
+                return Err(crate::ExperimentError::new(
+                    "simulation.substeps",
+                    m,
+                    format!("must be \"auto\" or 1 to {MAX_SUBSTEPS}"),
+                ));
+            }
+            let h = dt / m as f64;
+            if h > stable.limit_s {
+                let needed = (dt / (AUTO_MARGIN * stable.limit_s)).ceil() as usize;
+                return Err(crate::ExperimentError::new(
+                    "simulation.substeps",
+                    m,
+                    format!(
+                        "an RK4 step of dt / substeps = {:.4} ms is beyond the closed loop's stable step of {limit_ms:.4} ms along the path (its stiffest mode {:.1} 1/s): the trial would blow up; use substeps = \"auto\" (here {needed}), at least {needed}, or a smaller simulation.dt_s",
+                        h * 1e3,
+                        stable.stiffest_per_s
+                    ),
+                ));
+            }
+            Ok((m, stable))
+        }
+    }
+}
