@@ -26,7 +26,7 @@ type Case = (
     &'static str,
 );
 
-const CASES: [Case; 30] = [
+const CASES: [Case; 31] = [
     (
         LISSAJOUS,
         "zeta0 = 0.5",
@@ -266,6 +266,14 @@ const CASES: [Case; 30] = [
         "robot.joints[2].mass_kg",
         "-0.15",
         "must be positive",
+    ),
+    (
+        HANDWRITING,
+        "inertia_kgm2 = [0.0, 0.00032, 0.00032,",
+        "inertia_kgm2 = [0.0, 0.00032, 0.00099,",
+        "robot.joints[2].inertia_kgm2",
+        "[0, 0.00032, 0.00099, 0, 0, 0]",
+        "triangle inequality",
     ),
 ];
 

@@ -120,7 +120,8 @@ impl Robot {
     /// - a number of links different from the number of joints ([`Length`](ModelError::Length));
     /// - a mass that is not positive and finite ([`NotPositive`](ModelError::NotPositive));
     /// - a non-finite centre of mass or inertia entry, an inertia tensor that is not symmetric
-    ///   (to 1e-12 relative) or has a negative eigenvalue (below -1e-12 relative), a non-finite
+    ///   (to 1e-12 relative) or has a negative eigenvalue (below -1e-12 relative) or principal
+    ///   moments that break the triangle inequality I_a + I_b >= I_c (to 1e-9), a non-finite
     ///   joint origin or fixed rotation, a fixed rotation that is not a proper rotation (R^T R = I
     ///   and det R = 1, to 1e-9), a joint axis that is not a finite unit vector (to 1e-9)
     ///   ([`BadLink`](ModelError::BadLink), with the joint's index);
@@ -169,6 +170,17 @@ impl Robot {
                 return Err(ModelError::BadLink {
                     index: i,
                     reason: format!("inertia tensor has a negative eigenvalue {:e}", eig.min()),
+                });
+            }
+            // a real body's principal moments satisfy I_a + I_b >= I_c for every ordering
+            let (a, b, c) = (eig[0], eig[1], eig[2]);
+            let scale = 1e-9 * l.inertia.amax();
+            if a + b < c - scale || b + c < a - scale || a + c < b - scale {
+                return Err(ModelError::BadLink {
+                    index: i,
+                    reason: format!(
+                        "inertia tensor breaks the triangle inequality: principal moments {a:e}, {b:e}, {c:e} (no rigid body has one exceeding the sum of the other two)"
+                    ),
                 });
             }
         }

@@ -78,7 +78,17 @@ fn spatial_chain(rng: &mut Rng) -> Robot {
             rotation: *rot.matrix(),
             axis: nalgebra::Unit::new_normalize(axis),
         });
-        let a = Matrix3::from_fn(|_, _| rng.uniform(-0.1, 0.1));
+        // a rigid body's inertia: point masses about the centre of mass, plus a small sphere
+        let mut body = Matrix3::identity() * 1e-3;
+        for _ in 0..4 {
+            let r = Vector3::new(
+                rng.uniform(-0.1, 0.1),
+                rng.uniform(-0.1, 0.1),
+                rng.uniform(-0.1, 0.1),
+            );
+            body += rng.uniform(0.1, 1.0)
+                * (Matrix3::identity() * r.norm_squared() - r * r.transpose());
+        }
         links.push(Link {
             mass: rng.uniform(0.2, 2.0),
             com: Vector3::new(
@@ -86,7 +96,7 @@ fn spatial_chain(rng: &mut Rng) -> Robot {
                 rng.uniform(-0.03, 0.03),
                 rng.uniform(-0.03, 0.03),
             ),
-            inertia: a * a.transpose() + Matrix3::identity() * 1e-3,
+            inertia: body,
         });
     }
     Robot::new(

@@ -48,16 +48,19 @@ impl Rng {
     fn rotation(&mut self) -> Matrix3<f64> {
         Rotation3::from_scaled_axis(self.vector(-2.0, 2.0)).into_inner()
     }
-    /// A full, symmetric positive-definite inertia tensor of a body of mass m and size ~ l.
+    /// A full inertia tensor of a body of mass m and size ~ l: a box of random sides, turned.
     fn inertia(&mut self, m: f64, l: f64) -> Matrix3<f64> {
         let r = self.rotation();
-        let d = Matrix3::from_diagonal(&(self.vector(0.02, 0.1) * m * l * l));
+        let d = self.diagonal_inertia(m, l);
         let i = r * d * r.transpose();
         (i + i.transpose()) * 0.5
     }
-    /// A diagonal inertia tensor with distinct positive moments.
+    /// A diagonal inertia tensor with distinct positive moments: a solid box of random half
+    /// sides (a, b, c) ~ l / 2, I = m/3 (b² + c², a² + c², a² + b²), so a real body's.
     fn diagonal_inertia(&mut self, m: f64, l: f64) -> Matrix3<f64> {
-        Matrix3::from_diagonal(&(self.vector(0.02, 0.1) * m * l * l))
+        let h = self.vector(0.15, 0.55) * l;
+        let (a, b, c) = (h.x * h.x, h.y * h.y, h.z * h.z);
+        Matrix3::from_diagonal(&(Vector3::new(b + c, a + c, a + b) * (m / 3.0)))
     }
 }
 

@@ -105,6 +105,18 @@ fn new_accepts_a_valid_chain_and_refuses_each_bad_parameter() {
     let indefinite = Matrix3::new(1e-3, 2e-3, 0.0, 2e-3, 1e-3, 0.0, 0.0, 0.0, 1e-3);
     let (i, reason) = bad_link(new_with(|_, l, _, _| l[2].inertia = indefinite));
     assert!(i == 2 && reason.contains("negative eigenvalue"), "{reason}");
+    // positive moments that no rigid body has: 1 + 1 < 3 (about the centre of mass)
+    let impossible = Matrix3::from_diagonal(&Vector3::new(1e-3, 1e-3, 3e-3));
+    let (i, reason) = bad_link(new_with(|_, l, _, _| l[1].inertia = impossible));
+    assert!(i == 1 && reason.contains("triangle inequality"), "{reason}");
+    // the same, rotated off the axes: the principal moments are what count
+    let r = nalgebra::Rotation3::from_euler_angles(0.3, -0.7, 1.1);
+    let rotated = r.matrix() * impossible * r.matrix().transpose();
+    let (i, reason) = bad_link(new_with(|_, l, _, _| l[1].inertia = rotated));
+    assert!(i == 1 && reason.contains("triangle inequality"), "{reason}");
+    // a flat plate is the limit, I_z = I_x + I_y: accepted
+    let plate = Matrix3::from_diagonal(&Vector3::new(1e-3, 2e-3, 3e-3));
+    assert!(new_with(|_, l, _, _| l[1].inertia = plate).is_ok());
     // a thin rod (one zero moment) is semi-definite, so accepted
     assert!(
         new_with(|_, l, _, _| l[0].inertia = Matrix3::from_diagonal(&Vector3::new(0.0, 1e-3, 1e-3)))
