@@ -68,36 +68,49 @@ fn out_dir(out: Option<&Path>, name: &str) -> std::path::PathBuf {
         .unwrap_or_else(|| Path::new("out").join(name))
 }
 
-/// Runs every trial with a progress bar on stderr (unless `quiet`).
-fn simulate(loaded: &Loaded, quiet: bool) -> Result<Outcome, Failure> {
-    let exp = &loaded.experiment;
+/// A trial that failed numerically (exit code 3, with what to try), or a refused experiment.
+fn run_failure(loaded: &Loaded, e: taskilc::RunError) -> Failure {
+    match e {
+        taskilc::RunError::Simulation(_) => Failure {
+            code: NUMERICAL,
+            message: format!(
+                "{}: {e} (if the motion needs such speeds, raise simulation.max_joint_speed_radps; else the closed loop is unstable: try gentler gains, a smaller learning.phi, or more simulation.substeps)",
+                loaded.source
+            ),
+        },
+        _ => Failure::from(format!("{}: {e}", loaded.source)),
+    }
+}
+
+/// A progress bar over the trials on stderr (hidden if `quiet`).
+fn progress_bar(exp: &taskilc::Experiment, quiet: bool) -> indicatif::ProgressBar {
     let progress = if quiet {
         indicatif::ProgressBar::hidden()
     } else {
         indicatif::ProgressBar::new(exp.trials as u64)
     };
     progress.set_style(
-        indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] trial {pos}/{len} {msg}")
-            .expect("valid template")
-            .progress_chars("=> "),
+        indicatif::ProgressStyle::with_template(
+            "{prefix} [{bar:30}] trial {pos}/{len} {msg} (eta {eta})",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
     );
     progress.set_prefix(exp.name.clone());
+    progress
+}
+
+/// Runs every trial, keeping every record, with a progress bar on stderr (unless `quiet`).
+fn simulate(loaded: &Loaded, quiet: bool) -> Result<Outcome, Failure> {
+    let exp = &loaded.experiment;
+    let progress = progress_bar(exp, quiet);
     let started = Instant::now();
     let records = exp
         .run(|_, m| {
             progress.set_message(format!("rms {:.3e} m", m.rms_error_m));
             progress.inc(1);
         })
-        .map_err(|e| match e {
-            taskilc::RunError::Simulation(_) => Failure {
-                code: NUMERICAL,
-                message: format!(
-                    "{}: {e} (if the motion needs such speeds, raise simulation.max_joint_speed_radps; else the closed loop is unstable: try gentler gains, a smaller learning.phi, or more simulation.substeps)",
-                    loaded.source
-                ),
-            },
-            _ => Failure::from(format!("{}: {e}", loaded.source)),
-        })?;
+        .map_err(|e| run_failure(loaded, e))?;
     let simulate_s = started.elapsed().as_secs_f64();
     progress.finish_and_clear();
     let outcome = Outcome::from_records(exp, records, simulate_s);
@@ -149,19 +162,151 @@ fn print_table(loaded: &Loaded, out: &Outcome) {
     }
 }
 
+/// Most bytes of trial CSVs `run` writes by default before it keeps to the figure trials.
+const DEFAULT_CSV_BYTES: f64 = 500e6;
+
+/// The trials whose CSV `run` writes, from `--records` (or the default) for `trials` trials.
+fn records_to_write(
+    arg: Option<&str>,
+    loaded: &Loaded,
+    trials: usize,
+) -> Result<output::Written, Failure> {
+    let exp = &loaded.experiment;
+    let figures = figures::figure_trials(trials, exp.contact.is_some());
+    let bad = |what: &str, why: String| Failure::from(format!("--records = {what}: {why}"));
+    let all = || (1..=trials).collect::<Vec<_>>();
+    let list = match arg.map(str::trim) {
+        None => {
+            // about 20 bytes per number in the CSV
+            let columns = output::trial_columns(exp.robot.dof(), exp.contact.is_some()).len();
+            let bytes = (trials * exp.samples() * columns) as f64 * 20.0;
+            if bytes <= DEFAULT_CSV_BYTES {
+                return Ok(output::Written {
+                    trials: all(),
+                    note: None,
+                });
+            }
+            let list = plot_list(&figures);
+            return Ok(output::Written {
+                note: Some(format!(
+                    "wrote the CSVs of trials {list} only: all {trials} would take about {:.1} GB; --records all writes every one",
+                    bytes / 1e9
+                )),
+                trials: figures,
+            });
+        }
+        Some("all") => all(),
+        Some("none") => Vec::new(),
+        Some(text) => {
+            let mut v = Vec::new();
+            for item in text.split(',').map(str::trim) {
+                let n = match item {
+                    "first" => 1,
+                    "last" => trials,
+                    _ => item.parse::<usize>().map_err(|_| {
+                        bad(
+                            text,
+                            format!(
+                                "{item:?} is not a trial number (all, none, or numbers like 1,3,10)"
+                            ),
+                        )
+                    })?,
+                };
+                if n == 0 || n > trials {
+                    return Err(bad(
+                        text,
+                        format!("trial {n} is not one of the {trials} trials"),
+                    ));
+                }
+                v.push(n);
+            }
+            v.sort_unstable();
+            v.dedup();
+            v
+        }
+    };
+    Ok(output::Written {
+        trials: list,
+        note: None,
+    })
+}
+
+/// `1, 3 and 10`.
+fn plot_list(trials: &[usize]) -> String {
+    let items: Vec<String> = trials.iter().map(|t| t.to_string()).collect();
+    match items.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+        _ => items.join(""),
+    }
+}
+
+/// Runs the trials one by one into `dir`: each trial's CSV is written as it finishes (if it is
+/// to be), and only the records the figures draw are kept, so memory does not grow with the
+/// number of trials. `simulate_s` counts the trials' compute alone.
+fn stream(
+    loaded: &Loaded,
+    dir: &Path,
+    written: output::Written,
+    quiet: bool,
+) -> Result<Outcome, Failure> {
+    let exp = &loaded.experiment;
+    let fail = |e: taskilc::RunError| run_failure(loaded, e);
+    let progress = progress_bar(exp, quiet);
+    let keep = figures::figure_trials(exp.trials, exp.contact.is_some());
+    let mut learner = exp.learner().map_err(|e| fail(e.into()))?;
+    let mut rec = learner.new_record();
+    let (mut records, mut metrics, mut warnings) = (Vec::new(), Vec::new(), Vec::new());
+    let mut simulate_s = 0.0;
+    for _ in 0..exp.trials {
+        let started = Instant::now();
+        let m = learner.run_trial(&mut rec).map_err(|e| fail(e.into()))?;
+        simulate_s += started.elapsed().as_secs_f64();
+        progress.set_message(format!("rms {:.3e} m", m.rms_error_m));
+        progress.inc(1);
+        if written.trials.binary_search(&m.trial).is_ok() {
+            output::write_trial_csv(&dir.join(output::trial_file(m.trial, exp.trials)), &rec)?;
+        }
+        warnings.extend(rec.stray_warning());
+        warnings.extend(m.lift_off_warning());
+        if keep.contains(&m.trial) {
+            records.push(rec.clone());
+        }
+        metrics.push(m);
+    }
+    progress.finish_and_clear();
+    for w in &warnings {
+        eprintln!("warning: {}: {w}", loaded.source);
+    }
+    if let Some(note) = &written.note {
+        eprintln!("note: {}: {note}", loaded.source);
+    }
+    Ok(Outcome {
+        records,
+        metrics,
+        simulate_s,
+        warnings,
+        written,
+    })
+}
+
 /// `taskilc run`.
 pub fn run(
     args: &ExperimentArgs,
     trials: Option<usize>,
+    records: Option<&str>,
     out: Option<&Path>,
     quiet: bool,
 ) -> Result<(), Failure> {
     let loaded = load(args, trials)?;
+    let written = records_to_write(records, &loaded, loaded.experiment.trials)?;
     // the output folder is checked (and staged) before anything is simulated
     let staged = StagedDir::new(&out_dir(out, &loaded.experiment.name), "summary.json")?;
-    let outcome = simulate(&loaded, quiet)?;
+    let outcome = stream(&loaded, staged.path(), written, quiet)?;
     // files first, then the table: a closed terminal loses no output
-    output::write_data(staged.path(), &loaded, &outcome)?;
+    output::write_json(
+        &staged.path().join("summary.json"),
+        &output::summary_json(&loaded, &outcome),
+    )?;
     figures::write_figures(staged.path(), &loaded, &outcome)?;
     let dir = staged.commit()?;
     print_table(&loaded, &outcome);

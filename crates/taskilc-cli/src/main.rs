@@ -62,6 +62,11 @@ enum Command {
         /// Number of trials (default: the experiment's learning.trials).
         #[arg(long, allow_negative_numbers = true)]
         trials: Option<usize>,
+        /// Trials whose CSV is written: all, none, or trial numbers (1,3,10; first, last).
+        /// Default: all while they take up to 500 MB, else 1, 3 and the last, said in a note.
+        /// Trials are streamed to disk as they finish: memory does not grow with their number.
+        #[arg(long, value_name = "all|none|LIST")]
+        records: Option<String>,
         /// Output folder (default: out/<experiment name>).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -114,9 +119,16 @@ fn main() -> ExitCode {
         Command::Run {
             experiment,
             trials,
+            records,
             out,
             quiet,
-        } => commands::run(&experiment, trials, out.as_deref(), quiet),
+        } => commands::run(
+            &experiment,
+            trials,
+            records.as_deref(),
+            out.as_deref(),
+            quiet,
+        ),
         Command::Paper { out, quiet } => commands::paper(out.as_deref(), quiet),
         Command::Analyze {
             experiment,

@@ -682,6 +682,85 @@ fn a_step_beyond_the_stable_one_is_refused_and_auto_substeps_make_it_stable() {
 }
 
 #[test]
+fn records_are_streamed_and_chosen_with_records() {
+    let dir = tempfile::tempdir().unwrap();
+    let csvs = |sub: &str| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir.path().join(sub))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".csv"))
+            .collect();
+        v.sort();
+        v
+    };
+    // 400 trials' CSVs would take about 0.5 GB: by default only the figure trials are written
+    let o = taskilc(
+        &["run", "--quiet", "--trials", "400", "--out", "many"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("wrote the CSVs of trials 1, 3 and 400 only"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        csvs("many"),
+        ["trial-001.csv", "trial-003.csv", "trial-400.csv"]
+    );
+    let s = json(&dir.path().join("many/summary.json"));
+    assert_eq!(s["trials"].as_array().unwrap().len(), 400);
+    assert_eq!(s["records"]["written"], serde_json::json!([1, 3, 400]));
+    assert!(
+        s["records"]["note"]
+            .as_str()
+            .unwrap()
+            .contains("--records all")
+    );
+
+    let o = taskilc(
+        &[
+            "run",
+            "--quiet",
+            "--trials",
+            "5",
+            "--records",
+            "2,last",
+            "--out",
+            "some",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(csvs("some"), ["trial-02.csv", "trial-05.csv"]);
+    let o = taskilc(
+        &[
+            "run",
+            "--quiet",
+            "--trials",
+            "2",
+            "--records",
+            "none",
+            "--out",
+            "none",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(csvs("none").is_empty());
+    assert!(dir.path().join("none/paths.png").is_file());
+    for (bad, expect) in [
+        ("0", "--records = 0: trial 0 is not one of the 10 trials"),
+        ("1,x", "\"x\" is not a trial number"),
+    ] {
+        let o = taskilc(&["run", "--records", bad, "--out", "bad"], dir.path());
+        assert_eq!(o.status.code(), Some(2));
+        assert!(stderr(&o).contains(expect), "{}", stderr(&o));
+        assert!(!dir.path().join("bad").exists());
+    }
+}
+
+#[test]
 fn a_mistyped_experiment_name_lists_the_built_in_ones() {
     let dir = tempfile::tempdir().unwrap();
     let o = taskilc(&["run", "lisajous"], dir.path());

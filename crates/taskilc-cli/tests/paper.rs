@@ -15,6 +15,34 @@ fn paper_writes_every_figure_summary_and_the_report() {
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("report.html"), "{stdout}");
 
+    // `run` keeps only the records its figures draw (it streams the rest to disk); its figures
+    // are those `paper` draws from every record, byte for byte
+    let o = Command::new(env!("CARGO_BIN_EXE_taskilc"))
+        .args([
+            "run",
+            "--quiet",
+            "--out",
+            dir.path().join("run").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for (run, paper) in [
+        ("paths", "fig03-lissajous-paths"),
+        ("path-panels", "fig04-lissajous-path-panels"),
+        ("position", "fig05-lissajous-position"),
+        ("velocity", "fig06-lissajous-velocity"),
+        ("joints", "fig07-lissajous-joints"),
+    ] {
+        for ext in ["png", "svg"] {
+            assert!(
+                std::fs::read(dir.path().join("run").join(format!("{run}.{ext}"))).unwrap()
+                    == std::fs::read(out.join(format!("{paper}.{ext}"))).unwrap(),
+                "{run}.{ext} differs from {paper}.{ext}"
+            );
+        }
+    }
+
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     let stems = [
         "fig03-lissajous-paths",

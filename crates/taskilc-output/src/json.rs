@@ -107,6 +107,15 @@ pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
             }),
         );
     }
+    if let (true, Some(obj)) = (
+        out.written.trials.len() != out.metrics.len(),
+        summary.as_object_mut(),
+    ) {
+        obj.insert(
+            "records".into(),
+            json!({ "written": out.written.trials, "note": out.written.note }),
+        );
+    }
     if let (false, Some(obj)) = (loaded.overrides.is_empty(), summary.as_object_mut()) {
         obj.insert("overrides".into(), json!(loaded.overrides));
     }

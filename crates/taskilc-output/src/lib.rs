@@ -18,7 +18,8 @@ use taskilc::{TrialMetrics, TrialRecord};
 /// The recorded trials of one experiment and their figures of merit.
 #[derive(Debug)]
 pub struct Outcome {
-    /// Every trial's signals.
+    /// The recorded trials kept, in order: every trial's, or (a run that streams its trials to
+    /// disk) only those the figures draw.
     pub records: Vec<TrialRecord>,
     /// Per-trial metrics.
     pub metrics: Vec<TrialMetrics>,
@@ -26,6 +27,17 @@ pub struct Outcome {
     pub simulate_s: f64,
     /// What the run noticed: a trial that strayed from the path, a pen lifting off.
     pub warnings: Vec<String>,
+    /// The trials whose CSV was written, and why only those if not all.
+    pub written: Written,
+}
+
+/// Which trials' CSVs a run wrote.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Written {
+    /// Trial numbers, ascending.
+    pub trials: Vec<usize>,
+    /// Why not every trial's, when so.
+    pub note: Option<String>,
 }
 
 impl Outcome {
@@ -48,6 +60,10 @@ impl Outcome {
             .filter_map(|m| m.lift_off_warning())
             .collect();
         Self {
+            written: Written {
+                trials: records.iter().map(|r| r.trial).collect(),
+                note: None,
+            },
             records,
             metrics,
             simulate_s,
@@ -56,14 +72,22 @@ impl Outcome {
     }
 }
 
-/// Writes `summary.json` and `trial-NN.csv` into `dir`.
+/// The file of trial `trial` of `trials`: `trial-01.csv`, with as many digits as the last trial
+/// needs (at least two).
+pub fn trial_file(trial: usize, trials: usize) -> String {
+    let width = trials.to_string().len().max(2);
+    format!("trial-{trial:0width$}.csv")
+}
+
+/// Writes `summary.json` and one CSV per record of `out` into `dir`.
 pub fn write_data(
     dir: &std::path::Path,
     loaded: &taskilc_experiment::Loaded,
     out: &Outcome,
 ) -> Result<(), String> {
+    let trials = out.metrics.len();
     for rec in &out.records {
-        write_trial_csv(&dir.join(format!("trial-{:02}.csv", rec.trial)), rec)?;
+        write_trial_csv(&dir.join(trial_file(rec.trial, trials)), rec)?;
     }
     write_json(&dir.join("summary.json"), &summary_json(loaded, out))
 }

@@ -26,6 +26,26 @@ pub enum Kind {
     Contact,
 }
 
+/// The trials the figures draw, of `trials` in all: 1, 3 and the last (as the paper's figures),
+/// and with contact every trial of a run of ten or fewer (Fig. 12). A run that streams its
+/// trials keeps these records and no others.
+pub fn figure_trials(trials: usize, contact: bool) -> Vec<usize> {
+    if contact && trials <= 10 {
+        (1..=trials).collect()
+    } else {
+        plot::paper_trials(trials)
+    }
+}
+
+/// Positions (from 1) in `out.records` of the trials of [`plot::paper_trials`]: the records may
+/// be all of the run's or only the ones the figures need.
+fn shown(out: &Outcome) -> Vec<usize> {
+    let want = plot::paper_trials(out.metrics.len().max(out.records.len()));
+    (1..=out.records.len())
+        .filter(|&i| want.contains(&out.records[i - 1].trial))
+        .collect()
+}
+
 /// Draws one figure of an experiment's run as `<stem>.png` and `<stem>.svg` in `dir`.
 pub fn draw(
     kind: Kind,
@@ -36,7 +56,7 @@ pub fn draw(
 ) -> Result<(), String> {
     let exp = &loaded.experiment;
     let recs = &out.records;
-    let shown = plot::paper_trials(recs.len());
+    let shown = shown(out);
     let name = &exp.name;
     let t_end = exp.motion.duration();
     let time = |what: &str, channels| plot::TimeFigure {
@@ -96,7 +116,11 @@ pub fn draw(
             &plot::TimeFigure {
                 shown: (1..=recs.len()).collect(),
                 ..time(
-                    "x, y and contact force, every trial,",
+                    if recs.len() == out.metrics.len() {
+                        "x, y and contact force, every trial,"
+                    } else {
+                        "x, y and contact force, trials 1, 3 and the last,"
+                    },
                     plot::contact_channels(),
                 )
             },

@@ -298,7 +298,10 @@ impl Figure for PathPanels<'_> {
         let (xs, ys) = square_window(pts.into_iter(), 0.1);
         for (i, (panel, &t)) in panels.iter().zip(&self.shown).enumerate() {
             let mut chart = ChartBuilder::on(panel)
-                .caption(format!("trial {t}"), (FONT_NAME, 20))
+                .caption(
+                    format!("trial {}", self.records[t - 1].trial),
+                    (FONT_NAME, 20),
+                )
                 .margin(12)
                 .x_label_area_size(45)
                 .y_label_area_size(60)
@@ -424,7 +427,7 @@ impl Figure for TimeFigure<'_> {
                             .filter(|(_, y)| y.is_finite()),
                         color.stroke_width(2),
                     ))?
-                    .label(format!("trial {t}"))
+                    .label(format!("trial {}", rec.trial))
                     .legend(legend_line(color, 2));
             }
             if let Some(d) = &ch.desired {
