@@ -33,7 +33,13 @@ fn finite(source: &str, field: &str, values: &[f64]) -> Result<(), InputError> {
 pub fn experiment(spec: &ExperimentSpec, source: &str) -> Result<Experiment, InputError> {
     let robot = robot(&spec.robot, &spec.name, source)?;
     let n = robot.dof();
-    let q0 = &spec.initial.q0_deg;
+    let solve = spec.initial.solve.is_some() || spec.initial.q0_deg.is_none();
+    let guess = spec
+        .initial
+        .q0_deg
+        .clone()
+        .unwrap_or_else(|| vec![DEFAULT_GUESS_DEG; n]);
+    let q0 = &guess;
     if q0.len() != n {
         return Err(InputError::new(
             source,
@@ -79,13 +85,47 @@ pub fn experiment(spec: &ExperimentSpec, source: &str) -> Result<Experiment, Inp
             SubstepsSpec::Count(m) => Substeps::Fixed(m),
         },
     };
-    if spec.initial.project_q0 || experiment.contact.is_some() {
+    if solve {
+        solve_start(&mut experiment, &guess, source)?;
+    } else if spec.initial.project_q0 || experiment.contact.is_some() {
         start_on_paper(&mut experiment, spec, source)?;
     }
     experiment
         .validate()
         .map_err(|e| InputError::from_core(source, e))?;
     Ok(experiment)
+}
+
+/// `initial.solve` (or no `q0_deg`): the posture nearest the guess whose tool is on x_d(0), and
+/// with contact whose pen is on the paper; refused with the residual if there is none near it.
+fn solve_start(experiment: &mut Experiment, guess: &[f64], source: &str) -> Result<(), InputError> {
+    if guess.iter().any(|q| !q.is_finite()) {
+        return Ok(()); // refused by validate, with the joint
+    }
+    match experiment.start_on_path() {
+        Ok(q) => {
+            experiment.q0 = q;
+            Ok(())
+        }
+        Err(residual) => {
+            let (x, _) = experiment.motion.desired(0.0);
+            Err(InputError::new(
+                source,
+                "initial.q0_deg",
+                list(guess),
+                format!(
+                    "no posture near this guess puts the tool on x_d(0) = ({:.4}, {:.4}) m{}: {residual:.3e} m left after 100 Newton steps; try another guess",
+                    x.x,
+                    x.y,
+                    if experiment.contact.is_some() {
+                        " with the pen on the paper"
+                    } else {
+                        ""
+                    }
+                ),
+            ))
+        }
+    }
 }
 
 /// With contact, a start posture off the paper: moved onto it with `project_q0`, else refused
@@ -113,12 +153,15 @@ fn start_on_paper(
         (_, projected) => {
             let offer = match projected {
                 Some(q) => format!(
-                    "; set initial.project_q0 = true to start from the nearest posture on it, q0_deg = {}",
+                    "; set initial.project_q0 = true to start from the nearest posture on it, q0_deg = {} (or initial.solve = \"nearest\" to put the pen on x_d(0) too)",
                     list(&q.iter().map(|x| x.to_degrees()).collect::<Vec<_>>())
                 ),
                 None => "; no posture on the paper was found near it".to_string(),
             };
-            let mut e = taskilc::validate::off_the_paper(&spec.initial.q0_deg, phi);
+            let mut e = taskilc::validate::off_the_paper(
+                spec.initial.q0_deg.as_deref().unwrap_or_default(),
+                phi,
+            );
             e.reason.push_str(&offer);
             Err(InputError::from_core(source, e))
         }

@@ -101,11 +101,27 @@ pub struct JointSpec {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InitialSpec {
-    /// Relative joint angles (deg).
-    pub q0_deg: Vec<f64>,
+    /// Relative joint angles (deg); with `solve`, the guess. Omitted: solved from
+    /// [`DEFAULT_GUESS_DEG`] at every joint.
+    pub q0_deg: Option<Vec<f64>>,
     /// With contact: move q(0) onto the constraint first.
     #[serde(default)]
     pub project_q0: bool,
+    /// `"nearest"`: start from the posture nearest `q0_deg` that puts the tool on x_d(0) (and
+    /// the pen on the paper).
+    pub solve: Option<SolveSpec>,
+}
+
+/// The guess at every joint when `initial.q0_deg` is omitted (deg): a bent arm, away from the
+/// stretched singular posture.
+pub const DEFAULT_GUESS_DEG: f64 = 30.0;
+
+/// `initial.solve`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SolveSpec {
+    /// The posture nearest the guess on the path's start.
+    Nearest,
 }
 
 /// `[motion]`: the path, its timing and the hold after it.

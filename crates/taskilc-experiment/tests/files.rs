@@ -447,3 +447,74 @@ fn the_papers_experiments_run_on_their_fused_kernels() {
         Kernel::Turntable { joints: 4 }
     );
 }
+
+#[test]
+fn the_start_posture_can_be_solved_from_the_path() {
+    let end_gap = |l: &taskilc_experiment::Loaded| {
+        let e = &l.experiment;
+        let mut ws = taskilc::Workspace::new(&e.robot);
+        taskilc::kinematics::forward_kinematics(&e.robot, &mut ws, &e.q0);
+        (ws.task_position() - e.motion.desired(0.0).0).norm()
+    };
+    let no_provenance = |t: &str| {
+        t.replace("\"initial.q0_deg\", ", "")
+            .replace(", \"initial.q0_deg\"", "")
+    };
+    // no q0_deg: solved from 30 deg at every joint, and learning converges from it
+    let text = no_provenance(&edit(
+        LISSAJOUS,
+        "q0_deg = [21.02, 75.4754, 44.1896, 64.8724]",
+        "",
+    ));
+    let l = parse(&text, "my.toml").unwrap();
+    assert!(end_gap(&l) < 1e-12, "{}", end_gap(&l));
+    assert!(l.warnings.is_empty(), "{:?}", l.warnings);
+    let records = l.experiment.run(|_, _| {}).unwrap();
+    let rms = |i: usize| records[i].metrics(2.0).rms_error_m;
+    assert!(rms(9) < rms(0) / 10.0, "{} -> {}", rms(0), rms(9));
+    // a guess: the posture nearest it, which the file's own q0 is to 1e-4 deg
+    let text = edit(
+        LISSAJOUS,
+        "q0_deg = [21.02, 75.4754, 44.1896, 64.8724]",
+        "q0_deg = [21.02, 75.0, 44.0, 65.0]\nsolve = \"nearest\"",
+    );
+    let l = parse(&text, "my.toml").unwrap();
+    assert!(end_gap(&l) < 1e-12);
+    // the hand-writing robot from an elbow-up guess: on x_d(0) and on the paper
+    let text = edit(
+        HANDWRITING,
+        "q0_deg = [90.0, 31.823, -110.724, 8.902]\nproject_q0 = true",
+        "q0_deg = [80.0, 40.0, -100.0, 0.0]\nsolve = \"nearest\"",
+    );
+    let l = parse(&text, "my.toml").unwrap();
+    assert!(end_gap(&l) < 1e-12);
+    assert!(l.experiment.start_constraint_value().unwrap().abs() < 1e-12);
+    // an unreachable start, and a solution with a joint under the paper, are refused
+    let text = no_provenance(&edit(
+        LISSAJOUS,
+        "center_m = [0.0, 0.40]",
+        "center_m = [0.0, 0.80]",
+    ))
+    .replace("q0_deg = [21.02, 75.4754, 44.1896, 64.8724]", "");
+    let e = refusal(&text);
+    assert_eq!(
+        (e.path.as_str(), e.value.as_str()),
+        ("initial.q0_deg", "[30, 30, 30, 30]")
+    );
+    assert!(
+        e.reason
+            .contains("no posture near this guess puts the tool on x_d(0) = (0.0750, 0.8000) m"),
+        "{e}"
+    );
+    let text = no_provenance(&edit(
+        HANDWRITING,
+        "q0_deg = [90.0, 31.823, -110.724, 8.902]\nproject_q0 = true",
+        "",
+    ));
+    let e = refusal(&text);
+    assert!(
+        e.reason
+            .contains("below the paper: only the pen may touch it"),
+        "{e}"
+    );
+}

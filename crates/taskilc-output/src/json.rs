@@ -82,6 +82,7 @@ pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
             "learning_law": exp.learning.name(),
             "motion_duration_s": exp.motion.duration(),
             "samples_per_trial": exp.samples(),
+            "q0_deg": exp.q0.iter().map(|q| q.to_degrees()).collect::<Vec<_>>(),
             "substeps": substeps,
             "stable_step_s": stable_step_s,
         },

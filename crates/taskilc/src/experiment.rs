@@ -140,14 +140,50 @@ impl Experiment {
             .then_some(q)
     }
 
-    /// The posture nearest q(0) whose endpoint is on the path's start x_d(0): minimum-norm
-    /// Newton steps `q += J^T (J J^T)^-1 (x_d(0) - x(q))` from q(0), to 1e-12 m in at most 50
-    /// steps; `None` if they do not get there (x_d(0) out of reach, or a singular posture).
-    pub fn start_on_path(&self) -> Option<JointVector> {
+    /// The posture nearest q(0) whose endpoint is on the path's start x_d(0) (and, with
+    /// contact, whose pen is on the paper): minimum-norm Newton steps
+    /// `q += G^T (G G^T)^-1 r` on the residual r = (x_d(0) - x(q), -φ(q)) with G its Jacobian,
+    /// from q(0), to 1e-12 m in at most 100 steps (each at most 0.5 rad); `Err` with the
+    /// residual left if they do not get there (x_d(0) out of reach, or a singular posture).
+    pub fn start_on_path(&self) -> Result<JointVector, f64> {
         let (target, _) = self.motion.desired(0.0);
         let mut ws = Workspace::new(&self.robot);
         let mut q = self.q0;
-        kinematics::reach_point(&self.robot, &mut ws, &mut q, target, 50, 1e-12).then_some(q)
+        let n = q.len();
+        let rows = if self.contact.is_some() { 3 } else { 2 };
+        let mut a = JointVector::zeros(n);
+        let mut residual = f64::INFINITY;
+        for _ in 0..100 {
+            kinematics::forward_kinematics(&self.robot, &mut ws, &q);
+            let e = target - ws.task_position();
+            let mut r = nalgebra::DVector::from_vec(vec![e.x, e.y]);
+            let mut g = nalgebra::DMatrix::from_fn(rows, n, |i, j| {
+                if i < 2 { ws.task_jacobian(i, j) } else { 0.0 }
+            });
+            if let Some(c) = &self.contact {
+                c.constraint.gradient(&ws, &mut a);
+                r = nalgebra::DVector::from_vec(vec![e.x, e.y, -c.constraint.phi(&ws)]);
+                for j in 0..n {
+                    g[(2, j)] = a[j];
+                }
+            }
+            residual = r.norm();
+            if residual < 1e-12 {
+                return Ok(q);
+            }
+            let Some(w) = (&g * g.transpose()).lu().solve(&r) else {
+                return Err(residual);
+            };
+            let mut dq = g.transpose() * w;
+            let big = dq.amax();
+            if big > 0.5 {
+                dq *= 0.5 / big;
+            }
+            for j in 0..n {
+                q[j] += dq[j];
+            }
+        }
+        Err(residual)
     }
 
     /// The joint damping c_i actually used (eq. 21 or given).

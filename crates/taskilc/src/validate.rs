@@ -242,6 +242,23 @@ pub(crate) fn validate(e: &Experiment) -> Result<(), ExperimentError> {
         if phi.is_nan() || phi.abs() > CONSTRAINT_TOLERANCE {
             return Err(off_the_paper(&degrees(&e.q0), phi));
         }
+        // only the pen touches the paper: every joint but the first (which stands on it) above
+        let mut ws = Workspace::new(&e.robot);
+        kinematics::forward_kinematics(&e.robot, &mut ws, &e.q0);
+        let below = ws.p.iter().enumerate().skip(1).find_map(|(i, p)| {
+            let h = c.constraint.normal.dot(p) - c.constraint.offset;
+            (h < 0.0).then_some((i + 1, h))
+        });
+        if let Some((joint, h)) = below {
+            return Err(ExperimentError::new(
+                "initial.q0_deg",
+                list(&degrees(&e.q0)),
+                format!(
+                    "puts joint {joint} {:.4} m below the paper: only the pen may touch it (give initial.q0_deg as a guess with the arm above the paper, e.g. elbow up)",
+                    -h
+                ),
+            ));
+        }
     }
     reach(e)?;
     // [simulation] substeps: the step against the closed loop's stable step along the path
