@@ -165,7 +165,16 @@ impl Robot {
                     reason: "inertia tensor is not symmetric".into(),
                 });
             }
-            let eig = l.inertia.symmetric_eigenvalues();
+            // a bounded iteration: absurd (finite) entries must be refused, not hang
+            let Some(eig) = nalgebra::SymmetricEigen::try_new(l.inertia, f64::EPSILON, 10_000)
+                .map(|e| e.eigenvalues)
+                .filter(|e| e.iter().all(|x| x.is_finite()))
+            else {
+                return Err(ModelError::BadLink {
+                    index: i,
+                    reason: "inertia tensor too large to examine".into(),
+                });
+            };
             if eig.min() < -1e-12 * l.inertia.amax() {
                 return Err(ModelError::BadLink {
                     index: i,

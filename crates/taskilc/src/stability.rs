@@ -101,7 +101,19 @@ pub fn stable_step(exp: &Experiment, q: &[f64]) -> StableStep {
     }
     a.view_mut((n, 0), (n, n)).copy_from(&(-&h_inv * stiffness));
     a.view_mut((n, n), (n, n)).copy_from(&(-&h_inv * d));
-    let eig = a.complex_eigenvalues();
+    // a bounded Schur iteration: a loop with absurd (but finite) gains must not hang
+    let eig = match (a.iter().all(|x| x.is_finite()))
+        .then(|| nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 10_000))
+        .flatten()
+    {
+        Some(schur) => schur.complex_eigenvalues(),
+        None => {
+            return StableStep {
+                limit_s: 0.0,
+                stiffest_per_s: f64::INFINITY,
+            };
+        }
+    };
     let stiffest_per_s = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
     // the redundant joints' positions have no stiffness: their eigenvalues are zero, computed
     // to round-off, and are no constraint on the step
