@@ -307,7 +307,10 @@ pub fn run(
         &staged.path().join("summary.json"),
         &output::summary_json(&loaded, &outcome),
     )?;
-    figures::write_figures(staged.path(), &loaded, &outcome)?;
+    let stems = figures::write_figures(staged.path(), &loaded, &outcome)?;
+    let html = report::run_report_html(&loaded, &outcome, &stems);
+    let page = staged.path().join("report.html");
+    std::fs::write(&page, html).map_err(|e| format!("{}: {e}", page.display()))?;
     let dir = staged.commit()?;
     print_table(&loaded, &outcome);
     if let Some(v) = outcome.verdict() {

@@ -874,6 +874,35 @@ fn handwriting_run_reports_contact_fields_and_lift_off() {
             .iter()
             .any(|w| w.as_str().unwrap().contains("lift off"))
     );
+    // run's report: the description as title, the verdict, the lift-off warning, Section IV's
+    // columns, every figure, on a page that fits a phone
+    let html = std::fs::read_to_string(dir.path().join("hw/report.html")).unwrap();
+    for fragment in [
+        "<title>Hand-writing robot, circle on the paper",
+        "name=\"viewport\"",
+        "learning converged",
+        "a real pen would lift off the paper",
+        "<th>RMS force error (N)</th><th>min λ (N)</th><th>max |φ| (m)</th>",
+        "<div class=\"scroll\"><table>",
+    ] {
+        assert!(html.contains(fragment), "{fragment} not in report.html");
+    }
+    for stem in [
+        "paths",
+        "path-panels",
+        "position",
+        "velocity",
+        "joints",
+        "side",
+        "force",
+        "convergence",
+    ] {
+        assert!(
+            html.contains(&format!("<img src=\"{stem}.png\"")),
+            "{stem} not in report.html"
+        );
+        assert!(dir.path().join(format!("hw/{stem}.png")).is_file());
+    }
     let csv = std::fs::read_to_string(dir.path().join("hw/trial-01.csv")).unwrap();
     assert!(
         csv.lines()

@@ -132,8 +132,12 @@ pub fn draw(
 
 /// Writes the standard figures of one experiment into `dir`: paths with the arm, x-y panels,
 /// position, velocity and joint angles against time, (with contact) the side view and the
-/// contact force, and the convergence plot.
-pub fn write_figures(dir: &Path, loaded: &Loaded, out: &Outcome) -> Result<(), String> {
+/// contact force, and the convergence plot. Returns their stems, in that order.
+pub fn write_figures(
+    dir: &Path,
+    loaded: &Loaded,
+    out: &Outcome,
+) -> Result<Vec<&'static str>, String> {
     let mut kinds = vec![
         (Kind::Paths, "paths"),
         (Kind::PathPanels, "path-panels"),
@@ -144,7 +148,7 @@ pub fn write_figures(dir: &Path, loaded: &Loaded, out: &Outcome) -> Result<(), S
     if loaded.experiment.contact.is_some() {
         kinds.extend([(Kind::Side, "side"), (Kind::Contact, "force")]);
     }
-    for (kind, stem) in kinds {
+    for &(kind, stem) in &kinds {
         draw(kind, loaded, out, dir, stem)?;
     }
     let name = &loaded.experiment.name;
@@ -158,5 +162,10 @@ pub fn write_figures(dir: &Path, loaded: &Loaded, out: &Outcome) -> Result<(), S
         },
         dir,
         "convergence",
-    )
+    )?;
+    Ok(kinds
+        .iter()
+        .map(|(_, stem)| *stem)
+        .chain(["convergence"])
+        .collect())
 }

@@ -199,27 +199,164 @@ fn esc(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// The page's head: a viewport for phones, tables that scroll sideways inside their box.
+fn head(title: &str) -> String {
+    format!(
+        r#"<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<title>{}</title>
+<style>
+body {{ font-family: sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em; color: #222; }}
+figure {{ margin: 2em 0; }} figure img {{ max-width: 100%; height: auto; border: 1px solid #ddd; }}
+figcaption {{ margin-top: .4em; }} .scroll {{ overflow-x: auto; }}
+table {{ border-collapse: collapse; margin: 1em 0; }}
+td, th {{ border: 1px solid #ccc; padding: .25em .6em; text-align: right; }}
+th {{ background: #f3f3f3; }} td.l, th.l {{ text-align: left; }}
+.rec {{ background: #fff1c9; }} .der {{ background: #e3f1ff; }} .warn {{ color: #a40000; }}
+</style></head><body>
+"#,
+        esc(title)
+    )
+}
+
+/// The per-trial table: path errors, and with contact Section IV's force error, least contact
+/// force, constraint violation and joint clearance.
+fn trial_table(h: &mut String, o: &Outcome) {
+    let contact = o.metrics.first().is_some_and(|m| m.contact.is_some());
+    h.push_str("<div class=\"scroll\"><table><tr><th>trial</th><th>RMS error (m)</th><th>max error (m)</th><th>final error (m)</th><th>RMS velocity error (m/s)</th><th>joint speed after T (rad/s)</th>");
+    if contact {
+        h.push_str("<th>RMS force error (N)</th><th>min λ (N)</th><th>max |φ| (m)</th><th>min joint height (m)</th><th>lift-off at (s)</th>");
+    }
+    h.push_str("</tr>\n");
+    for m in &o.metrics {
+        let _ = write!(
+            h,
+            "<tr><td>{}</td><td>{:.3e}</td><td>{:.3e}</td><td>{:.3e}</td><td>{:.3e}</td><td>{:.2e}</td>",
+            m.trial,
+            m.rms_error_m,
+            m.max_error_m,
+            m.final_error_m,
+            m.rms_velocity_error_mps,
+            m.max_joint_speed_after_t_radps
+        );
+        if let Some(c) = m.contact {
+            let lift = c.first_lift_off_t_s.map_or("—".to_string(), |t| {
+                format!("<span class=\"warn\">{t:.3}</span>")
+            });
+            let _ = write!(
+                h,
+                "<td>{:.3e}</td><td>{:.4}</td><td>{:.1e}</td><td>{:.4}</td><td>{lift}</td>",
+                c.rms_force_error_n,
+                c.min_lambda_n,
+                c.max_constraint_violation_m,
+                c.min_joint_height_m
+            );
+        }
+        h.push_str("</tr>\n");
+    }
+    h.push_str("</table></div>\n");
+}
+
+/// The parameters of the experiment, with their origin, and what was computed from them.
+fn parameter_table(h: &mut String, l: &Loaded) {
+    let e = &l.experiment;
+    h.push_str("<div class=\"scroll\"><table><tr><th class=\"l\">parameter</th><th class=\"l\">value</th><th class=\"l\">origin</th></tr>\n");
+    for p in &l.parameters {
+        let class = match p.origin {
+            "reconstructed" => " class=\"rec\"",
+            "derived" => " class=\"der\"",
+            _ => "",
+        };
+        let _ = writeln!(
+            h,
+            "<tr{class}><td class=\"l\"><code>{}</code></td><td class=\"l\"><code>{}</code></td><td class=\"l\">{}</td></tr>",
+            esc(&p.path),
+            esc(&p.value),
+            if p.origin.is_empty() {
+                "given"
+            } else {
+                p.origin
+            }
+        );
+    }
+    let _ = writeln!(
+        h,
+        "<tr><td class=\"l\">damping c_i (eq. 21)</td><td class=\"l\"><code>{:.4?}</code></td><td class=\"l\">computed</td></tr>",
+        e.damping_values().to_vec()
+    );
+    let _ = writeln!(
+        h,
+        "<tr><td class=\"l\">0 &lt; Phi &lt; 2 zeta1 sqrt(k)</td><td class=\"l\">{} &lt; {:.4}: {}</td><td class=\"l\">computed</td></tr></table></div>",
+        e.learning.phi(),
+        e.gains.phi_bound(),
+        if e.condition_holds() {
+            "holds"
+        } else {
+            "does not hold"
+        }
+    );
+}
+
+/// What the run says: its verdict and every warning.
+fn findings(h: &mut String, l: &Loaded, o: &Outcome) {
+    if let Some(v) = o.verdict() {
+        let _ = writeln!(h, "<p><b>{}</b></p>", esc(&v.describe(&o.metrics)));
+    }
+    let warnings: Vec<&String> = l.warnings.iter().chain(&o.warnings).collect();
+    if !warnings.is_empty() {
+        h.push_str("<ul>");
+        for w in warnings {
+            let _ = write!(h, "<li class=\"warn\">{}</li>", esc(w));
+        }
+        h.push_str("</ul>\n");
+    }
+}
+
+/// `report.html` of one `taskilc run`: the experiment's description as title, its verdict and
+/// warnings, the figures `stems` (PNG linking to SVG), the per-trial table and the parameters.
+pub fn run_report_html(l: &Loaded, o: &Outcome, stems: &[&str]) -> String {
+    let e = &l.experiment;
+    let title = if l.description.is_empty() {
+        e.name.clone()
+    } else {
+        l.description.clone()
+    };
+    let mut h = head(&title);
+    let _ = writeln!(
+        h,
+        "<h1>{}</h1><p>Experiment <code>{}</code> from <code>{}</code>: {} trials, {:.3} s of compute. Data: <a href=\"summary.json\">summary.json</a> and the trial CSVs.</p>",
+        esc(&title),
+        esc(&e.name),
+        esc(&l.source),
+        o.metrics.len(),
+        o.simulate_s
+    );
+    findings(&mut h, l, o);
+    for stem in stems {
+        let _ = writeln!(
+            h,
+            r#"<figure><a href="{stem}.svg"><img src="{stem}.png" alt="{stem}"></a></figure>"#
+        );
+    }
+    h.push_str("<h2>Trials</h2>\n");
+    trial_table(&mut h, o);
+    h.push_str("<h2>Parameters</h2>\n");
+    parameter_table(&mut h, l);
+    h.push_str("</body></html>\n");
+    h
+}
+
 fn report_html(
     loaded: &[Loaded],
     outcomes: &[Outcome],
     figures: &[(u32, String, &str, String)],
     simulate_s: f64,
 ) -> String {
-    let mut h = String::new();
+    let mut h = head("taskilc: the paper's experiments");
     let _ = write!(
         h,
-        r#"<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8">
-<title>taskilc: the paper's experiments</title>
-<style>
-body {{ font-family: sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em; color: #222; }}
-figure {{ margin: 2em 0; }} figure img {{ max-width: 100%; border: 1px solid #ddd; }}
-figcaption {{ margin-top: .4em; }} table {{ border-collapse: collapse; margin: 1em 0; }}
-td, th {{ border: 1px solid #ccc; padding: .25em .6em; text-align: right; }}
-th {{ background: #f3f3f3; }} td.l, th.l {{ text-align: left; }}
-.rec {{ background: #fff1c9; }} .der {{ background: #e3f1ff; }}
-</style></head><body>
-<h1>Iterative learning of specified motions in task space: the paper's experiments</h1>
+        r#"<h1>Iterative learning of specified motions in task space: the paper's experiments</h1>
 <p>Reproduced by taskilc: Section III (planar four-joint arm: Lissajous figure, a second
 posture, triangle with D- and PI-type learning) and Section IV (hand-writing robot: a circle on
 the paper with a commanded pressing force). Simulation and learning took {simulate_s:.3} s of
@@ -253,54 +390,9 @@ compute. Values the paper lost and the project reconstructed are marked
             esc(&l.description),
             esc(&l.source)
         );
-        h.push_str("<table><tr><th>trial</th><th>RMS error (m)</th><th>max error (m)</th><th>final error (m)</th><th>RMS velocity error (m/s)</th><th>joint speed after T (rad/s)</th></tr>\n");
-        for m in &o.metrics {
-            let _ = writeln!(
-                h,
-                "<tr><td>{}</td><td>{:.3e}</td><td>{:.3e}</td><td>{:.3e}</td><td>{:.3e}</td><td>{:.2e}</td></tr>",
-                m.trial,
-                m.rms_error_m,
-                m.max_error_m,
-                m.final_error_m,
-                m.rms_velocity_error_mps,
-                m.max_joint_speed_after_t_radps
-            );
-        }
-        h.push_str("<tr><th class=\"l\">parameter</th><th class=\"l\">value</th><th class=\"l\">origin</th></tr>\n");
-        for p in &l.parameters {
-            let class = match p.origin {
-                "reconstructed" => " class=\"rec\"",
-                "derived" => " class=\"der\"",
-                _ => "",
-            };
-            let _ = writeln!(
-                h,
-                "<tr{class}><td class=\"l\"><code>{}</code></td><td class=\"l\"><code>{}</code></td><td class=\"l\">{}</td></tr>",
-                esc(&p.path),
-                esc(&p.value),
-                if p.origin.is_empty() {
-                    "given"
-                } else {
-                    p.origin
-                }
-            );
-        }
-        let _ = writeln!(
-            h,
-            "<tr><td class=\"l\">damping c_i (eq. 21)</td><td class=\"l\"><code>{:.4?}</code></td><td class=\"l\">computed</td></tr>",
-            e.damping_values().to_vec()
-        );
-        let _ = writeln!(
-            h,
-            "<tr><td class=\"l\">0 &lt; Phi &lt; 2 zeta1 sqrt(k)</td><td class=\"l\">{} &lt; {:.4}: {}</td><td class=\"l\">computed</td></tr></table>",
-            e.learning.phi(),
-            e.gains.phi_bound(),
-            if e.condition_holds() {
-                "holds"
-            } else {
-                "does not hold"
-            }
-        );
+        findings(&mut h, l, o);
+        trial_table(&mut h, o);
+        parameter_table(&mut h, l);
     }
     h.push_str("</body></html>\n");
     h
