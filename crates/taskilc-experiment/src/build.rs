@@ -29,6 +29,15 @@ fn finite(source: &str, field: &str, values: &[f64]) -> Result<(), InputError> {
     }
 }
 
+/// Why a value that must be positive was refused: not finite, or not positive.
+fn positive_reason(value: f64) -> &'static str {
+    if value.is_finite() {
+        "must be positive"
+    } else {
+        "must be finite"
+    }
+}
+
 /// Builds and validates the experiment of `spec`; `source` names the file in refusals.
 pub fn experiment(spec: &ExperimentSpec, source: &str) -> Result<Experiment, InputError> {
     let robot = robot(&spec.robot, &spec.name, source)?;
@@ -212,11 +221,7 @@ fn planar(p: &PlanarRobotSpec, name: &str, source: &str) -> Result<Robot, InputE
                 source,
                 format!("{}[{}]", field(what), index + 1),
                 value,
-                if value.is_finite() {
-                    "must be positive"
-                } else {
-                    "must be finite"
-                },
+                positive_reason(value),
             ),
             ModelError::BadLink { index, reason } => InputError::new(
                 source,
@@ -281,11 +286,7 @@ fn serial(s: &SerialRobotSpec, name: &str, source: &str) -> Result<Robot, InputE
             source,
             format!("robot.joints[{}].mass_kg", index + 1),
             value,
-            if value.is_finite() {
-                "must be positive"
-            } else {
-                "must be finite"
-            },
+            positive_reason(value),
         ),
         ModelError::BadLink { index, reason } => InputError::new(
             source,
