@@ -10,4 +10,5 @@ pub mod analysis;
 pub mod figures;
 pub mod paper;
 pub mod plot;
+mod pngtext;
 mod svgtext;

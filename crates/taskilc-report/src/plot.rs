@@ -12,14 +12,14 @@ use std::sync::Once;
 use taskilc::{Robot, TrialRecord, Workspace, kinematics};
 
 static FONT: Once = Once::new();
-const FONT_NAME: &str = "sans-serif";
-const FONT_DATA: &[u8] = epaint_default_fonts::UBUNTU_LIGHT;
+pub(crate) const FONT_NAME: &str = "sans-serif";
+pub(crate) const FONT_DATA: &[u8] = epaint_default_fonts::UBUNTU_LIGHT;
 
 /// Result of drawing.
 pub type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
 /// Registers the embedded font once per process.
-fn ensure_font() {
+pub(crate) fn ensure_font() {
     FONT.call_once(|| {
         // Ubuntu Light, embedded by the epaint_default_fonts crate
         let _ = plotters::style::register_font(FONT_NAME, FontStyle::Normal, FONT_DATA);
@@ -43,7 +43,9 @@ pub fn write_figure(fig: &impl Figure, dir: &Path, stem: &str) -> Result<(), Str
     ensure_font();
     let png = dir.join(format!("{stem}.png"));
     {
-        let root = BitMapBackend::new(&png, fig.size()).into_drawing_area();
+        let backend =
+            crate::pngtext::OutlinedBitmap::new(BitMapBackend::new(&png, fig.size()), FONT_DATA);
+        let root = backend.into_drawing_area();
         fig.draw(&root)
             .and_then(|_| root.present().map_err(|e| e.into()))
             .map_err(|e| format!("{}: cannot draw: {e}", png.display()))?;

@@ -47,45 +47,14 @@ impl<'a> OutlinedSvg<'a> {
         style: &S,
         pos: BackendCoord,
     ) -> Option<String> {
-        let size = style.size() as f32;
-        let scaled = self.font.as_scaled(size);
-        let layout = style.layout_box(text).ok()?;
-        let ((min_x, min_y), (max_x, max_y)) = layout;
-        let (width, height) = ((max_x - min_x) as f32, (max_y - min_y) as f32);
-        let dx = match style.anchor().h_pos {
-            HPos::Left => 0.0,
-            HPos::Right => -width,
-            HPos::Center => -width / 2.0,
-        };
-        let dy = match style.anchor().v_pos {
-            VPos::Top => 0.0,
-            VPos::Center => -height / 2.0,
-            VPos::Bottom => -height,
-        };
-        let transform = style.transform();
-        let place = |x: f32, y: f32| -> (f32, f32) {
-            let (x, y) = (x + dx - min_x as f32, y + dy - min_y as f32);
-            let (x, y) = match transform {
-                FontTransform::Rotate90 => (-y, x),
-                FontTransform::Rotate180 => (-x, -y),
-                FontTransform::Rotate270 => (y, -x),
-                _ => (x, y),
-            };
-            (pos.0 as f32 + x, pos.1 as f32 + y)
-        };
+        let layout = Layout::of(&self.font, text, style, pos)?;
+        let scaled = self.font.as_scaled(layout.size);
         let s = scaled.h_scale_factor();
-        let baseline = size / 2.0;
         let mut d = String::new();
-        let mut x_shift = 0.0f32;
-        let mut prev = None;
-        for c in text.chars() {
-            let id = scaled.glyph_id(c);
-            if let Some(p) = prev {
-                x_shift += scaled.kern(p, id);
-            }
-            prev = Some(id);
+        for &(id, x_shift) in &layout.glyphs {
             if let Some(outline) = self.font.outline(id) {
-                let pt = |p: ab_glyph::Point| place(x_shift + p.x * s, baseline - p.y * s);
+                let pt =
+                    |p: ab_glyph::Point| layout.place(x_shift + p.x * s, layout.baseline - p.y * s);
                 let mut last: Option<ab_glyph::Point> = None;
                 for curve in &outline.curves {
                     let (start, end) = match curve {
@@ -120,9 +89,91 @@ impl<'a> OutlinedSvg<'a> {
                     d.push('Z');
                 }
             }
-            x_shift += scaled.h_advance(id);
         }
         Some(d)
+    }
+}
+
+/// Where the glyphs of a text go, laid out as plotters lays it out (its box, anchor and
+/// rotation) but with the font's own advances and kerning, unrounded.
+pub(crate) struct Layout {
+    /// Font size (px).
+    pub size: f32,
+    /// The baseline's height in layout space (y down).
+    pub baseline: f32,
+    /// Each glyph and the x of its origin in layout space.
+    pub glyphs: Vec<(ab_glyph::GlyphId, f32)>,
+    dx: f32,
+    dy: f32,
+    min: (f32, f32),
+    transform: FontTransform,
+    pos: BackendCoord,
+}
+
+impl Layout {
+    /// The layout of `text` in `style` at `pos`, or `None` if plotters cannot size it.
+    pub fn of<S: BackendTextStyle>(
+        font: &FontRef<'static>,
+        text: &str,
+        style: &S,
+        pos: BackendCoord,
+    ) -> Option<Self> {
+        let size = style.size() as f32;
+        let scaled = font.as_scaled(size);
+        let ((min_x, min_y), (max_x, max_y)) = style.layout_box(text).ok()?;
+        let (width, height) = ((max_x - min_x) as f32, (max_y - min_y) as f32);
+        let dx = match style.anchor().h_pos {
+            HPos::Left => 0.0,
+            HPos::Right => -width,
+            HPos::Center => -width / 2.0,
+        };
+        let dy = match style.anchor().v_pos {
+            VPos::Top => 0.0,
+            VPos::Center => -height / 2.0,
+            VPos::Bottom => -height,
+        };
+        let mut glyphs = Vec::with_capacity(text.len());
+        let mut x_shift = 0.0f32;
+        let mut prev = None;
+        for c in text.chars() {
+            let id = scaled.glyph_id(c);
+            if let Some(p) = prev {
+                x_shift += scaled.kern(p, id);
+            }
+            prev = Some(id);
+            glyphs.push((id, x_shift));
+            x_shift += scaled.h_advance(id);
+        }
+        Some(Self {
+            size,
+            baseline: size / 2.0,
+            glyphs,
+            dx,
+            dy,
+            min: (min_x as f32, min_y as f32),
+            transform: style.transform(),
+            pos,
+        })
+    }
+
+    /// A point of layout space (y down) in device pixels.
+    pub fn place(&self, x: f32, y: f32) -> (f32, f32) {
+        let (x, y) = (x + self.dx - self.min.0, y + self.dy - self.min.1);
+        let (x, y) = match self.transform {
+            FontTransform::Rotate90 => (-y, x),
+            FontTransform::Rotate180 => (-x, -y),
+            FontTransform::Rotate270 => (y, -x),
+            _ => (x, y),
+        };
+        (self.pos.0 as f32 + x, self.pos.1 as f32 + y)
+    }
+
+    /// Whether the text is drawn unrotated.
+    pub fn upright(&self) -> bool {
+        !matches!(
+            self.transform,
+            FontTransform::Rotate90 | FontTransform::Rotate180 | FontTransform::Rotate270
+        )
     }
 }
 
