@@ -64,6 +64,23 @@ pub fn write_figure(fig: &impl Figure, dir: &Path, stem: &str) -> Result<(), Str
         .map_err(|e| format!("{}: cannot write: {e}", svg.display()))
 }
 
+/// Axis tick text as plotters writes it, except that a tick at zero reads "0.0", never "-0.0"
+/// (a key point a rounding error below zero).
+fn tick(v: &f64) -> String {
+    let text = plotters::data::float::FloatPrettyPrinter {
+        allow_scientific: false,
+        min_decimal: 1,
+        max_decimal: 5,
+    }
+    .print(*v);
+    let unsigned = text.trim_start_matches('-');
+    if unsigned.chars().all(|c| c == '0' || c == '.') {
+        unsigned.to_string()
+    } else {
+        text
+    }
+}
+
 /// The colour of the i-th trial drawn.
 fn trial_color(i: usize) -> RGBColor {
     const C: [RGBColor; 10] = [
@@ -241,6 +258,8 @@ impl Figure for PathFigure<'_> {
             .build_cartesian_2d(xs, ys)?;
         chart
             .configure_mesh()
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
             .x_desc("x (m)")
             .y_desc("y (m)")
             .label_style((FONT_NAME, 16))
@@ -310,6 +329,8 @@ impl Figure for PathPanels<'_> {
                 .build_cartesian_2d(xs.clone(), ys.clone())?;
             chart
                 .configure_mesh()
+                .x_label_formatter(&tick)
+                .y_label_formatter(&tick)
                 .x_desc("x (m)")
                 .y_desc("y (m)")
                 .x_labels(5)
@@ -406,6 +427,8 @@ impl Figure for TimeFigure<'_> {
                 .build_cartesian_2d(0.0..t_end, lo - pad..hi + pad)?;
             chart
                 .configure_mesh()
+                .x_label_formatter(&tick)
+                .y_label_formatter(&tick)
                 .x_desc("t (s)")
                 .y_desc(ch.label.as_str())
                 .label_style((FONT_NAME, 14))
@@ -596,6 +619,8 @@ impl Figure for SideFigure<'_> {
             )?;
         chart
             .configure_mesh()
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
             .x_desc("horizontal distance from the base axis (m)")
             .y_desc("height above the paper (m)")
             .label_style((FONT_NAME, 16))
@@ -661,4 +686,16 @@ pub fn joint_channels<'a>(dof: usize) -> Vec<Channel<'a>> {
             scale: 180.0 / std::f64::consts::PI,
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_tick_at_zero_has_no_sign() {
+        assert_eq!(super::tick(&-1e-17), "0.0");
+        assert_eq!(super::tick(&-0.0), "0.0");
+        assert_eq!(super::tick(&-0.05), "-0.05");
+        assert_eq!(super::tick(&0.25), "0.25");
+        assert_eq!(super::tick(&-0.15), "-0.15");
+    }
 }
