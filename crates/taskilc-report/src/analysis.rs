@@ -119,6 +119,7 @@ pub fn write_figures(
             value: Box::new(move |r: &taskilc::TrialRecord, k| r.v[k][i]),
             desired: Some(Box::new(move |_: &taskilc::TrialRecord, k| ideal.v[k][i])),
             scale: 1.0,
+            reference: None,
         })
         .collect();
     plot::write_figure(
@@ -145,6 +146,7 @@ pub fn write_figures(
             }),
             desired: None,
             scale: 1.0,
+            reference: None,
         })
         .collect();
     plot::write_figure(

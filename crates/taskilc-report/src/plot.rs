@@ -360,6 +360,8 @@ pub struct Channel<'a> {
     pub desired: Option<Signal<'a>>,
     /// Convert for display (e.g. rad to deg).
     pub scale: f64,
+    /// Legend label of this panel's dashed reference, if not the figure's.
+    pub reference: Option<&'static str>,
 }
 
 /// Figs. 5, 6, 7, 12: signals against time for some trials, one panel per channel, the end of
@@ -464,7 +466,7 @@ impl Figure for TimeFigure<'_> {
                         5,
                         BLACK.stroke_width(2),
                     ))?
-                    .label(self.reference)
+                    .label(ch.reference.unwrap_or(self.reference))
                     .legend(legend_line(BLACK, 2));
             }
             legend(&mut chart, 14, SeriesLabelPosition::UpperRight)?;
@@ -543,6 +545,7 @@ pub fn contact_channels<'a>() -> Vec<Channel<'a>> {
         value: Box::new(|r, k| r.lambda[k]),
         desired: Some(Box::new(|r, _| r.lambda_d.unwrap_or(0.0))),
         scale: 1.0,
+        reference: Some("desired force λ_d"),
     });
     ch
 }
@@ -662,6 +665,7 @@ fn xy_channels<'a>(
             value: Box::new(move |r: &TrialRecord, k| actual(r)[k][i]),
             desired: Some(Box::new(move |r: &TrialRecord, k| desired(r)[k][i])),
             scale: 1.0,
+            reference: None,
         })
         .collect()
 }
@@ -684,6 +688,7 @@ pub fn joint_channels<'a>(dof: usize) -> Vec<Channel<'a>> {
             value: Box::new(move |r: &TrialRecord, k| r.q_at(k)[i]),
             desired: None,
             scale: 180.0 / std::f64::consts::PI,
+            reference: None,
         })
         .collect()
 }
