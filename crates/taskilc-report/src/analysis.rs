@@ -1,6 +1,7 @@
 //! `taskilc analyze`: the ideal input v_d, the learned v_n against it (Fig. 13), the eigenvalues
 //! of (J^+)^T C J^+ (Fig. 14), E_dn and the dissipation of eqs. 17-18, the convergence condition.
 
+use crate::frame::Heading;
 use crate::plot;
 use serde_json::json;
 use std::path::Path;
@@ -108,7 +109,6 @@ pub fn write_figures(
     a: &Analysis,
     stems: (&str, &str),
 ) -> Result<(), String> {
-    let name = &loaded.experiment.name;
     let recs = &outcome.records;
     let shown = plot::paper_trials(recs.len());
     let t_end = loaded.experiment.motion.duration();
@@ -124,7 +124,10 @@ pub fn write_figures(
         .collect();
     plot::write_figure(
         &plot::TimeFigure {
-            title: format!("{name}: learned input v_n against the ideal v_d (dashed)"),
+            heading: Heading::new(
+                "Learned input v_n against the ideal input v_d",
+                crate::figures::subtitle(loaded),
+            ),
             records: recs,
             shown: shown.clone(),
             channels: inputs,
@@ -151,7 +154,10 @@ pub fn write_figures(
         .collect();
     plot::write_figure(
         &plot::TimeFigure {
-            title: format!("{name}: eigenvalues of (J+)^T C J+"),
+            heading: Heading::new(
+                "Eigenvalues of (J+)^T C J+ along the motion",
+                crate::figures::subtitle(loaded),
+            ),
             records: recs,
             shown,
             channels: eig,

@@ -2,6 +2,7 @@
 //! panels, position, velocity and joint angles against time, the side view and the contact
 //! force, the convergence plot.
 
+use crate::frame::Heading;
 use crate::plot;
 use std::path::Path;
 use taskilc_experiment::Loaded;
@@ -46,6 +47,15 @@ fn shown(out: &Outcome) -> Vec<usize> {
         .collect()
 }
 
+/// The second line of every figure's heading: the experiment's description, or its name.
+pub fn subtitle(loaded: &Loaded) -> String {
+    if loaded.description.is_empty() {
+        loaded.experiment.name.clone()
+    } else {
+        loaded.description.clone()
+    }
+}
+
 /// Draws one figure of an experiment's run as `<stem>.png` and `<stem>.svg` in `dir`.
 pub fn draw(
     kind: Kind,
@@ -57,20 +67,22 @@ pub fn draw(
     let exp = &loaded.experiment;
     let recs = &out.records;
     let shown = shown(out);
-    let name = &exp.name;
     let t_end = exp.motion.duration();
-    let time = |what: &str, channels| plot::TimeFigure {
-        title: format!("{name}: {what} against time (T = {t_end} s dashed)"),
+    let heading = |what: &str| Heading::new(what, subtitle(loaded));
+    let time = |what: &str, reference, channels| plot::TimeFigure {
+        heading: heading(&format!(
+            "{what} against time (the motion ends at T = {t_end} s, grey)"
+        )),
         records: recs,
         shown: shown.clone(),
         channels,
         motion_end: t_end,
-        reference: "desired",
+        reference,
     };
     match kind {
         Kind::Paths => plot::write_figure(
             &plot::PathFigure {
-                title: format!("{name}: endpoint paths and postures"),
+                heading: heading("Endpoint paths and postures"),
                 robot: &exp.robot,
                 records: recs,
                 shown: shown.clone(),
@@ -81,7 +93,7 @@ pub fn draw(
         ),
         Kind::PathPanels => plot::write_figure(
             &plot::PathPanels {
-                title: format!("{name}: endpoint paths"),
+                heading: heading("Endpoint paths, one trial per panel"),
                 records: recs,
                 shown: shown.clone(),
             },
@@ -89,23 +101,31 @@ pub fn draw(
             stem,
         ),
         Kind::Position => plot::write_figure(
-            &time("endpoint position", plot::position_channels()),
+            &time(
+                "Endpoint position",
+                "desired x_d",
+                plot::position_channels(),
+            ),
             dir,
             stem,
         ),
         Kind::Velocity => plot::write_figure(
-            &time("endpoint velocity", plot::velocity_channels()),
+            &time(
+                "Endpoint velocity",
+                "desired velocity",
+                plot::velocity_channels(),
+            ),
             dir,
             stem,
         ),
         Kind::Joints => plot::write_figure(
-            &time("joint angles", plot::joint_channels(exp.robot.dof())),
+            &time("Joint angles", "", plot::joint_channels(exp.robot.dof())),
             dir,
             stem,
         ),
         Kind::Side => plot::write_figure(
             &plot::SideFigure {
-                title: format!("{name}: the arm seen from the side, in its plane"),
+                heading: heading("The arm seen from the side, in its plane"),
                 robot: &exp.robot,
                 records: recs,
             },
@@ -117,10 +137,11 @@ pub fn draw(
                 shown: (1..=recs.len()).collect(),
                 ..time(
                     if recs.len() == out.metrics.len() {
-                        "x, y and contact force, every trial,"
+                        "Endpoint and contact force, every trial,"
                     } else {
-                        "x, y and contact force, trials 1, 3 and the last,"
+                        "Endpoint and contact force, trials 1, 3 and the last,"
                     },
+                    "desired x_d",
                     plot::contact_channels(),
                 )
             },
@@ -154,7 +175,7 @@ pub fn write_figures(
     let name = &loaded.experiment.name;
     plot::write_figure(
         &plot::ConvergenceFigure {
-            title: format!("{name}: RMS endpoint error per trial"),
+            heading: Heading::new("RMS endpoint error per trial", subtitle(loaded)),
             series: vec![(
                 name.clone(),
                 out.metrics.iter().map(|m| m.rms_error_m).collect(),

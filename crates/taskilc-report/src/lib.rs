@@ -8,6 +8,7 @@
 
 pub mod analysis;
 pub mod figures;
+pub mod frame;
 pub mod paper;
 pub mod plot;
 mod pngtext;

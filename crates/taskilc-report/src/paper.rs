@@ -170,7 +170,10 @@ pub fn write_paper(
     ));
     plot::write_figure(
         &plot::ConvergenceFigure {
-            title: "RMS endpoint error per trial, every experiment".into(),
+            heading: crate::frame::Heading::new(
+                "RMS endpoint error per trial",
+                "every experiment of the paper",
+            ),
             series: loaded
                 .iter()
                 .zip(outcomes)

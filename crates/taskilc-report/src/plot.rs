@@ -2,11 +2,13 @@
 //! font needed; SVG text is drawn as glyph outlines), so that the same input gives the same
 //! files on any machine.
 
+use crate::frame::{self, Entry, Heading, Key};
 use crate::svgtext;
 use nalgebra::Vector2;
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 use std::sync::Once;
 use taskilc::{Robot, TrialRecord, Workspace, kinematics};
@@ -130,46 +132,14 @@ fn bounds(points: impl Iterator<Item = (f64, f64)>) -> (f64, f64, f64, f64) {
     (x0, x1, y0, y1)
 }
 
-fn legend_line(color: RGBColor, width: u32) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
-    move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(width))
-}
-
-/// A square window (equal scales) around points, widened by `pad` (relative).
-fn square_window(
-    points: impl Iterator<Item = (f64, f64)>,
-    pad: f64,
-) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
-    let (x0, x1, y0, y1) = bounds(points);
-    let span = (x1 - x0).max(y1 - y0) * (1.0 + pad) + 1e-3;
-    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-    (
-        cx - span / 2.0..cx + span / 2.0,
-        cy - span / 2.0..cy + span / 2.0,
-    )
-}
-
 type XyChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-/// The legend box, the same on every figure.
-fn legend<'a, DB: DrawingBackend + 'a>(
-    chart: &mut XyChart<'a, DB>,
-    font: u32,
-    position: SeriesLabelPosition,
-) -> DrawResult
-where
-    DB::ErrorType: 'static,
-{
-    chart
-        .configure_series_labels()
-        .label_font((FONT_NAME, font))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(position)
-        .draw()?;
-    Ok(())
+/// The key entry of a shown trial (the i-th drawn).
+fn trial_entry(i: usize, rec: &TrialRecord) -> Entry {
+    Entry::solid(format!("trial {}", rec.trial), trial_color(i), 2)
 }
 
-/// The endpoint path of one trial, labelled.
+/// The endpoint path of one trial.
 fn trial_path<'a, DB: DrawingBackend + 'a>(
     chart: &mut XyChart<'a, DB>,
     rec: &TrialRecord,
@@ -178,13 +148,10 @@ fn trial_path<'a, DB: DrawingBackend + 'a>(
 where
     DB::ErrorType: 'static,
 {
-    chart
-        .draw_series(LineSeries::new(
-            rec.x.iter().map(|p| (p.x, p.y)),
-            color.stroke_width(2),
-        ))?
-        .label(format!("trial {}", rec.trial))
-        .legend(legend_line(color, 2));
+    chart.draw_series(LineSeries::new(
+        rec.x.iter().map(|p| (p.x, p.y)),
+        color.stroke_width(2),
+    ))?;
     Ok(())
 }
 
@@ -193,28 +160,69 @@ fn desired_path<'a, DB: DrawingBackend + 'a>(
     chart: &mut XyChart<'a, DB>,
     rec: &TrialRecord,
     width: u32,
-    label: &str,
 ) -> DrawResult
 where
     DB::ErrorType: 'static,
 {
-    chart
-        .draw_series(DashedLineSeries::new(
-            rec.x_d.iter().map(|p| (p.x, p.y)),
-            8,
-            5,
-            BLACK.stroke_width(width),
-        ))?
-        .label(label)
-        .legend(legend_line(BLACK, width));
+    chart.draw_series(DashedLineSeries::new(
+        rec.x_d.iter().map(|p| (p.x, p.y)),
+        8,
+        5,
+        BLACK.stroke_width(width),
+    ))?;
     Ok(())
+}
+
+/// Margin and label areas (px) of a chart of the plane, and the plotting area they leave on
+/// `area`.
+const PLANE_MARGIN: u32 = 20;
+const PLANE_X_LABELS: u32 = 50;
+const PLANE_Y_LABELS: u32 = 70;
+
+fn plane_chart<'a, DB: DrawingBackend + 'a>(
+    area: &'a DrawingArea<DB, Shift>,
+    points: impl Iterator<Item = (f64, f64)>,
+    pad: f64,
+    font: (u32, u32),
+    labels: (&str, &str),
+) -> Result<XyChart<'a, DB>, Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let pixels = frame::plot_pixels(
+        area.dim_in_pixel(),
+        PLANE_MARGIN,
+        PLANE_X_LABELS,
+        PLANE_Y_LABELS,
+    );
+    let (xs, ys) = frame::equal_window(points, pad, pixels);
+    // about one labelled grid line per 80 px
+    let labels_for = |px: f64| ((px / 80.0) as usize).clamp(4, 10);
+    let mut chart = ChartBuilder::on(area)
+        .margin(PLANE_MARGIN)
+        .x_label_area_size(PLANE_X_LABELS)
+        .y_label_area_size(PLANE_Y_LABELS)
+        .build_cartesian_2d(xs, ys)?;
+    chart
+        .configure_mesh()
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .x_desc(labels.0)
+        .y_desc(labels.1)
+        .x_labels(labels_for(pixels.0))
+        .y_labels(labels_for(pixels.1))
+        .label_style((FONT_NAME, font.0))
+        .axis_desc_style((FONT_NAME, font.1))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()?;
+    Ok(chart)
 }
 
 /// Figs. 3, 8, 9, 10: the desired path, endpoint paths of some trials, the arm at its initial
 /// and final posture, on equal axes.
 pub struct PathFigure<'a> {
-    /// Title line.
-    pub title: String,
+    /// Heading.
+    pub heading: Heading,
     /// The robot, to draw the arm.
     pub robot: &'a Robot,
     /// All trials of the run.
@@ -227,7 +235,7 @@ pub struct PathFigure<'a> {
 
 impl Figure for PathFigure<'_> {
     fn size(&self) -> (u32, u32) {
-        (900, 900)
+        (900, 960)
     }
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where
@@ -236,64 +244,54 @@ impl Figure for PathFigure<'_> {
         root.fill(&WHITE)?;
         let first = &self.records[0];
         let last = self.records.last().expect("at least one trial");
-        let (arm0, arm1) = if self.arm {
-            (
-                arm_points(self.robot, first.q_at(0)),
-                arm_points(self.robot, last.q_at(last.len() - 1)),
-            )
+        let arms = if self.arm {
+            vec![
+                (
+                    arm_points(self.robot, first.q_at(0)),
+                    RGBColor(150, 150, 150),
+                    "arm at q(0)".to_string(),
+                ),
+                (
+                    arm_points(self.robot, last.q_at(last.len() - 1)),
+                    RGBColor(40, 40, 40),
+                    format!("arm at the end of trial {}", last.trial),
+                ),
+            ]
         } else {
-            (Vec::new(), Vec::new())
+            Vec::new()
         };
-        let mut pts: Vec<(f64, f64)> = arm0.iter().chain(&arm1).copied().collect();
+        let mut entries: Vec<Entry> = arms
+            .iter()
+            .map(|(_, color, label)| Entry::dotted(label.clone(), *color, 4))
+            .collect();
+        for (i, &t) in self.shown.iter().enumerate() {
+            entries.push(trial_entry(i, &self.records[t - 1]));
+        }
+        entries.push(Entry::dashed("desired x_d", BLACK, 2));
+        let area = self.heading.draw(root)?;
+        let area = Key::new(entries, 16).draw_above(&area)?;
+        let mut pts: Vec<(f64, f64)> = arms.iter().flat_map(|a| a.0.iter().copied()).collect();
         pts.extend(first.x_d.iter().map(|p| (p.x, p.y)));
         for &t in &self.shown {
             pts.extend(self.records[t - 1].x.iter().map(|p| (p.x, p.y)));
         }
-        let (xs, ys) = square_window(pts.into_iter(), 0.1);
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, (FONT_NAME, 24))
-            .margin(20)
-            .x_label_area_size(50)
-            .y_label_area_size(70)
-            .build_cartesian_2d(xs, ys)?;
-        chart
-            .configure_mesh()
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .label_style((FONT_NAME, 16))
-            .axis_desc_style((FONT_NAME, 18))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()?;
-        if self.arm {
-            for (pts, color, label) in [
-                (&arm0, RGBColor(150, 150, 150), "arm at q(0)"),
-                (
-                    &arm1,
-                    RGBColor(40, 40, 40),
-                    "arm at the end of the last trial",
-                ),
-            ] {
-                chart
-                    .draw_series(LineSeries::new(pts.clone(), color.stroke_width(4)))?
-                    .label(label)
-                    .legend(legend_line(color, 4));
-                chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, color.filled())))?;
-            }
+        let mut chart = plane_chart(&area, pts.into_iter(), 0.1, (16, 18), ("x (m)", "y (m)"))?;
+        for (pts, color, _) in &arms {
+            chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(4)))?;
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, color.filled())))?;
         }
         for (i, &t) in self.shown.iter().enumerate() {
             trial_path(&mut chart, &self.records[t - 1], trial_color(i))?;
         }
-        desired_path(&mut chart, first, 2, "desired x_d")?;
-        legend(&mut chart, 16, SeriesLabelPosition::LowerRight)
+        desired_path(&mut chart, first, 2)
     }
 }
 
-/// Fig. 4: the endpoint path of each shown trial in its own panel, against the desired path.
+/// Fig. 4: the endpoint path of each shown trial in its own panel, against the desired path,
+/// all panels on the same equal axes.
 pub struct PathPanels<'a> {
-    /// Title line.
-    pub title: String,
+    /// Heading.
+    pub heading: Heading,
     /// All trials.
     pub records: &'a [TrialRecord],
     /// Trials shown, one panel each.
@@ -302,46 +300,48 @@ pub struct PathPanels<'a> {
 
 impl Figure for PathPanels<'_> {
     fn size(&self) -> (u32, u32) {
-        (420 * self.shown.len() as u32 + 40, 520)
+        (420 * self.shown.len() as u32 + 40, 560)
     }
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where
         DB::ErrorType: 'static,
     {
         root.fill(&WHITE)?;
-        let root = root.titled(&self.title, (FONT_NAME, 24))?;
-        let panels = root.split_evenly((1, self.shown.len()));
+        let mut entries: Vec<Entry> = self
+            .shown
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| trial_entry(i, &self.records[t - 1]))
+            .collect();
+        entries.push(Entry::dashed("desired x_d", BLACK, 1));
+        let area = self.heading.draw(root)?;
+        let area = Key::new(entries, 14).draw_above(&area)?;
+        let panels = area.split_evenly((1, self.shown.len()));
         let first = &self.records[0];
         let mut pts: Vec<(f64, f64)> = first.x_d.iter().map(|p| (p.x, p.y)).collect();
         for &t in &self.shown {
             pts.extend(self.records[t - 1].x.iter().map(|p| (p.x, p.y)));
         }
-        let (xs, ys) = square_window(pts.into_iter(), 0.1);
+        let caption = TextStyle::from((FONT_NAME, 20).into_font())
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Center, VPos::Top));
         for (i, (panel, &t)) in panels.iter().zip(&self.shown).enumerate() {
-            let mut chart = ChartBuilder::on(panel)
-                .caption(
-                    format!("trial {}", self.records[t - 1].trial),
-                    (FONT_NAME, 20),
-                )
-                .margin(12)
-                .x_label_area_size(45)
-                .y_label_area_size(60)
-                .build_cartesian_2d(xs.clone(), ys.clone())?;
-            chart
-                .configure_mesh()
-                .x_label_formatter(&tick)
-                .y_label_formatter(&tick)
-                .x_desc("x (m)")
-                .y_desc("y (m)")
-                .x_labels(5)
-                .y_labels(5)
-                .label_style((FONT_NAME, 14))
-                .axis_desc_style((FONT_NAME, 16))
-                .light_line_style(RGBColor(235, 235, 235))
-                .draw()?;
+            let (w, _) = panel.dim_in_pixel();
+            let (top, panel) = panel.split_vertically(30);
+            top.draw_text(
+                &format!("trial {}", self.records[t - 1].trial),
+                &caption,
+                (w as i32 / 2, 4),
+            )?;
+            let mut chart = plane_chart(
+                &panel,
+                pts.iter().copied(),
+                0.1,
+                (14, 16),
+                ("x (m)", "y (m)"),
+            )?;
             trial_path(&mut chart, &self.records[t - 1], trial_color(i))?;
-            desired_path(&mut chart, first, 1, "desired")?;
-            legend(&mut chart, 14, SeriesLabelPosition::LowerRight)?;
+            desired_path(&mut chart, first, 1)?;
         }
         Ok(())
     }
@@ -367,8 +367,8 @@ pub struct Channel<'a> {
 /// Figs. 5, 6, 7, 12: signals against time for some trials, one panel per channel, the end of
 /// the motion T marked.
 pub struct TimeFigure<'a> {
-    /// Title line.
-    pub title: String,
+    /// Heading.
+    pub heading: Heading,
     /// All trials.
     pub records: &'a [TrialRecord],
     /// Trials drawn.
@@ -383,15 +383,29 @@ pub struct TimeFigure<'a> {
 
 impl Figure for TimeFigure<'_> {
     fn size(&self) -> (u32, u32) {
-        (1000, 80 + 280 * self.channels.len() as u32)
+        (1000, 100 + 280 * self.channels.len() as u32)
     }
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where
         DB::ErrorType: 'static,
     {
         root.fill(&WHITE)?;
-        let root = root.titled(&self.title, (FONT_NAME, 24))?;
-        let panels = root.split_evenly((self.channels.len(), 1));
+        let mut entries: Vec<Entry> = self
+            .shown
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| trial_entry(i, &self.records[t - 1]))
+            .collect();
+        for ch in self.channels.iter().filter(|c| c.desired.is_some()) {
+            entries.push(Entry::dashed(
+                ch.reference.unwrap_or(self.reference),
+                BLACK,
+                2,
+            ));
+        }
+        let area = self.heading.draw(root)?;
+        let area = Key::new(entries, 15).draw_above(&area)?;
+        let panels = area.split_evenly((self.channels.len(), 1));
         let t_end = self.records[0].t.last().copied().unwrap_or(1.0);
         // thin the samples for drawing: at most about 1500 points per line
         let n = self.records[0].len();
@@ -446,30 +460,23 @@ impl Figure for TimeFigure<'_> {
             for (i, &t) in self.shown.iter().enumerate() {
                 let color = trial_color(i);
                 let rec = &self.records[t - 1];
-                chart
-                    .draw_series(LineSeries::new(
-                        ks.iter()
-                            .map(|&k| (rec.t[k], (ch.value)(rec, k) * ch.scale))
-                            // eigenvalues are NaN where J J^T is singular: leave a gap
-                            .filter(|(_, y)| y.is_finite()),
-                        color.stroke_width(2),
-                    ))?
-                    .label(format!("trial {}", rec.trial))
-                    .legend(legend_line(color, 2));
+                chart.draw_series(LineSeries::new(
+                    ks.iter()
+                        .map(|&k| (rec.t[k], (ch.value)(rec, k) * ch.scale))
+                        // eigenvalues are NaN where J J^T is singular: leave a gap
+                        .filter(|(_, y)| y.is_finite()),
+                    color.stroke_width(2),
+                ))?;
             }
             if let Some(d) = &ch.desired {
                 let rec = &self.records[0];
-                chart
-                    .draw_series(DashedLineSeries::new(
-                        ks.iter().map(|&k| (rec.t[k], d(rec, k) * ch.scale)),
-                        8,
-                        5,
-                        BLACK.stroke_width(2),
-                    ))?
-                    .label(ch.reference.unwrap_or(self.reference))
-                    .legend(legend_line(BLACK, 2));
+                chart.draw_series(DashedLineSeries::new(
+                    ks.iter().map(|&k| (rec.t[k], d(rec, k) * ch.scale)),
+                    8,
+                    5,
+                    BLACK.stroke_width(2),
+                ))?;
             }
-            legend(&mut chart, 14, SeriesLabelPosition::UpperRight)?;
         }
         Ok(())
     }
@@ -477,27 +484,31 @@ impl Figure for TimeFigure<'_> {
 
 /// RMS endpoint error against trial, log scale, one line per experiment.
 pub struct ConvergenceFigure {
-    /// Title line.
-    pub title: String,
+    /// Heading.
+    pub heading: Heading,
     /// (experiment name, RMS error per trial in m).
     pub series: Vec<(String, Vec<f64>)>,
 }
 
 impl Figure for ConvergenceFigure {
     fn size(&self) -> (u32, u32) {
-        (1000, 650)
+        (1000, 700)
     }
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where
         DB::ErrorType: 'static,
     {
         root.fill(&WHITE)?;
+        let entries = (self.series.iter().enumerate())
+            .map(|(i, (name, _))| Entry::dotted(name.clone(), trial_color(i), 2))
+            .collect();
+        let area = self.heading.draw(root)?;
+        let area = Key::new(entries, 16).draw_above(&area)?;
         let n = self.series.iter().map(|(_, v)| v.len()).max().unwrap_or(1);
         let all = self.series.iter().flat_map(|(_, v)| v.iter().copied());
         let lo = all.clone().fold(f64::MAX, f64::min).max(1e-12);
         let hi = all.fold(f64::MIN, f64::max).max(lo * 10.0);
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, (FONT_NAME, 24))
+        let mut chart = ChartBuilder::on(&area)
             .margin(20)
             .x_label_area_size(50)
             .y_label_area_size(90)
@@ -513,26 +524,16 @@ impl Figure for ConvergenceFigure {
             .axis_desc_style((FONT_NAME, 18))
             .light_line_style(RGBColor(235, 235, 235))
             .draw()?;
-        for (i, (name, rms)) in self.series.iter().enumerate() {
+        for (i, (_, rms)) in self.series.iter().enumerate() {
             let color = trial_color(i);
             let pts: Vec<(f64, f64)> = rms
                 .iter()
                 .enumerate()
                 .map(|(k, &e)| ((k + 1) as f64, e))
                 .collect();
-            chart
-                .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))?
-                .label(name.as_str())
-                .legend(legend_line(color, 2));
+            chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))?;
             chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT_NAME, 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
         Ok(())
     }
 }
@@ -541,7 +542,7 @@ impl Figure for ConvergenceFigure {
 pub fn contact_channels<'a>() -> Vec<Channel<'a>> {
     let mut ch = position_channels();
     ch.push(Channel {
-        label: "lambda (N)".into(),
+        label: "contact force λ (N)".into(),
         value: Box::new(|r, k| r.lambda[k]),
         desired: Some(Box::new(|r, _| r.lambda_d.unwrap_or(0.0))),
         scale: 1.0,
@@ -553,8 +554,8 @@ pub fn contact_channels<'a>() -> Vec<Channel<'a>> {
 /// Fig. 11 seen from the side: the arm in its own vertical plane (horizontal distance from the
 /// base axis against height) at q(0) and at the end of the first and last trials, with the paper.
 pub struct SideFigure<'a> {
-    /// Title line.
-    pub title: String,
+    /// Heading.
+    pub heading: Heading,
     /// The robot.
     pub robot: &'a Robot,
     /// All trials.
@@ -607,45 +608,37 @@ impl Figure for SideFigure<'_> {
                 format!("end of trial {}", last.trial),
             ),
         ];
-        let (x0, x1, y0, y1) = bounds(poses.iter().flat_map(|(p, _, _)| p.iter().copied()));
-        let span = (x1 - x0).max(y1 - y0) * 1.15 + 1e-3;
-        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-        let (w, h) = (span * 1.6, span);
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, (FONT_NAME, 24))
-            .margin(20)
-            .x_label_area_size(50)
-            .y_label_area_size(70)
-            .build_cartesian_2d(
-                cx - w / 2.0..cx + w / 2.0,
-                (cy - h / 2.0).min(-0.02)..cy + h / 2.0,
-            )?;
-        chart
-            .configure_mesh()
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .x_desc("horizontal distance from the base axis (m)")
-            .y_desc("height above the paper (m)")
-            .label_style((FONT_NAME, 16))
-            .axis_desc_style((FONT_NAME, 18))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()?;
-        chart
-            .draw_series(LineSeries::new(
-                [(cx - w / 2.0, 0.0), (cx + w / 2.0, 0.0)],
-                RGBColor(120, 90, 40).stroke_width(3),
-            ))?
-            .label("paper")
-            .legend(legend_line(RGBColor(120, 90, 40), 3));
-        for (pts, color, label) in &poses {
-            let color = *color;
-            chart
-                .draw_series(LineSeries::new(pts.clone(), color.stroke_width(3)))?
-                .label(label.as_str())
-                .legend(legend_line(color, 3));
+        let paper = RGBColor(120, 90, 40);
+        let mut entries = vec![Entry::solid("paper", paper, 3)];
+        entries.extend(
+            (poses.iter()).map(|(_, color, label)| Entry::dotted(label.clone(), *color, 3)),
+        );
+        let area = self.heading.draw(root)?;
+        let area = Key::new(entries, 16).draw_above(&area)?;
+        let mut pts: Vec<(f64, f64)> = poses.iter().flat_map(|(p, _, _)| p.clone()).collect();
+        // a strip of the paper under the arm
+        let (x0, x1, _, _) = bounds(pts.iter().copied());
+        pts.extend([(x0, -0.02), (x1, -0.02)]);
+        let mut chart = plane_chart(
+            &area,
+            pts.into_iter(),
+            0.15,
+            (16, 18),
+            (
+                "horizontal distance from the base axis (m)",
+                "height above the paper (m)",
+            ),
+        )?;
+        let (xs, _) = (chart.x_range(), chart.y_range());
+        chart.draw_series(LineSeries::new(
+            [(xs.start, 0.0), (xs.end, 0.0)],
+            paper.stroke_width(3),
+        ))?;
+        for (pts, color, _) in &poses {
+            chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(3)))?;
             chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, color.filled())))?;
         }
-        legend(&mut chart, 16, SeriesLabelPosition::UpperRight)
+        Ok(())
     }
 }
 
