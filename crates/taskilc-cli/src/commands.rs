@@ -49,11 +49,10 @@ fn load(args: &ExperimentArgs, trials: Option<usize>) -> Result<Loaded, String> 
     for w in &loaded.warnings {
         eprintln!("warning: {}: {w}", loaded.source);
     }
-    if let Ok((m, stable)) = taskilc::stability::substeps(&loaded.experiment)
-        && m > 1
-    {
+    let taskilc::stability::Integration { substeps, stable } = loaded.integration;
+    if substeps > 1 {
         eprintln!(
-            "note: {}: {m} RK4 substeps per sample of {} s: the closed loop's stable step along the path is {:.4} ms",
+            "note: {}: {substeps} RK4 substeps per sample of {} s: the closed loop's stable step along the path is {:.4} ms",
             loaded.source,
             loaded.experiment.dt,
             stable.limit_s * 1e3
@@ -242,7 +241,8 @@ fn plot_list(trials: &[usize]) -> String {
 
 /// Runs the trials one by one into `dir`: each trial's CSV is written as it finishes (if it is
 /// to be), and only the records the figures draw are kept, so memory does not grow with the
-/// number of trials. `simulate_s` counts the trials' compute alone.
+/// number of trials. `simulate_s` counts the compute alone: building the learner (with its
+/// stable-step estimate) and the trials, not the files written between them.
 fn stream(
     loaded: &Loaded,
     dir: &Path,
@@ -253,10 +253,12 @@ fn stream(
     let fail = |e: taskilc::RunError| run_failure(loaded, e);
     let progress = progress_bar(exp, quiet);
     let keep = figures::figure_trials(exp.trials, exp.contact.is_some());
+    // timed as the criterion bench times a learning run: the learner, its record, the trials
+    let started = Instant::now();
     let mut learner = exp.learner().map_err(|e| fail(e.into()))?;
     let mut rec = learner.new_record();
+    let mut simulate_s = started.elapsed().as_secs_f64();
     let (mut records, mut metrics, mut warnings) = (Vec::new(), Vec::new(), Vec::new());
-    let mut simulate_s = 0.0;
     for _ in 0..exp.trials {
         let started = Instant::now();
         let m = learner.run_trial(&mut rec).map_err(|e| fail(e.into()))?;

@@ -9,6 +9,7 @@ use nalgebra::{Matrix3, Rotation3, Unit, Vector2, Vector3};
 use std::sync::Arc;
 use taskilc::constraint::{PointOnPlane, Stabilization};
 use taskilc::experiment::{CONSTRAINT_TOLERANCE, ContactSetup};
+use taskilc::stability::Integration;
 use taskilc::stability::Substeps;
 use taskilc::validate::list;
 use taskilc::{
@@ -39,7 +40,10 @@ fn positive_reason(value: f64) -> &'static str {
 }
 
 /// Builds and validates the experiment of `spec`; `source` names the file in refusals.
-pub fn experiment(spec: &ExperimentSpec, source: &str) -> Result<Experiment, InputError> {
+pub fn experiment(
+    spec: &ExperimentSpec,
+    source: &str,
+) -> Result<(Experiment, Integration), InputError> {
     let robot = robot(&spec.robot, &spec.name, source)?;
     let n = robot.dof();
     let solve = spec.initial.solve.is_some() || spec.initial.q0_deg.is_none();
@@ -99,10 +103,10 @@ pub fn experiment(spec: &ExperimentSpec, source: &str) -> Result<Experiment, Inp
     } else if spec.initial.project_q0 || experiment.contact.is_some() {
         start_on_paper(&mut experiment, spec, source)?;
     }
-    experiment
-        .validate()
+    let integration = experiment
+        .check()
         .map_err(|e| InputError::from_core(source, e))?;
-    Ok(experiment)
+    Ok((experiment, integration))
 }
 
 /// `initial.solve` (or no `q0_deg`): the posture nearest the guess whose tool is on x_d(0), and

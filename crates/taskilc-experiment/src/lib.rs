@@ -41,6 +41,9 @@ use taskilc::Experiment;
 pub struct Loaded {
     /// The experiment, ready to run.
     pub experiment: Experiment,
+    /// How it is integrated: RK4 substeps per sample and the stable step that chose them, as
+    /// [`Experiment::check`] found them on loading.
+    pub integration: taskilc::stability::Integration,
     /// The typed file content, overrides applied.
     pub spec: ExperimentSpec,
     /// Where it came from: a path or `<built-in NAME>`.
@@ -162,8 +165,9 @@ pub fn parse_with(text: &str, source: &str, overrides: &[Override]) -> Result<Lo
     }
     let spec = read_spec(text, &table, source, overrides)?;
     let parameters = parameters(&table, &spec.provenance, overrides, source)?;
-    let experiment = build::experiment(&spec, source)?;
+    let (experiment, integration) = build::experiment(&spec, source)?;
     Ok(Loaded {
+        integration,
         warnings: experiment.warnings(),
         experiment,
         description: spec.description.clone(),

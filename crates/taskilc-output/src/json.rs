@@ -44,10 +44,10 @@ pub fn metrics_json(m: &TrialMetrics) -> serde_json::Value {
 /// The summary of a run.
 pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
     let exp = &loaded.experiment;
-    let (substeps, stable_step_s) = match taskilc::stability::substeps(exp) {
-        Ok((m, s)) => (json!(m), json!(s.limit_s)),
-        Err(_) => (json!(null), json!(null)),
-    };
+    let (substeps, stable_step_s) = (
+        loaded.integration.substeps,
+        loaded.integration.stable.limit_s,
+    );
     let parameters: serde_json::Map<String, serde_json::Value> = loaded
         .parameters
         .iter()

@@ -10,6 +10,7 @@ use crate::learning::{ForceLearning, LearningLaw};
 use crate::model::Robot;
 use crate::record::{TrialMetrics, TrialRecord};
 use crate::sim::{Contact, SimError, Simulator};
+use crate::stability::Integration;
 use crate::trajectory::DesiredMotion;
 use nalgebra::Vector2;
 use std::sync::Arc;
@@ -74,7 +75,10 @@ pub struct Experiment {
     pub trials: usize,
     /// Integration step (s); the paper's experiments use 1e-3.
     pub dt: f64,
-    /// Runaway limit on any joint speed (rad/s).
+    /// Runaway limit on any joint speed (rad/s): a trial stops, naming the trial, the time and
+    /// the joint, when one exceeds it. This is the energy guard too: the kinetic energy
+    /// ½ q̇ᵀH(q)q̇ is at least ½ μ |q̇|², μ > 0 the least eigenvalue of H over the (compact) space of
+    /// revolute postures, so energy that grows without bound drives some joint past the limit.
     pub max_joint_speed: f64,
     /// Add g(q) to the torques (eq. 26).
     pub gravity_compensation: bool,
@@ -103,6 +107,13 @@ impl Experiment {
     /// constraint, the desired path inside the arm's reach. The refusal names the parameter by
     /// its experiment-file path ([`crate::validate`]).
     pub fn validate(&self) -> Result<(), ExperimentError> {
+        self.check().map(|_| ())
+    }
+
+    /// [`validate`](Self::validate), and how the valid experiment is integrated: the RK4
+    /// substeps per sample and the closed loop's stable step along the path that chose them.
+    /// The estimate costs some 65 eigenvalue problems; keep the result rather than ask again.
+    pub fn check(&self) -> Result<Integration, ExperimentError> {
         crate::validate::validate(self)
     }
 
@@ -204,7 +215,7 @@ impl Experiment {
 
     /// The learning loop for this experiment, with v_1 = 0.
     pub fn learner(&self) -> Result<Learner, ExperimentError> {
-        self.validate()?;
+        let integration = self.check()?;
         let law = FeedbackLaw {
             gains: self.gains,
             damping: self.damping_values(),
@@ -221,7 +232,6 @@ impl Experiment {
             gain: c.force_gain,
         });
         let samples = self.samples();
-        let (substeps, _) = crate::stability::substeps(self)?;
         let mut sim = Simulator::new(
             self.robot.clone(),
             law,
@@ -232,8 +242,9 @@ impl Experiment {
             samples,
             self.max_joint_speed,
         );
-        sim.set_substeps(substeps);
+        sim.set_substeps(integration.substeps);
         Ok(Learner {
+            integration,
             sim,
             law: self.learning.clone(),
             force,
@@ -277,6 +288,7 @@ pub enum RunError {
 /// The learning loop: runs a trial with the current v_n, then applies the learning law.
 #[derive(Debug)]
 pub struct Learner {
+    integration: Integration,
     sim: Simulator,
     law: Arc<dyn LearningLaw>,
     force: Option<ForceLearning>,
@@ -287,6 +299,11 @@ pub struct Learner {
 }
 
 impl Learner {
+    /// How the trials are integrated: the substeps and the stable step that chose them.
+    pub fn integration(&self) -> Integration {
+        self.integration
+    }
+
     /// A zeroed record that fits this learner's grid.
     pub fn new_record(&self) -> TrialRecord {
         TrialRecord::new(self.sim.samples(), self.sim.robot().dof())

@@ -45,15 +45,16 @@ fn mode_limit(lambda: Complex<f64>) -> f64 {
     if lambda.re > 1e-9 * size {
         return 0.0;
     }
-    // |R| first exceeds 1 below |λ h| = 3 (RK4's region reaches 2.83 at most): scan, then bisect
+    // |R| first exceeds 1 below |λ h| = 3 (RK4's region reaches 2.83 at most, and is met once
+    // along every ray from the origin into the left half-plane): scan, then bisect
     let top = 3.0 / size;
-    let steps = 600;
+    let steps = 48;
     let mut lo = 0.0;
     for i in 1..=steps {
         let h = top * i as f64 / steps as f64;
         if rk4_gain(lambda * h) > 1.0 + 1e-12 {
             let mut hi = h;
-            for _ in 0..60 {
+            for _ in 0..48 {
                 let mid = 0.5 * (lo + hi);
                 if rk4_gain(lambda * mid) > 1.0 + 1e-12 {
                     hi = mid;
@@ -141,6 +142,24 @@ mod tests {
         assert_eq!(mode_limit(Complex::new(0.0, 0.0)), f64::INFINITY);
         assert_eq!(mode_limit(Complex::new(1.0, 0.0)), 0.0);
     }
+
+    #[test]
+    fn the_coarse_scan_finds_the_boundary_a_dense_scan_finds_on_every_ray() {
+        for i in 0..=180 {
+            let angle = std::f64::consts::FRAC_PI_2 * (1.0 + 1e-6 + i as f64 / 90.5);
+            let lambda = Complex::from_polar(7.0, angle);
+            // the first of 30 000 even steps in |λ h| <= 3 where |R| exceeds 1
+            let dense = (1..=30_000)
+                .map(|k| 3.0 * k as f64 / 30_000.0 / 7.0)
+                .find(|&h| rk4_gain(lambda * h) > 1.0 + 1e-12)
+                .unwrap_or(3.0 / 7.0);
+            let fast = mode_limit(lambda);
+            assert!(
+                (fast - dense).abs() <= 3.0 / 30_000.0 / 7.0 + 1e-12,
+                "angle {angle}: {fast} vs {dense}"
+            );
+        }
+    }
 }
 
 /// The least stable step along the desired path: postures that follow x_d(t) from q(0) by
@@ -182,11 +201,22 @@ pub const AUTO_MARGIN: f64 = 0.75;
 /// Most substeps per grid interval.
 pub const MAX_SUBSTEPS: usize = 1000;
 
+/// How a valid experiment is integrated: the RK4 substeps per grid interval and the stable step
+/// along the path that chose them (the result of [`Experiment::check`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Integration {
+    /// RK4 steps per grid interval dt.
+    pub substeps: usize,
+    /// The closed loop's stable step along the path ([`stable_step_along_path`]).
+    pub stable: StableStep,
+}
+
 /// The substeps an experiment integrates with, and the stable step along its path
 /// ([`stable_step_along_path`]) that chose them; the refusal (of `simulation.substeps`, naming
 /// dt, the stable limit and the fix) when a fixed count is unstable or more than
-/// [`MAX_SUBSTEPS`] are needed.
-pub fn substeps(exp: &Experiment) -> Result<(usize, StableStep), crate::ExperimentError> {
+/// [`MAX_SUBSTEPS`] are needed. Part of [`Experiment::check`], which callers should prefer: this
+/// alone assumes the rest of the experiment is valid.
+pub fn substeps(exp: &Experiment) -> Result<Integration, crate::ExperimentError> {
     let stable = stable_step_along_path(exp);
     let dt = exp.dt;
     let limit_ms = stable.limit_s * 1e3;
@@ -203,7 +233,10 @@ pub fn substeps(exp: &Experiment) -> Result<(usize, StableStep), crate::Experime
                     ),
                 ));
             }
-            Ok((m as usize, stable))
+            Ok(Integration {
+                substeps: m as usize,
+                stable,
+            })
         }
         Substeps::Fixed(m) => {
             if m == 0 || m > MAX_SUBSTEPS {
@@ -226,7 +259,10 @@ pub fn substeps(exp: &Experiment) -> Result<(usize, StableStep), crate::Experime
                     ),
                 ));
             }
-            Ok((m, stable))
+            Ok(Integration {
+                substeps: m,
+                stable,
+            })
         }
     }
 }

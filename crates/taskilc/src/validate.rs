@@ -10,6 +10,7 @@
 use crate::experiment::{CONSTRAINT_TOLERANCE, Damping, Experiment};
 use crate::kinematics::{self, Workspace};
 use crate::model::Robot;
+use crate::stability::Integration;
 use nalgebra::{Vector2, Vector3};
 
 /// Most trials an experiment may ask for.
@@ -162,7 +163,7 @@ pub(crate) fn recorded_bytes(e: &Experiment) -> Result<usize, ExperimentError> {
 }
 
 /// Checks every rule of an experiment, in the order of the file's tables.
-pub(crate) fn validate(e: &Experiment) -> Result<(), ExperimentError> {
+pub(crate) fn validate(e: &Experiment) -> Result<Integration, ExperimentError> {
     name(&e.name)?;
     let n = e.robot.dof();
     // [initial]
@@ -262,7 +263,7 @@ pub(crate) fn validate(e: &Experiment) -> Result<(), ExperimentError> {
     }
     reach(e)?;
     // [simulation] substeps: the step against the closed loop's stable step along the path
-    crate::stability::substeps(e).map(|_| ())
+    crate::stability::substeps(e)
 }
 
 /// The refusal of a start posture `q0_deg` (deg) that puts the pen `phi` (m) off the paper.
@@ -440,7 +441,7 @@ pub(crate) fn warnings(e: &Experiment) -> Vec<String> {
             e.gains.phi_bound()
         ));
     }
-    if let (crate::stability::Substeps::Fixed(m), Ok((_, stable))) =
+    if let (crate::stability::Substeps::Fixed(m), Ok(Integration { stable, .. })) =
         (e.substeps, crate::stability::substeps(e))
     {
         let h = e.dt / m as f64;
