@@ -3,6 +3,7 @@
 //! and name the file's fields in what the core refuses; every rule that needs no file is the
 //! core's [`Experiment::validate`], run last.
 
+use crate::Files;
 use crate::error::InputError;
 use crate::schema::*;
 use nalgebra::{Matrix3, Rotation3, Unit, Vector2, Vector3};
@@ -43,8 +44,9 @@ fn positive_reason(value: f64) -> &'static str {
 pub fn experiment(
     spec: &ExperimentSpec,
     source: &str,
+    files: &Files,
 ) -> Result<(Experiment, Integration), InputError> {
-    let robot = robot(&spec.robot, &spec.name, source)?;
+    let robot = robot(&spec.robot, &spec.name, source, files)?;
     let n = robot.dof();
     let solve = spec.initial.solve.is_some() || spec.initial.q0_deg.is_none();
     let guess = spec
@@ -181,12 +183,59 @@ fn start_on_paper(
     }
 }
 
-/// `[robot]`: a planar chain from link lists, or a serial chain joint by joint.
-pub fn robot(spec: &RobotSpec, name: &str, source: &str) -> Result<Robot, InputError> {
+/// `[robot]`: a planar chain from link lists, a serial chain joint by joint, or a chain of a
+/// URDF file (found in `files`).
+pub fn robot(
+    spec: &RobotSpec,
+    name: &str,
+    source: &str,
+    files: &Files,
+) -> Result<Robot, InputError> {
     match spec {
         RobotSpec::Planar(p) => planar(p, name, source),
         RobotSpec::Serial(s) => serial(s, name, source),
+        RobotSpec::Urdf(u) => urdf(u, source, files).map(|chain| chain.robot),
     }
+}
+
+/// The chain of a URDF robot. A refusal about the file's content names the URDF file and the
+/// element; one about `base_link` or `tip_link` names the experiment file and the field.
+pub fn urdf(
+    u: &UrdfRobotSpec,
+    source: &str,
+    files: &Files,
+) -> Result<taskilc_urdf::UrdfChain, InputError> {
+    finite(source, "robot.gravity_mps2", &u.gravity_mps2)?;
+    finite(source, "robot.tool_m", &u.tool_m)?;
+    let (text, shown) = files.read(&u.file).map_err(|why| {
+        InputError::new(
+            source,
+            "robot.file",
+            format!("{:?}", u.file),
+            format!("cannot read the URDF file: {why}"),
+        )
+    })?;
+    let spec = taskilc_urdf::ChainSpec {
+        base_link: u.base_link.clone(),
+        tip_link: u.tip_link.clone(),
+        tool: u.tool_m.into(),
+        gravity: u.gravity_mps2.into(),
+    };
+    taskilc_urdf::from_text(&text, &shown, &spec).map_err(|e| {
+        if e.element.starts_with("robot.") {
+            let mut err = InputError::new(source, e.element, format!("{:?}", e.value), e.reason);
+            err.reason.push_str(&format!(" ({shown})"));
+            err
+        } else {
+            InputError {
+                file: e.file,
+                path: e.element,
+                value: e.value,
+                reason: e.reason,
+                line: None,
+            }
+        }
+    })
 }
 
 fn planar(p: &PlanarRobotSpec, name: &str, source: &str) -> Result<Robot, InputError> {

@@ -76,6 +76,44 @@ pub struct Source {
     pub text: String,
     /// A path, or `<built-in NAME>`.
     pub name: String,
+    /// Where the files it names (a URDF robot) are found.
+    pub files: Files,
+}
+
+/// Where the files an experiment names (`robot.file`) are found.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Files {
+    /// Relative paths are relative to this folder (the experiment file's); absolute ones are
+    /// taken as they are.
+    Dir(std::path::PathBuf),
+    /// The built-in experiments' robots (`experiments/robots/*.urdf`, embedded).
+    BuiltIn,
+}
+
+impl Files {
+    /// The text of the file `name` and how it is named in messages.
+    pub fn read(&self, name: &str) -> Result<(String, String), String> {
+        match self {
+            Files::Dir(dir) => {
+                let path = dir.join(name);
+                let shown = path.display().to_string();
+                std::fs::read_to_string(&path)
+                    .map(|text| (text, shown.clone()))
+                    .map_err(|e| match e.kind() {
+                        std::io::ErrorKind::NotFound => format!("no such file ({shown})"),
+                        _ => format!("cannot read {shown}: {e}"),
+                    })
+            }
+            Files::BuiltIn => presets::robot_file(name)
+                .map(|text| (text.to_string(), format!("<built-in {name}>")))
+                .ok_or_else(|| {
+                    format!(
+                        "no such built-in file (there are {})",
+                        presets::ROBOTS.map(|(n, _)| n).join(", ")
+                    )
+                }),
+        }
+    }
 }
 
 impl Source {
@@ -93,7 +131,15 @@ impl Source {
                 format!("cannot read the experiment file: {why}"),
             )
         })?;
-        Ok(Self { text, name: shown })
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => std::path::PathBuf::from("."),
+        };
+        Ok(Self {
+            text,
+            name: shown,
+            files: Files::Dir(dir),
+        })
     }
 
     /// A built-in experiment by name ([`presets::NAMES`]).
@@ -102,6 +148,7 @@ impl Source {
             .map(|text| Self {
                 text: text.to_string(),
                 name: presets::source_name(name),
+                files: Files::BuiltIn,
             })
             .ok_or_else(|| {
                 InputError::new(
@@ -138,7 +185,7 @@ impl Source {
 
     /// Parses, applies `overrides`, builds and checks.
     pub fn load(&self, overrides: &[Override]) -> Result<Loaded, InputError> {
-        parse_with(&self.text, &self.name, overrides)
+        parse_in(&self.text, &self.name, overrides, &self.files)
     }
 }
 
@@ -152,8 +199,19 @@ pub fn parse(text: &str, source: &str) -> Result<Loaded, InputError> {
     parse_with(text, source, &[])
 }
 
-/// Parses experiment text, applies the overrides in order, builds and checks.
+/// Parses experiment text, applies the overrides in order, builds and checks; files it names
+/// are relative to the current folder.
 pub fn parse_with(text: &str, source: &str, overrides: &[Override]) -> Result<Loaded, InputError> {
+    parse_in(text, source, overrides, &Files::Dir(".".into()))
+}
+
+/// [`parse_with`], the files it names found in `files`.
+pub fn parse_in(
+    text: &str,
+    source: &str,
+    overrides: &[Override],
+    files: &Files,
+) -> Result<Loaded, InputError> {
     let mut table: toml::Table =
         toml::from_str(text).map_err(|e| error::from_toml(source, &e, Some(text), None))?;
     for o in overrides {
@@ -165,7 +223,7 @@ pub fn parse_with(text: &str, source: &str, overrides: &[Override]) -> Result<Lo
     }
     let spec = read_spec(text, &table, source, overrides)?;
     let parameters = parameters(&table, &spec.provenance, overrides, source)?;
-    let (experiment, integration) = build::experiment(&spec, source)?;
+    let (experiment, integration) = build::experiment(&spec, source, files)?;
     Ok(Loaded {
         integration,
         warnings: experiment.warnings(),
@@ -186,11 +244,10 @@ fn read_spec(
     source: &str,
     overrides: &[Override],
 ) -> Result<ExperimentSpec, InputError> {
-    let serial = table
+    let kind = table
         .get("robot")
         .and_then(|r| r.get("kind"))
-        .and_then(|k| k.as_str())
-        == Some("serial");
+        .and_then(|k| k.as_str());
     let paths: Vec<&str> = match table.get("motion").and_then(|m| m.as_table()) {
         Some(m) => ["lissajous", "polyline", "circle"]
             .into_iter()
@@ -225,13 +282,16 @@ fn read_spec(
         source,
         overrides,
     };
-    match (serial, path) {
-        (false, "lissajous") => read.shape::<PlanarRobotSpec, LissajousMotion>(),
-        (false, "polyline") => read.shape::<PlanarRobotSpec, PolylineMotion>(),
-        (false, _) => read.shape::<PlanarRobotSpec, CircleMotion>(),
-        (true, "lissajous") => read.shape::<SerialRobotSpec, LissajousMotion>(),
-        (true, "polyline") => read.shape::<SerialRobotSpec, PolylineMotion>(),
-        (true, _) => read.shape::<SerialRobotSpec, CircleMotion>(),
+    match (kind, path) {
+        (Some("serial"), "lissajous") => read.shape::<SerialRobotSpec, LissajousMotion>(),
+        (Some("serial"), "polyline") => read.shape::<SerialRobotSpec, PolylineMotion>(),
+        (Some("serial"), _) => read.shape::<SerialRobotSpec, CircleMotion>(),
+        (Some("urdf"), "lissajous") => read.shape::<UrdfRobotSpec, LissajousMotion>(),
+        (Some("urdf"), "polyline") => read.shape::<UrdfRobotSpec, PolylineMotion>(),
+        (Some("urdf"), _) => read.shape::<UrdfRobotSpec, CircleMotion>(),
+        (_, "lissajous") => read.shape::<PlanarRobotSpec, LissajousMotion>(),
+        (_, "polyline") => read.shape::<PlanarRobotSpec, PolylineMotion>(),
+        (_, _) => read.shape::<PlanarRobotSpec, CircleMotion>(),
     }
 }
 

@@ -28,6 +28,24 @@ pub const PRESETS: [(&str, &str); 5] = [
     ),
 ];
 
+/// The robot files the built-in experiments name (`robot.file`), by that name.
+pub const ROBOTS: [(&str, &str); 2] = [
+    (
+        "robots/planar4.urdf",
+        include_str!("../../../experiments/robots/planar4.urdf"),
+    ),
+    (
+        "robots/handwriting4.urdf",
+        include_str!("../../../experiments/robots/handwriting4.urdf"),
+    ),
+];
+
+/// The text of a built-in robot file.
+pub fn robot_file(name: &str) -> Option<&'static str> {
+    let name = name.trim_start_matches("./");
+    ROBOTS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}
+
 /// Their names, in the paper's order.
 pub const NAMES: [&str; 5] = [
     PRESETS[0].0,

@@ -37,6 +37,8 @@ pub enum RobotSpec {
     Planar(PlanarRobotSpec),
     /// `kind = "serial"`.
     Serial(SerialRobotSpec),
+    /// `kind = "urdf"`.
+    Urdf(UrdfRobotSpec),
 }
 
 /// The values `robot.kind` may take.
@@ -47,6 +49,33 @@ pub enum RobotKind {
     Planar,
     /// A serial chain of revolute joints, joint by joint.
     Serial,
+    /// A chain of a URDF file.
+    Urdf,
+}
+
+/// A chain of a URDF file, from `base_link` (whose frame is the world) to `tip_link`
+/// (`taskilc_urdf` says how the file becomes a robot).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UrdfRobotSpec {
+    /// `"urdf"`.
+    pub kind: RobotKind,
+    /// The URDF file, relative to the experiment file (absolute accepted).
+    pub file: String,
+    /// The chain's base link; default the file's root link.
+    pub base_link: Option<String>,
+    /// The chain's tip link; default the file's only leaf link.
+    pub tip_link: Option<String>,
+    /// The tool point in the tip link's frame (m); default its origin.
+    #[serde(default)]
+    pub tool_m: [f64; 3],
+    /// Gravity in the base link's frame (m/s²); default [0, 0, -9.81].
+    #[serde(default = "standard_gravity")]
+    pub gravity_mps2: [f64; 3],
+}
+
+fn standard_gravity() -> [f64; 3] {
+    [0.0, 0.0, -9.81]
 }
 
 /// A planar chain in the x-y plane: joints about z, link i along its own x axis.
@@ -412,6 +441,12 @@ impl From<PlanarRobotSpec> for RobotSpec {
 impl From<SerialRobotSpec> for RobotSpec {
     fn from(r: SerialRobotSpec) -> Self {
         Self::Serial(r)
+    }
+}
+
+impl From<UrdfRobotSpec> for RobotSpec {
+    fn from(r: UrdfRobotSpec) -> Self {
+        Self::Urdf(r)
     }
 }
 

@@ -1,0 +1,119 @@
+//! The robots of `experiments/robots/*.urdf` are the paper's robots: the same chain as the
+//! `planar` and `serial` kinds, the same trials to round-off.
+
+mod common;
+
+use taskilc_experiment::{Files, InputError, Loaded, parse_in, presets};
+
+/// A built-in experiment with its `[robot]` table replaced by `robot` (and the provenance of
+/// the old table's fields dropped).
+fn with_robot(preset: &str, robot: &str) -> String {
+    let text = presets::text(preset).unwrap();
+    let start = text.find("[robot]").unwrap();
+    let end = text.find("[initial]").unwrap();
+    let rest = text[end..]
+        .replace("\"robot.tool_m\", ", "")
+        .replace("\"robot.joints\", ", "");
+    format!("{}{robot}\n\n{rest}", &text[..start])
+}
+
+fn built_in(text: &str) -> Result<Loaded, InputError> {
+    parse_in(text, "urdf-test.toml", &[], &Files::BuiltIn)
+}
+
+/// Runs `trials` trials of both and compares every sample of every trial.
+fn same_trials(a: &Loaded, b: &Loaded, trials: usize, tol: f64) -> f64 {
+    let (mut la, mut lb) = (
+        a.experiment.learner().unwrap(),
+        b.experiment.learner().unwrap(),
+    );
+    let (mut ra, mut rb) = (la.new_record(), lb.new_record());
+    let mut worst: f64 = 0.0;
+    for _ in 0..trials {
+        la.run_trial(&mut ra).unwrap();
+        lb.run_trial(&mut rb).unwrap();
+        for k in 0..ra.len() {
+            worst = worst.max((ra.x[k] - rb.x[k]).amax());
+            for (p, q) in ra.q_at(k).iter().zip(rb.q_at(k)) {
+                worst = worst.max((p - q).abs());
+            }
+            for (p, q) in ra.lambda.iter().zip(&rb.lambda) {
+                worst = worst.max((p - q).abs());
+            }
+        }
+    }
+    assert!(worst <= tol, "largest difference {worst:e}");
+    worst
+}
+
+#[test]
+fn the_planar_arm_from_urdf_learns_exactly_as_the_planar_kind() {
+    let text = with_robot(
+        "lissajous",
+        "[robot]\nkind = \"urdf\"\nfile = \"robots/planar4.urdf\"\ntip_link = \"tool\"\ngravity_mps2 = [0.0, 0.0, 0.0]",
+    );
+    let urdf = built_in(&text).unwrap();
+    let planar = presets::preset("lissajous").unwrap();
+    let (a, b) = (&urdf.experiment.robot, &planar.experiment.robot);
+    assert_eq!(a.dof(), 4);
+    assert_eq!(a.joints(), b.joints());
+    for (la, lb) in a.links().iter().zip(b.links()) {
+        assert_eq!(la.mass, lb.mass);
+        assert!((la.com - lb.com).amax() < 1e-15 && (la.inertia - lb.inertia).amax() < 1e-18);
+    }
+    assert!((a.tool() - b.tool()).amax() < 1e-15);
+    assert_eq!(a.is_planar_z(), b.is_planar_z());
+    same_trials(&urdf, &planar, 10, 1e-12);
+}
+
+#[test]
+fn the_handwriting_robot_from_urdf_learns_exactly_as_the_serial_kind() {
+    // the file puts a world link above the base: the chain starts at base_link
+    let text = with_robot(
+        "handwriting-circle",
+        "[robot]\nkind = \"urdf\"\nfile = \"robots/handwriting4.urdf\"\nbase_link = \"base\"\ntip_link = \"pen_tip\"\ntool_m = [0.0, 0.0, 0.0]",
+    );
+    let urdf = built_in(&text).unwrap();
+    let serial = presets::preset("handwriting-circle").unwrap();
+    let (a, b) = (&urdf.experiment.robot, &serial.experiment.robot);
+    assert_eq!(a.joints(), b.joints());
+    assert_eq!(a.links(), b.links());
+    assert_eq!(a.tool(), b.tool());
+    same_trials(&urdf, &serial, 10, 1e-12);
+}
+
+#[test]
+fn urdf_refusals_name_the_file_the_element_and_the_value() {
+    let robot = |extra: &str| {
+        with_robot(
+            "lissajous",
+            &format!("[robot]\nkind = \"urdf\"\nfile = \"robots/planar4.urdf\"\n{extra}"),
+        )
+    };
+    let cases = [
+        (
+            robot("tip_link = \"hand\""),
+            "urdf-test.toml: robot.tip_link = \"hand\": no such link in the file",
+        ),
+        (
+            robot("base_link = \"link3\"\ntip_link = \"link1\""),
+            "urdf-test.toml: robot.base_link = \"link3\": is not an ancestor of the tip link \"link1\"",
+        ),
+        (
+            robot("base_link = \"link4\"\ntip_link = \"tool\""),
+            "has no revolute or continuous joint",
+        ),
+        (
+            with_robot(
+                "lissajous",
+                "[robot]\nkind = \"urdf\"\nfile = \"robots/arm99.urdf\"",
+            ),
+            "urdf-test.toml: robot.file = \"robots/arm99.urdf\": cannot read the URDF file: no such built-in file",
+        ),
+    ];
+    for (text, want) in cases {
+        let e = built_in(&text).unwrap_err().to_string();
+        assert!(e.contains(want), "{e}\n  wanted: {want}");
+        assert!(!e.contains('\n'), "{e}");
+    }
+}
