@@ -177,7 +177,12 @@ fn records_to_write(
     let list = match arg.map(str::trim) {
         None => {
             // about 20 bytes per number in the CSV
-            let columns = output::trial_columns(exp.robot.dof(), exp.contact.is_some()).len();
+            let columns = output::trial_columns(
+                exp.robot.dof(),
+                &exp.robot.task().names(),
+                exp.contact.is_some(),
+            )
+            .len();
             let bytes = (trials * exp.samples() * columns) as f64 * 20.0;
             if bytes <= DEFAULT_CSV_BYTES {
                 return Ok(output::Written {

@@ -87,6 +87,30 @@ fn run_of_the_default_writes_summary_csvs_and_figure() {
 }
 
 #[test]
+fn a_task_with_z_writes_z_columns_and_two_projections() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = taskilc(
+        &["run", "arm7-circle", "--trials", "2", "--out", "o"],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let csv = std::fs::read_to_string(dir.path().join("o/trial-01.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.starts_with("t,x,y,z,x_d,y_d,z_d,xdot,ydot,zdot,q1,"),
+        "{header}"
+    );
+    assert!(header.contains(",qdot7,v_x,v_y,v_z,u1,"), "{header}");
+    let summary = json(&dir.path().join("o/summary.json"));
+    assert_eq!(summary["computed"]["q0_deg"].as_array().unwrap().len(), 7);
+    let inspect = taskilc(&["inspect", "arm7-circle"], dir.path());
+    let report: serde_json::Value = serde_json::from_slice(&inspect.stdout).unwrap();
+    assert_eq!(report["task"], serde_json::json!(["x", "y", "z"]));
+    assert_eq!(report["x0_m"].as_array().unwrap().len(), 3);
+    assert_eq!(report["jacobian"].as_array().unwrap().len(), 3);
+}
+
+#[test]
 fn the_built_in_default_is_the_experiment_file() {
     let dir = tempfile::tempdir().unwrap();
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/lissajous.toml");

@@ -4,7 +4,7 @@
 //! C++ reference loop are in docs/benchmarks.md.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
 use std::hint::black_box;
 use taskilc::{Workspace, dynamics, kinematics};
 
@@ -30,7 +30,7 @@ fn kernels(c: &mut Criterion) {
     let mut learner = exp.learner().unwrap();
     let sim = learner.simulator();
     let s0 = sim.start();
-    let v = Vector2::new(0.01, -0.02);
+    let v = Vector3::new(0.01, -0.02, 0.0);
     c.bench_function("planar4/rk4_step (4 closed-loop evaluations)", |b| {
         b.iter(|| {
             let mut s = s0;
@@ -81,8 +81,8 @@ fn trials(c: &mut Criterion) {
             sim.step(
                 black_box(0.5),
                 &mut s,
-                (Vector2::zeros(), 0.0),
-                (Vector2::zeros(), 0.0),
+                (Vector3::zeros(), 0.0),
+                (Vector3::zeros(), 0.0),
             )
             .unwrap();
             s
@@ -109,7 +109,7 @@ fn chain(n: usize) -> taskilc::Experiment {
     exp.hold = 0.0;
     exp.motion = std::sync::Arc::new(taskilc::TimedPath {
         path: taskilc::Lissajous {
-            center: Vector2::new(0.1, 0.3),
+            center: Vector3::new(0.1, 0.3, 0.0),
             amplitude: Vector2::new(0.02, 0.02),
             harmonics: Vector2::new(1.0, 2.0),
         },

@@ -6,7 +6,7 @@
 use crate::Files;
 use crate::error::InputError;
 use crate::schema::*;
-use nalgebra::{Matrix3, Rotation3, Unit, Vector2, Vector3};
+use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use std::sync::Arc;
 use taskilc::constraint::{PointOnPlane, Stabilization};
 use taskilc::experiment::{CONSTRAINT_TOLERANCE, ContactSetup};
@@ -47,6 +47,8 @@ pub fn experiment(
     files: &Files,
 ) -> Result<(Experiment, Integration), InputError> {
     let robot = robot(&spec.robot, &spec.name, source, files)?;
+    let robot = with_task(robot, spec, source)?;
+    let m = robot.task().dim();
     let n = robot.dof();
     let solve = spec.initial.solve.is_some() || spec.initial.q0_deg.is_none();
     let guess = spec
@@ -81,7 +83,7 @@ pub fn experiment(
         name: spec.name.clone(),
         robot,
         q0: JointVector::from_degrees(q0),
-        motion: motion(&spec.motion, source)?,
+        motion: motion(&spec.motion, m, source)?,
         hold: spec.motion.hold_s,
         gains: TaskGains {
             k: c.k_npm,
@@ -358,18 +360,78 @@ fn timing(t: TimingSpec) -> Timing {
     }
 }
 
-/// `[motion]` with its path table.
-pub fn motion(m: &MotionSpec, source: &str) -> Result<Arc<dyn DesiredMotion>, InputError> {
+/// `[task]`: the robot with its task coordinates; a planar chain's are x and y.
+fn with_task(robot: Robot, spec: &ExperimentSpec, source: &str) -> Result<Robot, InputError> {
+    let coords: Vec<usize> = (spec.task.coordinates.iter())
+        .map(|c| match c {
+            TaskCoordinate::X => 0,
+            TaskCoordinate::Y => 1,
+            TaskCoordinate::Z => 2,
+        })
+        .collect();
+    let names: Vec<&str> = coords.iter().map(|&c| ["x", "y", "z"][c]).collect();
+    let shown = format!("{names:?}");
+    let Some(task) = taskilc::Task::new(&coords) else {
+        return Err(InputError::new(
+            source,
+            "task.coordinates",
+            shown,
+            "must name 2 or 3 of \"x\", \"y\", \"z\", each once",
+        ));
+    };
+    if matches!(spec.robot, RobotSpec::Planar(_)) && task != taskilc::Task::XY {
+        return Err(InputError::new(
+            source,
+            "task.coordinates",
+            shown,
+            "a planar chain moves in the x-y plane: its task is [\"x\", \"y\"]",
+        ));
+    }
+    if task.dim() > robot.dof() {
+        return Err(InputError::new(
+            source,
+            "task.coordinates",
+            shown,
+            format!(
+                "has {} coordinates, more than the robot's {} joints",
+                task.dim(),
+                robot.dof()
+            ),
+        ));
+    }
+    Ok(robot.with_task(task))
+}
+
+/// A task point given with one entry per task coordinate (`m` of them), as a 3-vector.
+fn task_point(field: &str, v: &[f64], m: usize, source: &str) -> Result<Vector3<f64>, InputError> {
+    if v.len() != m {
+        return Err(InputError::new(
+            source,
+            field,
+            list(v),
+            format!("has {} entries, the task has {m} coordinates", v.len()),
+        ));
+    }
+    finite(source, field, v)?;
+    Ok(Vector3::from_fn(|i, _| if i < m { v[i] } else { 0.0 }))
+}
+
+/// `[motion]` with its path table, for a task of `m` coordinates.
+pub fn motion(
+    m: &MotionSpec,
+    task: usize,
+    source: &str,
+) -> Result<Arc<dyn DesiredMotion>, InputError> {
     let timing = timing(m.timing);
     let finite = |field: &str, v: &[f64]| finite(source, field, v);
     Ok(match &m.path {
         PathSpec::Lissajous { duration_s, figure } => {
-            finite("motion.lissajous.center_m", &figure.center_m)?;
+            let center = task_point("motion.lissajous.center_m", &figure.center_m, task, source)?;
             finite("motion.lissajous.amplitude_m", &figure.amplitude_m)?;
             finite("motion.lissajous.harmonics", &figure.harmonics)?;
             Arc::new(TimedPath {
                 path: Lissajous {
-                    center: figure.center_m.into(),
+                    center,
                     amplitude: figure.amplitude_m.into(),
                     harmonics: figure.harmonics.into(),
                 },
@@ -378,10 +440,10 @@ pub fn motion(m: &MotionSpec, source: &str) -> Result<Arc<dyn DesiredMotion>, In
             })
         }
         PathSpec::Circle { duration_s, circle } => {
-            finite("motion.circle.center_m", &circle.center_m)?;
+            let center = task_point("motion.circle.center_m", &circle.center_m, task, source)?;
             Arc::new(TimedPath {
                 path: Circle {
-                    center: circle.center_m.into(),
+                    center,
                     radius: circle.radius_m,
                 },
                 timing,
@@ -389,11 +451,20 @@ pub fn motion(m: &MotionSpec, source: &str) -> Result<Arc<dyn DesiredMotion>, In
             })
         }
         PathSpec::Polyline(p) => {
-            let vertices = p
-                .vertices_m
-                .iter()
-                .map(|v| Vector2::new(v[0], v[1]))
-                .collect();
+            let vertices = (p.vertices_m.iter().enumerate())
+                .map(|(i, v)| {
+                    let field = format!("motion.polyline.vertices_m[{}]", i + 1);
+                    if v.len() != task {
+                        return Err(InputError::new(
+                            source,
+                            field,
+                            list(v),
+                            format!("has {} entries, the task has {task} coordinates", v.len()),
+                        ));
+                    }
+                    Ok(Vector3::from_fn(|j, _| if j < task { v[j] } else { 0.0 }))
+                })
+                .collect::<Result<Vec<_>, _>>()?;
             let polyline =
                 Polyline::new(vertices, p.edge_time_s, p.dwell_s, timing).map_err(|e| match e {
                     PathError::TooFewVertices(_) => InputError::new(
@@ -403,8 +474,8 @@ pub fn motion(m: &MotionSpec, source: &str) -> Result<Arc<dyn DesiredMotion>, In
                         "needs at least two vertices",
                     ),
                     PathError::NonFinite(i) => {
-                        let v = p.vertices_m[i];
-                        let j = if v[0].is_finite() { 1 } else { 0 };
+                        let v = &p.vertices_m[i];
+                        let j = v.iter().position(|x| !x.is_finite()).unwrap_or(0);
                         InputError::new(
                             source,
                             format!("motion.polyline.vertices_m[{}][{}]", i + 1, j + 1),

@@ -142,7 +142,7 @@ impl Source {
         })
     }
 
-    /// A built-in experiment by name ([`presets::NAMES`]).
+    /// A built-in experiment by name ([`presets::all_names`]).
     pub fn preset(name: &str) -> Result<Self, InputError> {
         presets::text(name)
             .map(|text| Self {
@@ -157,7 +157,7 @@ impl Source {
                     format!("{name:?}"),
                     format!(
                         "no such built-in experiment (there are {})",
-                        presets::NAMES.join(", ")
+                        presets::all_names().join(", ")
                     ),
                 )
             })
@@ -175,7 +175,7 @@ impl Source {
                 if !p.exists() {
                     e.reason.push_str(&format!(
                         ", nor a built-in experiment ({})",
-                        presets::NAMES.join(", ")
+                        presets::all_names().join(", ")
                     ));
                 }
                 e

@@ -1,11 +1,12 @@
-//! The paper's experiments, built in: the project's `experiments/*.toml` files, embedded once.
-//! They are the one source of the paper's values (printed, derived or reconstructed, as each
-//! file's comments and `[provenance]` table say).
+//! The built-in experiments: the project's `experiments/*.toml` files, embedded once, with the
+//! robot files they name. The paper's ([`NAMES`]) are the one source of its values (printed,
+//! derived or reconstructed, as each file's comments and `[provenance]` table say); the others
+//! ([`BEYOND`]) go beyond it.
 
 use crate::{InputError, Loaded, Source};
 
 /// The built-in experiments by name, with their text.
-pub const PRESETS: [(&str, &str); 5] = [
+pub const PRESETS: [(&str, &str); 7] = [
     (
         "lissajous",
         include_str!("../../../experiments/lissajous.toml"),
@@ -26,10 +27,18 @@ pub const PRESETS: [(&str, &str); 5] = [
         "handwriting-circle",
         include_str!("../../../experiments/handwriting-circle.toml"),
     ),
+    (
+        "handwriting-circle-urdf",
+        include_str!("../../../experiments/handwriting-circle-urdf.toml"),
+    ),
+    (
+        "arm7-circle",
+        include_str!("../../../experiments/arm7-circle.toml"),
+    ),
 ];
 
 /// The robot files the built-in experiments name (`robot.file`), by that name.
-pub const ROBOTS: [(&str, &str); 2] = [
+pub const ROBOTS: [(&str, &str); 3] = [
     (
         "robots/planar4.urdf",
         include_str!("../../../experiments/robots/planar4.urdf"),
@@ -37,6 +46,10 @@ pub const ROBOTS: [(&str, &str); 2] = [
     (
         "robots/handwriting4.urdf",
         include_str!("../../../experiments/robots/handwriting4.urdf"),
+    ),
+    (
+        "robots/arm7.urdf",
+        include_str!("../../../experiments/robots/arm7.urdf"),
     ),
 ];
 
@@ -46,7 +59,16 @@ pub fn robot_file(name: &str) -> Option<&'static str> {
     ROBOTS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
 }
 
-/// Their names, in the paper's order.
+/// The built-in experiments beyond the paper: the hand-writing robot from its URDF file, and a
+/// seven-joint arm drawing in space.
+pub const BEYOND: [&str; 2] = [PRESETS[5].0, PRESETS[6].0];
+
+/// Every built-in experiment's name, the paper's first.
+pub fn all_names() -> Vec<&'static str> {
+    PRESETS.iter().map(|(n, _)| *n).collect()
+}
+
+/// The paper's experiments' names, in the paper's order.
 pub const NAMES: [&str; 5] = [
     PRESETS[0].0,
     PRESETS[1].0,

@@ -26,6 +26,8 @@ pub struct ExperimentSpec {
     pub simulation: SimulationSpec,
     /// `[contact]`: the pen held on the paper (Section IV).
     pub contact: Option<ContactSpec>,
+    /// `[task]`: which world components of the tool point are the task coordinates.
+    pub task: TaskSpec,
     /// `[provenance]`.
     pub provenance: ProvenanceSpec,
 }
@@ -126,6 +128,39 @@ pub struct JointSpec {
     pub inertia_kgm2: [f64; 6],
 }
 
+/// `[task]`: the task coordinates, world components of the tool point in `base`'s frame.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskSpec {
+    /// 2 or 3 of "x", "y", "z", in the order of the task vector; default ["x", "y"].
+    #[serde(default = "default_coordinates")]
+    pub coordinates: Vec<TaskCoordinate>,
+}
+
+impl Default for TaskSpec {
+    fn default() -> Self {
+        TaskSpec {
+            coordinates: default_coordinates(),
+        }
+    }
+}
+
+fn default_coordinates() -> Vec<TaskCoordinate> {
+    vec![TaskCoordinate::X, TaskCoordinate::Y]
+}
+
+/// One task coordinate: a world component of the tool point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TaskCoordinate {
+    /// World x.
+    X,
+    /// World y.
+    Y,
+    /// World z.
+    Z,
+}
+
 /// `[initial]`: the start posture of every trial, at rest.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -210,8 +245,9 @@ impl PathSpec {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LissajousSpec {
-    /// Centre (m).
-    pub center_m: [f64; 2],
+    /// Centre (m): one entry per task coordinate; the figure lies in the plane of the first
+    /// two.
+    pub center_m: Vec<f64>,
     /// Amplitudes (m).
     pub amplitude_m: [f64; 2],
     /// Harmonic numbers n_x, n_y.
@@ -222,8 +258,8 @@ pub struct LissajousSpec {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PolylineSpec {
-    /// Vertices, in order (m).
-    pub vertices_m: Vec<[f64; 2]>,
+    /// Vertices, in order (m), one entry per task coordinate each.
+    pub vertices_m: Vec<Vec<f64>>,
     /// Time per edge T (s).
     pub edge_time_s: f64,
     /// Rest at each vertex reached (s).
@@ -234,8 +270,8 @@ pub struct PolylineSpec {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CircleSpec {
-    /// Centre (m).
-    pub center_m: [f64; 2],
+    /// Centre (m): one entry per task coordinate; the circle lies in the plane of the first two.
+    pub center_m: Vec<f64>,
     /// Radius (m).
     pub radius_m: f64,
 }
@@ -364,6 +400,8 @@ pub(crate) struct FileShape<R, M> {
     pub simulation: SimulationSpec,
     pub contact: Option<ContactSpec>,
     #[serde(default)]
+    pub task: TaskSpec,
+    #[serde(default)]
     pub provenance: ProvenanceSpec,
 }
 
@@ -462,6 +500,7 @@ impl<R: Into<RobotSpec>, M: Into<MotionSpec>> From<FileShape<R, M>> for Experime
             learning: f.learning,
             simulation: f.simulation,
             contact: f.contact,
+            task: f.task,
             provenance: f.provenance,
         }
     }

@@ -1,7 +1,7 @@
 //! The hand-writing robot (Section IV): the pen held on the paper by eq. 25, constrained
 //! dynamics (eq. 24), the control law of eq. 26 and force learning (eq. 27).
 
-use nalgebra::{Matrix3, Unit, Vector2, Vector3};
+use nalgebra::{Matrix3, Unit, Vector3};
 use taskilc::constraint::{self, PointOnPlane, Stabilization};
 use taskilc::dynamics::{self, kinetic_energy, mass_matrix, potential_energy};
 use taskilc::kinematics::{self, Workspace};
@@ -84,7 +84,7 @@ fn drift(omega: f64, lift: f64) -> Vec<f64> {
         1e3,
     );
     let mut rec = TrialRecord::new(n, 4);
-    sim.run_trial(1, &vec![Vector2::zeros(); n], &vec![0.0; n], &mut rec)
+    sim.run_trial(1, &vec![Vector3::zeros(); n], &vec![0.0; n], &mut rec)
         .unwrap();
     rec.phi.iter().map(|p| p.abs()).collect()
 }
@@ -192,7 +192,7 @@ fn pressing_at_rest_gives_lambda_d() {
     let mut learner = exp.learner().unwrap();
     let sim = learner.simulator();
     let s = sim.start();
-    let sample = sim.evaluate(0.0, &s, Vector2::zeros(), 0.0).unwrap();
+    let sample = sim.evaluate(0.0, &s, Vector3::zeros(), 0.0).unwrap();
     let c = sample.contact.unwrap();
     // q(0) is given to 1e-3 deg, so the pen starts within a few micrometres of x_d(0) and the
     // feedback k dx adds a few micronewtons
@@ -205,7 +205,7 @@ fn pressing_at_rest_gives_lambda_d() {
         c.lambda
     );
     // pressing harder by sigma = -0.3 N (eq. 26 subtracts sigma) gives 0.8 N
-    let sample = sim.evaluate(0.0, &s, Vector2::zeros(), -0.3).unwrap();
+    let sample = sim.evaluate(0.0, &s, Vector3::zeros(), -0.3).unwrap();
     assert!((sample.contact.unwrap().lambda - 0.8).abs() < tol);
 }
 
@@ -414,7 +414,7 @@ fn turntable_kernel_agrees_with_the_spatial_ones_at_random_states() {
                     .unwrap();
             assert_eq!(sim.kernel(), kernel);
             let mut s = taskilc::State { q, qdot };
-            let v = (Vector2::new(0.3, -0.2), 0.05);
+            let v = (Vector3::new(0.3, -0.2, 0.0), 0.05);
             let sample = sim.step(0.37, &mut s, v, v).unwrap();
             results.push((s, sample, sim.last_torque().to_vec()));
         }

@@ -330,7 +330,7 @@ fn the_core_refuses_what_the_file_refuses_with_the_same_words() {
             _ => {
                 exp.motion = std::sync::Arc::new(taskilc::TimedPath {
                     path: taskilc::Lissajous {
-                        center: nalgebra::Vector2::new(0.0, 0.90),
+                        center: nalgebra::Vector3::new(0.0, 0.90, 0.0),
                         amplitude: nalgebra::Vector2::new(0.075, 0.10),
                         harmonics: nalgebra::Vector2::new(1.0, 2.0),
                     },

@@ -2,7 +2,7 @@
 
 mod common;
 
-use nalgebra::{DMatrix, DVector, Vector2};
+use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use std::sync::Arc;
 use taskilc::ideal::{analyze_trial, ideal_motion};
 use taskilc::kinematics::{self, Workspace};
@@ -16,7 +16,8 @@ const M: [f64; 2] = [1.0, 0.7];
 const IZ: [f64; 2] = [0.01, 0.005];
 
 /// Closed-form inverse kinematics of the two-link arm, elbow with q2 > 0.
-fn ik(x: Vector2<f64>) -> [f64; 2] {
+fn ik(x: Vector3<f64>) -> [f64; 2] {
+    let x = x.xy();
     let c2 = (x.norm_squared() - L[0] * L[0] - L[1] * L[1]) / (2.0 * L[0] * L[1]);
     let q2 = c2.acos();
     let q1 = x.y.atan2(x.x) - (L[1] * q2.sin()).atan2(L[0] + L[1] * q2.cos());
@@ -57,7 +58,7 @@ fn without_redundancy_v_d_is_the_computed_torque_feedforward() {
     // along the inverse-kinematics solution, computed here in closed form
     let motion = Arc::new(TimedPath {
         path: Lissajous {
-            center: Vector2::new(0.20, 0.25),
+            center: Vector3::new(0.20, 0.25, 0.0),
             amplitude: Vector2::new(0.04, 0.03),
             harmonics: Vector2::new(1.0, 2.0),
         },
@@ -80,7 +81,7 @@ fn without_redundancy_v_d_is_the_computed_torque_feedforward() {
         let (j, _, _) = two_link(q, [0.0, 0.0]);
         let w = j
             .lu()
-            .solve(&DVector::from_column_slice(xdot.as_slice()))
+            .solve(&DVector::from_column_slice(&xdot.as_slice()[..2]))
             .unwrap();
         (q, [w[0], w[1]])
     };
@@ -99,7 +100,7 @@ fn without_redundancy_v_d_is_the_computed_torque_feedforward() {
             + bias
             + DVector::from_column_slice(&[c[0] * qdot[0], c[1] * qdot[1]]);
         let v = j.transpose().lu().solve(&tau).unwrap();
-        worst = worst.max((Vector2::new(v[0], v[1]) - ideal.v[k]).norm());
+        worst = worst.max((Vector3::new(v[0], v[1], 0.0) - ideal.v[k]).norm());
         scale = scale.max(v.norm());
         // the ideal joint motion is the inverse-kinematics solution
         assert!((ideal.q[k][0] - q[0]).abs() < 1e-8 && (ideal.q[k][1] - q[1]).abs() < 1e-8);
@@ -127,7 +128,7 @@ fn ideal_joint_motion_reproduces_the_lissajous_path() {
 
 /// The same ideal motion computed without P: joint space, H q-ddot + h + C q-dot = J^T v with
 /// J q-ddot + J-dot q-dot = x_d-ddot, by RK4 on (q, q-dot).
-fn ideal_in_joint_space(exp: &Experiment) -> (Vec<JointVector>, Vec<Vector2<f64>>) {
+fn ideal_in_joint_space(exp: &Experiment) -> (Vec<JointVector>, Vec<Vector3<f64>>) {
     let robot = &exp.robot;
     let n = robot.dof();
     let c = exp.damping_values();
@@ -146,7 +147,7 @@ fn ideal_in_joint_space(exp: &Experiment) -> (Vec<JointVector>, Vec<Vector2<f64>
         let rhs = DVector::from_column_slice(&[xdd.x - jdqd.x, xdd.y - jdqd.y]) + &j * &hinv * &nl;
         let v = s.lu().solve(&rhs).unwrap();
         let qddot = &hinv * (j.transpose() * &v - nl);
-        (qddot, Vector2::new(v[0], v[1]))
+        (qddot, Vector3::new(v[0], v[1], 0.0))
     };
     let (mut q, mut qdot) = (DVector::from_column_slice(&exp.q0), DVector::zeros(n));
     let dt = exp.dt;

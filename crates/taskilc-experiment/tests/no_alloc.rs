@@ -4,7 +4,7 @@
 
 mod common;
 
-use nalgebra::Vector2;
+use nalgebra::Vector3;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -87,7 +87,7 @@ fn step_and_trial_loop_do_not_allocate() {
         let mut s = sim.start();
         let n = allocations(|| {
             for k in 0..1000 {
-                let v = (Vector2::new(0.01, 0.0), 0.0);
+                let v = (Vector3::new(0.01, 0.0, 0.0), 0.0);
                 sim.step(k as f64 * 1e-3, &mut s, v, v).unwrap();
             }
         });

@@ -117,3 +117,28 @@ fn urdf_refusals_name_the_file_the_element_and_the_value() {
         assert!(!e.contains('\n'), "{e}");
     }
 }
+
+#[test]
+fn the_seven_joint_arm_learns_a_circle_in_space() {
+    let l = presets::preset("arm7-circle").unwrap();
+    let exp = &l.experiment;
+    assert_eq!(exp.robot.dof(), 7);
+    assert_eq!(exp.robot.task(), taskilc::Task::XYZ);
+    let mut learner = exp.learner().unwrap();
+    assert_eq!(
+        learner.simulator().kernel(),
+        taskilc::Kernel::Spatial { joints: 7 }
+    );
+    let mut rec = learner.new_record();
+    let mut rms = Vec::new();
+    for _ in 0..10 {
+        rms.push(learner.run_trial(&mut rec).unwrap().rms_error_m);
+    }
+    // the solved start posture puts the tool on x_d(0), and the circle lies at z = 0.30 m
+    assert!((rec.x[0] - rec.x_d[0]).norm() < 1e-9, "{:?}", rec.x[0]);
+    assert!(rec.x_d.iter().all(|p| p.z == 0.30));
+    // the arm leaves the plane and learning brings it back: z is a task coordinate
+    assert!(rec.x.iter().any(|p| (p.z - 0.30).abs() > 1e-5));
+    eprintln!("arm7-circle RMS error per trial (m): {rms:?}");
+    assert!(rms[9] < rms[0] / 10.0, "{rms:?}");
+}

@@ -18,8 +18,9 @@ fn num(buf: &mut ryu::Buffer, x: f64) -> &[u8] {
     }
 }
 
-/// The columns of a trial's CSV for `dof` joints, with or without contact: the one public
-/// contract of the trial files, in SI units.
+/// The columns of a trial's CSV for `dof` joints and the task coordinates `task` (e.g.
+/// `["x", "y"]`), with or without contact: the one public contract of the trial files, in SI
+/// units. Shown for the task x, y; a task with z has `z`, `z_d`, `zdot`, `v_z` too, in order.
 ///
 /// | column | quantity |
 /// |---|---|
@@ -34,14 +35,14 @@ fn num(buf: &mut ryu::Buffer, x: f64) -> &[u8] {
 /// | `lambda_n` | contact force λ (N), with contact |
 /// | `force_correction_n` | learned force correction σ_n of eq. 27 (N), with contact |
 /// | `pen_height_m` | the constraint φ(q): the pen's height above the paper (m), with contact |
-pub fn trial_columns(dof: usize, contact: bool) -> Vec<String> {
-    let mut header: Vec<String> = ["t", "x", "y", "x_d", "y_d", "xdot", "ydot"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+pub fn trial_columns(dof: usize, task: &[&str], contact: bool) -> Vec<String> {
+    let mut header = vec!["t".to_string()];
+    for pattern in ["{}", "{}_d", "{}dot"] {
+        header.extend(task.iter().map(|c| pattern.replace("{}", c)));
+    }
     header.extend((1..=dof).map(|i| format!("q{i}")));
     header.extend((1..=dof).map(|i| format!("qdot{i}")));
-    header.extend(["v_x".to_string(), "v_y".to_string()]);
+    header.extend(task.iter().map(|c| format!("v_{c}")));
     header.extend((1..=dof).map(|i| format!("u{i}")));
     if contact {
         header.extend(["lambda_n", "force_correction_n", "pen_height_m"].map(String::from));
@@ -55,7 +56,8 @@ pub fn write_trial_csv(path: &Path, rec: &TrialRecord) -> Result<(), String> {
     let file = std::fs::File::create(path).map_err(|e| fail(&e))?;
     let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
     let contact = rec.lambda_d.is_some();
-    let header = trial_columns(rec.dof, contact);
+    let header = trial_columns(rec.dof, &rec.task.names(), contact);
+    let m = rec.task.dim();
     w.write_record(&header).map_err(|e| fail(&e))?;
     // one reusable buffer per number, fields written straight through: no allocation per row
     let mut buf = ryu::Buffer::new();
@@ -63,10 +65,13 @@ pub fn write_trial_csv(path: &Path, rec: &TrialRecord) -> Result<(), String> {
     for k in 0..rec.len() {
         row.clear();
         let (x, x_d, xdot, v) = (rec.x[k], rec.x_d[k], rec.xdot[k], rec.v[k]);
-        row.extend([rec.t[k], x.x, x.y, x_d.x, x_d.y, xdot.x, xdot.y]);
+        row.push(rec.t[k]);
+        for signal in [&x, &x_d, &xdot] {
+            row.extend_from_slice(&signal.as_slice()[..m]);
+        }
         row.extend_from_slice(rec.q_at(k));
         row.extend_from_slice(rec.qdot_at(k));
-        row.extend([v.x, v.y]);
+        row.extend_from_slice(&v.as_slice()[..m]);
         row.extend_from_slice(rec.u_at(k));
         if contact {
             row.extend([rec.lambda[k], rec.sigma[k], rec.phi[k]]);

@@ -130,15 +130,17 @@ pub fn inspect_json(
     qdot: &[f64],
     s: &StateReport,
 ) -> serde_json::Value {
+    let m = exp.robot.task().dim();
     let mut report = json!({
+        "task": exp.robot.task().names(),
         "experiment": exp.name,
         "robot": exp.robot.name,
         "dof": exp.robot.dof(),
         "q0_rad": exp.q0.to_vec(),
         "q_rad": q,
         "qdot_radps": qdot,
-        "x0_m": [s.x.x, s.x.y],
-        "xdot_mps": [s.xdot.x, s.xdot.y],
+        "x0_m": &s.x.as_slice()[..m],
+        "xdot_mps": &s.xdot.as_slice()[..m],
         "mass_matrix": s.mass_matrix,
         "bias_torque": s.bias_torque,
         "jacobian": s.jacobian,

@@ -68,6 +68,7 @@ pub fn draw(
     let recs = &out.records;
     let shown = shown(out);
     let t_end = exp.motion.duration();
+    let names = exp.robot.task().names();
     let heading = |what: &str| Heading::new(what, subtitle(loaded));
     let time = |what: &str, reference, channels| plot::TimeFigure {
         heading: heading(&format!(
@@ -104,7 +105,7 @@ pub fn draw(
             &time(
                 "Endpoint position",
                 "desired x_d",
-                plot::position_channels(),
+                plot::position_channels(&names),
             ),
             dir,
             stem,
@@ -113,7 +114,7 @@ pub fn draw(
             &time(
                 "Endpoint velocity",
                 "desired velocity",
-                plot::velocity_channels(),
+                plot::velocity_channels(&names),
             ),
             dir,
             stem,
@@ -142,7 +143,7 @@ pub fn draw(
                         "Endpoint and contact force, trials 1, 3 and the last,"
                     },
                     "desired x_d",
-                    plot::contact_channels(),
+                    plot::contact_channels(&names),
                 )
             },
             dir,

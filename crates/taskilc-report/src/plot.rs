@@ -4,14 +4,14 @@
 
 use crate::frame::{self, Entry, Heading, Key};
 use crate::svgtext;
-use nalgebra::Vector2;
+use nalgebra::Vector3;
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 use std::sync::Once;
-use taskilc::{Robot, TrialRecord, Workspace, kinematics};
+use taskilc::{Robot, Task, TrialRecord, Workspace, kinematics};
 
 static FONT: Once = Once::new();
 pub(crate) const FONT_NAME: &str = "sans-serif";
@@ -100,15 +100,34 @@ fn trial_color(i: usize) -> RGBColor {
     C[i % C.len()]
 }
 
-/// Points of the arm drawn as a polyline: base, every joint, the tool (m).
-pub fn arm_points(robot: &Robot, q: &[f64]) -> Vec<(f64, f64)> {
+/// Points of the arm drawn as a polyline, projected on the plane of the task coordinates
+/// `plane`: base, every joint, the tool (m).
+pub fn arm_points(robot: &Robot, q: &[f64], plane: (usize, usize)) -> Vec<(f64, f64)> {
     let mut ws = Workspace::new(robot);
     kinematics::forward_kinematics(robot, &mut ws, q);
-    let mut pts: Vec<(f64, f64)> = ws.p.iter().map(|p| (p.x, p.y)).collect();
+    let task = robot.task();
+    let (a, b) = (task.coords()[plane.0], task.coords()[plane.1]);
+    let mut pts: Vec<(f64, f64)> = ws.p.iter().map(|p| (p[a], p[b])).collect();
     pts.insert(0, (0.0, 0.0));
-    pts.push((ws.tool.x, ws.tool.y));
+    pts.push((ws.tool[a], ws.tool[b]));
     pts.dedup();
     pts
+}
+
+/// The planes a figure of paths shows, as pairs of task coordinates (indices): the task's own
+/// plane for two coordinates; for three, the first two (seen from above, for x, y, z) and the
+/// first with the third (seen from the side).
+pub fn task_planes(task: Task) -> Vec<(usize, usize)> {
+    if task.dim() == 3 {
+        vec![(0, 1), (0, 2)]
+    } else {
+        vec![(0, 1)]
+    }
+}
+
+/// A task vector's coordinates in a plane of [`task_planes`].
+fn project(p: &Vector3<f64>, plane: (usize, usize)) -> (f64, f64) {
+    (p[plane.0], p[plane.1])
 }
 
 /// Trials 1, 3 and the last (those that exist), as in the paper's figures.
@@ -144,12 +163,13 @@ fn trial_path<'a, DB: DrawingBackend + 'a>(
     chart: &mut XyChart<'a, DB>,
     rec: &TrialRecord,
     color: RGBColor,
+    plane: (usize, usize),
 ) -> DrawResult
 where
     DB::ErrorType: 'static,
 {
     chart.draw_series(LineSeries::new(
-        rec.x.iter().map(|p| (p.x, p.y)),
+        rec.x.iter().map(|p| project(p, plane)),
         color.stroke_width(2),
     ))?;
     Ok(())
@@ -160,12 +180,13 @@ fn desired_path<'a, DB: DrawingBackend + 'a>(
     chart: &mut XyChart<'a, DB>,
     rec: &TrialRecord,
     width: u32,
+    plane: (usize, usize),
 ) -> DrawResult
 where
     DB::ErrorType: 'static,
 {
     chart.draw_series(DashedLineSeries::new(
-        rec.x_d.iter().map(|p| (p.x, p.y)),
+        rec.x_d.iter().map(|p| project(p, plane)),
         8,
         5,
         BLACK.stroke_width(width),
@@ -235,7 +256,8 @@ pub struct PathFigure<'a> {
 
 impl Figure for PathFigure<'_> {
     fn size(&self) -> (u32, u32) {
-        (900, 960)
+        let panels = task_planes(self.robot.task()).len() as u32;
+        (900 * panels - 100 * (panels - 1), 960 - 60 * (panels - 1))
     }
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where
@@ -244,46 +266,67 @@ impl Figure for PathFigure<'_> {
         root.fill(&WHITE)?;
         let first = &self.records[0];
         let last = self.records.last().expect("at least one trial");
-        let arms = if self.arm {
-            vec![
-                (
-                    arm_points(self.robot, first.q_at(0)),
-                    RGBColor(150, 150, 150),
-                    "arm at q(0)".to_string(),
-                ),
-                (
-                    arm_points(self.robot, last.q_at(last.len() - 1)),
-                    RGBColor(40, 40, 40),
-                    format!("arm at the end of trial {}", last.trial),
-                ),
-            ]
-        } else {
-            Vec::new()
-        };
-        let mut entries: Vec<Entry> = arms
-            .iter()
-            .map(|(_, color, label)| Entry::dotted(label.clone(), *color, 4))
-            .collect();
+        let postures = [
+            (
+                first.q_at(0),
+                RGBColor(150, 150, 150),
+                "arm at q(0)".to_string(),
+            ),
+            (
+                last.q_at(last.len() - 1),
+                RGBColor(40, 40, 40),
+                format!("arm at the end of trial {}", last.trial),
+            ),
+        ];
+        let mut entries: Vec<Entry> = Vec::new();
+        if self.arm {
+            for (_, color, label) in &postures {
+                entries.push(Entry::dotted(label.clone(), *color, 4));
+            }
+        }
         for (i, &t) in self.shown.iter().enumerate() {
             entries.push(trial_entry(i, &self.records[t - 1]));
         }
         entries.push(Entry::dashed("desired x_d", BLACK, 2));
         let area = self.heading.draw(root)?;
         let area = Key::new(entries, 16).draw_above(&area)?;
-        let mut pts: Vec<(f64, f64)> = arms.iter().flat_map(|a| a.0.iter().copied()).collect();
-        pts.extend(first.x_d.iter().map(|p| (p.x, p.y)));
-        for &t in &self.shown {
-            pts.extend(self.records[t - 1].x.iter().map(|p| (p.x, p.y)));
+        let planes = task_planes(self.robot.task());
+        let names = self.robot.task().names();
+        let panels = area.split_evenly((1, planes.len()));
+        for (panel, &plane) in panels.iter().zip(&planes) {
+            let arms: Vec<(Vec<(f64, f64)>, RGBColor)> = if self.arm {
+                (postures.iter())
+                    .map(|(q, color, _)| (arm_points(self.robot, q, plane), *color))
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            let mut pts: Vec<(f64, f64)> = arms.iter().flat_map(|a| a.0.iter().copied()).collect();
+            pts.extend(first.x_d.iter().map(|p| project(p, plane)));
+            for &t in &self.shown {
+                pts.extend(self.records[t - 1].x.iter().map(|p| project(p, plane)));
+            }
+            let labels = (
+                format!("{} (m)", names[plane.0]),
+                format!("{} (m)", names[plane.1]),
+            );
+            let mut chart = plane_chart(
+                panel,
+                pts.into_iter(),
+                0.1,
+                (16, 18),
+                (&labels.0, &labels.1),
+            )?;
+            for (pts, color) in &arms {
+                chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(4)))?;
+                chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, color.filled())))?;
+            }
+            for (i, &t) in self.shown.iter().enumerate() {
+                trial_path(&mut chart, &self.records[t - 1], trial_color(i), plane)?;
+            }
+            desired_path(&mut chart, first, 2, plane)?;
         }
-        let mut chart = plane_chart(&area, pts.into_iter(), 0.1, (16, 18), ("x (m)", "y (m)"))?;
-        for (pts, color, _) in &arms {
-            chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(4)))?;
-            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, color.filled())))?;
-        }
-        for (i, &t) in self.shown.iter().enumerate() {
-            trial_path(&mut chart, &self.records[t - 1], trial_color(i))?;
-        }
-        desired_path(&mut chart, first, 2)
+        Ok(())
     }
 }
 
@@ -318,6 +361,9 @@ impl Figure for PathPanels<'_> {
         let area = Key::new(entries, 14).draw_above(&area)?;
         let panels = area.split_evenly((1, self.shown.len()));
         let first = &self.records[0];
+        let names = first.task.names();
+        let (xl, yl) = (format!("{} (m)", names[0]), format!("{} (m)", names[1]));
+        let labels = (xl.as_str(), yl.as_str());
         let mut pts: Vec<(f64, f64)> = first.x_d.iter().map(|p| (p.x, p.y)).collect();
         for &t in &self.shown {
             pts.extend(self.records[t - 1].x.iter().map(|p| (p.x, p.y)));
@@ -333,15 +379,9 @@ impl Figure for PathPanels<'_> {
                 &caption,
                 (w as i32 / 2, 4),
             )?;
-            let mut chart = plane_chart(
-                &panel,
-                pts.iter().copied(),
-                0.1,
-                (14, 16),
-                ("x (m)", "y (m)"),
-            )?;
-            trial_path(&mut chart, &self.records[t - 1], trial_color(i))?;
-            desired_path(&mut chart, first, 1)?;
+            let mut chart = plane_chart(&panel, pts.iter().copied(), 0.1, (14, 16), labels)?;
+            trial_path(&mut chart, &self.records[t - 1], trial_color(i), (0, 1))?;
+            desired_path(&mut chart, first, 1, (0, 1))?;
         }
         Ok(())
     }
@@ -539,8 +579,8 @@ impl Figure for ConvergenceFigure {
 }
 
 /// Fig. 12: x, y and the contact force λ against t, λ_d dashed.
-pub fn contact_channels<'a>() -> Vec<Channel<'a>> {
-    let mut ch = position_channels();
+pub fn contact_channels<'a>(names: &[&str]) -> Vec<Channel<'a>> {
+    let mut ch = position_channels(names);
     ch.push(Channel {
         label: "contact force λ (N)".into(),
         value: Box::new(|r, k| r.lambda[k]),
@@ -642,19 +682,20 @@ impl Figure for SideFigure<'_> {
     }
 }
 
-/// A recorded task-space signal of a trial (x, x-dot, ...), one 2-vector per sample.
-type TaskSignal = fn(&TrialRecord) -> &[Vector2<f64>];
+/// A recorded task-space signal of a trial (x, x-dot, ...), one task vector per sample.
+type TaskSignal = fn(&TrialRecord) -> &[Vector3<f64>];
 
-/// Two panels, the x and y parts of a task-space signal against its desired one.
-fn xy_channels<'a>(
-    names: [&str; 2],
+/// One panel per task coordinate, a task-space signal against its desired one.
+fn task_channels<'a>(
+    names: &[&str],
+    suffix: &str,
     unit: &str,
     actual: TaskSignal,
     desired: TaskSignal,
 ) -> Vec<Channel<'a>> {
-    (0..2)
+    (0..names.len())
         .map(|i| Channel {
-            label: format!("{} ({unit})", names[i]),
+            label: format!("{}{suffix} ({unit})", names[i]),
             value: Box::new(move |r: &TrialRecord, k| actual(r)[k][i]),
             desired: Some(Box::new(move |r: &TrialRecord, k| desired(r)[k][i])),
             scale: 1.0,
@@ -663,14 +704,14 @@ fn xy_channels<'a>(
         .collect()
 }
 
-/// Fig. 5: x and y against t.
-pub fn position_channels<'a>() -> Vec<Channel<'a>> {
-    xy_channels(["x", "y"], "m", |r| &r.x, |r| &r.x_d)
+/// Fig. 5: the task coordinates (named, e.g. x and y) against t.
+pub fn position_channels<'a>(names: &[&str]) -> Vec<Channel<'a>> {
+    task_channels(names, "", "m", |r| &r.x, |r| &r.x_d)
 }
 
-/// Fig. 6: x-dot and y-dot against t.
-pub fn velocity_channels<'a>() -> Vec<Channel<'a>> {
-    xy_channels(["x-dot", "y-dot"], "m/s", |r| &r.xdot, |r| &r.xdot_d)
+/// Fig. 6: their velocities against t.
+pub fn velocity_channels<'a>(names: &[&str]) -> Vec<Channel<'a>> {
+    task_channels(names, "-dot", "m/s", |r| &r.xdot, |r| &r.xdot_d)
 }
 
 /// Fig. 7: joint angles against t, in degrees.

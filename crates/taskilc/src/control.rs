@@ -3,7 +3,7 @@
 
 use crate::jvec::JointVector;
 use crate::kinematics::Workspace;
-use nalgebra::Vector2;
+use nalgebra::Vector3;
 
 /// Gains of the task-space feedback.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -65,10 +65,10 @@ impl FeedbackLaw {
     #[inline]
     pub fn task_force(
         &self,
-        dx: Vector2<f64>,
-        dx_dot: Vector2<f64>,
-        v: Vector2<f64>,
-    ) -> Vector2<f64> {
+        dx: Vector3<f64>,
+        dx_dot: Vector3<f64>,
+        v: Vector3<f64>,
+    ) -> Vector3<f64> {
         let g = &self.gains;
         g.k * dx + g.zeta1 * g.k.sqrt() * dx_dot - v
     }
@@ -80,15 +80,16 @@ impl FeedbackLaw {
         &self,
         ws: &Workspace,
         qdot: &[f64],
-        dx: Vector2<f64>,
-        dx_dot: Vector2<f64>,
-        v: Vector2<f64>,
+        dx: Vector3<f64>,
+        dx_dot: Vector3<f64>,
+        v: Vector3<f64>,
         u: &mut [f64],
     ) {
         let f = self.task_force(dx, dx_dot, v);
+        let m = ws.task_dim();
         for i in 0..qdot.len() {
-            let col = &ws.jac[i];
-            u[i] = -self.damping[i] * qdot[i] - (col.x * f.x + col.y * f.y);
+            let jt_f: f64 = (0..m).map(|r| ws.task_jacobian(r, i) * f[r]).sum();
+            u[i] = -self.damping[i] * qdot[i] - jt_f;
         }
     }
 }

@@ -12,7 +12,7 @@ use crate::record::{TrialMetrics, TrialRecord};
 use crate::sim::{Contact, SimError, Simulator};
 use crate::stability::Integration;
 use crate::trajectory::DesiredMotion;
-use nalgebra::Vector2;
+use nalgebra::Vector3;
 use std::sync::Arc;
 
 /// How the joint damping C = diag(c_i) of eq. 2 is chosen.
@@ -161,21 +161,22 @@ impl Experiment {
         let mut ws = Workspace::new(&self.robot);
         let mut q = self.q0;
         let n = q.len();
-        let rows = if self.contact.is_some() { 3 } else { 2 };
+        let m = self.robot.task().dim();
+        let rows = if self.contact.is_some() { m + 1 } else { m };
         let mut a = JointVector::zeros(n);
         let mut residual = f64::INFINITY;
         for _ in 0..100 {
             kinematics::forward_kinematics(&self.robot, &mut ws, &q);
             let e = target - ws.task_position();
-            let mut r = nalgebra::DVector::from_vec(vec![e.x, e.y]);
+            let mut r = nalgebra::DVector::from_fn(rows, |i, _| if i < m { e[i] } else { 0.0 });
             let mut g = nalgebra::DMatrix::from_fn(rows, n, |i, j| {
-                if i < 2 { ws.task_jacobian(i, j) } else { 0.0 }
+                if i < m { ws.task_jacobian(i, j) } else { 0.0 }
             });
             if let Some(c) = &self.contact {
                 c.constraint.gradient(&ws, &mut a);
-                r = nalgebra::DVector::from_vec(vec![e.x, e.y, -c.constraint.phi(&ws)]);
+                r[m] = -c.constraint.phi(&ws);
                 for j in 0..n {
-                    g[(2, j)] = a[j];
+                    g[(m, j)] = a[j];
                 }
             }
             residual = r.norm();
@@ -248,7 +249,7 @@ impl Experiment {
             sim,
             law: self.learning.clone(),
             force,
-            v: vec![Vector2::zeros(); samples],
+            v: vec![Vector3::zeros(); samples],
             sigma: vec![0.0; samples],
             trials_done: 0,
             motion_end: self.motion.duration(),
@@ -292,7 +293,7 @@ pub struct Learner {
     sim: Simulator,
     law: Arc<dyn LearningLaw>,
     force: Option<ForceLearning>,
-    v: Vec<Vector2<f64>>,
+    v: Vec<Vector3<f64>>,
     sigma: Vec<f64>,
     trials_done: usize,
     motion_end: f64,
@@ -306,17 +307,19 @@ impl Learner {
 
     /// A zeroed record that fits this learner's grid.
     pub fn new_record(&self) -> TrialRecord {
-        TrialRecord::new(self.sim.samples(), self.sim.robot().dof())
+        let mut rec = TrialRecord::new(self.sim.samples(), self.sim.robot().dof());
+        rec.task = self.sim.robot().task();
+        rec
     }
 
     /// The feedforward the next trial will use (N, one value per sample).
-    pub fn feedforward(&self) -> &[Vector2<f64>] {
+    pub fn feedforward(&self) -> &[Vector3<f64>] {
         &self.v
     }
 
     /// Replaces the feedforward (for warm starts, or a v_n learned on a real robot): one finite
     /// value per grid sample, else refused and the feedforward kept.
-    pub fn set_feedforward(&mut self, v: &[Vector2<f64>]) -> Result<(), ExperimentError> {
+    pub fn set_feedforward(&mut self, v: &[Vector3<f64>]) -> Result<(), ExperimentError> {
         if v.len() != self.v.len() {
             return Err(ExperimentError::new(
                 "feedforward",
@@ -324,11 +327,26 @@ impl Learner {
                 format!("must have one value per grid sample, {}", self.v.len()),
             ));
         }
-        if let Some(k) = v.iter().position(|x| !(x.x.is_finite() && x.y.is_finite())) {
+        let m = self.sim.robot().task().dim();
+        let shown = |x: &Vector3<f64>, upto: usize| {
+            let parts: Vec<String> = x.iter().take(upto).map(|c| c.to_string()).collect();
+            format!("({})", parts.join(", "))
+        };
+        if let Some(k) = v
+            .iter()
+            .position(|x| !x.iter().take(m).all(|c| c.is_finite()))
+        {
             return Err(ExperimentError::new(
                 format!("feedforward[{}]", k + 1),
-                format!("({}, {})", v[k].x, v[k].y),
+                shown(&v[k], m),
                 "must be finite",
+            ));
+        }
+        if let Some(k) = v.iter().position(|x| x.iter().skip(m).any(|c| *c != 0.0)) {
+            return Err(ExperimentError::new(
+                format!("feedforward[{}]", k + 1),
+                shown(&v[k], 3),
+                format!("has a component beyond the task's {m} coordinates: it must be zero"),
             ));
         }
         self.v.copy_from_slice(v);
@@ -368,9 +386,9 @@ impl Learner {
 #[derive(Clone, Debug, PartialEq)]
 pub struct StateReport {
     /// Endpoint x(q) (m).
-    pub x: Vector2<f64>,
+    pub x: Vector3<f64>,
     /// Endpoint velocity J(q) q-dot (m/s).
-    pub xdot: Vector2<f64>,
+    pub xdot: Vector3<f64>,
     /// H(q), rows (kg m²).
     pub mass_matrix: Vec<Vec<f64>>,
     /// h(q, q-dot): Coriolis, centrifugal and gravity torques (N m).
@@ -418,7 +436,7 @@ impl Experiment {
                 .map(|i| (0..n).map(|j| ws.mass_matrix(i, j)).collect())
                 .collect(),
             bias_torque: h.to_vec(),
-            jacobian: (0..2)
+            jacobian: (0..ws.task_dim())
                 .map(|r| (0..n).map(|c| ws.task_jacobian(r, c)).collect())
                 .collect(),
             contact,

@@ -33,7 +33,7 @@ use crate::jvec::JointVector;
 use crate::kinematics::{self, Workspace};
 use crate::model::Robot;
 use crate::record::TrialRecord;
-use nalgebra::{DMatrix, DVector, Vector2};
+use nalgebra::{DMatrix, DVector, Vector3};
 
 /// Condition number of J J^T above which a posture counts as near-singular.
 pub const NEAR_SINGULAR: f64 = 1e6;
@@ -52,10 +52,12 @@ pub enum IdealError {
     )]
     Constrained,
     /// The task has as many coordinates as the arm has joints, or more.
-    #[error("the arm has {dof} joints, fewer than the task's 2 coordinates")]
+    #[error("the arm has {dof} joints, fewer than the task's {task} coordinates")]
     TooFewJoints {
         /// Joints.
         dof: usize,
+        /// Task coordinates m.
+        task: usize,
     },
     /// J J^T is singular.
     #[error(
@@ -100,7 +102,7 @@ fn sym2(a: f64, b: f64, c: f64) -> (f64, f64, f64) {
     (tr + d, tr - d, a * c - b * b)
 }
 
-/// J (2×n) after forward kinematics at q, its pseudo-inverse J^+ = J^T (J J^T)^-1 (eq. 6) and
+/// J (m×n) after forward kinematics at q, its pseudo-inverse J^+ = J^T (J J^T)^-1 (eq. 6) and
 /// the condition number of J J^T.
 fn pseudo_inverse(
     robot: &Robot,
@@ -109,8 +111,18 @@ fn pseudo_inverse(
 ) -> (DMatrix<f64>, DMatrix<f64>, f64) {
     let n = q.len();
     kinematics::forward_kinematics(robot, ws, q);
-    let jac = DMatrix::from_fn(2, n, |r, c| ws.task_jacobian(r, c));
+    let m = ws.task_dim();
+    let jac = DMatrix::from_fn(m, n, |r, c| ws.task_jacobian(r, c));
     let jjt = &jac * jac.transpose();
+    if m != 2 {
+        let eig = jjt.clone().symmetric_eigen().eigenvalues;
+        let (hi, lo) = (eig.max(), eig.min());
+        let condition = if lo > 0.0 { hi / lo } else { f64::INFINITY };
+        let inv = jjt
+            .try_inverse()
+            .unwrap_or_else(|| DMatrix::from_element(m, m, f64::NAN));
+        return (jac.clone(), jac.transpose() * inv, condition);
+    }
     let (hi, lo, det) = sym2(jjt[(0, 0)], jjt[(0, 1)], jjt[(1, 1)]);
     let condition = if lo > 0.0 { hi / lo } else { f64::INFINITY };
     let inv = DMatrix::from_row_slice(
@@ -168,7 +180,7 @@ pub struct IdealMotion {
     /// Null-space velocities y-dot_d (n - 2 per sample).
     pub ydot_d: Vec<Vec<f64>>,
     /// Ideal input v_d (N), eq. 11.
-    pub v: Vec<Vector2<f64>>,
+    pub v: Vec<Vector3<f64>>,
     /// |x(q_d(t)) - x_d(t)| (m): how well the ideal joint motion reproduces the path.
     pub path_error: Vec<f64>,
     /// Largest condition number of J J^T along the motion, and when.
@@ -205,7 +217,7 @@ struct Deriv {
     qdot: DVector<f64>,
     ydd: DVector<f64>,
     qddot: DVector<f64>,
-    v: Vector2<f64>,
+    v: Vector3<f64>,
     condition: f64,
     margin: f64,
 }
@@ -230,8 +242,9 @@ impl Rhs<'_> {
         }
         let (_, xdot_d) = exp.motion.desired(t);
         let xdd = exp.motion.acceleration(t);
-        let xv = DVector::from_column_slice(xdot_d.as_slice());
-        let xa = DVector::from_column_slice(xdd.as_slice());
+        let task = self.ws.task_dim();
+        let xv = DVector::from_column_slice(&xdot_d.as_slice()[..task]);
+        let xa = DVector::from_column_slice(&xdd.as_slice()[..task]);
         // eq. 30: q-dot = J^+ x_d-dot + P y-dot
         let qdot = &f0.jplus * &xv + &f0.p * y;
         // directional derivatives of J^+ and P along q-dot
@@ -255,7 +268,7 @@ impl Rhs<'_> {
                 (fp.p - fm.p) / (2.0 * eps),
             )
         } else {
-            (DMatrix::zeros(n, 2), DMatrix::zeros(n, f0.p.ncols()))
+            (DMatrix::zeros(n, task), DMatrix::zeros(n, f0.p.ncols()))
         };
         // dynamics at (q, q-dot): H, h (less g if the law compensates gravity), C q-dot
         kinematics::forward_kinematics(robot, &mut self.ws, q.as_slice());
@@ -288,7 +301,7 @@ impl Rhs<'_> {
             qdot,
             ydd,
             qddot,
-            v: Vector2::new(force[0], force[1]),
+            v: Vector3::from_fn(|i, _| if i < task { force[i] } else { 0.0 }),
             condition: f0.condition,
             margin: f0.margin,
         })
@@ -303,19 +316,20 @@ pub fn ideal_motion(exp: &Experiment) -> Result<IdealMotion, IdealError> {
         return Err(IdealError::Constrained);
     }
     let n = exp.robot.dof();
-    if n < 2 {
-        return Err(IdealError::TooFewJoints { dof: n });
+    let task = exp.robot.task().dim();
+    if n < task {
+        return Err(IdealError::TooFewJoints { dof: n, task });
     }
     let mut ws = Workspace::new(&exp.robot);
-    // reference null-space basis: the last n - 2 right singular vectors of J(q(0))
+    // reference null-space basis: the last n - m right singular vectors of J(q(0))
     kinematics::forward_kinematics(&exp.robot, &mut ws, &exp.q0);
-    let j0 = DMatrix::from_fn(2, n, |r, c| ws.task_jacobian(r, c));
-    let p_ref = if n > 2 {
+    let j0 = DMatrix::from_fn(task, n, |r, c| ws.task_jacobian(r, c));
+    let p_ref = if n > task {
         let svd = (j0.transpose() * &j0).symmetric_eigen();
-        // eigenvectors of J^T J with the n - 2 smallest eigenvalues (zero) span the null space
+        // eigenvectors of J^T J with the n - m smallest eigenvalues (zero) span the null space
         let mut idx: Vec<usize> = (0..n).collect();
         idx.sort_by(|&a, &b| svd.eigenvalues[a].total_cmp(&svd.eigenvalues[b]));
-        DMatrix::from_fn(n, n - 2, |r, c| svd.eigenvectors[(r, idx[c])])
+        DMatrix::from_fn(n, n - task, |r, c| svd.eigenvectors[(r, idx[c])])
     } else {
         DMatrix::zeros(n, 0)
     };
@@ -327,7 +341,7 @@ pub fn ideal_motion(exp: &Experiment) -> Result<IdealMotion, IdealError> {
     };
     let samples = exp.samples();
     let dt = exp.dt;
-    let m = n - 2;
+    let m = n - task;
     let mut q = DVector::from_column_slice(&exp.q0);
     let mut y = DVector::zeros(m);
     let mut out = IdealMotion {
@@ -397,8 +411,8 @@ pub struct TrialAnalysis {
     pub rms_input_error: f64,
     /// Smallest eigenvalue of (J_n^+)^T C J_n^+ over the trial (N s/m), and when.
     pub min_eigenvalue: (f64, f64),
-    /// Both eigenvalues at every sample, ascending.
-    pub eigenvalues: Vec<[f64; 2]>,
+    /// The m eigenvalues at every sample, ascending.
+    pub eigenvalues: Vec<Vec<f64>>,
     /// E_dn at the end of the trial (eq. 18, linearised about q_d) (J).
     pub energy_final: f64,
     /// ∫ ζ_1 √k |Δx-dot|² + Δq-dot^T C Δq-dot dt over the trial, the integral of eq. 17 (J).
@@ -436,14 +450,22 @@ pub fn analyze_trial(exp: &Experiment, ideal: &IdealMotion, rec: &TrialRecord) -
         if cond > worst.0 {
             worst = (cond, rec.t[i]);
         }
+        let task = jplus.ncols();
         let eig = if cond < SINGULAR {
             let m = jplus.transpose()
                 * DMatrix::from_diagonal(&DVector::from_column_slice(&c))
                 * &jplus;
-            let (big, small, _) = sym2(m[(0, 0)], 0.5 * (m[(0, 1)] + m[(1, 0)]), m[(1, 1)]);
-            [small, big]
+            if task == 2 {
+                let (big, small, _) = sym2(m[(0, 0)], 0.5 * (m[(0, 1)] + m[(1, 0)]), m[(1, 1)]);
+                vec![small, big]
+            } else {
+                let sym = (&m + m.transpose()) * 0.5;
+                let mut e: Vec<f64> = sym.symmetric_eigen().eigenvalues.iter().copied().collect();
+                e.sort_by(f64::total_cmp);
+                e
+            }
         } else {
-            [f64::NAN, f64::NAN]
+            vec![f64::NAN; task]
         };
         if eig[0] < min_eig.0 {
             min_eig = (eig[0], rec.t[i]);

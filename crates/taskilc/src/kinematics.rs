@@ -4,8 +4,8 @@
 //! its results into the preallocated [`Workspace`], which later stages (dynamics, feedback law)
 //! read. Nothing allocates after [`Workspace::new`].
 
-use crate::model::Robot;
-use nalgebra::{Matrix3, Vector2, Vector3};
+use crate::model::{Robot, Task};
+use nalgebra::{Matrix3, Vector3};
 
 /// Preallocated results and scratch for one robot (the "Data" of the Model/Data split).
 ///
@@ -13,6 +13,8 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 #[derive(Clone, Debug)]
 pub struct Workspace {
     pub(crate) n: usize,
+    /// The robot's task (which tool coordinates are x).
+    pub(crate) task: Task,
     // --- filled by `forward_kinematics(q)` ---
     /// World rotation of each link frame. Not filled for planar chains
     /// ([`Robot::is_planar_z`]), where link i is turned by Rz(q_1 + ... + q_i).
@@ -49,6 +51,7 @@ impl Workspace {
         let m3 = vec![Matrix3::identity(); n];
         Self {
             n,
+            task: robot.task(),
             rot: m3.clone(),
             p: v3.clone(),
             z: vec![Vector3::z(); n],
@@ -63,27 +66,38 @@ impl Workspace {
         }
     }
 
-    /// The task coordinates x = (tool x, tool y) after [`forward_kinematics`] (m).
+    /// The task coordinates x (the task's components of the tool point, zero beyond m) after
+    /// [`forward_kinematics`] (m).
     #[inline]
-    pub fn task_position(&self) -> Vector2<f64> {
-        Vector2::new(self.tool.x, self.tool.y)
+    pub fn task_position(&self) -> Vector3<f64> {
+        self.task.select(&self.tool)
     }
 
     /// Task velocity x-dot = J q-dot after [`forward_kinematics`] (m/s).
     #[inline]
-    pub fn task_velocity(&self, qdot: &[f64]) -> Vector2<f64> {
-        let mut v = Vector2::zeros();
+    pub fn task_velocity(&self, qdot: &[f64]) -> Vector3<f64> {
+        let mut v = Vector3::zeros();
         for (col, w) in self.jac.iter().zip(qdot) {
-            v.x += col.x * w;
-            v.y += col.y * w;
+            v += col * *w;
         }
-        v
+        self.task.select(&v)
     }
 
-    /// Entry (row, col) of the 2×n task Jacobian J = ∂x/∂q after [`forward_kinematics`].
+    /// Entry (row, col) of the m×n task Jacobian J = ∂x/∂q after [`forward_kinematics`]; zero
+    /// for a row at or beyond m.
     #[inline]
     pub fn task_jacobian(&self, row: usize, col: usize) -> f64 {
-        self.jac[col][row]
+        if row < self.task.dim() {
+            self.jac[col][self.task.coords()[row]]
+        } else {
+            0.0
+        }
+    }
+
+    /// m, the number of task coordinates.
+    #[inline]
+    pub fn task_dim(&self) -> usize {
+        self.task.dim()
     }
 
     /// Entry (i, j) of H(q) after `mass_matrix`.
@@ -279,7 +293,7 @@ pub fn reach_point(
     robot: &Robot,
     ws: &mut Workspace,
     q: &mut [f64],
-    target: Vector2<f64>,
+    target: Vector3<f64>,
     max_steps: usize,
     tol: f64,
 ) -> bool {
@@ -290,6 +304,23 @@ pub fn reach_point(
             return true;
         }
         let n = q.len();
+        if ws.task_dim() == 3 {
+            let mut jjt = Matrix3::zeros();
+            for k in 0..n {
+                let col = Vector3::from_fn(|r, _| ws.task_jacobian(r, k));
+                jjt += col * col.transpose();
+            }
+            let Some(w) = jjt.lu().solve(&e) else {
+                return false;
+            };
+            if !w.iter().all(|x| x.is_finite()) {
+                return false;
+            }
+            for (k, qk) in q.iter_mut().enumerate() {
+                *qk += (0..3).map(|r| ws.task_jacobian(r, k) * w[r]).sum::<f64>();
+            }
+            continue;
+        }
         // J J^T = [[a, b], [b, c]]
         let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
         for k in 0..n {

@@ -1,7 +1,7 @@
 //! Learning laws: how the feedforward v_n(t) is updated between trials from the errors of the
 //! trial just run (eqs. 3 and 23). Signals live on the trial's time grid, one value per sample.
 
-use nalgebra::Vector2;
+use nalgebra::Vector3;
 
 /// A trial-to-trial update of the learned task-space feedforward v (N).
 ///
@@ -18,7 +18,7 @@ pub trait LearningLaw: Send + Sync + std::fmt::Debug {
         vec![("phi", self.phi())]
     }
     /// Updates `v` in place; all three slices have one entry per grid sample.
-    fn update(&self, v: &mut [Vector2<f64>], dx: &[Vector2<f64>], dx_dot: &[Vector2<f64>]);
+    fn update(&self, v: &mut [Vector3<f64>], dx: &[Vector3<f64>], dx_dot: &[Vector3<f64>]);
 }
 
 /// D-type learning (eq. 3): `v_n = v_{n-1} - Φ Δx-dot_{n-1}`.
@@ -37,7 +37,7 @@ impl LearningLaw for DType {
     fn phi(&self) -> f64 {
         self.phi
     }
-    fn update(&self, v: &mut [Vector2<f64>], _dx: &[Vector2<f64>], dx_dot: &[Vector2<f64>]) {
+    fn update(&self, v: &mut [Vector3<f64>], _dx: &[Vector3<f64>], dx_dot: &[Vector3<f64>]) {
         for (v, e) in v.iter_mut().zip(dx_dot) {
             *v -= self.phi * e;
         }
@@ -64,7 +64,7 @@ impl LearningLaw for PiType {
     fn phi(&self) -> f64 {
         self.phi
     }
-    fn update(&self, v: &mut [Vector2<f64>], dx: &[Vector2<f64>], dx_dot: &[Vector2<f64>]) {
+    fn update(&self, v: &mut [Vector3<f64>], dx: &[Vector3<f64>], dx_dot: &[Vector3<f64>]) {
         for ((v, e), ed) in v.iter_mut().zip(dx).zip(dx_dot) {
             *v -= self.phi * ed + self.psi * e;
         }
@@ -98,15 +98,15 @@ mod tests {
 
     #[test]
     fn updates_follow_eqs_3_and_23() {
-        let dx = [Vector2::new(0.01, -0.02), Vector2::new(0.0, 0.5)];
-        let dxd = [Vector2::new(1.0, 2.0), Vector2::new(-3.0, 0.25)];
-        let mut v = [Vector2::new(0.1, 0.2), Vector2::new(0.0, 0.0)];
+        let dx = [Vector3::new(0.01, -0.02, 0.0), Vector3::new(0.0, 0.5, 0.0)];
+        let dxd = [Vector3::new(1.0, 2.0, 0.0), Vector3::new(-3.0, 0.25, 0.0)];
+        let mut v = [Vector3::new(0.1, 0.2, 0.0), Vector3::new(0.0, 0.0, 0.0)];
         DType { phi: 8.0 }.update(&mut v, &dx, &dxd);
-        assert_eq!(v[0], Vector2::new(0.1 - 8.0, 0.2 - 16.0));
-        assert_eq!(v[1], Vector2::new(24.0, -2.0));
-        let mut w = [Vector2::zeros(); 2];
+        assert_eq!(v[0], Vector3::new(0.1 - 8.0, 0.2 - 16.0, 0.0));
+        assert_eq!(v[1], Vector3::new(24.0, -2.0, 0.0));
+        let mut w = [Vector3::zeros(); 2];
         PiType { phi: 8.0, psi: 4.0 }.update(&mut w, &dx, &dxd);
-        assert_eq!(w[0], Vector2::new(-8.0 - 0.04, -16.0 + 0.08));
-        assert_eq!(w[1], Vector2::new(24.0, -2.0 - 2.0));
+        assert_eq!(w[0], Vector3::new(-8.0 - 0.04, -16.0 + 0.08, 0.0));
+        assert_eq!(w[1], Vector3::new(24.0, -2.0 - 2.0, 0.0));
     }
 }

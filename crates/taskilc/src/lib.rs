@@ -25,7 +25,7 @@
 //! experiment can as well be built field by field:
 //!
 //! ```
-//! use nalgebra::Vector2;
+//! use nalgebra::{Vector2, Vector3};
 //! use std::sync::Arc;
 //! use taskilc::{DType, Damping, Experiment, JointVector, Lissajous, Robot, TaskGains};
 //! use taskilc::{TimedPath, Timing};
@@ -41,7 +41,7 @@
 //!     q0,
 //!     motion: Arc::new(TimedPath {
 //!         path: Lissajous {
-//!             center: start - Vector2::new(0.07, 0.0), // the figure starts where the arm is
+//!             center: start - Vector3::new(0.07, 0.0, 0.0), // the figure starts where the arm is
 //!             amplitude: Vector2::new(0.07, 0.09),
 //!             harmonics: Vector2::new(1.0, 2.0),
 //!         },
@@ -89,7 +89,7 @@ pub use experiment::{Damping, Experiment, ExperimentError, Learner, RunError};
 pub use jvec::{JointVector, MAX_DOF, State};
 pub use kinematics::Workspace;
 pub use learning::{DType, LearningLaw, PiType};
-pub use model::{HANDWRITING4, HandwritingParams, Joint, Link, ModelError, Robot};
+pub use model::{HANDWRITING4, HandwritingParams, Joint, Link, ModelError, Robot, Task};
 pub use record::{TrialMetrics, TrialRecord, Verdict};
 pub use sim::{Kernel, KernelChoice, KernelError, SimError, Simulator};
 pub use trajectory::{

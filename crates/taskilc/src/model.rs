@@ -8,7 +8,7 @@
 //! | joint `i` | placed at `origin` (m) in the frame of link `i-1` (world for `i = 0`), fixed rotation `rotation`, then a rotation by `q_i` about the unit `axis` (in the joint frame) |
 //! | angles | relative joint angles in radians (degrees only in experiment files) |
 //! | links | mass (kg), centre of mass (m, link frame), inertia tensor about the centre of mass (kg m², link frame) |
-//! | task | the tool point (m, last link frame); the task coordinates are its world x and y |
+//! | task | the tool point (m, last link frame); the task coordinates x are 2 or 3 of its world components ([`Task`], default x and y) |
 //! | gravity | acceleration vector in the world frame (m/s²), e.g. `[0, 0, -9.81]` |
 //! | ordering | joints from base to tip, `q = (q_1, ..., q_n)` |
 //!
@@ -87,6 +87,85 @@ pub enum ModelError {
     },
 }
 
+/// Which world components of the tool point form the task coordinates x, in order: 2 or 3 of
+/// x, y, z (m = 2 or 3 in eq. 2). Task vectors (x, x_d, v, ...) are 3-vectors whose first m
+/// components are the task's and whose others are zero.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Task {
+    coords: [usize; 3],
+    dim: usize,
+}
+
+impl Task {
+    /// The world x and y (the paper's task).
+    pub const XY: Task = Task {
+        coords: [0, 1, 2],
+        dim: 2,
+    };
+    /// The world x, y and z.
+    pub const XYZ: Task = Task {
+        coords: [0, 1, 2],
+        dim: 3,
+    };
+
+    /// A task of the world components `coords` (0 = x, 1 = y, 2 = z), 2 or 3 of them, each
+    /// once; `None` otherwise.
+    pub fn new(coords: &[usize]) -> Option<Task> {
+        let ok = (2..=3).contains(&coords.len())
+            && coords.iter().all(|&c| c < 3)
+            && (0..coords.len()).all(|i| !coords[..i].contains(&coords[i]));
+        ok.then(|| {
+            let mut all = [0, 1, 2];
+            all[..coords.len()].copy_from_slice(coords);
+            if coords.len() == 2 {
+                all[2] = 3 - coords[0] - coords[1];
+            }
+            Task {
+                coords: all,
+                dim: coords.len(),
+            }
+        })
+    }
+
+    /// m, the number of task coordinates.
+    #[inline]
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// The world components that form the task, in order.
+    pub fn coords(&self) -> &[usize] {
+        &self.coords[..self.dim]
+    }
+
+    /// Their names, e.g. `["x", "y"]`.
+    pub fn names(&self) -> Vec<&'static str> {
+        self.coords().iter().map(|&c| ["x", "y", "z"][c]).collect()
+    }
+
+    /// The task vector of a world vector w: component i is w's component `coords[i]` for i < m,
+    /// zero beyond.
+    #[inline]
+    pub fn select(&self, w: &Vector3<f64>) -> Vector3<f64> {
+        let mut t = Vector3::zeros();
+        for i in 0..self.dim {
+            t[i] = w[self.coords[i]];
+        }
+        t
+    }
+
+    /// The world vector whose task part is t (Sᵀ t for the selection S): what J_worldᵀ turns into
+    /// Jᵀ t.
+    #[inline]
+    pub fn to_world(&self, t: &Vector3<f64>) -> Vector3<f64> {
+        let mut w = Vector3::zeros();
+        for i in 0..self.dim {
+            w[self.coords[i]] = t[i];
+        }
+        w
+    }
+}
+
 /// A serial chain of revolute joints: immutable parameters only.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Robot {
@@ -99,6 +178,7 @@ pub struct Robot {
     planar_z: bool,
     hints: Vec<JointHints>,
     turntable: bool,
+    task: Task,
 }
 
 /// Structure of a joint that the kinematics exploits: which coordinate axis it turns about (if
@@ -266,6 +346,7 @@ impl Robot {
             planar_z,
             hints,
             turntable,
+            task: Task::XY,
         })
     }
 
@@ -401,6 +482,16 @@ impl Robot {
             && tool.y == 0.0
             && gravity.x == 0.0
             && gravity.y == 0.0
+    }
+
+    /// The task: which world components of the tool point are the task coordinates.
+    pub fn task(&self) -> Task {
+        self.task
+    }
+    /// The same robot with another task.
+    pub fn with_task(mut self, task: Task) -> Self {
+        self.task = task;
+        self
     }
 
     /// True for a turntable carrying a planar chain (see the hand-writing robot).

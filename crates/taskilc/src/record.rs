@@ -1,6 +1,7 @@
 //! Recorder: the sampled signals of one trial and the figures of merit computed from them.
 
-use nalgebra::Vector2;
+use crate::model::Task;
+use nalgebra::Vector3;
 
 /// Length of the final window of the hold over which self-motion is measured (s).
 pub const SELF_MOTION_WINDOW_S: f64 = 0.5;
@@ -14,28 +15,30 @@ pub struct TrialRecord {
     pub trial: usize,
     /// Number of joints.
     pub dof: usize,
+    /// The task: which tool coordinates x holds (its first m components; the others are zero).
+    pub task: Task,
     /// Sample times (s).
     pub t: Vec<f64>,
     /// Endpoint position x (m).
-    pub x: Vec<Vector2<f64>>,
+    pub x: Vec<Vector3<f64>>,
     /// Desired position x_d (m).
-    pub x_d: Vec<Vector2<f64>>,
+    pub x_d: Vec<Vector3<f64>>,
     /// Endpoint velocity x-dot (m/s).
-    pub xdot: Vec<Vector2<f64>>,
+    pub xdot: Vec<Vector3<f64>>,
     /// Desired velocity x_d-dot (m/s).
-    pub xdot_d: Vec<Vector2<f64>>,
+    pub xdot_d: Vec<Vector3<f64>>,
     /// Joint angles, sample-major (`q[k * dof + i]`, rad).
     pub q: Vec<f64>,
     /// Joint velocities, sample-major (rad/s).
     pub qdot: Vec<f64>,
     /// Feedforward v_n used in this trial (N).
-    pub v: Vec<Vector2<f64>>,
+    pub v: Vec<Vector3<f64>>,
     /// Joint torques u of eq. 2, sample-major (N m).
     pub u: Vec<f64>,
     /// Position error Δx = x - x_d (m).
-    pub dx: Vec<Vector2<f64>>,
+    pub dx: Vec<Vector3<f64>>,
     /// Velocity error Δx-dot (m/s).
-    pub dx_dot: Vec<Vector2<f64>>,
+    pub dx_dot: Vec<Vector3<f64>>,
     /// Desired contact force λ_d (N), for constrained experiments.
     pub lambda_d: Option<f64>,
     /// Contact force λ (N), zero without contact.
@@ -51,11 +54,13 @@ pub struct TrialRecord {
 impl TrialRecord {
     /// A record for `samples` grid points and `dof` joints, zero-filled: [`bytes`](Self::bytes)
     /// of memory, unchecked (an experiment's grid is capped by its validation).
+    /// Its task is x and y until a simulator fills it.
     pub fn new(samples: usize, dof: usize) -> Self {
-        let z2 = vec![Vector2::zeros(); samples];
+        let z2 = vec![Vector3::zeros(); samples];
         Self {
             trial: 0,
             dof,
+            task: Task::XY,
             t: vec![0.0; samples],
             x: z2.clone(),
             x_d: z2.clone(),
@@ -78,7 +83,7 @@ impl TrialRecord {
     /// Heap bytes of a record of `samples` grid points and `dof` joints.
     pub fn bytes(samples: usize, dof: usize) -> usize {
         // t, x, x_d, xdot, xdot_d, v, dx, dx_dot, lambda, sigma, phi, min_joint_height; q, qdot, u
-        let per_sample = 8 * (1 + 7 * 2 + 4) + 8 * 3 * dof;
+        let per_sample = 8 * (1 + 7 * 3 + 4) + 8 * 3 * dof;
         samples.saturating_mul(per_sample)
     }
 
@@ -206,8 +211,8 @@ impl TrialRecord {
     pub fn path_size(&self) -> f64 {
         let (lo, hi) = self.x_d.iter().fold(
             (
-                Vector2::repeat(f64::INFINITY),
-                Vector2::repeat(f64::NEG_INFINITY),
+                Vector3::repeat(f64::INFINITY),
+                Vector3::repeat(f64::NEG_INFINITY),
             ),
             |(lo, hi), p| (lo.inf(p), hi.sup(p)),
         );

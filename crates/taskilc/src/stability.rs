@@ -85,7 +85,7 @@ pub fn stable_step(exp: &Experiment, q: &[f64]) -> StableStep {
         }
     };
     let h = DMatrix::from_fn(n, n, |i, j| ws.mass_matrix(i, j));
-    let j = DMatrix::from_fn(2, n, |r, col| ws.task_jacobian(r, col));
+    let j = DMatrix::from_fn(ws.task_dim(), n, |r, col| ws.task_jacobian(r, col));
     let jtj = j.transpose() * &j;
     let TaskGains { k, zeta1, .. } = exp.gains;
     let d = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(c)) + &jtj * (zeta1 * k.sqrt());

@@ -1,18 +1,18 @@
 //! Desired task-space motions x_d(t) with analytic velocity: timing laws (eqs. 20, 29), paths
 //! (eq. 19) and the hold of x_d(T) after the motion ends.
 
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
 use std::f64::consts::TAU;
 
 /// A desired endpoint motion: position and velocity at any time (m, m/s).
 pub trait DesiredMotion: Send + Sync + std::fmt::Debug {
     /// x_d(t) and x_d-dot(t). For `t >= duration()` the motion holds still at x_d(T).
-    fn desired(&self, t: f64) -> (Vector2<f64>, Vector2<f64>);
+    fn desired(&self, t: f64) -> (Vector3<f64>, Vector3<f64>);
     /// Length T of the moving part (s).
     fn duration(&self) -> f64;
     /// x_d-ddot(t) (m/s²). The default differentiates the velocity numerically (central
     /// differences); the built-in motions override it with the analytic value.
-    fn acceleration(&self, t: f64) -> Vector2<f64> {
+    fn acceleration(&self, t: f64) -> Vector3<f64> {
         let h = 1e-6 * self.duration().max(1e-3);
         (self.desired(t + h).1 - self.desired(t - h).1) / (2.0 * h)
     }
@@ -29,7 +29,7 @@ pub trait DesiredMotion: Send + Sync + std::fmt::Debug {
     }
     /// Points the motion must pass through exactly (a polyline's vertices), checked against the
     /// arm's reach one by one; empty by default.
-    fn vertices(&self) -> &[Vector2<f64>] {
+    fn vertices(&self) -> &[Vector3<f64>] {
         &[]
     }
 }
@@ -80,9 +80,9 @@ impl Timing {
 /// A geometric path in the task plane, parametrised by σ ∈ [0, 1].
 pub trait Path: Send + Sync + std::fmt::Debug {
     /// Point at σ and its derivative d/dσ (m).
-    fn point(&self, sigma: f64) -> (Vector2<f64>, Vector2<f64>);
+    fn point(&self, sigma: f64) -> (Vector3<f64>, Vector3<f64>);
     /// Second derivative d²/dσ² (m); numerical by default.
-    fn second(&self, sigma: f64) -> Vector2<f64> {
+    fn second(&self, sigma: f64) -> Vector3<f64> {
         let h = 1e-6;
         (self.point(sigma + h).1 - self.point(sigma - h).1) / (2.0 * h)
     }
@@ -98,12 +98,13 @@ pub trait Path: Send + Sync + std::fmt::Debug {
 }
 
 /// The Lissajous figure of eq. 19 with w = 2π σ:
-/// `x = c_x + a_x cos(n_x w)`, `y = c_y + a_y sin(n_y w)`.
+/// `x = c_x + a_x cos(n_x w)`, `y = c_y + a_y sin(n_y w)`, in the plane of the first two task
+/// coordinates (a third one, if the task has it, stays at c's).
 /// The paper's: c = (0, 0.40) m, a = (0.075, 0.10) m, n = (1, 2).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Lissajous {
-    /// Centre (m).
-    pub center: Vector2<f64>,
+    /// Centre (m; the third component is used by 3-coordinate tasks only).
+    pub center: Vector3<f64>,
     /// Amplitudes (m).
     pub amplitude: Vector2<f64>,
     /// Harmonic numbers of x and y.
@@ -115,37 +116,41 @@ impl Path for Lissajous {
         "lissajous"
     }
     #[inline]
-    fn point(&self, sigma: f64) -> (Vector2<f64>, Vector2<f64>) {
+    fn point(&self, sigma: f64) -> (Vector3<f64>, Vector3<f64>) {
         let w = TAU * sigma;
         let (sx, cx) = (self.harmonics.x * w).sin_cos();
         let (sy, cy) = (self.harmonics.y * w).sin_cos();
         (
-            Vector2::new(
+            Vector3::new(
                 self.center.x + self.amplitude.x * cx,
                 self.center.y + self.amplitude.y * sy,
+                self.center.z,
             ),
-            Vector2::new(
+            Vector3::new(
                 -self.amplitude.x * self.harmonics.x * TAU * sx,
                 self.amplitude.y * self.harmonics.y * TAU * cy,
+                0.0,
             ),
         )
     }
-    fn second(&self, sigma: f64) -> Vector2<f64> {
+    fn second(&self, sigma: f64) -> Vector3<f64> {
         let w = TAU * sigma;
         let (nx, ny) = (self.harmonics.x * TAU, self.harmonics.y * TAU);
-        Vector2::new(
+        Vector3::new(
             -self.amplitude.x * nx * nx * (self.harmonics.x * w).cos(),
             -self.amplitude.y * ny * ny * (self.harmonics.y * w).sin(),
+            0.0,
         )
     }
 }
 
 /// The circle of eq. 28 with w = 2π σ: `x = c_x + r sin w`, `y = c_y - r cos w`, starting at the
-/// bottom point and running counter-clockwise. The paper's: c = (0, 0.23) m, r = 0.05 m.
+/// bottom point and running counter-clockwise, in the plane of the first two task coordinates
+/// (a third one stays at c's). The paper's: c = (0, 0.23) m, r = 0.05 m.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Circle {
-    /// Centre (m).
-    pub center: Vector2<f64>,
+    /// Centre (m; the third component is used by 3-coordinate tasks only).
+    pub center: Vector3<f64>,
     /// Radius (m).
     pub radius: f64,
 }
@@ -159,19 +164,24 @@ impl Path for Circle {
         (!(r > 0.0 && r.is_finite())).then_some(("radius_m", r, "must be positive"))
     }
     #[inline]
-    fn point(&self, sigma: f64) -> (Vector2<f64>, Vector2<f64>) {
+    fn point(&self, sigma: f64) -> (Vector3<f64>, Vector3<f64>) {
         let (s, c) = (TAU * sigma).sin_cos();
         (
-            Vector2::new(
+            Vector3::new(
                 self.center.x + self.radius * s,
                 self.center.y - self.radius * c,
+                self.center.z,
             ),
-            Vector2::new(self.radius * TAU * c, self.radius * TAU * s),
+            Vector3::new(self.radius * TAU * c, self.radius * TAU * s, 0.0),
         )
     }
-    fn second(&self, sigma: f64) -> Vector2<f64> {
+    fn second(&self, sigma: f64) -> Vector3<f64> {
         let (s, c) = (TAU * sigma).sin_cos();
-        Vector2::new(-self.radius * TAU * TAU * s, self.radius * TAU * TAU * c)
+        Vector3::new(
+            -self.radius * TAU * TAU * s,
+            self.radius * TAU * TAU * c,
+            0.0,
+        )
     }
 }
 
@@ -194,7 +204,7 @@ impl<P: Path> DesiredMotion for TimedPath<P> {
         self.path.invalid()
     }
     #[inline]
-    fn desired(&self, t: f64) -> (Vector2<f64>, Vector2<f64>) {
+    fn desired(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
         let (sigma, dsigma) = self.timing.eval(t / self.duration);
         let (x, dx) = self.path.point(sigma);
         (x, dx * (dsigma / self.duration))
@@ -202,10 +212,10 @@ impl<P: Path> DesiredMotion for TimedPath<P> {
     fn duration(&self) -> f64 {
         self.duration
     }
-    fn acceleration(&self, t: f64) -> Vector2<f64> {
+    fn acceleration(&self, t: f64) -> Vector3<f64> {
         let s = t / self.duration;
         if s <= 0.0 || s >= 1.0 {
-            return Vector2::zeros();
+            return Vector3::zeros();
         }
         let (sigma, ds) = self.timing.eval(s);
         let (_, dx) = self.path.point(sigma);
@@ -245,7 +255,7 @@ pub enum PathError {
 /// eq. 22's domain; after it the last vertex is held.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Polyline {
-    vertices: Vec<Vector2<f64>>,
+    vertices: Vec<Vector3<f64>>,
     edge_time: f64,
     dwell: f64,
     timing: Timing,
@@ -254,7 +264,7 @@ pub struct Polyline {
 impl Polyline {
     /// Checks and builds the path: at least two finite vertices, `edge_time > 0`, `dwell >= 0`.
     pub fn new(
-        vertices: Vec<Vector2<f64>>,
+        vertices: Vec<Vector3<f64>>,
         edge_time: f64,
         dwell: f64,
         timing: Timing,
@@ -264,7 +274,7 @@ impl Polyline {
         }
         if let Some(i) = vertices
             .iter()
-            .position(|v| !(v.x.is_finite() && v.y.is_finite()))
+            .position(|v| !v.iter().all(|c| c.is_finite()))
         {
             return Err(PathError::NonFinite(i));
         }
@@ -291,7 +301,7 @@ impl Polyline {
     }
 
     /// The vertices, in order (m).
-    pub fn vertices(&self) -> &[Vector2<f64>] {
+    pub fn vertices(&self) -> &[Vector3<f64>] {
         &self.vertices
     }
     /// Time per edge T (s).
@@ -308,23 +318,23 @@ impl DesiredMotion for Polyline {
     fn kind(&self) -> &'static str {
         "polyline"
     }
-    fn vertices(&self) -> &[Vector2<f64>] {
+    fn vertices(&self) -> &[Vector3<f64>] {
         &self.vertices
     }
-    fn desired(&self, t: f64) -> (Vector2<f64>, Vector2<f64>) {
+    fn desired(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
         let edges = self.vertices.len() - 1;
         if t <= 0.0 {
-            return (self.vertices[0], Vector2::zeros());
+            return (self.vertices[0], Vector3::zeros());
         }
         let period = self.edge_time + self.dwell;
         let n = (t / period).floor() as usize;
         if n >= edges {
-            return (self.vertices[edges], Vector2::zeros());
+            return (self.vertices[edges], Vector3::zeros());
         }
         let tau = (t - n as f64 * period) / self.edge_time;
         let (a, b) = (self.vertices[n], self.vertices[n + 1]);
         if tau >= 1.0 {
-            return (b, Vector2::zeros());
+            return (b, Vector3::zeros());
         }
         let (sigma, dsigma) = self.timing.eval(tau);
         (a + (b - a) * sigma, (b - a) * (dsigma / self.edge_time))
@@ -332,15 +342,15 @@ impl DesiredMotion for Polyline {
     fn duration(&self) -> f64 {
         (self.vertices.len() - 1) as f64 * (self.edge_time + self.dwell)
     }
-    fn acceleration(&self, t: f64) -> Vector2<f64> {
+    fn acceleration(&self, t: f64) -> Vector3<f64> {
         let edges = self.vertices.len() - 1;
         if t <= 0.0 {
-            return Vector2::zeros();
+            return Vector3::zeros();
         }
         let period = self.edge_time + self.dwell;
         let n = (t / period).floor() as usize;
         if n >= edges {
-            return Vector2::zeros();
+            return Vector3::zeros();
         }
         let tau = (t - n as f64 * period) / self.edge_time;
         let (a, b) = (self.vertices[n], self.vertices[n + 1]);
@@ -382,7 +392,7 @@ mod tests {
     fn lissajous_velocity_is_the_derivative_of_position() {
         let m = TimedPath {
             path: Lissajous {
-                center: Vector2::new(0.0, 0.4),
+                center: Vector3::new(0.0, 0.4, 0.0),
                 amplitude: Vector2::new(0.075, 0.1),
                 harmonics: Vector2::new(1.0, 2.0),
             },
@@ -393,7 +403,7 @@ mod tests {
         check_acceleration(&m);
         let (x0, v0) = m.desired(0.0);
         let (x_t, v_t) = m.desired(2.0);
-        assert!((x0 - Vector2::new(0.075, 0.4)).norm() < 1e-15);
+        assert!((x0 - Vector3::new(0.075, 0.4, 0.0)).norm() < 1e-15);
         assert!((x_t - x0).norm() < 1e-12 && v0.norm() == 0.0 && v_t.norm() == 0.0);
         // held after T
         assert_eq!(m.desired(2.7).0, m.desired(2.0).0);
@@ -403,7 +413,7 @@ mod tests {
     fn circle_follows_eqs_28_and_29() {
         let m = TimedPath {
             path: Circle {
-                center: Vector2::new(0.0, 0.23),
+                center: Vector3::new(0.0, 0.23, 0.0),
                 radius: 0.05,
             },
             timing: Timing::Cubic,
@@ -411,23 +421,23 @@ mod tests {
         };
         check_velocity(&m);
         check_acceleration(&m);
-        assert!((m.desired(0.0).0 - Vector2::new(0.0, 0.18)).norm() < 1e-15);
+        assert!((m.desired(0.0).0 - Vector3::new(0.0, 0.18, 0.0)).norm() < 1e-15);
         // a quarter of the way round at s with 3 s² - 2 s³ = 1/4
         for i in 0..50 {
             let t = 0.04 * i as f64;
-            let r = (m.desired(t).0 - Vector2::new(0.0, 0.23)).norm();
+            let r = (m.desired(t).0 - Vector3::new(0.0, 0.23, 0.0)).norm();
             assert!((r - 0.05).abs() < 1e-15);
         }
-        assert!((m.desired(1.0).0 - Vector2::new(0.0, 0.28)).norm() < 1e-15);
+        assert!((m.desired(1.0).0 - Vector3::new(0.0, 0.28, 0.0)).norm() < 1e-15);
     }
 
     #[test]
     fn polyline_follows_eq_22() {
         let v = vec![
-            Vector2::new(0.10, 0.40),
-            Vector2::new(0.00, 0.573),
-            Vector2::new(-0.10, 0.40),
-            Vector2::new(0.10, 0.40),
+            Vector3::new(0.10, 0.40, 0.0),
+            Vector3::new(0.00, 0.573, 0.0),
+            Vector3::new(-0.10, 0.40, 0.0),
+            Vector3::new(0.10, 0.40, 0.0),
         ];
         let p = Polyline::new(v.clone(), 2.0, 0.5, Timing::MinJerk).unwrap();
         assert_eq!(p.duration(), 7.5);
@@ -439,7 +449,7 @@ mod tests {
             assert!((p.desired(t0).0 - v[n]).norm() < 1e-15);
             assert!((p.desired(t0 + 2.0).0 - v[n + 1]).norm() < 1e-15);
             assert!((p.desired(t0 + 2.25).0 - v[n + 1]).norm() < 1e-15);
-            assert_eq!(p.desired(t0 + 2.25).1, Vector2::zeros());
+            assert_eq!(p.desired(t0 + 2.25).1, Vector3::zeros());
             // halfway along an edge in time is halfway in space (the profile is symmetric)
             let mid = p.desired(t0 + 1.0).0;
             assert!((mid - 0.5 * (v[n] + v[n + 1])).norm() < 1e-15);

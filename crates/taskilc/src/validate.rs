@@ -11,7 +11,7 @@ use crate::experiment::{CONSTRAINT_TOLERANCE, Damping, Experiment};
 use crate::kinematics::{self, Workspace};
 use crate::model::Robot;
 use crate::stability::Integration;
-use nalgebra::{Vector2, Vector3};
+use nalgebra::Vector3;
 
 /// Most trials an experiment may ask for.
 pub const MAX_TRIALS: usize = 1_000_000;
@@ -235,6 +235,14 @@ pub(crate) fn validate(e: &Experiment) -> Result<Integration, ExperimentError> {
             ));
         }
         finite("contact.plane_height_m", c.constraint.offset)?;
+        let task = e.robot.task();
+        if task.coords().iter().any(|&k| normal[k] != 0.0) {
+            return Err(ExperimentError::new(
+                "task.coordinates",
+                format!("{:?}", task.names()),
+                "include the direction the paper holds the pen in: with contact the task lies in the paper's plane (e.g. [\"x\", \"y\"])",
+            ));
+        }
         positive("contact.lambda_d_n", c.lambda_d)?;
         non_negative("contact.force_gain", c.force_gain)?;
         non_negative("contact.stabilization_omega_radps", c.stabilization.omega)?;
@@ -300,12 +308,20 @@ fn name(name: &str) -> Result<(), ExperimentError> {
     }
 }
 
+/// A task point as a refusal shows it, e.g. `(0.1000, 0.4000) m`.
+fn point(robot: &Robot, p: &Vector3<f64>) -> String {
+    let parts: Vec<String> = (0..robot.task().dim())
+        .map(|i| format!("{:.4}", p[i]))
+        .collect();
+    format!("({}) m", parts.join(", "))
+}
+
 /// The desired path against the arm's reach: a polyline's vertices one by one, then the path
 /// sampled at [`REACH_SAMPLES`] points of [0, T], each finite and inside [`Reach`].
 fn reach(e: &Experiment) -> Result<(), ExperimentError> {
     let reach = Reach::of(&e.robot, e.contact.map(|c| c.constraint.offset));
     let kind = e.motion.kind();
-    let outside = |p: Vector2<f64>| {
+    let outside = |p: Vector3<f64>| {
         format!(
             "is {:.4} m from {}, outside the arm's reach of {:.4} to {:.4} m",
             reach.distance(p),
@@ -318,7 +334,7 @@ fn reach(e: &Experiment) -> Result<(), ExperimentError> {
         if !reach.contains(v) {
             return Err(ExperimentError::new(
                 format!("motion.{kind}.vertices_m[{}]", i + 1),
-                format!("({:.4}, {:.4}) m", v.x, v.y),
+                point(&e.robot, &v),
                 outside(v),
             ));
         }
@@ -337,9 +353,8 @@ fn reach(e: &Experiment) -> Result<(), ExperimentError> {
             return Err(ExperimentError::about(
                 format!("motion.{kind}"),
                 format!(
-                    "the desired point at t = {t:.3} s, ({:.4}, {:.4}) m, {}",
-                    x_d.x,
-                    x_d.y,
+                    "the desired point at t = {t:.3} s, {}, {}",
+                    point(&e.robot, &x_d),
                     outside(x_d)
                 ),
             ));
@@ -354,6 +369,7 @@ fn reach(e: &Experiment) -> Result<(), ExperimentError> {
 /// chain a ball around the first joint the others turn about (joint 2, when it sits on joint 1's
 /// axis) or around the base, cut by the contact plane if there is one. Necessary, not sufficient.
 struct Reach {
+    task: crate::model::Task,
     center: Vector3<f64>,
     height: Option<f64>,
     r_in: f64,
@@ -375,6 +391,7 @@ impl Reach {
             let r_out: f64 = lengths.iter().sum();
             let longest = lengths.iter().fold(0.0_f64, |a, &b| a.max(b));
             return Self {
+                task: robot.task(),
                 center: joints[0].origin,
                 height: None,
                 r_in: (2.0 * longest - r_out).max(0.0),
@@ -401,6 +418,7 @@ impl Reach {
             ),
         };
         Self {
+            task: robot.task(),
             center,
             height: plane_height,
             r_in: 0.0,
@@ -409,12 +427,25 @@ impl Reach {
         }
     }
 
-    fn distance(&self, p: Vector2<f64>) -> f64 {
-        let dz = self.height.map_or(0.0, |h| h - self.center.z);
-        ((p.x - self.center.x).powi(2) + (p.y - self.center.y).powi(2) + dz * dz).sqrt()
+    /// Distance of the task point p from the centre, the world components the task leaves
+    /// free taken where they are nearest (z at the paper's height with contact).
+    fn distance(&self, p: Vector3<f64>) -> f64 {
+        let w = self.task.to_world(&p);
+        let mut d2 = 0.0;
+        for c in 0..3 {
+            let d = if self.task.coords().contains(&c) {
+                w[c] - self.center[c]
+            } else if c == 2 {
+                self.height.map_or(0.0, |h| h - self.center.z)
+            } else {
+                0.0
+            };
+            d2 += d * d;
+        }
+        d2.sqrt()
     }
 
-    fn contains(&self, p: Vector2<f64>) -> bool {
+    fn contains(&self, p: Vector3<f64>) -> bool {
         let d = self.distance(p);
         d <= self.r_out && d >= self.r_in
     }

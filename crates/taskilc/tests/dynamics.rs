@@ -302,7 +302,7 @@ fn free_run(
     };
     let motion = Arc::new(TimedPath {
         path: taskilc::Lissajous {
-            center: Vector2::new(0.0, 0.40),
+            center: Vector3::new(0.0, 0.40, 0.0),
             amplitude: Vector2::new(0.075, 0.10),
             harmonics: Vector2::new(1.0, 2.0),
         },
@@ -314,7 +314,7 @@ fn free_run(
     let mut rec = TrialRecord::new(samples, robot.dof());
     sim.run_trial(
         1,
-        &vec![Vector2::zeros(); samples],
+        &vec![Vector3::zeros(); samples],
         &vec![0.0; samples],
         &mut rec,
     )

@@ -9,7 +9,7 @@
 //! leaves three orders of margin for other platforms while still catching any modelling error,
 //! which shows at 1e-4 or more.
 
-use nalgebra::{Matrix3, Rotation3, Unit, Vector2, Vector3};
+use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use std::sync::Arc;
 use taskilc::constraint::{PointOnPlane, Stabilization};
 use taskilc::learning::ForceLearning;
@@ -108,11 +108,11 @@ fn contact_through_tool(robot: &Robot, q0: &[f64], normal: Vector3<f64>) -> Cont
 /// minimum-jerk in 0.3 s, the task PD of eq. 2.
 fn simulator(case: &Case, choice: KernelChoice) -> Result<Simulator, KernelError> {
     let robot = &case.robot;
-    let x0 = tool_at(robot, &case.q0);
+    let x0 = robot.task().select(&tool_at(robot, &case.q0));
     let radius = 0.02 * robot.reach().min(1.0);
     let motion = Arc::new(TimedPath {
         path: Circle {
-            center: Vector2::new(x0.x, x0.y + radius),
+            center: x0 + Vector3::new(0.0, radius, 0.0),
             radius,
         },
         timing: Timing::MinJerk,
@@ -149,7 +149,7 @@ fn trials(sim: &mut Simulator) -> Vec<TrialRecord> {
         lambda_d: LAMBDA_D,
         gain: 0.5,
     };
-    let mut v = vec![Vector2::zeros(); SAMPLES];
+    let mut v = vec![Vector3::zeros(); SAMPLES];
     let mut sigma = vec![0.0; SAMPLES];
     (1..=TRIALS)
         .map(|trial| {
@@ -187,7 +187,7 @@ fn agrees_with_modular(case: &Case, choice: KernelChoice, expect: Kernel) -> f64
     let (a, b) = (trials(&mut fused), trials(&mut modular));
     let mut worst = 0.0_f64;
     for (ra, rb) in a.iter().zip(&b) {
-        let xs = |r: &TrialRecord| r.x.iter().flat_map(|x| [x.x, x.y]).collect::<Vec<_>>();
+        let xs = |r: &TrialRecord| r.x.iter().flat_map(|x| [x.x, x.y, x.z]).collect::<Vec<_>>();
         let mut diffs = vec![
             ("q", relative(ra.q.clone(), rb.q.clone())),
             ("q-dot", relative(ra.qdot.clone(), rb.qdot.clone())),
@@ -511,6 +511,118 @@ fn spatial_kernel_agrees_with_modular_for_every_size() {
         }
     }
     eprintln!("spatial kernel vs modular: {}", report.join(", "));
+}
+
+#[test]
+fn the_spatial_kernel_serves_tasks_of_any_coordinates() {
+    let mut rng = Rng(0x9e3779b97f4a7c15);
+    let mut report = Vec::new();
+    for (n, coords) in [
+        (3, vec![0, 1, 2]),
+        (4, vec![0, 1, 2]),
+        (5, vec![1, 2]),
+        (6, vec![2, 0, 1]),
+        (7, vec![0, 1, 2]),
+    ] {
+        let task = taskilc::Task::new(&coords).unwrap();
+        let robot = random_spatial(&mut rng, n).with_task(task);
+        let q0 = random_q0(&mut rng, n, -1.0, 1.0);
+        for gravity_compensation in [false, true] {
+            let case = Case {
+                name: format!("{} task {:?}", robot.name, task.names()),
+                robot: robot.clone(),
+                q0,
+                contact: None,
+                gravity_compensation,
+            };
+            let spatial = Kernel::Spatial { joints: n };
+            let d = agrees_with_modular(&case, KernelChoice::Spatial, spatial);
+            // and the trials follow the task: the tool's task coordinates are what x records
+            let mut sim = simulator(&case, KernelChoice::Auto).unwrap();
+            assert_eq!(sim.kernel(), spatial);
+            let rec = &trials(&mut sim)[1];
+            let k = SAMPLES - 1;
+            let tool = tool_at(&robot, rec.q_at(k));
+            assert!(
+                (task.select(&tool) - rec.x[k]).amax() < 1e-12,
+                "{}",
+                case.name
+            );
+            assert!(rec.x[k].iter().skip(task.dim()).all(|c| *c == 0.0));
+            report.push(format!("{} {d:.1e}", case.name));
+        }
+    }
+    // the planar and turntable kernels are for the task x, y only
+    let planar = Robot::planar4().with_task(taskilc::Task::XYZ);
+    let case = Case {
+        name: "planar4 with z".into(),
+        robot: planar,
+        q0: JointVector::from_slice(&[0.3, 1.2, 0.8, 1.1]),
+        contact: None,
+        gravity_compensation: false,
+    };
+    assert!(matches!(
+        simulator(&case, KernelChoice::Planar),
+        Err(KernelError::Unsupported { .. })
+    ));
+    eprintln!(
+        "spatial kernel, 3-D and other tasks, vs modular: {}",
+        report.join(", ")
+    );
+}
+
+#[test]
+fn the_task_jacobian_and_eq_2_follow_the_task_coordinates() {
+    // J by central differences of the task position, independent of the Jacobian columns,
+    // and u = -C q-dot - J^T F with that J
+    let mut rng = Rng(0x2545f4914f6cdd1d);
+    for coords in [vec![0, 1], vec![2, 0], vec![0, 1, 2], vec![1, 2, 0]] {
+        let task = taskilc::Task::new(&coords).unwrap();
+        let robot = random_spatial(&mut rng, 5).with_task(task);
+        let n = robot.dof();
+        let q = random_q0(&mut rng, n, -1.0, 1.0);
+        let qdot = random_q0(&mut rng, n, -1.0, 1.0);
+        let mut ws = Workspace::new(&robot);
+        let position = |ws: &mut Workspace, q: &[f64]| {
+            kinematics::forward_kinematics(&robot, ws, q);
+            ws.task_position()
+        };
+        let h = 1e-6;
+        let mut jac = vec![Vector3::zeros(); n];
+        for (j, col) in jac.iter_mut().enumerate() {
+            let (mut qp, mut qm) = (q, q);
+            qp[j] += h;
+            qm[j] -= h;
+            *col = (position(&mut ws, &qp) - position(&mut ws, &qm)) / (2.0 * h);
+        }
+        kinematics::forward_kinematics(&robot, &mut ws, &q);
+        for (j, col) in jac.iter().enumerate() {
+            for r in 0..3 {
+                assert!((ws.task_jacobian(r, j) - col[r]).abs() < 1e-8, "{coords:?}");
+            }
+        }
+        let law = FeedbackLaw {
+            gains: TaskGains {
+                k: 30.0,
+                zeta0: 0.0,
+                zeta1: 1.5,
+            },
+            damping: JointVector::from_slice(&vec![0.2; n]),
+            gravity_compensation: false,
+        };
+        let (dx, dx_dot, v) = (
+            task.select(&Vector3::new(0.01, -0.02, 0.03)),
+            task.select(&Vector3::new(-0.1, 0.2, 0.05)),
+            task.select(&Vector3::new(0.3, 0.1, -0.2)),
+        );
+        let mut u = vec![0.0; n];
+        law.torque(&ws, &qdot, dx, dx_dot, v, &mut u);
+        let f = law.task_force(dx, dx_dot, v);
+        for j in 0..n {
+            let want = -0.2 * qdot[j] - jac[j].dot(&f);
+            assert!((u[j] - want).abs() < 1e-7, "{coords:?}: {} vs {want}", u[j]);
+        }
+    }
 }
 
 #[test]

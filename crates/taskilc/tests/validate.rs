@@ -3,7 +3,7 @@
 
 mod common;
 
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::Arc;
@@ -168,7 +168,7 @@ fn unreachable_and_non_finite_paths_are_refused() {
     let mut e = valid();
     e.motion = Arc::new(TimedPath {
         path: Lissajous {
-            center: Vector2::new(0.0, 0.9),
+            center: Vector3::new(0.0, 0.9, 0.0),
             amplitude: Vector2::new(0.05, 0.05),
             harmonics: Vector2::new(1.0, 2.0),
         },
@@ -196,7 +196,7 @@ fn unreachable_and_non_finite_paths_are_refused() {
     e.q0 = JointVector::from_degrees(&[0.0, 0.0]);
     e.motion = Arc::new(TimedPath {
         path: taskilc::Circle {
-            center: Vector2::new(0.0, 0.0),
+            center: Vector3::new(0.0, 0.0, 0.0),
             radius: 0.1,
         },
         timing: Timing::Cubic,
@@ -208,7 +208,7 @@ fn unreachable_and_non_finite_paths_are_refused() {
     let mut e = valid();
     e.motion = Arc::new(TimedPath {
         path: Lissajous {
-            center: Vector2::new(f64::NAN, 0.4),
+            center: Vector3::new(f64::NAN, 0.4, 0.0),
             amplitude: Vector2::new(0.05, 0.05),
             harmonics: Vector2::new(1.0, 2.0),
         },
@@ -221,7 +221,7 @@ fn unreachable_and_non_finite_paths_are_refused() {
     );
 
     let mut e = valid();
-    let vertices = vec![Vector2::new(0.3, 0.3), Vector2::new(0.0, 0.8)];
+    let vertices = vec![Vector3::new(0.3, 0.3, 0.0), Vector3::new(0.0, 0.8, 0.0)];
     e.motion = Arc::new(taskilc::Polyline::new(vertices, 1.0, 0.0, Timing::MinJerk).unwrap());
     let err = refusal(&e);
     assert_eq!(err.path, "motion.polyline.vertices_m[2]");
@@ -265,7 +265,7 @@ fn a_circle_of_no_radius_is_refused_in_code_as_in_a_file() {
     let mut e = valid();
     e.motion = Arc::new(TimedPath {
         path: taskilc::Circle {
-            center: Vector2::new(0.0, 0.4),
+            center: Vector3::new(0.0, 0.4, 0.0),
             radius: -0.05,
         },
         timing: Timing::Cubic,
@@ -301,15 +301,22 @@ fn a_feedforward_of_the_wrong_length_or_not_finite_is_refused() {
     let mut learner = e.learner().unwrap();
     let n = learner.feedforward().len();
     let err = learner
-        .set_feedforward(&vec![Vector2::zeros(); n - 1])
+        .set_feedforward(&vec![Vector3::zeros(); n - 1])
         .unwrap_err();
     assert_eq!(err.path, "feedforward");
-    let mut v = vec![Vector2::new(0.1, 0.2); n];
+    let mut v = vec![Vector3::new(0.1, 0.2, 0.0); n];
     v[7].y = f64::NAN;
     let err = learner.set_feedforward(&v).unwrap_err();
     assert_eq!(err.line(), "feedforward[8] = (0.1, NaN): must be finite");
-    assert!(learner.feedforward().iter().all(|x| *x == Vector2::zeros()));
+    assert!(learner.feedforward().iter().all(|x| *x == Vector3::zeros()));
     v[7].y = 0.2;
+    v[3].z = 1.0;
+    let err = learner.set_feedforward(&v).unwrap_err();
+    assert_eq!(
+        err.line(),
+        "feedforward[4] = (0.1, 0.2, 1): has a component beyond the task's 2 coordinates: it must be zero"
+    );
+    v[3].z = 0.0;
     learner.set_feedforward(&v).unwrap();
-    assert_eq!(learner.feedforward()[7], Vector2::new(0.1, 0.2));
+    assert_eq!(learner.feedforward()[7], Vector3::new(0.1, 0.2, 0.0));
 }

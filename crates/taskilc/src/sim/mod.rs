@@ -39,7 +39,7 @@ use crate::model::Robot;
 use crate::record::TrialRecord;
 use crate::trajectory::DesiredMotion;
 use kernels::{Dispatch, Evaluate, Plant, Solve};
-use nalgebra::Vector2;
+use nalgebra::Vector3;
 use std::sync::Arc;
 
 /// A trial that had to stop: the state left the physically meaningful range.
@@ -114,13 +114,13 @@ pub struct Contact {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TaskSample {
     /// Endpoint position x.
-    pub x: Vector2<f64>,
+    pub x: Vector3<f64>,
     /// Endpoint velocity x-dot.
-    pub xdot: Vector2<f64>,
+    pub xdot: Vector3<f64>,
     /// Desired position x_d.
-    pub x_d: Vector2<f64>,
+    pub x_d: Vector3<f64>,
     /// Desired velocity x_d-dot.
-    pub xdot_d: Vector2<f64>,
+    pub xdot_d: Vector3<f64>,
     /// Contact force and constraint value, for constrained experiments.
     pub contact: Option<ContactState>,
     /// Lowest height above the contact plane of joints 2..n (m); infinite without contact.
@@ -147,7 +147,7 @@ pub struct Simulator {
     motion: Arc<dyn DesiredMotion>,
     /// x_d and x_d-dot at every half step `i dt / 2`, i = 0..2N-2: the same in every trial, so
     /// computed once.
-    desired: Vec<(Vector2<f64>, Vector2<f64>)>,
+    desired: Vec<(Vector3<f64>, Vector3<f64>)>,
     start: State,
     dt: f64,
     samples: usize,
@@ -166,10 +166,10 @@ pub struct Simulator {
 /// the applied torque is wanted (the recorded stage).
 #[derive(Clone, Copy)]
 struct Stage<'a> {
-    desired: (Vector2<f64>, Vector2<f64>),
+    desired: (Vector3<f64>, Vector3<f64>),
     q: &'a [f64],
     qdot: &'a [f64],
-    v: Vector2<f64>,
+    v: Vector3<f64>,
     sigma: f64,
     torque_out: bool,
 }
@@ -293,11 +293,11 @@ impl Simulator {
     /// x_d and x_d-dot at t: from the half-step table when t is on it, else computed.
     #[inline]
     fn desired_at(
-        table: &[(Vector2<f64>, Vector2<f64>)],
+        table: &[(Vector3<f64>, Vector3<f64>)],
         motion: &dyn DesiredMotion,
         dt: f64,
         t: f64,
-    ) -> (Vector2<f64>, Vector2<f64>) {
+    ) -> (Vector3<f64>, Vector3<f64>) {
         let i = (2.0 * t / dt).round();
         if i >= 0.0 && (i as usize) < table.len() && (2.0 * t / dt - i).abs() < 1e-6 {
             table[i as usize]
@@ -315,8 +315,8 @@ impl Simulator {
         &mut self,
         t: f64,
         s: &mut State,
-        first: (Vector2<f64>, f64),
-        last: (Vector2<f64>, f64),
+        first: (Vector3<f64>, f64),
+        last: (Vector3<f64>, f64),
     ) -> Result<TaskSample, SolveError> {
         let step = self.dispatch.step;
         step(self, t, s, first, last)
@@ -328,8 +328,8 @@ impl Simulator {
         &mut self,
         t: f64,
         s: &mut State,
-        first: (Vector2<f64>, f64),
-        last: (Vector2<f64>, f64),
+        first: (Vector3<f64>, f64),
+        last: (Vector3<f64>, f64),
     ) -> Result<TaskSample, SolveError> {
         let dt = self.dt;
         self.substep_with::<K>(t, dt, s, first, last)
@@ -343,8 +343,8 @@ impl Simulator {
         t: f64,
         dt: f64,
         s: &mut State,
-        (v0, sigma0): (Vector2<f64>, f64),
-        (v1, sigma1): (Vector2<f64>, f64),
+        (v0, sigma0): (Vector3<f64>, f64),
+        (v1, sigma1): (Vector3<f64>, f64),
     ) -> Result<TaskSample, SolveError> {
         let n = s.dof();
         let grid = self.dt;
@@ -418,7 +418,7 @@ impl Simulator {
         &mut self,
         t: f64,
         s: &State,
-        v: Vector2<f64>,
+        v: Vector3<f64>,
         sigma: f64,
     ) -> Result<TaskSample, SolveError> {
         let evaluate = self.dispatch.evaluate;
@@ -430,7 +430,7 @@ impl Simulator {
         &mut self,
         t: f64,
         s: &State,
-        v: Vector2<f64>,
+        v: Vector3<f64>,
         sigma: f64,
     ) -> Result<TaskSample, SolveError> {
         let Self {
@@ -465,7 +465,7 @@ impl Simulator {
     pub fn run_trial(
         &mut self,
         trial: usize,
-        v: &[Vector2<f64>],
+        v: &[Vector3<f64>],
         sigma: &[f64],
         rec: &mut TrialRecord,
     ) -> Result<(), SimError> {
@@ -477,7 +477,7 @@ impl Simulator {
     fn run_trial_with<K: Evaluate>(
         &mut self,
         trial: usize,
-        v: &[Vector2<f64>],
+        v: &[Vector3<f64>],
         sigma: &[f64],
         rec: &mut TrialRecord,
     ) -> Result<(), SimError> {
@@ -500,6 +500,7 @@ impl Simulator {
             "record does not fit the grid"
         );
         rec.trial = trial;
+        rec.task = self.plant.robot.task();
         rec.lambda_d = self.plant.contact.map(|c| c.lambda_d);
         let mut s = self.start;
         for k in 0..n {

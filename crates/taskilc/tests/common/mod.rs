@@ -1,7 +1,7 @@
 //! Helpers shared by the library's test binaries.
 #![allow(dead_code)]
 
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
 use std::sync::Arc;
 use taskilc::{
     DType, Damping, Experiment, JointVector, Kernel, KernelChoice, Lissajous, Robot, TaskGains,
@@ -23,7 +23,7 @@ pub fn planar_experiment() -> Experiment {
         q0,
         motion: Arc::new(TimedPath {
             path: Lissajous {
-                center: x0 - Vector2::new(0.07, 0.0),
+                center: x0 - Vector3::new(0.07, 0.0, 0.0),
                 amplitude: Vector2::new(0.07, 0.09),
                 harmonics: Vector2::new(1.0, 2.0),
             },

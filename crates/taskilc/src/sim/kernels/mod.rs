@@ -18,7 +18,7 @@ use crate::jvec::{JointVector, State};
 use crate::kinematics::Workspace;
 use crate::model::Robot;
 use crate::record::TrialRecord;
-use nalgebra::{Vector2, Vector3};
+use nalgebra::Vector3;
 use std::fmt;
 
 /// Which closed-loop kernel a [`Simulator`] uses. Every kernel computes the same dynamics (the
@@ -170,17 +170,17 @@ type StepFn = fn(
     &mut Simulator,
     f64,
     &mut State,
-    (Vector2<f64>, f64),
-    (Vector2<f64>, f64),
+    (Vector3<f64>, f64),
+    (Vector3<f64>, f64),
 ) -> Result<TaskSample, SolveError>;
 
 /// An evaluation compiled for one kernel ([`Simulator::evaluate`]'s signature).
 type EvaluateFn =
-    fn(&mut Simulator, f64, &State, Vector2<f64>, f64) -> Result<TaskSample, SolveError>;
+    fn(&mut Simulator, f64, &State, Vector3<f64>, f64) -> Result<TaskSample, SolveError>;
 
 /// A trial compiled for one kernel ([`Simulator::run_trial`]'s signature).
 type RunTrialFn =
-    fn(&mut Simulator, usize, &[Vector2<f64>], &[f64], &mut TrialRecord) -> Result<(), SimError>;
+    fn(&mut Simulator, usize, &[Vector3<f64>], &[f64], &mut TrialRecord) -> Result<(), SimError>;
 
 /// The simulator's entry points compiled for the chosen kernel.
 #[derive(Clone, Copy)]
@@ -244,6 +244,9 @@ pub(in crate::sim) fn select(
             if !robot.is_planar_z() {
                 return unsupported(choice, "the chain does not move in the x-y plane");
             }
+            if robot.task() != crate::model::Task::XY {
+                return unsupported(choice, "its task is the tool's x and y");
+            }
             if contact.is_some() {
                 return unsupported(choice, "it does not model contact");
             }
@@ -258,6 +261,9 @@ pub(in crate::sim) fn select(
                     choice,
                     "the robot is not a turntable carrying a planar chain",
                 );
+            }
+            if robot.task() != crate::model::Task::XY {
+                return unsupported(choice, "its task is the tool's x and y");
             }
             if contact.is_some_and(|c| c.constraint.normal != Vector3::z()) {
                 return unsupported(choice, "its contact plane must have the normal +z");

@@ -8,7 +8,7 @@ use crate::dynamics::DynamicsError;
 use crate::linalg;
 use crate::model::Robot;
 use crate::sim::{SolveError, Stage, TaskSample};
-use nalgebra::Vector2;
+use nalgebra::Vector3;
 
 /// The planar kernel for N joints.
 pub(in crate::sim) struct Planar<const N: usize>;
@@ -72,7 +72,7 @@ fn evaluate<const N: usize>(
         vx += jx[i] * qdot[i];
         vy += jy[i] * qdot[i];
     }
-    let (x, xdot) = (Vector2::new(tx, ty), Vector2::new(vx, vy));
+    let (x, xdot) = (Vector3::new(tx, ty, 0.0), Vector3::new(vx, vy, 0.0));
     // feedback law (eq. 2)
     let f = law.task_force(x - x_d, xdot - xdot_d, v);
     for i in 0..N {

@@ -9,7 +9,6 @@ use crate::kinematics;
 use crate::linalg;
 use crate::model::Robot;
 use crate::sim::{Contact, SolveError, Stage, TaskSample};
-use nalgebra::Vector2;
 
 /// The spatial kernel for N joints.
 pub(in crate::sim) struct Spatial<const N: usize>;
@@ -71,19 +70,21 @@ fn evaluate<const N: usize>(
         p_parent = pose.p;
     }
     let tool = p_parent + r_parent * robot.tool();
+    let task = robot.task();
     let mut jac = [Vector3::zeros(); N];
-    let mut xdot = Vector2::zeros();
+    let mut tool_velocity = Vector3::zeros();
     for i in 0..N {
         jac[i] = z[i].cross(&(tool - p[i]));
-        xdot.x += jac[i].x * qdot[i];
-        xdot.y += jac[i].y * qdot[i];
+        tool_velocity += jac[i] * qdot[i];
     }
-    let x = Vector2::new(tool.x, tool.y);
+    let (x, xdot) = (task.select(&tool), task.select(&tool_velocity));
     // feedback law (eq. 2) and the commanded pressing force (eq. 26)
     let f = law.task_force(x - x_d, xdot - xdot_d, v);
+    let coords = task.coords();
     let mut a = [0.0; N];
     for i in 0..N {
-        u[i] = -law.damping[i] * qdot[i] - (jac[i].x * f.x + jac[i].y * f.y);
+        let jt_f: f64 = (0..coords.len()).map(|r| jac[i][coords[r]] * f[r]).sum();
+        u[i] = -law.damping[i] * qdot[i] - jt_f;
     }
     if let Some(ct) = contact {
         // A = ∂φ/∂q = n · J_i

@@ -9,7 +9,7 @@ use crate::dynamics::DynamicsError;
 use crate::linalg;
 use crate::model::Robot;
 use crate::sim::{Contact, SolveError, Stage, TaskSample};
-use nalgebra::Vector2;
+use nalgebra::Vector3;
 
 /// The turntable kernel for a planar chain of M joints (M + 1 in all).
 pub(in crate::sim) struct Turntable<const M: usize>;
@@ -93,9 +93,9 @@ fn evaluate<const M: usize>(
         drt[b] = -sgn[b] * (ht - ph[b]);
         dht[b] = sgn[b] * (rt - pr[b]);
     }
-    let x = Vector2::new(rt * c1, rt * s1);
+    let x = Vector3::new(rt * c1, rt * s1, 0.0);
     let rt_dot: f64 = (0..M).map(|b| drt[b] * thd[b]).sum();
-    let xdot = Vector2::new(-rt * s1 * w1 + rt_dot * c1, rt * c1 * w1 + rt_dot * s1);
+    let xdot = Vector3::new(-rt * s1 * w1 + rt_dot * c1, rt * c1 * w1 + rt_dot * s1, 0.0);
     // feedback law (eq. 2) and the commanded pressing force (eq. 26)
     let f = law.task_force(x - x_d, xdot - xdot_d, v);
     u[0] = -law.damping[0] * w1 - rt * (-s1 * f.x + c1 * f.y);
