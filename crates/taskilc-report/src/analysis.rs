@@ -113,9 +113,11 @@ pub fn write_figures(
     let shown = plot::paper_trials(recs.len());
     let t_end = loaded.experiment.motion.duration();
     let ideal = &a.ideal;
-    let inputs: Vec<plot::Channel> = (0..2)
+    let names = loaded.experiment.robot.task().names();
+    let m = names.len();
+    let inputs: Vec<plot::Channel> = (0..m)
         .map(|i| plot::Channel {
-            label: format!("v{} (N)", i + 1),
+            label: format!("v_{} (N)", names[i]),
             value: Box::new(move |r: &taskilc::TrialRecord, k| r.v[k][i]),
             desired: Some(Box::new(move |_: &taskilc::TrialRecord, k| ideal.v[k][i])),
             scale: 1.0,
@@ -138,12 +140,13 @@ pub fn write_figures(
         stems.0,
     )?;
     let trials = &a.trials;
-    let eig: Vec<plot::Channel> = (0..2)
+    let eig: Vec<plot::Channel> = (0..m)
         .map(|i| plot::Channel {
-            label: format!(
-                "{} eigenvalue (N s/m)",
-                if i == 0 { "smaller" } else { "larger" }
-            ),
+            label: match (i, m) {
+                (0, _) => "smallest eigenvalue (N s/m)".to_string(),
+                (i, m) if i + 1 == m => "largest eigenvalue (N s/m)".to_string(),
+                _ => "middle eigenvalue (N s/m)".to_string(),
+            },
             value: Box::new(move |r: &taskilc::TrialRecord, k| {
                 trials[r.trial - 1].eigenvalues[k][i]
             }),
