@@ -281,6 +281,8 @@ fn stream(
         metrics.push(m);
     }
     progress.finish_and_clear();
+    let saturates = exp.limits.as_ref().is_some_and(|l| l.enforce);
+    warnings.extend(taskilc::TrialMetrics::limit_summary(&metrics, saturates));
     for w in &warnings {
         eprintln!("warning: {}: {w}", loaded.source);
     }

@@ -8,6 +8,7 @@ use crate::error::InputError;
 use crate::schema::*;
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use std::sync::Arc;
+use taskilc::JointLimits;
 use taskilc::constraint::{PointOnPlane, Stabilization};
 use taskilc::experiment::{CONSTRAINT_TOLERANCE, ContactSetup};
 use taskilc::stability::Integration;
@@ -46,7 +47,7 @@ pub fn experiment(
     source: &str,
     files: &Files,
 ) -> Result<(Experiment, Integration), InputError> {
-    let robot = robot(&spec.robot, &spec.name, source, files)?;
+    let (robot, limits) = robot(&spec.robot, &spec.name, source, files)?;
     let robot = with_task(robot, spec, source)?;
     let m = robot.task().dim();
     let n = robot.dof();
@@ -97,6 +98,7 @@ pub fn experiment(
         max_joint_speed: spec.simulation.max_joint_speed_radps,
         gravity_compensation: c.gravity_compensation,
         contact,
+        limits,
         substeps: match spec.simulation.substeps {
             SubstepsSpec::Default | SubstepsSpec::Auto(_) => Substeps::Auto,
             SubstepsSpec::Count(m) => Substeps::Fixed(m),
@@ -186,17 +188,28 @@ fn start_on_paper(
 }
 
 /// `[robot]`: a planar chain from link lists, a serial chain joint by joint, or a chain of a
-/// URDF file (found in `files`).
+/// URDF file (found in `files`), with the joint limits the file gives (as `robot.limits` asks).
 pub fn robot(
     spec: &RobotSpec,
     name: &str,
     source: &str,
     files: &Files,
-) -> Result<Robot, InputError> {
+) -> Result<(Robot, Option<JointLimits>), InputError> {
     match spec {
-        RobotSpec::Planar(p) => planar(p, name, source),
-        RobotSpec::Serial(s) => serial(s, name, source),
-        RobotSpec::Urdf(u) => urdf(u, source, files).map(|chain| chain.robot),
+        RobotSpec::Planar(p) => planar(p, name, source).map(|r| (r, None)),
+        RobotSpec::Serial(s) => serial(s, name, source).map(|r| (r, None)),
+        RobotSpec::Urdf(u) => urdf(u, source, files).map(|chain| {
+            let given = chain
+                .limits
+                .iter()
+                .any(|l| l.position.is_some() || l.effort.is_some());
+            let limits = (u.limits != LimitsSpec::Ignore && given).then(|| JointLimits {
+                position: chain.limits.iter().map(|l| l.position).collect(),
+                effort: chain.limits.iter().map(|l| l.effort).collect(),
+                enforce: u.limits == LimitsSpec::Enforce,
+            });
+            (chain.robot, limits)
+        }),
     }
 }
 

@@ -74,6 +74,24 @@ pub struct UrdfRobotSpec {
     /// Gravity in the base link's frame (m/s²); default [0, 0, -9.81].
     #[serde(default = "standard_gravity")]
     pub gravity_mps2: [f64; 3],
+    /// What the file's joint limits do: `"report"` (default), `"enforce"`, `"ignore"`.
+    #[serde(default)]
+    pub limits: LimitsSpec,
+}
+
+/// `robot.limits`: what the joint limits of a URDF file do.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LimitsSpec {
+    /// Each trial is checked against the position and effort limits, and what it broke is
+    /// reported (when, which joint, by how much); the simulation is not changed.
+    #[default]
+    Report,
+    /// As `report`, and the actuators saturate: the applied torque is clamped at each joint's
+    /// effort limit.
+    Enforce,
+    /// The limits are not read.
+    Ignore,
 }
 
 fn standard_gravity() -> [f64; 3] {

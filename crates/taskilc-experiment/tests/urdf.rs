@@ -163,3 +163,111 @@ fn in_space_the_learned_input_tends_to_section_2s_ideal_input() {
     assert!((errors[0] - ideal.rms_input()).abs() < 1e-12); // v_1 = 0
     assert!(errors[9] < errors[0] / 5.0, "{errors:?}");
 }
+
+/// arm7-circle in a folder of its own, its URDF edited by `edit`, with `robot.limits = mode`.
+fn arm7_with(edit: impl Fn(String) -> String, mode: &str) -> Loaded {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("robots")).unwrap();
+    let urdf = presets::robot_file("robots/arm7.urdf").unwrap().to_string();
+    std::fs::write(dir.path().join("robots/arm7.urdf"), edit(urdf)).unwrap();
+    let text = presets::text("arm7-circle").unwrap().replace(
+        "gravity_mps2 = [0.0, 0.0, -9.81]",
+        &format!("gravity_mps2 = [0.0, 0.0, -9.81]\nlimits = \"{mode}\""),
+    );
+    parse_in(&text, "arm7.toml", &[], &Files::Dir(dir.path().into())).unwrap()
+}
+
+fn trials(l: &Loaded, n: usize) -> Vec<(taskilc::TrialMetrics, taskilc::TrialRecord)> {
+    let mut learner = l.experiment.learner().unwrap();
+    let mut rec = learner.new_record();
+    (0..n)
+        .map(|_| (learner.run_trial(&mut rec).unwrap(), rec.clone()))
+        .collect()
+}
+
+#[test]
+fn effort_limits_are_reported_or_saturate_the_actuators() {
+    // joint 2 (the shoulder) may give 25 N m, less than holding the arm against gravity needs
+    let weak = |u: String| {
+        u.replacen(
+            "effort=\"320\" velocity=\"1.7\"/>\n  </joint>\n  <link name=\"link2\">",
+            "effort=\"25\" velocity=\"1.7\"/>\n  </joint>\n  <link name=\"link2\">",
+            1,
+        )
+    };
+    let free = trials(&arm7_with(|u| u, "ignore"), 2);
+    let reported = trials(&arm7_with(weak, "report"), 2);
+    let enforced = arm7_with(weak, "enforce");
+    assert_eq!(
+        enforced.experiment.learner().unwrap().simulator().kernel(),
+        taskilc::Kernel::Modular { joints: 7 }
+    );
+    let enforced = trials(&enforced, 2);
+    // reporting changes nothing in the motion, and says how long joint 2 was beyond 25 N m
+    assert_eq!(free[1].1.q, reported[1].1.q);
+    assert!(free[0].0.limits.is_none());
+    let over = reported[0].0.limits.unwrap().torque_limit_s;
+    assert!(
+        over[1] > 0.1 && over.iter().enumerate().all(|(i, s)| i == 1 || *s == 0.0),
+        "{over:?}"
+    );
+    // saturation holds the applied torque (gravity compensation included) to the limit
+    let (m, rec) = &enforced[0];
+    let u2 = (0..rec.len())
+        .map(|k| rec.u_at(k)[1].abs())
+        .fold(0.0, f64::max);
+    assert!((u2 - 25.0).abs() < 1e-9, "{u2}");
+    assert!(m.limits.unwrap().torque_limit_s[1] > 0.1);
+    assert!(
+        m.rms_error_m > 2.0 * free[0].0.rms_error_m,
+        "{} {}",
+        m.rms_error_m,
+        free[0].0.rms_error_m
+    );
+    let warning = taskilc::TrialMetrics::limit_summary(&[*m], true).unwrap();
+    assert!(
+        warning.contains("the torque saturates at its effort limit: joint 2 for"),
+        "{warning}"
+    );
+}
+
+#[test]
+fn generous_limits_enforced_change_nothing_but_the_kernel() {
+    let free = trials(&arm7_with(|u| u, "ignore"), 3);
+    let enforced = trials(&arm7_with(|u| u, "enforce"), 3);
+    for ((a, ra), (b, rb)) in free.iter().zip(&enforced) {
+        assert!((a.rms_error_m - b.rms_error_m).abs() < 1e-12 * a.rms_error_m);
+        let dq =
+            ra.q.iter()
+                .zip(&rb.q)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+        assert!(dq < 1e-10, "{dq:e}");
+        assert!(b.limits.unwrap().torque_limit_s.iter().all(|s| *s == 0.0));
+    }
+}
+
+#[test]
+fn a_joint_that_leaves_its_range_is_reported_with_time_and_excess() {
+    // joint 4 (the elbow) limited to +-1.6 rad: the solved start is about -1.63 rad
+    let tight = |u: String| {
+        u.replacen(
+            "lower=\"-2.0944\" upper=\"2.0944\" effort=\"176\"",
+            "lower=\"-1.6\" upper=\"1.6\" effort=\"176\"",
+            1,
+        )
+    };
+    let l = arm7_with(tight, "report");
+    let q4 = l.experiment.q0[3];
+    let (m, _) = &trials(&l, 1)[0];
+    let lim = m.limits.unwrap();
+    let (joint, t, by) = lim.first_position_violation.unwrap();
+    assert_eq!((joint, t), (4, 0.0));
+    assert!((by - (-1.6 - q4)).abs() < 1e-12, "{by} {q4}");
+    assert!(lim.max_position_excess_rad >= by);
+    let w = m.limit_warning(false).unwrap();
+    assert!(
+        w.starts_with("trial 1: joint 4 leaves its range at t = 0.000 s (by "),
+        "{w}"
+    );
+}

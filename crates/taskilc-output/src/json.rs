@@ -38,6 +38,19 @@ pub fn metrics_json(m: &TrialMetrics) -> serde_json::Value {
         obj.insert("min_lambda_t_s".into(), json!(c.min_lambda_t_s));
         obj.insert("lift_off_t_s".into(), json!(c.first_lift_off_t_s));
     }
+    if let (Some(l), Some(obj)) = (m.limits, v.as_object_mut()) {
+        let first = l.first_position_violation.map(|(joint, t, by)| {
+            json!({"joint": joint, "t_s": t, "by_rad": by, "by_deg": by.to_degrees()})
+        });
+        obj.insert(
+            "limits".into(),
+            json!({
+                "first_position_violation": first,
+                "max_position_excess_rad": l.max_position_excess_rad,
+                "torque_limit_s": l.torque_limit_s.to_vec(),
+            }),
+        );
+    }
     v
 }
 

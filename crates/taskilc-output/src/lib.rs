@@ -54,11 +54,19 @@ impl Outcome {
         simulate_s: f64,
     ) -> Self {
         let t_end = exp.motion.duration();
-        let metrics: Vec<TrialMetrics> = records.iter().map(|r| r.metrics(t_end)).collect();
-        let warnings = metrics
+        let metrics: Vec<TrialMetrics> = (records.iter())
+            .map(|r| {
+                let mut m = r.metrics(t_end);
+                m.limits = (exp.limits.as_ref()).map(|l| r.limit_metrics(l, exp.dt));
+                m
+            })
+            .collect();
+        let mut warnings: Vec<String> = metrics
             .iter()
             .filter_map(|m| m.lift_off_warning())
             .collect();
+        let saturates = exp.limits.as_ref().is_some_and(|l| l.enforce);
+        warnings.extend(TrialMetrics::limit_summary(&metrics, saturates));
         Self {
             written: Written {
                 trials: records.iter().map(|r| r.trial).collect(),

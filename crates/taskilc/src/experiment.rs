@@ -8,7 +8,7 @@ use crate::jvec::JointVector;
 use crate::kinematics::{self, Workspace};
 use crate::learning::{ForceLearning, LearningLaw};
 use crate::model::Robot;
-use crate::record::{TrialMetrics, TrialRecord};
+use crate::record::{JointLimits, TrialMetrics, TrialRecord};
 use crate::sim::{Contact, SimError, Simulator};
 use crate::stability::Integration;
 use crate::trajectory::DesiredMotion;
@@ -87,6 +87,9 @@ pub struct Experiment {
     /// RK4 steps per grid interval ([`Substeps::Auto`](crate::stability::Substeps::Auto): from
     /// the closed loop's stable step along the path).
     pub substeps: crate::stability::Substeps,
+    /// Joint limits: checked every trial, and with `enforce` the torques saturate; `None`: no
+    /// limits.
+    pub limits: Option<JointLimits>,
 }
 
 impl Experiment {
@@ -244,6 +247,7 @@ impl Experiment {
             self.max_joint_speed,
         );
         sim.set_substeps(integration.substeps);
+        sim.set_torque_limits(self.limits.as_ref().and_then(JointLimits::saturation));
         Ok(Learner {
             integration,
             sim,
@@ -253,6 +257,7 @@ impl Experiment {
             sigma: vec![0.0; samples],
             trials_done: 0,
             motion_end: self.motion.duration(),
+            limits: self.limits.clone(),
         })
     }
 
@@ -297,6 +302,7 @@ pub struct Learner {
     sigma: Vec<f64>,
     trials_done: usize,
     motion_end: f64,
+    limits: Option<JointLimits>,
 }
 
 impl Learner {
@@ -378,7 +384,9 @@ impl Learner {
             f.update(&mut self.sigma, &rec.lambda);
         }
         self.trials_done = trial;
-        Ok(rec.metrics(self.motion_end))
+        let mut metrics = rec.metrics(self.motion_end);
+        metrics.limits = (self.limits.as_ref()).map(|l| rec.limit_metrics(l, self.sim.dt()));
+        Ok(metrics)
     }
 }
 

@@ -58,6 +58,7 @@
 //!     gravity_compensation: false,
 //!     contact: None,
 //!     substeps: Default::default(), // "auto": from the stable step at q(0)
+//!     limits: None,                 // no joint limits
 //! };
 //! let records = exp.run(|_, _| {}).unwrap(); // validated first, as a file would be
 //! let first = records[0].metrics(2.0).rms_error_m;
@@ -90,7 +91,7 @@ pub use jvec::{JointVector, MAX_DOF, State};
 pub use kinematics::Workspace;
 pub use learning::{DType, LearningLaw, PiType};
 pub use model::{HANDWRITING4, HandwritingParams, Joint, Link, ModelError, Robot, Task};
-pub use record::{TrialMetrics, TrialRecord, Verdict};
+pub use record::{JointLimits, LimitMetrics, TrialMetrics, TrialRecord, Verdict};
 pub use sim::{Kernel, KernelChoice, KernelError, SimError, Simulator};
 pub use trajectory::{
     Circle, DesiredMotion, Lissajous, Path, PathError, Polyline, TimedPath, Timing,

@@ -1,5 +1,6 @@
 //! Recorder: the sampled signals of one trial and the figures of merit computed from them.
 
+use crate::jvec::JointVector;
 use crate::model::Task;
 use nalgebra::Vector3;
 
@@ -165,6 +166,80 @@ impl TrialRecord {
             rms_velocity_error_mps: (ssv / n).sqrt(),
             max_joint_speed_after_t_radps: max_speed,
             contact,
+            limits: None,
+        }
+    }
+}
+
+/// The joint limits a trial is checked against, base to tip; with `enforce`, the actuators
+/// saturate at their effort limits.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointLimits {
+    /// Lowest and highest angle of each joint (rad), `None` for an unlimited joint.
+    pub position: Vec<Option<(f64, f64)>>,
+    /// Largest torque magnitude of each joint (N m), `None` for an unlimited joint.
+    pub effort: Vec<Option<f64>>,
+    /// Clamp the applied torque at the effort limits (actuator saturation) instead of only
+    /// reporting where it is beyond them.
+    pub enforce: bool,
+}
+
+impl JointLimits {
+    /// The effort limits as the simulator saturates at them (infinity where none), if enforced
+    /// and any is given.
+    pub fn saturation(&self) -> Option<JointVector> {
+        (self.enforce && self.effort.iter().any(Option::is_some)).then(|| {
+            let mut v = JointVector::zeros(self.effort.len());
+            for (x, e) in v.iter_mut().zip(&self.effort) {
+                *x = e.unwrap_or(f64::INFINITY);
+            }
+            v
+        })
+    }
+}
+
+/// How a trial kept to its joint limits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LimitMetrics {
+    /// The first sample at which a joint was outside its range: (joint from 1, t in s, by how
+    /// much in rad).
+    pub first_position_violation: Option<(usize, f64, f64)>,
+    /// The largest excess beyond any joint's range over the trial (rad); zero if none.
+    pub max_position_excess_rad: f64,
+    /// Each joint's time at its effort limit (saturated, when enforced) or beyond it (s).
+    pub torque_limit_s: JointVector,
+}
+
+impl TrialRecord {
+    /// The trial against `limits`; `dt` is the sample spacing (s). Allocation-free.
+    pub fn limit_metrics(&self, limits: &JointLimits, dt: f64) -> LimitMetrics {
+        let mut first = None;
+        let mut worst = 0.0_f64;
+        let mut torque = JointVector::zeros(self.dof);
+        for k in 0..self.len() {
+            for (i, (&q, range)) in self.q_at(k).iter().zip(&limits.position).enumerate() {
+                if let Some((lo, hi)) = range {
+                    let excess = (lo - q).max(q - hi);
+                    if excess > 0.0 {
+                        worst = worst.max(excess);
+                        if first.is_none() {
+                            first = Some((i + 1, self.t[k], excess));
+                        }
+                    }
+                }
+            }
+            for (i, (&u, effort)) in self.u_at(k).iter().zip(&limits.effort).enumerate() {
+                if let Some(e) = effort
+                    && u.abs() >= e * (1.0 - 1e-12)
+                {
+                    torque[i] += dt;
+                }
+            }
+        }
+        LimitMetrics {
+            first_position_violation: first,
+            max_position_excess_rad: worst,
+            torque_limit_s: torque,
         }
     }
 }
@@ -204,6 +279,8 @@ pub struct TrialMetrics {
     pub max_joint_speed_after_t_radps: f64,
     /// Contact figures, for constrained experiments.
     pub contact: Option<ContactMetrics>,
+    /// Joint-limit figures, for experiments with limits.
+    pub limits: Option<LimitMetrics>,
 }
 
 impl TrialRecord {
@@ -319,6 +396,52 @@ impl Verdict {
 impl TrialMetrics {
     /// A contact force that turned negative means a real pen would lift off the paper: the
     /// warning for this trial, if it did.
+    /// A trial that left a joint's range or met an effort limit: the warning, naming the
+    /// joint, the time and the excess, or the time at the limit.
+    pub fn limit_warning(&self, saturates: bool) -> Option<String> {
+        let l = self.limits?;
+        let mut parts = Vec::new();
+        if let Some((joint, t, by)) = l.first_position_violation {
+            parts.push(format!(
+                "joint {joint} leaves its range at t = {t:.3} s (by {:.3} deg; at most {:.3} deg beyond a limit over the trial)",
+                by.to_degrees(),
+                l.max_position_excess_rad.to_degrees()
+            ));
+        }
+        let torque: Vec<String> = (l.torque_limit_s.iter().enumerate())
+            .filter(|(_, s)| **s > 0.0)
+            .map(|(i, s)| format!("joint {} for {s:.3} s", i + 1))
+            .collect();
+        if !torque.is_empty() {
+            parts.push(format!(
+                "the torque {} its effort limit: {}",
+                if saturates { "saturates at" } else { "exceeds" },
+                torque.join(", ")
+            ));
+        }
+        (!parts.is_empty()).then(|| format!("trial {}: {}", self.trial, parts.join("; ")))
+    }
+
+    /// The joint-limit warning of a whole run, one line: how many trials broke a limit, and
+    /// the first and the last of them as [`limit_warning`](Self::limit_warning) says.
+    pub fn limit_summary(metrics: &[TrialMetrics], saturates: bool) -> Option<String> {
+        let broke: Vec<String> = (metrics.iter())
+            .filter_map(|m| m.limit_warning(saturates))
+            .collect();
+        let (first, last) = (broke.first()?, broke.last()?);
+        let count = format!(
+            "{} of {} trials met a joint limit",
+            broke.len(),
+            metrics.len()
+        );
+        Some(if broke.len() == 1 {
+            format!("{count}: {first}")
+        } else {
+            format!("{count}; first {first}; last {last}")
+        })
+    }
+
+    /// A trial whose pen lifted off the paper: the warning, with the time.
     pub fn lift_off_warning(&self) -> Option<String> {
         let c = self.contact?;
         let t = c.first_lift_off_t_s?;

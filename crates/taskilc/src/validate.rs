@@ -224,6 +224,34 @@ pub(crate) fn validate(e: &Experiment) -> Result<Integration, ExperimentError> {
     // [simulation]
     positive("simulation.max_joint_speed_radps", e.max_joint_speed)?;
     grid_samples(e.horizon(), e.dt)?;
+    // joint limits
+    if let Some(l) = &e.limits {
+        for (what, len) in [("position", l.position.len()), ("effort", l.effort.len())] {
+            if len != n {
+                return Err(ExperimentError::new(
+                    format!("robot.limits ({what})"),
+                    format!("{len} joints"),
+                    format!("must give one entry per joint, the robot has {n}"),
+                ));
+            }
+        }
+        for (i, range) in l.position.iter().enumerate() {
+            if let Some((lo, hi)) = range
+                && !(lo.is_finite() && hi.is_finite() && lo < hi)
+            {
+                return Err(ExperimentError::new(
+                    format!("robot.limits (position of joint {})", i + 1),
+                    format!("[{lo}, {hi}] rad"),
+                    "must be finite, the lower bound below the upper",
+                ));
+            }
+        }
+        for (i, effort) in l.effort.iter().enumerate() {
+            if let Some(e) = effort {
+                positive(&format!("robot.limits (effort of joint {})", i + 1), *e)?;
+            }
+        }
+    }
     // [contact]
     if let Some(c) = &e.contact {
         let normal = c.constraint.normal;

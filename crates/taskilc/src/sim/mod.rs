@@ -210,6 +210,7 @@ impl Simulator {
                 a: z,
                 y: z,
             },
+            effort: None,
         };
         let (kernel, dispatch) = kernels::auto(&plant);
         Self {
@@ -248,6 +249,20 @@ impl Simulator {
         let (kernel, dispatch) = kernels::select(choice, &self.plant)?;
         (self.kernel, self.dispatch) = (kernel, dispatch);
         Ok(kernel)
+    }
+
+    /// Saturates the actuators: the applied torque of joint i (gravity compensation included)
+    /// is clamped to ±`effort[i]` (N m; infinity for none), or not at all for `None`. The
+    /// kernel is chosen again ([`KernelChoice::Auto`]: the modular path saturates, the fused
+    /// ones do not).
+    pub fn set_torque_limits(&mut self, effort: Option<JointVector>) {
+        self.plant.effort = effort;
+        (self.kernel, self.dispatch) = kernels::auto(&self.plant);
+    }
+
+    /// The torque limits of [`set_torque_limits`](Self::set_torque_limits).
+    pub fn torque_limits(&self) -> Option<&JointVector> {
+        self.plant.effort.as_ref()
     }
 
     /// The kernel that evaluates the closed loop, with its number of joints.

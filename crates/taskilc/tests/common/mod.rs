@@ -44,6 +44,7 @@ pub fn planar_experiment() -> Experiment {
         gravity_compensation: false,
         contact: None,
         substeps: Default::default(),
+        limits: None,
     }
 }
 

@@ -151,6 +151,8 @@ pub(in crate::sim) struct Plant {
     pub(in crate::sim) law: FeedbackLaw,
     pub(in crate::sim) contact: Option<Contact>,
     pub(in crate::sim) solve: Solve,
+    /// Actuator saturation: the applied torque of joint i is clamped to ±effort_i (N m).
+    pub(in crate::sim) effort: Option<JointVector>,
 }
 
 /// One closed-loop evaluation at a stage: writes q-ddot, and u (the torque actually applied,
@@ -234,6 +236,9 @@ pub(in crate::sim) fn select(
     use planar::Planar;
     use spatial::Spatial;
     use turntable::Turntable;
+    if plant.effort.is_some() && !matches!(choice, KernelChoice::Auto | KernelChoice::Modular) {
+        return unsupported(choice, "it does not saturate the torques");
+    }
     match choice {
         KernelChoice::Auto => Ok(auto(plant)),
         KernelChoice::Modular => Ok((
@@ -277,9 +282,16 @@ pub(in crate::sim) fn select(
 }
 
 /// [`KernelChoice::Auto`]: the first kernel that serves, planar, turntable, spatial (for a
-/// chain not in the x-y plane), else modular.
+/// chain not in the x-y plane), else modular; modular for saturated actuators.
 pub(in crate::sim) fn auto(plant: &Plant) -> (Kernel, Dispatch) {
     let spatial = !plant.robot.is_planar_z();
+    if plant.effort.is_some() {
+        let joints = plant.robot.dof();
+        return (
+            Kernel::Modular { joints },
+            Dispatch::of::<modular::Modular>(),
+        );
+    }
     [
         KernelChoice::Planar,
         KernelChoice::Turntable,

@@ -37,6 +37,7 @@ impl Evaluate for Modular {
             law,
             contact,
             solve: sv,
+            effort,
         } = plant;
         let contact = contact.as_ref();
         let (x_d, xdot_d) = st.desired;
@@ -61,8 +62,21 @@ impl Evaluate for Modular {
             c.constraint.gradient(ws, &mut sv.a);
             control::add_force_terms(u, &sv.a, c.lambda_d, sigma);
         }
+        // saturated actuators: the applied torque, + g(q) of eq. 26 included, is clamped, and
+        // the dynamics then see gravity in full
+        if let Some(limit) = effort {
+            if law.gravity_compensation {
+                dynamics::inverse_dynamics_into(robot, ws, &sv.zero, None, true, &mut sv.gravity);
+                for (u, g) in u.iter_mut().zip(sv.gravity.iter()) {
+                    *u += g;
+                }
+            }
+            for (u, l) in u.iter_mut().zip(limit.iter()) {
+                *u = u.clamp(-l, *l);
+            }
+        }
         // dynamics (eq. 1), then the constraint force (eq. 24); + g(q) of eq. 26 cancels gravity
-        let with_gravity = !law.gravity_compensation;
+        let with_gravity = !law.gravity_compensation || effort.is_some();
         dynamics::forward_dynamics_with(robot, ws, qdot, u, qddot, with_gravity)?;
         let state = match contact {
             Some(c) => Some(constraint::constrained_accelerations(
@@ -76,7 +90,7 @@ impl Evaluate for Modular {
             )?),
             None => None,
         };
-        if torque_out && law.gravity_compensation {
+        if torque_out && law.gravity_compensation && effort.is_none() {
             dynamics::inverse_dynamics_into(robot, ws, &sv.zero, None, true, &mut sv.gravity);
             for (u, g) in u.iter_mut().zip(sv.gravity.iter()) {
                 *u += g;
