@@ -157,7 +157,37 @@ fn growth(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, kernels, trials, growth);
+/// A trial of the seven-joint arm from its URDF file (task x, y, z, gravity compensated, the
+/// spatial kernel), against `urdf-reference.sh` on the same chain (docs/benchmarks.md).
+fn arm7(c: &mut Criterion) {
+    let exp = paper("arm7-circle");
+    let mut group = c.benchmark_group("arm7");
+    group.sample_size(20);
+    let mut learner = exp.learner().unwrap();
+    let mut rec = learner.new_record();
+    // trial 1 again and again (v_1 = 0): thousands of learning trials are not the point here
+    let zero = vec![Vector3::zeros(); learner.feedforward().len()];
+    group.bench_function("one trial (3000 RK4 steps, 7 joints, task xyz)", |b| {
+        b.iter(|| {
+            learner.set_feedforward(&zero).unwrap();
+            learner.run_trial(&mut rec).unwrap()
+        })
+    });
+    group.bench_function("10-trial learning run", |b| {
+        b.iter(|| {
+            let mut learner = exp.learner().unwrap();
+            let mut rec = learner.new_record();
+            let mut last = 0.0;
+            for _ in 0..10 {
+                last = learner.run_trial(&mut rec).unwrap().rms_error_m;
+            }
+            last
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, kernels, trials, growth, arm7);
 criterion_main!(benches);
 
 /// A built-in experiment of the paper, by name.
