@@ -111,6 +111,37 @@ fn a_task_with_z_writes_z_columns_and_two_projections() {
 }
 
 #[test]
+fn a_broken_urdf_robot_is_refused_on_one_line_with_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = include_str!("../../../experiments/arm7-circle.toml");
+    std::fs::write(dir.path().join("arm.toml"), exp).unwrap();
+    // no robots/ folder yet: the file is missing
+    let out = taskilc(&["run", "arm.toml"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    let e = stderr(&out);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.starts_with("error: arm.toml: robot.file = \"robots/arm7.urdf\": cannot read the URDF file: no such file"),
+        "{e}"
+    );
+    // a zero axis on a movable joint: the URDF file, the joint and the value
+    std::fs::create_dir(dir.path().join("robots")).unwrap();
+    let urdf = include_str!("../../../experiments/robots/arm7.urdf").replacen(
+        "<axis xyz=\"0 1 0\"/>",
+        "<axis xyz=\"0 0 0\"/>",
+        1,
+    );
+    std::fs::write(dir.path().join("robots/arm7.urdf"), urdf).unwrap();
+    let out = taskilc(&["run", "arm.toml", "--out", "o"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        stderr(&out).trim_end(),
+        "error: robots/arm7.urdf: joint \"joint2\" = 0 0 0: a movable joint needs a non-zero axis"
+    );
+    assert!(!dir.path().join("o").exists());
+}
+
+#[test]
 fn the_built_in_default_is_the_experiment_file() {
     let dir = tempfile::tempdir().unwrap();
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/lissajous.toml");

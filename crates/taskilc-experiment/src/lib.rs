@@ -95,7 +95,11 @@ impl Files {
     pub fn read(&self, name: &str) -> Result<(String, String), String> {
         match self {
             Files::Dir(dir) => {
-                let path = dir.join(name);
+                let path = if dir.as_os_str() == "." {
+                    std::path::PathBuf::from(name)
+                } else {
+                    dir.join(name)
+                };
                 let shown = path.display().to_string();
                 std::fs::read_to_string(&path)
                     .map(|text| (text, shown.clone()))

@@ -225,41 +225,53 @@ fn fmt3(v: &[f64; 3]) -> String {
 fn without_appearance(text: &str, file: &str) -> Result<String, UrdfError> {
     use quick_xml::events::Event;
     let appearance = |name: &[u8]| matches!(name, b"visual" | b"collision" | b"material");
+    let line_at = |at: usize| text[..at.min(text.len())].matches('\n').count() + 1;
+    let bad = |why: String| UrdfError::new(file, "", "", format!("not well-formed XML{why}"));
     let mut reader = quick_xml::Reader::from_str(text);
     let mut cuts: Vec<(usize, usize)> = Vec::new();
-    let (mut depth, mut skip) = (0usize, None::<(usize, usize)>);
+    // the elements open, innermost last: name and where each opened; and the appearance
+    // element being cut, with the depth it opened at
+    let mut open: Vec<(String, usize)> = Vec::new();
+    let mut skip = None::<(usize, usize)>;
     loop {
         let before = reader.buffer_position() as usize;
         let event = reader.read_event().map_err(|e| {
-            let at = (reader.error_position() as usize).min(text.len());
-            let line = text[..at].matches('\n').count() + 1;
-            UrdfError::new(
-                file,
-                "",
-                "",
-                format!("not well-formed XML at line {line}: {e}"),
-            )
+            bad(format!(
+                " at line {}: {e}",
+                line_at(reader.error_position() as usize)
+            ))
         })?;
         match event {
             Event::Start(e) => {
-                depth += 1;
+                open.push((
+                    String::from_utf8_lossy(e.name().as_ref()).into_owned(),
+                    before,
+                ));
                 if skip.is_none() && appearance(e.name().as_ref()) {
-                    skip = Some((before, depth));
+                    skip = Some((before, open.len()));
                 }
             }
             Event::End(_) => {
-                if let Some((start, d)) = skip
-                    && d == depth
+                if let Some((start, depth)) = skip
+                    && depth == open.len()
                 {
                     cuts.push((start, reader.buffer_position() as usize));
                     skip = None;
                 }
-                depth = depth.saturating_sub(1);
+                open.pop();
             }
             Event::Empty(e) if skip.is_none() && appearance(e.name().as_ref()) => {
                 cuts.push((before, reader.buffer_position() as usize));
             }
-            Event::Eof => break,
+            Event::Eof => {
+                if let Some((name, at)) = open.last() {
+                    return Err(bad(format!(
+                        ": <{name}> at line {} is never closed",
+                        line_at(*at)
+                    )));
+                }
+                break;
+            }
             _ => {}
         }
     }

@@ -101,7 +101,7 @@ fn what_real_files_carry_loads() {
 fn every_malformed_chain_is_refused_with_its_element() {
     refused(
         "<robot name=\"x\"><link name=\"a\">",
-        "not a readable URDF file",
+        "not well-formed XML: <link> at line 1 is never closed",
     );
     refused("this is not xml", "not a readable URDF file");
     refused(
@@ -205,6 +205,10 @@ fn every_malformed_chain_is_refused_with_its_element() {
     refused(
         "<robot name=\"x\">\n<link name=\"a\">\n</robot>",
         "not well-formed XML at line 3",
+    );
+    refused(
+        "<robot name=\"x\">\n  <link name=\"a\">",
+        "not well-formed XML: <link> at line 2 is never closed",
     );
 }
 
