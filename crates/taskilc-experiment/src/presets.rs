@@ -6,7 +6,7 @@
 use crate::{InputError, Loaded, Source};
 
 /// The built-in experiments by name, with their text.
-pub const PRESETS: [(&str, &str); 7] = [
+pub const PRESETS: [(&str, &str); 8] = [
     (
         "lissajous",
         include_str!("../../../experiments/lissajous.toml"),
@@ -26,6 +26,10 @@ pub const PRESETS: [(&str, &str); 7] = [
     (
         "handwriting-circle",
         include_str!("../../../experiments/handwriting-circle.toml"),
+    ),
+    (
+        "lissajous-urdf",
+        include_str!("../../../experiments/lissajous-urdf.toml"),
     ),
     (
         "handwriting-circle-urdf",
@@ -59,9 +63,9 @@ pub fn robot_file(name: &str) -> Option<&'static str> {
     ROBOTS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
 }
 
-/// The built-in experiments beyond the paper: the hand-writing robot from its URDF file, and a
-/// seven-joint arm drawing in space.
-pub const BEYOND: [&str; 2] = [PRESETS[5].0, PRESETS[6].0];
+/// The built-in experiments beyond the paper: the planar arm and the hand-writing robot from
+/// their URDF files, and a seven-joint arm drawing in space.
+pub const BEYOND: [&str; 3] = [PRESETS[5].0, PRESETS[6].0, PRESETS[7].0];
 
 /// Every built-in experiment's name, the paper's first.
 pub fn all_names() -> Vec<&'static str> {

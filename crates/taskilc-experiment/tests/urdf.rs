@@ -63,7 +63,16 @@ fn the_planar_arm_from_urdf_learns_exactly_as_the_planar_kind() {
     }
     assert!((a.tool() - b.tool()).amax() < 1e-15);
     assert_eq!(a.is_planar_z(), b.is_planar_z());
+    let kernel = |l: &Loaded| l.experiment.learner().unwrap().simulator().kernel();
+    assert_eq!(kernel(&urdf), taskilc::Kernel::Planar { joints: 4 });
     same_trials(&urdf, &planar, 10, 1e-12);
+    // and the built-in twin is this experiment
+    let twin = presets::preset("lissajous-urdf").unwrap();
+    assert_eq!(
+        twin.experiment.robot.joints(),
+        urdf.experiment.robot.joints()
+    );
+    same_trials(&twin, &planar, 2, 1e-12);
 }
 
 #[test]
@@ -79,6 +88,8 @@ fn the_handwriting_robot_from_urdf_learns_exactly_as_the_serial_kind() {
     assert_eq!(a.joints(), b.joints());
     assert_eq!(a.links(), b.links());
     assert_eq!(a.tool(), b.tool());
+    let kernel = |l: &Loaded| l.experiment.learner().unwrap().simulator().kernel();
+    assert_eq!(kernel(&urdf), taskilc::Kernel::Turntable { joints: 4 });
     same_trials(&urdf, &serial, 10, 1e-12);
 }
 
