@@ -27,6 +27,11 @@ pub trait DesiredMotion: Send + Sync + std::fmt::Debug {
     fn invalid(&self) -> Option<(&'static str, f64, &'static str)> {
         None
     }
+    /// Whether the pen is down at t, for motions with travel moves between strokes (text,
+    /// drawings); `None` (the default) for motions that never lift it.
+    fn pen_down(&self, _t: f64) -> Option<bool> {
+        None
+    }
     /// Points the motion must pass through exactly (a polyline's vertices), checked against the
     /// arm's reach one by one; empty by default.
     fn vertices(&self) -> &[Vector3<f64>] {
