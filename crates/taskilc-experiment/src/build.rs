@@ -133,9 +133,11 @@ fn solve_start(experiment: &mut Experiment, guess: &[f64], source: &str) -> Resu
                 "initial.q0_deg",
                 list(guess),
                 format!(
-                    "no posture near this guess puts the tool on x_d(0) = ({:.4}, {:.4}) m{}: {residual:.3e} m left after 100 Newton steps; try another guess",
-                    x.x,
-                    x.y,
+                    "no posture near this guess puts the tool on x_d(0) = ({}) m{}: {residual:.3e} m left after 100 Newton steps; try another guess",
+                    (0..experiment.robot.task().dim())
+                        .map(|i| format!("{:.4}", x[i]))
+                        .collect::<Vec<_>>()
+                        .join(", "),
                     if experiment.contact.is_some() {
                         " with the pen on the paper"
                     } else {
@@ -392,14 +394,6 @@ fn with_task(robot: Robot, spec: &ExperimentSpec, source: &str) -> Result<Robot,
             "must name 2 or 3 of \"x\", \"y\", \"z\", each once",
         ));
     };
-    if matches!(spec.robot, RobotSpec::Planar(_)) && task != taskilc::Task::XY {
-        return Err(InputError::new(
-            source,
-            "task.coordinates",
-            shown,
-            "a planar chain moves in the x-y plane: its task is [\"x\", \"y\"]",
-        ));
-    }
     if task.dim() > robot.dof() {
         return Err(InputError::new(
             source,

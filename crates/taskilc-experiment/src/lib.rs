@@ -108,6 +108,9 @@ impl Files {
                         _ => format!("cannot read {shown}: {e}"),
                     })
             }
+            Files::BuiltIn if std::path::Path::new(name).is_absolute() => {
+                Files::Dir("/".into()).read(name)
+            }
             Files::BuiltIn => presets::robot_file(name)
                 .map(|text| (text.to_string(), format!("<built-in {name}>")))
                 .ok_or_else(|| {
@@ -252,6 +255,27 @@ fn read_spec(
         .get("robot")
         .and_then(|r| r.get("kind"))
         .and_then(|k| k.as_str());
+    if let Some(k) = kind
+        && !["planar", "serial", "urdf"].contains(&k)
+    {
+        let mut e = InputError::new(
+            source,
+            "robot.kind",
+            format!("{k:?}"),
+            "must be \"planar\", \"serial\" or \"urdf\"",
+        );
+        if let Some(o) = overrides.iter().find(|o| o.path == "robot.kind") {
+            e.reason.push_str(&format!(" (set by --set {})", o.text));
+        } else {
+            // the `kind = ...` line of the [robot] table
+            e.line = text.find("[robot]").and_then(|start| {
+                let rest = &text[start..];
+                let at = rest.find("\nkind").map(|i| start + i + 1)?;
+                Some(text[..at].matches('\n').count() + 1)
+            });
+        }
+        return Err(e);
+    }
     let paths: Vec<&str> = match table.get("motion").and_then(|m| m.as_table()) {
         Some(m) => ["lissajous", "polyline", "circle"]
             .into_iter()

@@ -89,7 +89,7 @@ const CASES: [Case; 31] = [
         "kind = \"planr\"",
         "robot.kind",
         "\"planr\"",
-        "unknown variant `planr`",
+        "must be \"planar\", \"serial\" or \"urdf\"",
     ),
     (
         LISSAJOUS,

@@ -235,6 +235,17 @@ fn effort_limits_are_reported_or_saturate_the_actuators() {
         m.rms_error_m,
         free[0].0.rms_error_m
     );
+    // a limit met at every sample counts the whole trial, 3 s, not a sample more
+    let always = |u: String| {
+        u.replacen(
+            "effort=\"320\" velocity=\"1.7\"/>\n  </joint>\n  <link name=\"link2\">",
+            "effort=\"0.001\" velocity=\"1.7\"/>\n  </joint>\n  <link name=\"link2\">",
+            1,
+        )
+    };
+    let all = trials(&arm7_with(always, "report"), 1);
+    let t = all[0].0.limits.unwrap().torque_limit_s[1];
+    assert!((t - 3.0).abs() < 1e-12, "{t}");
     let warning = taskilc::TrialMetrics::limit_summary(&[*m], true).unwrap();
     assert!(
         warning.contains("the torque saturates at its effort limit: joint 2 for"),
@@ -280,5 +291,82 @@ fn a_joint_that_leaves_its_range_is_reported_with_time_and_excess() {
     assert!(
         w.starts_with("trial 1: joint 4 leaves its range at t = 0.000 s (by "),
         "{w}"
+    );
+}
+
+#[test]
+fn review_cases_are_refused_or_warned_as_they_should_be() {
+    use taskilc_experiment::Override;
+    let set =
+        |s: &[&str]| -> Vec<Override> { s.iter().map(|o| Override::parse(o).unwrap()).collect() };
+    let load = |name: &str, o: &[&str]| {
+        presets::text(name)
+            .map(|t| parse_in(t, name, &set(o), &Files::BuiltIn))
+            .unwrap()
+    };
+    // a task coordinate the planar arm cannot move
+    let e = load("lissajous-urdf", &["task.coordinates=[\"x\",\"z\"]"]).unwrap_err();
+    assert!(
+        e.to_string().contains(
+            "task.coordinates = [\"x\", \"z\"]: the arm cannot move its tool along \"z\""
+        ),
+        "{e}"
+    );
+    // the planar kind takes its task in another order
+    assert!(
+        load(
+            "lissajous",
+            &[
+                "task.coordinates=[\"y\",\"x\"]",
+                "motion.lissajous.center_m=[0.4,0.0]"
+            ]
+        )
+        .is_ok()
+    );
+    // a misspelt kind is named as such
+    let e = load("lissajous", &["robot.kind=\"urdf2\""]).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("robot.kind = \"urdf2\": must be \"planar\", \"serial\" or \"urdf\""),
+        "{e}"
+    );
+    // a built-in experiment may name a URDF file on disk by its absolute path
+    let abs = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../experiments/robots/arm7.urdf")
+        .canonicalize()
+        .unwrap();
+    let l = load(
+        "arm7-circle",
+        &[&format!("robot.file={:?}", abs.display().to_string())],
+    )
+    .unwrap();
+    assert_eq!(l.experiment.robot.dof(), 7);
+}
+
+#[test]
+fn a_start_outside_a_joint_range_is_refused_when_enforced_and_warned_when_reported() {
+    let tight = |u: String| {
+        u.replacen(
+            "lower=\"-2.0944\" upper=\"2.0944\" effort=\"176\"",
+            "lower=\"-1.6\" upper=\"1.6\" effort=\"176\"",
+            1,
+        )
+    };
+    let l = arm7_with(tight, "report");
+    assert!(
+        l.warnings
+            .iter()
+            .any(|w| w.contains("initial.q0_deg[4] = -93.39")
+                && w.contains("outside joint 4's range [-91.6732, 91.6732] deg")),
+        "{:?}",
+        l.warnings
+    );
+    let mut exp = l.experiment.clone();
+    exp.limits.as_mut().unwrap().enforce = true;
+    let e = exp.validate().unwrap_err();
+    assert_eq!(e.path, "initial.q0_deg[4]");
+    assert!(
+        e.reason.contains("which robot.limits = \"enforce\" keeps"),
+        "{e}"
     );
 }

@@ -98,6 +98,8 @@ pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
             "q0_deg": exp.q0.iter().map(|q| q.to_degrees()).collect::<Vec<_>>(),
             "substeps": substeps,
             "stable_step_s": stable_step_s,
+            "task": exp.robot.task().names(),
+            "limits": exp.limits.as_ref().map(|l| if l.enforce { "enforce" } else { "report" }),
         },
         "condition": {
             "phi": exp.learning.phi(),

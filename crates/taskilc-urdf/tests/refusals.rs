@@ -213,6 +213,41 @@ fn every_malformed_chain_is_refused_with_its_element() {
 }
 
 #[test]
+fn a_malformed_number_or_a_missing_part_names_its_link_or_joint_and_line() {
+    refused(
+        &arm(
+            J2,
+            &L2.replace("<mass value=\"0.5\"/>", "<mass value=\"four\"/>"),
+            "",
+        ),
+        "arm.urdf: link \"fore\" = <mass value=\"four\">: value must be a number (line ",
+    );
+    refused(
+        &arm(&J2.replace("xyz=\"0.2 0 0\"", "xyz=\"0.2 abc 0\""), L2, ""),
+        "joint \"elbow\" = <origin xyz=\"0.2 abc 0\">: xyz must be 3 numbers",
+    );
+    refused(
+        &arm(&J2.replace("xyz=\"0.2 0 0\"", "xyz=\"0.2 0\""), L2, ""),
+        "xyz must be 3 numbers",
+    );
+    refused(
+        &arm(J2, &L2.replace("<mass value=\"0.5\"/>", ""), ""),
+        "link \"fore\": <inertial> at line ",
+    );
+    refused(
+        &arm(&J2.replace("<parent link=\"upper\"/>", ""), L2, ""),
+        "joint \"elbow\": <joint> at line ",
+    );
+    refused(
+        &arm(&J2.replace("type=\"revolute\"", ""), L2, ""),
+        "joint \"elbow\": has no type attribute",
+    );
+    // a transmission's <joint> is not the robot's
+    let extra = "<transmission name=\"t\"><joint name=\"elbow\"><hardwareInterface>E</hardwareInterface></joint></transmission>";
+    assert!(from_text(&arm(J2, L2, extra), "arm.urdf", &spec()).is_ok());
+}
+
+#[test]
 fn appearance_is_never_read() {
     // urdfdom allows a texture without a file; the dynamics never look at materials
     let l2 = format!(
@@ -222,4 +257,12 @@ fn appearance_is_never_read() {
     let with = from_text(&arm(J2, &l2, extra), "arm.urdf", &spec()).unwrap();
     let without = from_text(&arm(J2, L2, ""), "arm.urdf", &spec()).unwrap();
     assert_eq!(with.robot.links(), without.robot.links());
+}
+
+#[test]
+fn a_negative_effort_is_refused() {
+    refused(
+        &arm(&J2.replace("effort=\"5\"", "effort=\"-5\""), L2, ""),
+        "joint \"elbow\" = effort -5: the limit's effort must not be negative",
+    );
 }

@@ -228,11 +228,18 @@ impl TrialRecord {
                     }
                 }
             }
+            // time at the limit by the trapezoid rule over the grid intervals: a sample at the
+            // limit counts half an interval on each side
+            let weight = if k == 0 || k + 1 == self.len() {
+                0.5
+            } else {
+                1.0
+            };
             for (i, (&u, effort)) in self.u_at(k).iter().zip(&limits.effort).enumerate() {
                 if let Some(e) = effort
                     && u.abs() >= e * (1.0 - 1e-12)
                 {
-                    torque[i] += dt;
+                    torque[i] += weight * dt;
                 }
             }
         }

@@ -40,6 +40,65 @@ pub enum StrokesError {
     /// A speed that is not positive.
     #[error("speed {0} m/s must be positive")]
     Speed(f64),
+    /// A piece's time that is not positive.
+    #[error("piece {piece} takes {value} s: must be positive")]
+    Duration {
+        /// The piece (from 1).
+        piece: usize,
+        /// Its time (s).
+        value: f64,
+    },
+}
+
+/// A sampled path x_d(t): a clamped C² spline through points at times from 0 to T (zero velocity
+/// at both ends, so the hold after T continues it smoothly), held after T.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimedSpline {
+    kind: &'static str,
+    spline: CubicSpline,
+}
+
+impl TimedSpline {
+    /// The spline through `points` at `times` (from 0, strictly increasing); `kind` names the
+    /// path in refusals.
+    pub fn new(
+        kind: &'static str,
+        times: Vec<f64>,
+        points: Vec<Vector3<f64>>,
+    ) -> Result<Self, crate::spline::SplineError> {
+        Ok(Self {
+            kind,
+            spline: CubicSpline::new(times, points, Ends::Clamped)?,
+        })
+    }
+}
+
+impl DesiredMotion for TimedSpline {
+    fn desired(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
+        let (x, v, _) = self.spline.eval(t);
+        let end = self.duration();
+        (
+            x,
+            if t >= end || t <= 0.0 {
+                Vector3::zeros()
+            } else {
+                v
+            },
+        )
+    }
+    fn duration(&self) -> f64 {
+        *self.spline.knots().last().expect("two knots at least")
+    }
+    fn acceleration(&self, t: f64) -> Vector3<f64> {
+        if t >= self.duration() || t <= 0.0 {
+            Vector3::zeros()
+        } else {
+            self.spline.eval(t).2
+        }
+    }
+    fn kind(&self) -> &'static str {
+        self.kind
+    }
 }
 
 /// A path of strokes and travel moves, each piece from rest to rest (see the module).
@@ -90,7 +149,12 @@ impl Strokes {
                 });
             }
         }
-        let cos_corner = corner_deg.to_radians().cos();
+        // 0 deg or less: every point is a stop
+        let cos_corner = if corner_deg <= 0.0 {
+            f64::INFINITY
+        } else {
+            corner_deg.to_radians().cos()
+        };
         let mut runs: Vec<(Vec<Vector3<f64>>, bool)> = Vec::new();
         for stroke in strokes {
             let mut pts: Vec<Vector3<f64>> = Vec::with_capacity(stroke.len());
@@ -131,9 +195,38 @@ impl Strokes {
         if runs.is_empty() {
             return Err(StrokesError::Empty);
         }
+        let runs = runs
+            .into_iter()
+            .map(|(pts, pen_down)| {
+                let length: f64 = pts.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+                (pts, (length / speed).max(Self::MIN_PIECE_S), pen_down)
+            })
+            .collect();
+        Self::from_pieces(kind, runs, pen)
+    }
+
+    /// Pieces as given: (points, duration in s, pen down), each from rest to rest along its
+    /// chord-length spline; consecutive pieces must meet (the next starts where one ends).
+    pub fn from_pieces(
+        kind: &'static str,
+        runs: Vec<(Vec<Vector3<f64>>, f64, bool)>,
+        pen: bool,
+    ) -> Result<Self, StrokesError> {
+        if runs.is_empty() {
+            return Err(StrokesError::Empty);
+        }
         let mut pieces = Vec::with_capacity(runs.len());
         let mut start = 0.0;
-        for (pts, pen_down) in runs {
+        for (s, (pts, duration, pen_down)) in runs.into_iter().enumerate() {
+            if !(duration > 0.0 && duration.is_finite()) {
+                return Err(StrokesError::Duration {
+                    piece: s + 1,
+                    value: duration,
+                });
+            }
+            if pts.len() < 2 {
+                return Err(StrokesError::Empty);
+            }
             let mut u = Vec::with_capacity(pts.len());
             let mut length = 0.0;
             for i in 0..pts.len() {
@@ -142,9 +235,11 @@ impl Strokes {
                 }
                 u.push(length);
             }
-            let spline = CubicSpline::new(u, pts, Ends::Natural)
-                .expect("distinct finite points make increasing chord lengths");
-            let duration = (length / speed).max(Self::MIN_PIECE_S);
+            let spline =
+                CubicSpline::new(u, pts, Ends::Natural).map_err(|_| StrokesError::NotFinite {
+                    stroke: s + 1,
+                    point: 1,
+                })?;
             pieces.push(Piece {
                 spline,
                 length,

@@ -297,7 +297,9 @@ pub(crate) fn validate(e: &Experiment) -> Result<Integration, ExperimentError> {
             ));
         }
     }
+    task_reachable(e)?;
     reach(e)?;
+    start_in_limits(e)?;
     // [simulation] substeps: the step against the closed loop's stable step along the path
     crate::stability::substeps(e)
 }
@@ -334,6 +336,79 @@ fn name(name: &str) -> Result<(), ExperimentError> {
             "must be a non-empty name of letters, digits, '-' and '_' (it names the output folder)",
         ))
     }
+}
+
+/// The task coordinate the arm cannot move at posture q (J of rank below m there), if any.
+fn immobile_coordinate(e: &Experiment, q: &[f64]) -> Option<&'static str> {
+    let mut ws = Workspace::new(&e.robot);
+    kinematics::forward_kinematics(&e.robot, &mut ws, q);
+    let (m, n) = (ws.task_dim(), e.robot.dof());
+    let j = nalgebra::DMatrix::from_fn(m, n, |r, c| ws.task_jacobian(r, c));
+    let eig = nalgebra::SymmetricEigen::try_new(&j * j.transpose(), f64::EPSILON, 10_000)?;
+    let (lo, hi) = (eig.eigenvalues.min(), eig.eigenvalues.max());
+    if !(lo <= 1e-12 * hi || hi == 0.0) {
+        return None;
+    }
+    // the direction it cannot move in: the weakest eigenvector's largest component
+    let v = eig.eigenvectors.column(eig.eigenvalues.imin());
+    Some(e.robot.task().names()[v.iamax()])
+}
+
+/// The task's coordinates must be ones the arm can move: a coordinate it cannot move at q(0)
+/// nor at two postures turned 0.3 rad away (a planar chain's z, say) is refused; one it cannot
+/// move at q(0) only is a singular start, warned about.
+fn task_reachable(e: &Experiment) -> Result<(), ExperimentError> {
+    let Some(name) = immobile_coordinate(e, &e.q0) else {
+        return Ok(());
+    };
+    let turned = |sign: f64| -> Vec<f64> {
+        (e.q0.iter().enumerate())
+            .map(|(i, q)| q + sign * if i % 2 == 0 { 0.3 } else { -0.3 })
+            .collect()
+    };
+    if immobile_coordinate(e, &turned(1.0)).is_some()
+        && immobile_coordinate(e, &turned(-1.0)).is_some()
+    {
+        return Err(ExperimentError::new(
+            "task.coordinates",
+            format!("{:?}", e.robot.task().names()),
+            format!(
+                "the arm cannot move its tool along {name:?} (the task Jacobian has rank below {} at q(0) and at postures around it): choose coordinates it can move in",
+                e.robot.task().dim()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// With enforced limits, q(0) must lie within every joint's range.
+fn start_in_limits(e: &Experiment) -> Result<(), ExperimentError> {
+    let Some(l) = e.limits.as_ref().filter(|l| l.enforce) else {
+        return Ok(());
+    };
+    if let Some((i, q, lo, hi)) = outside_range(e, l) {
+        return Err(ExperimentError::new(
+            format!("initial.q0_deg[{}]", i + 1),
+            format!("{:.4}", q.to_degrees()),
+            format!(
+                "is outside the joint's range [{:.4}, {:.4}] deg, which robot.limits = \"enforce\" keeps",
+                lo.to_degrees(),
+                hi.to_degrees()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The first joint whose q(0) is outside its range: (index, q, lower, upper).
+fn outside_range(e: &Experiment, l: &crate::record::JointLimits) -> Option<(usize, f64, f64, f64)> {
+    e.q0.iter()
+        .zip(&l.position)
+        .enumerate()
+        .find_map(|(i, (&q, r))| match r {
+            Some((lo, hi)) if q < *lo || q > *hi => Some((i, q, *lo, *hi)),
+            _ => None,
+        })
 }
 
 /// A task point as a refusal shows it, e.g. `(0.1000, 0.4000) m`.
@@ -375,6 +450,21 @@ fn reach(e: &Experiment) -> Result<(), ExperimentError> {
             return Err(ExperimentError::about(
                 format!("motion.{kind}"),
                 format!("the desired motion at t = {t:.3} s is not finite"),
+            ));
+        }
+        let m = e.robot.task().dim();
+        if x_d
+            .iter()
+            .skip(m)
+            .chain(xdot_d.iter().skip(m))
+            .any(|c| *c != 0.0)
+        {
+            return Err(ExperimentError::about(
+                format!("motion.{kind}"),
+                format!(
+                    "the desired point at t = {t:.3} s has a component beyond the task's {m} coordinates ({:?}): it must be zero",
+                    x_d.as_slice()
+                ),
             ));
         }
         if !reach.contains(x_d) {
@@ -483,6 +573,23 @@ impl Reach {
 /// sufficient convergence condition, a start posture whose endpoint is off x_d(0).
 pub(crate) fn warnings(e: &Experiment) -> Vec<String> {
     let mut out = Vec::new();
+    if let Some(name) = immobile_coordinate(e, &e.q0) {
+        out.push(format!(
+            "q(0) is a singular posture: the tool cannot move along {name:?} there (the task Jacobian loses rank), so the first samples cannot track that coordinate"
+        ));
+    }
+    if let Some(l) = &e.limits
+        && let Some((i, q, lo, hi)) = outside_range(e, l)
+    {
+        out.push(format!(
+            "initial.q0_deg[{}] = {:.4} is outside joint {}'s range [{:.4}, {:.4}] deg: every trial starts beyond a limit",
+            i + 1,
+            q.to_degrees(),
+            i + 1,
+            lo.to_degrees(),
+            hi.to_degrees()
+        ));
+    }
     let phi = e.learning.phi();
     if phi == 0.0 {
         out.push(

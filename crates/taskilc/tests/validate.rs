@@ -10,7 +10,8 @@ use std::sync::Arc;
 use taskilc::experiment::ContactSetup;
 use taskilc::validate::{MAX_SAMPLES, MAX_TRIALS};
 use taskilc::{
-    DType, Damping, Experiment, ExperimentError, JointVector, Lissajous, Robot, TimedPath, Timing,
+    Circle, DType, Damping, Experiment, ExperimentError, JointVector, Lissajous, Robot, TimedPath,
+    Timing,
 };
 
 /// Counts the bytes each thread allocates (tests run on several threads at once).
@@ -319,4 +320,25 @@ fn a_feedforward_of_the_wrong_length_or_not_finite_is_refused() {
     v[3].z = 0.0;
     learner.set_feedforward(&v).unwrap();
     assert_eq!(learner.feedforward()[7], Vector3::new(0.1, 0.2, 0.0));
+}
+
+#[test]
+fn a_desired_path_with_components_beyond_the_task_is_refused() {
+    let mut e = valid();
+    let (x0, _) = e.motion.desired(0.0);
+    e.motion = Arc::new(TimedPath {
+        path: Circle {
+            center: Vector3::new(x0.x, x0.y + 0.02, 0.3),
+            radius: 0.02,
+        },
+        timing: Timing::MinJerk,
+        duration: 1.0,
+    });
+    let err = e.validate().unwrap_err();
+    assert!(
+        err.line()
+            .contains("has a component beyond the task's 2 coordinates"),
+        "{}",
+        err.line()
+    );
 }
