@@ -200,7 +200,7 @@ impl Robot {
     /// - a number of links different from the number of joints ([`Length`](ModelError::Length));
     /// - a mass that is not positive and finite ([`NotPositive`](ModelError::NotPositive));
     /// - a non-finite centre of mass or inertia entry, an inertia tensor that is not symmetric
-    ///   (to 1e-12 relative) or has a negative eigenvalue (below -1e-12 relative) or principal
+    ///   (to 1e-12 relative) or has a negative eigenvalue (below -1e-9 relative) or principal
     ///   moments that break the triangle inequality I_a + I_b >= I_c (to 1e-9), a non-finite
     ///   joint origin or fixed rotation, a fixed rotation that is not a proper rotation (R^T R = I
     ///   and det R = 1, to 1e-9), a joint axis that is not a finite unit vector (to 1e-9)
@@ -255,7 +255,7 @@ impl Robot {
                     reason: "inertia tensor too large to examine".into(),
                 });
             };
-            if eig.min() < -1e-12 * l.inertia.amax() {
+            if eig.min() < -1e-9 * l.inertia.amax() {
                 return Err(ModelError::BadLink {
                     index: i,
                     reason: format!("inertia tensor has a negative eigenvalue {:e}", eig.min()),
