@@ -13,6 +13,7 @@ use taskilc::constraint::{PointOnPlane, Stabilization};
 use taskilc::experiment::{CONSTRAINT_TOLERANCE, ContactSetup};
 use taskilc::stability::Integration;
 use taskilc::stability::Substeps;
+use taskilc::strokes::{Strokes, TimedSpline};
 use taskilc::validate::list;
 use taskilc::{
     Circle, DType, Damping, DesiredMotion, Experiment, Joint, JointVector, LearningLaw, Link,
@@ -84,7 +85,17 @@ pub fn experiment(
         name: spec.name.clone(),
         robot,
         q0: JointVector::from_degrees(q0),
-        motion: motion(&spec.motion, m, source)?,
+        motion: motion(
+            &spec.motion,
+            m,
+            source,
+            files,
+            if spec.simulation.dt_s > 0.0 && spec.simulation.dt_s.is_finite() {
+                spec.simulation.dt_s
+            } else {
+                0.0
+            },
+        )?,
         hold: spec.motion.hold_s,
         gains: TaskGains {
             k: c.k_npm,
@@ -424,10 +435,13 @@ fn task_point(field: &str, v: &[f64], m: usize, source: &str) -> Result<Vector3<
 }
 
 /// `[motion]` with its path table, for a task of `m` coordinates.
+/// `quantum` is the simulation's dt: paths timed by a speed end on its grid.
 pub fn motion(
     m: &MotionSpec,
     task: usize,
     source: &str,
+    files: &Files,
+    quantum: f64,
 ) -> Result<Arc<dyn DesiredMotion>, InputError> {
     let timing = timing(m.timing);
     let finite = |field: &str, v: &[f64]| finite(source, field, v);
@@ -457,6 +471,8 @@ pub fn motion(
                 duration: *duration_s,
             })
         }
+        PathSpec::Waypoints(w) => waypoints(w, task, source, quantum)?,
+        PathSpec::Csv(c) => csv_path(c, task, source, files)?,
         PathSpec::Polyline(p) => {
             let vertices = (p.vertices_m.iter().enumerate())
                 .map(|(i, v)| {
@@ -548,4 +564,198 @@ pub fn contact(c: &ContactSpec) -> ContactSetup {
         force_gain: c.force_gain,
         project: c.project,
     }
+}
+
+/// `[motion.waypoints]`: a clamped spline in time through the points (smooth, `times_s`), one
+/// chord-length spline from rest to rest (smooth, `speed_mps`), or a stop at every point (not
+/// smooth: each edge from rest to rest, in its time or at the speed).
+fn waypoints(
+    w: &WaypointsSpec,
+    task: usize,
+    source: &str,
+    quantum: f64,
+) -> Result<Arc<dyn DesiredMotion>, InputError> {
+    let field = |f: &str| format!("motion.waypoints.{f}");
+    let points = (w.points_m.iter().enumerate())
+        .map(|(i, p)| {
+            task_point(
+                &format!("{}[{}]", field("points_m"), i + 1),
+                p,
+                task,
+                source,
+            )
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    if points.len() < 2 {
+        return Err(InputError::new(
+            source,
+            field("points_m"),
+            format!("{} points", points.len()),
+            "needs at least two points",
+        ));
+    }
+    match (&w.times_s, w.speed_mps) {
+        (Some(times), None) => {
+            if times.len() != points.len() {
+                return Err(InputError::new(
+                    source,
+                    field("times_s"),
+                    list(times),
+                    format!("has {} entries, points_m has {}", times.len(), points.len()),
+                ));
+            }
+            finite(source, &field("times_s"), times)?;
+            if times[0] != 0.0 {
+                return Err(InputError::new(
+                    source,
+                    format!("{}[1]", field("times_s")),
+                    times[0],
+                    "must be 0: the path starts at t = 0",
+                ));
+            }
+            if let Some(i) = (1..times.len()).find(|&i| times[i] <= times[i - 1]) {
+                return Err(InputError::new(
+                    source,
+                    format!("{}[{}]", field("times_s"), i + 1),
+                    times[i],
+                    format!("must be after the time before it, {}", times[i - 1]),
+                ));
+            }
+            if w.smooth {
+                let spline = TimedSpline::new("waypoints", times.clone(), points)
+                    .map_err(|e| InputError::new(source, field("points_m"), "", e.to_string()))?;
+                Ok(Arc::new(spline))
+            } else {
+                let edges = (0..points.len() - 1)
+                    .map(|i| {
+                        (
+                            vec![points[i], points[i + 1]],
+                            times[i + 1] - times[i],
+                            true,
+                        )
+                    })
+                    .collect();
+                let path = Strokes::from_pieces("waypoints", edges, false)
+                    .map_err(|e| InputError::new(source, field("points_m"), "", e.to_string()))?;
+                Ok(Arc::new(path))
+            }
+        }
+        (None, Some(speed)) => {
+            if !(speed > 0.0 && speed.is_finite()) {
+                return Err(InputError::new(
+                    source,
+                    field("speed_mps"),
+                    speed,
+                    positive_reason(speed),
+                ));
+            }
+            let corner = if w.smooth { 360.0 } else { 0.0 };
+            let path = Strokes::with_corners("waypoints", &[points], speed, false, corner, quantum)
+                .map_err(|e| InputError::new(source, field("points_m"), "", e.to_string()))?;
+            Ok(Arc::new(path))
+        }
+        _ => Err(InputError::about(
+            source,
+            "motion.waypoints",
+            "give either times_s (one per point) or speed_mps, not both",
+        )),
+    }
+}
+
+/// `[motion.csv]`: the file's columns of time and task coordinates, a clamped spline through
+/// them. Refused: a missing column, a value that is not a number, a first time other than 0,
+/// times that do not increase, fewer than two rows.
+fn csv_path(
+    c: &CsvPathSpec,
+    task: usize,
+    source: &str,
+    files: &Files,
+) -> Result<Arc<dyn DesiredMotion>, InputError> {
+    let (text, shown) = files.read(&c.file).map_err(|why| {
+        InputError::new(
+            source,
+            "motion.csv.file",
+            format!("{:?}", c.file),
+            format!("cannot read the path: {why}"),
+        )
+    })?;
+    let names = ["x", "y", "z"];
+    let default: Vec<String> = std::iter::once("t".to_string())
+        .chain(names[..task].iter().map(|s| s.to_string()))
+        .collect();
+    let columns = c.columns.clone().unwrap_or(default);
+    if columns.len() != task + 1 {
+        return Err(InputError::new(
+            source,
+            "motion.csv.columns",
+            format!("{columns:?}"),
+            format!("must name the time and the task's {task} coordinates"),
+        ));
+    }
+    let bad = |row: usize, what: String| InputError::new(&shown, format!("row {row}"), "", what);
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let header: Vec<String> = (reader.headers())
+        .map_err(|e| bad(1, format!("not a CSV header: {e}")))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let index = (columns.iter())
+        .map(|name| {
+            header.iter().position(|h| h == name).ok_or_else(|| {
+                InputError::new(
+                    &shown,
+                    "header",
+                    header.join(","),
+                    format!("has no column {name:?} (motion.csv.columns asks for {columns:?})"),
+                )
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let (mut times, mut points) = (Vec::new(), Vec::new());
+    for (r, record) in reader.records().enumerate() {
+        let row = r + 2; // the header is row 1
+        let record = record.map_err(|e| bad(row, format!("unreadable: {e}")))?;
+        let mut values = [0.0; 4];
+        for (k, &i) in index.iter().enumerate() {
+            let cell = record.get(i).unwrap_or("");
+            let v: f64 = cell
+                .parse()
+                .map_err(|_| bad(row, format!("{} = {cell:?} is not a number", columns[k])))?;
+            if !v.is_finite() {
+                return Err(bad(row, format!("{} = {cell} is not finite", columns[k])));
+            }
+            values[k] = v;
+        }
+        if times.is_empty() && values[0] != 0.0 {
+            return Err(bad(
+                row,
+                format!("t = {} must be 0: the path starts at t = 0", values[0]),
+            ));
+        }
+        if let Some(&last) = times.last()
+            && values[0] <= last
+        {
+            return Err(bad(
+                row,
+                format!("t = {} is not after the row before it ({last})", values[0]),
+            ));
+        }
+        times.push(values[0]);
+        points.push(Vector3::from_fn(
+            |i, _| if i < task { values[i + 1] } else { 0.0 },
+        ));
+    }
+    if times.len() < 2 {
+        return Err(InputError::new(
+            &shown,
+            "rows",
+            times.len(),
+            "a path needs at least two rows after the header",
+        ));
+    }
+    let spline = TimedSpline::new("csv", times, points)
+        .map_err(|e| InputError::new(&shown, "rows", "", e.to_string()))?;
+    Ok(Arc::new(spline))
 }

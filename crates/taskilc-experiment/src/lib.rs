@@ -277,7 +277,7 @@ fn read_spec(
         return Err(e);
     }
     let paths: Vec<&str> = match table.get("motion").and_then(|m| m.as_table()) {
-        Some(m) => ["lissajous", "polyline", "circle"]
+        Some(m) => ["lissajous", "polyline", "circle", "waypoints", "csv"]
             .into_iter()
             .filter(|k| m.contains_key(*k))
             .collect(),
@@ -301,7 +301,7 @@ fn read_spec(
         return Err(InputError::about(
             source,
             "motion",
-            "missing the path, a [motion.lissajous], [motion.polyline] or [motion.circle] table",
+            "missing the path, a [motion.lissajous], [motion.polyline], [motion.circle], [motion.waypoints] or [motion.csv] table",
         ));
     };
     let read = Reader {
@@ -310,16 +310,10 @@ fn read_spec(
         source,
         overrides,
     };
-    match (kind, path) {
-        (Some("serial"), "lissajous") => read.shape::<SerialRobotSpec, LissajousMotion>(),
-        (Some("serial"), "polyline") => read.shape::<SerialRobotSpec, PolylineMotion>(),
-        (Some("serial"), _) => read.shape::<SerialRobotSpec, CircleMotion>(),
-        (Some("urdf"), "lissajous") => read.shape::<UrdfRobotSpec, LissajousMotion>(),
-        (Some("urdf"), "polyline") => read.shape::<UrdfRobotSpec, PolylineMotion>(),
-        (Some("urdf"), _) => read.shape::<UrdfRobotSpec, CircleMotion>(),
-        (_, "lissajous") => read.shape::<PlanarRobotSpec, LissajousMotion>(),
-        (_, "polyline") => read.shape::<PlanarRobotSpec, PolylineMotion>(),
-        (_, _) => read.shape::<PlanarRobotSpec, CircleMotion>(),
+    match kind {
+        Some("serial") => read.with_robot::<SerialRobotSpec>(path),
+        Some("urdf") => read.with_robot::<UrdfRobotSpec>(path),
+        _ => read.with_robot::<PlanarRobotSpec>(path),
     }
 }
 
@@ -331,6 +325,20 @@ struct Reader<'a> {
 }
 
 impl Reader<'_> {
+    /// The file as the shape of robot `R` and the path table `path`.
+    fn with_robot<R>(&self, path: &str) -> Result<ExperimentSpec, InputError>
+    where
+        R: serde::de::DeserializeOwned + Into<RobotSpec>,
+    {
+        match path {
+            "lissajous" => self.shape::<R, LissajousMotion>(),
+            "polyline" => self.shape::<R, PolylineMotion>(),
+            "waypoints" => self.shape::<R, WaypointsMotion>(),
+            "csv" => self.shape::<R, CsvMotion>(),
+            _ => self.shape::<R, CircleMotion>(),
+        }
+    }
+
     /// Deserialises the file as `FileShape<R, M>`: from the text (errors get their line) when
     /// nothing was overridden, else from the overridden table (errors in an overridden field
     /// say so).

@@ -246,6 +246,42 @@ pub enum PathSpec {
         /// The circle.
         circle: CircleSpec,
     },
+    /// `[motion.waypoints]`: through points, smoothly or stopping at each.
+    Waypoints(WaypointsSpec),
+    /// `[motion.csv]`: a sampled path from a file.
+    Csv(CsvPathSpec),
+}
+
+/// `[motion.waypoints]`: points passed smoothly (a C² path, at rest only at both ends) or
+/// stopped at one by one (eq. 22), at given times or at a speed.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WaypointsSpec {
+    /// The points, one entry per task coordinate each (m).
+    pub points_m: Vec<Vec<f64>>,
+    /// When each point is reached (s), from 0; or give `speed_mps`.
+    pub times_s: Option<Vec<f64>>,
+    /// The average speed along the path (m/s); or give `times_s`.
+    pub speed_mps: Option<f64>,
+    /// Pass through the points without stopping (default), or stop at each.
+    #[serde(default = "yes")]
+    pub smooth: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// `[motion.csv]`: a path sampled in time, read from a CSV file with a header, resampled by a C²
+/// spline (zero velocity at both ends).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CsvPathSpec {
+    /// The file, relative to the experiment file.
+    pub file: String,
+    /// The columns of time and of each task coordinate; default `t` and the coordinates' names
+    /// (`["t", "x", "y"]`). A run's own CSV read back: `["t", "x_d", "y_d"]`.
+    pub columns: Option<Vec<String>>,
 }
 
 impl PathSpec {
@@ -255,6 +291,8 @@ impl PathSpec {
             Self::Lissajous { .. } => "lissajous",
             Self::Polyline(_) => "polyline",
             Self::Circle { .. } => "circle",
+            Self::Waypoints(_) => "waypoints",
+            Self::Csv(_) => "csv",
         }
     }
 }
@@ -440,6 +478,42 @@ pub(crate) struct PolylineMotion {
     hold_s: f64,
     timing: TimingSpec,
     polyline: PolylineSpec,
+}
+
+/// `[motion]` with `[motion.waypoints]` (its own timing: no `duration_s`, no `timing`).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct WaypointsMotion {
+    hold_s: f64,
+    waypoints: WaypointsSpec,
+}
+
+/// `[motion]` with `[motion.csv]` (the file's times: no `duration_s`, no `timing`).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct CsvMotion {
+    hold_s: f64,
+    csv: CsvPathSpec,
+}
+
+impl From<WaypointsMotion> for MotionSpec {
+    fn from(m: WaypointsMotion) -> Self {
+        Self {
+            hold_s: m.hold_s,
+            timing: TimingSpec::MinJerk,
+            path: PathSpec::Waypoints(m.waypoints),
+        }
+    }
+}
+
+impl From<CsvMotion> for MotionSpec {
+    fn from(m: CsvMotion) -> Self {
+        Self {
+            hold_s: m.hold_s,
+            timing: TimingSpec::MinJerk,
+            path: PathSpec::Csv(m.csv),
+        }
+    }
 }
 
 /// `[motion]` with `[motion.circle]`.

@@ -126,17 +126,20 @@ impl Strokes {
         speed: f64,
         pen: bool,
     ) -> Result<Self, StrokesError> {
-        Self::with_corners(kind, strokes, speed, pen, Self::CORNER_DEG)
+        Self::with_corners(kind, strokes, speed, pen, Self::CORNER_DEG, 0.0)
     }
 
     /// [`new`](Self::new) with the corner angle `corner_deg` (deg): 0 stops at every point (the
-    /// waypoints of eq. 22), 180 or more never within a stroke.
+    /// waypoints of eq. 22), 180 or more never within a stroke; each piece's time rounded up to
+    /// a whole number of `quantum` s (a simulation's dt, so that the motion ends on its grid;
+    /// 0: not rounded).
     pub fn with_corners(
         kind: &'static str,
         strokes: &[Vec<Vector3<f64>>],
         speed: f64,
         pen: bool,
         corner_deg: f64,
+        quantum: f64,
     ) -> Result<Self, StrokesError> {
         if !(speed > 0.0 && speed.is_finite()) {
             return Err(StrokesError::Speed(speed));
@@ -152,6 +155,8 @@ impl Strokes {
         // 0 deg or less: every point is a stop
         let cos_corner = if corner_deg <= 0.0 {
             f64::INFINITY
+        } else if corner_deg >= 180.0 {
+            f64::NEG_INFINITY // 180 deg or more: never
         } else {
             corner_deg.to_radians().cos()
         };
@@ -199,7 +204,11 @@ impl Strokes {
             .into_iter()
             .map(|(pts, pen_down)| {
                 let length: f64 = pts.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
-                (pts, (length / speed).max(Self::MIN_PIECE_S), pen_down)
+                let mut time = (length / speed).max(Self::MIN_PIECE_S);
+                if quantum > 0.0 {
+                    time = (time / quantum).ceil() * quantum;
+                }
+                (pts, time, pen_down)
             })
             .collect();
         Self::from_pieces(kind, runs, pen)
