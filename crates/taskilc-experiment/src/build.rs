@@ -473,6 +473,7 @@ pub fn motion(
         }
         PathSpec::Waypoints(w) => waypoints(w, task, source, quantum)?,
         PathSpec::Csv(c) => csv_path(c, task, source, files)?,
+        PathSpec::Text(t) => text_path(t, task, source, quantum)?,
         PathSpec::Polyline(p) => {
             let vertices = (p.vertices_m.iter().enumerate())
                 .map(|(i, v)| {
@@ -758,4 +759,54 @@ fn csv_path(
     let spline = TimedSpline::new("csv", times, points)
         .map_err(|e| InputError::new(&shown, "rows", "", e.to_string()))?;
     Ok(Arc::new(spline))
+}
+
+/// `[motion.text]`: the text's strokes in its font, joined by travel moves, at the speed.
+fn text_path(
+    t: &TextSpec,
+    task: usize,
+    source: &str,
+    quantum: f64,
+) -> Result<Arc<dyn DesiredMotion>, InputError> {
+    let field = |f: &str| format!("motion.text.{f}");
+    let origin = task_point(&field("origin_m"), &t.origin_m, task, source)?;
+    for (f, v) in [("height_m", t.height_m), ("speed_mps", t.speed_mps)] {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(InputError::new(source, field(f), v, positive_reason(v)));
+        }
+    }
+    if !(t.slant_deg.is_finite() && t.slant_deg.abs() < 60.0) {
+        return Err(InputError::new(
+            source,
+            field("slant_deg"),
+            t.slant_deg,
+            "must be between -60 and 60 deg",
+        ));
+    }
+    let strokes =
+        crate::text::strokes(t.font, &t.text, t.height_m, origin, t.slant_deg).map_err(|e| {
+            InputError::new(
+                source,
+                field("text"),
+                format!("{:?}", t.text),
+                e.to_string(),
+            )
+        })?;
+    let path = Strokes::with_corners(
+        "text",
+        &strokes,
+        t.speed_mps,
+        true,
+        Strokes::CORNER_DEG,
+        quantum,
+    )
+    .map_err(|e| {
+        InputError::new(
+            source,
+            field("text"),
+            format!("{:?}", t.text),
+            e.to_string(),
+        )
+    })?;
+    Ok(Arc::new(path))
 }

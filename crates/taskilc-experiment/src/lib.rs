@@ -26,6 +26,7 @@ mod error;
 mod overrides;
 pub mod presets;
 pub mod schema;
+pub mod text;
 
 pub use error::InputError;
 pub use overrides::Override;
@@ -277,10 +278,17 @@ fn read_spec(
         return Err(e);
     }
     let paths: Vec<&str> = match table.get("motion").and_then(|m| m.as_table()) {
-        Some(m) => ["lissajous", "polyline", "circle", "waypoints", "csv"]
-            .into_iter()
-            .filter(|k| m.contains_key(*k))
-            .collect(),
+        Some(m) => [
+            "lissajous",
+            "polyline",
+            "circle",
+            "waypoints",
+            "csv",
+            "text",
+        ]
+        .into_iter()
+        .filter(|k| m.contains_key(*k))
+        .collect(),
         None => vec!["lissajous"], // serde reports the missing [motion]
     };
     if paths.len() > 1 {
@@ -301,7 +309,7 @@ fn read_spec(
         return Err(InputError::about(
             source,
             "motion",
-            "missing the path, a [motion.lissajous], [motion.polyline], [motion.circle], [motion.waypoints] or [motion.csv] table",
+            "missing the path, a [motion.lissajous], [motion.polyline], [motion.circle], [motion.waypoints], [motion.csv] or [motion.text] table",
         ));
     };
     let read = Reader {
@@ -335,6 +343,7 @@ impl Reader<'_> {
             "polyline" => self.shape::<R, PolylineMotion>(),
             "waypoints" => self.shape::<R, WaypointsMotion>(),
             "csv" => self.shape::<R, CsvMotion>(),
+            "text" => self.shape::<R, TextMotion>(),
             _ => self.shape::<R, CircleMotion>(),
         }
     }

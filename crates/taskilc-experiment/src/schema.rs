@@ -250,6 +250,32 @@ pub enum PathSpec {
     Waypoints(WaypointsSpec),
     /// `[motion.csv]`: a sampled path from a file.
     Csv(CsvPathSpec),
+    /// `[motion.text]`: written text.
+    Text(TextSpec),
+}
+
+/// `[motion.text]`: text written in a single-stroke Hershey font, strokes joined by travel moves.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TextSpec {
+    /// What to write (printable ASCII and spaces).
+    pub text: String,
+    /// The height of a capital letter (m).
+    pub height_m: f64,
+    /// Where the first letter's baseline starts, one entry per task coordinate (m).
+    pub origin_m: Vec<f64>,
+    /// The average speed along each stroke and travel move (m/s).
+    pub speed_mps: f64,
+    /// Slant to the right (deg), default 0.
+    #[serde(default)]
+    pub slant_deg: f64,
+    /// `"sans"` (default) or `"script"`.
+    #[serde(default = "sans")]
+    pub font: crate::text::Font,
+}
+
+fn sans() -> crate::text::Font {
+    crate::text::Font::Sans
 }
 
 /// `[motion.waypoints]`: points passed smoothly (a C² path, at rest only at both ends) or
@@ -293,6 +319,7 @@ impl PathSpec {
             Self::Circle { .. } => "circle",
             Self::Waypoints(_) => "waypoints",
             Self::Csv(_) => "csv",
+            Self::Text(_) => "text",
         }
     }
 }
@@ -494,6 +521,24 @@ pub(crate) struct WaypointsMotion {
 pub(crate) struct CsvMotion {
     hold_s: f64,
     csv: CsvPathSpec,
+}
+
+/// `[motion]` with `[motion.text]`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct TextMotion {
+    hold_s: f64,
+    text: TextSpec,
+}
+
+impl From<TextMotion> for MotionSpec {
+    fn from(m: TextMotion) -> Self {
+        Self {
+            hold_s: m.hold_s,
+            timing: TimingSpec::MinJerk,
+            path: PathSpec::Text(m.text),
+        }
+    }
 }
 
 impl From<WaypointsMotion> for MotionSpec {

@@ -148,3 +148,42 @@ fn bad_paths_are_refused_on_one_line() {
         assert_eq!(e.lines().count(), 1, "{e}");
     }
 }
+
+#[test]
+fn the_arm_learns_to_write_ilc_and_unknown_characters_are_named() {
+    let l = parse_in(
+        include_str!("../../../experiments/write-ilc.toml"),
+        "write-ilc.toml",
+        &[],
+        &Files::BuiltIn,
+    )
+    .unwrap();
+    let motion = &l.experiment.motion;
+    assert_eq!(motion.kind(), "text");
+    // pen down on the strokes, up on the travel moves between them
+    let samples: Vec<Option<bool>> = (0..=100)
+        .map(|i| motion.pen_down(motion.duration() * i as f64 / 100.0))
+        .collect();
+    assert!(samples.contains(&Some(true)) && samples.contains(&Some(false)));
+    let mut learner = l.experiment.learner().unwrap();
+    let mut rec = learner.new_record();
+    let rms: Vec<f64> = (0..30)
+        .map(|_| learner.run_trial(&mut rec).unwrap().rms_error_m)
+        .collect();
+    eprintln!(
+        "write-ilc RMS error, trials 1, 10, 20, 30 (m): {:?}",
+        [rms[0], rms[9], rms[19], rms[29]]
+    );
+    assert!(rms[29] < 1e-3 && rms[29] < rms[0] / 100.0, "{rms:?}");
+    let dir = tempfile::tempdir().unwrap();
+    let e = with_motion(
+        "[motion]\nhold_s = 1.0\n\n[motion.text]\ntext = \"Größe\"\nheight_m = 0.02\norigin_m = [0.05, 0.38]\nspeed_mps = 0.04",
+        dir.path(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("motion.text.text = \"Größe\": the font has no glyph for 'ö', 'ß'"),
+        "{e}"
+    );
+}
