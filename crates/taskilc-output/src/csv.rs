@@ -35,6 +35,7 @@ fn num(buf: &mut ryu::Buffer, x: f64) -> &[u8] {
 /// | `lambda_n` | contact force λ (N), with contact |
 /// | `force_correction_n` | learned force correction σ_n of eq. 27 (N), with contact |
 /// | `pen_height_m` | the constraint φ(q): the pen's height above the paper (m), with contact |
+/// | `pen_down` | 1 on a stroke, 0 on a travel move between strokes, for text and drawings |
 pub fn trial_columns(dof: usize, task: &[&str], contact: bool) -> Vec<String> {
     let mut header = vec!["t".to_string()];
     for pattern in ["{}", "{}_d", "{}dot"] {
@@ -56,7 +57,11 @@ pub fn write_trial_csv(path: &Path, rec: &TrialRecord) -> Result<(), String> {
     let file = std::fs::File::create(path).map_err(|e| fail(&e))?;
     let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
     let contact = rec.lambda_d.is_some();
-    let header = trial_columns(rec.dof, &rec.task.names(), contact);
+    let mut header = trial_columns(rec.dof, &rec.task.names(), contact);
+    let pen = !rec.pen_down.is_empty();
+    if pen {
+        header.push("pen_down".into());
+    }
     let m = rec.task.dim();
     w.write_record(&header).map_err(|e| fail(&e))?;
     // one reusable buffer per number, fields written straight through: no allocation per row
@@ -75,6 +80,9 @@ pub fn write_trial_csv(path: &Path, rec: &TrialRecord) -> Result<(), String> {
         row.extend_from_slice(rec.u_at(k));
         if contact {
             row.extend([rec.lambda[k], rec.sigma[k], rec.phi[k]]);
+        }
+        if pen {
+            row.push(if rec.pen_down[k] { 1.0 } else { 0.0 });
         }
         for &value in &row {
             w.write_field(num(&mut buf, value)).map_err(|e| fail(&e))?;

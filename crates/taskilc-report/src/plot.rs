@@ -185,13 +185,56 @@ fn desired_path<'a, DB: DrawingBackend + 'a>(
 where
     DB::ErrorType: 'static,
 {
-    chart.draw_series(DashedLineSeries::new(
-        rec.x_d.iter().map(|p| project(p, plane)),
-        8,
-        5,
-        BLACK.stroke_width(width),
-    ))?;
+    if rec.pen_down.is_empty() {
+        chart.draw_series(DashedLineSeries::new(
+            rec.x_d.iter().map(|p| project(p, plane)),
+            8,
+            5,
+            BLACK.stroke_width(width),
+        ))?;
+        return Ok(());
+    }
+    // strokes dashed black, travel moves (pen up) dotted grey
+    let mut start = 0;
+    while start < rec.x_d.len() {
+        let down = rec.pen_down[start];
+        let mut end = start;
+        while end + 1 < rec.x_d.len() && rec.pen_down[end + 1] == down {
+            end += 1;
+        }
+        // overlap one sample so that the runs join
+        let upto = (end + 2).min(rec.x_d.len());
+        let points = rec.x_d[start..upto].iter().map(|p| project(p, plane));
+        if down {
+            chart.draw_series(DashedLineSeries::new(
+                points,
+                8,
+                5,
+                BLACK.stroke_width(width),
+            ))?;
+        } else {
+            chart.draw_series(DashedLineSeries::new(
+                points,
+                2,
+                4,
+                TRAVEL.stroke_width(width),
+            ))?;
+        }
+        start = end + 1;
+    }
     Ok(())
+}
+
+/// The colour of the desired path's travel moves (pen up).
+const TRAVEL: RGBColor = RGBColor(150, 150, 150);
+
+/// The key entries of the desired path: dashed, and with pen lifts its travel moves dotted.
+fn desired_entries(rec: &TrialRecord, width: u32) -> Vec<Entry> {
+    let mut out = vec![Entry::dashed("desired x_d", BLACK, width)];
+    if rec.pen_down.contains(&false) {
+        out.push(Entry::dashed("travel move (pen up)", TRAVEL, width));
+    }
+    out
 }
 
 /// Margin and label areas (px) of a chart of the plane, and the plotting area they leave on
@@ -287,7 +330,7 @@ impl Figure for PathFigure<'_> {
         for (i, &t) in self.shown.iter().enumerate() {
             entries.push(trial_entry(i, &self.records[t - 1]));
         }
-        entries.push(Entry::dashed("desired x_d", BLACK, 2));
+        entries.extend(desired_entries(first, 2));
         let area = self.heading.draw(root)?;
         let area = Key::new(entries, 16).draw_above(&area)?;
         let planes = task_planes(self.robot.task());
@@ -356,7 +399,7 @@ impl Figure for PathPanels<'_> {
             .enumerate()
             .map(|(i, &t)| trial_entry(i, &self.records[t - 1]))
             .collect();
-        entries.push(Entry::dashed("desired x_d", BLACK, 1));
+        entries.extend(desired_entries(&self.records[0], 1));
         let area = self.heading.draw(root)?;
         let area = Key::new(entries, 14).draw_above(&area)?;
         let panels = area.split_evenly((1, self.shown.len()));

@@ -315,6 +315,12 @@ impl Learner {
     pub fn new_record(&self) -> TrialRecord {
         let mut rec = TrialRecord::new(self.sim.samples(), self.sim.robot().dof());
         rec.task = self.sim.robot().task();
+        let (motion, dt) = (self.sim.motion(), self.sim.dt());
+        if motion.pen_down(0.0).is_some() {
+            rec.pen_down = (0..rec.len())
+                .map(|k| motion.pen_down(k as f64 * dt).unwrap_or(true))
+                .collect();
+        }
         rec
     }
 

@@ -50,6 +50,9 @@ pub struct TrialRecord {
     pub phi: Vec<f64>,
     /// Lowest height above the paper of joints 2..n (m); infinite without contact.
     pub min_joint_height: Vec<f64>,
+    /// Whether the desired motion has the pen down at each sample (text and drawings: travel
+    /// moves between strokes are pen up); empty for motions that never lift it.
+    pub pen_down: Vec<bool>,
 }
 
 impl TrialRecord {
@@ -78,6 +81,7 @@ impl TrialRecord {
             sigma: vec![0.0; samples],
             phi: vec![0.0; samples],
             min_joint_height: vec![f64::INFINITY; samples],
+            pen_down: Vec::new(),
         }
     }
 

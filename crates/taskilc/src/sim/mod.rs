@@ -288,6 +288,10 @@ impl Simulator {
     pub fn set_substeps(&mut self, substeps: usize) {
         self.substeps = substeps.max(1);
     }
+    /// The desired motion.
+    pub fn motion(&self) -> &dyn DesiredMotion {
+        self.motion.as_ref()
+    }
     /// The robot.
     pub fn robot(&self) -> &Robot {
         &self.plant.robot
