@@ -187,3 +187,34 @@ fn the_arm_learns_to_write_ilc_and_unknown_characters_are_named() {
         "{e}"
     );
 }
+
+#[test]
+fn the_handwriting_robot_writes_a_word_with_the_pen_on_the_paper() {
+    let l = parse_in(
+        include_str!("../../../experiments/handwriting-text.toml"),
+        "handwriting-text.toml",
+        &[],
+        &Files::BuiltIn,
+    )
+    .unwrap();
+    assert!(l.experiment.contact.is_some());
+    let mut learner = l.experiment.learner().unwrap();
+    let mut rec = learner.new_record();
+    let m: Vec<taskilc::TrialMetrics> = (0..20)
+        .map(|_| learner.run_trial(&mut rec).unwrap())
+        .collect();
+    let (first, last) = (&m[0], &m[19]);
+    eprintln!(
+        "handwriting-text RMS error {:.3e} -> {:.3e} m, force error {:.3e} -> {:.3e} N",
+        first.rms_error_m,
+        last.rms_error_m,
+        first.contact.unwrap().rms_force_error_n,
+        last.contact.unwrap().rms_force_error_n
+    );
+    assert!(last.rms_error_m < first.rms_error_m / 100.0);
+    assert!(last.contact.unwrap().max_constraint_violation_m < 1e-9);
+    assert!(
+        last.contact.unwrap().min_lambda_n > 0.0,
+        "the pen stays pressed"
+    );
+}
