@@ -364,6 +364,33 @@ pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), Failure> {
     Ok(())
 }
 
+/// `taskilc paths`: the desired path as a figure, before any simulation.
+pub fn paths(args: &ExperimentArgs, out: Option<&Path>) -> Result<(), Failure> {
+    let loaded = load(args, None)?;
+    let exp = &loaded.experiment;
+    let staged = StagedDir::new(&out_dir(out, &format!("{}-paths", exp.name)), "paths.png")?;
+    let preview = taskilc_report::preview::write_preview(
+        staged.path(),
+        exp,
+        &taskilc_report::figures::subtitle(&loaded),
+    )?;
+    let dir = staged.commit()?;
+    let (length, peak, (margin, at)) = preview.figures();
+    say!(
+        "{}: {} path, {:.4} m long in {:.3} s (then held {:.3} s), peak speed {:.4} m/s, reach margin at least {:.4} m (t = {:.3} s)",
+        exp.name,
+        exp.motion.kind(),
+        length,
+        exp.motion.duration(),
+        exp.hold,
+        peak,
+        margin,
+        at
+    );
+    say!("wrote {}", dir.display());
+    Ok(())
+}
+
 /// `taskilc analyze`.
 pub fn analyze(
     args: &ExperimentArgs,

@@ -97,6 +97,15 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Preview the desired path before any simulation: a figure of the path, its speed and its
+    /// reach margin (paths.png, paths.svg), and its length, duration and peak speed.
+    Paths {
+        #[command(flatten)]
+        experiment: ExperimentArgs,
+        /// Output folder (default: out/<experiment name>-paths).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Print, as JSON, the robot, the gains and the dynamics at q(0) or at a given state.
     Inspect {
         #[command(flatten)]
@@ -141,6 +150,7 @@ fn main() -> ExitCode {
             q,
             qdot,
         } => commands::inspect(&experiment, q, qdot),
+        Command::Paths { experiment, out } => commands::paths(&experiment, out.as_deref()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

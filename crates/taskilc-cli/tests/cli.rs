@@ -142,6 +142,40 @@ fn a_broken_urdf_robot_is_refused_on_one_line_with_exit_2() {
 }
 
 #[test]
+fn paths_previews_a_path_before_any_simulation() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = taskilc(&["paths", "write-ilc", "--out", "p"], dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        said.starts_with("write-ilc: text path, 0.2874 m long in 7.174 s"),
+        "{said}"
+    );
+    for f in ["paths.png", "paths.svg"] {
+        assert!(dir.path().join("p").join(f).exists(), "{f}");
+    }
+    // a path out of reach is refused before anything is drawn
+    let out = taskilc(
+        &[
+            "paths",
+            "waypoints",
+            "--set",
+            "motion.waypoints.points_m[3]=[0.9, 0.4]",
+            "--out",
+            "q",
+        ],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("outside the arm's reach"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!dir.path().join("q").exists());
+}
+
+#[test]
 fn the_built_in_default_is_the_experiment_file() {
     let dir = tempfile::tempdir().unwrap();
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/lissajous.toml");

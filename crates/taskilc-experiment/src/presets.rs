@@ -6,7 +6,7 @@
 use crate::{InputError, Loaded, Source};
 
 /// The built-in experiments by name, with their text.
-pub const PRESETS: [(&str, &str); 8] = [
+pub const PRESETS: [(&str, &str); 11] = [
     (
         "lissajous",
         include_str!("../../../experiments/lissajous.toml"),
@@ -39,6 +39,18 @@ pub const PRESETS: [(&str, &str); 8] = [
         "arm7-circle",
         include_str!("../../../experiments/arm7-circle.toml"),
     ),
+    (
+        "waypoints",
+        include_str!("../../../experiments/waypoints.toml"),
+    ),
+    (
+        "write-ilc",
+        include_str!("../../../experiments/write-ilc.toml"),
+    ),
+    (
+        "handwriting-text",
+        include_str!("../../../experiments/handwriting-text.toml"),
+    ),
 ];
 
 /// The robot files the built-in experiments name (`robot.file`), by that name.
@@ -64,8 +76,15 @@ pub fn robot_file(name: &str) -> Option<&'static str> {
 }
 
 /// The built-in experiments beyond the paper: the planar arm and the hand-writing robot from
-/// their URDF files, and a seven-joint arm drawing in space.
-pub const BEYOND: [&str; 3] = [PRESETS[5].0, PRESETS[6].0, PRESETS[7].0];
+/// their URDF files, a seven-joint arm drawing in space, waypoints, and written text.
+pub const BEYOND: [&str; 6] = [
+    PRESETS[5].0,
+    PRESETS[6].0,
+    PRESETS[7].0,
+    PRESETS[8].0,
+    PRESETS[9].0,
+    PRESETS[10].0,
+];
 
 /// Every built-in experiment's name, the paper's first.
 pub fn all_names() -> Vec<&'static str> {

@@ -12,4 +12,5 @@ pub mod frame;
 pub mod paper;
 pub mod plot;
 mod pngtext;
+pub mod preview;
 mod svgtext;

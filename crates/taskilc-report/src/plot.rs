@@ -151,7 +151,7 @@ fn bounds(points: impl Iterator<Item = (f64, f64)>) -> (f64, f64, f64, f64) {
     (x0, x1, y0, y1)
 }
 
-type XyChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+pub(crate) type XyChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// The key entry of a shown trial (the i-th drawn).
 fn trial_entry(i: usize, rec: &TrialRecord) -> Entry {
@@ -242,6 +242,19 @@ fn desired_entries(rec: &TrialRecord, width: u32) -> Vec<Entry> {
 const PLANE_MARGIN: u32 = 20;
 const PLANE_X_LABELS: u32 = 50;
 const PLANE_Y_LABELS: u32 = 70;
+
+/// A chart of the plane with equal scales on `area`, for figures outside this module.
+pub(crate) fn plane_chart_on<'a, DB: DrawingBackend + 'a>(
+    area: &'a DrawingArea<DB, Shift>,
+    points: impl Iterator<Item = (f64, f64)>,
+    pad: f64,
+    labels: (&str, &str),
+) -> Result<XyChart<'a, DB>, Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    plane_chart(area, points, pad, (16, 18), labels)
+}
 
 fn plane_chart<'a, DB: DrawingBackend + 'a>(
     area: &'a DrawingArea<DB, Shift>,

@@ -411,6 +411,15 @@ fn outside_range(e: &Experiment, l: &crate::record::JointLimits) -> Option<(usiz
         })
 }
 
+/// How far the task point p lies inside the reach the rules check paths against (m): positive
+/// inside, negative outside (the same necessary condition as the refusal of an unreachable
+/// path, a ball or annulus around the base or joint 2).
+pub fn reach_margin(e: &Experiment, p: Vector3<f64>) -> f64 {
+    let reach = Reach::of(&e.robot, e.contact.map(|c| c.constraint.offset));
+    let d = reach.distance(p);
+    (reach.r_out - d).min(d - reach.r_in)
+}
+
 /// A task point as a refusal shows it, e.g. `(0.1000, 0.4000) m`.
 fn point(robot: &Robot, p: &Vector3<f64>) -> String {
     let parts: Vec<String> = (0..robot.task().dim())
