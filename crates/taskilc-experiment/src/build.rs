@@ -474,6 +474,7 @@ pub fn motion(
         PathSpec::Waypoints(w) => waypoints(w, task, source, quantum)?,
         PathSpec::Csv(c) => csv_path(c, task, source, files)?,
         PathSpec::Text(t) => text_path(t, task, source, quantum)?,
+        PathSpec::Svg(s) => svg_path(s, source, files, quantum)?,
         PathSpec::Polyline(p) => {
             let vertices = (p.vertices_m.iter().enumerate())
                 .map(|(i, v)| {
@@ -808,5 +809,55 @@ fn text_path(
             e.to_string(),
         )
     })?;
+    Ok(Arc::new(path))
+}
+
+/// `[motion.svg]`: the drawing's subpaths as strokes in the box, joined by travel moves.
+fn svg_path(
+    s: &SvgSpec,
+    source: &str,
+    files: &Files,
+    quantum: f64,
+) -> Result<Arc<dyn DesiredMotion>, InputError> {
+    let field = |f: &str| format!("motion.svg.{f}");
+    finite(source, &field("box_m"), &s.box_m)?;
+    let [x0, y0, x1, y1] = s.box_m;
+    if !(x1 > x0 && y1 > y0) {
+        return Err(InputError::new(
+            source,
+            field("box_m"),
+            list(&s.box_m),
+            "must be [x0, y0, x1, y1] with x1 > x0 and y1 > y0",
+        ));
+    }
+    finite(source, &field("third_m"), &[s.third_m])?;
+    if !(s.speed_mps > 0.0 && s.speed_mps.is_finite()) {
+        return Err(InputError::new(
+            source,
+            field("speed_mps"),
+            s.speed_mps,
+            positive_reason(s.speed_mps),
+        ));
+    }
+    let (text, shown) = files.read(&s.file).map_err(|why| {
+        InputError::new(
+            source,
+            field("file"),
+            format!("{:?}", s.file),
+            format!("cannot read the drawing: {why}"),
+        )
+    })?;
+    let sub = crate::svg::subpaths(&text, s.element_id.as_deref())
+        .map_err(|why| InputError::about(&shown, "", why))?;
+    let strokes = crate::svg::into_box(&sub, s.box_m, s.third_m);
+    let path = Strokes::with_corners(
+        "svg",
+        &strokes,
+        s.speed_mps,
+        true,
+        Strokes::CORNER_DEG,
+        quantum,
+    )
+    .map_err(|e| InputError::about(&shown, "", e.to_string()))?;
     Ok(Arc::new(path))
 }

@@ -26,6 +26,7 @@ mod error;
 mod overrides;
 pub mod presets;
 pub mod schema;
+pub mod svg;
 pub mod text;
 
 pub use error::InputError;
@@ -285,6 +286,7 @@ fn read_spec(
             "waypoints",
             "csv",
             "text",
+            "svg",
         ]
         .into_iter()
         .filter(|k| m.contains_key(*k))
@@ -309,7 +311,7 @@ fn read_spec(
         return Err(InputError::about(
             source,
             "motion",
-            "missing the path, a [motion.lissajous], [motion.polyline], [motion.circle], [motion.waypoints], [motion.csv] or [motion.text] table",
+            "missing the path, a [motion.lissajous], [motion.polyline], [motion.circle], [motion.waypoints], [motion.csv], [motion.text] or [motion.svg] table",
         ));
     };
     let read = Reader {
@@ -344,6 +346,7 @@ impl Reader<'_> {
             "waypoints" => self.shape::<R, WaypointsMotion>(),
             "csv" => self.shape::<R, CsvMotion>(),
             "text" => self.shape::<R, TextMotion>(),
+            "svg" => self.shape::<R, SvgMotion>(),
             _ => self.shape::<R, CircleMotion>(),
         }
     }

@@ -6,7 +6,7 @@
 use crate::{InputError, Loaded, Source};
 
 /// The built-in experiments by name, with their text.
-pub const PRESETS: [(&str, &str); 11] = [
+pub const PRESETS: [(&str, &str); 12] = [
     (
         "lissajous",
         include_str!("../../../experiments/lissajous.toml"),
@@ -51,10 +51,14 @@ pub const PRESETS: [(&str, &str); 11] = [
         "handwriting-text",
         include_str!("../../../experiments/handwriting-text.toml"),
     ),
+    (
+        "svg-drawing",
+        include_str!("../../../experiments/svg-drawing.toml"),
+    ),
 ];
 
-/// The robot files the built-in experiments name (`robot.file`), by that name.
-pub const ROBOTS: [(&str, &str); 3] = [
+/// The files the built-in experiments name (`robot.file`, `motion.svg.file`), by that name.
+pub const ROBOTS: [(&str, &str); 4] = [
     (
         "robots/planar4.urdf",
         include_str!("../../../experiments/robots/planar4.urdf"),
@@ -67,6 +71,10 @@ pub const ROBOTS: [(&str, &str); 3] = [
         "robots/arm7.urdf",
         include_str!("../../../experiments/robots/arm7.urdf"),
     ),
+    (
+        "drawings/leaf.svg",
+        include_str!("../../../experiments/drawings/leaf.svg"),
+    ),
 ];
 
 /// The text of a built-in robot file.
@@ -77,13 +85,14 @@ pub fn robot_file(name: &str) -> Option<&'static str> {
 
 /// The built-in experiments beyond the paper: the planar arm and the hand-writing robot from
 /// their URDF files, a seven-joint arm drawing in space, waypoints, and written text.
-pub const BEYOND: [&str; 6] = [
+pub const BEYOND: [&str; 7] = [
     PRESETS[5].0,
     PRESETS[6].0,
     PRESETS[7].0,
     PRESETS[8].0,
     PRESETS[9].0,
     PRESETS[10].0,
+    PRESETS[11].0,
 ];
 
 /// Every built-in experiment's name, the paper's first.

@@ -252,6 +252,26 @@ pub enum PathSpec {
     Csv(CsvPathSpec),
     /// `[motion.text]`: written text.
     Text(TextSpec),
+    /// `[motion.svg]`: a drawing.
+    Svg(SvgSpec),
+}
+
+/// `[motion.svg]`: the paths of an SVG file, scaled into a box of the task plane.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SvgSpec {
+    /// The file, relative to the experiment file.
+    pub file: String,
+    /// Draw only this element (and what it holds); default the whole drawing.
+    pub element_id: Option<String>,
+    /// The box `[x0, y0, x1, y1]` in the first two task coordinates (m); the drawing keeps its
+    /// aspect ratio, centred.
+    pub box_m: [f64; 4],
+    /// With a third task coordinate, where the drawing lies along it (m).
+    #[serde(default)]
+    pub third_m: f64,
+    /// The average speed along each piece (m/s).
+    pub speed_mps: f64,
 }
 
 /// `[motion.text]`: text written in a single-stroke Hershey font, strokes joined by travel moves.
@@ -320,6 +340,7 @@ impl PathSpec {
             Self::Waypoints(_) => "waypoints",
             Self::Csv(_) => "csv",
             Self::Text(_) => "text",
+            Self::Svg(_) => "svg",
         }
     }
 }
@@ -529,6 +550,24 @@ pub(crate) struct CsvMotion {
 pub(crate) struct TextMotion {
     hold_s: f64,
     text: TextSpec,
+}
+
+/// `[motion]` with `[motion.svg]`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SvgMotion {
+    hold_s: f64,
+    svg: SvgSpec,
+}
+
+impl From<SvgMotion> for MotionSpec {
+    fn from(m: SvgMotion) -> Self {
+        Self {
+            hold_s: m.hold_s,
+            timing: TimingSpec::MinJerk,
+            path: PathSpec::Svg(m.svg),
+        }
+    }
 }
 
 impl From<TextMotion> for MotionSpec {

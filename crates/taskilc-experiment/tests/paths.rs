@@ -218,3 +218,40 @@ fn the_handwriting_robot_writes_a_word_with_the_pen_on_the_paper() {
         "the pen stays pressed"
     );
 }
+
+#[test]
+fn the_arm_draws_a_leaf_from_an_svg_file() {
+    let l = presets::preset("svg-drawing").unwrap();
+    assert_eq!(l.experiment.motion.kind(), "svg");
+    let mut learner = l.experiment.learner().unwrap();
+    let mut rec = learner.new_record();
+    let rms: Vec<f64> = (0..30)
+        .map(|_| learner.run_trial(&mut rec).unwrap().rms_error_m)
+        .collect();
+    eprintln!(
+        "svg-drawing RMS error, trials 1, 10, 30 (m): {:?}",
+        [rms[0], rms[9], rms[29]]
+    );
+    assert!(rms[29] < 1e-3 && rms[29] < rms[0] / 100.0, "{rms:?}");
+    // the drawing fills its box's height (taller than wide), centred across
+    let (lo, hi) = rec.x_d.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
+        (lo.min(p.y), hi.max(p.y))
+    });
+    assert!(
+        (lo - 0.34).abs() < 1e-9 && (hi - 0.42).abs() < 1e-9,
+        "{lo} {hi}"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("empty.svg"),
+        "<svg xmlns=\"http://www.w3.org/2000/svg\"/>",
+    )
+    .unwrap();
+    let e = with_motion(
+        "[motion]\nhold_s = 1.0\n\n[motion.svg]\nfile = \"empty.svg\"\nbox_m = [0.03, 0.34, 0.11, 0.42]\nspeed_mps = 0.04",
+        dir.path(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.ends_with("empty.svg: has no path to draw"), "{e}");
+}
