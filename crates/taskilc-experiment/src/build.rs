@@ -784,31 +784,12 @@ fn text_path(
             "must be between -60 and 60 deg",
         ));
     }
-    let strokes =
-        crate::text::strokes(t.font, &t.text, t.height_m, origin, t.slant_deg).map_err(|e| {
-            InputError::new(
-                source,
-                field("text"),
-                format!("{:?}", t.text),
-                e.to_string(),
-            )
-        })?;
-    let path = Strokes::with_corners(
-        "text",
-        &strokes,
-        t.speed_mps,
-        true,
-        Strokes::CORNER_DEG,
-        quantum,
-    )
-    .map_err(|e| {
-        InputError::new(
-            source,
-            field("text"),
-            format!("{:?}", t.text),
-            e.to_string(),
-        )
-    })?;
+    let refuse = |why: String| InputError::new(source, field("text"), format!("{:?}", t.text), why);
+    let strokes = crate::text::strokes(t.font, &t.text, t.height_m, origin, t.slant_deg)
+        .map_err(|e| refuse(e.to_string()))?;
+    let (corner, pen) = (Strokes::CORNER_DEG, true);
+    let path = Strokes::with_corners("text", &strokes, t.speed_mps, pen, corner, quantum)
+        .map_err(|e| refuse(e.to_string()))?;
     Ok(Arc::new(path))
 }
 

@@ -153,6 +153,13 @@ fn bounds(points: impl Iterator<Item = (f64, f64)>) -> (f64, f64, f64, f64) {
 
 pub(crate) type XyChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
+/// The key entries of the shown trials (numbers from 1 into `records`), in drawing order.
+fn trial_entries(shown: &[usize], records: &[TrialRecord]) -> Vec<Entry> {
+    (shown.iter().enumerate())
+        .map(|(i, &t)| trial_entry(i, &records[t - 1]))
+        .collect()
+}
+
 /// The key entry of a shown trial (the i-th drawn).
 fn trial_entry(i: usize, rec: &TrialRecord) -> Entry {
     Entry::solid(format!("trial {}", rec.trial), trial_color(i), 2)
@@ -185,48 +192,44 @@ fn desired_path<'a, DB: DrawingBackend + 'a>(
 where
     DB::ErrorType: 'static,
 {
-    if rec.pen_down.is_empty() {
-        chart.draw_series(DashedLineSeries::new(
-            rec.x_d.iter().map(|p| project(p, plane)),
-            8,
-            5,
-            BLACK.stroke_width(width),
-        ))?;
-        return Ok(());
-    }
-    // strokes dashed black, travel moves (pen up) dotted grey
+    let points: Vec<(f64, f64)> = rec.x_d.iter().map(|p| project(p, plane)).collect();
+    draw_desired(chart, &points, &rec.pen_down, width)
+}
+
+/// A desired path: dashed black, and where `pen_down` (empty: the pen never lifts) says the pen
+/// is up, dotted grey; each run overlaps the next by a sample so that they join.
+pub(crate) fn draw_desired<'a, DB: DrawingBackend + 'a>(
+    chart: &mut XyChart<'a, DB>,
+    points: &[(f64, f64)],
+    pen_down: &[bool],
+    width: u32,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let down_at = |k: usize| pen_down.get(k).copied().unwrap_or(true);
     let mut start = 0;
-    while start < rec.x_d.len() {
-        let down = rec.pen_down[start];
+    while start < points.len() {
+        let down = down_at(start);
         let mut end = start;
-        while end + 1 < rec.x_d.len() && rec.pen_down[end + 1] == down {
+        while end + 1 < points.len() && down_at(end + 1) == down {
             end += 1;
         }
-        // overlap one sample so that the runs join
-        let upto = (end + 2).min(rec.x_d.len());
-        let points = rec.x_d[start..upto].iter().map(|p| project(p, plane));
-        if down {
-            chart.draw_series(DashedLineSeries::new(
-                points,
-                8,
-                5,
-                BLACK.stroke_width(width),
-            ))?;
-        } else {
-            chart.draw_series(DashedLineSeries::new(
-                points,
-                2,
-                4,
-                TRAVEL.stroke_width(width),
-            ))?;
-        }
+        let run = points[start..(end + 2).min(points.len())].iter().copied();
+        let (dash, gap, color) = if down { (8, 5, BLACK) } else { (2, 4, TRAVEL) };
+        chart.draw_series(DashedLineSeries::new(
+            run,
+            dash,
+            gap,
+            color.stroke_width(width),
+        ))?;
         start = end + 1;
     }
     Ok(())
 }
 
 /// The colour of the desired path's travel moves (pen up).
-const TRAVEL: RGBColor = RGBColor(150, 150, 150);
+pub(crate) const TRAVEL: RGBColor = RGBColor(150, 150, 150);
 
 /// The key entries of the desired path: dashed, and with pen lifts its travel moves dotted.
 fn desired_entries(rec: &TrialRecord, width: u32) -> Vec<Entry> {
@@ -406,12 +409,7 @@ impl Figure for PathPanels<'_> {
         DB::ErrorType: 'static,
     {
         root.fill(&WHITE)?;
-        let mut entries: Vec<Entry> = self
-            .shown
-            .iter()
-            .enumerate()
-            .map(|(i, &t)| trial_entry(i, &self.records[t - 1]))
-            .collect();
+        let mut entries = trial_entries(&self.shown, self.records);
         entries.extend(desired_entries(&self.records[0], 1));
         let area = self.heading.draw(root)?;
         let area = Key::new(entries, 14).draw_above(&area)?;
@@ -486,12 +484,7 @@ impl Figure for TimeFigure<'_> {
         DB::ErrorType: 'static,
     {
         root.fill(&WHITE)?;
-        let mut entries: Vec<Entry> = self
-            .shown
-            .iter()
-            .enumerate()
-            .map(|(i, &t)| trial_entry(i, &self.records[t - 1]))
-            .collect();
+        let mut entries = trial_entries(&self.shown, self.records);
         for ch in self.channels.iter().filter(|c| c.desired.is_some()) {
             entries.push(Entry::dashed(
                 ch.reference.unwrap_or(self.reference),

@@ -100,22 +100,7 @@ impl Figure for PreviewFigure<'_> {
         );
         let mut chart =
             plot::plane_chart_on(&left, pts.iter().copied(), 0.15, (&labels.0, &labels.1))?;
-        let mut start = 0;
-        while start < pts.len() {
-            let down = p.pen.get(start).copied().unwrap_or(true);
-            let mut end = start;
-            while end + 1 < pts.len() && p.pen.get(end + 1).copied().unwrap_or(true) == down {
-                end += 1;
-            }
-            let run = pts[start..(end + 2).min(pts.len())].iter().copied();
-            if down {
-                chart.draw_series(DashedLineSeries::new(run, 8, 5, BLACK.stroke_width(2)))?;
-            } else {
-                let grey = RGBColor(150, 150, 150);
-                chart.draw_series(DashedLineSeries::new(run, 2, 4, grey.stroke_width(2)))?;
-            }
-            start = end + 1;
-        }
+        plot::draw_desired(&mut chart, &pts, &p.pen, 2)?;
         chart.draw_series([Circle::new(pts[0], 5, BLACK.filled())])?;
         // speed and reach margin against time
         let panels = right.split_evenly((2, 1));
