@@ -49,7 +49,9 @@ fn load(args: &ExperimentArgs, trials: Option<usize>) -> Result<Loaded, String> 
     for w in &loaded.warnings {
         eprintln!("warning: {}: {w}", loaded.source);
     }
-    let taskilc::stability::Integration { substeps, stable } = loaded.integration;
+    let taskilc::stability::Integration {
+        substeps, stable, ..
+    } = loaded.integration;
     if substeps > 1 {
         eprintln!(
             "note: {}: {substeps} RK4 substeps per sample of {} s: the closed loop's stable step along the path is {:.4} ms",

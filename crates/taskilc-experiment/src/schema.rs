@@ -30,6 +30,132 @@ pub struct ExperimentSpec {
     pub task: TaskSpec,
     /// `[provenance]`.
     pub provenance: ProvenanceSpec,
+    /// `[plant]`: how the simulated robot differs from the model the controller uses.
+    pub plant: Option<PlantSpec>,
+    /// `[sensing]`: what the digital controller measures.
+    pub sensing: Option<SensingSpec>,
+    /// `[trials]`: what changes from trial to trial.
+    pub trials: Option<TrialsSpec>,
+    /// `seed`: of every random stream (noise, reset errors, disturbances).
+    pub seed: u64,
+}
+
+/// A value per joint: one number for every joint, or a list with one entry per joint.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(untagged, expecting = "a number, or a list with one number per joint")]
+pub enum PerJoint {
+    /// The same value at every joint.
+    All(f64),
+    /// One value per joint.
+    Each(Vec<f64>),
+}
+
+impl PerJoint {
+    /// The values for `n` joints (a list is kept as it is, for the length check to name).
+    pub fn values(&self, n: usize) -> Vec<f64> {
+        match self {
+            Self::All(v) => vec![*v; n],
+            Self::Each(v) => v.clone(),
+        }
+    }
+}
+
+/// `[plant]`: the true robot (mismatch, payload), its friction and its torque saturation.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlantSpec {
+    /// Every link's mass and inertia multiplied by this.
+    pub mass_scale: Option<f64>,
+    /// Per link, mass and inertia multiplied.
+    pub link_mass_scale: Option<Vec<f64>>,
+    /// Per link, the inertia about the centre of mass multiplied.
+    pub link_inertia_scale: Option<Vec<f64>>,
+    /// Per link, the geometry scaled (next joint, centre of mass; inertia by the square).
+    pub link_length_scale: Option<Vec<f64>>,
+    /// A point mass at the tool (kg).
+    pub payload_kg: Option<f64>,
+    /// Viscous friction b (N m s/rad).
+    pub viscous_nms: Option<PerJoint>,
+    /// Coulomb friction F_c (N m).
+    pub coulomb_nm: Option<PerJoint>,
+    /// Stribeck excess F_s at rest (N m).
+    pub stribeck_nm: Option<PerJoint>,
+    /// Stribeck speed v_s (rad/s).
+    pub stribeck_speed_radps: Option<f64>,
+    /// Regularising speed ε of the Coulomb tanh (rad/s).
+    pub smoothing_speed_radps: Option<f64>,
+    /// Actuator saturation: |u_i| at most this (N m).
+    pub torque_limit_nm: Option<PerJoint>,
+}
+
+/// `sensing.velocity`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VelocitySpec {
+    /// The true speed plus noise.
+    #[default]
+    Exact,
+    /// Finite differences of the angle readings.
+    Difference,
+}
+
+/// `[sensing]`.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensingSpec {
+    /// Angle noise, standard deviation (deg).
+    #[serde(default)]
+    pub q_noise_deg: f64,
+    /// Speed noise, standard deviation (rad/s), for `velocity = "exact"`.
+    #[serde(default)]
+    pub qdot_noise_radps: f64,
+    /// Encoder counts per revolution (quantisation).
+    pub encoder_counts_per_rev: Option<u64>,
+    /// `"exact"` or `"difference"`.
+    #[serde(default)]
+    pub velocity: VelocitySpec,
+    /// First-order low-pass of the differenced velocity (Hz).
+    pub velocity_cutoff_hz: Option<f64>,
+    /// Controller samples between a reading and its use.
+    #[serde(default)]
+    pub delay_samples: usize,
+}
+
+/// `[trials]`.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrialsSpec {
+    /// Standard deviation of each joint's start angle error at each reset (deg).
+    #[serde(default)]
+    pub reset_error_deg: f64,
+    /// Disturbance torque repeated in every trial, standard deviation (N m).
+    pub repeating_torque_nm: Option<PerJoint>,
+    /// Disturbance torque new in every trial, standard deviation (N m).
+    pub random_torque_nm: Option<PerJoint>,
+    /// Bandwidth of both disturbances (Hz).
+    pub disturbance_bandwidth_hz: Option<f64>,
+}
+
+/// `[learning.q_filter]`.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QFilterSpec {
+    /// Butterworth order of one pass.
+    pub order: usize,
+    /// -3 dB frequency of the zero-phase (forward-backward) filter (Hz).
+    pub cutoff_hz: f64,
+}
+
+/// `learning.learn_until`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+pub enum LearnUntilSpec {
+    /// Up to the end of the motion T.
+    #[serde(rename = "T", alias = "t")]
+    Motion,
+    /// The whole trial.
+    #[default]
+    #[serde(rename = "end")]
+    End,
 }
 
 /// `[robot]`, by its `kind`.
@@ -395,6 +521,8 @@ pub struct ControlSpec {
     /// Add g(q) to the torques (eq. 26).
     #[serde(default)]
     pub gravity_compensation: bool,
+    /// A digital controller's rate (Hz).
+    pub rate_hz: Option<f64>,
 }
 
 /// `learning.law`.
@@ -420,6 +548,14 @@ pub struct LearningSpec {
     pub psi: Option<f64>,
     /// Number of trials.
     pub trials: usize,
+    /// The zero-phase Q-filter applied to the learned signals.
+    pub q_filter: Option<QFilterSpec>,
+    /// Forgetting factor γ: v_n = (1 - γ) v_{n-1} - Φ Δẋ_{n-1}.
+    #[serde(default)]
+    pub forgetting: f64,
+    /// `"T"` or `"end"` (the default).
+    #[serde(default)]
+    pub learn_until: LearnUntilSpec,
 }
 
 /// `[simulation]`.
@@ -507,6 +643,11 @@ pub(crate) struct FileShape<R, M> {
     pub task: TaskSpec,
     #[serde(default)]
     pub provenance: ProvenanceSpec,
+    pub plant: Option<PlantSpec>,
+    pub sensing: Option<SensingSpec>,
+    pub trials: Option<TrialsSpec>,
+    #[serde(default)]
+    pub seed: u64,
 }
 
 /// `[motion]` with `[motion.lissajous]`.
@@ -678,6 +819,10 @@ impl<R: Into<RobotSpec>, M: Into<MotionSpec>> From<FileShape<R, M>> for Experime
             contact: f.contact,
             task: f.task,
             provenance: f.provenance,
+            plant: f.plant,
+            sensing: f.sensing,
+            trials: f.trials,
+            seed: f.seed,
         }
     }
 }

@@ -6,9 +6,11 @@ use crate::control::{FeedbackLaw, TaskGains, damping_from_inertia};
 use crate::dynamics;
 use crate::jvec::JointVector;
 use crate::kinematics::{self, Workspace};
-use crate::learning::{ForceLearning, LearningLaw};
+use crate::learning::{ForceLearning, LearningLaw, LearningOptions, Updater};
 use crate::model::Robot;
+use crate::plant::{Disturbance, Friction, Mismatch};
 use crate::record::{JointLimits, TrialMetrics, TrialRecord};
+use crate::sensing::Sensing;
 use crate::sim::{Contact, SimError, Simulator};
 use crate::stability::Integration;
 use crate::trajectory::DesiredMotion;
@@ -90,6 +92,72 @@ pub struct Experiment {
     /// Joint limits: checked every trial, and with `enforce` the torques saturate; `None`: no
     /// limits.
     pub limits: Option<JointLimits>,
+    /// How the simulated world differs from the ideal one the paper assumes (a mismatched
+    /// plant, friction, sensors, a digital controller, reset errors, disturbances); the default
+    /// is the ideal world.
+    pub realities: Realities,
+    /// Variants of the learning update (Q-filter, forgetting, the learning window); the
+    /// default is the plain law.
+    pub learning_options: LearningOptions,
+}
+
+/// How the simulated world differs from the ideal one of the paper's simulations. Every part is
+/// optional; [`Realities::default`] is the ideal world, simulated exactly as without it.
+///
+/// The controller (eq. 2, eq. 26) always works on the nominal [`Experiment::robot`]; the plant
+/// is the robot of [`Mismatch::apply`], with friction and disturbance torques. With
+/// [`sensing`](Self::sensing) or [`control_rate_hz`](Self::control_rate_hz) the controller is
+/// digital: evaluated at its sample instants from the sensors' readings, its torque held (zero
+/// order) while the plant is integrated; otherwise it is evaluated at every integration stage
+/// from the exact state.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Realities {
+    /// The true robot's differences from the nominal one.
+    pub mismatch: Mismatch,
+    /// Joint friction of the true robot.
+    pub friction: Option<Friction>,
+    /// The sensors of a digital controller.
+    pub sensing: Option<Sensing>,
+    /// The digital controller's rate (Hz): its period must be a whole number of grid steps.
+    /// `None` with sensing: the grid's rate 1/dt.
+    pub control_rate_hz: Option<f64>,
+    /// Standard deviation of each joint's start angle error at each trial's reset (rad).
+    pub reset_error_rad: f64,
+    /// Disturbance torques at the joints.
+    pub disturbance: Option<Disturbance>,
+    /// Actuator saturation of the true robot: |u_i| at most this (N m), together with any
+    /// enforced effort limit of [`Experiment::limits`] (the lower of the two).
+    pub torque_limit: Option<JointVector>,
+    /// Seed of every random stream (sensor noise, reset errors, disturbances).
+    pub seed: u64,
+}
+
+impl Realities {
+    /// True for the ideal world: nothing differs from the model.
+    pub fn is_ideal(&self) -> bool {
+        self.mismatch.is_none()
+            && self.friction.is_none()
+            && !self.is_digital()
+            && self.reset_error_rad == 0.0
+            && self.disturbance.is_none()
+    }
+
+    /// True when the controller is digital (sensors or a rate given).
+    pub fn is_digital(&self) -> bool {
+        self.sensing.is_some() || self.control_rate_hz.is_some()
+    }
+
+    /// The digital controller's period in grid steps of `dt` (1 at the grid's rate); `None` for
+    /// a continuous controller, or a rate whose period is not a whole number of steps.
+    pub fn controller_period(&self, dt: f64) -> Option<usize> {
+        if !self.is_digital() {
+            return None;
+        }
+        match self.control_rate_hz {
+            None => Some(1),
+            Some(rate) => whole_steps(1.0 / rate, dt),
+        }
+    }
 }
 
 impl Experiment {
@@ -211,6 +279,23 @@ impl Experiment {
         }
     }
 
+    /// The torque each actuator saturates at (N m, infinity for none), from the enforced effort
+    /// limits and [`Realities::torque_limit`]; `None` when nothing saturates.
+    pub fn saturation(&self) -> Option<JointVector> {
+        let limits = self.limits.as_ref().and_then(JointLimits::saturation);
+        match (limits, self.realities.torque_limit) {
+            (None, None) => None,
+            (Some(l), None) | (None, Some(l)) => Some(l),
+            (Some(a), Some(b)) => {
+                let mut m = a;
+                for i in 0..m.len() {
+                    m[i] = a[i].min(b[i]);
+                }
+                Some(m)
+            }
+        }
+    }
+
     /// True when the learning gain meets the sufficient condition 0 < Φ < 2 ζ_1 √k.
     pub fn condition_holds(&self) -> bool {
         let phi = self.learning.phi();
@@ -247,17 +332,34 @@ impl Experiment {
             self.max_joint_speed,
         );
         sim.set_substeps(integration.substeps);
-        sim.set_torque_limits(self.limits.as_ref().and_then(JointLimits::saturation));
+        let saturation = self.saturation();
+        sim.set_torque_limits(saturation);
+        let invalid = |path: &str, reason: String| ExperimentError::about(path, reason);
+        sim.set_realities(&self.realities)
+            .map_err(|e| invalid("plant", e.to_string()))?;
+        let period = self.realities.controller_period(self.dt).unwrap_or(1);
+        let updater = Updater::new(
+            &self.learning_options,
+            samples,
+            self.dt,
+            period,
+            self.realities.is_digital(),
+            self.robot.task().dim(),
+            self.motion.duration(),
+        )
+        .map_err(|e| invalid("learning.q_filter", e.to_string()))?;
         Ok(Learner {
             integration,
             sim,
             law: self.learning.clone(),
             force,
+            updater,
             v: vec![Vector3::zeros(); samples],
             sigma: vec![0.0; samples],
             trials_done: 0,
             motion_end: self.motion.duration(),
             limits: self.limits.clone(),
+            saturation,
         })
     }
 
@@ -298,11 +400,13 @@ pub struct Learner {
     sim: Simulator,
     law: Arc<dyn LearningLaw>,
     force: Option<ForceLearning>,
+    updater: Updater,
     v: Vec<Vector3<f64>>,
     sigma: Vec<f64>,
     trials_done: usize,
     motion_end: f64,
     limits: Option<JointLimits>,
+    saturation: Option<JointVector>,
 }
 
 impl Learner {
@@ -315,6 +419,10 @@ impl Learner {
     pub fn new_record(&self) -> TrialRecord {
         let mut rec = TrialRecord::new(self.sim.samples(), self.sim.robot().dof());
         rec.task = self.sim.robot().task();
+        if self.sim.is_real() {
+            rec.dx_meas = vec![Vector3::zeros(); rec.len()];
+            rec.dx_dot_meas = vec![Vector3::zeros(); rec.len()];
+        }
         let (motion, dt) = (self.sim.motion(), self.sim.dt());
         if motion.pen_down(0.0).is_some() {
             rec.pen_down = (0..rec.len())
@@ -385,13 +493,23 @@ impl Learner {
     pub fn run_trial(&mut self, rec: &mut TrialRecord) -> Result<TrialMetrics, SimError> {
         let trial = self.trials_done + 1;
         self.sim.run_trial(trial, &self.v, &self.sigma, rec)?;
-        self.law.update(&mut self.v, &rec.dx, &rec.dx_dot);
-        if let Some(f) = &self.force {
-            f.update(&mut self.sigma, &rec.lambda);
-        }
+        let (dx, dx_dot) = rec.learning_errors();
+        self.updater.update(
+            self.law.as_ref(),
+            self.force.as_ref(),
+            &mut self.v,
+            &mut self.sigma,
+            dx,
+            dx_dot,
+            &rec.lambda,
+        );
         self.trials_done = trial;
         let mut metrics = rec.metrics(self.motion_end);
         metrics.limits = (self.limits.as_ref()).map(|l| rec.limit_metrics(l, self.sim.dt()));
+        metrics.saturation_s = self
+            .saturation
+            .as_ref()
+            .map(|l| rec.saturation_time(l, self.sim.dt()));
         Ok(metrics)
     }
 }

@@ -1,6 +1,7 @@
 //! Learning laws: how the feedforward v_n(t) is updated between trials from the errors of the
 //! trial just run (eqs. 3 and 23). Signals live on the trial's time grid, one value per sample.
 
+use crate::filter::{FilterError, ZeroPhase};
 use nalgebra::Vector3;
 
 /// A trial-to-trial update of the learned task-space feedforward v (N).
@@ -88,6 +89,211 @@ impl ForceLearning {
     pub fn update(&self, sigma: &mut [f64], lambda: &[f64]) {
         for (s, l) in sigma.iter_mut().zip(lambda) {
             *s += self.gain * (l - self.lambda_d);
+        }
+    }
+}
+
+/// Which part of the trial the learning update changes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum LearnUntil {
+    /// The motion, t <= T: the hold keeps the feedforward it started with.
+    Motion,
+    /// The whole trial, the hold after T included (the paper's simulations).
+    #[default]
+    End,
+}
+
+/// A zero-phase Butterworth low-pass applied to the learned signals after each update
+/// (the ILC "Q-filter"): see [`ZeroPhase`] for the meaning of the cutoff.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QFilter {
+    /// Order of one pass.
+    pub order: usize,
+    /// Cutoff: the -3 dB point of the forward-backward filter (Hz).
+    pub cutoff_hz: f64,
+}
+
+/// Variants of the learning update, the same for v (eq. 3 or 23) and for σ (eq. 27):
+///
+/// ```text
+/// v_n = Q( (1 - γ) v_{n-1} - Φ Δẋ_{n-1} )        σ_n = Q( (1 - γ) σ_{n-1} + Λ (λ_{n-1} - λ_d) )
+/// ```
+///
+/// on the samples the window [`LearnUntil`] admits (the others keep their value, then pass
+/// through Q as well). Q is [`QFilter`] or the identity, γ is the forgetting factor.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LearningOptions {
+    /// The Q-filter.
+    pub q_filter: Option<QFilter>,
+    /// The forgetting factor γ in [0, 1).
+    pub forgetting: f64,
+    /// Where the update applies.
+    pub learn_until: LearnUntil,
+}
+
+impl LearningOptions {
+    /// True for the plain laws of the paper.
+    pub fn is_plain(&self) -> bool {
+        self.q_filter.is_none() && self.forgetting == 0.0 && self.learn_until == LearnUntil::End
+    }
+}
+
+/// The learning update of a learner, on the controller's samples, with its options: the
+/// signals of a trial are read at every `period`-th grid sample (every sample for a continuous
+/// controller), updated there and held over each controller period. A digital controller's
+/// held force of sample j first acts on the velocity at sample j + 1, so its velocity and
+/// position errors are read one sample later (`lead = 1`: `v_n(j) = v_{n-1}(j) - Φ Δẋ_{n-1}(j +
+/// 1)`, the sampled-data form of eq. 3, whose last sample keeps its value); the contact force
+/// answers at once, and σ is learned from the same sample. Preallocated: updating does not
+/// allocate.
+#[derive(Clone, Debug)]
+pub struct Updater {
+    period: usize,
+    lead: usize,
+    dim: usize,
+    /// Controller samples in the trial, and the first ones that learn.
+    points: usize,
+    learned: usize,
+    forgetting: f64,
+    filter: Option<ZeroPhase>,
+    plain: bool,
+    v: Vec<Vector3<f64>>,
+    e: Vec<Vector3<f64>>,
+    e_dot: Vec<Vector3<f64>>,
+    sigma: Vec<f64>,
+    lambda: Vec<f64>,
+    signal: Vec<f64>,
+    scratch: Vec<f64>,
+}
+
+impl Updater {
+    /// The update for a grid of `samples` steps of `dt` (s), a controller of `period` grid steps
+    /// (`digital`: with the one-sample lead), a task of `dim` coordinates, a motion ending at
+    /// `motion_end` (s). The Q-filter is designed for the controller's rate; a cutoff at or
+    /// above its Nyquist frequency is refused.
+    pub fn new(
+        options: &LearningOptions,
+        samples: usize,
+        dt: f64,
+        period: usize,
+        digital: bool,
+        dim: usize,
+        motion_end: f64,
+    ) -> Result<Self, FilterError> {
+        let period = period.max(1);
+        let points = (samples.max(1) - 1) / period + 1;
+        let learned = match options.learn_until {
+            LearnUntil::End => points,
+            LearnUntil::Motion => {
+                ((motion_end / (period as f64 * dt) + 1e-9).floor() as usize + 1).min(points)
+            }
+        };
+        let filter = options
+            .q_filter
+            .map(|q| ZeroPhase::butterworth(q.order, q.cutoff_hz, 1.0 / (period as f64 * dt)))
+            .transpose()?;
+        let lead = usize::from(digital);
+        let plain = options.is_plain() && period == 1 && lead == 0;
+        let scratch = filter.as_ref().map_or(0, |f| f.scratch_len(points));
+        let (z3, z) = (vec![Vector3::zeros(); points], vec![0.0; points]);
+        Ok(Self {
+            period,
+            lead,
+            dim,
+            points,
+            learned,
+            forgetting: options.forgetting,
+            filter,
+            plain,
+            v: z3.clone(),
+            e: z3.clone(),
+            e_dot: z3,
+            sigma: z.clone(),
+            lambda: z.clone(),
+            signal: z,
+            scratch: vec![0.0; scratch],
+        })
+    }
+
+    /// Controller samples per trial.
+    pub fn points(&self) -> usize {
+        self.points
+    }
+
+    /// Updates the grid signals `v` (by `law` from the errors `dx`, `dx_dot`) and `sigma` (by
+    /// `force` from the contact force `lambda`) in place. Does not allocate.
+    #[allow(clippy::too_many_arguments)]
+    pub fn update(
+        &mut self,
+        law: &dyn LearningLaw,
+        force: Option<&ForceLearning>,
+        v: &mut [Vector3<f64>],
+        sigma: &mut [f64],
+        dx: &[Vector3<f64>],
+        dx_dot: &[Vector3<f64>],
+        lambda: &[f64],
+    ) {
+        if self.plain {
+            law.update(v, dx, dx_dot);
+            if let Some(f) = force {
+                f.update(sigma, lambda);
+            }
+            return;
+        }
+        let (r, n) = (self.period, v.len());
+        for j in 0..self.points {
+            let k = j * r;
+            let ke = k + self.lead * r;
+            self.v[j] = v[k];
+            self.sigma[j] = sigma[k];
+            (self.e[j], self.e_dot[j]) = if ke < n {
+                (dx[ke], dx_dot[ke])
+            } else {
+                (Vector3::zeros(), Vector3::zeros())
+            };
+            self.lambda[j] = lambda[k];
+        }
+        // the last sample has no later error to learn from
+        let learned = if self.lead > 0 && (self.points - 1) * r + r >= n {
+            self.learned.min(self.points - 1)
+        } else {
+            self.learned
+        };
+        let keep = 1.0 - self.forgetting;
+        for x in &mut self.v[..learned] {
+            *x *= keep;
+        }
+        law.update(
+            &mut self.v[..learned],
+            &self.e[..learned],
+            &self.e_dot[..learned],
+        );
+        if let Some(f) = force {
+            for s in &mut self.sigma[..self.learned] {
+                *s *= keep;
+            }
+            f.update(
+                &mut self.sigma[..self.learned],
+                &self.lambda[..self.learned],
+            );
+        }
+        if let Some(filter) = &self.filter {
+            for c in 0..self.dim {
+                for j in 0..self.points {
+                    self.signal[j] = self.v[j][c];
+                }
+                filter.apply(&mut self.signal, &mut self.scratch);
+                for j in 0..self.points {
+                    self.v[j][c] = self.signal[j];
+                }
+            }
+            if force.is_some() {
+                filter.apply(&mut self.sigma, &mut self.scratch);
+            }
+        }
+        for k in 0..n {
+            v[k] = self.v[k / r];
+            sigma[k] = self.sigma[k / r];
         }
     }
 }

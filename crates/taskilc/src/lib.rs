@@ -59,6 +59,8 @@
 //!     contact: None,
 //!     substeps: Default::default(), // "auto": from the stable step at q(0)
 //!     limits: None,                 // no joint limits
+//!     realities: Default::default(),        // the ideal world of the paper
+//!     learning_options: Default::default(), // the plain law
 //! };
 //! let records = exp.run(|_, _| {}).unwrap(); // validated first, as a file would be
 //! let first = records[0].metrics(2.0).rms_error_m;
@@ -71,14 +73,18 @@ pub mod constraint;
 pub mod control;
 pub mod dynamics;
 pub mod experiment;
+pub mod filter;
 pub mod ideal;
 pub mod jvec;
 pub mod kinematics;
 pub mod learning;
 mod linalg;
 pub mod model;
+pub mod noise;
 pub mod notation;
+pub mod plant;
 pub mod record;
+pub mod sensing;
 pub mod sim;
 pub mod spline;
 pub mod stability;
@@ -88,12 +94,12 @@ mod trig;
 pub mod validate;
 
 pub use control::{FeedbackLaw, TaskGains};
-pub use experiment::{Damping, Experiment, ExperimentError, Learner, RunError};
+pub use experiment::{Damping, Experiment, ExperimentError, Learner, Realities, RunError};
 pub use jvec::{JointVector, MAX_DOF, State};
 pub use kinematics::Workspace;
 pub use learning::{DType, LearningLaw, PiType};
 pub use model::{HANDWRITING4, HandwritingParams, Joint, Link, ModelError, Robot, Task};
-pub use record::{JointLimits, LimitMetrics, TrialMetrics, TrialRecord, Verdict};
+pub use record::{JointLimits, LimitMetrics, MeasuredMetrics, TrialMetrics, TrialRecord, Verdict};
 pub use sim::{Kernel, KernelChoice, KernelError, SimError, Simulator};
 pub use trajectory::{
     Circle, DesiredMotion, Lissajous, Path, PathError, Polyline, TimedPath, Timing,

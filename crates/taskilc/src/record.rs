@@ -53,6 +53,12 @@ pub struct TrialRecord {
     /// Whether the desired motion has the pen down at each sample (text and drawings: travel
     /// moves between strokes are pen up); empty for motions that never lift it.
     pub pen_down: Vec<bool>,
+    /// In an imperfect world, the task position error as the controller sees it: its nominal
+    /// kinematics at its sensors' reading (held between a digital controller's samples) less
+    /// x_d (m). What the learning update uses; empty in the ideal world, where it is `dx`.
+    pub dx_meas: Vec<Vector3<f64>>,
+    /// The velocity error as the controller sees it (m/s); empty in the ideal world.
+    pub dx_dot_meas: Vec<Vector3<f64>>,
 }
 
 impl TrialRecord {
@@ -82,6 +88,18 @@ impl TrialRecord {
             phi: vec![0.0; samples],
             min_joint_height: vec![f64::INFINITY; samples],
             pen_down: Vec::new(),
+            dx_meas: Vec::new(),
+            dx_dot_meas: Vec::new(),
+        }
+    }
+
+    /// The errors the learning update reads: the controller's view in an imperfect world, the
+    /// true errors in the ideal one.
+    pub fn learning_errors(&self) -> (&[Vector3<f64>], &[Vector3<f64>]) {
+        if self.dx_meas.is_empty() {
+            (&self.dx, &self.dx_dot)
+        } else {
+            (&self.dx_meas, &self.dx_dot_meas)
         }
     }
 
@@ -115,6 +133,20 @@ impl TrialRecord {
     /// Torques at sample k.
     pub fn u_at(&self, k: usize) -> &[f64] {
         &self.u[k * self.dof..(k + 1) * self.dof]
+    }
+
+    /// Time (s) during which some joint's torque was at its saturation limit `limit` (to a
+    /// relative 1e-12), counting each sample as the interval `dt` around it.
+    pub fn saturation_time(&self, limit: &[f64], dt: f64) -> f64 {
+        let saturated = (0..self.len())
+            .filter(|&k| {
+                self.u_at(k)
+                    .iter()
+                    .zip(limit)
+                    .any(|(u, l)| l.is_finite() && u.abs() >= l * (1.0 - 1e-12))
+            })
+            .count();
+        saturated as f64 * dt
     }
 
     /// Figures of merit of this trial; `motion_end` is T (s), the start of the hold.
@@ -169,10 +201,30 @@ impl TrialRecord {
             final_error_m: self.dx.last().map_or(0.0, |e| e.norm()),
             rms_velocity_error_mps: (ssv / n).sqrt(),
             max_joint_speed_after_t_radps: max_speed,
+            max_torque_nm: self.u.iter().fold(0.0, |m, u| m.max(u.abs())),
+            saturation_s: None,
+            measured: (!self.dx_meas.is_empty()).then(|| {
+                let ss: f64 = self.dx_meas.iter().map(|e| e.norm_squared()).sum();
+                MeasuredMetrics {
+                    rms_error_m: (ss / n).sqrt(),
+                    final_error_m: self.dx_meas.last().map_or(0.0, |e| e.norm()),
+                }
+            }),
             contact,
             limits: None,
         }
     }
+}
+
+/// The errors as the controller saw them, in an imperfect world: its nominal kinematics at its
+/// sensors' readings against x_d. With noise these include it; with a mismatched length they
+/// differ from the true error by the kinematic error.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeasuredMetrics {
+    /// RMS over all samples of the measured |x - x_d| (m).
+    pub rms_error_m: f64,
+    /// The measured |x - x_d| at the last sample (m).
+    pub final_error_m: f64,
 }
 
 /// The joint limits a trial is checked against, base to tip; with `enforce`, the actuators
@@ -288,6 +340,12 @@ pub struct TrialMetrics {
     /// Largest |q-dot_i| over the last [`SELF_MOTION_WINDOW_S`] of the hold after T (rad/s):
     /// self-motion of the redundant joints while the endpoint is meant to rest.
     pub max_joint_speed_after_t_radps: f64,
+    /// Largest |u_i| applied over the trial, any joint (N m).
+    pub max_torque_nm: f64,
+    /// Time any actuator spent at its saturation torque (s), for saturating experiments.
+    pub saturation_s: Option<f64>,
+    /// The error as the controller measured it, in an imperfect world.
+    pub measured: Option<MeasuredMetrics>,
     /// Contact figures, for constrained experiments.
     pub contact: Option<ContactMetrics>,
     /// Joint-limit figures, for experiments with limits.

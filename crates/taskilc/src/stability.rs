@@ -70,26 +70,44 @@ fn mode_limit(lambda: Complex<f64>) -> f64 {
 }
 
 /// The stable RK4 step of `exp`'s closed loop linearised at rest at posture `q` (rad).
+///
+/// In an imperfect world the plant is the true robot and its friction adds its slope at rest
+/// ([`Friction::damping_at_rest`](crate::plant::Friction::damping_at_rest)) to D; a digital
+/// controller holds its torque between samples, so between them the integrated equations have
+/// no feedback: D is the friction alone and K = 0.
 pub fn stable_step(exp: &Experiment, q: &[f64]) -> StableStep {
-    let robot = &exp.robot;
+    let plant = exp.realities.mismatch.apply(&exp.robot).ok();
+    let robot = plant.as_ref().unwrap_or(&exp.robot);
     let n = robot.dof();
     let mut ws = Workspace::new(robot);
     kinematics::forward_kinematics(robot, &mut ws, q);
     dynamics::mass_matrix(robot, &mut ws);
-    let c = match &exp.damping {
-        Damping::Given(c) => c.clone(),
-        Damping::FromInertia => {
-            // eq. 21 uses H(q(0)), whatever the posture examined
-            let TaskGains { k, zeta0, .. } = exp.gains;
-            damping_from_inertia(&exp.start_workspace(), k, zeta0).to_vec()
+    let digital = exp.realities.is_digital();
+    let mut c = if digital {
+        vec![0.0; n]
+    } else {
+        match &exp.damping {
+            Damping::Given(c) => c.clone(),
+            Damping::FromInertia => {
+                // eq. 21 uses the nominal H(q(0)), whatever the posture examined
+                let TaskGains { k, zeta0, .. } = exp.gains;
+                damping_from_inertia(&exp.start_workspace(), k, zeta0).to_vec()
+            }
         }
     };
+    if let Some(f) = &exp.realities.friction {
+        for (i, c) in c.iter_mut().enumerate() {
+            *c += f.damping_at_rest(i);
+        }
+    }
     let h = DMatrix::from_fn(n, n, |i, j| ws.mass_matrix(i, j));
     let j = DMatrix::from_fn(ws.task_dim(), n, |r, col| ws.task_jacobian(r, col));
     let jtj = j.transpose() * &j;
     let TaskGains { k, zeta1, .. } = exp.gains;
-    let d = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(c)) + &jtj * (zeta1 * k.sqrt());
-    let stiffness = &jtj * k;
+    let feedback = if digital { 0.0 } else { 1.0 };
+    let d = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(c))
+        + &jtj * (feedback * zeta1 * k.sqrt());
+    let stiffness = &jtj * (feedback * k);
     let Some(h_inv) = h.try_inverse() else {
         return StableStep {
             limit_s: 0.0,
@@ -162,26 +180,102 @@ mod tests {
     }
 }
 
-/// The least stable step along the desired path: postures that follow x_d(t) from q(0) by
-/// minimum-norm Newton steps (no self-motion), at 64 instants of [0, T], and q(0) itself. The
-/// closed loop's postures differ by their self-motion, so this is an estimate, not a bound.
-pub fn stable_step_along_path(exp: &Experiment) -> StableStep {
-    let mut worst = stable_step(exp, &exp.q0);
+/// Postures that follow x_d(t) from q(0) by minimum-norm Newton steps (no self-motion), at 64
+/// instants of [0, T], after q(0) itself.
+pub fn path_postures(exp: &Experiment) -> Vec<crate::JointVector> {
     let robot = &exp.robot;
     let mut ws = Workspace::new(robot);
     let mut q = exp.q0;
     let duration = exp.motion.duration();
     let points = 64;
+    let mut postures = vec![q];
     for i in 1..=points {
         let t = duration * i as f64 / points as f64;
         let (target, _) = exp.motion.desired(t);
         kinematics::reach_point(robot, &mut ws, &mut q, target, 8, 1e-10);
-        let s = stable_step(exp, &q);
-        if s.limit_s < worst.limit_s {
-            worst = s;
-        }
+        postures.push(q);
     }
-    worst
+    postures
+}
+
+/// The least stable step along the desired path, over [`path_postures`]. The closed loop's
+/// postures differ by their self-motion, so this is an estimate, not a bound.
+pub fn stable_step_along_path(exp: &Experiment) -> StableStep {
+    path_postures(exp)
+        .iter()
+        .map(|q| stable_step(exp, q))
+        .fold(None, |worst: Option<StableStep>, s| match worst {
+            Some(w) if w.limit_s <= s.limit_s => Some(w),
+            _ => Some(s),
+        })
+        .expect("q(0) is always examined")
+}
+
+/// The limit a sampled learning update sets on Φ, beside Appendix A's 0 < Φ < 2 ζ₁ √k.
+///
+/// Over one controller period the held task force δv changes the task velocity by
+/// `T_c J H⁻¹ Jᵀ δv` before the feedback can answer (the first Markov parameter of the sampled
+/// loop). The learning update reads the velocity error that sample first sees (one sample
+/// later, for a digital controller), so in the lifted trial-to-trial map the error of each
+/// sample is multiplied by `I - Φ T_c J H⁻¹ Jᵀ`; asymptotic convergence needs every eigenvalue
+/// inside the unit circle:
+///
+/// ```text
+/// 0 < Φ h λ_max(J H⁻¹ Jᵀ) < 2,   h = T_c (digital),  h = dt / 2 (continuous, on the grid)
+/// ```
+///
+/// (for the continuous controller the learned signal is interpolated linearly over each grid
+/// interval and read at its end, which halves the first Markov parameter). The largest
+/// mobility `λ_max(J H⁻¹ Jᵀ)` (1/kg: task acceleration per unit task force) is taken over
+/// [`path_postures`] of the true robot. Above the limit the error grows trial after trial at
+/// the sample rate's Nyquist frequency, whatever Appendix A's condition says.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LearningLimit {
+    /// h: the controller period T_c (digital) or half the grid step (continuous) (s).
+    pub step_s: f64,
+    /// The largest eigenvalue of J H⁻¹ Jᵀ along the path (1/kg).
+    pub mobility_per_kg: f64,
+    /// The largest Φ the sampled update converges with, 2 / (h λ_max) (N s/m).
+    pub phi_max: f64,
+    /// Whether the controller is digital.
+    pub digital: bool,
+}
+
+/// The largest eigenvalue of J H⁻¹ Jᵀ at posture q (1/kg).
+pub fn mobility(robot: &crate::Robot, q: &[f64]) -> f64 {
+    let n = robot.dof();
+    let mut ws = Workspace::new(robot);
+    kinematics::forward_kinematics(robot, &mut ws, q);
+    dynamics::mass_matrix(robot, &mut ws);
+    let h = DMatrix::from_fn(n, n, |i, j| ws.mass_matrix(i, j));
+    let j = DMatrix::from_fn(ws.task_dim(), n, |r, col| ws.task_jacobian(r, col));
+    let Some(h_inv) = h.try_inverse() else {
+        return f64::INFINITY;
+    };
+    let m = &j * h_inv * j.transpose();
+    let m = (&m + m.transpose()) * 0.5;
+    nalgebra::SymmetricEigen::try_new(m, f64::EPSILON, 10_000)
+        .map_or(f64::INFINITY, |e| e.eigenvalues.max())
+}
+
+/// The [`LearningLimit`] of an experiment.
+pub fn learning_limit(exp: &Experiment) -> LearningLimit {
+    let plant = exp.realities.mismatch.apply(&exp.robot).ok();
+    let robot = plant.as_ref().unwrap_or(&exp.robot);
+    let mobility_per_kg = path_postures(exp)
+        .iter()
+        .map(|q| mobility(robot, q))
+        .fold(0.0, f64::max);
+    let (step_s, digital) = match exp.realities.controller_period(exp.dt) {
+        Some(r) if exp.realities.is_digital() => (r as f64 * exp.dt, true),
+        _ => (0.5 * exp.dt, false),
+    };
+    LearningLimit {
+        step_s,
+        mobility_per_kg,
+        phi_max: 2.0 / (step_s * mobility_per_kg),
+        digital,
+    }
 }
 
 /// How many RK4 steps integrate each grid interval dt.
@@ -209,6 +303,8 @@ pub struct Integration {
     pub substeps: usize,
     /// The closed loop's stable step along the path ([`stable_step_along_path`]).
     pub stable: StableStep,
+    /// The limit the sampled learning update sets on Φ ([`learning_limit`]).
+    pub learning: LearningLimit,
 }
 
 /// The substeps an experiment integrates with, and the stable step along its path
@@ -236,6 +332,7 @@ pub fn substeps(exp: &Experiment) -> Result<Integration, crate::ExperimentError>
             Ok(Integration {
                 substeps: m as usize,
                 stable,
+                learning: learning_limit(exp),
             })
         }
         Substeps::Fixed(m) => {
@@ -262,6 +359,7 @@ pub fn substeps(exp: &Experiment) -> Result<Integration, crate::ExperimentError>
             Ok(Integration {
                 substeps: m,
                 stable,
+                learning: learning_limit(exp),
             })
         }
     }

@@ -297,11 +297,191 @@ pub(crate) fn validate(e: &Experiment) -> Result<Integration, ExperimentError> {
             ));
         }
     }
+    realities(e)?;
+    learning_options(e)?;
     task_reachable(e)?;
     reach(e)?;
     start_in_limits(e)?;
     // [simulation] substeps: the step against the closed loop's stable step along the path
     crate::stability::substeps(e)
+}
+
+/// One entry per joint of `path`, each non-negative and finite.
+fn per_joint(
+    path: &str,
+    values: &[f64],
+    n: usize,
+    rule: fn(&str, f64) -> Result<(), ExperimentError>,
+) -> Result<(), ExperimentError> {
+    if values.len() != n {
+        return Err(ExperimentError::new(
+            path,
+            list(values),
+            format!("has {} entries, the robot has {n} joints", values.len()),
+        ));
+    }
+    for (i, &v) in values.iter().enumerate() {
+        rule(&format!("{path}[{}]", i + 1), v)?;
+    }
+    Ok(())
+}
+
+/// `[plant]`, `[sensing]`, `control.rate_hz`, `[trials]` and `seed`: the imperfect world.
+fn realities(e: &Experiment) -> Result<(), ExperimentError> {
+    let r = &e.realities;
+    let n = e.robot.dof();
+    let m = &r.mismatch;
+    positive("plant.mass_scale", m.mass_scale)?;
+    for (path, list) in [
+        ("plant.link_mass_scale", &m.link_mass_scale),
+        ("plant.link_inertia_scale", &m.link_inertia_scale),
+        ("plant.link_length_scale", &m.link_length_scale),
+    ] {
+        if !list.is_empty() {
+            per_joint(path, list, n, positive)?;
+        }
+    }
+    non_negative("plant.payload_kg", m.payload_kg)?;
+    if let Err(err) = m.apply(&e.robot) {
+        return Err(ExperimentError::about(
+            "plant",
+            format!("the true robot is not a valid robot: {err}"),
+        ));
+    }
+    if let Some(f) = &r.friction {
+        per_joint("plant.viscous_nms", &f.viscous, n, non_negative)?;
+        per_joint("plant.coulomb_nm", &f.coulomb, n, non_negative)?;
+        per_joint("plant.stribeck_nm", &f.stribeck, n, non_negative)?;
+        positive("plant.stribeck_speed_radps", f.stribeck_speed)?;
+        positive("plant.smoothing_speed_radps", f.smoothing_speed)?;
+    }
+    if let Some(l) = &r.torque_limit {
+        per_joint("plant.torque_limit_nm", l, n, positive)?;
+    }
+    let dt = e.dt;
+    let rate = match r.control_rate_hz {
+        Some(rate) => {
+            positive("control.rate_hz", rate)?;
+            if rate > (1.0 + 1e-9) / dt {
+                return Err(ExperimentError::new(
+                    "control.rate_hz",
+                    rate,
+                    format!(
+                        "is faster than the simulation grid's {:.6} Hz (simulation.dt_s = {dt}): lower simulation.dt_s",
+                        1.0 / dt
+                    ),
+                ));
+            }
+            if crate::experiment::whole_steps(1.0 / rate, dt).is_none() {
+                return Err(ExperimentError::new(
+                    "control.rate_hz",
+                    rate,
+                    format!(
+                        "gives a period of {:.6} ms, not a whole number of simulation.dt_s = {} ms steps: the controller's samples must fall on the grid",
+                        1e3 / rate,
+                        dt * 1e3
+                    ),
+                ));
+            }
+            rate
+        }
+        None => 1.0 / dt,
+    };
+    let nyquist = 0.5 * rate;
+    if let Some(s) = &r.sensing {
+        non_negative("sensing.q_noise_deg", s.q_noise_rad.to_degrees())?;
+        non_negative("sensing.qdot_noise_radps", s.qdot_noise_radps)?;
+        if let Some(c) = s.counts_per_rev
+            && c < 2
+        {
+            return Err(ExperimentError::new(
+                "sensing.encoder_counts_per_rev",
+                c,
+                "must be at least 2",
+            ));
+        }
+        if let crate::sensing::VelocityEstimate::Difference { cutoff_hz } = s.velocity {
+            if s.qdot_noise_radps > 0.0 {
+                return Err(ExperimentError::new(
+                    "sensing.qdot_noise_radps",
+                    s.qdot_noise_radps,
+                    "applies to velocity = \"exact\" only: a differenced velocity inherits the angle's noise (sensing.q_noise_deg)",
+                ));
+            }
+            if let Some(f) = cutoff_hz {
+                positive("sensing.velocity_cutoff_hz", f)?;
+                below_nyquist("sensing.velocity_cutoff_hz", f, nyquist)?;
+            }
+        }
+        if s.delay_samples > crate::sensing::MAX_DELAY {
+            return Err(ExperimentError::new(
+                "sensing.delay_samples",
+                s.delay_samples,
+                format!(
+                    "more than the limit of {} samples",
+                    crate::sensing::MAX_DELAY
+                ),
+            ));
+        }
+    }
+    non_negative("trials.reset_error_deg", r.reset_error_rad.to_degrees())?;
+    if let Some(d) = &r.disturbance {
+        per_joint(
+            "trials.repeating_torque_nm",
+            &d.repeating_nm,
+            n,
+            non_negative,
+        )?;
+        per_joint("trials.random_torque_nm", &d.random_nm, n, non_negative)?;
+        positive("trials.disturbance_bandwidth_hz", d.bandwidth_hz)?;
+        below_nyquist("trials.disturbance_bandwidth_hz", d.bandwidth_hz, 0.5 / dt)?;
+    }
+    Ok(())
+}
+
+/// A frequency of a signal sampled at `2 nyquist` Hz must be below `nyquist`.
+fn below_nyquist(path: &str, f: f64, nyquist: f64) -> Result<(), ExperimentError> {
+    if f >= nyquist {
+        return Err(ExperimentError::new(
+            path,
+            f,
+            format!(
+                "must be below the Nyquist frequency {nyquist} Hz of the {} Hz samples it filters",
+                2.0 * nyquist
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `learning.q_filter`, `learning.forgetting`, and the same for the force learning.
+fn learning_options(e: &Experiment) -> Result<(), ExperimentError> {
+    let o = &e.learning_options;
+    let f = o.forgetting;
+    if !(0.0..1.0).contains(&f) {
+        return Err(ExperimentError::new(
+            "learning.forgetting",
+            f,
+            "must be at least 0 and below 1",
+        ));
+    }
+    if let Some(q) = &o.q_filter {
+        if !(1..=crate::filter::MAX_ORDER).contains(&q.order) {
+            return Err(ExperimentError::new(
+                "learning.q_filter.order",
+                q.order,
+                format!("must be 1 to {}", crate::filter::MAX_ORDER),
+            ));
+        }
+        positive("learning.q_filter.cutoff_hz", q.cutoff_hz)?;
+        let period = e.realities.controller_period(e.dt).unwrap_or(1);
+        below_nyquist(
+            "learning.q_filter.cutoff_hz",
+            q.cutoff_hz,
+            0.5 / (period as f64 * e.dt),
+        )?;
+    }
+    Ok(())
 }
 
 /// The refusal of a start posture `q0_deg` (deg) that puts the pen `phi` (m) off the paper.
@@ -629,6 +809,16 @@ pub(crate) fn warnings(e: &Experiment) -> Vec<String> {
                 100.0 * crate::stability::AUTO_MARGIN
             ));
         }
+    }
+    let limit = crate::stability::learning_limit(e);
+    if phi > 0.0 && phi >= limit.phi_max {
+        out.push(format!(
+            "learning.phi = {phi} is beyond the sampled update's limit 2 / (h lambda_max(J H^-1 J^T)) = {:.4} (h = {:.4} ms, {}; lambda_max = {:.4} 1/kg along the path): expect the error to grow trial after trial at the sample rate",
+            limit.phi_max,
+            limit.step_s * 1e3,
+            if limit.digital { "the controller period" } else { "half the grid step" },
+            limit.mobility_per_kg
+        ));
     }
     let mut ws = Workspace::new(&e.robot);
     kinematics::forward_kinematics(&e.robot, &mut ws, &e.q0);

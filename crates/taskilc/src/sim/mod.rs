@@ -27,6 +27,7 @@
 //! (for chains not in the x-y plane), modular.
 
 mod kernels;
+mod real;
 
 pub use kernels::{Kernel, KernelChoice, KernelError};
 
@@ -159,6 +160,8 @@ pub struct Simulator {
     dispatch: Dispatch,
     /// RK4 steps per grid interval dt (1: one step of dt).
     substeps: usize,
+    /// The imperfect world, when the experiment is not ideal.
+    real: Option<real::Reality>,
 }
 
 /// What one closed-loop evaluation reads besides the robot, the law and the contact: the
@@ -232,7 +235,43 @@ impl Simulator {
             substeps: 1,
             kernel,
             dispatch,
+            real: None,
         }
+    }
+
+    /// Simulates the imperfect world of `realities` (the ideal world for the default): the
+    /// plant becomes the true robot of [`Mismatch::apply`](crate::plant::Mismatch::apply), with
+    /// friction and disturbances, and the controller digital if it reads sensors or has a
+    /// rate. The rate must give a whole number of grid steps per controller period
+    /// ([`Realities::controller_period`](crate::experiment::Realities::controller_period); the
+    /// experiment's validation checks it). Trials then take the general path, whatever
+    /// [`kernel`](Self::kernel) reports; [`step`](Self::step) and
+    /// [`evaluate`](Self::evaluate) remain the ideal closed loop.
+    pub fn set_realities(
+        &mut self,
+        realities: &crate::experiment::Realities,
+    ) -> Result<(), crate::model::ModelError> {
+        self.real = if realities.is_ideal() {
+            None
+        } else {
+            Some(real::Reality::new(
+                &self.plant.robot,
+                realities,
+                self.dt,
+                self.samples,
+            )?)
+        };
+        Ok(())
+    }
+
+    /// The true robot of an imperfect world (the nominal one in the ideal world).
+    pub fn true_robot(&self) -> &Robot {
+        self.real.as_ref().map_or(&self.plant.robot, |r| r.robot())
+    }
+
+    /// True when trials run in an imperfect world ([`set_realities`](Self::set_realities)).
+    pub fn is_real(&self) -> bool {
+        self.real.is_some()
     }
 
     /// The same simulator with the kernel `choice` (for checking one kernel against another, or
@@ -488,6 +527,9 @@ impl Simulator {
         sigma: &[f64],
         rec: &mut TrialRecord,
     ) -> Result<(), SimError> {
+        if self.real.is_some() {
+            return self.run_trial_real(trial, v, sigma, rec);
+        }
         let run_trial = self.dispatch.run_trial;
         run_trial(self, trial, v, sigma, rec)
     }

@@ -45,6 +45,8 @@ pub fn planar_experiment() -> Experiment {
         contact: None,
         substeps: Default::default(),
         limits: None,
+        realities: Default::default(),
+        learning_options: Default::default(),
     }
 }
 

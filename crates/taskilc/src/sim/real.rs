@@ -1,0 +1,552 @@
+//! The trial in an imperfect world ([`Realities`]): the controller works on the nominal robot,
+//! the plant is the true one with friction and disturbances, and a digital controller reads
+//! its sensors at its own rate and holds its torque in between.
+//!
+//! Per grid interval [t_k, t_k+1]:
+//!
+//! - **continuous controller**: every RK4 stage evaluates eq. 2 (eq. 26) on the nominal model at
+//!   the stage's exact state, then the true robot's dynamics with that torque;
+//! - **digital controller** (period T_c = r dt): at t_k with k a multiple of r the sensors are
+//!   read ([`Sensor`]), eq. 2 (eq. 26) is evaluated on the nominal model at the (delayed)
+//!   reading, and the torque u_j is held until the next sample (zero-order hold); the RK4
+//!   stages evaluate the true robot's dynamics only.
+//!
+//! In both, the plant's torque is `u + τ_f(q̇) + τ_d(t_k)` (friction of the stage's speed, the
+//! disturbance held over the grid interval), with saturation applied to u. The record holds the
+//! true endpoint (x, Δx) and, for the learning, the controller's view of the task error: the
+//! nominal kinematics at the reading (at the exact state for a continuous controller).
+//!
+//! Every trial starts at rest at q(0) plus the reset error (with contact, moved onto the true
+//! paper, where a real pen rests). Allocation-free after construction.
+
+use super::{Contact, Plant, SimError, Simulator, SolveError};
+use crate::constraint::{self, ContactState};
+use crate::control;
+use crate::dynamics;
+use crate::experiment::Realities;
+use crate::jvec::{JointVector, State};
+use crate::kinematics::{self, Workspace};
+use crate::model::{ModelError, Robot};
+use crate::noise::{Rng, Stream};
+use crate::plant::{Disturbance, Friction};
+use crate::record::TrialRecord;
+use crate::sensing::Sensor;
+use nalgebra::Vector3;
+
+/// The true robot and everything the imperfect world adds, with its preallocated scratch.
+#[derive(Clone, Debug)]
+pub(in crate::sim) struct Reality {
+    robot: Robot,
+    ws: Workspace,
+    friction: Option<Friction>,
+    sensor: Option<Sensor>,
+    /// Grid steps per controller sample, for a digital controller.
+    period: Option<usize>,
+    reset_error: f64,
+    seed: u64,
+    disturbance: Option<Disturbance>,
+    /// This trial's disturbance, sample-major.
+    table: Vec<f64>,
+    held: JointVector,
+    tau: JointVector,
+    tau_f: JointVector,
+    a: JointVector,
+    y: JointVector,
+    q_read: JointVector,
+    qdot_read: JointVector,
+    stage_q: [JointVector; 3],
+    stage_qdot: [JointVector; 3],
+    qddot: [JointVector; 4],
+    u_stage: JointVector,
+}
+
+/// The plant's signals at one evaluation.
+#[derive(Clone, Copy)]
+struct PlantSample {
+    x: Vector3<f64>,
+    xdot: Vector3<f64>,
+    contact: Option<ContactState>,
+    min_joint_height: f64,
+}
+
+impl Reality {
+    /// The imperfect world of `realities` around the nominal `robot`, for a grid of `samples`
+    /// steps of `dt`. The rate must already be checked ([`Realities::controller_period`]).
+    pub(in crate::sim) fn new(
+        robot: &Robot,
+        realities: &Realities,
+        dt: f64,
+        samples: usize,
+    ) -> Result<Self, ModelError> {
+        let true_robot = realities.mismatch.apply(robot)?;
+        let n = robot.dof();
+        let period = realities.controller_period(dt);
+        let z = JointVector::zeros(n);
+        Ok(Self {
+            ws: Workspace::new(&true_robot),
+            robot: true_robot,
+            friction: realities.friction.clone(),
+            sensor: period
+                .map(|r| Sensor::new(realities.sensing.unwrap_or_default(), r as f64 * dt, n)),
+            period,
+            reset_error: realities.reset_error_rad,
+            seed: realities.seed,
+            disturbance: realities.disturbance.clone(),
+            table: if realities.disturbance.is_some() {
+                vec![0.0; n * samples]
+            } else {
+                Vec::new()
+            },
+            held: z,
+            tau: z,
+            tau_f: z,
+            a: z,
+            y: z,
+            q_read: z,
+            qdot_read: z,
+            stage_q: [z; 3],
+            stage_qdot: [z; 3],
+            qddot: [z; 4],
+            u_stage: z,
+        })
+    }
+
+    /// The true robot.
+    pub(in crate::sim) fn robot(&self) -> &Robot {
+        &self.robot
+    }
+}
+
+/// The controller: eq. 2 (with eq. 26's terms under contact, + g(q) with gravity compensation)
+/// on the nominal model at the state it is given, saturated. Returns the nominal x and x-dot.
+#[allow(clippy::too_many_arguments)]
+fn control(
+    plant: &mut Plant,
+    desired: (Vector3<f64>, Vector3<f64>),
+    q: &[f64],
+    qdot: &[f64],
+    v: Vector3<f64>,
+    sigma: f64,
+    u: &mut [f64],
+) -> (Vector3<f64>, Vector3<f64>) {
+    let Plant {
+        robot,
+        ws,
+        law,
+        contact,
+        solve,
+        effort,
+    } = plant;
+    kinematics::forward_kinematics(robot, ws, q);
+    let (x, xdot) = (ws.task_position(), ws.task_velocity(qdot));
+    law.torque(ws, qdot, x - desired.0, xdot - desired.1, v, u);
+    if let Some(c) = contact {
+        c.constraint.gradient(ws, &mut solve.a);
+        control::add_force_terms(u, &solve.a, c.lambda_d, sigma);
+    }
+    if law.gravity_compensation {
+        dynamics::inverse_dynamics_into(robot, ws, &solve.zero, None, true, &mut solve.gravity);
+        for (u, g) in u.iter_mut().zip(solve.gravity.iter()) {
+            *u += g;
+        }
+    }
+    if let Some(limit) = effort {
+        for (u, l) in u.iter_mut().zip(limit.iter()) {
+            *u = u.clamp(-l, *l);
+        }
+    }
+    (x, xdot)
+}
+
+/// The nominal task position and velocity at a reading (the learning's view).
+fn view(plant: &mut Plant, q: &[f64], qdot: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
+    kinematics::forward_kinematics(&plant.robot, &mut plant.ws, q);
+    (plant.ws.task_position(), plant.ws.task_velocity(qdot))
+}
+
+/// The true robot's accelerations under the torque `u + dist + τ_f(q̇)`, with the constraint
+/// force under contact.
+#[allow(clippy::too_many_arguments)]
+fn plant_accel(
+    robot: &Robot,
+    ws: &mut Workspace,
+    friction: Option<&Friction>,
+    contact: Option<&Contact>,
+    (tau, tau_f, a, y): (
+        &mut JointVector,
+        &mut JointVector,
+        &mut JointVector,
+        &mut JointVector,
+    ),
+    q: &[f64],
+    qdot: &[f64],
+    u: &[f64],
+    dist: &[f64],
+    qddot: &mut [f64],
+    sample: bool,
+) -> Result<PlantSample, SolveError> {
+    kinematics::forward_kinematics(robot, ws, q);
+    tau.copy_from_slice(u);
+    if !dist.is_empty() {
+        for (t, d) in tau.iter_mut().zip(dist) {
+            *t += d;
+        }
+    }
+    if let Some(f) = friction {
+        f.torque(qdot, tau_f);
+        for (t, f) in tau.iter_mut().zip(tau_f.iter()) {
+            *t += f;
+        }
+    }
+    dynamics::forward_dynamics_with(robot, ws, qdot, tau, qddot, true)?;
+    let state = match contact {
+        Some(c) => Some(constraint::constrained_accelerations(
+            &c.constraint,
+            &c.stabilization,
+            ws,
+            qdot,
+            qddot,
+            a,
+            y,
+        )?),
+        None => None,
+    };
+    let min_joint_height = match contact {
+        Some(c) if sample => {
+            ws.p.iter()
+                .skip(1)
+                .map(|p| c.constraint.normal.dot(p) - c.constraint.offset)
+                .fold(f64::INFINITY, f64::min)
+        }
+        _ => f64::INFINITY,
+    };
+    Ok(PlantSample {
+        x: ws.task_position(),
+        xdot: ws.task_velocity(qdot),
+        contact: state,
+        min_joint_height,
+    })
+}
+
+impl Simulator {
+    /// [`run_trial`](Self::run_trial) in the imperfect world of [`Reality`].
+    pub(in crate::sim) fn run_trial_real(
+        &mut self,
+        trial: usize,
+        v: &[Vector3<f64>],
+        sigma: &[f64],
+        rec: &mut TrialRecord,
+    ) -> Result<(), SimError> {
+        let mut real = self
+            .real
+            .take()
+            .expect("a simulator of the imperfect world");
+        let result = self.real_trial(&mut real, trial, v, sigma, rec);
+        self.real = Some(real);
+        result
+    }
+
+    fn real_trial(
+        &mut self,
+        real: &mut Reality,
+        trial: usize,
+        v: &[Vector3<f64>],
+        sigma: &[f64],
+        rec: &mut TrialRecord,
+    ) -> Result<(), SimError> {
+        let (n, dof, dt) = (self.samples, self.plant.robot.dof(), self.dt);
+        assert!(
+            v.len() == n && sigma.len() == n && rec.len() == n && rec.dof == dof,
+            "feedforward or record does not fit the grid"
+        );
+        rec.trial = trial;
+        rec.task = self.plant.robot.task();
+        rec.lambda_d = self.plant.contact.map(|c| c.lambda_d);
+        if rec.dx_meas.len() != n {
+            rec.dx_meas = vec![Vector3::zeros(); n];
+            rec.dx_dot_meas = vec![Vector3::zeros(); n];
+        }
+        // the start: q(0) plus the reset error, at rest, on the true paper
+        let mut s = self.start;
+        if real.reset_error > 0.0 {
+            let mut rng = Rng::new(real.seed, Stream::Reset, trial as u64);
+            for i in 0..dof {
+                s.q[i] += real.reset_error * rng.normal();
+            }
+        }
+        if let Some(c) = &self.plant.contact {
+            c.constraint.project_positions(
+                &real.robot,
+                &mut real.ws,
+                &mut s.q,
+                &mut real.a,
+                50,
+                1e-14,
+            );
+        }
+        if let Some(d) = &real.disturbance {
+            d.fill(real.seed, trial, dt, &mut real.table);
+        }
+        let mut rng = Rng::new(real.seed, Stream::Sensing, trial as u64);
+        if let Some(sensor) = &mut real.sensor {
+            sensor.reset();
+        }
+        let m = self.substeps;
+        let h = dt / m as f64;
+        let (e_meas, edot_meas) = (&mut rec.dx_meas, &mut rec.dx_dot_meas);
+        for k in 0..n {
+            let t = k as f64 * dt;
+            rec.q[k * dof..(k + 1) * dof].copy_from_slice(&s.q);
+            rec.qdot[k * dof..(k + 1) * dof].copy_from_slice(&s.qdot);
+            let desired = Self::desired_at(&self.desired, self.motion.as_ref(), dt, t);
+            // the digital controller's sample: read, learn's view, torque to hold
+            if let Some(r) = real.period
+                && k % r == 0
+            {
+                let sensor = real
+                    .sensor
+                    .as_mut()
+                    .expect("a digital controller has sensors");
+                sensor.read(
+                    &s.q,
+                    &s.qdot,
+                    &mut rng,
+                    &mut real.q_read,
+                    &mut real.qdot_read,
+                );
+                let (xm, xdm) = view(&mut self.plant, &real.q_read, &real.qdot_read);
+                (e_meas[k], edot_meas[k]) = (xm - desired.0, xdm - desired.1);
+                let (qc, qdc) = sensor.delayed();
+                let (qc, qdc) = (*qc, *qdc);
+                control(
+                    &mut self.plant,
+                    desired,
+                    &qc,
+                    &qdc,
+                    v[k],
+                    sigma[k],
+                    &mut real.held,
+                );
+            } else if real.period.is_some() {
+                (e_meas[k], edot_meas[k]) = (e_meas[k - 1], edot_meas[k - 1]);
+            }
+            let dist: &[f64] = if real.table.is_empty() {
+                &[]
+            } else {
+                &real.table[k * dof..(k + 1) * dof]
+            };
+            // the sample itself: the controller (continuous) and the plant at (t_k, s)
+            let at = |j: usize| {
+                let a = j as f64 / m as f64;
+                if k + 1 < n {
+                    (
+                        v[k] + (v[k + 1] - v[k]) * a,
+                        sigma[k] + (sigma[k + 1] - sigma[k]) * a,
+                    )
+                } else {
+                    (v[k], sigma[k])
+                }
+            };
+            let dynamics_error = |time, source| SimError::Dynamics {
+                trial,
+                time,
+                source,
+            };
+            let sample = {
+                let Reality {
+                    robot,
+                    ws,
+                    friction,
+                    period,
+                    held,
+                    tau,
+                    tau_f,
+                    a,
+                    y,
+                    qddot,
+                    u_stage,
+                    ..
+                } = real;
+                let u: &[f64] = if period.is_some() {
+                    held
+                } else {
+                    let (xm, xdm) = control(
+                        &mut self.plant,
+                        desired,
+                        &s.q,
+                        &s.qdot,
+                        v[k],
+                        sigma[k],
+                        u_stage,
+                    );
+                    (e_meas[k], edot_meas[k]) = (xm - desired.0, xdm - desired.1);
+                    u_stage
+                };
+                rec.u[k * dof..(k + 1) * dof].copy_from_slice(u);
+                plant_accel(
+                    robot,
+                    ws,
+                    friction.as_ref(),
+                    self.plant.contact.as_ref(),
+                    (tau, tau_f, a, y),
+                    &s.q,
+                    &s.qdot,
+                    u,
+                    dist,
+                    &mut qddot[0],
+                    true,
+                )
+                .map_err(|e| dynamics_error(t, e))?
+            };
+            rec.t[k] = t;
+            rec.x[k] = sample.x;
+            rec.x_d[k] = desired.0;
+            rec.xdot[k] = sample.xdot;
+            rec.xdot_d[k] = desired.1;
+            rec.dx[k] = sample.x - desired.0;
+            rec.dx_dot[k] = sample.xdot - desired.1;
+            rec.v[k] = v[k];
+            rec.sigma[k] = sigma[k];
+            rec.min_joint_height[k] = sample.min_joint_height;
+            if let Some(c) = sample.contact {
+                if !c.lambda.is_finite() {
+                    return Err(SimError::NonFinite {
+                        trial,
+                        time: t,
+                        quantity: "contact force lambda".into(),
+                        value: c.lambda,
+                    });
+                }
+                rec.lambda[k] = c.lambda;
+                rec.phi[k] = c.phi;
+            }
+            if k + 1 == n {
+                break;
+            }
+            // integrate to t_k+1 in m RK4 steps of h
+            for j in 0..m {
+                let tj = t + j as f64 * h;
+                self.real_step(real, &mut s, tj, h, (at(j), at(j + 1)), k, j == 0)
+                    .map_err(|e| dynamics_error(tj, e))?;
+                self.check(trial, tj + h, &s)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// One RK4 step of length h from t in the imperfect world; with `first`, the first stage's
+    /// accelerations are those of the sample just evaluated.
+    #[allow(clippy::too_many_arguments)]
+    fn real_step(
+        &mut self,
+        real: &mut Reality,
+        s: &mut State,
+        t: f64,
+        h: f64,
+        ((v0, sigma0), (v1, sigma1)): ((Vector3<f64>, f64), (Vector3<f64>, f64)),
+        k: usize,
+        first: bool,
+    ) -> Result<(), SolveError> {
+        let n = s.dof();
+        let (vm, sigma_m) = (0.5 * (v0 + v1), 0.5 * (sigma0 + sigma1));
+        let grid = self.dt;
+        let Reality {
+            robot,
+            ws,
+            friction,
+            period,
+            held,
+            tau,
+            tau_f,
+            a,
+            y,
+            stage_q,
+            stage_qdot,
+            qddot,
+            u_stage,
+            table,
+            ..
+        } = real;
+        let dist: &[f64] = if table.is_empty() {
+            &[]
+        } else {
+            &table[k * n..(k + 1) * n]
+        };
+        let contact = self.plant.contact;
+        let digital = period.is_some();
+        let mut stage = |plant: &mut Plant,
+                         tt: f64,
+                         q: &[f64],
+                         qdot: &[f64],
+                         (v, sigma): (Vector3<f64>, f64),
+                         out: &mut [f64]|
+         -> Result<(), SolveError> {
+            let u: &[f64] = if digital {
+                held
+            } else {
+                let desired = Self::desired_at(&self.desired, self.motion.as_ref(), grid, tt);
+                control(plant, desired, q, qdot, v, sigma, u_stage);
+                u_stage
+            };
+            plant_accel(
+                robot,
+                ws,
+                friction.as_ref(),
+                contact.as_ref(),
+                (tau, tau_f, a, y),
+                q,
+                qdot,
+                u,
+                dist,
+                out,
+                false,
+            )?;
+            Ok(())
+        };
+        if !first {
+            stage(
+                &mut self.plant,
+                t,
+                &s.q,
+                &s.qdot,
+                (v0, sigma0),
+                &mut qddot[0],
+            )?;
+        }
+        let times = [t + 0.5 * h, t + 0.5 * h, t + h];
+        let vs = [(vm, sigma_m), (vm, sigma_m), (v1, sigma1)];
+        let hs = [0.5 * h, 0.5 * h, h];
+        for st in 0..3 {
+            for i in 0..n {
+                let (qd_prev, qdd_prev) = if st == 0 {
+                    (s.qdot[i], qddot[0][i])
+                } else {
+                    (stage_qdot[st - 1][i], qddot[st][i])
+                };
+                stage_q[st][i] = s.q[i] + hs[st] * qd_prev;
+                stage_qdot[st][i] = s.qdot[i] + hs[st] * qdd_prev;
+            }
+            let (_, tail) = qddot.split_at_mut(st + 1);
+            stage(
+                &mut self.plant,
+                times[st],
+                &stage_q[st],
+                &stage_qdot[st],
+                vs[st],
+                &mut tail[0],
+            )?;
+        }
+        let w = h / 6.0;
+        for i in 0..n {
+            s.q[i] += w
+                * (s.qdot[i] + 2.0 * stage_qdot[0][i] + 2.0 * stage_qdot[1][i] + stage_qdot[2][i]);
+            s.qdot[i] += w * (qddot[0][i] + 2.0 * qddot[1][i] + 2.0 * qddot[2][i] + qddot[3][i]);
+        }
+        if let Some(c) = contact.as_ref().filter(|c| c.project) {
+            c.constraint
+                .project_positions(robot, ws, &mut s.q, a, 3, 1e-16);
+            c.constraint.project_velocities(ws, &mut s.qdot, a);
+        }
+        Ok(())
+    }
+}
