@@ -299,6 +299,7 @@ impl Updater {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
 
@@ -314,5 +315,130 @@ mod tests {
         PiType { phi: 8.0, psi: 4.0 }.update(&mut w, &dx, &dxd);
         assert_eq!(w[0], Vector3::new(-8.0 - 0.04, -16.0 + 0.08, 0.0));
         assert_eq!(w[1], Vector3::new(24.0, -2.0 - 2.0, 0.0));
+    }
+
+    fn updater(options: LearningOptions, samples: usize, period: usize, digital: bool) -> Updater {
+        Updater::new(&options, samples, 1e-3, period, digital, 2, 1.0).unwrap()
+    }
+
+    #[test]
+    fn forgetting_converges_to_its_fixed_point() {
+        // a constant velocity error e: v_n = (1 - γ) v_{n-1} - Φ e has the fixed point
+        // v* = -Φ e / γ, approached as (1 - γ)^n
+        let (phi, gamma) = (8.0, 0.05);
+        let options = LearningOptions {
+            forgetting: gamma,
+            ..Default::default()
+        };
+        let mut up = updater(options, 11, 1, false);
+        let e = vec![Vector3::new(0.01, -0.02, 0.0); 11];
+        let mut v = vec![Vector3::zeros(); 11];
+        let mut sigma = vec![0.0; 11];
+        for _ in 0..400 {
+            up.update(&DType { phi }, None, &mut v, &mut sigma, &e, &e, &[0.0; 11]);
+        }
+        let fixed = -phi * e[0] / gamma;
+        let left = (1.0 - gamma).powi(400) * fixed.norm();
+        assert!(
+            (v[3] - fixed).norm() <= 1.01 * left + 1e-12,
+            "{:?} against {fixed:?}",
+            v[3]
+        );
+        // and the plain law with the same constant error grows without bound instead
+        let mut plain = updater(LearningOptions::default(), 11, 1, false);
+        let mut w = vec![Vector3::zeros(); 11];
+        for _ in 0..400 {
+            plain.update(&DType { phi }, None, &mut w, &mut sigma, &e, &e, &[0.0; 11]);
+        }
+        assert!((w[3] - (-400.0 * phi * e[0])).norm() < 1e-9);
+    }
+
+    #[test]
+    fn the_q_filter_smooths_the_learned_signal_without_delay() {
+        // one update from v = 0 with an error that is a slow sine plus sample-to-sample noise:
+        // v_1 = Q(-Φ e); the slow part keeps its phase (zero-phase), the alternation is removed
+        let n = 4001;
+        let cutoff = 20.0;
+        let options = LearningOptions {
+            q_filter: Some(QFilter {
+                order: 4,
+                cutoff_hz: cutoff,
+            }),
+            ..Default::default()
+        };
+        let mut up = updater(options, n, 1, false);
+        let f = 2.0; // Hz, well inside the pass band
+        let e: Vec<Vector3<f64>> = (0..n)
+            .map(|k| {
+                let t = k as f64 * 1e-3;
+                let alt = if k % 2 == 0 { 1.0 } else { -1.0 };
+                Vector3::new((std::f64::consts::TAU * f * t).sin() + 0.3 * alt, 0.0, 0.0)
+            })
+            .collect();
+        let (mut v, mut sigma) = (vec![Vector3::zeros(); n], vec![0.0; n]);
+        up.update(
+            &DType { phi: 1.0 },
+            None,
+            &mut v,
+            &mut sigma,
+            &e,
+            &e,
+            &vec![0.0; n],
+        );
+        let q = ZeroPhase::butterworth(4, cutoff, 1000.0).unwrap();
+        let g = q.gain(f);
+        for k in 1000..3000 {
+            let t = k as f64 * 1e-3;
+            let expected = -g * (std::f64::consts::TAU * f * t).sin();
+            assert!(
+                (v[k].x - expected).abs() < 1e-4,
+                "sample {k}: {} against {expected}",
+                v[k].x
+            );
+        }
+    }
+
+    #[test]
+    fn learn_until_t_keeps_the_hold_and_a_digital_update_reads_one_sample_later() {
+        // 11 samples, T = 0.005 s with dt = 1 ms: samples 0..=5 learn, 6..=10 keep their value
+        let options = LearningOptions {
+            learn_until: LearnUntil::Motion,
+            ..Default::default()
+        };
+        let mut up = Updater::new(&options, 11, 1e-3, 1, false, 2, 0.005).unwrap();
+        let e: Vec<Vector3<f64>> = (0..11).map(|k| Vector3::new(k as f64, 0.0, 0.0)).collect();
+        let (mut v, mut sigma) = (vec![Vector3::zeros(); 11], vec![0.0; 11]);
+        up.update(
+            &DType { phi: 1.0 },
+            None,
+            &mut v,
+            &mut sigma,
+            &e,
+            &e,
+            &[0.0; 11],
+        );
+        for k in 0..11 {
+            let expected = if k <= 5 { -(k as f64) } else { 0.0 };
+            assert_eq!(v[k].x, expected, "sample {k}");
+        }
+        // a digital controller of period 2: v(j) learns from the error at sample j + 1, and is
+        // held over the period; the last controller sample has nothing later and keeps 0
+        let mut up = updater(LearningOptions::default(), 11, 2, true);
+        assert_eq!(up.points(), 6);
+        let (mut v, mut sigma) = (vec![Vector3::zeros(); 11], vec![0.0; 11]);
+        up.update(
+            &DType { phi: 1.0 },
+            None,
+            &mut v,
+            &mut sigma,
+            &e,
+            &e,
+            &[0.0; 11],
+        );
+        for k in 0..11 {
+            let j = k / 2;
+            let expected = if j < 5 { -((2 * j + 2) as f64) } else { 0.0 };
+            assert_eq!(v[k].x, expected, "sample {k}");
+        }
     }
 }

@@ -59,7 +59,7 @@ impl Default for Sensing {
 }
 
 /// Longest delay accepted (controller samples).
-pub const MAX_DELAY: usize = 64;
+pub const MAX_DELAY: usize = 16;
 
 impl Sensing {
     /// The quantisation step Δ = 2π / counts (rad), or 0 without an encoder.

@@ -810,6 +810,17 @@ pub(crate) fn warnings(e: &Experiment) -> Vec<String> {
             ));
         }
     }
+    if let Some(d) = crate::stability::digital_loop(e)
+        && d.spectral_radius >= 1.0
+    {
+        out.push(format!(
+            "control.rate_hz = {:.6}: the digital feedback loop is unstable at this rate (spectral radius {:.3} of the sampled loop at rest on the path; the continuous loop is stable): with these gains and sensors the period must be below {:.4} ms at q(0) (a rate above {:.1} Hz), or lower control.zeta0 and control.k_npm; expect the first trial to run away",
+            1.0 / d.period_s,
+            d.spectral_radius,
+            d.stable_period_s * 1e3,
+            1.0 / d.stable_period_s
+        ));
+    }
     let limit = crate::stability::learning_limit(e);
     if phi > 0.0 && phi >= limit.phi_max {
         out.push(format!(
