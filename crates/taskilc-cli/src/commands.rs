@@ -130,6 +130,24 @@ fn print_table(loaded: &Loaded, out: &Outcome) {
         out.simulate_s
     );
     let contact = out.metrics.first().is_some_and(|m| m.contact.is_some());
+    let measured = out.metrics.first().is_some_and(|m| m.measured.is_some());
+    if measured && !contact {
+        say!(
+            "trial   rms error (m)   measured rms (m)   final error (m)   max torque (N m)   joint speed after T (rad/s)"
+        );
+        for m in &out.metrics {
+            say!(
+                "{:5}   {:13.6e}   {:16.6e}   {:15.6e}   {:16.4e}   {:27.3e}",
+                m.trial,
+                m.rms_error_m,
+                m.measured.map_or(f64::NAN, |e| e.rms_error_m),
+                m.final_error_m,
+                m.max_torque_nm,
+                m.max_joint_speed_after_t_radps
+            );
+        }
+        return;
+    }
     if contact {
         say!(
             "trial   rms error (m)   max error (m)   rms force error (N)   min lambda (N)   max |phi| (m)   min joint height (m)"
@@ -471,7 +489,7 @@ pub fn inspect(
         };
         format!("{}: {flag} = {value}: {}", loaded.source, e.reason)
     })?;
-    let report = output::inspect_json(exp, &q, &qdot, &s);
+    let report = output::inspect_json(exp, &loaded.integration, &q, &qdot, &s);
     say!(
         "{}",
         serde_json::to_string_pretty(&report).expect("JSON of numbers")

@@ -1080,3 +1080,25 @@ fn serial_robot_errors_name_the_joint() {
         &["robot.joints[2].mass_kg", "-0.15"],
     );
 }
+
+#[test]
+fn imperfect_world_refusals_are_one_line_with_exit_2() {
+    refused(
+        "negative-noise",
+        &format!("{EXPERIMENT}\n[sensing]\nq_noise_deg = -0.5\n"),
+        &["sensing.q_noise_deg = -0.5", "zero or positive"],
+    );
+    refused(
+        "cutoff-above-nyquist",
+        &format!("{EXPERIMENT}\n[learning.q_filter]\norder = 2\ncutoff_hz = 600.0\n"),
+        &[
+            "learning.q_filter.cutoff_hz = 600",
+            "Nyquist frequency 500 Hz",
+        ],
+    );
+    refused(
+        "rate-off-the-grid",
+        &edit("zeta0 = 0.5", "zeta0 = 0.5\nrate_hz = 300.0"),
+        &["control.rate_hz = 300", "whole number"],
+    );
+}

@@ -35,6 +35,8 @@ fn num(buf: &mut ryu::Buffer, x: f64) -> &[u8] {
 /// | `lambda_n` | contact force λ (N), with contact |
 /// | `force_correction_n` | learned force correction σ_n of eq. 27 (N), with contact |
 /// | `pen_height_m` | the constraint φ(q): the pen's height above the paper (m), with contact |
+/// | `x_meas`, `y_meas` | the position the controller measured: its nominal kinematics at its sensors' reading (m), in an imperfect world (`[plant]`, `[sensing]`, `control.rate_hz`, `[trials]`) |
+/// | `xdot_meas`, `ydot_meas` | the velocity it measured (m/s), likewise |
 /// | `pen_down` | 1 on a stroke, 0 on a travel move between strokes, for text and drawings |
 pub fn trial_columns(dof: usize, task: &[&str], contact: bool) -> Vec<String> {
     let mut header = vec!["t".to_string()];
@@ -51,6 +53,14 @@ pub fn trial_columns(dof: usize, task: &[&str], contact: bool) -> Vec<String> {
     header
 }
 
+/// The columns of the controller's measurements in an imperfect world (after the contact
+/// columns, before `pen_down`).
+pub fn measured_columns(task: &[&str]) -> Vec<String> {
+    let mut header: Vec<String> = task.iter().map(|c| format!("{c}_meas")).collect();
+    header.extend(task.iter().map(|c| format!("{c}dot_meas")));
+    header
+}
+
 /// Writes one trial as CSV with the columns of [`trial_columns`].
 pub fn write_trial_csv(path: &Path, rec: &TrialRecord) -> Result<(), String> {
     let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
@@ -58,6 +68,10 @@ pub fn write_trial_csv(path: &Path, rec: &TrialRecord) -> Result<(), String> {
     let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
     let contact = rec.lambda_d.is_some();
     let mut header = trial_columns(rec.dof, &rec.task.names(), contact);
+    let measured = !rec.dx_meas.is_empty();
+    if measured {
+        header.extend(measured_columns(&rec.task.names()));
+    }
     let pen = !rec.pen_down.is_empty();
     if pen {
         header.push("pen_down".into());
@@ -80,6 +94,11 @@ pub fn write_trial_csv(path: &Path, rec: &TrialRecord) -> Result<(), String> {
         row.extend_from_slice(rec.u_at(k));
         if contact {
             row.extend([rec.lambda[k], rec.sigma[k], rec.phi[k]]);
+        }
+        if measured {
+            let (p, v) = (rec.dx_meas[k] + x_d, rec.dx_dot_meas[k] + rec.xdot_d[k]);
+            row.extend_from_slice(&p.as_slice()[..m]);
+            row.extend_from_slice(&v.as_slice()[..m]);
         }
         if pen {
             row.push(if rec.pen_down[k] { 1.0 } else { 0.0 });

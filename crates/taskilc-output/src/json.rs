@@ -6,6 +6,7 @@ use serde_json::json;
 use std::io::Write;
 use std::path::Path;
 use taskilc::experiment::StateReport;
+use taskilc::stability::Integration;
 use taskilc::{Experiment, TrialMetrics};
 use taskilc_experiment::Loaded;
 
@@ -26,7 +27,17 @@ pub fn metrics_json(m: &TrialMetrics) -> serde_json::Value {
         "final_error_m": m.final_error_m,
         "rms_velocity_error_mps": m.rms_velocity_error_mps,
         "max_joint_speed_after_T_radps": m.max_joint_speed_after_t_radps,
+        "max_torque_nm": m.max_torque_nm,
     });
+    if let Some(obj) = v.as_object_mut() {
+        if let Some(s) = m.saturation_s {
+            obj.insert("saturation_s".into(), json!(s));
+        }
+        if let Some(me) = m.measured {
+            obj.insert("measured_rms_error_m".into(), json!(me.rms_error_m));
+            obj.insert("measured_final_error_m".into(), json!(me.final_error_m));
+        }
+    }
     if let (Some(c), Some(obj)) = (m.contact, v.as_object_mut()) {
         obj.insert("rms_force_error_n".into(), json!(c.rms_force_error_n));
         obj.insert(
@@ -105,7 +116,9 @@ pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
             "phi": exp.learning.phi(),
             "phi_bound": exp.gains.phi_bound(),
             "holds": exp.condition_holds(),
+            "sampled": sampled_json(exp, &loaded.integration),
         },
+        "world": world_json(exp, &loaded.integration),
         "warnings": loaded.warnings.iter().chain(&out.warnings).collect::<Vec<_>>(),
         "trials": out.metrics.iter().map(metrics_json).collect::<Vec<_>>(),
         "timing": { "simulate_s": out.simulate_s },
@@ -138,9 +151,38 @@ pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
     summary
 }
 
+/// The sampled learning update's limit on Φ (`taskilc::stability::learning_limit`).
+fn sampled_json(exp: &Experiment, i: &Integration) -> serde_json::Value {
+    let l = i.learning;
+    json!({
+        "step_s": l.step_s,
+        "controller": if l.digital { "digital" } else { "continuous" },
+        "mobility_per_kg": l.mobility_per_kg,
+        "phi_max": l.phi_max,
+        "holds": exp.learning.phi() > 0.0 && exp.learning.phi() < l.phi_max,
+    })
+}
+
+/// The imperfect world: ideal or not, the digital controller and its loop's stability.
+fn world_json(exp: &Experiment, i: &Integration) -> serde_json::Value {
+    let r = &exp.realities;
+    json!({
+        "ideal": r.is_ideal(),
+        "controller": if r.is_digital() { "digital" } else { "continuous" },
+        "controller_period_s": r.controller_period(exp.dt).map(|p| p as f64 * exp.dt),
+        "digital_loop": i.digital.map(|d| json!({
+            "spectral_radius": d.spectral_radius,
+            "stable": d.spectral_radius < 1.0,
+            "stable_period_s": d.stable_period_s,
+        })),
+        "seed": r.seed,
+    })
+}
+
 /// What `taskilc inspect` prints: the robot, the gains and the dynamics at the state (q, q-dot).
 pub fn inspect_json(
     exp: &Experiment,
+    integration: &Integration,
     q: &[f64],
     qdot: &[f64],
     s: &StateReport,
@@ -167,6 +209,8 @@ pub fn inspect_json(
         "phi_bound": exp.gains.phi_bound(),
         "condition_holds": exp.condition_holds(),
         "learning_law": exp.learning.name(),
+        "sampled": sampled_json(exp, integration),
+        "world": world_json(exp, integration),
     });
     if let (Some(c), Some((phi, gradient)), Some(obj)) =
         (exp.contact, &s.contact, report.as_object_mut())
