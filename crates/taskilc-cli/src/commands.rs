@@ -384,6 +384,49 @@ pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), Failure> {
     Ok(())
 }
 
+/// `taskilc studies`: the imperfect-world studies.
+pub fn studies(out: Option<&Path>, quiet: bool) -> Result<(), Failure> {
+    use taskilc_report::studies;
+    let staged = StagedDir::new(&out_dir(out, "studies"), "studies.json")?;
+    let started = std::time::Instant::now();
+    if !quiet {
+        eprintln!(
+            "running {} experiments of {} studies on every core ...",
+            studies::STUDIES
+                .iter()
+                .map(|s| s.variants.len())
+                .sum::<usize>(),
+            studies::STUDIES.len()
+        );
+    }
+    let outcomes = studies::run_all()?;
+    let elapsed = started.elapsed().as_secs_f64();
+    let dir = studies::write_studies(staged, &outcomes)?;
+    for (s, outs) in studies::STUDIES.iter().zip(&outcomes) {
+        say!("{}", s.title);
+        for o in outs {
+            let m = &o.metrics;
+            let stopped = o
+                .failure
+                .as_deref()
+                .map_or(String::new(), |f| format!(", stopped: {f}"));
+            say!(
+                "  {:40} trial 1 {:.3e} m, trial {} {:.3e} m, floor {:.3e} m{stopped}",
+                o.variant.label,
+                m.first().map_or(f64::NAN, |m| m.rms_error_m),
+                m.len(),
+                m.last().map_or(f64::NAN, |m| m.rms_error_m),
+                if m.is_empty() { f64::NAN } else { o.floor() }
+            );
+        }
+    }
+    say!(
+        "{elapsed:.2} s; report: {}",
+        dir.join("report.html").display()
+    );
+    Ok(())
+}
+
 /// `taskilc paths`: the desired path as a figure, before any simulation.
 pub fn paths(args: &ExperimentArgs, out: Option<&Path>) -> Result<(), Failure> {
     let loaded = load(args, None)?;

@@ -97,6 +97,15 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run the imperfect-world studies (sensor noise with and without a Q-filter, a heavier robot with friction, digital controllers at 1000, 250 and 100 Hz, reset errors, torque saturation): their figures, studies.json and an HTML report
+    Studies {
+        /// Output folder (default: out/studies).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Do not show progress bars.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Preview the desired path before any simulation: a figure of the path, its speed and its
     /// reach margin (paths.png, paths.svg), and its length, duration and peak speed.
     Paths {
@@ -139,6 +148,7 @@ fn main() -> ExitCode {
             quiet,
         ),
         Command::Paper { out, quiet } => commands::paper(out.as_deref(), quiet),
+        Command::Studies { out, quiet } => commands::studies(out.as_deref(), quiet),
         Command::Analyze {
             experiment,
             trials,

@@ -1102,3 +1102,49 @@ fn imperfect_world_refusals_are_one_line_with_exit_2() {
         &["control.rate_hz = 300", "whole number"],
     );
 }
+
+#[test]
+fn studies_write_figures_numbers_and_a_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = taskilc(&["studies", "--out", "st", "--quiet"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.path().join("st");
+    for f in [
+        "report.html",
+        "studies.json",
+        "noise.png",
+        "noise-roughness.svg",
+        "mismatch.png",
+        "rate.png",
+        "reset.png",
+        "saturation.png",
+        "saturation-saturated.png",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let j = json(&out.join("studies.json"));
+    let studies = j["studies"].as_array().unwrap();
+    assert_eq!(studies.len(), 5);
+    let variant = |s: usize, v: usize| &studies[s]["variants"][v];
+    // the noise floor lies far above the noiseless run's, and the Q-filter keeps v smooth
+    let floor = |s, v| variant(s, v)["floor_rms_error_m"].as_f64().unwrap();
+    assert!(floor(0, 1) > 100.0 * floor(0, 0));
+    let rough = |v: usize| {
+        let r = variant(0, v)["v_roughness_n"].as_array().unwrap();
+        r.last().unwrap().as_f64().unwrap()
+    };
+    assert!(rough(1) > 10.0 * rough(2), "{} {}", rough(1), rough(2));
+    // the paper's gains at 250 Hz run away in trial 1; a reset error sets a floor
+    assert_eq!(variant(2, 1)["trials_run"], 0);
+    assert!(
+        variant(2, 1)["failure"]
+            .as_str()
+            .unwrap()
+            .contains("runaway")
+    );
+    assert!(floor(3, 2) > 10.0 * floor(3, 0));
+    // saturation holds the error far above the unlimited run's
+    assert!(floor(4, 1) > 100.0 * floor(4, 0));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("report:"), "{stdout}");
+}

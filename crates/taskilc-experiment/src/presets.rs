@@ -6,7 +6,7 @@
 use crate::{InputError, Loaded, Source};
 
 /// The built-in experiments by name, with their text.
-pub const PRESETS: [(&str, &str); 12] = [
+pub const PRESETS: [(&str, &str); 19] = [
     (
         "lissajous",
         include_str!("../../../experiments/lissajous.toml"),
@@ -55,6 +55,31 @@ pub const PRESETS: [(&str, &str); 12] = [
         "svg-drawing",
         include_str!("../../../experiments/svg-drawing.toml"),
     ),
+    ("noise", include_str!("../../../experiments/noise.toml")),
+    (
+        "noise-qfilter",
+        include_str!("../../../experiments/noise-qfilter.toml"),
+    ),
+    (
+        "mismatch-friction",
+        include_str!("../../../experiments/mismatch-friction.toml"),
+    ),
+    (
+        "rate-1000",
+        include_str!("../../../experiments/rate-1000.toml"),
+    ),
+    (
+        "rate-slow-gains",
+        include_str!("../../../experiments/rate-slow-gains.toml"),
+    ),
+    (
+        "reset-errors",
+        include_str!("../../../experiments/reset-errors.toml"),
+    ),
+    (
+        "saturation",
+        include_str!("../../../experiments/saturation.toml"),
+    ),
 ];
 
 /// The files the built-in experiments name (`robot.file`, `motion.svg.file`), by that name.
@@ -93,6 +118,19 @@ pub const BEYOND: [&str; 7] = [
     PRESETS[9].0,
     PRESETS[10].0,
     PRESETS[11].0,
+];
+
+/// The built-in experiments of the imperfect-world studies (`taskilc studies`): noisy sensors
+/// with and without a Q-filter, a heavier robot with friction, digital controllers, reset
+/// errors, saturating actuators.
+pub const STUDIES: [&str; 7] = [
+    PRESETS[12].0,
+    PRESETS[13].0,
+    PRESETS[14].0,
+    PRESETS[15].0,
+    PRESETS[16].0,
+    PRESETS[17].0,
+    PRESETS[18].0,
 ];
 
 /// Every built-in experiment's name, the paper's first.

@@ -177,6 +177,8 @@ pub fn write_figures(
     plot::write_figure(
         &plot::ConvergenceFigure {
             heading: Heading::new("RMS endpoint error per trial", subtitle(loaded)),
+            quantity: "RMS endpoint error (m)",
+            log: true,
             series: vec![(
                 name.clone(),
                 out.metrics.iter().map(|m| m.rms_error_m).collect(),

@@ -13,4 +13,5 @@ pub mod paper;
 pub mod plot;
 mod pngtext;
 pub mod preview;
+pub mod studies;
 mod svgtext;

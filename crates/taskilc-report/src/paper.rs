@@ -174,6 +174,8 @@ pub fn write_paper(
                 "RMS endpoint error per trial",
                 "every experiment of the paper",
             ),
+            quantity: "RMS endpoint error (m)",
+            log: true,
             series: loaded
                 .iter()
                 .zip(outcomes)
@@ -195,7 +197,7 @@ pub fn write_paper(
     Ok((final_dir, PaperTimes { data_s, figures_s }))
 }
 
-fn esc(s: &str) -> String {
+pub(crate) fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -203,7 +205,7 @@ fn esc(s: &str) -> String {
 }
 
 /// The page's head: a viewport for phones, tables that scroll sideways inside their box.
-fn head(title: &str) -> String {
+pub(crate) fn head(title: &str) -> String {
     format!(
         r#"<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">

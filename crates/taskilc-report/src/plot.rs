@@ -571,12 +571,17 @@ impl Figure for TimeFigure<'_> {
     }
 }
 
-/// RMS endpoint error against trial, log scale, one line per experiment.
+/// A per-trial quantity against trial, one line per experiment: the RMS endpoint error on a
+/// log scale, or another.
 pub struct ConvergenceFigure {
     /// Heading.
     pub heading: Heading,
-    /// (experiment name, RMS error per trial in m).
+    /// (experiment name, the quantity per trial).
     pub series: Vec<(String, Vec<f64>)>,
+    /// The y axis' label, e.g. `"RMS endpoint error (m)"`.
+    pub quantity: &'static str,
+    /// A log scale.
+    pub log: bool,
 }
 
 impl Figure for ConvergenceFigure {
@@ -595,33 +600,80 @@ impl Figure for ConvergenceFigure {
         let area = Key::new(entries, 16).draw_above(&area)?;
         let n = self.series.iter().map(|(_, v)| v.len()).max().unwrap_or(1);
         let all = self.series.iter().flat_map(|(_, v)| v.iter().copied());
-        let lo = all.clone().fold(f64::MAX, f64::min).max(1e-12);
-        let hi = all.fold(f64::MIN, f64::max).max(lo * 10.0);
-        let mut chart = ChartBuilder::on(&area)
-            .margin(20)
-            .x_label_area_size(50)
-            .y_label_area_size(90)
-            .build_cartesian_2d(0.5..n as f64 + 0.5, (lo / 2.0..hi * 2.0).log_scale())?;
+        let (lo, hi) = if self.log {
+            // a log scale shows the positive values only
+            let lo = (all.clone().filter(|v| *v > 0.0))
+                .fold(f64::MAX, f64::min)
+                .max(1e-12);
+            (lo / 2.0, 2.0 * all.fold(f64::MIN, f64::max).max(lo * 10.0))
+        } else {
+            let hi = all.fold(0.0, f64::max);
+            (0.0, if hi > 0.0 { 1.1 * hi } else { 1.0 })
+        };
+        let builder = |area| {
+            let mut b = ChartBuilder::on(area);
+            b.margin(20).x_label_area_size(50).y_label_area_size(90);
+            b
+        };
+        let x_range = 0.5..n as f64 + 0.5;
+        if self.log {
+            let mut chart = builder(&area).build_cartesian_2d(x_range, (lo..hi).log_scale())?;
+            self.mesh(&mut chart, n, &|y| format!("{y:.0e}"))?;
+            self.lines(&mut chart)
+        } else {
+            let mut chart = builder(&area).build_cartesian_2d(x_range, lo..hi)?;
+            self.mesh(&mut chart, n, &|y| tick(y))?;
+            self.lines(&mut chart)
+        }
+    }
+}
+
+impl ConvergenceFigure {
+    fn mesh<
+        DB: DrawingBackend,
+        Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    >(
+        &self,
+        chart: &mut ChartContext<DB, Cartesian2d<RangedCoordf64, Y>>,
+        n: usize,
+        y_format: &dyn Fn(&f64) -> String,
+    ) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
         chart
             .configure_mesh()
             .x_desc("trial")
-            .y_desc("RMS endpoint error (m)")
+            .y_desc(self.quantity)
             .x_labels(n.min(20))
             .x_label_formatter(&|x| format!("{x:.0}"))
-            .y_label_formatter(&|y| format!("{y:.0e}"))
+            .y_label_formatter(y_format)
             .label_style((FONT_NAME, 16))
             .axis_desc_style((FONT_NAME, 18))
             .light_line_style(RGBColor(235, 235, 235))
             .draw()?;
-        for (i, (_, rms)) in self.series.iter().enumerate() {
+        Ok(())
+    }
+
+    fn lines<DB: DrawingBackend, Y: Ranged<ValueType = f64>>(
+        &self,
+        chart: &mut ChartContext<DB, Cartesian2d<RangedCoordf64, Y>>,
+    ) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        for (i, (_, values)) in self.series.iter().enumerate() {
             let color = trial_color(i);
-            let pts: Vec<(f64, f64)> = rms
+            let pts: Vec<(f64, f64)> = values
                 .iter()
                 .enumerate()
                 .map(|(k, &e)| ((k + 1) as f64, e))
+                .filter(|&(_, e)| !self.log || e > 0.0)
                 .collect();
             chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))?;
-            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
+            if pts.len() <= 60 {
+                chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
+            }
         }
         Ok(())
     }
