@@ -187,7 +187,56 @@ fn arm7(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, kernels, trials, growth, arm7);
+/// The imperfect world's cost (issue 13): one trial of the Lissajous experiment in the ideal
+/// world, with a 1 kHz digital controller and 4 plant substeps, and with noise and friction on
+/// top; trial 1 again and again.
+fn realities(c: &mut Criterion) {
+    let ideal = paper("lissajous");
+    let mut digital = ideal.clone();
+    digital.realities.control_rate_hz = Some(1000.0);
+    digital.substeps = taskilc::stability::Substeps::Fixed(4);
+    let mut noise = digital.clone();
+    noise.realities.sensing = Some(taskilc::sensing::Sensing {
+        q_noise_rad: 0.02_f64.to_radians(),
+        qdot_noise_radps: 0.05,
+        ..Default::default()
+    });
+    let mut friction = digital.clone();
+    friction.realities.friction = Some(taskilc::plant::Friction {
+        viscous: taskilc::JointVector::from_slice(&[0.02, 0.02, 0.005, 0.001]),
+        coulomb: taskilc::JointVector::from_slice(&[0.02, 0.02, 0.005, 0.001]),
+        stribeck: taskilc::JointVector::zeros(4),
+        stribeck_speed: 0.1,
+        smoothing_speed: 0.01,
+    });
+    let mut noisy = noise.clone();
+    noisy.realities.friction = friction.realities.friction.clone();
+    let mut group = c.benchmark_group("realities");
+    group.sample_size(20);
+    for (name, exp) in [
+        ("ideal trial (fused kernel)", &ideal),
+        ("1 kHz digital trial, 4 plant substeps", &digital),
+        ("1 kHz digital trial, 4 substeps, noise", &noise),
+        ("1 kHz digital trial, 4 substeps, friction", &friction),
+        (
+            "1 kHz digital trial, 4 substeps, noise and friction",
+            &noisy,
+        ),
+    ] {
+        let mut learner = exp.learner().unwrap();
+        let mut rec = learner.new_record();
+        let zero = vec![Vector3::zeros(); learner.feedforward().len()];
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                learner.set_feedforward(&zero).unwrap();
+                learner.run_trial(&mut rec).unwrap()
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, kernels, trials, growth, arm7, realities);
 criterion_main!(benches);
 
 /// A built-in experiment of the paper, by name.

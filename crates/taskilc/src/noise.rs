@@ -5,7 +5,10 @@
 //!
 //! The generator is xoshiro256++ (Blackman and Vigna, "Scrambled linear pseudorandom number
 //! generators", 2021), its state filled by SplitMix64 from the stream's key; normal deviates
-//! come from the Box-Muller transform. No dependency, no global state, no allocation.
+//! come from the ziggurat method (Marsaglia and Tsang, J. Stat. Softw. 5(8), 2000, in the
+//! 128-layer form of Doornik, "An improved ziggurat method to generate normal random samples",
+//! 2005): one 64-bit draw for 98.8 % of the deviates. No dependency, no allocation; the
+//! ziggurat's tables are computed once per process.
 
 /// What a random stream is for: each has its own sequence for the same seed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -40,11 +43,41 @@ fn splitmix64(x: &mut u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// A xoshiro256++ generator with a Box-Muller normal sampler.
+/// A xoshiro256++ generator with a ziggurat normal sampler.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Rng {
     s: [u64; 4],
-    spare: Option<f64>,
+}
+
+/// Layers of the ziggurat.
+const LAYERS: usize = 128;
+/// Where the base layer's tail starts, and the area of each layer (Doornik 2005).
+const ZIG_R: f64 = 3.442619855899;
+const ZIG_V: f64 = 9.91256303526217e-3;
+
+/// The ziggurat's layer edges x_i and their ratios x_{i+1} / x_i.
+struct Ziggurat {
+    x: [f64; LAYERS + 1],
+    ratio: [f64; LAYERS],
+}
+
+fn ziggurat() -> &'static Ziggurat {
+    static TABLES: std::sync::OnceLock<Ziggurat> = std::sync::OnceLock::new();
+    TABLES.get_or_init(|| {
+        let f = |x: f64| (-0.5 * x * x).exp();
+        let mut x = [0.0; LAYERS + 1];
+        x[0] = ZIG_V / f(ZIG_R);
+        x[1] = ZIG_R;
+        for i in 2..LAYERS {
+            x[i] = (-2.0 * (ZIG_V / x[i - 1] + f(x[i - 1])).ln()).sqrt();
+        }
+        x[LAYERS] = 0.0;
+        let mut ratio = [0.0; LAYERS];
+        for i in 0..LAYERS {
+            ratio[i] = x[i + 1] / x[i];
+        }
+        Ziggurat { x, ratio }
+    })
 }
 
 impl Rng {
@@ -67,7 +100,7 @@ impl Rng {
 
     /// A generator with the raw state `s` (not all zero), as in the reference implementation.
     pub fn from_state(s: [u64; 4]) -> Self {
-        Self { s, spare: None }
+        Self { s }
     }
 
     /// The next 64 random bits (xoshiro256++).
@@ -89,16 +122,35 @@ impl Rng {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 
-    /// A standard normal deviate (mean 0, variance 1), Box-Muller: two per pair of uniforms.
+    /// A standard normal deviate (mean 0, variance 1), by the ziggurat.
     pub fn normal(&mut self) -> f64 {
-        if let Some(z) = self.spare.take() {
-            return z;
+        let z = ziggurat();
+        loop {
+            let bits = self.next_u64();
+            // the layer from the low 7 bits, a uniform in (-1, 1) from the top 53
+            let i = (bits & (LAYERS as u64 - 1)) as usize;
+            let u = 2.0 * ((bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)) - 1.0;
+            if u.abs() < z.ratio[i] {
+                return u * z.x[i];
+            }
+            if i == 0 {
+                // the tail beyond R (Marsaglia 1964); 1 - uniform lies in (0, 1]
+                loop {
+                    let x = (1.0 - self.uniform()).ln() / ZIG_R;
+                    let y = (1.0 - self.uniform()).ln();
+                    if -2.0 * y >= x * x {
+                        return if u < 0.0 { x - ZIG_R } else { ZIG_R - x };
+                    }
+                }
+            }
+            // the wedge between layer i's rectangle and the density
+            let x = u * z.x[i];
+            let f0 = (-0.5 * (z.x[i] * z.x[i] - x * x)).exp();
+            let f1 = (-0.5 * (z.x[i + 1] * z.x[i + 1] - x * x)).exp();
+            if f1 + self.uniform() * (f0 - f1) < 1.0 {
+                return x;
+            }
         }
-        // 1 - u lies in (0, 1]: its logarithm is finite
-        let r = (-2.0 * (1.0 - self.uniform()).ln()).sqrt();
-        let (s, c) = (std::f64::consts::TAU * self.uniform()).sin_cos();
-        self.spare = Some(r * s);
-        r * c
     }
 }
 

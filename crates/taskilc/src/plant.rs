@@ -16,20 +16,22 @@ use crate::model::{Link, ModelError, Robot};
 use crate::noise::{Rng, Stream};
 use nalgebra::{Matrix3, Vector3};
 
-/// Default regularising speed ε of the Coulomb friction's tanh (rad/s).
+/// Default regularising speed ε of the Coulomb friction's smooth sign (rad/s).
 pub const DEFAULT_SMOOTHING_SPEED: f64 = 0.01;
 
 /// Joint friction, the same law at every joint with its own coefficients:
 ///
 /// ```text
-/// τ_f,i = -b_i q̇_i - (F_c,i + F_s,i exp(-(q̇_i / v_s)²)) tanh(q̇_i / ε)
+/// τ_f,i = -b_i q̇_i - (F_c,i + F_s,i exp(-(q̇_i / v_s)²)) q̇_i / √(q̇_i² + ε²)
 /// ```
 ///
 /// viscous b (N m s/rad), Coulomb F_c (N m), Stribeck excess F_s (N m) decaying over the speed
-/// v_s (rad/s), and the tanh of regularising speed ε (rad/s) in place of sign(q̇): smooth, so
-/// that RK4 keeps its order, and within 1 - tanh(3) = 0.5 % of the full Coulomb torque above
-/// 3 ε. Its slope at rest, (F_c + F_s) / ε, is a damping the step-size estimate includes.
-/// Every term opposes the motion: the friction power τ_f · q̇ is never positive.
+/// v_s (rad/s), and in place of sign(q̇) the algebraic sigmoid of regularising speed ε (rad/s):
+/// smooth (so that RK4 keeps its order), within 5 % of the full Coulomb torque above 3 ε and
+/// 1 % above 7 ε, and a square root rather than a transcendental function (it is evaluated at
+/// every joint in every RK4 stage). Its slope at rest, (F_c + F_s) / ε, is a damping the
+/// step-size estimate includes. Every term opposes the motion: the friction power τ_f · q̇ is
+/// never positive.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Friction {
     /// Viscous coefficients b_i (N m s/rad).
@@ -48,15 +50,23 @@ impl Friction {
     /// The friction torques at joint speeds `qdot` into `tau` (N m). Allocation-free.
     #[inline]
     pub fn torque(&self, qdot: &[f64], tau: &mut [f64]) {
-        let (vs, eps) = (self.stribeck_speed, self.smoothing_speed);
-        for i in 0..qdot.len() {
+        let (vs, eps2) = (
+            self.stribeck_speed,
+            self.smoothing_speed * self.smoothing_speed,
+        );
+        let n = qdot.len();
+        let (b, fc) = (&self.viscous[..n], &self.coulomb[..n]);
+        // the smooth sign of every joint first: a loop the compiler can vectorise
+        for i in 0..n {
             let w = qdot[i];
-            let level = if self.stribeck[i] != 0.0 {
-                self.coulomb[i] + self.stribeck[i] * (-(w / vs) * (w / vs)).exp()
-            } else {
-                self.coulomb[i]
-            };
-            tau[i] = -self.viscous[i] * w - level * (w / eps).tanh();
+            tau[i] = -b[i] * w - fc[i] * w / (w * w + eps2).sqrt();
+        }
+        if self.stribeck.iter().any(|&s| s != 0.0) {
+            for i in 0..n {
+                let w = qdot[i];
+                let s = self.stribeck[i] * (-(w / vs) * (w / vs)).exp();
+                tau[i] -= s * w / (w * w + eps2).sqrt();
+            }
         }
     }
 
@@ -260,10 +270,15 @@ mod tests {
                 "power at {w}: {tau:?}"
             );
         }
-        // far above ε and v_s: viscous plus Coulomb, sign(q̇) up to tanh(200)
+        // far above ε and v_s: viscous plus Coulomb, sign(q̇) up to 200/√(200² + 1)
         f.torque(&[2.0, 2.0], &mut tau);
-        assert!((tau[0] - (-0.1 * 2.0 - 0.05)).abs() < 1e-12);
+        assert!((tau[0] - (-0.1 * 2.0 - 0.05)).abs() < 1e-6);
         assert!((tau[1] + 0.4).abs() < 1e-15);
+        // at 3 ε the smooth sign is 3/√10 = 0.949 of the Coulomb level
+        f.torque(&[0.03, 0.0], &mut tau);
+        let stribeck = 0.02 * (-(0.03_f64 / 0.1).powi(2)).exp();
+        let expected = -0.1 * 0.03 - (0.05 + stribeck) * 3.0 / 10f64.sqrt();
+        assert!((tau[0] - expected).abs() < 1e-15, "{} {expected}", tau[0]);
         // at rest it is zero, and its slope there is the one the step estimate uses
         let h = 1e-7;
         f.torque(&[h, h], &mut tau);

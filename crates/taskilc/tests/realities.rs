@@ -295,3 +295,46 @@ fn a_longer_link_shows_as_the_gap_between_true_and_measured_error() {
     let m = rec.metrics(2.0);
     assert!((m.rms_error_m - m.measured.unwrap().rms_error_m).abs() > 1e-3);
 }
+
+#[test]
+fn the_true_robot_s_fused_kernel_agrees_with_the_modular_path() {
+    // a digital controller with friction and a heavier plant: the true robot is evaluated by
+    // the planar kernel, chosen once; forced onto the modular path the trials agree to round-off
+    let mut exp = planar_experiment();
+    exp.realities.control_rate_hz = Some(500.0);
+    exp.gains.zeta0 = 0.2;
+    exp.gains.zeta1 = 1.0;
+    exp.learning = std::sync::Arc::new(DType { phi: 3.0 });
+    exp.realities.mismatch.mass_scale = 1.1;
+    exp.realities.friction = Some(Friction {
+        viscous: JointVector::from_slice(&[0.01; 4]),
+        coulomb: JointVector::from_slice(&[0.005; 4]),
+        stribeck: JointVector::zeros(4),
+        stribeck_speed: 0.1,
+        smoothing_speed: 0.01,
+    });
+    let run = |modular: bool| {
+        let mut learner = exp.learner().unwrap();
+        if modular {
+            let k = learner
+                .simulator()
+                .set_true_kernel(taskilc::KernelChoice::Modular)
+                .unwrap();
+            assert_eq!(k, taskilc::Kernel::Modular { joints: 4 });
+        } else {
+            assert_eq!(
+                learner.simulator().true_kernel(),
+                Some(taskilc::Kernel::Planar { joints: 4 })
+            );
+        }
+        let mut rec = learner.new_record();
+        for _ in 0..3 {
+            learner.run_trial(&mut rec).unwrap();
+        }
+        rec
+    };
+    let (fused, modular) = (run(false), run(true));
+    let dq = max_diff(&fused.q, &modular.q);
+    assert!(dq < 1e-11, "{dq:e}");
+    assert!(max_diff(&fused.u, &modular.u) < 1e-9);
+}

@@ -175,6 +175,10 @@ struct Stage<'a> {
     v: Vector3<f64>,
     sigma: f64,
     torque_out: bool,
+    /// The applied torque, when it is given rather than computed by the feedback law: the
+    /// plant of an imperfect world, driven by its controller's (held) torque, friction and
+    /// disturbances (N m).
+    input: Option<&'a [f64]>,
 }
 
 impl Simulator {
@@ -255,7 +259,7 @@ impl Simulator {
             None
         } else {
             Some(real::Reality::new(
-                &self.plant.robot,
+                &self.plant,
                 realities,
                 self.dt,
                 self.samples,
@@ -267,6 +271,25 @@ impl Simulator {
     /// The true robot of an imperfect world (the nominal one in the ideal world).
     pub fn true_robot(&self) -> &Robot {
         self.real.as_ref().map_or(&self.plant.robot, |r| r.robot())
+    }
+
+    /// The kernel that evaluates the true robot of an imperfect world (chosen once, as
+    /// [`kernel`](Self::kernel) is for the closed loop), or `None` in the ideal world.
+    pub fn true_kernel(&self) -> Option<Kernel> {
+        self.real.as_ref().map(|r| r.kernel())
+    }
+
+    /// Evaluates the true robot of an imperfect world with the kernel `choice` (for checking
+    /// the fused kernels against the modular path there too); refused in the ideal world or
+    /// when the kernel cannot serve the true robot.
+    pub fn set_true_kernel(&mut self, choice: KernelChoice) -> Result<Kernel, KernelError> {
+        match &mut self.real {
+            Some(r) => r.set_kernel(choice),
+            None => Err(KernelError::Unsupported {
+                kernel: choice,
+                reason: "the world is ideal: there is no true robot apart from the model",
+            }),
+        }
     }
 
     /// True when trials run in an imperfect world ([`set_realities`](Self::set_realities)).
@@ -424,6 +447,7 @@ impl Simulator {
             v: v0,
             sigma: sigma0,
             torque_out: true,
+            input: None,
         };
         let first = K::evaluate(plant, &stage, &mut sc.u_first, &mut sc.qddot[0])?;
         // stages 2..4: state = start + h * (derivative of the previous stage)
@@ -448,6 +472,7 @@ impl Simulator {
                 v: vs[st].0,
                 sigma: vs[st].1,
                 torque_out: false,
+                input: None,
             };
             K::evaluate(plant, &stage, &mut sc.u, &mut qddots[st + 1])?;
         }
@@ -506,6 +531,7 @@ impl Simulator {
             v,
             sigma,
             torque_out: true,
+            input: None,
         };
         K::evaluate(plant, &stage, &mut sc.u_first, &mut sc.qddot[0])
     }

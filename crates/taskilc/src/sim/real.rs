@@ -19,9 +19,9 @@
 //! Every trial starts at rest at q(0) plus the reset error (with contact, moved onto the true
 //! paper, where a real pen rests). Allocation-free after construction.
 
-use super::{Contact, Plant, SimError, Simulator, SolveError};
-use crate::constraint::{self, ContactState};
-use crate::control;
+use super::kernels::{self, Kernel, KernelChoice, KernelError, Solve, StageFn};
+use super::{Plant, SimError, Simulator, SolveError, Stage, TaskSample};
+use crate::control::{self, FeedbackLaw};
 use crate::dynamics;
 use crate::experiment::Realities;
 use crate::jvec::{JointVector, State};
@@ -34,10 +34,13 @@ use crate::sensing::Sensor;
 use nalgebra::Vector3;
 
 /// The true robot and everything the imperfect world adds, with its preallocated scratch.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub(in crate::sim) struct Reality {
-    robot: Robot,
-    ws: Workspace,
+    /// The true robot, its workspace and the contact, driven by a given torque.
+    plant: Plant,
+    /// The kernel that evaluates it, chosen once.
+    kernel: Kernel,
+    stage: StageFn,
     friction: Option<Friction>,
     sensor: Option<Sensor>,
     /// Grid steps per controller sample, for a digital controller.
@@ -51,40 +54,51 @@ pub(in crate::sim) struct Reality {
     tau: JointVector,
     tau_f: JointVector,
     a: JointVector,
-    y: JointVector,
     q_read: JointVector,
     qdot_read: JointVector,
     stage_q: [JointVector; 3],
     stage_qdot: [JointVector; 3],
     qddot: [JointVector; 4],
     u_stage: JointVector,
-}
-
-/// The plant's signals at one evaluation.
-#[derive(Clone, Copy)]
-struct PlantSample {
-    x: Vector3<f64>,
-    xdot: Vector3<f64>,
-    contact: Option<ContactState>,
-    min_joint_height: f64,
+    u_kernel: JointVector,
 }
 
 impl Reality {
     /// The imperfect world of `realities` around the nominal `robot`, for a grid of `samples`
     /// steps of `dt`. The rate must already be checked ([`Realities::controller_period`]).
     pub(in crate::sim) fn new(
-        robot: &Robot,
+        nominal: &Plant,
         realities: &Realities,
         dt: f64,
         samples: usize,
     ) -> Result<Self, ModelError> {
-        let true_robot = realities.mismatch.apply(robot)?;
-        let n = robot.dof();
+        let true_robot = realities.mismatch.apply(&nominal.robot)?;
+        let n = true_robot.dof();
         let period = realities.controller_period(dt);
         let z = JointVector::zeros(n);
-        Ok(Self {
+        let plant = Plant {
             ws: Workspace::new(&true_robot),
             robot: true_robot,
+            // the law is not evaluated (the torque is given); without gravity compensation the
+            // kernels keep gravity in the dynamics
+            law: FeedbackLaw {
+                gravity_compensation: false,
+                ..nominal.law
+            },
+            contact: nominal.contact,
+            solve: Solve {
+                gravity: z,
+                zero: z,
+                a: z,
+                y: z,
+            },
+            effort: None,
+        };
+        let (kernel, dispatch) = kernels::auto(&plant);
+        Ok(Self {
+            plant,
+            kernel,
+            stage: dispatch.stage,
             friction: realities.friction.clone(),
             sensor: period
                 .map(|r| Sensor::new(realities.sensing.unwrap_or_default(), r as f64 * dt, n)),
@@ -101,19 +115,34 @@ impl Reality {
             tau: z,
             tau_f: z,
             a: z,
-            y: z,
             q_read: z,
             qdot_read: z,
             stage_q: [z; 3],
             stage_qdot: [z; 3],
             qddot: [z; 4],
             u_stage: z,
+            u_kernel: z,
         })
     }
 
     /// The true robot.
     pub(in crate::sim) fn robot(&self) -> &Robot {
-        &self.robot
+        &self.plant.robot
+    }
+
+    /// The kernel that evaluates the true robot.
+    pub(in crate::sim) fn kernel(&self) -> Kernel {
+        self.kernel
+    }
+
+    /// Evaluates the true robot with the kernel `choice` instead.
+    pub(in crate::sim) fn set_kernel(
+        &mut self,
+        choice: KernelChoice,
+    ) -> Result<Kernel, KernelError> {
+        let (kernel, dispatch) = kernels::select(choice, &self.plant)?;
+        (self.kernel, self.stage) = (kernel, dispatch.stage);
+        Ok(kernel)
     }
 }
 
@@ -165,27 +194,20 @@ fn view(plant: &mut Plant, q: &[f64], qdot: &[f64]) -> (Vector3<f64>, Vector3<f6
 }
 
 /// The true robot's accelerations under the torque `u + dist + τ_f(q̇)`, with the constraint
-/// force under contact.
+/// force under contact, by the plant's kernel.
 #[allow(clippy::too_many_arguments)]
 fn plant_accel(
-    robot: &Robot,
-    ws: &mut Workspace,
+    plant: &mut Plant,
+    stage: StageFn,
     friction: Option<&Friction>,
-    contact: Option<&Contact>,
-    (tau, tau_f, a, y): (
-        &mut JointVector,
-        &mut JointVector,
-        &mut JointVector,
-        &mut JointVector,
-    ),
+    (tau, tau_f, u_kernel): (&mut JointVector, &mut JointVector, &mut JointVector),
     q: &[f64],
     qdot: &[f64],
     u: &[f64],
     dist: &[f64],
     qddot: &mut [f64],
     sample: bool,
-) -> Result<PlantSample, SolveError> {
-    kinematics::forward_kinematics(robot, ws, q);
+) -> Result<TaskSample, SolveError> {
     tau.copy_from_slice(u);
     if !dist.is_empty() {
         for (t, d) in tau.iter_mut().zip(dist) {
@@ -198,34 +220,16 @@ fn plant_accel(
             *t += f;
         }
     }
-    dynamics::forward_dynamics_with(robot, ws, qdot, tau, qddot, true)?;
-    let state = match contact {
-        Some(c) => Some(constraint::constrained_accelerations(
-            &c.constraint,
-            &c.stabilization,
-            ws,
-            qdot,
-            qddot,
-            a,
-            y,
-        )?),
-        None => None,
+    let st = Stage {
+        desired: (Vector3::zeros(), Vector3::zeros()),
+        q,
+        qdot,
+        v: Vector3::zeros(),
+        sigma: 0.0,
+        torque_out: sample,
+        input: Some(tau),
     };
-    let min_joint_height = match contact {
-        Some(c) if sample => {
-            ws.p.iter()
-                .skip(1)
-                .map(|p| c.constraint.normal.dot(p) - c.constraint.offset)
-                .fold(f64::INFINITY, f64::min)
-        }
-        _ => f64::INFINITY,
-    };
-    Ok(PlantSample {
-        x: ws.task_position(),
-        xdot: ws.task_velocity(qdot),
-        contact: state,
-        min_joint_height,
-    })
+    stage(plant, &st, u_kernel, qddot)
 }
 
 impl Simulator {
@@ -276,8 +280,8 @@ impl Simulator {
         }
         if let Some(c) = &self.plant.contact {
             c.constraint.project_positions(
-                &real.robot,
-                &mut real.ws,
+                &real.plant.robot,
+                &mut real.plant.ws,
                 &mut s.q,
                 &mut real.a,
                 50,
@@ -314,11 +318,10 @@ impl Simulator {
                     &mut real.q_read,
                     &mut real.qdot_read,
                 );
-                let (xm, xdm) = view(&mut self.plant, &real.q_read, &real.qdot_read);
-                (e_meas[k], edot_meas[k]) = (xm - desired.0, xdm - desired.1);
+                let delayed = sensor.model().delay_samples > 0;
                 let (qc, qdc) = sensor.delayed();
                 let (qc, qdc) = (*qc, *qdc);
-                control(
+                let (xc, xdc) = control(
                     &mut self.plant,
                     desired,
                     &qc,
@@ -327,6 +330,13 @@ impl Simulator {
                     sigma[k],
                     &mut real.held,
                 );
+                // the learning's view: this reading (the one the law used, without a delay)
+                let (xm, xdm) = if delayed {
+                    view(&mut self.plant, &real.q_read, &real.qdot_read)
+                } else {
+                    (xc, xdc)
+                };
+                (e_meas[k], edot_meas[k]) = (xm - desired.0, xdm - desired.1);
             } else if real.period.is_some() {
                 (e_meas[k], edot_meas[k]) = (e_meas[k - 1], edot_meas[k - 1]);
             }
@@ -354,17 +364,16 @@ impl Simulator {
             };
             let sample = {
                 let Reality {
-                    robot,
-                    ws,
+                    plant,
+                    stage,
                     friction,
                     period,
                     held,
                     tau,
                     tau_f,
-                    a,
-                    y,
                     qddot,
                     u_stage,
+                    u_kernel,
                     ..
                 } = real;
                 let u: &[f64] = if period.is_some() {
@@ -384,11 +393,10 @@ impl Simulator {
                 };
                 rec.u[k * dof..(k + 1) * dof].copy_from_slice(u);
                 plant_accel(
-                    robot,
-                    ws,
+                    plant,
+                    *stage,
                     friction.as_ref(),
-                    self.plant.contact.as_ref(),
-                    (tau, tau_f, a, y),
+                    (tau, tau_f, u_kernel),
                     &s.q,
                     &s.qdot,
                     u,
@@ -451,19 +459,19 @@ impl Simulator {
         let (vm, sigma_m) = (0.5 * (v0 + v1), 0.5 * (sigma0 + sigma1));
         let grid = self.dt;
         let Reality {
-            robot,
-            ws,
+            plant: true_plant,
+            stage: kernel,
             friction,
             period,
             held,
             tau,
             tau_f,
             a,
-            y,
             stage_q,
             stage_qdot,
             qddot,
             u_stage,
+            u_kernel,
             table,
             ..
         } = real;
@@ -489,11 +497,10 @@ impl Simulator {
                 u_stage
             };
             plant_accel(
-                robot,
-                ws,
+                true_plant,
+                *kernel,
                 friction.as_ref(),
-                contact.as_ref(),
-                (tau, tau_f, a, y),
+                (tau, tau_f, u_kernel),
                 q,
                 qdot,
                 u,
@@ -543,9 +550,10 @@ impl Simulator {
             s.qdot[i] += w * (qddot[0][i] + 2.0 * qddot[1][i] + 2.0 * qddot[2][i] + qddot[3][i]);
         }
         if let Some(c) = contact.as_ref().filter(|c| c.project) {
+            let p = true_plant;
             c.constraint
-                .project_positions(robot, ws, &mut s.q, a, 3, 1e-16);
-            c.constraint.project_velocities(ws, &mut s.qdot, a);
+                .project_positions(&p.robot, &mut p.ws, &mut s.q, a, 3, 1e-16);
+            c.constraint.project_velocities(&p.ws, &mut s.qdot, a);
         }
         Ok(())
     }

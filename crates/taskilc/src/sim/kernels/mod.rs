@@ -184,12 +184,18 @@ type EvaluateFn =
 type RunTrialFn =
     fn(&mut Simulator, usize, &[Vector3<f64>], &[f64], &mut TrialRecord) -> Result<(), SimError>;
 
+/// One kernel evaluation ([`Evaluate::evaluate`] of the chosen kernel).
+pub(in crate::sim) type StageFn =
+    fn(&mut Plant, &Stage, &mut [f64], &mut [f64]) -> Result<TaskSample, SolveError>;
+
 /// The simulator's entry points compiled for the chosen kernel.
 #[derive(Clone, Copy)]
 pub(in crate::sim) struct Dispatch {
     pub(in crate::sim) step: StepFn,
     pub(in crate::sim) evaluate: EvaluateFn,
     pub(in crate::sim) run_trial: RunTrialFn,
+    /// The kernel's evaluation itself (the plant of an imperfect world uses it alone).
+    pub(in crate::sim) stage: StageFn,
 }
 
 impl fmt::Debug for Dispatch {
@@ -204,6 +210,7 @@ impl Dispatch {
             step: Simulator::step_with::<K>,
             evaluate: Simulator::evaluate_with::<K>,
             run_trial: Simulator::run_trial_with::<K>,
+            stage: K::evaluate,
         }
     }
 }

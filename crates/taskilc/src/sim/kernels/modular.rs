@@ -56,11 +56,15 @@ impl Evaluate for Modular {
             }
             _ => f64::INFINITY,
         };
-        // feedback law (eq. 2), and the commanded pressing force (eq. 26)
-        law.torque(ws, qdot, x - x_d, xdot - xdot_d, v, u);
-        if let Some(c) = contact {
-            c.constraint.gradient(ws, &mut sv.a);
-            control::add_force_terms(u, &sv.a, c.lambda_d, sigma);
+        // feedback law (eq. 2), and the commanded pressing force (eq. 26), or the torque given
+        if let Some(input) = st.input {
+            u.copy_from_slice(input);
+        } else {
+            law.torque(ws, qdot, x - x_d, xdot - xdot_d, v, u);
+            if let Some(c) = contact {
+                c.constraint.gradient(ws, &mut sv.a);
+                control::add_force_terms(u, &sv.a, c.lambda_d, sigma);
+            }
         }
         // saturated actuators: the applied torque, + g(q) of eq. 26 included, is clamped, and
         // the dynamics then see gravity in full

@@ -73,10 +73,14 @@ fn evaluate<const N: usize>(
         vy += jy[i] * qdot[i];
     }
     let (x, xdot) = (Vector3::new(tx, ty, 0.0), Vector3::new(vx, vy, 0.0));
-    // feedback law (eq. 2)
-    let f = law.task_force(x - x_d, xdot - xdot_d, v);
-    for i in 0..N {
-        u[i] = -damping[i] * qdot[i] - (jx[i] * f.x + jy[i] * f.y);
+    // feedback law (eq. 2), or the torque given
+    if let Some(input) = st.input {
+        u.copy_from_slice(&input[..N]);
+    } else {
+        let f = law.task_force(x - x_d, xdot - xdot_d, v);
+        for i in 0..N {
+            u[i] = -damping[i] * qdot[i] - (jx[i] * f.x + jy[i] * f.y);
+        }
     }
     // bias torques at q-ddot = 0: forward accelerations, backward moments about each joint
     let (mut fx, mut fy) = ([0.0; N], [0.0; N]);

@@ -78,20 +78,26 @@ fn evaluate<const N: usize>(
         tool_velocity += jac[i] * qdot[i];
     }
     let (x, xdot) = (task.select(&tool), task.select(&tool_velocity));
-    // feedback law (eq. 2) and the commanded pressing force (eq. 26)
-    let f = law.task_force(x - x_d, xdot - xdot_d, v);
-    let coords = task.coords();
+    // feedback law (eq. 2) and the commanded pressing force (eq. 26), or the torque given
     let mut a = [0.0; N];
-    for i in 0..N {
-        let jt_f: f64 = (0..coords.len()).map(|r| jac[i][coords[r]] * f[r]).sum();
-        u[i] = -law.damping[i] * qdot[i] - jt_f;
-    }
     if let Some(ct) = contact {
         // A = ∂φ/∂q = n · J_i
         for i in 0..N {
             a[i] = ct.constraint.normal.dot(&jac[i]);
         }
-        control::add_force_terms(u, &a, ct.lambda_d, sigma);
+    }
+    if let Some(input) = st.input {
+        u.copy_from_slice(&input[..N]);
+    } else {
+        let f = law.task_force(x - x_d, xdot - xdot_d, v);
+        let coords = task.coords();
+        for i in 0..N {
+            let jt_f: f64 = (0..coords.len()).map(|r| jac[i][coords[r]] * f[r]).sum();
+            u[i] = -law.damping[i] * qdot[i] - jt_f;
+        }
+        if let Some(ct) = contact {
+            control::add_force_terms(u, &a, ct.lambda_d, sigma);
+        }
     }
     // bias torques at q-ddot = 0; + g(q) of eq. 26 cancels gravity, so it is left out then
     let a_base = if law.gravity_compensation {

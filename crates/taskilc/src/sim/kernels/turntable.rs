@@ -96,16 +96,20 @@ fn evaluate<const M: usize>(
     let x = Vector3::new(rt * c1, rt * s1, 0.0);
     let rt_dot: f64 = (0..M).map(|b| drt[b] * thd[b]).sum();
     let xdot = Vector3::new(-rt * s1 * w1 + rt_dot * c1, rt * c1 * w1 + rt_dot * s1, 0.0);
-    // feedback law (eq. 2) and the commanded pressing force (eq. 26)
-    let f = law.task_force(x - x_d, xdot - xdot_d, v);
-    u[0] = -law.damping[0] * w1 - rt * (-s1 * f.x + c1 * f.y);
-    let f_radial = c1 * f.x + s1 * f.y;
-    for b in 0..M {
-        u[b + 1] = -law.damping[b + 1] * thd[b] - drt[b] * f_radial;
-    }
-    if let Some(ct) = contact {
-        // A = ∂h_t/∂q: nothing on the turntable, dht on the planar chain
-        control::add_force_terms(&mut u[1..=M], &dht, ct.lambda_d, sigma);
+    // feedback law (eq. 2) and the commanded pressing force (eq. 26), or the torque given
+    if let Some(input) = st.input {
+        u[..=M].copy_from_slice(&input[..=M]);
+    } else {
+        let f = law.task_force(x - x_d, xdot - xdot_d, v);
+        u[0] = -law.damping[0] * w1 - rt * (-s1 * f.x + c1 * f.y);
+        let f_radial = c1 * f.x + s1 * f.y;
+        for b in 0..M {
+            u[b + 1] = -law.damping[b + 1] * thd[b] - drt[b] * f_radial;
+        }
+        if let Some(ct) = contact {
+            // A = ∂h_t/∂q: nothing on the turntable, dht on the planar chain
+            control::add_force_terms(&mut u[1..=M], &dht, ct.lambda_d, sigma);
+        }
     }
     // planar bias torques at θ-ddot = 0 (α = 0): forward accelerations, backward moments
     let gravity = if law.gravity_compensation {
