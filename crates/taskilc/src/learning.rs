@@ -441,4 +441,42 @@ mod tests {
             assert_eq!(v[k].x, expected, "sample {k}");
         }
     }
+
+    #[test]
+    fn force_learning_takes_the_same_variants() {
+        // σ_n = (1 - γ) σ_{n-1} + Λ (λ - λ_d): a constant excess force e has the fixed point
+        // σ* = Λ e / γ; with learn_until = "T" the hold keeps σ = 0
+        let options = LearningOptions {
+            forgetting: 0.1,
+            learn_until: LearnUntil::Motion,
+            ..Default::default()
+        };
+        let mut up = Updater::new(&options, 5, 1e-3, 1, false, 2, 0.002).unwrap();
+        let force = ForceLearning {
+            lambda_d: 1.0,
+            gain: 0.5,
+        };
+        let zero = vec![Vector3::zeros(); 5];
+        let (mut v, mut sigma) = (zero.clone(), vec![0.0; 5]);
+        for _ in 0..300 {
+            up.update(
+                &DType { phi: 1.0 },
+                Some(&force),
+                &mut v,
+                &mut sigma,
+                &zero,
+                &zero,
+                &[1.2; 5],
+            );
+        }
+        let fixed = 0.5 * 0.2 / 0.1;
+        for k in 0..5 {
+            let expected = if k <= 2 { fixed } else { 0.0 };
+            assert!(
+                (sigma[k] - expected).abs() < 1e-12,
+                "sample {k}: {}",
+                sigma[k]
+            );
+        }
+    }
 }
