@@ -52,7 +52,7 @@ fn load(args: &ExperimentArgs, trials: Option<usize>) -> Result<Loaded, String> 
     let taskilc::stability::Integration {
         substeps, stable, ..
     } = loaded.integration;
-    if substeps > 1 {
+    if substeps > 1 && stable.limit_s.is_finite() {
         eprintln!(
             "note: {}: {substeps} RK4 substeps per sample of {} s: the closed loop's stable step along the path is {:.4} ms",
             loaded.source,

@@ -51,26 +51,32 @@ fn realities(spec: &ExperimentSpec, n: usize) -> taskilc::Realities {
         JointVector::from_slice(&p.as_ref().map_or(vec![0.0; n], |p| p.values(n)))
     };
     let plant = spec.plant.clone().unwrap_or_default();
-    let friction =
-        (plant.viscous_nms.is_some() || plant.coulomb_nm.is_some() || plant.stribeck_nm.is_some())
-            .then(|| Friction {
-                viscous: joints(&plant.viscous_nms),
-                coulomb: joints(&plant.coulomb_nm),
-                stribeck: joints(&plant.stribeck_nm),
-                stribeck_speed: plant.stribeck_speed_radps.unwrap_or(DEFAULT_STRIBECK_SPEED),
-                smoothing_speed: plant
-                    .smoothing_speed_radps
-                    .unwrap_or(DEFAULT_SMOOTHING_SPEED),
-            });
+    // any friction field given builds the friction, so that each is checked
+    let friction = (plant.viscous_nms.is_some()
+        || plant.coulomb_nm.is_some()
+        || plant.stribeck_nm.is_some()
+        || plant.stribeck_speed_radps.is_some()
+        || plant.smoothing_speed_radps.is_some())
+    .then(|| Friction {
+        viscous: joints(&plant.viscous_nms),
+        coulomb: joints(&plant.coulomb_nm),
+        stribeck: joints(&plant.stribeck_nm),
+        stribeck_speed: plant.stribeck_speed_radps.unwrap_or(DEFAULT_STRIBECK_SPEED),
+        smoothing_speed: plant
+            .smoothing_speed_radps
+            .unwrap_or(DEFAULT_SMOOTHING_SPEED),
+    });
     let trials = spec.trials.clone().unwrap_or_default();
-    let disturbance = (trials.repeating_torque_nm.is_some() || trials.random_torque_nm.is_some())
-        .then(|| Disturbance {
-            repeating_nm: joints(&trials.repeating_torque_nm),
-            random_nm: joints(&trials.random_torque_nm),
-            bandwidth_hz: trials
-                .disturbance_bandwidth_hz
-                .unwrap_or(DEFAULT_DISTURBANCE_BANDWIDTH_HZ),
-        });
+    let disturbance = (trials.repeating_torque_nm.is_some()
+        || trials.random_torque_nm.is_some()
+        || trials.disturbance_bandwidth_hz.is_some())
+    .then(|| Disturbance {
+        repeating_nm: joints(&trials.repeating_torque_nm),
+        random_nm: joints(&trials.random_torque_nm),
+        bandwidth_hz: trials
+            .disturbance_bandwidth_hz
+            .unwrap_or(DEFAULT_DISTURBANCE_BANDWIDTH_HZ),
+    });
     taskilc::Realities {
         mismatch: Mismatch {
             mass_scale: plant.mass_scale.unwrap_or(1.0),
@@ -130,6 +136,17 @@ pub fn experiment(
     source: &str,
     files: &Files,
 ) -> Result<(Experiment, Integration), InputError> {
+    if let Some(s) = &spec.sensing
+        && s.velocity == VelocitySpec::Exact
+        && let Some(f) = s.velocity_cutoff_hz
+    {
+        return Err(InputError::new(
+            source,
+            "sensing.velocity_cutoff_hz",
+            f,
+            "applies to velocity = \"difference\" only: an exact velocity is not filtered",
+        ));
+    }
     let (robot, limits) = robot(&spec.robot, &spec.name, source, files)?;
     let robot = with_task(robot, spec, source)?;
     let m = robot.task().dim();

@@ -235,7 +235,7 @@ pub fn parse_in(
     let (experiment, integration) = build::experiment(&spec, source, files)?;
     Ok(Loaded {
         integration,
-        warnings: experiment.warnings(),
+        warnings: experiment.warnings_with(&integration),
         experiment,
         description: spec.description.clone(),
         spec,

@@ -82,7 +82,7 @@ pub struct PlantSpec {
     pub stribeck_nm: Option<PerJoint>,
     /// Stribeck speed v_s (rad/s).
     pub stribeck_speed_radps: Option<f64>,
-    /// Regularising speed ε of the Coulomb tanh (rad/s).
+    /// Regularising speed ε of the Coulomb friction's smooth sign (rad/s).
     pub smoothing_speed_radps: Option<f64>,
     /// Actuator saturation: |u_i| at most this (N m).
     pub torque_limit_nm: Option<PerJoint>,

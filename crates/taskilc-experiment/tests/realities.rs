@@ -185,6 +185,36 @@ fn bad_values_are_refused_naming_field_and_value() {
             "9",
             "1 to 8",
         ),
+        (
+            with("[sensing]\nvelocity_cutoff_hz = 50.0"),
+            "sensing.velocity_cutoff_hz",
+            "50",
+            "velocity = \"difference\" only",
+        ),
+        (
+            with_control("rate_hz = 0.25"),
+            "control.rate_hz",
+            "0.25",
+            "longer than the trial",
+        ),
+        (
+            with("[trials]\nreset_error_deg = 20.0"),
+            "trials.reset_error_deg",
+            "20",
+            "at most 10",
+        ),
+        (
+            with("[plant]\nsmoothing_speed_radps = -1.0"),
+            "plant.smoothing_speed_radps",
+            "-1",
+            "must be positive",
+        ),
+        (
+            with("[trials]\ndisturbance_bandwidth_hz = -1.0"),
+            "trials.disturbance_bandwidth_hz",
+            "-1",
+            "must be positive",
+        ),
     ];
     for (text, path, value, reason) in cases {
         let e = refusal(&text);
@@ -192,6 +222,14 @@ fn bad_values_are_refused_naming_field_and_value() {
         assert!(e.reason.contains(reason), "{reason:?} not in {e}");
         assert_eq!(e.to_string().lines().count(), 1, "{e}");
     }
+    // infinity is "no limit" for a joint's torque
+    let exp = parse(
+        &with("[plant]\ntorque_limit_nm = [1.0, inf, inf, inf]"),
+        "x.toml",
+    )
+    .unwrap()
+    .experiment;
+    assert_eq!(exp.realities.torque_limit.unwrap()[1], f64::INFINITY);
     // the schema's own refusals: an unknown field, a word that is not an option
     let e = refusal(&with("[plant]\nmass_scal = 1.1"));
     assert!(e.to_string().contains("mass_scal"), "{e}");

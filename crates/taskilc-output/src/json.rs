@@ -167,7 +167,7 @@ fn sampled_json(exp: &Experiment, i: &Integration) -> serde_json::Value {
 fn world_json(exp: &Experiment, i: &Integration) -> serde_json::Value {
     let r = &exp.realities;
     json!({
-        "ideal": r.is_ideal(),
+        "ideal": r.is_ideal() && r.torque_limit.is_none(),
         "controller": if r.is_digital() { "digital" } else { "continuous" },
         "controller_period_s": r.controller_period(exp.dt).map(|p| p as f64 * exp.dt),
         "digital_loop": i.digital.map(|d| json!({

@@ -60,7 +60,11 @@ pub const STUDIES: [Study; 5] = [
         title: "1. Measurement noise over 200 trials, with and without a Q-filter",
         question: "Does the error drift back up when the learning update integrates sensor noise trial after trial, and what does a zero-phase Q-filter change?",
         variants: &[
-            v("noiseless", "lissajous", &["learning.trials=200"]),
+            v(
+                "noiseless sensors",
+                "noise",
+                &["sensing.q_noise_deg=0", "sensing.qdot_noise_radps=0"],
+            ),
             v("noisy sensors, plain D-type", "noise", &[]),
             v("noisy sensors, 10 Hz Q-filter", "noise-qfilter", &[]),
         ],

@@ -191,7 +191,13 @@ impl Experiment {
     /// Conditions that do not stop a run but a user should know of: Φ outside the sufficient
     /// convergence condition, a start posture whose endpoint is more than 1 mm off x_d(0).
     pub fn warnings(&self) -> Vec<String> {
-        crate::validate::warnings(self)
+        crate::validate::warnings(self, None)
+    }
+
+    /// [`warnings`](Self::warnings) from the [`Integration`] [`check`](Self::check) returned for
+    /// this experiment, without estimating its limits again.
+    pub fn warnings_with(&self, integration: &Integration) -> Vec<String> {
+        crate::validate::warnings(self, Some(integration))
     }
 
     /// H(q(0)) (row-major) and the workspace evaluated at q(0).

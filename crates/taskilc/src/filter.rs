@@ -21,12 +21,35 @@
 //!
 //! # Edges
 //!
-//! [`ZeroPhase::apply`] follows `sosfiltfilt`'s default (`padtype='odd'`): the signal is
-//! extended at each end by an odd reflection of `pad = min(3 (N + 1), len - 1)` samples
-//! (scipy's default pad length for this filter, capped so that short signals still work), and
-//! each pass starts from the filter's steady state for a constant input equal to the first
-//! sample of that pass. A constant signal thus passes unchanged, and so, away from the edges,
-//! does a linear ramp (the odd reflection of a ramp is its continuation).
+//! [`ZeroPhase::apply`] filters the **whole-sample symmetric, periodic extension** of the
+//! signal: with `L = len - 1`, sample `i` of the extension (any integer i) is `x[j]`, where
+//! `j = i mod 2L` folded into `0..=L` by `j → 2L - j` (an even mirror about both end samples,
+//! repeated with period `2L`: `… x2 x1 | x0 x1 … x_L | x_{L-1} x_{L-2} … x0 x1 …`). It is
+//! padded by `pad = max(len - 1, settle)` samples at each end, where
+//! `settle = ⌈37 τ⌉` and `τ = -1 / ln r_max` is the time constant (samples) of the slowest pole
+//! of one pass, `r_max` the largest pole magnitude of the sections (`√a2` for a complex pair of
+//! `1 + a1 z⁻¹ + a2 z⁻²`, the larger root's magnitude for real roots, `|a1|` for the first-order
+//! section). Each pass starts in the steady state of its first sample; since `e^-37 ≈ 8.5e-17`,
+//! the start-up transient has decayed to round-off before the pass reaches the original
+//! samples, in both passes.
+//!
+//! To round-off, the filter is thus the *circular* forward-backward filtering of the periodic
+//! symmetric extension, which is diagonal in the DCT-I basis `cos(π k i / L)`, k = 0..=L, with
+//! the eigenvalues `|H(e^{jω_k})|² ∈ [0, 1]`, `ω_k = π k / L`. As a linear operator Q on the
+//! trial's samples it is therefore zero phase, self-adjoint in the DCT-I inner product
+//! `⟨x, y⟩ = Σ w_i x_i y_i` (`w = 1/2` at both ends, 1 inside) with eigenvalues in `[0, 1]`
+//! (so its spectral radius is at most 1 and it never increases that weighted norm: repeated
+//! application, as in the learning update, cannot make a signal grow; the plain 2-norm can grow
+//! by at most `√2` in all), and the constant vector is an eigenvector of eigenvalue 1 (a
+//! constant passes exactly). A linear ramp does not pass unchanged near the ends: the even
+//! extension turns it into a triangle wave, whose corners are rounded.
+//!
+//! When `len - 1 ≥ settle` the result equals
+//! `scipy.signal.sosfiltfilt(sos, x, padtype='even', padlen=len - 1)` up to round-off. (scipy's
+//! default, an odd reflection of `3 (N + 1)` samples with the passes started in the steady state
+//! of their first sample, is *not* a contraction of finite signals: its spectral radius can
+//! exceed 1, e.g. 1.023 for N = 4, f_c = 20 Hz at 1000 Hz on 500 samples, so that a signal
+//! filtered once per trial grows without bound at the start edge.)
 //!
 //! # Accuracy
 //!
@@ -124,6 +147,8 @@ pub struct ZeroPhase {
     /// `sections[..n_sections]` in cascade order; the rest are identities.
     sections: [Section; MAX_SECTIONS],
     n_sections: usize,
+    /// `⌈37 τ⌉`, τ the slowest pole's time constant (samples): see [`settle_samples`].
+    settle: usize,
 }
 
 impl ZeroPhase {
@@ -196,6 +221,7 @@ impl ZeroPhase {
             sample_hz,
             sections,
             n_sections: n,
+            settle: settle_samples(&sections[..n]),
         })
     }
 
@@ -230,34 +256,43 @@ impl ZeroPhase {
         self.single_pass_response(f_hz).norm_sqr()
     }
 
-    /// The number of samples of odd reflection [`apply`](Self::apply) adds at each end of a
-    /// signal of `len` samples: `min(3 (N + 1), len - 1)` (0 for an empty signal).
+    /// The number of samples of the periodic symmetric extension [`apply`](Self::apply) adds
+    /// at each end of a signal of `len` samples: `max(len - 1, settle)` (0 for 0 or 1 sample).
     fn padding(&self, len: usize) -> usize {
-        (3 * (self.order + 1)).min(len.saturating_sub(1))
+        if len < 2 { 0 } else { self.settle.max(len - 1) }
     }
 
     /// The number of scratch samples [`apply`](Self::apply) needs for a signal of `len`
-    /// samples: `len + 2 pad` with the padding `pad = min(3 (N + 1), len - 1)`.
+    /// samples: `len + 2 pad` with the padding `pad = max(len - 1, settle)` (`len` itself for 0
+    /// or 1 sample), `settle = ⌈37 τ⌉` samples for the time constant τ of the slowest pole (see
+    /// the [module documentation](self)). `settle` grows as `f_s / f_c` for low cutoffs (e.g.
+    /// 691 samples for N = 4, f_c / f_s = 0.02, 13 783 for f_c / f_s = 0.001) and likewise for
+    /// cutoffs very close to Nyquist, whose poles crowd z = -1.
     pub fn scratch_len(&self, len: usize) -> usize {
-        len + 2 * self.padding(len)
+        len.saturating_add(self.padding(len).saturating_mul(2))
     }
 
     /// Filters `x` in place, forward then backward, without allocating.
     ///
-    /// The signal is extended at each end by an odd reflection of
-    /// `pad = min(3 (N + 1), len - 1)` samples (`2 x[0] - x[i]` before the start,
-    /// `2 x[last] - x[last - i]` after the end, i = 1..=pad), as `scipy.signal.sosfiltfilt` does
-    /// by default, and each pass starts in the steady state of a constant input equal to its
-    /// first sample c, as with scipy's `sosfilt_zi` scaled by c. Since every section has unit DC
-    /// gain, this is done by subtracting c, filtering from rest and adding c back: identical in
-    /// exact arithmetic to starting each section's transposed direct form II state at
-    /// `z1 = (1 - b0) c`, `z2 = (b2 - a2) c`, but free of the round-off a large constant part
-    /// would otherwise pick up at low cutoffs (a constant passes exactly).
+    /// With `L = len - 1`, the signal is extended at each end by `pad = max(L, settle)` samples
+    /// of its whole-sample symmetric, periodic extension (period `2L`: `x[1], x[2], …` mirrored
+    /// before `x[0]`, `x[L - 1], x[L - 2], …` after `x[L]`, and so on periodically), where
+    /// `settle = ⌈37 τ⌉` and τ is the time constant (samples) of the slowest pole. Each pass
+    /// starts in the steady state of a constant input equal to its first sample c, as with
+    /// scipy's `sosfilt_zi` scaled by c. Since every section has unit DC gain, this is done by
+    /// subtracting c, filtering from rest and adding c back: identical in exact arithmetic to
+    /// starting each section's transposed direct form II state at `z1 = (1 - b0) c`,
+    /// `z2 = (b2 - a2) c`, but free of the round-off a large constant part would otherwise pick
+    /// up at low cutoffs (a constant passes exactly).
     ///
-    /// For signals longer than `3 (N + 1)` samples the result equals
-    /// `sosfiltfilt(butter(N, f_1, output='sos', fs=f_s), x)` up to round-off (f_1 as in
-    /// [`butterworth`](Self::butterworth)); shorter ones equal it with `padlen=len - 1`, which
-    /// scipy's default refuses. Signals of 0 or 1 sample are left unchanged.
+    /// The start-up transient decays by `e^-37 ≈ 8.5e-17` over the padding, so to round-off the
+    /// result is the circular zero-phase filtering of the periodic extension: a linear operator
+    /// that is diagonal in the DCT-I basis with eigenvalues `|H(e^{jπk/L})|² ∈ [0, 1]`, k = 0..=L,
+    /// so that filtering a signal again and again (once per trial) never makes it grow (see the
+    /// [module documentation](self)). When `L ≥ settle` the result equals
+    /// `sosfiltfilt(butter(N, f_1, output='sos', fs=f_s), x, padtype='even', padlen=len - 1)`
+    /// up to round-off (f_1 as in [`butterworth`](Self::butterworth)). Signals of 0 or 1 sample
+    /// are left unchanged.
     ///
     /// # Panics
     ///
@@ -276,18 +311,24 @@ impl ZeroPhase {
         let pad = self.padding(len);
         let m = len + 2 * pad;
         let buf = &mut scratch[..m];
-        // The padded signal, less its first sample x0 = 2 x[0] - x[pad]: a unit-DC-gain filter
-        // started in the steady state of the constant x0 is x0 plus the filter, started at rest,
-        // of the signal less x0. Working with deviations keeps a large constant part out of the
-        // sections' round-off (a constant passes exactly).
-        let (first, last) = (x[0], x[len - 1]);
-        let x0 = 2.0 * first - x[pad];
-        for i in 1..=pad {
-            buf[pad - i] = (2.0 * first - x[i]) - x0;
-            buf[pad + len - 1 + i] = (2.0 * last - x[len - 1 - i]) - x0;
-        }
-        for (b, v) in buf[pad..pad + len].iter_mut().zip(x.iter()) {
-            *b = v - x0;
+        // The extension: buf[e] is sample i = e - pad of the periodic symmetric extension, x at
+        // the index j = i mod 2L folded into 0..=L.
+        let last = len - 1;
+        let period = 2 * last;
+        let fold = |j: usize| if j <= last { j } else { period - j };
+        let start = (period - pad % period) % period; // (-pad) mod 2L
+        // Less its first sample x0: a unit-DC-gain filter started in the steady state of the
+        // constant x0 is x0 plus the filter, started at rest, of the signal less x0. Working with
+        // deviations keeps a large constant part out of the sections' round-off (a constant
+        // passes exactly).
+        let x0 = x[fold(start)];
+        let mut j = start;
+        for b in buf.iter_mut() {
+            *b = x[fold(j)] - x0;
+            j += 1;
+            if j == period {
+                j = 0;
+            }
         }
         let sections = &self.sections[..self.n_sections];
         for s in sections {
@@ -305,6 +346,34 @@ impl ZeroPhase {
         for (v, b) in x.iter_mut().zip(&buf[pad..pad + len]) {
             *v = b + offset;
         }
+    }
+}
+
+/// `⌈37 τ⌉` samples, `τ = -1 / ln r_max` the time constant of the slowest pole of the cascade
+/// (`r_max` its magnitude): the start-up transient of a pass has decayed by `e^-37 ≈ 8.5e-17`,
+/// to round-off, after this many samples. A section `1 + a1 z⁻¹ + a2 z⁻²` has the poles
+/// `(-a1 ± √(a1² - 4 a2)) / 2`: of magnitude `√a2` when complex, the larger is
+/// `(|a1| + √(a1² - 4 a2)) / 2` when real (`|a1|` for a first-order section, a2 = 0).
+/// Saturates at `usize::MAX` if a pole is not strictly inside the unit circle (not for any design
+/// whose coefficients resolve its poles).
+fn settle_samples(sections: &[Section]) -> usize {
+    let r_max = sections
+        .iter()
+        .map(|s| {
+            let [a1, a2] = s.a;
+            let disc = a1 * a1 - 4.0 * a2;
+            if disc < 0.0 {
+                a2.sqrt()
+            } else {
+                0.5 * (a1.abs() + disc.sqrt())
+            }
+        })
+        .fold(0.0, f64::max);
+    if r_max < 1.0 {
+        // τ = 0 for r_max = 0 (-1 / -∞); the conversion saturates.
+        (37.0 * (-1.0 / r_max.ln())).ceil() as usize
+    } else {
+        usize::MAX
     }
 }
 
@@ -436,12 +505,19 @@ mod tests {
     }
 
     // Reference values computed with scipy 1.17.1 (numpy 2.4.6), x[k] = sin(0.3 k) +
-    // 0.5 cos(1.7 k) + 0.01 k for k = 0..40, f1 = fs/pi * arctan(Omega_1 / (2 fs)) with
+    // 0.5 cos(1.7 k) + 0.01 k for k = 0..n, f1 = fs/pi * arctan(Omega_1 / (2 fs)) with
     // Omega_1 = 2 fs tan(pi fc / fs) / (sqrt(2) - 1)**(1 / (2 N)):
     //   sos = scipy.signal.butter(N, f1, output='sos', fs=fs)
-    //   y = scipy.signal.sosfiltfilt(sos, x[:n], padtype='odd', padlen=min(3 * (N + 1), n - 1))
     //   h = scipy.signal.sosfreqz(sos, worN=[0, 10, fc, 2 fc, 333, 499], fs=fs)[1]
-    // (for n = 40 the explicit padlen equals scipy's default; the outputs were identical).
+    //   settle = ceil(37 * -1 / log(max(abs(numpy.roots(row[3:])) for row in sos)))
+    // and, when n - 1 >= settle,
+    //   y = scipy.signal.sosfiltfilt(sos, x, padtype='even', padlen=n - 1)
+    // else, with the periodic symmetric extension built independently (L = n - 1),
+    //   j = numpy.mod(numpy.arange(-settle, n + settle), 2 * L)
+    //   xext = x[numpy.where(j <= L, j, 2 * L - j)]
+    //   y = scipy.signal.sosfiltfilt(sos, xext, padlen=0)[settle:settle + n]
+    // (Both agree to 2e-15 with the longer extension padded by max(settle, L) + 500 samples,
+    // and to 7e-15 with the circular filtering computed by FFT from sosfreqz.)
 
     /// N = 2, fc = 50 Hz, fs = 1000 Hz: f1 = 62.045043630484436 Hz.
     const SOS_2: [[f64; 6]; 1] = [[
@@ -461,49 +537,6 @@ mod tests {
         (-0.012882783025490955, -0.0021092467910105704),
         (-3.846939064334401e-07, -3.374335096990327e-10),
     ];
-    const Y_2: [f64; 40] = [
-        0.5147959422230244,
-        0.6008246927969166,
-        0.6842324117650448,
-        0.7557916100595953,
-        0.8011702011504088,
-        0.8077808532060501,
-        0.7686565092832087,
-        0.6807478826304858,
-        0.5453457022897346,
-        0.37132911427444,
-        0.1735997384185198,
-        -0.03167984721170231,
-        -0.22740147527830298,
-        -0.39451707486986387,
-        -0.5161131449715496,
-        -0.5813423719373609,
-        -0.583793753509251,
-        -0.5205965970157178,
-        -0.3958310436650819,
-        -0.22090725151973722,
-        -0.01021787192621438,
-        0.2200679135821843,
-        0.45020935262894063,
-        0.6596568605796558,
-        0.8319522450075935,
-        0.9544685530339111,
-        1.0169274705047642,
-        1.0146455687980789,
-        0.9507670529262037,
-        0.8328280674893745,
-        0.6705201433824581,
-        0.47758866983050896,
-        0.27042730265054826,
-        0.06267160755079247,
-        -0.13613435901290294,
-        -0.318606665128402,
-        -0.48151667273405335,
-        -0.6283143957585701,
-        -0.7651182265758111,
-        -0.8947133607193981,
-    ];
-
     /// N = 5, fc = 120 Hz, fs = 1000 Hz: f1 = 129.91136257804246 Hz.
     const SOS_5: [[f64; 6]; 3] = [
         [
@@ -526,61 +559,110 @@ mod tests {
         (0.0007153162032154837, -0.000672138274608995),
         (2.033700117602023e-17, -4.626166745142975e-15),
     ];
-    const Y_5: [f64; 40] = [
-        0.49967380383199467,
-        0.5282295094732412,
-        0.5992587175709168,
-        0.7247367736704255,
-        0.8758024984193298,
-        0.9978782131497222,
-        1.0381783058586593,
-        0.9681385000039611,
-        0.7909325711315417,
-        0.5346074942600023,
-        0.2380036373044317,
-        -0.06193782796320592,
-        -0.33630782214678023,
-        -0.5642141614214551,
-        -0.7302179212763461,
-        -0.8222516805117523,
-        -0.8313975777439804,
-        -0.753705904186533,
-        -0.5928122251877694,
-        -0.36124836943445376,
-        -0.0794500836778195,
-        0.22689018364806549,
-        0.5302529384137459,
-        0.8048261391454924,
-        1.0289798174492895,
-        1.185827220372678,
-        1.2626697637216022,
-        1.2509713574156494,
-        1.1477598089296075,
-        0.9585181237587319,
-        0.7007295088477257,
-        0.40536729936670557,
-        0.11271111018648391,
-        -0.13850016942781268,
-        -0.324852087493357,
-        -0.4480274601171563,
-        -0.5337232302091534,
-        -0.6173320199768302,
-        -0.7228116402165065,
-        -0.8487615293702259,
-    ];
-    /// The same N = 5 design on the first 10 samples only: padlen = 9 (capped at n - 1).
+    /// Samples 0..5, MID..MID + 5 and n - 5..n of the filtered test signal of n samples.
+    type Picked = ([f64; 5], [f64; 5], [f64; 5]);
+
+    /// N = 2, fc = 50 Hz, n = 400 (settle = 135 ≤ n - 1): sosfiltfilt, padtype='even',
+    /// padlen=399. MID = 198.
+    const Y_2: Picked = (
+        [
+            0.6574182567326224,
+            0.6697555053980422,
+            0.7025313538316541,
+            0.7427350196938689,
+            0.7715730634963435,
+        ],
+        [
+            2.1926311754289842,
+            1.9829975639363306,
+            1.7734533489540778,
+            1.5834013421102346,
+            1.4321840901562672,
+        ],
+        [
+            3.333484287851266,
+            3.41854874817341,
+            3.500244710106456,
+            3.5598470734940673,
+            3.5819055141426017,
+        ],
+    );
+    /// N = 5, fc = 120 Hz, n = 300 (settle = 162 ≤ n - 1): sosfiltfilt, padtype='even',
+    /// padlen=299. MID = 148.
+    const Y_5: Picked = (
+        [
+            0.24552953961844248,
+            0.31502339320201267,
+            0.49878740557730966,
+            0.7332631870384049,
+            0.9421428733706976,
+        ],
+        [
+            1.8856809586864094,
+            2.1476257986864193,
+            2.3508534045922307,
+            2.478135286317076,
+            2.5188949376143195,
+        ],
+        [
+            3.4647336385174015,
+            3.678777504660588,
+            3.8241052316531476,
+            3.9047980718956294,
+            3.9301681980911374,
+        ],
+    );
+    /// N = 4, fc = 20 Hz, n = 60 (settle = 691 > n - 1): the explicit extension by 691 samples,
+    /// sosfiltfilt with padlen=0. MID = 28.
+    const Y_4_LONG_PAD: Picked = (
+        [
+            0.3788188966287563,
+            0.3776885727437277,
+            0.37432844129138976,
+            0.3688301714111741,
+            0.3613437038446186,
+        ],
+        [
+            0.24973856990139162,
+            0.2601165552242679,
+            0.27105455030522063,
+            0.28241807831695726,
+            0.29407903184333206,
+        ],
+        [
+            0.4204987575765916,
+            0.41909747044544093,
+            0.41799990711908097,
+            0.41730163768525763,
+            0.4170621501418425,
+        ],
+    );
+    /// N = 5, fc = 120 Hz on the first 10 samples only (settle = 162 > 9): the explicit
+    /// extension by 162 samples, sosfiltfilt with padlen=0; all 10 samples.
     const Y_5_SHORT: [f64; 10] = [
-        0.48767047450668044,
-        0.49325484612001025,
-        0.5651298752056735,
-        0.7261687040545939,
-        0.9347181402927194,
-        1.0982393674840816,
-        1.11548335675219,
-        0.9262832979815931,
-        0.5450438001204058,
-        0.05978184517943021,
+        0.2340302225770568,
+        0.31154473178157527,
+        0.5126212621598258,
+        0.7574934400287727,
+        0.9547866258252407,
+        1.0421480040848399,
+        1.0112394238401965,
+        0.9064563741781774,
+        0.8000204395770517,
+        0.7560806252349559,
     ];
+
+    /// The largest deviation of the picked samples of `y` from `expected`.
+    fn picked_diff(y: &[f64], mid: usize, expected: &Picked) -> f64 {
+        let n = y.len();
+        [
+            max_abs_diff(&y[..5], &expected.0),
+            max_abs_diff(&y[mid..mid + 5], &expected.1),
+            max_abs_diff(&y[n - 5..], &expected.2),
+        ]
+        .into_iter()
+        .fold(0.0, f64::max)
+    }
 
     fn test_signal(n: usize) -> Vec<f64> {
         (0..n)
@@ -622,16 +704,21 @@ mod tests {
             }
         }
         let q2 = ZeroPhase::butterworth(2, 50.0, fs).unwrap();
+        let q4 = ZeroPhase::butterworth(4, 20.0, fs).unwrap();
         let q5 = ZeroPhase::butterworth(5, 120.0, fs).unwrap();
-        let x = test_signal(40);
-        let d2 = max_abs_diff(&filtered(&q2, &x), &Y_2);
-        let d5 = max_abs_diff(&filtered(&q5, &x), &Y_5);
-        let d5s = max_abs_diff(&filtered(&q5, &x[..10]), &Y_5_SHORT);
+        // The settling lengths agree with numpy's roots of scipy's sections.
+        assert_eq!((q2.settle, q4.settle, q5.settle), (135, 691, 162));
+        let d2 = picked_diff(&filtered(&q2, &test_signal(400)), 198, &Y_2);
+        let d5 = picked_diff(&filtered(&q5, &test_signal(300)), 148, &Y_5);
+        let d4 = picked_diff(&filtered(&q4, &test_signal(60)), 28, &Y_4_LONG_PAD);
+        let d5s = max_abs_diff(&filtered(&q5, &test_signal(10)), &Y_5_SHORT);
         eprintln!(
-            "vs scipy: response {worst_h:.2e}, sosfiltfilt N=2 {d2:.2e}, N=5 {d5:.2e}, N=5 short {d5s:.2e}"
+            "vs scipy: response {worst_h:.2e}, sosfiltfilt even N=2 {d2:.2e}, N=5 {d5:.2e}; \
+             extension by settle N=4 {d4:.2e}, N=5 short {d5s:.2e}"
         );
         assert!(d2 < 1e-12, "N=2: {d2}");
         assert!(d5 < 1e-12, "N=5: {d5}");
+        assert!(d4 < 1e-12, "N=4 long pad: {d4}");
         assert!(d5s < 1e-12, "N=5 short: {d5s}");
     }
 
@@ -684,7 +771,7 @@ mod tests {
     }
 
     #[test]
-    fn constant_passes_unchanged_and_ramp_nearly_so() {
+    fn constant_passes_unchanged_and_ramp_away_from_the_edges() {
         for order in 1..=MAX_ORDER {
             for (fc, fs) in [(50.0, 1000.0), (5.0, 1000.0), (450.0, 1000.0)] {
                 let q = ZeroPhase::butterworth(order, fc, fs).unwrap();
@@ -701,12 +788,18 @@ mod tests {
             let n = 2000;
             let x: Vec<f64> = (0..n).map(|k| 0.25 - 1e-3 * k as f64).collect();
             let y = filtered(&q, &x);
-            let worst = (200..n - 200)
+            let worst = (n / 4..3 * n / 4)
                 .map(|k| (y[k] - x[k]).abs())
                 .fold(0.0, f64::max);
             assert!(
                 worst < 1e-9,
                 "N={order}: ramp moved by {worst} away from the edges"
+            );
+            // At the edges the even extension folds the ramp into a triangle wave, whose corner
+            // the low-pass filter rounds: the end samples move towards the inside.
+            assert!(
+                y[0] < x[0] - 1e-3 && y[n - 1] > x[n - 1] + 1e-3,
+                "N={order}"
             );
         }
     }
@@ -714,19 +807,24 @@ mod tests {
     #[test]
     fn short_signals_and_scratch() {
         let q = ZeroPhase::butterworth(4, 50.0, 1000.0).unwrap();
+        let settle = 281; // numpy's roots of scipy's sections, as in matches_scipy
+        assert_eq!(q.settle, settle);
         assert_eq!(q.scratch_len(0), 0);
         assert_eq!(q.scratch_len(1), 1);
-        assert_eq!(q.scratch_len(2), 4);
-        assert_eq!(q.scratch_len(15), 15 + 2 * 14);
-        assert_eq!(q.scratch_len(16), 16 + 2 * 15);
-        assert_eq!(q.scratch_len(1000), 1000 + 2 * 15);
+        assert_eq!(q.scratch_len(2), 2 + 2 * settle);
+        assert_eq!(q.scratch_len(282), 282 + 2 * settle);
+        assert_eq!(q.scratch_len(283), 283 + 2 * 282);
+        assert_eq!(q.scratch_len(1000), 1000 + 2 * 999);
         let mut empty: [f64; 0] = [];
         q.apply(&mut empty, &mut []);
         let mut one = [2.5];
         q.apply(&mut one, &mut [0.0]);
         assert_eq!(one, [2.5]);
+        // Two samples: the DCT-I eigenvalues are |H(0)|² = 1 and |H(π)|² = 0, the mean.
+        let y = filtered(&q, &[1.0, 4.0]);
+        assert!(y.iter().all(|v| (v - 2.5).abs() < 1e-14), "{y:?}");
         // A larger scratch than needed is fine, every short length works.
-        let mut scratch = vec![f64::NAN; 100];
+        let mut scratch = vec![f64::NAN; 2000];
         for n in 2..40 {
             let x = test_signal(n);
             let mut y = x.clone();
@@ -737,11 +835,134 @@ mod tests {
     }
 
     #[test]
-    #[should_panic(expected = "scratch has 45 entries")]
+    #[should_panic(expected = "scratch has 577 entries, a signal of 16 samples needs 578")]
     fn short_scratch_panics() {
         let q = ZeroPhase::butterworth(4, 50.0, 1000.0).unwrap();
         let mut x = vec![0.0; 16];
-        q.apply(&mut x, &mut [0.0; 45]);
+        q.apply(&mut x, &mut [0.0; 577]);
+    }
+
+    /// `Σ w_i x_i²` with `w = 1/2` at both ends and 1 inside: the squared norm of the DCT-I
+    /// inner product, in which the filter is self-adjoint.
+    fn dct_norm_sqr(x: &[f64]) -> f64 {
+        let n = x.len();
+        let inner: f64 = x.iter().map(|v| v * v).sum();
+        if n < 2 {
+            inner
+        } else {
+            inner - 0.5 * (x[0] * x[0] + x[n - 1] * x[n - 1])
+        }
+    }
+
+    #[test]
+    fn is_the_circular_filter_of_the_periodic_symmetric_extension() {
+        // Q e_j against Q = C⁻¹ diag(|H(ω_k)|²) C in the DCT-I basis, ω_k = π k / L, from the
+        // frequency response alone: y_i = (1/P) Σ_{k<P} |H(ω_k)|² c_j cos(ω_k j) cos(ω_k i),
+        // P = 2L, c_j = 1 at the ends and 2 inside (the copies of x_j in one period).
+        let fs = 1000.0;
+        let mut worst = 0.0_f64;
+        for (order, fc) in [
+            (1, 5.0),
+            (2, 50.0),
+            (4, 20.0),
+            (5, 120.0),
+            (8, 400.0),
+            (8, 450.0),
+        ] {
+            let q = ZeroPhase::butterworth(order, fc, fs).unwrap();
+            for n in [2, 3, 4, 17, 60] {
+                let l = n - 1;
+                let p = 2 * l;
+                let lambda: Vec<f64> = (0..p).map(|k| q.gain(fs * k as f64 / p as f64)).collect();
+                // cos(π m / L) for m = k j mod 2L.
+                let cos: Vec<f64> = (0..p).map(|m| (PI * m as f64 / l as f64).cos()).collect();
+                for j in 0..n {
+                    let mut e = vec![0.0; n];
+                    e[j] = 1.0;
+                    let y = filtered(&q, &e);
+                    let c = if j == 0 || j == l { 1.0 } else { 2.0 };
+                    for (i, yi) in y.iter().enumerate() {
+                        let expected = (0..p)
+                            .map(|k| lambda[k] * cos[k * j % p] * cos[k * i % p])
+                            .sum::<f64>()
+                            * c
+                            / p as f64;
+                        let d = (yi - expected).abs();
+                        worst = worst.max(d);
+                        assert!(d < 1e-13, "N={order} fc={fc} n={n}: Q[{i}][{j}] off by {d}");
+                    }
+                }
+            }
+        }
+        eprintln!("Q against its DCT-I form: {worst:.2e}");
+    }
+
+    #[test]
+    fn repeated_filtering_never_grows() {
+        // Power iteration: x ← Q x, in the DCT-I norm, in which Q is self-adjoint with
+        // eigenvalues in [0, 1], so no single application may increase that norm. (The plain
+        // 2-norm may rise, by at most √2 over any number of applications: ‖Q‖₂ is 1.06 for
+        // n = 3.) The ratios rise towards ρ(Q) = 1, the constant's eigenvalue.
+        let fs = 1000.0;
+        let mut worst_ratio = 0.0_f64;
+        let mut worst_growth = 0.0_f64;
+        let mut run = |order: usize, fc: f64, n: usize, steps: usize| {
+            let q = ZeroPhase::butterworth(order, fc, fs).unwrap();
+            let mut scratch = vec![0.0; q.scratch_len(n)];
+            // Pseudo-random in [-1, 1), plus a spike at the start edge, where scipy's default
+            // edge handling grew.
+            let mut state = 0x9E37_79B9_7F4A_7C15_u64 ^ (n as u64);
+            let mut x: Vec<f64> = (0..n)
+                .map(|_| {
+                    state = state
+                        .wrapping_mul(6_364_136_223_846_793_005)
+                        .wrapping_add(1_442_695_040_888_963_407);
+                    (state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+                })
+                .collect();
+            x[0] += 3.0;
+            let (norm0, norm2_0) = (
+                dct_norm_sqr(&x).sqrt(),
+                x.iter().map(|v| v * v).sum::<f64>(),
+            );
+            let mut norm = norm0;
+            for step in 0..steps {
+                q.apply(&mut x, &mut scratch);
+                let next = dct_norm_sqr(&x).sqrt();
+                let ratio = next / norm;
+                worst_ratio = worst_ratio.max(ratio);
+                assert!(
+                    ratio <= 1.0 + 1e-12,
+                    "N={order} fc={fc} n={n}: application {step} grows the norm by {ratio}"
+                );
+                norm = next;
+                let growth = (x.iter().map(|v| v * v).sum::<f64>() / norm2_0).sqrt();
+                worst_growth = worst_growth.max(growth);
+                assert!(
+                    growth <= SQRT_2 * (1.0 + 1e-9),
+                    "N={order} fc={fc} n={n}: 2-norm grew by {growth} after {step} applications"
+                );
+            }
+        };
+        // The designs for which scipy's default edges give ‖Q‖₂ = 2.78, ρ = 1.023, ρ = 1.015.
+        run(2, 10.0, 3001, 2000);
+        run(4, 20.0, 500, 2000);
+        run(2, 50.0, 30, 2000);
+        // The grid, with fewer applications where the padding makes them costly (low
+        // cutoffs, long signals), to keep the test fast.
+        for order in [1, 2, 4, 8] {
+            for ratio in [0.005, 0.02, 0.1, 0.4] {
+                let fc = ratio * fs;
+                let q = ZeroPhase::butterworth(order, fc, fs).unwrap();
+                for n in [2, 3, 30, 500, 3001] {
+                    let work = q.scratch_len(n) * q.n_sections;
+                    run(order, fc, n, (400_000 / work).clamp(10, 200));
+                }
+            }
+        }
+        eprintln!(
+            "repeated filtering: largest norm ratio {worst_ratio}, 2-norm growth {worst_growth}"
+        );
     }
 
     #[test]

@@ -18,7 +18,9 @@ pub trait LearningLaw: Send + Sync + std::fmt::Debug {
     fn gains(&self) -> Vec<(&'static str, f64)> {
         vec![("phi", self.phi())]
     }
-    /// Updates `v` in place; all three slices have one entry per grid sample.
+    /// Updates `v` in place. The three slices have one entry per sample the update works on,
+    /// in order: the grid's, or a digital controller's samples (whose errors [`Updater`] reads
+    /// one sample later), and a window of them with `learn_until`.
     fn update(&self, v: &mut [Vector3<f64>], dx: &[Vector3<f64>], dx_dot: &[Vector3<f64>]);
 }
 
@@ -96,7 +98,7 @@ impl ForceLearning {
 /// Which part of the trial the learning update changes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum LearnUntil {
-    /// The motion, t <= T: the hold keeps the feedforward it started with.
+    /// The motion, t <= T: the hold is not updated (a Q-filter still smooths it).
     Motion,
     /// The whole trial, the hold after T included (the paper's simulations).
     #[default]

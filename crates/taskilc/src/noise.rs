@@ -7,14 +7,17 @@
 //! generators", 2021), its state filled by SplitMix64 from the stream's key; normal deviates
 //! come from the ziggurat method (Marsaglia and Tsang, J. Stat. Softw. 5(8), 2000, in the
 //! 128-layer form of Doornik, "An improved ziggurat method to generate normal random samples",
-//! 2005): one 64-bit draw for 98.8 % of the deviates. No dependency, no allocation; the
+//! 2005): one 64-bit draw for about 97 % of the deviates. No dependency, no allocation; the
 //! ziggurat's tables are computed once per process.
 
 /// What a random stream is for: each has its own sequence for the same seed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Stream {
-    /// Joint angle and speed noise of the sensors.
+    /// Joint angle noise of the sensors.
     Sensing,
+    /// Joint speed noise of the sensors (its own stream: turning one noise on leaves the
+    /// other's draws as they were).
+    SpeedSensing,
     /// The start posture's error at each trial's reset.
     Reset,
     /// The disturbance torque that repeats every trial (index 0 for every trial).
@@ -30,6 +33,7 @@ impl Stream {
             Self::Reset => 2,
             Self::RepeatingTorque => 3,
             Self::RandomTorque => 4,
+            Self::SpeedSensing => 5,
         }
     }
 }

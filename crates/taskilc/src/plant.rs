@@ -27,8 +27,8 @@ pub const DEFAULT_SMOOTHING_SPEED: f64 = 0.01;
 ///
 /// viscous b (N m s/rad), Coulomb F_c (N m), Stribeck excess F_s (N m) decaying over the speed
 /// v_s (rad/s), and in place of sign(q̇) the algebraic sigmoid of regularising speed ε (rad/s):
-/// smooth (so that RK4 keeps its order), within 5 % of the full Coulomb torque above 3 ε and
-/// 1 % above 7 ε, and a square root rather than a transcendental function (it is evaluated at
+/// smooth (so that RK4 keeps its order), within 5.1 % of the full Coulomb torque above 3 ε and
+/// 1 % above 7.1 ε, and a square root rather than a transcendental function (it is evaluated at
 /// every joint in every RK4 stage). Its slope at rest, (F_c + F_s) / ε, is a damping the
 /// step-size estimate includes. Every term opposes the motion: the friction power τ_f · q̇ is
 /// never positive.
@@ -42,7 +42,7 @@ pub struct Friction {
     pub stribeck: JointVector,
     /// Stribeck speed v_s (rad/s).
     pub stribeck_speed: f64,
-    /// Regularising speed ε of the tanh (rad/s).
+    /// Regularising speed ε of the smooth sign (rad/s).
     pub smoothing_speed: f64,
 }
 
@@ -120,7 +120,8 @@ impl Mismatch {
     /// The true robot: `robot` with the factors applied link by link and the payload merged
     /// into the last link (its mass added, the centre of mass moved to the composite one, the
     /// inertia about it by the parallel-axis theorem). The task and name are kept. A factor
-    /// list longer than the chain, or a factor that is not positive and finite, is refused.
+    /// list of another length than the chain's, or a factor that is not positive and finite, is
+    /// refused.
     pub fn apply(&self, robot: &Robot) -> Result<Robot, ModelError> {
         let n = robot.dof();
         for (what, list) in [

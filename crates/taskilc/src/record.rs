@@ -54,8 +54,10 @@ pub struct TrialRecord {
     /// moves between strokes are pen up); empty for motions that never lift it.
     pub pen_down: Vec<bool>,
     /// In an imperfect world, the task position error as the controller sees it: its nominal
-    /// kinematics at its sensors' reading (held between a digital controller's samples) less
-    /// x_d (m). What the learning update uses; empty in the ideal world, where it is `dx`.
+    /// kinematics at its sensors' reading less x_d (m); between a digital controller's samples
+    /// the reading is held, so `dx_meas + x_d` is constant there. What the learning update uses
+    /// (at the controller's samples); empty in the ideal world, where it is `dx` (see
+    /// [`learning_errors`](Self::learning_errors)).
     pub dx_meas: Vec<Vector3<f64>>,
     /// The velocity error as the controller sees it (m/s); empty in the ideal world.
     pub dx_dot_meas: Vec<Vector3<f64>>,

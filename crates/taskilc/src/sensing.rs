@@ -118,12 +118,13 @@ impl Sensor {
     }
 
     /// Takes the reading of the true state (q, q-dot) at the next sample into `(q_out,
-    /// qdot_out)`, drawing the noise from `rng`, and enters it into the delay line.
+    /// qdot_out)`, drawing the angle noise from `rng` and the speed noise from `rng_speed`, and
+    /// enters it into the delay line.
     pub fn read(
         &mut self,
         q: &[f64],
         qdot: &[f64],
-        rng: &mut Rng,
+        (rng, rng_speed): (&mut Rng, &mut Rng),
         q_out: &mut JointVector,
         qdot_out: &mut JointVector,
     ) {
@@ -144,7 +145,7 @@ impl Sensor {
                 for i in 0..q.len() {
                     let mut w = qdot[i];
                     if m.qdot_noise_radps > 0.0 {
-                        w += m.qdot_noise_radps * rng.normal();
+                        w += m.qdot_noise_radps * rng_speed.normal();
                     }
                     qdot_out[i] = w;
                 }
@@ -206,11 +207,12 @@ mod tests {
         let res = s.resolution_rad();
         let mut sensor = Sensor::new(s, 1e-3, 1);
         let mut rng = Rng::new(1, Stream::Sensing, 1);
+        let mut rng2 = Rng::new(1, Stream::SpeedSensing, 1);
         let (mut q, mut w) = (JointVector::zeros(1), JointVector::zeros(1));
         let mut worst: f64 = 0.0;
         for k in 0..10_000 {
             let a = -3.0 + 6.0 * k as f64 / 10_000.0 + 1e-5;
-            sensor.read(&[a], &[0.0], &mut rng, &mut q, &mut w);
+            sensor.read(&[a], &[0.0], (&mut rng, &mut rng2), &mut q, &mut w);
             worst = worst.max((q[0] - a).abs());
             // on the grid of counts
             assert!(((q[0] / res) - (q[0] / res).round()).abs() < 1e-9);
@@ -235,11 +237,18 @@ mod tests {
         };
         let mut sensor = Sensor::new(s, 1e-3, 2);
         let mut rng = Rng::new(3, Stream::Sensing, 1);
+        let mut rng2 = Rng::new(3, Stream::SpeedSensing, 1);
         let (mut q, mut w) = (JointVector::zeros(2), JointVector::zeros(2));
         let n = 100_000;
         let (mut sq, mut sqq, mut sw, mut sww) = (0.0, 0.0, 0.0, 0.0);
         for _ in 0..n {
-            sensor.read(&[0.5, -1.0], &[0.2, 0.0], &mut rng, &mut q, &mut w);
+            sensor.read(
+                &[0.5, -1.0],
+                &[0.2, 0.0],
+                (&mut rng, &mut rng2),
+                &mut q,
+                &mut w,
+            );
             let (eq, ew) = (q[0] - 0.5, w[0] - 0.2);
             sq += eq;
             sqq += eq * eq;
@@ -264,10 +273,11 @@ mod tests {
         let period = 1e-3;
         let mut sensor = Sensor::new(s, period, 1);
         let mut rng = Rng::new(3, Stream::Sensing, 1);
+        let mut rng2 = Rng::new(3, Stream::SpeedSensing, 1);
         let (mut q, mut w) = (JointVector::zeros(1), JointVector::zeros(1));
         for k in 0..6_usize {
             let a = 0.3 * k as f64 * period;
-            sensor.read(&[a], &[0.3], &mut rng, &mut q, &mut w);
+            sensor.read(&[a], &[0.3], (&mut rng, &mut rng2), &mut q, &mut w);
             let expected = if k == 0 { 0.0 } else { 0.3 };
             assert!((w[0] - expected).abs() < 1e-12, "sample {k}: {}", w[0]);
             let (dq, _) = sensor.delayed();
@@ -287,7 +297,13 @@ mod tests {
         let mut sensor = Sensor::new(s, period, 1);
         let alpha = 1.0 - (-std::f64::consts::TAU * f * period).exp();
         for j in 0..50 {
-            sensor.read(&[j as f64 * period], &[1.0], &mut rng, &mut q, &mut w);
+            sensor.read(
+                &[j as f64 * period],
+                &[1.0],
+                (&mut rng, &mut rng2),
+                &mut q,
+                &mut w,
+            );
             let expected = if j == 0 {
                 0.0
             } else {
@@ -295,5 +311,33 @@ mod tests {
             };
             assert!((w[0] - expected).abs() < 1e-9, "sample {j}");
         }
+    }
+
+    #[test]
+    fn speed_noise_leaves_the_angle_noise_as_it_was() {
+        let read = |speed_noise: f64| {
+            let s = Sensing {
+                q_noise_rad: 1e-3,
+                qdot_noise_radps: speed_noise,
+                ..Default::default()
+            };
+            let mut sensor = Sensor::new(s, 1e-3, 2);
+            let mut rng = Rng::new(5, Stream::Sensing, 1);
+            let mut rng2 = Rng::new(5, Stream::SpeedSensing, 1);
+            let (mut q, mut w) = (JointVector::zeros(2), JointVector::zeros(2));
+            (0..50)
+                .map(|_| {
+                    sensor.read(
+                        &[0.1, 0.2],
+                        &[0.0, 0.0],
+                        (&mut rng, &mut rng2),
+                        &mut q,
+                        &mut w,
+                    );
+                    q[1]
+                })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(read(0.0), read(0.05));
     }
 }

@@ -231,7 +231,8 @@ pub fn stable_step_along_path(exp: &Experiment) -> StableStep {
 /// the sample rate's Nyquist frequency, whatever Appendix A's condition says.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LearningLimit {
-    /// h: the controller period T_c (digital) or half the grid step (continuous) (s).
+    /// h: the controller period T_c (digital; α T_c / 2 when the velocity is differenced and
+    /// low-passed by α) or half the grid step (continuous) (s).
     pub step_s: f64,
     /// The largest eigenvalue of J H⁻¹ Jᵀ along the path (1/kg).
     pub mobility_per_kg: f64,
@@ -241,14 +242,17 @@ pub struct LearningLimit {
     pub digital: bool,
 }
 
-/// The largest eigenvalue of J H⁻¹ Jᵀ at posture q (1/kg).
-pub fn mobility(robot: &crate::Robot, q: &[f64]) -> f64 {
+/// The largest eigenvalue of J H⁻¹ Jᵀ at posture q (1/kg), H of `robot`, J of `model` (the
+/// controller's: it applies the force through its Jᵀ and measures through its J).
+pub fn mobility(robot: &crate::Robot, model: &crate::Robot, q: &[f64]) -> f64 {
     let n = robot.dof();
     let mut ws = Workspace::new(robot);
     kinematics::forward_kinematics(robot, &mut ws, q);
     dynamics::mass_matrix(robot, &mut ws);
     let h = DMatrix::from_fn(n, n, |i, j| ws.mass_matrix(i, j));
-    let j = DMatrix::from_fn(ws.task_dim(), n, |r, col| ws.task_jacobian(r, col));
+    let mut wn = Workspace::new(model);
+    kinematics::forward_kinematics(model, &mut wn, q);
+    let j = DMatrix::from_fn(wn.task_dim(), n, |r, col| wn.task_jacobian(r, col));
     let Some(h_inv) = h.try_inverse() else {
         return f64::INFINITY;
     };
@@ -258,16 +262,30 @@ pub fn mobility(robot: &crate::Robot, q: &[f64]) -> f64 {
         .map_or(f64::INFINITY, |e| e.eigenvalues.max())
 }
 
-/// The [`LearningLimit`] of an experiment.
+/// The [`LearningLimit`] of an experiment. A digital controller that differences its angle
+/// readings sees the held force's effect on the mean velocity over the period, half the end
+/// velocity, through its low-pass α: h = α T_c / 2 then.
 pub fn learning_limit(exp: &Experiment) -> LearningLimit {
     let plant = exp.realities.mismatch.apply(&exp.robot).ok();
     let robot = plant.as_ref().unwrap_or(&exp.robot);
     let mobility_per_kg = path_postures(exp)
         .iter()
-        .map(|q| mobility(robot, q))
+        .map(|q| mobility(robot, &exp.robot, q))
         .fold(0.0, f64::max);
     let (step_s, digital) = match exp.realities.controller_period(exp.dt) {
-        Some(r) if exp.realities.is_digital() => (r as f64 * exp.dt, true),
+        Some(r) if exp.realities.is_digital() => {
+            let period = r as f64 * exp.dt;
+            let velocity = exp.realities.sensing.map(|s| s.velocity);
+            let factor = match velocity {
+                Some(crate::sensing::VelocityEstimate::Difference { cutoff_hz }) => {
+                    let alpha = cutoff_hz
+                        .map_or(1.0, |f| 1.0 - (-std::f64::consts::TAU * f * period).exp());
+                    0.5 * alpha
+                }
+                _ => 1.0,
+            };
+            (factor * period, true)
+        }
         _ => (0.5 * exp.dt, false),
     };
     LearningLimit {
@@ -281,8 +299,8 @@ pub fn learning_limit(exp: &Experiment) -> LearningLimit {
 /// The digital feedback loop's stability: eq. 2 evaluated every T_c from the sensors' readings
 /// and held, linearised at rest.
 ///
-/// Between samples the true robot moves freely, `H δq̈ = u - F δq̇` (F the friction's slope at
-/// rest), so over one period `(δq, δq̇)` maps by `Φ = exp(A T_c)` and the held torque enters by
+/// Between samples the true robot moves freely, `H δq̈ = u - F δq̇` (F the viscous friction:
+/// the Coulomb part's steep slope at rest does not hold once the arm moves), so over one period `(δq, δq̇)` maps by `Φ = exp(A T_c)` and the held torque enters by
 /// `Γ = ∫₀^T_c exp(A s) ds B` (both from one exponential of `[[A, B], [0, 0]] T_c`). The
 /// controller reads the angles (and the velocity: exact, or the low-passed difference of the
 /// readings), waits `delay` samples, and applies `u = -K δq̃ - D δq̃̇` with
@@ -323,10 +341,12 @@ fn sampled_radius(exp: &Experiment, robot: &crate::Robot, q: &[f64], period: f64
     let d_gain =
         DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&c)) + &jtj * (zeta1 * k.sqrt());
     let k_gain = &jtj * k;
+    // the viscous part only: the Coulomb slope at rest, (F_c + F_s) / ε, holds for |q̇| < ε
+    // alone, and counting it would call a moving arm's loop stable when it is not
     let mut friction = DMatrix::zeros(n, n);
     if let Some(f) = &exp.realities.friction {
         for i in 0..n {
-            friction[(i, i)] = f.damping_at_rest(i);
+            friction[(i, i)] = f.viscous[i];
         }
     }
     // [[A, B], [0, 0]] T_c, A = [[0, I], [0, -H^-1 F]], B = [0; H^-1]
@@ -412,9 +432,13 @@ fn sampled_radius(exp: &Experiment, robot: &crate::Robot, q: &[f64], period: f64
 }
 
 /// The [`DigitalLoop`] of an experiment with a digital controller (`None` for a continuous
-/// one): the spectral radius at q(0) and at every eighth of [`path_postures`], and the longest
-/// stable period at q(0).
+/// one, and with contact, whose constraint the free-arm model does not include: there it would
+/// warn of instabilities the constrained arm does not have): the spectral radius at q(0) and at
+/// every eighth of [`path_postures`], and the longest stable period at q(0) (0 when none is).
 pub fn digital_loop(exp: &Experiment) -> Option<DigitalLoop> {
+    if exp.contact.is_some() {
+        return None;
+    }
     let r = exp.realities.controller_period(exp.dt)?;
     let period = r as f64 * exp.dt;
     let plant = exp.realities.mismatch.apply(&exp.robot).ok();
@@ -429,6 +453,13 @@ pub fn digital_loop(exp: &Experiment) -> Option<DigitalLoop> {
     let mut lo = period;
     while !stable(lo) && lo > 1e-7 {
         lo *= 0.5;
+    }
+    if !stable(lo) {
+        return Some(DigitalLoop {
+            period_s: period,
+            spectral_radius,
+            stable_period_s: 0.0,
+        });
     }
     let mut hi = lo * 2.0;
     while stable(hi) && hi < 10.0 {

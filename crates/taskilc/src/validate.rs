@@ -356,7 +356,18 @@ fn realities(e: &Experiment) -> Result<(), ExperimentError> {
         positive("plant.smoothing_speed_radps", f.smoothing_speed)?;
     }
     if let Some(l) = &r.torque_limit {
-        per_joint("plant.torque_limit_nm", l, n, positive)?;
+        // infinity: that joint does not saturate
+        per_joint("plant.torque_limit_nm", l, n, |path, v| {
+            if v > 0.0 {
+                Ok(())
+            } else {
+                Err(ExperimentError::new(
+                    path,
+                    v,
+                    "must be positive (inf for no limit)",
+                ))
+            }
+        })?;
     }
     let dt = e.dt;
     let rate = match r.control_rate_hz {
@@ -369,6 +380,17 @@ fn realities(e: &Experiment) -> Result<(), ExperimentError> {
                     format!(
                         "is faster than the simulation grid's {:.6} Hz (simulation.dt_s = {dt}): lower simulation.dt_s",
                         1.0 / dt
+                    ),
+                ));
+            }
+            if 1.0 / rate > e.horizon() {
+                return Err(ExperimentError::new(
+                    "control.rate_hz",
+                    rate,
+                    format!(
+                        "gives a period of {:.6} s, longer than the trial's {} s: the controller would act once",
+                        1.0 / rate,
+                        e.horizon()
                     ),
                 ));
             }
@@ -390,6 +412,11 @@ fn realities(e: &Experiment) -> Result<(), ExperimentError> {
     let nyquist = 0.5 * rate;
     if let Some(s) = &r.sensing {
         non_negative("sensing.q_noise_deg", s.q_noise_rad.to_degrees())?;
+        at_most(
+            "sensing.q_noise_deg",
+            s.q_noise_rad.to_degrees(),
+            MAX_ANGLE_ERROR_DEG,
+        )?;
         non_negative("sensing.qdot_noise_radps", s.qdot_noise_radps)?;
         if let Some(c) = s.counts_per_rev
             && c < 2
@@ -425,6 +452,11 @@ fn realities(e: &Experiment) -> Result<(), ExperimentError> {
         }
     }
     non_negative("trials.reset_error_deg", r.reset_error_rad.to_degrees())?;
+    at_most(
+        "trials.reset_error_deg",
+        r.reset_error_rad.to_degrees(),
+        MAX_ANGLE_ERROR_DEG,
+    )?;
     if let Some(d) = &r.disturbance {
         per_joint(
             "trials.repeating_torque_nm",
@@ -435,6 +467,24 @@ fn realities(e: &Experiment) -> Result<(), ExperimentError> {
         per_joint("trials.random_torque_nm", &d.random_nm, n, non_negative)?;
         positive("trials.disturbance_bandwidth_hz", d.bandwidth_hz)?;
         below_nyquist("trials.disturbance_bandwidth_hz", d.bandwidth_hz, 0.5 / dt)?;
+    }
+    Ok(())
+}
+
+/// Most samples of padded signal the Q-filter may need (32 MB of scratch).
+pub const MAX_Q_FILTER_SAMPLES: usize = 4_000_000;
+
+/// Largest angle noise and reset error accepted (deg): beyond, the posture is no longer the
+/// experiment's.
+pub const MAX_ANGLE_ERROR_DEG: f64 = 10.0;
+
+fn at_most(path: &str, value: f64, limit: f64) -> Result<(), ExperimentError> {
+    if value > limit {
+        return Err(ExperimentError::new(
+            path,
+            value,
+            format!("must be at most {limit}: beyond, the posture is no longer the experiment's"),
+        ));
     }
     Ok(())
 }
@@ -480,6 +530,22 @@ fn learning_options(e: &Experiment) -> Result<(), ExperimentError> {
             q.cutoff_hz,
             0.5 / (period as f64 * e.dt),
         )?;
+        // the mirrored padding must let the slowest pole settle: bounded memory
+        let rate = 1.0 / (period as f64 * e.dt);
+        if let Ok(f) = crate::filter::ZeroPhase::butterworth(q.order, q.cutoff_hz, rate) {
+            let points = (e.samples().max(1) - 1) / period + 1;
+            let need = f.scratch_len(points);
+            if need > MAX_Q_FILTER_SAMPLES {
+                return Err(ExperimentError::new(
+                    "learning.q_filter.cutoff_hz",
+                    q.cutoff_hz,
+                    format!(
+                        "makes the order-{} filter settle so slowly that it needs {need} samples of padded signal (at most {MAX_Q_FILTER_SAMPLES}): choose a cutoff farther from 0 Hz and from Nyquist, or a lower order",
+                        q.order
+                    ),
+                ));
+            }
+        }
     }
     Ok(())
 }
@@ -760,7 +826,15 @@ impl Reach {
 
 /// Conditions that do not stop a run but a user should know of: a learning gain outside the
 /// sufficient convergence condition, a start posture whose endpoint is off x_d(0).
-pub(crate) fn warnings(e: &Experiment) -> Vec<String> {
+pub(crate) fn warnings(e: &Experiment, integration: Option<&Integration>) -> Vec<String> {
+    let computed;
+    let (limit, digital) = match integration {
+        Some(i) => (&i.learning, i.digital),
+        None => {
+            computed = crate::stability::learning_limit(e);
+            (&computed, crate::stability::digital_loop(e))
+        }
+    };
     let mut out = Vec::new();
     if let Some(name) = immobile_coordinate(e, &e.q0) {
         out.push(format!(
@@ -796,9 +870,11 @@ pub(crate) fn warnings(e: &Experiment) -> Vec<String> {
             e.gains.phi_bound()
         ));
     }
-    if let (crate::stability::Substeps::Fixed(m), Ok(Integration { stable, .. })) =
-        (e.substeps, crate::stability::substeps(e))
-    {
+    let stable = match integration {
+        Some(i) => Some(i.stable),
+        None => crate::stability::substeps(e).ok().map(|i| i.stable),
+    };
+    if let (crate::stability::Substeps::Fixed(m), Some(stable)) = (e.substeps, stable) {
         let h = e.dt / m as f64;
         if h > crate::stability::AUTO_MARGIN * stable.limit_s {
             out.push(format!(
@@ -810,18 +886,24 @@ pub(crate) fn warnings(e: &Experiment) -> Vec<String> {
             ));
         }
     }
-    if let Some(d) = crate::stability::digital_loop(e)
+    if let Some(d) = digital
         && d.spectral_radius >= 1.0
     {
+        let needed = if d.stable_period_s > 0.0 {
+            format!(
+                "with these gains and sensors the period must be below {:.4} ms at q(0) (a rate above {:.1} Hz)",
+                d.stable_period_s * 1e3,
+                1.0 / d.stable_period_s
+            )
+        } else {
+            "no period keeps it stable with these gains and sensors".to_string()
+        };
         out.push(format!(
-            "control.rate_hz = {:.6}: the digital feedback loop is unstable at this rate (spectral radius {:.3} of the sampled loop at rest on the path; the continuous loop is stable): with these gains and sensors the period must be below {:.4} ms at q(0) (a rate above {:.1} Hz), or lower control.zeta0 and control.k_npm; expect the first trial to run away",
+            "the digital controller at {:.6} Hz: its feedback loop is unstable (spectral radius {:.3} of the sampled loop at rest on the path): {needed}, or lower control.zeta0 and control.k_npm; expect the first trial to run away",
             1.0 / d.period_s,
             d.spectral_radius,
-            d.stable_period_s * 1e3,
-            1.0 / d.stable_period_s
         ));
     }
-    let limit = crate::stability::learning_limit(e);
     if phi > 0.0 && phi >= limit.phi_max {
         out.push(format!(
             "learning.phi = {phi} is beyond the sampled update's limit 2 / (h lambda_max(J H^-1 J^T)) = {:.4} (h = {:.4} ms, {}; lambda_max = {:.4} 1/kg along the path): expect the error to grow trial after trial at the sample rate",

@@ -163,8 +163,14 @@ fn the_zero_order_hold_holds_eq_2_computed_at_the_sample() {
         }
     }
     assert!(worst < 1e-12, "{worst:e}");
-    // and the feedforward is held over the period too
+    // and the feedforward is held over the period too, and so is the reading (the measured
+    // position, not its error against the moving x_d)
     assert!((0..rec.len() - 1).all(|k| rec.v[k] == rec.v[k / 4 * 4]));
+    for k in 1..rec.len() - 1 {
+        let s = k / 4 * 4;
+        let (now, then) = (rec.dx_meas[k] + rec.x_d[k], rec.dx_meas[s] + rec.x_d[s]);
+        assert!((now - then).norm() < 1e-15, "sample {k}");
+    }
 }
 
 #[test]

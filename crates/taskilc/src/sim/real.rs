@@ -292,6 +292,7 @@ impl Simulator {
             d.fill(real.seed, trial, dt, &mut real.table);
         }
         let mut rng = Rng::new(real.seed, Stream::Sensing, trial as u64);
+        let mut rng_speed = Rng::new(real.seed, Stream::SpeedSensing, trial as u64);
         if let Some(sensor) = &mut real.sensor {
             sensor.reset();
         }
@@ -314,7 +315,7 @@ impl Simulator {
                 sensor.read(
                     &s.q,
                     &s.qdot,
-                    &mut rng,
+                    (&mut rng, &mut rng_speed),
                     &mut real.q_read,
                     &mut real.qdot_read,
                 );
@@ -338,7 +339,9 @@ impl Simulator {
                 };
                 (e_meas[k], edot_meas[k]) = (xm - desired.0, xdm - desired.1);
             } else if real.period.is_some() {
-                (e_meas[k], edot_meas[k]) = (e_meas[k - 1], edot_meas[k - 1]);
+                // the reading is held, not its error: x_meas = dx_meas + x_d stays constant
+                e_meas[k] = e_meas[k - 1] + rec.x_d[k - 1] - desired.0;
+                edot_meas[k] = edot_meas[k - 1] + rec.xdot_d[k - 1] - desired.1;
             }
             let dist: &[f64] = if real.table.is_empty() {
                 &[]
