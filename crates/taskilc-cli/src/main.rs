@@ -53,6 +53,16 @@ pub struct ExperimentArgs {
     pub set: Vec<String>,
 }
 
+/// `taskilc sweep`'s subcommands.
+#[derive(Subcommand)]
+enum SweepAction {
+    /// Merge the shards in DIR into results.csv and cases.json (the same bytes an unsharded run writes)
+    Merge {
+        /// The folder the shards wrote
+        dir: PathBuf,
+    },
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run an experiment's trials and write summary.json, one CSV per trial and figures.
@@ -94,6 +104,29 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
         /// Do not show progress bars.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Sweep parameters of an experiment (a full-factorial grid and a seeded Monte Carlo) on every core or in shards of a cluster's job array: results.csv (one row per case and trial) and cases.json; `taskilc sweep merge DIR` merges the shards
+    #[command(args_conflicts_with_subcommands = true)]
+    Sweep {
+        #[command(subcommand)]
+        action: Option<SweepAction>,
+        /// The sweep file (TOML)
+        file: Option<PathBuf>,
+        /// Worker threads (default: every core)
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Output folder (default: out/<sweep file name>)
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run one slice K/N of the cases (0-based); default from SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT or JOB_COMPLETION_INDEX with --shard-count, else all
+        #[arg(long)]
+        shard: Option<String>,
+        /// The number of shards of a Kubernetes Indexed Job (its completions)
+        #[arg(long)]
+        shard_count: Option<usize>,
+        /// Do not show the progress bar
         #[arg(long)]
         quiet: bool,
     },
@@ -149,6 +182,26 @@ fn main() -> ExitCode {
         ),
         Command::Paper { out, quiet } => commands::paper(out.as_deref(), quiet),
         Command::Studies { out, quiet } => commands::studies(out.as_deref(), quiet),
+        Command::Sweep {
+            action: Some(SweepAction::Merge { dir }),
+            ..
+        } => commands::sweep_merge(&dir),
+        Command::Sweep {
+            action: None,
+            file,
+            jobs,
+            out,
+            shard,
+            shard_count,
+            quiet,
+        } => commands::sweep(
+            file.as_deref(),
+            jobs,
+            out.as_deref(),
+            shard.as_deref(),
+            shard_count,
+            quiet,
+        ),
         Command::Analyze {
             experiment,
             trials,

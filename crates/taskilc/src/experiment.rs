@@ -311,6 +311,13 @@ impl Experiment {
     /// The learning loop for this experiment, with v_1 = 0.
     pub fn learner(&self) -> Result<Learner, ExperimentError> {
         let integration = self.check()?;
+        self.learner_with(integration)
+    }
+
+    /// [`learner`](Self::learner) with the [`Integration`] that [`check`](Self::check) returned
+    /// for this experiment (a valid one: nothing is checked again), for callers that build many
+    /// learners or have checked already.
+    pub fn learner_with(&self, integration: Integration) -> Result<Learner, ExperimentError> {
         let law = FeedbackLaw {
             gains: self.gains,
             damping: self.damping_values(),

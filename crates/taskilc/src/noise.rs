@@ -18,6 +18,8 @@ pub enum Stream {
     /// Joint speed noise of the sensors (its own stream: turning one noise on leaves the
     /// other's draws as they were).
     SpeedSensing,
+    /// A parameter sweep's random draws (index: the Monte Carlo sample).
+    Sweep,
     /// The start posture's error at each trial's reset.
     Reset,
     /// The disturbance torque that repeats every trial (index 0 for every trial).
@@ -34,6 +36,7 @@ impl Stream {
             Self::RepeatingTorque => 3,
             Self::RandomTorque => 4,
             Self::SpeedSensing => 5,
+            Self::Sweep => 6,
         }
     }
 }

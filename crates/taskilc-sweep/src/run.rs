@@ -1,0 +1,189 @@
+//! Running cases: each is the base experiment with its overrides, run for its trials with only
+//! the metrics kept, on a pool of threads. A case whose experiment is refused (a random draw
+//! outside a field's range) or whose trial fails numerically is recorded with its message; the
+//! sweep goes on.
+
+use crate::spec::Sweep;
+use serde_json::json;
+use taskilc::TrialMetrics;
+
+/// What one case did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseResult {
+    /// Case number, from 0.
+    pub id: usize,
+    /// Its swept values, as the sweep's columns.
+    pub values: Vec<toml::Value>,
+    /// `"ok"`, `"failed"` (a trial stopped numerically) or `"invalid"` (the experiment refused).
+    pub status: String,
+    /// The failure's message.
+    pub message: Option<String>,
+    /// Each trial run: the metrics of [`METRICS`], NaN where a metric does not apply.
+    pub trials: Vec<[f64; METRICS.len()]>,
+    /// The verdict: converged or not (`None` when no trial finished).
+    pub converged: Option<bool>,
+    /// The resolved parameters of the case, path and value as in the file.
+    pub parameters: Vec<(String, String)>,
+}
+
+/// The per-trial metrics of the results table, by column name.
+pub const METRICS: [&str; 9] = [
+    "rms_error_m",
+    "max_error_m",
+    "final_error_m",
+    "rms_velocity_error_mps",
+    "max_joint_speed_after_T_radps",
+    "max_torque_nm",
+    "measured_rms_error_m",
+    "rms_force_error_n",
+    "saturation_s",
+];
+
+fn row(m: &TrialMetrics) -> [f64; METRICS.len()] {
+    [
+        m.rms_error_m,
+        m.max_error_m,
+        m.final_error_m,
+        m.rms_velocity_error_mps,
+        m.max_joint_speed_after_t_radps,
+        m.max_torque_nm,
+        m.measured.map_or(f64::NAN, |e| e.rms_error_m),
+        m.contact.map_or(f64::NAN, |c| c.rms_force_error_n),
+        m.saturation_s.unwrap_or(f64::NAN),
+    ]
+}
+
+/// Runs case `id` of `sweep`.
+pub fn run_case(sweep: &Sweep, id: usize) -> CaseResult {
+    let values = sweep.values(id);
+    let mut result = CaseResult {
+        id,
+        values,
+        status: "ok".into(),
+        message: None,
+        trials: Vec::new(),
+        converged: None,
+        parameters: Vec::new(),
+    };
+    let loaded = match sweep.base.load(&sweep.overrides(id)) {
+        Ok(l) => l,
+        Err(e) => {
+            result.status = "invalid".into();
+            result.message = Some(e.to_string());
+            return result;
+        }
+    };
+    result.parameters = loaded
+        .parameters
+        .iter()
+        .map(|p| (p.path.clone(), p.value.clone()))
+        .collect();
+    let exp = &loaded.experiment;
+    let mut learner = match exp.learner_with(loaded.integration) {
+        Ok(l) => l,
+        Err(e) => {
+            result.status = "invalid".into();
+            result.message = Some(e.to_string());
+            return result;
+        }
+    };
+    let mut rec = learner.new_record();
+    let mut metrics = Vec::with_capacity(exp.trials);
+    for _ in 0..exp.trials {
+        match learner.run_trial(&mut rec) {
+            Ok(m) => {
+                result.trials.push(row(&m));
+                metrics.push(m);
+            }
+            Err(e) => {
+                result.status = "failed".into();
+                result.message = Some(e.to_string());
+                break;
+            }
+        }
+    }
+    result.converged = taskilc::Verdict::of(&metrics).map(|v| v.converged && result.status == "ok");
+    result
+}
+
+/// Runs the cases `ids` on `jobs` threads (all cores for `None`), calling `done` from the
+/// worker threads as each finishes, in no particular order.
+pub fn run_cases(
+    sweep: &Sweep,
+    ids: &[usize],
+    jobs: Option<usize>,
+    done: &(dyn Fn(CaseResult) + Sync),
+) -> Result<(), String> {
+    use rayon::prelude::*;
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(j) = jobs {
+        pool = pool.num_threads(j.max(1));
+    }
+    let pool = pool
+        .build()
+        .map_err(|e| format!("cannot start the worker threads: {e}"))?;
+    pool.install(|| ids.par_iter().for_each(|&id| done(run_case(sweep, id))));
+    Ok(())
+}
+
+impl CaseResult {
+    /// One line of a shard file (JSON).
+    pub fn to_json(&self) -> serde_json::Value {
+        let num = |x: f64| {
+            if x.is_finite() {
+                json!(x)
+            } else {
+                serde_json::Value::Null
+            }
+        };
+        json!({
+            "case": self.id,
+            "values": self.values.iter().map(|v| v.to_string()).collect::<Vec<_>>(),
+            "status": self.status,
+            "message": self.message,
+            "converged": self.converged,
+            "trials": self.trials.iter().map(|r| r.iter().map(|&x| num(x)).collect::<Vec<_>>()).collect::<Vec<_>>(),
+            "parameters": self.parameters,
+        })
+    }
+
+    /// Reads a line of a shard file back; `None` for a line that is not one (cut short).
+    pub fn from_json(v: &serde_json::Value) -> Option<Self> {
+        let values = v["values"]
+            .as_array()?
+            .iter()
+            .map(|t| {
+                let text = t.as_str()?;
+                toml::from_str::<toml::Table>(&format!("v = {text}"))
+                    .ok()?
+                    .remove("v")
+            })
+            .collect::<Option<Vec<_>>>()?;
+        let trials = v["trials"]
+            .as_array()?
+            .iter()
+            .map(|r| {
+                let r = r.as_array()?;
+                let mut out = [f64::NAN; METRICS.len()];
+                for (o, x) in out.iter_mut().zip(r) {
+                    *o = x.as_f64().unwrap_or(f64::NAN);
+                }
+                (r.len() == METRICS.len()).then_some(out)
+            })
+            .collect::<Option<Vec<_>>>()?;
+        let parameters = v["parameters"]
+            .as_array()?
+            .iter()
+            .map(|p| Some((p[0].as_str()?.to_string(), p[1].as_str()?.to_string())))
+            .collect::<Option<Vec<_>>>()?;
+        Some(Self {
+            id: v["case"].as_u64()? as usize,
+            values,
+            status: v["status"].as_str()?.to_string(),
+            message: v["message"].as_str().map(str::to_string),
+            trials,
+            converged: v["converged"].as_bool(),
+            parameters,
+        })
+    }
+}

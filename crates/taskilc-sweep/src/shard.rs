@@ -1,0 +1,393 @@
+//! Shards and their files, resuming, and the merge into the results.
+//!
+//! Shard K of N runs the cases whose number is K modulo N. It appends one JSON line per finished
+//! case to `shard-K-of-N.jsonl` (flushed as it goes: a sweep stopped half-way resumes where it
+//! was, skipping the cases already there) and, when every one of its cases is done, writes the
+//! manifest `shard-K-of-N.json` (the sweep's fingerprint, K, N, the number of cases). The merge
+//! reads the N manifests and lines, checks that they are complete and of the same sweep, and
+//! writes `results.csv` and `cases.json` sorted by case: the same bytes whether the sweep ran
+//! whole or in shards.
+
+use crate::run::{CaseResult, METRICS};
+use crate::spec::Sweep;
+use serde_json::json;
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+
+/// One slice of a sweep: K of N, from 0.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// This shard, 0-based.
+    pub k: usize,
+    /// Shards in all.
+    pub n: usize,
+}
+
+impl Shard {
+    /// The whole sweep.
+    pub const ALL: Shard = Shard { k: 0, n: 1 };
+
+    /// `K/N`, with K < N.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let bad = || format!("--shard = {text}: must be K/N with 0 <= K < N, e.g. 0/4");
+        let (k, n) = text.split_once('/').ok_or_else(bad)?;
+        let (k, n): (usize, usize) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if n == 0 || k >= n {
+            return Err(bad());
+        }
+        Ok(Self { k, n })
+    }
+
+    /// The shard a cluster's job array gives: `SLURM_ARRAY_TASK_ID` of
+    /// `SLURM_ARRAY_TASK_COUNT`, or Kubernetes' `JOB_COMPLETION_INDEX` of `count` (the Job's
+    /// completions, `--shard-count`); `None` when neither is set.
+    pub fn from_env(
+        var: &dyn Fn(&str) -> Option<String>,
+        count: Option<usize>,
+    ) -> Result<Option<Self>, String> {
+        if let Some(id) = var("SLURM_ARRAY_TASK_ID") {
+            let n = var("SLURM_ARRAY_TASK_COUNT")
+                .ok_or("SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not")?;
+            return Self::parse(&format!("{id}/{n}"))
+                .map(Some)
+                .map_err(|e| format!("{e} (from SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT)"));
+        }
+        if let Some(id) = var("JOB_COMPLETION_INDEX") {
+            let n = count.ok_or(
+                "JOB_COMPLETION_INDEX is set: give the Job's completions with --shard-count",
+            )?;
+            return Self::parse(&format!("{id}/{n}"))
+                .map(Some)
+                .map_err(|e| format!("{e} (from JOB_COMPLETION_INDEX and --shard-count)"));
+        }
+        Ok(None)
+    }
+
+    /// The cases of this shard among `cases`.
+    pub fn cases(&self, cases: usize) -> Vec<usize> {
+        (self.k..cases).step_by(self.n).collect()
+    }
+
+    fn stem(&self) -> String {
+        format!("shard-{}-of-{}", self.k, self.n)
+    }
+
+    /// Its lines file in `dir`.
+    pub fn lines(&self, dir: &Path) -> PathBuf {
+        dir.join(format!("{}.jsonl", self.stem()))
+    }
+
+    /// Its manifest in `dir`.
+    pub fn manifest(&self, dir: &Path) -> PathBuf {
+        dir.join(format!("{}.json", self.stem()))
+    }
+}
+
+/// Reads the finished cases of a lines file; a line cut short (a stopped run) is skipped.
+pub fn read_lines(path: &Path) -> Result<Vec<CaseResult>, String> {
+    let file = match std::fs::File::open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(format!("{}: {e}", path.display())),
+    };
+    let mut out = Vec::new();
+    for line in std::io::BufReader::new(file).lines() {
+        let line = line.map_err(|e| format!("{}: {e}", path.display()))?;
+        if let Some(c) = serde_json::from_str(&line)
+            .ok()
+            .as_ref()
+            .and_then(CaseResult::from_json)
+        {
+            out.push(c);
+        }
+    }
+    Ok(out)
+}
+
+/// Runs shard `shard` of `sweep` into `dir`, skipping the cases its lines file already holds;
+/// `progress(done, total)` after each case. Returns the number of cases run now.
+pub fn run_shard(
+    sweep: &Sweep,
+    shard: Shard,
+    dir: &Path,
+    jobs: Option<usize>,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<usize, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let lines = shard.lines(dir);
+    let done: std::collections::HashSet<usize> = read_lines(&lines)?.iter().map(|c| c.id).collect();
+    // a manifest of another sweep in this folder: refuse rather than mix
+    if let Some(m) = read_manifest(&shard.manifest(dir))?
+        && m["sweep"] != sweep.fingerprint()
+    {
+        return Err(format!(
+            "{}: belongs to another sweep (its fingerprint differs): use another --out",
+            shard.manifest(dir).display()
+        ));
+    }
+    let all = shard.cases(sweep.cases());
+    let todo: Vec<usize> = all
+        .iter()
+        .copied()
+        .filter(|id| !done.contains(id))
+        .collect();
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&lines)
+        .map_err(|e| format!("{}: {e}", lines.display()))?;
+    let writer = std::sync::Mutex::new((std::io::BufWriter::new(file), done.len(), None::<String>));
+    crate::run::run_cases(sweep, &todo, jobs, &|c: CaseResult| {
+        let mut w = writer.lock().expect("no panics");
+        let line = c.to_json().to_string();
+        if let Err(e) = writeln!(w.0, "{line}").and_then(|_| w.0.flush()) {
+            w.2.get_or_insert(format!("{}: {e}", lines.display()));
+        }
+        w.1 += 1;
+        progress(w.1, all.len());
+    })?;
+    let (_, count, failure) = writer.into_inner().expect("no panics");
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    debug_assert_eq!(count, all.len());
+    let manifest = json!({
+        "sweep": sweep.fingerprint(),
+        "file": std::path::absolute(&sweep.name).map_or(sweep.name.clone(), |p| p.display().to_string()),
+        "shard": shard.k,
+        "shards": shard.n,
+        "cases": all.len(),
+        "total_cases": sweep.cases(),
+    });
+    write_atomically(
+        &shard.manifest(dir),
+        format!(
+            "{}\n",
+            serde_json::to_string_pretty(&manifest).expect("JSON")
+        )
+        .as_bytes(),
+    )?;
+    Ok(todo.len())
+}
+
+fn read_manifest(path: &Path) -> Result<Option<serde_json::Value>, String> {
+    match std::fs::read_to_string(path) {
+        Ok(t) => serde_json::from_str(&t)
+            .map(Some)
+            .map_err(|e| format!("{}: not a shard manifest: {e}", path.display())),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(format!("{}: {e}", path.display())),
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder, renamed into place.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    let tmp = path.with_extension("partial");
+    std::fs::write(&tmp, bytes).map_err(|e| format!("{}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Checks that `dir` holds every shard of one sweep, complete, and returns their cases sorted,
+/// with the sweep's columns (from the cases' parameters' file names).
+pub fn collect(dir: &Path, sweep: &Sweep) -> Result<Vec<CaseResult>, String> {
+    let entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("shard-") && n.ends_with(".json"))
+        })
+        .collect();
+    if entries.is_empty() {
+        return Err(format!(
+            "{}: no shard manifests (shard-K-of-N.json): nothing to merge",
+            dir.display()
+        ));
+    }
+    let mut n = None;
+    let mut seen = std::collections::BTreeSet::new();
+    for p in &entries {
+        let m = read_manifest(p)?.expect("listed");
+        if m["sweep"] != sweep.fingerprint() {
+            return Err(format!(
+                "{}: a shard of another sweep (its fingerprint differs from {}'s)",
+                p.display(),
+                sweep.name
+            ));
+        }
+        let (k, shards) = (
+            m["shard"].as_u64().unwrap_or(u64::MAX) as usize,
+            m["shards"].as_u64().unwrap_or(0) as usize,
+        );
+        if *n.get_or_insert(shards) != shards {
+            return Err(format!(
+                "{}: a shard of {shards}, the others of {}",
+                p.display(),
+                n.unwrap_or(0)
+            ));
+        }
+        seen.insert(k);
+    }
+    let n = n.unwrap_or(1);
+    let missing: Vec<String> = (0..n)
+        .filter(|k| !seen.contains(k))
+        .map(|k| k.to_string())
+        .collect();
+    if !missing.is_empty() {
+        return Err(format!(
+            "{}: shards {} of {n} are missing or unfinished (no shard-K-of-{n}.json): run them, then merge again",
+            dir.display(),
+            missing.join(", ")
+        ));
+    }
+    let mut cases = Vec::new();
+    for k in 0..n {
+        let shard = Shard { k, n };
+        let mut lines = read_lines(&shard.lines(dir))?;
+        lines.sort_by_key(|c| c.id);
+        lines.dedup_by_key(|c| c.id);
+        if lines.len() != shard.cases(sweep.cases()).len() {
+            return Err(format!(
+                "{}: holds {} cases, the shard has {}",
+                shard.lines(dir).display(),
+                lines.len(),
+                shard.cases(sweep.cases()).len()
+            ));
+        }
+        cases.extend(lines);
+    }
+    cases.sort_by_key(|c| c.id);
+    Ok(cases)
+}
+
+/// A float as the shortest text that reads back to it; empty for NaN (pandas reads it as NaN).
+fn num(x: f64) -> String {
+    if x.is_finite() {
+        let mut b = ryu_like(x);
+        if b == "-0.0" {
+            b = "0.0".into();
+        }
+        b
+    } else {
+        String::new()
+    }
+}
+
+fn ryu_like(x: f64) -> String {
+    // Rust's shortest round-trip formatting
+    let s = format!("{x:?}");
+    s
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// The value of a swept column as CSV text: numbers as numbers, strings bare.
+fn value_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::Float(x) => num(*x),
+        toml::Value::Integer(i) => i.to_string(),
+        toml::Value::String(s) => s.clone(),
+        toml::Value::Boolean(b) => b.to_string(),
+        other => other.to_string(),
+    }
+}
+
+/// The results table as CSV: one row per case and trial (a case that stopped has a last row
+/// for the trial that failed, its metrics empty; a refused case one row of trial 0).
+pub fn results_csv(sweep: &Sweep, cases: &[CaseResult]) -> String {
+    let mut out = String::new();
+    let mut header = vec!["case".to_string()];
+    header.extend(sweep.columns());
+    header.extend(["trial", "status"].map(String::from));
+    header.extend(METRICS.map(String::from));
+    header.extend(["converged", "message"].map(String::from));
+    out.push_str(
+        &header
+            .iter()
+            .map(|h| csv_field(h))
+            .collect::<Vec<_>>()
+            .join(","),
+    );
+    out.push('\n');
+    for c in cases {
+        let lead: Vec<String> = std::iter::once(c.id.to_string())
+            .chain(c.values.iter().map(|v| csv_field(&value_text(v))))
+            .collect();
+        let converged = c.converged.map_or(String::new(), |b| b.to_string());
+        let mut rows: Vec<(usize, &str, Option<&[f64; METRICS.len()]>, &str)> = c
+            .trials
+            .iter()
+            .enumerate()
+            .map(|(i, r)| (i + 1, "ok", Some(r), ""))
+            .collect();
+        if c.status != "ok" {
+            let trial = if c.status == "invalid" {
+                0
+            } else {
+                c.trials.len() + 1
+            };
+            rows.push((
+                trial,
+                c.status.as_str(),
+                None,
+                c.message.as_deref().unwrap_or(""),
+            ));
+        }
+        for (trial, status, metrics, message) in rows {
+            let mut fields = lead.clone();
+            fields.push(trial.to_string());
+            fields.push(status.to_string());
+            match metrics {
+                Some(m) => fields.extend(m.iter().map(|&x| num(x))),
+                None => fields.extend(METRICS.iter().map(|_| String::new())),
+            }
+            fields.push(converged.clone());
+            fields.push(csv_field(message));
+            out.push_str(&fields.join(","));
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// `cases.json`: each case's swept values, status and resolved parameters.
+pub fn cases_json(sweep: &Sweep, cases: &[CaseResult]) -> serde_json::Value {
+    let columns = sweep.columns();
+    let toml_json = |v: &toml::Value| serde_json::to_value(v).unwrap_or(serde_json::Value::Null);
+    json!({
+        "sweep": sweep.name,
+        "base": sweep.base.name,
+        "columns": columns,
+        "cases": cases.iter().map(|c| json!({
+            "case": c.id,
+            "values": columns.iter().zip(&c.values).map(|(k, v)| (k.clone(), toml_json(v))).collect::<serde_json::Map<_, _>>(),
+            "status": c.status,
+            "message": c.message,
+            "converged": c.converged,
+            "parameters": c.parameters.iter().cloned().collect::<std::collections::BTreeMap<_, _>>(),
+        })).collect::<Vec<_>>(),
+    })
+}
+
+/// Merges the shards in `dir` into `results.csv` and `cases.json` there (each written whole or
+/// not at all). Returns the cases.
+pub fn merge(dir: &Path, sweep: &Sweep) -> Result<Vec<CaseResult>, String> {
+    let cases = collect(dir, sweep)?;
+    write_atomically(
+        &dir.join("results.csv"),
+        results_csv(sweep, &cases).as_bytes(),
+    )?;
+    let json = serde_json::to_string_pretty(&cases_json(sweep, &cases)).expect("JSON");
+    write_atomically(&dir.join("cases.json"), format!("{json}\n").as_bytes())?;
+    Ok(cases)
+}
