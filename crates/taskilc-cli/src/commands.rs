@@ -479,6 +479,7 @@ pub fn sweep(
     let elapsed = started.elapsed().as_secs_f64();
     if whole {
         let cases = taskilc_sweep::merge(&dir, &sweep)?;
+        taskilc_report::sweep::write_figures(&dir, &sweep, &cases)?;
         let failed = cases.iter().filter(|c| c.status != "ok").count();
         let converged = cases.iter().filter(|c| c.converged == Some(true)).count();
         say!(

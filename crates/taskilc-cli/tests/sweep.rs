@@ -174,3 +174,46 @@ fn bad_sweeps_are_refused_on_one_line() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--shard = 3/3"), "{}", stderr(&o));
 }
+
+#[test]
+fn kubernetes_indexed_jobs_shard_by_their_completion_index() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(dir.path(), "s.toml", SWEEP);
+    let o = taskilc(&["sweep", &file, "--out", "whole", "--quiet"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    for figure in ["band.png", "histogram.png"] {
+        assert!(dir.path().join("whole").join(figure).exists(), "{figure}");
+    }
+    for index in 0..2 {
+        let o = Command::new(env!("CARGO_BIN_EXE_taskilc"))
+            .args([
+                "sweep",
+                &file,
+                "--out",
+                "k8s",
+                "--shard-count",
+                "2",
+                "--quiet",
+            ])
+            .current_dir(dir.path())
+            .env("JOB_COMPLETION_INDEX", index.to_string())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let o = taskilc(&["sweep", "merge", "k8s"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(dir.path().join("k8s/results.csv")).unwrap(),
+        std::fs::read(dir.path().join("whole/results.csv")).unwrap()
+    );
+    // without --shard-count the index alone is refused
+    let o = Command::new(env!("CARGO_BIN_EXE_taskilc"))
+        .args(["sweep", &file, "--out", "k8s2"])
+        .current_dir(dir.path())
+        .env("JOB_COMPLETION_INDEX", "0")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--shard-count"), "{}", stderr(&o));
+}

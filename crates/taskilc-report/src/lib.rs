@@ -15,3 +15,4 @@ mod pngtext;
 pub mod preview;
 pub mod studies;
 mod svgtext;
+pub mod sweep;

@@ -22,7 +22,8 @@ pub struct CaseResult {
     pub trials: Vec<[f64; METRICS.len()]>,
     /// The verdict: converged or not (`None` when no trial finished).
     pub converged: Option<bool>,
-    /// The resolved parameters of the case, path and value as in the file.
+    /// The parameters the sweep sets, as the case resolved them (path and value as in the
+    /// file; for a list element, the whole list).
     pub parameters: Vec<(String, String)>,
 }
 
@@ -73,9 +74,18 @@ pub fn run_case(sweep: &Sweep, id: usize) -> CaseResult {
             return result;
         }
     };
+    // the parameters the sweep sets, as resolved (a list element's whole list)
+    let touched: Vec<String> = sweep
+        .set
+        .iter()
+        .map(|o| o.path.clone())
+        .chain(sweep.columns())
+        .map(|p| p.split('[').next().unwrap_or(&p).to_string())
+        .collect();
     result.parameters = loaded
         .parameters
         .iter()
+        .filter(|p| touched.contains(&p.path))
         .map(|p| (p.path.clone(), p.value.clone()))
         .collect();
     let exp = &loaded.experiment;

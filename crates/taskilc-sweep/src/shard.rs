@@ -190,6 +190,20 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), String> {
     std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// Writes `path` through a buffered temporary file renamed into place.
+fn write_streamed(
+    path: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> Result<(), String> {
+    let tmp = path.with_extension("partial");
+    let fail = |e: std::io::Error| format!("{}: {e}", path.display());
+    let file = std::fs::File::create(&tmp).map_err(fail)?;
+    let mut w = std::io::BufWriter::new(file);
+    write(&mut w).and_then(|_| w.flush()).map_err(fail)?;
+    drop(w);
+    std::fs::rename(&tmp, path).map_err(fail)
+}
+
 /// Checks that `dir` holds every shard of one sweep, complete, and returns their cases sorted,
 /// with the sweep's columns (from the cases' parameters' file names).
 pub fn collect(dir: &Path, sweep: &Sweep) -> Result<Vec<CaseResult>, String> {
@@ -305,6 +319,17 @@ fn value_text(v: &toml::Value) -> String {
 /// The results table as CSV: one row per case and trial (a case that stopped has a last row
 /// for the trial that failed, its metrics empty; a refused case one row of trial 0).
 pub fn results_csv(sweep: &Sweep, cases: &[CaseResult]) -> String {
+    let mut out = Vec::new();
+    write_results_csv(&mut out, sweep, cases).expect("writing to memory");
+    String::from_utf8(out).expect("UTF-8")
+}
+
+/// [`results_csv`] written to `w` row by row.
+pub fn write_results_csv(
+    w: &mut impl Write,
+    sweep: &Sweep,
+    cases: &[CaseResult],
+) -> std::io::Result<()> {
     let mut out = String::new();
     let mut header = vec!["case".to_string()];
     header.extend(sweep.columns());
@@ -356,38 +381,49 @@ pub fn results_csv(sweep: &Sweep, cases: &[CaseResult]) -> String {
             out.push_str(&fields.join(","));
             out.push('\n');
         }
+        w.write_all(out.as_bytes())?;
+        out.clear();
     }
-    out
+    w.write_all(out.as_bytes())
 }
 
-/// `cases.json`: each case's swept values, status and resolved parameters.
-pub fn cases_json(sweep: &Sweep, cases: &[CaseResult]) -> serde_json::Value {
+/// `cases.json` written to `w` case by case: the sweep, its columns, and each case's swept
+/// values, status and the parameters it sets as resolved.
+pub fn write_cases_json(
+    w: &mut impl Write,
+    sweep: &Sweep,
+    cases: &[CaseResult],
+) -> std::io::Result<()> {
     let columns = sweep.columns();
     let toml_json = |v: &toml::Value| serde_json::to_value(v).unwrap_or(serde_json::Value::Null);
-    json!({
-        "sweep": sweep.name,
-        "base": sweep.base.name,
-        "columns": columns,
-        "cases": cases.iter().map(|c| json!({
+    let head = json!({ "sweep": sweep.name, "base": sweep.base.name, "columns": columns });
+    let head = serde_json::to_string(&head).expect("JSON");
+    // {"sweep": .., "base": .., "columns": [..], "cases": [ one line per case ]}
+    writeln!(w, "{},\n\"cases\": [", &head[..head.len() - 1])?;
+    for (i, c) in cases.iter().enumerate() {
+        let case = json!({
             "case": c.id,
             "values": columns.iter().zip(&c.values).map(|(k, v)| (k.clone(), toml_json(v))).collect::<serde_json::Map<_, _>>(),
             "status": c.status,
             "message": c.message,
             "converged": c.converged,
             "parameters": c.parameters.iter().cloned().collect::<std::collections::BTreeMap<_, _>>(),
-        })).collect::<Vec<_>>(),
-    })
+        });
+        let sep = if i + 1 < cases.len() { "," } else { "" };
+        writeln!(w, "{case}{sep}")?;
+    }
+    writeln!(w, "]}}")
 }
 
 /// Merges the shards in `dir` into `results.csv` and `cases.json` there (each written whole or
 /// not at all). Returns the cases.
 pub fn merge(dir: &Path, sweep: &Sweep) -> Result<Vec<CaseResult>, String> {
     let cases = collect(dir, sweep)?;
-    write_atomically(
-        &dir.join("results.csv"),
-        results_csv(sweep, &cases).as_bytes(),
-    )?;
-    let json = serde_json::to_string_pretty(&cases_json(sweep, &cases)).expect("JSON");
-    write_atomically(&dir.join("cases.json"), format!("{json}\n").as_bytes())?;
+    write_streamed(&dir.join("results.csv"), |w| {
+        write_results_csv(w, sweep, &cases)
+    })?;
+    write_streamed(&dir.join("cases.json"), |w| {
+        write_cases_json(w, sweep, &cases)
+    })?;
     Ok(cases)
 }
