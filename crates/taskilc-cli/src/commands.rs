@@ -432,8 +432,8 @@ pub fn sweep(
     file: Option<&Path>,
     jobs: Option<usize>,
     out: Option<&Path>,
-    shard: Option<&str>,
-    shard_count: Option<usize>,
+    (shard, shard_count): (Option<&str>, Option<usize>),
+    keep_records: Option<&str>,
     quiet: bool,
 ) -> Result<(), Failure> {
     use taskilc_sweep::{Shard, Sweep};
@@ -460,6 +460,24 @@ pub fn sweep(
         Some(s) => (s, s.n == 1),
         None => (Shard::ALL, true),
     };
+    let keep: Vec<usize> = match keep_records {
+        None => Vec::new(),
+        Some(list) => list
+            .split(',')
+            .map(|t| {
+                t.trim()
+                    .parse::<usize>()
+                    .ok()
+                    .filter(|&id| id < sweep.cases())
+                    .ok_or_else(|| {
+                        format!(
+                            "--keep-records = {list}: {t:?} is not a case of this sweep (0 to {})",
+                            sweep.cases() - 1
+                        )
+                    })
+            })
+            .collect::<Result<_, _>>()?,
+    };
     let total = shard.cases(sweep.cases()).len();
     let bar = if quiet {
         indicatif::ProgressBar::hidden()
@@ -476,6 +494,10 @@ pub fn sweep(
         bar.set_position(done as u64)
     })?;
     bar.finish_and_clear();
+    // the kept cases again (a case is deterministic), every trial written
+    for &id in keep.iter().filter(|id| *id % shard.n == shard.k) {
+        keep_case(&sweep, id, &dir)?;
+    }
     let elapsed = started.elapsed().as_secs_f64();
     if whole {
         let cases = taskilc_sweep::merge(&dir, &sweep)?;
@@ -496,6 +518,29 @@ pub fn sweep(
             shard.n,
             dir.display()
         );
+    }
+    Ok(())
+}
+
+/// Runs case `id` of `sweep` again and writes each trial's CSV into `records/case-ID/` under
+/// `dir`.
+fn keep_case(sweep: &taskilc_sweep::Sweep, id: usize, dir: &Path) -> Result<(), Failure> {
+    let loaded = sweep
+        .base
+        .load(&sweep.overrides(id))
+        .map_err(|e| e.to_string())?;
+    let exp = &loaded.experiment;
+    let sub = dir.join("records").join(format!("case-{id}"));
+    std::fs::create_dir_all(&sub).map_err(|e| format!("{}: {e}", sub.display()))?;
+    let mut learner = exp
+        .learner_with(loaded.integration)
+        .map_err(|e| e.to_string())?;
+    let mut rec = learner.new_record();
+    for n in 1..=exp.trials {
+        if learner.run_trial(&mut rec).is_err() {
+            break;
+        }
+        output::write_trial_csv(&sub.join(format!("trial-{n:02}.csv")), &rec)?;
     }
     Ok(())
 }

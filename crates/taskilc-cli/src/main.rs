@@ -126,6 +126,9 @@ enum Command {
         /// The number of shards of a Kubernetes Indexed Job (its completions)
         #[arg(long)]
         shard_count: Option<usize>,
+        /// Cases whose trials are also written as CSVs (records/case-N/trial-XX.csv): case numbers from 0, comma-separated
+        #[arg(long, value_name = "LIST")]
+        keep_records: Option<String>,
         /// Do not show the progress bar
         #[arg(long)]
         quiet: bool,
@@ -193,13 +196,14 @@ fn main() -> ExitCode {
             out,
             shard,
             shard_count,
+            keep_records,
             quiet,
         } => commands::sweep(
             file.as_deref(),
             jobs,
             out.as_deref(),
-            shard.as_deref(),
-            shard_count,
+            (shard.as_deref(), shard_count),
+            keep_records.as_deref(),
             quiet,
         ),
         Command::Analyze {

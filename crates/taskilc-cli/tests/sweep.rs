@@ -179,8 +179,26 @@ fn bad_sweeps_are_refused_on_one_line() {
 fn kubernetes_indexed_jobs_shard_by_their_completion_index() {
     let dir = tempfile::tempdir().unwrap();
     let file = write(dir.path(), "s.toml", SWEEP);
-    let o = taskilc(&["sweep", &file, "--out", "whole", "--quiet"], dir.path());
+    let o = taskilc(
+        &[
+            "sweep",
+            &file,
+            "--out",
+            "whole",
+            "--keep-records",
+            "1",
+            "--quiet",
+        ],
+        dir.path(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
+    // the kept case's trials as CSVs, the others' not
+    assert!(
+        dir.path()
+            .join("whole/records/case-1/trial-04.csv")
+            .exists()
+    );
+    assert!(!dir.path().join("whole/records/case-0").exists());
     for figure in ["band.png", "histogram.png"] {
         assert!(dir.path().join("whole").join(figure).exists(), "{figure}");
     }

@@ -8,6 +8,8 @@
 //! how the cases were split ([`shard`]).
 #![warn(missing_docs)]
 
+#[cfg(feature = "parquet")]
+pub mod parquet_out;
 pub mod run;
 pub mod shard;
 pub mod spec;

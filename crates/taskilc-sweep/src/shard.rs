@@ -5,8 +5,8 @@
 //! was, skipping the cases already there) and, when every one of its cases is done, writes the
 //! manifest `shard-K-of-N.json` (the sweep's fingerprint, K, N, the number of cases). The merge
 //! reads the N manifests and lines, checks that they are complete and of the same sweep, and
-//! writes `results.csv` and `cases.json` sorted by case: the same bytes whether the sweep ran
-//! whole or in shards.
+//! writes `results.csv`, `cases.json` and (with the `parquet` feature) `results.parquet`
+//! sorted by case: the same bytes whether the sweep ran whole or in shards.
 
 use crate::run::{CaseResult, METRICS};
 use crate::spec::Sweep;
@@ -425,5 +425,10 @@ pub fn merge(dir: &Path, sweep: &Sweep) -> Result<Vec<CaseResult>, String> {
     write_streamed(&dir.join("cases.json"), |w| {
         write_cases_json(w, sweep, &cases)
     })?;
+    #[cfg(feature = "parquet")]
+    write_atomically(
+        &dir.join("results.parquet"),
+        &crate::parquet_out::results_parquet(sweep, &cases)?,
+    )?;
     Ok(cases)
 }
