@@ -243,24 +243,18 @@ pub fn write_figures(
         && samples == 1
         && let Some(xs) = numeric(&sweep.grid[0])
     {
-        let series = vec![(
-            "final RMS error".to_string(),
-            cases.iter().map(final_error).collect::<Vec<_>>(),
-        )];
-        let _ = xs;
-        plot::write_figure(
-            &plot::ConvergenceFigure {
-                heading: Heading::new(
-                    format!("Final RMS error against {}", columns[0]),
-                    format!("{title}; x: the case number along the axis"),
-                ),
-                series,
-                quantity: "final RMS error (m)",
-                log: true,
-            },
-            dir,
-            "axis",
-        )?;
+        let axis = AxisFigure {
+            heading: Heading::new(
+                format!("Final RMS error against {}", columns[0]),
+                format!("{title}; crossed: not converged"),
+            ),
+            name: columns[0].clone(),
+            points: cases
+                .iter()
+                .map(|c| (xs[c.id], final_error(c), c.converged == Some(true)))
+                .collect(),
+        };
+        plot::write_figure(&axis, dir, "axis")?;
         stems.push("axis".into());
     }
     if sweep.random.is_some() {
@@ -383,6 +377,82 @@ impl Figure for Histogram {
                 RGBColor(31, 119, 180).filled(),
             )
         }))?;
+        Ok(())
+    }
+}
+
+/// The final error against the one swept parameter, log scale.
+struct AxisFigure {
+    heading: Heading,
+    name: String,
+    /// (value, final error, converged)
+    points: Vec<(f64, f64, bool)>,
+}
+
+impl Figure for AxisFigure {
+    fn size(&self) -> (u32, u32) {
+        (1000, 650)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE)?;
+        let area = self.heading.draw(root)?;
+        let finite: Vec<&(f64, f64, bool)> = self
+            .points
+            .iter()
+            .filter(|p| p.1.is_finite() && p.1 > 0.0)
+            .collect();
+        let (x0, x1) = self
+            .points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.0), b.max(p.0))
+            });
+        let (x0, x1) = if x1 > x0 {
+            (x0, x1)
+        } else {
+            (x0 - 1.0, x0 + 1.0)
+        };
+        let lo = finite.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+        let hi = finite.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+        let (lo, hi) = if lo.is_finite() {
+            (lo / 2.0, (hi * 2.0).max(lo * 10.0))
+        } else {
+            (1e-6, 1.0)
+        };
+        let pad = 0.03 * (x1 - x0);
+        let mut chart = ChartBuilder::on(&area)
+            .margin(20)
+            .x_label_area_size(50)
+            .y_label_area_size(90)
+            .build_cartesian_2d(x0 - pad..x1 + pad, (lo..hi).log_scale())?;
+        chart
+            .configure_mesh()
+            .x_desc(self.name.as_str())
+            .y_desc("final RMS error (m)")
+            .y_label_formatter(&|y| format!("{y:.0e}"))
+            .label_style((FONT_NAME, 16))
+            .axis_desc_style((FONT_NAME, 18))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()?;
+        let blue = RGBColor(31, 119, 180);
+        chart.draw_series(LineSeries::new(
+            finite.iter().map(|p| (p.0, p.1)),
+            blue.stroke_width(2),
+        ))?;
+        for p in &finite {
+            if p.2 {
+                chart.draw_series(std::iter::once(Circle::new((p.0, p.1), 4, blue.filled())))?;
+            } else {
+                chart.draw_series(std::iter::once(Cross::new(
+                    (p.0, p.1),
+                    5,
+                    RED.stroke_width(2),
+                )))?;
+            }
+        }
         Ok(())
     }
 }
