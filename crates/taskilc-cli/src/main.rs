@@ -56,7 +56,7 @@ pub struct ExperimentArgs {
 /// `taskilc sweep`'s subcommands.
 #[derive(Subcommand)]
 enum SweepAction {
-    /// Merge the shards in DIR into results.csv and cases.json (the same bytes an unsharded run writes)
+    /// Merge the shards in DIR into results.csv, results.parquet, cases.json and the figures (the same bytes an unsharded run writes)
     Merge {
         /// The folder the shards wrote
         dir: PathBuf,
@@ -107,7 +107,7 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
-    /// Sweep parameters of an experiment (a full-factorial grid and a seeded Monte Carlo) on every core or in shards of a cluster's job array: results.csv (one row per case and trial) and cases.json; `taskilc sweep merge DIR` merges the shards
+    /// Sweep parameters of an experiment (a full-factorial grid and a seeded Monte Carlo) on every core or in shards of a cluster's job array: results.csv and results.parquet (one row per case and trial), cases.json and figures; `taskilc sweep merge DIR` merges the shards
     #[command(args_conflicts_with_subcommands = true)]
     Sweep {
         #[command(subcommand)]
