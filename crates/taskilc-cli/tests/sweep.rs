@@ -115,10 +115,11 @@ fn a_missing_shard_is_named_and_a_stopped_run_resumes() {
     let err = stderr(&o);
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
     assert!(err.contains("shards 1 of 3 are missing"), "{err}");
-    // a run stopped half-way: keep two finished lines and a line cut short, then run again
+    // a run stopped half-way: keep the header, two finished lines and a line cut short, then
+    // run again
     let lines = dir.path().join("part/shard-0-of-3.jsonl");
     let text = std::fs::read_to_string(&lines).unwrap();
-    let kept: Vec<&str> = text.lines().take(2).collect();
+    let kept: Vec<&str> = text.lines().take(3).collect();
     std::fs::write(&lines, format!("{}\n{{\"case\": 3, \"val", kept.join("\n"))).unwrap();
     std::fs::remove_file(dir.path().join("part/shard-0-of-3.json")).unwrap();
     let o = taskilc(
@@ -128,6 +129,14 @@ fn a_missing_shard_is_named_and_a_stopped_run_resumes() {
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("4 cases (2 run now)"), "{out}");
+    // an edited sweep does not resume another's cases
+    let edited = write(dir.path(), "s.toml", &SWEEP.replace("seed = 7", "seed = 8"));
+    let o = taskilc(
+        &["sweep", &edited, "--out", "part", "--shard", "0/3"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("another sweep"), "{}", stderr(&o));
 }
 
 #[test]

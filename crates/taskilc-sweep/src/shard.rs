@@ -1,8 +1,9 @@
 //! Shards and their files, resuming, and the merge into the results.
 //!
 //! Shard K of N runs the cases whose number is K modulo N. It appends one JSON line per finished
-//! case to `shard-K-of-N.jsonl` (flushed as it goes: a sweep stopped half-way resumes where it
-//! was, skipping the cases already there) and, when every one of its cases is done, writes the
+//! case to `shard-K-of-N.jsonl`, after a first line with the sweep's fingerprint (flushed as it
+//! goes: a sweep stopped half-way resumes where it was, skipping the cases already there; an
+//! edited sweep is refused rather than mixed in) and, when every one of its cases is done, writes the
 //! manifest `shard-K-of-N.json` (the sweep's fingerprint, K, N, the number of cases). The merge
 //! reads the N manifests and lines, checks that they are complete and of the same sweep, and
 //! writes `results.csv`, `cases.json` and (with the `parquet` feature) `results.parquet`
@@ -118,6 +119,17 @@ pub fn run_shard(
 ) -> Result<usize, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let lines = shard.lines(dir);
+    // the lines file starts with the sweep's fingerprint: finished cases of an edited sweep
+    // are not mixed with this one's
+    let header = json!({ "sweep": sweep.fingerprint() }).to_string();
+    if let Some(first) = first_line(&lines)?
+        && first != header
+    {
+        return Err(format!(
+            "{}: holds cases of another sweep (its fingerprint differs; the sweep file or its base changed): use another --out",
+            lines.display()
+        ));
+    }
     let done: std::collections::HashSet<usize> = read_lines(&lines)?.iter().map(|c| c.id).collect();
     // a manifest of another sweep in this folder: refuse rather than mix
     if let Some(m) = read_manifest(&shard.manifest(dir))?
@@ -139,7 +151,13 @@ pub fn run_shard(
         .append(true)
         .open(&lines)
         .map_err(|e| format!("{}: {e}", lines.display()))?;
-    let writer = std::sync::Mutex::new((std::io::BufWriter::new(file), done.len(), None::<String>));
+    let mut file = std::io::BufWriter::new(file);
+    if first_line(&lines)?.is_none() {
+        writeln!(file, "{header}")
+            .and_then(|_| file.flush())
+            .map_err(|e| format!("{}: {e}", lines.display()))?;
+    }
+    let writer = std::sync::Mutex::new((file, done.len(), None::<String>));
     crate::run::run_cases(sweep, &todo, jobs, &|c: CaseResult| {
         let mut w = writer.lock().expect("no panics");
         let line = c.to_json().to_string();
@@ -171,6 +189,21 @@ pub fn run_shard(
         .as_bytes(),
     )?;
     Ok(todo.len())
+}
+
+/// The first line of a lines file, `None` when it is missing or empty.
+fn first_line(path: &Path) -> Result<Option<String>, String> {
+    match std::fs::File::open(path) {
+        Ok(f) => {
+            let mut line = String::new();
+            std::io::BufReader::new(f)
+                .read_line(&mut line)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            Ok((!line.is_empty()).then(|| line.trim_end().to_string()))
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(format!("{}: {e}", path.display())),
+    }
 }
 
 fn read_manifest(path: &Path) -> Result<Option<serde_json::Value>, String> {
