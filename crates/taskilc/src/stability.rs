@@ -201,7 +201,11 @@ pub fn path_postures(exp: &Experiment) -> Vec<crate::JointVector> {
 /// The least stable step along the desired path, over [`path_postures`]. The closed loop's
 /// postures differ by their self-motion, so this is an estimate, not a bound.
 pub fn stable_step_along_path(exp: &Experiment) -> StableStep {
-    path_postures(exp)
+    stable_step_over(exp, &path_postures(exp))
+}
+
+fn stable_step_over(exp: &Experiment, postures: &[crate::JointVector]) -> StableStep {
+    postures
         .iter()
         .map(|q| stable_step(exp, q))
         .fold(None, |worst: Option<StableStep>, s| match worst {
@@ -266,9 +270,13 @@ pub fn mobility(robot: &crate::Robot, model: &crate::Robot, q: &[f64]) -> f64 {
 /// readings sees the held force's effect on the mean velocity over the period, half the end
 /// velocity, through its low-pass α: h = α T_c / 2 then.
 pub fn learning_limit(exp: &Experiment) -> LearningLimit {
+    learning_limit_over(exp, &path_postures(exp))
+}
+
+fn learning_limit_over(exp: &Experiment, postures: &[crate::JointVector]) -> LearningLimit {
     let plant = exp.realities.mismatch.apply(&exp.robot).ok();
     let robot = plant.as_ref().unwrap_or(&exp.robot);
-    let mobility_per_kg = path_postures(exp)
+    let mobility_per_kg = postures
         .iter()
         .map(|q| mobility(robot, &exp.robot, q))
         .fold(0.0, f64::max);
@@ -436,6 +444,10 @@ fn sampled_radius(exp: &Experiment, robot: &crate::Robot, q: &[f64], period: f64
 /// warn of instabilities the constrained arm does not have): the spectral radius at q(0) and at
 /// every eighth of [`path_postures`], and the longest stable period at q(0) (0 when none is).
 pub fn digital_loop(exp: &Experiment) -> Option<DigitalLoop> {
+    digital_loop_over(exp, &path_postures(exp))
+}
+
+fn digital_loop_over(exp: &Experiment, postures: &[crate::JointVector]) -> Option<DigitalLoop> {
     if exp.contact.is_some() {
         return None;
     }
@@ -443,7 +455,7 @@ pub fn digital_loop(exp: &Experiment) -> Option<DigitalLoop> {
     let period = r as f64 * exp.dt;
     let plant = exp.realities.mismatch.apply(&exp.robot).ok();
     let robot = plant.as_ref().unwrap_or(&exp.robot);
-    let spectral_radius = path_postures(exp)
+    let spectral_radius = postures
         .iter()
         .step_by(8)
         .map(|q| sampled_radius(exp, robot, q, period))
@@ -518,7 +530,9 @@ pub struct Integration {
 /// [`MAX_SUBSTEPS`] are needed. Part of [`Experiment::check`], which callers should prefer: this
 /// alone assumes the rest of the experiment is valid.
 pub fn substeps(exp: &Experiment) -> Result<Integration, crate::ExperimentError> {
-    let stable = stable_step_along_path(exp);
+    // the postures once, for the three estimates
+    let postures = path_postures(exp);
+    let stable = stable_step_over(exp, &postures);
     let dt = exp.dt;
     let limit_ms = stable.limit_s * 1e3;
     match exp.substeps {
@@ -537,8 +551,8 @@ pub fn substeps(exp: &Experiment) -> Result<Integration, crate::ExperimentError>
             Ok(Integration {
                 substeps: m as usize,
                 stable,
-                learning: learning_limit(exp),
-                digital: digital_loop(exp),
+                learning: learning_limit_over(exp, &postures),
+                digital: digital_loop_over(exp, &postures),
             })
         }
         Substeps::Fixed(m) => {
@@ -565,8 +579,8 @@ pub fn substeps(exp: &Experiment) -> Result<Integration, crate::ExperimentError>
             Ok(Integration {
                 substeps: m,
                 stable,
-                learning: learning_limit(exp),
-                digital: digital_loop(exp),
+                learning: learning_limit_over(exp, &postures),
+                digital: digital_loop_over(exp, &postures),
             })
         }
     }

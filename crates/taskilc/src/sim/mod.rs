@@ -644,28 +644,7 @@ impl Simulator {
                 self.evaluate_with::<K>(t, &s, v[k], sigma[k])
                     .map_err(dynamics_error)?
             };
-            rec.t[k] = t;
-            rec.x[k] = sample.x;
-            rec.x_d[k] = sample.x_d;
-            rec.xdot[k] = sample.xdot;
-            rec.xdot_d[k] = sample.xdot_d;
-            rec.dx[k] = sample.x - sample.x_d;
-            rec.dx_dot[k] = sample.xdot - sample.xdot_d;
-            rec.v[k] = v[k];
-            rec.sigma[k] = sigma[k];
-            rec.min_joint_height[k] = sample.min_joint_height;
-            if let Some(c) = sample.contact {
-                if !c.lambda.is_finite() {
-                    return Err(SimError::NonFinite {
-                        trial,
-                        time: t,
-                        quantity: "contact force lambda".into(),
-                        value: c.lambda,
-                    });
-                }
-                rec.lambda[k] = c.lambda;
-                rec.phi[k] = c.phi;
-            }
+            record_sample(rec, trial, k, t, &sample, (v[k], sigma[k]))?;
             rec.u[k * dof..(k + 1) * dof].copy_from_slice(&self.scratch.u_first);
         }
         Ok(())
@@ -696,6 +675,41 @@ impl Simulator {
         }
         Ok(())
     }
+}
+
+/// Writes the task signals of `sample` at grid sample `k` (time `t`) into `rec`, with the
+/// learned signals `(v, σ)` used there; a non-finite contact force stops the trial.
+fn record_sample(
+    rec: &mut TrialRecord,
+    trial: usize,
+    k: usize,
+    t: f64,
+    sample: &TaskSample,
+    (v, sigma): (Vector3<f64>, f64),
+) -> Result<(), SimError> {
+    rec.t[k] = t;
+    rec.x[k] = sample.x;
+    rec.x_d[k] = sample.x_d;
+    rec.xdot[k] = sample.xdot;
+    rec.xdot_d[k] = sample.xdot_d;
+    rec.dx[k] = sample.x - sample.x_d;
+    rec.dx_dot[k] = sample.xdot - sample.xdot_d;
+    rec.v[k] = v;
+    rec.sigma[k] = sigma;
+    rec.min_joint_height[k] = sample.min_joint_height;
+    if let Some(c) = sample.contact {
+        if !c.lambda.is_finite() {
+            return Err(SimError::NonFinite {
+                trial,
+                time: t,
+                quantity: "contact force lambda".into(),
+                value: c.lambda,
+            });
+        }
+        rec.lambda[k] = c.lambda;
+        rec.phi[k] = c.phi;
+    }
+    Ok(())
 }
 
 /// Projects q onto φ(q) = 0 (Newton steps along the gradient, minimum norm) and then q-dot onto

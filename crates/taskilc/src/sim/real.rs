@@ -298,7 +298,6 @@ impl Simulator {
         }
         let m = self.substeps;
         let h = dt / m as f64;
-        let (e_meas, edot_meas) = (&mut rec.dx_meas, &mut rec.dx_dot_meas);
         for k in 0..n {
             let t = k as f64 * dt;
             rec.q[k * dof..(k + 1) * dof].copy_from_slice(&s.q);
@@ -337,11 +336,11 @@ impl Simulator {
                 } else {
                     (xc, xdc)
                 };
-                (e_meas[k], edot_meas[k]) = (xm - desired.0, xdm - desired.1);
+                (rec.dx_meas[k], rec.dx_dot_meas[k]) = (xm - desired.0, xdm - desired.1);
             } else if real.period.is_some() {
                 // the reading is held, not its error: x_meas = dx_meas + x_d stays constant
-                e_meas[k] = e_meas[k - 1] + rec.x_d[k - 1] - desired.0;
-                edot_meas[k] = edot_meas[k - 1] + rec.xdot_d[k - 1] - desired.1;
+                rec.dx_meas[k] = rec.dx_meas[k - 1] + rec.x_d[k - 1] - desired.0;
+                rec.dx_dot_meas[k] = rec.dx_dot_meas[k - 1] + rec.xdot_d[k - 1] - desired.1;
             }
             let dist: &[f64] = if real.table.is_empty() {
                 &[]
@@ -391,7 +390,7 @@ impl Simulator {
                         sigma[k],
                         u_stage,
                     );
-                    (e_meas[k], edot_meas[k]) = (xm - desired.0, xdm - desired.1);
+                    (rec.dx_meas[k], rec.dx_dot_meas[k]) = (xm - desired.0, xdm - desired.1);
                     u_stage
                 };
                 rec.u[k * dof..(k + 1) * dof].copy_from_slice(u);
@@ -409,28 +408,13 @@ impl Simulator {
                 )
                 .map_err(|e| dynamics_error(t, e))?
             };
-            rec.t[k] = t;
-            rec.x[k] = sample.x;
-            rec.x_d[k] = desired.0;
-            rec.xdot[k] = sample.xdot;
-            rec.xdot_d[k] = desired.1;
-            rec.dx[k] = sample.x - desired.0;
-            rec.dx_dot[k] = sample.xdot - desired.1;
-            rec.v[k] = v[k];
-            rec.sigma[k] = sigma[k];
-            rec.min_joint_height[k] = sample.min_joint_height;
-            if let Some(c) = sample.contact {
-                if !c.lambda.is_finite() {
-                    return Err(SimError::NonFinite {
-                        trial,
-                        time: t,
-                        quantity: "contact force lambda".into(),
-                        value: c.lambda,
-                    });
-                }
-                rec.lambda[k] = c.lambda;
-                rec.phi[k] = c.phi;
-            }
+            // the plant's kernel knows no desired motion: the sample's is this instant's
+            let sample = TaskSample {
+                x_d: desired.0,
+                xdot_d: desired.1,
+                ..sample
+            };
+            super::record_sample(rec, trial, k, t, &sample, (v[k], sigma[k]))?;
             if k + 1 == n {
                 break;
             }
