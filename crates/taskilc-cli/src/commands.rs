@@ -71,15 +71,13 @@ fn out_dir(out: Option<&Path>, name: &str) -> std::path::PathBuf {
 
 /// A trial that failed numerically (exit code 3, with what to try), or a refused experiment.
 fn run_failure(loaded: &Loaded, e: taskilc::RunError) -> Failure {
-    match e {
-        taskilc::RunError::Simulation(_) => Failure {
-            code: NUMERICAL,
-            message: format!(
-                "{}: {e} (if the motion needs such speeds, raise simulation.max_joint_speed_radps; else the closed loop is unstable: try gentler gains, a smaller learning.phi, or more simulation.substeps)",
-                loaded.source
-            ),
-        },
-        _ => Failure::from(format!("{}: {e}", loaded.source)),
+    let code = match e {
+        taskilc::RunError::Simulation(_) => NUMERICAL,
+        _ => BAD_INPUT,
+    };
+    Failure {
+        code,
+        message: loaded.run_error_message(&e),
     }
 }
 
@@ -194,7 +192,7 @@ fn records_to_write(
     let figures = figures::figure_trials(trials, exp.contact.is_some());
     let bad = |what: &str, why: String| Failure::from(format!("--records = {what}: {why}"));
     let all = || (1..=trials).collect::<Vec<_>>();
-    let list = match arg.map(str::trim) {
+    let list = match arg {
         None => {
             // about 20 bytes per number in the CSV
             let columns = output::trial_columns(
@@ -219,35 +217,7 @@ fn records_to_write(
                 trials: figures,
             });
         }
-        Some("all") => all(),
-        Some("none") => Vec::new(),
-        Some(text) => {
-            let mut v = Vec::new();
-            for item in text.split(',').map(str::trim) {
-                let n = match item {
-                    "first" => 1,
-                    "last" => trials,
-                    _ => item.parse::<usize>().map_err(|_| {
-                        bad(
-                            text,
-                            format!(
-                                "{item:?} is not a trial number (all, none, or numbers like 1,3,10)"
-                            ),
-                        )
-                    })?,
-                };
-                if n == 0 || n > trials {
-                    return Err(bad(
-                        text,
-                        format!("trial {n} is not one of the {trials} trials"),
-                    ));
-                }
-                v.push(n);
-            }
-            v.sort_unstable();
-            v.dedup();
-            v
-        }
+        Some(text) => output::parse_trials(text, trials).map_err(|why| bad(text, why))?,
     };
     Ok(output::Written {
         trials: list,
@@ -266,8 +236,7 @@ fn plot_list(trials: &[usize]) -> String {
 
 /// Runs the trials one by one into `dir`: each trial's CSV is written as it finishes (if it is
 /// to be), and only the records the figures draw are kept, so memory does not grow with the
-/// number of trials. `simulate_s` counts the compute alone: building the learner (with its
-/// stable-step estimate) and the trials, not the files written between them.
+/// number of trials.
 fn stream(
     loaded: &Loaded,
     dir: &Path,
@@ -275,47 +244,29 @@ fn stream(
     quiet: bool,
 ) -> Result<Outcome, Failure> {
     let exp = &loaded.experiment;
-    let fail = |e: taskilc::RunError| run_failure(loaded, e);
     let progress = progress_bar(exp, quiet);
     let keep = figures::figure_trials(exp.trials, exp.contact.is_some());
-    // timed as the criterion bench times a learning run: the learner, its record, the trials
-    let started = Instant::now();
-    let mut learner = exp.learner().map_err(|e| fail(e.into()))?;
-    let mut rec = learner.new_record();
-    let mut simulate_s = started.elapsed().as_secs_f64();
-    let (mut records, mut metrics, mut warnings) = (Vec::new(), Vec::new(), Vec::new());
-    for _ in 0..exp.trials {
-        let started = Instant::now();
-        let m = learner.run_trial(&mut rec).map_err(|e| fail(e.into()))?;
-        simulate_s += started.elapsed().as_secs_f64();
+    let mut outcome = output::stream_trials(exp, &|trial| keep.contains(&trial), |rec, m| {
         progress.set_message(format!("rms {:.3e} m", m.rms_error_m));
         progress.inc(1);
         if written.trials.binary_search(&m.trial).is_ok() {
-            output::write_trial_csv(&dir.join(output::trial_file(m.trial, exp.trials)), &rec)?;
+            output::write_trial_csv(&dir.join(output::trial_file(m.trial, exp.trials)), rec)?;
         }
-        warnings.extend(rec.stray_warning());
-        warnings.extend(m.lift_off_warning());
-        if keep.contains(&m.trial) {
-            records.push(rec.clone());
-        }
-        metrics.push(m);
-    }
+        Ok(())
+    })
+    .map_err(|e| match e {
+        output::StreamError::Run(e) => run_failure(loaded, e),
+        output::StreamError::Output(message) => Failure::from(message),
+    })?;
     progress.finish_and_clear();
-    let saturates = exp.limits.as_ref().is_some_and(|l| l.enforce);
-    warnings.extend(taskilc::TrialMetrics::limit_summary(&metrics, saturates));
-    for w in &warnings {
+    for w in &outcome.warnings {
         eprintln!("warning: {}: {w}", loaded.source);
     }
     if let Some(note) = &written.note {
         eprintln!("note: {}: {note}", loaded.source);
     }
-    Ok(Outcome {
-        records,
-        metrics,
-        simulate_s,
-        warnings,
-        written,
-    })
+    outcome.written = written;
+    Ok(outcome)
 }
 
 /// `taskilc run`.

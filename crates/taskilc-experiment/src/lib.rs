@@ -60,6 +60,21 @@ pub struct Loaded {
     pub overrides: Vec<String>,
 }
 
+impl Loaded {
+    /// The one line that reports a run of this experiment that stopped: a trial that failed
+    /// numerically (with what to try), or the refused experiment, prefixed by its source. What
+    /// the command line prints and the Python module raises.
+    pub fn run_error_message(&self, e: &taskilc::RunError) -> String {
+        match e {
+            taskilc::RunError::Simulation(_) => format!(
+                "{}: {e} (if the motion needs such speeds, raise simulation.max_joint_speed_radps; else the closed loop is unstable: try gentler gains, a smaller learning.phi, or more simulation.substeps)",
+                self.source
+            ),
+            _ => format!("{}: {e}", self.source),
+        }
+    }
+}
+
 /// One parameter of an experiment file, for reports.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parameter {

@@ -61,48 +61,58 @@ pub fn measured_columns(task: &[&str]) -> Vec<String> {
     header
 }
 
-/// Writes one trial as CSV with the columns of [`trial_columns`].
+/// The header of `rec`'s CSV: [`trial_columns`], then the measured columns in an imperfect
+/// world and `pen_down` for text and drawings.
+pub fn trial_header(rec: &TrialRecord) -> Vec<String> {
+    let mut header = trial_columns(rec.dof, &rec.task.names(), rec.lambda_d.is_some());
+    if !rec.dx_meas.is_empty() {
+        header.extend(measured_columns(&rec.task.names()));
+    }
+    if !rec.pen_down.is_empty() {
+        header.push("pen_down".into());
+    }
+    header
+}
+
+/// Row `k` of `rec`'s CSV, in the columns of [`trial_header`], into `row` (cleared first; no
+/// allocation once it has the capacity).
+pub fn trial_row(rec: &TrialRecord, k: usize, row: &mut Vec<f64>) {
+    row.clear();
+    let m = rec.task.dim();
+    let (x, x_d, xdot, v) = (rec.x[k], rec.x_d[k], rec.xdot[k], rec.v[k]);
+    row.push(rec.t[k]);
+    for signal in [&x, &x_d, &xdot] {
+        row.extend_from_slice(&signal.as_slice()[..m]);
+    }
+    row.extend_from_slice(rec.q_at(k));
+    row.extend_from_slice(rec.qdot_at(k));
+    row.extend_from_slice(&v.as_slice()[..m]);
+    row.extend_from_slice(rec.u_at(k));
+    if rec.lambda_d.is_some() {
+        row.extend([rec.lambda[k], rec.sigma[k], rec.phi[k]]);
+    }
+    if !rec.dx_meas.is_empty() {
+        let (p, v) = (rec.dx_meas[k] + x_d, rec.dx_dot_meas[k] + rec.xdot_d[k]);
+        row.extend_from_slice(&p.as_slice()[..m]);
+        row.extend_from_slice(&v.as_slice()[..m]);
+    }
+    if !rec.pen_down.is_empty() {
+        row.push(if rec.pen_down[k] { 1.0 } else { 0.0 });
+    }
+}
+
+/// Writes one trial as CSV with the columns of [`trial_header`].
 pub fn write_trial_csv(path: &Path, rec: &TrialRecord) -> Result<(), String> {
     let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
     let file = std::fs::File::create(path).map_err(|e| fail(&e))?;
     let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
-    let contact = rec.lambda_d.is_some();
-    let mut header = trial_columns(rec.dof, &rec.task.names(), contact);
-    let measured = !rec.dx_meas.is_empty();
-    if measured {
-        header.extend(measured_columns(&rec.task.names()));
-    }
-    let pen = !rec.pen_down.is_empty();
-    if pen {
-        header.push("pen_down".into());
-    }
-    let m = rec.task.dim();
+    let header = trial_header(rec);
     w.write_record(&header).map_err(|e| fail(&e))?;
     // one reusable buffer per number, fields written straight through: no allocation per row
     let mut buf = ryu::Buffer::new();
     let mut row: Vec<f64> = Vec::with_capacity(header.len());
     for k in 0..rec.len() {
-        row.clear();
-        let (x, x_d, xdot, v) = (rec.x[k], rec.x_d[k], rec.xdot[k], rec.v[k]);
-        row.push(rec.t[k]);
-        for signal in [&x, &x_d, &xdot] {
-            row.extend_from_slice(&signal.as_slice()[..m]);
-        }
-        row.extend_from_slice(rec.q_at(k));
-        row.extend_from_slice(rec.qdot_at(k));
-        row.extend_from_slice(&v.as_slice()[..m]);
-        row.extend_from_slice(rec.u_at(k));
-        if contact {
-            row.extend([rec.lambda[k], rec.sigma[k], rec.phi[k]]);
-        }
-        if measured {
-            let (p, v) = (rec.dx_meas[k] + x_d, rec.dx_dot_meas[k] + rec.xdot_d[k]);
-            row.extend_from_slice(&p.as_slice()[..m]);
-            row.extend_from_slice(&v.as_slice()[..m]);
-        }
-        if pen {
-            row.push(if rec.pen_down[k] { 1.0 } else { 0.0 });
-        }
+        trial_row(rec, k, &mut row);
         for &value in &row {
             w.write_field(num(&mut buf, value)).map_err(|e| fail(&e))?;
         }

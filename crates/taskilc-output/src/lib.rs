@@ -8,10 +8,12 @@
 mod csv;
 mod json;
 mod staged;
+mod trials;
 
-pub use crate::csv::{trial_columns, write_trial_csv};
+pub use crate::csv::{trial_columns, trial_header, trial_row, write_trial_csv};
 pub use json::{inspect_json, metrics_json, summary_json, write_json};
 pub use staged::StagedDir;
+pub use trials::{StreamError, parse_trials, stream_trials};
 
 use taskilc::{TrialMetrics, TrialRecord};
 

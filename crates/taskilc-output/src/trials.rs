@@ -1,0 +1,111 @@
+//! Running an experiment's trials one by one, keeping only the records asked for: what `run`
+//! does on the command line and `Experiment.run` in Python, so both give the same outcome.
+
+use crate::{Outcome, Written};
+use std::time::Instant;
+use taskilc::{Experiment, RunError, TrialMetrics, TrialRecord};
+
+/// Why [`stream_trials`] stopped: the run itself, or what the caller did with a trial.
+#[derive(Debug)]
+pub enum StreamError {
+    /// The experiment was refused or a trial failed numerically.
+    Run(RunError),
+    /// The caller's handling of a trial failed (a file that could not be written).
+    Output(String),
+}
+
+/// Runs every trial of `exp` into one reused record, calls `each` after each trial, and keeps
+/// the records of the trials `keep` accepts (by number, from 1), so memory grows only with what
+/// is kept. The outcome's `simulate_s` counts the compute alone, as the criterion bench times a
+/// learning run (the learner, its record and the trials), not the time spent in `each`; its
+/// warnings are those of the trials (a stray from the path, a pen lifting off, the joint
+/// limits); `written` is left empty for the caller.
+pub fn stream_trials(
+    exp: &Experiment,
+    keep: &dyn Fn(usize) -> bool,
+    mut each: impl FnMut(&TrialRecord, &TrialMetrics) -> Result<(), String>,
+) -> Result<Outcome, StreamError> {
+    let started = Instant::now();
+    let mut learner = exp
+        .learner()
+        .map_err(|e| StreamError::Run(RunError::from(e)))?;
+    let mut rec = learner.new_record();
+    let mut simulate_s = started.elapsed().as_secs_f64();
+    let (mut records, mut metrics, mut warnings) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..exp.trials {
+        let started = Instant::now();
+        let m = (learner.run_trial(&mut rec)).map_err(|e| StreamError::Run(RunError::from(e)))?;
+        simulate_s += started.elapsed().as_secs_f64();
+        each(&rec, &m).map_err(StreamError::Output)?;
+        warnings.extend(rec.stray_warning());
+        warnings.extend(m.lift_off_warning());
+        if keep(m.trial) {
+            records.push(rec.clone());
+        }
+        metrics.push(m);
+    }
+    let saturates = exp.limits.as_ref().is_some_and(|l| l.enforce);
+    warnings.extend(TrialMetrics::limit_summary(&metrics, saturates));
+    Ok(Outcome {
+        records,
+        metrics,
+        simulate_s,
+        warnings,
+        written: Written::default(),
+    })
+}
+
+/// Reads a list of trials of a run of `trials` trials, as `--records` and Python's `records=`
+/// take it: `all`, `none`, or numbers and `first`/`last` joined by commas (`1,3,last`); returns
+/// the trial numbers ascending without repeats, or why the text is refused.
+pub fn parse_trials(text: &str, trials: usize) -> Result<Vec<usize>, String> {
+    match text.trim() {
+        "all" => return Ok((1..=trials).collect()),
+        "none" => return Ok(Vec::new()),
+        _ => {}
+    }
+    let mut list = Vec::new();
+    for item in text.split(',').map(str::trim) {
+        let n = match item {
+            "first" => 1,
+            "last" => trials,
+            _ => item.parse::<usize>().map_err(|_| {
+                format!("{item:?} is not a trial number (all, none, or numbers like 1,3,10)")
+            })?,
+        };
+        if n == 0 || n > trials {
+            return Err(format!("trial {n} is not one of the {trials} trials"));
+        }
+        list.push(n);
+    }
+    list.sort_unstable();
+    list.dedup();
+    Ok(list)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_trials;
+
+    #[test]
+    fn trial_lists() {
+        assert_eq!(parse_trials("all", 3).unwrap(), vec![1, 2, 3]);
+        assert_eq!(parse_trials(" none ", 3).unwrap(), Vec::<usize>::new());
+        assert_eq!(parse_trials("last, 1,first", 10).unwrap(), vec![1, 10]);
+        assert!(
+            parse_trials("0", 3)
+                .unwrap_err()
+                .contains("not one of the 3")
+        );
+        assert!(
+            parse_trials("4", 3)
+                .unwrap_err()
+                .contains("not one of the 3")
+        );
+        assert!(
+            parse_trials("two", 3)
+                .unwrap_err()
+                .contains("\"two\" is not a trial")
+        );
+    }
+}

@@ -1,0 +1,49 @@
+"""taskilc: iterative learning control of redundant robot arms in task space.
+
+A robot arm with more joints than its task has coordinates learns, trial after trial, the
+feedforward v_n that makes its endpoint trace a specified path (Arimoto, Sekimoto and
+Kawamura), with no inverse kinematics and no cost function:
+
+    u   = -C qdot - J(q)^T (k dx + zeta_1 sqrt(k) dxdot - v_n)      (eq. 2)
+    v_n = v_{n-1} - Phi dxdot_{n-1}                                  (eq. 3)
+
+The Rust core, from Python, numpy in and out:
+
+>>> import taskilc
+>>> exp = taskilc.Experiment.preset("lissajous").with_params({"learning.phi": 6.0})
+>>> result = exp.run()
+>>> result.trials[-1].x.shape        # (samples, 2): the endpoint's x and y in metres
+(3001, 2)
+
+Experiments are the command line's TOML files (Experiment.load, from_toml, from_dict,
+preset), checked by the same rules: a refusal raises ExperimentError with the command line's
+one-line message; a trial that blows up raises SimulationError. Experiment.learner() steps
+the learning loop yourself; Experiment.robot gives H(q), h(q, qdot), J(q) and x(q);
+taskilc.sweep runs a sweep file's cases on every core into a pandas table.
+"""
+
+from ._native import (
+    Experiment,
+    ExperimentError,
+    Learner,
+    Result,
+    Robot,
+    SimulationError,
+    Trial,
+    __version__,
+    presets,
+    sweep,
+)
+
+__all__ = [
+    "Experiment",
+    "ExperimentError",
+    "Learner",
+    "Result",
+    "Robot",
+    "SimulationError",
+    "Trial",
+    "__version__",
+    "presets",
+    "sweep",
+]

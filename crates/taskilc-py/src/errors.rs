@@ -1,0 +1,56 @@
+//! The module's exceptions: `ExperimentError` (a `ValueError`) for an experiment, override,
+//! argument or array refused, with the fields of the command line's one-line message as
+//! attributes; `SimulationError` (a `RuntimeError`) for a trial that failed numerically.
+
+use pyo3::create_exception;
+use pyo3::prelude::*;
+
+create_exception!(
+    taskilc,
+    ExperimentError,
+    pyo3::exceptions::PyValueError,
+    "An experiment, override, argument or array refused: the message is the command line's one line (file: field path = value: reason); the attributes `file`, `path`, `value`, `reason` and `line` hold its parts."
+);
+create_exception!(
+    taskilc,
+    SimulationError,
+    pyo3::exceptions::PyRuntimeError,
+    "A trial that failed numerically (a state that blew up): the message is the command line's, with the trial, the time and what to try; `trial` and `time` are attributes."
+);
+
+/// A refusal from the experiment crate, as the command line words it.
+pub fn input(py: Python<'_>, e: &taskilc_experiment::InputError) -> PyErr {
+    let err = ExperimentError::new_err(e.to_string());
+    let v = err.value(py);
+    // setting attributes on a fresh exception instance does not fail
+    let _ = v.setattr("file", &e.file);
+    let _ = v.setattr("path", &e.path);
+    let _ = v.setattr("value", &e.value);
+    let _ = v.setattr("reason", &e.reason);
+    let _ = v.setattr("line", e.line);
+    err
+}
+
+/// A refusal of an argument of a call (`records`, `q`, a feedforward), named by its path.
+pub fn argument(py: Python<'_>, source: &str, e: taskilc::ExperimentError) -> PyErr {
+    input(py, &taskilc_experiment::InputError::from_core(source, e))
+}
+
+/// A run that stopped: a refused experiment, or a trial that failed numerically.
+pub fn run(py: Python<'_>, loaded: &taskilc_experiment::Loaded, e: &taskilc::RunError) -> PyErr {
+    match e {
+        taskilc::RunError::Experiment(core) => argument(py, &loaded.source, core.clone()),
+        taskilc::RunError::Simulation(sim) => {
+            let err = SimulationError::new_err(loaded.run_error_message(e));
+            let v = err.value(py);
+            let (trial, time) = match sim {
+                taskilc::SimError::NonFinite { trial, time, .. }
+                | taskilc::SimError::Runaway { trial, time, .. }
+                | taskilc::SimError::Dynamics { trial, time, .. } => (*trial, *time),
+            };
+            let _ = v.setattr("trial", trial);
+            let _ = v.setattr("time", time);
+            err
+        }
+    }
+}

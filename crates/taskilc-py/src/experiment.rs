@@ -1,0 +1,327 @@
+//! `taskilc.Experiment`: an experiment file read, overridden, checked and run, exactly as the
+//! command line reads, overrides, checks and runs it.
+
+use crate::convert;
+use crate::errors;
+use crate::learner::Learner;
+use crate::result::RunResult;
+use crate::robot::Robot;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::sync::Arc;
+use taskilc_experiment::{Files, InputError, Loaded, Override, Source};
+
+/// An experiment: a robot, a path, gains, a learning law and the world it runs in, read from
+/// a file (or text, a dict, a built-in experiment), with overrides by dotted path, checked by
+/// the same rules as the command line (a refusal raises ExperimentError with its one-line
+/// message). Immutable: with_params returns a new experiment.
+#[pyclass(module = "taskilc", frozen)]
+pub struct Experiment {
+    pub(crate) loaded: Arc<Loaded>,
+    source: Source,
+    overrides: Vec<Override>,
+}
+
+impl Experiment {
+    /// Loads `source` with `overrides`, raising the refusal.
+    pub(crate) fn build(
+        py: Python<'_>,
+        source: Source,
+        overrides: Vec<Override>,
+    ) -> PyResult<Self> {
+        let loaded = source.load(&overrides).map_err(|e| errors::input(py, &e))?;
+        Ok(Self {
+            loaded: Arc::new(loaded),
+            source,
+            overrides,
+        })
+    }
+
+    /// This experiment with `more` overrides after its own.
+    fn with(&self, py: Python<'_>, more: Vec<Override>) -> PyResult<Self> {
+        let mut overrides = self.overrides.clone();
+        overrides.extend(more);
+        Self::build(py, self.source.clone(), overrides)
+    }
+}
+
+/// The trial numbers `records` names (None: every one) for a run of `loaded`.
+fn records_list(
+    py: Python<'_>,
+    loaded: &Loaded,
+    records: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<usize>> {
+    let text = match records {
+        Some(r) if !r.is_none() => match r.extract::<String>() {
+            Ok(s) => s,
+            Err(_) => {
+                let list: Vec<i64> = r.extract().map_err(|_| {
+                    pyo3::exceptions::PyTypeError::new_err(
+                        "records must be \"all\", \"none\", \"last\", or a list of trial numbers",
+                    )
+                })?;
+                let items: Vec<String> = list.iter().map(i64::to_string).collect();
+                items.join(",")
+            }
+        },
+        _ => "all".to_string(),
+    };
+    taskilc_output::parse_trials(&text, loaded.experiment.trials)
+        .map_err(|why| errors::input(py, &InputError::new(&loaded.source, "records", &text, why)))
+}
+
+/// The names of the built-in experiments: the paper's, the studies' and the examples'.
+#[pyfunction]
+pub fn presets() -> Vec<&'static str> {
+    taskilc_experiment::presets::all_names()
+}
+
+#[pymethods]
+impl Experiment {
+    /// Reads an experiment file (TOML); files it names (a URDF robot) are found beside it.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        let source = Source::file(&path).map_err(|e| errors::input(py, &e))?;
+        Self::build(py, source, Vec::new())
+    }
+
+    /// Reads experiment text (TOML); `name` names it in messages; files it names are found
+    /// from the current folder.
+    #[staticmethod]
+    #[pyo3(signature = (text, name = "<string>"))]
+    fn from_toml(py: Python<'_>, text: String, name: &str) -> PyResult<Self> {
+        let source = Source {
+            text,
+            name: name.to_string(),
+            files: Files::Dir(".".into()),
+        };
+        Self::build(py, source, Vec::new())
+    }
+
+    /// An experiment from a dict shaped as the file is (tables as dicts, SI units, angles in
+    /// degrees where the file has them), e.g. from tomllib.load or exp.to_dict().
+    #[staticmethod]
+    #[pyo3(signature = (d, name = "<dict>"))]
+    fn from_dict(py: Python<'_>, d: &Bound<'_, PyDict>, name: &str) -> PyResult<Self> {
+        let table = convert::table(d, "")?;
+        let text = toml::to_string(&table).map_err(|e| {
+            errors::input(
+                py,
+                &InputError::about(name, "", format!("cannot be written as TOML: {e}")),
+            )
+        })?;
+        Self::from_toml(py, text, name)
+    }
+
+    /// A built-in experiment by name (taskilc.presets() lists them), e.g. "lissajous".
+    #[staticmethod]
+    fn preset(py: Python<'_>, name: &str) -> PyResult<Self> {
+        let source = Source::preset(name).map_err(|e| errors::input(py, &e))?;
+        Self::build(py, source, Vec::new())
+    }
+
+    /// A new experiment with parameters set by dotted path, as `--set` does on the command
+    /// line: {"learning.phi": 6.0, "initial.q0_deg[2]": 70}. Checked as if written in the file.
+    fn with_params(&self, py: Python<'_>, params: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let mut more = Vec::new();
+        for (k, v) in params.iter() {
+            let path: String = k.extract()?;
+            let value = convert::to_toml(&v, &path)?;
+            let o =
+                Override::parse(&format!("{path}={value}")).map_err(|e| errors::input(py, &e))?;
+            more.push(o);
+        }
+        self.with(py, more)
+    }
+
+    /// The experiment as TOML text, its overrides applied: Experiment.from_toml reads it back
+    /// to the same experiment.
+    fn to_toml(&self, py: Python<'_>) -> PyResult<String> {
+        let table = self.table(py)?;
+        toml::to_string(&table).map_err(|e| {
+            errors::input(
+                py,
+                &InputError::about(&self.loaded.source, "", e.to_string()),
+            )
+        })
+    }
+
+    /// The experiment as a dict shaped as the file is, its overrides applied.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let table = self.table(py)?;
+        let json = serde_json::to_value(&table).map_err(|e| {
+            errors::input(
+                py,
+                &InputError::about(&self.loaded.source, "", e.to_string()),
+            )
+        })?;
+        convert::from_json(py, &json)
+    }
+
+    /// Checks the experiment again (it was checked when made) and returns the warnings: what
+    /// the checks noticed but allowed (a learning gain past the sufficient condition, a path
+    /// near the workspace's edge).
+    fn validate(&self, py: Python<'_>) -> PyResult<Vec<String>> {
+        let exp = &self.loaded.experiment;
+        let integration = exp
+            .check()
+            .map_err(|e| errors::argument(py, &self.loaded.source, e))?;
+        Ok(exp.warnings_with(&integration))
+    }
+
+    /// Runs the trials (all of the experiment's, or `trials`), learning between them, with the
+    /// interpreter free for other threads; Ctrl-C stops it after the current trial.
+    /// `records`: the trials whose records to keep: "all" (default), "none", "last", or a list
+    /// of trial numbers; every trial's metrics are kept. Raises SimulationError if a trial
+    /// blows up.
+    #[pyo3(signature = (trials = None, records = None))]
+    fn run(
+        &self,
+        py: Python<'_>,
+        trials: Option<usize>,
+        records: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<RunResult> {
+        let loaded = match trials {
+            Some(n) => self.with(py, vec![Override::trials(n)])?.loaded,
+            None => self.loaded.clone(),
+        };
+        let keep = records_list(py, &loaded, records)?;
+        let interrupted = std::sync::Mutex::new(None);
+        let outcome = py.detach(|| {
+            taskilc_output::stream_trials(
+                &loaded.experiment,
+                &|trial| keep.binary_search(&trial).is_ok(),
+                |_, _| {
+                    Python::attach(|py| py.check_signals()).map_err(|e| {
+                        let message = e.to_string();
+                        *interrupted.lock().expect("not poisoned") = Some(e);
+                        message
+                    })
+                },
+            )
+        });
+        let mut outcome = outcome.map_err(|e| match e {
+            taskilc_output::StreamError::Run(e) => errors::run(py, &loaded, &e),
+            taskilc_output::StreamError::Output(message) => interrupted
+                .lock()
+                .expect("not poisoned")
+                .take()
+                .unwrap_or_else(|| pyo3::exceptions::PyRuntimeError::new_err(message)),
+        })?;
+        outcome.written = taskilc_output::Written {
+            trials: keep,
+            note: None,
+        };
+        RunResult::new(py, loaded, outcome)
+    }
+
+    /// The learning loop, to step yourself: run_trial() runs the next trial and applies the
+    /// experiment's learning law; feedforward (v_n) can be read and replaced between trials.
+    fn learner(&self, py: Python<'_>) -> PyResult<Learner> {
+        Learner::new(py, self.loaded.clone())
+    }
+
+    /// The robot's kinematics and dynamics (numpy in and out, radians).
+    #[getter]
+    fn robot(&self) -> Robot {
+        Robot::new(self.loaded.clone())
+    }
+
+    /// The experiment's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.loaded.experiment.name.clone()
+    }
+
+    /// Its one-line description.
+    #[getter]
+    fn description(&self) -> String {
+        self.loaded.description.clone()
+    }
+
+    /// Where it came from: a path, `<built-in NAME>`, `<string>` or `<dict>`.
+    #[getter]
+    fn source(&self) -> String {
+        self.loaded.source.clone()
+    }
+
+    /// The number of trials a run makes.
+    #[getter]
+    fn trials(&self) -> usize {
+        self.loaded.experiment.trials
+    }
+
+    /// The sample period of the records (s).
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.loaded.experiment.dt
+    }
+
+    /// Samples per trial.
+    #[getter]
+    fn samples(&self) -> usize {
+        self.loaded.experiment.samples()
+    }
+
+    /// The motion's duration T (s); a trial may run on past it.
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.loaded.experiment.motion.duration()
+    }
+
+    /// The overrides applied, as `path=value` text.
+    #[getter]
+    fn overrides(&self) -> Vec<String> {
+        self.overrides.iter().map(|o| o.text.clone()).collect()
+    }
+
+    /// What the checks noticed but allowed.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.loaded.warnings.clone()
+    }
+
+    /// Every parameter of the file, flattened: a list of dicts with `path`, `value` (TOML text)
+    /// and `origin` ("", "derived", "reconstructed" or "override").
+    #[getter]
+    fn parameters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let items = (self.loaded.parameters.iter())
+            .map(|p| {
+                let d = PyDict::new(py);
+                d.set_item("path", &p.path)?;
+                d.set_item("value", &p.value)?;
+                d.set_item("origin", p.origin)?;
+                Ok(d)
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        PyList::new(py, items)
+    }
+
+    fn __repr__(&self) -> String {
+        let e = &self.loaded.experiment;
+        format!(
+            "<taskilc.Experiment {:?} from {}: {} joints, {} trials of {} samples>",
+            e.name,
+            self.loaded.source,
+            e.robot.dof(),
+            e.trials,
+            e.samples()
+        )
+    }
+}
+
+impl Experiment {
+    /// The file's table, the overrides applied.
+    fn table(&self, py: Python<'_>) -> PyResult<toml::Table> {
+        let mut table: toml::Table = toml::from_str(&self.source.text).map_err(|e| {
+            errors::input(
+                py,
+                &InputError::about(&self.loaded.source, "", e.to_string()),
+            )
+        })?;
+        for o in &self.overrides {
+            o.apply(&mut table).map_err(|e| errors::input(py, &e))?;
+        }
+        Ok(table)
+    }
+}

@@ -1,0 +1,359 @@
+//! `taskilc.Result` and `taskilc.Trial`: a run's records as numpy arrays, its metrics and its
+//! summary, the same numbers the command line writes.
+
+use crate::convert::{self, matrix, vectors};
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::sync::Arc;
+use taskilc::{TrialMetrics, TrialRecord};
+use taskilc_experiment::Loaded;
+use taskilc_output::Outcome;
+
+/// The outcome of Experiment.run: the kept trials' records (`trials`), every trial's metrics
+/// (`metrics`), and `summary`, the command line's summary.json as a dict.
+#[pyclass(module = "taskilc", frozen, name = "Result")]
+pub struct RunResult {
+    loaded: Arc<Loaded>,
+    outcome: Outcome,
+    trials: Vec<Py<Trial>>,
+}
+
+impl RunResult {
+    pub(crate) fn new(py: Python<'_>, loaded: Arc<Loaded>, mut outcome: Outcome) -> PyResult<Self> {
+        let records = std::mem::take(&mut outcome.records);
+        let trials = records
+            .into_iter()
+            .map(|rec| {
+                let metrics = outcome.metrics[rec.trial - 1];
+                Py::new(py, Trial { rec, metrics })
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        Ok(Self {
+            loaded,
+            outcome,
+            trials,
+        })
+    }
+}
+
+#[pymethods]
+impl RunResult {
+    /// The kept trials' records, in order (every trial's with records="all").
+    #[getter]
+    fn trials(&self, py: Python<'_>) -> Vec<Py<Trial>> {
+        self.trials.iter().map(|t| t.clone_ref(py)).collect()
+    }
+
+    /// The kept record of trial `n` (from 1); KeyError if it was not kept.
+    fn trial(&self, py: Python<'_>, n: usize) -> PyResult<Py<Trial>> {
+        (self.trials.iter())
+            .find(|t| t.get().rec.trial == n)
+            .map(|t| t.clone_ref(py))
+            .ok_or_else(|| {
+                let kept: Vec<usize> = self.trials.iter().map(|t| t.get().rec.trial).collect();
+                pyo3::exceptions::PyKeyError::new_err(format!(
+                    "trial {n} was not kept (kept: {kept:?}); run with records=\"all\" or a list that names it"
+                ))
+            })
+    }
+
+    /// Every trial's metrics, a list of dicts as summary.json's "trials".
+    #[getter]
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let list: Vec<serde_json::Value> = self
+            .outcome
+            .metrics
+            .iter()
+            .map(taskilc_output::metrics_json)
+            .collect();
+        convert::from_json(py, &serde_json::Value::Array(list))
+    }
+
+    /// The run's summary: the dict the command line writes as summary.json (experiment,
+    /// parameters, computed values, the learning condition, warnings, per-trial metrics,
+    /// the verdict, the compute time).
+    #[getter]
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        convert::from_json(
+            py,
+            &taskilc_output::summary_json(&self.loaded, &self.outcome),
+        )
+    }
+
+    /// What the run noticed: a trial that strayed from the path, a pen lifting off.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.outcome.warnings.clone()
+    }
+
+    /// The compute time of the trials and the learning, as the command line reports it (s).
+    #[getter]
+    fn compute_s(&self) -> f64 {
+        self.outcome.simulate_s
+    }
+
+    /// The metrics as a pandas DataFrame, one row per trial, nested fields flattened with dots
+    /// (`contact.rms_force_error_n`). Needs pandas.
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let pandas = import_pandas(py)?;
+        pandas.call_method1("json_normalize", (self.metrics(py)?,))
+    }
+
+    /// Writes the command line's files into `folder` (created whole or not at all): one CSV
+    /// per kept trial and summary.json. Returns the folder.
+    fn write(&self, py: Python<'_>, folder: std::path::PathBuf) -> PyResult<std::path::PathBuf> {
+        let fail = |e: String| {
+            crate::errors::input(
+                py,
+                &taskilc_experiment::InputError::about(&folder.display().to_string(), "", e),
+            )
+        };
+        let staged = taskilc_output::StagedDir::new(&folder, "summary.json").map_err(fail)?;
+        let outcome = Outcome {
+            records: self.trials.iter().map(|t| t.get().rec.clone()).collect(),
+            metrics: self.outcome.metrics.clone(),
+            simulate_s: self.outcome.simulate_s,
+            warnings: self.outcome.warnings.clone(),
+            written: self.outcome.written.clone(),
+        };
+        taskilc_output::write_data(staged.path(), &self.loaded, &outcome).map_err(fail)?;
+        staged.commit().map_err(fail)
+    }
+
+    fn __len__(&self) -> usize {
+        self.trials.len()
+    }
+
+    fn __repr__(&self) -> String {
+        let m = &self.outcome.metrics;
+        match (m.first(), m.last()) {
+            (Some(a), Some(b)) => format!(
+                "<taskilc.Result {:?}: {} trials, rms error {:.3e} m -> {:.3e} m, {} records kept>",
+                self.loaded.experiment.name,
+                m.len(),
+                a.rms_error_m,
+                b.rms_error_m,
+                self.trials.len()
+            ),
+            _ => format!(
+                "<taskilc.Result {:?}: no trials>",
+                self.loaded.experiment.name
+            ),
+        }
+    }
+}
+
+/// pandas, or an ImportError that says what needs it.
+pub fn import_pandas(py: Python<'_>) -> PyResult<Bound<'_, PyModule>> {
+    py.import("pandas").map_err(|_| {
+        pyo3::exceptions::PyImportError::new_err(
+            "to_pandas needs pandas: pip install pandas (or pip install 'taskilc[pandas]')",
+        )
+    })
+}
+
+/// One trial's record: every signal as a numpy float64 array of shape (samples, ...), SI
+/// units, q in radians; `metrics` its figures of merit.
+#[pyclass(module = "taskilc", frozen)]
+pub struct Trial {
+    pub(crate) rec: TrialRecord,
+    pub(crate) metrics: TrialMetrics,
+}
+
+impl Trial {
+    fn m(&self) -> usize {
+        self.rec.task.dim()
+    }
+
+    fn joints<'py>(&self, py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray2<f64>> {
+        matrix(py, v.to_vec(), self.rec.dof)
+    }
+
+    fn contact<'py>(&self, py: Python<'py>, v: &[f64]) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.rec.lambda_d.map(|_| PyArray1::from_slice(py, v))
+    }
+}
+
+#[pymethods]
+impl Trial {
+    /// The trial's number, from 1.
+    #[getter]
+    fn trial(&self) -> usize {
+        self.rec.trial
+    }
+
+    /// Its metrics, a dict as summary.json's per-trial entry.
+    #[getter]
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        convert::from_json(py, &taskilc_output::metrics_json(&self.metrics))
+    }
+
+    /// The task's coordinate names, the columns of x, x_d, xdot, v: e.g. ["x", "y"].
+    #[getter]
+    fn task(&self) -> Vec<&'static str> {
+        self.rec.task.names()
+    }
+
+    /// Sample times (s), shape (samples,).
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.rec.t)
+    }
+
+    /// Endpoint position x (m), shape (samples, task).
+    #[getter]
+    fn x<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vectors(py, &self.rec.x, self.m())
+    }
+
+    /// Desired position x_d (m), shape (samples, task).
+    #[getter]
+    fn x_d<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vectors(py, &self.rec.x_d, self.m())
+    }
+
+    /// Endpoint velocity x-dot (m/s), shape (samples, task).
+    #[getter]
+    fn xdot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vectors(py, &self.rec.xdot, self.m())
+    }
+
+    /// Desired velocity x_d-dot (m/s), shape (samples, task).
+    #[getter]
+    fn xdot_d<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vectors(py, &self.rec.xdot_d, self.m())
+    }
+
+    /// Position error x - x_d (m), shape (samples, task).
+    #[getter]
+    fn dx<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vectors(py, &self.rec.dx, self.m())
+    }
+
+    /// Velocity error (m/s), shape (samples, task).
+    #[getter]
+    fn dxdot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vectors(py, &self.rec.dx_dot, self.m())
+    }
+
+    /// Joint angles (rad), shape (samples, joints).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        self.joints(py, &self.rec.q)
+    }
+
+    /// Joint velocities (rad/s), shape (samples, joints).
+    #[getter]
+    fn qdot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        self.joints(py, &self.rec.qdot)
+    }
+
+    /// The feedforward v_n this trial used (N, eqs. 2-3), shape (samples, task).
+    #[getter]
+    fn v<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vectors(py, &self.rec.v, self.m())
+    }
+
+    /// Joint torques u of eq. 2 (N m), shape (samples, joints).
+    #[getter]
+    fn u<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        self.joints(py, &self.rec.u)
+    }
+
+    /// The contact force λ (N), shape (samples,); None without contact.
+    #[getter]
+    fn lam<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.contact(py, &self.rec.lambda)
+    }
+
+    /// The learned force correction σ_n this trial used (N, eq. 27); None without contact.
+    #[getter]
+    fn sigma<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.contact(py, &self.rec.sigma)
+    }
+
+    /// The pen's height above the paper φ(q) (m); None without contact.
+    #[getter]
+    fn phi<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.contact(py, &self.rec.phi)
+    }
+
+    /// The desired contact force λ_d (N); None without contact.
+    #[getter]
+    fn lam_d(&self) -> Option<f64> {
+        self.rec.lambda_d
+    }
+
+    /// In an imperfect world, the position the controller measured (m), shape (samples,
+    /// task); None in the ideal world, where it is x.
+    #[getter]
+    fn x_meas<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        (!self.rec.dx_meas.is_empty()).then(|| {
+            let p: Vec<_> = (self.rec.dx_meas.iter().zip(&self.rec.x_d))
+                .map(|(e, d)| e + d)
+                .collect();
+            vectors(py, &p, self.m())
+        })
+    }
+
+    /// The velocity the controller measured (m/s); None in the ideal world.
+    #[getter]
+    fn xdot_meas<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        (!self.rec.dx_dot_meas.is_empty()).then(|| {
+            let p: Vec<_> = (self.rec.dx_dot_meas.iter().zip(&self.rec.xdot_d))
+                .map(|(e, d)| e + d)
+                .collect();
+            vectors(py, &p, self.m())
+        })
+    }
+
+    /// For text and drawings, True on a stroke and False on a travel move; None otherwise.
+    #[getter]
+    fn pen_down(&self) -> Option<Vec<bool>> {
+        (!self.rec.pen_down.is_empty()).then(|| self.rec.pen_down.clone())
+    }
+
+    /// The columns of the command line's trial CSV, in its order (t, x, y, x_d, ...).
+    fn columns(&self) -> Vec<String> {
+        taskilc_output::trial_header(&self.rec)
+    }
+
+    /// The trial as the command line's CSV holds it: a dict from column name to a numpy array
+    /// of shape (samples,), the same numbers.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let header = taskilc_output::trial_header(&self.rec);
+        let (n, c) = (self.rec.len(), header.len());
+        let mut flat = Vec::with_capacity(n * c);
+        let mut row = Vec::with_capacity(c);
+        for k in 0..n {
+            taskilc_output::trial_row(&self.rec, k, &mut row);
+            flat.extend_from_slice(&row);
+        }
+        let d = PyDict::new(py);
+        for (j, name) in header.iter().enumerate() {
+            let column: Vec<f64> = (0..n).map(|k| flat[k * c + j]).collect();
+            d.set_item(name, PyArray1::from_vec(py, column))?;
+        }
+        Ok(d)
+    }
+
+    /// The trial as a pandas DataFrame with the CSV's columns. Needs pandas.
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let pandas = import_pandas(py)?;
+        pandas.call_method1("DataFrame", (self.to_dict(py)?,))
+    }
+
+    fn __len__(&self) -> usize {
+        self.rec.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<taskilc.Trial {}: {} samples, rms error {:.3e} m>",
+            self.rec.trial,
+            self.rec.len(),
+            self.metrics.rms_error_m
+        )
+    }
+}

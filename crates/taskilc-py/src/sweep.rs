@@ -1,0 +1,56 @@
+//! `taskilc.sweep`: a sweep file (or dict) run on every core, its results table as pandas,
+//! the same rows `taskilc sweep` writes to results.csv.
+
+use crate::convert;
+use crate::errors;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use taskilc_experiment::InputError;
+use taskilc_sweep::{CaseResult, Sweep};
+
+/// Runs every case of a sweep, given as a sweep file's path or a dict shaped as the file is
+/// ({"base": "lissajous", "trials": 10, "grid": {"learning.phi": [1, 2, 4]}}), on `jobs`
+/// threads (default: every core), the interpreter free meanwhile. Returns the results table
+/// as a pandas DataFrame: one row per case and trial, the swept columns, the status, the
+/// metrics, the verdict; the same rows `taskilc sweep` writes to results.csv. A case that is
+/// refused or fails is a row with its message; the sweep goes on.
+#[pyfunction]
+#[pyo3(signature = (sweep, jobs = None))]
+pub fn sweep<'py>(
+    py: Python<'py>,
+    sweep: &Bound<'py, PyAny>,
+    jobs: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let pandas = crate::result::import_pandas(py)?;
+    let spec = match sweep.cast::<PyDict>() {
+        Ok(d) => {
+            let text = toml::to_string(&convert::table(d, "")?)
+                .map_err(|e| errors::input(py, &InputError::about("<dict>", "", e.to_string())))?;
+            Sweep::parse(&text, "<dict>", std::path::Path::new("."))
+        }
+        Err(_) => {
+            let path: std::path::PathBuf = sweep.extract()?;
+            Sweep::load(&path)
+        }
+    }
+    .map_err(|e| errors::input(py, &e))?;
+    if jobs == Some(0) {
+        return Err(errors::input(
+            py,
+            &InputError::new(&spec.name, "jobs", 0, "must be at least 1"),
+        ));
+    }
+    let ids: Vec<usize> = (0..spec.cases()).collect();
+    let results = std::sync::Mutex::new(Vec::with_capacity(ids.len()));
+    py.detach(|| {
+        taskilc_sweep::run_cases(&spec, &ids, jobs, &|c: CaseResult| {
+            results.lock().expect("not poisoned").push(c)
+        })
+    })
+    .map_err(pyo3::exceptions::PyRuntimeError::new_err)?;
+    let mut cases = results.into_inner().expect("not poisoned");
+    cases.sort_by_key(|c| c.id);
+    let csv = taskilc_sweep::shard::results_csv(&spec, &cases);
+    let text = py.import("io")?.call_method1("StringIO", (csv,))?;
+    pandas.call_method1("read_csv", (text,))
+}
