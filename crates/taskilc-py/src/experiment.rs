@@ -51,9 +51,9 @@ fn records_list(
     loaded: &Loaded,
     records: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Vec<usize>> {
-    let text = match records {
+    let (text, shown) = match records {
         Some(r) if !r.is_none() => match r.extract::<String>() {
-            Ok(s) => s,
+            Ok(s) => (s.clone(), s),
             Err(_) => {
                 let list: Vec<i64> = r.extract().map_err(|_| {
                     pyo3::exceptions::PyTypeError::new_err(
@@ -61,13 +61,13 @@ fn records_list(
                     )
                 })?;
                 let items: Vec<String> = list.iter().map(i64::to_string).collect();
-                items.join(",")
+                (items.join(","), format!("[{}]", items.join(", ")))
             }
         },
-        _ => "all".to_string(),
+        _ => ("all".to_string(), String::new()),
     };
     taskilc_output::parse_trials(&text, loaded.experiment.trials)
-        .map_err(|why| errors::input(py, &InputError::new(&loaded.source, "records", &text, why)))
+        .map_err(|why| errors::input(py, &InputError::new(&loaded.source, "records", &shown, why)))
 }
 
 /// The names of the built-in experiments: the paper's, the studies' and the examples'.

@@ -93,8 +93,9 @@ impl RunResult {
         self.outcome.simulate_s
     }
 
-    /// The metrics as a pandas DataFrame, one row per trial, nested fields flattened with dots
-    /// (`contact.rms_force_error_n`). Needs pandas.
+    /// The metrics as a pandas DataFrame, one row per trial, the columns of summary.json's
+    /// per-trial entries (nested ones, the joint limits', flattened with dots:
+    /// `limits.max_position_excess_rad`). Needs pandas.
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let pandas = import_pandas(py)?;
         pandas.call_method1("json_normalize", (self.metrics(py)?,))

@@ -1,0 +1,92 @@
+"""Refusals are exceptions carrying the command line's one-line message and field path."""
+
+import numpy as np
+import pytest
+
+import taskilc
+
+
+def cli_error(done):
+    assert done.returncode in (2, 3), done
+    line = done.stderr.strip().splitlines()[-1]
+    assert line.startswith("error: ")
+    return done.returncode, line[len("error: ") :]
+
+
+def test_bad_file_is_the_cli_message(cli, tmp_path, repo):
+    text = (repo / "experiments" / "lissajous.toml").read_text()
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace("[learning]", "[learning]\nphi_typo = 1", 1))
+    with pytest.raises(taskilc.ExperimentError) as caught:
+        taskilc.Experiment.load(bad)
+    code, message = cli_error(cli("run", bad, "--quiet", check=False))
+    assert code == 2
+    assert str(caught.value) == message
+    assert caught.value.file == str(bad)
+    assert "phi_typo" in caught.value.path or "phi_typo" in caught.value.reason
+    assert caught.value.line is not None
+
+
+def test_missing_file():
+    with pytest.raises(taskilc.ExperimentError, match="no such file"):
+        taskilc.Experiment.load("/nonexistent/experiment.toml")
+
+
+def test_bad_override_is_the_cli_message(cli, tmp_path):
+    exp = taskilc.Experiment.preset("lissajous")
+    with pytest.raises(taskilc.ExperimentError) as caught:
+        exp.with_params({"simulation.dt_s": -0.001})
+    code, message = cli_error(
+        cli("run", "lissajous", "--quiet", "--set", "simulation.dt_s=-0.001", "--out", tmp_path / "o", check=False)
+    )
+    assert code == 2 and str(caught.value) == message
+    assert caught.value.path == "simulation.dt_s"
+    assert caught.value.value == "-0.001"
+    assert not (tmp_path / "o").exists()
+    # an unknown field, a list position that does not exist
+    with pytest.raises(taskilc.ExperimentError, match="learning.phii"):
+        exp.with_params({"learning.phii": 1.0})
+    with pytest.raises(taskilc.ExperimentError, match=r"q0_deg\[9\]"):
+        exp.with_params({"initial.q0_deg[9]": 1.0})
+    with pytest.raises(TypeError, match="learning.phi"):
+        exp.with_params({"learning.phi": object()})
+
+
+def test_unknown_preset():
+    with pytest.raises(taskilc.ExperimentError, match="no such built-in experiment"):
+        taskilc.Experiment.preset("nope")
+
+
+def test_simulation_error_is_the_cli_message(cli, tmp_path):
+    params = {"learning.phi": 1e6, "simulation.substeps": 1}
+    exp = taskilc.Experiment.preset("lissajous").with_params(params)
+    with pytest.raises(taskilc.SimulationError) as caught:
+        exp.run(trials=3)
+    sets = [a for k, v in params.items() for a in ("--set", f"{k}={v}")]
+    code, message = cli_error(
+        cli("run", "lissajous", "--quiet", "--trials", 3, *sets, "--out", tmp_path / "o", check=False)
+    )
+    assert code == 3 and str(caught.value) == message
+    assert caught.value.trial >= 2
+    assert not (tmp_path / "o").exists()
+
+
+def test_bad_arguments():
+    exp = taskilc.Experiment.preset("lissajous")
+    with pytest.raises(taskilc.ExperimentError, match=r"records = \[1, 11\]: trial 11 is not one of the 10 trials"):
+        exp.run(records=[1, 11])
+    with pytest.raises(taskilc.ExperimentError, match="records = two"):
+        exp.run(records="two")
+    with pytest.raises(taskilc.ExperimentError, match="q = .*has 3 entries, the robot has 4 joints"):
+        exp.robot.mass_matrix([0.1, 0.2, 0.3])
+    with pytest.raises(taskilc.ExperimentError, match=r"q\[2\] = NaN: must be finite"):
+        exp.robot.jacobian([0.1, np.nan, 0.3, 0.4])
+    learner = exp.learner()
+    with pytest.raises(taskilc.ExperimentError, match=r"feedforward = an array of shape \[5, 2\]"):
+        learner.feedforward = np.zeros((5, 2))
+    v = np.zeros((exp.samples, 2))
+    v[7, 1] = np.inf
+    with pytest.raises(taskilc.ExperimentError, match=r"feedforward\[8\].*must be finite"):
+        learner.feedforward = v
+    # a refused feedforward leaves the one there
+    assert np.array_equal(learner.feedforward, np.zeros((exp.samples, 2)))
