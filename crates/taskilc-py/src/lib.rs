@@ -29,5 +29,20 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(experiment::presets, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add(
+        "__all__",
+        [
+            "Experiment",
+            "ExperimentError",
+            "Learner",
+            "Result",
+            "Robot",
+            "SimulationError",
+            "Trial",
+            "__version__",
+            "presets",
+            "sweep",
+        ],
+    )?;
     Ok(())
 }

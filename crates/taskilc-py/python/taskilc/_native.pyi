@@ -1,12 +1,24 @@
 """Type stubs of taskilc's compiled module (see the docstrings of the classes for more)."""
 
 from os import PathLike
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
+__all__ = [
+    "Experiment",
+    "ExperimentError",
+    "Learner",
+    "Result",
+    "Robot",
+    "SimulationError",
+    "Trial",
+    "__version__",
+    "presets",
+    "sweep",
+]
 
 _Path = Union[str, "PathLike[str]"]
 _Array1 = npt.NDArray[np.float64]
@@ -34,6 +46,7 @@ def presets() -> List[str]:
 def sweep(sweep: Union[_Path, Mapping[str, Any]], jobs: Optional[int] = None) -> Any:
     """Runs a sweep (file or dict) on every core; the results table as a pandas DataFrame."""
 
+@final
 class Experiment:
     """An experiment read from a file, text, a dict or a built-in name, checked as the CLI checks it."""
 
@@ -78,6 +91,7 @@ class Experiment:
     @property
     def parameters(self) -> List[Dict[str, str]]: ...
 
+@final
 class Result:
     """A run's kept records, every trial's metrics and the CLI's summary.json as a dict."""
 
@@ -96,6 +110,7 @@ class Result:
     def write(self, folder: _Path) -> str: ...
     def __len__(self) -> int: ...
 
+@final
 class Trial:
     """One trial's record: numpy float64 arrays of shape (samples, ...), SI units, radians."""
 
@@ -146,6 +161,7 @@ class Trial:
     def to_pandas(self) -> Any: ...
     def __len__(self) -> int: ...
 
+@final
 class Learner:
     """The learning loop, stepped from Python; feedforward (v_n) can be read and replaced."""
 
@@ -161,6 +177,7 @@ class Learner:
     @property
     def t(self) -> _Array1: ...
 
+@final
 class Robot:
     """The experiment's robot: kinematics and dynamics at a state (radians, SI units)."""
 
