@@ -104,3 +104,52 @@ fn step_and_trial_loop_do_not_allocate() {
         );
     }
 }
+
+#[test]
+fn the_controller_tick_does_not_allocate() {
+    for (name, rate) in [
+        ("lissajous", None),
+        ("rate-1000", None),
+        ("handwriting-circle", Some("control.rate_hz=1000")),
+        ("arm7-circle", None),
+    ] {
+        let o: Vec<_> = rate
+            .iter()
+            .map(|s| taskilc_experiment::Override::parse(s).unwrap())
+            .collect();
+        let exp = taskilc_experiment::Source::preset(name)
+            .unwrap()
+            .load(&o)
+            .unwrap()
+            .experiment;
+        let mut ctrl = exp.controller().unwrap();
+        ctrl.set_limits(taskilc::controller::SafetyLimits {
+            torque_nm: Some(taskilc::JointVector::from_slice(&vec![
+                5.0;
+                exp.robot.dof()
+            ])),
+            feedforward_n: Some(3.0),
+            tracking_error_m: Some(1.0),
+        })
+        .unwrap();
+        let n = exp.robot.dof();
+        let (q, qdot) = (exp.q0.to_vec(), vec![0.1; n]);
+        let mut tau = vec![0.0; n];
+        let mut nan = q.clone();
+        nan[0] = f64::NAN;
+        let count = allocations(|| {
+            for k in 0..5000u64 {
+                // on the grid, between samples, past the end, and refused readings
+                let t = k as f64 * 0.000_7;
+                let _ = ctrl.torque(t, &q, &qdot, &mut tau);
+                let _ = ctrl.torque_at_tick(k, &q, &qdot, &mut tau);
+                let _ = ctrl.torque(t, &nan, &qdot, &mut tau);
+                let _ = ctrl.torque(t, &q[..n - 1], &qdot, &mut tau);
+            }
+        });
+        assert_eq!(
+            count, 0,
+            "{name}: the controller tick allocated {count} times"
+        );
+    }
+}

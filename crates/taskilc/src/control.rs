@@ -1,8 +1,11 @@
 //! Feedback law: task-space PD with joint damping and the learned feedforward (eq. 2), and the
 //! choice of joint damping from the inertia matrix (eq. 21).
 
+use crate::constraint::PointOnPlane;
 use crate::jvec::JointVector;
-use crate::kinematics::Workspace;
+use crate::kinematics::{self, Workspace};
+use crate::model::Robot;
+use crate::{dynamics, jvec};
 use nalgebra::Vector3;
 
 /// Gains of the task-space feedback.
@@ -92,4 +95,46 @@ impl FeedbackLaw {
             u[i] = -self.damping[i] * qdot[i] - jt_f;
         }
     }
+}
+
+/// The whole command of a controller at one reading (q, q-dot): forward kinematics, eq. 2's
+/// torque, with contact eq. 26's pressing term `-A^T (λ_d - σ_n)` (`contact` = the paper and
+/// λ_d), the gravity torques g(q) when the law compensates gravity, then the actuators'
+/// saturation ±`effort`. Returns the task position and velocity at the reading. What the
+/// simulator's digital controller holds and what [`Controller`](crate::controller::Controller)
+/// computes each tick; `a` and `gravity` are scratch of one entry per joint. Allocation-free.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn command(
+    robot: &Robot,
+    ws: &mut Workspace,
+    law: &FeedbackLaw,
+    contact: Option<(&PointOnPlane, f64)>,
+    effort: Option<&JointVector>,
+    desired: (Vector3<f64>, Vector3<f64>),
+    (q, qdot): (&[f64], &[f64]),
+    (v, sigma): (Vector3<f64>, f64),
+    (a, gravity): (&mut [f64], &mut [f64]),
+    u: &mut [f64],
+) -> (Vector3<f64>, Vector3<f64>) {
+    kinematics::forward_kinematics(robot, ws, q);
+    let (x, xdot) = (ws.task_position(), ws.task_velocity(qdot));
+    law.torque(ws, qdot, x - desired.0, xdot - desired.1, v, u);
+    if let Some((paper, lambda_d)) = contact {
+        paper.gradient(ws, a);
+        add_force_terms(u, a, lambda_d, sigma);
+    }
+    if law.gravity_compensation {
+        let zero = jvec::JointVector::zeros(q.len());
+        dynamics::inverse_dynamics_into(robot, ws, &zero, None, true, gravity);
+        for (u, g) in u.iter_mut().zip(gravity.iter()) {
+            *u += g;
+        }
+    }
+    if let Some(limit) = effort {
+        for (u, l) in u.iter_mut().zip(limit.iter()) {
+            *u = u.clamp(-l, *l);
+        }
+    }
+    (x, xdot)
 }

@@ -318,21 +318,14 @@ impl Experiment {
     /// for this experiment (a valid one: nothing is checked again), for callers that build many
     /// learners or have checked already.
     pub fn learner_with(&self, integration: Integration) -> Result<Learner, ExperimentError> {
-        let law = FeedbackLaw {
-            gains: self.gains,
-            damping: self.damping_values(),
-            gravity_compensation: self.gravity_compensation,
-        };
+        let law = self.feedback_law();
         let contact = self.contact.map(|c| Contact {
             constraint: c.constraint,
             stabilization: c.stabilization,
             lambda_d: c.lambda_d,
             project: c.project,
         });
-        let force = self.contact.map(|c| ForceLearning {
-            lambda_d: c.lambda_d,
-            gain: c.force_gain,
-        });
+        let force = self.force_learning();
         let samples = self.samples();
         let mut sim = Simulator::new(
             self.robot.clone(),
@@ -350,23 +343,12 @@ impl Experiment {
         let invalid = |path: &str, reason: String| ExperimentError::about(path, reason);
         sim.set_realities(&self.realities)
             .map_err(|e| invalid("plant", e.to_string()))?;
-        let period = self.realities.controller_period(self.dt).unwrap_or(1);
-        let updater = Updater::new(
-            &self.learning_options,
-            samples,
-            self.dt,
-            period,
-            self.realities.is_digital(),
-            self.robot.task().dim(),
-            self.motion.duration(),
-        )
-        .map_err(|e| invalid("learning.q_filter", e.to_string()))?;
         Ok(Learner {
             integration,
             sim,
             law: self.learning.clone(),
             force,
-            updater,
+            updater: self.updater()?,
             v: vec![Vector3::zeros(); samples],
             sigma: vec![0.0; samples],
             trials_done: 0,
@@ -374,6 +356,46 @@ impl Experiment {
             limits: self.limits.clone(),
             saturation,
         })
+    }
+
+    /// The feedback law of eq. 2: the gains, the joint damping (eq. 21 or given) and gravity
+    /// compensation.
+    pub fn feedback_law(&self) -> FeedbackLaw {
+        FeedbackLaw {
+            gains: self.gains,
+            damping: self.damping_values(),
+            gravity_compensation: self.gravity_compensation,
+        }
+    }
+
+    /// The learning update between trials: the law with the experiment's Q-filter,
+    /// forgetting, learning window and (for a digital controller) one-sample lead, on its grid.
+    pub fn updater(&self) -> Result<Updater, ExperimentError> {
+        let period = self.realities.controller_period(self.dt).unwrap_or(1);
+        Updater::new(
+            &self.learning_options,
+            self.samples(),
+            self.dt,
+            period,
+            self.realities.is_digital(),
+            self.robot.task().dim(),
+            self.motion.duration(),
+        )
+        .map_err(|e| ExperimentError::about("learning.q_filter", e.to_string()))
+    }
+
+    /// The force learning of eq. 27 with contact.
+    pub fn force_learning(&self) -> Option<ForceLearning> {
+        self.contact.map(|c| ForceLearning {
+            lambda_d: c.lambda_d,
+            gain: c.force_gain,
+        })
+    }
+
+    /// The controller of one trial on a real robot ([`Controller`](crate::controller::Controller)),
+    /// with a zero feedforward.
+    pub fn controller(&self) -> Result<crate::controller::Controller, ExperimentError> {
+        crate::controller::Controller::new(self)
     }
 
     /// Runs every trial, calling `on_trial` after each, and returns all records.
@@ -453,35 +475,7 @@ impl Learner {
     /// Replaces the feedforward (for warm starts, or a v_n learned on a real robot): one finite
     /// value per grid sample, else refused and the feedforward kept.
     pub fn set_feedforward(&mut self, v: &[Vector3<f64>]) -> Result<(), ExperimentError> {
-        if v.len() != self.v.len() {
-            return Err(ExperimentError::new(
-                "feedforward",
-                format!("{} samples", v.len()),
-                format!("must have one value per grid sample, {}", self.v.len()),
-            ));
-        }
-        let m = self.sim.robot().task().dim();
-        let shown = |x: &Vector3<f64>, upto: usize| {
-            let parts: Vec<String> = x.iter().take(upto).map(|c| c.to_string()).collect();
-            format!("({})", parts.join(", "))
-        };
-        if let Some(k) = v
-            .iter()
-            .position(|x| !x.iter().take(m).all(|c| c.is_finite()))
-        {
-            return Err(ExperimentError::new(
-                format!("feedforward[{}]", k + 1),
-                shown(&v[k], m),
-                "must be finite",
-            ));
-        }
-        if let Some(k) = v.iter().position(|x| x.iter().skip(m).any(|c| *c != 0.0)) {
-            return Err(ExperimentError::new(
-                format!("feedforward[{}]", k + 1),
-                shown(&v[k], 3),
-                format!("has a component beyond the task's {m} coordinates: it must be zero"),
-            ));
-        }
+        crate::learning::check_feedforward(v, self.v.len(), self.sim.robot().task().dim())?;
         self.v.copy_from_slice(v);
         Ok(())
     }

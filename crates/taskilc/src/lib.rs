@@ -71,6 +71,7 @@
 
 pub mod constraint;
 pub mod control;
+pub mod controller;
 pub mod dynamics;
 pub mod experiment;
 pub mod filter;
@@ -79,6 +80,7 @@ pub mod jvec;
 pub mod kinematics;
 pub mod learning;
 mod linalg;
+pub mod logs;
 pub mod model;
 pub mod noise;
 pub mod notation;

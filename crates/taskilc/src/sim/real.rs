@@ -22,7 +22,6 @@
 use super::kernels::{self, Kernel, KernelChoice, KernelError, Solve, StageFn};
 use super::{Plant, SimError, Simulator, SolveError, Stage, TaskSample};
 use crate::control::{self, FeedbackLaw};
-use crate::dynamics;
 use crate::experiment::Realities;
 use crate::jvec::{JointVector, State};
 use crate::kinematics::{self, Workspace};
@@ -166,25 +165,18 @@ fn control(
         solve,
         effort,
     } = plant;
-    kinematics::forward_kinematics(robot, ws, q);
-    let (x, xdot) = (ws.task_position(), ws.task_velocity(qdot));
-    law.torque(ws, qdot, x - desired.0, xdot - desired.1, v, u);
-    if let Some(c) = contact {
-        c.constraint.gradient(ws, &mut solve.a);
-        control::add_force_terms(u, &solve.a, c.lambda_d, sigma);
-    }
-    if law.gravity_compensation {
-        dynamics::inverse_dynamics_into(robot, ws, &solve.zero, None, true, &mut solve.gravity);
-        for (u, g) in u.iter_mut().zip(solve.gravity.iter()) {
-            *u += g;
-        }
-    }
-    if let Some(limit) = effort {
-        for (u, l) in u.iter_mut().zip(limit.iter()) {
-            *u = u.clamp(-l, *l);
-        }
-    }
-    (x, xdot)
+    control::command(
+        robot,
+        ws,
+        law,
+        contact.as_ref().map(|c| (&c.constraint, c.lambda_d)),
+        effort.as_ref(),
+        desired,
+        (q, qdot),
+        (v, sigma),
+        (&mut solve.a, &mut solve.gravity),
+        u,
+    )
 }
 
 /// The nominal task position and velocity at a reading (the learning's view).

@@ -1,0 +1,238 @@
+//! Learning between trials from what a real robot logged: the trial's joint angles and
+//! velocities on the experiment's grid (and, where the robot measures them, its task position,
+//! velocity and contact force) become a [`TrialRecord`], and the experiment's learning update
+//! (eq. 3 or eq. 23 for v, eq. 27 for σ, with its Q-filter, forgetting, window and digital
+//! lead) gives the next trial's feedforward, exactly as the simulator's learner would from the
+//! same data.
+//!
+//! Where the log has no task position, x = x(q) and x-dot = J(q) q-dot by the experiment's
+//! nominal kinematics: what the controller itself computes from its readings.
+
+use crate::experiment::Experiment;
+use crate::kinematics::{self, Workspace};
+use crate::record::{TrialMetrics, TrialRecord};
+use crate::validate::ExperimentError;
+use nalgebra::Vector3;
+
+/// One trial as a robot's driver logged it, at the experiment's grid samples t_k = k dt.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrialLog {
+    /// Sample times (s), one per grid sample.
+    pub t: Vec<f64>,
+    /// Joint angles, sample-major (`q[k * dof + i]`, rad).
+    pub q: Vec<f64>,
+    /// Joint velocities, sample-major (rad/s).
+    pub qdot: Vec<f64>,
+    /// Measured task position (m), the task's coordinates first; `None`: x(q).
+    pub x: Option<Vec<Vector3<f64>>>,
+    /// Measured task velocity (m/s); `None`: J(q) q-dot.
+    pub xdot: Option<Vec<Vector3<f64>>>,
+    /// Measured contact force λ (N), needed with contact (eq. 27).
+    pub lambda: Option<Vec<f64>>,
+    /// Joint torques applied, sample-major (N m), when logged (for the metrics only).
+    pub u: Option<Vec<f64>>,
+}
+
+/// The next trial's feedforward and what the logged trial did.
+#[derive(Clone, Debug)]
+pub struct Learned {
+    /// v_{n+1} (N), one value per grid sample.
+    pub v: Vec<Vector3<f64>>,
+    /// σ_{n+1} (N, eq. 27), zeros without contact.
+    pub sigma: Vec<f64>,
+    /// The logged trial as a record (x_d, the errors, the feedforward it used).
+    pub record: TrialRecord,
+    /// Its metrics; `max_torque_nm` is NaN when the torques were not logged.
+    pub metrics: TrialMetrics,
+}
+
+/// How far a logged time may be from its grid point, as a fraction of dt.
+pub const TIME_TOLERANCE: f64 = 1e-3;
+
+impl Experiment {
+    /// Applies the experiment's learning update to a logged trial (number `trial`) that ran
+    /// with the feedforward `v` and `sigma` (empty: zeros); returns the next feedforward. The
+    /// log must have one row per grid sample at t_k = k dt (within [`TIME_TOLERANCE`] dt),
+    /// finite values, and with contact the force λ; refusals name the column and sample
+    /// (`log.t[12]`, `log.q3[40]`, from 1) and say by how much a time is off.
+    pub fn learn_from_log(
+        &self,
+        log: &TrialLog,
+        v: &[Vector3<f64>],
+        sigma: &[f64],
+        trial: usize,
+    ) -> Result<Learned, ExperimentError> {
+        self.validate()?;
+        let (samples, dof, dt) = (self.samples(), self.robot.dof(), self.dt);
+        let m = self.robot.task().dim();
+        crate::learning::check_feedforward(v, samples, m)?;
+        crate::learning::check_force_feedforward(sigma, samples, self.contact.is_some())?;
+        check_log(
+            log,
+            samples,
+            dof,
+            dt,
+            self.motion.duration(),
+            self.contact.is_some(),
+        )?;
+
+        let mut rec = TrialRecord::new(samples, dof);
+        rec.trial = trial;
+        rec.task = self.robot.task();
+        rec.lambda_d = self.contact.map(|c| c.lambda_d);
+        let mut ws = Workspace::new(&self.robot);
+        for k in 0..samples {
+            let (q, qdot) = (
+                &log.q[k * dof..(k + 1) * dof],
+                &log.qdot[k * dof..(k + 1) * dof],
+            );
+            kinematics::forward_kinematics(&self.robot, &mut ws, q);
+            let x = log.x.as_ref().map_or_else(|| ws.task_position(), |x| x[k]);
+            let xdot = log
+                .xdot
+                .as_ref()
+                .map_or_else(|| ws.task_velocity(qdot), |x| x[k]);
+            let (x_d, xdot_d) = self.motion.desired(k as f64 * dt);
+            rec.t[k] = log.t[k];
+            rec.q[k * dof..(k + 1) * dof].copy_from_slice(q);
+            rec.qdot[k * dof..(k + 1) * dof].copy_from_slice(qdot);
+            (rec.x[k], rec.xdot[k], rec.x_d[k], rec.xdot_d[k]) = (x, xdot, x_d, xdot_d);
+            rec.dx[k] = x - x_d;
+            rec.dx_dot[k] = xdot - xdot_d;
+            rec.v[k] = v[k];
+            if let Some(c) = &self.contact {
+                rec.phi[k] = c.constraint.phi(&ws);
+                rec.sigma[k] = sigma.get(k).copied().unwrap_or(0.0);
+            }
+        }
+        if let Some(lambda) = &log.lambda {
+            rec.lambda.copy_from_slice(lambda);
+        }
+        match &log.u {
+            Some(u) => rec.u.copy_from_slice(u),
+            None => rec.u.fill(f64::NAN),
+        }
+        let mut metrics = rec.metrics(self.motion.duration());
+        if log.u.is_none() {
+            metrics.max_torque_nm = f64::NAN;
+        }
+        let mut next_v = v.to_vec();
+        let mut next_sigma = if sigma.is_empty() {
+            vec![0.0; samples]
+        } else {
+            sigma.to_vec()
+        };
+        let mut updater = self.updater()?;
+        updater.update(
+            self.learning.as_ref(),
+            self.force_learning().as_ref(),
+            &mut next_v,
+            &mut next_sigma,
+            &rec.dx,
+            &rec.dx_dot,
+            &rec.lambda,
+        );
+        Ok(Learned {
+            v: next_v,
+            sigma: next_sigma,
+            record: rec,
+            metrics,
+        })
+    }
+}
+
+/// The log's shape, time base and values against the experiment's grid.
+fn check_log(
+    log: &TrialLog,
+    samples: usize,
+    dof: usize,
+    dt: f64,
+    duration: f64,
+    contact: bool,
+) -> Result<(), ExperimentError> {
+    if log.t.len() != samples {
+        let span = (samples - 1) as f64 * dt;
+        return Err(ExperimentError::new(
+            "log.t",
+            format!("{} samples", log.t.len()),
+            format!(
+                "the experiment's grid has {samples} samples (0 to {span} s in steps of {dt} s: the motion's {duration} s and its hold)"
+            ),
+        ));
+    }
+    for (k, &t) in log.t.iter().enumerate() {
+        let grid = k as f64 * dt;
+        let off = t - grid;
+        if !(off.abs() <= TIME_TOLERANCE * dt) {
+            return Err(ExperimentError::new(
+                format!("log.t[{}]", k + 1),
+                t,
+                format!(
+                    "does not match the experiment's grid: sample {} is at {grid} s, off by {off:.3e} s (more than {:.1e} s = {TIME_TOLERANCE} dt); log at t = k dt, dt = {dt} s",
+                    k + 1,
+                    TIME_TOLERANCE * dt
+                ),
+            ));
+        }
+    }
+    let joints = |name: &str, v: &[f64]| -> Result<(), ExperimentError> {
+        if v.len() != samples * dof {
+            return Err(ExperimentError::new(
+                format!("log.{name}"),
+                format!("{} values", v.len()),
+                format!("must have {dof} per sample ({samples} samples x {dof} joints)"),
+            ));
+        }
+        if let Some(j) = v.iter().position(|x| !x.is_finite()) {
+            return Err(ExperimentError::new(
+                format!("log.{name}{}[{}]", j % dof + 1, j / dof + 1),
+                v[j],
+                "must be finite",
+            ));
+        }
+        Ok(())
+    };
+    joints("q", &log.q)?;
+    joints("qdot", &log.qdot)?;
+    if let Some(u) = &log.u {
+        joints("u", u)?;
+    }
+    for (name, x) in [("x", &log.x), ("xdot", &log.xdot)] {
+        if let Some(x) = x {
+            if x.len() != samples {
+                return Err(ExperimentError::new(
+                    format!("log.{name}"),
+                    format!("{} samples", x.len()),
+                    format!("must have one per grid sample, {samples}"),
+                ));
+            }
+            if let Some(k) = x.iter().position(|p| !p.iter().all(|c| c.is_finite())) {
+                return Err(ExperimentError::new(
+                    format!("log.{name}[{}]", k + 1),
+                    format!("({}, {}, {})", x[k][0], x[k][1], x[k][2]),
+                    "must be finite",
+                ));
+            }
+        }
+    }
+    match (&log.lambda, contact) {
+        (None, true) => Err(ExperimentError::about(
+            "log.lambda_n",
+            "missing: with contact the force learning of eq. 27 needs the measured contact force",
+        )),
+        (Some(l), _) if l.len() != samples => Err(ExperimentError::new(
+            "log.lambda_n",
+            format!("{} samples", l.len()),
+            format!("must have one per grid sample, {samples}"),
+        )),
+        (Some(l), _) => match l.iter().position(|x| !x.is_finite()) {
+            Some(k) => Err(ExperimentError::new(
+                format!("log.lambda_n[{}]", k + 1),
+                l[k],
+                "must be finite",
+            )),
+            None => Ok(()),
+        },
+        (None, false) => Ok(()),
+    }
+}
