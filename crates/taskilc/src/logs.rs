@@ -163,7 +163,7 @@ fn check_log(
     for (k, &t) in log.t.iter().enumerate() {
         let grid = k as f64 * dt;
         let off = t - grid;
-        if !(off.abs() <= TIME_TOLERANCE * dt) {
+        if off.is_nan() || off.abs() > TIME_TOLERANCE * dt {
             return Err(ExperimentError::new(
                 format!("log.t[{}]", k + 1),
                 t,
