@@ -6,7 +6,7 @@ The learner runs a trial with the current feedforward v_n and applies the experi
 replaces what it learned. Here a PD-type law, v_{n+1} = v_n - Phi dxdot_n - Gamma dx_n,
 takes its place.
 
-    python examples/python/own_learning_law.py [OUT.png]
+    python examples/python/own_learning_law.py [OUT.png [TRIALS]]
 """
 
 import sys
@@ -54,4 +54,5 @@ def main(out="own-learning-law.png", trials=10):
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:])
+    args = sys.argv[1:]
+    main(*args[:1], *map(int, args[1:2]))

@@ -19,7 +19,7 @@ impl StagedDir {
                 && (target.join(marker).is_file() || dir_is_empty(target).unwrap_or(false));
             if !ours {
                 return Err(format!(
-                    "{}: exists and is not an earlier taskilc output (no {marker}); choose another --out",
+                    "{}: exists and is not an earlier taskilc output (no {marker}); choose another output folder",
                     target.display()
                 ));
             }

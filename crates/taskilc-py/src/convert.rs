@@ -53,7 +53,8 @@ pub fn table(d: &Bound<'_, PyDict>, at: &str) -> PyResult<toml::Table> {
                 k.repr().map_or_else(|_| "?".into(), |r| r.to_string())
             ))
         })?;
-        let path = if at.is_empty() {
+        // a table's keys join its path; the top level (`at` a source name) starts afresh
+        let path = if at.is_empty() || at.starts_with('<') {
             key.clone()
         } else {
             format!("{at}.{key}")

@@ -53,7 +53,7 @@ fn records_list(
 ) -> PyResult<Vec<usize>> {
     let (text, shown) = match records {
         Some(r) if !r.is_none() => match r.extract::<String>() {
-            Ok(s) => (s.clone(), s),
+            Ok(s) => (s.clone(), format!("{s:?}")),
             Err(_) => {
                 let list: Vec<i64> = r.extract().map_err(|_| {
                     pyo3::exceptions::PyTypeError::new_err(
@@ -61,13 +61,67 @@ fn records_list(
                     )
                 })?;
                 let items: Vec<String> = list.iter().map(i64::to_string).collect();
-                (items.join(","), format!("[{}]", items.join(", ")))
+                if items.is_empty() {
+                    ("none".to_string(), "[]".to_string())
+                } else {
+                    (items.join(","), format!("[{}]", items.join(", ")))
+                }
             }
         },
         _ => ("all".to_string(), String::new()),
     };
     taskilc_output::parse_trials(&text, loaded.experiment.trials)
         .map_err(|why| errors::input(py, &InputError::new(&loaded.source, "records", &shown, why)))
+}
+
+/// Most bytes of records a run keeps in memory before it asks for fewer.
+const MAX_RECORD_BYTES: usize = 4 << 30;
+
+/// Refuses to keep `kept` records that would take more than [`MAX_RECORD_BYTES`].
+fn check_memory(py: Python<'_>, loaded: &Loaded, kept: usize) -> PyResult<()> {
+    let exp = &loaded.experiment;
+    let per_trial = taskilc::TrialRecord::bytes(exp.samples(), exp.robot.dof());
+    if kept.saturating_mul(per_trial) > MAX_RECORD_BYTES {
+        return Err(errors::input(
+            py,
+            &InputError::new(
+                &loaded.source,
+                "records",
+                format!("{kept} trials"),
+                format!(
+                    "would keep {:.1} GB of records ({:.1} MB per trial); keep fewer, e.g. records=\"last\" or a list of trials (every trial's metrics are kept anyway)",
+                    (kept * per_trial) as f64 / 1e9,
+                    per_trial as f64 / 1e6
+                ),
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `dir` made absolute (against the current folder), as given if that fails.
+fn absolute(dir: &std::path::Path) -> std::path::PathBuf {
+    std::path::absolute(dir).unwrap_or_else(|_| dir.to_path_buf())
+}
+
+/// The refusal without the "(line N)" of TOML text the user did not write.
+fn strip_line(py: Python<'_>, e: PyErr) -> PyErr {
+    if !e.is_instance_of::<errors::ExperimentError>(py) {
+        return e;
+    }
+    let message = e.value(py).str().map(|s| s.to_string()).unwrap_or_default();
+    let cut = match message.rfind(" (line ") {
+        Some(i) if message.ends_with(')') => message[..i].to_string(),
+        _ => return e,
+    };
+    let fresh = errors::ExperimentError::new_err(cut);
+    for attr in ["file", "path", "value", "reason"] {
+        if let Ok(v) = e.value(py).getattr(attr) {
+            let _ = fresh.value(py).setattr(attr, v);
+        }
+    }
+    let _ = fresh.value(py).setattr("line", py.None());
+    fresh
 }
 
 /// The names of the built-in experiments: the paper's, the studies' and the examples'.
@@ -81,36 +135,52 @@ impl Experiment {
     /// Reads an experiment file (TOML); files it names (a URDF robot) are found beside it.
     #[staticmethod]
     fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
-        let source = Source::file(&path).map_err(|e| errors::input(py, &e))?;
+        let mut source = Source::file(&path).map_err(|e| errors::input(py, &e))?;
+        // the files it names stay found after a change of the working folder
+        if let Files::Dir(dir) = &source.files {
+            source.files = Files::Dir(absolute(dir));
+        }
         Self::build(py, source, Vec::new())
     }
 
-    /// Reads experiment text (TOML); `name` names it in messages; files it names are found
-    /// from the current folder.
+    /// Reads experiment text (TOML); `name` names it in messages; files it names (a URDF
+    /// robot, an SVG drawing) are found in `base_dir` (default: the current folder).
     #[staticmethod]
-    #[pyo3(signature = (text, name = "<string>"))]
-    fn from_toml(py: Python<'_>, text: String, name: &str) -> PyResult<Self> {
+    #[pyo3(signature = (text, name = "<string>", base_dir = None))]
+    fn from_toml(
+        py: Python<'_>,
+        text: String,
+        name: &str,
+        base_dir: Option<std::path::PathBuf>,
+    ) -> PyResult<Self> {
         let source = Source {
             text,
             name: name.to_string(),
-            files: Files::Dir(".".into()),
+            files: Files::Dir(absolute(&base_dir.unwrap_or_else(|| ".".into()))),
         };
         Self::build(py, source, Vec::new())
     }
 
     /// An experiment from a dict shaped as the file is (tables as dicts, SI units, angles in
-    /// degrees where the file has them), e.g. from tomllib.load or exp.to_dict().
+    /// degrees where the file has them), e.g. from tomllib.load or exp.to_dict(); files it
+    /// names are found in `base_dir` (default: the current folder).
     #[staticmethod]
-    #[pyo3(signature = (d, name = "<dict>"))]
-    fn from_dict(py: Python<'_>, d: &Bound<'_, PyDict>, name: &str) -> PyResult<Self> {
-        let table = convert::table(d, "")?;
+    #[pyo3(signature = (d, name = "<dict>", base_dir = None))]
+    fn from_dict(
+        py: Python<'_>,
+        d: &Bound<'_, PyDict>,
+        name: &str,
+        base_dir: Option<std::path::PathBuf>,
+    ) -> PyResult<Self> {
+        let table = convert::table(d, name)?;
         let text = toml::to_string(&table).map_err(|e| {
             errors::input(
                 py,
                 &InputError::about(name, "", format!("cannot be written as TOML: {e}")),
             )
         })?;
-        Self::from_toml(py, text, name)
+        // the line of TOML text the user never saw means nothing
+        Self::from_toml(py, text, name, base_dir).map_err(|e| strip_line(py, e))
     }
 
     /// A built-in experiment by name (taskilc.presets() lists them), e.g. "lissajous".
@@ -125,10 +195,29 @@ impl Experiment {
     fn with_params(&self, py: Python<'_>, params: &Bound<'_, PyDict>) -> PyResult<Self> {
         let mut more = Vec::new();
         for (k, v) in params.iter() {
-            let path: String = k.extract()?;
+            let path: String = k.extract().map_err(|_| {
+                pyo3::exceptions::PyTypeError::new_err(format!(
+                    "with_params: keys must be field paths (str), not {}",
+                    k.get_type()
+                        .name()
+                        .map_or_else(|_| "?".into(), |n| n.to_string())
+                ))
+            })?;
             let value = convert::to_toml(&v, &path)?;
-            let o =
-                Override::parse(&format!("{path}={value}")).map_err(|e| errors::input(py, &e))?;
+            let o = Override::parse(&format!("{path}={value}"))
+                .ok()
+                .filter(|o| o.path == path && !path.is_empty())
+                .ok_or_else(|| {
+                    errors::input(
+                        py,
+                        &InputError::new(
+                            &self.loaded.source,
+                            "with_params",
+                            format!("{path:?}"),
+                            "is not a field path: keys joined by '.', list positions from 1 in brackets, e.g. \"initial.q0_deg[2]\"",
+                        ),
+                    )
+                })?;
             more.push(o);
         }
         self.with(py, more)
@@ -178,14 +267,21 @@ impl Experiment {
     fn run(
         &self,
         py: Python<'_>,
-        trials: Option<usize>,
+        trials: Option<i64>,
         records: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<RunResult> {
         let loaded = match trials {
-            Some(n) => self.with(py, vec![Override::trials(n)])?.loaded,
+            Some(n) if n < 1 => {
+                return Err(errors::input(
+                    py,
+                    &InputError::new(&self.loaded.source, "trials", n, "must be at least 1"),
+                ));
+            }
+            Some(n) => self.with(py, vec![Override::trials(n as usize)])?.loaded,
             None => self.loaded.clone(),
         };
         let keep = records_list(py, &loaded, records)?;
+        check_memory(py, &loaded, keep.len())?;
         let interrupted = std::sync::Mutex::new(None);
         let outcome = py.detach(|| {
             taskilc_output::stream_trials(

@@ -4,16 +4,17 @@
 use crate::errors;
 use crate::result::Trial;
 use nalgebra::Vector3;
-use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike2, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use std::sync::Arc;
-use taskilc::{ExperimentError, TrialRecord};
+use taskilc::TrialRecord;
 use taskilc_experiment::Loaded;
 
 /// The learning loop of an experiment. run_trial() runs the next trial with the current
 /// feedforward v_n and then applies the experiment's learning law to it (and eq. 27 to σ_n
 /// with contact); `feedforward` can be read and replaced between trials (shape (samples,
-/// task), N), so a user's own law can take the place of the experiment's.
+/// task), N), so a user's own law can take the place of the experiment's. One thread at a
+/// time: reading it from another thread while run_trial runs raises RuntimeError.
 #[pyclass(module = "taskilc")]
 pub struct Learner {
     loaded: Arc<Loaded>,
@@ -58,32 +59,21 @@ impl Learner {
     }
 
     #[setter]
-    fn set_feedforward(
-        &mut self,
-        py: Python<'_>,
-        v: PyArrayLike2<'_, f64, AllowTypeChange>,
-    ) -> PyResult<()> {
+    fn set_feedforward(&mut self, py: Python<'_>, v: &Bound<'_, PyAny>) -> PyResult<()> {
         let (samples, m) = (self.loaded.experiment.samples(), self.m());
-        let shape = v.shape().to_vec();
-        if shape != [samples, m] {
-            return Err(errors::argument(
-                py,
-                &self.loaded.source,
-                ExperimentError::new(
-                    "feedforward",
-                    format!("an array of shape {shape:?}"),
-                    format!(
-                        "must have shape ({samples}, {m}): one value per sample and task coordinate"
-                    ),
-                ),
-            ));
-        }
-        let a = v.as_array();
+        let flat = crate::arrays::matrix(
+            py,
+            &self.loaded.source,
+            "feedforward",
+            v,
+            (samples, m),
+            "one value per sample and task coordinate",
+        )?;
         let rows: Vec<Vector3<f64>> = (0..samples)
             .map(|k| {
                 let mut x = Vector3::zeros();
                 for j in 0..m {
-                    x[j] = a[[k, j]];
+                    x[j] = flat[k * m + j];
                 }
                 x
             })

@@ -46,9 +46,9 @@ impl RunResult {
     }
 
     /// The kept record of trial `n` (from 1); KeyError if it was not kept.
-    fn trial(&self, py: Python<'_>, n: usize) -> PyResult<Py<Trial>> {
+    fn trial(&self, py: Python<'_>, n: i64) -> PyResult<Py<Trial>> {
         (self.trials.iter())
-            .find(|t| t.get().rec.trial == n)
+            .find(|t| t.get().rec.trial as i64 == n)
             .map(|t| t.clone_ref(py))
             .ok_or_else(|| {
                 let kept: Vec<usize> = self.trials.iter().map(|t| t.get().rec.trial).collect();
@@ -97,19 +97,14 @@ impl RunResult {
     /// per-trial entries (nested ones, the joint limits', flattened with dots:
     /// `limits.max_position_excess_rad`). Needs pandas.
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let pandas = import_pandas(py)?;
+        let pandas = import_pandas(py, "Result.to_pandas")?;
         pandas.call_method1("json_normalize", (self.metrics(py)?,))
     }
 
     /// Writes the command line's files into `folder` (created whole or not at all): one CSV
     /// per kept trial and summary.json. Returns the folder.
-    fn write(&self, py: Python<'_>, folder: std::path::PathBuf) -> PyResult<std::path::PathBuf> {
-        let fail = |e: String| {
-            crate::errors::input(
-                py,
-                &taskilc_experiment::InputError::about(&folder.display().to_string(), "", e),
-            )
-        };
+    fn write(&self, folder: std::path::PathBuf) -> PyResult<std::path::PathBuf> {
+        let fail = pyo3::exceptions::PyOSError::new_err;
         let staged = taskilc_output::StagedDir::new(&folder, "summary.json").map_err(fail)?;
         let outcome = Outcome {
             records: self.trials.iter().map(|t| t.get().rec.clone()).collect(),
@@ -145,12 +140,17 @@ impl RunResult {
     }
 }
 
-/// pandas, or an ImportError that says what needs it.
-pub fn import_pandas(py: Python<'_>) -> PyResult<Bound<'_, PyModule>> {
-    py.import("pandas").map_err(|_| {
-        pyo3::exceptions::PyImportError::new_err(
-            "to_pandas needs pandas: pip install pandas (or pip install 'taskilc[pandas]')",
-        )
+/// pandas, or an ImportError that says that `caller` needs it (any other failure of the import
+/// as it is).
+pub fn import_pandas<'py>(py: Python<'py>, caller: &str) -> PyResult<Bound<'py, PyModule>> {
+    py.import("pandas").map_err(|e| {
+        if e.is_instance_of::<pyo3::exceptions::PyModuleNotFoundError>(py) {
+            pyo3::exceptions::PyImportError::new_err(format!(
+                "{caller} needs pandas: pip install pandas (or pip install 'taskilc[pandas]')"
+            ))
+        } else {
+            e
+        }
     })
 }
 
@@ -341,7 +341,7 @@ impl Trial {
 
     /// The trial as a pandas DataFrame with the CSV's columns. Needs pandas.
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let pandas = import_pandas(py)?;
+        let pandas = import_pandas(py, "Trial.to_pandas")?;
         pandas.call_method1("DataFrame", (self.to_dict(py)?,))
     }
 

@@ -3,7 +3,7 @@
 //! inspect` prints.
 
 use crate::errors;
-use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1};
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use std::sync::Arc;
 use taskilc::experiment::StateReport;
@@ -24,11 +24,15 @@ impl Robot {
     fn report(
         &self,
         py: Python<'_>,
-        q: PyArrayLike1<'_, f64, AllowTypeChange>,
-        qdot: Option<PyArrayLike1<'_, f64, AllowTypeChange>>,
+        q: &Bound<'_, PyAny>,
+        qdot: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<StateReport> {
-        let q = q.as_array().to_vec();
-        let qdot = qdot.map_or_else(|| vec![0.0; q.len()], |v| v.as_array().to_vec());
+        let (source, n) = (&self.loaded.source, self.loaded.experiment.robot.dof());
+        let q = crate::arrays::vector(py, source, "q", q, n)?;
+        let qdot = match qdot {
+            Some(v) => crate::arrays::vector(py, source, "qdot", v, n)?,
+            None => vec![0.0; q.len()],
+        };
         self.loaded
             .experiment
             .state_report(&q, &qdot)
@@ -76,7 +80,7 @@ impl Robot {
     fn mass_matrix<'py>(
         &self,
         py: Python<'py>,
-        q: PyArrayLike1<'py, f64, AllowTypeChange>,
+        q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         rows(py, &self.report(py, q, None)?.mass_matrix)
     }
@@ -86,8 +90,8 @@ impl Robot {
     fn bias_torque<'py>(
         &self,
         py: Python<'py>,
-        q: PyArrayLike1<'py, f64, AllowTypeChange>,
-        qdot: PyArrayLike1<'py, f64, AllowTypeChange>,
+        q: &Bound<'py, PyAny>,
+        qdot: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         Ok(PyArray1::from_vec(
             py,
@@ -99,7 +103,7 @@ impl Robot {
     fn gravity_torque<'py>(
         &self,
         py: Python<'py>,
-        q: PyArrayLike1<'py, f64, AllowTypeChange>,
+        q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         Ok(PyArray1::from_vec(
             py,
@@ -111,7 +115,7 @@ impl Robot {
     fn jacobian<'py>(
         &self,
         py: Python<'py>,
-        q: PyArrayLike1<'py, f64, AllowTypeChange>,
+        q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         rows(py, &self.report(py, q, None)?.jacobian)
     }
@@ -120,7 +124,7 @@ impl Robot {
     fn tool_position<'py>(
         &self,
         py: Python<'py>,
-        q: PyArrayLike1<'py, f64, AllowTypeChange>,
+        q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let m = self.loaded.experiment.robot.task().dim();
         let x = self.report(py, q, None)?.x;
@@ -131,8 +135,8 @@ impl Robot {
     fn tool_velocity<'py>(
         &self,
         py: Python<'py>,
-        q: PyArrayLike1<'py, f64, AllowTypeChange>,
-        qdot: PyArrayLike1<'py, f64, AllowTypeChange>,
+        q: &Bound<'py, PyAny>,
+        qdot: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let m = self.loaded.experiment.robot.task().dim();
         let v = self.report(py, q, Some(qdot))?.xdot;
@@ -144,7 +148,7 @@ impl Robot {
     fn constraint<'py>(
         &self,
         py: Python<'py>,
-        q: PyArrayLike1<'py, f64, AllowTypeChange>,
+        q: &Bound<'py, PyAny>,
     ) -> PyResult<Option<(f64, Bound<'py, PyArray1<f64>>)>> {
         let report = self.report(py, q, None)?;
         Ok(report

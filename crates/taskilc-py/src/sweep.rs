@@ -19,9 +19,9 @@ use taskilc_sweep::{CaseResult, Sweep};
 pub fn sweep<'py>(
     py: Python<'py>,
     sweep: &Bound<'py, PyAny>,
-    jobs: Option<usize>,
+    jobs: Option<i64>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let pandas = crate::result::import_pandas(py)?;
+    let pandas = crate::result::import_pandas(py, "taskilc.sweep")?;
     let spec = match sweep.cast::<PyDict>() {
         Ok(d) => {
             let text = toml::to_string(&convert::table(d, "")?)
@@ -34,20 +34,30 @@ pub fn sweep<'py>(
         }
     }
     .map_err(|e| errors::input(py, &e))?;
-    if jobs == Some(0) {
-        return Err(errors::input(
-            py,
-            &InputError::new(&spec.name, "jobs", 0, "must be at least 1"),
-        ));
-    }
+    let jobs = match jobs {
+        Some(j) if j < 1 => {
+            return Err(errors::input(
+                py,
+                &InputError::new(&spec.name, "jobs", j, "must be at least 1"),
+            ));
+        }
+        j => j.map(|j| j as usize),
+    };
     let ids: Vec<usize> = (0..spec.cases()).collect();
     let results = std::sync::Mutex::new(Vec::with_capacity(ids.len()));
-    py.detach(|| {
-        taskilc_sweep::run_cases(&spec, &ids, jobs, &|c: CaseResult| {
-            results.lock().expect("not poisoned").push(c)
+    // in chunks of a few cases per thread, Ctrl-C checked between them
+    let threads = jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+    });
+    for chunk in ids.chunks(8 * threads.max(1)) {
+        py.detach(|| {
+            taskilc_sweep::run_cases(&spec, chunk, jobs, &|c: CaseResult| {
+                results.lock().expect("not poisoned").push(c)
+            })
         })
-    })
-    .map_err(pyo3::exceptions::PyRuntimeError::new_err)?;
+        .map_err(pyo3::exceptions::PyRuntimeError::new_err)?;
+        py.check_signals()?;
+    }
     let mut cases = results.into_inner().expect("not poisoned");
     cases.sort_by_key(|c| c.id);
     let csv = taskilc_sweep::shard::results_csv(&spec, &cases);

@@ -75,7 +75,7 @@ def test_bad_arguments():
     exp = taskilc.Experiment.preset("lissajous")
     with pytest.raises(taskilc.ExperimentError, match=r"records = \[1, 11\]: trial 11 is not one of the 10 trials"):
         exp.run(records=[1, 11])
-    with pytest.raises(taskilc.ExperimentError, match="records = two"):
+    with pytest.raises(taskilc.ExperimentError, match='records = "two": "two" is not a trial number'):
         exp.run(records="two")
     with pytest.raises(taskilc.ExperimentError, match="q = .*has 3 entries, the robot has 4 joints"):
         exp.robot.mass_matrix([0.1, 0.2, 0.3])
@@ -90,3 +90,54 @@ def test_bad_arguments():
         learner.feedforward = v
     # a refused feedforward leaves the one there
     assert np.array_equal(learner.feedforward, np.zeros((exp.samples, 2)))
+
+
+def test_arguments_of_the_wrong_kind():
+    exp = taskilc.Experiment.preset("lissajous")
+    # a key that is not a field path, not silently another override
+    with pytest.raises(taskilc.ExperimentError, match="is not a field path"):
+        exp.with_params({"learning.phi=6.0#": 0})
+    with pytest.raises(taskilc.ExperimentError, match="is not a field path"):
+        exp.with_params({"": 1})
+    with pytest.raises(TypeError, match="keys must be field paths"):
+        exp.with_params({3: 1})
+    with pytest.raises(taskilc.ExperimentError, match="trials = -1: must be at least 1"):
+        exp.run(trials=-1)
+    assert exp.run(trials=2, records=[]).trials == []
+    with pytest.raises(taskilc.ExperimentError, match='records = "": '):
+        exp.run(records="")
+    robot = exp.robot
+    with pytest.raises(taskilc.ExperimentError) as caught:
+        robot.mass_matrix(np.zeros((2, 2)))
+    assert str(caught.value) == (
+        "<built-in lissajous>: q = array([[0., 0.], [0., 0.]]): must be a 1-D array of 4 numbers, not of shape [2, 2]"
+    )
+    with pytest.raises(taskilc.ExperimentError, match="q = None: is not an array of numbers"):
+        robot.jacobian(None)
+    with pytest.raises(taskilc.ExperimentError, match="must be real numbers, not complex"):
+        robot.tool_position(np.zeros(4, dtype=complex))
+    learner = exp.learner()
+    with pytest.raises(taskilc.ExperimentError, match=r"feedforward = an array of shape \[3001\]"):
+        learner.feedforward = np.zeros(exp.samples)
+    with pytest.raises(taskilc.ExperimentError, match="jobs = -1: must be at least 1"):
+        taskilc.sweep({"base": "lissajous", "grid": {"learning.phi": [4.0]}}, jobs=-1)
+
+
+def test_from_dict_refusals_name_the_field_not_a_line():
+    with pytest.raises(taskilc.ExperimentError) as caught:
+        taskilc.Experiment.from_dict({"name": "x", "robot": {"kind": "planar", "lengths_m": "long"}})
+    assert caught.value.file == "<dict>"
+    assert caught.value.line is None and "(line" not in str(caught.value)
+    with pytest.raises(TypeError, match="<dict>: keys must be strings"):
+        taskilc.Experiment.from_dict({1: 2})
+    with pytest.raises(TypeError, match="robot: keys must be strings"):
+        taskilc.Experiment.from_dict({"robot": {1: 2}})
+
+
+def test_write_refuses_a_folder_that_is_not_an_output(tmp_path):
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "notes.txt").write_text("keep")
+    result = taskilc.Experiment.preset("lissajous").run(trials=1)
+    with pytest.raises(OSError, match="is not an earlier taskilc output"):
+        result.write(tmp_path / "mine")
+    assert (tmp_path / "mine" / "notes.txt").read_text() == "keep"

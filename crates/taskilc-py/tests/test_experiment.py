@@ -16,7 +16,8 @@ def test_presets_and_properties():
     assert exp.source == "<built-in lissajous>"
     assert exp.trials == 10
     assert exp.robot.dof == 4 and exp.robot.task == ["x", "y"]
-    assert exp.samples == round(exp.duration / exp.dt) + 1 or exp.samples > exp.duration / exp.dt
+    assert exp.duration == 2.0 and exp.dt == 1e-3
+    assert exp.samples == 3001  # T = 2 s and the 1 s hold at 1 ms
     phi = [p for p in exp.parameters if p["path"] == "learning.phi"]
     assert phi and float(phi[0]["value"]) > 0
 
@@ -69,3 +70,16 @@ def test_validate_returns_the_warnings():
     assert warnings == exp.warnings
     assert any("phi" in w.lower() or "Φ" in w for w in warnings), warnings
     assert taskilc.Experiment.preset("lissajous").validate() == []
+
+
+def test_files_are_found_from_the_experiment(repo, tmp_path, monkeypatch):
+    """An experiment that names a URDF file finds it beside the file it was loaded from, and
+    from_toml finds it in base_dir, after the working folder changes."""
+    path = repo / "experiments" / "lissajous-urdf.toml"
+    exp = taskilc.Experiment.load(path)
+    monkeypatch.chdir(tmp_path)
+    assert exp.run(trials=2).metrics == exp.with_params({"learning.trials": 2}).run().metrics
+    again = taskilc.Experiment.from_toml(exp.to_toml(), base_dir=repo / "experiments")
+    assert again.run(trials=2).metrics == exp.run(trials=2).metrics
+    with pytest.raises(taskilc.ExperimentError, match="URDF"):
+        taskilc.Experiment.from_toml(exp.to_toml())

@@ -55,7 +55,13 @@ def test_trials_equal_the_cli_csvs(cli, tmp_path, name, trials):
         dof = trial.q.shape[1]
         start = 1 + 3 * m
         assert np.array_equal(trial.q, data[:, start : start + dof])
+        assert np.array_equal(trial.xdot, data[:, 1 + 2 * m : 1 + 3 * m])
+        assert np.array_equal(trial.qdot, data[:, start + dof : start + 2 * dof])
+        assert np.array_equal(trial.v, data[:, start + 2 * dof : start + 2 * dof + m])
         assert np.array_equal(trial.u, data[:, start + 2 * dof + m : start + 3 * dof + m])
+        # the errors are the differences of the named signals
+        assert np.array_equal(trial.dx, trial.x - trial.x_d)
+        assert np.array_equal(trial.dxdot, trial.xdot - trial.xdot_d)
         if trial.lam is not None:
             assert np.array_equal(trial.lam, table["lambda_n"])
             assert np.array_equal(trial.sigma, table["force_correction_n"])
