@@ -645,3 +645,47 @@ pub fn inspect(
     );
     Ok(())
 }
+
+/// `taskilc learn`.
+pub fn learn(
+    args: &ExperimentArgs,
+    log: &Path,
+    feedforward: Option<&Path>,
+    out: &Path,
+    trial: usize,
+) -> Result<(), Failure> {
+    let loaded = load(args, None)?;
+    let exp = &loaded.experiment;
+    if trial == 0 {
+        return Err("--trial = 0: trials count from 1".to_string().into());
+    }
+    let learned = output::logs::learn(exp, log, feedforward, trial).map_err(|e| e.to_string())?;
+    let csv = output::logs::feedforward_csv(exp, &learned.v, &learned.sigma);
+    output::logs::write_file_atomically(out, &csv)?;
+    let m = &learned.metrics;
+    say!(
+        "{}: trial {} from {}: rms error {:.6e} m, max {:.6e} m, final {:.6e} m, rms velocity error {:.6e} m/s",
+        exp.name,
+        m.trial,
+        log.display(),
+        m.rms_error_m,
+        m.max_error_m,
+        m.final_error_m,
+        m.rms_velocity_error_mps
+    );
+    if let Some(c) = m.contact {
+        say!(
+            "contact: rms force error {:.6e} N, min lambda {:.4} N",
+            c.rms_force_error_n,
+            c.min_lambda_n
+        );
+    }
+    say!(
+        "wrote {} (the feedforward of trial {}: {} samples, learning law {})",
+        out.display(),
+        m.trial + 1,
+        learned.v.len(),
+        exp.learning.name()
+    );
+    Ok(())
+}

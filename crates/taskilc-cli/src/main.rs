@@ -151,6 +151,23 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Learn between trials on a real robot: apply the experiment's learning law (eq. 3 or eq. 23, eq. 27 with contact, its Q-filter and options) to a trial's log and write the next trial's feedforward (CSV t, v_x.., sigma); prints the trial's errors
+    Learn {
+        #[command(flatten)]
+        experiment: ExperimentArgs,
+        /// The trial's log (CSV: t, q1.., qdot1..; optionally the task position x, y.., its velocity xdot, ydot.., lambda_n, u1..), one row per grid sample
+        #[arg(long)]
+        log: PathBuf,
+        /// The feedforward the trial ran with (a file this command wrote); default zeros, the first trial
+        #[arg(long)]
+        feedforward: Option<PathBuf>,
+        /// Where to write the next feedforward
+        #[arg(long)]
+        out: PathBuf,
+        /// The trial's number, for the report (default 1)
+        #[arg(long, default_value_t = 1)]
+        trial: usize,
+    },
     /// Print, as JSON, the robot, the gains and the dynamics at q(0) or at a given state.
     Inspect {
         #[command(flatten)]
@@ -218,6 +235,13 @@ fn main() -> ExitCode {
             qdot,
         } => commands::inspect(&experiment, q, qdot),
         Command::Paths { experiment, out } => commands::paths(&experiment, out.as_deref()),
+        Command::Learn {
+            experiment,
+            log,
+            feedforward,
+            out,
+            trial,
+        } => commands::learn(&experiment, &log, feedforward.as_deref(), &out, trial),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

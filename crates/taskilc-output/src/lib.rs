@@ -7,6 +7,7 @@
 
 mod csv;
 mod json;
+pub mod logs;
 mod staged;
 mod trials;
 

@@ -9,7 +9,7 @@
 //! feedforward and trip a latched stop when the task error grows past a threshold.
 //!
 //! Time: `t` is seconds since the trial's start. On the experiment's grid (t = k dt) the
-//! feedforward is the learned sample v_n[k] and the desired motion the simulator's; between
+//! feedforward is the learned sample v_n\[k\] and the desired motion the simulator's; between
 //! samples v_n is interpolated linearly and x_d evaluated at t; past the grid both hold their
 //! last value. The simulator's digital controller computes exactly this torque at its samples
 //! (tested to the bit).

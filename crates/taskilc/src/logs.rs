@@ -141,6 +141,14 @@ impl Experiment {
     }
 }
 
+impl Experiment {
+    /// Checks a logged time base against the grid: one time per sample, t_k = k dt within
+    /// [`TIME_TOLERANCE`] dt; the refusal names `log.t` or `log.t[k]` and says by how much.
+    pub fn check_log_times(&self, t: &[f64]) -> Result<(), ExperimentError> {
+        log_times(t, self.samples(), self.dt, self.motion.duration())
+    }
+}
+
 /// The log's shape, time base and values against the experiment's grid.
 fn check_log(
     log: &TrialLog,
@@ -150,31 +158,7 @@ fn check_log(
     duration: f64,
     contact: bool,
 ) -> Result<(), ExperimentError> {
-    if log.t.len() != samples {
-        let span = (samples - 1) as f64 * dt;
-        return Err(ExperimentError::new(
-            "log.t",
-            format!("{} samples", log.t.len()),
-            format!(
-                "the experiment's grid has {samples} samples (0 to {span} s in steps of {dt} s: the motion's {duration} s and its hold)"
-            ),
-        ));
-    }
-    for (k, &t) in log.t.iter().enumerate() {
-        let grid = k as f64 * dt;
-        let off = t - grid;
-        if off.is_nan() || off.abs() > TIME_TOLERANCE * dt {
-            return Err(ExperimentError::new(
-                format!("log.t[{}]", k + 1),
-                t,
-                format!(
-                    "does not match the experiment's grid: sample {} is at {grid} s, off by {off:.3e} s (more than {:.1e} s = {TIME_TOLERANCE} dt); log at t = k dt, dt = {dt} s",
-                    k + 1,
-                    TIME_TOLERANCE * dt
-                ),
-            ));
-        }
-    }
+    log_times(&log.t, samples, dt, duration)?;
     let joints = |name: &str, v: &[f64]| -> Result<(), ExperimentError> {
         if v.len() != samples * dof {
             return Err(ExperimentError::new(
@@ -235,4 +219,34 @@ fn check_log(
         },
         (None, false) => Ok(()),
     }
+}
+
+/// The log's times against the grid of `samples` samples of `dt`.
+fn log_times(t: &[f64], samples: usize, dt: f64, duration: f64) -> Result<(), ExperimentError> {
+    if t.len() != samples {
+        let span = (samples - 1) as f64 * dt;
+        return Err(ExperimentError::new(
+            "log.t",
+            format!("{} samples", t.len()),
+            format!(
+                "the experiment's grid has {samples} samples (0 to {span} s in steps of {dt} s: the motion's {duration} s and its hold)"
+            ),
+        ));
+    }
+    for (k, &t) in t.iter().enumerate() {
+        let grid = k as f64 * dt;
+        let off = t - grid;
+        if off.is_nan() || off.abs() > TIME_TOLERANCE * dt {
+            return Err(ExperimentError::new(
+                format!("log.t[{}]", k + 1),
+                t,
+                format!(
+                    "does not match the experiment's grid: sample {} is at {grid} s, off by {off:.3e} s (more than {:.1e} s = {TIME_TOLERANCE} dt); log at t = k dt, dt = {dt} s",
+                    k + 1,
+                    TIME_TOLERANCE * dt
+                ),
+            ));
+        }
+    }
+    Ok(())
 }

@@ -1,0 +1,300 @@
+//! The files of learning on a real robot: a trial's log as a robot's driver writes it (CSV:
+//! `t, q1.., qdot1..`, optionally the task position `x, y..`, velocity `xdot, ydot..`, the
+//! contact force `lambda_n` and the torques `u1..`), and a feedforward (CSV: `t, v_x, v_y..,
+//! sigma`), read and written; and [`learn`], the update between trials from those files.
+//!
+//! A trial CSV that `taskilc run` writes is a log too: its `x`, `y` (or, in an imperfect
+//! world, `x_meas`, `y_meas`, what the controller measured) are the measured position.
+
+use crate::json::metrics_json;
+use nalgebra::Vector3;
+use std::path::Path;
+use taskilc::logs::{Learned, TrialLog};
+use taskilc::{Experiment, ExperimentError};
+use taskilc_experiment::InputError;
+
+/// A CSV's header and rows of numbers.
+struct Table {
+    header: Vec<String>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl Table {
+    fn read(path: &Path, what: &str) -> Result<Self, InputError> {
+        let shown = path.display().to_string();
+        let mut reader = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_path(path)
+            .map_err(|e| {
+                InputError::about(
+                    &shown,
+                    "",
+                    format!("cannot read the {what}: {}", io_reason(&e)),
+                )
+            })?;
+        let header: Vec<String> = reader
+            .headers()
+            .map_err(|e| {
+                InputError::about(&shown, "", format!("cannot read the {what}'s header: {e}"))
+            })?
+            .iter()
+            .map(str::to_string)
+            .collect();
+        let mut rows = Vec::new();
+        for (i, record) in reader.records().enumerate() {
+            let line = i + 2;
+            let record = record.map_err(|e| {
+                let mut err = InputError::about(&shown, "", format!("malformed row: {e}"));
+                err.line = Some(line);
+                err
+            })?;
+            let row = (record.iter().enumerate())
+                .map(|(j, cell)| {
+                    cell.parse::<f64>().map_err(|_| {
+                        let mut err = InputError::new(
+                            &shown,
+                            format!("{}[{}]", header.get(j).map_or("?", String::as_str), i + 1),
+                            format!("{cell:?}"),
+                            "is not a number",
+                        );
+                        err.line = Some(line);
+                        err
+                    })
+                })
+                .collect::<Result<Vec<f64>, _>>()?;
+            rows.push(row);
+        }
+        Ok(Self { header, rows })
+    }
+
+    fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let j = self.header.iter().position(|h| h == name)?;
+        Some(self.rows.iter().map(|r| r[j]).collect())
+    }
+}
+
+fn io_reason(e: &csv::Error) -> String {
+    match e.kind() {
+        csv::ErrorKind::Io(io) if io.kind() == std::io::ErrorKind::NotFound => {
+            "no such file".into()
+        }
+        _ => e.to_string(),
+    }
+}
+
+/// Reads a trial log for `exp` (columns by name, in any order, others ignored).
+pub fn read_log(path: &Path, exp: &Experiment) -> Result<TrialLog, InputError> {
+    let shown = path.display().to_string();
+    let table = Table::read(path, "trial log")?;
+    let dof = exp.robot.dof();
+    let task = exp.robot.task().names();
+    let needed = || {
+        format!(
+            "the log needs t, q1..q{dof}, qdot1..qdot{dof}; optionally {}, {}, lambda_n, u1..u{dof}",
+            task.join(", "),
+            task.iter()
+                .map(|c| format!("{c}dot"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    };
+    let missing = |name: &str| {
+        InputError::about(
+            &shown,
+            format!("log.{name}"),
+            format!("missing column ({})", needed()),
+        )
+    };
+    let t = table.column("t").ok_or_else(|| missing("t"))?;
+    let joints = |prefix: &str, required: bool| -> Result<Option<Vec<f64>>, InputError> {
+        let cols: Vec<Option<Vec<f64>>> = (1..=dof)
+            .map(|i| table.column(&format!("{prefix}{i}")))
+            .collect();
+        if cols.iter().all(Option::is_none) && !required {
+            return Ok(None);
+        }
+        if let Some(i) = cols.iter().position(Option::is_none) {
+            return Err(missing(&format!("{prefix}{}", i + 1)));
+        }
+        let cols: Vec<Vec<f64>> = cols.into_iter().map(|c| c.expect("present")).collect();
+        Ok(Some(
+            (0..t.len())
+                .flat_map(|k| cols.iter().map(move |c| c[k]))
+                .collect(),
+        ))
+    };
+    let q = joints("q", true)?.expect("required");
+    let qdot = joints("qdot", true)?.expect("required");
+    let u = joints("u", false)?;
+    // a measured column (`x_meas`, as `taskilc run` writes in an imperfect world) before the
+    // plain one
+    let task_signal = |suffix: &str| -> Result<Option<Vec<Vector3<f64>>>, InputError> {
+        let cols: Vec<Option<Vec<f64>>> = task
+            .iter()
+            .map(|c| {
+                table
+                    .column(&format!("{c}{suffix}_meas"))
+                    .or_else(|| table.column(&format!("{c}{suffix}")))
+            })
+            .collect();
+        if cols.iter().all(Option::is_none) {
+            return Ok(None);
+        }
+        if let Some(i) = cols.iter().position(Option::is_none) {
+            return Err(missing(&format!("{}{suffix}", task[i])));
+        }
+        Ok(Some(
+            (0..t.len())
+                .map(|k| {
+                    let mut x = Vector3::zeros();
+                    for (j, c) in cols.iter().enumerate() {
+                        x[j] = c.as_ref().expect("present")[k];
+                    }
+                    x
+                })
+                .collect(),
+        ))
+    };
+    Ok(TrialLog {
+        x: task_signal("")?,
+        xdot: task_signal("dot")?,
+        lambda: table.column("lambda_n"),
+        u,
+        t,
+        q,
+        qdot,
+    })
+}
+
+/// A feedforward file's v (N) and σ (N; zeros when the column is absent), checked against
+/// `exp`'s grid.
+pub fn read_feedforward(
+    path: &Path,
+    exp: &Experiment,
+) -> Result<(Vec<Vector3<f64>>, Vec<f64>), InputError> {
+    let shown = path.display().to_string();
+    let table = Table::read(path, "feedforward")?;
+    let task = exp.robot.task().names();
+    let missing = |name: String| {
+        InputError::about(
+            &shown,
+            format!("feedforward.{name}"),
+            format!(
+                "missing column (a feedforward has t, {}, sigma)",
+                feedforward_columns(exp)[1..].join(", ")
+            ),
+        )
+    };
+    let t = table.column("t").ok_or_else(|| missing("t".into()))?;
+    let core = |e: ExperimentError| InputError::from_core(&shown, e);
+    check_grid(&t, exp).map_err(core)?;
+    let cols = task
+        .iter()
+        .map(|c| {
+            table
+                .column(&format!("v_{c}"))
+                .ok_or_else(|| missing(format!("v_{c}")))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let v: Vec<Vector3<f64>> = (0..t.len())
+        .map(|k| {
+            let mut x = Vector3::zeros();
+            for (j, c) in cols.iter().enumerate() {
+                x[j] = c[k];
+            }
+            x
+        })
+        .collect();
+    let sigma = table.column("sigma").unwrap_or_else(|| vec![0.0; t.len()]);
+    taskilc::learning::check_feedforward(&v, exp.samples(), task.len()).map_err(core)?;
+    taskilc::learning::check_force_feedforward(&sigma, exp.samples(), exp.contact.is_some())
+        .map_err(core)?;
+    Ok((v, sigma))
+}
+
+/// A feedforward's time base against the grid (as a log's: one row per sample at k dt).
+fn check_grid(t: &[f64], exp: &Experiment) -> Result<(), ExperimentError> {
+    let log = TrialLog {
+        t: t.to_vec(),
+        ..TrialLog::default()
+    };
+    // the log check names `log.t`; a feedforward's is `feedforward.t`
+    match exp.check_log_times(&log.t) {
+        Ok(()) => Ok(()),
+        Err(mut e) => {
+            e.path = e.path.replacen("log.t", "feedforward.t", 1);
+            Err(e)
+        }
+    }
+}
+
+/// The columns of a feedforward file for `exp`: `t, v_x, v_y.., sigma`.
+pub fn feedforward_columns(exp: &Experiment) -> Vec<String> {
+    let mut c = vec!["t".to_string()];
+    c.extend(exp.robot.task().names().iter().map(|n| format!("v_{n}")));
+    c.push("sigma".into());
+    c
+}
+
+/// The feedforward file's text: one row per grid sample, the shortest text that reads back to
+/// the same number.
+pub fn feedforward_csv(exp: &Experiment, v: &[Vector3<f64>], sigma: &[f64]) -> String {
+    let m = exp.robot.task().dim();
+    let mut out = feedforward_columns(exp).join(",");
+    out.push('\n');
+    let mut buf = ryu::Buffer::new();
+    for (k, x) in v.iter().enumerate() {
+        out.push_str(buf.format(k as f64 * exp.dt));
+        for c in x.iter().take(m) {
+            out.push(',');
+            out.push_str(buf.format(*c));
+        }
+        out.push(',');
+        out.push_str(buf.format(sigma.get(k).copied().unwrap_or(0.0)));
+        out.push('\n');
+    }
+    out
+}
+
+/// Writes `text` to `path` whole or not at all (a temporary file beside it, then a rename).
+pub fn write_file_atomically(path: &Path, text: &str) -> Result<(), String> {
+    let fail = |e: std::io::Error| format!("{}: cannot write: {e}", path.display());
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => ".".into(),
+    };
+    if path.is_dir() {
+        return Err(format!("{}: is a folder, not a file", path.display()));
+    }
+    let name = path
+        .file_name()
+        .map_or("out".into(), |n| n.to_string_lossy().to_string());
+    let tmp = dir.join(format!(".{name}.{}.partial", std::process::id()));
+    std::fs::write(&tmp, text).map_err(fail)?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        fail(e)
+    })
+}
+
+/// The learning update between trials from files: the log of trial `trial`, run with the
+/// feedforward in `feedforward` (None: zeros, the first trial), gives the next feedforward.
+pub fn learn(
+    exp: &Experiment,
+    log: &Path,
+    feedforward: Option<&Path>,
+    trial: usize,
+) -> Result<Learned, InputError> {
+    let trial_log = read_log(log, exp)?;
+    let (v, sigma) = match feedforward {
+        Some(path) => read_feedforward(path, exp)?,
+        None => (vec![Vector3::zeros(); exp.samples()], Vec::new()),
+    };
+    exp.learn_from_log(&trial_log, &v, &sigma, trial)
+        .map_err(|e| InputError::from_core(&log.display().to_string(), e))
+}
+
+/// What `learn` reports of the logged trial, as summary.json's per-trial entry.
+pub fn learned_json(learned: &Learned) -> serde_json::Value {
+    metrics_json(&learned.metrics)
+}
