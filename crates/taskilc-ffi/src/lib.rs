@@ -171,7 +171,7 @@ pub unsafe extern "C" fn taskilc_controller_from_file(
     })
 }
 
-/// A controller for experiment text (TOML) named `name` in messages (null: "<string>").
+/// A controller for experiment text (TOML) named `name` in messages (null: `"<string>"`).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn taskilc_controller_from_toml(
     toml: *const c_char,
