@@ -8,11 +8,17 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-/// `target/release` (or debug), where cargo put libtaskilc_ffi.a.
+/// The static library this test was built with: beside the test binary in `deps/` (where
+/// `cargo test` leaves it), else in the profile's folder (where `cargo build` puts it).
 fn library() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
-    let dir = exe.parent().unwrap().parent().unwrap();
-    dir.join("libtaskilc_ffi.a")
+    let deps = exe.parent().unwrap();
+    let built = deps.join("libtaskilc_ffi.a");
+    if built.exists() {
+        built
+    } else {
+        deps.parent().unwrap().join("libtaskilc_ffi.a")
+    }
 }
 
 fn repo() -> PathBuf {

@@ -18,6 +18,20 @@ create_exception!(
     "A trial that failed numerically (a state that blew up): the message is the command line's, with the trial, the time and what to try; `trial` and `time` are attributes."
 );
 
+create_exception!(
+    taskilc,
+    ControlError,
+    pyo3::exceptions::PyRuntimeError,
+    "A controller tick refused (a reading that is not finite or of the wrong length, a negative time, or a tripped stop): the message and `code` are the C ABI's; a driver applies zero torque."
+);
+
+/// A refused tick.
+pub fn control(py: Python<'_>, e: &taskilc::controller::ControlError) -> PyErr {
+    let err = ControlError::new_err(e.to_string());
+    let _ = err.value(py).setattr("code", e.code());
+    err
+}
+
 /// A refusal from the experiment crate, as the command line words it.
 pub fn input(py: Python<'_>, e: &taskilc_experiment::InputError) -> PyErr {
     let err = ExperimentError::new_err(e.to_string());

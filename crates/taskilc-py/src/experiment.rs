@@ -317,6 +317,43 @@ impl Experiment {
         Learner::new(py, self.loaded.clone())
     }
 
+    /// The controller of one trial on a real robot (or a plant you simulate), with the
+    /// feedforward `feedforward` (an array of shape (samples, task), a feedforward file's path,
+    /// or None: zeros, the first trial) and, with contact, `force_feedforward`.
+    #[pyo3(signature = (feedforward = None, force_feedforward = None))]
+    fn controller(
+        &self,
+        py: Python<'_>,
+        feedforward: Option<&Bound<'_, PyAny>>,
+        force_feedforward: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<crate::controller::Controller> {
+        crate::controller::Controller::new(py, self.loaded.clone(), feedforward, force_feedforward)
+    }
+
+    /// The learning update between trials from what a robot logged: `log` a log file's path
+    /// (CSV t, q1.., qdot1.., ...) or a dict of arrays ("t", "q", "qdot", optionally "x",
+    /// "xdot", "lambda", "u"), one row per grid sample; `feedforward` (and `force_feedforward`)
+    /// what that trial ran with (None: zeros). Returns the next feedforward and the trial's
+    /// record and metrics, exactly as `taskilc learn` computes them.
+    #[pyo3(signature = (log, feedforward = None, force_feedforward = None, trial = 1))]
+    fn learn(
+        &self,
+        py: Python<'_>,
+        log: &Bound<'_, PyAny>,
+        feedforward: Option<&Bound<'_, PyAny>>,
+        force_feedforward: Option<&Bound<'_, PyAny>>,
+        trial: i64,
+    ) -> PyResult<crate::controller::Learned> {
+        crate::controller::learn(
+            py,
+            self.loaded.clone(),
+            log,
+            feedforward,
+            force_feedforward,
+            trial,
+        )
+    }
+
     /// The robot's kinematics and dynamics (numpy in and out, radians).
     #[getter]
     fn robot(&self) -> Robot {

@@ -8,6 +8,7 @@
 use pyo3::prelude::*;
 
 mod arrays;
+mod controller;
 mod convert;
 mod errors;
 mod experiment;
@@ -25,6 +26,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<result::Trial>()?;
     m.add_class::<learner::Learner>()?;
     m.add_class::<robot::Robot>()?;
+    m.add_class::<controller::Controller>()?;
+    m.add_class::<controller::Learned>()?;
+    m.add("ControlError", py.get_type::<errors::ControlError>())?;
     m.add("ExperimentError", py.get_type::<errors::ExperimentError>())?;
     m.add("SimulationError", py.get_type::<errors::SimulationError>())?;
     m.add_function(wrap_pyfunction!(experiment::presets, m)?)?;
@@ -33,8 +37,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add(
         "__all__",
         [
+            "ControlError",
+            "Controller",
             "Experiment",
             "ExperimentError",
+            "Learned",
             "Learner",
             "Result",
             "Robot",

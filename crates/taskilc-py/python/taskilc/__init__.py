@@ -19,12 +19,17 @@ Experiments are the command line's TOML files (Experiment.load, from_toml, from_
 preset), checked by the same rules: a refusal raises ExperimentError with the command line's
 one-line message; a trial that blows up raises SimulationError. Experiment.learner() steps
 the learning loop yourself; Experiment.robot gives H(q), h(q, qdot), J(q) and x(q);
-taskilc.sweep runs a sweep file's cases on every core into a pandas table.
+taskilc.sweep runs a sweep file's cases on every core into a pandas table. On a real robot
+(or a plant you simulate, MuJoCo say), Experiment.controller() gives the torque of each tick
+and Experiment.learn() the next trial's feedforward from what was logged.
 """
 
 from ._native import (
+    ControlError,
+    Controller,
     Experiment,
     ExperimentError,
+    Learned,
     Learner,
     Result,
     Robot,
@@ -36,8 +41,11 @@ from ._native import (
 )
 
 __all__ = [
+    "ControlError",
+    "Controller",
     "Experiment",
     "ExperimentError",
+    "Learned",
     "Learner",
     "Result",
     "Robot",

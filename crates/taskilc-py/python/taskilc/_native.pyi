@@ -9,8 +9,11 @@ import numpy.typing as npt
 
 __version__: str
 __all__ = [
+    "ControlError",
+    "Controller",
     "Experiment",
     "ExperimentError",
+    "Learned",
     "Learner",
     "Result",
     "Robot",
@@ -34,6 +37,11 @@ class ExperimentError(ValueError):
     value: str
     reason: str
     line: Optional[int]
+
+class ControlError(RuntimeError):
+    """A controller tick refused; `code` is the C ABI's status."""
+
+    code: int
 
 class SimulationError(RuntimeError):
     """A trial that failed numerically, with the command line's message."""
@@ -73,6 +81,18 @@ class Experiment:
         records: Union[str, Sequence[int], None] = None,
     ) -> "Result": ...
     def learner(self) -> "Learner": ...
+    def controller(
+        self,
+        feedforward: Union[_ArrayLike, _Path, None] = None,
+        force_feedforward: Optional[_ArrayLike] = None,
+    ) -> "Controller": ...
+    def learn(
+        self,
+        log: Union[_Path, Dict[str, _ArrayLike]],
+        feedforward: Union[_ArrayLike, _Path, None] = None,
+        force_feedforward: Optional[_ArrayLike] = None,
+        trial: int = 1,
+    ) -> "Learned": ...
     @property
     def robot(self) -> "Robot": ...
     @property
@@ -203,3 +223,44 @@ class Robot:
     def tool_position(self, q: _ArrayLike) -> _Array1: ...
     def tool_velocity(self, q: _ArrayLike, qdot: _ArrayLike) -> _Array1: ...
     def constraint(self, q: _ArrayLike) -> Optional[Tuple[float, _Array1]]: ...
+
+@final
+class Controller:
+    """The controller of one trial on a real robot: eq. 2 (eq. 26) per tick."""
+
+    def torque(self, t: float, q: _ArrayLike, qdot: _ArrayLike) -> _Array1: ...
+    def torque_at_tick(self, tick: int, q: _ArrayLike, qdot: _ArrayLike) -> _Array1: ...
+    def set_feedforward(
+        self, feedforward: Union[_ArrayLike, _Path], force_feedforward: Optional[_ArrayLike] = None
+    ) -> None: ...
+    def set_limits(
+        self,
+        torque_nm: Optional[_ArrayLike] = None,
+        feedforward_n: Optional[float] = None,
+        tracking_error_m: Optional[float] = None,
+    ) -> None: ...
+    def reset(self) -> None: ...
+    @property
+    def stopped(self) -> bool: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def samples(self) -> int: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def period_s(self) -> float: ...
+
+@final
+class Learned:
+    """The next trial's feedforward, and the logged trial's record and metrics."""
+
+    @property
+    def feedforward(self) -> _Array2: ...
+    @property
+    def force_feedforward(self) -> Optional[_Array1]: ...
+    @property
+    def trial(self) -> Trial: ...
+    @property
+    def metrics(self) -> Dict[str, Any]: ...
+    def write(self, path: _Path) -> Path: ...

@@ -1,0 +1,22 @@
+"""MuJoCo as the plant: taskilc's controller at 1 kHz with a zero-order hold, MuJoCo's RK4,
+learning between trials from the logged joint states; the per-trial errors match taskilc's
+own sampled-data simulation of the same experiment within 1 % over 10 trials."""
+
+import runpy
+
+import pytest
+
+mujoco = pytest.importorskip(
+    "mujoco", reason="MuJoCo is not installed: pip install mujoco to run the independent plant"
+)
+
+
+def test_mujoco_plant_matches_taskilcs_simulation(repo):
+    example = runpy.run_path(str(repo / "examples" / "mujoco" / "learn_in_mujoco.py"))
+    in_mujoco, in_taskilc, tip_gap = example["main"](10)
+    assert tip_gap < 1e-12  # the same arm: MuJoCo's tip site is taskilc's tool position
+    assert len(in_mujoco) == 10
+    for n, (a, b) in enumerate(zip(in_mujoco, in_taskilc), start=1):
+        assert abs(a - b) <= 0.01 * b, f"trial {n}: MuJoCo {a:.6e} m, taskilc {b:.6e} m"
+    # and it learned: ten times lower by trial 10
+    assert in_mujoco[-1] < 0.1 * in_mujoco[0]
