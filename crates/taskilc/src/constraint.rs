@@ -137,6 +137,63 @@ pub enum ConstraintError {
     Singular(f64),
 }
 
+/// What a plastic touch-down did ([`plastic_impact`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Impact {
+    /// The pen's normal speed before the impact, φ̇⁻ = A q̇⁻ (m/s; negative: approaching).
+    pub approach_mps: f64,
+    /// The impulse Λ of the paper on the pen (N s, positive: pushing it up).
+    pub impulse_ns: f64,
+    /// The kinetic energy the impact took (J): ½ (A q̇⁻)² / (A H⁻¹ Aᵀ).
+    pub energy_loss_j: f64,
+}
+
+/// The pen touching down on the paper, a plastic impact: in an instant the paper's impulse
+/// Aᵀ Λ changes the joint velocity so that the pen's normal velocity vanishes,
+///
+/// ```text
+/// H (q̇⁺ - q̇⁻) = Aᵀ Λ,   A q̇⁺ = 0   ⇒   Λ = -(A q̇⁻) / (A H⁻¹ Aᵀ),   q̇⁺ = q̇⁻ + H⁻¹ Aᵀ Λ,
+/// ```
+///
+/// the projection of q̇⁻ onto the constraint's tangent space in the metric of H (the nearest
+/// velocity in kinetic energy that keeps the pen on the paper). The kinetic energy lost is that
+/// of the removed normal component, `½ (A q̇⁻)² / (A H⁻¹ Aᵀ)`; nothing else changes. `qdot`
+/// holds q̇⁻ on entry and q̇⁺ on return; the workspace's kinematics and H are computed at `q`,
+/// `a` receives A and `y` H⁻¹ Aᵀ. Allocation-free.
+pub fn plastic_impact(
+    constraint: &PointOnPlane,
+    robot: &crate::model::Robot,
+    ws: &mut Workspace,
+    q: &[f64],
+    qdot: &mut [f64],
+    a: &mut [f64],
+    y: &mut [f64],
+) -> Result<Impact, ConstraintError> {
+    let n = q.len();
+    kinematics::forward_kinematics(robot, ws, q);
+    crate::dynamics::mass_matrix(robot, ws);
+    if !linalg::ldlt_rows(&ws.mass, &mut ws.chol, n) {
+        return Err(ConstraintError::Singular(f64::NAN));
+    }
+    constraint.gradient(ws, a);
+    y[..n].copy_from_slice(&a[..n]);
+    linalg::ldlt_solve_rows(&ws.chol, y, n);
+    let schur: f64 = a.iter().zip(y.iter()).take(n).map(|(a, y)| a * y).sum();
+    if schur.is_nan() || schur <= 1e-300 {
+        return Err(ConstraintError::Singular(schur));
+    }
+    let approach: f64 = a.iter().zip(qdot.iter()).map(|(a, w)| a * w).sum();
+    let impulse = -approach / schur;
+    for (w, y) in qdot.iter_mut().zip(y.iter()) {
+        *w += y * impulse;
+    }
+    Ok(Impact {
+        approach_mps: approach,
+        impulse_ns: impulse,
+        energy_loss_j: 0.5 * approach * approach / schur,
+    })
+}
+
 /// What the constrained solve yields besides q-ddot.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactState {
