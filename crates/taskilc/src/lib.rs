@@ -84,6 +84,7 @@ pub mod logs;
 pub mod model;
 pub mod noise;
 pub mod notation;
+pub mod pen;
 pub mod plant;
 pub mod record;
 pub mod sensing;

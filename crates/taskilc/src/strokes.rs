@@ -309,6 +309,15 @@ impl DesiredMotion for Strokes {
     fn pen_down(&self, t: f64) -> Option<bool> {
         self.pen.then(|| self.piece(t).pen_down)
     }
+    fn travel_moves(&self) -> Vec<(f64, f64)> {
+        if !self.pen {
+            return Vec::new();
+        }
+        (self.pieces.iter())
+            .filter(|p| !p.pen_down)
+            .map(|p| (p.start, p.duration))
+            .collect()
+    }
 }
 
 #[cfg(test)]

@@ -37,6 +37,11 @@ pub trait DesiredMotion: Send + Sync + std::fmt::Debug {
     fn vertices(&self) -> &[Vector3<f64>] {
         &[]
     }
+    /// The travel moves between strokes, as (start, duration) in s, in order; empty for motions
+    /// that never lift the pen (the default).
+    fn travel_moves(&self) -> Vec<(f64, f64)> {
+        Vec::new()
+    }
 }
 
 /// How the path parameter σ ∈ [0, 1] advances with normalised time s = t/T.
