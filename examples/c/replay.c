@@ -51,11 +51,13 @@ int main(int argc, char **argv) {
     double t, q[MAX_JOINTS], qdot[MAX_JOINTS], tau[MAX_JOINTS];
     long ticks = 0;
     while (scanf("%lf", &t) == 1) {
-        for (size_t i = 0; i < n; i++) {
-            if (scanf("%lf", &q[i]) != 1) return 2;
-        }
-        for (size_t i = 0; i < n; i++) {
-            if (scanf("%lf", &qdot[i]) != 1) return 2;
+        int read = 0;
+        for (size_t i = 0; i < n; i++) read += scanf("%lf", &q[i]) == 1;
+        for (size_t i = 0; i < n; i++) read += scanf("%lf", &qdot[i]) == 1;
+        if (read != (int)(2 * n)) {
+            fprintf(stderr, "error: a reading without t and %zu numbers\n", 2 * n);
+            taskilc_controller_free(c);
+            return 2;
         }
         TaskilcStatus status = taskilc_controller_torque(c, t, q, qdot, n, tau);
         if (status != TASKILC_OK) {

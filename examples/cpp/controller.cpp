@@ -94,6 +94,7 @@ int main(int argc, char** argv) {
     const std::size_t n = controller.dof();
     std::vector<double> q(n), qdot(n), tau(n);
     std::ofstream log(argv[2]);
+    if (!log) throw std::runtime_error(std::string(argv[2]) + ": cannot write the log");
     log << "t";
     for (std::size_t i = 1; i <= n; ++i) log << ",q" << i;
     for (std::size_t i = 1; i <= n; ++i) log << ",qdot" << i;
@@ -106,9 +107,17 @@ int main(int argc, char** argv) {
       const char* p = line.c_str();
       char* end = nullptr;
       const double t = std::strtod(p, &end);
-      if (end == p) continue;
-      for (auto& x : q) x = std::strtod(p = end, &end);
-      for (auto& x : qdot) x = std::strtod(p = end, &end);
+      if (end == p) continue;  // a blank line
+      bool whole = true;
+      for (auto& x : q) {
+        x = std::strtod(p = end, &end);
+        whole = whole && end != p;
+      }
+      for (auto& x : qdot) {
+        x = std::strtod(p = end, &end);
+        whole = whole && end != p;
+      }
+      if (!whole) throw std::runtime_error("a reading without 1 + 2n numbers: " + line);
       if (!controller.update(t, q.data(), qdot.data(), tau.data())) {
         std::cout << "error " << controller.message() << "\n";
         continue;  // a refused reading is not logged: the robot got zero torques then

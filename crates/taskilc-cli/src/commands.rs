@@ -659,6 +659,17 @@ pub fn learn(
     if trial == 0 {
         return Err("--trial = 0: trials count from 1".to_string().into());
     }
+    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => a == b,
+    };
+    if same(out, log) || feedforward.is_some_and(|f| same(out, f)) {
+        return Err(format!(
+            "--out = {}: is an input of this command; write the next feedforward to a new file",
+            out.display()
+        )
+        .into());
+    }
     let learned = output::logs::learn(exp, log, feedforward, trial).map_err(|e| e.to_string())?;
     let csv = output::logs::feedforward_csv(exp, &learned.v, &learned.sigma);
     output::logs::write_file_atomically(out, &csv)?;

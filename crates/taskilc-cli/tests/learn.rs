@@ -174,6 +174,18 @@ fn bad_logs_are_refused_on_one_line() {
             "text.csv: t[4] = \"abc\": is not a number (line 5)",
         ),
     ];
+    let cases = cases.into_iter().chain([
+        (
+            "dup.csv",
+            good.replacen(",q2,", ",q1,", 1),
+            "dup.csv: trial log header = \"q1\": names a column twice",
+        ),
+        (
+            "five.csv",
+            good.replacen(",u4", ",q5", 1),
+            "five.csv: log.q5: the experiment's robot has 4 joints: is this another robot's log?",
+        ),
+    ]);
     for (name, text, expected) in cases {
         std::fs::write(d.join(name), text).unwrap();
         let o = taskilc(&["learn", "lissajous", "--log", name, "--out", "ff.csv"], d);
@@ -210,6 +222,22 @@ fn bad_logs_are_refused_on_one_line() {
         stderr(&o).starts_with(
             "error: ff-short.csv: feedforward.t = 2 samples: the experiment's grid has 3001"
         ),
+        "{}",
+        stderr(&o)
+    );
+    let o = taskilc(
+        &[
+            "learn",
+            "lissajous",
+            "--log",
+            "sim/trial-01.csv",
+            "--out",
+            "sim/trial-01.csv",
+        ],
+        d,
+    );
+    assert!(
+        stderr(&o).starts_with("error: --out = sim/trial-01.csv: is an input of this command"),
         "{}",
         stderr(&o)
     );

@@ -258,3 +258,40 @@ fn bad_logs_are_refused_by_name() {
     let e = exp.learn_from_log(&good, &v[..10], &[], 1).unwrap_err();
     assert!(e.to_string().starts_with("feedforward = 10 samples"), "{e}");
 }
+
+#[test]
+fn overflowing_readings_and_the_last_half_sample() {
+    let exp = common::paper("lissajous");
+    let mut ctrl = exp.controller().unwrap();
+    let mut tau = vec![1.0; 4];
+    // finite, but the torque overflows: an error and a zero torque, never a NaN
+    let e = ctrl
+        .torque(0.0, &exp.q0, &[1e308; 4], &mut tau)
+        .unwrap_err();
+    assert!(
+        matches!(e, ControlError::NonFinite { what: "tau", .. }),
+        "{e}"
+    );
+    assert_eq!(tau, vec![0.0; 4]);
+    // between the last two grid samples v is interpolated, not held
+    let samples = ctrl.samples();
+    let v: Vec<Vector3<f64>> = (0..samples)
+        .map(|k| Vector3::new(k as f64, 0.0, 0.0))
+        .collect();
+    ctrl.set_feedforward(&v, &[]).unwrap();
+    let (q, z) = (exp.q0.to_vec(), vec![0.0; 4]);
+    let last = (samples - 1) as f64 * exp.dt;
+    let (mut a, mut b, mut mid) = (vec![0.0; 4], vec![0.0; 4], vec![0.0; 4]);
+    ctrl.torque(last - exp.dt, &q, &z, &mut a).unwrap();
+    ctrl.torque(last, &q, &z, &mut b).unwrap();
+    ctrl.torque(last - 0.2 * exp.dt, &q, &z, &mut mid).unwrap();
+    // v's part is linear in v; x_d is held still at the end, so the torque is too
+    for i in 0..4 {
+        let expected = a[i] + 0.8 * (b[i] - a[i]);
+        assert!(
+            (mid[i] - expected).abs() < 1e-9 * (1.0 + expected.abs()),
+            "joint {i}: {} {expected}",
+            mid[i]
+        );
+    }
+}

@@ -100,7 +100,10 @@ void taskilc_controller_reset(struct TaskilcController *c);
 // The torques (N m) into `tau` at time `t` (s since the trial's start) for the reading `q`
 // (rad) and `qdot` (rad/s), each of `n` values, `n` the number of joints: eq. 2 (eq. 26 with
 // contact), the saturation and the safety limits. On failure `tau` is zeroed (its `n`
-// values) and the status and message say why. Does not allocate, lock or block.
+// values) and the status and message say why; a torque that would not be finite (a reading
+// so large that it overflows) is a failure too. `tau` must not overlap `q` or `qdot`. Does not
+// allocate, lock or block. A controller is used by one thread at a time (its message is
+// rewritten by each call).
 enum TaskilcStatus taskilc_controller_torque(struct TaskilcController *c,
                                              double t,
                                              const double *q,

@@ -392,7 +392,10 @@ pub unsafe extern "C" fn taskilc_controller_reset(c: *mut TaskilcController) {
 /// The torques (N m) into `tau` at time `t` (s since the trial's start) for the reading `q`
 /// (rad) and `qdot` (rad/s), each of `n` values, `n` the number of joints: eq. 2 (eq. 26 with
 /// contact), the saturation and the safety limits. On failure `tau` is zeroed (its `n`
-/// values) and the status and message say why. Does not allocate, lock or block.
+/// values) and the status and message say why; a torque that would not be finite (a reading
+/// so large that it overflows) is a failure too. `tau` must not overlap `q` or `qdot`. Does not
+/// allocate, lock or block. A controller is used by one thread at a time (its message is
+/// rewritten by each call).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn taskilc_controller_torque(
     c: *mut TaskilcController,
@@ -402,14 +405,24 @@ pub unsafe extern "C" fn taskilc_controller_torque(
     n: usize,
     tau: *mut f64,
 ) -> TaskilcStatus {
-    if tau.is_null() {
-        return TaskilcStatus::TaskilcErrNull;
-    }
-    let tau = unsafe { std::slice::from_raw_parts_mut(tau, n) };
     let Some(c) = (unsafe { c.as_mut() }) else {
-        tau.fill(0.0);
         return TaskilcStatus::TaskilcErrNull;
     };
+    if tau.is_null() {
+        c.message.set(format_args!("tau is a null pointer"));
+        return TaskilcStatus::TaskilcErrNull;
+    }
+    // the caller's n is the length of its buffers; one that cannot be a robot's is not trusted
+    // with a slice (no robot has more than MAX_DOF joints)
+    if n > taskilc::MAX_DOF {
+        c.message.set(format_args!(
+            "n = {n}: the robot has {} joints (and no robot more than {})",
+            c.inner.dof(),
+            taskilc::MAX_DOF
+        ));
+        return TaskilcStatus::TaskilcErrJointCount;
+    }
+    let tau = unsafe { std::slice::from_raw_parts_mut(tau, n) };
     if q.is_null() || qdot.is_null() {
         tau.fill(0.0);
         c.message.set(format_args!("q or qdot is a null pointer"));
@@ -423,7 +436,10 @@ pub unsafe extern "C" fn taskilc_controller_torque(
     };
     let result = catch_unwind(AssertUnwindSafe(|| c.inner.torque(t, q, qdot, tau)));
     match result {
-        Ok(Ok(_)) => TaskilcStatus::TaskilcOk,
+        Ok(Ok(_)) => {
+            c.message.clear();
+            TaskilcStatus::TaskilcOk
+        }
         Ok(Err(e)) => {
             c.message.set(format_args!("{e}"));
             match e {

@@ -40,6 +40,14 @@ impl Table {
             .iter()
             .map(str::to_string)
             .collect();
+        if let Some(j) = (1..header.len()).find(|&j| header[..j].contains(&header[j])) {
+            return Err(InputError::new(
+                &shown,
+                format!("{what} header"),
+                format!("{:?}", header[j]),
+                "names a column twice",
+            ));
+        }
         let mut rows = Vec::new();
         for (i, record) in reader.records().enumerate() {
             let line = i + 2;
@@ -105,6 +113,16 @@ pub fn read_log(path: &Path, exp: &Experiment) -> Result<TrialLog, InputError> {
             format!("missing column ({})", needed()),
         )
     };
+    for prefix in ["q", "qdot", "u"] {
+        let extra = format!("{prefix}{}", dof + 1);
+        if table.header.contains(&extra) {
+            return Err(InputError::about(
+                &shown,
+                format!("log.{extra}"),
+                format!("the experiment's robot has {dof} joints: is this another robot's log?"),
+            ));
+        }
+    }
     let t = table.column("t").ok_or_else(|| missing("t"))?;
     let joints = |prefix: &str, required: bool| -> Result<Option<Vec<f64>>, InputError> {
         let cols: Vec<Option<Vec<f64>>> = (1..=dof)
@@ -180,8 +198,8 @@ pub fn read_feedforward(
             &shown,
             format!("feedforward.{name}"),
             format!(
-                "missing column (a feedforward has t, {}, sigma)",
-                feedforward_columns(exp)[1..].join(", ")
+                "missing column (a feedforward has {})",
+                feedforward_columns(exp).join(", ")
             ),
         )
     };

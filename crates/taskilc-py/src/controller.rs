@@ -285,6 +285,22 @@ fn log_arg(py: Python<'_>, loaded: &Loaded, log: &Bound<'_, PyAny>) -> PyResult<
     if let Ok(d) = log.cast::<PyDict>() {
         let (samples, n, m) = (exp.samples(), exp.robot.dof(), exp.robot.task().dim());
         let src = &loaded.source;
+        // the log file's column names where they differ: lambda_n for the force
+        const KEYS: [&str; 8] = ["t", "q", "qdot", "x", "xdot", "lambda", "lambda_n", "u"];
+        for (k, _) in d.iter() {
+            let key: String = k.extract().unwrap_or_default();
+            if !KEYS.contains(&key.as_str()) {
+                return Err(errors::input(
+                    py,
+                    &InputError::new(
+                        src,
+                        "log",
+                        format!("{key:?}"),
+                        "is not a log's key (t, q, qdot, and optionally x, xdot, lambda_n, u)",
+                    ),
+                ));
+            }
+        }
         let get = |key: &str| d.get_item(key).ok().flatten();
         let need = |key: &str| {
             get(key).ok_or_else(|| {
@@ -331,7 +347,7 @@ fn log_arg(py: Python<'_>, loaded: &Loaded, log: &Bound<'_, PyAny>) -> PyResult<
                     .map(|f| rows(&f, m)),
             )
         };
-        let lambda = match get("lambda") {
+        let lambda = match get("lambda_n").or_else(|| get("lambda")) {
             Some(a) if !a.is_none() => Some(arrays::vector(py, src, "log.lambda", &a, samples)?),
             _ => None,
         };

@@ -18,5 +18,8 @@ def test_mujoco_plant_matches_taskilcs_simulation(repo):
     assert len(in_mujoco) == 10
     for n, (a, b) in enumerate(zip(in_mujoco, in_taskilc), start=1):
         assert abs(a - b) <= 0.01 * b, f"trial {n}: MuJoCo {a:.6e} m, taskilc {b:.6e} m"
+        # the bound the issue asks is 1 %; the two integrate the same equations with the same
+        # RK4 step, so they agree to round-off, and a model error of a tenth of a percent shows
+        assert abs(a - b) <= 1e-9 * b, f"trial {n}: MuJoCo {a:.9e} m, taskilc {b:.9e} m"
     # and it learned: ten times lower by trial 10
     assert in_mujoco[-1] < 0.1 * in_mujoco[0]

@@ -60,10 +60,10 @@ pub enum ControlError {
         /// The robot's joints.
         dof: usize,
     },
-    /// A reading (or the time) is NaN or infinite.
+    /// A reading (or the time) is NaN or infinite, or the torque overflowed to it.
     #[error("{what}[{index}] = {value} is not finite")]
     NonFinite {
-        /// Which argument: `q`, `qdot` or `t`.
+        /// Which argument: `q`, `qdot` or `t`, or `tau` for a torque that overflowed.
         what: &'static str,
         /// Its entry, from 1 (1 for `t`).
         index: usize,
@@ -348,6 +348,14 @@ impl Controller {
             (&mut self.a, &mut self.gravity),
             tau,
         );
+        // finite readings can still overflow (1e308 rad/s): never send a non-finite torque
+        if let Some(i) = tau.iter().position(|u| !u.is_finite()) {
+            return Err(ControlError::NonFinite {
+                what: "tau",
+                index: i + 1,
+                value: tau[i],
+            });
+        }
         let error_m = (x - desired.0).norm();
         if let Some(limit_m) = self.limits.tracking_error_m
             && error_m > limit_m
@@ -377,7 +385,7 @@ impl Controller {
         let last = self.v.len() - 1;
         let s = t / self.dt;
         let k = s.round();
-        if (s - k).abs() < 1e-9 || k as usize >= last {
+        if (s - k).abs() < 1e-9 || s >= last as f64 {
             let k = (k as usize).min(last);
             return (self.desired[k], self.v[k], self.sigma[k]);
         }
