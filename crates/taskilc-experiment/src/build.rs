@@ -216,6 +216,9 @@ pub fn experiment(
             SubstepsSpec::Count(m) => Substeps::Fixed(m),
         },
     };
+    if let Some(lift) = experiment.contact.and_then(|c| c.lift) {
+        lift_pen(&mut experiment, lift, source)?;
+    }
     if solve {
         solve_start(&mut experiment, &guess, source)?;
     } else if spec.initial.project_q0 || experiment.contact.is_some() {
@@ -666,7 +669,33 @@ pub fn contact(c: &ContactSpec) -> ContactSetup {
         lambda_d: c.lambda_d_n,
         force_gain: c.force_gain,
         project: c.project,
+        lift: c.lift_m,
     }
+}
+
+/// `contact.lift_m`: the motion lifted by the height on its travel moves, along the task's z.
+fn lift_pen(experiment: &mut Experiment, lift: f64, source: &str) -> Result<(), InputError> {
+    let refuse = |why: String| InputError::new(source, "contact.lift_m", lift, why);
+    let Some(axis) = experiment
+        .robot
+        .task()
+        .coords()
+        .iter()
+        .position(|&c| c == 2)
+    else {
+        return Err(refuse(
+            "needs z among the task's coordinates to lift the pen ([task] coords = [\"x\", \"y\", \"z\"])".into(),
+        ));
+    };
+    let lifted = taskilc::pen::PenLift::new(experiment.motion.clone(), axis, lift)
+        .map_err(|e| refuse(e.to_string()))?;
+    experiment.motion = Arc::new(lifted);
+    // before the start posture is solved on the first stroke: the strokes are on the paper
+    if let Some(c) = experiment.contact {
+        taskilc::validate::strokes_on_the_paper(experiment, &c.constraint)
+            .map_err(|e| InputError::from_core(source, e))?;
+    }
+    Ok(())
 }
 
 /// `[motion.waypoints]`: a clamped spline in time through the points (smooth, `times_s`), one

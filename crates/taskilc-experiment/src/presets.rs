@@ -6,7 +6,7 @@
 use crate::{InputError, Loaded, Source};
 
 /// The built-in experiments by name, with their text.
-pub const PRESETS: [(&str, &str); 19] = [
+pub const PRESETS: [(&str, &str); 20] = [
     (
         "lissajous",
         include_str!("../../../experiments/lissajous.toml"),
@@ -54,6 +54,10 @@ pub const PRESETS: [(&str, &str); 19] = [
     (
         "svg-drawing",
         include_str!("../../../experiments/svg-drawing.toml"),
+    ),
+    (
+        "handwriting-word",
+        include_str!("../../../experiments/handwriting-word.toml"),
     ),
     ("noise", include_str!("../../../experiments/noise.toml")),
     (

@@ -610,6 +610,10 @@ pub struct ContactSpec {
     /// Project q, q-dot onto the constraint after every step.
     #[serde(default)]
     pub project: bool,
+    /// The pen's lift between strokes (m): the contact becomes unilateral, the pen flies on
+    /// travel moves; absent: the pen stays on the paper.
+    #[serde(default)]
+    pub lift_m: Option<f64>,
 }
 
 /// `[provenance]`: parameter paths whose values were derived or reconstructed.

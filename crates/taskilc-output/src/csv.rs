@@ -38,6 +38,7 @@ fn num(buf: &mut ryu::Buffer, x: f64) -> &[u8] {
 /// | `x_meas`, `y_meas` | the position the controller measured: its nominal kinematics at its sensors' reading (m), in an imperfect world (`[plant]`, `[sensing]`, `control.rate_hz`, `[trials]`) |
 /// | `xdot_meas`, `ydot_meas` | the velocity it measured (m/s), likewise |
 /// | `pen_down` | 1 on a stroke, 0 on a travel move between strokes, for text and drawings |
+/// | `contact_phase` | 1 where the pen is on the paper, 0 in flight, for a pen that lifts between strokes (`contact.lift_m`) |
 pub fn trial_columns(dof: usize, task: &[&str], contact: bool) -> Vec<String> {
     let mut header = vec!["t".to_string()];
     for pattern in ["{}", "{}_d", "{}dot"] {
@@ -71,6 +72,9 @@ pub fn trial_header(rec: &TrialRecord) -> Vec<String> {
     if !rec.pen_down.is_empty() {
         header.push("pen_down".into());
     }
+    if !rec.contact_phase.is_empty() {
+        header.push("contact_phase".into());
+    }
     header
 }
 
@@ -98,6 +102,9 @@ pub fn trial_row(rec: &TrialRecord, k: usize, row: &mut Vec<f64>) {
     }
     if !rec.pen_down.is_empty() {
         row.push(if rec.pen_down[k] { 1.0 } else { 0.0 });
+    }
+    if !rec.contact_phase.is_empty() {
+        row.push(if rec.contact_phase[k] { 1.0 } else { 0.0 });
     }
 }
 

@@ -315,6 +315,12 @@ impl Trial {
         (!self.rec.pen_down.is_empty()).then(|| self.rec.pen_down.clone())
     }
 
+    /// With a pen that lifts between strokes, True where it is on the paper; None otherwise.
+    #[getter]
+    fn contact_phase(&self) -> Option<Vec<bool>> {
+        (!self.rec.contact_phase.is_empty()).then(|| self.rec.contact_phase.clone())
+    }
+
     /// The columns of the command line's trial CSV, in its order (t, x, y, x_d, ...).
     fn columns(&self) -> Vec<String> {
         taskilc_output::trial_header(&self.rec)

@@ -41,6 +41,11 @@ pub struct ContactSetup {
     pub force_gain: f64,
     /// Project onto the constraint after every step.
     pub project: bool,
+    /// The pen lifts between strokes by this height (m): the contact is unilateral and follows
+    /// the path's pen-down schedule (`sim/hybrid.rs`); the motion must then be lifted by
+    /// [`PenLift`](crate::pen::PenLift) along the task's z. `None`: the pen stays on the paper
+    /// throughout, as in the paper's experiment.
+    pub lift: Option<f64>,
 }
 
 /// The number of steps of length `dt` in `horizon` if it is a whole number (to a relative 1e-6)
@@ -260,10 +265,10 @@ impl Experiment {
             if residual < 1e-12 {
                 return Ok(q);
             }
-            let Some(w) = (&g * g.transpose()).lu().solve(&r) else {
+            // the minimum-norm least-squares step: rows may repeat (a task with z and the paper)
+            let Ok(mut dq) = g.svd(true, true).solve(&r, 1e-12) else {
                 return Err(residual);
             };
-            let mut dq = g.transpose() * w;
             let big = dq.amax();
             if big > 0.5 {
                 dq *= 0.5 / big;
@@ -340,6 +345,13 @@ impl Experiment {
         sim.set_substeps(integration.substeps);
         let saturation = self.saturation();
         sim.set_torque_limits(saturation);
+        let hybrid = self.contact.and_then(|c| c.lift).is_some();
+        if hybrid {
+            let schedule = (0..samples)
+                .map(|k| self.motion.pen_down(k as f64 * self.dt).unwrap_or(true))
+                .collect();
+            sim.set_pen_schedule(schedule);
+        }
         let invalid = |path: &str, reason: String| ExperimentError::about(path, reason);
         sim.set_realities(&self.realities)
             .map_err(|e| invalid("plant", e.to_string()))?;
@@ -355,6 +367,18 @@ impl Experiment {
             motion_end: self.motion.duration(),
             limits: self.limits.clone(),
             saturation,
+            // with a lifting pen, σ learns only where the schedule has it write: elsewhere the
+            // update sees λ = λ_d
+            force_mask: hybrid.then(|| {
+                (0..samples)
+                    .map(|k| self.motion.pen_down(k as f64 * self.dt).unwrap_or(true))
+                    .collect()
+            }),
+            masked_lambda: if hybrid {
+                vec![0.0; samples]
+            } else {
+                Vec::new()
+            },
         })
     }
 
@@ -442,6 +466,8 @@ pub struct Learner {
     motion_end: f64,
     limits: Option<JointLimits>,
     saturation: Option<JointVector>,
+    force_mask: Option<Vec<bool>>,
+    masked_lambda: Vec<f64>,
 }
 
 impl Learner {
@@ -485,6 +511,13 @@ impl Learner {
         &self.sigma
     }
 
+    /// What the pen did in the last trial, with a pen that lifts between strokes: its
+    /// touch-downs (with the impact's energy loss and the delay for the stroke) and lift-offs
+    /// (planned at a stroke's end, or where the contact force turned negative).
+    pub fn pen_events(&self) -> &[crate::sim::PenEvent] {
+        self.sim.pen_events()
+    }
+
     /// Trials run so far.
     pub fn trials_done(&self) -> usize {
         self.trials_done
@@ -501,6 +534,15 @@ impl Learner {
         let trial = self.trials_done + 1;
         self.sim.run_trial(trial, &self.v, &self.sigma, rec)?;
         let (dx, dx_dot) = rec.learning_errors();
+        let lambda: &[f64] = match (&self.force_mask, &self.force) {
+            (Some(mask), Some(f)) => {
+                for ((m, l), &down) in self.masked_lambda.iter_mut().zip(&rec.lambda).zip(mask) {
+                    *m = if down { *l } else { f.lambda_d };
+                }
+                &self.masked_lambda
+            }
+            _ => &rec.lambda,
+        };
         self.updater.update(
             self.law.as_ref(),
             self.force.as_ref(),
@@ -508,7 +550,7 @@ impl Learner {
             &mut self.sigma,
             dx,
             dx_dot,
-            &rec.lambda,
+            lambda,
         );
         self.trials_done = trial;
         let mut metrics = rec.metrics(self.motion_end);

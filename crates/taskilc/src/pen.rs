@@ -126,6 +126,9 @@ impl DesiredMotion for PenLift {
     fn travel_moves(&self) -> Vec<(f64, f64)> {
         self.travel.clone()
     }
+    fn lift(&self) -> Option<f64> {
+        Some(self.lift)
+    }
 }
 
 #[cfg(test)]

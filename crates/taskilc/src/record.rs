@@ -53,6 +53,9 @@ pub struct TrialRecord {
     /// Whether the desired motion has the pen down at each sample (text and drawings: travel
     /// moves between strokes are pen up); empty for motions that never lift it.
     pub pen_down: Vec<bool>,
+    /// With a pen that lifts between strokes, whether it is on the paper at each sample (the
+    /// constraint active); empty otherwise.
+    pub contact_phase: Vec<bool>,
     /// In an imperfect world, the task position error as the controller sees it: its nominal
     /// kinematics at its sensors' reading less x_d (m); between a digital controller's samples
     /// the reading is held, so `dx_meas + x_d` is constant there. What the learning update uses
@@ -90,6 +93,7 @@ impl TrialRecord {
             phi: vec![0.0; samples],
             min_joint_height: vec![f64::INFINITY; samples],
             pen_down: Vec::new(),
+            contact_phase: Vec::new(),
             dx_meas: Vec::new(),
             dx_dot_meas: Vec::new(),
         }
@@ -171,31 +175,41 @@ impl TrialRecord {
                 }
             }
         }
-        let contact =
-            self.lambda_d.map(|lambda_d| {
-                let sf: f64 = self.lambda.iter().map(|l| (l - lambda_d).powi(2)).sum();
-                let (min_lambda, at) = self.lambda.iter().zip(&self.t).fold(
-                    (f64::INFINITY, 0.0),
-                    |(m, tm), (&l, &t)| if l < m { (l, t) } else { (m, tm) },
-                );
-                ContactMetrics {
-                    rms_force_error_n: (sf / n).sqrt(),
-                    max_constraint_violation_m: self.phi.iter().fold(0.0, |m, p| m.max(p.abs())),
-                    min_joint_height_m: self
-                        .min_joint_height
-                        .iter()
-                        .copied()
-                        .fold(f64::INFINITY, f64::min),
-                    min_lambda_n: min_lambda,
-                    min_lambda_t_s: at,
-                    first_lift_off_t_s: self
-                        .lambda
-                        .iter()
-                        .zip(&self.t)
-                        .find(|(l, _)| **l < 0.0)
-                        .map(|(_, t)| *t),
+        // with a pen that lifts between strokes, the force counts where the schedule has it
+        // write, the constraint where it is on the paper
+        let hybrid = !self.contact_phase.is_empty();
+        let writing = |k: usize| !hybrid || self.pen_down.get(k).copied().unwrap_or(true);
+        let on_paper = |k: usize| !hybrid || self.contact_phase[k];
+        let contact = self.lambda_d.map(|lambda_d| {
+            let strokes = (0..self.len()).filter(|&k| writing(k));
+            let (sf, count) = strokes.clone().fold((0.0, 0usize), |(s, c), k| {
+                (s + (self.lambda[k] - lambda_d).powi(2), c + 1)
+            });
+            let (min_lambda, at) = strokes.clone().fold((f64::INFINITY, 0.0), |(m, tm), k| {
+                if self.lambda[k] < m {
+                    (self.lambda[k], self.t[k])
+                } else {
+                    (m, tm)
                 }
             });
+            ContactMetrics {
+                rms_force_error_n: (sf / count.max(1) as f64).sqrt(),
+                max_constraint_violation_m: (0..self.len())
+                    .filter(|&k| on_paper(k))
+                    .fold(0.0, |m, k| m.max(self.phi[k].abs())),
+                min_joint_height_m: self
+                    .min_joint_height
+                    .iter()
+                    .copied()
+                    .fold(f64::INFINITY, f64::min),
+                min_lambda_n: min_lambda,
+                min_lambda_t_s: at,
+                first_lift_off_t_s: strokes
+                    .clone()
+                    .find(|&k| self.lambda[k] < 0.0)
+                    .map(|k| self.t[k]),
+            }
+        });
         TrialMetrics {
             trial: self.trial,
             rms_error_m: (ss / n).sqrt(),

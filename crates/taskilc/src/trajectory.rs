@@ -42,6 +42,11 @@ pub trait DesiredMotion: Send + Sync + std::fmt::Debug {
     fn travel_moves(&self) -> Vec<(f64, f64)> {
         Vec::new()
     }
+    /// The pen's lift height on travel moves (m), for a motion lifted by
+    /// [`PenLift`](crate::pen::PenLift); `None` by default.
+    fn lift(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// How the path parameter σ ∈ [0, 1] advances with normalised time s = t/T.

@@ -264,7 +264,9 @@ pub(crate) fn validate(e: &Experiment) -> Result<Integration, ExperimentError> {
         }
         finite("contact.plane_height_m", c.constraint.offset)?;
         let task = e.robot.task();
-        if task.coords().iter().any(|&k| normal[k] != 0.0) {
+        // with a lifting pen the normal is a task coordinate: it commands the lift in flight
+        // (on the paper x_d there is the paper and the error vanishes)
+        if c.lift.is_none() && task.coords().iter().any(|&k| normal[k] != 0.0) {
             return Err(ExperimentError::new(
                 "task.coordinates",
                 format!("{:?}", task.names()),
@@ -272,6 +274,23 @@ pub(crate) fn validate(e: &Experiment) -> Result<Integration, ExperimentError> {
             ));
         }
         positive("contact.lambda_d_n", c.lambda_d)?;
+        if let Some(lift) = c.lift {
+            if !(lift > 0.0 && lift.is_finite()) {
+                return Err(ExperimentError::new(
+                    "contact.lift_m",
+                    lift,
+                    "must be positive: the pen's height over the paper on travel moves (m)",
+                ));
+            }
+            if e.motion.lift() != Some(lift) {
+                return Err(ExperimentError::new(
+                    "contact.lift_m",
+                    lift,
+                    "needs the motion lifted by taskilc::pen::PenLift with this height",
+                ));
+            }
+            strokes_on_the_paper(e, &c.constraint)?;
+        }
         non_negative("contact.force_gain", c.force_gain)?;
         non_negative("contact.stabilization_omega_radps", c.stabilization.omega)?;
         non_negative("contact.stabilization_zeta", c.stabilization.zeta)?;
@@ -924,4 +943,32 @@ pub(crate) fn warnings(e: &Experiment, integration: Option<&Integration>) -> Vec
         ));
     }
     out
+}
+
+/// With a pen that lifts, every scheduled stroke lies on the paper: x_d's height above it is
+/// zero wherever the schedule has the pen down (to 1e-9 m), so that the pen can write there.
+pub fn strokes_on_the_paper(
+    e: &Experiment,
+    paper: &crate::constraint::PointOnPlane,
+) -> Result<(), ExperimentError> {
+    let task = e.robot.task();
+    for k in 0..e.samples() {
+        let t = k as f64 * e.dt;
+        if e.motion.pen_down(t) != Some(true) {
+            continue;
+        }
+        let world = task.to_world(&e.motion.desired(t).0);
+        let height = paper.normal.dot(&world) - paper.offset;
+        if height.abs() > 1e-9 {
+            return Err(ExperimentError::new(
+                "motion",
+                format!("a stroke at t = {t} s"),
+                format!(
+                    "lies {height:.3e} m off the paper (its plane n . p = {} m): with contact.lift_m every stroke must be on the paper",
+                    paper.offset
+                ),
+            ));
+        }
+    }
+    Ok(())
 }

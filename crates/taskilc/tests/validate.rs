@@ -241,6 +241,7 @@ fn a_start_off_the_contact_plane_is_refused() {
         lambda_d: 0.5,
         force_gain: 0.5,
         project: false,
+        lift: None,
     });
     let err = refusal(&e);
     assert_eq!(err.path, "initial.q0_deg");

@@ -26,6 +26,8 @@
 //! [`KernelChoice::Auto`] takes the first that serves, in the order planar, turntable, spatial
 //! (for chains not in the x-y plane), modular.
 
+mod hybrid;
+pub use hybrid::PenEvent;
 mod kernels;
 mod real;
 
@@ -162,6 +164,8 @@ pub struct Simulator {
     substeps: usize,
     /// The imperfect world, when the experiment is not ideal.
     real: Option<real::Reality>,
+    /// The pen's unilateral contact with its phase schedule, when it lifts between strokes.
+    hybrid: Option<hybrid::Hybrid>,
 }
 
 /// What one closed-loop evaluation reads besides the robot, the law and the contact: the
@@ -240,6 +244,7 @@ impl Simulator {
             kernel,
             dispatch,
             real: None,
+            hybrid: None,
         }
     }
 
@@ -362,6 +367,25 @@ impl Simulator {
     pub fn feedback(&self) -> &FeedbackLaw {
         &self.plant.law
     }
+    /// Makes the contact unilateral, with a phase schedule (the pen down at each grid sample,
+    /// from the path's `pen_down`): the pen flies where the schedule lifts it (see
+    /// `sim/hybrid.rs`). Needs the contact the simulator was built with; returns whether there
+    /// was one.
+    pub fn set_pen_schedule(&mut self, schedule: Vec<bool>) -> bool {
+        let Some(contact) = self.plant.contact else {
+            return false;
+        };
+        assert_eq!(schedule.len(), self.samples, "one phase per grid sample");
+        let dof = self.plant.robot.dof();
+        self.hybrid = Some(hybrid::Hybrid::new(contact, schedule, dof));
+        true
+    }
+
+    /// What the pen did in the last trial (touch-downs and lift-offs), with a phase schedule.
+    pub fn pen_events(&self) -> &[PenEvent] {
+        self.hybrid.as_ref().map_or(&[], |h| h.events())
+    }
+
     /// The contact, if the pen is held on the paper.
     pub fn contact(&self) -> Option<&Contact> {
         self.plant.contact.as_ref()
@@ -555,6 +579,11 @@ impl Simulator {
     ) -> Result<(), SimError> {
         if self.real.is_some() {
             return self.run_trial_real(trial, v, sigma, rec);
+        }
+        if let Some(mut h) = self.hybrid.take() {
+            let result = self.run_trial_hybrid(&mut h, trial, v, sigma, rec);
+            self.hybrid = Some(h);
+            return result;
         }
         let run_trial = self.dispatch.run_trial;
         run_trial(self, trial, v, sigma, rec)

@@ -7,7 +7,7 @@
 //! reported [`Kernel`] and a [`Dispatch`], the RK4 step and evaluation compiled for that kernel
 //! and size, so that no stage tests the robot again.
 
-mod modular;
+pub(in crate::sim) mod modular;
 mod planar;
 mod spatial;
 mod turntable;

@@ -1,0 +1,352 @@
+//! The pen that lifts between strokes: a unilateral contact φ(q) ≥ 0, λ ≥ 0 on a phase schedule
+//! known in advance from the path's `pen_down` (issue 17).
+//!
+//! Each grid step is integrated in the phase the pen is in:
+//!
+//! - **on the paper** the constraint of eq. 25 is active (eq. 24, Baumgarte-stabilised, then
+//!   projected onto φ = 0) and the law presses with eq. 26's force λ_d - σ_n;
+//! - **in flight** the robot is free and the law is eq. 2 alone, the pen commanded through the
+//!   task coordinate normal to the paper ([`PenLift`](crate::pen::PenLift) lifts x_d there).
+//!
+//! Switches, at the start of a step: at the end of a scheduled stroke the constraint is
+//! released (a planned lift-off); where the contact force λ has turned negative the pen lifts
+//! (an unplanned lift-off inside a stroke, reported). In flight, a substep after which φ < 0 is
+//! cut at the touch-down: the instant φ = 0 is found by bisection on the substep's length (to
+//! 1e-13 m), the impact is plastic ([`plastic_impact`]: q̇ projected onto the constraint in the
+//! H metric, its energy loss reported), and the rest of the substep is integrated on the
+//! paper. A pen that arrives before its stroke starts stays on the paper; a stroke whose pen has
+//! not arrived waits for it, the delay reported.
+//!
+//! The modular kernel evaluates every stage (the fused kernels are not used here).
+
+use super::kernels::modular::Modular;
+use super::{Contact, SimError, Simulator, TaskSample, project, record_sample};
+use crate::constraint::{PointOnPlane, plastic_impact};
+use crate::jvec::{JointVector, State};
+use crate::kinematics;
+use crate::record::TrialRecord;
+use nalgebra::Vector3;
+
+/// How high the pen must rise after a lift-off before a touch-down counts (m).
+const ARMED_M: f64 = 1e-6;
+/// How far below the paper a pen that has not yet risen may go before it touches down (m).
+const PENETRATION_M: f64 = 1e-9;
+
+/// What happened to the pen in a trial.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PenEvent {
+    /// The pen reached the paper at `time` (s), losing `energy_loss_j` (J) in the plastic
+    /// impact; `delay_s` after its stroke began (negative: before it, on a travel move).
+    TouchDown {
+        /// When (s).
+        time: f64,
+        /// Kinetic energy taken by the impact (J).
+        energy_loss_j: f64,
+        /// How late the pen was for its stroke (s); negative if early.
+        delay_s: f64,
+    },
+    /// The pen left the paper at `time` (s): `planned` at the end of a stroke or on a travel
+    /// move (a pen that touched the paper early leaving it again), else because the contact
+    /// force turned negative (`lambda_n`) inside a stroke.
+    LiftOff {
+        /// When (s).
+        time: f64,
+        /// At the end of a scheduled stroke.
+        planned: bool,
+        /// The contact force then (N).
+        lambda_n: f64,
+    },
+}
+
+/// The hybrid contact's setup: the contact (held aside while the pen flies), the phase
+/// schedule on the grid, and the events of the last trial.
+#[derive(Clone, Debug)]
+pub(in crate::sim) struct Hybrid {
+    contact: Contact,
+    /// Whether the schedule has the pen down at each grid sample.
+    schedule: Vec<bool>,
+    events: Vec<PenEvent>,
+    a: JointVector,
+    y: JointVector,
+}
+
+impl Hybrid {
+    pub(in crate::sim) fn new(contact: Contact, schedule: Vec<bool>, dof: usize) -> Self {
+        Self {
+            contact,
+            schedule,
+            events: Vec::new(),
+            a: JointVector::zeros(dof),
+            y: JointVector::zeros(dof),
+        }
+    }
+
+    pub(in crate::sim) fn events(&self) -> &[PenEvent] {
+        &self.events
+    }
+}
+
+/// When the stroke scheduled at sample `k` began (s): the last switch to pen down at or
+/// before `k`, or `k` itself.
+fn stroke_start(schedule: &[bool], k: usize, dt: f64) -> f64 {
+    let mut j = k;
+    while j > 0 && schedule[j - 1] {
+        j -= 1;
+    }
+    j as f64 * dt
+}
+
+impl Simulator {
+    /// One trial with the pen's unilateral contact: see the module's documentation.
+    pub(in crate::sim) fn run_trial_hybrid(
+        &mut self,
+        hybrid: &mut Hybrid,
+        trial: usize,
+        v: &[Vector3<f64>],
+        sigma: &[f64],
+        rec: &mut TrialRecord,
+    ) -> Result<(), SimError> {
+        let n = self.samples;
+        let dof = self.plant.robot.dof();
+        let (dt, m) = (self.dt, self.substeps);
+        let h = dt / m as f64;
+        rec.trial = trial;
+        rec.task = self.plant.robot.task();
+        rec.lambda_d = Some(hybrid.contact.lambda_d);
+        if rec.contact_phase.len() != n {
+            rec.contact_phase = vec![false; n];
+        }
+        hybrid.events.clear();
+        let mut s = self.start;
+        // the trial starts on the paper where its schedule starts with a stroke
+        let mut on_paper = hybrid.schedule[0];
+        self.plant.contact = on_paper.then_some(hybrid.contact);
+        let mut last_lambda = 0.0;
+        // after a lift-off a touch-down counts once the pen has risen off the paper (by
+        // ARMED_M), or has gone through it (by more than PENETRATION_M): a pen released with no
+        // normal speed does not chatter back onto the paper at round-off
+        let mut armed = false;
+        for k in 0..n {
+            let t = k as f64 * dt;
+            rec.q[k * dof..(k + 1) * dof].copy_from_slice(&s.q);
+            rec.qdot[k * dof..(k + 1) * dof].copy_from_slice(&s.qdot);
+            // switches at the start of the step
+            if on_paper && k > 0 {
+                let stroke_ended = hybrid.schedule[k - 1] && !hybrid.schedule[k];
+                if stroke_ended || last_lambda < 0.0 {
+                    // unplanned only where the schedule has the pen write
+                    hybrid.events.push(PenEvent::LiftOff {
+                        time: t,
+                        planned: stroke_ended || !hybrid.schedule[k],
+                        lambda_n: last_lambda,
+                    });
+                    on_paper = false;
+                    armed = false;
+                    self.plant.contact = None;
+                }
+            }
+            // on the paper the law presses with λ_d where the schedule has the pen write; a pen
+            // that arrived early, on a travel move, is not pressed
+            if on_paper {
+                self.plant.contact = Some(Contact {
+                    lambda_d: if hybrid.schedule[k] {
+                        hybrid.contact.lambda_d
+                    } else {
+                        0.0
+                    },
+                    ..hybrid.contact
+                });
+            }
+            let learned = |j: usize| -> (Vector3<f64>, f64) {
+                let a = j as f64 / m as f64;
+                if k + 1 >= n || j == 0 {
+                    (v[k], sigma[k])
+                } else {
+                    (
+                        v[k] + (v[k + 1] - v[k]) * a,
+                        sigma[k] + (sigma[k + 1] - sigma[k]) * a,
+                    )
+                }
+            };
+            let sample = self
+                .evaluate_with::<Modular>(t, &s, v[k], sigma[k])
+                .map_err(|source| SimError::Dynamics {
+                    trial,
+                    time: t,
+                    source,
+                })?;
+            let u_sample = self.scratch.u_first;
+            if k + 1 < n {
+                for j in 0..m {
+                    let tj = t + j as f64 * h;
+                    let start = s;
+                    self.substep_with::<Modular>(tj, h, &mut s, learned(j), learned(j + 1))
+                        .map_err(|source| SimError::Dynamics {
+                            trial,
+                            time: tj,
+                            source,
+                        })?;
+                    let z = if on_paper {
+                        0.0
+                    } else {
+                        self.height(&hybrid.contact.constraint, &s.q)
+                    };
+                    armed |= z > ARMED_M;
+                    if !on_paper && z < 0.0 && (armed || z < -PENETRATION_M) {
+                        s = self
+                            .touch_down(hybrid, (tj, h), start, (learned(j), learned(j + 1)), k)
+                            .map_err(|source| SimError::Dynamics {
+                                trial,
+                                time: tj,
+                                source,
+                            })?;
+                        on_paper = true;
+                    }
+                    self.check(trial, tj + h, &s)?;
+                }
+            }
+            self.scratch.u_first = u_sample;
+            let paper = hybrid.contact.constraint;
+            self.record_hybrid(
+                rec,
+                trial,
+                k,
+                t,
+                &sample,
+                (v[k], sigma[k]),
+                (on_paper, &paper),
+            )?;
+            last_lambda = sample.contact.map_or(0.0, |c| c.lambda);
+            rec.u[k * dof..(k + 1) * dof].copy_from_slice(&u_sample);
+        }
+        // the next trial starts as the schedule does
+        self.plant.contact = Some(hybrid.contact);
+        Ok(())
+    }
+
+    /// The pen's height above `paper` at the joint angles `q` (m).
+    fn height(&mut self, paper: &PointOnPlane, q: &[f64]) -> f64 {
+        let plant = &mut self.plant;
+        kinematics::forward_kinematics(&plant.robot, &mut plant.ws, q);
+        paper.phi(&plant.ws)
+    }
+
+    /// The substep of length `h` from `start` at `t` crossed the paper: finds the touch-down
+    /// instant by bisection, applies the plastic impact, and integrates the rest of the
+    /// substep on the paper. Returns the state at its end.
+    #[allow(clippy::too_many_arguments)]
+    fn touch_down(
+        &mut self,
+        hybrid: &mut Hybrid,
+        (t, h): (f64, f64),
+        start: State,
+        (first, last): ((Vector3<f64>, f64), (Vector3<f64>, f64)),
+        k: usize,
+    ) -> Result<State, super::SolveError> {
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut at = start;
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            let mut trial_state = start;
+            self.substep_with::<Modular>(t, mid * h, &mut trial_state, first, last)?;
+            let z = self.height(&hybrid.contact.constraint, &trial_state.q);
+            if z < 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+                at = trial_state;
+                if z < 1e-13 {
+                    break;
+                }
+            }
+        }
+        let alpha = lo;
+        let time = t + alpha * h;
+        let plant = &mut self.plant;
+        let impact = plastic_impact(
+            &hybrid.contact.constraint,
+            &plant.robot,
+            &mut plant.ws,
+            &at.q,
+            &mut at.qdot,
+            &mut hybrid.a,
+            &mut hybrid.y,
+        )
+        .map_err(super::SolveError::from)?;
+        let scheduled = hybrid.schedule[k.min(hybrid.schedule.len() - 1)];
+        let delay_s = if scheduled {
+            time - stroke_start(&hybrid.schedule, k, self.dt)
+        } else {
+            // early: before the next stroke
+            let next = (k..hybrid.schedule.len())
+                .find(|&j| hybrid.schedule[j])
+                .unwrap_or(k);
+            time - next as f64 * self.dt
+        };
+        hybrid.events.push(PenEvent::TouchDown {
+            time,
+            energy_loss_j: impact.energy_loss_j,
+            delay_s,
+        });
+        self.plant.contact = Some(Contact {
+            lambda_d: if scheduled {
+                hybrid.contact.lambda_d
+            } else {
+                0.0
+            },
+            ..hybrid.contact
+        });
+        // onto the paper exactly, then the rest of the substep constrained
+        {
+            let plant = &mut self.plant;
+            project(
+                &plant.robot,
+                &mut plant.ws,
+                &hybrid.contact.constraint,
+                &mut at,
+                &mut hybrid.a,
+            );
+        }
+        let rest = (1.0 - alpha) * h;
+        if rest > 0.0 {
+            let a = alpha;
+            let mid = (
+                first.0 + (last.0 - first.0) * a,
+                first.1 + (last.1 - first.1) * a,
+            );
+            self.substep_with::<Modular>(time, rest, &mut at, mid, last)?;
+            let plant = &mut self.plant;
+            project(
+                &plant.robot,
+                &mut plant.ws,
+                &hybrid.contact.constraint,
+                &mut at,
+                &mut hybrid.a,
+            );
+        }
+        Ok(at)
+    }
+
+    /// [`record_sample`] with the phase, and in flight the pen's height and a zero force.
+    #[allow(clippy::too_many_arguments)]
+    fn record_hybrid(
+        &mut self,
+        rec: &mut TrialRecord,
+        trial: usize,
+        k: usize,
+        t: f64,
+        sample: &TaskSample,
+        learned: (Vector3<f64>, f64),
+        (on_paper, paper): (bool, &PointOnPlane),
+    ) -> Result<(), SimError> {
+        record_sample(rec, trial, k, t, sample, learned)?;
+        rec.contact_phase[k] = on_paper && sample.contact.is_some();
+        if sample.contact.is_none() {
+            rec.lambda[k] = 0.0;
+            let dof = rec.dof;
+            let q = JointVector::from_slice(&rec.q[k * dof..(k + 1) * dof]);
+            rec.phi[k] = self.height(paper, &q);
+        }
+        Ok(())
+    }
+}
