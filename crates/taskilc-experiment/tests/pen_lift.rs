@@ -46,6 +46,13 @@ fn the_word_is_learned_with_pen_lifts() {
     );
     // the last trial: every lift-off planned, the force positive wherever the pen writes
     assert!(cn.min_lambda_n > 0.0 && cn.first_lift_off_t_s.is_none());
+    let pen = last.pen.expect("a lifting pen's metrics");
+    assert_eq!(pen.unplanned_lift_offs, 0);
+    assert!(pen.touch_downs >= exp.motion.travel_moves().len() && pen.impact_loss_j >= 0.0);
+    assert!(
+        first.pen.unwrap().max_delay_s > 0.1,
+        "in trial 1 the pen is late for its strokes"
+    );
     let touch_downs: Vec<_> = events
         .iter()
         .filter_map(|e| match e {

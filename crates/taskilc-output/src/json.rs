@@ -48,6 +48,18 @@ pub fn metrics_json(m: &TrialMetrics) -> serde_json::Value {
         obj.insert("min_lambda_n".into(), json!(c.min_lambda_n));
         obj.insert("min_lambda_t_s".into(), json!(c.min_lambda_t_s));
         obj.insert("lift_off_t_s".into(), json!(c.first_lift_off_t_s));
+        if let Some(p) = m.pen {
+            obj.insert(
+                "pen".into(),
+                json!({
+                    "touch_downs": p.touch_downs,
+                    "impact_loss_j": p.impact_loss_j,
+                    "max_delay_s": p.max_delay_s,
+                    "unplanned_lift_offs": p.unplanned_lift_offs,
+                    "first_unplanned_lift_off_t_s": p.first_unplanned_lift_off_t_s,
+                }),
+            );
+        }
     }
     if let (Some(l), Some(obj)) = (m.limits, v.as_object_mut()) {
         let first = l.first_position_violation.map(|(joint, t, by)| {

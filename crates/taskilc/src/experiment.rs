@@ -559,6 +559,9 @@ impl Learner {
             .saturation
             .as_ref()
             .map(|l| rec.saturation_time(l, self.sim.dt()));
+        if self.force_mask.is_some() {
+            metrics.pen = Some(crate::sim::pen_metrics(self.sim.pen_events()));
+        }
         Ok(metrics)
     }
 }

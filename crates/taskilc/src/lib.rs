@@ -102,7 +102,9 @@ pub use jvec::{JointVector, MAX_DOF, State};
 pub use kinematics::Workspace;
 pub use learning::{DType, LearningLaw, PiType};
 pub use model::{HANDWRITING4, HandwritingParams, Joint, Link, ModelError, Robot, Task};
-pub use record::{JointLimits, LimitMetrics, MeasuredMetrics, TrialMetrics, TrialRecord, Verdict};
+pub use record::{
+    JointLimits, LimitMetrics, MeasuredMetrics, PenMetrics, TrialMetrics, TrialRecord, Verdict,
+};
 pub use sim::{Kernel, KernelChoice, KernelError, SimError, Simulator};
 pub use trajectory::{
     Circle, DesiredMotion, Lissajous, Path, PathError, Polyline, TimedPath, Timing,

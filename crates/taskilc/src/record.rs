@@ -228,6 +228,7 @@ impl TrialRecord {
             }),
             contact,
             limits: None,
+            pen: None,
         }
     }
 }
@@ -366,6 +367,23 @@ pub struct TrialMetrics {
     pub contact: Option<ContactMetrics>,
     /// Joint-limit figures, for experiments with limits.
     pub limits: Option<LimitMetrics>,
+    /// What the pen did, for a pen that lifts between strokes (`contact.lift_m`).
+    pub pen: Option<PenMetrics>,
+}
+
+/// A lifting pen's trial: its touch-downs and lift-offs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PenMetrics {
+    /// Touch-downs on the paper.
+    pub touch_downs: usize,
+    /// Kinetic energy the touch-downs' plastic impacts took, in all (J).
+    pub impact_loss_j: f64,
+    /// The latest a pen reached the paper after its stroke began (s; 0 if never late).
+    pub max_delay_s: f64,
+    /// Lift-offs inside a stroke (the contact force turned negative where the pen writes).
+    pub unplanned_lift_offs: usize,
+    /// When the first of those was (s).
+    pub first_unplanned_lift_off_t_s: Option<f64>,
 }
 
 impl TrialRecord {
@@ -528,6 +546,13 @@ impl TrialMetrics {
 
     /// A trial whose pen lifted off the paper: the warning, with the time.
     pub fn lift_off_warning(&self) -> Option<String> {
+        if let Some(p) = self.pen {
+            let t = p.first_unplanned_lift_off_t_s?;
+            return Some(format!(
+                "trial {}: the pen lifted off inside a stroke {} time(s), first at t = {t:.3} s (the contact force turned negative)",
+                self.trial, p.unplanned_lift_offs
+            ));
+        }
         let c = self.contact?;
         let t = c.first_lift_off_t_s?;
         Some(format!(

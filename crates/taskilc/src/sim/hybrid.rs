@@ -58,6 +58,34 @@ pub enum PenEvent {
     },
 }
 
+/// A trial's pen events summed up.
+pub fn pen_metrics(events: &[PenEvent]) -> crate::record::PenMetrics {
+    let mut m = crate::record::PenMetrics::default();
+    for e in events {
+        match *e {
+            PenEvent::TouchDown {
+                energy_loss_j,
+                delay_s,
+                ..
+            } => {
+                m.touch_downs += 1;
+                m.impact_loss_j += energy_loss_j;
+                m.max_delay_s = m.max_delay_s.max(delay_s);
+            }
+            PenEvent::LiftOff {
+                time,
+                planned: false,
+                ..
+            } => {
+                m.unplanned_lift_offs += 1;
+                m.first_unplanned_lift_off_t_s.get_or_insert(time);
+            }
+            PenEvent::LiftOff { .. } => {}
+        }
+    }
+    m
+}
+
 /// The hybrid contact's setup: the contact (held aside while the pen flies), the phase
 /// schedule on the grid, and the events of the last trial.
 #[derive(Clone, Debug)]

@@ -27,7 +27,7 @@
 //! (for chains not in the x-y plane), modular.
 
 mod hybrid;
-pub use hybrid::PenEvent;
+pub use hybrid::{PenEvent, pen_metrics};
 mod kernels;
 mod real;
 
