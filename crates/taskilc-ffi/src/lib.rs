@@ -14,7 +14,6 @@
 //! or block; on any failure it writes a zero torque.
 #![allow(clippy::missing_safety_doc)]
 
-use nalgebra::Vector3;
 use std::cell::RefCell;
 use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -259,6 +258,24 @@ fn fail(c: &mut TaskilcController, status: TaskilcStatus, message: &str) -> Task
     status
 }
 
+/// A setter's outcome: success clears the message, a refusal (named in `source`) sets it.
+fn settle(
+    c: &mut TaskilcController,
+    source: &str,
+    result: Result<(), taskilc::ExperimentError>,
+) -> TaskilcStatus {
+    match result {
+        Ok(()) => {
+            c.message.clear();
+            TaskilcStatus::TaskilcOk
+        }
+        Err(e) => {
+            let message = taskilc_experiment::InputError::from_core(source, e).to_string();
+            fail(c, TaskilcStatus::TaskilcErrInvalid, &message)
+        }
+    }
+}
+
 /// Sets the feedforward: `v` has `samples` rows of `task_dim` values (row-major, N), `sigma`
 /// `samples` values (N, eq. 27) or is null (zeros). Refused (and the one in use kept) unless the
 /// sizes are the controller's and the values finite.
@@ -290,29 +307,15 @@ pub unsafe extern "C" fn taskilc_controller_set_feedforward(
             return fail(c, TaskilcStatus::TaskilcErrInvalid, &message);
         }
         let flat = unsafe { std::slice::from_raw_parts(v, samples * task_dim) };
-        let rows: Vec<Vector3<f64>> = flat
-            .chunks(m)
-            .map(|r| {
-                let mut x = Vector3::zeros();
-                x.as_mut_slice()[..m].copy_from_slice(r);
-                x
-            })
-            .collect();
+        let rows = taskilc::learning::task_vectors(flat, m);
         let sigma: &[f64] = if sigma.is_null() {
             &[]
         } else {
             unsafe { std::slice::from_raw_parts(sigma, samples) }
         };
-        match c.inner.set_feedforward(&rows, sigma) {
-            Ok(()) => {
-                c.message.clear();
-                TaskilcStatus::TaskilcOk
-            }
-            Err(e) => {
-                let message = taskilc_experiment::InputError::from_core(&c.source, e).to_string();
-                fail(c, TaskilcStatus::TaskilcErrInvalid, &message)
-            }
-        }
+        let result = c.inner.set_feedforward(&rows, sigma);
+        let source = c.source.clone();
+        settle(c, &source, result)
     })
 }
 
@@ -332,14 +335,7 @@ pub unsafe extern "C" fn taskilc_controller_load_feedforward(
         };
         let read = taskilc_output::logs::read_feedforward(Path::new(path), &c.experiment);
         match read.map(|(v, sigma)| c.inner.set_feedforward(&v, &sigma)) {
-            Ok(Ok(())) => {
-                c.message.clear();
-                TaskilcStatus::TaskilcOk
-            }
-            Ok(Err(e)) => {
-                let message = taskilc_experiment::InputError::from_core(path, e).to_string();
-                fail(c, TaskilcStatus::TaskilcErrInvalid, &message)
-            }
+            Ok(result) => settle(c, path, result),
             Err(e) => fail(c, TaskilcStatus::TaskilcErrInvalid, &e.to_string()),
         }
     })
@@ -367,16 +363,9 @@ pub unsafe extern "C" fn taskilc_controller_set_limits(
             feedforward_n: (feedforward_n != 0.0).then_some(feedforward_n),
             tracking_error_m: (tracking_error_m != 0.0).then_some(tracking_error_m),
         };
-        match c.inner.set_limits(limits) {
-            Ok(()) => {
-                c.message.clear();
-                TaskilcStatus::TaskilcOk
-            }
-            Err(e) => {
-                let message = taskilc_experiment::InputError::from_core(&c.source, e).to_string();
-                fail(c, TaskilcStatus::TaskilcErrInvalid, &message)
-            }
-        }
+        let result = c.inner.set_limits(limits);
+        let source = c.source.clone();
+        settle(c, &source, result)
     })
 }
 

@@ -14,16 +14,7 @@ use taskilc::controller::SafetyLimits;
 use taskilc::logs::TrialLog;
 use taskilc_experiment::{InputError, Loaded};
 
-/// Rows of `m` task components as vectors.
-fn rows(flat: &[f64], m: usize) -> Vec<Vector3<f64>> {
-    flat.chunks(m)
-        .map(|r| {
-            let mut x = Vector3::zeros();
-            x.as_mut_slice()[..m].copy_from_slice(r);
-            x
-        })
-        .collect()
-}
+use taskilc::learning::task_vectors as rows;
 
 /// A feedforward argument: None (zeros), a feedforward file's path, or an array of shape
 /// (samples, task); and σ: None (zeros, or the file's) or an array of shape (samples,).

@@ -3,7 +3,6 @@
 
 use crate::errors;
 use crate::result::Trial;
-use nalgebra::Vector3;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use std::sync::Arc;
@@ -69,15 +68,7 @@ impl Learner {
             (samples, m),
             "one value per sample and task coordinate",
         )?;
-        let rows: Vec<Vector3<f64>> = (0..samples)
-            .map(|k| {
-                let mut x = Vector3::zeros();
-                for j in 0..m {
-                    x[j] = flat[k * m + j];
-                }
-                x
-            })
-            .collect();
+        let rows = taskilc::learning::task_vectors(&flat, m);
         self.inner
             .set_feedforward(&rows)
             .map_err(|e| errors::argument(py, &self.loaded.source, e))

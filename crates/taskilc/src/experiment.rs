@@ -345,12 +345,14 @@ impl Experiment {
         sim.set_substeps(integration.substeps);
         let saturation = self.saturation();
         sim.set_torque_limits(saturation);
-        let hybrid = self.contact.and_then(|c| c.lift).is_some();
-        if hybrid {
-            let schedule = (0..samples)
+        // a pen that lifts between strokes: its schedule, on the grid
+        let schedule: Option<Vec<bool>> = self.contact.and_then(|c| c.lift).map(|_| {
+            (0..samples)
                 .map(|k| self.motion.pen_down(k as f64 * self.dt).unwrap_or(true))
-                .collect();
-            sim.set_pen_schedule(schedule);
+                .collect()
+        });
+        if let Some(s) = &schedule {
+            sim.set_pen_schedule(s.clone());
         }
         let invalid = |path: &str, reason: String| ExperimentError::about(path, reason);
         sim.set_realities(&self.realities)
@@ -369,16 +371,12 @@ impl Experiment {
             saturation,
             // with a lifting pen, σ learns only where the schedule has it write: elsewhere the
             // update sees λ = λ_d
-            force_mask: hybrid.then(|| {
-                (0..samples)
-                    .map(|k| self.motion.pen_down(k as f64 * self.dt).unwrap_or(true))
-                    .collect()
-            }),
-            masked_lambda: if hybrid {
+            masked_lambda: if schedule.is_some() {
                 vec![0.0; samples]
             } else {
                 Vec::new()
             },
+            force_mask: schedule,
         })
     }
 

@@ -301,6 +301,19 @@ impl Updater {
     }
 }
 
+/// A feedforward given as rows of `m` task components (row-major, as arrays and files hold it)
+/// as one vector per sample, zero beyond the task's coordinates.
+pub fn task_vectors(flat: &[f64], m: usize) -> Vec<Vector3<f64>> {
+    flat.chunks(m.max(1))
+        .map(|r| {
+            let mut x = Vector3::zeros();
+            let k = r.len().min(3);
+            x.as_mut_slice()[..k].copy_from_slice(&r[..k]);
+            x
+        })
+        .collect()
+}
+
 /// Checks a feedforward v_n for a grid of `samples` samples and a task of `m` coordinates: one
 /// finite value per sample, zero beyond the task's coordinates; the refusal names
 /// `feedforward` or `feedforward[k]` (from 1).

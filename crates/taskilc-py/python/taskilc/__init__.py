@@ -24,34 +24,7 @@ taskilc.sweep runs a sweep file's cases on every core into a pandas table. On a 
 and Experiment.learn() the next trial's feedforward from what was logged.
 """
 
-from ._native import (
-    ControlError,
-    Controller,
-    Experiment,
-    ExperimentError,
-    Learned,
-    Learner,
-    Result,
-    Robot,
-    SimulationError,
-    Trial,
-    __version__,
-    presets,
-    sweep,
-)
+from . import _native
+from ._native import *  # noqa: F401,F403  (the names are the compiled module's __all__)
 
-__all__ = [
-    "ControlError",
-    "Controller",
-    "Experiment",
-    "ExperimentError",
-    "Learned",
-    "Learner",
-    "Result",
-    "Robot",
-    "SimulationError",
-    "Trial",
-    "__version__",
-    "presets",
-    "sweep",
-]
+__all__ = list(_native.__all__)

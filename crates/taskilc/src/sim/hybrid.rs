@@ -196,24 +196,26 @@ impl Simulator {
                     )
                 }
             };
-            let sample = self
-                .evaluate_with::<Modular>(t, &s, v[k], sigma[k])
-                .map_err(|source| SimError::Dynamics {
-                    trial,
-                    time: t,
-                    source,
-                })?;
-            let u_sample = self.scratch.u_first;
+            // the sample at t_k is the first stage of the step's first substep (the last sample,
+            // with nothing to integrate, is evaluated alone); its torque is kept before a
+            // touch-down's bisection evaluates again
+            let mut sample = None;
+            let mut u_sample = self.scratch.u_first;
             if k + 1 < n {
                 for j in 0..m {
                     let tj = t + j as f64 * h;
                     let start = s;
-                    self.substep_with::<Modular>(tj, h, &mut s, learned(j), learned(j + 1))
+                    let first = self
+                        .substep_with::<Modular>(tj, h, &mut s, learned(j), learned(j + 1))
                         .map_err(|source| SimError::Dynamics {
                             trial,
                             time: tj,
                             source,
                         })?;
+                    if j == 0 {
+                        sample = Some(first);
+                        u_sample = self.scratch.u_first;
+                    }
                     let z = if on_paper {
                         0.0
                     } else {
@@ -233,6 +235,20 @@ impl Simulator {
                     self.check(trial, tj + h, &s)?;
                 }
             }
+            let sample = match sample {
+                Some(sample) => sample,
+                None => {
+                    let last = self
+                        .evaluate_with::<Modular>(t, &s, v[k], sigma[k])
+                        .map_err(|source| SimError::Dynamics {
+                            trial,
+                            time: t,
+                            source,
+                        })?;
+                    u_sample = self.scratch.u_first;
+                    last
+                }
+            };
             self.scratch.u_first = u_sample;
             let paper = hybrid.contact.constraint;
             self.record_hybrid(
