@@ -149,16 +149,16 @@ fn print_table(loaded: &Loaded, out: &Outcome) {
     if out.metrics.first().is_some_and(|m| m.pen.is_some()) {
         // a pen that lifts between strokes: the force on the strokes, the pen's events
         say!(
-            "trial   rms error (m)   rms force error on strokes (N)   min lambda on strokes (N)   max |phi| on paper (m)   touch-downs   late (s)   lift-offs in strokes"
+            "trial   rms error on strokes (m)   rms force error on strokes (N)   min lambda on strokes (N)   max |phi| on paper (m)   touch-downs   late (s)   lift-offs in strokes"
         );
         for m in &out.metrics {
             let (Some(c), Some(p)) = (m.contact, m.pen) else {
                 continue;
             };
             say!(
-                "{:5}   {:13.6e}   {:30.6e}   {:25.4}   {:22.3e}   {:11}   {:8.3}   {:20}",
+                "{:5}   {:24.6e}   {:30.6e}   {:25.4}   {:22.3e}   {:11}   {:8.3}   {:20}",
                 m.trial,
-                m.rms_error_m,
+                p.rms_stroke_error_m,
                 c.rms_force_error_n,
                 c.min_lambda_n,
                 c.max_constraint_violation_m,

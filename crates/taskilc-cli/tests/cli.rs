@@ -1008,6 +1008,44 @@ fn handwriting_run_reports_contact_fields_and_lift_off() {
 }
 
 #[test]
+fn the_word_run_reports_the_pen_on_its_strokes_and_draws_its_flights() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = taskilc(&["run", "handwriting-word", "--out", "word"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("rms error on strokes (m)") && stdout.contains("lift-offs in strokes"),
+        "{stdout}"
+    );
+    let s = json(&dir.path().join("word/summary.json"));
+    let trials = s["trials"].as_array().unwrap();
+    assert_eq!(trials.len(), 20);
+    let pen = |i: usize, key: &str| trials[i]["pen"][key].as_f64().unwrap();
+    // the path error on the strokes alone falls tenfold, the last trial lifts only as planned
+    assert!(pen(19, "rms_stroke_error_m") * 10.0 < pen(0, "rms_stroke_error_m"));
+    assert!(pen(0, "rms_travel_error_m") > 0.0);
+    assert_eq!(pen(19, "unplanned_lift_offs"), 0.0);
+    assert!(pen(19, "touch_downs") >= 2.0);
+    // each sample's phase in the CSV: on the paper at the start, in the air mid-travel
+    let csv = std::fs::read_to_string(dir.path().join("word/trial-20.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert!(header.ends_with(&["pen_height_m", "pen_down", "contact_phase"]));
+    let phase: Vec<f64> = lines
+        .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(phase[0], 1.0);
+    assert!(phase.contains(&0.0));
+    // the report's table has the pen's columns, and the figures are there
+    let html = std::fs::read_to_string(dir.path().join("word/report.html")).unwrap();
+    assert!(html.contains("<th>RMS error on strokes (m)</th><th>touch-downs</th>"));
+    for stem in ["paths", "path-panels", "side", "force"] {
+        assert!(dir.path().join(format!("word/{stem}.png")).is_file());
+        assert!(html.contains(&format!("<img src=\"{stem}.png\"")));
+    }
+}
+
+#[test]
 fn posture_off_the_paper_is_refused_with_an_offer() {
     refused(
         "off-paper",

@@ -47,6 +47,11 @@ fn the_word_is_learned_with_pen_lifts() {
     // the last trial: every lift-off planned, the force positive wherever the pen writes
     assert!(cn.min_lambda_n > 0.0 && cn.first_lift_off_t_s.is_none());
     let pen = last.pen.expect("a lifting pen's metrics");
+    let pen1 = first.pen.unwrap();
+    assert!(
+        pen.rms_stroke_error_m * 10.0 < pen1.rms_stroke_error_m,
+        "on the strokes: {pen1:?} {pen:?}"
+    );
     assert_eq!(pen.unplanned_lift_offs, 0);
     assert!(pen.touch_downs >= exp.motion.travel_moves().len() && pen.impact_loss_j >= 0.0);
     assert!(

@@ -52,6 +52,8 @@ pub fn metrics_json(m: &TrialMetrics) -> serde_json::Value {
             obj.insert(
                 "pen".into(),
                 json!({
+                    "rms_stroke_error_m": p.rms_stroke_error_m,
+                    "rms_travel_error_m": p.rms_travel_error_m,
                     "touch_downs": p.touch_downs,
                     "impact_loss_j": p.impact_loss_j,
                     "max_delay_s": p.max_delay_s,

@@ -56,6 +56,17 @@ pub fn subtitle(loaded: &Loaded) -> String {
     }
 }
 
+/// A time as a person reads it: at most four decimals, no trailing zeros ("7.174", "8").
+pub fn seconds(t: f64) -> String {
+    let text = format!("{t:.4}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text.is_empty() || text == "-" {
+        "0".into()
+    } else {
+        text.into()
+    }
+}
+
 /// Draws one figure of an experiment's run as `<stem>.png` and `<stem>.svg` in `dir`.
 pub fn draw(
     kind: Kind,
@@ -70,16 +81,20 @@ pub fn draw(
     let t_end = exp.motion.duration();
     let names = exp.robot.task().names();
     let heading = |what: &str| Heading::new(what, subtitle(loaded));
+    let shade = plot::travel_intervals(&recs[0]);
     let time = |what: &str, reference, channels| plot::TimeFigure {
         heading: heading(&format!(
-            "{what} against time (the motion ends at T = {t_end} s, grey)"
+            "{what} against time (the motion ends at T = {} s, grey)",
+            seconds(t_end)
         )),
         records: recs,
         shown: shown.clone(),
         channels,
         motion_end: t_end,
         reference,
+        shade: shade.clone(),
     };
+    let every_trial = recs.len() == out.metrics.len();
     match kind {
         Kind::Paths => plot::write_figure(
             &plot::PathFigure {
@@ -94,7 +109,11 @@ pub fn draw(
         ),
         Kind::PathPanels => plot::write_figure(
             &plot::PathPanels {
-                heading: heading("Endpoint paths, one trial per panel"),
+                heading: heading(if shade.is_empty() {
+                    "Endpoint paths, one trial per panel"
+                } else {
+                    "Endpoint paths, one trial per panel: on the paper solid, in the air dashed"
+                }),
                 records: recs,
                 shown: shown.clone(),
             },
@@ -133,11 +152,27 @@ pub fn draw(
             dir,
             stem,
         ),
+        Kind::Contact if !shade.is_empty() => plot::write_figure(
+            &plot::TimeFigure {
+                shown: (1..=recs.len()).collect(),
+                ..time(
+                    if every_trial {
+                        "Pen height and contact force, every trial,"
+                    } else {
+                        "Pen height and contact force, trials 1, 3 and the last,"
+                    },
+                    "",
+                    plot::pen_channels(),
+                )
+            },
+            dir,
+            stem,
+        ),
         Kind::Contact => plot::write_figure(
             &plot::TimeFigure {
                 shown: (1..=recs.len()).collect(),
                 ..time(
-                    if recs.len() == out.metrics.len() {
+                    if every_trial {
                         "Endpoint and contact force, every trial,"
                     } else {
                         "Endpoint and contact force, trials 1, 3 and the last,"

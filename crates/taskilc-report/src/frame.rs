@@ -43,7 +43,15 @@ impl Heading {
                 .color(color)
                 .pos(Pos::new(HPos::Center, VPos::Top))
         };
-        top.draw_text(&self.title, &centre(24, &BLACK), (w as i32 / 2, 8))?;
+        // the title at 24 px, smaller (to 15 px) where it would not fit the width
+        let room = f64::from(w.saturating_sub(30));
+        let wide = area.estimate_text_size(&self.title, &centre(24, &BLACK))?.0;
+        let size = if f64::from(wide) > room {
+            ((24.0 * room / f64::from(wide)).floor() as u32).max(15)
+        } else {
+            24
+        };
+        top.draw_text(&self.title, &centre(size, &BLACK), (w as i32 / 2, 8))?;
         if !self.subtitle.is_empty() {
             let style = TextStyle::from((FONT_NAME, 16).into_font())
                 .color(&grey)

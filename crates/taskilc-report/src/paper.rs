@@ -226,12 +226,18 @@ th {{ background: #f3f3f3; }} td.l, th.l {{ text-align: left; }}
 }
 
 /// The per-trial table: path errors, and with contact Section IV's force error, least contact
-/// force, constraint violation and joint clearance.
+/// force, constraint violation and joint clearance; for a pen that lifts between strokes the
+/// force is over the strokes, and the path error on them, the touch-downs, how late the pen
+/// was and the lift-offs inside strokes follow.
 fn trial_table(h: &mut String, o: &Outcome) {
     let contact = o.metrics.first().is_some_and(|m| m.contact.is_some());
+    let pen = o.metrics.first().is_some_and(|m| m.pen.is_some());
     h.push_str("<div class=\"scroll\"><table><tr><th>trial</th><th>RMS error (m)</th><th>max error (m)</th><th>final error (m)</th><th>RMS velocity error (m/s)</th><th>joint speed after T (rad/s)</th>");
     if contact {
         h.push_str("<th>RMS force error (N)</th><th>min λ (N)</th><th>max |φ| (m)</th><th>min joint height (m)</th><th>lift-off at (s)</th>");
+    }
+    if pen {
+        h.push_str("<th>RMS error on strokes (m)</th><th>touch-downs</th><th>pen late by (s)</th><th>lift-offs in strokes</th>");
     }
     h.push_str("</tr>\n");
     for m in &o.metrics {
@@ -256,6 +262,18 @@ fn trial_table(h: &mut String, o: &Outcome) {
                 c.min_lambda_n,
                 c.max_constraint_violation_m,
                 c.min_joint_height_m
+            );
+        }
+        if let Some(p) = m.pen {
+            let lifts = if p.unplanned_lift_offs == 0 {
+                "0".to_string()
+            } else {
+                format!("<span class=\"warn\">{}</span>", p.unplanned_lift_offs)
+            };
+            let _ = write!(
+                h,
+                "<td>{:.3e}</td><td>{}</td><td>{:.3}</td><td>{lifts}</td>",
+                p.rms_stroke_error_m, p.touch_downs, p.max_delay_s
             );
         }
         h.push_str("</tr>\n");

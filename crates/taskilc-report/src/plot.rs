@@ -165,7 +165,8 @@ fn trial_entry(i: usize, rec: &TrialRecord) -> Entry {
     Entry::solid(format!("trial {}", rec.trial), trial_color(i), 2)
 }
 
-/// The endpoint path of one trial.
+/// The endpoint path of one trial: solid, and for a pen that lifts between strokes solid where
+/// the pen is on the paper and dashed where it flies (each run overlaps the next by a sample).
 fn trial_path<'a, DB: DrawingBackend + 'a>(
     chart: &mut XyChart<'a, DB>,
     rec: &TrialRecord,
@@ -175,12 +176,49 @@ fn trial_path<'a, DB: DrawingBackend + 'a>(
 where
     DB::ErrorType: 'static,
 {
-    chart.draw_series(LineSeries::new(
-        rec.x.iter().map(|p| project(p, plane)),
-        color.stroke_width(2),
-    ))?;
+    let points = rec.x.iter().map(|p| project(p, plane));
+    if rec.contact_phase.is_empty() {
+        chart.draw_series(LineSeries::new(points, color.stroke_width(2)))?;
+        return Ok(());
+    }
+    let points: Vec<(f64, f64)> = points.collect();
+    for (start, end, on_paper) in runs(&rec.contact_phase) {
+        let run = points[start..(end + 1).min(points.len())].iter().copied();
+        if on_paper {
+            chart.draw_series(LineSeries::new(run, color.stroke_width(2)))?;
+        } else {
+            chart.draw_series(DashedLineSeries::new(run, 6, 4, color.stroke_width(2)))?;
+        }
+    }
     Ok(())
 }
+
+/// The runs of equal values in `flags`: (first sample, one past the last, value).
+pub(crate) fn runs(flags: &[bool]) -> Vec<(usize, usize, bool)> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for k in 1..=flags.len() {
+        if k == flags.len() || flags[k] != flags[start] {
+            out.push((start, k, flags[start]));
+            start = k;
+        }
+    }
+    out
+}
+
+/// The travel moves of a record's schedule (pen up), as time intervals (s): empty for a pen
+/// that never lifts.
+pub fn travel_intervals(rec: &TrialRecord) -> Vec<(f64, f64)> {
+    let last = rec.t.len().saturating_sub(1);
+    runs(&rec.pen_down)
+        .into_iter()
+        .filter(|&(_, _, down)| !down)
+        .map(|(a, b, _)| (rec.t[a], rec.t[b.min(last)]))
+        .collect()
+}
+
+/// The colour of the shading of the travel moves in time figures.
+const TRAVEL_SHADE: RGBColor = RGBColor(232, 232, 232);
 
 /// The desired path, dashed black.
 fn desired_path<'a, DB: DrawingBackend + 'a>(
@@ -207,15 +245,13 @@ pub(crate) fn draw_desired<'a, DB: DrawingBackend + 'a>(
 where
     DB::ErrorType: 'static,
 {
-    let down_at = |k: usize| pen_down.get(k).copied().unwrap_or(true);
-    let mut start = 0;
-    while start < points.len() {
-        let down = down_at(start);
-        let mut end = start;
-        while end + 1 < points.len() && down_at(end + 1) == down {
-            end += 1;
-        }
-        let run = points[start..(end + 2).min(points.len())].iter().copied();
+    let schedule: Vec<bool> = if pen_down.is_empty() {
+        vec![true; points.len()]
+    } else {
+        pen_down.to_vec()
+    };
+    for (start, end, down) in runs(&schedule) {
+        let run = points[start..(end + 1).min(points.len())].iter().copied();
         let (dash, gap, color) = if down { (8, 5, BLACK) } else { (2, 4, TRAVEL) };
         chart.draw_series(DashedLineSeries::new(
             run,
@@ -223,7 +259,6 @@ where
             gap,
             color.stroke_width(width),
         ))?;
-        start = end + 1;
     }
     Ok(())
 }
@@ -236,6 +271,13 @@ fn desired_entries(rec: &TrialRecord, width: u32) -> Vec<Entry> {
     let mut out = vec![Entry::dashed("desired x_d", BLACK, width)];
     if rec.pen_down.contains(&false) {
         out.push(Entry::dashed("travel move (pen up)", TRAVEL, width));
+    }
+    if rec.contact_phase.contains(&false) {
+        out.push(Entry::dashed(
+            "pen in the air (trials)",
+            RGBColor(90, 90, 90),
+            2,
+        ));
     }
     out
 }
@@ -473,6 +515,8 @@ pub struct TimeFigure<'a> {
     pub motion_end: f64,
     /// Legend label of the dashed reference signal.
     pub reference: &'a str,
+    /// Time intervals shaded in every panel (s): the travel moves of a pen that lifts.
+    pub shade: Vec<(f64, f64)>,
 }
 
 impl Figure for TimeFigure<'_> {
@@ -491,6 +535,9 @@ impl Figure for TimeFigure<'_> {
                 BLACK,
                 2,
             ));
+        }
+        if !self.shade.is_empty() {
+            entries.push(Entry::solid("travel move (pen up)", TRAVEL_SHADE, 10));
         }
         let area = self.heading.draw(root)?;
         let area = Key::new(entries, 15).draw_above(&area)?;
@@ -540,6 +587,9 @@ impl Figure for TimeFigure<'_> {
                 .axis_desc_style((FONT_NAME, 16))
                 .light_line_style(RGBColor(235, 235, 235))
                 .draw()?;
+            chart.draw_series(self.shade.iter().map(|&(a, b)| {
+                Rectangle::new([(a, lo - pad), (b, hi + pad)], TRAVEL_SHADE.filled())
+            }))?;
             chart.draw_series(DashedLineSeries::new(
                 [(self.motion_end, lo - pad), (self.motion_end, hi + pad)],
                 4,
@@ -692,6 +742,25 @@ pub fn contact_channels<'a>(names: &[&str]) -> Vec<Channel<'a>> {
     ch
 }
 
+/// A pen that lifts between strokes: its height above the paper (the side view against time,
+/// the lift's profile dashed) and the contact force, zero in flight.
+pub fn pen_channels<'a>() -> Vec<Channel<'a>> {
+    vec![
+        Channel {
+            label: "pen height above the paper (m)".into(),
+            value: Box::new(|r, k| r.phi[k]),
+            // the height the lift asks for: φ less the error along the task's z
+            desired: Some(Box::new(|r, k| {
+                let z = r.task.coords().iter().position(|&c| c == 2);
+                r.phi[k] - z.map_or(0.0, |i| r.dx[k][i])
+            })),
+            scale: 1.0,
+            reference: Some("desired height (the lift)"),
+        },
+        contact_channels(&[]).pop().expect("the force channel"),
+    ]
+}
+
 /// Fig. 11 seen from the side: the arm in its own vertical plane (horizontal distance from the
 /// base axis against height) at q(0) and at the end of the first and last trials, with the paper.
 pub struct SideFigure<'a> {
@@ -830,6 +899,17 @@ pub fn joint_channels<'a>(dof: usize) -> Vec<Channel<'a>> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn runs_split_a_schedule_where_it_switches() {
+        use super::runs;
+        assert_eq!(runs(&[]), vec![]);
+        assert_eq!(runs(&[true, true]), vec![(0, 2, true)]);
+        assert_eq!(
+            runs(&[true, false, false, true]),
+            vec![(0, 1, true), (1, 3, false), (3, 4, true)]
+        );
+    }
+
     #[test]
     fn a_tick_at_zero_has_no_sign() {
         assert_eq!(super::tick(&-1e-17), "0.0");

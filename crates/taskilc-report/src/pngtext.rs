@@ -35,6 +35,33 @@ impl<'a> DrawingBackend for OutlinedBitmap<'a> {
 
     forward_to_inner!();
 
+    /// A thick polyline drawn a segment at a time, with round joins. Plotters' bitmap backend
+    /// mitres the whole polyline, and where a line turns back on itself within a pixel or two
+    /// (a force that jumps at a touch-down and settles) the mitre of the inner side shoots
+    /// far out of the chart; the SVG backend's polyline is joined by the renderer and has no
+    /// such spike.
+    fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        path: I,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        let width = style.stroke_width();
+        if width <= 1 {
+            return self.inner.draw_path(path, style);
+        }
+        let mut points: Vec<BackendCoord> = path.into_iter().collect();
+        points.dedup();
+        for pair in points.windows(2) {
+            self.inner.draw_path(pair.iter().copied(), style)?;
+        }
+        if points.len() > 2 {
+            for &p in &points[1..points.len() - 1] {
+                self.inner.draw_circle(p, width / 2, style, true)?;
+            }
+        }
+        Ok(())
+    }
+
     fn draw_text<S: BackendTextStyle>(
         &mut self,
         text: &str,
@@ -155,5 +182,52 @@ mod tests {
                 "{text:?}: ink {measured} px wide, the font's metrics {expected} px"
             );
         }
+    }
+
+    /// Rows of the topmost and lowest ink in an RGB buffer of `width` on white.
+    fn ink_rows(buf: &[u8], width: usize) -> (usize, usize) {
+        let rows: Vec<usize> = buf
+            .chunks(3)
+            .enumerate()
+            .filter(|(_, p)| p.iter().any(|c| *c < 200))
+            .map(|(i, _)| i / width)
+            .collect();
+        (*rows.iter().min().unwrap(), *rows.iter().max().unwrap())
+    }
+
+    #[test]
+    fn a_thick_line_that_turns_back_stays_where_its_points_are() {
+        // a force that jumps up at a touch-down and settles a pixel lower: the polyline turns
+        // back on itself, where plotters' mitre shot some hundred pixels down the figure
+        let (w, h) = (200usize, 400usize);
+        let path = [
+            (50, 200),
+            (60, 200),
+            (61, 100),
+            (61, 101),
+            (62, 102),
+            (80, 101),
+        ];
+        let mut buf = vec![255u8; w * h * 3];
+        {
+            let mut backend = OutlinedBitmap::new(
+                BitMapBackend::with_buffer(&mut buf, (w as u32, h as u32)),
+                crate::plot::FONT_DATA,
+            );
+            backend
+                .draw_path(path, &Color::stroke_width(&RGBColor(0, 0, 0), 2))
+                .unwrap();
+            backend.present().unwrap();
+        }
+        let (top, bottom) = ink_rows(&buf, w);
+        assert!(
+            (98..=100).contains(&top) && (200..=202).contains(&bottom),
+            "ink from row {top} to row {bottom}, the points from 100 to 200"
+        );
+        let (left, right) = ink(&buf, w);
+        assert!(
+            (48..=51).contains(&left) && (78..=82).contains(&right),
+            "ink from column {left} to {right}, the points from 50 to 80"
+        );
     }
 }

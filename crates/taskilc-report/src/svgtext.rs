@@ -24,7 +24,7 @@ const MARK: char = '\u{E000}';
 pub type Texts = Rc<RefCell<Vec<String>>>;
 
 /// The [`DrawingBackend`] methods a text-drawing wrapper hands to its `inner` backend unchanged:
-/// everything but `draw_text`.
+/// everything but `draw_text` and `draw_path`.
 macro_rules! forward_to_inner {
     () => {
         fn get_size(&self) -> (u32, u32) {
@@ -59,13 +59,6 @@ macro_rules! forward_to_inner {
             fill: bool,
         ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
             self.inner.draw_rect(a, b, style, fill)
-        }
-        fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
-            &mut self,
-            path: I,
-            style: &S,
-        ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-            self.inner.draw_path(path, style)
         }
         fn draw_circle<S: BackendStyle>(
             &mut self,
@@ -256,6 +249,14 @@ impl DrawingBackend for OutlinedSvg<'_> {
     type ErrorType = <SVGBackend<'static> as DrawingBackend>::ErrorType;
 
     forward_to_inner!();
+
+    fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        path: I,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.draw_path(path, style)
+    }
 
     fn draw_text<S: BackendTextStyle>(
         &mut self,

@@ -558,7 +558,11 @@ impl Learner {
             .as_ref()
             .map(|l| rec.saturation_time(l, self.sim.dt()));
         if self.force_mask.is_some() {
-            metrics.pen = Some(crate::sim::pen_metrics(self.sim.pen_events()));
+            metrics.pen = Some(crate::record::PenMetrics {
+                rms_stroke_error_m: rec.rms_error_where(true),
+                rms_travel_error_m: rec.rms_error_where(false),
+                ..crate::sim::pen_metrics(self.sim.pen_events())
+            });
         }
         Ok(metrics)
     }

@@ -371,9 +371,13 @@ pub struct TrialMetrics {
     pub pen: Option<PenMetrics>,
 }
 
-/// A lifting pen's trial: its touch-downs and lift-offs.
+/// A lifting pen's trial: the path error where it writes, its touch-downs and lift-offs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PenMetrics {
+    /// RMS of |x - x_d| over the samples the schedule writes (the strokes) (m).
+    pub rms_stroke_error_m: f64,
+    /// RMS of |x - x_d| over the travel moves (pen up), 3-D with the lift (m; 0 without any).
+    pub rms_travel_error_m: f64,
     /// Touch-downs on the paper.
     pub touch_downs: usize,
     /// Kinetic energy the touch-downs' plastic impacts took, in all (J).
@@ -387,6 +391,16 @@ pub struct PenMetrics {
 }
 
 impl TrialRecord {
+    /// RMS of |x - x_d| over the samples where `pen_down` is `writing` (m; 0 if there are none).
+    pub fn rms_error_where(&self, writing: bool) -> f64 {
+        let (ss, n) = (self.dx.iter().enumerate())
+            .filter(|&(k, _)| self.pen_down.get(k).copied().unwrap_or(true) == writing)
+            .fold((0.0, 0usize), |(s, n), (_, e)| {
+                (s + e.norm_squared(), n + 1)
+            });
+        if n == 0 { 0.0 } else { (ss / n as f64).sqrt() }
+    }
+
     /// The size of the desired path over the trial: the diagonal of the box around x_d (m).
     pub fn path_size(&self) -> f64 {
         let (lo, hi) = self.x_d.iter().fold(
