@@ -309,16 +309,19 @@ impl Trial {
         })
     }
 
-    /// For text and drawings, True on a stroke and False on a travel move; None otherwise.
+    /// For text and drawings, True on a stroke and False on a travel move, shape (samples,);
+    /// None otherwise.
     #[getter]
-    fn pen_down(&self) -> Option<Vec<bool>> {
-        (!self.rec.pen_down.is_empty()).then(|| self.rec.pen_down.clone())
+    fn pen_down<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<bool>>> {
+        (!self.rec.pen_down.is_empty()).then(|| PyArray1::from_slice(py, &self.rec.pen_down))
     }
 
-    /// With a pen that lifts between strokes, True where it is on the paper; None otherwise.
+    /// With a pen that lifts between strokes, True where it is on the paper, shape (samples,);
+    /// None otherwise.
     #[getter]
-    fn contact_phase(&self) -> Option<Vec<bool>> {
-        (!self.rec.contact_phase.is_empty()).then(|| self.rec.contact_phase.clone())
+    fn contact_phase<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<bool>>> {
+        (!self.rec.contact_phase.is_empty())
+            .then(|| PyArray1::from_slice(py, &self.rec.contact_phase))
     }
 
     /// The columns of the command line's trial CSV, in its order (t, x, y, x_d, ...).

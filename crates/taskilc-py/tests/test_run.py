@@ -30,6 +30,7 @@ def without_timing(summary):
         ("handwriting-circle", 3),  # contact: lambda, sigma, phi
         ("noise-qfilter", 2),  # an imperfect world: measured position and velocity
         ("write-ilc", 2),  # text: pen_down
+        ("handwriting-word", 2),  # pen lifts: contact_phase, the pen's metrics
     ],
 )
 def test_trials_equal_the_cli_csvs(cli, tmp_path, name, trials):
@@ -65,6 +66,10 @@ def test_trials_equal_the_cli_csvs(cli, tmp_path, name, trials):
         if trial.lam is not None:
             assert np.array_equal(trial.lam, table["lambda_n"])
             assert np.array_equal(trial.sigma, table["force_correction_n"])
+        if trial.contact_phase is not None:
+            assert np.array_equal(trial.contact_phase, table["contact_phase"] == 1.0)
+            assert not trial.contact_phase.all() and trial.contact_phase[0]
+            assert np.all(trial.lam[~trial.contact_phase] == 0.0)
         if trial.x_meas is not None:
             assert np.array_equal(trial.x_meas[:, 0], table[f"{trial.task[0]}_meas"])
     summary = json.loads((tmp_path / "cli" / "summary.json").read_text())
