@@ -684,7 +684,7 @@ fn lift_pen(experiment: &mut Experiment, lift: f64, source: &str) -> Result<(), 
         .position(|&c| c == 2)
     else {
         return Err(refuse(
-            "needs z among the task's coordinates to lift the pen ([task] coords = [\"x\", \"y\", \"z\"])".into(),
+            "needs z among the task's coordinates to lift the pen ([task] coordinates = [\"x\", \"y\", \"z\"])".into(),
         ));
     };
     let lifted = taskilc::pen::PenLift::new(experiment.motion.clone(), axis, lift)

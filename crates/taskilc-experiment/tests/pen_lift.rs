@@ -1,4 +1,4 @@
-//! The hand-writing robot writes a word with pen lifts (issue 17, in progress): the unilateral
+//! The hand-writing robot writes a word with pen lifts (issue 17): the unilateral
 //! contact switches on the path's schedule, touch-downs are plastic, the force is learned only
 //! where the pen writes, and the word is learned.
 
@@ -124,6 +124,10 @@ fn bad_lifts_are_refused() {
             "motion.text.origin_m[3]=0.002",
             "motion = a stroke at t = 0 s: lies 2.000e-3 m off the paper",
         ),
+        (
+            "plant.mass_scale=1.1",
+            "contact.lift_m = 0.01: cannot yet be combined with an imperfect world",
+        ),
     ] {
         let o = taskilc_experiment::Override::parse(set).unwrap();
         let err = taskilc_experiment::parse_with(text, "word.toml", &[o])
@@ -148,6 +152,19 @@ fn bad_lifts_are_refused() {
         .to_string();
     assert!(
         err.starts_with("word.toml: contact.lift_m = 0.01: needs z among the task's coordinates"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_lifting_pen_is_not_taken_to_a_real_robot_yet() {
+    // the controller and learning from logs would need the pen's contact phase
+    let exp = common::paper("handwriting-word");
+    let err = exp.controller().unwrap_err().to_string();
+    assert!(
+        err.starts_with(
+            "contact.lift_m = 0.01: a pen that lifts between strokes is simulated only"
+        ),
         "{err}"
     );
 }

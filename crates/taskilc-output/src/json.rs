@@ -59,6 +59,8 @@ pub fn metrics_json(m: &TrialMetrics) -> serde_json::Value {
                     "max_delay_s": p.max_delay_s,
                     "unplanned_lift_offs": p.unplanned_lift_offs,
                     "first_unplanned_lift_off_t_s": p.first_unplanned_lift_off_t_s,
+                    "first_unplanned_lift_off_stroke": p.first_unplanned_lift_off_stroke,
+                    "missed_strokes": p.missed_strokes,
                 }),
             );
         }
@@ -111,7 +113,11 @@ pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
         "experiment": exp.name,
         "description": loaded.description,
         "source": loaded.source,
-        "robot": { "name": exp.robot.name, "dof": exp.robot.dof() },
+        "robot": {
+            "name": exp.robot.name,
+            "dof": exp.robot.dof(),
+            "chain": chain_json(&exp.robot),
+        },
         "parameters": parameters,
         "derived": origin("derived"),
         "reconstructed": origin("reconstructed"),
@@ -166,6 +172,28 @@ pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
 }
 
 /// The sampled learning update's limit on Φ (`taskilc::stability::learning_limit`).
+/// The robot's kinematic chain as its kinematics use it (`p_i = p_{i-1} + R_{i-1} o_i`,
+/// `R_i = R_{i-1} R0_i Rot(a_i, q_i)`, the tool at `p_n + R_n t`): what a player needs to draw
+/// the arm from the joint angles of a run's CSVs.
+pub fn chain_json(robot: &taskilc::Robot) -> serde_json::Value {
+    let joints: Vec<serde_json::Value> = (robot.joints().iter())
+        .map(|j| {
+            let r = &j.rotation;
+            json!({
+                "origin_m": [j.origin.x, j.origin.y, j.origin.z],
+                "rotation": [
+                    [r[(0, 0)], r[(0, 1)], r[(0, 2)]],
+                    [r[(1, 0)], r[(1, 1)], r[(1, 2)]],
+                    [r[(2, 0)], r[(2, 1)], r[(2, 2)]],
+                ],
+                "axis": [j.axis.x, j.axis.y, j.axis.z],
+            })
+        })
+        .collect();
+    let t = robot.tool();
+    json!({ "joints": joints, "tool_m": [t.x, t.y, t.z] })
+}
+
 fn sampled_json(exp: &Experiment, i: &Integration) -> serde_json::Value {
     let l = i.learning;
     json!({

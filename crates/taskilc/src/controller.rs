@@ -131,6 +131,7 @@ impl Controller {
     /// experiment as a run would.
     pub fn new(exp: &Experiment) -> Result<Self, ExperimentError> {
         exp.validate()?;
+        refuse_lifting_pen(exp)?;
         let samples = exp.samples();
         let dt = exp.dt;
         let n = exp.robot.dof();
@@ -398,5 +399,19 @@ impl Controller {
             v0 + (v1 - v0) * w,
             s0 + (s1 - s0) * w,
         )
+    }
+}
+
+/// A pen that lifts between strokes is not yet taken to a real robot: its phase (on the paper
+/// or in the air) would have to come from the robot's own sensing, which neither the controller
+/// nor the learning from logs has. Refused on `contact.lift_m`.
+pub(crate) fn refuse_lifting_pen(exp: &Experiment) -> Result<(), ExperimentError> {
+    match exp.contact.as_ref().and_then(|c| c.lift) {
+        Some(lift) => Err(ExperimentError::new(
+            "contact.lift_m",
+            lift,
+            "a pen that lifts between strokes is simulated only: the real-robot controller and learning from logs need the pen's contact phase, which they do not measure yet",
+        )),
+        None => Ok(()),
     }
 }

@@ -561,6 +561,7 @@ impl Learner {
             metrics.pen = Some(crate::record::PenMetrics {
                 rms_stroke_error_m: rec.rms_error_where(true),
                 rms_travel_error_m: rec.rms_error_where(false),
+                missed_strokes: rec.missed_strokes(),
                 ..crate::sim::pen_metrics(self.sim.pen_events())
             });
         }

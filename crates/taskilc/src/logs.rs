@@ -63,6 +63,7 @@ impl Experiment {
         trial: usize,
     ) -> Result<Learned, ExperimentError> {
         self.validate()?;
+        crate::controller::refuse_lifting_pen(self)?;
         let (samples, dof, dt) = (self.samples(), self.robot.dof(), self.dt);
         let m = self.robot.task().dim();
         crate::learning::check_feedforward(v, samples, m)?;

@@ -388,9 +388,33 @@ pub struct PenMetrics {
     pub unplanned_lift_offs: usize,
     /// When the first of those was (s).
     pub first_unplanned_lift_off_t_s: Option<f64>,
+    /// In which stroke (from 1, in the schedule's order).
+    pub first_unplanned_lift_off_stroke: Option<usize>,
+    /// Strokes the pen never reached the paper in (written in the air).
+    pub missed_strokes: usize,
 }
 
 impl TrialRecord {
+    /// The strokes of the schedule (`pen_down`) in which the pen never touched the paper
+    /// (`contact_phase`), for a pen that lifts.
+    pub fn missed_strokes(&self) -> usize {
+        let mut missed = 0;
+        let mut k = 0;
+        while k < self.pen_down.len() {
+            if !self.pen_down[k] {
+                k += 1;
+                continue;
+            }
+            let mut touched = false;
+            while k < self.pen_down.len() && self.pen_down[k] {
+                touched |= self.contact_phase.get(k).copied().unwrap_or(true);
+                k += 1;
+            }
+            missed += usize::from(!touched);
+        }
+        missed
+    }
+
     /// RMS of |x - x_d| over the samples where `pen_down` is `writing` (m; 0 if there are none).
     pub fn rms_error_where(&self, writing: bool) -> f64 {
         let (ss, n) = (self.dx.iter().enumerate())
@@ -561,11 +585,24 @@ impl TrialMetrics {
     /// A trial whose pen lifted off the paper: the warning, with the time.
     pub fn lift_off_warning(&self) -> Option<String> {
         if let Some(p) = self.pen {
-            let t = p.first_unplanned_lift_off_t_s?;
-            return Some(format!(
-                "trial {}: the pen lifted off inside a stroke {} time(s), first at t = {t:.3} s (the contact force turned negative)",
-                self.trial, p.unplanned_lift_offs
-            ));
+            let mut said = Vec::new();
+            if let Some(t) = p.first_unplanned_lift_off_t_s {
+                let stroke = p
+                    .first_unplanned_lift_off_stroke
+                    .map_or(String::new(), |s| format!(" in stroke {s}"));
+                said.push(format!(
+                    "the pen lifted off inside a stroke {} time(s), first at t = {t:.3} s{stroke} (the contact force turned negative)",
+                    p.unplanned_lift_offs
+                ));
+            }
+            if p.missed_strokes > 0 {
+                said.push(format!(
+                    "{} stroke(s) written in the air (the pen never reached the paper)",
+                    p.missed_strokes
+                ));
+            }
+            return (!said.is_empty())
+                .then(|| format!("trial {}: {}", self.trial, said.join("; ")));
         }
         let c = self.contact?;
         let t = c.first_lift_off_t_s?;

@@ -290,6 +290,13 @@ pub(crate) fn validate(e: &Experiment) -> Result<Integration, ExperimentError> {
                 ));
             }
             strokes_on_the_paper(e, &c.constraint)?;
+            if !e.realities.is_ideal() || e.realities.torque_limit.is_some() {
+                return Err(ExperimentError::new(
+                    "contact.lift_m",
+                    lift,
+                    "cannot yet be combined with an imperfect world ([plant], [sensing], control.rate_hz, reset errors, disturbances, torque limits): a pen that lifts is simulated on the ideal plant only",
+                ));
+            }
         }
         non_negative("contact.force_gain", c.force_gain)?;
         non_negative("contact.stabilization_omega_radps", c.stabilization.omega)?;

@@ -3,19 +3,23 @@
 //!
 //! Each grid step is integrated in the phase the pen is in:
 //!
-//! - **on the paper** the constraint of eq. 25 is active (eq. 24, Baumgarte-stabilised, then
-//!   projected onto φ = 0) and the law presses with eq. 26's force λ_d - σ_n;
-//! - **in flight** the robot is free and the law is eq. 2 alone, the pen commanded through the
-//!   task coordinate normal to the paper ([`PenLift`](crate::pen::PenLift) lifts x_d there).
+//! - **on the paper** the constraint of eq. 25 is active (eq. 24, Baumgarte-stabilised) and,
+//!   where the schedule writes, the law presses with eq. 26's force λ_d - σ_n;
+//! - **in flight** the robot is free and the law is eq. 2, the pen commanded through the task
+//!   coordinate normal to the paper ([`PenLift`](crate::pen::PenLift) lifts x_d there); where
+//!   the schedule writes the law presses all the same (a controller does not see the contact),
+//!   which pushes a late pen down to the paper.
 //!
-//! Switches, at the start of a step: at the end of a scheduled stroke the constraint is
-//! released (a planned lift-off); where the contact force λ has turned negative the pen lifts
-//! (an unplanned lift-off inside a stroke, reported). In flight, a substep after which φ < 0 is
-//! cut at the touch-down: the instant φ = 0 is found by bisection on the substep's length (to
-//! 1e-13 m), the impact is plastic ([`plastic_impact`]: q̇ projected onto the constraint in the
-//! H metric, its energy loss reported), and the rest of the substep is integrated on the
-//! paper. A pen that arrives before its stroke starts stays on the paper; a stroke whose pen has
-//! not arrived waits for it, the delay reported.
+//! Switches: at the end of a scheduled stroke the pen is put onto the paper exactly and
+//! released (a planned lift-off). Where the contact force at a sample has turned negative, the
+//! pen lifts at that sample and the step is flown (inside a stroke an unplanned lift-off,
+//! reported with its stroke). In flight, a substep after which φ < 0 is cut at the touch-down:
+//! the instant φ = 0 is found by bisection on the substep's length (to 1e-13 m), the impact is
+//! plastic ([`plastic_impact`]: q̇ projected onto the constraint in the H metric, its energy
+//! loss reported) if the pen approaches the paper, and the rest of the substep is integrated on
+//! the paper. A pen that arrives before its stroke starts stays on the paper, unpressed until
+//! the stroke begins; a stroke whose pen is in the air waits for it, pressing, and the delay of
+//! its first arrival is reported.
 //!
 //! The modular kernel evaluates every stage (the fused kernels are not used here).
 
@@ -44,6 +48,9 @@ pub enum PenEvent {
         energy_loss_j: f64,
         /// How late the pen was for its stroke (s); negative if early.
         delay_s: f64,
+        /// The pen's first arrival in its stroke (on a travel move: before the next stroke);
+        /// false for a pen that comes back down after lifting inside a stroke.
+        first: bool,
     },
     /// The pen left the paper at `time` (s): `planned` at the end of a stroke or on a travel
     /// move (a pen that touched the paper early leaving it again), else because the contact
@@ -55,6 +62,9 @@ pub enum PenEvent {
         planned: bool,
         /// The contact force then (N).
         lambda_n: f64,
+        /// For a lift-off inside a stroke, the stroke's number (from 1, in the schedule's
+        /// order).
+        stroke: Option<usize>,
     },
 }
 
@@ -66,19 +76,26 @@ pub fn pen_metrics(events: &[PenEvent]) -> crate::record::PenMetrics {
             PenEvent::TouchDown {
                 energy_loss_j,
                 delay_s,
+                first,
                 ..
             } => {
                 m.touch_downs += 1;
                 m.impact_loss_j += energy_loss_j;
-                m.max_delay_s = m.max_delay_s.max(delay_s);
+                if first {
+                    m.max_delay_s = m.max_delay_s.max(delay_s);
+                }
             }
             PenEvent::LiftOff {
                 time,
                 planned: false,
+                stroke,
                 ..
             } => {
                 m.unplanned_lift_offs += 1;
-                m.first_unplanned_lift_off_t_s.get_or_insert(time);
+                if m.first_unplanned_lift_off_t_s.is_none() {
+                    m.first_unplanned_lift_off_t_s = Some(time);
+                    m.first_unplanned_lift_off_stroke = stroke;
+                }
             }
             PenEvent::LiftOff { .. } => {}
         }
@@ -148,46 +165,38 @@ impl Simulator {
         let mut s = self.start;
         // the trial starts on the paper where its schedule starts with a stroke
         let mut on_paper = hybrid.schedule[0];
-        self.plant.contact = on_paper.then_some(hybrid.contact);
         let mut last_lambda = 0.0;
         // after a lift-off a touch-down counts once the pen has risen off the paper (by
         // ARMED_M), or has gone through it (by more than PENETRATION_M): a pen released with no
         // normal speed does not chatter back onto the paper at round-off
         let mut armed = false;
+        // the schedule's stroke (from 1) and whether the pen has reached the paper in it
+        let (mut stroke, mut arrived) = (0usize, false);
         for k in 0..n {
             let t = k as f64 * dt;
+            let writing = hybrid.schedule[k];
+            if writing && (k == 0 || !hybrid.schedule[k - 1]) {
+                stroke += 1;
+                arrived = on_paper;
+            }
+            // the end of a stroke: the pen, put onto the paper exactly, is released
+            if on_paper && k > 0 && hybrid.schedule[k - 1] && !writing {
+                self.release(hybrid, &mut s);
+                hybrid.events.push(PenEvent::LiftOff {
+                    time: t,
+                    planned: true,
+                    lambda_n: last_lambda,
+                    stroke: None,
+                });
+                on_paper = false;
+                armed = false;
+            }
             rec.q[k * dof..(k + 1) * dof].copy_from_slice(&s.q);
             rec.qdot[k * dof..(k + 1) * dof].copy_from_slice(&s.qdot);
-            // switches at the start of the step
-            if on_paper && k > 0 {
-                let stroke_ended = hybrid.schedule[k - 1] && !hybrid.schedule[k];
-                if stroke_ended || last_lambda < 0.0 {
-                    // unplanned only where the schedule has the pen write
-                    hybrid.events.push(PenEvent::LiftOff {
-                        time: t,
-                        planned: stroke_ended || !hybrid.schedule[k],
-                        lambda_n: last_lambda,
-                    });
-                    on_paper = false;
-                    armed = false;
-                    self.plant.contact = None;
-                }
-            }
-            // on the paper the law presses with λ_d where the schedule has the pen write; a pen
-            // that arrived early, on a travel move, is not pressed
-            if on_paper {
-                self.plant.contact = Some(Contact {
-                    lambda_d: if hybrid.schedule[k] {
-                        hybrid.contact.lambda_d
-                    } else {
-                        0.0
-                    },
-                    ..hybrid.contact
-                });
-            }
-            let learned = |j: usize| -> (Vector3<f64>, f64) {
-                let a = j as f64 / m as f64;
-                if k + 1 >= n || j == 0 {
+            self.set_phase(hybrid, on_paper, writing);
+            let learned = |j: f64| -> (Vector3<f64>, f64) {
+                let a = j / m as f64;
+                if k + 1 >= n || j == 0.0 {
                     (v[k], sigma[k])
                 } else {
                     (
@@ -202,17 +211,38 @@ impl Simulator {
             let mut sample = None;
             let mut u_sample = self.scratch.u_first;
             if k + 1 < n {
-                for j in 0..m {
+                let mut j = 0;
+                while j < m {
                     let tj = t + j as f64 * h;
                     let start = s;
+                    let (from, to) = (learned(j as f64), learned((j + 1) as f64));
                     let first = self
-                        .substep_with::<Modular>(tj, h, &mut s, learned(j), learned(j + 1))
+                        .substep_with::<Modular>(tj, h, &mut s, from, to)
                         .map_err(|source| SimError::Dynamics {
                             trial,
                             time: tj,
                             source,
                         })?;
                     if j == 0 {
+                        // where the contact force at t_k has turned negative the pen lifts
+                        // there, and the step is flown (a lift-off on a travel move, where
+                        // the pen arrived early, is planned; inside a stroke it is not)
+                        if on_paper && first.contact.is_some_and(|c| c.lambda < 0.0) {
+                            s = start;
+                            self.release(hybrid, &mut s);
+                            rec.q[k * dof..(k + 1) * dof].copy_from_slice(&s.q);
+                            rec.qdot[k * dof..(k + 1) * dof].copy_from_slice(&s.qdot);
+                            hybrid.events.push(PenEvent::LiftOff {
+                                time: t,
+                                planned: !writing,
+                                lambda_n: first.contact.map_or(0.0, |c| c.lambda),
+                                stroke: writing.then_some(stroke),
+                            });
+                            on_paper = false;
+                            armed = false;
+                            self.set_phase(hybrid, on_paper, writing);
+                            continue;
+                        }
                         sample = Some(first);
                         u_sample = self.scratch.u_first;
                     }
@@ -223,16 +253,23 @@ impl Simulator {
                     };
                     armed |= z > ARMED_M;
                     if !on_paper && z < 0.0 && (armed || z < -PENETRATION_M) {
-                        s = self
-                            .touch_down(hybrid, (tj, h), start, (learned(j), learned(j + 1)), k)
+                        let first_arrival = !writing || !arrived;
+                        let landed = self
+                            .touch_down(hybrid, (tj, h), start, (from, to), k, first_arrival)
                             .map_err(|source| SimError::Dynamics {
                                 trial,
                                 time: tj,
                                 source,
                             })?;
-                        on_paper = true;
+                        // a pen under the paper by round-off that is rising does not land
+                        if let Some(end) = landed {
+                            s = end;
+                            on_paper = true;
+                            arrived |= writing;
+                        }
                     }
                     self.check(trial, tj + h, &s)?;
+                    j += 1;
                 }
             }
             let sample = match sample {
@@ -265,7 +302,38 @@ impl Simulator {
         }
         // the next trial starts as the schedule does
         self.plant.contact = Some(hybrid.contact);
+        self.plant.pressing = None;
         Ok(())
+    }
+
+    /// The plant in the pen's phase: on the paper the constraint, pressed with λ_d where the
+    /// schedule writes (a pen that arrived early, on a travel move, is not pressed); in flight
+    /// no constraint, but where the schedule writes the law presses all the same, pushing the
+    /// pen down to the paper (a controller does not see the contact).
+    fn set_phase(&mut self, hybrid: &Hybrid, on_paper: bool, writing: bool) {
+        let pressed = Contact {
+            lambda_d: if writing {
+                hybrid.contact.lambda_d
+            } else {
+                0.0
+            },
+            ..hybrid.contact
+        };
+        self.plant.contact = on_paper.then_some(pressed);
+        self.plant.pressing = (!on_paper && writing).then_some(pressed);
+    }
+
+    /// A lift-off: the pen put onto the paper exactly (the constraint's drift removed), so
+    /// that it leaves from φ = 0.
+    fn release(&mut self, hybrid: &mut Hybrid, s: &mut State) {
+        let plant = &mut self.plant;
+        project(
+            &plant.robot,
+            &mut plant.ws,
+            &hybrid.contact.constraint,
+            s,
+            &mut hybrid.a,
+        );
     }
 
     /// The pen's height above `paper` at the joint angles `q` (m).
@@ -286,13 +354,20 @@ impl Simulator {
         start: State,
         (first, last): ((Vector3<f64>, f64), (Vector3<f64>, f64)),
         k: usize,
-    ) -> Result<State, super::SolveError> {
+        first_arrival: bool,
+    ) -> Result<Option<State>, super::SolveError> {
+        let between = |a: f64| {
+            (
+                first.0 + (last.0 - first.0) * a,
+                first.1 + (last.1 - first.1) * a,
+            )
+        };
         let (mut lo, mut hi) = (0.0, 1.0);
         let mut at = start;
         for _ in 0..60 {
             let mid = 0.5 * (lo + hi);
             let mut trial_state = start;
-            self.substep_with::<Modular>(t, mid * h, &mut trial_state, first, last)?;
+            self.substep_with::<Modular>(t, mid * h, &mut trial_state, first, between(mid))?;
             let z = self.height(&hybrid.contact.constraint, &trial_state.q);
             if z < 0.0 {
                 hi = mid;
@@ -307,16 +382,22 @@ impl Simulator {
         let alpha = lo;
         let time = t + alpha * h;
         let plant = &mut self.plant;
+        let mut qdot = at.qdot;
         let impact = plastic_impact(
             &hybrid.contact.constraint,
             &plant.robot,
             &mut plant.ws,
             &at.q,
-            &mut at.qdot,
+            &mut qdot,
             &mut hybrid.a,
             &mut hybrid.y,
         )
         .map_err(super::SolveError::from)?;
+        if impact.approach_mps >= 0.0 {
+            // under the paper by round-off, and rising: no impact (it would pull the pen down)
+            return Ok(None);
+        }
+        at.qdot = qdot;
         let scheduled = hybrid.schedule[k.min(hybrid.schedule.len() - 1)];
         let delay_s = if scheduled {
             time - stroke_start(&hybrid.schedule, k, self.dt)
@@ -331,15 +412,9 @@ impl Simulator {
             time,
             energy_loss_j: impact.energy_loss_j,
             delay_s,
+            first: first_arrival,
         });
-        self.plant.contact = Some(Contact {
-            lambda_d: if scheduled {
-                hybrid.contact.lambda_d
-            } else {
-                0.0
-            },
-            ..hybrid.contact
-        });
+        self.set_phase(hybrid, true, scheduled);
         // onto the paper exactly, then the rest of the substep constrained
         {
             let plant = &mut self.plant;
@@ -353,12 +428,7 @@ impl Simulator {
         }
         let rest = (1.0 - alpha) * h;
         if rest > 0.0 {
-            let a = alpha;
-            let mid = (
-                first.0 + (last.0 - first.0) * a,
-                first.1 + (last.1 - first.1) * a,
-            );
-            self.substep_with::<Modular>(time, rest, &mut at, mid, last)?;
+            self.substep_with::<Modular>(time, rest, &mut at, between(alpha), last)?;
             let plant = &mut self.plant;
             project(
                 &plant.robot,
@@ -368,7 +438,7 @@ impl Simulator {
                 &mut hybrid.a,
             );
         }
-        Ok(at)
+        Ok(Some(at))
     }
 
     /// [`record_sample`] with the phase, and in flight the pen's height and a zero force.

@@ -215,6 +215,7 @@ impl Simulator {
             ws,
             law,
             contact,
+            pressing: None,
             solve: Solve {
                 gravity: z,
                 zero: z,

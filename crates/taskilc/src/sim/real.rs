@@ -85,6 +85,7 @@ impl Reality {
                 ..nominal.law
             },
             contact: nominal.contact,
+            pressing: None,
             solve: Solve {
                 gravity: z,
                 zero: z,
@@ -164,6 +165,7 @@ fn control(
         contact,
         solve,
         effort,
+        ..
     } = plant;
     control::command(
         robot,

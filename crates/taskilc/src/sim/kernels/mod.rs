@@ -150,6 +150,10 @@ pub(in crate::sim) struct Plant {
     pub(in crate::sim) ws: Workspace,
     pub(in crate::sim) law: FeedbackLaw,
     pub(in crate::sim) contact: Option<Contact>,
+    /// With no contact, a pressing force the law commands all the same (eq. 26's terms, no
+    /// constraint): a pen scheduled to write that is still in the air is pushed down to the
+    /// paper, as a controller that cannot see the contact would push it.
+    pub(in crate::sim) pressing: Option<Contact>,
     pub(in crate::sim) solve: Solve,
     /// Actuator saturation: the applied torque of joint i is clamped to ±effort_i (N m).
     pub(in crate::sim) effort: Option<JointVector>,

@@ -36,6 +36,7 @@ impl Evaluate for Modular {
             ws,
             law,
             contact,
+            pressing,
             solve: sv,
             effort,
         } = plant;
@@ -61,7 +62,7 @@ impl Evaluate for Modular {
             u.copy_from_slice(input);
         } else {
             law.torque(ws, qdot, x - x_d, xdot - xdot_d, v, u);
-            if let Some(c) = contact {
+            if let Some(c) = contact.or(pressing.as_ref()) {
                 c.constraint.gradient(ws, &mut sv.a);
                 control::add_force_terms(u, &sv.a, c.lambda_d, sigma);
             }
