@@ -311,7 +311,14 @@ pub fn run(
         &output::summary_json(&loaded, &outcome),
     )?;
     let stems = figures::write_figures(staged.path(), &loaded, &outcome)?;
-    let html = report::run_report_html(&loaded, &outcome, &stems);
+    // the player, from the files just written (a run that kept no records has none)
+    let player = taskilc_report::animation::has_records(staged.path());
+    if player {
+        taskilc_report::animation::write_player(staged.path())?;
+    } else {
+        eprintln!("note: no animation.html: the run kept no trial records (--records none)");
+    }
+    let html = report::run_report_html(&loaded, &outcome, &stems, player);
     let page = staged.path().join("report.html");
     std::fs::write(&page, html).map_err(|e| format!("{}: {e}", page.display()))?;
     let dir = staged.commit()?;
@@ -320,6 +327,39 @@ pub fn run(
         say!("{}", v.describe(&outcome.metrics));
     }
     say!("wrote {}", dir.display());
+    Ok(())
+}
+
+/// `taskilc animate RUN_DIR [--gif FILE] [--trials LIST]`.
+pub fn animate(dir: &Path, gif: Option<&Path>, trials: &str) -> Result<(), Failure> {
+    use taskilc_report::animation;
+    // everything asked for is checked before anything is written
+    let run = taskilc_output::run_dir::open_run(dir)?;
+    let gif_movie = match gif {
+        Some(_) => {
+            let last = run.summary["trials"].as_array().map_or(0, Vec::len);
+            let chosen = taskilc_output::parse_trials(trials, last)
+                .map_err(|e| format!("--trials {trials}: {e}"))?;
+            if chosen.is_empty() {
+                return Err(format!("--trials {trials}: names no trial for the GIF").into());
+            }
+            Some(animation::Movie::from_run(&run, Some(&chosen))?)
+        }
+        None => None,
+    };
+    let movie = animation::write_player(dir)?;
+    say!("wrote {}", dir.join(animation::PLAYER_FILE).display());
+    if let Some(note) = &movie.note {
+        say!("note: {note}");
+    }
+    if let (Some(path), Some(m)) = (gif, gif_movie) {
+        let frames = taskilc_report::gif::write_gif(&m, path)?;
+        say!(
+            "wrote {} ({frames} frames at {} per second)",
+            path.display(),
+            taskilc_report::gif::GIF_FPS
+        );
+    }
     Ok(())
 }
 

@@ -168,6 +168,17 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         trial: usize,
     },
+    /// Rebuild a run's animated player (RUN_DIR/animation.html) from its files; optionally write an animated GIF of chosen trials
+    Animate {
+        /// The run's output folder (what `taskilc run` wrote)
+        run_dir: PathBuf,
+        /// Also write an animated GIF of the trials --trials names
+        #[arg(long)]
+        gif: Option<PathBuf>,
+        /// Trials in the GIF: numbers and first/last joined by commas (default: first,last)
+        #[arg(long, default_value = "first,last")]
+        trials: String,
+    },
     /// Print, as JSON, the robot, the gains and the dynamics at q(0) or at a given state.
     Inspect {
         #[command(flatten)]
@@ -235,6 +246,11 @@ fn main() -> ExitCode {
             qdot,
         } => commands::inspect(&experiment, q, qdot),
         Command::Paths { experiment, out } => commands::paths(&experiment, out.as_deref()),
+        Command::Animate {
+            run_dir,
+            gif,
+            trials,
+        } => commands::animate(&run_dir, gif.as_deref(), &trials),
         Command::Learn {
             experiment,
             log,

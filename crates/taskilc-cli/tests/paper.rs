@@ -92,6 +92,9 @@ fn paper_writes_every_figure_summary_and_the_report() {
         assert_eq!(s["trials"].as_array().unwrap().len(), 10);
         assert!(out.join(name).join("trial-10.csv").is_file());
         assert!(html.contains(&format!("{name}/summary.json")));
+        // one player per experiment, in its own folder, in the report
+        assert!(out.join(name).join("animation.html").is_file());
+        assert!(html.contains(&format!("<iframe src=\"{name}/animation.html\"")));
     }
 }
 

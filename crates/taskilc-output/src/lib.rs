@@ -8,11 +8,12 @@
 mod csv;
 mod json;
 pub mod logs;
+pub mod run_dir;
 mod staged;
 mod trials;
 
 pub use crate::csv::{trial_columns, trial_header, trial_row, write_trial_csv};
-pub use json::{inspect_json, metrics_json, summary_json, write_json};
+pub use json::{chain_json, inspect_json, metrics_json, summary_json, write_json};
 pub use staged::StagedDir;
 pub use trials::{StreamError, parse_trials, stream_trials};
 

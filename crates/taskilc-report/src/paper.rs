@@ -133,6 +133,7 @@ pub fn write_paper(
         let sub = dir.join(&l.experiment.name);
         std::fs::create_dir(&sub).map_err(|e| format!("{}: {e}", sub.display()))?;
         output::write_data(&sub, l, o)?;
+        crate::animation::write_player(&sub)?;
     }
     let data_s = started.elapsed().as_secs_f64();
     let started = Instant::now();
@@ -197,6 +198,14 @@ pub fn write_paper(
     Ok((final_dir, PaperTimes { data_s, figures_s }))
 }
 
+/// The run's animated player in its own frame, with a link to open it alone.
+fn player_frame(h: &mut String, src: &str) {
+    let _ = writeln!(
+        h,
+        r#"<figure class="player"><iframe src="{src}" title="animated player" loading="lazy"></iframe><figcaption>Watch it learn: the arm at each frame, trial by trial (<a href="{src}">open the player on its own</a>; seek with <code>#trial=3&amp;t=1.25</code>).</figcaption></figure>"#
+    );
+}
+
 pub(crate) fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -215,6 +224,7 @@ pub(crate) fn head(title: &str) -> String {
 body {{ font-family: sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em; color: #222; }}
 figure {{ margin: 2em 0; }} figure img {{ max-width: 100%; height: auto; border: 1px solid #ddd; }}
 figcaption {{ margin-top: .4em; }} .scroll {{ overflow-x: auto; }}
+.player iframe {{ width: 100%; height: 760px; border: 1px solid #ddd; }}
 table {{ border-collapse: collapse; margin: 1em 0; }}
 td, th {{ border: 1px solid #ccc; padding: .25em .6em; text-align: right; }}
 th {{ background: #f3f3f3; }} td.l, th.l {{ text-align: left; }}
@@ -338,7 +348,7 @@ fn findings(h: &mut String, l: &Loaded, o: &Outcome) {
 
 /// `report.html` of one `taskilc run`: the experiment's description as title, its verdict and
 /// warnings, the figures `stems` (PNG linking to SVG), the per-trial table and the parameters.
-pub fn run_report_html(l: &Loaded, o: &Outcome, stems: &[&str]) -> String {
+pub fn run_report_html(l: &Loaded, o: &Outcome, stems: &[&str], player: bool) -> String {
     let e = &l.experiment;
     let title = if l.description.is_empty() {
         e.name.clone()
@@ -356,6 +366,9 @@ pub fn run_report_html(l: &Loaded, o: &Outcome, stems: &[&str]) -> String {
         o.simulate_s
     );
     findings(&mut h, l, o);
+    if player {
+        player_frame(&mut h, crate::animation::PLAYER_FILE);
+    }
     for stem in stems {
         let _ = writeln!(
             h,
@@ -414,6 +427,10 @@ compute. Values the paper lost and the project reconstructed are marked
             esc(&l.source)
         );
         findings(&mut h, l, o);
+        player_frame(
+            &mut h,
+            &format!("{}/{}", e.name, crate::animation::PLAYER_FILE),
+        );
         trial_table(&mut h, o);
         parameter_table(&mut h, l);
     }

@@ -84,7 +84,7 @@ fn tick(v: &f64) -> String {
 }
 
 /// The colour of the i-th trial drawn.
-fn trial_color(i: usize) -> RGBColor {
+pub(crate) fn trial_color(i: usize) -> RGBColor {
     const C: [RGBColor; 10] = [
         RGBColor(214, 39, 40),
         RGBColor(31, 119, 180),
