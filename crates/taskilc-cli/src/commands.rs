@@ -332,28 +332,12 @@ pub fn run(
 
 /// `taskilc animate RUN_DIR [--gif FILE] [--trials LIST]`.
 pub fn animate(dir: &Path, gif: Option<&Path>, trials: &str) -> Result<(), Failure> {
-    use taskilc_report::animation;
-    // everything asked for is checked before anything is written
-    let run = taskilc_output::run_dir::open_run(dir)?;
-    let gif_movie = match gif {
-        Some(_) => {
-            let last = run.summary["trials"].as_array().map_or(0, Vec::len);
-            let chosen = taskilc_output::parse_trials(trials, last)
-                .map_err(|e| format!("--trials {trials}: {e}"))?;
-            if chosen.is_empty() {
-                return Err(format!("--trials {trials}: names no trial for the GIF").into());
-            }
-            Some(animation::Movie::from_run(&run, Some(&chosen))?)
-        }
-        None => None,
-    };
-    let movie = animation::write_player(dir)?;
-    say!("wrote {}", dir.join(animation::PLAYER_FILE).display());
-    if let Some(note) = &movie.note {
+    let done = taskilc_report::animation::animate(dir, gif, trials)?;
+    say!("wrote {}", done.player.display());
+    if let Some(note) = &done.note {
         say!("note: {note}");
     }
-    if let (Some(path), Some(m)) = (gif, gif_movie) {
-        let frames = taskilc_report::gif::write_gif(&m, path)?;
+    if let Some((path, frames)) = &done.gif {
         say!(
             "wrote {} ({frames} frames at {} per second)",
             path.display(),

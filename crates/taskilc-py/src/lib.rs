@@ -7,6 +7,7 @@
 
 use pyo3::prelude::*;
 
+mod animate;
 mod arrays;
 mod controller;
 mod convert;
@@ -31,6 +32,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ControlError", py.get_type::<errors::ControlError>())?;
     m.add("ExperimentError", py.get_type::<errors::ExperimentError>())?;
     m.add("SimulationError", py.get_type::<errors::SimulationError>())?;
+    m.add_function(wrap_pyfunction!(animate::animate, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::presets, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
@@ -48,6 +50,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
             "SimulationError",
             "Trial",
             "__version__",
+            "animate",
             "presets",
             "sweep",
         ],

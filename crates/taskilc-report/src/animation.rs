@@ -408,6 +408,48 @@ pub fn write_player(dir: &Path) -> Result<Movie, String> {
     Ok(movie)
 }
 
+/// What [`animate`] wrote.
+#[derive(Clone, Debug)]
+pub struct Animated {
+    /// The player.
+    pub player: std::path::PathBuf,
+    /// Said when the player leaves trials out.
+    pub note: Option<String>,
+    /// The GIF and its number of frames, if one was asked for.
+    pub gif: Option<(std::path::PathBuf, usize)>,
+}
+
+/// `taskilc animate`: rebuilds the player of the run folder `dir` and, with `gif`, writes an
+/// animated GIF of the trials `trials` names (`first,last`, numbers: as `--records`). Every
+/// request is checked before anything is written; refusals are one line.
+pub fn animate(dir: &Path, gif: Option<&Path>, trials: &str) -> Result<Animated, String> {
+    let run = taskilc_output::run_dir::open_run(dir)?;
+    let gif_movie = match gif {
+        Some(_) => {
+            let last = run.summary["trials"].as_array().map_or(0, Vec::len);
+            let chosen = taskilc_output::parse_trials(trials, last)
+                .map_err(|e| format!("--trials {trials}: {e}"))?;
+            if chosen.is_empty() {
+                return Err(format!("--trials {trials}: names no trial for the GIF"));
+            }
+            Some(Movie::from_run(&run, Some(&chosen))?)
+        }
+        None => None,
+    };
+    let movie = Movie::from_run(&run, None)?;
+    let player = dir.join(PLAYER_FILE);
+    taskilc_output::logs::write_file_atomically(&player, &movie.html())?;
+    let gif = match (gif, gif_movie) {
+        (Some(path), Some(m)) => Some((path.to_path_buf(), crate::gif::write_gif(&m, path)?)),
+        _ => None,
+    };
+    Ok(Animated {
+        player,
+        note: movie.note,
+        gif,
+    })
+}
+
 /// Whether the run folder `dir` kept any trial's CSV (a player can be made of it).
 pub fn has_records(dir: &Path) -> bool {
     taskilc_output::run_dir::open_run(dir).is_ok_and(|r| !r.trials.is_empty())

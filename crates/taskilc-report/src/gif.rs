@@ -131,13 +131,18 @@ fn draw_frame(
     let area = Heading::new(movie.title.clone(), status)
         .draw(&root)
         .map_err(|e| fail(&e))?;
-    let labels = if movie.planar {
-        ("x (m)", "y (m)")
+    let mut chart = if movie.planar {
+        plot::plane_chart_on(&area, window.iter().copied(), 0.08, ("x (m)", "y (m)"))
+            .map_err(|e| fail(&e))?
     } else {
-        ("", "")
+        // an oblique view has no metric axes: equal scales, no ticks
+        let pixels = crate::frame::plot_pixels(area.dim_in_pixel(), 20, 0, 0);
+        let (xs, ys) = crate::frame::equal_window(window.iter().copied(), 0.08, pixels);
+        ChartBuilder::on(&area)
+            .margin(20)
+            .build_cartesian_2d(xs, ys)
+            .map_err(|e| fail(&e))?
     };
-    let mut chart =
-        plot::plane_chart_on(&area, window.iter().copied(), 0.08, labels).map_err(|e| fail(&e))?;
     let desired: Vec<(f64, f64)> = movie.desired.iter().map(|p| view.project(p)).collect();
     let pen_down: Vec<bool> = (movie.pen_down.iter().flatten()).map(|&d| d != 0).collect();
     plot::draw_desired(&mut chart, &desired, &pen_down, 2).map_err(|e| fail(&e))?;

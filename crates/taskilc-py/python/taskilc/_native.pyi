@@ -20,6 +20,7 @@ __all__ = [
     "SimulationError",
     "Trial",
     "__version__",
+    "animate",
     "presets",
     "sweep",
 ]
@@ -49,6 +50,9 @@ class SimulationError(RuntimeError):
 
     trial: int
     time: float
+
+def animate(folder: _Path, gif: Optional[_Path] = None, trials: str = "first,last") -> Path:
+    """Rebuilds a run folder's animated player (animation.html), and with gif an animated GIF of the trials named; returns the player's path."""
 
 def presets() -> List[str]:
     """The names of the built-in experiments."""
