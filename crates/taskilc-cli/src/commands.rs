@@ -331,7 +331,7 @@ pub fn run(
 }
 
 /// `taskilc animate RUN_DIR [--gif FILE] [--trials LIST]`.
-pub fn animate(dir: &Path, gif: Option<&Path>, trials: &str) -> Result<(), Failure> {
+pub fn animate(dir: &Path, gif: Option<&Path>, trials: Option<&str>) -> Result<(), Failure> {
     let done = taskilc_report::animation::animate(dir, gif, trials)?;
     say!("wrote {}", done.player.display());
     if let Some(note) = &done.note {

@@ -175,9 +175,9 @@ enum Command {
         /// Also write an animated GIF of the trials --trials names
         #[arg(long)]
         gif: Option<PathBuf>,
-        /// Trials in the GIF: numbers and first/last joined by commas (default: first,last)
-        #[arg(long, default_value = "first,last")]
-        trials: String,
+        /// Trials in the GIF: numbers and first/last joined by commas (default: the first and the last recorded)
+        #[arg(long)]
+        trials: Option<String>,
     },
     /// Print, as JSON, the robot, the gains and the dynamics at q(0) or at a given state.
     Inspect {
@@ -250,7 +250,7 @@ fn main() -> ExitCode {
             run_dir,
             gif,
             trials,
-        } => commands::animate(&run_dir, gif.as_deref(), &trials),
+        } => commands::animate(&run_dir, gif.as_deref(), trials.as_deref()),
         Command::Learn {
             experiment,
             log,

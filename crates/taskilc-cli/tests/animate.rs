@@ -103,6 +103,18 @@ fn animate_refuses_what_it_cannot_draw_on_one_line_with_exit_2() {
         ),
         (vec!["animate", "nowhere"], "nowhere: no such folder"),
         (
+            vec!["animate", "liss/summary.json"],
+            "liss/summary.json: is a file, not a run folder",
+        ),
+        (
+            vec!["animate", "liss", "--trials", "1"],
+            "--trials chooses the GIF's trials: give --gif FILE too",
+        ),
+        (
+            vec!["animate", "liss", "--gif", "no/such/x.gif"],
+            "no/such/x.gif: its folder does not exist",
+        ),
+        (
             vec!["animate", "bare"],
             "bare: the run kept no trial records (--records none)",
         ),
@@ -148,6 +160,21 @@ fn animate_refuses_what_it_cannot_draw_on_one_line_with_exit_2() {
         "{err}"
     );
     assert!(!dir.path().join("x.gif").exists());
+    // a sample that is not a finite number is refused with its file, line and column
+    let csv = dir.path().join("some/trial-01.csv");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut cells: Vec<String> = lines[1].split(',').map(String::from).collect();
+    cells[7] = "NaN".into();
+    lines[1] = cells.join(",");
+    std::fs::write(&csv, lines.join("\n") + "\n").unwrap();
+    let o = taskilc(&["animate", "some"], dir.path());
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("trial-01.csv: line 2: q1 = NaN is not a finite number"),
+        "{err}"
+    );
 }
 
 /// The cases the page's pure functions are checked on, computed by the core: forward
@@ -244,12 +271,21 @@ fn dump_dom(browser: &Path, url: &str) -> String {
             "--disable-gpu",
             "--allow-file-access-from-files",
             "--virtual-time-budget=2000",
+            "--enable-logging=stderr",
+            "--v=0",
             "--dump-dom",
             url,
         ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
+    // the page's console: no script error (Chromium logs console messages as CONSOLE lines)
+    let console: Vec<String> = stderr(&o)
+        .lines()
+        .filter(|l| l.contains("CONSOLE") && (l.contains("Uncaught") || l.contains("Error")))
+        .map(String::from)
+        .collect();
+    assert!(console.is_empty(), "{url}: {console:?}");
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 

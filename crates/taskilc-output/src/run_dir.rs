@@ -18,6 +18,9 @@ pub struct RunFolder {
 /// one that is not a run's), or if its summary cannot be read.
 pub fn open_run(dir: &Path) -> Result<RunFolder, String> {
     let shown = dir.display();
+    if dir.is_file() {
+        return Err(format!("{shown}: is a file, not a run folder"));
+    }
     if !dir.is_dir() {
         return Err(format!("{shown}: no such folder"));
     }
@@ -35,6 +38,8 @@ pub fn open_run(dir: &Path) -> Result<RunFolder, String> {
             path.display()
         ));
     }
+    // the trial CSVs the run wrote: named as it names them, for trials it ran
+    let total = summary["trials"].as_array().map_or(0, Vec::len);
     let mut trials = Vec::new();
     for entry in std::fs::read_dir(dir).map_err(|e| format!("{shown}: {e}"))? {
         let path = entry.map_err(|e| format!("{shown}: {e}"))?.path();
@@ -42,8 +47,9 @@ pub fn open_run(dir: &Path) -> Result<RunFolder, String> {
         let number = name
             .strip_prefix("trial-")
             .and_then(|n| n.strip_suffix(".csv"))
-            .and_then(|n| n.parse::<usize>().ok());
-        if let Some(n) = number {
+            .and_then(|n| n.parse::<usize>().ok())
+            .filter(|&n| (1..=total).contains(&n) && name == crate::trial_file(n, total));
+        if let Some(n) = number.filter(|_| path.is_file()) {
             trials.push((n, path));
         }
     }
@@ -97,6 +103,14 @@ pub fn read_rows(path: &Path, wanted: &[usize]) -> Result<Rows, String> {
             .map(|v| v.trim().parse::<f64>())
             .collect::<Result<_, _>>()
             .map_err(|_| format!("{shown}: line {}: not a row of numbers", k + 2))?;
+        if let Some(bad) = row.iter().position(|v| !v.is_finite()) {
+            return Err(format!(
+                "{shown}: line {}: {} = {} is not a finite number",
+                k + 2,
+                names.get(bad).map_or("?", String::as_str),
+                row[bad]
+            ));
+        }
         if row.len() != names.len() {
             return Err(format!(
                 "{shown}: line {}: {} values for {} columns",

@@ -6,16 +6,16 @@ use std::path::PathBuf;
 
 /// Rebuilds the animated player `animation.html` of a run folder (one written by `taskilc run`
 /// or `Result.write`) and, with `gif`, writes an animated GIF of the trials `trials` names
-/// ("first,last", "1,3,10": as `records=`). Returns the player's path. Refusals (not a run
+/// ("first,last", "1,3,10": as `records=`; default the first and last recorded). Returns the player's path. Refusals (not a run
 /// folder, no records kept, a trial not recorded) raise ExperimentError with the command
 /// line's message; nothing is written then.
 #[pyfunction]
-#[pyo3(signature = (folder, gif = None, trials = "first,last"))]
+#[pyo3(signature = (folder, gif = None, trials = None))]
 pub fn animate(
     py: Python<'_>,
     folder: PathBuf,
     gif: Option<PathBuf>,
-    trials: &str,
+    trials: Option<&str>,
 ) -> PyResult<PathBuf> {
     let done = py
         .detach(|| taskilc_report::animation::animate(&folder, gif.as_deref(), trials))

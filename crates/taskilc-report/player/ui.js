@@ -21,7 +21,7 @@ try { main(); } catch (e) { reportError('error: ' + ((e && e.stack) || String(e)
 function main() {
   const C = window.TaskilcCore;
   if (!C) throw new Error('TaskilcCore (core.js) is missing');
-  const PALETTE = ['#d62728', '#1f77b4', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22'];
+  const PALETTE = ['#d62728', '#1f77b4', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2', '#7f7f7f', '#8c8c00'];
   const FONT = 'system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
   const data = JSON.parse(doc.getElementById('taskilc-data').textContent);
 
@@ -66,6 +66,11 @@ function main() {
   let cx = 0, cy = 0;
   for (let k = 0; k < N; k++) { cx += desired[3 * k]; cy += desired[3 * k + 1]; }
   st.yaw = 0.6 - (cx * cx + cy * cy > 1e-12 ? Math.atan2(cy, cx) : 0);
+  // writing on paper reads best from above and in front: x to the right, y away
+  if (data.paper_height_m !== null && data.paper_height_m !== undefined) {
+    st.yaw = 0;
+    st.pitch = 0.9;
+  }
   const yaw0 = st.yaw, pitch0 = st.pitch;
 
   // --- DOM
@@ -87,22 +92,23 @@ function main() {
   const nextBtn = el('button', { type: 'button', class: 'tp-step', title: 'next frame (\u2192)', 'aria-label': 'next frame', text: '\u203a' });
   const slider = el('input', {
     id: 'taskilc-time', type: 'range', class: 'tp-time', min: String(t0), max: String(tLast),
-    step: String(+frameStep.toPrecision(6) || 'any'), 'aria-label': 'time (s)',
+    step: 'any', 'aria-label': 'time (s)',
   });
   const speedSel = el('select', { id: 'taskilc-speed', 'aria-label': 'speed' });
   [0.25, 0.5, 1, 2, 4].forEach((s) => speedSel.appendChild(el('option', { value: String(s), text: s + '\u00d7' })));
   speedSel.value = '1';
   const trialSel = el('select', { id: 'taskilc-trial', 'aria-label': 'trial' });
   trials.forEach((tr, k) => trialSel.appendChild(el('option', {
-    value: String(k), text: 'trial ' + tr.trial + (isFinite(tr.rms) ? ' \u00b7 ' + fmtMm(tr.rms) : ''),
+    value: String(k), text: 'trial ' + tr.trial + (Number.isFinite(tr.rms) ? ' \u00b7 ' + fmtMm(tr.rms) : ''),
   })));
   trialSel.appendChild(el('option', { value: '-1', text: 'all trials overlaid' }));
   const status = el('output', { id: 'taskilc-status', class: 'tp-status', 'aria-live': 'off' });
 
   const meta = [
     dof + ' joints', planar ? 'planar' : 'spatial', 'task ' + (data.task || []).join(', '),
-    conv.length + ' trials, ' + trials.length + ' recorded',
+    conv.length + ' trials, ' + (Number.isFinite(data.recorded) ? data.recorded : trials.length) + ' recorded',
   ];
+  if (data.note) meta.push(data.note);
   if (contactExp) meta.push('paper z = ' + paperZ.toFixed(3) + ' m');
   if (isFinite(lamD)) meta.push('\u03bb_d = ' + lamD.toFixed(2) + ' N');
   const armBox = el('figure', { class: 'tp-armbox' }, [armCv, legend]);
@@ -545,13 +551,17 @@ function main() {
     playBtn.setAttribute('aria-pressed', st.playing ? 'true' : 'false');
     doc.body.dataset.trial = tr ? String(tr.trial) : 'all';
     doc.body.dataset.t = st.t.toFixed(3);
-    // the digest needs a PNG encoding: during playback and orbiting at most twice a second
-    const now = Date.now();
-    if (!(st.playing || dragging) || now - lastDigest > 500) {
+    // the digest needs a PNG encoding (several ms): at once for the first picture (a page
+    // captured at a seek position), then once the view has rested for 200 ms
+    if (!lastDigest) {
       armCv.dataset.digest = C.digest(armCv.toDataURL());
-      lastDigest = now;
+      lastDigest = 1;
+    } else {
+      clearTimeout(digestTimer);
+      digestTimer = setTimeout(() => { armCv.dataset.digest = C.digest(armCv.toDataURL()); }, 200);
     }
   }
+  let digestTimer = 0;
   let pending = false;
   function requestDraw() {
     if (pending) return;

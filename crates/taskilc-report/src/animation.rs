@@ -75,6 +75,8 @@ pub struct Movie {
     pub convergence: Vec<(usize, f64)>,
     /// Said when trials were left out of the movie.
     pub note: Option<String>,
+    /// How many trials the run recorded (the movie may hold fewer).
+    pub recorded: usize,
 }
 
 /// The chain of a run's `summary.json` (`robot.chain`) as a robot with unit links.
@@ -210,7 +212,18 @@ impl Movie {
         let robot = chain_robot(s, &summary_path)?;
         let dof = robot.dof();
         let dt = number(s, "/parameters/simulation.dt_s", &summary_path)?;
-        let samples = number(s, "/computed/samples_per_trial", &summary_path)? as usize;
+        let samples = number(s, "/computed/samples_per_trial", &summary_path)?;
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(format!(
+                "{summary_path}: parameters.simulation.dt_s = {dt}: must be positive"
+            ));
+        }
+        if !(samples >= 1.0 && samples <= 1e9 && samples.fract() == 0.0) {
+            return Err(format!(
+                "{summary_path}: computed.samples_per_trial = {samples}: not a number of samples"
+            ));
+        }
+        let samples = samples as usize;
         let motion_end_s = number(s, "/computed/motion_duration_s", &summary_path)?;
         let task: Vec<String> = (s.pointer("/computed/task").and_then(Value::as_array))
             .map(|a| {
@@ -328,6 +341,7 @@ impl Movie {
             trials,
             convergence: rms,
             note,
+            recorded: recorded.len(),
         })
     }
 
@@ -339,6 +353,7 @@ impl Movie {
             "title": self.title,
             "subtitle": self.subtitle,
             "note": self.note,
+            "recorded": self.recorded,
             "dof": self.robot.dof(),
             "task": self.task,
             "planar": self.planar,
@@ -367,8 +382,8 @@ impl Movie {
 
     /// The player: one HTML file, its data, style and script inlined; no network.
     pub fn html(&self) -> String {
-        // a "</" inside the JSON would end its script element
-        let data = self.data_json().to_string().replace("</", "<\\/");
+        // no "<" in the script element's text: "</script>" or "<!--" would end or hide it
+        let data = self.data_json().to_string().replace('<', "\\u003c");
         format!(
             "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\">\
              <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\
@@ -422,17 +437,45 @@ pub struct Animated {
 /// `taskilc animate`: rebuilds the player of the run folder `dir` and, with `gif`, writes an
 /// animated GIF of the trials `trials` names (`first,last`, numbers: as `--records`). Every
 /// request is checked before anything is written; refusals are one line.
-pub fn animate(dir: &Path, gif: Option<&Path>, trials: &str) -> Result<Animated, String> {
+pub fn animate(dir: &Path, gif: Option<&Path>, trials: Option<&str>) -> Result<Animated, String> {
     let run = taskilc_output::run_dir::open_run(dir)?;
     let gif_movie = match gif {
-        Some(_) => {
-            let last = run.summary["trials"].as_array().map_or(0, Vec::len);
-            let chosen = taskilc_output::parse_trials(trials, last)
-                .map_err(|e| format!("--trials {trials}: {e}"))?;
-            if chosen.is_empty() {
-                return Err(format!("--trials {trials}: names no trial for the GIF"));
+        Some(path) => {
+            let shown = path.display();
+            if path.is_dir() {
+                return Err(format!("{shown}: is a folder, not a file"));
             }
+            let parent = path.parent().filter(|p| !p.as_os_str().is_empty());
+            if parent.is_some_and(|p| !p.is_dir()) {
+                return Err(format!("{shown}: its folder does not exist"));
+            }
+            let last = run.summary["trials"].as_array().map_or(0, Vec::len);
+            let chosen = match trials {
+                Some(list) => {
+                    let chosen = taskilc_output::parse_trials(list, last)
+                        .map_err(|e| format!("--trials {list}: {e}"))?;
+                    if chosen.is_empty() {
+                        return Err(format!("--trials {list}: names no trial for the GIF"));
+                    }
+                    chosen
+                }
+                // the first and the last trial the run recorded
+                None => {
+                    let recorded: Vec<usize> = run.trials.iter().map(|(n, _)| *n).collect();
+                    let mut ends: Vec<usize> = recorded
+                        .first()
+                        .into_iter()
+                        .chain(recorded.last())
+                        .copied()
+                        .collect();
+                    ends.dedup();
+                    ends
+                }
+            };
             Some(Movie::from_run(&run, Some(&chosen))?)
+        }
+        None if trials.is_some() => {
+            return Err("--trials chooses the GIF's trials: give --gif FILE too".into());
         }
         None => None,
     };

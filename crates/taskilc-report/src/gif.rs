@@ -22,13 +22,28 @@ enum View {
 }
 
 impl View {
+    /// The player's first view (`player/ui.js`): writing on paper from above and in front,
+    /// another spatial arm with its base on the left and the path to the right.
     fn of(movie: &Movie) -> Self {
         if movie.planar {
             View::Plane
-        } else {
+        } else if movie.paper_height_m.is_some() {
             View::Oblique {
-                yaw: (-35f64).to_radians(),
-                pitch: 25f64.to_radians(),
+                yaw: 0.0,
+                pitch: 0.9,
+            }
+        } else {
+            let n = movie.desired.len().max(1) as f64;
+            let (cx, cy) = (movie.desired.iter()).fold((0.0, 0.0), |(x, y), p| (x + p.x, y + p.y));
+            let (cx, cy) = (cx / n, cy / n);
+            let toward = if cx * cx + cy * cy > 1e-12 {
+                cy.atan2(cx)
+            } else {
+                0.0
+            };
+            View::Oblique {
+                yaw: 0.6 - toward,
+                pitch: 0.5,
             }
         }
     }
@@ -41,7 +56,7 @@ impl View {
                 let (sp, cp) = pitch.sin_cos();
                 let u = cy * p.x - sy * p.y;
                 let depth = sy * p.x + cy * p.y;
-                (u, p.z * cp - depth * sp)
+                (u, p.z * cp + depth * sp)
             }
         }
     }
@@ -147,10 +162,21 @@ fn draw_frame(
     let pen_down: Vec<bool> = (movie.pen_down.iter().flatten()).map(|&d| d != 0).collect();
     plot::draw_desired(&mut chart, &desired, &pen_down, 2).map_err(|e| fail(&e))?;
     let colour = plot::trial_color(i);
+    // the trace so far: solid on the paper, dashed where the pen is in the air
     let trace: Vec<(f64, f64)> = trial.x[..=f].iter().map(|p| view.project(p)).collect();
-    chart
-        .draw_series(LineSeries::new(trace, colour.stroke_width(3)))
+    let phase: Vec<bool> = match &trial.contact {
+        Some(c) => c[..=f].iter().map(|&c| c != 0).collect(),
+        None => vec![true; f + 1],
+    };
+    for (a, b, on_paper) in plot::runs(&phase) {
+        let run = trace[a..(b + 1).min(trace.len())].iter().copied();
+        if on_paper {
+            chart.draw_series(LineSeries::new(run, colour.stroke_width(3)))
+        } else {
+            chart.draw_series(DashedLineSeries::new(run, 6, 4, colour.stroke_width(3)))
+        }
         .map_err(|e| fail(&e))?;
+    }
     let arm: Vec<(f64, f64)> =
         crate::animation::chain_points(&movie.robot, &trial.q[f * dof..(f + 1) * dof])
             .iter()

@@ -225,6 +225,7 @@ body {{ font-family: sans-serif; max-width: 1100px; margin: 2em auto; padding: 0
 figure {{ margin: 2em 0; }} figure img {{ max-width: 100%; height: auto; border: 1px solid #ddd; }}
 figcaption {{ margin-top: .4em; }} .scroll {{ overflow-x: auto; }}
 .player iframe {{ width: 100%; height: 760px; border: 1px solid #ddd; }}
+@media (max-width: 640px) {{ .player iframe {{ height: 1180px; }} }}
 table {{ border-collapse: collapse; margin: 1em 0; }}
 td, th {{ border: 1px solid #ccc; padding: .25em .6em; text-align: right; }}
 th {{ background: #f3f3f3; }} td.l, th.l {{ text-align: left; }}

@@ -95,7 +95,7 @@ pub(crate) fn trial_color(i: usize) -> RGBColor {
         RGBColor(140, 86, 75),
         RGBColor(227, 119, 194),
         RGBColor(127, 127, 127),
-        RGBColor(188, 189, 34),
+        RGBColor(140, 140, 0),
     ];
     C[i % C.len()]
 }
