@@ -218,7 +218,7 @@ impl Movie {
                 "{summary_path}: parameters.simulation.dt_s = {dt}: must be positive"
             ));
         }
-        if !(samples >= 1.0 && samples <= 1e9 && samples.fract() == 0.0) {
+        if !((1.0..=1e9).contains(&samples) && samples.fract() == 0.0) {
             return Err(format!(
                 "{summary_path}: computed.samples_per_trial = {samples}: not a number of samples"
             ));
