@@ -122,7 +122,11 @@ fn bad_lifts_are_refused() {
         ),
         (
             "motion.text.origin_m[3]=0.002",
-            "motion = a stroke at t = 0 s: lies 2.000e-3 m off the paper",
+            "motion = a stroke at t = 0 s: lies 2.000e-3 m above the paper",
+        ),
+        (
+            "motion.text.origin_m[3]=-0.01",
+            "motion = a stroke at t = 0 s: lies 1.000e-2 m below the paper",
         ),
         (
             "plant.mass_scale=1.1",

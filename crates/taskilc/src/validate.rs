@@ -971,7 +971,9 @@ pub fn strokes_on_the_paper(
                 "motion",
                 format!("a stroke at t = {t} s"),
                 format!(
-                    "lies {height:.3e} m off the paper (its plane n . p = {} m): with contact.lift_m every stroke must be on the paper",
+                    "lies {:.3e} m {} the paper (its plane n . p = {} m): with contact.lift_m every stroke must be on the paper",
+                    height.abs(),
+                    if height > 0.0 { "above" } else { "below" },
                     paper.offset
                 ),
             ));
