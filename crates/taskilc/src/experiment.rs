@@ -370,7 +370,9 @@ impl Experiment {
             limits: self.limits.clone(),
             saturation,
             // with a lifting pen, σ learns only where the schedule has it write: elsewhere the
-            // update sees λ = λ_d
+            // update sees λ = λ_d. Where a late pen is still in the air on a stroke it learns
+            // from λ = 0: σ grows the pressing there until the pen lands on time (holding σ
+            // instead leaves it late for good), and unwinds once it does
             masked_lambda: if schedule.is_some() {
                 vec![0.0; samples]
             } else {

@@ -107,7 +107,7 @@ pub fn pen_metrics(events: &[PenEvent]) -> crate::record::PenMetrics {
 /// schedule on the grid, and the events of the last trial.
 #[derive(Clone, Debug)]
 pub(in crate::sim) struct Hybrid {
-    contact: Contact,
+    pub(in crate::sim) contact: Contact,
     /// Whether the schedule has the pen down at each grid sample.
     schedule: Vec<bool>,
     events: Vec<PenEvent>,

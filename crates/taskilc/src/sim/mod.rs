@@ -583,6 +583,9 @@ impl Simulator {
         }
         if let Some(mut h) = self.hybrid.take() {
             let result = self.run_trial_hybrid(&mut h, trial, v, sigma, rec);
+            // the plant as the schedule starts, whether or not the trial finished
+            self.plant.contact = Some(h.contact);
+            self.plant.pressing = None;
             self.hybrid = Some(h);
             return result;
         }
