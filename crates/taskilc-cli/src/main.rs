@@ -65,7 +65,7 @@ enum SweepAction {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run an experiment's trials and write summary.json, one CSV per trial and figures.
+    /// Run an experiment's trials and write summary.json, one CSV per trial, figures, report.html and the animated player animation.html.
     Run {
         #[command(flatten)]
         experiment: ExperimentArgs,
