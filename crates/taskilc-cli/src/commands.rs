@@ -312,7 +312,7 @@ pub fn run(
     )?;
     let stems = figures::write_figures(staged.path(), &loaded, &outcome)?;
     // the player, from the files just written (a run that kept no records has none)
-    let player = taskilc_report::animation::has_records(staged.path());
+    let player = !outcome.written.trials.is_empty();
     if player {
         taskilc_report::animation::write_player(staged.path())?;
     } else {

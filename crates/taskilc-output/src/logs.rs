@@ -275,7 +275,7 @@ pub fn feedforward_csv(exp: &Experiment, v: &[Vector3<f64>], sigma: &[f64]) -> S
 }
 
 /// Writes `text` to `path` whole or not at all (a temporary file beside it, then a rename).
-pub fn write_file_atomically(path: &Path, text: &str) -> Result<(), String> {
+pub fn write_file_atomically(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), String> {
     let fail = |e: std::io::Error| format!("{}: cannot write: {e}", path.display());
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -288,7 +288,7 @@ pub fn write_file_atomically(path: &Path, text: &str) -> Result<(), String> {
         .file_name()
         .map_or("out".into(), |n| n.to_string_lossy().to_string());
     let tmp = dir.join(format!(".{name}.{}.partial", std::process::id()));
-    std::fs::write(&tmp, text).map_err(fail)?;
+    std::fs::write(&tmp, contents).map_err(fail)?;
     std::fs::rename(&tmp, path).map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         fail(e)

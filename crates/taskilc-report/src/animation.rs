@@ -417,9 +417,13 @@ pub const PLAYER_FILE: &str = "animation.html";
 /// Writes `animation.html` into the run folder `dir` from its own files (atomically: a failed
 /// write leaves no half file). Returns the movie it drew.
 pub fn write_player(dir: &Path) -> Result<Movie, String> {
-    let run = taskilc_output::run_dir::open_run(dir)?;
-    let movie = Movie::from_run(&run, None)?;
-    taskilc_output::logs::write_file_atomically(&dir.join(PLAYER_FILE), &movie.html())?;
+    write_player_of(&taskilc_output::run_dir::open_run(dir)?)
+}
+
+/// [`write_player`] of a run folder already open.
+fn write_player_of(run: &RunFolder) -> Result<Movie, String> {
+    let movie = Movie::from_run(run, None)?;
+    taskilc_output::logs::write_file_atomically(&run.dir.join(PLAYER_FILE), movie.html())?;
     Ok(movie)
 }
 
@@ -479,21 +483,14 @@ pub fn animate(dir: &Path, gif: Option<&Path>, trials: Option<&str>) -> Result<A
         }
         None => None,
     };
-    let movie = Movie::from_run(&run, None)?;
-    let player = dir.join(PLAYER_FILE);
-    taskilc_output::logs::write_file_atomically(&player, &movie.html())?;
+    let movie = write_player_of(&run)?;
     let gif = match (gif, gif_movie) {
         (Some(path), Some(m)) => Some((path.to_path_buf(), crate::gif::write_gif(&m, path)?)),
         _ => None,
     };
     Ok(Animated {
-        player,
+        player: dir.join(PLAYER_FILE),
         note: movie.note,
         gif,
     })
-}
-
-/// Whether the run folder `dir` kept any trial's CSV (a player can be made of it).
-pub fn has_records(dir: &Path) -> bool {
-    taskilc_output::run_dir::open_run(dir).is_ok_and(|r| !r.trials.is_empty())
 }

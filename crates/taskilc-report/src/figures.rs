@@ -152,38 +152,31 @@ pub fn draw(
             dir,
             stem,
         ),
-        Kind::Contact if !shade.is_empty() => plot::write_figure(
-            &plot::TimeFigure {
-                shown: (1..=recs.len()).collect(),
-                ..time(
-                    if every_trial {
-                        "Pen height and contact force, every trial,"
-                    } else {
-                        "Pen height and contact force, trials 1, 3 and the last,"
-                    },
-                    "",
-                    plot::pen_channels(),
-                )
-            },
-            dir,
-            stem,
-        ),
-        Kind::Contact => plot::write_figure(
-            &plot::TimeFigure {
-                shown: (1..=recs.len()).collect(),
-                ..time(
-                    if every_trial {
-                        "Endpoint and contact force, every trial,"
-                    } else {
-                        "Endpoint and contact force, trials 1, 3 and the last,"
-                    },
-                    "desired x_d",
-                    plot::contact_channels(&names),
-                )
-            },
-            dir,
-            stem,
-        ),
+        Kind::Contact => {
+            // a pen that lifts: its height and the force; else x, y and the force (Fig. 12)
+            let (what, reference, channels) = if shade.is_empty() {
+                ("Endpoint", "desired x_d", plot::contact_channels(&names))
+            } else {
+                ("Pen height", "", plot::pen_channels())
+            };
+            let trials = if every_trial {
+                "every trial"
+            } else {
+                "trials 1, 3 and the last"
+            };
+            plot::write_figure(
+                &plot::TimeFigure {
+                    shown: (1..=recs.len()).collect(),
+                    ..time(
+                        &format!("{what} and contact force, {trials},"),
+                        reference,
+                        channels,
+                    )
+                },
+                dir,
+                stem,
+            )
+        }
     }
 }
 

@@ -220,30 +220,13 @@ pub fn write_gif(movie: &Movie, path: &Path) -> Result<usize, String> {
         }
     }
     let palette = Palette::new();
-    let shown = path.display();
-    let fail = |e: &dyn std::fmt::Display| format!("{shown}: cannot write: {e}");
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => ".".into(),
-    };
-    if path.is_dir() {
-        return Err(format!("{shown}: is a folder, not a file"));
-    }
-    let tmp = dir.join(format!(
-        ".{}.{}.partial",
-        path.file_name()
-            .map_or("out".into(), |n| n.to_string_lossy()),
-        std::process::id()
-    ));
-    let written = (|| {
-        let file = std::fs::File::create(&tmp).map_err(|e| fail(&e))?;
-        let mut encoder = ::gif::Encoder::new(
-            std::io::BufWriter::new(file),
-            SIZE.0 as u16,
-            SIZE.1 as u16,
-            &palette.flat(),
-        )
-        .map_err(|e| fail(&e))?;
+    let fail = |e: &dyn std::fmt::Display| format!("{}: cannot write: {e}", path.display());
+    // encoded in memory (a few MB at most), then written atomically
+    let mut bytes = Vec::new();
+    let count = {
+        let mut encoder =
+            ::gif::Encoder::new(&mut bytes, SIZE.0 as u16, SIZE.1 as u16, &palette.flat())
+                .map_err(|e| fail(&e))?;
         encoder
             .set_repeat(::gif::Repeat::Infinite)
             .map_err(|e| fail(&e))?;
@@ -284,16 +267,8 @@ pub fn write_gif(movie: &Movie, path: &Path) -> Result<usize, String> {
                 count += 1;
             }
         }
-        Ok(count)
-    })();
-    match written {
-        Ok(count) => std::fs::rename(&tmp, path).map(|_| count).map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            fail(&e)
-        }),
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(e)
-        }
-    }
+        count
+    };
+    taskilc_output::logs::write_file_atomically(path, &bytes)?;
+    Ok(count)
 }
