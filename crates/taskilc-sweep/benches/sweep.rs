@@ -29,5 +29,32 @@ fn case(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, case);
+/// Eight cases of the bound study (issue 19): its grid of (ζ_1, Φ) at four values each, on
+/// one thread, one by one and in lockstep packs; the same results either way.
+fn lockstep(c: &mut Criterion) {
+    let dir = std::env::temp_dir();
+    let text = "base = \"lissajous\"\ntrials = 10\n[grid]\n\
+        \"control.zeta1\" = [1.0, 1.5, 2.0, 2.5]\n\"learning.phi\" = [4.0, 8.0]\n";
+    let sweep = taskilc_sweep::Sweep::parse(text, "bench.toml", &dir).unwrap();
+    let ids: Vec<usize> = (0..sweep.cases()).collect();
+    let json = |lockstep| {
+        let cases = taskilc_sweep::run_together(&sweep, &ids, lockstep);
+        cases
+            .iter()
+            .map(|c| c.to_json().to_string())
+            .collect::<Vec<_>>()
+    };
+    assert!(json(true) == json(false), "lockstep changed a result");
+    let mut group = c.benchmark_group("sweep");
+    group.sample_size(10);
+    group.bench_function("8 cases of the bound study, one by one", |b| {
+        b.iter(|| taskilc_sweep::run_together(&sweep, &ids, false))
+    });
+    group.bench_function("8 cases of the bound study, in lockstep", |b| {
+        b.iter(|| taskilc_sweep::run_together(&sweep, &ids, true))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, case, lockstep);
 criterion_main!(benches);

@@ -5,7 +5,8 @@
 
 use crate::spec::Sweep;
 use serde_json::json;
-use taskilc::TrialMetrics;
+use taskilc::lanes::LANES;
+use taskilc::{Learner, Lockstep, TrialMetrics, TrialRecord};
 
 /// What one case did.
 #[derive(Clone, Debug, PartialEq)]
@@ -56,6 +57,11 @@ fn row(m: &TrialMetrics) -> [f64; METRICS.len()] {
 
 /// Runs case `id` of `sweep`.
 pub fn run_case(sweep: &Sweep, id: usize) -> CaseResult {
+    run_together(sweep, &[id], false).pop().expect("one case")
+}
+
+/// Case `id` loaded and built: its result so far, and its learner unless it was refused.
+fn prepare(sweep: &Sweep, id: usize) -> (CaseResult, Option<(Learner, usize)>) {
     let values = sweep.values(id);
     let mut result = CaseResult {
         id,
@@ -71,7 +77,7 @@ pub fn run_case(sweep: &Sweep, id: usize) -> CaseResult {
         Err(e) => {
             result.status = "invalid".into();
             result.message = Some(e.to_string());
-            return result;
+            return (result, None);
         }
     };
     // the parameters the sweep sets, as resolved (a list element's whole list)
@@ -89,35 +95,71 @@ pub fn run_case(sweep: &Sweep, id: usize) -> CaseResult {
         .map(|p| (p.path.clone(), p.value.clone()))
         .collect();
     let exp = &loaded.experiment;
-    let mut learner = match exp.learner_with(loaded.integration) {
-        Ok(l) => l,
+    match exp.learner_with(loaded.integration) {
+        Ok(learner) => (result, Some((learner, exp.trials))),
         Err(e) => {
             result.status = "invalid".into();
             result.message = Some(e.to_string());
-            return result;
+            (result, None)
         }
+    }
+}
+
+/// Runs the cases `ids` of `sweep` on this thread, trial by trial: with `lockstep`, cases that
+/// share a chain shape and time grid in packs integrated in lockstep ([`taskilc::Lockstep`]),
+/// else one by one. The results are the same either way, bit for bit.
+pub fn run_together(sweep: &Sweep, ids: &[usize], lockstep: bool) -> Vec<CaseResult> {
+    let (mut results, built): (Vec<CaseResult>, Vec<_>) =
+        ids.iter().map(|&id| prepare(sweep, id)).unzip();
+    let (cases, (learners, trials)): (Vec<usize>, (Vec<Learner>, Vec<usize>)) = built
+        .into_iter()
+        .enumerate()
+        .filter_map(|(i, b)| b.map(|b| (i, b)))
+        .unzip();
+    let mut recs: Vec<TrialRecord> = learners.iter().map(Learner::new_record).collect();
+    let mut together = if lockstep {
+        Lockstep::new(learners)
+    } else {
+        Lockstep::one_by_one(learners)
     };
-    let mut rec = learner.new_record();
-    let mut metrics = Vec::with_capacity(exp.trials);
-    for _ in 0..exp.trials {
-        match learner.run_trial(&mut rec) {
-            Ok(m) => {
-                result.trials.push(row(&m));
-                metrics.push(m);
-            }
-            Err(e) => {
-                result.status = "failed".into();
-                result.message = Some(e.to_string());
-                break;
+    let mut metrics: Vec<Vec<TrialMetrics>> = vec![Vec::new(); cases.len()];
+    let mut running: Vec<bool> = trials.iter().map(|&n| n > 0).collect();
+    for trial in 0.. {
+        if !running.iter().any(|&r| r) {
+            break;
+        }
+        for (j, outcome) in together
+            .run_trial(&running, &mut recs)
+            .into_iter()
+            .enumerate()
+        {
+            let result = &mut results[cases[j]];
+            match outcome {
+                None => {}
+                Some(Ok(m)) => {
+                    result.trials.push(row(&m));
+                    metrics[j].push(m);
+                    running[j] = trial + 1 < trials[j];
+                }
+                Some(Err(e)) => {
+                    result.status = "failed".into();
+                    result.message = Some(e.to_string());
+                    running[j] = false;
+                }
             }
         }
     }
-    result.converged = taskilc::Verdict::of(&metrics).map(|v| v.converged && result.status == "ok");
-    result
+    for (j, &i) in cases.iter().enumerate() {
+        let result = &mut results[i];
+        result.converged =
+            taskilc::Verdict::of(&metrics[j]).map(|v| v.converged && result.status == "ok");
+    }
+    results
 }
 
-/// Runs the cases `ids` on `jobs` threads (all cores for `None`), calling `done` from the
-/// worker threads as each finishes, in no particular order.
+/// Runs the cases `ids` on `jobs` threads (all cores for `None`), [`LANES`] at a time in
+/// lockstep ([`run_together`]), calling `done` from the worker threads as each finishes, in no
+/// particular order.
 pub fn run_cases(
     sweep: &Sweep,
     ids: &[usize],
@@ -132,7 +174,13 @@ pub fn run_cases(
     let pool = pool
         .build()
         .map_err(|e| format!("cannot start the worker threads: {e}"))?;
-    pool.install(|| ids.par_iter().for_each(|&id| done(run_case(sweep, id))));
+    pool.install(|| {
+        ids.par_chunks(LANES).for_each(|chunk| {
+            for case in run_together(sweep, chunk, true) {
+                done(case);
+            }
+        })
+    });
     Ok(())
 }
 

@@ -221,7 +221,7 @@ pub(crate) struct ConstraintRow<'a> {
 /// `qddot` holds the unconstrained accelerations on entry and the constrained ones on return; `y`
 /// receives H^-1 A^T. The one implementation for the modular path and every fused kernel.
 #[inline(always)]
-pub(crate) fn constraint_force<S: linalg::Square>(
+pub(crate) fn constraint_force<S: linalg::Square<Elem = f64>>(
     factor: &S,
     row: &ConstraintRow,
     stabilization: &Stabilization,

@@ -78,6 +78,7 @@ pub mod filter;
 pub mod ideal;
 pub mod jvec;
 pub mod kinematics;
+pub mod lanes;
 pub mod learning;
 mod linalg;
 pub mod logs;
@@ -93,11 +94,13 @@ pub mod spline;
 pub mod stability;
 pub mod strokes;
 pub mod trajectory;
-mod trig;
+pub(crate) mod trig;
 pub mod validate;
 
 pub use control::{FeedbackLaw, TaskGains};
-pub use experiment::{Damping, Experiment, ExperimentError, Learner, Realities, RunError};
+pub use experiment::{
+    Damping, Experiment, ExperimentError, Learner, Lockstep, Realities, RunError,
+};
 pub use jvec::{JointVector, MAX_DOF, State};
 pub use kinematics::Workspace;
 pub use learning::{DType, LearningLaw, PiType};

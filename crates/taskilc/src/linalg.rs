@@ -7,35 +7,40 @@
 //! ([`RowMajor`]). Both go through the same generic functions below, so the operations and
 //! their order, and hence the results, are the same to the bit.
 
+use crate::lanes::Real;
+
 /// Square storage the LDL^T routines read, entry (i, j) at row i, column j. Only the lower
 /// triangle and the diagonal are touched.
 pub(crate) trait Square {
+    /// The entries' type: `f64`, or a [`Pack`](crate::lanes::Pack) of one matrix per lane.
+    type Elem: Real;
     /// Number of rows (= columns).
     fn dim(&self) -> usize;
     /// Entry (i, j).
-    fn get(&self, i: usize, j: usize) -> f64;
+    fn get(&self, i: usize, j: usize) -> Self::Elem;
 }
 
 /// [`Square`] storage that can be factored in place.
 pub(crate) trait SquareMut: Square {
     /// Sets entry (i, j).
-    fn set(&mut self, i: usize, j: usize, value: f64);
+    fn set(&mut self, i: usize, j: usize, value: Self::Elem);
 }
 
-impl<const N: usize> Square for [[f64; N]; N] {
+impl<T: Real, const N: usize> Square for [[T; N]; N] {
+    type Elem = T;
     #[inline(always)]
     fn dim(&self) -> usize {
         N
     }
     #[inline(always)]
-    fn get(&self, i: usize, j: usize) -> f64 {
+    fn get(&self, i: usize, j: usize) -> T {
         self[i][j]
     }
 }
 
-impl<const N: usize> SquareMut for [[f64; N]; N] {
+impl<T: Real, const N: usize> SquareMut for [[T; N]; N] {
     #[inline(always)]
-    fn set(&mut self, i: usize, j: usize, value: f64) {
+    fn set(&mut self, i: usize, j: usize, value: T) {
         self[i][j] = value;
     }
 }
@@ -57,6 +62,7 @@ impl<T: AsRef<[f64]>> RowMajor<T> {
 }
 
 impl<T: AsRef<[f64]>> Square for RowMajor<T> {
+    type Elem = f64;
     #[inline(always)]
     fn dim(&self) -> usize {
         self.n
@@ -78,13 +84,24 @@ impl<T: AsRef<[f64]> + AsMut<[f64]>> SquareMut for RowMajor<T> {
 /// positive-definite matrix whose lower triangle is in `m`: afterwards the unit-lower `L` is
 /// below the diagonal and `1 / D_jj` on it, so that solving needs no division. Returns `false`
 /// if a pivot is not positive (the matrix is not positive definite); `m` is then garbage.
+/// See [`ldlt_lanes`] for the same on matrices in lanes.
+#[inline(always)]
+pub(crate) fn ldlt<S: SquareMut<Elem = f64>>(m: &mut S) -> bool {
+    ldlt_lanes(m) == 0
+}
+
+/// [`ldlt`] of one matrix per lane: returns a bit per lane whose matrix has a pivot that is not
+/// positive (that lane's factor is then garbage, the others' are not disturbed), 0 when every
+/// factor is good. Stops early only when every lane has failed (for `f64`, at the first bad
+/// pivot). The operations and their order are the same in every lane as for one `f64`.
 ///
 /// Column by column: `d_j = a_jj - Σ_k L_jk² d_k`, with `L_jk d_k` kept in row j while it is
 /// built and scaled to `L_jk` when column j is reached; the rows below get
 /// `L_ij d_j = a_ij - Σ_k L_ik d_k L_jk`.
 #[inline(always)]
-pub(crate) fn ldlt<S: SquareMut>(m: &mut S) -> bool {
+pub(crate) fn ldlt_lanes<S: SquareMut>(m: &mut S) -> u32 {
     let n = m.dim();
+    let mut failed = 0;
     for j in 0..n {
         let mut d = m.get(j, j);
         for k in 0..j {
@@ -94,10 +111,11 @@ pub(crate) fn ldlt<S: SquareMut>(m: &mut S) -> bool {
             d -= ljk * ljk_dk;
             m.set(j, k, ljk);
         }
-        if d <= 0.0 || d.is_nan() {
-            return false;
+        failed |= d.not_positive();
+        if failed == S::Elem::ALL_LANES {
+            return failed;
         }
-        m.set(j, j, 1.0 / d);
+        m.set(j, j, S::Elem::splat(1.0) / d);
         for i in j + 1..n {
             let mut s = m.get(i, j);
             for k in 0..j {
@@ -106,13 +124,14 @@ pub(crate) fn ldlt<S: SquareMut>(m: &mut S) -> bool {
             m.set(i, j, s);
         }
     }
-    true
+    failed
 }
 
-/// Solves `L D L^T x = b` in place (`b` becomes `x`) with the factor of [`ldlt`].
+/// Solves `L D L^T x = b` in place (`b` becomes `x`) with the factor of [`ldlt`] (or, lane by
+/// lane, of [`ldlt_lanes`]).
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]
-pub(crate) fn ldlt_solve<S: Square>(l: &S, b: &mut [f64]) {
+pub(crate) fn ldlt_solve<S: Square>(l: &S, b: &mut [S::Elem]) {
     let n = l.dim();
     let b = &mut b[..n];
     // L y = b (unit diagonal)
@@ -181,7 +200,7 @@ pub(crate) fn ldlt_solve_rows(l: &[f64], b: &mut [f64], n: usize) {
 /// return; `y` receives H^-1 a^T. Returns λ, or `Err(s)` when s is not positive (a vanishing
 /// constraint gradient), leaving `qddot` untouched.
 #[inline(always)]
-pub(crate) fn schur_complement<S: Square>(
+pub(crate) fn schur_complement<S: Square<Elem = f64>>(
     factor: &S,
     a: &[f64],
     y: &mut [f64],

@@ -29,10 +29,13 @@ pub struct StableStep {
     pub stiffest_per_s: f64,
 }
 
-/// |R(z)| of classical RK4.
-fn rk4_gain(z: Complex<f64>) -> f64 {
+/// Whether classical RK4 amplifies the mode at z = λ h: |R(z)| > 1 + 1e-12, compared as
+/// squares (no square root, no `hypot`: the scan below evaluates it some hundred times per mode).
+fn rk4_amplifies(z: Complex<f64>) -> bool {
+    const LIMIT: f64 = 1.0 + 1e-12;
     let z2 = z * z;
-    (Complex::new(1.0, 0.0) + z + z2 / 2.0 + z2 * z / 6.0 + z2 * z2 / 24.0).norm()
+    (Complex::new(1.0, 0.0) + z + z2 / 2.0 + z2 * z / 6.0 + z2 * z2 / 24.0).norm_sqr()
+        > LIMIT * LIMIT
 }
 
 /// The longest h with `|R(λ h)| <= 1` on `[0, h]` for a mode with Re λ <= 0 (infinite for
@@ -52,11 +55,11 @@ fn mode_limit(lambda: Complex<f64>) -> f64 {
     let mut lo = 0.0;
     for i in 1..=steps {
         let h = top * i as f64 / steps as f64;
-        if rk4_gain(lambda * h) > 1.0 + 1e-12 {
+        if rk4_amplifies(lambda * h) {
             let mut hi = h;
             for _ in 0..48 {
                 let mid = 0.5 * (lo + hi);
-                if rk4_gain(lambda * mid) > 1.0 + 1e-12 {
+                if rk4_amplifies(lambda * mid) {
                     hi = mid;
                 } else {
                     lo = mid;
@@ -169,7 +172,7 @@ mod tests {
             // the first of 30 000 even steps in |λ h| <= 3 where |R| exceeds 1
             let dense = (1..=30_000)
                 .map(|k| 3.0 * k as f64 / 30_000.0 / 7.0)
-                .find(|&h| rk4_gain(lambda * h) > 1.0 + 1e-12)
+                .find(|&h| rk4_amplifies(lambda * h))
                 .unwrap_or(3.0 / 7.0);
             let fast = mode_limit(lambda);
             assert!(

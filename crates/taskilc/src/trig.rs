@@ -61,9 +61,95 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     (if x < 0.0 { -sin } else { sin }, cos)
 }
 
+/// [`sin_cos`] of every lane, bit for bit, without branches on the values (so that it
+/// vectorises): the octant, its parity and the quadrant are found in floating point (floor by
+/// the 2^52 rounding trick, exact below 2^52), and selected arithmetically; lanes at or beyond
+/// the reduction's range, or NaN, are then redone by the standard library as `sin_cos` does.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+pub fn sin_cos_lanes<const L: usize>(x: [f64; L]) -> ([f64; L], [f64; L]) {
+    // floor(p) for 0 <= p < 2^52: p + 2^52 rounds p to an integer; step back where it rounded up
+    #[inline(always)]
+    fn floor(p: f64) -> f64 {
+        const BIG: f64 = 4_503_599_627_370_496.0;
+        let r = (p + BIG) - BIG;
+        if r > p { r - 1.0 } else { r }
+    }
+    let (mut sin, mut cos) = ([0.0; L], [0.0; L]);
+    let mut slow = false;
+    for l in 0..L {
+        let in_range = x[l].abs() < 1e5;
+        slow |= !in_range;
+        let ax = if in_range { x[l].abs() } else { 0.0 };
+        // the octant j made even, as sin_cos does it in integers
+        let j = floor(ax * FOUR_OVER_PI);
+        let y = j + (j - 2.0 * floor(0.5 * j));
+        let r = ((ax - y * DP1) - y * DP2) - y * DP3;
+        let z = r * r;
+        let s = r + r * z * poly(&SIN, z);
+        let c = 1.0 - 0.5 * z + z * z * poly(&COS, z);
+        // quadrant (y / 2) mod 4
+        let half = 0.5 * y;
+        let quadrant = half - 4.0 * floor(0.25 * half);
+        let odd = quadrant == 1.0 || quadrant == 3.0;
+        let (s, c) = if odd { (c, s) } else { (s, c) };
+        let s = if quadrant >= 2.0 { -s } else { s };
+        let c = if quadrant == 1.0 || quadrant == 2.0 {
+            -c
+        } else {
+            c
+        };
+        sin[l] = if x[l] < 0.0 { -s } else { s };
+        cos[l] = c;
+    }
+    if slow {
+        for l in 0..L {
+            if x[l].is_nan() || x[l].abs() >= 1e5 {
+                (sin[l], cos[l]) = x[l].sin_cos();
+            }
+        }
+    }
+    (sin, cos)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lanes_are_the_scalar_bit_for_bit() {
+        let mut xs: Vec<f64> = (0..40_000).map(|i| -150.0 + i as f64 * 0.007_31).collect();
+        xs.extend([
+            0.0,
+            -0.0,
+            1e-300,
+            99_999.99,
+            1e5,
+            -1e5,
+            3e7,
+            f64::NAN,
+            f64::INFINITY,
+        ]);
+        xs.extend((0..64).map(|i| i as f64 * std::f64::consts::FRAC_PI_4));
+        for chunk in xs.chunks(4) {
+            let mut x = [0.5; 4];
+            x[..chunk.len()].copy_from_slice(chunk);
+            let (s, c) = sin_cos_lanes(x);
+            for l in 0..4 {
+                let (s0, c0) = sin_cos(x[l]);
+                assert!(
+                    s[l].to_bits() == s0.to_bits() || (s[l].is_nan() && s0.is_nan()),
+                    "sin {}",
+                    x[l]
+                );
+                assert!(
+                    c[l].to_bits() == c0.to_bits() || (c[l].is_nan() && c0.is_nan()),
+                    "cos {}",
+                    x[l]
+                );
+            }
+        }
+    }
 
     fn ulps(a: f64, b: f64) -> f64 {
         let scale = b.abs().max(f64::MIN_POSITIVE);

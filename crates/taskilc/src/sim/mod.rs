@@ -29,9 +29,11 @@
 mod hybrid;
 pub use hybrid::{PenEvent, pen_metrics};
 mod kernels;
+pub mod lockstep;
 mod real;
 
 pub use kernels::{Kernel, KernelChoice, KernelError};
+pub use lockstep::LockstepKey;
 
 use crate::constraint::{ConstraintError, ContactState, PointOnPlane, Stabilization};
 use crate::control::FeedbackLaw;
@@ -404,11 +406,9 @@ impl Simulator {
         dt: f64,
         t: f64,
     ) -> (Vector3<f64>, Vector3<f64>) {
-        let i = (2.0 * t / dt).round();
-        if i >= 0.0 && (i as usize) < table.len() && (2.0 * t / dt - i).abs() < 1e-6 {
-            table[i as usize]
-        } else {
-            motion.desired(t)
+        match half_step_index(table.len(), dt, t) {
+            Some(i) => table[i],
+            None => motion.desired(t),
         }
     }
 
@@ -710,8 +710,16 @@ impl Simulator {
     }
 }
 
+/// The entry of a half-step table of `len` entries (time `i dt / 2`) at t, if t is on it.
+#[inline(always)]
+fn half_step_index(len: usize, dt: f64, t: f64) -> Option<usize> {
+    let i = (2.0 * t / dt).round();
+    (i >= 0.0 && (i as usize) < len && (2.0 * t / dt - i).abs() < 1e-6).then_some(i as usize)
+}
+
 /// Writes the task signals of `sample` at grid sample `k` (time `t`) into `rec`, with the
 /// learned signals `(v, σ)` used there; a non-finite contact force stops the trial.
+#[inline]
 fn record_sample(
     rec: &mut TrialRecord,
     trial: usize,

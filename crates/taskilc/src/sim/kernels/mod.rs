@@ -8,7 +8,7 @@
 //! and size, so that no stage tests the robot again.
 
 pub(in crate::sim) mod modular;
-mod planar;
+pub(in crate::sim) mod planar;
 mod spatial;
 mod turntable;
 

@@ -1,0 +1,600 @@
+//! Trials of several simulators integrated in lockstep, [`LANES`] cases per SIMD vector.
+//!
+//! Cases of a study share a chain shape and a time grid and differ only in their numbers
+//! (gains, link parameters, postures, paths, feedforwards): the same arithmetic on different
+//! values. A [`Pack`] carries one value per case, and the planar kernel written over
+//! [`Real`] (`sim/kernels/planar.rs`) evaluates the closed loop of every case in one pass, the RK4 step around it likewise. Each lane computes exactly what
+//! [`Simulator::run_trial`] computes for its case alone, bit for bit (`tests/lockstep.rs`), so a
+//! case's result does not depend on its lane or its neighbours. A lane whose case stops (a
+//! runaway, a non-finite state, a singular inertia) gets its error, is reset to its start and
+//! computed on without being recorded: the other lanes go on undisturbed.
+//!
+//! Served: the planar kernel ([`Kernel::Planar`]) in the ideal world, with no pen schedule
+//! ([`Simulator::lockstep_key`]); cases that share a [`LockstepKey`] can share a pack. The
+//! trial loop is compiled twice, for the portable target (each pack operation two SSE2
+//! instructions) and with AVX enabled, chosen once per pack by run-time feature detection; the
+//! two give the same bits (no fused multiply-add in either).
+
+use super::kernels::planar::{self, MAX_PACKED, PackedArms};
+use super::{Kernel, SimError, Simulator, SolveError, TaskSample, record_sample};
+use crate::dynamics::DynamicsError;
+use crate::jvec::{JointVector, State};
+use crate::lanes::{LANES, Pack, Real};
+use crate::record::TrialRecord;
+use crate::trajectory::DesiredMotion;
+use nalgebra::Vector3;
+use std::sync::Arc;
+
+/// What simulators must share to run in one pack: the kernel's number of joints, the grid and
+/// the substeps per grid interval.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct LockstepKey {
+    joints: usize,
+    samples: usize,
+    dt_bits: u64,
+    substeps: usize,
+}
+
+impl Simulator {
+    /// The key under which this simulator's trials can run in lockstep with others', or `None`
+    /// when they cannot (not the planar kernel, an imperfect world, a pen that lifts).
+    pub fn lockstep_key(&self) -> Option<LockstepKey> {
+        let Kernel::Planar { joints } = self.kernel else {
+            return None;
+        };
+        if self.real.is_some() || self.hybrid.is_some() || joints > MAX_PACKED {
+            return None;
+        }
+        Some(LockstepKey {
+            joints,
+            samples: self.samples,
+            dt_bits: self.dt.to_bits(),
+            substeps: self.substeps,
+        })
+    }
+}
+
+/// One lane's trial: its simulator (one of those the pack was built from, in its place), the
+/// trial number, the learned signals on the grid and the record to fill.
+pub(crate) struct LaneTrial<'s, 'r> {
+    pub(crate) sim: &'s Simulator,
+    pub(crate) trial: usize,
+    pub(crate) v: &'s [Vector3<f64>],
+    pub(crate) sigma: &'s [f64],
+    pub(crate) rec: &'r mut TrialRecord,
+}
+
+/// What a pack's trial gives each lane: `None` for a lane not run.
+pub(crate) type LaneResults = [Option<Result<(), SimError>>; LANES];
+
+type TrialFn = fn(&LockstepPack, &mut [Option<LaneTrial<'_, '_>>; LANES]) -> LaneResults;
+
+/// Up to [`LANES`] simulators of one [`LockstepKey`], their numbers packed lane by lane.
+pub(crate) struct LockstepPack {
+    arms: PackedArms,
+    /// `[x_d, y_d, x_d-dot, y_d-dot]` at every half step, a lane per simulator.
+    desired: Vec<[Pack; 4]>,
+    /// Each lane's desired motion, for times off the half-step table (substeps).
+    motions: [Arc<dyn DesiredMotion>; LANES],
+    start: [Pack; MAX_PACKED],
+    /// Each lane's runaway limit (rad/s).
+    max_joint_speed: Pack,
+    joints: usize,
+    dt: f64,
+    samples: usize,
+    substeps: usize,
+    trial: TrialFn,
+}
+
+impl LockstepPack {
+    /// Packs `sims` (1 to [`LANES`], all of one key; lanes beyond them repeat the first).
+    pub(crate) fn new(sims: &[&Simulator]) -> Self {
+        let key = sims[0]
+            .lockstep_key()
+            .expect("a simulator that runs in lockstep");
+        assert!(
+            sims.len() <= LANES && sims.iter().all(|s| s.lockstep_key() == Some(key)),
+            "one pack holds up to {LANES} simulators of one key"
+        );
+        let lane = |l: usize| sims.get(l).copied().unwrap_or(sims[0]);
+        let arms = PackedArms::new(std::array::from_fn(|l| {
+            let s = lane(l);
+            (&s.plant.robot, &s.plant.law)
+        }));
+        let desired = (0..sims[0].desired.len())
+            .map(|i| {
+                let mut d = [Pack::splat(0.0); 4];
+                for l in 0..LANES {
+                    let (x, xdot) = lane(l).desired[i];
+                    for (p, value) in d.iter_mut().zip([x.x, x.y, xdot.x, xdot.y]) {
+                        p.set_lane(l, value);
+                    }
+                }
+                d
+            })
+            .collect();
+        let mut start = [Pack::splat(0.0); MAX_PACKED];
+        for l in 0..LANES {
+            for (i, p) in start.iter_mut().enumerate().take(key.joints) {
+                p.set_lane(l, lane(l).start.q[i]);
+            }
+        }
+        Self {
+            arms,
+            desired,
+            motions: std::array::from_fn(|l| lane(l).motion.clone()),
+            start,
+            max_joint_speed: Pack(std::array::from_fn(|l| lane(l).max_joint_speed)),
+            joints: key.joints,
+            dt: sims[0].dt,
+            samples: sims[0].samples,
+            substeps: sims[0].substeps,
+            trial: match key.joints {
+                2 => choose::<2>(),
+                3 => choose::<3>(),
+                4 => choose::<4>(),
+                5 => choose::<5>(),
+                6 => choose::<6>(),
+                7 => choose::<7>(),
+                _ => choose::<8>(),
+            },
+        }
+    }
+
+    /// Runs one trial of every lane given (`None`: a lane not run), as
+    /// [`Simulator::run_trial`] runs it alone.
+    pub(crate) fn run_trial(&self, lanes: &mut [Option<LaneTrial<'_, '_>>; LANES]) -> LaneResults {
+        for lane in lanes.iter().flatten() {
+            let n = self.samples;
+            assert!(
+                lane.v.len() == n && lane.sigma.len() == n,
+                "learned signals do not fit the grid"
+            );
+            assert!(
+                lane.rec.len() == n && lane.rec.dof == self.joints,
+                "record does not fit the grid"
+            );
+        }
+        (self.trial)(self, lanes)
+    }
+
+    /// The trial compiled for the portable target, whatever the machine has (for tests).
+    #[cfg(test)]
+    fn portable(mut self) -> Self {
+        self.trial = match self.joints {
+            2 => portable::<2>,
+            3 => portable::<3>,
+            4 => portable::<4>,
+            _ => panic!("tests pack 2 to 4 joints"),
+        };
+        self
+    }
+
+    /// `[x_d, y_d, x_d-dot, y_d-dot]` at t in every lane: from the half-step table where t is
+    /// on it, else from each lane's motion (as [`Simulator::desired_at`] decides).
+    #[inline(always)]
+    fn desired_at(&self, t: f64) -> [Pack; 4] {
+        if let Some(i) = super::half_step_index(self.desired.len(), self.dt, t) {
+            return self.desired[i];
+        }
+        let mut d = [Pack::splat(0.0); 4];
+        for (l, motion) in self.motions.iter().enumerate() {
+            let (x, xdot) = motion.desired(t);
+            for (p, value) in d.iter_mut().zip([x.x, x.y, xdot.x, xdot.y]) {
+                p.set_lane(l, value);
+            }
+        }
+        d
+    }
+}
+
+/// The trial loop for N joints, on AVX where the machine has it.
+fn choose<const N: usize>() -> TrialFn {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        return avx2::<N>;
+    }
+    portable::<N>
+}
+
+fn portable<const N: usize>(
+    pack: &LockstepPack,
+    lanes: &mut [Option<LaneTrial<'_, '_>>; LANES],
+) -> LaneResults {
+    trial::<N>(pack, lanes)
+}
+
+#[cfg(target_arch = "x86_64")]
+fn avx2<const N: usize>(
+    pack: &LockstepPack,
+    lanes: &mut [Option<LaneTrial<'_, '_>>; LANES],
+) -> LaneResults {
+    #[target_feature(enable = "avx2")]
+    fn with_avx2<const N: usize>(
+        pack: &LockstepPack,
+        lanes: &mut [Option<LaneTrial<'_, '_>>; LANES],
+    ) -> LaneResults {
+        trial::<N>(pack, lanes)
+    }
+    // SAFETY: `choose` returns this function only where the CPU reports AVX2.
+    unsafe { with_avx2::<N>(pack, lanes) }
+}
+
+/// A feedforward (v_x, v_y) in lanes, and each lane's (v, σ) as given.
+type Gathered = ((Pack, Pack), [(Vector3<f64>, f64); LANES]);
+
+/// Packs lane l's learned signals; zero for lanes not running.
+#[inline(always)]
+fn gather(
+    lanes: &[Option<LaneTrial<'_, '_>>; LANES],
+    live: &[bool; LANES],
+    f: impl Fn(&LaneTrial<'_, '_>) -> (Vector3<f64>, f64),
+) -> Gathered {
+    let mut v = (Pack::splat(0.0), Pack::splat(0.0));
+    let mut each = [(Vector3::zeros(), 0.0); LANES];
+    for l in 0..LANES {
+        if let (Some(lane), true) = (&lanes[l], live[l]) {
+            let (x, sigma) = f(lane);
+            v.0.set_lane(l, x.x);
+            v.1.set_lane(l, x.y);
+            each[l] = (x, sigma);
+        }
+    }
+    (v, each)
+}
+
+/// One RK4 step of length h from t for every lane (the body of [`Simulator::substep_with`] on
+/// packs): `d` is the desired motion at t, t + h/2 and t + h, `v0` and `v1` the feedforward at
+/// t and t + h. Writes the torque at t into `u_first`; returns the task signals at t and the
+/// lanes whose inertia was singular at some stage.
+#[inline(always)]
+fn substep<const N: usize>(
+    arms: &PackedArms,
+    d: [[Pack; 4]; 3],
+    h: f64,
+    (q, qdot): (&mut [Pack; N], &mut [Pack; N]),
+    (v0, v1): ((Pack, Pack), (Pack, Pack)),
+    u_first: &mut [Pack; N],
+) -> ([Pack; 4], u32) {
+    let zero = Pack::splat(0.0);
+    let half = Pack::splat(0.5);
+    let vm = (half * (v0.0 + v1.0), half * (v0.1 + v1.1));
+    let mut qddot = [[zero; N]; 4];
+    let (x, mut failed) = planar::closed_loop::<Pack, _, N>(
+        arms,
+        d[0],
+        (&q[..], &qdot[..]),
+        v0,
+        None,
+        (&mut u_first[..], &mut qddot[0]),
+    );
+    let (mut qs, mut qdots) = ([[zero; N]; 3], [[zero; N]; 3]);
+    let mut u = [zero; N];
+    let hs = [0.5 * h, 0.5 * h, h].map(Pack::splat);
+    for st in 0..3 {
+        for i in 0..N {
+            let (qd_prev, qdd_prev) = if st == 0 {
+                (qdot[i], qddot[0][i])
+            } else {
+                (qdots[st - 1][i], qddot[st][i])
+            };
+            qs[st][i] = q[i] + hs[st] * qd_prev;
+            qdots[st][i] = qdot[i] + hs[st] * qdd_prev;
+        }
+        let (desired, v) = if st < 2 { (d[1], vm) } else { (d[2], v1) };
+        let (_, f) = planar::closed_loop::<Pack, _, N>(
+            arms,
+            desired,
+            (&qs[st], &qdots[st]),
+            v,
+            None,
+            (&mut u, &mut qddot[st + 1]),
+        );
+        failed |= f;
+    }
+    let w = Pack::splat(h / 6.0);
+    let two = Pack::splat(2.0);
+    for i in 0..N {
+        q[i] += w * (qdot[i] + two * qdots[0][i] + two * qdots[1][i] + qdots[2][i]);
+        qdot[i] += w * (qddot[0][i] + two * qddot[1][i] + two * qddot[2][i] + qddot[3][i]);
+    }
+    (x, failed)
+}
+
+/// Lane l of `q` and `qdot` as a state.
+fn lane_state<const N: usize>(q: &[Pack; N], qdot: &[Pack; N], l: usize) -> State {
+    let mut s = State::at_rest(JointVector::zeros(N));
+    for i in 0..N {
+        s.q[i] = q[i].lane(l);
+        s.qdot[i] = qdot[i].lane(l);
+    }
+    s
+}
+
+/// The trial loop of [`Simulator::run_trial_with`] on packs.
+#[inline(always)]
+fn trial<const N: usize>(
+    pack: &LockstepPack,
+    lanes: &mut [Option<LaneTrial<'_, '_>>; LANES],
+) -> LaneResults {
+    let zero = Pack::splat(0.0);
+    let mut results: LaneResults = Default::default();
+    let mut live = [false; LANES];
+    for (l, lane) in lanes.iter_mut().enumerate() {
+        if let Some(lane) = lane {
+            live[l] = true;
+            results[l] = Some(Ok(()));
+            let rec = &mut *lane.rec;
+            rec.trial = lane.trial;
+            rec.task = lane.sim.plant.robot.task();
+            rec.lambda_d = None;
+        }
+    }
+    let start: [Pack; N] = std::array::from_fn(|i| pack.start[i]);
+    let (mut q, mut qdot) = (start, [zero; N]);
+    let mut u_first = [zero; N];
+    let (n, dt, m) = (pack.samples, pack.dt, pack.substeps);
+    for k in 0..n {
+        let t = k as f64 * dt;
+        for (l, lane) in lanes.iter_mut().enumerate() {
+            if let (Some(lane), true) = (lane, live[l]) {
+                for i in 0..N {
+                    lane.rec.q[k * N + i] = q[i].lane(l);
+                    lane.rec.qdot[k * N + i] = qdot[i].lane(l);
+                }
+            }
+        }
+        let (v0, now) = gather(lanes, &live, |lane| (lane.v[k], lane.sigma[k]));
+        // each lane's failure at this sample, and the time it is reported at
+        let mut failures: [Option<SimError>; LANES] = Default::default();
+        let (x, failed) = if k + 1 < n && m == 1 {
+            let (v1, _) = gather(lanes, &live, |lane| (lane.v[k + 1], lane.sigma[k + 1]));
+            let d = [2 * k, 2 * k + 1, 2 * k + 2].map(|i| pack.desired[i]);
+            let r = substep::<N>(
+                &pack.arms,
+                d,
+                dt,
+                (&mut q, &mut qdot),
+                (v0, v1),
+                &mut u_first,
+            );
+            check(pack, lanes, &live, &mut failures, t + dt, &q, &qdot, r.1);
+            r
+        } else if k + 1 < n {
+            // m substeps of dt / m, v and σ linearly interpolated between the samples
+            let h = dt / m as f64;
+            let at = |j: usize| {
+                gather(lanes, &live, |lane| {
+                    let (v, sigma) = (lane.v, lane.sigma);
+                    if j == 0 {
+                        (v[k], sigma[k])
+                    } else if j == m {
+                        (v[k + 1], sigma[k + 1])
+                    } else {
+                        let a = j as f64 / m as f64;
+                        (
+                            v[k] + (v[k + 1] - v[k]) * a,
+                            sigma[k] + (sigma[k + 1] - sigma[k]) * a,
+                        )
+                    }
+                })
+                .0
+            };
+            let d = |tj: f64| [tj, tj + 0.5 * h, tj + h].map(|s| pack.desired_at(s));
+            let r = substep::<N>(
+                &pack.arms,
+                d(t),
+                h,
+                (&mut q, &mut qdot),
+                (v0, at(1)),
+                &mut u_first,
+            );
+            let u_sample = u_first;
+            let mut failed = r.1;
+            for j in 1..m {
+                let tj = t + j as f64 * h;
+                let (_, f) = substep::<N>(
+                    &pack.arms,
+                    d(tj),
+                    h,
+                    (&mut q, &mut qdot),
+                    (at(j), at(j + 1)),
+                    &mut u_first,
+                );
+                // a singular inertia is reported at the substep's time, after earlier ones
+                dynamics_failures(lanes, &live, &mut failures, f & !failed, tj);
+                failed |= f;
+                check(pack, lanes, &live, &mut failures, tj + h, &q, &qdot, failed);
+            }
+            u_first = u_sample;
+            (r.0, r.1)
+        } else {
+            // last sample: evaluate only, nothing to integrate
+            let mut qddot = [zero; N];
+            planar::closed_loop::<Pack, _, N>(
+                &pack.arms,
+                pack.desired[2 * k],
+                (&q[..], &qdot[..]),
+                v0,
+                None,
+                (&mut u_first[..], &mut qddot[..]),
+            )
+        };
+        dynamics_failures(lanes, &live, &mut failures, failed, t);
+        for l in 0..LANES {
+            let Some(lane) = lanes[l].as_mut().filter(|_| live[l]) else {
+                continue;
+            };
+            if let Some(e) = failures[l].take() {
+                // the lane leaves the trial: its error, and its numbers back to rest at the start
+                results[l] = Some(Err(e));
+                live[l] = false;
+                for i in 0..N {
+                    q[i].set_lane(l, start[i].lane(l));
+                    qdot[i].set_lane(l, 0.0);
+                }
+                continue;
+            }
+            let (x_d, xdot_d) = lane.sim.desired[2 * k];
+            let sample = TaskSample {
+                x: Vector3::new(x[0].lane(l), x[1].lane(l), 0.0),
+                xdot: Vector3::new(x[2].lane(l), x[3].lane(l), 0.0),
+                x_d,
+                xdot_d,
+                contact: None,
+                min_joint_height: f64::INFINITY,
+            };
+            let rec = &mut *lane.rec;
+            // without contact there is no force to refuse
+            let _ = record_sample(rec, lane.trial, k, t, &sample, now[l]);
+            for (u, p) in rec.u[k * N..(k + 1) * N].iter_mut().zip(&u_first) {
+                *u = p.lane(l);
+            }
+        }
+    }
+    results
+}
+
+/// Notes a singular inertia for the live lanes of `failed` that have no failure yet, at `time`.
+fn dynamics_failures(
+    lanes: &[Option<LaneTrial<'_, '_>>; LANES],
+    live: &[bool; LANES],
+    failures: &mut [Option<SimError>; LANES],
+    failed: u32,
+    time: f64,
+) {
+    for l in 0..LANES {
+        if let (Some(lane), true, None, true) =
+            (&lanes[l], live[l], &failures[l], failed >> l & 1 == 1)
+        {
+            failures[l] = Some(SimError::Dynamics {
+                trial: lane.trial,
+                time,
+                source: SolveError::Dynamics(DynamicsError::SingularInertia),
+            });
+        }
+    }
+}
+
+/// [`Simulator::check`] of every live lane without a failure yet (and not singular: its state
+/// is then garbage and already reported) at `time`. The test runs on the packs; a lane that
+/// fails it gets the scalar check's own error.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn check<const N: usize>(
+    pack: &LockstepPack,
+    lanes: &[Option<LaneTrial<'_, '_>>; LANES],
+    live: &[bool; LANES],
+    failures: &mut [Option<SimError>; LANES],
+    time: f64,
+    q: &[Pack; N],
+    qdot: &[Pack; N],
+    singular: u32,
+) {
+    // a lane is fine where q is finite and |q-dot| is within its limit (false for NaN)
+    let mut fine = [true; LANES];
+    for i in 0..N {
+        for (l, ok) in fine.iter_mut().enumerate() {
+            let (a, w) = (q[i].lane(l), qdot[i].lane(l));
+            *ok &= a.is_finite() && w.abs() <= pack.max_joint_speed.lane(l);
+        }
+    }
+    if fine.iter().all(|&ok| ok) {
+        return;
+    }
+    for l in 0..LANES {
+        let Some(lane) = lanes[l].as_ref() else {
+            continue;
+        };
+        if fine[l] || !live[l] || failures[l].is_some() || singular >> l & 1 == 1 {
+            continue;
+        }
+        let s = lane_state(q, qdot, l);
+        failures[l] = lane.sim.check(lane.trial, time, &s).err();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::{FeedbackLaw, TaskGains};
+    use crate::model::Robot;
+    use crate::trajectory::{Circle, TimedPath, Timing};
+
+    /// Four simulators of the paper's arm with different gains, postures and circles.
+    fn sims() -> Vec<Simulator> {
+        (0..4)
+            .map(|l| {
+                let l = l as f64;
+                let robot = Robot::planar4();
+                let q0 = JointVector::from_degrees(&[20.0 + 5.0 * l, 70.0, 40.0 - 3.0 * l, 60.0]);
+                let mut ws = crate::Workspace::new(&robot);
+                crate::kinematics::forward_kinematics(&robot, &mut ws, &q0);
+                let radius = 0.03 + 0.01 * l;
+                let motion = Arc::new(TimedPath {
+                    path: Circle {
+                        center: ws.task_position() - Vector3::new(radius, 0.0, 0.0),
+                        radius,
+                    },
+                    timing: Timing::MinJerk,
+                    duration: 0.4,
+                });
+                let law = FeedbackLaw {
+                    gains: TaskGains {
+                        k: 10.0 + 4.0 * l,
+                        zeta0: 0.5,
+                        zeta1: 1.0 + 0.5 * l,
+                    },
+                    damping: JointVector::from_slice(&[0.3 + 0.02 * l, 0.2, 0.1, 0.03]),
+                    gravity_compensation: false,
+                };
+                Simulator::new(robot, law, motion, None, q0, 1e-3, 500, 1e3)
+            })
+            .collect()
+    }
+
+    fn run(pack: &LockstepPack, sims: &[Simulator]) -> Vec<TrialRecord> {
+        let n = pack.samples;
+        let v: Vec<Vector3<f64>> = (0..n)
+            .map(|k| Vector3::new(0.01 * k as f64, -0.2, 0.0))
+            .collect();
+        let sigma = vec![0.0; n];
+        let mut recs: Vec<TrialRecord> = (0..4).map(|_| TrialRecord::new(n, 4)).collect();
+        let mut lanes: [Option<LaneTrial<'_, '_>>; LANES] = Default::default();
+        for ((lane, sim), rec) in lanes.iter_mut().zip(sims).zip(recs.iter_mut()) {
+            *lane = Some(LaneTrial {
+                sim,
+                trial: 1,
+                v: &v,
+                sigma: &sigma,
+                rec,
+            });
+        }
+        let results = pack.run_trial(&mut lanes);
+        assert!(
+            results.iter().all(|r| matches!(r, Some(Ok(())))),
+            "{results:?}"
+        );
+        recs
+    }
+
+    #[test]
+    fn the_portable_and_the_avx_trial_give_the_same_bits() {
+        let sims = sims();
+        let refs: Vec<&Simulator> = sims.iter().collect();
+        let fast = LockstepPack::new(&refs);
+        let portable = LockstepPack::new(&refs).portable();
+        let (a, b) = (run(&fast, &sims), run(&portable, &sims));
+        assert!(a == b, "the two builds differ");
+        // and each lane is its simulator alone
+        for (mut sim, rec) in sims.into_iter().zip(&a) {
+            let n = sim.samples();
+            let v: Vec<Vector3<f64>> = (0..n)
+                .map(|k| Vector3::new(0.01 * k as f64, -0.2, 0.0))
+                .collect();
+            let mut alone = TrialRecord::new(n, 4);
+            sim.run_trial(1, &v, &vec![0.0; n], &mut alone).unwrap();
+            assert!(&alone == rec, "a lane differs from its simulator alone");
+        }
+    }
+}
