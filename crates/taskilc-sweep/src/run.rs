@@ -158,8 +158,8 @@ pub fn run_together(sweep: &Sweep, ids: &[usize], lockstep: bool) -> Vec<CaseRes
 }
 
 /// Runs the cases `ids` on `jobs` threads (all cores for `None`), [`LANES`] at a time in
-/// lockstep ([`run_together`]), calling `done` from the worker threads as each finishes, in no
-/// particular order.
+/// lockstep ([`run_together`]) when there are at least [`LANES`] per thread, calling `done`
+/// from the worker threads as each finishes, in no particular order.
 pub fn run_cases(
     sweep: &Sweep,
     ids: &[usize],
@@ -174,8 +174,14 @@ pub fn run_cases(
     let pool = pool
         .build()
         .map_err(|e| format!("cannot start the worker threads: {e}"))?;
+    // packs of LANES cases where there are enough to keep every thread busy, else one by one
+    let chunk = if ids.len() >= LANES * pool.current_num_threads() {
+        LANES
+    } else {
+        1
+    };
     pool.install(|| {
-        ids.par_chunks(LANES).for_each(|chunk| {
+        ids.par_chunks(chunk).for_each(|chunk| {
             for case in run_together(sweep, chunk, true) {
                 done(case);
             }

@@ -581,7 +581,8 @@ impl Learner {
 /// [`LockstepKey`](crate::sim::LockstepKey) in packs of [`LANES`](crate::lanes::LANES),
 /// integrated in lockstep ([`crate::sim::lockstep`]), the others one by one. Every learner's
 /// trials, records, metrics and learned signals are exactly those of [`Learner::run_trial`]
-/// (bit for bit): only the time taken differs.
+/// (bit for bit): only the time taken differs. (A packed simulator's own scratch is not
+/// written: its [`Simulator::last_torque`] is not that of the last trial.)
 pub struct Lockstep {
     learners: Vec<Learner>,
     /// The learners' indices by pack, with the pack (`None`: one learner run alone).
@@ -670,6 +671,9 @@ impl Lockstep {
                 }
                 continue;
             };
+            if !members.iter().any(|&i| active[i]) {
+                continue;
+            }
             let learners = &self.learners;
             let mut lanes: [Option<LaneTrial<'_, '_>>; LANES] = Default::default();
             for (lane, &i) in lanes.iter_mut().zip(members) {

@@ -10,7 +10,7 @@
 //!
 //! A `Pack`'s operations are loops over its lanes that the compiler turns into vector
 //! instructions: two SSE2 registers per operation in the portable build, one AVX register where
-//! the lockstep simulator has found AVX at run time and runs a copy compiled for it.
+//! the lockstep simulator has found AVX2 at run time and runs a copy compiled for it.
 
 // lane loops read best indexed by lane
 #![allow(clippy::needless_range_loop)]
@@ -36,6 +36,9 @@ pub trait Real:
     fn splat(x: f64) -> Self;
     /// (sin, cos): the scalar path's Cephes polynomials, bit for bit in every lane.
     fn sin_cos(self) -> (Self, Self);
+    /// (sin, cos) of each of N values: for `f64` the N at once, in lanes of their own
+    /// (`sin_cos_lanes`); for a `Pack`, one after the other.
+    fn sin_cos_each<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]);
     /// A bit per lane (bit l for lane l; bit 0 for `f64`) where the value is not positive or is
     /// NaN: an LDL^T pivot that fails.
     fn not_positive(self) -> u32;
@@ -52,6 +55,10 @@ impl Real for f64 {
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
         crate::trig::sin_cos(self)
+    }
+    #[inline(always)]
+    fn sin_cos_each<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]) {
+        crate::trig::sin_cos_lanes(x)
     }
     #[inline(always)]
     fn not_positive(self) -> u32 {
@@ -136,6 +143,14 @@ impl Real for Pack {
     fn sin_cos(self) -> (Self, Self) {
         let (s, c) = crate::trig::sin_cos_lanes(self.0);
         (Pack(s), Pack(c))
+    }
+    #[inline(always)]
+    fn sin_cos_each<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]) {
+        let (mut s, mut c) = ([Pack::splat(0.0); N], [Pack::splat(0.0); N]);
+        for i in 0..N {
+            (s[i], c[i]) = x[i].sin_cos();
+        }
+        (s, c)
     }
     #[inline(always)]
     fn not_positive(self) -> u32 {

@@ -217,7 +217,7 @@ impl Simulator {
                     let start = s;
                     let (from, to) = (learned(j as f64), learned((j + 1) as f64));
                     let first = self
-                        .substep_with::<Modular>(tj, h, &mut s, from, to)
+                        .substep_with::<Modular>(self.desired_step(tj, h), h, &mut s, from, to)
                         .map_err(|source| SimError::Dynamics {
                             trial,
                             time: tj,
@@ -367,7 +367,13 @@ impl Simulator {
         for _ in 0..60 {
             let mid = 0.5 * (lo + hi);
             let mut trial_state = start;
-            self.substep_with::<Modular>(t, mid * h, &mut trial_state, first, between(mid))?;
+            self.substep_with::<Modular>(
+                self.desired_step(t, mid * h),
+                mid * h,
+                &mut trial_state,
+                first,
+                between(mid),
+            )?;
             let z = self.height(&hybrid.contact.constraint, &trial_state.q);
             if z < 0.0 {
                 hi = mid;
@@ -428,7 +434,13 @@ impl Simulator {
         }
         let rest = (1.0 - alpha) * h;
         if rest > 0.0 {
-            self.substep_with::<Modular>(time, rest, &mut at, between(alpha), last)?;
+            self.substep_with::<Modular>(
+                self.desired_step(time, rest),
+                rest,
+                &mut at,
+                between(alpha),
+                last,
+            )?;
             let plant = &mut self.plant;
             project(
                 &plant.robot,

@@ -12,8 +12,8 @@
 //! Served: the planar kernel ([`Kernel::Planar`]) in the ideal world, with no pen schedule
 //! ([`Simulator::lockstep_key`]); cases that share a [`LockstepKey`] can share a pack. The
 //! trial loop is compiled twice, for the portable target (each pack operation two SSE2
-//! instructions) and with AVX enabled, chosen once per pack by run-time feature detection; the
-//! two give the same bits (no fused multiply-add in either).
+//! instructions) and with AVX2 enabled (one), chosen once per pack by run-time feature
+//! detection; the two give the same bits (no fused multiply-add in either).
 
 use super::kernels::planar::{self, MAX_PACKED, PackedArms};
 use super::{Kernel, SimError, Simulator, SolveError, TaskSample, record_sample};
@@ -77,6 +77,8 @@ pub(crate) struct LockstepPack {
     /// Each lane's desired motion, for times off the half-step table (substeps).
     motions: [Arc<dyn DesiredMotion>; LANES],
     start: [Pack; MAX_PACKED],
+    /// The simulators packed, by address (lanes beyond them are padding).
+    sims: Vec<usize>,
     /// Each lane's runaway limit (rad/s).
     max_joint_speed: Pack,
     joints: usize,
@@ -113,6 +115,8 @@ impl LockstepPack {
                 d
             })
             .collect();
+        // every trial starts at rest at q(0) (`Simulator::new`)
+        debug_assert!(sims.iter().all(|s| s.start.qdot.iter().all(|&w| w == 0.0)));
         let mut start = [Pack::splat(0.0); MAX_PACKED];
         for l in 0..LANES {
             for (i, p) in start.iter_mut().enumerate().take(key.joints) {
@@ -124,6 +128,10 @@ impl LockstepPack {
             desired,
             motions: std::array::from_fn(|l| lane(l).motion.clone()),
             start,
+            sims: sims
+                .iter()
+                .map(|s| std::ptr::from_ref(*s) as usize)
+                .collect(),
             max_joint_speed: Pack(std::array::from_fn(|l| lane(l).max_joint_speed)),
             joints: key.joints,
             dt: sims[0].dt,
@@ -144,7 +152,14 @@ impl LockstepPack {
     /// Runs one trial of every lane given (`None`: a lane not run), as
     /// [`Simulator::run_trial`] runs it alone.
     pub(crate) fn run_trial(&self, lanes: &mut [Option<LaneTrial<'_, '_>>; LANES]) -> LaneResults {
-        for lane in lanes.iter().flatten() {
+        for (l, lane) in lanes.iter().enumerate() {
+            let Some(lane) = lane else {
+                continue;
+            };
+            assert!(
+                self.sims.get(l) == Some(&(std::ptr::from_ref(lane.sim) as usize)),
+                "lane {l} runs the simulator packed there"
+            );
             let n = self.samples;
             assert!(
                 lane.v.len() == n && lane.sigma.len() == n,
@@ -188,7 +203,7 @@ impl LockstepPack {
     }
 }
 
-/// The trial loop for N joints, on AVX where the machine has it.
+/// The trial loop for N joints, with AVX2 where the machine has it.
 fn choose<const N: usize>() -> TrialFn {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
@@ -216,7 +231,10 @@ fn avx2<const N: usize>(
     ) -> LaneResults {
         trial::<N>(pack, lanes)
     }
-    // SAFETY: `choose` returns this function only where the CPU reports AVX2.
+    if !std::arch::is_x86_feature_detected!("avx2") {
+        return portable::<N>(pack, lanes);
+    }
+    // SAFETY: the CPU has AVX2 (checked just above; the detection is cached).
     unsafe { with_avx2::<N>(pack, lanes) }
 }
 
@@ -335,6 +353,9 @@ fn trial<const N: usize>(
     let mut u_first = [zero; N];
     let (n, dt, m) = (pack.samples, pack.dt, pack.substeps);
     for k in 0..n {
+        if !live.iter().any(|&l| l) {
+            break;
+        }
         let t = k as f64 * dt;
         for (l, lane) in lanes.iter_mut().enumerate() {
             if let (Some(lane), true) = (lane, live[l]) {
@@ -347,21 +368,9 @@ fn trial<const N: usize>(
         let (v0, now) = gather(lanes, &live, |lane| (lane.v[k], lane.sigma[k]));
         // each lane's failure at this sample, and the time it is reported at
         let mut failures: [Option<SimError>; LANES] = Default::default();
-        let (x, failed) = if k + 1 < n && m == 1 {
-            let (v1, _) = gather(lanes, &live, |lane| (lane.v[k + 1], lane.sigma[k + 1]));
-            let d = [2 * k, 2 * k + 1, 2 * k + 2].map(|i| pack.desired[i]);
-            let r = substep::<N>(
-                &pack.arms,
-                d,
-                dt,
-                (&mut q, &mut qdot),
-                (v0, v1),
-                &mut u_first,
-            );
-            check(pack, lanes, &live, &mut failures, t + dt, &q, &qdot, r.1);
-            r
-        } else if k + 1 < n {
-            // m substeps of dt / m, v and σ linearly interpolated between the samples
+        let (x, failed) = if k + 1 < n {
+            // m substeps of dt / m (m = 1: one step of dt), v and σ linearly interpolated
+            // between the samples; one call site, so that the step is inlined once
             let h = dt / m as f64;
             let at = |j: usize| {
                 gather(lanes, &live, |lane| {
@@ -380,34 +389,39 @@ fn trial<const N: usize>(
                 })
                 .0
             };
-            let d = |tj: f64| [tj, tj + 0.5 * h, tj + h].map(|s| pack.desired_at(s));
-            let r = substep::<N>(
-                &pack.arms,
-                d(t),
-                h,
-                (&mut q, &mut qdot),
-                (v0, at(1)),
-                &mut u_first,
-            );
-            let u_sample = u_first;
-            let mut failed = r.1;
-            for j in 1..m {
+            let mut first = ([zero; 4], 0);
+            let mut u_sample = u_first;
+            let mut failed = 0;
+            for j in 0..m {
                 let tj = t + j as f64 * h;
-                let (_, f) = substep::<N>(
-                    &pack.arms,
-                    d(tj),
-                    h,
-                    (&mut q, &mut qdot),
-                    (at(j), at(j + 1)),
-                    &mut u_first,
-                );
-                // a singular inertia is reported at the substep's time, after earlier ones
-                dynamics_failures(lanes, &live, &mut failures, f & !failed, tj);
-                failed |= f;
-                check(pack, lanes, &live, &mut failures, tj + h, &q, &qdot, failed);
+                let d = if m == 1 {
+                    // the half-step table's entries at t, t + dt/2, t + dt (as desired_at
+                    // finds them)
+                    debug_assert_eq!(
+                        super::half_step_index(pack.desired.len(), dt, t + 0.5 * dt),
+                        Some(2 * k + 1)
+                    );
+                    [2 * k, 2 * k + 1, 2 * k + 2].map(|i| pack.desired[i])
+                } else {
+                    [tj, tj + 0.5 * h, tj + h].map(|s| pack.desired_at(s))
+                };
+                let v = (at(j), at(j + 1));
+                let step = substep::<N>(&pack.arms, d, h, (&mut q, &mut qdot), v, &mut u_first);
+                if j == 0 {
+                    first = step;
+                    u_sample = u_first;
+                } else {
+                    // a singular inertia is reported at the substep's time, after earlier ones
+                    dynamics_failures(lanes, &live, &mut failures, step.1 & !failed, tj);
+                }
+                failed |= step.1;
+                // checked after every substep but the first of several
+                if m == 1 || j > 0 {
+                    check(pack, lanes, &live, &mut failures, tj + h, &q, &qdot, failed);
+                }
             }
             u_first = u_sample;
-            (r.0, r.1)
+            first
         } else {
             // last sample: evaluate only, nothing to integrate
             let mut qddot = [zero; N];
@@ -491,12 +505,12 @@ fn check<const N: usize>(
     qdot: &[Pack; N],
     singular: u32,
 ) {
-    // a lane is fine where q is finite and |q-dot| is within its limit (false for NaN)
+    // a lane is fine where q and q-dot are finite and |q-dot| is within its limit
     let mut fine = [true; LANES];
     for i in 0..N {
         for (l, ok) in fine.iter_mut().enumerate() {
             let (a, w) = (q[i].lane(l), qdot[i].lane(l));
-            *ok &= a.is_finite() && w.abs() <= pack.max_joint_speed.lane(l);
+            *ok &= a.is_finite() && w.is_finite() && w.abs() <= pack.max_joint_speed.lane(l);
         }
     }
     if fine.iter().all(|&ok| ok) {

@@ -437,36 +437,52 @@ impl Simulator {
         first: (Vector3<f64>, f64),
         last: (Vector3<f64>, f64),
     ) -> Result<TaskSample, SolveError> {
-        let dt = self.dt;
-        self.substep_with::<K>(t, dt, s, first, last)
+        let (dt, d) = (self.dt, self.desired_step(t, self.dt));
+        self.substep_with::<K>(d, dt, s, first, last)
+    }
+
+    /// x_d and x_d-dot at t, t + h/2 and t + h (the RK4 stages' times).
+    #[inline]
+    fn desired_step(&self, t: f64, h: f64) -> [(Vector3<f64>, Vector3<f64>); 3] {
+        let d = |t: f64| Self::desired_at(&self.desired, self.motion.as_ref(), self.dt, t);
+        [d(t), d(t + 0.5 * h), d(t + h)]
+    }
+
+    /// x_d and x_d-dot at grid sample k, half a step later and at sample k + 1: the half-step
+    /// table's entries 2k, 2k + 1, 2k + 2 (what [`desired_step`](Self::desired_step) finds).
+    #[inline(always)]
+    fn desired_grid_step(&self, k: usize) -> [(Vector3<f64>, Vector3<f64>); 3] {
+        debug_assert_eq!(
+            half_step_index(self.desired.len(), self.dt, (k as f64 + 0.5) * self.dt),
+            Some(2 * k + 1)
+        );
+        [
+            self.desired[2 * k],
+            self.desired[2 * k + 1],
+            self.desired[2 * k + 2],
+        ]
     }
 
     /// One RK4 step of length `dt` from t with the kernel `K` (the body of
-    /// [`step`](Self::step); a substep when `dt` is a fraction of the grid's).
-    #[inline]
+    /// [`step`](Self::step); a substep when `dt` is a fraction of the grid's), `desired` the
+    /// desired motion at t, t + dt/2 and t + dt.
+    #[inline(always)]
     fn substep_with<K: Evaluate>(
         &mut self,
-        t: f64,
+        desired: [(Vector3<f64>, Vector3<f64>); 3],
         dt: f64,
         s: &mut State,
         (v0, sigma0): (Vector3<f64>, f64),
         (v1, sigma1): (Vector3<f64>, f64),
     ) -> Result<TaskSample, SolveError> {
         let n = s.dof();
-        let grid = self.dt;
         let (vm, sigma_m) = (0.5 * (v0 + v1), 0.5 * (sigma0 + sigma1));
         let Self {
-            plant,
-            motion,
-            desired,
-            scratch: sc,
-            ..
+            plant, scratch: sc, ..
         } = self;
-        let motion = motion.as_ref();
-        let d = |t: f64| Self::desired_at(desired, motion, grid, t);
         // k1 at (t, q, qdot), with the applied torque for the record
         let stage = Stage {
-            desired: d(t),
+            desired: desired[0],
             q: &s.q,
             qdot: &s.qdot,
             v: v0,
@@ -476,7 +492,7 @@ impl Simulator {
         };
         let first = K::evaluate(plant, &stage, &mut sc.u_first, &mut sc.qddot[0])?;
         // stages 2..4: state = start + h * (derivative of the previous stage)
-        let times = [t + 0.5 * dt, t + 0.5 * dt, t + dt];
+        let stage_desired = [desired[1], desired[1], desired[2]];
         let vs = [(vm, sigma_m), (vm, sigma_m), (v1, sigma1)];
         let hs = [0.5 * dt, 0.5 * dt, dt];
         for st in 0..3 {
@@ -491,7 +507,7 @@ impl Simulator {
                 qdots[st][i] = s.qdot[i] + hs[st] * qdd_prev;
             }
             let stage = Stage {
-                desired: d(times[st]),
+                desired: stage_desired[st],
                 q: &qs[st],
                 qdot: &qdots[st],
                 v: vs[st].0,
@@ -593,8 +609,10 @@ impl Simulator {
         run_trial(self, trial, v, sigma, rec)
     }
 
-    /// [`run_trial`](Self::run_trial) with the kernel `K`, whose steps are then inlined.
-    fn run_trial_with<K: Evaluate>(
+    /// [`run_trial`](Self::run_trial) with the kernel `K`, whose steps are then inlined (into
+    /// each copy of the loop: the portable one, and for some kernels one compiled for AVX2).
+    #[inline(always)]
+    pub(in crate::sim) fn run_trial_with<K: Evaluate>(
         &mut self,
         trial: usize,
         v: &[Vector3<f64>],
@@ -634,8 +652,10 @@ impl Simulator {
                 source,
             };
             let sample = if k + 1 < n && self.substeps == 1 {
+                let d = self.desired_grid_step(k);
+                let (from, to) = ((v[k], sigma[k]), (v[k + 1], sigma[k + 1]));
                 let sample = self
-                    .step_with::<K>(t, &mut s, (v[k], sigma[k]), (v[k + 1], sigma[k + 1]))
+                    .substep_with::<K>(d, self.dt, &mut s, from, to)
                     .map_err(dynamics_error)?;
                 self.check(trial, t + self.dt, &s)?;
                 sample
@@ -656,22 +676,27 @@ impl Simulator {
                         )
                     }
                 };
-                let sample = self
-                    .substep_with::<K>(t, h, &mut s, at(0), at(1))
-                    .map_err(dynamics_error)?;
-                self.scratch.u_sample = self.scratch.u_first;
-                for j in 1..m {
+                let mut sample = None;
+                for j in 0..m {
                     let tj = t + j as f64 * h;
-                    self.substep_with::<K>(tj, h, &mut s, at(j), at(j + 1))
+                    let d = self.desired_step(tj, h);
+                    let step = self
+                        .substep_with::<K>(d, h, &mut s, at(j), at(j + 1))
                         .map_err(|source| SimError::Dynamics {
                             trial,
                             time: tj,
                             source,
                         })?;
-                    self.check(trial, tj + h, &s)?;
+                    if j == 0 {
+                        sample = Some(step);
+                        self.scratch.u_sample = self.scratch.u_first;
+                    } else {
+                        // checked after every substep but the first
+                        self.check(trial, tj + h, &s)?;
+                    }
                 }
                 self.scratch.u_first = self.scratch.u_sample;
-                sample
+                sample.expect("at least one substep")
             } else {
                 // last sample: evaluate only, nothing to integrate
                 self.evaluate_with::<K>(t, &s, v[k], sigma[k])

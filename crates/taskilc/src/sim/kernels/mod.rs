@@ -217,15 +217,59 @@ impl Dispatch {
             stage: K::evaluate,
         }
     }
+
+    /// [`of`](Self::of), with the trial loop compiled for AVX2 where the CPU has it: the same
+    /// operations in the same order (AVX2 brings no fused multiply-add), so the same bits, with
+    /// the three-operand encoding and 256-bit lanes (the planar kernel's sines and cosines of
+    /// four joints in one register) where the portable build copies registers and splits
+    /// vectors.
+    fn of_avx2<K: Evaluate>() -> Self {
+        #[allow(unused_mut)]
+        let mut dispatch = Self::of::<K>();
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            dispatch.run_trial = run_trial_avx2::<K>;
+        }
+        dispatch
+    }
+}
+
+/// [`Simulator::run_trial_with`] compiled with AVX2 enabled (see [`Dispatch::of_avx2`]).
+#[cfg(target_arch = "x86_64")]
+fn run_trial_avx2<K: Evaluate>(
+    sim: &mut Simulator,
+    trial: usize,
+    v: &[Vector3<f64>],
+    sigma: &[f64],
+    rec: &mut TrialRecord,
+) -> Result<(), SimError> {
+    #[target_feature(enable = "avx2")]
+    fn with_avx2<K: Evaluate>(
+        sim: &mut Simulator,
+        trial: usize,
+        v: &[Vector3<f64>],
+        sigma: &[f64],
+        rec: &mut TrialRecord,
+    ) -> Result<(), SimError> {
+        sim.run_trial_with::<K>(trial, v, sigma, rec)
+    }
+    if !std::arch::is_x86_feature_detected!("avx2") {
+        return sim.run_trial_with::<K>(trial, v, sigma, rec);
+    }
+    // SAFETY: the CPU has AVX2 (checked just above; the detection is cached).
+    unsafe { with_avx2::<K>(sim, trial, v, sigma, rec) }
 }
 
 /// The fused kernels' instances: `$kernel<M>` for `n` joints, by the table `n => M` (the
 /// turntable's M is its planar chain's size, one joint fewer).
 macro_rules! by_size {
-    ($kernel:ident, $choice:ident, $n:expr, [$($joints:literal => $m:literal),*]) => {{
+    ($kernel:ident, $choice:ident, $n:expr, [$($joints:literal => $m:literal),*]) => {
+        by_size!($kernel, $choice, $n, of, [$($joints => $m),*])
+    };
+    ($kernel:ident, $choice:ident, $n:expr, $of:ident, [$($joints:literal => $m:literal),*]) => {{
         const SIZES: &[usize] = &[$($joints),*];
         match $n {
-            $($joints => Ok((Kernel::$choice { joints: $n }, Dispatch::of::<$kernel::<$m>>())),)*
+            $($joints => Ok((Kernel::$choice { joints: $n }, Dispatch::$of::<$kernel::<$m>>())),)*
             n => Err(KernelError::Size {
                 kernel: KernelChoice::$choice,
                 joints: n,
@@ -269,7 +313,7 @@ pub(in crate::sim) fn select(
             if law.gravity_compensation {
                 return unsupported(choice, "it does not add gravity compensation");
             }
-            by_size!(Planar, Planar, n, [2 => 2, 3 => 3, 4 => 4, 5 => 5, 6 => 6, 7 => 7, 8 => 8])
+            by_size!(Planar, Planar, n, of_avx2, [2 => 2, 3 => 3, 4 => 4, 5 => 5, 6 => 6, 7 => 7, 8 => 8])
         }
         KernelChoice::Turntable => {
             if !robot.is_turntable() {

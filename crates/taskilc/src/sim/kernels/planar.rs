@@ -233,14 +233,21 @@ pub(in crate::sim) fn closed_loop<T: Real, A: PlanarArm<T>, const N: usize>(
     // kinematics: joint positions p, centres of mass c, the tool, J
     let (mut px, mut py) = ([zero; N], [zero; N]);
     let (mut cx, mut cy) = ([zero; N], [zero; N]);
-    let (mut c_prev, mut s_prev, mut theta) = (T::splat(1.0), zero, zero);
+    // the links' absolute angles, and their sines and cosines all at once
+    let mut theta = [zero; N];
+    let mut sum = zero;
+    for i in 0..N {
+        sum += q[i];
+        theta[i] = sum;
+    }
+    let (sin, cos) = T::sin_cos_each(theta);
+    let (mut c_prev, mut s_prev) = (T::splat(1.0), zero);
     let (mut x_prev, mut y_prev) = (zero, zero);
     for i in 0..N {
         let (ox, oy) = arm.origin(i);
         px[i] = x_prev + c_prev * ox - s_prev * oy;
         py[i] = y_prev + s_prev * ox + c_prev * oy;
-        theta += q[i];
-        let (s, c) = theta.sin_cos();
+        let (s, c) = (sin[i], cos[i]);
         let (comx, comy) = arm.com(i);
         cx[i] = px[i] + c * comx - s * comy;
         cy[i] = py[i] + s * comx + c * comy;
