@@ -121,11 +121,16 @@ fn simulate(loaded: &Loaded, quiet: bool) -> Result<Outcome, Failure> {
 
 /// Prints the per-trial table.
 fn print_table(loaded: &Loaded, out: &Outcome) {
+    // milliseconds below a second, so that a short run's time can be compared
+    let compute = if out.simulate_s < 1.0 {
+        format!("{:.1} ms", 1e3 * out.simulate_s)
+    } else {
+        format!("{:.3} s", out.simulate_s)
+    };
     say!(
-        "{}: {} trials, {:.3} s of compute",
+        "{}: {} trials, {compute} of compute",
         loaded.experiment.name,
         out.metrics.len(),
-        out.simulate_s
     );
     let contact = out.metrics.first().is_some_and(|m| m.contact.is_some());
     let measured = out.metrics.first().is_some_and(|m| m.measured.is_some());

@@ -328,7 +328,7 @@ pub(in crate::sim) fn select(
             if contact.is_some_and(|c| c.constraint.normal != Vector3::z()) {
                 return unsupported(choice, "its contact plane must have the normal +z");
             }
-            by_size!(Turntable, Turntable, n, [2 => 1, 3 => 2, 4 => 3, 5 => 4, 6 => 5, 7 => 6])
+            by_size!(Turntable, Turntable, n, of_avx2, [2 => 1, 3 => 2, 4 => 3, 5 => 4, 6 => 5, 7 => 6])
         }
         KernelChoice::Spatial => {
             by_size!(Spatial, Spatial, n, [1 => 1, 2 => 2, 3 => 3, 4 => 4, 5 => 5, 6 => 6, 7 => 7])

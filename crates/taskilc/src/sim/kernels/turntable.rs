@@ -49,7 +49,7 @@ impl<const M: usize> Evaluate for Turntable<M> {
 /// `∂ρ/∂θ_b = -s_b (h - h_b)`. Checked against the modular path over whole trials
 /// (`tests/kernels.rs`).
 #[allow(clippy::needless_range_loop)]
-#[inline(never)]
+#[inline(always)]
 fn evaluate<const M: usize>(
     robot: &Robot,
     law: &FeedbackLaw,
@@ -68,18 +68,22 @@ fn evaluate<const M: usize>(
     // the planar chain in (ρ, h): joint positions P, centres of mass C, the tool
     let mut sgn = [0.0; M];
     let (mut pr, mut ph, mut cr, mut ch) = ([0.0; M], [0.0; M], [0.0; M], [0.0; M]);
-    let (mut sin_angle, mut cos_angle) = ([0.0; M], [0.0; M]);
-    let (mut angle, mut c_prev, mut s_prev) = (0.0, 1.0, 0.0);
+    // the links' angles in the plane, and their sines and cosines all at once (in lanes)
+    let (mut angles, mut angle) = ([0.0; M], 0.0);
+    for a in 0..M {
+        sgn[a] = -hints[a + 1].axis.map_or(1.0, |(_, s)| s);
+        angle += sgn[a] * th[a];
+        angles[a] = angle;
+    }
+    let (sin_angle, cos_angle) = crate::trig::sin_cos_lanes(angles);
+    let (mut c_prev, mut s_prev) = (1.0, 0.0);
     let (mut r_prev, mut h_prev) = (0.0, joints[0].origin.z);
     for a in 0..M {
         let (j, link) = (&joints[a + 1], &links[a + 1]);
-        sgn[a] = -hints[a + 1].axis.map_or(1.0, |(_, s)| s);
         let o = &j.origin;
         pr[a] = r_prev + c_prev * o.x - s_prev * o.z;
         ph[a] = h_prev + s_prev * o.x + c_prev * o.z;
-        angle += sgn[a] * th[a];
-        let (s, c) = crate::trig::sin_cos(angle);
-        (sin_angle[a], cos_angle[a]) = (s, c);
+        let (s, c) = (sin_angle[a], cos_angle[a]);
         cr[a] = pr[a] + c * link.com.x - s * link.com.z;
         ch[a] = ph[a] + s * link.com.x + c * link.com.z;
         (c_prev, s_prev, r_prev, h_prev) = (c, s, pr[a], ph[a]);
