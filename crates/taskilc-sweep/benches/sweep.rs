@@ -29,8 +29,8 @@ fn case(c: &mut Criterion) {
     group.finish();
 }
 
-/// Eight cases of the bound study (issue 19): its grid of (ζ_1, Φ) at four values each, on
-/// one thread, one by one and in lockstep packs; the same results either way.
+/// Eight cases of the bound study's experiment (issue 19): four values of ζ_1 times two of Φ,
+/// on one thread, one by one and in lockstep packs; the same results either way.
 fn lockstep(c: &mut Criterion) {
     let dir = std::env::temp_dir();
     let text = "base = \"lissajous\"\ntrials = 10\n[grid]\n\

@@ -106,7 +106,8 @@ fn prepare(sweep: &Sweep, id: usize) -> (CaseResult, Option<(Learner, usize)>) {
 }
 
 /// Runs the cases `ids` of `sweep` on this thread, trial by trial: with `lockstep`, cases that
-/// share a chain shape and time grid in packs integrated in lockstep ([`taskilc::Lockstep`]),
+/// can share a pack (the same [`taskilc::sim::LockstepKey`]: planar kernel, ideal world, one
+/// joint count, grid and substeps) in packs integrated in lockstep ([`taskilc::Lockstep`]),
 /// else one by one. The results are the same either way, bit for bit.
 pub fn run_together(sweep: &Sweep, ids: &[usize], lockstep: bool) -> Vec<CaseResult> {
     let (mut results, built): (Vec<CaseResult>, Vec<_>) =
@@ -159,7 +160,8 @@ pub fn run_together(sweep: &Sweep, ids: &[usize], lockstep: bool) -> Vec<CaseRes
 
 /// Runs the cases `ids` on `jobs` threads (all cores for `None`), [`LANES`] at a time in
 /// lockstep ([`run_together`]) when there are at least [`LANES`] per thread, calling `done`
-/// from the worker threads as each finishes, in no particular order.
+/// from the worker threads for each case, in no particular order: as each finishes, or with
+/// packs, as its group of [`LANES`] finishes.
 pub fn run_cases(
     sweep: &Sweep,
     ids: &[usize],

@@ -1,6 +1,6 @@
 //! Learners run in lockstep packs (`taskilc::Lockstep`) do exactly what each does alone
-//! (`Learner::run_trial`), bit for bit: every record field, every metric, the learned
-//! feedforward, every error. Random planar arms of 2 to 8 joints with random gains, postures,
+//! (`Learner::run_trial`), bit for bit: every record field of every finished trial, every
+//! metric, the learned feedforward, every error. Random planar arms of 2 to 8 joints with random gains, postures,
 //! paths and learning gains; packs with a case that runs away in a trial while its neighbours
 //! go on, a case that cannot be packed (not on the planar kernel), a pack not full, substeps, and cases
 //! inactive for a trial.
@@ -195,7 +195,7 @@ fn unpackable_cases_inactive_lanes_and_substeps() {
     let mut other = experiment(&mut rng, Robot::planar4(), 300);
     other.gravity_compensation = true;
     experiments.insert(1, other);
-    // substeps: two cases of three substeps share a pack, apart from the single-step ones
+    // substeps: three cases of three substeps share a pack, apart from the single-step one
     for e in experiments.iter_mut().skip(2) {
         e.substeps = Substeps::Fixed(3);
     }

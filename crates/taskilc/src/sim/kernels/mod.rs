@@ -363,3 +363,74 @@ pub(in crate::sim) fn auto(plant: &Plant) -> (Kernel, Dispatch) {
         )
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::TaskGains;
+    use crate::trajectory::{Circle, TimedPath, Timing};
+    use std::sync::Arc;
+
+    /// A free trial of `robot` from `q0_deg` along a small circle, on the kernel `choice`.
+    fn simulator(robot: Robot, q0_deg: &[f64], gravity: bool, choice: KernelChoice) -> Simulator {
+        let n = robot.dof();
+        let q0 = JointVector::from_degrees(q0_deg);
+        let mut ws = Workspace::new(&robot);
+        crate::kinematics::forward_kinematics(&robot, &mut ws, &q0);
+        let motion = Arc::new(TimedPath {
+            path: Circle {
+                center: ws.task_position() - Vector3::new(0.02, 0.0, 0.0),
+                radius: 0.02,
+            },
+            timing: Timing::MinJerk,
+            duration: 0.3,
+        });
+        let law = FeedbackLaw {
+            gains: TaskGains {
+                k: 20.0,
+                zeta0: 0.5,
+                zeta1: 2.0,
+            },
+            damping: JointVector::from_slice(&vec![0.02; n]),
+            gravity_compensation: gravity,
+        };
+        Simulator::new(robot, law, motion, None, q0, 1e-3, 400, 1e3)
+            .with_kernel(choice)
+            .unwrap()
+    }
+
+    #[test]
+    fn both_copies_of_the_trial_loop_give_the_same_bits() {
+        let cases = [
+            (
+                simulator(
+                    Robot::planar4(),
+                    &[20.0, 70.0, 40.0, 60.0],
+                    false,
+                    KernelChoice::Planar,
+                ),
+                Dispatch::of::<planar::Planar<4>>().run_trial,
+            ),
+            (
+                simulator(
+                    Robot::handwriting4(),
+                    &[90.0, 35.0, -100.0, 0.0],
+                    true,
+                    KernelChoice::Turntable,
+                ),
+                Dispatch::of::<turntable::Turntable<3>>().run_trial,
+            ),
+        ];
+        for (mut sim, portable) in cases {
+            let chosen = sim.dispatch.run_trial; // the AVX2 copy where the CPU has AVX2
+            let n = sim.samples();
+            let v = vec![Vector3::new(0.1, -0.05, 0.0); n];
+            let sigma = vec![0.0; n];
+            let dof = sim.robot().dof();
+            let (mut a, mut b) = (TrialRecord::new(n, dof), TrialRecord::new(n, dof));
+            portable(&mut sim, 1, &v, &sigma, &mut a).unwrap();
+            chosen(&mut sim, 1, &v, &sigma, &mut b).unwrap();
+            assert!(a == b, "{}: the two copies differ", sim.kernel());
+        }
+    }
+}
