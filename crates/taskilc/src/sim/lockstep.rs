@@ -374,18 +374,7 @@ fn trial<const N: usize>(
             let h = dt / m as f64;
             let at = |j: usize| {
                 gather(lanes, &live, |lane| {
-                    let (v, sigma) = (lane.v, lane.sigma);
-                    if j == 0 {
-                        (v[k], sigma[k])
-                    } else if j == m {
-                        (v[k + 1], sigma[k + 1])
-                    } else {
-                        let a = j as f64 / m as f64;
-                        (
-                            v[k] + (v[k + 1] - v[k]) * a,
-                            sigma[k] + (sigma[k + 1] - sigma[k]) * a,
-                        )
-                    }
+                    super::learned_at(lane.v, lane.sigma, k, j, m)
                 })
                 .0
             };

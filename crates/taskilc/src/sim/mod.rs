@@ -663,19 +663,7 @@ impl Simulator {
                 // m substeps of dt / m, v and σ linearly interpolated between the samples
                 let m = self.substeps;
                 let h = self.dt / m as f64;
-                let at = |j: usize| {
-                    if j == 0 {
-                        (v[k], sigma[k])
-                    } else if j == m {
-                        (v[k + 1], sigma[k + 1])
-                    } else {
-                        let a = j as f64 / m as f64;
-                        (
-                            v[k] + (v[k + 1] - v[k]) * a,
-                            sigma[k] + (sigma[k + 1] - sigma[k]) * a,
-                        )
-                    }
-                };
+                let at = |j: usize| learned_at(v, sigma, k, j, m);
                 let mut sample = None;
                 for j in 0..m {
                     let tj = t + j as f64 * h;
@@ -732,6 +720,29 @@ impl Simulator {
             }
         }
         Ok(())
+    }
+}
+
+/// The learned signals (v, σ) at substep j of m between grid samples k and k + 1, linearly
+/// interpolated (the samples themselves at j = 0 and j = m).
+#[inline(always)]
+fn learned_at(
+    v: &[Vector3<f64>],
+    sigma: &[f64],
+    k: usize,
+    j: usize,
+    m: usize,
+) -> (Vector3<f64>, f64) {
+    if j == 0 {
+        (v[k], sigma[k])
+    } else if j == m {
+        (v[k + 1], sigma[k + 1])
+    } else {
+        let a = j as f64 / m as f64;
+        (
+            v[k] + (v[k + 1] - v[k]) * a,
+            sigma[k] + (sigma[k + 1] - sigma[k]) * a,
+        )
     }
 }
 
