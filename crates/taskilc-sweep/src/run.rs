@@ -117,7 +117,7 @@ pub fn run_together(sweep: &Sweep, ids: &[usize], lockstep: bool) -> Vec<CaseRes
         .enumerate()
         .filter_map(|(i, b)| b.map(|b| (i, b)))
         .unzip();
-    let mut recs: Vec<TrialRecord> = learners.iter().map(Learner::new_record).collect();
+    let mut recs: Vec<TrialRecord> = learners.iter().map(Learner::new_metrics_record).collect();
     let mut together = if lockstep {
         Lockstep::new(learners)
     } else {

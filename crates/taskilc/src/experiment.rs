@@ -479,11 +479,16 @@ impl Learner {
     /// A zeroed record that fits this learner's grid.
     pub fn new_record(&self) -> TrialRecord {
         let mut rec = TrialRecord::new(self.sim.samples(), self.sim.robot().dof());
-        rec.task = self.sim.robot().task();
         if self.sim.is_real() {
             rec.dx_meas = vec![Vector3::zeros(); rec.len()];
             rec.dx_dot_meas = vec![Vector3::zeros(); rec.len()];
         }
+        self.fit(rec)
+    }
+
+    /// `rec` given this learner's task and pen schedule.
+    fn fit(&self, mut rec: TrialRecord) -> TrialRecord {
+        rec.task = self.sim.robot().task();
         let (motion, dt) = (self.sim.motion(), self.sim.dt());
         if motion.pen_down(0.0).is_some() {
             rec.pen_down = (0..rec.len())
@@ -491,6 +496,22 @@ impl Learner {
                 .collect();
         }
         rec
+    }
+
+    /// A zeroed record that holds only what the learning update and the metrics read
+    /// ([`TrialRecord::for_metrics`]; q kept when joint limits are checked), for runs that keep
+    /// only metrics, such as sweeps: the trials, learned signals and metrics are those a
+    /// [`new_record`](Self::new_record) gives. In an imperfect world or with a pen that lifts
+    /// between strokes, whose simulators read the record back, it is a full one.
+    pub fn new_metrics_record(&self) -> TrialRecord {
+        if self.sim.is_real() || self.sim.is_hybrid() {
+            return self.new_record();
+        }
+        self.fit(TrialRecord::for_metrics(
+            self.sim.samples(),
+            self.sim.robot().dof(),
+            self.limits.is_some(),
+        ))
     }
 
     /// The feedforward the next trial will use (N, one value per sample).

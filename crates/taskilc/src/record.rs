@@ -99,6 +99,35 @@ impl TrialRecord {
         }
     }
 
+    /// A record of only what the learning update and [`metrics`](Self::metrics) read: t, Δx,
+    /// Δx-dot, q-dot, u, λ, φ, the joints' height (and q when `with_q`, for joint-limit
+    /// metrics); x, x_d, their rates, v, σ and (without `with_q`) q are left empty and are not
+    /// written. For runs that keep nothing but metrics, such as sweeps: about half the memory
+    /// and the writes of [`new`](Self::new). Only the ideal world's simulators fill it (see
+    /// [`Learner::new_metrics_record`](crate::Learner::new_metrics_record)).
+    pub fn for_metrics(samples: usize, dof: usize, with_q: bool) -> Self {
+        let mut rec = Self::new(0, dof);
+        let z2 = vec![Vector3::zeros(); samples];
+        rec.t = vec![0.0; samples];
+        rec.dx = z2.clone();
+        rec.dx_dot = z2;
+        rec.qdot = vec![0.0; samples * dof];
+        rec.u = vec![0.0; samples * dof];
+        rec.lambda = vec![0.0; samples];
+        rec.phi = vec![0.0; samples];
+        rec.min_joint_height = vec![f64::INFINITY; samples];
+        if with_q {
+            rec.q = vec![0.0; samples * dof];
+        }
+        rec
+    }
+
+    /// Whether this record holds every signal, as [`new`](Self::new) makes it, rather than
+    /// only the metrics' ([`for_metrics`](Self::for_metrics)).
+    pub fn is_full(&self) -> bool {
+        self.x.len() == self.t.len()
+    }
+
     /// The errors the learning update reads: the controller's view in an imperfect world, the
     /// true errors in the ideal one.
     pub fn learning_errors(&self) -> (&[Vector3<f64>], &[Vector3<f64>]) {

@@ -81,12 +81,13 @@ fn mode_limit(lambda: Complex<f64>) -> f64 {
 pub fn stable_step(exp: &Experiment, q: &[f64]) -> StableStep {
     let plant = exp.realities.mismatch.apply(&exp.robot).ok();
     let robot = plant.as_ref().unwrap_or(&exp.robot);
-    let n = robot.dof();
-    let mut ws = Workspace::new(robot);
-    kinematics::forward_kinematics(robot, &mut ws, q);
-    dynamics::mass_matrix(robot, &mut ws);
-    let digital = exp.realities.is_digital();
-    let mut c = if digital {
+    stable_step_at(exp, robot, &linear_damping(exp, robot.dof()), q)
+}
+
+/// The joint damping the linearised loop integrates with: the law's (none between a digital
+/// controller's samples) and the friction's slope at rest.
+fn linear_damping(exp: &Experiment, n: usize) -> Vec<f64> {
+    let mut c = if exp.realities.is_digital() {
         vec![0.0; n]
     } else {
         match &exp.damping {
@@ -103,12 +104,22 @@ pub fn stable_step(exp: &Experiment, q: &[f64]) -> StableStep {
             *c += f.damping_at_rest(i);
         }
     }
+    c
+}
+
+/// [`stable_step`] at q of the plant `robot` with the joint damping `c`.
+fn stable_step_at(exp: &Experiment, robot: &crate::Robot, c: &[f64], q: &[f64]) -> StableStep {
+    let n = robot.dof();
+    let mut ws = Workspace::new(robot);
+    kinematics::forward_kinematics(robot, &mut ws, q);
+    dynamics::mass_matrix(robot, &mut ws);
+    let digital = exp.realities.is_digital();
     let h = DMatrix::from_fn(n, n, |i, j| ws.mass_matrix(i, j));
     let j = DMatrix::from_fn(ws.task_dim(), n, |r, col| ws.task_jacobian(r, col));
     let jtj = j.transpose() * &j;
     let TaskGains { k, zeta1, .. } = exp.gains;
     let feedback = if digital { 0.0 } else { 1.0 };
-    let d = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(c))
+    let d = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(c))
         + &jtj * (feedback * zeta1 * k.sqrt());
     let stiffness = &jtj * (feedback * k);
     let Some(h_inv) = h.try_inverse() else {
@@ -138,10 +149,11 @@ pub fn stable_step(exp: &Experiment, q: &[f64]) -> StableStep {
     };
     let stiffest_per_s = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
     // the redundant joints' positions have no stiffness: their eigenvalues are zero, computed
-    // to round-off, and are no constraint on the step
+    // to round-off, and are no constraint on the step; a complex pair (exact conjugates from
+    // the Schur form's 2x2 blocks) sets one limit, RK4's R having real coefficients
     let limit_s = eig
         .iter()
-        .filter(|l| l.norm() > 1e-9 * stiffest_per_s)
+        .filter(|l| l.im >= 0.0 && l.norm() > 1e-9 * stiffest_per_s)
         .map(|l| mode_limit(*l))
         .fold(f64::INFINITY, f64::min);
     StableStep {
@@ -208,9 +220,13 @@ pub fn stable_step_along_path(exp: &Experiment) -> StableStep {
 }
 
 fn stable_step_over(exp: &Experiment, postures: &[crate::JointVector]) -> StableStep {
+    // the plant and its damping once, for every posture
+    let plant = exp.realities.mismatch.apply(&exp.robot).ok();
+    let robot = plant.as_ref().unwrap_or(&exp.robot);
+    let c = linear_damping(exp, robot.dof());
     postures
         .iter()
-        .map(|q| stable_step(exp, q))
+        .map(|q| stable_step_at(exp, robot, &c, q))
         .fold(None, |worst: Option<StableStep>, s| match worst {
             Some(w) if w.limit_s <= s.limit_s => Some(w),
             _ => Some(s),
@@ -257,9 +273,13 @@ pub fn mobility(robot: &crate::Robot, model: &crate::Robot, q: &[f64]) -> f64 {
     kinematics::forward_kinematics(robot, &mut ws, q);
     dynamics::mass_matrix(robot, &mut ws);
     let h = DMatrix::from_fn(n, n, |i, j| ws.mass_matrix(i, j));
-    let mut wn = Workspace::new(model);
-    kinematics::forward_kinematics(model, &mut wn, q);
-    let j = DMatrix::from_fn(wn.task_dim(), n, |r, col| wn.task_jacobian(r, col));
+    let j = if robot == model {
+        DMatrix::from_fn(ws.task_dim(), n, |r, col| ws.task_jacobian(r, col))
+    } else {
+        let mut wn = Workspace::new(model);
+        kinematics::forward_kinematics(model, &mut wn, q);
+        DMatrix::from_fn(wn.task_dim(), n, |r, col| wn.task_jacobian(r, col))
+    };
     let Some(h_inv) = h.try_inverse() else {
         return f64::INFINITY;
     };

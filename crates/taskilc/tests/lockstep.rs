@@ -84,19 +84,28 @@ fn experiment(rng: &mut Rng, robot: Robot, samples: usize) -> Experiment {
 }
 
 /// Runs `experiments` alone and in lockstep, trial by trial (`active[t][i]`: case i runs its
-/// trial t), and asserts the same records, metrics, errors and feedforwards. Returns how many
-/// cases ran in packs.
+/// trial t), and asserts the same records, metrics, errors and feedforwards. In lockstep every
+/// other case writes a metrics-only record (as sweeps do): its signals are the full record's.
+/// Returns how many cases ran in packs.
 fn same_alone_and_together(experiments: &[Experiment], active: &[Vec<bool>]) -> usize {
     let learners =
         || -> Vec<Learner> { experiments.iter().map(|e| e.learner().unwrap()).collect() };
     let mut alone = learners();
     let mut together = Lockstep::new(learners());
     let mut recs_alone: Vec<TrialRecord> = alone.iter().map(Learner::new_record).collect();
-    let mut recs: Vec<TrialRecord> = together
-        .learners()
-        .iter()
-        .map(Learner::new_record)
+    let mut recs: Vec<TrialRecord> = (together.learners().iter().enumerate())
+        .map(|(i, l)| {
+            if i % 2 == 0 {
+                l.new_record()
+            } else {
+                l.new_metrics_record()
+            }
+        })
         .collect();
+    assert!(
+        recs.len() < 2 || !recs[1].is_full(),
+        "a metrics-only record"
+    );
     let mut stopped = vec![false; experiments.len()];
     for (t, flags) in active.iter().enumerate() {
         let flags: Vec<bool> = flags.iter().zip(&stopped).map(|(&a, &s)| a && !s).collect();
@@ -113,10 +122,21 @@ fn same_alone_and_together(experiments: &[Experiment], active: &[Vec<bool>]) -> 
                 stopped[i] = true;
                 continue;
             }
-            assert!(
-                recs[i] == recs_alone[i],
-                "case {i}, trial {t}: records differ"
-            );
+            let (r, full) = (&recs[i], &recs_alone[i]);
+            if r.is_full() {
+                assert!(r == full, "case {i}, trial {t}: records differ");
+            } else {
+                let same = r.t == full.t && r.dx == full.dx && r.dx_dot == full.dx_dot;
+                let joints = r.qdot == full.qdot && r.u == full.u && r.q.is_empty();
+                assert!(
+                    same && joints,
+                    "case {i}, trial {t}: metrics records differ"
+                );
+                assert!(
+                    r.x.is_empty() && r.v.is_empty(),
+                    "case {i}: nothing else kept"
+                );
+            }
             assert!(
                 together.learners()[i].feedforward() == alone[i].feedforward(),
                 "case {i}, trial {t}: feedforwards differ"

@@ -359,9 +359,13 @@ fn trial<const N: usize>(
         let t = k as f64 * dt;
         for (l, lane) in lanes.iter_mut().enumerate() {
             if let (Some(lane), true) = (lane, live[l]) {
-                for i in 0..N {
-                    lane.rec.q[k * N + i] = q[i].lane(l);
-                    lane.rec.qdot[k * N + i] = qdot[i].lane(l);
+                if !lane.rec.q.is_empty() {
+                    for (r, p) in lane.rec.q[k * N..(k + 1) * N].iter_mut().zip(&q) {
+                        *r = p.lane(l);
+                    }
+                }
+                for (r, p) in lane.rec.qdot[k * N..(k + 1) * N].iter_mut().zip(&qdot) {
+                    *r = p.lane(l);
                 }
             }
         }

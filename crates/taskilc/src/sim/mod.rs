@@ -305,6 +305,11 @@ impl Simulator {
         self.real.is_some()
     }
 
+    /// Whether the pen lifts between strokes (the trial switches between contact phases).
+    pub(crate) fn is_hybrid(&self) -> bool {
+        self.hybrid.is_some()
+    }
+
     /// The same simulator with the kernel `choice` (for checking one kernel against another, or
     /// timing them). A kernel that cannot serve this robot, contact or feedback law, or has no
     /// instance for its number of joints, is refused.
@@ -585,7 +590,8 @@ impl Simulator {
 
     /// Runs trial number `trial` with the learned signals `v` (N) and `sigma` (N), one value per
     /// grid sample, from the start state, writing every sample into `rec` (which must have N
-    /// samples and the robot's number of joints). Stops with an error at the first non-finite
+    /// samples and the robot's number of joints; a [`TrialRecord::for_metrics`] only in the ideal
+    /// world with the pen on the paper). Stops with an error at the first non-finite
     /// or runaway state.
     pub fn run_trial(
         &mut self,
@@ -594,6 +600,10 @@ impl Simulator {
         sigma: &[f64],
         rec: &mut TrialRecord,
     ) -> Result<(), SimError> {
+        assert!(
+            rec.is_full() || (self.real.is_none() && self.hybrid.is_none()),
+            "a metrics-only record serves the ideal world with the pen on the paper"
+        );
         if self.real.is_some() {
             return self.run_trial_real(trial, v, sigma, rec);
         }
@@ -644,7 +654,9 @@ impl Simulator {
         for k in 0..n {
             let t = k as f64 * self.dt;
             // record the state at t_k before stepping past it
-            rec.q[k * dof..(k + 1) * dof].copy_from_slice(&s.q);
+            if !rec.q.is_empty() {
+                rec.q[k * dof..(k + 1) * dof].copy_from_slice(&s.q);
+            }
             rec.qdot[k * dof..(k + 1) * dof].copy_from_slice(&s.qdot);
             let dynamics_error = |source| SimError::Dynamics {
                 trial,
@@ -765,14 +777,16 @@ fn record_sample(
     (v, sigma): (Vector3<f64>, f64),
 ) -> Result<(), SimError> {
     rec.t[k] = t;
-    rec.x[k] = sample.x;
-    rec.x_d[k] = sample.x_d;
-    rec.xdot[k] = sample.xdot;
-    rec.xdot_d[k] = sample.xdot_d;
+    if !rec.x.is_empty() {
+        rec.x[k] = sample.x;
+        rec.x_d[k] = sample.x_d;
+        rec.xdot[k] = sample.xdot;
+        rec.xdot_d[k] = sample.xdot_d;
+        rec.v[k] = v;
+        rec.sigma[k] = sigma;
+    }
     rec.dx[k] = sample.x - sample.x_d;
     rec.dx_dot[k] = sample.xdot - sample.xdot_d;
-    rec.v[k] = v;
-    rec.sigma[k] = sigma;
     rec.min_joint_height[k] = sample.min_joint_height;
     if let Some(c) = sample.contact {
         if !c.lambda.is_finite() {

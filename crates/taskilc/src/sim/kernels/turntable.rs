@@ -33,6 +33,33 @@ impl<const M: usize> Evaluate for Turntable<M> {
     }
 }
 
+/// (sin, cos) of the turntable's angle and of the links' M angles in the plane, all at once in
+/// lanes (`sin_cos_lanes`, bit for bit `sin_cos`): four lanes for up to three planar joints,
+/// eight beyond.
+#[inline(always)]
+fn sin_cos_all<const M: usize>(turn: f64, angles: [f64; M]) -> ((f64, f64), [f64; M], [f64; M]) {
+    #[inline(always)]
+    fn lanes<const L: usize, const M: usize>(
+        turn: f64,
+        angles: [f64; M],
+    ) -> ((f64, f64), [f64; M], [f64; M]) {
+        let mut x = [0.0; L];
+        x[0] = turn;
+        x[1..=M].copy_from_slice(&angles);
+        let (s, c) = crate::trig::sin_cos_lanes(x);
+        let (sin, cos) = (
+            std::array::from_fn(|a| s[a + 1]),
+            std::array::from_fn(|a| c[a + 1]),
+        );
+        ((s[0], c[0]), sin, cos)
+    }
+    if M < 4 {
+        lanes::<4, M>(turn, angles)
+    } else {
+        lanes::<8, M>(turn, angles)
+    }
+}
+
 /// The closed loop for a turntable carrying a planar chain of M joints ([`Robot::is_turntable`]),
 /// the hand-writing robot's shape, in planar arithmetic. With the arm's vertical plane
 /// described by (ρ, h), horizontal distance from the vertical axis and height, and link a's
@@ -64,7 +91,6 @@ fn evaluate<const M: usize>(
     let links = robot.links();
     let hints = robot.hints();
     let (w1, th, thd) = (qdot[0], &q[1..=M], &qdot[1..=M]);
-    let (s1, c1) = crate::trig::sin_cos(q[0]);
     // the planar chain in (ρ, h): joint positions P, centres of mass C, the tool
     let mut sgn = [0.0; M];
     let (mut pr, mut ph, mut cr, mut ch) = ([0.0; M], [0.0; M], [0.0; M], [0.0; M]);
@@ -75,7 +101,7 @@ fn evaluate<const M: usize>(
         angle += sgn[a] * th[a];
         angles[a] = angle;
     }
-    let (sin_angle, cos_angle) = crate::trig::sin_cos_lanes(angles);
+    let ((s1, c1), sin_angle, cos_angle) = sin_cos_all(q[0], angles);
     let (mut c_prev, mut s_prev) = (1.0, 0.0);
     let (mut r_prev, mut h_prev) = (0.0, joints[0].origin.z);
     for a in 0..M {
