@@ -194,15 +194,27 @@ pub(crate) fn place_link(
         // about a coordinate axis of the joint frame: mix the other two columns
         Some((k, sign)) => {
             let (s, c) = crate::trig::sin_cos(sign * q);
-            let (a, b) = ((k + 1) % 3, (k + 2) % 3);
-            let (ca, cb) = (
-                r_joint.column(a).into_owned(),
-                r_joint.column(b).into_owned(),
-            );
-            let mut r = r_joint;
-            r.set_column(a, &(ca * c + cb * s));
-            r.set_column(b, &(cb * c - ca * s));
-            (r, r_joint.column(k) * sign)
+            // the columns by constant index, one branch per axis: a matrix indexed by a
+            // runtime column is stored and reloaded, a stall per joint
+            #[inline(always)]
+            fn mix<const K: usize, const A: usize, const B: usize>(
+                r_joint: &Matrix3<f64>,
+                (s, c, sign): (f64, f64, f64),
+            ) -> (Matrix3<f64>, Vector3<f64>) {
+                let (ca, cb) = (
+                    r_joint.column(A).into_owned(),
+                    r_joint.column(B).into_owned(),
+                );
+                let mut r = *r_joint;
+                r.set_column(A, &(ca * c + cb * s));
+                r.set_column(B, &(cb * c - ca * s));
+                (r, r_joint.column(K) * sign)
+            }
+            match k {
+                0 => mix::<0, 1, 2>(&r_joint, (s, c, sign)),
+                1 => mix::<1, 2, 0>(&r_joint, (s, c, sign)),
+                _ => mix::<2, 0, 1>(&r_joint, (s, c, sign)),
+            }
         }
         None => (
             r_joint * axis_rotation(&joint.axis, q),
