@@ -1,4 +1,4 @@
-//! Learning on the paper's Lissajous experiment.
+//! Learning on the paper's Lissajous experiment; metrics-only records against full ones.
 
 mod common;
 
@@ -132,4 +132,78 @@ fn no_self_motion_after_learning() {
         .flat_map(|k| recs[9].qdot_at(k).to_vec())
         .fold(0.0_f64, |a, w| a.max(w.abs()));
     assert!(peak > 1.0, "peak joint speed {peak}");
+}
+
+// Metrics-only records (`Learner::new_metrics_record`, what sweeps write) against full ones: the
+// same trials, metrics and learned signals, and the same kept signals, for a free planar arm,
+// the hand-writing robot on its paper (λ, φ kept) and a URDF arm with joint limits (q kept); a
+// full record where the simulator reads the record back (an imperfect world, a pen that
+// lifts), and a metrics-only record refused there.
+
+/// Runs `trials` trials of the preset `name` into a full record and into the learner's
+/// metrics record, asserting the same results; returns whether the latter was metrics-only.
+fn same_as_full(name: &str, trials: usize) -> bool {
+    let exp = common::paper(name);
+    let (mut full, mut lean) = (exp.learner().unwrap(), exp.learner().unwrap());
+    let (mut a, mut b) = (full.new_record(), lean.new_metrics_record());
+    for t in 1..=trials {
+        let (ma, mb) = (
+            full.run_trial(&mut a).unwrap(),
+            lean.run_trial(&mut b).unwrap(),
+        );
+        assert_eq!(ma, mb, "{name}, trial {t}: metrics");
+        assert!(
+            full.feedforward() == lean.feedforward(),
+            "{name}, trial {t}: v"
+        );
+        assert!(
+            full.force_feedforward() == lean.force_feedforward(),
+            "{name}, trial {t}: σ"
+        );
+        if b.is_full() {
+            assert!(a == b, "{name}, trial {t}: records");
+            continue;
+        }
+        let errors = a.t == b.t && a.dx == b.dx && a.dx_dot == b.dx_dot;
+        let joints = a.qdot == b.qdot && a.u == b.u;
+        let contact = a.lambda == b.lambda && a.phi == b.phi;
+        let rest = a.min_joint_height == b.min_joint_height && a.pen_down == b.pen_down;
+        let header = (a.trial, a.task, a.lambda_d) == (b.trial, b.task, b.lambda_d);
+        assert!(
+            errors && joints && contact && rest && header,
+            "{name}, trial {t}: kept signals"
+        );
+        assert_eq!(
+            b.q.is_empty(),
+            exp.limits.is_none(),
+            "{name}: q kept for limits"
+        );
+        assert!(b.q.is_empty() || a.q == b.q, "{name}, trial {t}: q");
+        assert!(b.x.is_empty() && b.xdot_d.is_empty() && b.v.is_empty() && b.sigma.is_empty());
+    }
+    !b.is_full()
+}
+
+#[test]
+fn metrics_only_records_learn_and_measure_as_full_ones() {
+    assert!(same_as_full("lissajous", 3));
+    assert!(same_as_full("handwriting-circle", 3));
+    assert!(same_as_full("arm7-circle", 2));
+    assert!(
+        !same_as_full("noise", 2),
+        "an imperfect world keeps every signal"
+    );
+    assert!(
+        !same_as_full("handwriting-word", 2),
+        "a lifting pen keeps every signal"
+    );
+}
+
+#[test]
+#[should_panic(expected = "metrics-only record")]
+fn a_metrics_only_record_is_refused_in_an_imperfect_world() {
+    let mut learner = common::paper("noise").learner().unwrap();
+    let samples = learner.feedforward().len();
+    let mut rec = taskilc::TrialRecord::for_metrics(samples, 4, false);
+    let _ = learner.run_trial(&mut rec);
 }

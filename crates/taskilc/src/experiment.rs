@@ -666,7 +666,8 @@ impl Lockstep {
     }
 
     /// Runs the next trial of every learner `i` with `active[i]` into `recs[i]` (each from
-    /// that learner's [`Learner::new_record`]): for each learner `None` if it was not run, else
+    /// that learner's [`Learner::new_record`] or [`Learner::new_metrics_record`]): for each
+    /// learner `None` if it was not run, else
     /// what [`Learner::run_trial`] returns.
     pub fn run_trial(
         &mut self,

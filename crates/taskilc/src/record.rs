@@ -9,7 +9,9 @@ pub const SELF_MOTION_WINDOW_S: f64 = 0.5;
 
 /// Every signal of one trial on its time grid `t_k = k dt`, k = 0..N-1 (SI units).
 ///
-/// Preallocated by [`TrialRecord::new`]; the simulator writes by index and never grows it.
+/// Preallocated by [`TrialRecord::new`] (every signal) or [`TrialRecord::for_metrics`] (what the
+/// learning update and the metrics read, the other fields empty); the simulator writes by index
+/// and never grows it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrialRecord {
     /// Trial number, from 1.
@@ -454,7 +456,8 @@ impl TrialRecord {
         if n == 0 { 0.0 } else { (ss / n as f64).sqrt() }
     }
 
-    /// The size of the desired path over the trial: the diagonal of the box around x_d (m).
+    /// The size of the desired path over the trial: the diagonal of the box around x_d (m); 0
+    /// for a [`for_metrics`](Self::for_metrics) record, which keeps no x_d.
     pub fn path_size(&self) -> f64 {
         let (lo, hi) = self.x_d.iter().fold(
             (
