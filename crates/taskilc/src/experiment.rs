@@ -504,7 +504,7 @@ impl Learner {
     /// [`new_record`](Self::new_record) gives. In an imperfect world or with a pen that lifts
     /// between strokes, whose simulators read the record back, it is a full one.
     pub fn new_metrics_record(&self) -> TrialRecord {
-        if self.sim.is_real() || self.sim.is_hybrid() {
+        if self.sim.reads_record_back() {
             return self.new_record();
         }
         self.fit(TrialRecord::for_metrics(

@@ -305,9 +305,11 @@ impl Simulator {
         self.real.is_some()
     }
 
-    /// Whether the pen lifts between strokes (the trial switches between contact phases).
-    pub(crate) fn is_hybrid(&self) -> bool {
-        self.hybrid.is_some()
+    /// Whether a trial reads its record back as it runs (an imperfect world's held readings, a
+    /// lifting pen's phases), so that it needs every signal: not a
+    /// [`TrialRecord::for_metrics`].
+    pub(crate) fn reads_record_back(&self) -> bool {
+        self.real.is_some() || self.hybrid.is_some()
     }
 
     /// The same simulator with the kernel `choice` (for checking one kernel against another, or
@@ -601,7 +603,7 @@ impl Simulator {
         rec: &mut TrialRecord,
     ) -> Result<(), SimError> {
         assert!(
-            rec.is_full() || (self.real.is_none() && self.hybrid.is_none()),
+            rec.is_full() || !self.reads_record_back(),
             "a metrics-only record serves the ideal world with the pen on the paper"
         );
         if self.real.is_some() {
@@ -777,7 +779,7 @@ fn record_sample(
     (v, sigma): (Vector3<f64>, f64),
 ) -> Result<(), SimError> {
     rec.t[k] = t;
-    if !rec.x.is_empty() {
+    if rec.is_full() {
         rec.x[k] = sample.x;
         rec.x_d[k] = sample.x_d;
         rec.xdot[k] = sample.xdot;
