@@ -105,7 +105,7 @@ fn simulate(loaded: &Loaded, quiet: bool) -> Result<Outcome, Failure> {
     let progress = progress_bar(exp, quiet);
     let started = Instant::now();
     let records = exp
-        .run(|_, m| {
+        .run_with(loaded.integration, |_, m| {
             progress.set_message(format!("rms {:.3e} m", m.rms_error_m));
             progress.inc(1);
         })
@@ -274,7 +274,7 @@ fn stream(
     let exp = &loaded.experiment;
     let progress = progress_bar(exp, quiet);
     let keep = figures::figure_trials(exp.trials, exp.contact.is_some());
-    let mut outcome = output::stream_trials(exp, &|trial| keep.contains(&trial), |rec, m| {
+    let mut outcome = output::stream_trials(loaded, &|trial| keep.contains(&trial), |rec, m| {
         progress.set_message(format!("rms {:.3e} m", m.rms_error_m));
         progress.inc(1);
         if written.trials.binary_search(&m.trial).is_ok() {

@@ -50,6 +50,11 @@ fn trials(c: &mut Criterion) {
     group.bench_function("one trial (3000 RK4 steps, recorded)", |b| {
         b.iter(|| learner.run_trial(&mut rec).unwrap())
     });
+    // what a run pays before its first trial: Experiment::check (the stable-step estimate over
+    // 65 postures among its rules) and the simulator's set-up
+    group.bench_function("learner (checks and set-up)", |b| {
+        b.iter(|| exp.learner().unwrap())
+    });
     group.bench_function("10-trial learning run (eq. 2 + eq. 3)", |b| {
         b.iter(|| {
             let mut learner = exp.learner().unwrap();
@@ -61,6 +66,23 @@ fn trials(c: &mut Criterion) {
             last
         })
     });
+    // what `taskilc run` and Python's Experiment.run time: the experiment was checked when it
+    // was loaded, so the learner is built with that check's integration
+    let integration = exp.check().unwrap();
+    group.bench_function(
+        "10-trial learning run, checked at load (as taskilc run times it)",
+        |b| {
+            b.iter(|| {
+                let mut learner = exp.learner_with(integration).unwrap();
+                let mut rec = learner.new_record();
+                let mut last = 0.0;
+                for _ in 0..10 {
+                    last = learner.run_trial(&mut rec).unwrap().rms_error_m;
+                }
+                last
+            })
+        },
+    );
     group.finish();
 
     let hw = paper("handwriting-circle");

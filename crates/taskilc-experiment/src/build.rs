@@ -130,11 +130,13 @@ fn learning_options(l: &LearningSpec) -> taskilc::learning::LearningOptions {
     }
 }
 
-/// Builds and validates the experiment of `spec`; `source` names the file in refusals.
+/// Builds and validates the experiment of `spec`; `source` names the file in refusals. With
+/// `known`, validated by [`Experiment::check_reusing`] with it ([`crate::Source::load_reusing`]).
 pub fn experiment(
     spec: &ExperimentSpec,
     source: &str,
     files: &Files,
+    known: Option<Integration>,
 ) -> Result<(Experiment, Integration), InputError> {
     if let Some(s) = &spec.sensing
         && s.velocity == VelocitySpec::Exact
@@ -224,9 +226,11 @@ pub fn experiment(
     } else if spec.initial.project_q0 || experiment.contact.is_some() {
         start_on_paper(&mut experiment, spec, source)?;
     }
-    let integration = experiment
-        .check()
-        .map_err(|e| InputError::from_core(source, e))?;
+    let integration = match known {
+        Some(known) => experiment.check_reusing(known),
+        None => experiment.check(),
+    }
+    .map_err(|e| InputError::from_core(source, e))?;
     Ok((experiment, integration))
 }
 

@@ -211,6 +211,25 @@ impl Source {
     pub fn load(&self, overrides: &[Override]) -> Result<Loaded, InputError> {
         parse_in(&self.text, &self.name, overrides, &self.files)
     }
+
+    /// [`load`](Self::load) with overrides that give the same experiment as an earlier load's
+    /// but for its learning (`learning.*`), whose [`Loaded::integration`] is `integration`:
+    /// checked by [`taskilc::Experiment::check_reusing`], without the stable-step estimate and
+    /// the path's reach, which the learning has no part in. Cases of a sweep over learning
+    /// gains are loaded so.
+    pub fn load_reusing(
+        &self,
+        overrides: &[Override],
+        integration: taskilc::stability::Integration,
+    ) -> Result<Loaded, InputError> {
+        parse_checked(
+            &self.text,
+            &self.name,
+            overrides,
+            &self.files,
+            Some(integration),
+        )
+    }
 }
 
 /// Reads and checks an experiment file, a built-in experiment's name, or the default when `None`.
@@ -236,6 +255,17 @@ pub fn parse_in(
     overrides: &[Override],
     files: &Files,
 ) -> Result<Loaded, InputError> {
+    parse_checked(text, source, overrides, files, None)
+}
+
+/// [`parse_in`], checked with a `known` integration as [`Source::load_reusing`] has it.
+fn parse_checked(
+    text: &str,
+    source: &str,
+    overrides: &[Override],
+    files: &Files,
+    known: Option<taskilc::stability::Integration>,
+) -> Result<Loaded, InputError> {
     let mut table: toml::Table =
         toml::from_str(text).map_err(|e| error::from_toml(source, &e, Some(text), None))?;
     for o in overrides {
@@ -247,7 +277,7 @@ pub fn parse_in(
     }
     let spec = read_spec(text, &table, source, overrides)?;
     let parameters = parameters(&table, &spec.provenance, overrides, source)?;
-    let (experiment, integration) = build::experiment(&spec, source, files)?;
+    let (experiment, integration) = build::experiment(&spec, source, files, known)?;
     Ok(Loaded {
         integration,
         warnings: experiment.warnings_with(&integration),

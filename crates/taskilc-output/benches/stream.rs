@@ -9,7 +9,6 @@ use criterion::{Criterion, criterion_group, criterion_main};
 
 fn stream(c: &mut Criterion) {
     let loaded = taskilc_experiment::preset("lissajous").expect("the built-in experiment");
-    let exp = &loaded.experiment;
     let mut group = c.benchmark_group("stream_trials");
     group.sample_size(30);
     for (name, keep) in [
@@ -18,7 +17,7 @@ fn stream(c: &mut Criterion) {
     ] {
         group.bench_function(name, |b| {
             b.iter(|| {
-                let out = taskilc_output::stream_trials(exp, &|_| keep, |_, _| Ok(()))
+                let out = taskilc_output::stream_trials(&loaded, &|_| keep, |_, _| Ok(()))
                     .expect("a stable run");
                 out.metrics.last().map(|m| m.rms_error_m)
             })

@@ -3,7 +3,8 @@
 
 use crate::{Outcome, Written};
 use std::time::Instant;
-use taskilc::{Experiment, RunError, TrialMetrics, TrialRecord};
+use taskilc::{RunError, TrialMetrics, TrialRecord};
+use taskilc_experiment::Loaded;
 
 /// Why [`stream_trials`] stopped: the run itself, or what the caller did with a trial.
 #[derive(Debug)]
@@ -14,20 +15,24 @@ pub enum StreamError {
     Output(String),
 }
 
-/// Runs every trial of `exp` into one reused record, calls `each` after each trial, and keeps
-/// the records of the trials `keep` accepts (by number, from 1), so memory grows only with what
-/// is kept. The outcome's `simulate_s` counts the compute alone, as the criterion bench times a
-/// learning run (the learner, its record and the trials), not the time spent in `each`; its
-/// warnings are those of the trials (a stray from the path, a pen lifting off, the joint
-/// limits); `written` is left empty for the caller.
+/// Runs every trial of the loaded experiment into one reused record, calls `each` after each
+/// trial, and keeps the records of the trials `keep` accepts (by number, from 1), so memory
+/// grows only with what is kept. The experiment was checked when it was loaded
+/// ([`Loaded::integration`]) and is not checked again: `loaded` as a load returned it (an
+/// experiment changed after loading must be checked again, [`taskilc::Experiment::check`]).
+/// The outcome's `simulate_s` counts the compute alone (the learner, its record and the
+/// trials, as the criterion bench `lissajous/10-trial learning run, checked at load` times
+/// them), not the time spent in `each`; its warnings are those of the trials (a stray from the
+/// path, a pen lifting off, the joint limits); `written` is left empty for the caller.
 pub fn stream_trials(
-    exp: &Experiment,
+    loaded: &Loaded,
     keep: &dyn Fn(usize) -> bool,
     mut each: impl FnMut(&TrialRecord, &TrialMetrics) -> Result<(), String>,
 ) -> Result<Outcome, StreamError> {
+    let exp = &loaded.experiment;
     let started = Instant::now();
     let mut learner = exp
-        .learner()
+        .learner_with(loaded.integration)
         .map_err(|e| StreamError::Run(RunError::from(e)))?;
     let mut rec = learner.new_record();
     let mut simulate_s = started.elapsed().as_secs_f64();

@@ -6,7 +6,7 @@ use crate::errors;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use taskilc_experiment::InputError;
-use taskilc_sweep::{CaseResult, Sweep};
+use taskilc_sweep::Sweep;
 
 /// Runs every case of a sweep, given as a sweep file's path or a dict shaped as the file is
 /// ({"base": "lissajous", "trials": 10, "grid": {"learning.phi": [1, 2, 4]}}), on `jobs`
@@ -49,9 +49,12 @@ pub fn sweep<'py>(
     let threads = jobs.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });
+    // one set of integrations for every chunk: cases that differ in their learning alone
+    // share a stable-step estimate across chunks too
+    let integrations = taskilc_sweep::Integrations::default();
     for chunk in ids.chunks(8 * threads.max(1)) {
         py.detach(|| {
-            taskilc_sweep::run_cases(&spec, chunk, jobs, &|c: CaseResult| {
+            taskilc_sweep::run_cases_sharing(&spec, chunk, jobs, &integrations, &|c| {
                 results.lock().expect("not poisoned").push(c)
             })
         })

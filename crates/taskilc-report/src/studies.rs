@@ -212,7 +212,9 @@ pub fn run(v: &Variant) -> Result<VariantOutcome, String> {
     let loaded = load(v)?;
     let exp = &loaded.experiment;
     let started = std::time::Instant::now();
-    let mut learner = exp.learner().map_err(|e| e.to_string())?;
+    let mut learner = exp
+        .learner_with(loaded.integration)
+        .map_err(|e| e.to_string())?;
     let mut rec = learner.new_record();
     let (mut metrics, mut rough) = (Vec::new(), Vec::new());
     let mut failure = None;

@@ -14,7 +14,10 @@ pub mod run;
 pub mod shard;
 pub mod spec;
 
-pub use run::{CaseResult, METRICS, run_case, run_cases, run_together};
+pub use run::{
+    CaseResult, Integrations, METRICS, run_case, run_cases, run_cases_sharing, run_sharing,
+    run_together,
+};
 pub use shard::{Shard, merge, run_shard};
 pub use spec::{Axis, Distribution, Draw, Random, Sweep};
 

@@ -60,8 +60,49 @@ pub fn run_case(sweep: &Sweep, id: usize) -> CaseResult {
     run_together(sweep, &[id], false).pop().expect("one case")
 }
 
+/// The integrations of the cases checked so far, by what the case sets outside `[learning]`:
+/// cases that differ in their learning alone (the bound study's Φ axis) share the stable-step
+/// estimate and the path's reach, which the learning has no part in, so that only the first of
+/// them makes them ([`taskilc_experiment::Source::load_reusing`]). Shared by the threads of a
+/// run; it stops growing at [`Integrations::CAPACITY`] entries (a Monte Carlo over robots, say,
+/// where no two cases share one).
+#[derive(Debug, Default)]
+pub struct Integrations {
+    known: std::sync::Mutex<std::collections::HashMap<String, taskilc::stability::Integration>>,
+}
+
+impl Integrations {
+    /// The most integrations kept.
+    pub const CAPACITY: usize = 4096;
+
+    /// The key of a case with `overrides`: those outside `learning`, in order.
+    fn key(overrides: &[taskilc_experiment::Override]) -> String {
+        overrides
+            .iter()
+            .filter(|o| !(o.path == "learning" || o.path.starts_with("learning.")))
+            .map(|o| o.text.as_str())
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+
+    fn get(&self, key: &str) -> Option<taskilc::stability::Integration> {
+        self.known.lock().expect("not poisoned").get(key).copied()
+    }
+
+    fn put(&self, key: String, integration: taskilc::stability::Integration) {
+        let mut known = self.known.lock().expect("not poisoned");
+        if known.len() < Self::CAPACITY {
+            known.insert(key, integration);
+        }
+    }
+}
+
 /// Case `id` loaded and built: its result so far, and its learner unless it was refused.
-fn prepare(sweep: &Sweep, id: usize) -> (CaseResult, Option<(Learner, usize)>) {
+fn prepare(
+    sweep: &Sweep,
+    id: usize,
+    integrations: &Integrations,
+) -> (CaseResult, Option<(Learner, usize)>) {
     let values = sweep.values(id);
     let mut result = CaseResult {
         id,
@@ -72,8 +113,19 @@ fn prepare(sweep: &Sweep, id: usize) -> (CaseResult, Option<(Learner, usize)>) {
         converged: None,
         parameters: Vec::new(),
     };
-    let loaded = match sweep.base.load(&sweep.overrides(id)) {
-        Ok(l) => l,
+    let overrides = sweep.overrides(id);
+    let key = Integrations::key(&overrides);
+    let known = integrations.get(&key);
+    let loaded = match known.map_or_else(
+        || sweep.base.load(&overrides),
+        |i| sweep.base.load_reusing(&overrides, i),
+    ) {
+        Ok(l) => {
+            if known.is_none() {
+                integrations.put(key, l.integration);
+            }
+            l
+        }
         Err(e) => {
             result.status = "invalid".into();
             result.message = Some(e.to_string());
@@ -110,8 +162,20 @@ fn prepare(sweep: &Sweep, id: usize) -> (CaseResult, Option<(Learner, usize)>) {
 /// joint count, grid and substeps) in packs integrated in lockstep ([`taskilc::Lockstep`]),
 /// else one by one. The results are the same either way, bit for bit.
 pub fn run_together(sweep: &Sweep, ids: &[usize], lockstep: bool) -> Vec<CaseResult> {
-    let (mut results, built): (Vec<CaseResult>, Vec<_>) =
-        ids.iter().map(|&id| prepare(sweep, id)).unzip();
+    run_sharing(sweep, ids, lockstep, &Integrations::default())
+}
+
+/// [`run_together`], with the integrations of cases checked before ([`Integrations`]).
+pub fn run_sharing(
+    sweep: &Sweep,
+    ids: &[usize],
+    lockstep: bool,
+    integrations: &Integrations,
+) -> Vec<CaseResult> {
+    let (mut results, built): (Vec<CaseResult>, Vec<_>) = ids
+        .iter()
+        .map(|&id| prepare(sweep, id, integrations))
+        .unzip();
     let (cases, (learners, trials)): (Vec<usize>, (Vec<Learner>, Vec<usize>)) = built
         .into_iter()
         .enumerate()
@@ -168,6 +232,18 @@ pub fn run_cases(
     jobs: Option<usize>,
     done: &(dyn Fn(CaseResult) + Sync),
 ) -> Result<(), String> {
+    run_cases_sharing(sweep, ids, jobs, &Integrations::default(), done)
+}
+
+/// [`run_cases`] with the integrations of cases run before ([`Integrations`]), for a caller
+/// that runs a sweep's cases in several calls (Python's, chunk by chunk).
+pub fn run_cases_sharing(
+    sweep: &Sweep,
+    ids: &[usize],
+    jobs: Option<usize>,
+    integrations: &Integrations,
+    done: &(dyn Fn(CaseResult) + Sync),
+) -> Result<(), String> {
     use rayon::prelude::*;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(j) = jobs {
@@ -184,7 +260,7 @@ pub fn run_cases(
     };
     pool.install(|| {
         ids.par_chunks(chunk).for_each(|chunk| {
-            for case in run_together(sweep, chunk, true) {
+            for case in run_sharing(sweep, chunk, true, integrations) {
                 done(case);
             }
         })
@@ -251,5 +327,36 @@ impl CaseResult {
             converged: v["converged"].as_bool(),
             parameters,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cases_sharing_integrations_give_the_results_of_cases_checked_alone() {
+        // a negative forgetting factor is refused by the learning's rules: the integration
+        // another case of the same ζ_1 made may not hide it
+        let text = "base = \"lissajous\"\ntrials = 2\n[grid]\n\
+            \"control.zeta1\" = [1.0, 2.0]\n\"learning.phi\" = [4.0, 8.0]\n\
+            [random]\nsamples = 3\nseed = 7\n\
+            \"learning.forgetting\" = { uniform = [-0.1, 0.1] }\n";
+        let sweep = Sweep::parse(text, "test.toml", &std::env::temp_dir()).unwrap();
+        let ids: Vec<usize> = (0..sweep.cases()).collect();
+        let alone: Vec<CaseResult> = ids.iter().map(|&id| run_case(&sweep, id)).collect();
+        assert!(alone.iter().any(|c| c.status == "invalid"));
+        assert!(alone.iter().any(|c| c.status == "ok"));
+        let alone: Vec<String> = alone.iter().map(|c| c.to_json().to_string()).collect();
+        for lockstep in [false, true] {
+            let shared = Integrations::default();
+            let json: Vec<String> = run_sharing(&sweep, &ids, lockstep, &shared)
+                .iter()
+                .map(|c| c.to_json().to_string())
+                .collect();
+            assert_eq!(json, alone);
+            // one integration per ζ_1, made once and reused for the other cases
+            assert_eq!(shared.known.lock().unwrap().len(), 2);
+        }
     }
 }

@@ -190,7 +190,18 @@ impl Experiment {
     /// substeps per sample and the closed loop's stable step along the path that chose them.
     /// The estimate costs some 65 eigenvalue problems; keep the result rather than ask again.
     pub fn check(&self) -> Result<Integration, ExperimentError> {
-        crate::validate::validate(self)
+        crate::validate::validate(self, None)
+    }
+
+    /// [`check`](Self::check) for an experiment that differs from one already checked in its
+    /// learning alone (the learning law and its gains, the learning options, the number of
+    /// trials): every rule is checked but those the learning has no part in and that cost the
+    /// time (the task's mobility, the reach along the path, the stable-step estimate), whose
+    /// outcome is the other experiment's `integration`, returned. A sweep over learning gains
+    /// checks each case so ([`Experiment::check`] is the same with the estimate made). The
+    /// caller vouches for the likeness; nothing here can tell.
+    pub fn check_reusing(&self, integration: Integration) -> Result<Integration, ExperimentError> {
+        crate::validate::validate(self, Some(integration))
     }
 
     /// Conditions that do not stop a run but a user should know of: Φ outside the sufficient
@@ -425,11 +436,22 @@ impl Experiment {
     /// Runs every trial, calling `on_trial` after each, and returns all records.
     pub fn run(
         &self,
+        on_trial: impl FnMut(&TrialRecord, &TrialMetrics),
+    ) -> Result<Vec<TrialRecord>, RunError> {
+        let integration = self.check()?;
+        self.run_with(integration, on_trial)
+    }
+
+    /// [`run`](Self::run) with the [`Integration`] that [`check`](Self::check) returned for this
+    /// experiment, as [`learner_with`](Self::learner_with) takes it: the rules are not checked
+    /// again (the memory the records take still is).
+    pub fn run_with(
+        &self,
+        integration: Integration,
         mut on_trial: impl FnMut(&TrialRecord, &TrialMetrics),
     ) -> Result<Vec<TrialRecord>, RunError> {
-        self.validate()?;
         crate::validate::recorded_bytes(self)?;
-        let mut learner = self.learner()?;
+        let mut learner = self.learner_with(integration)?;
         let mut records = Vec::with_capacity(self.trials);
         for _ in 0..self.trials {
             let mut rec = learner.new_record();

@@ -156,6 +156,49 @@ pub(crate) fn ldlt_solve<S: Square>(l: &S, b: &mut [S::Elem]) {
     }
 }
 
+/// Solves `H x = b` in place (`b` becomes `x`) for a 4×4 symmetric positive-definite H whose
+/// lower triangle is in `m`, by 2×2 blocks, `H = [A Bᵀ; B C]`: with `W = B A⁻¹` and the Schur
+/// complement `S = C - W Bᵀ`, `x₂ = S⁻¹ (b₂ - W b₁)` and `x₁ = A⁻¹ (b₁ - Bᵀ x₂)`, each 2×2
+/// inverse by its adjugate over its determinant. Two divisions in the chain of dependent
+/// operations where [`ldlt_lanes`] has four, one after the other: what an RK4 stage waits for
+/// in the planar four-joint kernel. Returns a bit per lane where H is not positive definite
+/// (`a₀₀`, `det A`, `s₀₀` or `det S` not positive; that lane's x is then garbage), as
+/// [`ldlt_lanes`] does.
+#[inline(always)]
+pub(crate) fn spd4_solve<S: Square>(m: &S, b: &mut [S::Elem]) -> u32 {
+    debug_assert_eq!(m.dim(), 4);
+    let h = |i, j| m.get(i, j);
+    let (a00, a10, a11) = (h(0, 0), h(1, 0), h(1, 1));
+    let (b00, b01, b10, b11) = (h(2, 0), h(2, 1), h(3, 0), h(3, 1));
+    let (c00, c10, c11) = (h(2, 2), h(3, 2), h(3, 3));
+    let det_a = a00 * a11 - a10 * a10;
+    let ia = S::Elem::splat(1.0) / det_a;
+    // W = B A⁻¹, A⁻¹ = [a11 -a10; -a10 a00] / det A
+    let w00 = (b00 * a11 - b01 * a10) * ia;
+    let w01 = (b01 * a00 - b00 * a10) * ia;
+    let w10 = (b10 * a11 - b11 * a10) * ia;
+    let w11 = (b11 * a00 - b10 * a10) * ia;
+    // S = C - W Bᵀ (symmetric), b₂ - W b₁
+    let s00 = c00 - (w00 * b00 + w01 * b01);
+    let s10 = c10 - (w10 * b00 + w11 * b01);
+    let s11 = c11 - (w10 * b10 + w11 * b11);
+    let (r0, r1) = (b[0], b[1]);
+    let r2 = b[2] - (w00 * r0 + w01 * r1);
+    let r3 = b[3] - (w10 * r0 + w11 * r1);
+    let det_s = s00 * s11 - s10 * s10;
+    let is = S::Elem::splat(1.0) / det_s;
+    let x2 = (s11 * r2 - s10 * r3) * is;
+    let x3 = (s00 * r3 - s10 * r2) * is;
+    // x₁ = A⁻¹ (b₁ - Bᵀ x₂)
+    let t0 = r0 - (b00 * x2 + b10 * x3);
+    let t1 = r1 - (b01 * x2 + b11 * x3);
+    b[0] = (a11 * t0 - a10 * t1) * ia;
+    b[1] = (a00 * t1 - a10 * t0) * ia;
+    b[2] = x2;
+    b[3] = x3;
+    a00.not_positive() | det_a.not_positive() | s00.not_positive() | det_s.not_positive()
+}
+
 /// [`ldlt`] of the n×n row-major matrix `a` (lower triangle read) into `l` (row-major, lower
 /// triangle and diagonal written). The small sizes are dispatched with the size as a constant,
 /// so that the loops unroll.
@@ -253,6 +296,69 @@ mod tests {
         for i in 0..3 {
             assert!((b[i] - x[i]).abs() < 1e-14, "{b:?}");
         }
+    }
+
+    #[test]
+    fn the_block_solve_of_four_agrees_with_ldlt_and_finds_what_is_not_positive_definite() {
+        let mut rng = crate::noise::Rng::from_state([0x2545_f491_4f6c_dd1d_u64, 1, 2, 3]);
+        let mut uniform = move || rng.uniform() - 0.5;
+        for case in 0..500 {
+            // M Mᵀ + ε I, scaled per row and column: conditions up to ~1e6, like a mass matrix
+            // of heavy proximal and light distal links
+            let eps = 10f64.powf(-3.0 * (case % 4) as f64 / 2.0);
+            let m: Vec<f64> = (0..16).map(|_| uniform()).collect();
+            let scale: Vec<f64> = (0..4).map(|_| 10f64.powf(2.0 * uniform())).collect();
+            let mut h = [[0.0; 4]; 4];
+            for i in 0..4 {
+                for j in 0..=i {
+                    let mm: f64 = (0..4).map(|k| m[i * 4 + k] * m[j * 4 + k]).sum();
+                    h[i][j] = scale[i] * scale[j] * (mm + if i == j { eps } else { 0.0 });
+                }
+            }
+            let b: Vec<f64> = (0..4).map(|_| uniform()).collect();
+            let mut x = b.clone();
+            assert_eq!(spd4_solve(&h, &mut x), 0, "case {case}");
+            // the residual against H itself, relative to |H| |x| (backward stable to round-off)
+            for i in 0..4 {
+                let hij = |j: usize| if j <= i { h[i][j] } else { h[j][i] };
+                let r: f64 = (0..4).map(|j| hij(j) * x[j]).sum::<f64>() - b[i];
+                let size: f64 = (0..4).map(|j| (hij(j) * x[j]).abs()).sum::<f64>() + b[i].abs();
+                assert!(
+                    r.abs() <= 1e-12 * size,
+                    "case {case}: residual {r:e} of {size:e}"
+                );
+            }
+            let mut l = h;
+            let mut y = b.clone();
+            assert!(ldlt(&mut l));
+            ldlt_solve(&l, &mut y);
+            let norm = y.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+            for i in 0..4 {
+                assert!(
+                    (x[i] - y[i]).abs() <= 1e-9 * norm,
+                    "case {case}: {x:?} vs {y:?}"
+                );
+            }
+        }
+        // not positive definite: in the first block, and only in the Schur complement
+        let diag = |d: [f64; 4]| {
+            let mut h = [[0.0; 4]; 4];
+            for i in 0..4 {
+                h[i][i] = d[i];
+            }
+            h
+        };
+        for d in [
+            [-1.0, 1.0, 1.0, 1.0],
+            [1.0, 0.0, 1.0, 1.0],
+            [1.0, 1.0, -2.0, 1.0],
+            [1.0, 1.0, 1.0, f64::NAN],
+        ] {
+            assert_eq!(spd4_solve(&diag(d), &mut [1.0; 4]), 1, "{d:?}");
+        }
+        let mut h = diag([1.0, 1.0, 1.0, 1.0]);
+        h[2][0] = 2.0; // A and C fine, S = C - B A⁻¹ Bᵀ has s₀₀ = -3
+        assert_eq!(spd4_solve(&h, &mut [1.0; 4]), 1);
     }
 
     #[test]

@@ -34,13 +34,18 @@ pub struct StableStep {
 fn rk4_amplifies(z: Complex<f64>) -> bool {
     const LIMIT: f64 = 1.0 + 1e-12;
     let z2 = z * z;
-    (Complex::new(1.0, 0.0) + z + z2 / 2.0 + z2 * z / 6.0 + z2 * z2 / 24.0).norm_sqr()
+    // z2 * 0.5 is z2 / 2 exactly (a power of two)
+    (Complex::new(1.0, 0.0) + z + z2 * 0.5 + z2 * z / 6.0 + z2 * z2 / 24.0).norm_sqr()
         > LIMIT * LIMIT
 }
 
 /// The longest h with `|R(λ h)| <= 1` on `[0, h]` for a mode with Re λ <= 0 (infinite for
-/// λ = 0; zero for an unstable mode).
-fn mode_limit(lambda: Complex<f64>) -> f64 {
+/// λ = 0; zero for an unstable mode), where only a limit below `beat` matters: that one is
+/// returned exactly (`beat = f64::INFINITY` for every limit exactly), and for a mode whose limit
+/// is `beat` or more some value from `beat` up to it, found without the bisection (and without
+/// scanning beyond `beat`). The least of several modes' limits, each with `beat` lowered to
+/// the least so far, is then exactly the least exact limit when that is below the first `beat`.
+fn mode_limit_below(lambda: Complex<f64>, beat: f64) -> f64 {
     let size = lambda.norm();
     if size < 1e-12 {
         return f64::INFINITY;
@@ -56,6 +61,9 @@ fn mode_limit(lambda: Complex<f64>) -> f64 {
     for i in 1..=steps {
         let h = top * i as f64 / steps as f64;
         if rk4_amplifies(lambda * h) {
+            if lo >= beat {
+                return lo;
+            }
             let mut hi = h;
             for _ in 0..48 {
                 let mid = 0.5 * (lo + hi);
@@ -68,6 +76,10 @@ fn mode_limit(lambda: Complex<f64>) -> f64 {
             return lo;
         }
         lo = h;
+        // not amplified up to h: the limit is h or more (the boundary is met once per ray)
+        if lo >= beat {
+            return lo;
+        }
     }
     top
 }
@@ -81,7 +93,9 @@ fn mode_limit(lambda: Complex<f64>) -> f64 {
 pub fn stable_step(exp: &Experiment, q: &[f64]) -> StableStep {
     let plant = exp.realities.mismatch.apply(&exp.robot).ok();
     let robot = plant.as_ref().unwrap_or(&exp.robot);
-    stable_step_at(exp, robot, &linear_damping(exp, robot.dof()), q)
+    let mut ws = Workspace::new(robot);
+    let c = linear_damping(exp, robot.dof());
+    stable_step_at(exp, (robot, &mut ws), &c, q, f64::INFINITY)
 }
 
 /// The joint damping the linearised loop integrates with: the law's (none between a digital
@@ -107,12 +121,19 @@ fn linear_damping(exp: &Experiment, n: usize) -> Vec<f64> {
     c
 }
 
-/// [`stable_step`] at q of the plant `robot` with the joint damping `c`.
-fn stable_step_at(exp: &Experiment, robot: &crate::Robot, c: &[f64], q: &[f64]) -> StableStep {
+/// [`stable_step`] at q of the plant `robot` with the joint damping `c` (`ws` a workspace of
+/// `robot`). Only a limit below `beat` is wanted: one of `beat` or more is returned as some
+/// value from `beat` up to it ([`mode_limit_below`]); `f64::INFINITY` for the limit itself.
+fn stable_step_at(
+    exp: &Experiment,
+    (robot, ws): (&crate::Robot, &mut Workspace),
+    c: &[f64],
+    q: &[f64],
+    beat: f64,
+) -> StableStep {
     let n = robot.dof();
-    let mut ws = Workspace::new(robot);
-    kinematics::forward_kinematics(robot, &mut ws, q);
-    dynamics::mass_matrix(robot, &mut ws);
+    kinematics::forward_kinematics(robot, ws, q);
+    dynamics::mass_matrix(robot, ws);
     let digital = exp.realities.is_digital();
     let h = DMatrix::from_fn(n, n, |i, j| ws.mass_matrix(i, j));
     let j = DMatrix::from_fn(ws.task_dim(), n, |r, col| ws.task_jacobian(r, col));
@@ -154,8 +175,9 @@ fn stable_step_at(exp: &Experiment, robot: &crate::Robot, c: &[f64], q: &[f64]) 
     let limit_s = eig
         .iter()
         .filter(|l| l.im >= 0.0 && l.norm() > 1e-9 * stiffest_per_s)
-        .map(|l| mode_limit(*l))
-        .fold(f64::INFINITY, f64::min);
+        .fold(f64::INFINITY, |least, l| {
+            least.min(mode_limit_below(*l, least.min(beat)))
+        });
     StableStep {
         limit_s,
         stiffest_per_s,
@@ -166,6 +188,10 @@ fn stable_step_at(exp: &Experiment, robot: &crate::Robot, c: &[f64], q: &[f64]) 
 mod tests {
     use super::*;
 
+    fn mode_limit(lambda: Complex<f64>) -> f64 {
+        mode_limit_below(lambda, f64::INFINITY)
+    }
+
     #[test]
     fn rk4_is_stable_to_2_785_on_the_real_axis_and_2_828_on_the_imaginary() {
         let real = mode_limit(Complex::new(-1.0, 0.0));
@@ -174,6 +200,27 @@ mod tests {
         assert!((imag - 2.0 * 2f64.sqrt()).abs() < 1e-4, "{imag}");
         assert_eq!(mode_limit(Complex::new(0.0, 0.0)), f64::INFINITY);
         assert_eq!(mode_limit(Complex::new(1.0, 0.0)), 0.0);
+    }
+
+    #[test]
+    fn a_bounded_limit_is_exact_below_its_bound_and_at_least_the_bound_above() {
+        let mut rng = crate::noise::Rng::from_state([0x9e37_79b9_7f4a_7c15_u64, 1, 2, 3]);
+        let mut uniform = move || rng.uniform();
+        for _ in 0..2000 {
+            let angle = std::f64::consts::FRAC_PI_2 * (1.0 + uniform());
+            let lambda = Complex::from_polar(10f64.powf(4.0 * uniform()), angle);
+            let exact = mode_limit(lambda);
+            let beat = exact * (0.5 + uniform());
+            let bounded = mode_limit_below(lambda, beat);
+            if exact < beat {
+                assert_eq!(bounded.to_bits(), exact.to_bits(), "{lambda} below {beat}");
+            } else {
+                assert!(
+                    bounded >= beat && bounded <= exact,
+                    "{lambda}: {bounded} vs {beat}"
+                );
+            }
+        }
     }
 
     #[test]
@@ -224,12 +271,18 @@ fn stable_step_over(exp: &Experiment, postures: &[crate::JointVector]) -> Stable
     let plant = exp.realities.mismatch.apply(&exp.robot).ok();
     let robot = plant.as_ref().unwrap_or(&exp.robot);
     let c = linear_damping(exp, robot.dof());
+    let mut ws = Workspace::new(robot);
+    // the first least limit wins; a posture's limit is wanted only when below it (each
+    // posture's stiff modes alone are bisected, the result the same as with every limit exact)
     postures
         .iter()
-        .map(|q| stable_step_at(exp, robot, &c, q))
-        .fold(None, |worst: Option<StableStep>, s| match worst {
-            Some(w) if w.limit_s <= s.limit_s => Some(w),
-            _ => Some(s),
+        .fold(None, |worst: Option<StableStep>, q| {
+            let beat = worst.map_or(f64::INFINITY, |w| w.limit_s);
+            let s = stable_step_at(exp, (robot, &mut ws), &c, q, beat);
+            match worst {
+                Some(w) if w.limit_s <= s.limit_s => Some(w),
+                _ => Some(s),
+            }
         })
         .expect("q(0) is always examined")
 }

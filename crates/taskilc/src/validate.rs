@@ -162,8 +162,15 @@ pub(crate) fn recorded_bytes(e: &Experiment) -> Result<usize, ExperimentError> {
     Ok(bytes)
 }
 
-/// Checks every rule of an experiment, in the order of the file's tables.
-pub(crate) fn validate(e: &Experiment) -> Result<Integration, ExperimentError> {
+/// Checks every rule of an experiment, in the order of the file's tables. With `known`, the
+/// integration of an experiment that differs from this one in its learning alone (see
+/// [`Experiment::check_reusing`]), the rules that depend on the robot, the path and the loop
+/// but not on the learning (the task's mobility, the reach along the path, the stable step) are
+/// not checked again and `known` is returned.
+pub(crate) fn validate(
+    e: &Experiment,
+    known: Option<Integration>,
+) -> Result<Integration, ExperimentError> {
     name(&e.name)?;
     let n = e.robot.dof();
     // [initial]
@@ -325,6 +332,10 @@ pub(crate) fn validate(e: &Experiment) -> Result<Integration, ExperimentError> {
     }
     realities(e)?;
     learning_options(e)?;
+    if let Some(known) = known {
+        start_in_limits(e)?;
+        return Ok(known);
+    }
     task_reachable(e)?;
     reach(e)?;
     start_in_limits(e)?;

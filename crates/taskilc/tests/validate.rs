@@ -343,3 +343,26 @@ fn a_desired_path_with_components_beyond_the_task_is_refused() {
         err.line()
     );
 }
+
+#[test]
+fn a_check_reusing_an_integration_is_the_check_for_a_change_of_learning() {
+    let base = valid();
+    let integration = base.check().unwrap();
+    for (phi, trials) in [(0.5, 1), (8.0, 10), (30.0, 3)] {
+        let mut e = valid();
+        e.learning = Arc::new(DType { phi });
+        e.trials = trials;
+        assert_eq!(e.check_reusing(integration), e.check());
+    }
+    // the learning's own rules are still checked, with the same refusals
+    let mut e = valid();
+    e.learning = Arc::new(DType { phi: f64::NAN });
+    assert_eq!(e.check_reusing(integration), e.check());
+    assert!(e.check_reusing(integration).is_err());
+    e.learning = Arc::new(DType { phi: 1.0 });
+    e.trials = 0;
+    assert_eq!(
+        e.check_reusing(integration).unwrap_err().to_string(),
+        "learning.trials = 0: must be at least 1"
+    );
+}

@@ -323,8 +323,13 @@ pub(in crate::sim) fn closed_loop<T: Real, A: PlanarArm<T>, const N: usize>(
             mass[i][j] = nn + py[j] * gx - px[j] * gy;
         }
     }
-    // q-ddot = H^-1 (u - h) by LDL^T
-    let failed = linalg::ldlt_lanes(&mut mass);
-    linalg::ldlt_solve(&mass, qddot);
+    // q-ddot = H^-1 (u - h): by 2x2 blocks for four joints, else by LDL^T
+    let failed = if N == 4 {
+        linalg::spd4_solve(&mass, qddot)
+    } else {
+        let failed = linalg::ldlt_lanes(&mut mass);
+        linalg::ldlt_solve(&mass, qddot);
+        failed
+    };
     ([tx, ty, vx, vy], failed)
 }
