@@ -107,10 +107,10 @@ impl Workspace {
     }
 }
 
-/// Rotation by angle `q` about the unit axis `a` (Rodrigues' formula).
-#[inline]
-pub(crate) fn axis_rotation(a: &Vector3<f64>, q: f64) -> Matrix3<f64> {
-    let (s, c) = crate::trig::sin_cos(q);
+/// Rotation by the angle q whose `(sin q, cos q)` is given about the unit axis `a` (Rodrigues'
+/// formula).
+#[inline(always)]
+fn axis_rotation(a: &Vector3<f64>, (s, c): (f64, f64)) -> Matrix3<f64> {
     let t = 1.0 - c;
     Matrix3::new(
         c + t * a.x * a.x,
@@ -184,6 +184,31 @@ pub(crate) fn place_link(
     link: &crate::model::Link,
     q: f64,
 ) -> LinkPose {
+    let turn = crate::trig::sin_cos(joint_turn(hint, q));
+    place_link_turned(r_parent, p_parent, joint, hint, link, turn)
+}
+
+/// The angle whose sine and cosine [`place_link_turned`] takes for joint angle `q`: `q` about
+/// the joint's own axis, `sign q` about the coordinate axis it lies along.
+#[inline(always)]
+pub(crate) fn joint_turn(hint: &crate::model::JointHints, q: f64) -> f64 {
+    match hint.axis {
+        Some((_, sign)) => sign * q,
+        None => q,
+    }
+}
+
+/// [`place_link`] given `(sin, cos)` of [`joint_turn`] (so that a kernel finds every joint's
+/// sine and cosine at once, [`crate::trig::sin_cos_lanes`]).
+#[inline(always)]
+pub(crate) fn place_link_turned(
+    r_parent: &Matrix3<f64>,
+    p_parent: &Vector3<f64>,
+    joint: &crate::model::Joint,
+    hint: &crate::model::JointHints,
+    link: &crate::model::Link,
+    (s, c): (f64, f64),
+) -> LinkPose {
     let p = p_parent + r_parent * joint.origin;
     let r_joint = if hint.identity_rotation {
         *r_parent
@@ -193,7 +218,6 @@ pub(crate) fn place_link(
     let (rot, z) = match hint.axis {
         // about a coordinate axis of the joint frame: mix the other two columns
         Some((k, sign)) => {
-            let (s, c) = crate::trig::sin_cos(sign * q);
             // the columns by constant index, one branch per axis: a matrix indexed by a
             // runtime column is stored and reloaded, a stall per joint
             #[inline(always)]
@@ -217,7 +241,7 @@ pub(crate) fn place_link(
             }
         }
         None => (
-            r_joint * axis_rotation(&joint.axis, q),
+            r_joint * axis_rotation(&joint.axis, (s, c)),
             r_joint * joint.axis.into_inner(),
         ),
     };

@@ -221,8 +221,8 @@ impl Dispatch {
     /// [`of`](Self::of), with the trial loop compiled for AVX2 where the CPU has it: the same
     /// operations in the same order (AVX2 brings no fused multiply-add), so the same bits, with
     /// the three-operand encoding and 256-bit lanes (the planar kernel's sines and cosines of
-    /// four joints in one register) where the portable build copies registers and splits
-    /// vectors.
+    /// four joints in one register, the spatial kernel's of seven in two) where the portable
+    /// build copies registers and splits vectors.
     fn of_avx2<K: Evaluate>() -> Self {
         #[allow(unused_mut)]
         let mut dispatch = Self::of::<K>();
@@ -261,15 +261,12 @@ fn run_trial_avx2<K: Evaluate>(
 }
 
 /// The fused kernels' instances: `$kernel<M>` for `n` joints, by the table `n => M` (the
-/// turntable's M is its planar chain's size, one joint fewer).
+/// turntable's M is its planar chain's size, one joint fewer), each with its AVX2 trial loop.
 macro_rules! by_size {
-    ($kernel:ident, $choice:ident, $n:expr, [$($joints:literal => $m:literal),*]) => {
-        by_size!($kernel, $choice, $n, of, [$($joints => $m),*])
-    };
-    ($kernel:ident, $choice:ident, $n:expr, $of:ident, [$($joints:literal => $m:literal),*]) => {{
+    ($kernel:ident, $choice:ident, $n:expr, [$($joints:literal => $m:literal),*]) => {{
         const SIZES: &[usize] = &[$($joints),*];
         match $n {
-            $($joints => Ok((Kernel::$choice { joints: $n }, Dispatch::$of::<$kernel::<$m>>())),)*
+            $($joints => Ok((Kernel::$choice { joints: $n }, Dispatch::of_avx2::<$kernel::<$m>>())),)*
             n => Err(KernelError::Size {
                 kernel: KernelChoice::$choice,
                 joints: n,
@@ -313,7 +310,7 @@ pub(in crate::sim) fn select(
             if law.gravity_compensation {
                 return unsupported(choice, "it does not add gravity compensation");
             }
-            by_size!(Planar, Planar, n, of_avx2, [2 => 2, 3 => 3, 4 => 4, 5 => 5, 6 => 6, 7 => 7, 8 => 8])
+            by_size!(Planar, Planar, n, [2 => 2, 3 => 3, 4 => 4, 5 => 5, 6 => 6, 7 => 7, 8 => 8])
         }
         KernelChoice::Turntable => {
             if !robot.is_turntable() {
@@ -328,7 +325,7 @@ pub(in crate::sim) fn select(
             if contact.is_some_and(|c| c.constraint.normal != Vector3::z()) {
                 return unsupported(choice, "its contact plane must have the normal +z");
             }
-            by_size!(Turntable, Turntable, n, of_avx2, [2 => 1, 3 => 2, 4 => 3, 5 => 4, 6 => 5, 7 => 6])
+            by_size!(Turntable, Turntable, n, [2 => 1, 3 => 2, 4 => 3, 5 => 4, 6 => 5, 7 => 6])
         }
         KernelChoice::Spatial => {
             by_size!(Spatial, Spatial, n, [1 => 1, 2 => 2, 3 => 3, 4 => 4, 5 => 5, 6 => 6, 7 => 7])
@@ -419,6 +416,15 @@ mod tests {
                     KernelChoice::Turntable,
                 ),
                 Dispatch::of::<turntable::Turntable<3>>().run_trial,
+            ),
+            (
+                simulator(
+                    Robot::handwriting4(),
+                    &[90.0, 35.0, -100.0, 0.0],
+                    true,
+                    KernelChoice::Spatial,
+                ),
+                Dispatch::of::<spatial::Spatial<4>>().run_trial,
             ),
         ];
         for (mut sim, portable) in cases {

@@ -39,7 +39,7 @@ impl<const N: usize> Evaluate for Spatial<N> {
 /// The same algorithms as [`crate::kinematics`], [`crate::dynamics`] and [`crate::constraint`],
 /// checked against them in the tests. Leaves the workspace untouched.
 #[allow(clippy::needless_range_loop)]
-#[inline(never)]
+#[inline(always)]
 fn evaluate<const N: usize>(
     robot: &Robot,
     law: &FeedbackLaw,
@@ -62,9 +62,22 @@ fn evaluate<const N: usize>(
     let mut inertia = [Matrix3::zeros(); N];
     let mut r_parent = Matrix3::identity();
     let mut p_parent = Vector3::zeros();
+    // every joint's sine and cosine at once, in lanes
+    let mut turn = [0.0; N];
     for i in 0..N {
-        let pose =
-            kinematics::place_link(&r_parent, &p_parent, &joints[i], &hints[i], &links[i], q[i]);
+        turn[i] = kinematics::joint_turn(&hints[i], q[i]);
+    }
+    let (sin, cos) = crate::trig::sin_cos_lanes(turn);
+    for i in 0..N {
+        let (joint, hint, link) = (&joints[i], &hints[i], &links[i]);
+        let pose = kinematics::place_link_turned(
+            &r_parent,
+            &p_parent,
+            joint,
+            hint,
+            link,
+            (sin[i], cos[i]),
+        );
         (p[i], z[i], c[i], inertia[i]) = (pose.p, pose.z, pose.c, pose.inertia);
         r_parent = pose.rot;
         p_parent = pose.p;
