@@ -55,6 +55,19 @@ impl JointVector {
         self.iter().zip(other.iter()).map(|(a, b)| a * b).sum()
     }
 
+    /// Every slot, the unused ones past the length included: a loop whose bound is known when
+    /// it is compiled (a fused kernel's number of joints) indexes these without bounds checks.
+    #[inline(always)]
+    pub(crate) fn slots(&self) -> &[f64; MAX_DOF] {
+        &self.data
+    }
+
+    /// [`slots`](Self::slots), to write. Slots past the length must be left as they are.
+    #[inline(always)]
+    pub(crate) fn slots_mut(&mut self) -> &mut [f64; MAX_DOF] {
+        &mut self.data
+    }
+
     /// `self + s * other`, element by element.
     #[inline]
     pub fn add_scaled(&self, s: f64, other: &Self) -> Self {

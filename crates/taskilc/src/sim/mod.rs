@@ -482,7 +482,7 @@ impl Simulator {
         (v0, sigma0): (Vector3<f64>, f64),
         (v1, sigma1): (Vector3<f64>, f64),
     ) -> Result<TaskSample, SolveError> {
-        let n = s.dof();
+        let n = K::joints(s.dof());
         let (vm, sigma_m) = (0.5 * (v0 + v1), 0.5 * (sigma0 + sigma1));
         let Self {
             plant, scratch: sc, ..
@@ -506,12 +506,12 @@ impl Simulator {
             let (qs, qdots, qddots) = (&mut sc.q, &mut sc.qdot, &mut sc.qddot);
             for i in 0..n {
                 let (qd_prev, qdd_prev) = if st == 0 {
-                    (s.qdot[i], qddots[0][i])
+                    (s.qdot.slots()[i], qddots[0].slots()[i])
                 } else {
-                    (qdots[st - 1][i], qddots[st][i])
+                    (qdots[st - 1].slots()[i], qddots[st].slots()[i])
                 };
-                qs[st][i] = s.q[i] + hs[st] * qd_prev;
-                qdots[st][i] = s.qdot[i] + hs[st] * qdd_prev;
+                qs[st].slots_mut()[i] = s.q.slots()[i] + hs[st] * qd_prev;
+                qdots[st].slots_mut()[i] = s.qdot.slots()[i] + hs[st] * qdd_prev;
             }
             let stage = Stage {
                 desired: stage_desired[st],
@@ -526,10 +526,19 @@ impl Simulator {
         }
         // combine
         let w = dt / 6.0;
+        let (qdot, qddot) = (&sc.qdot, &sc.qddot);
         for i in 0..n {
-            s.q[i] += w * (s.qdot[i] + 2.0 * sc.qdot[0][i] + 2.0 * sc.qdot[1][i] + sc.qdot[2][i]);
-            s.qdot[i] +=
-                w * (sc.qddot[0][i] + 2.0 * sc.qddot[1][i] + 2.0 * sc.qddot[2][i] + sc.qddot[3][i]);
+            let qdot_i = s.qdot.slots()[i];
+            s.q.slots_mut()[i] += w
+                * (qdot_i
+                    + 2.0 * qdot[0].slots()[i]
+                    + 2.0 * qdot[1].slots()[i]
+                    + qdot[2].slots()[i]);
+            s.qdot.slots_mut()[i] += w
+                * (qddot[0].slots()[i]
+                    + 2.0 * qddot[1].slots()[i]
+                    + 2.0 * qddot[2].slots()[i]
+                    + qddot[3].slots()[i]);
         }
         let Plant {
             robot,
@@ -632,7 +641,7 @@ impl Simulator {
         rec: &mut TrialRecord,
     ) -> Result<(), SimError> {
         let n = self.samples;
-        let dof = self.plant.robot.dof();
+        let dof = K::joints(self.plant.robot.dof());
         assert_eq!(
             v.len(),
             n,
@@ -657,9 +666,9 @@ impl Simulator {
             let t = k as f64 * self.dt;
             // record the state at t_k before stepping past it
             if !rec.q.is_empty() {
-                rec.q[k * dof..(k + 1) * dof].copy_from_slice(&s.q);
+                rec.q[k * dof..(k + 1) * dof].copy_from_slice(&s.q.slots()[..dof]);
             }
-            rec.qdot[k * dof..(k + 1) * dof].copy_from_slice(&s.qdot);
+            rec.qdot[k * dof..(k + 1) * dof].copy_from_slice(&s.qdot.slots()[..dof]);
             let dynamics_error = |source| SimError::Dynamics {
                 trial,
                 time: t,
@@ -671,7 +680,7 @@ impl Simulator {
                 let sample = self
                     .substep_with::<K>(d, self.dt, &mut s, from, to)
                     .map_err(dynamics_error)?;
-                self.check(trial, t + self.dt, &s)?;
+                self.check_joints(dof, trial, t + self.dt, &s)?;
                 sample
             } else if k + 1 < n {
                 // m substeps of dt / m, v and σ linearly interpolated between the samples
@@ -694,7 +703,7 @@ impl Simulator {
                         self.scratch.u_sample = self.scratch.u_first;
                     } else {
                         // checked after every substep but the first
-                        self.check(trial, tj + h, &s)?;
+                        self.check_joints(dof, trial, tj + h, &s)?;
                     }
                 }
                 self.scratch.u_first = self.scratch.u_sample;
@@ -705,35 +714,64 @@ impl Simulator {
                     .map_err(dynamics_error)?
             };
             record_sample(rec, trial, k, t, &sample, (v[k], sigma[k]))?;
-            rec.u[k * dof..(k + 1) * dof].copy_from_slice(&self.scratch.u_first);
+            rec.u[k * dof..(k + 1) * dof].copy_from_slice(&self.scratch.u_first.slots()[..dof]);
         }
         Ok(())
     }
 
     /// Stops a trial whose state is not finite or whose joints run away.
     fn check(&self, trial: usize, time: f64, s: &State) -> Result<(), SimError> {
+        self.check_joints(s.dof(), trial, time, s)
+    }
+
+    /// [`check`](Self::check) of a state of `n` joints (a constant in a fused kernel's trial
+    /// loop).
+    #[inline(always)]
+    fn check_joints(&self, n: usize, trial: usize, time: f64, s: &State) -> Result<(), SimError> {
+        for i in 0..n {
+            let (q, qdot) = (s.q.slots()[i], s.qdot.slots()[i]);
+            if q.is_finite() && qdot.is_finite() && qdot.abs() <= self.max_joint_speed {
+                continue;
+            }
+            return Err(self.stopped(trial, time, s));
+        }
+        Ok(())
+    }
+
+    /// Why [`check`](Self::check) stopped the trial: the first joint whose q or q-dot is not
+    /// finite, or whose q-dot exceeds the limit.
+    #[cold]
+    #[inline(never)]
+    fn stopped(&self, trial: usize, time: f64, s: &State) -> SimError {
         for i in 0..s.dof() {
             for (name, value) in [("q", s.q[i]), ("q-dot", s.qdot[i])] {
                 if !value.is_finite() {
-                    return Err(SimError::NonFinite {
+                    return SimError::NonFinite {
                         trial,
                         time,
                         quantity: format!("{name} of joint {}", i + 1),
                         value,
-                    });
+                    };
                 }
             }
             if s.qdot[i].abs() > self.max_joint_speed {
-                return Err(SimError::Runaway {
+                return SimError::Runaway {
                     trial,
                     time,
                     quantity: format!("q-dot of joint {}", i + 1),
                     value: s.qdot[i],
                     limit: self.max_joint_speed,
-                });
+                };
             }
         }
-        Ok(())
+        // not reached: check finds a joint that fails one of the tests above
+        SimError::Runaway {
+            trial,
+            time,
+            quantity: "q-dot".into(),
+            value: s.qdot.max_abs(),
+            limit: self.max_joint_speed,
+        }
     }
 }
 

@@ -162,6 +162,21 @@ pub(in crate::sim) struct Plant {
 /// One closed-loop evaluation at a stage: writes q-ddot, and u (the torque actually applied,
 /// gravity compensation included) when the stage asks for it.
 pub(in crate::sim) trait Evaluate {
+    /// The number of joints the kernel is compiled for, 0 for any: the RK4 step and the trial
+    /// loop around a fused kernel then loop over a constant (unrolled, no bounds checks).
+    const JOINTS: usize = 0;
+
+    /// The number of joints of a state of `dof` joints ([`JOINTS`](Self::JOINTS) when set).
+    #[inline(always)]
+    fn joints(dof: usize) -> usize {
+        if Self::JOINTS == 0 {
+            dof
+        } else {
+            debug_assert_eq!(dof, Self::JOINTS);
+            Self::JOINTS
+        }
+    }
+
     /// Evaluates the closed loop at `st`.
     fn evaluate(
         plant: &mut Plant,

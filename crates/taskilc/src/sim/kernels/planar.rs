@@ -19,6 +19,7 @@ use nalgebra::Vector3;
 pub(in crate::sim) struct Planar<const N: usize>;
 
 impl<const N: usize> Evaluate for Planar<N> {
+    const JOINTS: usize = N;
     #[inline(always)]
     fn evaluate(
         plant: &mut Plant,

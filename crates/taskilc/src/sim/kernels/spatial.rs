@@ -14,6 +14,7 @@ use crate::sim::{Contact, SolveError, Stage, TaskSample};
 pub(in crate::sim) struct Spatial<const N: usize>;
 
 impl<const N: usize> Evaluate for Spatial<N> {
+    const JOINTS: usize = N;
     #[inline(always)]
     fn evaluate(
         plant: &mut Plant,

@@ -15,6 +15,7 @@ use nalgebra::Vector3;
 pub(in crate::sim) struct Turntable<const M: usize>;
 
 impl<const M: usize> Evaluate for Turntable<M> {
+    const JOINTS: usize = M + 1;
     #[inline(always)]
     fn evaluate(
         plant: &mut Plant,
