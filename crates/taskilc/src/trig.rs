@@ -28,9 +28,14 @@ const COS: [f64; 6] = [
     4.166_666_666_666_659_292_18e-2,
 ];
 
+/// c0 z^5 + c1 z^4 + ... + c5 by Estrin's scheme: three independent pairs and the powers z^2,
+/// z^4, so that the chain of dependent operations is four multiplies and three adds long where
+/// Horner's is five of each (the same value to round-off).
 #[inline(always)]
 fn poly(c: &[f64; 6], z: f64) -> f64 {
-    ((((c[0] * z + c[1]) * z + c[2]) * z + c[3]) * z + c[4]) * z + c[5]
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    (c[0] * z + c[1]) * z4 + ((c[2] * z + c[3]) * z2 + (c[4] * z + c[5]))
 }
 
 /// (sin x, cos x).
