@@ -67,16 +67,18 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 }
 
 /// [`sin_cos`] of every lane, bit for bit, without branches on the values (so that it
-/// vectorises): the octant, its parity and the quadrant are found in floating point (floor by
-/// the 2^52 rounding trick, exact below 2^52), and selected arithmetically; lanes at or beyond
-/// the reduction's range, or NaN, are then redone by the standard library as `sin_cos` does.
+/// vectorises): the octant is found in floating point (floor by the 2^52 rounding trick, exact
+/// below 2^52), its parity and the quadrant from the bits that trick leaves in the mantissa,
+/// the signs set by flipping sign bits; lanes at or beyond the reduction's range, or NaN, are
+/// then redone by the standard library as `sin_cos` does.
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]
 pub fn sin_cos_lanes<const L: usize>(x: [f64; L]) -> ([f64; L], [f64; L]) {
-    // floor(p) for 0 <= p < 2^52: p + 2^52 rounds p to an integer; step back where it rounded up
+    // 2^52: p + 2^52 rounds 0 <= p < 2^52 to an integer
+    const BIG: f64 = 4_503_599_627_370_496.0;
+    // floor(p) for 0 <= p < 2^52: step back where p + 2^52 rounded up
     #[inline(always)]
     fn floor(p: f64) -> f64 {
-        const BIG: f64 = 4_503_599_627_370_496.0;
         let r = (p + BIG) - BIG;
         if r > p { r - 1.0 } else { r }
     }
@@ -86,24 +88,21 @@ pub fn sin_cos_lanes<const L: usize>(x: [f64; L]) -> ([f64; L], [f64; L]) {
         let in_range = x[l].abs() < 1e5;
         slow |= !in_range;
         let ax = if in_range { x[l].abs() } else { 0.0 };
-        // the octant j made even, as sin_cos does it in integers
+        // the octant j made even, as sin_cos does it in integers: j's bits in the mantissa of
+        // j + 2^52 (j < 2^52 is an integer), their parity and the quadrant read from them
         let j = floor(ax * FOUR_OVER_PI);
-        let y = j + (j - 2.0 * floor(0.5 * j));
+        let bits = (j + BIG).to_bits();
+        let odd_octant = bits & 1;
+        let y = if odd_octant == 1 { j + 1.0 } else { j };
         let r = ((ax - y * DP1) - y * DP2) - y * DP3;
         let z = r * r;
         let s = r + r * z * poly(&SIN, z);
         let c = 1.0 - 0.5 * z + z * z * poly(&COS, z);
-        // quadrant (y / 2) mod 4
-        let half = 0.5 * y;
-        let quadrant = half - 4.0 * floor(0.25 * half);
-        let odd = quadrant == 1.0 || quadrant == 3.0;
-        let (s, c) = if odd { (c, s) } else { (s, c) };
-        let s = if quadrant >= 2.0 { -s } else { s };
-        let c = if quadrant == 1.0 || quadrant == 2.0 {
-            -c
-        } else {
-            c
-        };
+        // quadrant (y / 2) mod 4: swap in 1 and 3, sine negated in 2 and 3, cosine in 1 and 2
+        let quadrant = ((bits + odd_octant) >> 1) & 3;
+        let (s, c) = if quadrant & 1 == 1 { (c, s) } else { (s, c) };
+        let s = f64::from_bits(s.to_bits() ^ ((quadrant >> 1) << 63));
+        let c = f64::from_bits(c.to_bits() ^ (((quadrant ^ (quadrant >> 1)) & 1) << 63));
         sin[l] = if x[l] < 0.0 { -s } else { s };
         cos[l] = c;
     }
