@@ -36,8 +36,8 @@ pub trait Real:
     fn splat(x: f64) -> Self;
     /// (sin, cos): the scalar path's Cephes polynomials, bit for bit in every lane.
     fn sin_cos(self) -> (Self, Self);
-    /// (sin, cos) of each of N values: for `f64` the N at once, in lanes of their own
-    /// (`sin_cos_lanes`); for a `Pack`, one after the other.
+    /// (sin, cos) of each of N ≤ 8 values: for `f64` the N at once, in lanes of their own
+    /// padded to whole vectors (`sin_cos_padded`); for a `Pack`, one after the other.
     fn sin_cos_each<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]);
     /// A bit per lane (bit l for lane l; bit 0 for `f64`) where the value is not positive or is
     /// NaN: an LDL^T pivot that fails.
@@ -58,7 +58,7 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn sin_cos_each<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]) {
-        crate::trig::sin_cos_lanes(x)
+        crate::trig::sin_cos_padded(x)
     }
     #[inline(always)]
     fn not_positive(self) -> u32 {

@@ -116,6 +116,25 @@ pub fn sin_cos_lanes<const L: usize>(x: [f64; L]) -> ([f64; L], [f64; L]) {
     (sin, cos)
 }
 
+/// [`sin_cos_lanes`] of N ≤ 8 values in a whole number of four-lane vectors: padded to four
+/// lanes, or to eight beyond four (a vector and a remainder vectorise worse than two vectors).
+#[inline(always)]
+pub fn sin_cos_padded<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+    #[inline(always)]
+    fn padded<const L: usize, const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+        let mut lanes = [0.0; L];
+        lanes[..N].copy_from_slice(&x);
+        let (s, c) = sin_cos_lanes(lanes);
+        (std::array::from_fn(|i| s[i]), std::array::from_fn(|i| c[i]))
+    }
+    assert!(N <= 8, "at most eight values");
+    if N <= 4 {
+        padded::<4, N>(x)
+    } else {
+        padded::<8, N>(x)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -153,6 +172,24 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn padded_lanes_are_the_scalar_bit_for_bit() {
+        fn check<const N: usize>() {
+            let x: [f64; N] = std::array::from_fn(|i| -3.1 + 1.37 * i as f64);
+            let (s, c) = sin_cos_padded(x);
+            for i in 0..N {
+                let (s0, c0) = sin_cos(x[i]);
+                assert_eq!((s[i].to_bits(), c[i].to_bits()), (s0.to_bits(), c0.to_bits()));
+            }
+        }
+        check::<1>();
+        check::<3>();
+        check::<4>();
+        check::<5>();
+        check::<7>();
+        check::<8>();
     }
 
     fn ulps(a: f64, b: f64) -> f64 {

@@ -68,7 +68,7 @@ fn evaluate<const N: usize>(
     for i in 0..N {
         turn[i] = kinematics::joint_turn(&hints[i], q[i]);
     }
-    let (sin, cos) = crate::trig::sin_cos_lanes(turn);
+    let (sin, cos) = crate::trig::sin_cos_padded(turn);
     for i in 0..N {
         let (joint, hint, link) = (&joints[i], &hints[i], &links[i]);
         let pose = kinematics::place_link_turned(
