@@ -29,8 +29,9 @@ const COS: [f64; 6] = [
 ];
 
 /// c0 z^5 + c1 z^4 + ... + c5 by Estrin's scheme: three independent pairs and the powers z^2,
-/// z^4, so that the chain of dependent operations is four multiplies and three adds long where
-/// Horner's is five of each (the same value to round-off).
+/// z^4, so that the longest chain of dependent operations is five long where Horner's is ten
+/// (five multiplies and five adds), for two multiplies more in all (the same value to
+/// round-off).
 #[inline(always)]
 fn poly(c: &[f64; 6], z: f64) -> f64 {
     let z2 = z * z;
@@ -181,7 +182,10 @@ mod tests {
             let (s, c) = sin_cos_padded(x);
             for i in 0..N {
                 let (s0, c0) = sin_cos(x[i]);
-                assert_eq!((s[i].to_bits(), c[i].to_bits()), (s0.to_bits(), c0.to_bits()));
+                assert_eq!(
+                    (s[i].to_bits(), c[i].to_bits()),
+                    (s0.to_bits(), c0.to_bits())
+                );
             }
         }
         check::<1>();

@@ -730,7 +730,9 @@ impl Simulator {
     fn check_joints(&self, n: usize, trial: usize, time: f64, s: &State) -> Result<(), SimError> {
         for i in 0..n {
             let (q, qdot) = (s.q.slots()[i], s.qdot.slots()[i]);
-            if q.is_finite() && qdot.is_finite() && qdot.abs() <= self.max_joint_speed {
+            // the test `stopped` makes (`>`, so that a NaN limit stops nothing, as before)
+            let too_fast = qdot.abs() > self.max_joint_speed;
+            if q.is_finite() && qdot.is_finite() && !too_fast {
                 continue;
             }
             return Err(self.stopped(trial, time, s));

@@ -172,7 +172,7 @@ pub(in crate::sim) trait Evaluate {
         if Self::JOINTS == 0 {
             dof
         } else {
-            debug_assert_eq!(dof, Self::JOINTS);
+            assert_eq!(dof, Self::JOINTS, "a state of the kernel's size");
             Self::JOINTS
         }
     }
