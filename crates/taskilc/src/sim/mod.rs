@@ -730,48 +730,36 @@ impl Simulator {
     fn check_joints(&self, n: usize, trial: usize, time: f64, s: &State) -> Result<(), SimError> {
         for i in 0..n {
             let (q, qdot) = (s.q.slots()[i], s.qdot.slots()[i]);
-            // the test `stopped` makes (`>`, so that a NaN limit stops nothing, as before)
+            // `>`, so that a NaN limit stops nothing
             let too_fast = qdot.abs() > self.max_joint_speed;
             if q.is_finite() && qdot.is_finite() && !too_fast {
                 continue;
             }
-            return Err(self.stopped(trial, time, s));
+            return Err(self.stopped(i, trial, time, s));
         }
         Ok(())
     }
 
-    /// Why [`check`](Self::check) stopped the trial: the first joint whose q or q-dot is not
-    /// finite, or whose q-dot exceeds the limit.
+    /// Why [`check`](Self::check) stopped the trial at joint `i`, the first that fails it: its q
+    /// or q-dot not finite (q named first), else its q-dot beyond the limit.
     #[cold]
     #[inline(never)]
-    fn stopped(&self, trial: usize, time: f64, s: &State) -> SimError {
-        for i in 0..s.dof() {
-            for (name, value) in [("q", s.q[i]), ("q-dot", s.qdot[i])] {
-                if !value.is_finite() {
-                    return SimError::NonFinite {
-                        trial,
-                        time,
-                        quantity: format!("{name} of joint {}", i + 1),
-                        value,
-                    };
-                }
-            }
-            if s.qdot[i].abs() > self.max_joint_speed {
-                return SimError::Runaway {
+    fn stopped(&self, i: usize, trial: usize, time: f64, s: &State) -> SimError {
+        for (name, value) in [("q", s.q[i]), ("q-dot", s.qdot[i])] {
+            if !value.is_finite() {
+                return SimError::NonFinite {
                     trial,
                     time,
-                    quantity: format!("q-dot of joint {}", i + 1),
-                    value: s.qdot[i],
-                    limit: self.max_joint_speed,
+                    quantity: format!("{name} of joint {}", i + 1),
+                    value,
                 };
             }
         }
-        // not reached: check finds a joint that fails one of the tests above
         SimError::Runaway {
             trial,
             time,
-            quantity: "q-dot".into(),
-            value: s.qdot.max_abs(),
+            quantity: format!("q-dot of joint {}", i + 1),
+            value: s.qdot[i],
             limit: self.max_joint_speed,
         }
     }
