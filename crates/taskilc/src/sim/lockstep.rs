@@ -74,6 +74,9 @@ pub(crate) struct LockstepPack {
     arms: PackedArms,
     /// `[x_d, y_d, x_d-dot, y_d-dot]` at every half step, a lane per simulator.
     desired: Vec<[Pack; 4]>,
+    /// Whether every lane's desired motion lies in the plane z = 0 (its z and z-dot +0.0 at
+    /// every half step), so that a lane's (x_d, x_d-dot) is read back from `desired`.
+    flat: bool,
     /// Each lane's desired motion, for times off the half-step table (substeps).
     motions: [Arc<dyn DesiredMotion>; LANES],
     start: [Pack; MAX_PACKED],
@@ -115,6 +118,11 @@ impl LockstepPack {
                 d
             })
             .collect();
+        let flat = sims.iter().all(|s| {
+            s.desired
+                .iter()
+                .all(|(x, xdot)| x.z.to_bits() == 0 && xdot.z.to_bits() == 0)
+        });
         // every trial starts at rest at q(0) (`Simulator::new`)
         debug_assert!(sims.iter().all(|s| s.start.qdot.iter().all(|&w| w == 0.0)));
         let mut start = [Pack::splat(0.0); MAX_PACKED];
@@ -126,6 +134,7 @@ impl LockstepPack {
         Self {
             arms,
             desired,
+            flat,
             motions: std::array::from_fn(|l| lane(l).motion.clone()),
             start,
             sims: sims
@@ -276,45 +285,52 @@ fn substep<const N: usize>(
 ) -> ([Pack; 4], u32) {
     let zero = Pack::splat(0.0);
     let half = Pack::splat(0.5);
+    let two = Pack::splat(2.0);
     let vm = (half * (v0.0 + v1.0), half * (v0.1 + v1.1));
-    let mut qddot = [[zero; N]; 4];
+    // the stage being evaluated, and the sums of RK4's weighted slopes so far (added in the
+    // order q-dot_1 + 2 q-dot_2 + 2 q-dot_3 + q-dot_4, as the scalar step adds them)
+    let mut qddot = [zero; N];
     let (x, mut failed) = planar::closed_loop::<Pack, _, N>(
         arms,
         d[0],
         (&q[..], &qdot[..]),
         v0,
         None,
-        (&mut u_first[..], &mut qddot[0]),
+        (&mut u_first[..], &mut qddot),
     );
-    let (mut qs, mut qdots) = ([[zero; N]; 3], [[zero; N]; 3]);
+    let (mut slope_q, mut slope_qdot) = (*qdot, qddot);
+    let (mut qs, mut qdots) = ([zero; N], *qdot);
     let mut u = [zero; N];
     let hs = [0.5 * h, 0.5 * h, h].map(Pack::splat);
-    for st in 0..3 {
+    for (st, &hst) in hs.iter().enumerate() {
         for i in 0..N {
-            let (qd_prev, qdd_prev) = if st == 0 {
-                (qdot[i], qddot[0][i])
-            } else {
-                (qdots[st - 1][i], qddot[st][i])
-            };
-            qs[st][i] = q[i] + hs[st] * qd_prev;
-            qdots[st][i] = qdot[i] + hs[st] * qdd_prev;
+            qs[i] = q[i] + hst * qdots[i];
+            qdots[i] = qdot[i] + hst * qddot[i];
         }
         let (desired, v) = if st < 2 { (d[1], vm) } else { (d[2], v1) };
         let (_, f) = planar::closed_loop::<Pack, _, N>(
             arms,
             desired,
-            (&qs[st], &qdots[st]),
+            (&qs, &qdots),
             v,
             None,
-            (&mut u, &mut qddot[st + 1]),
+            (&mut u, &mut qddot),
         );
         failed |= f;
+        for i in 0..N {
+            if st < 2 {
+                slope_q[i] += two * qdots[i];
+                slope_qdot[i] += two * qddot[i];
+            } else {
+                slope_q[i] += qdots[i];
+                slope_qdot[i] += qddot[i];
+            }
+        }
     }
     let w = Pack::splat(h / 6.0);
-    let two = Pack::splat(2.0);
     for i in 0..N {
-        q[i] += w * (qdot[i] + two * qdots[0][i] + two * qdots[1][i] + qdots[2][i]);
-        qdot[i] += w * (qddot[0][i] + two * qddot[1][i] + two * qddot[2][i] + qddot[3][i]);
+        q[i] += w * slope_q[i];
+        qdot[i] += w * slope_qdot[i];
     }
     (x, failed)
 }
@@ -352,6 +368,9 @@ fn trial<const N: usize>(
     let (mut q, mut qdot) = (start, [zero; N]);
     let mut u_first = [zero; N];
     let (n, dt, m) = (pack.samples, pack.dt, pack.substeps);
+    // the learned signals at sample k, gathered at the end of the step before (lanes that
+    // left the trial since then compute on unrecorded with their values)
+    let mut next: Option<Gathered> = None;
     for k in 0..n {
         if !live.iter().any(|&l| l) {
             break;
@@ -369,22 +388,19 @@ fn trial<const N: usize>(
                 }
             }
         }
-        let (v0, now) = gather(lanes, &live, |lane| (lane.v[k], lane.sigma[k]));
+        let (v0, now) = next
+            .take()
+            .unwrap_or_else(|| gather(lanes, &live, |lane| (lane.v[k], lane.sigma[k])));
         // each lane's failure at this sample, and the time it is reported at
         let mut failures: [Option<SimError>; LANES] = Default::default();
         let (x, failed) = if k + 1 < n {
             // m substeps of dt / m (m = 1: one step of dt), v and σ linearly interpolated
             // between the samples; one call site, so that the step is inlined once
             let h = dt / m as f64;
-            let at = |j: usize| {
-                gather(lanes, &live, |lane| {
-                    super::learned_at(lane.v, lane.sigma, k, j, m)
-                })
-                .0
-            };
             let mut first = ([zero; 4], 0);
             let mut u_sample = u_first;
             let mut failed = 0;
+            let mut va = v0;
             for j in 0..m {
                 let tj = t + j as f64 * h;
                 let d = if m == 1 {
@@ -398,8 +414,26 @@ fn trial<const N: usize>(
                 } else {
                     [tj, tj + 0.5 * h, tj + h].map(|s| pack.desired_at(s))
                 };
-                let v = (at(j), at(j + 1));
-                let step = substep::<N>(&pack.arms, d, h, (&mut q, &mut qdot), v, &mut u_first);
+                // the signals at the substep's end: at the last, the next sample's
+                let vb = if j + 1 == m {
+                    let g = gather(lanes, &live, |lane| (lane.v[k + 1], lane.sigma[k + 1]));
+                    next = Some(g);
+                    g.0
+                } else {
+                    gather(lanes, &live, |lane| {
+                        super::learned_at(lane.v, lane.sigma, k, j + 1, m)
+                    })
+                    .0
+                };
+                let step = substep::<N>(
+                    &pack.arms,
+                    d,
+                    h,
+                    (&mut q, &mut qdot),
+                    (va, vb),
+                    &mut u_first,
+                );
+                va = vb;
                 if j == 0 {
                     first = step;
                     u_sample = u_first;
@@ -442,7 +476,16 @@ fn trial<const N: usize>(
                 }
                 continue;
             }
-            let (x_d, xdot_d) = lane.sim.desired[2 * k];
+            let (x_d, xdot_d) = if pack.flat {
+                // the same numbers, from the pack's table (one stream less a lane)
+                let d = &pack.desired[2 * k];
+                (
+                    Vector3::new(d[0].lane(l), d[1].lane(l), 0.0),
+                    Vector3::new(d[2].lane(l), d[3].lane(l), 0.0),
+                )
+            } else {
+                lane.sim.desired[2 * k]
+            };
             let sample = TaskSample {
                 x: Vector3::new(x[0].lane(l), x[1].lane(l), 0.0),
                 xdot: Vector3::new(x[2].lane(l), x[3].lane(l), 0.0),

@@ -796,8 +796,10 @@ fn half_step_index(len: usize, dt: f64, t: f64) -> Option<usize> {
 }
 
 /// Writes the task signals of `sample` at grid sample `k` (time `t`) into `rec`, with the
-/// learned signals `(v, σ)` used there; a non-finite contact force stops the trial.
-#[inline]
+/// learned signals `(v, σ)` used there; a non-finite contact force stops the trial. Inlined
+/// into each trial loop, so that the sample is read from registers, not from the stack it was
+/// just written to in pieces (which stalled the lockstep loop's reads).
+#[inline(always)]
 fn record_sample(
     rec: &mut TrialRecord,
     trial: usize,
