@@ -60,26 +60,34 @@ pub fn run_case(sweep: &Sweep, id: usize) -> CaseResult {
     run_together(sweep, &[id], false).pop().expect("one case")
 }
 
-/// The integrations of the cases checked so far, by what the case sets outside `[learning]`:
-/// cases that differ in their learning alone (the bound study's Φ axis) share the stable-step
-/// estimate and the path's reach, which the learning has no part in, so that only the first of
-/// them makes them ([`taskilc_experiment::Source::load_reusing`]). Shared by the threads of a
-/// run; it stops growing at [`Integrations::CAPACITY`] entries (a Monte Carlo over robots, say,
-/// where no two cases share one).
+/// What the cases checked so far share. Cases that differ in their learning alone (the bound
+/// study's Φ axis) share the stable-step estimate and the path's reach, which the learning has
+/// no part in, so that only the first of them makes them
+/// ([`taskilc_experiment::Source::load_reusing`]); cases that differ in their `[control]` and
+/// `[learning]` alone (the bound study's ζ_1 axis too) share the desired motion on the grid,
+/// which neither has a part in ([`taskilc::Experiment::learner_sharing`]). Shared by the threads
+/// of a run; each kind stops growing at [`Integrations::CAPACITY`] entries (a Monte Carlo over
+/// robots, say, where no two cases share one).
 #[derive(Debug, Default)]
 pub struct Integrations {
     known: std::sync::Mutex<std::collections::HashMap<String, taskilc::stability::Integration>>,
+    tables: std::sync::Mutex<std::collections::HashMap<String, taskilc::sim::DesiredTable>>,
 }
 
 impl Integrations {
-    /// The most integrations kept.
+    /// The most integrations kept, and the most desired tables.
     pub const CAPACITY: usize = 4096;
 
-    /// The key of a case with `overrides`: those outside `learning`, in order.
-    fn key(overrides: &[taskilc_experiment::Override]) -> String {
+    /// The key of a case with `overrides`: those outside the sections `skip`, in order.
+    fn key(overrides: &[taskilc_experiment::Override], skip: &[&str]) -> String {
+        let outside = |o: &&taskilc_experiment::Override| {
+            !skip
+                .iter()
+                .any(|s| o.path == *s || o.path.strip_prefix(s).is_some_and(|r| r.starts_with('.')))
+        };
         overrides
             .iter()
-            .filter(|o| !(o.path == "learning" || o.path.starts_with("learning.")))
+            .filter(outside)
             .map(|o| o.text.as_str())
             .collect::<Vec<_>>()
             .join("\n")
@@ -93,6 +101,17 @@ impl Integrations {
         let mut known = self.known.lock().expect("not poisoned");
         if known.len() < Self::CAPACITY {
             known.insert(key, integration);
+        }
+    }
+
+    fn table(&self, key: &str) -> Option<taskilc::sim::DesiredTable> {
+        self.tables.lock().expect("not poisoned").get(key).cloned()
+    }
+
+    fn put_table(&self, key: String, table: taskilc::sim::DesiredTable) {
+        let mut tables = self.tables.lock().expect("not poisoned");
+        if tables.len() < Self::CAPACITY {
+            tables.entry(key).or_insert(table);
         }
     }
 }
@@ -114,7 +133,7 @@ fn prepare(
         parameters: Vec::new(),
     };
     let overrides = sweep.overrides(id);
-    let key = Integrations::key(&overrides);
+    let key = Integrations::key(&overrides, &["learning"]);
     let known = integrations.get(&key);
     let loaded = match known.map_or_else(
         || sweep.base.load(&overrides),
@@ -147,8 +166,15 @@ fn prepare(
         .map(|p| (p.path.clone(), p.value.clone()))
         .collect();
     let exp = &loaded.experiment;
-    match exp.learner_with(loaded.integration) {
-        Ok(learner) => (result, Some((learner, exp.trials))),
+    let motion = Integrations::key(&overrides, &["learning", "control"]);
+    let table = integrations.table(&motion);
+    match exp.learner_sharing(loaded.integration, table.as_ref()) {
+        Ok(learner) => {
+            if table.is_none() {
+                integrations.put_table(motion, learner.desired_table());
+            }
+            (result, Some((learner, exp.trials)))
+        }
         Err(e) => {
             result.status = "invalid".into();
             result.message = Some(e.to_string());
@@ -357,6 +383,30 @@ mod tests {
             assert_eq!(json, alone);
             // one integration per ζ_1, made once and reused for the other cases
             assert_eq!(shared.known.lock().unwrap().len(), 2);
+        }
+    }
+
+    #[test]
+    fn cases_sharing_desired_tables_give_the_results_of_cases_run_alone() {
+        // the gains (and the joint damping of eq. 21) change nothing of the desired motion, the amplitude
+        // does: two tables for eight cases, each case's results those it has alone
+        let text = "base = \"lissajous\"\ntrials = 2\n[grid]\n\
+            \"control.k_npm\" = [10.0, 14.0]\n\"control.zeta0\" = [0.5, 0.8]\n\
+            \"motion.lissajous.amplitude_m\" = [[0.075, 0.10], [0.06, 0.08]]\n";
+        let sweep = Sweep::parse(text, "test.toml", &std::env::temp_dir()).unwrap();
+        let ids: Vec<usize> = (0..sweep.cases()).collect();
+        assert_eq!(ids.len(), 8);
+        let alone: Vec<String> = ids
+            .iter()
+            .map(|&id| run_case(&sweep, id).to_json().to_string())
+            .collect();
+        for lockstep in [false, true] {
+            let shared = Integrations::default();
+            let results = run_sharing(&sweep, &ids, lockstep, &shared);
+            assert!(results.iter().all(|c| c.status == "ok"), "{results:?}");
+            let json: Vec<String> = results.iter().map(|c| c.to_json().to_string()).collect();
+            assert_eq!(json, alone);
+            assert_eq!(shared.tables.lock().unwrap().len(), 2);
         }
     }
 }

@@ -334,6 +334,18 @@ impl Experiment {
     /// for this experiment (a valid one: nothing is checked again), for callers that build many
     /// learners or have checked already.
     pub fn learner_with(&self, integration: Integration) -> Result<Learner, ExperimentError> {
+        self.learner_sharing(integration, None)
+    }
+
+    /// [`learner_with`](Self::learner_with), its simulator reading the desired motion from
+    /// `table` (from [`Learner::desired_table`] of a learner of an experiment with the same
+    /// motion and grid: one that differs from this only in `[control]` and `[learning]`)
+    /// rather than computing it ([`Simulator::new_sharing`]).
+    pub fn learner_sharing(
+        &self,
+        integration: Integration,
+        table: Option<&crate::sim::DesiredTable>,
+    ) -> Result<Learner, ExperimentError> {
         let law = self.feedback_law();
         let contact = self.contact.map(|c| Contact {
             constraint: c.constraint,
@@ -343,16 +355,14 @@ impl Experiment {
         });
         let force = self.force_learning();
         let samples = self.samples();
-        let mut sim = Simulator::new(
-            self.robot.clone(),
-            law,
-            self.motion.clone(),
-            contact,
-            self.q0,
-            self.dt,
-            samples,
-            self.max_joint_speed,
-        );
+        let (robot, motion) = (self.robot.clone(), self.motion.clone());
+        let (q0, dt, limit) = (self.q0, self.dt, self.max_joint_speed);
+        let mut sim = match table {
+            Some(table) => {
+                Simulator::new_sharing(robot, law, motion, contact, q0, dt, samples, limit, table)
+            }
+            None => Simulator::new(robot, law, motion, contact, q0, dt, samples, limit),
+        };
         sim.set_substeps(integration.substeps);
         let saturation = self.saturation();
         sim.set_torque_limits(saturation);
@@ -518,6 +528,12 @@ impl Learner {
                 .collect();
         }
         rec
+    }
+
+    /// Its simulator's desired table, for learners of the same motion and grid to share
+    /// ([`Experiment::learner_sharing`]).
+    pub fn desired_table(&self) -> crate::sim::DesiredTable {
+        self.sim.desired_table()
     }
 
     /// A zeroed record that holds only what the learning update and the metrics read

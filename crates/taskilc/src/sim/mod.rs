@@ -144,6 +144,23 @@ struct Scratch {
     u_sample: JointVector,
 }
 
+/// A simulator's desired motion at every half step of its grid ([`Simulator::desired_table`]),
+/// for simulators of the same motion on the same grid to share rather than each compute
+/// ([`Simulator::new_sharing`]): the cases of a sweep that differ only in their gains and
+/// learning, say. Cheap to clone.
+#[derive(Clone, Debug)]
+pub struct DesiredTable {
+    points: Arc<[(Vector3<f64>, Vector3<f64>)]>,
+    dt_bits: u64,
+}
+
+impl DesiredTable {
+    /// Whether this is the table of a grid of `samples` samples `dt` apart.
+    pub fn fits(&self, dt: f64, samples: usize) -> bool {
+        self.dt_bits == dt.to_bits() && self.points.len() == (2 * samples).saturating_sub(1)
+    }
+}
+
 /// Integrates trials of one experiment. Owns its robot copy and workspace.
 #[derive(Debug)]
 pub struct Simulator {
@@ -151,8 +168,8 @@ pub struct Simulator {
     plant: Plant,
     motion: Arc<dyn DesiredMotion>,
     /// x_d and x_d-dot at every half step `i dt / 2`, i = 0..2N-2: the same in every trial, so
-    /// computed once.
-    desired: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// computed once (and shared by simulators of one motion and grid, [`DesiredTable`]).
+    desired: Arc<[(Vector3<f64>, Vector3<f64>)]>,
     start: State,
     dt: f64,
     samples: usize,
@@ -206,12 +223,64 @@ impl Simulator {
         samples: usize,
         max_joint_speed: f64,
     ) -> Self {
-        let ws = Workspace::new(&robot);
-        let z = JointVector::zeros(robot.dof());
         let half = 0.5 * dt;
         let desired = (0..(2 * samples).saturating_sub(1))
             .map(|i| motion.desired(i as f64 * half))
             .collect();
+        let arm = (robot, law, contact, q0);
+        Self::build(arm, motion, desired, (dt, samples), max_joint_speed)
+    }
+
+    /// [`new`](Self::new) with the desired table of a simulator of the same `motion` on the same
+    /// grid, rather than computing it again: the caller vouches that `table` is the motion's (a
+    /// table of another grid is not used, [`DesiredTable::fits`]; one of another motion on
+    /// this grid cannot be told apart and would be tracked instead).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new_sharing(
+        robot: Robot,
+        law: FeedbackLaw,
+        motion: Arc<dyn DesiredMotion>,
+        contact: Option<Contact>,
+        q0: JointVector,
+        dt: f64,
+        samples: usize,
+        max_joint_speed: f64,
+        table: &DesiredTable,
+    ) -> Self {
+        if !table.fits(dt, samples) {
+            return Self::new(
+                robot,
+                law,
+                motion,
+                contact,
+                q0,
+                dt,
+                samples,
+                max_joint_speed,
+            );
+        }
+        let arm = (robot, law, contact, q0);
+        let desired = table.points.clone();
+        Self::build(arm, motion, desired, (dt, samples), max_joint_speed)
+    }
+
+    /// This simulator's desired table, to share ([`new_sharing`](Self::new_sharing)).
+    pub fn desired_table(&self) -> DesiredTable {
+        DesiredTable {
+            points: self.desired.clone(),
+            dt_bits: self.dt.to_bits(),
+        }
+    }
+
+    fn build(
+        (robot, law, contact, q0): (Robot, FeedbackLaw, Option<Contact>, JointVector),
+        motion: Arc<dyn DesiredMotion>,
+        desired: Arc<[(Vector3<f64>, Vector3<f64>)]>,
+        (dt, samples): (f64, usize),
+        max_joint_speed: f64,
+    ) -> Self {
+        let ws = Workspace::new(&robot);
+        let z = JointVector::zeros(robot.dof());
         let plant = Plant {
             robot,
             ws,
