@@ -88,10 +88,29 @@ fn experiment(rng: &mut Rng, robot: Robot, samples: usize) -> Experiment {
 /// other case writes a metrics-only record (as sweeps do): its signals are the full record's.
 /// Returns how many cases ran in packs.
 fn same_alone_and_together(experiments: &[Experiment], active: &[Vec<bool>]) -> usize {
+    same_alone_and_together_sharing(experiments, active, false)
+}
+
+/// [`same_alone_and_together`], the learners in lockstep sharing the first's desired table
+/// when `share` (for experiments of one motion and grid).
+fn same_alone_and_together_sharing(
+    experiments: &[Experiment],
+    active: &[Vec<bool>],
+    share: bool,
+) -> usize {
     let learners =
         || -> Vec<Learner> { experiments.iter().map(|e| e.learner().unwrap()).collect() };
     let mut alone = learners();
-    let mut together = Lockstep::new(learners());
+    let shared: Vec<Learner> = if share {
+        let table = alone[0].desired_table();
+        experiments
+            .iter()
+            .map(|e| e.learner_sharing(e.check().unwrap(), Some(&table)).unwrap())
+            .collect()
+    } else {
+        learners()
+    };
+    let mut together = Lockstep::new(shared);
     let mut recs_alone: Vec<TrialRecord> = alone.iter().map(Learner::new_record).collect();
     let mut recs: Vec<TrialRecord> = (together.learners().iter().enumerate())
         .map(|(i, l)| {
@@ -162,6 +181,27 @@ fn packs_of_every_size_compute_what_each_case_computes_alone() {
         // the automatic substeps may set a stiff case apart from the others
         assert!(packed >= 4, "{n} joints: {packed} cases packed");
     }
+}
+
+#[test]
+fn lanes_that_share_one_desired_table_compute_what_each_computes_alone() {
+    // one arm and path, four gains and learning gains: the pack reads one table for all lanes
+    let mut rng = Rng(0x7ab1e);
+    let robot = random_planar(&mut rng, 4);
+    let base = experiment(&mut rng, robot, 400);
+    let experiments: Vec<Experiment> = (0..4)
+        .map(|i| {
+            let mut e = base.clone();
+            e.gains.k *= 1.0 + 0.2 * i as f64;
+            e.gains.zeta1 *= 1.0 + 0.1 * i as f64;
+            e.learning = Arc::new(DType {
+                phi: e.gains.phi_bound() * (0.3 + 0.1 * i as f64),
+            });
+            e
+        })
+        .collect();
+    let packed = same_alone_and_together_sharing(&experiments, &vec![vec![true; 4]; 3], true);
+    assert_eq!(packed, 4);
 }
 
 #[test]

@@ -54,6 +54,9 @@ impl Simulator {
     }
 }
 
+/// x_d and x_d-dot at one half step, as a simulator tabulates them.
+type Desired = (Vector3<f64>, Vector3<f64>);
+
 /// One lane's trial: its simulator (one of those the pack was built from, in its place), the
 /// trial number, the learned signals on the grid and the record to fill.
 pub(crate) struct LaneTrial<'s, 'r> {
@@ -72,8 +75,13 @@ type TrialFn = fn(&LockstepPack, &mut [Option<LaneTrial<'_, '_>>; LANES]) -> Lan
 /// Up to [`LANES`] simulators of one [`LockstepKey`], their numbers packed lane by lane.
 pub(crate) struct LockstepPack {
     arms: PackedArms,
-    /// `[x_d, y_d, x_d-dot, y_d-dot]` at every half step, a lane per simulator.
+    /// `[x_d, y_d, x_d-dot, y_d-dot]` at every half step, a lane per simulator; empty when
+    /// every lane reads `one`.
     desired: Vec<[Pack; 4]>,
+    /// The desired table every lane shares, when they share one.
+    one: Option<Arc<[Desired]>>,
+    /// Half steps in the table.
+    half_steps: usize,
     /// Whether every lane's desired motion lies in the plane z = 0 (its z and z-dot +0.0 at
     /// every half step), so that a lane's (x_d, x_d-dot) is read back from `desired`.
     flat: bool,
@@ -106,19 +114,29 @@ impl LockstepPack {
             let s = lane(l);
             (&s.plant.robot, &s.plant.law)
         }));
-        let desired = (0..sims[0].desired.len())
-            .map(|i| {
-                let mut d = [Pack::splat(0.0); 4];
-                for l in 0..LANES {
-                    let (x, xdot) = lane(l).desired[i];
-                    for (p, value) in d.iter_mut().zip([x.x, x.y, xdot.x, xdot.y]) {
-                        p.set_lane(l, value);
+        // one table for every lane (a sweep's cases of one motion share theirs): read and
+        // splatted as the trial goes; else packed lane by lane here
+        let one = sims
+            .iter()
+            .all(|s| Arc::ptr_eq(&s.desired, &sims[0].desired))
+            .then(|| sims[0].desired.clone());
+        let desired = match one {
+            Some(_) => Vec::new(),
+            None => (0..sims[0].desired.len())
+                .map(|i| {
+                    let mut d = [Pack::splat(0.0); 4];
+                    for l in 0..LANES {
+                        let (x, xdot) = lane(l).desired[i];
+                        for (p, value) in d.iter_mut().zip([x.x, x.y, xdot.x, xdot.y]) {
+                            p.set_lane(l, value);
+                        }
                     }
-                }
-                d
-            })
-            .collect();
-        let flat = sims.iter().all(|s| {
+                    d
+                })
+                .collect(),
+        };
+        let tables = if one.is_some() { 1 } else { sims.len() };
+        let flat = sims[..tables].iter().all(|s| {
             s.desired
                 .iter()
                 .all(|(x, xdot)| x.z.to_bits() == 0 && xdot.z.to_bits() == 0)
@@ -134,6 +152,8 @@ impl LockstepPack {
         Self {
             arms,
             desired,
+            one,
+            half_steps: sims[0].desired.len(),
             flat,
             motions: std::array::from_fn(|l| lane(l).motion.clone()),
             start,
@@ -194,12 +214,24 @@ impl LockstepPack {
         self
     }
 
+    /// Entry i of the half-step table, `[x_d, y_d, x_d-dot, y_d-dot]` in every lane.
+    #[inline(always)]
+    fn desired(&self, i: usize) -> [Pack; 4] {
+        match &self.one {
+            Some(table) => {
+                let (x, xdot) = table[i];
+                [x.x, x.y, xdot.x, xdot.y].map(Pack::splat)
+            }
+            None => self.desired[i],
+        }
+    }
+
     /// `[x_d, y_d, x_d-dot, y_d-dot]` at t in every lane: from the half-step table where t is
     /// on it, else from each lane's motion (as [`Simulator::desired_at`] decides).
     #[inline(always)]
     fn desired_at(&self, t: f64) -> [Pack; 4] {
-        if let Some(i) = super::half_step_index(self.desired.len(), self.dt, t) {
-            return self.desired[i];
+        if let Some(i) = super::half_step_index(self.half_steps, self.dt, t) {
+            return self.desired(i);
         }
         let mut d = [Pack::splat(0.0); 4];
         for (l, motion) in self.motions.iter().enumerate() {
@@ -407,10 +439,10 @@ fn trial<const N: usize>(
                     // the half-step table's entries at t, t + dt/2, t + dt (as desired_at
                     // finds them)
                     debug_assert_eq!(
-                        super::half_step_index(pack.desired.len(), dt, t + 0.5 * dt),
+                        super::half_step_index(pack.half_steps, dt, t + 0.5 * dt),
                         Some(2 * k + 1)
                     );
-                    [2 * k, 2 * k + 1, 2 * k + 2].map(|i| pack.desired[i])
+                    [2 * k, 2 * k + 1, 2 * k + 2].map(|i| pack.desired(i))
                 } else {
                     [tj, tj + 0.5 * h, tj + h].map(|s| pack.desired_at(s))
                 };
@@ -454,7 +486,7 @@ fn trial<const N: usize>(
             let mut qddot = [zero; N];
             planar::closed_loop::<Pack, _, N>(
                 &pack.arms,
-                pack.desired[2 * k],
+                pack.desired(2 * k),
                 (&q[..], &qdot[..]),
                 v0,
                 None,
@@ -478,7 +510,7 @@ fn trial<const N: usize>(
             }
             let (x_d, xdot_d) = if pack.flat {
                 // the same numbers, from the pack's table (one stream less a lane)
-                let d = &pack.desired[2 * k];
+                let d = pack.desired(2 * k);
                 (
                     Vector3::new(d[0].lane(l), d[1].lane(l), 0.0),
                     Vector3::new(d[2].lane(l), d[3].lane(l), 0.0),
