@@ -403,6 +403,9 @@ fn trial<const N: usize>(
     // the learned signals at sample k, gathered at the end of the step before (lanes that
     // left the trial since then compute on unrecorded with their values)
     let mut next: Option<Gathered> = None;
+    // each lane's failure at the sample, and the time it is reported at (taken by the end of
+    // the sample, so empty at the start of each)
+    let mut failures: [Option<SimError>; LANES] = Default::default();
     for k in 0..n {
         if !live.iter().any(|&l| l) {
             break;
@@ -423,8 +426,6 @@ fn trial<const N: usize>(
         let (v0, now) = next
             .take()
             .unwrap_or_else(|| gather(lanes, &live, |lane| (lane.v[k], lane.sigma[k])));
-        // each lane's failure at this sample, and the time it is reported at
-        let mut failures: [Option<SimError>; LANES] = Default::default();
         let (x, failed) = if k + 1 < n {
             // m substeps of dt / m (m = 1: one step of dt), v and σ linearly interpolated
             // between the samples; one call site, so that the step is inlined once
