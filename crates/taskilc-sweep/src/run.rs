@@ -66,17 +66,30 @@ pub fn run_case(sweep: &Sweep, id: usize) -> CaseResult {
 /// ([`taskilc_experiment::Source::load_reusing`]); cases that differ in their `[control]` and
 /// `[learning]` alone (the bound study's ζ_1 axis too) share the desired motion on the grid,
 /// which neither has a part in ([`taskilc::Experiment::learner_sharing`]). Shared by the threads
-/// of a run; each kind stops growing at [`Integrations::CAPACITY`] entries (a Monte Carlo over
-/// robots, say, where no two cases share one).
+/// of a run. The integrations stop growing at [`Integrations::CAPACITY`] entries (a Monte Carlo
+/// over robots, say, where no two cases share one); the tables kept take at most
+/// [`Integrations::TABLE_BYTES`], the oldest let go first (a sweep whose every case has its own
+/// motion holds only the latest).
 #[derive(Debug, Default)]
 pub struct Integrations {
     known: std::sync::Mutex<std::collections::HashMap<String, taskilc::stability::Integration>>,
-    tables: std::sync::Mutex<std::collections::HashMap<String, taskilc::sim::DesiredTable>>,
+    tables: std::sync::Mutex<Tables>,
+}
+
+/// The desired tables kept, by key, with the order they came in and the bytes they take.
+#[derive(Debug, Default)]
+struct Tables {
+    by_key: std::collections::HashMap<String, taskilc::sim::DesiredTable>,
+    order: std::collections::VecDeque<String>,
+    bytes: usize,
 }
 
 impl Integrations {
-    /// The most integrations kept, and the most desired tables.
+    /// The most integrations kept.
     pub const CAPACITY: usize = 4096;
+    /// The most memory the desired tables kept take (bytes): some two hundred of the Lissajous
+    /// experiment's.
+    pub const TABLE_BYTES: usize = 64 << 20;
 
     /// The key of a case with `overrides`: those outside the sections `skip`, in order.
     fn key(overrides: &[taskilc_experiment::Override], skip: &[&str]) -> String {
@@ -105,13 +118,33 @@ impl Integrations {
     }
 
     fn table(&self, key: &str) -> Option<taskilc::sim::DesiredTable> {
-        self.tables.lock().expect("not poisoned").get(key).cloned()
+        self.tables
+            .lock()
+            .expect("not poisoned")
+            .by_key
+            .get(key)
+            .cloned()
     }
 
     fn put_table(&self, key: String, table: taskilc::sim::DesiredTable) {
+        self.put_table_within(key, table, Self::TABLE_BYTES);
+    }
+
+    fn put_table_within(&self, key: String, table: taskilc::sim::DesiredTable, budget: usize) {
         let mut tables = self.tables.lock().expect("not poisoned");
-        if tables.len() < Self::CAPACITY {
-            tables.entry(key).or_insert(table);
+        if tables.by_key.contains_key(&key) || table.bytes() > budget {
+            return;
+        }
+        tables.bytes += table.bytes();
+        tables.order.push_back(key.clone());
+        tables.by_key.insert(key, table);
+        while tables.bytes > budget {
+            let Some(oldest) = tables.order.pop_front() else {
+                break;
+            };
+            if let Some(t) = tables.by_key.remove(&oldest) {
+                tables.bytes -= t.bytes();
+            }
         }
     }
 }
@@ -406,7 +439,22 @@ mod tests {
             assert!(results.iter().all(|c| c.status == "ok"), "{results:?}");
             let json: Vec<String> = results.iter().map(|c| c.to_json().to_string()).collect();
             assert_eq!(json, alone);
-            assert_eq!(shared.tables.lock().unwrap().len(), 2);
+            assert_eq!(shared.tables.lock().unwrap().by_key.len(), 2);
         }
+    }
+
+    #[test]
+    fn the_tables_kept_stay_within_their_budget_the_oldest_let_go_first() {
+        let exp = taskilc_experiment::preset("lissajous").unwrap().experiment;
+        let table = exp.learner().unwrap().desired_table();
+        let (one, shared) = (table.bytes(), Integrations::default());
+        for key in ["a", "b", "c"] {
+            shared.put_table_within(key.into(), table.clone(), 2 * one + one / 2);
+        }
+        let tables = shared.tables.lock().unwrap();
+        assert_eq!(tables.bytes, 2 * one);
+        assert!(!tables.by_key.contains_key("a"));
+        assert!(tables.by_key.contains_key("b") && tables.by_key.contains_key("c"));
+        assert_eq!(tables.order, ["b", "c"]);
     }
 }

@@ -83,7 +83,8 @@ pub(crate) struct LockstepPack {
     /// Half steps in the table.
     half_steps: usize,
     /// Whether every lane's desired motion lies in the plane z = 0 (its z and z-dot +0.0 at
-    /// every half step), so that a lane's (x_d, x_d-dot) is read back from `desired`.
+    /// every half step), so that a lane's (x_d, x_d-dot) is read back from the pack's table
+    /// ([`Self::desired`]) rather than from its simulator's.
     flat: bool,
     /// Each lane's desired motion, for times off the half-step table (substeps).
     motions: [Arc<dyn DesiredMotion>; LANES],
@@ -510,7 +511,8 @@ fn trial<const N: usize>(
                 continue;
             }
             let (x_d, xdot_d) = if pack.flat {
-                // the same numbers, from the pack's table (one stream less a lane)
+                // the same numbers, from the pack's table (one memory stream fewer a lane when
+                // the lanes' tables are packed)
                 let d = pack.desired(2 * k);
                 (
                     Vector3::new(d[0].lane(l), d[1].lane(l), 0.0),

@@ -159,6 +159,11 @@ impl DesiredTable {
     pub fn fits(&self, dt: f64, samples: usize) -> bool {
         self.dt_bits == dt.to_bits() && self.points.len() == (2 * samples).saturating_sub(1)
     }
+
+    /// The memory its points take (bytes), shared by every holder.
+    pub fn bytes(&self) -> usize {
+        std::mem::size_of_val(&*self.points)
+    }
 }
 
 /// Integrates trials of one experiment. Owns its robot copy and workspace.
