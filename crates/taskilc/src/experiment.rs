@@ -355,14 +355,14 @@ impl Experiment {
         });
         let force = self.force_learning();
         let samples = self.samples();
-        let (robot, motion) = (self.robot.clone(), self.motion.clone());
-        let (q0, dt, limit) = (self.q0, self.dt, self.max_joint_speed);
-        let mut sim = match table {
-            Some(table) => {
-                Simulator::new_sharing(robot, law, motion, contact, q0, dt, samples, limit, table)
-            }
-            None => Simulator::new(robot, law, motion, contact, q0, dt, samples, limit),
-        };
+        let arm = (
+            self.robot.clone(),
+            law,
+            self.motion.clone(),
+            contact,
+            self.q0,
+        );
+        let mut sim = Simulator::new_sharing(arm, (self.dt, samples), self.max_joint_speed, table);
         sim.set_substeps(integration.substeps);
         let saturation = self.saturation();
         sim.set_torque_limits(saturation);

@@ -166,6 +166,16 @@ impl DesiredTable {
     }
 }
 
+/// What [`Simulator::new_sharing`] simulates: the robot, its feedback law, the desired motion,
+/// the contact and q(0).
+pub type SimulatorArm = (
+    Robot,
+    FeedbackLaw,
+    Arc<dyn DesiredMotion>,
+    Option<Contact>,
+    JointVector,
+);
+
 /// Integrates trials of one experiment. Owns its robot copy and workspace.
 #[derive(Debug)]
 pub struct Simulator {
@@ -228,62 +238,27 @@ impl Simulator {
         samples: usize,
         max_joint_speed: f64,
     ) -> Self {
-        let half = 0.5 * dt;
-        let desired = (0..(2 * samples).saturating_sub(1))
-            .map(|i| motion.desired(i as f64 * half))
-            .collect();
-        let arm = (robot, law, contact, q0);
-        Self::build(arm, motion, desired, (dt, samples), max_joint_speed)
+        let (arm, grid) = ((robot, law, motion, contact, q0), (dt, samples));
+        Self::new_sharing(arm, grid, max_joint_speed, None)
     }
 
-    /// [`new`](Self::new) with the desired table of a simulator of the same `motion` on the same
-    /// grid, rather than computing it again: the caller vouches that `table` is the motion's (a
-    /// table of another grid is not used, [`DesiredTable::fits`]; one of another motion on
-    /// this grid cannot be told apart and would be tracked instead).
-    #[allow(clippy::too_many_arguments)]
+    /// [`new`](Self::new) (its arguments grouped: robot, law, motion, contact, q(0); dt,
+    /// samples) with the desired table of a simulator of the same `motion` on the same grid,
+    /// rather than computing it again: the caller vouches that `table` is the motion's (a table
+    /// of another grid is not used, [`DesiredTable::fits`]; one of another motion on this grid
+    /// cannot be told apart and would be tracked instead). `None`: computed, as `new` does.
     pub fn new_sharing(
-        robot: Robot,
-        law: FeedbackLaw,
-        motion: Arc<dyn DesiredMotion>,
-        contact: Option<Contact>,
-        q0: JointVector,
-        dt: f64,
-        samples: usize,
-        max_joint_speed: f64,
-        table: &DesiredTable,
-    ) -> Self {
-        if !table.fits(dt, samples) {
-            return Self::new(
-                robot,
-                law,
-                motion,
-                contact,
-                q0,
-                dt,
-                samples,
-                max_joint_speed,
-            );
-        }
-        let arm = (robot, law, contact, q0);
-        let desired = table.points.clone();
-        Self::build(arm, motion, desired, (dt, samples), max_joint_speed)
-    }
-
-    /// This simulator's desired table, to share ([`new_sharing`](Self::new_sharing)).
-    pub fn desired_table(&self) -> DesiredTable {
-        DesiredTable {
-            points: self.desired.clone(),
-            dt_bits: self.dt.to_bits(),
-        }
-    }
-
-    fn build(
-        (robot, law, contact, q0): (Robot, FeedbackLaw, Option<Contact>, JointVector),
-        motion: Arc<dyn DesiredMotion>,
-        desired: Arc<[(Vector3<f64>, Vector3<f64>)]>,
+        (robot, law, motion, contact, q0): SimulatorArm,
         (dt, samples): (f64, usize),
         max_joint_speed: f64,
+        table: Option<&DesiredTable>,
     ) -> Self {
+        let desired = match table.filter(|t| t.fits(dt, samples)) {
+            Some(t) => t.points.clone(),
+            None => (0..(2 * samples).saturating_sub(1))
+                .map(|i| motion.desired(i as f64 * (0.5 * dt)))
+                .collect(),
+        };
         let ws = Workspace::new(&robot);
         let z = JointVector::zeros(robot.dof());
         let plant = Plant {
@@ -322,6 +297,14 @@ impl Simulator {
             dispatch,
             real: None,
             hybrid: None,
+        }
+    }
+
+    /// This simulator's desired table, to share ([`new_sharing`](Self::new_sharing)).
+    pub fn desired_table(&self) -> DesiredTable {
+        DesiredTable {
+            points: self.desired.clone(),
+            dt_bits: self.dt.to_bits(),
         }
     }
 
