@@ -49,7 +49,7 @@ fn load(args: &ExperimentArgs, trials: Option<usize>) -> Result<Loaded, String> 
     for w in &loaded.warnings {
         eprintln!("warning: {}: {w}", loaded.source);
     }
-    let taskilc::stability::Integration {
+    let taskilc::sim::step_size::Integration {
         substeps, stable, ..
     } = loaded.integration;
     if substeps > 1 && stable.limit_s.is_finite() {
@@ -681,7 +681,7 @@ pub fn inspect(
         // name the flag (in the file's source), and --q in the degrees it was given
         let flag = format!("--{}", e.path);
         let value = match &given_deg {
-            Some(deg) if e.path == "q" => taskilc::validate::list(deg),
+            Some(deg) if e.path == "q" => taskilc::error::list(deg),
             Some(deg) if e.path.starts_with("q[") => deg
                 .iter()
                 .find(|d| !d.is_finite())

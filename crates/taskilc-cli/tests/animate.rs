@@ -180,7 +180,7 @@ fn animate_refuses_what_it_cannot_draw_on_one_line_with_exit_2() {
 /// The cases the page's pure functions are checked on, computed by the core: forward
 /// kinematics of three chains at random postures, float32 decoding, frame lookup.
 fn fixture() -> serde_json::Value {
-    let mut rng = taskilc::noise::Rng::from_state([18, 1, 2, 3]);
+    let mut rng = taskilc::math::random::Rng::from_state([18, 1, 2, 3]);
     let arm7 = taskilc_experiment::load(Some(&repo().join("experiments/arm7-circle.toml")), &[])
         .unwrap()
         .experiment

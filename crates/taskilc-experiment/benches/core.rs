@@ -216,15 +216,15 @@ fn realities(c: &mut Criterion) {
     let ideal = paper("lissajous");
     let mut digital = ideal.clone();
     digital.realities.control_rate_hz = Some(1000.0);
-    digital.substeps = taskilc::stability::Substeps::Fixed(4);
+    digital.substeps = taskilc::sim::step_size::Substeps::Fixed(4);
     let mut noise = digital.clone();
-    noise.realities.sensing = Some(taskilc::sensing::Sensing {
+    noise.realities.sensing = Some(taskilc::world::sensing::Sensing {
         q_noise_rad: 0.02_f64.to_radians(),
         qdot_noise_radps: 0.05,
         ..Default::default()
     });
     let mut friction = digital.clone();
-    friction.realities.friction = Some(taskilc::plant::Friction {
+    friction.realities.friction = Some(taskilc::world::plant::Friction {
         viscous: taskilc::JointVector::from_slice(&[0.02, 0.02, 0.005, 0.001]),
         coulomb: taskilc::JointVector::from_slice(&[0.02, 0.02, 0.005, 0.001]),
         stribeck: taskilc::JointVector::zeros(4),

@@ -9,12 +9,12 @@ use crate::schema::*;
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use std::sync::Arc;
 use taskilc::JointLimits;
-use taskilc::constraint::{PointOnPlane, Stabilization};
+use taskilc::dynamics::constraint::{PointOnPlane, Stabilization};
+use taskilc::error::list;
 use taskilc::experiment::{CONSTRAINT_TOLERANCE, ContactSetup};
-use taskilc::stability::Integration;
-use taskilc::stability::Substeps;
-use taskilc::strokes::{Strokes, TimedSpline};
-use taskilc::validate::list;
+use taskilc::motion::strokes::{Strokes, TimedSpline};
+use taskilc::sim::step_size::Integration;
+use taskilc::sim::step_size::Substeps;
 use taskilc::{
     Circle, DType, Damping, DesiredMotion, Experiment, Joint, JointVector, LearningLaw, Link,
     Lissajous, ModelError, PathError, PiType, Polyline, Robot, TaskGains, TimedPath, Timing,
@@ -45,8 +45,8 @@ fn positive_reason(value: f64) -> &'static str {
 /// `[plant]`, `[sensing]`, `control.rate_hz`, `[trials]` and `seed` as the core's imperfect
 /// world, for `n` joints (lists keep their length for the core to check).
 fn realities(spec: &ExperimentSpec, n: usize) -> taskilc::Realities {
-    use taskilc::plant::{DEFAULT_SMOOTHING_SPEED, Disturbance, Friction, Mismatch};
-    use taskilc::sensing::{Sensing, VelocityEstimate};
+    use taskilc::world::plant::{DEFAULT_SMOOTHING_SPEED, Disturbance, Friction, Mismatch};
+    use taskilc::world::sensing::{Sensing, VelocityEstimate};
     let joints = |p: &Option<PerJoint>| {
         JointVector::from_slice(&p.as_ref().map_or(vec![0.0; n], |p| p.values(n)))
     };
@@ -298,7 +298,7 @@ fn start_on_paper(
                 ),
                 None => "; no posture on the paper was found near it".to_string(),
             };
-            let mut e = taskilc::validate::off_the_paper(
+            let mut e = taskilc::experiment::rules::off_the_paper(
                 spec.initial.q0_deg.as_deref().unwrap_or_default(),
                 phi,
             );
@@ -691,12 +691,12 @@ fn lift_pen(experiment: &mut Experiment, lift: f64, source: &str) -> Result<(), 
             "needs z among the task's coordinates to lift the pen ([task] coordinates = [\"x\", \"y\", \"z\"])".into(),
         ));
     };
-    let lifted = taskilc::pen::PenLift::new(experiment.motion.clone(), axis, lift)
+    let lifted = taskilc::motion::pen::PenLift::new(experiment.motion.clone(), axis, lift)
         .map_err(|e| refuse(e.to_string()))?;
     experiment.motion = Arc::new(lifted);
     // before the start posture is solved on the first stroke: the strokes are on the paper
     if let Some(c) = experiment.contact {
-        taskilc::validate::strokes_on_the_paper(experiment, &c.constraint)
+        taskilc::experiment::rules::strokes_on_the_paper(experiment, &c.constraint)
             .map_err(|e| InputError::from_core(source, e))?;
     }
     Ok(())

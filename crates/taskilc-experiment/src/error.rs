@@ -29,7 +29,7 @@ impl InputError {
         Self {
             file: source.to_string(),
             path: path.into(),
-            value: taskilc::validate::cut(&value.to_string()),
+            value: taskilc::error::cut(&value.to_string()),
             reason: reason.into(),
             line: None,
         }

@@ -45,7 +45,7 @@ pub struct Loaded {
     pub experiment: Experiment,
     /// How it is integrated: RK4 substeps per sample and the stable step that chose them, as
     /// [`Experiment::check`] found them on loading.
-    pub integration: taskilc::stability::Integration,
+    pub integration: taskilc::sim::step_size::Integration,
     /// The typed file content, overrides applied.
     pub spec: ExperimentSpec,
     /// Where it came from: a path or `<built-in NAME>`.
@@ -220,7 +220,7 @@ impl Source {
     pub fn load_reusing(
         &self,
         overrides: &[Override],
-        integration: taskilc::stability::Integration,
+        integration: taskilc::sim::step_size::Integration,
     ) -> Result<Loaded, InputError> {
         parse_checked(
             &self.text,
@@ -264,7 +264,7 @@ fn parse_checked(
     source: &str,
     overrides: &[Override],
     files: &Files,
-    known: Option<taskilc::stability::Integration>,
+    known: Option<taskilc::sim::step_size::Integration>,
 ) -> Result<Loaded, InputError> {
     let mut table: toml::Table =
         toml::from_str(text).map_err(|e| error::from_toml(source, &e, Some(text), None))?;
@@ -411,7 +411,7 @@ impl Reader<'_> {
             if text.is_none() {
                 let p = path.as_deref().unwrap_or("");
                 if let Some(o) = self.overrides.iter().find(|o| o.path == p) {
-                    err.value = taskilc::validate::cut(&o.value_text);
+                    err.value = taskilc::error::cut(&o.value_text);
                 }
                 if let Some(o) = self
                     .overrides

@@ -2,7 +2,7 @@
 //! dynamics (eq. 24), the control law of eq. 26 and force learning (eq. 27).
 
 use nalgebra::{Matrix3, Unit, Vector3};
-use taskilc::constraint::{self, PointOnPlane, Stabilization};
+use taskilc::dynamics::constraint::{self, PointOnPlane, Stabilization};
 use taskilc::dynamics::{self, kinetic_energy, mass_matrix, potential_energy};
 use taskilc::kinematics::{self, Workspace};
 use taskilc::sim::Contact;

@@ -5,8 +5,8 @@
 mod common;
 
 use nalgebra::Vector3;
-use taskilc::controller::{ControlError, SafetyLimits};
-use taskilc::logs::TrialLog;
+use taskilc::online::controller::{ControlError, SafetyLimits};
+use taskilc::online::logs::TrialLog;
 use taskilc::{Experiment, JointVector, TrialRecord};
 use taskilc_experiment::{Override, Source};
 

@@ -4,7 +4,7 @@ mod common;
 
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use std::sync::Arc;
-use taskilc::ideal::{analyze_trial, ideal_motion};
+use taskilc::analysis::ideal::{analyze_trial, ideal_motion};
 use taskilc::kinematics::{self, Workspace};
 use taskilc::{
     DesiredMotion, Experiment, JointVector, Lissajous, Robot, TimedPath, Timing, dynamics,
@@ -248,7 +248,7 @@ fn a_singular_posture_is_reported_not_a_crash() {
     exp.q0 = JointVector::from_slice(&[1.0, 0.0, 0.0, 0.0]);
     let err = ideal_motion(&exp).unwrap_err();
     assert!(
-        matches!(err, taskilc::ideal::IdealError::Singular { .. }),
+        matches!(err, taskilc::analysis::ideal::IdealError::Singular { .. }),
         "{err}"
     );
     assert!(err.to_string().contains("singular"));

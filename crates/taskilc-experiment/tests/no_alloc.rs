@@ -123,7 +123,7 @@ fn the_controller_tick_does_not_allocate() {
             .unwrap()
             .experiment;
         let mut ctrl = exp.controller().unwrap();
-        ctrl.set_limits(taskilc::controller::SafetyLimits {
+        ctrl.set_limits(taskilc::online::controller::SafetyLimits {
             torque_nm: Some(taskilc::JointVector::from_slice(&vec![
                 5.0;
                 exp.robot.dof()

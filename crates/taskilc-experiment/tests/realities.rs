@@ -241,7 +241,7 @@ fn bad_values_are_refused_naming_field_and_value() {
 fn the_core_refuses_the_same_experiment_built_in_code_with_the_same_words() {
     let file = refusal(&with("[sensing]\nq_noise_deg = -0.5"));
     let mut exp = parse(LISSAJOUS, "x").unwrap().experiment;
-    exp.realities.sensing = Some(taskilc::sensing::Sensing {
+    exp.realities.sensing = Some(taskilc::world::sensing::Sensing {
         q_noise_rad: (-0.5_f64).to_radians(),
         ..Default::default()
     });

@@ -3,7 +3,7 @@
 
 mod common;
 
-use taskilc::stability::{Substeps, stable_step, stable_step_along_path};
+use taskilc::sim::step_size::{Substeps, stable_step, stable_step_along_path};
 use taskilc::{Experiment, JointVector, Robot};
 
 /// The learner's substeps for `e`, and the last trial's RMS error after `trials` trials.
@@ -31,7 +31,7 @@ fn the_papers_arm_is_stable_to_2_05_ms_and_auto_adds_no_substeps_at_1_ms() {
             s.stiffest_per_s
         );
         assert!(
-            along.limit_s > 1e-3 / taskilc::stability::AUTO_MARGIN,
+            along.limit_s > 1e-3 / taskilc::sim::step_size::AUTO_MARGIN,
             "{name}"
         );
         // auto is one substep, and the numbers are those of the plain step

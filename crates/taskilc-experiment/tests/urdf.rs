@@ -159,14 +159,14 @@ fn in_space_the_learned_input_tends_to_section_2s_ideal_input() {
     // v_d by the null-space integration of eqs. 30-31 (m = 3, four redundant joints), against
     // the v_n that eq. 3 learns trial by trial: two computations that share only the model
     let exp = presets::preset("arm7-circle").unwrap().experiment;
-    let ideal = taskilc::ideal::ideal_motion(&exp).unwrap();
+    let ideal = taskilc::analysis::ideal::ideal_motion(&exp).unwrap();
     assert!(ideal.max_path_error() < 1e-6, "{}", ideal.max_path_error());
     let mut learner = exp.learner().unwrap();
     let mut rec = learner.new_record();
     let mut errors = Vec::new();
     for _ in 0..10 {
         learner.run_trial(&mut rec).unwrap();
-        let a = taskilc::ideal::analyze_trial(&exp, &ideal, &rec);
+        let a = taskilc::analysis::ideal::analyze_trial(&exp, &ideal, &rec);
         assert_eq!(a.eigenvalues[0].len(), 3);
         errors.push(a.rms_input_error);
     }

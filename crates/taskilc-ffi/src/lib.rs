@@ -19,7 +19,7 @@ use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use taskilc::JointVector;
-use taskilc::controller::{ControlError, Controller, SafetyLimits};
+use taskilc::online::controller::{ControlError, Controller, SafetyLimits};
 
 /// What a call did: 0 success, else why it failed (the message says more).
 #[repr(C)]

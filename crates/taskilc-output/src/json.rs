@@ -6,7 +6,7 @@ use serde_json::json;
 use std::io::Write;
 use std::path::Path;
 use taskilc::experiment::StateReport;
-use taskilc::stability::Integration;
+use taskilc::sim::step_size::Integration;
 use taskilc::{Experiment, TrialMetrics};
 use taskilc_experiment::Loaded;
 
@@ -171,7 +171,7 @@ pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
     summary
 }
 
-/// The sampled learning update's limit on Φ (`taskilc::stability::learning_limit`).
+/// The sampled learning update's limit on Φ (`taskilc::sim::step_size::learning_limit`).
 /// The robot's kinematic chain as its kinematics use it (`p_i = p_{i-1} + R_{i-1} o_i`,
 /// `R_i = R_{i-1} R0_i Rot(a_i, q_i)`, the tool at `p_n + R_n t`): what a player needs to draw
 /// the arm from the joint angles of a run's CSVs.

@@ -9,7 +9,7 @@
 use crate::json::metrics_json;
 use nalgebra::Vector3;
 use std::path::Path;
-use taskilc::logs::{Learned, TrialLog};
+use taskilc::online::logs::{Learned, TrialLog};
 use taskilc::{Experiment, ExperimentError};
 use taskilc_experiment::InputError;
 

@@ -10,8 +10,8 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Arc;
-use taskilc::controller::SafetyLimits;
-use taskilc::logs::TrialLog;
+use taskilc::online::controller::SafetyLimits;
+use taskilc::online::logs::TrialLog;
 use taskilc_experiment::{InputError, Loaded};
 
 use taskilc::learning::task_vectors as rows;
@@ -62,7 +62,7 @@ pub fn feedforward_arg(
 #[pyclass(module = "taskilc")]
 pub struct Controller {
     loaded: Arc<Loaded>,
-    inner: taskilc::controller::Controller,
+    inner: taskilc::online::controller::Controller,
     tau: Vec<f64>,
 }
 

@@ -26,7 +26,7 @@ create_exception!(
 );
 
 /// A refused tick.
-pub fn control(py: Python<'_>, e: &taskilc::controller::ControlError) -> PyErr {
+pub fn control(py: Python<'_>, e: &taskilc::online::controller::ControlError) -> PyErr {
     let err = ControlError::new_err(e.to_string());
     let _ = err.value(py).setattr("code", e.code());
     err

@@ -5,7 +5,7 @@ use crate::frame::Heading;
 use crate::plot;
 use serde_json::json;
 use std::path::Path;
-use taskilc::ideal::{self, IdealMotion, TrialAnalysis};
+use taskilc::analysis::ideal::{self, IdealMotion, TrialAnalysis};
 use taskilc_experiment::Loaded;
 use taskilc_output::Outcome;
 

@@ -39,7 +39,8 @@ impl Preview {
             p.t.push(t);
             p.x.push(x);
             p.speed.push(v.norm());
-            p.margin.push(taskilc::validate::reach_margin(exp, x));
+            p.margin
+                .push(taskilc::experiment::rules::reach_margin(exp, x));
             if let Some(down) = exp.motion.pen_down(t) {
                 p.pen.push(down);
             }

@@ -5,7 +5,7 @@
 
 use crate::spec::Sweep;
 use serde_json::json;
-use taskilc::lanes::LANES;
+use taskilc::math::lanes::LANES;
 use taskilc::{Learner, Lockstep, TrialMetrics, TrialRecord};
 
 /// What one case did.
@@ -72,7 +72,8 @@ pub fn run_case(sweep: &Sweep, id: usize) -> CaseResult {
 /// motion holds only the latest).
 #[derive(Debug, Default)]
 pub struct Integrations {
-    known: std::sync::Mutex<std::collections::HashMap<String, taskilc::stability::Integration>>,
+    known:
+        std::sync::Mutex<std::collections::HashMap<String, taskilc::sim::step_size::Integration>>,
     tables: std::sync::Mutex<Tables>,
 }
 
@@ -106,11 +107,11 @@ impl Integrations {
             .join("\n")
     }
 
-    fn get(&self, key: &str) -> Option<taskilc::stability::Integration> {
+    fn get(&self, key: &str) -> Option<taskilc::sim::step_size::Integration> {
         self.known.lock().expect("not poisoned").get(key).copied()
     }
 
-    fn put(&self, key: String, integration: taskilc::stability::Integration) {
+    fn put(&self, key: String, integration: taskilc::sim::step_size::Integration) {
         let mut known = self.known.lock().expect("not poisoned");
         if known.len() < Self::CAPACITY {
             known.insert(key, integration);

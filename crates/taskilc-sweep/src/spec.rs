@@ -257,8 +257,11 @@ impl Sweep {
         }
         if let Some(r) = &self.random {
             // the same draws for a sample at every grid point (common random numbers)
-            let mut rng =
-                taskilc::noise::Rng::new(r.seed, taskilc::noise::Stream::Sweep, sample as u64);
+            let mut rng = taskilc::math::random::Rng::new(
+                r.seed,
+                taskilc::math::random::Stream::Sweep,
+                sample as u64,
+            );
             for d in &r.draws {
                 let x = match d.dist {
                     Distribution::Normal { mean, sd } => mean + sd * rng.normal(),

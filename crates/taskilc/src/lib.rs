@@ -69,46 +69,34 @@
 //! ```
 #![warn(missing_docs)]
 
-pub mod constraint;
+pub mod analysis;
 pub mod control;
-pub mod controller;
 pub mod dynamics;
+pub mod error;
 pub mod experiment;
-pub mod filter;
-pub mod ideal;
-pub mod jvec;
 pub mod kinematics;
-pub mod lanes;
 pub mod learning;
-mod linalg;
-pub mod logs;
+pub mod math;
 pub mod model;
-pub mod noise;
+pub mod motion;
 pub mod notation;
-pub mod pen;
-pub mod plant;
+pub mod online;
 pub mod record;
-pub mod sensing;
 pub mod sim;
-pub mod spline;
-pub mod stability;
-pub mod strokes;
-pub mod trajectory;
-pub(crate) mod trig;
-pub mod validate;
+pub mod world;
 
-pub use control::{FeedbackLaw, TaskGains};
-pub use experiment::{
-    Damping, Experiment, ExperimentError, Learner, Lockstep, Realities, RunError,
-};
-pub use jvec::{JointVector, MAX_DOF, State};
+pub use control::{Damping, FeedbackLaw, TaskGains};
+pub use error::ExperimentError;
+pub use experiment::{Experiment, Learner, Lockstep, RunError};
 pub use kinematics::Workspace;
 pub use learning::{DType, LearningLaw, PiType};
-pub use model::{HANDWRITING4, HandwritingParams, Joint, Link, ModelError, Robot, Task};
-pub use record::{
-    JointLimits, LimitMetrics, MeasuredMetrics, PenMetrics, TrialMetrics, TrialRecord, Verdict,
+pub use model::{
+    HANDWRITING4, HandwritingParams, Joint, JointLimits, JointVector, Link, MAX_DOF, ModelError,
+    Robot, State, Task,
 };
-pub use sim::{Kernel, KernelChoice, KernelError, SimError, Simulator};
-pub use trajectory::{
+pub use motion::trajectory::{
     Circle, DesiredMotion, Lissajous, Path, PathError, Polyline, TimedPath, Timing,
 };
+pub use record::{LimitMetrics, MeasuredMetrics, PenMetrics, TrialMetrics, TrialRecord, Verdict};
+pub use sim::{Kernel, KernelChoice, KernelError, SimError, Simulator};
+pub use world::Realities;

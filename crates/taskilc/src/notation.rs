@@ -28,5 +28,5 @@
 //!
 //! Two names stay overloaded only where the context fixes them: `phi` is the constraint φ(q)
 //! everywhere except the learning gain's `phi()` and `learning.phi` (Φ), and `sigma` is σ_n in
-//! records and learners, the path parameter σ in [`crate::trajectory`]. Inside the fused kernels
+//! records and learners, the path parameter σ in [`crate::motion::trajectory`]. Inside the fused kernels
 //! the inertia matrix is `mass`, never `h`, and a link's angle in its plane is `angle`.

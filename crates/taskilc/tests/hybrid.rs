@@ -4,13 +4,13 @@
 
 use nalgebra::Vector3;
 use std::sync::Arc;
-use taskilc::constraint::{PointOnPlane, Stabilization};
 use taskilc::control::{FeedbackLaw, TaskGains};
+use taskilc::dynamics::constraint::{PointOnPlane, Stabilization};
 use taskilc::dynamics::{kinetic_energy, mass_matrix, potential_energy};
 use taskilc::kinematics::{Workspace, forward_kinematics};
+use taskilc::motion::strokes::Strokes;
+use taskilc::motion::trajectory::DesiredMotion;
 use taskilc::sim::{Contact, PenEvent, Simulator};
-use taskilc::strokes::Strokes;
-use taskilc::trajectory::DesiredMotion;
 use taskilc::{JointVector, Robot, TrialRecord};
 
 #[test]

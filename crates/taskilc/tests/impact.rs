@@ -4,10 +4,10 @@
 //! the constraint nearest to q̇⁻ in kinetic energy.
 
 use taskilc::Robot;
-use taskilc::constraint::{PointOnPlane, plastic_impact};
+use taskilc::dynamics::constraint::{PointOnPlane, plastic_impact};
 use taskilc::dynamics::{kinetic_energy, mass_matrix};
 use taskilc::kinematics::{Workspace, forward_kinematics};
-use taskilc::noise::{Rng, Stream};
+use taskilc::math::random::{Rng, Stream};
 
 fn energy(robot: &Robot, ws: &mut Workspace, q: &[f64], qdot: &[f64]) -> f64 {
     forward_kinematics(robot, ws, q);

@@ -11,7 +11,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use std::sync::Arc;
-use taskilc::constraint::{PointOnPlane, Stabilization};
+use taskilc::dynamics::constraint::{PointOnPlane, Stabilization};
 use taskilc::learning::ForceLearning;
 use taskilc::sim::Contact;
 use taskilc::{

@@ -7,7 +7,7 @@
 
 use nalgebra::{Vector2, Vector3};
 use std::sync::Arc;
-use taskilc::stability::Substeps;
+use taskilc::sim::step_size::Substeps;
 use taskilc::{
     DType, Damping, Experiment, JointVector, Learner, Lissajous, Lockstep, Robot, TaskGains,
     TimedPath, Timing, TrialRecord, Workspace, kinematics,

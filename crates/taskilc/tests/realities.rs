@@ -7,9 +7,9 @@ mod common;
 
 use common::planar_experiment;
 use nalgebra::{DMatrix, DVector};
-use taskilc::plant::{Friction, Mismatch};
-use taskilc::sensing::Sensing;
-use taskilc::stability::{digital_loop, learning_limit};
+use taskilc::sim::step_size::{digital_loop, learning_limit};
+use taskilc::world::plant::{Friction, Mismatch};
+use taskilc::world::sensing::Sensing;
 use taskilc::{DType, Experiment, JointVector, Realities, RunError, TrialRecord, dynamics};
 use taskilc::{Workspace, kinematics};
 
@@ -90,7 +90,7 @@ fn friction_work_closes_the_energy_balance_under_a_held_torque() {
     };
     exp.realities.friction = Some(f.clone());
     exp.realities.control_rate_hz = Some(1000.0);
-    exp.substeps = taskilc::stability::Substeps::Fixed(1);
+    exp.substeps = taskilc::sim::step_size::Substeps::Fixed(1);
     let rec = &trials(&exp, 1).unwrap()[0];
     let (n, r, h) = (4, 4, exp.dt);
     let mut ws = Workspace::new(&exp.robot);

@@ -8,7 +8,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::Arc;
 use taskilc::experiment::ContactSetup;
-use taskilc::validate::{MAX_SAMPLES, MAX_TRIALS};
+use taskilc::experiment::rules::{MAX_SAMPLES, MAX_TRIALS};
 use taskilc::{
     Circle, DType, Damping, Experiment, ExperimentError, JointVector, Lissajous, Robot, TimedPath,
     Timing,
@@ -236,7 +236,7 @@ fn a_start_off_the_contact_plane_is_refused() {
     e.q0 = JointVector::from_degrees(&[90.0, 30.0, -100.0, 0.0]);
     e.gravity_compensation = true;
     e.contact = Some(ContactSetup {
-        constraint: taskilc::constraint::PointOnPlane::horizontal(0.0),
+        constraint: taskilc::dynamics::constraint::PointOnPlane::horizontal(0.0),
         stabilization: Default::default(),
         lambda_d: 0.5,
         force_gain: 0.5,

@@ -6,7 +6,7 @@
 //! - **on the paper** the constraint of eq. 25 is active (eq. 24, Baumgarte-stabilised) and,
 //!   where the schedule writes, the law presses with eq. 26's force λ_d - σ_n;
 //! - **in flight** the robot is free and the law is eq. 2, the pen commanded through the task
-//!   coordinate normal to the paper ([`PenLift`](crate::pen::PenLift) lifts x_d there); where
+//!   coordinate normal to the paper ([`PenLift`](crate::motion::pen::PenLift) lifts x_d there); where
 //!   the schedule writes the law presses all the same (a controller does not see the contact),
 //!   which pushes a late pen down to the paper.
 //!
@@ -25,9 +25,9 @@
 
 use super::kernels::modular::Modular;
 use super::{Contact, SimError, Simulator, TaskSample, project, record_sample};
-use crate::constraint::{PointOnPlane, plastic_impact};
-use crate::jvec::{JointVector, State};
+use crate::dynamics::constraint::{PointOnPlane, plastic_impact};
 use crate::kinematics;
+use crate::model::{JointVector, State};
 use crate::record::TrialRecord;
 use nalgebra::Vector3;
 

@@ -18,10 +18,10 @@
 use super::kernels::planar::{self, MAX_PACKED, PackedArms};
 use super::{Kernel, SimError, Simulator, SolveError, TaskSample, record_sample};
 use crate::dynamics::DynamicsError;
-use crate::jvec::{JointVector, State};
-use crate::lanes::{LANES, Pack, Real};
+use crate::math::lanes::{LANES, Pack, Real};
+use crate::model::{JointVector, State};
+use crate::motion::trajectory::DesiredMotion;
 use crate::record::TrialRecord;
-use crate::trajectory::DesiredMotion;
 use nalgebra::Vector3;
 use std::sync::Arc;
 
@@ -604,7 +604,7 @@ mod tests {
     use super::*;
     use crate::control::{FeedbackLaw, TaskGains};
     use crate::model::Robot;
-    use crate::trajectory::{Circle, TimedPath, Timing};
+    use crate::motion::trajectory::{Circle, TimedPath, Timing};
 
     /// Four simulators of the paper's arm with different gains, postures and circles.
     fn sims() -> Vec<Simulator> {

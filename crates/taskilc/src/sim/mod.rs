@@ -9,7 +9,7 @@
 //!
 //! One evaluation of that pipeline is a *kernel* (see [Kernels](#kernels)): the modular path
 //! through [`kinematics`](crate::kinematics), [`dynamics`](crate::dynamics) and
-//! [`constraint`](crate::constraint), or one of the fused kernels that do the same in one pass
+//! [`constraint`](crate::dynamics::constraint), or one of the fused kernels that do the same in one pass
 //! over stack arrays for a planar chain, a turntable carrying a planar chain, or any spatial
 //! chain of up to seven joints. The kernel is chosen once, when the simulator is built
 //! ([`KernelChoice`], [`Simulator::kernel`]); the RK4 step is compiled once per kernel and size.
@@ -31,18 +31,19 @@ pub use hybrid::{PenEvent, pen_metrics};
 mod kernels;
 pub mod lockstep;
 mod real;
+pub mod step_size;
 
 pub use kernels::{Kernel, KernelChoice, KernelError};
 pub use lockstep::LockstepKey;
 
-use crate::constraint::{ConstraintError, ContactState, PointOnPlane, Stabilization};
 use crate::control::FeedbackLaw;
 use crate::dynamics::DynamicsError;
-use crate::jvec::{JointVector, State};
+use crate::dynamics::constraint::{ConstraintError, ContactState, PointOnPlane, Stabilization};
 use crate::kinematics::Workspace;
 use crate::model::Robot;
+use crate::model::{JointVector, State};
+use crate::motion::trajectory::DesiredMotion;
 use crate::record::TrialRecord;
-use crate::trajectory::DesiredMotion;
 use kernels::{Dispatch, Evaluate, Plant, Solve};
 use nalgebra::Vector3;
 use std::sync::Arc;
@@ -309,16 +310,16 @@ impl Simulator {
     }
 
     /// Simulates the imperfect world of `realities` (the ideal world for the default): the
-    /// plant becomes the true robot of [`Mismatch::apply`](crate::plant::Mismatch::apply), with
+    /// plant becomes the true robot of [`Mismatch::apply`](crate::world::plant::Mismatch::apply), with
     /// friction and disturbances, and the controller digital if it reads sensors or has a
     /// rate. The rate must give a whole number of grid steps per controller period
-    /// ([`Realities::controller_period`](crate::experiment::Realities::controller_period); the
+    /// ([`Realities::controller_period`](crate::world::Realities::controller_period); the
     /// experiment's validation checks it). Trials then take the general path, whatever
     /// [`kernel`](Self::kernel) reports; [`step`](Self::step) and
     /// [`evaluate`](Self::evaluate) remain the ideal closed loop.
     pub fn set_realities(
         &mut self,
-        realities: &crate::experiment::Realities,
+        realities: &crate::world::Realities,
     ) -> Result<(), crate::model::ModelError> {
         self.real = if realities.is_ideal() {
             None

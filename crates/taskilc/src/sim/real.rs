@@ -22,14 +22,14 @@
 use super::kernels::{self, Kernel, KernelChoice, KernelError, Solve, StageFn};
 use super::{Plant, SimError, Simulator, SolveError, Stage, TaskSample};
 use crate::control::{self, FeedbackLaw};
-use crate::experiment::Realities;
-use crate::jvec::{JointVector, State};
 use crate::kinematics::{self, Workspace};
+use crate::math::random::{Rng, Stream};
+use crate::model::{JointVector, State};
 use crate::model::{ModelError, Robot};
-use crate::noise::{Rng, Stream};
-use crate::plant::{Disturbance, Friction};
 use crate::record::TrialRecord;
-use crate::sensing::Sensor;
+use crate::world::Realities;
+use crate::world::plant::{Disturbance, Friction};
+use crate::world::sensing::Sensor;
 use nalgebra::Vector3;
 
 /// The true robot and everything the imperfect world adds, with its preallocated scratch.

@@ -14,9 +14,9 @@ mod turntable;
 
 use super::{Contact, SimError, Simulator, SolveError, Stage, TaskSample};
 use crate::control::FeedbackLaw;
-use crate::jvec::{JointVector, State};
 use crate::kinematics::Workspace;
 use crate::model::Robot;
+use crate::model::{JointVector, State};
 use crate::record::TrialRecord;
 use nalgebra::Vector3;
 use std::fmt;
@@ -380,7 +380,7 @@ pub(in crate::sim) fn auto(plant: &Plant) -> (Kernel, Dispatch) {
 mod tests {
     use super::*;
     use crate::control::TaskGains;
-    use crate::trajectory::{Circle, TimedPath, Timing};
+    use crate::motion::trajectory::{Circle, TimedPath, Timing};
     use std::sync::Arc;
 
     /// A free trial of `robot` from `q0_deg` along a small circle, on the kernel `choice`.

@@ -2,9 +2,9 @@
 //! contact and feedback law. The fused kernels are checked against it.
 
 use super::{Evaluate, Plant};
-use crate::constraint;
 use crate::control;
 use crate::dynamics;
+use crate::dynamics::constraint;
 use crate::kinematics;
 use crate::sim::{SolveError, Stage, TaskSample};
 

@@ -9,8 +9,8 @@
 use super::{Evaluate, Plant};
 use crate::control::FeedbackLaw;
 use crate::dynamics::DynamicsError;
-use crate::lanes::{LANES, Pack, Real};
-use crate::linalg;
+use crate::math::lanes::{LANES, Pack, Real};
+use crate::math::linalg;
 use crate::model::{Joint, Link, Robot};
 use crate::sim::{SolveError, Stage, TaskSample};
 use nalgebra::Vector3;

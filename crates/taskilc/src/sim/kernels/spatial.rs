@@ -2,11 +2,11 @@
 //! without gravity compensation.
 
 use super::{Evaluate, Plant};
-use crate::constraint::{self, ConstraintRow};
 use crate::control::{self, FeedbackLaw};
+use crate::dynamics::constraint::{self, ConstraintRow};
 use crate::dynamics::{self, DynamicsError};
 use crate::kinematics;
-use crate::linalg;
+use crate::math::linalg;
 use crate::model::Robot;
 use crate::sim::{Contact, SolveError, Stage, TaskSample};
 
@@ -37,7 +37,7 @@ impl<const N: usize> Evaluate for Spatial<N> {
 /// kinematics (with the coordinate-axis and diagonal-inertia shortcuts), the feedback law of
 /// eq. 2 and the contact terms of eq. 26, the bias torques (RNEA at q-ddot = 0, whose forward
 /// pass also gives J-dot q-dot), H (CRBA), LDL^T, q-ddot, and the constraint force (eq. 24).
-/// The same algorithms as [`crate::kinematics`], [`crate::dynamics`] and [`crate::constraint`],
+/// The same algorithms as [`crate::kinematics`], [`crate::dynamics`] and [`crate::dynamics::constraint`],
 /// checked against them in the tests. Leaves the workspace untouched.
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]
@@ -68,7 +68,7 @@ fn evaluate<const N: usize>(
     for i in 0..N {
         turn[i] = kinematics::joint_turn(&hints[i], q[i]);
     }
-    let (sin, cos) = crate::trig::sin_cos_padded(turn);
+    let (sin, cos) = crate::math::trig::sin_cos_padded(turn);
     for i in 0..N {
         let (joint, hint, link) = (&joints[i], &hints[i], &links[i]);
         let pose = kinematics::place_link_turned(

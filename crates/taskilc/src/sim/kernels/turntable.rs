@@ -3,10 +3,10 @@
 //! plane, with or without gravity compensation.
 
 use super::{Evaluate, Plant};
-use crate::constraint::{self, ConstraintRow};
 use crate::control::{self, FeedbackLaw};
 use crate::dynamics::DynamicsError;
-use crate::linalg;
+use crate::dynamics::constraint::{self, ConstraintRow};
+use crate::math::linalg;
 use crate::model::Robot;
 use crate::sim::{Contact, SolveError, Stage, TaskSample};
 use nalgebra::Vector3;
@@ -47,7 +47,7 @@ fn sin_cos_all<const M: usize>(turn: f64, angles: [f64; M]) -> ((f64, f64), [f64
         let mut x = [0.0; L];
         x[0] = turn;
         x[1..=M].copy_from_slice(&angles);
-        let (s, c) = crate::trig::sin_cos_lanes(x);
+        let (s, c) = crate::math::trig::sin_cos_lanes(x);
         let (sin, cos) = (
             std::array::from_fn(|a| s[a + 1]),
             std::array::from_fn(|a| c[a + 1]),

@@ -14,14 +14,14 @@
 //! last value. The simulator's digital controller computes exactly this torque at its samples
 //! (tested to the bit).
 
-use crate::constraint::PointOnPlane;
 use crate::control::{self, FeedbackLaw};
+use crate::dynamics::constraint::PointOnPlane;
+use crate::error::ExperimentError;
 use crate::experiment::Experiment;
-use crate::jvec::JointVector;
 use crate::kinematics::Workspace;
+use crate::model::JointVector;
 use crate::model::Robot;
-use crate::trajectory::DesiredMotion;
-use crate::validate::ExperimentError;
+use crate::motion::trajectory::DesiredMotion;
 use nalgebra::Vector3;
 use std::sync::Arc;
 
@@ -226,7 +226,7 @@ impl Controller {
             if t.len() != self.dof() {
                 return Err(ExperimentError::new(
                     "limits.torque_nm",
-                    crate::validate::list(t),
+                    crate::error::list(t),
                     format!(
                         "has {} entries, the robot has {} joints",
                         t.len(),

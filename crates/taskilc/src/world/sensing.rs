@@ -15,8 +15,8 @@
 //! uses the reading of `delay` samples before; the learning update, which works between trials
 //! on the logged readings, uses each reading at its own instant.
 
-use crate::jvec::JointVector;
-use crate::noise::Rng;
+use crate::math::random::Rng;
+use crate::model::JointVector;
 
 /// How the controller obtains the joint speeds.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -196,7 +196,7 @@ impl Sensor {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::noise::Stream;
+    use crate::math::random::Stream;
 
     #[test]
     fn quantisation_error_is_at_most_half_a_count() {

@@ -8,10 +8,10 @@
 //! Where the log has no task position, x = x(q) and x-dot = J(q) q-dot by the experiment's
 //! nominal kinematics: what the controller itself computes from its readings.
 
+use crate::error::ExperimentError;
 use crate::experiment::Experiment;
 use crate::kinematics::{self, Workspace};
 use crate::record::{TrialMetrics, TrialRecord};
-use crate::validate::ExperimentError;
 use nalgebra::Vector3;
 
 /// One trial as a robot's driver logged it, at the experiment's grid samples t_k = k dt.
@@ -63,7 +63,7 @@ impl Experiment {
         trial: usize,
     ) -> Result<Learned, ExperimentError> {
         self.validate()?;
-        crate::controller::refuse_lifting_pen(self)?;
+        crate::online::controller::refuse_lifting_pen(self)?;
         let (samples, dof, dt) = (self.samples(), self.robot.dof(), self.dt);
         let m = self.robot.task().dim();
         crate::learning::check_feedforward(v, samples, m)?;

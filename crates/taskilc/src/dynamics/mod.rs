@@ -10,9 +10,11 @@
 //! section 5.3, CRBA section 6.2). \[2\] J. J. Craig, *Introduction to Robotics*, 3rd ed., section
 //! 6.5 (Newton-Euler in vector form).
 
-use crate::jvec::JointVector;
+pub mod constraint;
+
 use crate::kinematics::Workspace;
-use crate::linalg;
+use crate::math::linalg;
+use crate::model::JointVector;
 use crate::model::Robot;
 use nalgebra::Vector3;
 

@@ -12,7 +12,7 @@
 //! Algorithms*, section 8.1 (constrained dynamics by the Schur complement).
 
 use crate::kinematics::{self, Workspace};
-use crate::linalg;
+use crate::math::linalg;
 use nalgebra::Vector3;
 
 /// The tool point held on a plane: φ(q) = n · p_tool(q) - offset (m).

@@ -1,8 +1,10 @@
 //! Learning laws: how the feedforward v_n(t) is updated between trials from the errors of the
 //! trial just run (eqs. 3 and 23). Signals live on the trial's time grid, one value per sample.
 
-use crate::filter::{FilterError, ZeroPhase};
-use crate::validate::ExperimentError;
+pub mod filter;
+
+use crate::error::ExperimentError;
+use crate::learning::filter::{FilterError, ZeroPhase};
 use nalgebra::Vector3;
 
 /// A trial-to-trial update of the learned task-space feedforward v (N).

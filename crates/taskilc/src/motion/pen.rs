@@ -12,7 +12,7 @@
 //! velocity and acceleration where the travel begins and ends (so x_d stays C² across the
 //! phase switches). The phase schedule is the motion's `pen_down`, the same every trial.
 
-use crate::trajectory::DesiredMotion;
+use crate::motion::trajectory::DesiredMotion;
 use nalgebra::Vector3;
 use std::sync::Arc;
 
@@ -134,7 +134,7 @@ impl DesiredMotion for PenLift {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::strokes::Strokes;
+    use crate::motion::strokes::Strokes;
 
     fn word() -> Arc<dyn DesiredMotion> {
         let v = |x: f64, y: f64| Vector3::new(x, y, 0.0);

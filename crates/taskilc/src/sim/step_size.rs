@@ -14,9 +14,10 @@
 //! `|λ h| = 2.785`). A light last link under its joint damping c_i is the stiffest mode: its
 //! eigenvalue is about `-c_i / H_ii`, which is why 2 ms is too long a step for the paper's arm.
 
+use crate::control::Damping;
 use crate::control::{TaskGains, damping_from_inertia};
 use crate::dynamics;
-use crate::experiment::{Damping, Experiment};
+use crate::experiment::Experiment;
 use crate::kinematics::{self, Workspace};
 use nalgebra::{Complex, DMatrix};
 
@@ -87,7 +88,7 @@ fn mode_limit_below(lambda: Complex<f64>, beat: f64) -> f64 {
 /// The stable RK4 step of `exp`'s closed loop linearised at rest at posture `q` (rad).
 ///
 /// In an imperfect world the plant is the true robot and its friction adds its slope at rest
-/// ([`Friction::damping_at_rest`](crate::plant::Friction::damping_at_rest)) to D; a digital
+/// ([`Friction::damping_at_rest`](crate::world::plant::Friction::damping_at_rest)) to D; a digital
 /// controller holds its torque between samples, so between them the integrated equations have
 /// no feedback: D is the friction alone and K = 0.
 pub fn stable_step(exp: &Experiment, q: &[f64]) -> StableStep {
@@ -204,7 +205,7 @@ mod tests {
 
     #[test]
     fn a_bounded_limit_is_exact_below_its_bound_and_at_least_the_bound_above() {
-        let mut rng = crate::noise::Rng::from_state([0x9e37_79b9_7f4a_7c15_u64, 1, 2, 3]);
+        let mut rng = crate::math::random::Rng::from_state([0x9e37_79b9_7f4a_7c15_u64, 1, 2, 3]);
         let mut uniform = move || rng.uniform();
         for _ in 0..2000 {
             let angle = std::f64::consts::FRAC_PI_2 * (1.0 + uniform());
@@ -361,7 +362,7 @@ fn learning_limit_over(exp: &Experiment, postures: &[crate::JointVector]) -> Lea
             let period = r as f64 * exp.dt;
             let velocity = exp.realities.sensing.map(|s| s.velocity);
             let factor = match velocity {
-                Some(crate::sensing::VelocityEstimate::Difference { cutoff_hz }) => {
+                Some(crate::world::sensing::VelocityEstimate::Difference { cutoff_hz }) => {
                     let alpha = cutoff_hz
                         .map_or(1.0, |f| 1.0 - (-std::f64::consts::TAU * f * period).exp());
                     0.5 * alpha
@@ -407,7 +408,7 @@ pub struct DigitalLoop {
 fn sampled_radius(exp: &Experiment, robot: &crate::Robot, q: &[f64], period: f64) -> f64 {
     let n = robot.dof();
     let sensing = exp.realities.sensing.unwrap_or_default();
-    let delay = sensing.delay_samples.min(crate::sensing::MAX_DELAY);
+    let delay = sensing.delay_samples.min(crate::world::sensing::MAX_DELAY);
     // the true robot's H, the nominal J and damping
     let mut ws = Workspace::new(robot);
     kinematics::forward_kinematics(robot, &mut ws, q);
@@ -448,10 +449,10 @@ fn sampled_radius(exp: &Experiment, robot: &crate::Robot, q: &[f64], period: f64
     // line of readings (delay × 2n, newest first)
     let difference = matches!(
         sensing.velocity,
-        crate::sensing::VelocityEstimate::Difference { .. }
+        crate::world::sensing::VelocityEstimate::Difference { .. }
     );
     let alpha = match sensing.velocity {
-        crate::sensing::VelocityEstimate::Difference { cutoff_hz: Some(f) } => {
+        crate::world::sensing::VelocityEstimate::Difference { cutoff_hz: Some(f) } => {
             1.0 - (-std::f64::consts::TAU * f * period).exp()
         }
         _ => 1.0,

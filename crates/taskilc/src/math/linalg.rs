@@ -7,12 +7,12 @@
 //! ([`RowMajor`]). Both go through the same generic functions below, so the operations and
 //! their order, and hence the results, are the same to the bit.
 
-use crate::lanes::Real;
+use crate::math::lanes::Real;
 
 /// Square storage the LDL^T routines read, entry (i, j) at row i, column j. Only the lower
 /// triangle and the diagonal are touched.
 pub(crate) trait Square {
-    /// The entries' type: `f64`, or a [`Pack`](crate::lanes::Pack) of one matrix per lane.
+    /// The entries' type: `f64`, or a [`Pack`](crate::math::lanes::Pack) of one matrix per lane.
     type Elem: Real;
     /// Number of rows (= columns).
     fn dim(&self) -> usize;
@@ -300,7 +300,7 @@ mod tests {
 
     #[test]
     fn the_block_solve_of_four_agrees_with_ldlt_and_finds_what_is_not_positive_definite() {
-        let mut rng = crate::noise::Rng::from_state([0x2545_f491_4f6c_dd1d_u64, 1, 2, 3]);
+        let mut rng = crate::math::random::Rng::from_state([0x2545_f491_4f6c_dd1d_u64, 1, 2, 3]);
         let mut uniform = move || rng.uniform() - 0.5;
         for case in 0..500 {
             // M Mᵀ + ε I, scaled per row and column: conditions up to ~1e6, like a mass matrix

@@ -9,8 +9,8 @@
 //! speed is `speed`, its peak 1.875 times that) and at least [`Strokes::MIN_PIECE_S`]. Every piece
 //! is marked pen down (a stroke) or up (a travel move between strokes).
 
-use crate::spline::{CubicSpline, Ends};
-use crate::trajectory::{DesiredMotion, Timing};
+use crate::motion::spline::{CubicSpline, Ends};
+use crate::motion::trajectory::{DesiredMotion, Timing};
 use nalgebra::Vector3;
 
 /// One piece: a spline in chord length from rest to rest.
@@ -65,7 +65,7 @@ impl TimedSpline {
         kind: &'static str,
         times: Vec<f64>,
         points: Vec<Vector3<f64>>,
-    ) -> Result<Self, crate::spline::SplineError> {
+    ) -> Result<Self, crate::motion::spline::SplineError> {
         Ok(Self {
             kind,
             spline: CubicSpline::new(times, points, Ends::Clamped)?,

@@ -11,9 +11,9 @@
 //! H'(q) q̈ + h'(q, q̇) = u + τ_f(q̇) + τ_d(t)          (eq. 1 of the true robot)
 //! ```
 
-use crate::jvec::JointVector;
+use crate::math::random::{Rng, Stream};
+use crate::model::JointVector;
 use crate::model::{Link, ModelError, Robot};
-use crate::noise::{Rng, Stream};
 use nalgebra::{Matrix3, Vector3};
 
 /// Default regularising speed ε of the Coulomb friction's smooth sign (rad/s).

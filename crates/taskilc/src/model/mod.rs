@@ -15,7 +15,12 @@
 //! [`Robot`] is never modified by an algorithm: every result goes into a
 //! [`Workspace`](crate::kinematics::Workspace) (the Model/Data split of Pinocchio).
 
-use crate::jvec::MAX_DOF;
+pub mod jvec;
+pub mod limits;
+
+pub use jvec::{JointVector, MAX_DOF, State};
+pub use limits::JointLimits;
+
 use nalgebra::{Matrix3, Unit, Vector3};
 
 /// One revolute joint and where it sits on its parent link.

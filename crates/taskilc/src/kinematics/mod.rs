@@ -184,7 +184,7 @@ pub(crate) fn place_link(
     link: &crate::model::Link,
     q: f64,
 ) -> LinkPose {
-    let turn = crate::trig::sin_cos(joint_turn(hint, q));
+    let turn = crate::math::trig::sin_cos(joint_turn(hint, q));
     place_link_turned(r_parent, p_parent, joint, hint, link, turn)
 }
 
@@ -199,7 +199,7 @@ pub(crate) fn joint_turn(hint: &crate::model::JointHints, q: f64) -> f64 {
 }
 
 /// [`place_link`] given `(sin, cos)` of [`joint_turn`] (so that a kernel finds every joint's
-/// sine and cosine at once, [`crate::trig::sin_cos_lanes`]).
+/// sine and cosine at once, [`crate::math::trig::sin_cos_lanes`]).
 #[inline(always)]
 pub(crate) fn place_link_turned(
     r_parent: &Matrix3<f64>,
@@ -284,7 +284,7 @@ fn forward_kinematics_planar(robot: &Robot, ws: &mut Workspace, q: &[f64]) {
     for i in 0..ws.n {
         let p = p_parent + rotate(c_parent, s_parent, &joints[i].origin);
         theta += q[i];
-        let (s, c) = crate::trig::sin_cos(theta);
+        let (s, c) = crate::math::trig::sin_cos(theta);
         ws.p[i] = p;
         ws.c[i] = p + rotate(c, s, &links[i].com);
         c_parent = c;

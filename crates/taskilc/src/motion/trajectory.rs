@@ -43,7 +43,7 @@ pub trait DesiredMotion: Send + Sync + std::fmt::Debug {
         Vec::new()
     }
     /// The pen's lift height on travel moves (m), for a motion lifted by
-    /// [`PenLift`](crate::pen::PenLift); `None` by default.
+    /// [`PenLift`](crate::motion::pen::PenLift); `None` by default.
     fn lift(&self) -> Option<f64> {
         None
     }

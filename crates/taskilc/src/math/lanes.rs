@@ -54,11 +54,11 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
-        crate::trig::sin_cos(self)
+        crate::math::trig::sin_cos(self)
     }
     #[inline(always)]
     fn sin_cos_each<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]) {
-        crate::trig::sin_cos_padded(x)
+        crate::math::trig::sin_cos_padded(x)
     }
     #[inline(always)]
     fn not_positive(self) -> u32 {
@@ -141,7 +141,7 @@ impl Real for Pack {
     }
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
-        let (s, c) = crate::trig::sin_cos_lanes(self.0);
+        let (s, c) = crate::math::trig::sin_cos_lanes(self.0);
         (Pack(s), Pack(c))
     }
     #[inline(always)]

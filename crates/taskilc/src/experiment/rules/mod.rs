@@ -7,10 +7,12 @@
 //! as joints and links are numbered), so a program that builds an experiment in code and the
 //! command-line tool reading a file get the same message.
 
-use crate::experiment::{CONSTRAINT_TOLERANCE, Damping, Experiment};
+use crate::control::Damping;
+use crate::error::{ExperimentError, list};
+use crate::experiment::{CONSTRAINT_TOLERANCE, Experiment};
 use crate::kinematics::{self, Workspace};
 use crate::model::Robot;
-use crate::stability::Integration;
+use crate::sim::step_size::Integration;
 use nalgebra::Vector3;
 
 /// Most trials an experiment may ask for.
@@ -20,70 +22,6 @@ pub const MAX_TRIALS: usize = 1_000_000;
 pub const MAX_SAMPLES: usize = 5_000_000;
 /// Points of the desired path checked against the arm's reach.
 const REACH_SAMPLES: usize = 4000;
-/// Longest value text shown in a refusal (characters); longer values are cut.
-const MAX_VALUE_CHARS: usize = 80;
-
-/// Why an experiment was refused: which parameter (its path in the experiment file format),
-/// its value as text (empty when the refusal is about a whole table), and what it must be.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{}", self.line())]
-pub struct ExperimentError {
-    /// Path of the parameter, e.g. `simulation.dt_s` or `robot.joints[2].mass_kg`.
-    pub path: String,
-    /// The refused value as text (cut to a readable length), or empty.
-    pub value: String,
-    /// What is wrong, e.g. `must be positive`.
-    pub reason: String,
-}
-
-impl ExperimentError {
-    /// A refusal of `path = value` for `reason`.
-    pub fn new(
-        path: impl Into<String>,
-        value: impl std::fmt::Display,
-        reason: impl Into<String>,
-    ) -> Self {
-        Self {
-            path: path.into(),
-            value: cut(&value.to_string()),
-            reason: reason.into(),
-        }
-    }
-
-    /// A refusal about a whole table or a relation, with no single value.
-    pub fn about(path: impl Into<String>, reason: impl Into<String>) -> Self {
-        Self {
-            path: path.into(),
-            value: String::new(),
-            reason: reason.into(),
-        }
-    }
-
-    /// `path = value: reason`, or `path: reason` without a value.
-    pub fn line(&self) -> String {
-        if self.value.is_empty() {
-            format!("{}: {}", self.path, self.reason)
-        } else {
-            format!("{} = {}: {}", self.path, self.value, self.reason)
-        }
-    }
-}
-
-/// `text`, cut to 80 characters with an ellipsis, for values shown in refusals.
-pub fn cut(text: &str) -> String {
-    if text.chars().count() <= MAX_VALUE_CHARS {
-        text.to_string()
-    } else {
-        let head: String = text.chars().take(MAX_VALUE_CHARS - 1).collect();
-        format!("{head}…")
-    }
-}
-
-/// A list of numbers as the experiment file writes it, `[a, b, c]`.
-pub fn list(values: &[f64]) -> String {
-    let items: Vec<String> = values.iter().map(|x| format!("{x}")).collect();
-    format!("[{}]", items.join(", "))
-}
 
 fn positive(path: &str, value: f64) -> Result<(), ExperimentError> {
     if value > 0.0 && value.is_finite() {
@@ -128,7 +66,7 @@ pub fn grid_samples(horizon: f64, dt: f64) -> Result<usize, ExperimentError> {
             ),
         ));
     }
-    match crate::experiment::whole_steps(horizon, dt) {
+    match crate::math::grid::whole_steps(horizon, dt) {
         Some(steps) => Ok(steps + 1),
         None => Err(ExperimentError::new(
             "simulation.dt_s",
@@ -293,7 +231,7 @@ pub(crate) fn validate(
                 return Err(ExperimentError::new(
                     "contact.lift_m",
                     lift,
-                    "needs the motion lifted by taskilc::pen::PenLift with this height",
+                    "needs the motion lifted by taskilc::motion::pen::PenLift with this height",
                 ));
             }
             strokes_on_the_paper(e, &c.constraint)?;
@@ -340,7 +278,7 @@ pub(crate) fn validate(
     reach(e)?;
     start_in_limits(e)?;
     // [simulation] substeps: the step against the closed loop's stable step along the path
-    crate::stability::substeps(e)
+    crate::sim::step_size::substeps(e)
 }
 
 /// One entry per joint of `path`, each non-negative and finite.
@@ -431,7 +369,7 @@ fn realities(e: &Experiment) -> Result<(), ExperimentError> {
                     ),
                 ));
             }
-            if crate::experiment::whole_steps(1.0 / rate, dt).is_none() {
+            if crate::math::grid::whole_steps(1.0 / rate, dt).is_none() {
                 return Err(ExperimentError::new(
                     "control.rate_hz",
                     rate,
@@ -464,7 +402,7 @@ fn realities(e: &Experiment) -> Result<(), ExperimentError> {
                 "must be at least 2",
             ));
         }
-        if let crate::sensing::VelocityEstimate::Difference { cutoff_hz } = s.velocity {
+        if let crate::world::sensing::VelocityEstimate::Difference { cutoff_hz } = s.velocity {
             if s.qdot_noise_radps > 0.0 {
                 return Err(ExperimentError::new(
                     "sensing.qdot_noise_radps",
@@ -477,13 +415,13 @@ fn realities(e: &Experiment) -> Result<(), ExperimentError> {
                 below_nyquist("sensing.velocity_cutoff_hz", f, nyquist)?;
             }
         }
-        if s.delay_samples > crate::sensing::MAX_DELAY {
+        if s.delay_samples > crate::world::sensing::MAX_DELAY {
             return Err(ExperimentError::new(
                 "sensing.delay_samples",
                 s.delay_samples,
                 format!(
                     "more than the limit of {} samples",
-                    crate::sensing::MAX_DELAY
+                    crate::world::sensing::MAX_DELAY
                 ),
             ));
         }
@@ -553,11 +491,11 @@ fn learning_options(e: &Experiment) -> Result<(), ExperimentError> {
         ));
     }
     if let Some(q) = &o.q_filter {
-        if !(1..=crate::filter::MAX_ORDER).contains(&q.order) {
+        if !(1..=crate::learning::filter::MAX_ORDER).contains(&q.order) {
             return Err(ExperimentError::new(
                 "learning.q_filter.order",
                 q.order,
-                format!("must be 1 to {}", crate::filter::MAX_ORDER),
+                format!("must be 1 to {}", crate::learning::filter::MAX_ORDER),
             ));
         }
         positive("learning.q_filter.cutoff_hz", q.cutoff_hz)?;
@@ -569,7 +507,7 @@ fn learning_options(e: &Experiment) -> Result<(), ExperimentError> {
         )?;
         // the mirrored padding must let the slowest pole settle: bounded memory
         let rate = 1.0 / (period as f64 * e.dt);
-        if let Ok(f) = crate::filter::ZeroPhase::butterworth(q.order, q.cutoff_hz, rate) {
+        if let Ok(f) = crate::learning::filter::ZeroPhase::butterworth(q.order, q.cutoff_hz, rate) {
             let points = (e.samples().max(1) - 1) / period + 1;
             let need = f.scratch_len(points);
             if need > MAX_Q_FILTER_SAMPLES {
@@ -684,7 +622,7 @@ fn start_in_limits(e: &Experiment) -> Result<(), ExperimentError> {
 }
 
 /// The first joint whose q(0) is outside its range: (index, q, lower, upper).
-fn outside_range(e: &Experiment, l: &crate::record::JointLimits) -> Option<(usize, f64, f64, f64)> {
+fn outside_range(e: &Experiment, l: &crate::model::JointLimits) -> Option<(usize, f64, f64, f64)> {
     e.q0.iter()
         .zip(&l.position)
         .enumerate()
@@ -868,8 +806,8 @@ pub(crate) fn warnings(e: &Experiment, integration: Option<&Integration>) -> Vec
     let (limit, digital) = match integration {
         Some(i) => (&i.learning, i.digital),
         None => {
-            computed = crate::stability::learning_limit(e);
-            (&computed, crate::stability::digital_loop(e))
+            computed = crate::sim::step_size::learning_limit(e);
+            (&computed, crate::sim::step_size::digital_loop(e))
         }
     };
     let mut out = Vec::new();
@@ -909,17 +847,17 @@ pub(crate) fn warnings(e: &Experiment, integration: Option<&Integration>) -> Vec
     }
     let stable = match integration {
         Some(i) => Some(i.stable),
-        None => crate::stability::substeps(e).ok().map(|i| i.stable),
+        None => crate::sim::step_size::substeps(e).ok().map(|i| i.stable),
     };
-    if let (crate::stability::Substeps::Fixed(m), Some(stable)) = (e.substeps, stable) {
+    if let (crate::sim::step_size::Substeps::Fixed(m), Some(stable)) = (e.substeps, stable) {
         let h = e.dt / m as f64;
-        if h > crate::stability::AUTO_MARGIN * stable.limit_s {
+        if h > crate::sim::step_size::AUTO_MARGIN * stable.limit_s {
             out.push(format!(
                 "simulation.substeps = {m}: the RK4 step {:.4} ms is within {:.0} % of the closed loop's stable step {:.4} ms along the path; the trial's postures may be stiffer (\"auto\" keeps {:.0} % of it)",
                 h * 1e3,
                 100.0 * (1.0 - h / stable.limit_s),
                 stable.limit_s * 1e3,
-                100.0 * crate::stability::AUTO_MARGIN
+                100.0 * crate::sim::step_size::AUTO_MARGIN
             ));
         }
     }
@@ -967,7 +905,7 @@ pub(crate) fn warnings(e: &Experiment, integration: Option<&Integration>) -> Vec
 /// zero wherever the schedule has the pen down (to 1e-9 m), so that the pen can write there.
 pub fn strokes_on_the_paper(
     e: &Experiment,
-    paper: &crate::constraint::PointOnPlane,
+    paper: &crate::dynamics::constraint::PointOnPlane,
 ) -> Result<(), ExperimentError> {
     let task = e.robot.task();
     for k in 0..e.samples() {

@@ -1,32 +1,24 @@
 //! An experiment (robot, start posture, desired motion, gains, learning law, grid) and the
 //! learning loop that runs it trial after trial.
 
-use crate::constraint::{PointOnPlane, Stabilization};
-use crate::control::{FeedbackLaw, TaskGains, damping_from_inertia};
+pub mod rules;
+
+use crate::control::{Damping, FeedbackLaw, TaskGains, damping_from_inertia};
 use crate::dynamics;
-use crate::jvec::JointVector;
+use crate::dynamics::constraint::{PointOnPlane, Stabilization};
+use crate::error::ExperimentError;
 use crate::kinematics::{self, Workspace};
 use crate::learning::{ForceLearning, LearningLaw, LearningOptions, Updater};
+use crate::model::JointLimits;
+use crate::model::JointVector;
 use crate::model::Robot;
-use crate::plant::{Disturbance, Friction, Mismatch};
-use crate::record::{JointLimits, TrialMetrics, TrialRecord};
-use crate::sensing::Sensing;
+use crate::motion::trajectory::DesiredMotion;
+use crate::record::{TrialMetrics, TrialRecord};
+use crate::sim::step_size::Integration;
 use crate::sim::{Contact, SimError, Simulator};
-use crate::stability::Integration;
-use crate::trajectory::DesiredMotion;
+use crate::world::Realities;
 use nalgebra::Vector3;
 use std::sync::Arc;
-
-/// How the joint damping C = diag(c_i) of eq. 2 is chosen.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Damping {
-    /// From H(q(0)) by eq. 21 with ζ_0.
-    FromInertia,
-    /// Given c_i (N m s).
-    Given(Vec<f64>),
-}
-
-pub use crate::validate::ExperimentError;
 
 /// The pen held on the paper and the learning of its pressing force (Section IV).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -43,17 +35,9 @@ pub struct ContactSetup {
     pub project: bool,
     /// The pen lifts between strokes by this height (m): the contact is unilateral and follows
     /// the path's pen-down schedule (`sim/hybrid.rs`); the motion must then be lifted by
-    /// [`PenLift`](crate::pen::PenLift) along the task's z. `None`: the pen stays on the paper
+    /// [`PenLift`](crate::motion::pen::PenLift) along the task's z. `None`: the pen stays on the paper
     /// throughout, as in the paper's experiment.
     pub lift: Option<f64>,
-}
-
-/// The number of steps of length `dt` in `horizon` if it is a whole number (to a relative 1e-6)
-/// and at least one, else `None`.
-pub fn whole_steps(horizon: f64, dt: f64) -> Option<usize> {
-    let steps = horizon / dt;
-    ((steps - steps.round()).abs() <= 1e-6 * steps.max(1.0) && steps.round() >= 1.0)
-        .then(|| steps.round() as usize)
 }
 
 /// Largest |φ(q(0))| accepted as "on the paper" (m).
@@ -91,9 +75,9 @@ pub struct Experiment {
     pub gravity_compensation: bool,
     /// The pen on the paper, for constrained experiments.
     pub contact: Option<ContactSetup>,
-    /// RK4 steps per grid interval ([`Substeps::Auto`](crate::stability::Substeps::Auto): from
+    /// RK4 steps per grid interval ([`Substeps::Auto`](crate::sim::step_size::Substeps::Auto): from
     /// the closed loop's stable step along the path).
-    pub substeps: crate::stability::Substeps,
+    pub substeps: crate::sim::step_size::Substeps,
     /// Joint limits: checked every trial, and with `enforce` the torques saturate; `None`: no
     /// limits.
     pub limits: Option<JointLimits>,
@@ -104,65 +88,6 @@ pub struct Experiment {
     /// Variants of the learning update (Q-filter, forgetting, the learning window); the
     /// default is the plain law.
     pub learning_options: LearningOptions,
-}
-
-/// How the simulated world differs from the ideal one of the paper's simulations. Every part is
-/// optional; [`Realities::default`] is the ideal world, simulated exactly as without it.
-///
-/// The controller (eq. 2, eq. 26) always works on the nominal [`Experiment::robot`]; the plant
-/// is the robot of [`Mismatch::apply`], with friction and disturbance torques. With
-/// [`sensing`](Self::sensing) or [`control_rate_hz`](Self::control_rate_hz) the controller is
-/// digital: evaluated at its sample instants from the sensors' readings, its torque held (zero
-/// order) while the plant is integrated; otherwise it is evaluated at every integration stage
-/// from the exact state.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Realities {
-    /// The true robot's differences from the nominal one.
-    pub mismatch: Mismatch,
-    /// Joint friction of the true robot.
-    pub friction: Option<Friction>,
-    /// The sensors of a digital controller.
-    pub sensing: Option<Sensing>,
-    /// The digital controller's rate (Hz): its period must be a whole number of grid steps.
-    /// `None` with sensing: the grid's rate 1/dt.
-    pub control_rate_hz: Option<f64>,
-    /// Standard deviation of each joint's start angle error at each trial's reset (rad).
-    pub reset_error_rad: f64,
-    /// Disturbance torques at the joints.
-    pub disturbance: Option<Disturbance>,
-    /// Actuator saturation of the true robot: |u_i| at most this (N m), together with any
-    /// enforced effort limit of [`Experiment::limits`] (the lower of the two).
-    pub torque_limit: Option<JointVector>,
-    /// Seed of every random stream (sensor noise, reset errors, disturbances).
-    pub seed: u64,
-}
-
-impl Realities {
-    /// True for the ideal world: nothing differs from the model.
-    pub fn is_ideal(&self) -> bool {
-        self.mismatch.is_none()
-            && self.friction.is_none()
-            && !self.is_digital()
-            && self.reset_error_rad == 0.0
-            && self.disturbance.is_none()
-    }
-
-    /// True when the controller is digital (sensors or a rate given).
-    pub fn is_digital(&self) -> bool {
-        self.sensing.is_some() || self.control_rate_hz.is_some()
-    }
-
-    /// The digital controller's period in grid steps of `dt` (1 at the grid's rate); `None` for
-    /// a continuous controller, or a rate whose period is not a whole number of steps.
-    pub fn controller_period(&self, dt: f64) -> Option<usize> {
-        if !self.is_digital() {
-            return None;
-        }
-        match self.control_rate_hz {
-            None => Some(1),
-            Some(rate) => whole_steps(1.0 / rate, dt),
-        }
-    }
 }
 
 impl Experiment {
@@ -178,10 +103,10 @@ impl Experiment {
 
     /// Checks every rule the algorithms rely on, before anything is allocated: finiteness,
     /// signs, list lengths, a grid of whole steps, at most
-    /// [`MAX_TRIALS`](crate::validate::MAX_TRIALS) trials and
-    /// [`MAX_SAMPLES`](crate::validate::MAX_SAMPLES) samples per trial, q(0) on the contact
+    /// [`MAX_TRIALS`](crate::experiment::rules::MAX_TRIALS) trials and
+    /// [`MAX_SAMPLES`](crate::experiment::rules::MAX_SAMPLES) samples per trial, q(0) on the contact
     /// constraint, the desired path inside the arm's reach. The refusal names the parameter by
-    /// its experiment-file path ([`crate::validate`]).
+    /// its experiment-file path ([`crate::experiment::rules`]).
     pub fn validate(&self) -> Result<(), ExperimentError> {
         self.check().map(|_| ())
     }
@@ -190,7 +115,7 @@ impl Experiment {
     /// substeps per sample and the closed loop's stable step along the path that chose them.
     /// The estimate costs some 65 eigenvalue problems; keep the result rather than ask again.
     pub fn check(&self) -> Result<Integration, ExperimentError> {
-        crate::validate::validate(self, None)
+        crate::experiment::rules::validate(self, None)
     }
 
     /// [`check`](Self::check) for an experiment that differs from one already checked in its
@@ -201,19 +126,19 @@ impl Experiment {
     /// checks each case so ([`Experiment::check`] is the same with the estimate made). The
     /// caller vouches for the likeness; nothing here can tell.
     pub fn check_reusing(&self, integration: Integration) -> Result<Integration, ExperimentError> {
-        crate::validate::validate(self, Some(integration))
+        crate::experiment::rules::validate(self, Some(integration))
     }
 
     /// Conditions that do not stop a run but a user should know of: Φ outside the sufficient
     /// convergence condition, a start posture whose endpoint is more than 1 mm off x_d(0).
     pub fn warnings(&self) -> Vec<String> {
-        crate::validate::warnings(self, None)
+        crate::experiment::rules::warnings(self, None)
     }
 
     /// [`warnings`](Self::warnings) from the [`Integration`] [`check`](Self::check) returned for
     /// this experiment, without estimating its limits again.
     pub fn warnings_with(&self, integration: &Integration) -> Vec<String> {
-        crate::validate::warnings(self, Some(integration))
+        crate::experiment::rules::warnings(self, Some(integration))
     }
 
     /// H(q(0)) (row-major) and the workspace evaluated at q(0).
@@ -437,10 +362,10 @@ impl Experiment {
         })
     }
 
-    /// The controller of one trial on a real robot ([`Controller`](crate::controller::Controller)),
+    /// The controller of one trial on a real robot ([`Controller`](crate::online::controller::Controller)),
     /// with a zero feedforward.
-    pub fn controller(&self) -> Result<crate::controller::Controller, ExperimentError> {
-        crate::controller::Controller::new(self)
+    pub fn controller(&self) -> Result<crate::online::controller::Controller, ExperimentError> {
+        crate::online::controller::Controller::new(self)
     }
 
     /// Runs every trial, calling `on_trial` after each, and returns all records.
@@ -460,7 +385,7 @@ impl Experiment {
         integration: Integration,
         mut on_trial: impl FnMut(&TrialRecord, &TrialMetrics),
     ) -> Result<Vec<TrialRecord>, RunError> {
-        crate::validate::recorded_bytes(self)?;
+        crate::experiment::rules::recorded_bytes(self)?;
         let mut learner = self.learner_with(integration)?;
         let mut records = Vec::with_capacity(self.trials);
         for _ in 0..self.trials {
@@ -637,7 +562,7 @@ impl Learner {
 }
 
 /// Learners whose trials run together: those whose simulators share a
-/// [`LockstepKey`](crate::sim::LockstepKey) in packs of [`LANES`](crate::lanes::LANES),
+/// [`LockstepKey`](crate::sim::LockstepKey) in packs of [`LANES`](crate::math::lanes::LANES),
 /// integrated in lockstep ([`crate::sim::lockstep`]), the others one by one. Every learner's
 /// trials, records, metrics and learned signals are exactly those of [`Learner::run_trial`]
 /// (bit for bit): only the time taken differs. (A packed simulator's own scratch is not
@@ -652,7 +577,7 @@ impl Lockstep {
     /// Groups `learners` into packs, in their order: each learner joins the first open pack of
     /// its key.
     pub fn new(learners: Vec<Learner>) -> Self {
-        use crate::lanes::LANES;
+        use crate::math::lanes::LANES;
         let mut groups: Vec<(Option<crate::sim::LockstepKey>, Vec<usize>)> = Vec::new();
         for (i, learner) in learners.iter().enumerate() {
             let key = learner.sim.lockstep_key();
@@ -712,7 +637,7 @@ impl Lockstep {
         active: &[bool],
         recs: &mut [TrialRecord],
     ) -> Vec<Option<Result<TrialMetrics, SimError>>> {
-        use crate::lanes::LANES;
+        use crate::math::lanes::LANES;
         use crate::sim::lockstep::LaneTrial;
         let n = self.learners.len();
         assert!(
@@ -791,7 +716,7 @@ impl Experiment {
             if v.len() != n {
                 return Err(ExperimentError::new(
                     name,
-                    crate::validate::list(v),
+                    crate::error::list(v),
                     format!("has {} entries, the robot has {n} joints", v.len()),
                 ));
             }

@@ -29,8 +29,8 @@
 
 use crate::dynamics;
 use crate::experiment::Experiment;
-use crate::jvec::JointVector;
 use crate::kinematics::{self, Workspace};
+use crate::model::JointVector;
 use crate::model::Robot;
 use crate::record::TrialRecord;
 use nalgebra::{DMatrix, DVector, Vector3};

@@ -1,11 +1,11 @@
 //! Feedback law: task-space PD with joint damping and the learned feedforward (eq. 2), and the
 //! choice of joint damping from the inertia matrix (eq. 21).
 
-use crate::constraint::PointOnPlane;
-use crate::jvec::JointVector;
+use crate::dynamics::constraint::PointOnPlane;
 use crate::kinematics::{self, Workspace};
+use crate::model::JointVector;
 use crate::model::Robot;
-use crate::{dynamics, jvec};
+use crate::{dynamics, model::jvec};
 use nalgebra::Vector3;
 
 /// Gains of the task-space feedback.
@@ -36,6 +36,15 @@ pub fn damping_from_inertia(ws: &Workspace, k: f64, zeta0: f64) -> JointVector {
         c[i] = zeta0 * k.sqrt() * row.sqrt();
     }
     c
+}
+
+/// How the joint damping C = diag(c_i) of eq. 2 is chosen.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Damping {
+    /// From H(q(0)) by eq. 21 with ζ_0.
+    FromInertia,
+    /// Given c_i (N m s).
+    Given(Vec<f64>),
 }
 
 /// The feedback law of eq. 2:
@@ -101,7 +110,7 @@ impl FeedbackLaw {
 /// torque, with contact eq. 26's pressing term `-A^T (λ_d - σ_n)` (`contact` = the paper and
 /// λ_d), the gravity torques g(q) when the law compensates gravity, then the actuators'
 /// saturation ±`effort`. Returns the task position and velocity at the reading. What the
-/// simulator's digital controller holds and what [`Controller`](crate::controller::Controller)
+/// simulator's digital controller holds and what [`Controller`](crate::online::controller::Controller)
 /// computes each tick; `a` and `gravity` are scratch of one entry per joint. Allocation-free.
 #[allow(clippy::too_many_arguments)]
 #[inline]

@@ -1,0 +1,4 @@
+//! Section II's theory made computable: the ideal motion q_d(t) and input v_d(t) the learning
+//! converges to, and per-trial checks of the convergence argument ([`ideal`]).
+
+pub mod ideal;
