@@ -3,7 +3,7 @@
 
 mod common;
 
-use taskilc::sim::step_size::{Substeps, stable_step, stable_step_along_path};
+use taskilc::sim::step_size::Substeps;
 use taskilc::{Experiment, JointVector, Robot};
 
 /// The learner's substeps for `e`, and the last trial's RMS error after `trials` trials.
@@ -23,7 +23,7 @@ fn run(e: &Experiment, trials: usize) -> (usize, f64, f64) {
 fn the_papers_arm_is_stable_to_2_05_ms_and_auto_adds_no_substeps_at_1_ms() {
     for name in taskilc_experiment::presets::NAMES {
         let e = common::paper(name);
-        let (s, along) = (stable_step(&e, &e.q0), stable_step_along_path(&e));
+        let (s, along) = (e.stable_step(&e.q0), e.stable_step_along_path());
         eprintln!(
             "{name}: stable step {:.4} ms at q(0), {:.4} ms along the path, stiffest mode {:.1} 1/s",
             s.limit_s * 1e3,
@@ -43,9 +43,9 @@ fn the_papers_arm_is_stable_to_2_05_ms_and_auto_adds_no_substeps_at_1_ms() {
     }
     // 2.05 ms at q(0), below 2 ms on the way: which is why a 2 ms step blows up
     let lissajous = common::paper("lissajous");
-    let s = stable_step(&lissajous, &lissajous.q0);
+    let s = lissajous.stable_step(&lissajous.q0);
     assert!((s.limit_s - 2.05e-3).abs() < 0.01e-3, "{}", s.limit_s);
-    assert!(stable_step_along_path(&lissajous).limit_s < 2e-3);
+    assert!(lissajous.stable_step_along_path().limit_s < 2e-3);
 }
 
 #[test]
@@ -89,7 +89,7 @@ fn a_six_link_arm_at_1_ms_converges_with_auto_substeps() {
     // start on x_d(0) = (0.075, 0.40): the paper's first two joints, the rest folded a little
     e.q0 = JointVector::from_degrees(&[21.02, 75.4754, 30.0, 20.0, 15.0, 10.0]);
     e.q0 = e.start_on_path().expect("x_d(0) is reachable");
-    let s = stable_step_along_path(&e);
+    let s = e.stable_step_along_path();
     eprintln!(
         "planar6: stable step {:.4} ms along the path, stiffest mode {:.1} 1/s",
         s.limit_s * 1e3,

@@ -134,7 +134,7 @@ pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
         },
         "condition": {
             "phi": exp.learning.phi(),
-            "phi_bound": exp.gains.phi_bound(),
+            "phi_bound": exp.phi_bound(),
             "holds": exp.condition_holds(),
             "sampled": sampled_json(exp, &loaded.integration),
         },
@@ -248,7 +248,7 @@ pub fn inspect_json(
         "zeta0": exp.gains.zeta0,
         "zeta1": exp.gains.zeta1,
         "phi": exp.learning.phi(),
-        "phi_bound": exp.gains.phi_bound(),
+        "phi_bound": exp.phi_bound(),
         "condition_holds": exp.condition_holds(),
         "learning_law": exp.learning.name(),
         "sampled": sampled_json(exp, integration),

@@ -93,7 +93,7 @@ pub fn analysis_json(loaded: &Loaded, outcome: &Outcome, a: &Analysis) -> serde_
         })).collect::<Vec<_>>(),
         "condition": {
             "phi": exp.learning.phi(),
-            "phi_bound": exp.gains.phi_bound(),
+            "phi_bound": exp.phi_bound(),
             "holds": exp.condition_holds(),
         },
         "warnings": loaded.warnings.iter().chain(&outcome.warnings).chain(&a.warnings).collect::<Vec<_>>(),

@@ -323,7 +323,7 @@ fn parameter_table(h: &mut String, l: &Loaded) {
         h,
         "<tr><td class=\"l\">0 &lt; Phi &lt; 2 zeta1 sqrt(k)</td><td class=\"l\">{} &lt; {:.4}: {}</td><td class=\"l\">computed</td></tr></table></div>",
         e.learning.phi(),
-        e.gains.phi_bound(),
+        e.phi_bound(),
         if e.condition_holds() {
             "holds"
         } else {

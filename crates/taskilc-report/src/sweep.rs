@@ -212,7 +212,7 @@ pub fn write_figures(
                     (0..=100)
                         .map(|i| {
                             let z = lo + (hi - lo) * i as f64 / 100.0;
-                            (2.0 * z * k.sqrt(), z)
+                            (taskilc::learning::convergence::phi_bound(k, z), z)
                         })
                         .collect(),
                 )

@@ -11,12 +11,32 @@
 //! v_n = v_{n-1} - Phi dx_dot_{n-1}                                   (eq. 3)
 //! ```
 //!
-//! The modules follow the pipeline, data flowing one way:
-//! [`model`] -> [`kinematics`] -> [`dynamics`] (with [`constraint`] for the pen on the paper)
-//! -> [`control`] -> [`learning`] -> [`trajectory`] -> [`sim`] -> [`record`], with
-//! [`experiment`] tying them into a learning loop, [`validate`] its one rule set (every
-//! refusal names the parameter by its path in the experiment file format) and [`ideal`]
-//! Section II's theory. [`notation`] maps the paper's symbols to names in code, files and CSVs.
+//! # Layers
+//!
+//! The modules follow the pipeline, each importing only the modules before it in this order
+//! (`tests/architecture.rs` reads this line and fails on an import that points up it, and on
+//! files that import each other):
+//!
+//! math -> error -> model -> kinematics -> motion -> world -> dynamics -> control -> learning -> record -> sim -> experiment -> online -> analysis -> notation
+//!
+//! | layer | its job |
+//! |---|---|
+//! | [`math`] | small dense linear algebra, sines in lanes, the sample grid, seeded random streams |
+//! | [`error`] | [`ExperimentError`]: a refusal naming the parameter by its path in the file format |
+//! | [`model`] | the immutable robot ([`Robot`], Table I), joint vectors and states, joint limits |
+//! | [`kinematics`] | x(q), J(q), J-dot q-dot into a preallocated [`Workspace`]; reaching a point |
+//! | [`motion`] | the desired motion x_d(t): timing laws, paths (eqs. 19, 20, 22, 29), splines, strokes, the pen's lift |
+//! | [`world`] | the imperfect world ([`Realities`]): mismatched plant, friction, disturbances, sensors |
+//! | [`dynamics`] | H(q), h(q, q-dot), forward dynamics (eq. 1); the pen's constraint (eqs. 24-25) |
+//! | [`control`] | the feedback law (eq. 2, eq. 26), the damping of eq. 21, the digital loop's stability |
+//! | [`learning`] | the learning laws (eqs. 3, 23, 27), the Q-filter, the update between trials, the convergence conditions |
+//! | [`record`] | a trial's sampled signals and its figures of merit, the verdict over trials |
+//! | [`sim`] | the closed loop integrated by RK4: kernels, the trial loops, the step size |
+//! | [`experiment`] | the problem ([`Experiment`]), its rules and warnings, the learner, lockstep, inspection |
+//! | [`online`] | the learning law on a physical robot: the per-tick controller, learning from logs |
+//! | [`analysis`] | Section II's theory: the ideal motion and input, the convergence argument per trial |
+//! | [`notation`] | the paper's symbols and their names in code, files and CSVs (documentation only) |
+//!
 //! [`sim`] integrates the closed loop by RK4, one evaluation per stage done by a kernel chosen
 //! once per simulator ([`KernelChoice`]): the modular path through the modules above, or a fused
 //! one for planar, turntable and spatial chains. The library never touches files or terminals.

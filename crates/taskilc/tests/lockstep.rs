@@ -51,7 +51,8 @@ fn experiment(rng: &mut Rng, robot: Robot, samples: usize) -> Experiment {
         zeta0: rng.uniform(0.3, 1.0),
         zeta1: rng.uniform(1.0, 3.0),
     };
-    let phi = gains.phi_bound() * rng.uniform(0.2, 0.9);
+    let phi =
+        taskilc::learning::convergence::phi_bound(gains.k, gains.zeta1) * rng.uniform(0.2, 0.9);
     let dt = 1e-3;
     let duration = (samples - 1) as f64 * dt * 0.8;
     Experiment {
@@ -195,7 +196,7 @@ fn lanes_that_share_one_desired_table_compute_what_each_computes_alone() {
             e.gains.k *= 1.0 + 0.2 * i as f64;
             e.gains.zeta1 *= 1.0 + 0.1 * i as f64;
             e.learning = Arc::new(DType {
-                phi: e.gains.phi_bound() * (0.3 + 0.1 * i as f64),
+                phi: e.phi_bound() * (0.3 + 0.1 * i as f64),
             });
             e
         })

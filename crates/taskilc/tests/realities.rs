@@ -7,7 +7,6 @@ mod common;
 
 use common::planar_experiment;
 use nalgebra::{DMatrix, DVector};
-use taskilc::sim::step_size::{digital_loop, learning_limit};
 use taskilc::world::plant::{Friction, Mismatch};
 use taskilc::world::sensing::Sensing;
 use taskilc::{DType, Experiment, JointVector, Realities, RunError, TrialRecord, dynamics};
@@ -180,7 +179,7 @@ fn the_sampled_loop_is_stable_exactly_below_its_predicted_period() {
     let mut exp = planar_experiment();
     exp.dt = 2.5e-4;
     exp.realities.control_rate_hz = Some(1000.0);
-    let limit = digital_loop(&exp).unwrap().stable_period_s;
+    let limit = exp.digital_loop().unwrap().stable_period_s;
     assert!((1.2e-3..1.8e-3).contains(&limit), "{limit}");
     let period = |steps: usize| {
         let mut e = exp.clone();
@@ -191,10 +190,10 @@ fn the_sampled_loop_is_stable_exactly_below_its_predicted_period() {
     let below = (limit / exp.dt).floor() as usize;
     let above = below + 1;
     let stable = period(below);
-    assert!(digital_loop(&stable).unwrap().spectral_radius < 1.0);
+    assert!(stable.digital_loop().unwrap().spectral_radius < 1.0);
     trials(&stable, 1).expect("below the limit the trial runs");
     let unstable = period(above + 1);
-    assert!(digital_loop(&unstable).unwrap().spectral_radius > 1.0);
+    assert!(unstable.digital_loop().unwrap().spectral_radius > 1.0);
     let err = trials(&unstable, 1).expect_err("above the limit the first trial runs away");
     assert!(matches!(err, RunError::Simulation(_)), "{err}");
 }
@@ -213,7 +212,7 @@ fn the_sampled_update_converges_below_its_phi_limit_and_not_above() {
     // sample to sample with a growing amplitude (the Nyquist mode the limit predicts)
     let mut exp = planar_experiment();
     exp.realities.control_rate_hz = Some(1000.0);
-    let limit = learning_limit(&exp);
+    let limit = exp.learning_limit();
     assert!(limit.digital && (limit.step_s - 1e-3).abs() < 1e-15);
     let with_phi = |phi: f64| {
         let mut e = exp.clone();

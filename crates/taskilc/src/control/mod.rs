@@ -1,6 +1,9 @@
 //! Feedback law: task-space PD with joint damping and the learned feedforward (eq. 2), and the
 //! choice of joint damping from the inertia matrix (eq. 21).
 
+pub mod digital;
+pub mod linear;
+
 use crate::dynamics::constraint::PointOnPlane;
 use crate::kinematics::{self, Workspace};
 use crate::model::JointVector;
@@ -17,13 +20,6 @@ pub struct TaskGains {
     pub zeta0: f64,
     /// Task damping factor ζ_1: the task damping is ζ_1 √k (N s/m, eq. 2).
     pub zeta1: f64,
-}
-
-impl TaskGains {
-    /// Upper end of the sufficient convergence condition 0 < Φ < 2 ζ_1 √k of the learning gain.
-    pub fn phi_bound(&self) -> f64 {
-        2.0 * self.zeta1 * self.k.sqrt()
-    }
 }
 
 /// Joint damping from the inertia matrix at the start posture (eq. 21):

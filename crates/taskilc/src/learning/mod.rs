@@ -1,6 +1,7 @@
 //! Learning laws: how the feedforward v_n(t) is updated between trials from the errors of the
 //! trial just run (eqs. 3 and 23). Signals live on the trial's time grid, one value per sample.
 
+pub mod convergence;
 pub mod filter;
 
 use crate::error::ExperimentError;

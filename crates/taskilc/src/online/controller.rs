@@ -415,3 +415,11 @@ pub(crate) fn refuse_lifting_pen(exp: &Experiment) -> Result<(), ExperimentError
         None => Ok(()),
     }
 }
+
+impl Experiment {
+    /// The controller of one trial on a real robot ([`Controller`](Controller)),
+    /// with a zero feedforward.
+    pub fn controller(&self) -> Result<Controller, ExperimentError> {
+        Controller::new(self)
+    }
+}

@@ -15,6 +15,48 @@ use crate::model::Robot;
 use crate::sim::step_size::Integration;
 use nalgebra::Vector3;
 
+impl Experiment {
+    /// Checks every rule the algorithms rely on, before anything is allocated: finiteness,
+    /// signs, list lengths, a grid of whole steps, at most
+    /// [`MAX_TRIALS`](crate::experiment::rules::MAX_TRIALS) trials and
+    /// [`MAX_SAMPLES`](crate::experiment::rules::MAX_SAMPLES) samples per trial, q(0) on the contact
+    /// constraint, the desired path inside the arm's reach. The refusal names the parameter by
+    /// its experiment-file path ([`crate::experiment::rules`]).
+    pub fn validate(&self) -> Result<(), ExperimentError> {
+        self.check().map(|_| ())
+    }
+
+    /// [`validate`](Self::validate), and how the valid experiment is integrated: the RK4
+    /// substeps per sample and the closed loop's stable step along the path that chose them.
+    /// The estimate costs some 65 eigenvalue problems; keep the result rather than ask again.
+    pub fn check(&self) -> Result<Integration, ExperimentError> {
+        crate::experiment::rules::validate(self, None)
+    }
+
+    /// [`check`](Self::check) for an experiment that differs from one already checked in its
+    /// learning alone (the learning law and its gains, the learning options, the number of
+    /// trials): every rule is checked but those the learning has no part in and that cost the
+    /// time (the task's mobility, the reach along the path, the stable-step estimate), whose
+    /// outcome is the other experiment's `integration`, returned. A sweep over learning gains
+    /// checks each case so ([`Experiment::check`] is the same with the estimate made). The
+    /// caller vouches for the likeness; nothing here can tell.
+    pub fn check_reusing(&self, integration: Integration) -> Result<Integration, ExperimentError> {
+        crate::experiment::rules::validate(self, Some(integration))
+    }
+
+    /// Conditions that do not stop a run but a user should know of: Φ outside the sufficient
+    /// convergence condition, a start posture whose endpoint is more than 1 mm off x_d(0).
+    pub fn warnings(&self) -> Vec<String> {
+        crate::experiment::rules::warnings(self, None)
+    }
+
+    /// [`warnings`](Self::warnings) from the [`Integration`] [`check`](Self::check) returned for
+    /// this experiment, without estimating its limits again.
+    pub fn warnings_with(&self, integration: &Integration) -> Vec<String> {
+        crate::experiment::rules::warnings(self, Some(integration))
+    }
+}
+
 /// Most trials an experiment may ask for.
 pub const MAX_TRIALS: usize = 1_000_000;
 /// Most grid samples one trial may have (5000 s at dt = 1 ms): a trial's record is allocated
@@ -278,7 +320,7 @@ pub(crate) fn validate(
     reach(e)?;
     start_in_limits(e)?;
     // [simulation] substeps: the step against the closed loop's stable step along the path
-    crate::sim::step_size::substeps(e)
+    e.integration()
 }
 
 /// One entry per joint of `path`, each non-negative and finite.
@@ -806,8 +848,8 @@ pub(crate) fn warnings(e: &Experiment, integration: Option<&Integration>) -> Vec
     let (limit, digital) = match integration {
         Some(i) => (&i.learning, i.digital),
         None => {
-            computed = crate::sim::step_size::learning_limit(e);
-            (&computed, crate::sim::step_size::digital_loop(e))
+            computed = e.learning_limit();
+            (&computed, e.digital_loop())
         }
     };
     let mut out = Vec::new();
@@ -842,12 +884,12 @@ pub(crate) fn warnings(e: &Experiment, integration: Option<&Integration>) -> Vec
         out.push(format!(
             "learning.phi = {} is outside the sufficient convergence condition 0 < Phi < 2 zeta1 sqrt(k) = {:.4}; learning may still converge, or may not",
             e.learning.phi(),
-            e.gains.phi_bound()
+            e.phi_bound()
         ));
     }
     let stable = match integration {
         Some(i) => Some(i.stable),
-        None => crate::sim::step_size::substeps(e).ok().map(|i| i.stable),
+        None => e.integration().ok().map(|i| i.stable),
     };
     if let (crate::sim::step_size::Substeps::Fixed(m), Some(stable)) = (e.substeps, stable) {
         let h = e.dt / m as f64;

@@ -1,0 +1,115 @@
+//! How a valid experiment is integrated ([`Integration`]): the closed loop of the experiment
+//! as its linear analyses read it ([`LinearLoop`]), over postures along the desired path, gives
+//! the stable RK4 step and so the substeps, the sampled learning update's limit on Φ and the
+//! digital loop's stability.
+
+use crate::control::digital::{DigitalLoop, digital_loop};
+use crate::control::linear::LinearLoop;
+use crate::error::ExperimentError;
+use crate::experiment::problem::Experiment;
+use crate::kinematics::{self, Workspace};
+use crate::learning::convergence::{LearningLimit, learning_limit};
+use crate::model::JointVector;
+use crate::sim::step_size::{Integration, StableStep, stable_step, stable_step_over, substeps_for};
+
+impl Experiment {
+    /// Calls `f` with this experiment's closed loop as its linear analyses read it: the true
+    /// robot of [`Mismatch::apply`](crate::world::plant::Mismatch::apply) (the model where that
+    /// fails: the rules refuse it), the damping actually used, the friction and the sampling.
+    pub fn with_linear_loop<R>(&self, f: impl FnOnce(&LinearLoop) -> R) -> R {
+        let plant = self.realities.mismatch.apply(&self.robot).ok();
+        let damping = self.damping_values();
+        let r = &self.realities;
+        let lp = LinearLoop {
+            model: &self.robot,
+            plant: plant.as_ref().unwrap_or(&self.robot),
+            gains: self.gains,
+            damping: &damping,
+            friction: r.friction.as_ref(),
+            sensing: r.sensing.as_ref(),
+            digital: r.is_digital(),
+            period_s: r
+                .controller_period(self.dt)
+                .map(|steps| steps as f64 * self.dt),
+            dt: self.dt,
+        };
+        f(&lp)
+    }
+
+    /// Postures that follow x_d(t) from q(0) by minimum-norm Newton steps (no self-motion), at 64
+    /// instants of [0, T], after q(0) itself.
+    pub fn path_postures(&self) -> Vec<JointVector> {
+        let robot = &self.robot;
+        let mut ws = Workspace::new(robot);
+        let mut q = self.q0;
+        let duration = self.motion.duration();
+        let points = 64;
+        let mut postures = vec![q];
+        for i in 1..=points {
+            let t = duration * i as f64 / points as f64;
+            let (target, _) = self.motion.desired(t);
+            kinematics::reach_point(robot, &mut ws, &mut q, target, 8, 1e-10);
+            postures.push(q);
+        }
+        postures
+    }
+
+    /// The stable RK4 step of the closed loop linearised at rest at posture `q` (rad): in an
+    /// imperfect world the plant is the true robot and its friction adds its slope at rest to
+    /// the damping; a digital controller holds its torque between samples, so between them the
+    /// integrated equations have no feedback.
+    pub fn stable_step(&self, q: &[f64]) -> StableStep {
+        self.with_linear_loop(|lp| stable_step(lp, q))
+    }
+
+    /// The least stable step along the desired path, over [`path_postures`](Self::path_postures).
+    /// The closed loop's postures differ by their self-motion, so this is an estimate, not a
+    /// bound.
+    pub fn stable_step_along_path(&self) -> StableStep {
+        let postures = self.path_postures();
+        self.with_linear_loop(|lp| stable_step_over(lp, &postures))
+    }
+
+    /// The limit the sampled learning update sets on Φ, over the path's postures
+    /// ([`LearningLimit`]).
+    pub fn learning_limit(&self) -> LearningLimit {
+        let postures = self.path_postures();
+        self.with_linear_loop(|lp| learning_limit(lp, &postures))
+    }
+
+    /// A digital controller's loop stability ([`DigitalLoop`]): `None` for a continuous one,
+    /// and with contact, whose constraint the free-arm model does not include (there it would
+    /// warn of instabilities the constrained arm does not have).
+    pub fn digital_loop(&self) -> Option<DigitalLoop> {
+        if self.contact.is_some() {
+            return None;
+        }
+        let postures = self.path_postures();
+        self.with_linear_loop(|lp| digital_loop(lp, &self.q0, &postures))
+    }
+
+    /// The substeps this experiment integrates with, the stable step along its path that chose
+    /// them, the sampled learning limit and the digital loop's stability; the refusal (of
+    /// `simulation.substeps` or `simulation.dt_s`) when a fixed count is unstable or more than
+    /// [`MAX_SUBSTEPS`](crate::sim::step_size::MAX_SUBSTEPS) are needed. Part of
+    /// [`Experiment::check`], which callers should prefer: this alone assumes the rest of the
+    /// experiment is valid.
+    pub fn integration(&self) -> Result<Integration, ExperimentError> {
+        // the postures once, for the three estimates
+        let postures = self.path_postures();
+        self.with_linear_loop(|lp| {
+            let stable = stable_step_over(lp, &postures);
+            let substeps = substeps_for(self.dt, self.substeps, &stable)?;
+            Ok(Integration {
+                substeps,
+                stable,
+                learning: learning_limit(lp, &postures),
+                digital: if self.contact.is_some() {
+                    None
+                } else {
+                    digital_loop(lp, &self.q0, &postures)
+                },
+            })
+        })
+    }
+}
