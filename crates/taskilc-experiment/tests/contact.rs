@@ -7,7 +7,8 @@ use taskilc::dynamics::{self, kinetic_energy, mass_matrix, potential_energy};
 use taskilc::kinematics::{self, Workspace};
 use taskilc::sim::Contact;
 use taskilc::{
-    FeedbackLaw, Joint, JointVector, Kernel, KernelChoice, Link, Robot, Simulator, TrialRecord,
+    FeedbackLaw, Joint, JointVector, Kernel, KernelChoice, Link, Robot, Simulator, SimulatorSetup,
+    TrialRecord,
 };
 
 mod common;
@@ -73,16 +74,12 @@ fn drift(omega: f64, lift: f64) -> Vec<f64> {
         project: false,
     };
     let n = exp.samples();
-    let mut sim = Simulator::new(
-        exp.robot.clone(),
-        law,
-        exp.motion.clone(),
-        Some(contact),
-        q0,
-        exp.dt,
-        n,
-        1e3,
-    );
+    let mut sim = Simulator::new(SimulatorSetup {
+        contact: Some(contact),
+        max_joint_speed: 1e3,
+        ..SimulatorSetup::new(exp.robot.clone(), law, exp.motion.clone(), q0, (exp.dt, n))
+    })
+    .unwrap();
     let mut rec = TrialRecord::new(n, 4);
     sim.run_trial(1, &vec![Vector3::zeros(); n], &vec![0.0; n], &mut rec)
         .unwrap();
@@ -408,10 +405,14 @@ fn turntable_kernel_agrees_with_the_spatial_ones_at_random_states() {
         let motion = common::paper("handwriting-circle").motion;
         let mut results = Vec::new();
         for &(choice, kernel) in &variants {
-            let mut sim =
-                Simulator::new(base.clone(), law, motion.clone(), contact, q, 1e-3, 10, 1e6)
-                    .with_kernel(choice)
-                    .unwrap();
+            let mut sim = Simulator::new(SimulatorSetup {
+                contact: contact,
+                max_joint_speed: 1e6,
+                ..SimulatorSetup::new(base.clone(), law, motion.clone(), q, (1e-3, 10))
+            })
+            .unwrap()
+            .with_kernel(choice)
+            .unwrap();
             assert_eq!(sim.kernel(), kernel);
             let mut s = taskilc::State { q, qdot };
             let v = (Vector3::new(0.3, -0.2, 0.0), 0.05);

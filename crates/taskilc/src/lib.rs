@@ -118,5 +118,5 @@ pub use motion::trajectory::{
     Circle, DesiredMotion, Lissajous, Path, PathError, Polyline, TimedPath, Timing,
 };
 pub use record::{LimitMetrics, MeasuredMetrics, PenMetrics, TrialMetrics, TrialRecord, Verdict};
-pub use sim::{Kernel, KernelChoice, KernelError, SimError, Simulator};
+pub use sim::{Kernel, KernelChoice, KernelError, SimError, Simulator, SimulatorSetup};
 pub use world::Realities;

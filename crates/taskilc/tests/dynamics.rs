@@ -7,8 +7,8 @@ use std::sync::Arc;
 use taskilc::dynamics::{self, bias_torques, inverse_dynamics, kinetic_energy, mass_matrix};
 use taskilc::kinematics::{self, Workspace};
 use taskilc::{
-    FeedbackLaw, Joint, JointVector, Link, Robot, Simulator, TaskGains, TimedPath, Timing,
-    TrialRecord,
+    FeedbackLaw, Joint, JointVector, Link, Robot, Simulator, SimulatorSetup, TaskGains, TimedPath,
+    Timing, TrialRecord,
 };
 
 /// A tiny deterministic generator (xorshift) so that the "random" states are reproducible.
@@ -310,7 +310,11 @@ fn free_run(
         duration: 1.0,
     });
     let samples = (horizon / dt).round() as usize + 1;
-    let mut sim = Simulator::new(robot.clone(), law, motion, None, q0, dt, samples, 1e3);
+    let mut sim = Simulator::new(SimulatorSetup {
+        max_joint_speed: 1e3,
+        ..SimulatorSetup::new(robot.clone(), law, motion, q0, (dt, samples))
+    })
+    .unwrap();
     let mut rec = TrialRecord::new(samples, robot.dof());
     sim.run_trial(
         1,

@@ -10,7 +10,7 @@ use taskilc::dynamics::{kinetic_energy, mass_matrix, potential_energy};
 use taskilc::kinematics::{Workspace, forward_kinematics};
 use taskilc::motion::strokes::Strokes;
 use taskilc::motion::trajectory::DesiredMotion;
-use taskilc::sim::{Contact, PenEvent, Simulator};
+use taskilc::sim::{Contact, PenEvent, Simulator, SimulatorSetup};
 use taskilc::{JointVector, Robot, TrialRecord};
 
 #[test]
@@ -56,19 +56,15 @@ fn a_falling_pen_loses_only_the_impact() {
     let height = paper.phi(&ws);
     assert!(height > 0.01, "{height}");
     let (dt, samples) = (1e-4, 4000);
-    let mut sim = Simulator::new(
-        robot.clone(),
-        law,
-        motion,
-        Some(contact),
-        q0,
-        dt,
-        samples,
-        1e3,
-    );
-    sim.set_substeps(2);
     // the schedule never writes: the pen may touch down, and rests where it lands
-    assert!(sim.set_pen_schedule(vec![false; samples]));
+    let mut sim = Simulator::new(SimulatorSetup {
+        contact: Some(contact),
+        max_joint_speed: 1e3,
+        substeps: 2,
+        pen_schedule: Some(vec![false; samples]),
+        ..SimulatorSetup::new(robot.clone(), law, motion, q0, (dt, samples))
+    })
+    .unwrap();
     let mut rec = TrialRecord::new(samples, n);
     let zero_v = vec![Vector3::zeros(); samples];
     sim.run_trial(1, &zero_v, &vec![0.0; samples], &mut rec)

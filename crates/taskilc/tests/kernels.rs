@@ -16,7 +16,8 @@ use taskilc::learning::ForceLearning;
 use taskilc::sim::Contact;
 use taskilc::{
     Circle, DType, FeedbackLaw, Joint, JointVector, Kernel, KernelChoice, KernelError, LearningLaw,
-    Link, Robot, Simulator, TaskGains, TimedPath, Timing, TrialRecord, Workspace, kinematics,
+    Link, Robot, Simulator, SimulatorSetup, TaskGains, TimedPath, Timing, TrialRecord, Workspace,
+    kinematics,
 };
 
 /// A tiny deterministic generator (xorshift) so that the random robots are reproducible.
@@ -129,16 +130,12 @@ fn simulator(case: &Case, choice: KernelChoice) -> Result<Simulator, KernelError
         damping: JointVector::from_slice(&vec![0.01; robot.dof()]),
         gravity_compensation: case.gravity_compensation,
     };
-    Simulator::new(
-        robot.clone(),
-        law,
-        motion,
-        case.contact,
-        case.q0,
-        DT,
-        SAMPLES,
-        1e3,
-    )
+    Simulator::new(SimulatorSetup {
+        contact: case.contact,
+        max_joint_speed: 1e3,
+        ..SimulatorSetup::new(robot.clone(), law, motion, case.q0, (DT, SAMPLES))
+    })
+    .unwrap()
     .with_kernel(choice)
 }
 

@@ -7,7 +7,7 @@ use crate::learning::{ForceLearning, LearningLaw, Updater};
 use crate::model::{JointLimits, JointVector};
 use crate::record::{TrialMetrics, TrialRecord};
 use crate::sim::step_size::Integration;
-use crate::sim::{Contact, SimError, Simulator};
+use crate::sim::{Contact, SimError, Simulator, SimulatorSetup};
 use nalgebra::Vector3;
 use std::sync::Arc;
 
@@ -28,7 +28,7 @@ impl Experiment {
     /// [`learner_with`](Self::learner_with), its simulator reading the desired motion from
     /// `table` (from [`Learner::desired_table`] of a learner of an experiment with the same
     /// motion and grid: one that differs from this only in `[control]` and `[learning]`)
-    /// rather than computing it ([`Simulator::new_sharing`]).
+    /// rather than computing it ([`SimulatorSetup::table`]).
     pub fn learner_sharing(
         &self,
         integration: Integration,
@@ -43,29 +43,31 @@ impl Experiment {
         });
         let force = self.force_learning();
         let samples = self.samples();
-        let arm = (
-            self.robot.clone(),
-            law,
-            self.motion.clone(),
-            contact,
-            self.q0,
-        );
-        let mut sim = Simulator::new_sharing(arm, (self.dt, samples), self.max_joint_speed, table);
-        sim.set_substeps(integration.substeps);
         let saturation = self.saturation();
-        sim.set_torque_limits(saturation);
         // a pen that lifts between strokes: its schedule, on the grid
         let schedule: Option<Vec<bool>> = self.contact.and_then(|c| c.lift).map(|_| {
             (0..samples)
                 .map(|k| self.motion.pen_down(k as f64 * self.dt).unwrap_or(true))
                 .collect()
         });
-        if let Some(s) = &schedule {
-            sim.set_pen_schedule(s.clone());
-        }
-        let invalid = |path: &str, reason: String| ExperimentError::about(path, reason);
-        sim.set_realities(&self.realities)
-            .map_err(|e| invalid("plant", e.to_string()))?;
+        let setup = SimulatorSetup {
+            contact,
+            max_joint_speed: self.max_joint_speed,
+            substeps: integration.substeps,
+            torque_limits: saturation,
+            realities: self.realities.clone(),
+            pen_schedule: schedule.clone(),
+            table: table.cloned(),
+            ..SimulatorSetup::new(
+                self.robot.clone(),
+                law,
+                self.motion.clone(),
+                self.q0,
+                (self.dt, samples),
+            )
+        };
+        let sim =
+            Simulator::new(setup).map_err(|e| ExperimentError::about("plant", e.to_string()))?;
         Ok(Learner {
             integration,
             sim,

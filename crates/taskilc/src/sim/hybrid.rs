@@ -23,12 +23,13 @@
 //!
 //! The modular kernel evaluates every stage (the fused kernels are not used here).
 
-use super::kernels::modular::Modular;
-use super::{Contact, SimError, Simulator, TaskSample, project, record_sample};
 use crate::dynamics::constraint::{PointOnPlane, plastic_impact};
 use crate::kinematics;
 use crate::model::{JointVector, State};
 use crate::record::TrialRecord;
+use crate::sim::kernels::modular::Modular;
+use crate::sim::stage::{Contact, SimError, SolveError, TaskSample};
+use crate::sim::trial::{Core, project, record_sample};
 use nalgebra::Vector3;
 
 /// How high the pen must rise after a lift-off before a touch-down counts (m).
@@ -141,7 +142,7 @@ fn stroke_start(schedule: &[bool], k: usize, dt: f64) -> f64 {
     j as f64 * dt
 }
 
-impl Simulator {
+impl Core {
     /// One trial with the pen's unilateral contact: see the module's documentation.
     pub(in crate::sim) fn run_trial_hybrid(
         &mut self,
@@ -152,12 +153,11 @@ impl Simulator {
         rec: &mut TrialRecord,
     ) -> Result<(), SimError> {
         let n = self.samples;
-        let dof = self.plant.robot.dof();
+        let dof = self.arm.robot.dof();
         let (dt, m) = (self.dt, self.substeps);
         let h = dt / m as f64;
-        rec.trial = trial;
-        rec.task = self.plant.robot.task();
-        rec.lambda_d = Some(hybrid.contact.lambda_d);
+        self.check_learned(v, sigma);
+        self.begin_record(rec, trial, dof, Some(hybrid.contact.lambda_d));
         if rec.contact_phase.len() != n {
             rec.contact_phase = vec![false; n];
         }
@@ -301,8 +301,8 @@ impl Simulator {
             rec.u[k * dof..(k + 1) * dof].copy_from_slice(&u_sample);
         }
         // the next trial starts as the schedule does
-        self.plant.contact = Some(hybrid.contact);
-        self.plant.pressing = None;
+        self.arm.contact = Some(hybrid.contact);
+        self.arm.pressing = None;
         Ok(())
     }
 
@@ -319,17 +319,17 @@ impl Simulator {
             },
             ..hybrid.contact
         };
-        self.plant.contact = on_paper.then_some(pressed);
-        self.plant.pressing = (!on_paper && writing).then_some(pressed);
+        self.arm.contact = on_paper.then_some(pressed);
+        self.arm.pressing = (!on_paper && writing).then_some(pressed);
     }
 
     /// A lift-off: the pen put onto the paper exactly (the constraint's drift removed), so
     /// that it leaves from φ = 0.
     fn release(&mut self, hybrid: &mut Hybrid, s: &mut State) {
-        let plant = &mut self.plant;
+        let arm = &mut self.arm;
         project(
-            &plant.robot,
-            &mut plant.ws,
+            &arm.robot,
+            &mut arm.ws,
             &hybrid.contact.constraint,
             s,
             &mut hybrid.a,
@@ -338,9 +338,9 @@ impl Simulator {
 
     /// The pen's height above `paper` at the joint angles `q` (m).
     fn height(&mut self, paper: &PointOnPlane, q: &[f64]) -> f64 {
-        let plant = &mut self.plant;
-        kinematics::forward_kinematics(&plant.robot, &mut plant.ws, q);
-        paper.phi(&plant.ws)
+        let arm = &mut self.arm;
+        kinematics::forward_kinematics(&arm.robot, &mut arm.ws, q);
+        paper.phi(&arm.ws)
     }
 
     /// The substep of length `h` from `start` at `t` crossed the paper: finds the touch-down
@@ -355,7 +355,7 @@ impl Simulator {
         (first, last): ((Vector3<f64>, f64), (Vector3<f64>, f64)),
         k: usize,
         first_arrival: bool,
-    ) -> Result<Option<State>, super::SolveError> {
+    ) -> Result<Option<State>, SolveError> {
         let between = |a: f64| {
             (
                 first.0 + (last.0 - first.0) * a,
@@ -387,18 +387,18 @@ impl Simulator {
         }
         let alpha = lo;
         let time = t + alpha * h;
-        let plant = &mut self.plant;
+        let arm = &mut self.arm;
         let mut qdot = at.qdot;
         let impact = plastic_impact(
             &hybrid.contact.constraint,
-            &plant.robot,
-            &mut plant.ws,
+            &arm.robot,
+            &mut arm.ws,
             &at.q,
             &mut qdot,
             &mut hybrid.a,
             &mut hybrid.y,
         )
-        .map_err(super::SolveError::from)?;
+        .map_err(SolveError::from)?;
         if impact.approach_mps >= 0.0 {
             // under the paper by round-off, and rising: no impact (it would pull the pen down)
             return Ok(None);
@@ -423,10 +423,10 @@ impl Simulator {
         self.set_phase(hybrid, true, scheduled);
         // onto the paper exactly, then the rest of the substep constrained
         {
-            let plant = &mut self.plant;
+            let arm = &mut self.arm;
             project(
-                &plant.robot,
-                &mut plant.ws,
+                &arm.robot,
+                &mut arm.ws,
                 &hybrid.contact.constraint,
                 &mut at,
                 &mut hybrid.a,
@@ -441,10 +441,10 @@ impl Simulator {
                 between(alpha),
                 last,
             )?;
-            let plant = &mut self.plant;
+            let arm = &mut self.arm;
             project(
-                &plant.robot,
-                &mut plant.ws,
+                &arm.robot,
+                &mut arm.ws,
                 &hybrid.contact.constraint,
                 &mut at,
                 &mut hybrid.a,

@@ -15,13 +15,18 @@
 //! instructions) and with AVX2 enabled (one), chosen once per pack by run-time feature
 //! detection; the two give the same bits (no fused multiply-add in either).
 
-use super::kernels::planar::{self, MAX_PACKED, PackedArms};
-use super::{Kernel, SimError, Simulator, SolveError, TaskSample, record_sample};
 use crate::dynamics::DynamicsError;
 use crate::math::lanes::{LANES, Pack, Real};
 use crate::model::{JointVector, State};
 use crate::motion::trajectory::DesiredMotion;
 use crate::record::TrialRecord;
+use crate::sim::grid::{half_step_index, learned_at};
+use crate::sim::kernels::Kernel;
+use crate::sim::kernels::planar::{self, MAX_PACKED, PackedArms};
+use crate::sim::rk4::Rk4;
+use crate::sim::simulator::Simulator;
+use crate::sim::stage::{SimError, SolveError, TaskSample};
+use crate::sim::trial::record_sample;
 use nalgebra::Vector3;
 use std::sync::Arc;
 
@@ -39,7 +44,7 @@ impl Simulator {
     /// The key under which this simulator's trials can run in lockstep with others', or `None`
     /// when they cannot (not the planar kernel, an imperfect world, a pen that lifts).
     pub fn lockstep_key(&self) -> Option<LockstepKey> {
-        let Kernel::Planar { joints } = self.kernel else {
+        let Kernel::Planar { joints } = self.kernel() else {
             return None;
         };
         if self.real.is_some() || self.hybrid.is_some() || joints > MAX_PACKED {
@@ -47,9 +52,9 @@ impl Simulator {
         }
         Some(LockstepKey {
             joints,
-            samples: self.samples,
-            dt_bits: self.dt.to_bits(),
-            substeps: self.substeps,
+            samples: self.core.samples,
+            dt_bits: self.core.dt.to_bits(),
+            substeps: self.core.substeps,
         })
     }
 }
@@ -113,21 +118,21 @@ impl LockstepPack {
         let lane = |l: usize| sims.get(l).copied().unwrap_or(sims[0]);
         let arms = PackedArms::new(std::array::from_fn(|l| {
             let s = lane(l);
-            (&s.plant.robot, &s.plant.law)
+            (&s.core.arm.robot, &s.core.arm.law)
         }));
         // one table for every lane (a sweep's cases of one motion share theirs): read and
         // splatted as the trial goes; else packed lane by lane here
         let one = sims
             .iter()
-            .all(|s| Arc::ptr_eq(&s.desired, &sims[0].desired))
-            .then(|| sims[0].desired.clone());
+            .all(|s| Arc::ptr_eq(&s.core.desired, &sims[0].core.desired))
+            .then(|| sims[0].core.desired.clone());
         let desired = match one {
             Some(_) => Vec::new(),
-            None => (0..sims[0].desired.len())
+            None => (0..sims[0].core.desired.len())
                 .map(|i| {
                     let mut d = [Pack::splat(0.0); 4];
                     for l in 0..LANES {
-                        let (x, xdot) = lane(l).desired[i];
+                        let (x, xdot) = lane(l).core.desired[i];
                         for (p, value) in d.iter_mut().zip([x.x, x.y, xdot.x, xdot.y]) {
                             p.set_lane(l, value);
                         }
@@ -138,35 +143,39 @@ impl LockstepPack {
         };
         let tables = if one.is_some() { 1 } else { sims.len() };
         let flat = sims[..tables].iter().all(|s| {
-            s.desired
+            s.core
+                .desired
                 .iter()
                 .all(|(x, xdot)| x.z.to_bits() == 0 && xdot.z.to_bits() == 0)
         });
         // every trial starts at rest at q(0) (`Simulator::new`)
-        debug_assert!(sims.iter().all(|s| s.start.qdot.iter().all(|&w| w == 0.0)));
+        debug_assert!(
+            sims.iter()
+                .all(|s| s.core.start.qdot.iter().all(|&w| w == 0.0))
+        );
         let mut start = [Pack::splat(0.0); MAX_PACKED];
         for l in 0..LANES {
             for (i, p) in start.iter_mut().enumerate().take(key.joints) {
-                p.set_lane(l, lane(l).start.q[i]);
+                p.set_lane(l, lane(l).core.start.q[i]);
             }
         }
         Self {
             arms,
             desired,
             one,
-            half_steps: sims[0].desired.len(),
+            half_steps: sims[0].core.desired.len(),
             flat,
-            motions: std::array::from_fn(|l| lane(l).motion.clone()),
+            motions: std::array::from_fn(|l| lane(l).core.motion.clone()),
             start,
             sims: sims
                 .iter()
                 .map(|s| std::ptr::from_ref(*s) as usize)
                 .collect(),
-            max_joint_speed: Pack(std::array::from_fn(|l| lane(l).max_joint_speed)),
+            max_joint_speed: Pack(std::array::from_fn(|l| lane(l).core.max_joint_speed)),
             joints: key.joints,
-            dt: sims[0].dt,
-            samples: sims[0].samples,
-            substeps: sims[0].substeps,
+            dt: sims[0].core.dt,
+            samples: sims[0].core.samples,
+            substeps: sims[0].core.substeps,
             trial: match key.joints {
                 2 => choose::<2>(),
                 3 => choose::<3>(),
@@ -231,7 +240,7 @@ impl LockstepPack {
     /// on it, else from each lane's motion (as [`Simulator::desired_at`] decides).
     #[inline(always)]
     fn desired_at(&self, t: f64) -> [Pack; 4] {
-        if let Some(i) = super::half_step_index(self.half_steps, self.dt, t) {
+        if let Some(i) = half_step_index(self.half_steps, self.dt, t) {
             return self.desired(i);
         }
         let mut d = [Pack::splat(0.0); 4];
@@ -303,68 +312,46 @@ fn gather(
     (v, each)
 }
 
-/// One RK4 step of length h from t for every lane (the body of [`Simulator::substep_with`] on
-/// packs): `d` is the desired motion at t, t + h/2 and t + h, `v0` and `v1` the feedforward at
-/// t and t + h. Writes the torque at t into `u_first`; returns the task signals at t and the
-/// lanes whose inertia was singular at some stage.
+/// One RK4 step of length h from t for every lane (the body of the scalar step on packs, by
+/// the same driver): `d` is the desired motion at t, t + h/2 and t + h, `v0` and `v1` the
+/// feedforward at t and t + h. Writes the torque at t into `u_first`; returns the task signals
+/// at t and the lanes whose inertia was singular at some stage.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn substep<const N: usize>(
     arms: &PackedArms,
+    rk4: &mut Rk4<[Pack; N]>,
     d: [[Pack; 4]; 3],
     h: f64,
     (q, qdot): (&mut [Pack; N], &mut [Pack; N]),
     (v0, v1): ((Pack, Pack), (Pack, Pack)),
     u_first: &mut [Pack; N],
+    u: &mut [Pack; N],
 ) -> ([Pack; 4], u32) {
-    let zero = Pack::splat(0.0);
     let half = Pack::splat(0.5);
-    let two = Pack::splat(2.0);
     let vm = (half * (v0.0 + v1.0), half * (v0.1 + v1.1));
-    // the stage being evaluated, and the sums of RK4's weighted slopes so far (added in the
-    // order q-dot_1 + 2 q-dot_2 + 2 q-dot_3 + q-dot_4, as the scalar step adds them)
-    let mut qddot = [zero; N];
     let (x, mut failed) = planar::closed_loop::<Pack, _, N>(
         arms,
         d[0],
         (&q[..], &qdot[..]),
         v0,
         None,
-        (&mut u_first[..], &mut qddot),
+        (&mut u_first[..], rk4.first()),
     );
-    let (mut slope_q, mut slope_qdot) = (*qdot, qddot);
-    let (mut qs, mut qdots) = ([zero; N], *qdot);
-    let mut u = [zero; N];
-    let hs = [0.5 * h, 0.5 * h, h].map(Pack::splat);
-    for (st, &hst) in hs.iter().enumerate() {
-        for i in 0..N {
-            qs[i] = q[i] + hst * qdots[i];
-            qdots[i] = qdot[i] + hst * qddot[i];
-        }
+    let stepped = rk4.step(N, h, (q, qdot), |st, qs, qdots, qddot| {
         let (desired, v) = if st < 2 { (d[1], vm) } else { (d[2], v1) };
         let (_, f) = planar::closed_loop::<Pack, _, N>(
             arms,
             desired,
-            (&qs, &qdots),
+            (qs, qdots),
             v,
             None,
-            (&mut u, &mut qddot),
+            (&mut u[..], qddot),
         );
         failed |= f;
-        for i in 0..N {
-            if st < 2 {
-                slope_q[i] += two * qdots[i];
-                slope_qdot[i] += two * qddot[i];
-            } else {
-                slope_q[i] += qdots[i];
-                slope_qdot[i] += qddot[i];
-            }
-        }
-    }
-    let w = Pack::splat(h / 6.0);
-    for i in 0..N {
-        q[i] += w * slope_q[i];
-        qdot[i] += w * slope_qdot[i];
-    }
+        Ok::<(), std::convert::Infallible>(())
+    });
+    let Ok(()) = stepped;
     (x, failed)
 }
 
@@ -393,13 +380,16 @@ fn trial<const N: usize>(
             results[l] = Some(Ok(()));
             let rec = &mut *lane.rec;
             rec.trial = lane.trial;
-            rec.task = lane.sim.plant.robot.task();
+            rec.task = lane.sim.core.arm.robot.task();
             rec.lambda_d = None;
         }
     }
     let start: [Pack; N] = std::array::from_fn(|i| pack.start[i]);
     let (mut q, mut qdot) = (start, [zero; N]);
     let mut u_first = [zero; N];
+    // RK4's storage and the stages' torques, once for the trial
+    let mut rk4 = Rk4::new([zero; N]);
+    let mut u_stage = [zero; N];
     let (n, dt, m) = (pack.samples, pack.dt, pack.substeps);
     // the learned signals at sample k, gathered at the end of the step before (lanes that
     // left the trial since then compute on unrecorded with their values)
@@ -441,7 +431,7 @@ fn trial<const N: usize>(
                     // the half-step table's entries at t, t + dt/2, t + dt (as desired_at
                     // finds them)
                     debug_assert_eq!(
-                        super::half_step_index(pack.half_steps, dt, t + 0.5 * dt),
+                        half_step_index(pack.half_steps, dt, t + 0.5 * dt),
                         Some(2 * k + 1)
                     );
                     [2 * k, 2 * k + 1, 2 * k + 2].map(|i| pack.desired(i))
@@ -455,17 +445,19 @@ fn trial<const N: usize>(
                     g.0
                 } else {
                     gather(lanes, &live, |lane| {
-                        super::learned_at(lane.v, lane.sigma, k, j + 1, m)
+                        learned_at(lane.v, lane.sigma, k, j + 1, m)
                     })
                     .0
                 };
                 let step = substep::<N>(
                     &pack.arms,
+                    &mut rk4,
                     d,
                     h,
                     (&mut q, &mut qdot),
                     (va, vb),
                     &mut u_first,
+                    &mut u_stage,
                 );
                 va = vb;
                 if j == 0 {
@@ -519,7 +511,7 @@ fn trial<const N: usize>(
                     Vector3::new(d[2].lane(l), d[3].lane(l), 0.0),
                 )
             } else {
-                lane.sim.desired[2 * k]
+                lane.sim.core.desired[2 * k]
             };
             let sample = TaskSample {
                 x: Vector3::new(x[0].lane(l), x[1].lane(l), 0.0),
@@ -595,7 +587,7 @@ fn check<const N: usize>(
             continue;
         }
         let s = lane_state(q, qdot, l);
-        failures[l] = lane.sim.check(lane.trial, time, &s).err();
+        failures[l] = lane.sim.core.check(lane.trial, time, &s).err();
     }
 }
 
@@ -605,6 +597,7 @@ mod tests {
     use crate::control::{FeedbackLaw, TaskGains};
     use crate::model::Robot;
     use crate::motion::trajectory::{Circle, TimedPath, Timing};
+    use crate::sim::SimulatorSetup;
 
     /// Four simulators of the paper's arm with different gains, postures and circles.
     fn sims() -> Vec<Simulator> {
@@ -633,7 +626,11 @@ mod tests {
                     damping: JointVector::from_slice(&[0.3 + 0.02 * l, 0.2, 0.1, 0.03]),
                     gravity_compensation: false,
                 };
-                Simulator::new(robot, law, motion, None, q0, 1e-3, 500, 1e3)
+                Simulator::new(SimulatorSetup {
+                    max_joint_speed: 1e3,
+                    ..SimulatorSetup::new(robot, law, motion, q0, (1e-3, 500))
+                })
+                .unwrap()
             })
             .collect()
     }

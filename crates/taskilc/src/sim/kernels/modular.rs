@@ -1,12 +1,13 @@
 //! The modular kernel: one closed-loop evaluation through the library's modules, for any robot,
 //! contact and feedback law. The fused kernels are checked against it.
 
-use super::{Evaluate, Plant};
+use super::Evaluate;
 use crate::control;
 use crate::dynamics;
 use crate::dynamics::constraint;
 use crate::kinematics;
-use crate::sim::{SolveError, Stage, TaskSample};
+use crate::sim::stage::ClosedLoop;
+use crate::sim::stage::{SolveError, Stage, TaskSample};
 
 /// Kinematics ([`kinematics::forward_kinematics`]), the feedback law
 /// ([`FeedbackLaw::torque`](crate::control::FeedbackLaw::torque)), forward dynamics
@@ -26,12 +27,12 @@ impl Evaluate for Modular {
     /// computed only when the applied torque is wanted (the recorded samples).
     #[inline(always)]
     fn evaluate(
-        plant: &mut Plant,
+        plant: &mut ClosedLoop,
         st: &Stage,
         u: &mut [f64],
         qddot: &mut [f64],
     ) -> Result<TaskSample, SolveError> {
-        let Plant {
+        let ClosedLoop {
             robot,
             ws,
             law,

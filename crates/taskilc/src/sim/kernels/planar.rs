@@ -6,13 +6,14 @@
 //! simulations of one chain shape in lockstep ([`crate::sim::lockstep`]), each lane computing
 //! what the `f64` kernel computes for its numbers, bit for bit.
 
-use super::{Evaluate, Plant};
+use super::Evaluate;
 use crate::control::FeedbackLaw;
 use crate::dynamics::DynamicsError;
 use crate::math::lanes::{LANES, Pack, Real};
 use crate::math::linalg;
 use crate::model::{Joint, Link, Robot};
-use crate::sim::{SolveError, Stage, TaskSample};
+use crate::sim::stage::ClosedLoop;
+use crate::sim::stage::{SolveError, Stage, TaskSample};
 use nalgebra::Vector3;
 
 /// The planar kernel for N joints.
@@ -22,7 +23,7 @@ impl<const N: usize> Evaluate for Planar<N> {
     const JOINTS: usize = N;
     #[inline(always)]
     fn evaluate(
-        plant: &mut Plant,
+        plant: &mut ClosedLoop,
         st: &Stage,
         u: &mut [f64],
         qddot: &mut [f64],

@@ -1,14 +1,15 @@
 //! The fused spatial kernel: any chain of 1 to 7 joints, free or held on any plane, with or
 //! without gravity compensation.
 
-use super::{Evaluate, Plant};
+use super::Evaluate;
 use crate::control::{self, FeedbackLaw};
 use crate::dynamics::constraint::{self, ConstraintRow};
 use crate::dynamics::{self, DynamicsError};
 use crate::kinematics;
 use crate::math::linalg;
 use crate::model::Robot;
-use crate::sim::{Contact, SolveError, Stage, TaskSample};
+use crate::sim::stage::ClosedLoop;
+use crate::sim::stage::{Contact, SolveError, Stage, TaskSample};
 
 /// The spatial kernel for N joints.
 pub(in crate::sim) struct Spatial<const N: usize>;
@@ -17,7 +18,7 @@ impl<const N: usize> Evaluate for Spatial<N> {
     const JOINTS: usize = N;
     #[inline(always)]
     fn evaluate(
-        plant: &mut Plant,
+        plant: &mut ClosedLoop,
         st: &Stage,
         u: &mut [f64],
         qddot: &mut [f64],

@@ -2,13 +2,14 @@
 //! ([`Robot::is_turntable`]), the hand-writing robot's shape, free or held on a horizontal
 //! plane, with or without gravity compensation.
 
-use super::{Evaluate, Plant};
+use super::Evaluate;
 use crate::control::{self, FeedbackLaw};
 use crate::dynamics::DynamicsError;
 use crate::dynamics::constraint::{self, ConstraintRow};
 use crate::math::linalg;
 use crate::model::Robot;
-use crate::sim::{Contact, SolveError, Stage, TaskSample};
+use crate::sim::stage::ClosedLoop;
+use crate::sim::stage::{Contact, SolveError, Stage, TaskSample};
 use nalgebra::Vector3;
 
 /// The turntable kernel for a planar chain of M joints (M + 1 in all).
@@ -18,7 +19,7 @@ impl<const M: usize> Evaluate for Turntable<M> {
     const JOINTS: usize = M + 1;
     #[inline(always)]
     fn evaluate(
-        plant: &mut Plant,
+        plant: &mut ClosedLoop,
         st: &Stage,
         u: &mut [f64],
         qddot: &mut [f64],

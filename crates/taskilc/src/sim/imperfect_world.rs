@@ -19,14 +19,18 @@
 //! Every trial starts at rest at q(0) plus the reset error (with contact, moved onto the true
 //! paper, where a real pen rests). Allocation-free after construction.
 
-use super::kernels::{self, Kernel, KernelChoice, KernelError, Solve, StageFn};
-use super::{Plant, SimError, Simulator, SolveError, Stage, TaskSample};
 use crate::control::{self, FeedbackLaw};
-use crate::kinematics::{self, Workspace};
+use crate::kinematics;
 use crate::math::random::{Rng, Stream};
 use crate::model::{JointVector, State};
 use crate::model::{ModelError, Robot};
 use crate::record::TrialRecord;
+use crate::sim::dispatch::{self, StageFn};
+use crate::sim::grid::desired_at;
+use crate::sim::kernels::{Kernel, KernelChoice, KernelError};
+use crate::sim::rk4::Rk4;
+use crate::sim::stage::{ClosedLoop, SimError, SolveError, Stage, TaskSample};
+use crate::sim::trial::{Core, record_sample};
 use crate::world::Realities;
 use crate::world::plant::{Disturbance, Friction};
 use crate::world::sensing::Sensor;
@@ -36,7 +40,7 @@ use nalgebra::Vector3;
 #[derive(Debug)]
 pub(in crate::sim) struct Reality {
     /// The true robot, its workspace and the contact, driven by a given torque.
-    plant: Plant,
+    plant: ClosedLoop,
     /// The kernel that evaluates it, chosen once.
     kernel: Kernel,
     stage: StageFn,
@@ -55,9 +59,7 @@ pub(in crate::sim) struct Reality {
     a: JointVector,
     q_read: JointVector,
     qdot_read: JointVector,
-    stage_q: [JointVector; 3],
-    stage_qdot: [JointVector; 3],
-    qddot: [JointVector; 4],
+    rk4: Rk4<JointVector>,
     u_stage: JointVector,
     u_kernel: JointVector,
 }
@@ -66,7 +68,7 @@ impl Reality {
     /// The imperfect world of `realities` around the nominal `robot`, for a grid of `samples`
     /// steps of `dt`. The rate must already be checked ([`Realities::controller_period`]).
     pub(in crate::sim) fn new(
-        nominal: &Plant,
+        nominal: &ClosedLoop,
         realities: &Realities,
         dt: f64,
         samples: usize,
@@ -75,26 +77,14 @@ impl Reality {
         let n = true_robot.dof();
         let period = realities.controller_period(dt);
         let z = JointVector::zeros(n);
-        let plant = Plant {
-            ws: Workspace::new(&true_robot),
-            robot: true_robot,
-            // the law is not evaluated (the torque is given); without gravity compensation the
-            // kernels keep gravity in the dynamics
-            law: FeedbackLaw {
-                gravity_compensation: false,
-                ..nominal.law
-            },
-            contact: nominal.contact,
-            pressing: None,
-            solve: Solve {
-                gravity: z,
-                zero: z,
-                a: z,
-                y: z,
-            },
-            effort: None,
+        // the law is not evaluated (the torque is given); without gravity compensation the
+        // kernels keep gravity in the dynamics
+        let law = FeedbackLaw {
+            gravity_compensation: false,
+            ..nominal.law
         };
-        let (kernel, dispatch) = kernels::auto(&plant);
+        let plant = ClosedLoop::new(true_robot, law, nominal.contact);
+        let (kernel, dispatch) = dispatch::auto(&plant);
         Ok(Self {
             plant,
             kernel,
@@ -117,9 +107,7 @@ impl Reality {
             a: z,
             q_read: z,
             qdot_read: z,
-            stage_q: [z; 3],
-            stage_qdot: [z; 3],
-            qddot: [z; 4],
+            rk4: Rk4::new(z),
             u_stage: z,
             u_kernel: z,
         })
@@ -140,7 +128,7 @@ impl Reality {
         &mut self,
         choice: KernelChoice,
     ) -> Result<Kernel, KernelError> {
-        let (kernel, dispatch) = kernels::select(choice, &self.plant)?;
+        let (kernel, dispatch) = dispatch::select(choice, &self.plant)?;
         (self.kernel, self.stage) = (kernel, dispatch.stage);
         Ok(kernel)
     }
@@ -150,7 +138,7 @@ impl Reality {
 /// on the nominal model at the state it is given, saturated. Returns the nominal x and x-dot.
 #[allow(clippy::too_many_arguments)]
 fn control(
-    plant: &mut Plant,
+    plant: &mut ClosedLoop,
     desired: (Vector3<f64>, Vector3<f64>),
     q: &[f64],
     qdot: &[f64],
@@ -158,7 +146,7 @@ fn control(
     sigma: f64,
     u: &mut [f64],
 ) -> (Vector3<f64>, Vector3<f64>) {
-    let Plant {
+    let ClosedLoop {
         robot,
         ws,
         law,
@@ -182,7 +170,7 @@ fn control(
 }
 
 /// The nominal task position and velocity at a reading (the learning's view).
-fn view(plant: &mut Plant, q: &[f64], qdot: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
+fn view(plant: &mut ClosedLoop, q: &[f64], qdot: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
     kinematics::forward_kinematics(&plant.robot, &mut plant.ws, q);
     (plant.ws.task_position(), plant.ws.task_velocity(qdot))
 }
@@ -191,7 +179,7 @@ fn view(plant: &mut Plant, q: &[f64], qdot: &[f64]) -> (Vector3<f64>, Vector3<f6
 /// force under contact, by the plant's kernel.
 #[allow(clippy::too_many_arguments)]
 fn plant_accel(
-    plant: &mut Plant,
+    plant: &mut ClosedLoop,
     stage: StageFn,
     friction: Option<&Friction>,
     (tau, tau_f, u_kernel): (&mut JointVector, &mut JointVector, &mut JointVector),
@@ -226,25 +214,9 @@ fn plant_accel(
     stage(plant, &st, u_kernel, qddot)
 }
 
-impl Simulator {
-    /// [`run_trial`](Self::run_trial) in the imperfect world of [`Reality`].
-    pub(in crate::sim) fn run_trial_real(
-        &mut self,
-        trial: usize,
-        v: &[Vector3<f64>],
-        sigma: &[f64],
-        rec: &mut TrialRecord,
-    ) -> Result<(), SimError> {
-        let mut real = self
-            .real
-            .take()
-            .expect("a simulator of the imperfect world");
-        let result = self.real_trial(&mut real, trial, v, sigma, rec);
-        self.real = Some(real);
-        result
-    }
-
-    fn real_trial(
+impl Core {
+    /// A trial in the imperfect world of `real`: see the module's documentation.
+    pub(in crate::sim) fn run_trial_imperfect(
         &mut self,
         real: &mut Reality,
         trial: usize,
@@ -252,14 +224,9 @@ impl Simulator {
         sigma: &[f64],
         rec: &mut TrialRecord,
     ) -> Result<(), SimError> {
-        let (n, dof, dt) = (self.samples, self.plant.robot.dof(), self.dt);
-        assert!(
-            v.len() == n && sigma.len() == n && rec.len() == n && rec.dof == dof,
-            "feedforward or record does not fit the grid"
-        );
-        rec.trial = trial;
-        rec.task = self.plant.robot.task();
-        rec.lambda_d = self.plant.contact.map(|c| c.lambda_d);
+        let (n, dof, dt) = (self.samples, self.arm.robot.dof(), self.dt);
+        self.check_learned(v, sigma);
+        self.begin_record(rec, trial, dof, self.arm.contact.map(|c| c.lambda_d));
         if rec.dx_meas.len() != n {
             rec.dx_meas = vec![Vector3::zeros(); n];
             rec.dx_dot_meas = vec![Vector3::zeros(); n];
@@ -272,7 +239,7 @@ impl Simulator {
                 s.q[i] += real.reset_error * rng.normal();
             }
         }
-        if let Some(c) = &self.plant.contact {
+        if let Some(c) = &self.arm.contact {
             c.constraint.project_positions(
                 &real.plant.robot,
                 &mut real.plant.ws,
@@ -296,7 +263,7 @@ impl Simulator {
             let t = k as f64 * dt;
             rec.q[k * dof..(k + 1) * dof].copy_from_slice(&s.q);
             rec.qdot[k * dof..(k + 1) * dof].copy_from_slice(&s.qdot);
-            let desired = Self::desired_at(&self.desired, self.motion.as_ref(), dt, t);
+            let desired = self.desired_at(t);
             // the digital controller's sample: read, learn's view, torque to hold
             if let Some(r) = real.period
                 && k % r == 0
@@ -316,7 +283,7 @@ impl Simulator {
                 let (qc, qdc) = sensor.delayed();
                 let (qc, qdc) = (*qc, *qdc);
                 let (xc, xdc) = control(
-                    &mut self.plant,
+                    &mut self.arm,
                     desired,
                     &qc,
                     &qdc,
@@ -326,7 +293,7 @@ impl Simulator {
                 );
                 // the learning's view: this reading (the one the law used, without a delay)
                 let (xm, xdm) = if delayed {
-                    view(&mut self.plant, &real.q_read, &real.qdot_read)
+                    view(&mut self.arm, &real.q_read, &real.qdot_read)
                 } else {
                     (xc, xdc)
                 };
@@ -367,7 +334,7 @@ impl Simulator {
                     held,
                     tau,
                     tau_f,
-                    qddot,
+                    rk4,
                     u_stage,
                     u_kernel,
                     ..
@@ -376,7 +343,7 @@ impl Simulator {
                     held
                 } else {
                     let (xm, xdm) = control(
-                        &mut self.plant,
+                        &mut self.arm,
                         desired,
                         &s.q,
                         &s.qdot,
@@ -397,7 +364,7 @@ impl Simulator {
                     &s.qdot,
                     u,
                     dist,
-                    &mut qddot[0],
+                    rk4.first(),
                     true,
                 )
                 .map_err(|e| dynamics_error(t, e))?
@@ -408,7 +375,7 @@ impl Simulator {
                 xdot_d: desired.1,
                 ..sample
             };
-            super::record_sample(rec, trial, k, t, &sample, (v[k], sigma[k]))?;
+            record_sample(rec, trial, k, t, &sample, (v[k], sigma[k]))?;
             if k + 1 == n {
                 break;
             }
@@ -448,9 +415,7 @@ impl Simulator {
             tau,
             tau_f,
             a,
-            stage_q,
-            stage_qdot,
-            qddot,
+            rk4,
             u_stage,
             u_kernel,
             table,
@@ -461,10 +426,17 @@ impl Simulator {
         } else {
             &table[k * n..(k + 1) * n]
         };
-        let contact = self.plant.contact;
+        let Core {
+            arm,
+            desired,
+            motion,
+            ..
+        } = self;
+        let contact = arm.contact;
         let digital = period.is_some();
-        let mut stage = |plant: &mut Plant,
-                         tt: f64,
+        // the plant's accelerations at a stage: under the held torque (digital), or the
+        // controller's at the stage's exact state (continuous)
+        let mut stage = |tt: f64,
                          q: &[f64],
                          qdot: &[f64],
                          (v, sigma): (Vector3<f64>, f64),
@@ -473,8 +445,8 @@ impl Simulator {
             let u: &[f64] = if digital {
                 held
             } else {
-                let desired = Self::desired_at(&self.desired, self.motion.as_ref(), grid, tt);
-                control(plant, desired, q, qdot, v, sigma, u_stage);
+                let desired = desired_at(desired, motion.as_ref(), grid, tt);
+                control(arm, desired, q, qdot, v, sigma, u_stage);
                 u_stage
             };
             plant_accel(
@@ -492,44 +464,13 @@ impl Simulator {
             Ok(())
         };
         if !first {
-            stage(
-                &mut self.plant,
-                t,
-                &s.q,
-                &s.qdot,
-                (v0, sigma0),
-                &mut qddot[0],
-            )?;
+            stage(t, &s.q, &s.qdot, (v0, sigma0), rk4.first())?;
         }
         let times = [t + 0.5 * h, t + 0.5 * h, t + h];
         let vs = [(vm, sigma_m), (vm, sigma_m), (v1, sigma1)];
-        let hs = [0.5 * h, 0.5 * h, h];
-        for st in 0..3 {
-            for i in 0..n {
-                let (qd_prev, qdd_prev) = if st == 0 {
-                    (s.qdot[i], qddot[0][i])
-                } else {
-                    (stage_qdot[st - 1][i], qddot[st][i])
-                };
-                stage_q[st][i] = s.q[i] + hs[st] * qd_prev;
-                stage_qdot[st][i] = s.qdot[i] + hs[st] * qdd_prev;
-            }
-            let (_, tail) = qddot.split_at_mut(st + 1);
-            stage(
-                &mut self.plant,
-                times[st],
-                &stage_q[st],
-                &stage_qdot[st],
-                vs[st],
-                &mut tail[0],
-            )?;
-        }
-        let w = h / 6.0;
-        for i in 0..n {
-            s.q[i] += w
-                * (s.qdot[i] + 2.0 * stage_qdot[0][i] + 2.0 * stage_qdot[1][i] + stage_qdot[2][i]);
-            s.qdot[i] += w * (qddot[0][i] + 2.0 * qddot[1][i] + 2.0 * qddot[2][i] + qddot[3][i]);
-        }
+        rk4.step(n, h, (&mut s.q, &mut s.qdot), |st, q, qdot, qddot| {
+            stage(times[st], q, qdot, vs[st], qddot)
+        })?;
         if let Some(c) = contact.as_ref().filter(|c| c.project) {
             let p = true_plant;
             c.constraint
