@@ -151,7 +151,7 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Learn between trials on a real robot: apply the experiment's learning law (eq. 3 or eq. 23, eq. 27 with contact, its Q-filter and options) to a trial's log and write the next trial's feedforward (CSV t, v_x.., sigma); prints the trial's errors
+    /// Learn between trials on a real robot: apply the experiment's learning law (eq. 3 or eq. 23, eq. 27 with contact, its Q-filter and options) to a trial's log and write the next trial's feedforward (CSV t, v_x.., force_correction_n); prints the trial's errors
     Learn {
         #[command(flatten)]
         experiment: ExperimentArgs,

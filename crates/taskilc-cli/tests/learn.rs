@@ -86,7 +86,7 @@ fn learning_from_logs_is_the_runs_learning() {
 
 #[test]
 fn force_learning_from_logs() {
-    // the hand-writing robot: lambda_n logged, sigma learned by eq. 27
+    // the hand-writing robot: lambda_n logged, σ_n learned by eq. 27
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let run = [
@@ -112,10 +112,37 @@ fn force_learning_from_logs() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("rms force error"));
-    // sigma of the file is the force correction the second trial used
+    // the file's force_correction_n is the force correction the second trial used
     assert_eq!(
-        columns(&d.join("ff.csv"), &["sigma"]),
+        columns(&d.join("ff.csv"), &["force_correction_n"]),
         columns(&d.join("sim/trial-02.csv"), &["force_correction_n"])
+    );
+    // a feedforward written before the column took the trial CSV's name (`sigma`) is read as
+    // the same feedforward
+    let text = std::fs::read_to_string(d.join("ff.csv")).unwrap();
+    let old = text.replacen("force_correction_n\n", "sigma\n", 1);
+    assert_ne!(old, text);
+    std::fs::write(d.join("ff-old.csv"), old).unwrap();
+    for ff in ["ff.csv", "ff-old.csv"] {
+        let out = format!("next-{ff}");
+        let args = [
+            "learn",
+            "handwriting-circle",
+            "--log",
+            "sim/trial-02.csv",
+            "--feedforward",
+            ff,
+            "--trial",
+            "2",
+            "--out",
+            &out,
+        ];
+        let o = taskilc(&args, d);
+        assert!(o.status.success(), "{ff}: {}", stderr(&o));
+    }
+    assert_eq!(
+        std::fs::read(d.join("next-ff.csv")).unwrap(),
+        std::fs::read(d.join("next-ff-old.csv")).unwrap()
     );
 }
 

@@ -73,16 +73,18 @@ double taskilc_controller_period_s(const struct TaskilcController *c);
 // The message of the controller's last failure, or "" (valid until its next call).
 const char *taskilc_controller_message(const struct TaskilcController *c);
 
-// Sets the feedforward: `v` has `samples` rows of `task_dim` values (row-major, N), `sigma`
-// `samples` values (N, eq. 27) or is null (zeros). Refused (and the one in use kept) unless the
-// sizes are the controller's and the values finite.
+// Sets the feedforward: `v` has `samples` rows of `task_dim` values (row-major, N; the trial
+// CSV's `v_x`, `v_y`..), `force_correction_n` the force correction σ_n of eq. 27, `samples`
+// values (N; the trial CSV's `force_correction_n`), or is null (zeros). Refused (and the one
+// in use kept) unless the sizes are the controller's and the values finite.
 enum TaskilcStatus taskilc_controller_set_feedforward(struct TaskilcController *c,
                                                       const double *v,
                                                       size_t samples,
                                                       size_t task_dim,
-                                                      const double *sigma);
+                                                      const double *force_correction_n);
 
-// Sets the feedforward from a file that `taskilc learn` wrote (CSV `t, v_x.., sigma`).
+// Sets the feedforward from a file that `taskilc learn` wrote (CSV `t, v_x..,
+// force_correction_n`; an older file's `sigma` column is read as `force_correction_n`).
 enum TaskilcStatus taskilc_controller_load_feedforward(struct TaskilcController *c,
                                                        const char *path);
 

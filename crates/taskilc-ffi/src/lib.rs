@@ -276,16 +276,17 @@ fn settle(
     }
 }
 
-/// Sets the feedforward: `v` has `samples` rows of `task_dim` values (row-major, N), `sigma`
-/// `samples` values (N, eq. 27) or is null (zeros). Refused (and the one in use kept) unless the
-/// sizes are the controller's and the values finite.
+/// Sets the feedforward: `v` has `samples` rows of `task_dim` values (row-major, N; the trial
+/// CSV's `v_x`, `v_y`..), `force_correction_n` the force correction σ_n of eq. 27, `samples`
+/// values (N; the trial CSV's `force_correction_n`), or is null (zeros). Refused (and the one
+/// in use kept) unless the sizes are the controller's and the values finite.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn taskilc_controller_set_feedforward(
     c: *mut TaskilcController,
     v: *const f64,
     samples: usize,
     task_dim: usize,
-    sigma: *const f64,
+    force_correction_n: *const f64,
 ) -> TaskilcStatus {
     let Some(c) = (unsafe { c.as_mut() }) else {
         return TaskilcStatus::TaskilcErrNull;
@@ -308,10 +309,10 @@ pub unsafe extern "C" fn taskilc_controller_set_feedforward(
         }
         let flat = unsafe { std::slice::from_raw_parts(v, samples * task_dim) };
         let rows = taskilc::learning::task_vectors(flat, m);
-        let sigma: &[f64] = if sigma.is_null() {
+        let sigma: &[f64] = if force_correction_n.is_null() {
             &[]
         } else {
-            unsafe { std::slice::from_raw_parts(sigma, samples) }
+            unsafe { std::slice::from_raw_parts(force_correction_n, samples) }
         };
         let result = c.inner.set_feedforward(&rows, sigma);
         let source = c.source.clone();
@@ -319,7 +320,8 @@ pub unsafe extern "C" fn taskilc_controller_set_feedforward(
     })
 }
 
-/// Sets the feedforward from a file that `taskilc learn` wrote (CSV `t, v_x.., sigma`).
+/// Sets the feedforward from a file that `taskilc learn` wrote (CSV `t, v_x..,
+/// force_correction_n`; an older file's `sigma` column is read as `force_correction_n`).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn taskilc_controller_load_feedforward(
     c: *mut TaskilcController,

@@ -240,3 +240,54 @@ fn long_messages_are_cut_not_overflowed() {
         taskilc_controller_free(c);
     }
 }
+
+#[test]
+fn a_feedforward_file_names_the_force_correction_as_the_trial_csv_does_or_as_it_did() {
+    // the hand-writing robot: σ_n set as an array, loaded from a file with the column
+    // `force_correction_n` (what `taskilc learn` writes), and from one with its old name `sigma`,
+    // gives the same torque, and another than without it
+    let exp = taskilc_experiment::preset("handwriting-circle")
+        .unwrap()
+        .experiment;
+    let (n, m, samples) = (exp.robot.dof(), exp.robot.task().dim(), exp.samples());
+    let q0: Vec<f64> = exp.q0.to_vec();
+    let qdot = vec![0.0; n];
+    let flat = vec![0.0; samples * m];
+    let v = taskilc::learning::task_vectors(&flat, m);
+    let sigma: Vec<f64> = (0..samples).map(|k| 0.5 + k as f64 * 1e-4).collect();
+    let dir = tempfile::tempdir().unwrap();
+    let text = taskilc_output::logs::feedforward_csv(&exp, &v, &sigma);
+    assert!(
+        text.starts_with("t,v_x,v_y,force_correction_n\n"),
+        "{text:.40}"
+    );
+    let (new, old) = (dir.path().join("ff.csv"), dir.path().join("ff-old.csv"));
+    std::fs::write(&new, &text).unwrap();
+    std::fs::write(&old, text.replacen("force_correction_n\n", "sigma\n", 1)).unwrap();
+    unsafe {
+        let name = CString::new("handwriting-circle").unwrap();
+        let c = taskilc_controller_from_preset(name.as_ptr());
+        assert!(!c.is_null(), "{}", last_error());
+        let torque = |c| {
+            let mut tau = vec![0.0; n];
+            let status =
+                taskilc_controller_torque(c, 0.5, q0.as_ptr(), qdot.as_ptr(), n, tau.as_mut_ptr());
+            assert_eq!(status, TaskilcOk, "{}", message(c));
+            tau
+        };
+        let without = torque(c);
+        let set = taskilc_controller_set_feedforward(c, flat.as_ptr(), samples, m, sigma.as_ptr());
+        assert_eq!(set, TaskilcOk, "{}", message(c));
+        let with = torque(c);
+        assert_ne!(with, without);
+        for path in [&new, &old] {
+            taskilc_controller_set_feedforward(c, flat.as_ptr(), samples, m, std::ptr::null());
+            assert_eq!(torque(c), without);
+            let p = CString::new(path.to_str().unwrap()).unwrap();
+            let loaded = taskilc_controller_load_feedforward(c, p.as_ptr());
+            assert_eq!(loaded, TaskilcOk, "{}", message(c));
+            assert_eq!(torque(c), with, "{}", path.display());
+        }
+        taskilc_controller_free(c);
+    }
+}

@@ -1,7 +1,8 @@
 //! The files of learning on a real robot: a trial's log as a robot's driver writes it (CSV:
 //! `t, q1.., qdot1..`, optionally the task position `x, y..`, velocity `xdot, ydot..`, the
 //! contact force `lambda_n` and the torques `u1..`), and a feedforward (CSV: `t, v_x, v_y..,
-//! sigma`), read and written; and [`learn`], the update between trials from those files.
+//! force_correction_n`, the trial CSV's names; a file with the column's old name `sigma` is read
+//! too), read and written; and [`learn`], the update between trials from those files.
 //!
 //! A trial CSV that `taskilc run` writes is a log too: its `x`, `y` (or, in an imperfect
 //! world, `x_meas`, `y_meas`, what the controller measured) are the measured position.
@@ -184,8 +185,17 @@ pub fn read_log(path: &Path, exp: &Experiment) -> Result<TrialLog, InputError> {
     })
 }
 
-/// A feedforward file's v (N) and σ (N; zeros when the column is absent), checked against
-/// `exp`'s grid.
+/// The feedforward file's column of the force correction σ_n (N, eq. 27), named as in the
+/// trial CSV.
+pub const FORCE_CORRECTION: &str = "force_correction_n";
+
+/// The force correction's column in the feedforward files written before it took the trial
+/// CSV's name; still read.
+pub const FORCE_CORRECTION_OLD: &str = "sigma";
+
+/// A feedforward file's v (N) and σ_n (N; zeros when the column is absent), checked against
+/// `exp`'s grid. σ_n is the column `force_correction_n`, or in an older file `sigma` (a file
+/// with both is refused).
 pub fn read_feedforward(
     path: &Path,
     exp: &Experiment,
@@ -223,7 +233,23 @@ pub fn read_feedforward(
             x
         })
         .collect();
-    let sigma = table.column("sigma").unwrap_or_else(|| vec![0.0; t.len()]);
+    let sigma = match (
+        table.column(FORCE_CORRECTION),
+        table.column(FORCE_CORRECTION_OLD),
+    ) {
+        (Some(_), Some(_)) => {
+            return Err(InputError::about(
+                &shown,
+                format!("feedforward.{FORCE_CORRECTION_OLD}"),
+                format!(
+                    "the force correction twice: {FORCE_CORRECTION} and its old name \
+                     {FORCE_CORRECTION_OLD} (keep {FORCE_CORRECTION})"
+                ),
+            ));
+        }
+        (Some(s), None) | (None, Some(s)) => s,
+        (None, None) => vec![0.0; t.len()],
+    };
     taskilc::learning::check_feedforward(&v, exp.samples(), task.len()).map_err(core)?;
     taskilc::learning::check_force_feedforward(&sigma, exp.samples(), exp.contact.is_some())
         .map_err(core)?;
@@ -246,11 +272,11 @@ fn check_grid(t: &[f64], exp: &Experiment) -> Result<(), ExperimentError> {
     }
 }
 
-/// The columns of a feedforward file for `exp`: `t, v_x, v_y.., sigma`.
+/// The columns of a feedforward file for `exp`: `t, v_x, v_y.., force_correction_n`.
 pub fn feedforward_columns(exp: &Experiment) -> Vec<String> {
     let mut c = vec!["t".to_string()];
     c.extend(exp.robot.task().names().iter().map(|n| format!("v_{n}")));
-    c.push("sigma".into());
+    c.push(FORCE_CORRECTION.into());
     c
 }
 
@@ -315,4 +341,64 @@ pub fn learn(
 /// What `learn` reports of the logged trial, as summary.json's per-trial entry.
 pub fn learned_json(learned: &Learned) -> serde_json::Value {
     metrics_json(&learned.metrics)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A feedforward of `exp`'s grid with v = (k, -k) and σ_n = k / 2 at sample k, as
+    /// `feedforward_csv` writes it, then with the force correction's column named `column`.
+    fn feedforward_file(exp: &Experiment, dir: &Path, column: &str) -> std::path::PathBuf {
+        let n = exp.samples();
+        let v: Vec<Vector3<f64>> = (0..n)
+            .map(|k| Vector3::new(k as f64, -(k as f64), 0.0))
+            .collect();
+        let sigma: Vec<f64> = (0..n).map(|k| k as f64 / 2.0).collect();
+        let text = feedforward_csv(exp, &v, &sigma);
+        let (header, rows) = text.split_once('\n').unwrap();
+        let header = header.replace(FORCE_CORRECTION, column);
+        let path = dir.join(format!("ff-{}.csv", column.replace(',', "+")));
+        std::fs::write(&path, format!("{header}\n{rows}")).unwrap();
+        path
+    }
+
+    #[test]
+    fn the_force_correction_is_read_by_its_name_and_its_old_one() {
+        let exp = taskilc_experiment::preset("handwriting-circle")
+            .unwrap()
+            .experiment;
+        let dir = tempfile::tempdir().unwrap();
+        assert_eq!(
+            feedforward_columns(&exp),
+            ["t", "v_x", "v_y", "force_correction_n"]
+        );
+        let new = feedforward_file(&exp, dir.path(), FORCE_CORRECTION);
+        assert!(
+            std::fs::read_to_string(&new)
+                .unwrap()
+                .starts_with("t,v_x,v_y,force_correction_n\n")
+        );
+        let (v, sigma) = read_feedforward(&new, &exp).unwrap();
+        assert_eq!(sigma[3], 1.5);
+        assert_eq!(v[3], Vector3::new(3.0, -3.0, 0.0));
+        // a file written before the rename: `sigma`, the same numbers
+        let old = feedforward_file(&exp, dir.path(), FORCE_CORRECTION_OLD);
+        assert_eq!(read_feedforward(&old, &exp).unwrap(), (v, sigma));
+        // both names: refused, not one of them picked
+        let both = feedforward_file(&exp, dir.path(), "force_correction_n,sigma");
+        let text = std::fs::read_to_string(&both).unwrap();
+        let text: String = (text.lines())
+            .map(|l| match l.rsplit_once(',') {
+                Some((_, last)) if !l.starts_with('t') => format!("{l},{last}\n"),
+                _ => format!("{l}\n"),
+            })
+            .collect();
+        std::fs::write(&both, text).unwrap();
+        let err = read_feedforward(&both, &exp).unwrap_err().to_string();
+        assert!(
+            err.contains("feedforward.sigma") && err.contains("the force correction twice"),
+            "{err}"
+        );
+    }
 }
