@@ -17,7 +17,8 @@ use taskilc_experiment::{InputError, Loaded};
 use taskilc::learning::task_vectors as rows;
 
 /// A feedforward argument: None (zeros), a feedforward file's path, or an array of shape
-/// (samples, task); and σ: None (zeros, or the file's) or an array of shape (samples,).
+/// (samples, task); and σ_n (`force_correction_n`): None (zeros, or the file's) or an array of
+/// shape (samples,).
 pub fn feedforward_arg(
     py: Python<'_>,
     loaded: &Loaded,
@@ -45,13 +46,38 @@ pub fn feedforward_arg(
         }
     }
     if let Some(s) = sigma.filter(|s| !s.is_none()) {
-        sigma_out = arrays::vector(py, &loaded.source, "force_feedforward", s, samples)?;
+        sigma_out = arrays::vector(py, &loaded.source, "force_correction_n", s, samples)?;
     }
     let core = |e| errors::argument(py, &loaded.source, e);
     taskilc::learning::check_feedforward(&v_out, samples, m).map_err(core)?;
     taskilc::learning::check_force_feedforward(&sigma_out, samples, exp.contact.is_some())
         .map_err(|e| errors::argument(py, &loaded.source, e))?;
     Ok((v_out, sigma_out))
+}
+
+/// The force correction argument, `force_correction_n`, or given by its deprecated name
+/// `force_feedforward` (a DeprecationWarning); both at once is a TypeError.
+pub fn force_correction_arg<'a, 'py>(
+    py: Python<'py>,
+    function: &str,
+    force_correction_n: Option<&'a Bound<'py, PyAny>>,
+    force_feedforward: Option<&'a Bound<'py, PyAny>>,
+) -> PyResult<Option<&'a Bound<'py, PyAny>>> {
+    match (force_correction_n, force_feedforward) {
+        (Some(_), Some(_)) => Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "{function}() got force_correction_n and force_feedforward, its deprecated name: \
+             give force_correction_n alone"
+        ))),
+        (None, Some(old)) => {
+            errors::deprecated(
+                py,
+                &format!("{function}(force_feedforward=...)"),
+                &format!("{function}(force_correction_n=...)"),
+            )?;
+            Ok(Some(old))
+        }
+        (new, None) => Ok(new),
+    }
 }
 
 /// The controller of one trial on a real robot: eq. 2 (eq. 26 with contact) at the robot's own
@@ -130,16 +156,24 @@ impl Controller {
     }
 
     /// Replaces the feedforward: an array of shape (samples, task) or a feedforward file's path
-    /// (as `taskilc learn` writes), and with contact σ, shape (samples,) (None: zeros or the
-    /// file's).
-    #[pyo3(signature = (feedforward, force_feedforward = None))]
+    /// (as `taskilc learn` writes), and with contact the force correction σ_n,
+    /// `force_correction_n`, shape (samples,) (None: zeros or the file's). `force_feedforward`
+    /// is its deprecated name.
+    #[pyo3(signature = (feedforward, force_correction_n = None, *, force_feedforward = None))]
     fn set_feedforward(
         &mut self,
         py: Python<'_>,
         feedforward: &Bound<'_, PyAny>,
+        force_correction_n: Option<&Bound<'_, PyAny>>,
         force_feedforward: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let (v, sigma) = feedforward_arg(py, &self.loaded, Some(feedforward), force_feedforward)?;
+        let sigma = force_correction_arg(
+            py,
+            "Controller.set_feedforward",
+            force_correction_n,
+            force_feedforward,
+        )?;
+        let (v, sigma) = feedforward_arg(py, &self.loaded, Some(feedforward), sigma)?;
         self.inner
             .set_feedforward(&v, &sigma)
             .map_err(|e| errors::argument(py, &self.loaded.source, e))
@@ -239,11 +273,25 @@ impl Learned {
         crate::convert::vectors(py, &self.v, self.loaded.experiment.robot.task().dim())
     }
 
-    /// The next trial's force correction σ (N, eq. 27), shape (samples,); None without
-    /// contact.
+    /// The next trial's force correction σ_n (N, eq. 27), shape (samples,), the feedforward
+    /// file's `force_correction_n`; None without contact.
     #[getter]
-    fn force_feedforward<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+    fn force_correction_n<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         (self.loaded.experiment.contact.is_some()).then(|| PyArray1::from_slice(py, &self.sigma))
+    }
+
+    /// Deprecated: `force_correction_n` (DeprecationWarning).
+    #[getter]
+    fn force_feedforward<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        errors::deprecated(
+            py,
+            "Learned.force_feedforward",
+            "Learned.force_correction_n",
+        )?;
+        Ok(self.force_correction_n(py))
     }
 
     /// The logged trial as a record (x, x_d, the errors, the feedforward it ran with).
@@ -258,8 +306,8 @@ impl Learned {
         self.trial.bind(py).getattr("metrics")
     }
 
-    /// Writes the feedforward as `taskilc learn` does (CSV t, v_x.., sigma), whole or not at
-    /// all: the file a C or C++ controller loads.
+    /// Writes the feedforward as `taskilc learn` does (CSV t, v_x.., force_correction_n), whole
+    /// or not at all: the file a C or C++ controller loads.
     fn write(&self, path: std::path::PathBuf) -> PyResult<std::path::PathBuf> {
         let csv =
             taskilc_output::logs::feedforward_csv(&self.loaded.experiment, &self.v, &self.sigma);
@@ -270,13 +318,15 @@ impl Learned {
 }
 
 /// A log argument: a log file's path, or a dict of arrays (`t` (samples,), `q` and `qdot`
-/// (samples, joints), optionally `x`, `xdot` (samples, task), `lambda` (samples,), `u`).
+/// (samples, joints), optionally `x`, `xdot` (samples, task), `lambda_n` (samples,; its
+/// deprecated key `lambda` warns), `u`).
 fn log_arg(py: Python<'_>, loaded: &Loaded, log: &Bound<'_, PyAny>) -> PyResult<TrialLog> {
     let exp = &loaded.experiment;
     if let Ok(d) = log.cast::<PyDict>() {
         let (samples, n, m) = (exp.samples(), exp.robot.dof(), exp.robot.task().dim());
         let src = &loaded.source;
-        // the log file's column names where they differ: lambda_n for the force
+        // the log file's column names where they differ: lambda_n for the force (`lambda`
+        // its deprecated key)
         const KEYS: [&str; 8] = ["t", "q", "qdot", "x", "xdot", "lambda", "lambda_n", "u"];
         for (k, _) in d.iter() {
             let key: String = k.extract().unwrap_or_default();
@@ -338,8 +388,26 @@ fn log_arg(py: Python<'_>, loaded: &Loaded, log: &Bound<'_, PyAny>) -> PyResult<
                     .map(|f| rows(&f, m)),
             )
         };
-        let lambda = match get("lambda_n").or_else(|| get("lambda")) {
-            Some(a) if !a.is_none() => Some(arrays::vector(py, src, "log.lambda", &a, samples)?),
+        let lambda = match (get("lambda_n"), get("lambda")) {
+            (Some(_), Some(_)) => {
+                return Err(errors::input(
+                    py,
+                    &InputError::about(
+                        src,
+                        "log.lambda",
+                        "the contact force twice: lambda_n and its deprecated key lambda \
+                         (give lambda_n alone)",
+                    ),
+                ));
+            }
+            (None, Some(a)) => {
+                errors::deprecated(py, "the log's key \"lambda\"", "\"lambda_n\"")?;
+                Some(a)
+            }
+            (a, None) => a,
+        };
+        let lambda = match lambda {
+            Some(a) if !a.is_none() => Some(arrays::vector(py, src, "log.lambda_n", &a, samples)?),
             _ => None,
         };
         return Ok(TrialLog {

@@ -68,3 +68,19 @@ pub fn run(py: Python<'_>, loaded: &taskilc_experiment::Loaded, e: &taskilc::Run
         }
     }
 }
+
+/// Warns that the Python name `old` (e.g. `Trial.lam`) is deprecated in favour of `new`, the
+/// name the trial CSV, summary.json and the C ABI use: a DeprecationWarning through
+/// `warnings.warn`, so the usual filters apply (under `-W error` it raises). Called from a
+/// method of the compiled module, whose call pushes no Python frame, stacklevel 1 is the
+/// caller's line (what stacklevel=2 is in a property written in Python).
+pub fn deprecated(py: Python<'_>, old: &str, new: &str) -> PyResult<()> {
+    let category = py.get_type::<pyo3::exceptions::PyDeprecationWarning>();
+    let message = format!(
+        "{old} is deprecated: use {new}, the name the trial CSV and the C ABI use \
+         ({old} will be removed in the next release)"
+    );
+    py.import("warnings")?
+        .call_method1("warn", (message, category, 1))?;
+    Ok(())
+}

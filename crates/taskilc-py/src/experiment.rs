@@ -319,39 +319,50 @@ impl Experiment {
 
     /// The controller of one trial on a real robot (or a plant you simulate), with the
     /// feedforward `feedforward` (an array of shape (samples, task), a feedforward file's path,
-    /// or None: zeros, the first trial) and, with contact, `force_feedforward`.
-    #[pyo3(signature = (feedforward = None, force_feedforward = None))]
+    /// or None: zeros, the first trial) and, with contact, the force correction σ_n
+    /// `force_correction_n` (shape (samples,); `force_feedforward` is its deprecated name).
+    #[pyo3(signature = (feedforward = None, force_correction_n = None, *, force_feedforward = None))]
     fn controller(
         &self,
         py: Python<'_>,
         feedforward: Option<&Bound<'_, PyAny>>,
+        force_correction_n: Option<&Bound<'_, PyAny>>,
         force_feedforward: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<crate::controller::Controller> {
-        crate::controller::Controller::new(py, self.loaded.clone(), feedforward, force_feedforward)
+        let sigma = crate::controller::force_correction_arg(
+            py,
+            "Experiment.controller",
+            force_correction_n,
+            force_feedforward,
+        )?;
+        crate::controller::Controller::new(py, self.loaded.clone(), feedforward, sigma)
     }
 
     /// The learning update between trials from what a robot logged: `log` a log file's path
     /// (CSV t, q1.., qdot1.., ...) or a dict of arrays ("t", "q", "qdot", optionally "x",
-    /// "xdot", "lambda", "u"), one row per grid sample; `feedforward` (and `force_feedforward`)
-    /// what that trial ran with (None: zeros). Returns the next feedforward and the trial's
-    /// record and metrics, exactly as `taskilc learn` computes them.
-    #[pyo3(signature = (log, feedforward = None, force_feedforward = None, trial = 1))]
+    /// "xdot", "lambda_n", "u"), one row per grid sample; `feedforward` (and
+    /// `force_correction_n`, σ_n; `force_feedforward` is its deprecated name) what that trial
+    /// ran with (None: zeros). Returns the next feedforward and the trial's record and
+    /// metrics, exactly as `taskilc learn` computes them.
+    #[pyo3(signature = (
+        log, feedforward = None, force_correction_n = None, trial = 1, *, force_feedforward = None
+    ))]
     fn learn(
         &self,
         py: Python<'_>,
         log: &Bound<'_, PyAny>,
         feedforward: Option<&Bound<'_, PyAny>>,
-        force_feedforward: Option<&Bound<'_, PyAny>>,
+        force_correction_n: Option<&Bound<'_, PyAny>>,
         trial: i64,
+        force_feedforward: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<crate::controller::Learned> {
-        crate::controller::learn(
+        let sigma = crate::controller::force_correction_arg(
             py,
-            self.loaded.clone(),
-            log,
-            feedforward,
+            "Experiment.learn",
+            force_correction_n,
             force_feedforward,
-            trial,
-        )
+        )?;
+        crate::controller::learn(py, self.loaded.clone(), log, feedforward, sigma, trial)
     }
 
     /// The robot's kinematics and dynamics (numpy in and out, radians).

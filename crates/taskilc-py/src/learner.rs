@@ -10,8 +10,8 @@ use taskilc::TrialRecord;
 use taskilc_experiment::Loaded;
 
 /// The learning loop of an experiment. run_trial() runs the next trial with the current
-/// feedforward v_n and then applies the experiment's learning law to it (and eq. 27 to σ_n
-/// with contact); `feedforward` can be read and replaced between trials (shape (samples,
+/// feedforward v_n and then applies the experiment's learning law to it (and eq. 27 to σ_n,
+/// `force_correction_n`, with contact); `feedforward` can be read and replaced between trials (shape (samples,
 /// task), N), so a user's own law can take the place of the experiment's. One thread at a
 /// time: reading it from another thread while run_trial runs raises RuntimeError.
 #[pyclass(module = "taskilc")]
@@ -74,12 +74,26 @@ impl Learner {
             .map_err(|e| errors::argument(py, &self.loaded.source, e))
     }
 
-    /// The learned force correction σ_n the next trial will use (N, eq. 27), shape (samples,);
-    /// None without contact.
+    /// The learned force correction σ_n the next trial will use (N, eq. 27), shape (samples,),
+    /// what that trial's `force_correction_n` will be; None without contact.
     #[getter]
-    fn force_feedforward<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+    fn force_correction_n<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         (self.loaded.experiment.contact.is_some())
             .then(|| PyArray1::from_slice(py, self.inner.force_feedforward()))
+    }
+
+    /// Deprecated: `force_correction_n` (DeprecationWarning).
+    #[getter]
+    fn force_feedforward<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        errors::deprecated(
+            py,
+            "Learner.force_feedforward",
+            "Learner.force_correction_n",
+        )?;
+        Ok(self.force_correction_n(py))
     }
 
     /// Trials run so far.

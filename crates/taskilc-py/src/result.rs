@@ -2,6 +2,7 @@
 //! summary, the same numbers the command line writes.
 
 use crate::convert::{self, matrix, vectors};
+use crate::errors;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -262,28 +263,59 @@ impl Trial {
         self.joints(py, &self.rec.u)
     }
 
-    /// The contact force λ (N), shape (samples,); None without contact.
+    /// The contact force λ (N), shape (samples,), the CSV's `lambda_n`; None without contact.
     #[getter]
-    fn lam<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+    fn lambda_n<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         self.contact(py, &self.rec.lambda)
     }
 
-    /// The learned force correction σ_n this trial used (N, eq. 27); None without contact.
+    /// The learned force correction σ_n this trial used (N, eq. 27), shape (samples,), the
+    /// CSV's `force_correction_n`; None without contact.
     #[getter]
-    fn sigma<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+    fn force_correction_n<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         self.contact(py, &self.rec.sigma)
     }
 
-    /// The pen's height above the paper φ(q) (m); None without contact.
+    /// The pen's height above the paper, the constraint φ(q) (m), shape (samples,), the CSV's
+    /// `pen_height_m`; None without contact.
     #[getter]
-    fn phi<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+    fn pen_height_m<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         self.contact(py, &self.rec.phi)
     }
 
-    /// The desired contact force λ_d (N); None without contact.
+    /// The desired contact force λ_d (N), the experiment's `contact.lambda_d_n`; None without
+    /// contact.
     #[getter]
-    fn lam_d(&self) -> Option<f64> {
+    fn lambda_d_n(&self) -> Option<f64> {
         self.rec.lambda_d
+    }
+
+    /// Deprecated: `lambda_n` (DeprecationWarning).
+    #[getter]
+    fn lam<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        errors::deprecated(py, "Trial.lam", "Trial.lambda_n")?;
+        Ok(self.lambda_n(py))
+    }
+
+    /// Deprecated: `force_correction_n` (DeprecationWarning).
+    #[getter]
+    fn sigma<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        errors::deprecated(py, "Trial.sigma", "Trial.force_correction_n")?;
+        Ok(self.force_correction_n(py))
+    }
+
+    /// Deprecated: `pen_height_m` (DeprecationWarning).
+    #[getter]
+    fn phi<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        errors::deprecated(py, "Trial.phi", "Trial.pen_height_m")?;
+        Ok(self.pen_height_m(py))
+    }
+
+    /// Deprecated: `lambda_d_n` (DeprecationWarning).
+    #[getter]
+    fn lam_d(&self, py: Python<'_>) -> PyResult<Option<f64>> {
+        errors::deprecated(py, "Trial.lam_d", "Trial.lambda_d_n")?;
+        Ok(self.lambda_d_n())
     }
 
     /// In an imperfect world, the position the controller measured (m), shape (samples,

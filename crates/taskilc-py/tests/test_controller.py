@@ -54,8 +54,10 @@ def test_force_learning_from_a_log():
     exp = taskilc.Experiment.preset("handwriting-circle")
     result = exp.run(trials=2)
     first = result.trials[0]
-    learned = exp.learn({"t": first.t, "q": first.q, "qdot": first.qdot, "lambda": first.lam})
-    np.testing.assert_allclose(learned.force_feedforward, result.trials[1].sigma, rtol=0, atol=1e-12)
+    learned = exp.learn({"t": first.t, "q": first.q, "qdot": first.qdot, "lambda_n": first.lambda_n})
+    np.testing.assert_allclose(
+        learned.force_correction_n, result.trials[1].force_correction_n, rtol=0, atol=1e-12
+    )
     with pytest.raises(taskilc.ExperimentError, match="log.lambda_n: missing"):
         exp.learn({"t": first.t, "q": first.q, "qdot": first.qdot})
 

@@ -71,10 +71,15 @@ def test_a_different_law_learns_differently():
     assert errors[0] == d_type[0] and errors[1] != d_type[1]
 
 
-def test_force_feedforward_with_contact():
+def test_force_correction_with_contact():
     exp = taskilc.Experiment.preset("handwriting-circle")
     learner = exp.learner()
-    assert np.array_equal(learner.force_feedforward, np.zeros(exp.samples))
+    assert np.array_equal(learner.force_correction_n, np.zeros(exp.samples))
     trial = learner.run_trial()
-    assert trial.lam is not None and not np.array_equal(learner.force_feedforward, trial.sigma)
-    assert taskilc.Experiment.preset("lissajous").learner().force_feedforward is None
+    assert trial.lambda_n is not None
+    assert np.array_equal(trial.force_correction_n, np.zeros(exp.samples))
+    held = learner.force_correction_n
+    assert not np.array_equal(held, trial.force_correction_n)
+    # the next trial runs with what the learner holds
+    assert np.array_equal(learner.run_trial().force_correction_n, held)
+    assert taskilc.Experiment.preset("lissajous").learner().force_correction_n is None

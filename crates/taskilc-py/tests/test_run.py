@@ -27,7 +27,7 @@ def without_timing(summary):
     "name, trials",
     [
         ("lissajous", None),  # the paper's Fig. 3 experiment, every trial
-        ("handwriting-circle", 3),  # contact: lambda, sigma, phi
+        ("handwriting-circle", 3),  # contact: lambda_n, force_correction_n, pen_height_m
         ("noise-qfilter", 2),  # an imperfect world: measured position and velocity
         ("write-ilc", 2),  # text: pen_down
         ("handwriting-word", 2),  # pen lifts: contact_phase, the pen's metrics
@@ -63,13 +63,14 @@ def test_trials_equal_the_cli_csvs(cli, tmp_path, name, trials):
         # the errors are the differences of the named signals
         assert np.array_equal(trial.dx, trial.x - trial.x_d)
         assert np.array_equal(trial.dxdot, trial.xdot - trial.xdot_d)
-        if trial.lam is not None:
-            assert np.array_equal(trial.lam, table["lambda_n"])
-            assert np.array_equal(trial.sigma, table["force_correction_n"])
+        if trial.lambda_n is not None:
+            # the contact's arrays are named as the CSV's columns
+            for column in ["lambda_n", "force_correction_n", "pen_height_m"]:
+                assert np.array_equal(getattr(trial, column), table[column]), column
         if trial.contact_phase is not None:
             assert np.array_equal(trial.contact_phase, table["contact_phase"] == 1.0)
             assert not trial.contact_phase.all() and trial.contact_phase[0]
-            assert np.all(trial.lam[~trial.contact_phase] == 0.0)
+            assert np.all(trial.lambda_n[~trial.contact_phase] == 0.0)
         if trial.x_meas is not None:
             assert np.array_equal(trial.x_meas[:, 0], table[f"{trial.task[0]}_meas"])
     summary = json.loads((tmp_path / "cli" / "summary.json").read_text())
@@ -87,7 +88,8 @@ def test_shapes_and_units():
         assert getattr(trial, name).shape == (n, 2), name
     for name in ["q", "qdot", "u"]:
         assert getattr(trial, name).shape == (n, 4), name
-    assert trial.lam is None and trial.sigma is None and trial.x_meas is None
+    assert trial.lambda_n is None and trial.force_correction_n is None and trial.x_meas is None
+    assert trial.pen_height_m is None and trial.lambda_d_n is None
     np.testing.assert_array_equal(trial.dx, trial.x - trial.x_d)
     assert trial.t[1] - trial.t[0] == pytest.approx(exp.dt)
     # the first trial starts from the experiment's posture, in radians

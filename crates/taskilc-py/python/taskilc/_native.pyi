@@ -6,6 +6,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import deprecated
 
 __version__: str
 __all__ = [
@@ -89,14 +90,18 @@ class Experiment:
     def controller(
         self,
         feedforward: Union[_ArrayLike, _Path, None] = None,
-        force_feedforward: Optional[_ArrayLike] = None,
+        force_correction_n: Optional[_ArrayLike] = None,
+        *,
+        force_feedforward: Optional[_ArrayLike] = None,  # deprecated: force_correction_n
     ) -> "Controller": ...
     def learn(
         self,
         log: Union[_Path, Dict[str, _ArrayLike]],
         feedforward: Union[_ArrayLike, _Path, None] = None,
-        force_feedforward: Optional[_ArrayLike] = None,
+        force_correction_n: Optional[_ArrayLike] = None,
         trial: int = 1,
+        *,
+        force_feedforward: Optional[_ArrayLike] = None,  # deprecated: force_correction_n
     ) -> "Learned": ...
     @property
     def robot(self) -> "Robot": ...
@@ -173,12 +178,24 @@ class Trial:
     @property
     def u(self) -> _Array2: ...
     @property
+    def lambda_n(self) -> Optional[_Array1]: ...
+    @property
+    def force_correction_n(self) -> Optional[_Array1]: ...
+    @property
+    def pen_height_m(self) -> Optional[_Array1]: ...
+    @property
+    def lambda_d_n(self) -> Optional[float]: ...
+    @property
+    @deprecated("Trial.lam is deprecated: use Trial.lambda_n")
     def lam(self) -> Optional[_Array1]: ...
     @property
+    @deprecated("Trial.sigma is deprecated: use Trial.force_correction_n")
     def sigma(self) -> Optional[_Array1]: ...
     @property
+    @deprecated("Trial.phi is deprecated: use Trial.pen_height_m")
     def phi(self) -> Optional[_Array1]: ...
     @property
+    @deprecated("Trial.lam_d is deprecated: use Trial.lambda_d_n")
     def lam_d(self) -> Optional[float]: ...
     @property
     def x_meas(self) -> Optional[_Array2]: ...
@@ -203,6 +220,9 @@ class Learner:
     @feedforward.setter
     def feedforward(self, v: _ArrayLike) -> None: ...
     @property
+    def force_correction_n(self) -> Optional[_Array1]: ...
+    @property
+    @deprecated("Learner.force_feedforward is deprecated: use Learner.force_correction_n")
     def force_feedforward(self) -> Optional[_Array1]: ...
     @property
     def trials_done(self) -> int: ...
@@ -238,7 +258,11 @@ class Controller:
     def torque(self, t: float, q: _ArrayLike, qdot: _ArrayLike) -> _Array1: ...
     def torque_at_tick(self, tick: int, q: _ArrayLike, qdot: _ArrayLike) -> _Array1: ...
     def set_feedforward(
-        self, feedforward: Union[_ArrayLike, _Path], force_feedforward: Optional[_ArrayLike] = None
+        self,
+        feedforward: Union[_ArrayLike, _Path],
+        force_correction_n: Optional[_ArrayLike] = None,
+        *,
+        force_feedforward: Optional[_ArrayLike] = None,  # deprecated: force_correction_n
     ) -> None: ...
     def set_limits(
         self,
@@ -265,6 +289,9 @@ class Learned:
     @property
     def feedforward(self) -> _Array2: ...
     @property
+    def force_correction_n(self) -> Optional[_Array1]: ...
+    @property
+    @deprecated("Learned.force_feedforward is deprecated: use Learned.force_correction_n")
     def force_feedforward(self) -> Optional[_Array1]: ...
     @property
     def trial(self) -> Trial: ...
