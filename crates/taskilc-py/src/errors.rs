@@ -70,14 +70,15 @@ pub fn run(py: Python<'_>, loaded: &taskilc_experiment::Loaded, e: &taskilc::Run
 }
 
 /// Warns that the Python name `old` (e.g. `Trial.lam`) is deprecated in favour of `new`, the
-/// name the trial CSV, summary.json and the C ABI use: a DeprecationWarning through
+/// name of the trial CSV's column (or the experiment file's key, the feedforward file's column)
+/// for the same quantity: a DeprecationWarning through
 /// `warnings.warn`, so the usual filters apply (under `-W error` it raises). Called from a
 /// method of the compiled module, whose call pushes no Python frame, stacklevel 1 is the
 /// caller's line (what stacklevel=2 is in a property written in Python).
 pub fn deprecated(py: Python<'_>, old: &str, new: &str) -> PyResult<()> {
     let category = py.get_type::<pyo3::exceptions::PyDeprecationWarning>();
     let message = format!(
-        "{old} is deprecated: use {new}, the name the trial CSV and the C ABI use \
+        "{old} is deprecated: use {new}, the name the CSVs and the experiment files use \
          ({old} will be removed in the next release)"
     );
     py.import("warnings")?
