@@ -41,7 +41,8 @@ impl InputError {
     }
 
     /// The core's refusal of a built experiment, in `source`.
-    pub fn from_core(source: &str, e: taskilc::ExperimentError) -> Self {
+    pub fn from_core(source: &str, e: impl Into<taskilc::ExperimentError>) -> Self {
+        let e: taskilc::ExperimentError = e.into();
         Self {
             file: source.to_string(),
             path: e.path,

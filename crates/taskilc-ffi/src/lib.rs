@@ -259,10 +259,10 @@ fn fail(c: &mut TaskilcController, status: TaskilcStatus, message: &str) -> Task
 }
 
 /// A setter's outcome: success clears the message, a refusal (named in `source`) sets it.
-fn settle(
+fn settle<E: Into<taskilc::ExperimentError>>(
     c: &mut TaskilcController,
     source: &str,
-    result: Result<(), taskilc::ExperimentError>,
+    result: Result<(), E>,
 ) -> TaskilcStatus {
     match result {
         Ok(()) => {

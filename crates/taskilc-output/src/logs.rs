@@ -250,9 +250,10 @@ pub fn read_feedforward(
         (Some(s), None) | (None, Some(s)) => s,
         (None, None) => vec![0.0; t.len()],
     };
-    taskilc::learning::check_feedforward(&v, exp.samples(), task.len()).map_err(core)?;
+    taskilc::learning::check_feedforward(&v, exp.samples(), task.len())
+        .map_err(|e| core(e.into()))?;
     taskilc::learning::check_force_feedforward(&sigma, exp.samples(), exp.contact.is_some())
-        .map_err(core)?;
+        .map_err(|e| core(e.into()))?;
     Ok((v, sigma))
 }
 
@@ -265,7 +266,8 @@ fn check_grid(t: &[f64], exp: &Experiment) -> Result<(), ExperimentError> {
     // the log check names `log.t`; a feedforward's is `feedforward.t`
     match exp.check_log_times(&log.t) {
         Ok(()) => Ok(()),
-        Err(mut e) => {
+        Err(e) => {
+            let mut e = ExperimentError::from(e);
             e.path = e.path.replacen("log.t", "feedforward.t", 1);
             Err(e)
         }

@@ -48,7 +48,7 @@ pub fn feedforward_arg(
     if let Some(s) = sigma.filter(|s| !s.is_none()) {
         sigma_out = arrays::vector(py, &loaded.source, "force_correction_n", s, samples)?;
     }
-    let core = |e| errors::argument(py, &loaded.source, e);
+    let core = |e: taskilc::learning::FeedforwardError| errors::argument(py, &loaded.source, e);
     taskilc::learning::check_feedforward(&v_out, samples, m).map_err(core)?;
     taskilc::learning::check_force_feedforward(&sigma_out, samples, exp.contact.is_some())
         .map_err(|e| errors::argument(py, &loaded.source, e))?;

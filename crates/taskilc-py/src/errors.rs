@@ -46,7 +46,7 @@ pub fn input(py: Python<'_>, e: &taskilc_experiment::InputError) -> PyErr {
 }
 
 /// A refusal of an argument of a call (`records`, `q`, a feedforward), named by its path.
-pub fn argument(py: Python<'_>, source: &str, e: taskilc::ExperimentError) -> PyErr {
+pub fn argument(py: Python<'_>, source: &str, e: impl Into<taskilc::ExperimentError>) -> PyErr {
     input(py, &taskilc_experiment::InputError::from_core(source, e))
 }
 

@@ -305,17 +305,28 @@ fn a_feedforward_of_the_wrong_length_or_not_finite_is_refused() {
     let err = learner
         .set_feedforward(&vec![Vector3::zeros(); n - 1])
         .unwrap_err();
-    assert_eq!(err.path, "feedforward");
+    assert_eq!(
+        err,
+        taskilc::learning::FeedforwardError::Length {
+            signal: taskilc::learning::Signal::Feedforward,
+            given: n - 1,
+            samples: n
+        }
+    );
+    assert_eq!(taskilc::ExperimentError::from(err).path, "feedforward");
     let mut v = vec![Vector3::new(0.1, 0.2, 0.0); n];
     v[7].y = f64::NAN;
     let err = learner.set_feedforward(&v).unwrap_err();
-    assert_eq!(err.line(), "feedforward[8] = (0.1, NaN): must be finite");
+    assert_eq!(
+        err.to_string(),
+        "feedforward[8] = (0.1, NaN): must be finite"
+    );
     assert!(learner.feedforward().iter().all(|x| *x == Vector3::zeros()));
     v[7].y = 0.2;
     v[3].z = 1.0;
     let err = learner.set_feedforward(&v).unwrap_err();
     assert_eq!(
-        err.line(),
+        err.to_string(),
         "feedforward[4] = (0.1, 0.2, 1): has a component beyond the task's 2 coordinates: it must be zero"
     );
     v[3].z = 0.0;

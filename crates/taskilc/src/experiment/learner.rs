@@ -3,7 +3,7 @@
 
 use crate::error::ExperimentError;
 use crate::experiment::problem::Experiment;
-use crate::learning::{ForceLearning, LearningLaw, Updater};
+use crate::learning::{FeedforwardError, ForceLearning, LearningLaw, Updater};
 use crate::model::{JointLimits, JointVector};
 use crate::record::{TrialMetrics, TrialRecord};
 use crate::sim::step_size::Integration;
@@ -209,7 +209,7 @@ impl Learner {
 
     /// Replaces the feedforward (for warm starts, or a v_n learned on a real robot): one finite
     /// value per grid sample, else refused and the feedforward kept.
-    pub fn set_feedforward(&mut self, v: &[Vector3<f64>]) -> Result<(), ExperimentError> {
+    pub fn set_feedforward(&mut self, v: &[Vector3<f64>]) -> Result<(), FeedforwardError> {
         crate::learning::check_feedforward(v, self.v.len(), self.sim.robot().task().dim())?;
         self.v.copy_from_slice(v);
         Ok(())

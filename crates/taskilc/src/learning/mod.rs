@@ -2,9 +2,9 @@
 //! trial just run (eqs. 3 and 23). Signals live on the trial's time grid, one value per sample.
 
 pub mod convergence;
+pub mod feedforward;
 pub mod filter;
 
-use crate::error::ExperimentError;
 use crate::learning::filter::{FilterError, ZeroPhase};
 use nalgebra::Vector3;
 
@@ -304,91 +304,9 @@ impl Updater {
     }
 }
 
-/// A feedforward given as rows of `m` task components (row-major, as arrays and files hold it)
-/// as one vector per sample, zero beyond the task's coordinates.
-pub fn task_vectors(flat: &[f64], m: usize) -> Vec<Vector3<f64>> {
-    flat.chunks(m.max(1))
-        .map(|r| {
-            let mut x = Vector3::zeros();
-            let k = r.len().min(3);
-            x.as_mut_slice()[..k].copy_from_slice(&r[..k]);
-            x
-        })
-        .collect()
-}
-
-/// Checks a feedforward v_n for a grid of `samples` samples and a task of `m` coordinates: one
-/// finite value per sample, zero beyond the task's coordinates; the refusal names
-/// `feedforward` or `feedforward[k]` (from 1).
-pub fn check_feedforward(
-    v: &[Vector3<f64>],
-    samples: usize,
-    m: usize,
-) -> Result<(), ExperimentError> {
-    if v.len() != samples {
-        return Err(ExperimentError::new(
-            "feedforward",
-            format!("{} samples", v.len()),
-            format!("must have one value per grid sample, {samples}"),
-        ));
-    }
-    let shown = |x: &Vector3<f64>, upto: usize| {
-        let parts: Vec<String> = x.iter().take(upto).map(|c| c.to_string()).collect();
-        format!("({})", parts.join(", "))
-    };
-    if let Some(k) = v
-        .iter()
-        .position(|x| !x.iter().take(m).all(|c| c.is_finite()))
-    {
-        return Err(ExperimentError::new(
-            format!("feedforward[{}]", k + 1),
-            shown(&v[k], m),
-            "must be finite",
-        ));
-    }
-    if let Some(k) = v.iter().position(|x| x.iter().skip(m).any(|c| *c != 0.0)) {
-        return Err(ExperimentError::new(
-            format!("feedforward[{}]", k + 1),
-            shown(&v[k], 3),
-            format!("has a component beyond the task's {m} coordinates: it must be zero"),
-        ));
-    }
-    Ok(())
-}
-
-/// Checks a force correction σ_n (eq. 27): empty (zeros), or with contact one finite value per
-/// grid sample; without contact only empty or zeros. The refusal names `force_feedforward`.
-pub fn check_force_feedforward(
-    sigma: &[f64],
-    samples: usize,
-    contact: bool,
-) -> Result<(), ExperimentError> {
-    if sigma.is_empty() {
-        return Ok(());
-    }
-    if sigma.len() != samples {
-        return Err(ExperimentError::new(
-            "force_feedforward",
-            format!("{} samples", sigma.len()),
-            format!("must have one value per grid sample, {samples}"),
-        ));
-    }
-    if let Some(k) = sigma.iter().position(|x| !x.is_finite()) {
-        return Err(ExperimentError::new(
-            format!("force_feedforward[{}]", k + 1),
-            sigma[k],
-            "must be finite",
-        ));
-    }
-    if !contact && let Some(k) = sigma.iter().position(|x| *x != 0.0) {
-        return Err(ExperimentError::new(
-            format!("force_feedforward[{}]", k + 1),
-            sigma[k],
-            "must be zero: the experiment has no contact",
-        ));
-    }
-    Ok(())
-}
+pub use feedforward::{
+    FeedforwardError, Signal, check_feedforward, check_force_feedforward, task_vectors,
+};
 
 #[cfg(test)]
 #[allow(clippy::needless_range_loop)]

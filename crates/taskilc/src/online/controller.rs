@@ -19,6 +19,7 @@ use crate::dynamics::constraint::PointOnPlane;
 use crate::error::ExperimentError;
 use crate::experiment::Experiment;
 use crate::kinematics::Workspace;
+use crate::learning::FeedforwardError;
 use crate::model::JointVector;
 use crate::model::Robot;
 use crate::motion::trajectory::DesiredMotion;
@@ -129,7 +130,7 @@ pub struct Controller {
 impl Controller {
     /// The controller of `exp` with a zero feedforward (the first trial's), after checking the
     /// experiment as a run would.
-    pub fn new(exp: &Experiment) -> Result<Self, ExperimentError> {
+    pub fn new(exp: &Experiment) -> Result<Self, SetupError> {
         exp.validate()?;
         refuse_lifting_pen(exp)?;
         let samples = exp.samples();
@@ -200,7 +201,7 @@ impl Controller {
         &mut self,
         v: &[Vector3<f64>],
         sigma: &[f64],
-    ) -> Result<(), ExperimentError> {
+    ) -> Result<(), FeedforwardError> {
         crate::learning::check_feedforward(v, self.v.len(), self.task_dim())?;
         crate::learning::check_force_feedforward(sigma, self.v.len(), self.contact.is_some())?;
         self.v.copy_from_slice(v);
@@ -214,35 +215,30 @@ impl Controller {
 
     /// Sets the safety limits (refused: a torque limit of the wrong length, or a limit that is
     /// not positive and finite).
-    pub fn set_limits(&mut self, limits: SafetyLimits) -> Result<(), ExperimentError> {
-        let positive = |path: &str, x: f64| {
-            if x > 0.0 && x.is_finite() {
+    pub fn set_limits(&mut self, limits: SafetyLimits) -> Result<(), SetupError> {
+        let positive = |limit: String, value: f64| {
+            if value > 0.0 && value.is_finite() {
                 Ok(())
             } else {
-                Err(ExperimentError::new(path, x, "must be positive and finite"))
+                Err(SetupError::Limit { limit, value })
             }
         };
         if let Some(t) = &limits.torque_nm {
             if t.len() != self.dof() {
-                return Err(ExperimentError::new(
-                    "limits.torque_nm",
-                    crate::error::list(t),
-                    format!(
-                        "has {} entries, the robot has {} joints",
-                        t.len(),
-                        self.dof()
-                    ),
-                ));
+                return Err(SetupError::TorqueLimits {
+                    given: t.to_vec(),
+                    joints: self.dof(),
+                });
             }
             for (i, &x) in t.iter().enumerate() {
-                positive(&format!("limits.torque_nm[{}]", i + 1), x)?;
+                positive(format!("limits.torque_nm[{}]", i + 1), x)?;
             }
         }
         if let Some(f) = limits.feedforward_n {
-            positive("limits.feedforward_n", f)?;
+            positive("limits.feedforward_n".into(), f)?;
         }
         if let Some(e) = limits.tracking_error_m {
-            positive("limits.tracking_error_m", e)?;
+            positive("limits.tracking_error_m".into(), e)?;
         }
         self.limits = limits;
         Ok(())
@@ -405,21 +401,81 @@ impl Controller {
 /// A pen that lifts between strokes is not yet taken to a real robot: its phase (on the paper
 /// or in the air) would have to come from the robot's own sensing, which neither the controller
 /// nor the learning from logs has. Refused on `contact.lift_m`.
-pub(crate) fn refuse_lifting_pen(exp: &Experiment) -> Result<(), ExperimentError> {
+pub(crate) fn refuse_lifting_pen(exp: &Experiment) -> Result<(), SetupError> {
     match exp.contact.as_ref().and_then(|c| c.lift) {
-        Some(lift) => Err(ExperimentError::new(
-            "contact.lift_m",
-            lift,
-            "a pen that lifts between strokes is simulated only: the real-robot controller and learning from logs need the pen's contact phase, which they do not measure yet",
-        )),
+        Some(lift_m) => Err(SetupError::LiftingPen { lift_m }),
         None => Ok(()),
     }
 }
 
+/// Why a controller was not built ([`Controller::new`]) or its safety limits were refused
+/// ([`Controller::set_limits`]). Its text is an [`ExperimentError`]'s, which it converts to.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SetupError {
+    /// The experiment is refused by its rules ([`Experiment::validate`]).
+    Experiment(ExperimentError),
+    /// A pen that lifts between strokes (`contact.lift_m`, m): simulated only, since the
+    /// controller and the learning from logs would need the pen's contact phase, which they do
+    /// not measure yet.
+    LiftingPen {
+        /// The lift (m).
+        lift_m: f64,
+    },
+    /// A torque limit per joint of the wrong length.
+    TorqueLimits {
+        /// The limits given (N m).
+        given: Vec<f64>,
+        /// The robot's joints.
+        joints: usize,
+    },
+    /// A safety limit that is not positive and finite.
+    Limit {
+        /// Which: `limits.torque_nm[2]`, `limits.feedforward_n`, `limits.tracking_error_m`.
+        limit: String,
+        /// Its value.
+        value: f64,
+    },
+}
+
+impl From<ExperimentError> for SetupError {
+    fn from(e: ExperimentError) -> Self {
+        Self::Experiment(e)
+    }
+}
+
+impl From<SetupError> for ExperimentError {
+    fn from(e: SetupError) -> Self {
+        match e {
+            SetupError::Experiment(e) => e,
+            SetupError::LiftingPen { lift_m } => ExperimentError::new(
+                "contact.lift_m",
+                lift_m,
+                "a pen that lifts between strokes is simulated only: the real-robot controller and learning from logs need the pen's contact phase, which they do not measure yet",
+            ),
+            SetupError::TorqueLimits { given, joints } => ExperimentError::new(
+                "limits.torque_nm",
+                crate::error::list(&given),
+                format!("has {} entries, the robot has {joints} joints", given.len()),
+            ),
+            SetupError::Limit { limit, value } => {
+                ExperimentError::new(limit, value, "must be positive and finite")
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for SetupError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&ExperimentError::from(self.clone()).line())
+    }
+}
+
+impl std::error::Error for SetupError {}
+
 impl Experiment {
     /// The controller of one trial on a real robot ([`Controller`](Controller)),
     /// with a zero feedforward.
-    pub fn controller(&self) -> Result<Controller, ExperimentError> {
+    pub fn controller(&self) -> Result<Controller, SetupError> {
         Controller::new(self)
     }
 }

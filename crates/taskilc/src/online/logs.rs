@@ -11,6 +11,8 @@
 use crate::error::ExperimentError;
 use crate::experiment::Experiment;
 use crate::kinematics::{self, Workspace};
+use crate::learning::FeedforwardError;
+use crate::online::controller::SetupError;
 use crate::record::{TrialMetrics, TrialRecord};
 use nalgebra::Vector3;
 
@@ -61,8 +63,8 @@ impl Experiment {
         v: &[Vector3<f64>],
         sigma: &[f64],
         trial: usize,
-    ) -> Result<Learned, ExperimentError> {
-        self.validate()?;
+    ) -> Result<Learned, LogError> {
+        self.validate().map_err(SetupError::from)?;
         crate::online::controller::refuse_lifting_pen(self)?;
         let (samples, dof, dt) = (self.samples(), self.robot.dof(), self.dt);
         let m = self.robot.task().dim();
@@ -123,7 +125,7 @@ impl Experiment {
         } else {
             sigma.to_vec()
         };
-        let mut updater = self.updater()?;
+        let mut updater = self.updater().map_err(SetupError::from)?;
         updater.update(
             self.learning.as_ref(),
             self.force_learning().as_ref(),
@@ -145,7 +147,7 @@ impl Experiment {
 impl Experiment {
     /// Checks a logged time base against the grid: one time per sample, t_k = k dt within
     /// [`TIME_TOLERANCE`] dt; the refusal names `log.t` or `log.t[k]` and says by how much.
-    pub fn check_log_times(&self, t: &[f64]) -> Result<(), ExperimentError> {
+    pub fn check_log_times(&self, t: &[f64]) -> Result<(), LogError> {
         log_times(t, self.samples(), self.dt, self.motion.duration())
     }
 }
@@ -158,22 +160,23 @@ fn check_log(
     dt: f64,
     duration: f64,
     contact: bool,
-) -> Result<(), ExperimentError> {
+) -> Result<(), LogError> {
     log_times(&log.t, samples, dt, duration)?;
-    let joints = |name: &str, v: &[f64]| -> Result<(), ExperimentError> {
+    let joints = |column: &'static str, v: &[f64]| -> Result<(), LogError> {
         if v.len() != samples * dof {
-            return Err(ExperimentError::new(
-                format!("log.{name}"),
-                format!("{} values", v.len()),
-                format!("must have {dof} per sample ({samples} samples x {dof} joints)"),
-            ));
+            return Err(LogError::JointColumn {
+                column,
+                given: v.len(),
+                samples,
+                joints: dof,
+            });
         }
         if let Some(j) = v.iter().position(|x| !x.is_finite()) {
-            return Err(ExperimentError::new(
-                format!("log.{name}{}[{}]", j % dof + 1, j / dof + 1),
-                v[j],
-                "must be finite",
-            ));
+            return Err(LogError::NotFinite {
+                column: format!("{column}{}", j % dof + 1),
+                sample: j / dof + 1,
+                value: v[j].to_string(),
+            });
         }
         Ok(())
     };
@@ -182,40 +185,37 @@ fn check_log(
     if let Some(u) = &log.u {
         joints("u", u)?;
     }
-    for (name, x) in [("x", &log.x), ("xdot", &log.xdot)] {
+    for (column, x) in [("x", &log.x), ("xdot", &log.xdot)] {
         if let Some(x) = x {
             if x.len() != samples {
-                return Err(ExperimentError::new(
-                    format!("log.{name}"),
-                    format!("{} samples", x.len()),
-                    format!("must have one per grid sample, {samples}"),
-                ));
+                return Err(LogError::Column {
+                    column,
+                    given: x.len(),
+                    samples,
+                });
             }
             if let Some(k) = x.iter().position(|p| !p.iter().all(|c| c.is_finite())) {
-                return Err(ExperimentError::new(
-                    format!("log.{name}[{}]", k + 1),
-                    format!("({}, {}, {})", x[k][0], x[k][1], x[k][2]),
-                    "must be finite",
-                ));
+                return Err(LogError::NotFinite {
+                    column: column.into(),
+                    sample: k + 1,
+                    value: format!("({}, {}, {})", x[k][0], x[k][1], x[k][2]),
+                });
             }
         }
     }
     match (&log.lambda, contact) {
-        (None, true) => Err(ExperimentError::about(
-            "log.lambda_n",
-            "missing: with contact the force learning of eq. 27 needs the measured contact force",
-        )),
-        (Some(l), _) if l.len() != samples => Err(ExperimentError::new(
-            "log.lambda_n",
-            format!("{} samples", l.len()),
-            format!("must have one per grid sample, {samples}"),
-        )),
+        (None, true) => Err(LogError::MissingForce),
+        (Some(l), _) if l.len() != samples => Err(LogError::Column {
+            column: "lambda_n",
+            given: l.len(),
+            samples,
+        }),
         (Some(l), _) => match l.iter().position(|x| !x.is_finite()) {
-            Some(k) => Err(ExperimentError::new(
-                format!("log.lambda_n[{}]", k + 1),
-                l[k],
-                "must be finite",
-            )),
+            Some(k) => Err(LogError::NotFinite {
+                column: "lambda_n".into(),
+                sample: k + 1,
+                value: l[k].to_string(),
+            }),
             None => Ok(()),
         },
         (None, false) => Ok(()),
@@ -223,31 +223,170 @@ fn check_log(
 }
 
 /// The log's times against the grid of `samples` samples of `dt`.
-fn log_times(t: &[f64], samples: usize, dt: f64, duration: f64) -> Result<(), ExperimentError> {
+fn log_times(t: &[f64], samples: usize, dt: f64, duration: f64) -> Result<(), LogError> {
     if t.len() != samples {
-        let span = (samples - 1) as f64 * dt;
-        return Err(ExperimentError::new(
-            "log.t",
-            format!("{} samples", t.len()),
-            format!(
-                "the experiment's grid has {samples} samples (0 to {span} s in steps of {dt} s: the motion's {duration} s and its hold)"
-            ),
-        ));
+        return Err(LogError::Times {
+            given: t.len(),
+            samples,
+            dt,
+            duration,
+        });
     }
     for (k, &t) in t.iter().enumerate() {
         let grid = k as f64 * dt;
         let off = t - grid;
         if off.is_nan() || off.abs() > TIME_TOLERANCE * dt {
-            return Err(ExperimentError::new(
-                format!("log.t[{}]", k + 1),
+            return Err(LogError::OffGrid {
+                sample: k + 1,
                 t,
-                format!(
-                    "does not match the experiment's grid: sample {} is at {grid} s, off by {off:.3e} s (more than {:.1e} s = {TIME_TOLERANCE} dt); log at t = k dt, dt = {dt} s",
-                    k + 1,
-                    TIME_TOLERANCE * dt
-                ),
-            ));
+                dt,
+            });
         }
     }
     Ok(())
 }
+
+/// Why a trial's log was refused, or the learning from it. Its text names the column and the
+/// sample (from 1) as [`ExperimentError`] words a parameter (`log.q3[40]`), which it converts to.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LogError {
+    /// The experiment cannot be taken to a robot ([`SetupError`]).
+    Setup(SetupError),
+    /// The feedforward the trial ran with does not fit.
+    Feedforward(FeedforwardError),
+    /// Not one time per grid sample.
+    Times {
+        /// The times logged.
+        given: usize,
+        /// The grid's samples.
+        samples: usize,
+        /// The grid step (s).
+        dt: f64,
+        /// The motion's duration T (s).
+        duration: f64,
+    },
+    /// A time off the grid t_k = k dt by more than [`TIME_TOLERANCE`] dt.
+    OffGrid {
+        /// The sample, from 1.
+        sample: usize,
+        /// Its time (s).
+        t: f64,
+        /// The grid step (s).
+        dt: f64,
+    },
+    /// A joint-space column (`q`, `qdot`, `u`) without one value per joint and sample.
+    JointColumn {
+        /// The column.
+        column: &'static str,
+        /// The values logged.
+        given: usize,
+        /// The grid's samples.
+        samples: usize,
+        /// The robot's joints.
+        joints: usize,
+    },
+    /// A task-space or force column (`x`, `xdot`, `lambda_n`) without one value per sample.
+    Column {
+        /// The column.
+        column: &'static str,
+        /// The values logged.
+        given: usize,
+        /// The grid's samples.
+        samples: usize,
+    },
+    /// A logged value that is not finite.
+    NotFinite {
+        /// The column, with its joint: `q3`, `x`, `lambda_n`.
+        column: String,
+        /// The sample, from 1.
+        sample: usize,
+        /// The value as logged.
+        value: String,
+    },
+    /// With contact, no contact force: the force learning of eq. 27 needs it.
+    MissingForce,
+}
+
+impl From<SetupError> for LogError {
+    fn from(e: SetupError) -> Self {
+        Self::Setup(e)
+    }
+}
+
+impl From<FeedforwardError> for LogError {
+    fn from(e: FeedforwardError) -> Self {
+        Self::Feedforward(e)
+    }
+}
+
+impl From<LogError> for ExperimentError {
+    fn from(e: LogError) -> Self {
+        match e {
+            LogError::Setup(e) => e.into(),
+            LogError::Feedforward(e) => e.into(),
+            LogError::Times {
+                given,
+                samples,
+                dt,
+                duration,
+            } => {
+                let span = (samples - 1) as f64 * dt;
+                ExperimentError::new(
+                    "log.t",
+                    format!("{given} samples"),
+                    format!(
+                        "the experiment's grid has {samples} samples (0 to {span} s in steps of {dt} s: the motion's {duration} s and its hold)"
+                    ),
+                )
+            }
+            LogError::OffGrid { sample, t, dt } => {
+                let grid = (sample - 1) as f64 * dt;
+                let off = t - grid;
+                ExperimentError::new(
+                    format!("log.t[{sample}]"),
+                    t,
+                    format!(
+                        "does not match the experiment's grid: sample {sample} is at {grid} s, off by {off:.3e} s (more than {:.1e} s = {TIME_TOLERANCE} dt); log at t = k dt, dt = {dt} s",
+                        TIME_TOLERANCE * dt
+                    ),
+                )
+            }
+            LogError::JointColumn {
+                column,
+                given,
+                samples,
+                joints,
+            } => ExperimentError::new(
+                format!("log.{column}"),
+                format!("{given} values"),
+                format!("must have {joints} per sample ({samples} samples x {joints} joints)"),
+            ),
+            LogError::Column {
+                column,
+                given,
+                samples,
+            } => ExperimentError::new(
+                format!("log.{column}"),
+                format!("{given} samples"),
+                format!("must have one per grid sample, {samples}"),
+            ),
+            LogError::NotFinite {
+                column,
+                sample,
+                value,
+            } => ExperimentError::new(format!("log.{column}[{sample}]"), value, "must be finite"),
+            LogError::MissingForce => ExperimentError::about(
+                "log.lambda_n",
+                "missing: with contact the force learning of eq. 27 needs the measured contact force",
+            ),
+        }
+    }
+}
+
+impl std::fmt::Display for LogError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&ExperimentError::from(self.clone()).line())
+    }
+}
+
+impl std::error::Error for LogError {}
