@@ -319,11 +319,11 @@ pub fn run(
     // the player, from the files just written (a run that kept no records has none)
     let player = !outcome.written.trials.is_empty();
     if player {
-        taskilc_report::animation::write_player(staged.path())?;
+        taskilc_report::animate::write_player(staged.path())?;
     } else {
         eprintln!("note: no animation.html: the run kept no trial records (--records none)");
     }
-    let html = report::run_report_html(&loaded, &outcome, &stems, player);
+    let html = taskilc_report::html::run::report_html(&loaded, &outcome, &stems, player);
     let page = staged.path().join("report.html");
     std::fs::write(&page, html).map_err(|e| format!("{}: {e}", page.display()))?;
     let dir = staged.commit()?;
@@ -337,7 +337,7 @@ pub fn run(
 
 /// `taskilc animate RUN_DIR [--gif FILE] [--trials LIST]`.
 pub fn animate(dir: &Path, gif: Option<&Path>, trials: Option<&str>) -> Result<(), Failure> {
-    let done = taskilc_report::animation::animate(dir, gif, trials)?;
+    let done = taskilc_report::animate::animate(dir, gif, trials)?;
     say!("wrote {}", done.player.display());
     if let Some(note) = &done.note {
         say!("note: {note}");
@@ -346,7 +346,7 @@ pub fn animate(dir: &Path, gif: Option<&Path>, trials: Option<&str>) -> Result<(
         say!(
             "wrote {} ({frames} frames at {} per second)",
             path.display(),
-            taskilc_report::gif::GIF_FPS
+            taskilc_report::movie::gif::GIF_FPS
         );
     }
     Ok(())

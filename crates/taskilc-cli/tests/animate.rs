@@ -7,7 +7,8 @@ mod common;
 use common::{stderr, taskilc};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use taskilc_report::animation::{self, chain_points};
+use taskilc_report::movie::chain::{chain_data, chain_points};
+use taskilc_report::movie::data::f32_base64;
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -197,7 +198,7 @@ fn fixture() -> serde_json::Value {
                 .map(|_| 3.0 * rng.uniform() - 1.5)
                 .collect();
             fk.push(serde_json::json!({
-                "chain": animation::chain_data(robot),
+                "chain": chain_data(robot),
                 "q": q,
                 "points": chain_points(robot, &q),
             }));
@@ -212,7 +213,7 @@ fn fixture() -> serde_json::Value {
         f32::MIN_POSITIVE as f64,
     ];
     let times: Vec<f64> = (0..=180).map(|k| k as f64 / 60.0).collect();
-    let b64 = animation::f32_base64(times.iter().copied());
+    let b64 = f32_base64(times.iter().copied());
     let frames: Vec<serde_json::Value> = [
         (1.25, 75, 0.0),
         (0.01, 0, 0.6),
@@ -233,7 +234,7 @@ fn fixture() -> serde_json::Value {
     .collect();
     serde_json::json!({
         "fk": fk,
-        "f32": [{"b64": animation::f32_base64(values.iter().copied()), "values": values}],
+        "f32": [{"b64": f32_base64(values.iter().copied()), "values": values}],
         "frames": frames,
     })
 }

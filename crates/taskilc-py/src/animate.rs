@@ -18,7 +18,7 @@ pub fn animate(
     trials: Option<&str>,
 ) -> PyResult<PathBuf> {
     let done = py
-        .detach(|| taskilc_report::animation::animate(&folder, gif.as_deref(), trials))
+        .detach(|| taskilc_report::animate::animate(&folder, gif.as_deref(), trials))
         .map_err(ExperimentError::new_err)?;
     Ok(done.player)
 }

@@ -1,8 +1,10 @@
 //! `taskilc analyze`: the ideal input v_d, the learned v_n against it (Fig. 13), the eigenvalues
 //! of (J^+)^T C J^+ (Fig. 14), E_dn and the dissipation of eqs. 17-18, the convergence condition.
 
-use crate::frame::Heading;
-use crate::plot;
+use crate::canvas::chart::paper_trials;
+use crate::canvas::figure::write_figure;
+use crate::canvas::frame::Heading;
+use crate::canvas::time::{Channel, TimeFigure};
 use serde_json::json;
 use std::path::Path;
 use taskilc::ideal::{self, IdealMotion, TrialAnalysis};
@@ -110,13 +112,13 @@ pub fn write_figures(
     stems: (&str, &str),
 ) -> Result<(), String> {
     let recs = &outcome.records;
-    let shown = plot::paper_trials(recs.len());
+    let shown = paper_trials(recs.len());
     let t_end = loaded.experiment.motion.duration();
     let ideal = &a.ideal;
     let names = loaded.experiment.robot.task().names();
     let m = names.len();
-    let inputs: Vec<plot::Channel> = (0..m)
-        .map(|i| plot::Channel {
+    let inputs: Vec<Channel> = (0..m)
+        .map(|i| Channel {
             label: format!("v_{} (N)", names[i]),
             value: Box::new(move |r: &taskilc::TrialRecord, k| r.v[k][i]),
             desired: Some(Box::new(move |_: &taskilc::TrialRecord, k| ideal.v[k][i])),
@@ -124,8 +126,8 @@ pub fn write_figures(
             reference: None,
         })
         .collect();
-    plot::write_figure(
-        &plot::TimeFigure {
+    write_figure(
+        &TimeFigure {
             heading: Heading::new(
                 "Learned input v_n against the ideal input v_d",
                 crate::figures::subtitle(loaded),
@@ -141,8 +143,8 @@ pub fn write_figures(
         stems.0,
     )?;
     let trials = &a.trials;
-    let eig: Vec<plot::Channel> = (0..m)
-        .map(|i| plot::Channel {
+    let eig: Vec<Channel> = (0..m)
+        .map(|i| Channel {
             label: match (i, m) {
                 (0, _) => "smallest eigenvalue (N s/m)".to_string(),
                 (i, m) if i + 1 == m => "largest eigenvalue (N s/m)".to_string(),
@@ -156,8 +158,8 @@ pub fn write_figures(
             reference: None,
         })
         .collect();
-    plot::write_figure(
-        &plot::TimeFigure {
+    write_figure(
+        &TimeFigure {
             heading: Heading::new(
                 "Eigenvalues of (J+)^T C J+ along the motion",
                 crate::figures::subtitle(loaded),

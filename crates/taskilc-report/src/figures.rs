@@ -2,8 +2,15 @@
 //! panels, position, velocity and joint angles against time, the side view and the contact
 //! force, the convergence plot.
 
-use crate::frame::Heading;
-use crate::plot;
+use crate::canvas::chart::{paper_trials, travel_intervals};
+use crate::canvas::convergence::ConvergenceFigure;
+use crate::canvas::figure::write_figure;
+use crate::canvas::frame::Heading;
+use crate::canvas::paths::{PathFigure, PathPanels, SideFigure};
+use crate::canvas::time::{
+    TimeFigure, contact_channels, joint_channels, pen_channels, position_channels,
+    velocity_channels,
+};
 use std::path::Path;
 use taskilc_experiment::Loaded;
 use taskilc_output::Outcome;
@@ -34,14 +41,14 @@ pub fn figure_trials(trials: usize, contact: bool) -> Vec<usize> {
     if contact && trials <= 10 {
         (1..=trials).collect()
     } else {
-        plot::paper_trials(trials)
+        paper_trials(trials)
     }
 }
 
-/// Positions (from 1) in `out.records` of the trials of [`plot::paper_trials`]: the records may
+/// Positions (from 1) in `out.records` of the trials of [`paper_trials`]: the records may
 /// be all of the run's or only the ones the figures need.
 fn shown(out: &Outcome) -> Vec<usize> {
-    let want = plot::paper_trials(out.metrics.len().max(out.records.len()));
+    let want = paper_trials(out.metrics.len().max(out.records.len()));
     (1..=out.records.len())
         .filter(|&i| want.contains(&out.records[i - 1].trial))
         .collect()
@@ -81,8 +88,8 @@ pub fn draw(
     let t_end = exp.motion.duration();
     let names = exp.robot.task().names();
     let heading = |what: &str| Heading::new(what, subtitle(loaded));
-    let shade = plot::travel_intervals(&recs[0]);
-    let time = |what: &str, reference, channels| plot::TimeFigure {
+    let shade = travel_intervals(&recs[0]);
+    let time = |what: &str, reference, channels| TimeFigure {
         heading: heading(&format!(
             "{what} against time (the motion ends at T = {} s, grey)",
             seconds(t_end)
@@ -96,8 +103,8 @@ pub fn draw(
     };
     let every_trial = recs.len() == out.metrics.len();
     match kind {
-        Kind::Paths => plot::write_figure(
-            &plot::PathFigure {
+        Kind::Paths => write_figure(
+            &PathFigure {
                 heading: heading("Endpoint paths and postures"),
                 robot: &exp.robot,
                 records: recs,
@@ -107,8 +114,8 @@ pub fn draw(
             dir,
             stem,
         ),
-        Kind::PathPanels => plot::write_figure(
-            &plot::PathPanels {
+        Kind::PathPanels => write_figure(
+            &PathPanels {
                 heading: heading(if shade.is_empty() {
                     "Endpoint paths, one trial per panel"
                 } else {
@@ -120,31 +127,31 @@ pub fn draw(
             dir,
             stem,
         ),
-        Kind::Position => plot::write_figure(
+        Kind::Position => write_figure(
             &time(
                 "Endpoint position",
                 "desired x_d",
-                plot::position_channels(&names),
+                position_channels(&names),
             ),
             dir,
             stem,
         ),
-        Kind::Velocity => plot::write_figure(
+        Kind::Velocity => write_figure(
             &time(
                 "Endpoint velocity",
                 "desired velocity",
-                plot::velocity_channels(&names),
+                velocity_channels(&names),
             ),
             dir,
             stem,
         ),
-        Kind::Joints => plot::write_figure(
-            &time("Joint angles", "", plot::joint_channels(exp.robot.dof())),
+        Kind::Joints => write_figure(
+            &time("Joint angles", "", joint_channels(exp.robot.dof())),
             dir,
             stem,
         ),
-        Kind::Side => plot::write_figure(
-            &plot::SideFigure {
+        Kind::Side => write_figure(
+            &SideFigure {
                 heading: heading("The arm seen from the side, in its plane"),
                 robot: &exp.robot,
                 records: recs,
@@ -155,17 +162,17 @@ pub fn draw(
         Kind::Contact => {
             // a pen that lifts: its height and the force; else x, y and the force (Fig. 12)
             let (what, reference, channels) = if shade.is_empty() {
-                ("Endpoint", "desired x_d", plot::contact_channels(&names))
+                ("Endpoint", "desired x_d", contact_channels(&names))
             } else {
-                ("Pen height", "", plot::pen_channels())
+                ("Pen height", "", pen_channels())
             };
             let trials = if every_trial {
                 "every trial"
             } else {
                 "trials 1, 3 and the last"
             };
-            plot::write_figure(
-                &plot::TimeFigure {
+            write_figure(
+                &TimeFigure {
                     shown: (1..=recs.len()).collect(),
                     ..time(
                         &format!("{what} and contact force, {trials},"),
@@ -202,8 +209,8 @@ pub fn write_figures(
         draw(kind, loaded, out, dir, stem)?;
     }
     let name = &loaded.experiment.name;
-    plot::write_figure(
-        &plot::ConvergenceFigure {
+    write_figure(
+        &ConvergenceFigure {
             heading: Heading::new("RMS endpoint error per trial", subtitle(loaded)),
             quantity: "RMS endpoint error (m)",
             log: true,

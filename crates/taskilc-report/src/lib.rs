@@ -1,20 +1,53 @@
 //! # taskilc-report
 //!
-//! Pictures of runs: the paper's figures ([`figures`], drawn by [`plot`] as PNG and SVG with an
-//! embedded font so that the same input gives byte-identical files), Section II's analysis of
-//! the learned input against the ideal one ([`analysis`], Figs. 13-14) and the paper's HTML
-//! report ([`paper`]), and the animated player of a run with its GIF ([`animation`], [`gif`]).
+//! Pictures of runs: the figures of one run ([`figures`]) and the paper's report ([`paper`]),
+//! Section II's analysis of the learned input against the ideal one ([`analysis`], Figs.
+//! 13-14), the preview of a desired path ([`preview`]), a sweep's figures ([`sweep`]), the
+//! imperfect-world studies ([`studies`]) and the animated player of a run with its GIF
+//! ([`animate`]). Every figure is drawn as PNG and SVG with an embedded font ([`canvas`]), so
+//! that the same input gives byte-identical files.
+//!
+//! ## Layers
+//!
+//! The modules, from the foundation up. A module uses only modules of layers above it in this
+//! list and its own parts; never a module of a later layer, nor one that shares its layer.
+//! Inside a module with parts, its parts are layered the same way, and a part never imports
+//! from its parent (which only declares its parts and re-exports them). `tests/architecture.rs`
+//! reads this list and checks every import of every file against it.
+//!
+//! 1. `canvas`: drawing figures, knowing nothing of runs' files
+//!    1. `canvas::font`: the embedded font, registered once
+//!    2. `canvas::text`: text laid out at the font's own advances, shared by the backends
+//!    3. `canvas::png`, `canvas::svg`: the PNG and SVG backends that draw text as outlines
+//!    4. `canvas::figure`: the `Figure` trait, and writing a figure as PNG and SVG
+//!    5. `canvas::frame`: heading, key, windows of equal scales
+//!    6. `canvas::chart`: colours, ticks, the arm, trial and desired paths, charts of the plane
+//!    7. `canvas::paths`, `canvas::time`, `canvas::convergence`: the figures of runs
+//! 2. `movie`: a run folder made into frames, and the GIF
+//!    1. `movie::chain`: the kinematic chain read back from `summary.json`
+//!    2. `movie::frames`: the `Movie`, its trials decimated to the player's frames
+//!    3. `movie::data`, `movie::gif`: the data the player's script reads; the animated GIF
+//! 3. `html`: the pages
+//!    1. `html::page`: escaping, and the reports' head
+//!    2. `html::player`, `html::tables`: the player's page; the tables about one experiment
+//!    3. `html::run`, `html::paper`: the report of one run; the paper's report
+//! 4. `figures`: the figures of one experiment's run, as the paper draws them
+//! 5. `analysis`, `preview`, `sweep`, `studies`: Section II's analysis; a path before it runs;
+//!    a sweep's figures; the imperfect-world studies
+//!    1. `studies::plan`: what each study asks and its experiments
+//!    2. `studies::run`: running them
+//!    3. `studies::report`: their figures, `studies.json` and `report.html`
+//! 6. `animate`: a run folder's player and its GIF, written
+//! 7. `paper`: the paper's report folder, written
 #![warn(missing_docs)]
 
 pub mod analysis;
-pub mod animation;
+pub mod animate;
+pub mod canvas;
 pub mod figures;
-pub mod frame;
-pub mod gif;
+pub mod html;
+pub mod movie;
 pub mod paper;
-pub mod plot;
-mod pngtext;
 pub mod preview;
 pub mod studies;
-mod svgtext;
 pub mod sweep;

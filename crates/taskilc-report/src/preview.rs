@@ -1,8 +1,10 @@
 //! `taskilc paths`: the desired path before any simulation, as a figure: the path in its plane
 //! (travel moves dotted), its speed against time, and how far inside the arm's reach it stays.
 
-use crate::frame::{Entry, Heading, Key};
-use crate::plot::{self, DrawResult, FONT_NAME, Figure};
+use crate::canvas::chart;
+use crate::canvas::figure::{DrawResult, Figure, write_figure};
+use crate::canvas::font::FONT_NAME;
+use crate::canvas::frame::{Entry, Heading, Key};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -99,8 +101,8 @@ impl Figure for PreviewFigure<'_> {
             format!("{} (m)", self.names[1]),
         );
         let mut chart =
-            plot::plane_chart_on(&left, pts.iter().copied(), 0.15, (&labels.0, &labels.1))?;
-        plot::draw_desired(&mut chart, &pts, &p.pen, 2)?;
+            chart::plane_chart_on(&left, pts.iter().copied(), 0.15, (&labels.0, &labels.1))?;
+        chart::draw_desired(&mut chart, &pts, &p.pen, 2)?;
         chart.draw_series([Circle::new(pts[0], 5, BLACK.filled())])?;
         // speed and reach margin against time
         let panels = right.split_evenly((2, 1));
@@ -145,7 +147,7 @@ impl Figure for PreviewFigure<'_> {
 /// Writes `paths.png` and `paths.svg` of the experiment's desired path into `dir`.
 pub fn write_preview(dir: &Path, exp: &Experiment, subtitle: &str) -> Result<Preview, String> {
     let preview = Preview::of(exp);
-    plot::write_figure(
+    write_figure(
         &PreviewFigure {
             heading: Heading::new("Desired path, speed and reach margin", subtitle),
             preview: &preview,

@@ -3,8 +3,10 @@
 //! map); for one parameter the final error against it; for a Monte Carlo the convergence band
 //! (median and 5-95 % of the RMS error against trial) and a histogram of the final error.
 
-use crate::frame::Heading;
-use crate::plot::{self, DrawResult, FONT_NAME, Figure};
+use crate::canvas::convergence::ConvergenceFigure;
+use crate::canvas::figure::{DrawResult, Figure, write_figure};
+use crate::canvas::font::FONT_NAME;
+use crate::canvas::frame::Heading;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -236,7 +238,7 @@ pub fn write_figures(
             cells,
             bound,
         };
-        plot::write_figure(&map, dir, "map")?;
+        write_figure(&map, dir, "map")?;
         stems.push("map".into());
     }
     if sweep.grid.len() == 1
@@ -254,7 +256,7 @@ pub fn write_figures(
                 .map(|c| (xs[c.id], final_error(c), c.converged == Some(true)))
                 .collect(),
         };
-        plot::write_figure(&axis, dir, "axis")?;
+        write_figure(&axis, dir, "axis")?;
         stems.push("axis".into());
     }
     if sweep.random.is_some() {
@@ -280,8 +282,8 @@ pub fn write_figures(
             }
         }
         let [p5, p50, p95] = bands;
-        plot::write_figure(
-            &plot::ConvergenceFigure {
+        write_figure(
+            &ConvergenceFigure {
                 heading: Heading::new(
                     "Convergence band",
                     format!("{title}: {} cases", cases.len()),
@@ -303,7 +305,7 @@ pub fn write_figures(
             .map(final_error)
             .filter(|e| e.is_finite() && *e > 0.0)
             .collect();
-        plot::write_figure(
+        write_figure(
             &Histogram {
                 heading: Heading::new(
                     "Final RMS error",

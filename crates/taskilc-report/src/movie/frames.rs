@@ -1,30 +1,17 @@
-//! The animated player of a run (issue 18): one self-contained HTML file, `animation.html`,
-//! that draws the arm at each frame from the run's joint angles, the desired path, the
-//! endpoint's trace and (with contact) the pen force, with play, pause, a time slider, speeds,
-//! a trial selector and the convergence plot; and an animated GIF of chosen trials.
-//!
-//! The player is rebuilt from a run's files alone (`summary.json`, whose `robot.chain` is the
-//! kinematic chain, and the trial CSVs), so that `taskilc run` and `taskilc animate RUN_DIR`
-//! make the same page. The data are decimated to [`FPS`] frames per simulated second and
-//! embedded as little-endian float32 in base64; the page's script draws the arm with its own
-//! forward kinematics of the chain (`player/core.js`, checked against [`chain_points`]).
+//! A run made into frames ([`Movie`]): its recorded trials read back from the run folder's
+//! files and decimated to [`FPS`] frames per simulated second, with the desired path, the
+//! contact force and the convergence of every trial. What the player and the GIF draw.
 
-use base64::Engine;
-use nalgebra::{Matrix3, Unit, Vector3};
-use serde_json::{Value, json};
-use std::path::Path;
-use taskilc::{Joint, Link, Robot, Task, Workspace, kinematics};
+use super::chain::{chain_points, chain_robot};
+use nalgebra::Vector3;
+use serde_json::Value;
+use taskilc::{Robot, Task};
 use taskilc_output::run_dir::{RunFolder, read_rows};
 
 /// Frames per simulated second in the player: what the eye needs.
 pub const FPS: f64 = 60.0;
 /// The most trials one player embeds; beyond it the first, the last and trials evenly between.
 pub const MAX_TRIALS: usize = 50;
-
-/// The player's page: the style, the pure functions and the player, inlined.
-const CSS: &str = include_str!("../player/player.css");
-const CORE_JS: &str = include_str!("../player/core.js");
-const UI_JS: &str = include_str!("../player/ui.js");
 
 /// One recorded trial, decimated to the movie's frames.
 #[derive(Clone, Debug)]
@@ -77,79 +64,6 @@ pub struct Movie {
     pub note: Option<String>,
     /// How many trials the run recorded (the movie may hold fewer).
     pub recorded: usize,
-}
-
-/// The chain of a run's `summary.json` (`robot.chain`) as a robot with unit links.
-fn chain_robot(summary: &Value, shown: &str) -> Result<Robot, String> {
-    let missing = || {
-        format!(
-            "{shown}: robot.chain missing or malformed (written by an older taskilc? run the experiment again)"
-        )
-    };
-    let chain = summary.pointer("/robot/chain").ok_or_else(missing)?;
-    let vec3 = |v: &Value| -> Option<Vector3<f64>> {
-        let a = v.as_array()?;
-        (a.len() == 3).then_some(())?;
-        Some(Vector3::new(a[0].as_f64()?, a[1].as_f64()?, a[2].as_f64()?))
-    };
-    let mut joints = Vec::new();
-    for j in chain["joints"].as_array().ok_or_else(missing)? {
-        let rows = j["rotation"].as_array().filter(|r| r.len() == 3);
-        let rows: Vec<Vector3<f64>> = rows
-            .ok_or_else(missing)?
-            .iter()
-            .map(vec3)
-            .collect::<Option<_>>()
-            .ok_or_else(missing)?;
-        joints.push(Joint {
-            origin: vec3(&j["origin_m"]).ok_or_else(missing)?,
-            rotation: Matrix3::from_rows(&[
-                rows[0].transpose(),
-                rows[1].transpose(),
-                rows[2].transpose(),
-            ]),
-            axis: Unit::new_normalize(vec3(&j["axis"]).ok_or_else(missing)?),
-        });
-    }
-    let tool = vec3(&chain["tool_m"]).ok_or_else(missing)?;
-    let links = vec![
-        Link {
-            mass: 1.0,
-            com: Vector3::zeros(),
-            inertia: Matrix3::identity(),
-        };
-        joints.len()
-    ];
-    Robot::new("chain", joints, links, tool, Vector3::zeros())
-        .map_err(|e| format!("{shown}: robot.chain: {e}"))
-}
-
-/// The base, every joint and the tool of `robot` at `q`, in the world (m): the points the
-/// player draws, computed by the core's kinematics.
-pub fn chain_points(robot: &Robot, q: &[f64]) -> Vec<[f64; 3]> {
-    let mut ws = Workspace::new(robot);
-    kinematics::forward_kinematics(robot, &mut ws, q);
-    let mut out = vec![[0.0; 3]];
-    out.extend(ws.p.iter().map(|p| [p.x, p.y, p.z]));
-    out.push([ws.tool.x, ws.tool.y, ws.tool.z]);
-    out
-}
-
-/// The chain as the page's script takes it: `{joints: [{origin, rotation (9, row-major),
-/// axis}], tool}`.
-pub fn chain_data(robot: &Robot) -> Value {
-    let joints: Vec<Value> = (robot.joints().iter())
-        .map(|j| {
-            let r = &j.rotation;
-            json!({
-                "origin": [j.origin.x, j.origin.y, j.origin.z],
-                "rotation": (0..9).map(|k| r[(k / 3, k % 3)]).collect::<Vec<_>>(),
-                "axis": [j.axis.x, j.axis.y, j.axis.z],
-            })
-        })
-        .collect();
-    let tool = robot.tool();
-    json!({ "joints": joints, "tool": [tool.x, tool.y, tool.z] })
 }
 
 /// A number of the summary, or why not.
@@ -344,153 +258,10 @@ impl Movie {
             recorded: recorded.len(),
         })
     }
-
-    /// The data the page's script reads (`player/ui.js`), arrays as base64 float32.
-    pub fn data_json(&self) -> Value {
-        let vectors = |v: &[Vector3<f64>]| f32_base64(v.iter().flat_map(|p| p.iter().copied()));
-        json!({
-            "version": 1,
-            "title": self.title,
-            "subtitle": self.subtitle,
-            "note": self.note,
-            "recorded": self.recorded,
-            "dof": self.robot.dof(),
-            "task": self.task,
-            "planar": self.planar,
-            "chain": chain_data(&self.robot),
-            "paper_height_m": self.paper_height_m,
-            "lambda_d_n": self.lambda_d_n,
-            "t_end_s": self.times.last().copied().unwrap_or(0.0),
-            "motion_end_s": self.motion_end_s,
-            "frames": self.times.len(),
-            "times": f32_base64(self.times.iter().copied()),
-            "desired": vectors(&self.desired),
-            "pen_down": self.pen_down.as_ref().map(|p| base64_of(p)),
-            "trials": self.trials.iter().map(|t| json!({
-                "trial": t.trial,
-                "rms_error_m": t.rms_error_m,
-                "q": f32_base64(t.q.iter().copied()),
-                "x": vectors(&t.x),
-                "lambda": t.lambda.as_ref().map(|l| f32_base64(l.iter().copied())),
-                "contact": t.contact.as_ref().map(|c| base64_of(c)),
-            })).collect::<Vec<_>>(),
-            "convergence": self.convergence.iter()
-                .map(|(trial, e)| json!({"trial": trial, "rms_error_m": e}))
-                .collect::<Vec<_>>(),
-        })
-    }
-
-    /// The player: one HTML file, its data, style and script inlined; no network.
-    pub fn html(&self) -> String {
-        // no "<" in the script element's text: "</script>" or "<!--" would end or hide it
-        let data = self.data_json().to_string().replace('<', "\\u003c");
-        format!(
-            "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\">\
-             <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\
-             <title>{title}</title><style>{CSS}</style></head>\n<body><div id=\"taskilc-player\"></div>\n\
-             <script type=\"application/json\" id=\"taskilc-data\">{data}</script>\n\
-             <script>{CORE_JS}</script>\n<script>{UI_JS}</script></body></html>\n",
-            title = crate::paper::esc(&format!("{} (player)", self.title)),
-        )
-    }
 }
 
 /// Trial numbers as a person reads them: "1, 3, 10".
 fn list_text(trials: &[usize]) -> String {
     let v: Vec<String> = trials.iter().map(usize::to_string).collect();
     v.join(", ")
-}
-
-/// Little-endian float32 of `values`, base64.
-pub fn f32_base64(values: impl Iterator<Item = f64>) -> String {
-    let bytes: Vec<u8> = values.flat_map(|v| (v as f32).to_le_bytes()).collect();
-    base64_of(&bytes)
-}
-
-fn base64_of(bytes: &[u8]) -> String {
-    base64::engine::general_purpose::STANDARD.encode(bytes)
-}
-
-/// The player file of a run folder.
-pub const PLAYER_FILE: &str = "animation.html";
-
-/// Writes `animation.html` into the run folder `dir` from its own files (atomically: a failed
-/// write leaves no half file). Returns the movie it drew.
-pub fn write_player(dir: &Path) -> Result<Movie, String> {
-    write_player_of(&taskilc_output::run_dir::open_run(dir)?)
-}
-
-/// [`write_player`] of a run folder already open.
-fn write_player_of(run: &RunFolder) -> Result<Movie, String> {
-    let movie = Movie::from_run(run, None)?;
-    taskilc_output::logs::write_file_atomically(&run.dir.join(PLAYER_FILE), movie.html())?;
-    Ok(movie)
-}
-
-/// What [`animate`] wrote.
-#[derive(Clone, Debug)]
-pub struct Animated {
-    /// The player.
-    pub player: std::path::PathBuf,
-    /// Said when the player leaves trials out.
-    pub note: Option<String>,
-    /// The GIF and its number of frames, if one was asked for.
-    pub gif: Option<(std::path::PathBuf, usize)>,
-}
-
-/// `taskilc animate`: rebuilds the player of the run folder `dir` and, with `gif`, writes an
-/// animated GIF of the trials `trials` names (`first,last`, numbers: as `--records`). Every
-/// request is checked before anything is written; refusals are one line.
-pub fn animate(dir: &Path, gif: Option<&Path>, trials: Option<&str>) -> Result<Animated, String> {
-    let run = taskilc_output::run_dir::open_run(dir)?;
-    let gif_movie = match gif {
-        Some(path) => {
-            let shown = path.display();
-            if path.is_dir() {
-                return Err(format!("{shown}: is a folder, not a file"));
-            }
-            let parent = path.parent().filter(|p| !p.as_os_str().is_empty());
-            if parent.is_some_and(|p| !p.is_dir()) {
-                return Err(format!("{shown}: its folder does not exist"));
-            }
-            let last = run.summary["trials"].as_array().map_or(0, Vec::len);
-            let chosen = match trials {
-                Some(list) => {
-                    let chosen = taskilc_output::parse_trials(list, last)
-                        .map_err(|e| format!("--trials {list}: {e}"))?;
-                    if chosen.is_empty() {
-                        return Err(format!("--trials {list}: names no trial for the GIF"));
-                    }
-                    chosen
-                }
-                // the first and the last trial the run recorded
-                None => {
-                    let recorded: Vec<usize> = run.trials.iter().map(|(n, _)| *n).collect();
-                    let mut ends: Vec<usize> = recorded
-                        .first()
-                        .into_iter()
-                        .chain(recorded.last())
-                        .copied()
-                        .collect();
-                    ends.dedup();
-                    ends
-                }
-            };
-            Some(Movie::from_run(&run, Some(&chosen))?)
-        }
-        None if trials.is_some() => {
-            return Err("--trials chooses the GIF's trials: give --gif FILE too".into());
-        }
-        None => None,
-    };
-    let movie = write_player_of(&run)?;
-    let gif = match (gif, gif_movie) {
-        (Some(path), Some(m)) => Some((path.to_path_buf(), crate::gif::write_gif(&m, path)?)),
-        _ => None,
-    };
-    Ok(Animated {
-        player: dir.join(PLAYER_FILE),
-        note: movie.note,
-        gif,
-    })
 }

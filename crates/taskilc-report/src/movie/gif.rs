@@ -2,9 +2,12 @@
 //! READMEs and slides: each frame drawn with plotters into a bitmap (the arm, the desired path,
 //! the endpoint's trace so far), mapped to one fixed palette and written with the `gif` crate.
 
-use crate::animation::Movie;
-use crate::frame::Heading;
-use crate::plot::{self, FONT_NAME};
+use super::chain::chain_points;
+use super::frames::{FPS, Movie};
+use crate::canvas::chart::{TRAVEL, draw_desired, plane_chart_on, runs, trial_color};
+use crate::canvas::font::{FONT_DATA, FONT_NAME, ensure_font};
+use crate::canvas::frame::{self, Heading};
+use crate::canvas::png::OutlinedBitmap;
 use nalgebra::Vector3;
 use plotters::prelude::*;
 use std::path::Path;
@@ -87,10 +90,10 @@ impl Palette {
             colours.push([k * 17; 3]);
         }
         for i in 0..10 {
-            let c = plot::trial_color(i);
+            let c = trial_color(i);
             colours.push([c.0, c.1, c.2]);
         }
-        let t = plot::TRAVEL;
+        let t = TRAVEL;
         colours.push([t.0, t.1, t.2]);
         let mut table = vec![0u8; 32 * 32 * 32];
         for (cell, slot) in table.iter_mut().enumerate() {
@@ -132,8 +135,7 @@ fn draw_frame(
 ) -> Result<(), String> {
     let trial = &movie.trials[i];
     let dof = movie.robot.dof();
-    let backend =
-        crate::pngtext::OutlinedBitmap::new(BitMapBackend::with_buffer(buf, SIZE), plot::FONT_DATA);
+    let backend = OutlinedBitmap::new(BitMapBackend::with_buffer(buf, SIZE), FONT_DATA);
     let root = backend.into_drawing_area();
     let fail = |e: &dyn std::fmt::Display| format!("cannot draw the GIF: {e}");
     root.fill(&WHITE).map_err(|e| fail(&e))?;
@@ -147,12 +149,12 @@ fn draw_frame(
         .draw(&root)
         .map_err(|e| fail(&e))?;
     let mut chart = if movie.planar {
-        plot::plane_chart_on(&area, window.iter().copied(), 0.08, ("x (m)", "y (m)"))
+        plane_chart_on(&area, window.iter().copied(), 0.08, ("x (m)", "y (m)"))
             .map_err(|e| fail(&e))?
     } else {
         // an oblique view has no metric axes: equal scales, no ticks
-        let pixels = crate::frame::plot_pixels(area.dim_in_pixel(), 20, 0, 0);
-        let (xs, ys) = crate::frame::equal_window(window.iter().copied(), 0.08, pixels);
+        let pixels = frame::plot_pixels(area.dim_in_pixel(), 20, 0, 0);
+        let (xs, ys) = frame::equal_window(window.iter().copied(), 0.08, pixels);
         ChartBuilder::on(&area)
             .margin(20)
             .build_cartesian_2d(xs, ys)
@@ -160,15 +162,15 @@ fn draw_frame(
     };
     let desired: Vec<(f64, f64)> = movie.desired.iter().map(|p| view.project(p)).collect();
     let pen_down: Vec<bool> = (movie.pen_down.iter().flatten()).map(|&d| d != 0).collect();
-    plot::draw_desired(&mut chart, &desired, &pen_down, 2).map_err(|e| fail(&e))?;
-    let colour = plot::trial_color(i);
+    draw_desired(&mut chart, &desired, &pen_down, 2).map_err(|e| fail(&e))?;
+    let colour = trial_color(i);
     // the trace so far: solid on the paper, dashed where the pen is in the air
     let trace: Vec<(f64, f64)> = trial.x[..=f].iter().map(|p| view.project(p)).collect();
     let phase: Vec<bool> = match &trial.contact {
         Some(c) => c[..=f].iter().map(|&c| c != 0).collect(),
         None => vec![true; f + 1],
     };
-    for (a, b, on_paper) in plot::runs(&phase) {
+    for (a, b, on_paper) in runs(&phase) {
         let run = trace[a..(b + 1).min(trace.len())].iter().copied();
         if on_paper {
             chart.draw_series(LineSeries::new(run, colour.stroke_width(3)))
@@ -177,11 +179,10 @@ fn draw_frame(
         }
         .map_err(|e| fail(&e))?;
     }
-    let arm: Vec<(f64, f64)> =
-        crate::animation::chain_points(&movie.robot, &trial.q[f * dof..(f + 1) * dof])
-            .iter()
-            .map(|p| view.project(&Vector3::from(*p)))
-            .collect();
+    let arm: Vec<(f64, f64)> = chain_points(&movie.robot, &trial.q[f * dof..(f + 1) * dof])
+        .iter()
+        .map(|p| view.project(&Vector3::from(*p)))
+        .collect();
     let grey = RGBColor(60, 60, 60);
     chart
         .draw_series(LineSeries::new(arm.clone(), grey.stroke_width(5)))
@@ -206,7 +207,7 @@ fn draw_frame(
 /// Writes an animated GIF of the movie's trials (all that it holds, one after the other, each
 /// held for a second at its end) to `path`, atomically. Returns the number of frames.
 pub fn write_gif(movie: &Movie, path: &Path) -> Result<usize, String> {
-    plot::ensure_font();
+    ensure_font();
     let view = View::of(movie);
     let dof = movie.robot.dof();
     // one window for every frame: the desired path, the traces and the arm at a few postures
@@ -215,7 +216,7 @@ pub fn write_gif(movie: &Movie, path: &Path) -> Result<usize, String> {
         window.extend(t.x.iter().map(|p| view.project(p)));
         let frames = movie.times.len();
         for f in (0..frames).step_by((frames / 8).max(1)) {
-            let pts = crate::animation::chain_points(&movie.robot, &t.q[f * dof..(f + 1) * dof]);
+            let pts = chain_points(&movie.robot, &t.q[f * dof..(f + 1) * dof]);
             window.extend(pts.iter().map(|p| view.project(&Vector3::from(*p))));
         }
     }
@@ -230,7 +231,7 @@ pub fn write_gif(movie: &Movie, path: &Path) -> Result<usize, String> {
         encoder
             .set_repeat(::gif::Repeat::Infinite)
             .map_err(|e| fail(&e))?;
-        let step = (crate::animation::FPS / GIF_FPS).round() as usize;
+        let step = (FPS / GIF_FPS).round() as usize;
         let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
         let mut shown: Vec<u8> = Vec::new();
         let mut count = 0;
