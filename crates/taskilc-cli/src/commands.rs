@@ -6,6 +6,7 @@ use std::path::Path;
 use std::time::Instant;
 use taskilc_experiment::{Loaded, Override, Source};
 use taskilc_output::{self as output, Outcome, StagedDir};
+use taskilc_report::movie::frames::MovieError;
 use taskilc_report::{analysis, figures, paper as report};
 
 /// Why a command stopped: the message (one line) and the exit code.
@@ -31,6 +32,25 @@ impl From<String> for Failure {
     }
 }
 
+/// The command line's option for the overrides the experiment crate reads: its refusals name
+/// them so ([`taskilc_experiment::InputError::line_naming_overrides`]).
+const SET: &str = "--set";
+
+/// A refusal of a run's player or GIF, in the command line's terms: the report crate says what
+/// is wrong, this names the options that choose otherwise.
+fn movie_message(e: MovieError) -> String {
+    match e {
+        MovieError::NoRecords { dir } => format!(
+            "{dir}: the run kept no trial records (--records none); run it again with --records all"
+        ),
+        MovieError::Trials { list, why } => format!("--trials {list}: {why}"),
+        MovieError::TrialsWithoutGif => {
+            "--trials chooses the GIF's trials: give --gif FILE too".into()
+        }
+        MovieError::Other(message) => message,
+    }
+}
+
 /// Loads the experiment with its `--set` overrides, and `--trials` as `learning.trials`; prints
 /// the warnings.
 fn load(args: &ExperimentArgs, trials: Option<usize>) -> Result<Loaded, String> {
@@ -39,13 +59,13 @@ fn load(args: &ExperimentArgs, trials: Option<usize>) -> Result<Loaded, String> 
         .iter()
         .map(|s| Override::parse(s))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| e.line_naming_overrides(SET))?;
     if let Some(n) = trials {
         overrides.push(Override::trials(n));
     }
     let loaded = Source::resolve(args.experiment.as_deref())
         .and_then(|s| s.load(&overrides))
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| e.line_naming_overrides(SET))?;
     for w in &loaded.warnings {
         eprintln!("warning: {}: {w}", loaded.source);
     }
@@ -274,7 +294,8 @@ fn stream(
     let exp = &loaded.experiment;
     let progress = progress_bar(exp, quiet);
     let keep = figures::figure_trials(exp.trials, exp.contact.is_some());
-    let mut outcome = output::stream_trials(loaded, &|trial| keep.contains(&trial), |rec, m| {
+    let keep = |trial| keep.contains(&trial);
+    let mut outcome = output::stream_trials(exp, loaded.integration, &keep, |rec, m| {
         progress.set_message(format!("rms {:.3e} m", m.rms_error_m));
         progress.inc(1);
         if written.trials.binary_search(&m.trial).is_ok() {
@@ -310,20 +331,27 @@ pub fn run(
     // the output folder is checked (and staged) before anything is simulated
     let staged = StagedDir::new(&out_dir(out, &loaded.experiment.name), "summary.json")?;
     let outcome = stream(&loaded, staged.path(), written, quiet)?;
+    let metadata = loaded.metadata();
+    let run = output::Run {
+        experiment: &loaded.experiment,
+        integration: loaded.integration,
+        metadata: &metadata,
+        outcome: &outcome,
+    };
     // files first, then the table: a closed terminal loses no output
     output::write_json(
         &staged.path().join("summary.json"),
-        &output::summary_json(&loaded, &outcome),
+        &output::summary_json(&run),
     )?;
-    let stems = figures::write_figures(staged.path(), &loaded, &outcome)?;
+    let stems = figures::write_figures(staged.path(), &run)?;
     // the player, from the files just written (a run that kept no records has none)
     let player = !outcome.written.trials.is_empty();
     if player {
-        taskilc_report::animate::write_player(staged.path())?;
+        taskilc_report::animate::write_player(staged.path()).map_err(movie_message)?;
     } else {
         eprintln!("note: no animation.html: the run kept no trial records (--records none)");
     }
-    let html = taskilc_report::html::run::report_html(&loaded, &outcome, &stems, player);
+    let html = taskilc_report::html::run::report_html(&run, &stems, player);
     let page = staged.path().join("report.html");
     std::fs::write(&page, html).map_err(|e| format!("{}: {e}", page.display()))?;
     let dir = staged.commit()?;
@@ -337,7 +365,7 @@ pub fn run(
 
 /// `taskilc animate RUN_DIR [--gif FILE] [--trials LIST]`.
 pub fn animate(dir: &Path, gif: Option<&Path>, trials: Option<&str>) -> Result<(), Failure> {
-    let done = taskilc_report::animate::animate(dir, gif, trials)?;
+    let done = taskilc_report::animate::animate(dir, gif, trials).map_err(movie_message)?;
     say!("wrote {}", done.player.display());
     if let Some(note) = &done.note {
         say!("note: {note}");
@@ -367,7 +395,16 @@ pub fn paper(out: Option<&Path>, quiet: bool) -> Result<(), Failure> {
         outcomes.push(simulate(l, quiet)?);
     }
     let simulate_s: f64 = outcomes.iter().map(|o| o.simulate_s).sum();
-    let (dir, times) = report::write_paper(staged, &loaded, &outcomes)?;
+    let metadata: Vec<_> = loaded.iter().map(Loaded::metadata).collect();
+    let runs: Vec<output::Run> = (loaded.iter().zip(&metadata).zip(&outcomes))
+        .map(|((l, metadata), outcome)| output::Run {
+            experiment: &l.experiment,
+            integration: l.integration,
+            metadata,
+            outcome,
+        })
+        .collect();
+    let (dir, times) = report::write_paper(staged, &runs)?;
     for (l, o) in loaded.iter().zip(&outcomes) {
         let m = &o.metrics;
         say!(
@@ -593,7 +630,7 @@ pub fn paths(args: &ExperimentArgs, out: Option<&Path>) -> Result<(), Failure> {
     let preview = taskilc_report::preview::write_preview(
         staged.path(),
         exp,
-        &taskilc_report::figures::subtitle(&loaded),
+        &loaded.metadata().title(&exp.name),
     )?;
     let dir = staged.commit()?;
     let (length, peak, (margin, at)) = preview.figures();
@@ -624,20 +661,26 @@ pub fn analyze(
         &out_dir(out, &format!("{}-analysis", loaded.experiment.name)),
         "analysis.json",
     )?;
-    let ideal = analysis::ideal_of(&loaded)?;
+    let metadata = loaded.metadata();
+    let ideal = analysis::ideal_of(&loaded.experiment, &metadata)?;
     let outcome = simulate(&loaded, quiet)?;
-    let a = analysis::analyze(&loaded, ideal, &outcome);
+    let a = analysis::analyze(&loaded.experiment, ideal, &outcome);
+    let run = output::Run {
+        experiment: &loaded.experiment,
+        integration: loaded.integration,
+        metadata: &metadata,
+        outcome: &outcome,
+    };
     for w in &a.warnings {
         eprintln!("warning: {}: {w}", loaded.source);
     }
     output::write_json(
         &staged.path().join("analysis.json"),
-        &analysis::analysis_json(&loaded, &outcome, &a),
+        &analysis::analysis_json(&run, &a),
     )?;
     analysis::write_figures(
         staged.path(),
-        &loaded,
-        &outcome,
+        &run,
         &a,
         ("fig13-inputs", "fig14-eigenvalues"),
     )?;

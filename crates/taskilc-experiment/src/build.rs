@@ -369,6 +369,7 @@ pub fn urdf(
                 value: e.value,
                 reason: e.reason,
                 line: None,
+                set_by: None,
             }
         }
     })

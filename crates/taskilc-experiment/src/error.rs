@@ -6,7 +6,7 @@
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{}", self.line_text())]
 pub struct InputError {
-    /// The file, `<built-in NAME>`, or `--set` for an override that cannot be applied.
+    /// The file, `<built-in NAME>`, or `<override>` for an override that cannot be read.
     pub file: String,
     /// Field path, e.g. `robot.joints[2].inertia_kgm2`; empty for a syntax error.
     pub path: String,
@@ -16,6 +16,9 @@ pub struct InputError {
     pub reason: String,
     /// Line in the file, when known.
     pub line: Option<usize>,
+    /// The override that set the refused value (its `text` as given: `learning.phi=6`); `None`
+    /// for a value as the file has it. Boxed, to keep the error small.
+    pub set_by: Option<Box<crate::Override>>,
 }
 
 impl InputError {
@@ -32,6 +35,7 @@ impl InputError {
             value: taskilc::validate::cut(&value.to_string()),
             reason: reason.into(),
             line: None,
+            set_by: None,
         }
     }
 
@@ -48,11 +52,28 @@ impl InputError {
             value: e.value,
             reason: e.reason,
             line: None,
+            set_by: None,
         }
     }
 
+    /// The line as a front end shows it, naming overrides as it takes them: `flag` (the command
+    /// line's `--set`) as the file of an override that cannot be read, and in "(set by `flag`
+    /// `learning.phi=6`)". [`Display`](std::fmt::Display) gives the line in this crate's terms.
+    pub fn line_naming_overrides(&self, flag: &str) -> String {
+        self.line_with(Some(flag))
+    }
+
     fn line_text(&self) -> String {
-        let mut out = format!("{}: ", self.file);
+        self.line_with(None)
+    }
+
+    /// The line, overrides named by `flag`, else as `<override>` and "the override".
+    fn line_with(&self, flag: Option<&str>) -> String {
+        let file = match flag {
+            Some(flag) if self.file == crate::overrides::SOURCE => flag,
+            _ => self.file.as_str(),
+        };
+        let mut out = format!("{file}: ");
         if !self.path.is_empty() {
             out.push_str(&self.path);
             if !self.value.is_empty() {
@@ -62,6 +83,10 @@ impl InputError {
             out.push_str(": ");
         }
         out.push_str(&self.reason);
+        if let Some(o) = &self.set_by {
+            let by = flag.unwrap_or("the override");
+            out.push_str(&format!(" (set by {by} {})", o.text));
+        }
         if let Some(l) = self.line {
             out.push_str(&format!(" (line {l})"));
         }

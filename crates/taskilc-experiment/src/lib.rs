@@ -73,6 +73,66 @@ impl Loaded {
             _ => format!("{}: {e}", self.source),
         }
     }
+
+    /// What the run's files and reports say of this experiment besides the experiment itself:
+    /// its source, description, parameters, overrides and warnings, copied.
+    pub fn metadata(&self) -> Metadata {
+        Metadata {
+            source: self.source.clone(),
+            description: self.description.clone(),
+            parameters: self.parameters.clone(),
+            overrides: self.overrides.clone(),
+            warnings: self.warnings.clone(),
+        }
+    }
+}
+
+/// What a run's files and reports say of an experiment besides the experiment itself: where it
+/// came from, its description, its parameters as given with where each value comes from, the
+/// overrides applied, and what was noticed before it ran. A loaded file's is
+/// [`Loaded::metadata`]; an experiment built in code has [`Metadata::in_code`], or one filled
+/// in by hand.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Metadata {
+    /// Where the experiment came from, in messages and reports: a path, `<built-in NAME>`, or
+    /// a name given to one built in code.
+    pub source: String,
+    /// A one-line description; empty for none (its reports and figures then show its name).
+    pub description: String,
+    /// Every parameter, flattened, with where its value comes from: `summary.json`'s
+    /// `parameters`, `derived` and `reconstructed`, and the reports' table of parameters.
+    pub parameters: Vec<Parameter>,
+    /// The overrides applied, as given (`learning.phi=6`).
+    pub overrides: Vec<String>,
+    /// Conditions that do not stop a run but a user should know of, found before it ran.
+    pub warnings: Vec<String>,
+}
+
+impl Metadata {
+    /// The metadata of an experiment built in code, called `source` in messages and reports:
+    /// no description, no parameters of a file, no overrides, and the warnings of its check
+    /// ([`Experiment::warnings_with`] of the `integration` [`Experiment::check`] returned).
+    pub fn in_code(
+        source: impl Into<String>,
+        experiment: &Experiment,
+        integration: &taskilc::stability::Integration,
+    ) -> Self {
+        Metadata {
+            source: source.into(),
+            warnings: experiment.warnings_with(integration),
+            ..Metadata::default()
+        }
+    }
+
+    /// The title of the experiment's reports and the second line of its figures' headings:
+    /// the description, or `name` (the experiment's) when there is none.
+    pub fn title(&self, name: &str) -> String {
+        if self.description.is_empty() {
+            name.to_string()
+        } else {
+            self.description.clone()
+        }
+    }
 }
 
 /// One parameter of an experiment file, for reports.
@@ -312,7 +372,7 @@ fn read_spec(
             "must be \"planar\", \"serial\" or \"urdf\"",
         );
         if let Some(o) = overrides.iter().find(|o| o.path == "robot.kind") {
-            e.reason.push_str(&format!(" (set by --set {})", o.text));
+            e.set_by = Some(Box::new(o.clone()));
         } else {
             // the `kind = ...` line of the [robot] table
             e.line = text.find("[robot]").and_then(|start| {
@@ -418,7 +478,7 @@ impl Reader<'_> {
                     .iter()
                     .find(|o| p.starts_with(&o.path) || o.path.starts_with(p))
                 {
-                    err.reason.push_str(&format!(" (set by --set {})", o.text));
+                    err.set_by = Some(Box::new(o.clone()));
                 }
             }
             err
@@ -436,7 +496,7 @@ impl Reader<'_> {
                     let err = fail(e, None);
                     // an error the overrides did not bring: the file's own, with its line
                     match from_text() {
-                        Err(own) if own.path == err.path && !err.reason.contains("--set") => own,
+                        Err(own) if own.path == err.path && err.set_by.is_none() => own,
                         _ => err,
                     }
                 },

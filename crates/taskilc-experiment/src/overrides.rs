@@ -23,8 +23,10 @@ enum Segment {
     Index(usize),
 }
 
-/// Where overrides come from in messages.
-pub const SOURCE: &str = "--set";
+/// Where overrides come from in messages: the file of an [`InputError`] refusing an override
+/// that cannot be read. A front end names it as it takes overrides
+/// ([`InputError::line_naming_overrides`]).
+pub const SOURCE: &str = "<override>";
 
 impl Override {
     /// Parses `path=value`. The value is TOML (`6`, `1.5`, `[1.0, 2.0]`, `"PI"`, `true`); a bare
@@ -55,7 +57,7 @@ impl Override {
         })
     }
 
-    /// `learning.trials = n`, what `--trials N` means.
+    /// `learning.trials = n`: a number of trials.
     pub fn trials(n: usize) -> Self {
         Self::parse(&format!("learning.trials={n}")).expect("a dotted path and a count")
     }
@@ -71,13 +73,9 @@ impl Override {
     }
 
     fn set(&self, root: &mut toml::Value) -> Result<(), InputError> {
-        let fail = |reason: String| {
-            InputError::new(
-                SOURCE,
-                &self.path,
-                &self.value_text,
-                format!("{reason} (set by --set {})", self.text),
-            )
+        let fail = |reason: String| InputError {
+            set_by: Some(Box::new(self.clone())),
+            ..InputError::new(SOURCE, &self.path, &self.value_text, reason)
         };
         let mut here = root;
         let mut walked = String::new();

@@ -422,8 +422,15 @@ fn overrides_are_checked_like_the_file() {
         (e.path.as_str(), e.value.as_str()),
         ("learning.phi", "\"fast\"")
     );
+    let by = e.set_by.as_ref().map(|o| o.text.as_str());
+    assert_eq!(by, Some("learning.phi=\"fast\""), "{e}");
     assert!(
-        e.reason.contains("set by --set learning.phi=\"fast\""),
+        e.to_string()
+            .ends_with("(set by the override learning.phi=\"fast\")"),
+        "{e}"
+    );
+    assert!(
+        (e.line_naming_overrides("--set")).ends_with("(set by --set learning.phi=\"fast\")"),
         "{e}"
     );
     let e = parse_with(LISSAJOUS, "f.toml", &set(&["simulation.dt_s=0.0007"])).unwrap_err();

@@ -17,8 +17,13 @@ fn stream(c: &mut Criterion) {
     ] {
         group.bench_function(name, |b| {
             b.iter(|| {
-                let out = taskilc_output::stream_trials(&loaded, &|_| keep, |_, _| Ok(()))
-                    .expect("a stable run");
+                let out = taskilc_output::stream_trials(
+                    &loaded.experiment,
+                    loaded.integration,
+                    &|_| keep,
+                    |_, _| Ok(()),
+                )
+                .expect("a stable run");
                 out.metrics.last().map(|m| m.rms_error_m)
             })
         });

@@ -1,14 +1,13 @@
 //! The JSON files of a run: `summary.json` (parameters, the convergence condition, warnings,
 //! per-trial metrics, compute time).
 
-use crate::Outcome;
+use crate::Run;
 use serde_json::json;
 use std::io::Write;
 use std::path::Path;
 use taskilc::experiment::StateReport;
 use taskilc::stability::Integration;
 use taskilc::{Experiment, TrialMetrics};
-use taskilc_experiment::Loaded;
 
 /// Writes a JSON value, pretty-printed, with a trailing newline.
 pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), String> {
@@ -81,14 +80,11 @@ pub fn metrics_json(m: &TrialMetrics) -> serde_json::Value {
     v
 }
 
-/// The summary of a run.
-pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
-    let exp = &loaded.experiment;
-    let (substeps, stable_step_s) = (
-        loaded.integration.substeps,
-        loaded.integration.stable.limit_s,
-    );
-    let parameters: serde_json::Map<String, serde_json::Value> = loaded
+/// The summary of a run: `summary.json`.
+pub fn summary_json(run: &Run) -> serde_json::Value {
+    let (exp, about, out) = (run.experiment, run.metadata, run.outcome);
+    let (substeps, stable_step_s) = (run.integration.substeps, run.integration.stable.limit_s);
+    let parameters: serde_json::Map<String, serde_json::Value> = about
         .parameters
         .iter()
         .map(|p| {
@@ -102,7 +98,7 @@ pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
         })
         .collect();
     let origin = |o: &str| -> Vec<&str> {
-        loaded
+        about
             .parameters
             .iter()
             .filter(|p| p.origin == o)
@@ -111,8 +107,8 @@ pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
     };
     let mut summary = json!({
         "experiment": exp.name,
-        "description": loaded.description,
-        "source": loaded.source,
+        "description": about.description,
+        "source": about.source,
         "robot": {
             "name": exp.robot.name,
             "dof": exp.robot.dof(),
@@ -136,10 +132,10 @@ pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
             "phi": exp.learning.phi(),
             "phi_bound": exp.gains.phi_bound(),
             "holds": exp.condition_holds(),
-            "sampled": sampled_json(exp, &loaded.integration),
+            "sampled": sampled_json(exp, &run.integration),
         },
-        "world": world_json(exp, &loaded.integration),
-        "warnings": loaded.warnings.iter().chain(&out.warnings).collect::<Vec<_>>(),
+        "world": world_json(exp, &run.integration),
+        "warnings": about.warnings.iter().chain(&out.warnings).collect::<Vec<_>>(),
         "trials": out.metrics.iter().map(metrics_json).collect::<Vec<_>>(),
         "timing": { "simulate_s": out.simulate_s },
     });
@@ -165,8 +161,8 @@ pub fn summary_json(loaded: &Loaded, out: &Outcome) -> serde_json::Value {
             json!({ "written": out.written.trials, "note": out.written.note }),
         );
     }
-    if let (false, Some(obj)) = (loaded.overrides.is_empty(), summary.as_object_mut()) {
-        obj.insert("overrides".into(), json!(loaded.overrides));
+    if let (false, Some(obj)) = (about.overrides.is_empty(), summary.as_object_mut()) {
+        obj.insert("overrides".into(), json!(about.overrides));
     }
     summary
 }

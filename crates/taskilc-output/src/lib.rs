@@ -2,7 +2,9 @@
 //!
 //! What a run leaves on disk: folders that appear whole or not at all ([`StagedDir`]), one CSV
 //! per trial ([`write_trial_csv`], columns in [`trial_columns`]) and the JSON summary
-//! ([`summary_json`]). Shared by the command-line tool and every later front end.
+//! ([`summary_json`]) of a [`Run`]: the core's experiment and trials with a small
+//! [`Metadata`], so that an experiment built in code writes the same files as one loaded from
+//! a file. Shared by the command-line tool and every later front end.
 #![warn(missing_docs)]
 
 mod csv;
@@ -17,7 +19,29 @@ pub use json::{chain_json, inspect_json, metrics_json, summary_json, write_json}
 pub use staged::StagedDir;
 pub use trials::{StreamError, parse_trials, stream_trials};
 
-use taskilc::{TrialMetrics, TrialRecord};
+pub use taskilc_experiment::Metadata;
+
+use taskilc::stability::Integration;
+use taskilc::{Experiment, TrialMetrics, TrialRecord};
+
+/// One experiment's run, as its files describe it: the experiment, how it was integrated,
+/// what is said of it besides, and what its trials did. What [`write_data`] and
+/// [`summary_json`] write, and the figures and reports of `taskilc-report` draw. A loaded file
+/// gives the first three (`experiment`, `integration`, [`Loaded::metadata`]); an experiment
+/// built in code gives its own, its [`Experiment::check`] and [`Metadata::in_code`].
+///
+/// [`Loaded::metadata`]: taskilc_experiment::Loaded::metadata
+#[derive(Clone, Copy, Debug)]
+pub struct Run<'a> {
+    /// The experiment that ran.
+    pub experiment: &'a Experiment,
+    /// How it was integrated: what [`Experiment::check`] returned.
+    pub integration: Integration,
+    /// Its source, description, parameters, overrides and warnings.
+    pub metadata: &'a Metadata,
+    /// What its trials did.
+    pub outcome: &'a Outcome,
+}
 
 /// The recorded trials of one experiment and their figures of merit.
 #[derive(Debug)]
@@ -91,15 +115,11 @@ pub fn trial_file(trial: usize, trials: usize) -> String {
     format!("trial-{trial:0width$}.csv")
 }
 
-/// Writes `summary.json` and one CSV per record of `out` into `dir`.
-pub fn write_data(
-    dir: &std::path::Path,
-    loaded: &taskilc_experiment::Loaded,
-    out: &Outcome,
-) -> Result<(), String> {
-    let trials = out.metrics.len();
-    for rec in &out.records {
+/// Writes `summary.json` and one CSV per record of the run's outcome into `dir`.
+pub fn write_data(dir: &std::path::Path, run: &Run) -> Result<(), String> {
+    let trials = run.outcome.metrics.len();
+    for rec in &run.outcome.records {
         write_trial_csv(&dir.join(trial_file(rec.trial, trials)), rec)?;
     }
-    write_json(&dir.join("summary.json"), &summary_json(loaded, out))
+    write_json(&dir.join("summary.json"), &summary_json(run))
 }

@@ -3,8 +3,8 @@
 
 use crate::{Outcome, Written};
 use std::time::Instant;
-use taskilc::{RunError, TrialMetrics, TrialRecord};
-use taskilc_experiment::Loaded;
+use taskilc::stability::Integration;
+use taskilc::{Experiment, RunError, TrialMetrics, TrialRecord};
 
 /// Why [`stream_trials`] stopped: the run itself, or what the caller did with a trial.
 #[derive(Debug)]
@@ -15,24 +15,24 @@ pub enum StreamError {
     Output(String),
 }
 
-/// Runs every trial of the loaded experiment into one reused record, calls `each` after each
-/// trial, and keeps the records of the trials `keep` accepts (by number, from 1), so memory
-/// grows only with what is kept. The experiment was checked when it was loaded
-/// ([`Loaded::integration`]) and is not checked again: `loaded` as a load returned it (an
-/// experiment changed after loading must be checked again, [`taskilc::Experiment::check`]).
+/// Runs every trial of the experiment into one reused record, calls `each` after each trial,
+/// and keeps the records of the trials `keep` accepts (by number, from 1), so memory grows
+/// only with what is kept. The experiment is not checked again: `integration` is what its
+/// check returned ([`Experiment::check`], or a load's `Loaded::integration`; an experiment
+/// changed since must be checked again).
 /// The outcome's `simulate_s` counts the compute alone (the learner, its record and the
 /// trials, as the criterion bench `lissajous/10-trial learning run, checked at load` times
 /// them), not the time spent in `each`; its warnings are those of the trials (a stray from the
 /// path, a pen lifting off, the joint limits); `written` is left empty for the caller.
 pub fn stream_trials(
-    loaded: &Loaded,
+    exp: &Experiment,
+    integration: Integration,
     keep: &dyn Fn(usize) -> bool,
     mut each: impl FnMut(&TrialRecord, &TrialMetrics) -> Result<(), String>,
 ) -> Result<Outcome, StreamError> {
-    let exp = &loaded.experiment;
     let started = Instant::now();
     let mut learner = exp
-        .learner_with(loaded.integration)
+        .learner_with(integration)
         .map_err(|e| StreamError::Run(RunError::from(e)))?;
     let mut rec = learner.new_record();
     let mut simulate_s = started.elapsed().as_secs_f64();
@@ -60,8 +60,8 @@ pub fn stream_trials(
     })
 }
 
-/// Reads a list of trials of a run of `trials` trials, as `--records` and Python's `records=`
-/// take it: `all`, `none`, or numbers and `first`/`last` joined by commas (`1,3,last`); returns
+/// Reads a list of trials of a run of `trials` trials, as the command line's and Python's
+/// choice of records takes it: `all`, `none`, or numbers and `first`/`last` joined by commas (`1,3,last`); returns
 /// the trial numbers ascending without repeats, or why the text is refused.
 pub fn parse_trials(text: &str, trials: usize) -> Result<Vec<usize>, String> {
     match text.trim() {

@@ -32,9 +32,10 @@ pub fn control(py: Python<'_>, e: &taskilc::controller::ControlError) -> PyErr {
     err
 }
 
-/// A refusal from the experiment crate, as the command line words it.
+/// A refusal from the experiment crate, as the command line words it (overrides named as its
+/// `--set`, which `Experiment.with_params` stands for), so that the two messages are one.
 pub fn input(py: Python<'_>, e: &taskilc_experiment::InputError) -> PyErr {
-    let err = ExperimentError::new_err(e.to_string());
+    let err = ExperimentError::new_err(e.line_naming_overrides("--set"));
     let v = err.value(py);
     // setting attributes on a fresh exception instance does not fail
     let _ = v.setattr("file", &e.file);

@@ -285,7 +285,8 @@ impl Experiment {
         let interrupted = std::sync::Mutex::new(None);
         let outcome = py.detach(|| {
             taskilc_output::stream_trials(
-                &loaded,
+                &loaded.experiment,
+                loaded.integration,
                 &|trial| keep.binary_search(&trial).is_ok(),
                 |_, _| {
                     Python::attach(|py| py.check_signals()).map_err(|e| {

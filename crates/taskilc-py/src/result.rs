@@ -35,6 +35,21 @@ impl RunResult {
             trials,
         })
     }
+
+    /// The run as the output crate writes it: this experiment with `metadata` (its own) and
+    /// `outcome`.
+    fn run<'a>(
+        &'a self,
+        metadata: &'a taskilc_output::Metadata,
+        outcome: &'a Outcome,
+    ) -> taskilc_output::Run<'a> {
+        taskilc_output::Run {
+            experiment: &self.loaded.experiment,
+            integration: self.loaded.integration,
+            metadata,
+            outcome,
+        }
+    }
 }
 
 #[pymethods]
@@ -75,9 +90,10 @@ impl RunResult {
     /// the verdict, the compute time).
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let metadata = self.loaded.metadata();
         convert::from_json(
             py,
-            &taskilc_output::summary_json(&self.loaded, &self.outcome),
+            &taskilc_output::summary_json(&self.run(&metadata, &self.outcome)),
         )
     }
 
@@ -113,7 +129,8 @@ impl RunResult {
             warnings: self.outcome.warnings.clone(),
             written: self.outcome.written.clone(),
         };
-        taskilc_output::write_data(staged.path(), &self.loaded, &outcome).map_err(fail)?;
+        let metadata = self.loaded.metadata();
+        taskilc_output::write_data(staged.path(), &self.run(&metadata, &outcome)).map_err(fail)?;
         staged.commit().map_err(fail)
     }
 

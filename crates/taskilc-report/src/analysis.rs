@@ -7,9 +7,9 @@ use crate::canvas::frame::Heading;
 use crate::canvas::time::{Channel, TimeFigure};
 use serde_json::json;
 use std::path::Path;
+use taskilc::Experiment;
 use taskilc::ideal::{self, IdealMotion, TrialAnalysis};
-use taskilc_experiment::Loaded;
-use taskilc_output::Outcome;
+use taskilc_output::{Metadata, Outcome, Run};
 
 /// Everything the analysis computed.
 pub struct Analysis {
@@ -21,14 +21,14 @@ pub struct Analysis {
     pub warnings: Vec<String>,
 }
 
-/// The ideal motion of an experiment, or a one-line reason why there is none.
-pub fn ideal_of(loaded: &Loaded) -> Result<IdealMotion, String> {
-    ideal::ideal_motion(&loaded.experiment).map_err(|e| format!("{}: {e}", loaded.source))
+/// The ideal motion of an experiment, or a one-line reason why there is none, after the
+/// experiment's source.
+pub fn ideal_of(exp: &Experiment, metadata: &Metadata) -> Result<IdealMotion, String> {
+    ideal::ideal_motion(exp).map_err(|e| format!("{}: {e}", metadata.source))
 }
 
 /// Analyses recorded trials against the ideal motion; what it notices is in the warnings.
-pub fn analyze(loaded: &Loaded, ideal: IdealMotion, outcome: &Outcome) -> Analysis {
-    let exp = &loaded.experiment;
+pub fn analyze(exp: &Experiment, ideal: IdealMotion, outcome: &Outcome) -> Analysis {
     let mut warnings = Vec::new();
     if ideal.near_singular() {
         warnings.push(format!(
@@ -69,12 +69,12 @@ pub fn analyze(loaded: &Loaded, ideal: IdealMotion, outcome: &Outcome) -> Analys
 }
 
 /// `analysis.json`.
-pub fn analysis_json(loaded: &Loaded, outcome: &Outcome, a: &Analysis) -> serde_json::Value {
-    let exp = &loaded.experiment;
+pub fn analysis_json(run: &Run, a: &Analysis) -> serde_json::Value {
+    let (exp, outcome) = (run.experiment, run.outcome);
     let rms_vd = a.ideal.rms_input();
     json!({
         "experiment": exp.name,
-        "source": loaded.source,
+        "source": run.metadata.source,
         "ideal_input": {
             "max_path_error_m": a.ideal.max_path_error(),
             "rms_v_d_n": rms_vd,
@@ -98,7 +98,7 @@ pub fn analysis_json(loaded: &Loaded, outcome: &Outcome, a: &Analysis) -> serde_
             "phi_bound": exp.gains.phi_bound(),
             "holds": exp.condition_holds(),
         },
-        "warnings": loaded.warnings.iter().chain(&outcome.warnings).chain(&a.warnings).collect::<Vec<_>>(),
+        "warnings": run.metadata.warnings.iter().chain(&outcome.warnings).chain(&a.warnings).collect::<Vec<_>>(),
         "timing": { "simulate_s": outcome.simulate_s },
     })
 }
@@ -106,16 +106,17 @@ pub fn analysis_json(loaded: &Loaded, outcome: &Outcome, a: &Analysis) -> serde_
 /// Writes Fig. 13 (`<prefix>inputs`) and Fig. 14 (`<prefix>eigenvalues`) into `dir`.
 pub fn write_figures(
     dir: &Path,
-    loaded: &Loaded,
-    outcome: &Outcome,
+    run: &Run,
     a: &Analysis,
     stems: (&str, &str),
 ) -> Result<(), String> {
-    let recs = &outcome.records;
+    let exp = run.experiment;
+    let subtitle = run.metadata.title(&exp.name);
+    let recs = &run.outcome.records;
     let shown = paper_trials(recs.len());
-    let t_end = loaded.experiment.motion.duration();
+    let t_end = exp.motion.duration();
     let ideal = &a.ideal;
-    let names = loaded.experiment.robot.task().names();
+    let names = exp.robot.task().names();
     let m = names.len();
     let inputs: Vec<Channel> = (0..m)
         .map(|i| Channel {
@@ -130,7 +131,7 @@ pub fn write_figures(
         &TimeFigure {
             heading: Heading::new(
                 "Learned input v_n against the ideal input v_d",
-                crate::figures::subtitle(loaded),
+                subtitle.clone(),
             ),
             records: recs,
             shown: shown.clone(),
@@ -162,7 +163,7 @@ pub fn write_figures(
         &TimeFigure {
             heading: Heading::new(
                 "Eigenvalues of (J+)^T C J+ along the motion",
-                crate::figures::subtitle(loaded),
+                subtitle.clone(),
             ),
             records: recs,
             shown,

@@ -3,19 +3,19 @@
 //! to write each run's player.
 
 use crate::html::player::{self, PLAYER_FILE};
-use crate::movie::frames::Movie;
+use crate::movie::frames::{Movie, MovieError};
 use crate::movie::gif::write_gif;
 use std::path::Path;
 use taskilc_output::run_dir::RunFolder;
 
 /// Writes `animation.html` into the run folder `dir` from its own files (atomically: a failed
 /// write leaves no half file). Returns the movie it drew.
-pub fn write_player(dir: &Path) -> Result<Movie, String> {
+pub fn write_player(dir: &Path) -> Result<Movie, MovieError> {
     write_player_of(&taskilc_output::run_dir::open_run(dir)?)
 }
 
 /// [`write_player`] of a run folder already open.
-fn write_player_of(run: &RunFolder) -> Result<Movie, String> {
+fn write_player_of(run: &RunFolder) -> Result<Movie, MovieError> {
     let movie = Movie::from_run(run, None)?;
     taskilc_output::logs::write_file_atomically(&run.dir.join(PLAYER_FILE), player::page(&movie))?;
     Ok(movie)
@@ -33,27 +33,42 @@ pub struct Animated {
 }
 
 /// `taskilc animate`: rebuilds the player of the run folder `dir` and, with `gif`, writes an
-/// animated GIF of the trials `trials` names (`first,last`, numbers: as `--records`). Every
-/// request is checked before anything is written; refusals are one line.
-pub fn animate(dir: &Path, gif: Option<&Path>, trials: Option<&str>) -> Result<Animated, String> {
+/// animated GIF of the trials `trials` names (`first,last`, numbers: as [`taskilc_output::parse_trials`] reads them). Every
+/// request is checked before anything is written; refusals are one line ([`MovieError`]).
+pub fn animate(
+    dir: &Path,
+    gif: Option<&Path>,
+    trials: Option<&str>,
+) -> Result<Animated, MovieError> {
     let run = taskilc_output::run_dir::open_run(dir)?;
     let gif_movie = match gif {
         Some(path) => {
             let shown = path.display();
             if path.is_dir() {
-                return Err(format!("{shown}: is a folder, not a file"));
+                return Err(MovieError::Other(format!(
+                    "{shown}: is a folder, not a file"
+                )));
             }
             let parent = path.parent().filter(|p| !p.as_os_str().is_empty());
             if parent.is_some_and(|p| !p.is_dir()) {
-                return Err(format!("{shown}: its folder does not exist"));
+                return Err(MovieError::Other(format!(
+                    "{shown}: its folder does not exist"
+                )));
             }
             let last = run.summary["trials"].as_array().map_or(0, Vec::len);
             let chosen = match trials {
                 Some(list) => {
-                    let chosen = taskilc_output::parse_trials(list, last)
-                        .map_err(|e| format!("--trials {list}: {e}"))?;
+                    let chosen = taskilc_output::parse_trials(list, last).map_err(|why| {
+                        MovieError::Trials {
+                            list: list.to_string(),
+                            why,
+                        }
+                    })?;
                     if chosen.is_empty() {
-                        return Err(format!("--trials {list}: names no trial for the GIF"));
+                        return Err(MovieError::Trials {
+                            list: list.to_string(),
+                            why: "names no trial for the GIF".into(),
+                        });
                     }
                     chosen
                 }
@@ -73,7 +88,7 @@ pub fn animate(dir: &Path, gif: Option<&Path>, trials: Option<&str>) -> Result<A
             Some(Movie::from_run(&run, Some(&chosen))?)
         }
         None if trials.is_some() => {
-            return Err("--trials chooses the GIF's trials: give --gif FILE too".into());
+            return Err(MovieError::TrialsWithoutGif);
         }
         None => None,
     };

@@ -12,8 +12,7 @@ use crate::canvas::time::{
     velocity_channels,
 };
 use std::path::Path;
-use taskilc_experiment::Loaded;
-use taskilc_output::Outcome;
+use taskilc_output::{Outcome, Run};
 
 /// What a figure of the report shows.
 #[derive(Clone, Copy)]
@@ -54,15 +53,6 @@ fn shown(out: &Outcome) -> Vec<usize> {
         .collect()
 }
 
-/// The second line of every figure's heading: the experiment's description, or its name.
-pub fn subtitle(loaded: &Loaded) -> String {
-    if loaded.description.is_empty() {
-        loaded.experiment.name.clone()
-    } else {
-        loaded.description.clone()
-    }
-}
-
 /// A time as a person reads it: at most four decimals, no trailing zeros ("7.174", "8").
 pub fn seconds(t: f64) -> String {
     let text = format!("{t:.4}");
@@ -74,20 +64,16 @@ pub fn seconds(t: f64) -> String {
     }
 }
 
-/// Draws one figure of an experiment's run as `<stem>.png` and `<stem>.svg` in `dir`.
-pub fn draw(
-    kind: Kind,
-    loaded: &Loaded,
-    out: &Outcome,
-    dir: &Path,
-    stem: &str,
-) -> Result<(), String> {
-    let exp = &loaded.experiment;
+/// Draws one figure of an experiment's run as `<stem>.png` and `<stem>.svg` in `dir`; the
+/// second line of its heading is the experiment's title ([`taskilc_output::Metadata::title`]).
+pub fn draw(kind: Kind, run: &Run, dir: &Path, stem: &str) -> Result<(), String> {
+    let (exp, out) = (run.experiment, run.outcome);
+    let subtitle = run.metadata.title(&exp.name);
     let recs = &out.records;
     let shown = shown(out);
     let t_end = exp.motion.duration();
     let names = exp.robot.task().names();
-    let heading = |what: &str| Heading::new(what, subtitle(loaded));
+    let heading = |what: &str| Heading::new(what, subtitle.clone());
     let shade = travel_intervals(&recs[0]);
     let time = |what: &str, reference, channels| TimeFigure {
         heading: heading(&format!(
@@ -190,11 +176,8 @@ pub fn draw(
 /// Writes the standard figures of one experiment into `dir`: paths with the arm, x-y panels,
 /// position, velocity and joint angles against time, (with contact) the side view and the
 /// contact force, and the convergence plot. Returns their stems, in that order.
-pub fn write_figures(
-    dir: &Path,
-    loaded: &Loaded,
-    out: &Outcome,
-) -> Result<Vec<&'static str>, String> {
+pub fn write_figures(dir: &Path, run: &Run) -> Result<Vec<&'static str>, String> {
+    let (exp, out) = (run.experiment, run.outcome);
     let mut kinds = vec![
         (Kind::Paths, "paths"),
         (Kind::PathPanels, "path-panels"),
@@ -202,16 +185,16 @@ pub fn write_figures(
         (Kind::Velocity, "velocity"),
         (Kind::Joints, "joints"),
     ];
-    if loaded.experiment.contact.is_some() {
+    if exp.contact.is_some() {
         kinds.extend([(Kind::Side, "side"), (Kind::Contact, "force")]);
     }
     for &(kind, stem) in &kinds {
-        draw(kind, loaded, out, dir, stem)?;
+        draw(kind, run, dir, stem)?;
     }
-    let name = &loaded.experiment.name;
+    let name = &exp.name;
     write_figure(
         &ConvergenceFigure {
-            heading: Heading::new("RMS endpoint error per trial", subtitle(loaded)),
+            heading: Heading::new("RMS endpoint error per trial", run.metadata.title(name)),
             quantity: "RMS endpoint error (m)",
             log: true,
             series: vec![(

@@ -31,14 +31,18 @@
 //!    1. `html::page`: escaping, and the reports' head
 //!    2. `html::player`, `html::tables`: the player's page; the tables about one experiment
 //!    3. `html::run`, `html::paper`: the report of one run; the paper's report
-//! 4. `figures`: the figures of one experiment's run, as the paper draws them
-//! 5. `analysis`, `preview`, `sweep`, `studies`: Section II's analysis; a path before it runs;
-//!    a sweep's figures; the imperfect-world studies
+//! 4. `figures`, `analysis`, `preview`, `sweep`, `studies`: the figures of one experiment's
+//!    run as the paper draws them; Section II's analysis; a path before it runs; a sweep's
+//!    figures; the imperfect-world studies
 //!    1. `studies::plan`: what each study asks and its experiments
 //!    2. `studies::run`: running them
 //!    3. `studies::report`: their figures, `studies.json` and `report.html`
-//! 6. `animate`: a run folder's player and its GIF, written
-//! 7. `paper`: the paper's report folder, written
+//! 5. `animate`: a run folder's player and its GIF, written
+//! 6. `paper`: the paper's report folder, written
+//!
+//! What they draw and write is the core's types: a [`taskilc_output::Run`] (the experiment,
+//! its integration, a small [`taskilc_output::Metadata`] and the trials' outcome), so that an
+//! experiment built in code gets the same figures and reports as one loaded from a file.
 #![warn(missing_docs)]
 
 pub mod analysis;

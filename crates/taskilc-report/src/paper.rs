@@ -10,8 +10,7 @@ use crate::figures::{self, Kind};
 use crate::html;
 use std::path::PathBuf;
 use std::time::Instant;
-use taskilc_experiment::Loaded;
-use taskilc_output::{self as output, Outcome};
+use taskilc_output::{self as output, Run};
 
 /// (figure number, experiment index, kind, file slug, the paper's caption)
 pub const FIGURES: [(u32, usize, Kind, &str, &str); 13] = [
@@ -120,23 +119,22 @@ pub struct PaperTimes {
 /// The marker file of a report folder: an output folder holding it may be replaced.
 pub const MARKER: &str = "report.html";
 
-/// Writes the report of the paper's experiments, `loaded` in the order of
-/// [`taskilc_experiment::presets::NAMES`] with their `outcomes`, into `staged` (made with
-/// [`MARKER`]): figures, each experiment's data in a subfolder named after it, Figs. 13-14 from
-/// Section II's theory on the Lissajous experiment, and `report.html`. The folder appears only
-/// when everything is written.
+/// Writes the report of the paper's experiments, `runs` in the order of
+/// `taskilc_experiment::presets::NAMES`, into `staged` (made with [`MARKER`]): figures, each
+/// experiment's data in a subfolder named after it, Figs. 13-14 from Section II's theory on
+/// the Lissajous experiment, and `report.html`. The folder appears only when everything is
+/// written.
 pub fn write_paper(
     staged: output::StagedDir,
-    loaded: &[Loaded],
-    outcomes: &[Outcome],
+    runs: &[Run],
 ) -> Result<(PathBuf, PaperTimes), String> {
-    let simulate_s: f64 = outcomes.iter().map(|o| o.simulate_s).sum();
+    let simulate_s: f64 = runs.iter().map(|r| r.outcome.simulate_s).sum();
     let dir = staged.path();
     let started = Instant::now();
-    for (l, o) in loaded.iter().zip(outcomes) {
-        let sub = dir.join(&l.experiment.name);
+    for run in runs {
+        let sub = dir.join(&run.experiment.name);
         std::fs::create_dir(&sub).map_err(|e| format!("{}: {e}", sub.display()))?;
-        output::write_data(&sub, l, o)?;
+        output::write_data(&sub, run)?;
         write_player(&sub)?;
     }
     let data_s = started.elapsed().as_secs_f64();
@@ -144,34 +142,34 @@ pub fn write_paper(
     let mut figures = Vec::new();
     for (number, index, kind, slug, caption) in FIGURES {
         let stem = format!("fig{number:02}-{slug}");
-        figures::draw(kind, &loaded[index], &outcomes[index], dir, &stem)?;
-        figures.push((number, stem, caption, loaded[index].experiment.name.clone()));
+        figures::draw(kind, &runs[index], dir, &stem)?;
+        figures.push((number, stem, caption, runs[index].experiment.name.clone()));
     }
     // Section II's theory on the Lissajous experiment (Figs. 13-14)
-    let ideal = analysis::ideal_of(&loaded[0])?;
-    let theory = analysis::analyze(&loaded[0], ideal, &outcomes[0]);
+    let lissajous = &runs[0];
+    let ideal = analysis::ideal_of(lissajous.experiment, lissajous.metadata)?;
+    let theory = analysis::analyze(lissajous.experiment, ideal, lissajous.outcome);
     analysis::write_figures(
         dir,
-        &loaded[0],
-        &outcomes[0],
+        lissajous,
         &theory,
         ("fig13-lissajous-inputs", "fig14-lissajous-eigenvalues"),
     )?;
     output::write_json(
-        &dir.join(&loaded[0].experiment.name).join("analysis.json"),
-        &analysis::analysis_json(&loaded[0], &outcomes[0], &theory),
+        &dir.join(&lissajous.experiment.name).join("analysis.json"),
+        &analysis::analysis_json(lissajous, &theory),
     )?;
     figures.push((
         13,
         "fig13-lissajous-inputs".into(),
         "Transient responses of the ILC term v_n = (v_n1, v_n2)^T: the learned input approaches the ideal input v_d of eqs. 11 and 30-31 (dashed).",
-        loaded[0].experiment.name.clone(),
+        lissajous.experiment.name.clone(),
     ));
     figures.push((
         14,
         "fig14-lissajous-eigenvalues".into(),
         "Transient behaviours of the eigenvalues of (J_n^+)^T C J_n^+, whose positive definiteness the convergence proof assumes (Appendix A).",
-        loaded[0].experiment.name.clone(),
+        lissajous.experiment.name.clone(),
     ));
     write_figure(
         &ConvergenceFigure {
@@ -181,13 +179,12 @@ pub fn write_paper(
             ),
             quantity: "RMS endpoint error (m)",
             log: true,
-            series: loaded
+            series: runs
                 .iter()
-                .zip(outcomes)
-                .map(|(l, o)| {
+                .map(|r| {
                     (
-                        l.experiment.name.clone(),
-                        o.metrics.iter().map(|m| m.rms_error_m).collect(),
+                        r.experiment.name.clone(),
+                        r.outcome.metrics.iter().map(|m| m.rms_error_m).collect(),
                     )
                 })
                 .collect(),
@@ -196,7 +193,7 @@ pub fn write_paper(
         "convergence",
     )?;
     let figures_s = started.elapsed().as_secs_f64();
-    let html = html::paper::report_html(loaded, outcomes, &figures, simulate_s);
+    let html = html::paper::report_html(runs, &figures, simulate_s);
     std::fs::write(dir.join("report.html"), html).map_err(|e| format!("{}: {e}", dir.display()))?;
     let final_dir = staged.commit()?;
     Ok((final_dir, PaperTimes { data_s, figures_s }))

@@ -5,14 +5,12 @@ use super::page::{esc, head};
 use super::player::PLAYER_FILE;
 use super::tables::{findings, parameter_table, player_frame, trial_table};
 use std::fmt::Write;
-use taskilc_experiment::Loaded;
-use taskilc_output::Outcome;
+use taskilc_output::Run;
 
 /// The paper's `report.html`: `figures` are (number, file stem, caption, experiment name) in
 /// the report's order; `simulate_s` is the compute time of every experiment together (s).
 pub(crate) fn report_html(
-    loaded: &[Loaded],
-    outcomes: &[Outcome],
+    runs: &[Run],
     figures: &[(u32, String, &str, String)],
     simulate_s: f64,
 ) -> String {
@@ -44,19 +42,19 @@ compute. Values the paper lost and the project reconstructed are marked
 "#,
     );
     h.push_str("<h2>Experiments</h2>\n");
-    for (l, o) in loaded.iter().zip(outcomes) {
-        let e = &l.experiment;
+    for run in runs {
+        let (e, o, about) = (run.experiment, run.outcome, run.metadata);
         let _ = writeln!(
             h,
             r#"<h3 id="{0}">{0}</h3><p>{1} Source: <code>{2}</code>; data: <a href="{0}/summary.json">summary.json</a>, <a href="{0}/trial-01.csv">trial-01.csv</a> ... one CSV per trial.</p>"#,
             esc(&e.name),
-            esc(&l.description),
-            esc(&l.source)
+            esc(&about.description),
+            esc(&about.source)
         );
-        findings(&mut h, l, o);
+        findings(&mut h, about, o);
         player_frame(&mut h, &format!("{}/{}", e.name, PLAYER_FILE));
         trial_table(&mut h, o);
-        parameter_table(&mut h, l);
+        parameter_table(&mut h, e, about);
     }
     h.push_str("</body></html>\n");
     h

@@ -3,8 +3,8 @@
 
 use super::page::esc;
 use std::fmt::Write;
-use taskilc_experiment::Loaded;
-use taskilc_output::Outcome;
+use taskilc::Experiment;
+use taskilc_output::{Metadata, Outcome};
 
 /// The run's animated player in its own frame, with a link to open it alone.
 pub(crate) fn player_frame(h: &mut String, src: &str) {
@@ -71,10 +71,9 @@ pub(crate) fn trial_table(h: &mut String, o: &Outcome) {
 }
 
 /// The parameters of the experiment, with their origin, and what was computed from them.
-pub(crate) fn parameter_table(h: &mut String, l: &Loaded) {
-    let e = &l.experiment;
+pub(crate) fn parameter_table(h: &mut String, e: &Experiment, metadata: &Metadata) {
     h.push_str("<div class=\"scroll\"><table><tr><th class=\"l\">parameter</th><th class=\"l\">value</th><th class=\"l\">origin</th></tr>\n");
-    for p in &l.parameters {
+    for p in &metadata.parameters {
         let class = match p.origin {
             "reconstructed" => " class=\"rec\"",
             "derived" => " class=\"der\"",
@@ -111,11 +110,11 @@ pub(crate) fn parameter_table(h: &mut String, l: &Loaded) {
 }
 
 /// What the run says: its verdict and every warning.
-pub(crate) fn findings(h: &mut String, l: &Loaded, o: &Outcome) {
+pub(crate) fn findings(h: &mut String, metadata: &Metadata, o: &Outcome) {
     if let Some(v) = o.verdict() {
         let _ = writeln!(h, "<p><b>{}</b></p>", esc(&v.describe(&o.metrics)));
     }
-    let warnings: Vec<&String> = l.warnings.iter().chain(&o.warnings).collect();
+    let warnings: Vec<&String> = metadata.warnings.iter().chain(&o.warnings).collect();
     if !warnings.is_empty() {
         h.push_str("<ul>");
         for w in warnings {

@@ -13,6 +13,60 @@ pub const FPS: f64 = 60.0;
 /// The most trials one player embeds; beyond it the first, the last and trials evenly between.
 pub const MAX_TRIALS: usize = 50;
 
+/// Why a run folder could not be made into a movie (its player, or a GIF of chosen trials),
+/// in this crate's terms; a front end words the first three in its own (the command line
+/// names its options).
+#[derive(Clone, Debug, PartialEq)]
+pub enum MovieError {
+    /// The run kept no trial's records (no trial CSV): there is nothing to draw. `dir` is the
+    /// run folder as shown.
+    NoRecords {
+        /// The run folder.
+        dir: String,
+    },
+    /// The list of trials chosen for the GIF is refused.
+    Trials {
+        /// The list as given.
+        list: String,
+        /// Why it is refused.
+        why: String,
+    },
+    /// Trials were chosen for a GIF, but no GIF was asked for.
+    TrialsWithoutGif,
+    /// Anything else, on one line: a missing or malformed file, a trial that was not recorded.
+    Other(String),
+}
+
+impl std::fmt::Display for MovieError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MovieError::NoRecords { dir } => write!(
+                f,
+                "{dir}: the run kept no trial records; run it again keeping every trial's records"
+            ),
+            MovieError::Trials { list, why } => write!(f, "trials {list}: {why}"),
+            MovieError::TrialsWithoutGif => {
+                write!(f, "trials were chosen for a GIF, but no GIF was asked for")
+            }
+            MovieError::Other(message) => f.write_str(message),
+        }
+    }
+}
+
+impl std::error::Error for MovieError {}
+
+impl From<String> for MovieError {
+    fn from(message: String) -> Self {
+        MovieError::Other(message)
+    }
+}
+
+impl From<MovieError> for String {
+    fn from(e: MovieError) -> Self {
+        e.to_string()
+    }
+}
+
 /// One recorded trial, decimated to the movie's frames.
 #[derive(Clone, Debug)]
 pub struct MovieTrial {
@@ -92,24 +146,22 @@ impl Movie {
     /// The movie of a run folder: its trials with a CSV (`only`: those of them), decimated to
     /// [`FPS`]. Refused, on one line, for a run that kept no records or a trial asked for that
     /// it did not keep.
-    pub fn from_run(run: &RunFolder, only: Option<&[usize]>) -> Result<Movie, String> {
+    pub fn from_run(run: &RunFolder, only: Option<&[usize]>) -> Result<Movie, MovieError> {
         let dir = run.dir.display().to_string();
         let summary_path = run.dir.join("summary.json").display().to_string();
         let s = &run.summary;
         let recorded: Vec<usize> = run.trials.iter().map(|(n, _)| *n).collect();
         if recorded.is_empty() {
-            return Err(format!(
-                "{dir}: the run kept no trial records (--records none); run it again with --records all"
-            ));
+            return Err(MovieError::NoRecords { dir });
         }
         let chosen: Vec<usize> = match only {
             Some(list) => {
                 for n in list {
                     if !recorded.contains(n) {
-                        return Err(format!(
+                        return Err(MovieError::Other(format!(
                             "{dir}: trial {n} is not one of the recorded trials ({})",
                             list_text(&recorded)
-                        ));
+                        )));
                     }
                 }
                 list.to_vec()
@@ -128,14 +180,14 @@ impl Movie {
         let dt = number(s, "/parameters/simulation.dt_s", &summary_path)?;
         let samples = number(s, "/computed/samples_per_trial", &summary_path)?;
         if !(dt > 0.0 && dt.is_finite()) {
-            return Err(format!(
+            return Err(MovieError::Other(format!(
                 "{summary_path}: parameters.simulation.dt_s = {dt}: must be positive"
-            ));
+            )));
         }
         if !((1.0..=1e9).contains(&samples) && samples.fract() == 0.0) {
-            return Err(format!(
+            return Err(MovieError::Other(format!(
                 "{summary_path}: computed.samples_per_trial = {samples}: not a number of samples"
-            ));
+            )));
         }
         let samples = samples as usize;
         let motion_end_s = number(s, "/computed/motion_duration_s", &summary_path)?;
