@@ -8,6 +8,7 @@ use taskilc_experiment::{Loaded, Override, Source};
 use taskilc_output::{self as output, Outcome, StagedDir};
 use taskilc_report::movie::frames::MovieError;
 use taskilc_report::{analysis, figures, paper as report};
+use taskilc_sweep::{JobArray, ShardError, ShardRunError};
 
 /// Why a command stopped: the message (one line) and the exit code.
 #[derive(Debug)]
@@ -48,6 +49,33 @@ fn movie_message(e: MovieError) -> String {
             "--trials chooses the GIF's trials: give --gif FILE too".into()
         }
         MovieError::Other(message) => message,
+    }
+}
+
+/// A refused shard, in the command line's terms: `--shard` and `--shard-count` named.
+fn shard_message(e: ShardError) -> String {
+    match e {
+        ShardError::NotKOfN { text, from } => {
+            let from = match from {
+                Some(JobArray::Slurm) => " (from SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT)",
+                Some(JobArray::Kubernetes) => " (from JOB_COMPLETION_INDEX and --shard-count)",
+                None => "",
+            };
+            format!("--shard = {text}: must be K/N with 0 <= K < N, e.g. 0/4{from}")
+        }
+        ShardError::NoJobCount => {
+            "JOB_COMPLETION_INDEX is set: give the Job's completions with --shard-count".into()
+        }
+        other => other.to_string(),
+    }
+}
+
+/// A shard that did not run, in the command line's terms: another sweep's folder is fixed by
+/// another `--out`.
+fn shard_run_message(e: ShardRunError) -> String {
+    match e {
+        ShardRunError::AnotherSweep(what) => format!("{what}: use another --out"),
+        ShardRunError::Other(message) => message,
     }
 }
 
@@ -489,8 +517,8 @@ pub fn sweep(
     }
     let sweep = Sweep::load(file).map_err(|e| e.to_string())?;
     let shard = match shard {
-        Some(s) => Some(Shard::parse(s)?),
-        None => Shard::from_env(&|v| std::env::var(v).ok(), shard_count)?,
+        Some(s) => Some(Shard::parse(s).map_err(shard_message)?),
+        None => Shard::from_env(&|v| std::env::var(v).ok(), shard_count).map_err(shard_message)?,
     };
     let stem = file.file_stem().and_then(|s| s.to_str()).unwrap_or("sweep");
     let dir = out
@@ -532,7 +560,8 @@ pub fn sweep(
     let started = std::time::Instant::now();
     let ran = taskilc_sweep::run_shard(&sweep, shard, &dir, jobs, &|done, _| {
         bar.set_position(done as u64)
-    })?;
+    })
+    .map_err(shard_run_message)?;
     bar.finish_and_clear();
     // the kept cases again (a case is deterministic), every trial written
     for &id in keep.iter().filter(|id| *id % shard.n == shard.k) {

@@ -18,7 +18,7 @@ pub use run::{
     CaseResult, Integrations, METRICS, run_case, run_cases, run_cases_sharing, run_sharing,
     run_together,
 };
-pub use shard::{Shard, merge, run_shard};
+pub use shard::{JobArray, Shard, ShardError, ShardRunError, merge, run_shard};
 pub use spec::{Axis, Distribution, Draw, Random, Sweep};
 
 /// Runs every case of `sweep` into `dir` as one shard and merges: the same files the shards of

@@ -15,6 +15,97 @@ use serde_json::json;
 use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 
+/// Why no shard could be read, in this crate's terms; a front end names its own options (the
+/// command line's `--shard` and `--shard-count`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ShardError {
+    /// Not `K/N` with `0 <= K < N`: the text, and the cluster's variables it was made of.
+    NotKOfN {
+        /// The text as given, or as the variables make it.
+        text: String,
+        /// The job array it came from, if not given.
+        from: Option<JobArray>,
+    },
+    /// `SLURM_ARRAY_TASK_ID` is set but `SLURM_ARRAY_TASK_COUNT` is not.
+    NoSlurmCount,
+    /// `JOB_COMPLETION_INDEX` is set, but the Job's completions (the number of shards) were not
+    /// given.
+    NoJobCount,
+}
+
+/// A cluster's job array, whose variables give a shard.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JobArray {
+    /// Slurm's `SLURM_ARRAY_TASK_ID` of `SLURM_ARRAY_TASK_COUNT`.
+    Slurm,
+    /// Kubernetes' `JOB_COMPLETION_INDEX` of the Job's completions.
+    Kubernetes,
+}
+
+impl std::fmt::Display for ShardError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ShardError::NotKOfN { text, from } => {
+                write!(f, "shard {text}: must be K/N with 0 <= K < N, e.g. 0/4")?;
+                match from {
+                    Some(JobArray::Slurm) => {
+                        write!(f, " (from SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT)")
+                    }
+                    Some(JobArray::Kubernetes) => {
+                        write!(f, " (from JOB_COMPLETION_INDEX and the Job's completions)")
+                    }
+                    None => Ok(()),
+                }
+            }
+            ShardError::NoSlurmCount => {
+                write!(
+                    f,
+                    "SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not"
+                )
+            }
+            ShardError::NoJobCount => write!(
+                f,
+                "JOB_COMPLETION_INDEX is set: give the Job's completions, the number of shards"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ShardError {}
+
+/// Why a shard did not run, in this crate's terms.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ShardRunError {
+    /// The output folder holds another sweep's files (their fingerprint differs): what it
+    /// holds, as one line; the fix is another folder.
+    AnotherSweep(String),
+    /// Anything else, on one line: a file that could not be read or written, a case refused.
+    Other(String),
+}
+
+impl std::fmt::Display for ShardRunError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ShardRunError::AnotherSweep(what) => write!(f, "{what}: use another output folder"),
+            ShardRunError::Other(message) => f.write_str(message),
+        }
+    }
+}
+
+impl std::error::Error for ShardRunError {}
+
+impl From<String> for ShardRunError {
+    fn from(message: String) -> Self {
+        ShardRunError::Other(message)
+    }
+}
+
+impl From<ShardRunError> for String {
+    fn from(e: ShardRunError) -> Self {
+        e.to_string()
+    }
+}
+
 /// One slice of a sweep: K of N, from 0.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {
@@ -29,8 +120,11 @@ impl Shard {
     pub const ALL: Shard = Shard { k: 0, n: 1 };
 
     /// `K/N`, with K < N.
-    pub fn parse(text: &str) -> Result<Self, String> {
-        let bad = || format!("--shard = {text}: must be K/N with 0 <= K < N, e.g. 0/4");
+    pub fn parse(text: &str) -> Result<Self, ShardError> {
+        let bad = || ShardError::NotKOfN {
+            text: text.to_string(),
+            from: None,
+        };
         let (k, n) = text.split_once('/').ok_or_else(bad)?;
         let (k, n): (usize, usize) = (
             k.trim().parse().map_err(|_| bad())?,
@@ -44,25 +138,26 @@ impl Shard {
 
     /// The shard a cluster's job array gives: `SLURM_ARRAY_TASK_ID` of
     /// `SLURM_ARRAY_TASK_COUNT`, or Kubernetes' `JOB_COMPLETION_INDEX` of `count` (the Job's
-    /// completions, `--shard-count`); `None` when neither is set.
+    /// completions, given by the caller); `None` when neither is set.
     pub fn from_env(
         var: &dyn Fn(&str) -> Option<String>,
         count: Option<usize>,
-    ) -> Result<Option<Self>, String> {
-        if let Some(id) = var("SLURM_ARRAY_TASK_ID") {
-            let n = var("SLURM_ARRAY_TASK_COUNT")
-                .ok_or("SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not")?;
-            return Self::parse(&format!("{id}/{n}"))
+    ) -> Result<Option<Self>, ShardError> {
+        let of = |text: String, array: JobArray| {
+            Self::parse(&text)
                 .map(Some)
-                .map_err(|e| format!("{e} (from SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT)"));
+                .map_err(|_| ShardError::NotKOfN {
+                    text,
+                    from: Some(array),
+                })
+        };
+        if let Some(id) = var("SLURM_ARRAY_TASK_ID") {
+            let n = var("SLURM_ARRAY_TASK_COUNT").ok_or(ShardError::NoSlurmCount)?;
+            return of(format!("{id}/{n}"), JobArray::Slurm);
         }
         if let Some(id) = var("JOB_COMPLETION_INDEX") {
-            let n = count.ok_or(
-                "JOB_COMPLETION_INDEX is set: give the Job's completions with --shard-count",
-            )?;
-            return Self::parse(&format!("{id}/{n}"))
-                .map(Some)
-                .map_err(|e| format!("{e} (from JOB_COMPLETION_INDEX and --shard-count)"));
+            let n = count.ok_or(ShardError::NoJobCount)?;
+            return of(format!("{id}/{n}"), JobArray::Kubernetes);
         }
         Ok(None)
     }
@@ -116,7 +211,7 @@ pub fn run_shard(
     dir: &Path,
     jobs: Option<usize>,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<usize, String> {
+) -> Result<usize, ShardRunError> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let lines = shard.lines(dir);
     // the lines file starts with the sweep's fingerprint: finished cases of an edited sweep
@@ -125,20 +220,20 @@ pub fn run_shard(
     if let Some(first) = first_line(&lines)?
         && first != header
     {
-        return Err(format!(
-            "{}: holds cases of another sweep (its fingerprint differs; the sweep file or its base changed): use another --out",
+        return Err(ShardRunError::AnotherSweep(format!(
+            "{}: holds cases of another sweep (its fingerprint differs; the sweep file or its base changed)",
             lines.display()
-        ));
+        )));
     }
     let done: std::collections::HashSet<usize> = read_lines(&lines)?.iter().map(|c| c.id).collect();
     // a manifest of another sweep in this folder: refuse rather than mix
     if let Some(m) = read_manifest(&shard.manifest(dir))?
         && m["sweep"] != sweep.fingerprint()
     {
-        return Err(format!(
-            "{}: belongs to another sweep (its fingerprint differs): use another --out",
+        return Err(ShardRunError::AnotherSweep(format!(
+            "{}: belongs to another sweep (its fingerprint differs)",
             shard.manifest(dir).display()
-        ));
+        )));
     }
     let all = shard.cases(sweep.cases());
     let todo: Vec<usize> = all
@@ -169,7 +264,7 @@ pub fn run_shard(
     })?;
     let (_, count, failure) = writer.into_inner().expect("no panics");
     if let Some(e) = failure {
-        return Err(e);
+        return Err(e.into());
     }
     debug_assert_eq!(count, all.len());
     let manifest = json!({
