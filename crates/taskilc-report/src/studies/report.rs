@@ -124,6 +124,9 @@ the trials.</p>
         for o in outs {
             let m = &o.metrics;
             let cell = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.3e}"));
+            // the "built-in" cell is the command line that reproduces the variant
+            // (`taskilc run NAME --set ...`, as the page's introduction says): data for the
+            // reader of `taskilc studies`' page, not a message of this library
             let _ = writeln!(
                 h,
                 "<tr><td>{}</td><td><code>{}{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
