@@ -2,11 +2,17 @@
 //! panels, position, velocity and joint angles against time, the side view and the contact
 //! force, the convergence plot.
 
-use crate::frame::Heading;
-use crate::plot;
+use crate::canvas::chart::{paper_trials, travel_intervals};
+use crate::canvas::convergence::ConvergenceFigure;
+use crate::canvas::figure::write_figure;
+use crate::canvas::frame::Heading;
+use crate::canvas::paths::{PathFigure, PathPanels, SideFigure};
+use crate::canvas::time::{
+    TimeFigure, contact_channels, joint_channels, pen_channels, position_channels,
+    velocity_channels,
+};
 use std::path::Path;
-use taskilc_experiment::Loaded;
-use taskilc_output::Outcome;
+use taskilc_output::{Outcome, Run};
 
 /// What a figure of the report shows.
 #[derive(Clone, Copy)]
@@ -34,26 +40,17 @@ pub fn figure_trials(trials: usize, contact: bool) -> Vec<usize> {
     if contact && trials <= 10 {
         (1..=trials).collect()
     } else {
-        plot::paper_trials(trials)
+        paper_trials(trials)
     }
 }
 
-/// Positions (from 1) in `out.records` of the trials of [`plot::paper_trials`]: the records may
+/// Positions (from 1) in `out.records` of the trials of [`paper_trials`]: the records may
 /// be all of the run's or only the ones the figures need.
 fn shown(out: &Outcome) -> Vec<usize> {
-    let want = plot::paper_trials(out.metrics.len().max(out.records.len()));
+    let want = paper_trials(out.metrics.len().max(out.records.len()));
     (1..=out.records.len())
         .filter(|&i| want.contains(&out.records[i - 1].trial))
         .collect()
-}
-
-/// The second line of every figure's heading: the experiment's description, or its name.
-pub fn subtitle(loaded: &Loaded) -> String {
-    if loaded.description.is_empty() {
-        loaded.experiment.name.clone()
-    } else {
-        loaded.description.clone()
-    }
 }
 
 /// A time as a person reads it: at most four decimals, no trailing zeros ("7.174", "8").
@@ -67,22 +64,18 @@ pub fn seconds(t: f64) -> String {
     }
 }
 
-/// Draws one figure of an experiment's run as `<stem>.png` and `<stem>.svg` in `dir`.
-pub fn draw(
-    kind: Kind,
-    loaded: &Loaded,
-    out: &Outcome,
-    dir: &Path,
-    stem: &str,
-) -> Result<(), String> {
-    let exp = &loaded.experiment;
+/// Draws one figure of an experiment's run as `<stem>.png` and `<stem>.svg` in `dir`; the
+/// second line of its heading is the experiment's title ([`taskilc_output::Metadata::title`]).
+pub fn draw(kind: Kind, run: &Run, dir: &Path, stem: &str) -> Result<(), String> {
+    let (exp, out) = (run.experiment, run.outcome);
+    let subtitle = run.metadata.title(&exp.name);
     let recs = &out.records;
     let shown = shown(out);
     let t_end = exp.motion.duration();
     let names = exp.robot.task().names();
-    let heading = |what: &str| Heading::new(what, subtitle(loaded));
-    let shade = plot::travel_intervals(&recs[0]);
-    let time = |what: &str, reference, channels| plot::TimeFigure {
+    let heading = |what: &str| Heading::new(what, subtitle.clone());
+    let shade = travel_intervals(&recs[0]);
+    let time = |what: &str, reference, channels| TimeFigure {
         heading: heading(&format!(
             "{what} against time (the motion ends at T = {} s, grey)",
             seconds(t_end)
@@ -96,8 +89,8 @@ pub fn draw(
     };
     let every_trial = recs.len() == out.metrics.len();
     match kind {
-        Kind::Paths => plot::write_figure(
-            &plot::PathFigure {
+        Kind::Paths => write_figure(
+            &PathFigure {
                 heading: heading("Endpoint paths and postures"),
                 robot: &exp.robot,
                 records: recs,
@@ -107,8 +100,8 @@ pub fn draw(
             dir,
             stem,
         ),
-        Kind::PathPanels => plot::write_figure(
-            &plot::PathPanels {
+        Kind::PathPanels => write_figure(
+            &PathPanels {
                 heading: heading(if shade.is_empty() {
                     "Endpoint paths, one trial per panel"
                 } else {
@@ -120,31 +113,31 @@ pub fn draw(
             dir,
             stem,
         ),
-        Kind::Position => plot::write_figure(
+        Kind::Position => write_figure(
             &time(
                 "Endpoint position",
                 "desired x_d",
-                plot::position_channels(&names),
+                position_channels(&names),
             ),
             dir,
             stem,
         ),
-        Kind::Velocity => plot::write_figure(
+        Kind::Velocity => write_figure(
             &time(
                 "Endpoint velocity",
                 "desired velocity",
-                plot::velocity_channels(&names),
+                velocity_channels(&names),
             ),
             dir,
             stem,
         ),
-        Kind::Joints => plot::write_figure(
-            &time("Joint angles", "", plot::joint_channels(exp.robot.dof())),
+        Kind::Joints => write_figure(
+            &time("Joint angles", "", joint_channels(exp.robot.dof())),
             dir,
             stem,
         ),
-        Kind::Side => plot::write_figure(
-            &plot::SideFigure {
+        Kind::Side => write_figure(
+            &SideFigure {
                 heading: heading("The arm seen from the side, in its plane"),
                 robot: &exp.robot,
                 records: recs,
@@ -155,17 +148,17 @@ pub fn draw(
         Kind::Contact => {
             // a pen that lifts: its height and the force; else x, y and the force (Fig. 12)
             let (what, reference, channels) = if shade.is_empty() {
-                ("Endpoint", "desired x_d", plot::contact_channels(&names))
+                ("Endpoint", "desired x_d", contact_channels(&names))
             } else {
-                ("Pen height", "", plot::pen_channels())
+                ("Pen height", "", pen_channels())
             };
             let trials = if every_trial {
                 "every trial"
             } else {
                 "trials 1, 3 and the last"
             };
-            plot::write_figure(
-                &plot::TimeFigure {
+            write_figure(
+                &TimeFigure {
                     shown: (1..=recs.len()).collect(),
                     ..time(
                         &format!("{what} and contact force, {trials},"),
@@ -183,11 +176,8 @@ pub fn draw(
 /// Writes the standard figures of one experiment into `dir`: paths with the arm, x-y panels,
 /// position, velocity and joint angles against time, (with contact) the side view and the
 /// contact force, and the convergence plot. Returns their stems, in that order.
-pub fn write_figures(
-    dir: &Path,
-    loaded: &Loaded,
-    out: &Outcome,
-) -> Result<Vec<&'static str>, String> {
+pub fn write_figures(dir: &Path, run: &Run) -> Result<Vec<&'static str>, String> {
+    let (exp, out) = (run.experiment, run.outcome);
     let mut kinds = vec![
         (Kind::Paths, "paths"),
         (Kind::PathPanels, "path-panels"),
@@ -195,16 +185,16 @@ pub fn write_figures(
         (Kind::Velocity, "velocity"),
         (Kind::Joints, "joints"),
     ];
-    if loaded.experiment.contact.is_some() {
+    if exp.contact.is_some() {
         kinds.extend([(Kind::Side, "side"), (Kind::Contact, "force")]);
     }
     for &(kind, stem) in &kinds {
-        draw(kind, loaded, out, dir, stem)?;
+        draw(kind, run, dir, stem)?;
     }
-    let name = &loaded.experiment.name;
-    plot::write_figure(
-        &plot::ConvergenceFigure {
-            heading: Heading::new("RMS endpoint error per trial", subtitle(loaded)),
+    let name = &exp.name;
+    write_figure(
+        &ConvergenceFigure {
+            heading: Heading::new("RMS endpoint error per trial", run.metadata.title(name)),
             quantity: "RMS endpoint error (m)",
             log: true,
             series: vec![(
