@@ -48,7 +48,7 @@ int main(int argc, char **argv) {
         taskilc_controller_free(c);
         return 2;
     }
-    double t, q[MAX_JOINTS], qdot[MAX_JOINTS], tau[MAX_JOINTS];
+    double t, q[MAX_JOINTS], qdot[MAX_JOINTS], u[MAX_JOINTS];
     long ticks = 0;
     while (scanf("%lf", &t) == 1) {
         int read = 0;
@@ -59,13 +59,13 @@ int main(int argc, char **argv) {
             taskilc_controller_free(c);
             return 2;
         }
-        TaskilcStatus status = taskilc_controller_torque(c, t, q, qdot, n, tau);
+        TaskilcStatus status = taskilc_controller_torque(c, t, q, qdot, n, u);
         if (status != TASKILC_OK) {
             printf("error %d %s\n", (int)status, taskilc_controller_message(c));
             continue;
         }
         for (size_t i = 0; i < n; i++) {
-            printf(i + 1 < n ? "%.17g " : "%.17g\n", tau[i]);
+            printf(i + 1 < n ? "%.17g " : "%.17g\n", u[i]);
         }
         ticks++;
     }

@@ -61,8 +61,8 @@ class TrialController {
 
   // update: the real-time part. Returns false (and zero torques) on a refused reading or a
   // tripped stop; message() says why.
-  bool update(double t, const double* q, const double* qdot, double* tau) noexcept {
-    return taskilc_controller_torque(handle_.get(), t, q, qdot, dof_, tau) == TASKILC_OK;
+  bool update(double t, const double* q, const double* qdot, double* u) noexcept {
+    return taskilc_controller_torque(handle_.get(), t, q, qdot, dof_, u) == TASKILC_OK;
   }
 
   const char* message() const noexcept { return taskilc_controller_message(handle_.get()); }
@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   try {
     taskilc::TrialController controller(argv[1], argc > 3 ? argv[3] : "");
     const std::size_t n = controller.dof();
-    std::vector<double> q(n), qdot(n), tau(n);
+    std::vector<double> q(n), qdot(n), u(n);
     std::ofstream log(argv[2]);
     if (!log) throw std::runtime_error(std::string(argv[2]) + ": cannot write the log");
     log << "t";
@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
         whole = whole && end != p;
       }
       if (!whole) throw std::runtime_error("a reading without 1 + 2n numbers: " + line);
-      if (!controller.update(t, q.data(), qdot.data(), tau.data())) {
+      if (!controller.update(t, q.data(), qdot.data(), u.data())) {
         std::cout << "error " << controller.message() << "\n";
         continue;  // a refused reading is not logged: the robot got zero torques then
       }
@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
       for (double x : q) log << "," << x;
       for (double x : qdot) log << "," << x;
       log << "\n";
-      for (std::size_t i = 0; i < n; ++i) std::cout << tau[i] << (i + 1 < n ? " " : "\n");
+      for (std::size_t i = 0; i < n; ++i) std::cout << u[i] << (i + 1 < n ? " " : "\n");
     }
     log.close();
     // between trials: learn from the log just written (the next trial's feedforward)

@@ -6,12 +6,12 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Vector2, Vector3};
 use std::hint::black_box;
-use taskilc::{Workspace, dynamics, kinematics};
+use taskilc::{RobotData, dynamics, kinematics};
 
 fn kernels(c: &mut Criterion) {
     let exp = paper("lissajous");
     let robot = &exp.robot;
-    let mut ws = Workspace::new(robot);
+    let mut ws = RobotData::new(robot);
     let q = exp.q0;
     let mut qdot = taskilc::JointVector::zeros(4);
     qdot.copy_from_slice(&[0.3, -0.2, 0.5, 0.1]);
@@ -151,7 +151,7 @@ fn growth(c: &mut Criterion) {
     for n in [4usize, 7, 12, 24] {
         let exp = chain(n);
         let robot = &exp.robot;
-        let mut ws = Workspace::new(robot);
+        let mut ws = RobotData::new(robot);
         let q = exp.q0;
         let qdot = taskilc::JointVector::from_slice(&vec![0.2; n]);
         let tau = taskilc::JointVector::from_slice(&vec![0.01; n]);

@@ -4,7 +4,7 @@
 use nalgebra::{Matrix3, Unit, Vector3};
 use taskilc::dynamics::constraint::{self, PointOnPlane, Stabilization};
 use taskilc::dynamics::{self, kinetic_energy, mass_matrix, potential_energy};
-use taskilc::kinematics::{self, Workspace};
+use taskilc::kinematics::{self, RobotData};
 use taskilc::sim::Contact;
 use taskilc::{
     FeedbackLaw, Joint, JointVector, Kernel, KernelChoice, Link, Robot, Simulator, SimulatorSetup,
@@ -20,7 +20,7 @@ fn trial(exp: &taskilc::Experiment) -> TrialRecord {
 #[test]
 fn eq_25_is_the_pen_height_of_handwriting4() {
     let robot = Robot::handwriting4();
-    let mut ws = Workspace::new(&robot);
+    let mut ws = RobotData::new(&robot);
     let (l1, l2, l3, l4) = (0.10, 0.16, 0.14, 0.05);
     for q in [
         [0.3, 0.5, -1.2, 0.4],
@@ -56,7 +56,7 @@ fn drift(omega: f64, lift: f64) -> Vec<f64> {
     let exp = common::paper("handwriting-circle");
     let mut q0 = exp.q0;
     // raise the pen by turning joint 2: d phi / d q2 = r-ish, a small angle suffices
-    let mut ws = Workspace::new(&exp.robot);
+    let mut ws = RobotData::new(&exp.robot);
     kinematics::forward_kinematics(&exp.robot, &mut ws, &q0);
     let c = PointOnPlane::horizontal(0.0);
     let mut a = JointVector::zeros(4);
@@ -156,7 +156,7 @@ fn statics_match_a_hand_calculation() {
         let u1 = m1 * g * lc1 * q1.cos() + m2 * g * (l1 * q1.cos() + lc2 * th2.cos())
             - lambda_hand * (l1 * q1.cos() + l2 * th2.cos());
         let u = JointVector::from_slice(&[u1, 0.0]);
-        let mut ws = Workspace::new(&robot);
+        let mut ws = RobotData::new(&robot);
         kinematics::forward_kinematics(&robot, &mut ws, &q);
         let zero = JointVector::zeros(2);
         let mut qddot = JointVector::zeros(2);
@@ -212,8 +212,8 @@ fn the_constraint_force_does_no_work() {
     let exp = common::paper("handwriting-circle");
     let rec = trial(&exp);
     let robot = &exp.robot;
-    let mut ws = Workspace::new(robot);
-    let energy = |ws: &mut Workspace, k: usize| {
+    let mut ws = RobotData::new(robot);
+    let energy = |ws: &mut RobotData, k: usize| {
         kinematics::forward_kinematics(robot, ws, rec.q_at(k));
         mass_matrix(robot, ws);
         kinetic_energy(ws, rec.qdot_at(k)) + potential_energy(robot, ws)
@@ -406,7 +406,7 @@ fn turntable_kernel_agrees_with_the_spatial_ones_at_random_states() {
         let mut results = Vec::new();
         for &(choice, kernel) in &variants {
             let mut sim = Simulator::new(SimulatorSetup {
-                contact: contact,
+                contact,
                 max_joint_speed: 1e6,
                 ..SimulatorSetup::new(base.clone(), law, motion.clone(), q, (1e-3, 10))
             })

@@ -459,7 +459,7 @@ fn the_papers_experiments_run_on_their_fused_kernels() {
 fn the_start_posture_can_be_solved_from_the_path() {
     let end_gap = |l: &taskilc_experiment::Loaded| {
         let e = &l.experiment;
-        let mut ws = taskilc::Workspace::new(&e.robot);
+        let mut ws = taskilc::RobotData::new(&e.robot);
         taskilc::kinematics::forward_kinematics(&e.robot, &mut ws, &e.q0);
         (ws.task_position() - e.motion.desired(0.0).0).norm()
     };

@@ -5,7 +5,7 @@ mod common;
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use std::sync::Arc;
 use taskilc::analysis::ideal::{analyze_trial, ideal_motion};
-use taskilc::kinematics::{self, Workspace};
+use taskilc::kinematics::{self, RobotData};
 use taskilc::{
     DesiredMotion, Experiment, JointVector, Lissajous, Robot, TimedPath, Timing, dynamics,
 };
@@ -132,7 +132,7 @@ fn ideal_in_joint_space(exp: &Experiment) -> (Vec<JointVector>, Vec<Vector3<f64>
     let robot = &exp.robot;
     let n = robot.dof();
     let c = exp.damping_values();
-    let mut ws = Workspace::new(robot);
+    let mut ws = RobotData::new(robot);
     let mut f = |t: f64, q: &DVector<f64>, qdot: &DVector<f64>| {
         kinematics::forward_kinematics(robot, &mut ws, q.as_slice());
         let j = DMatrix::from_fn(2, n, |r, cc| ws.task_jacobian(r, cc));

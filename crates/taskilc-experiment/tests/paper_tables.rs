@@ -49,7 +49,7 @@ fn damping_from_eq_21_reproduces_table_ii() {
 #[test]
 fn the_start_posture_puts_the_endpoint_on_the_path() {
     let exp = common::paper("lissajous");
-    let mut ws = taskilc::Workspace::new(&exp.robot);
+    let mut ws = taskilc::RobotData::new(&exp.robot);
     kinematics::forward_kinematics(&exp.robot, &mut ws, &exp.q0);
     let (xd0, _) = exp.motion.desired(0.0);
     let err = (ws.task_position() - xd0).norm();

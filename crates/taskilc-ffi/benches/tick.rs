@@ -15,15 +15,15 @@ fn tick(c: &mut Criterion) {
         let n = exp.robot.dof();
         let q = exp.q0.to_vec();
         let qdot = vec![0.05; n];
-        let mut tau = vec![0.0; n];
+        let mut u = vec![0.0; n];
         let mut ctrl = exp.controller().unwrap();
         let mut k = 0u64;
         group.bench_function(format!("{name}: Controller::torque ({n} joints)"), |b| {
             b.iter(|| {
                 k = (k + 1) % 3000;
-                ctrl.torque_at_tick(black_box(k), black_box(&q), black_box(&qdot), &mut tau)
+                ctrl.torque_at_tick(black_box(k), black_box(&q), black_box(&qdot), &mut u)
                     .unwrap();
-                tau[0]
+                u[0]
             })
         });
         let cname = std::ffi::CString::new(name).unwrap();
@@ -43,11 +43,11 @@ fn tick(c: &mut Criterion) {
                             black_box(q.as_ptr()),
                             black_box(qdot.as_ptr()),
                             n,
-                            tau.as_mut_ptr(),
+                            u.as_mut_ptr(),
                         )
                     };
                     assert_eq!(status, TaskilcStatus::TaskilcOk);
-                    tau[0]
+                    u[0]
                 })
             },
         );

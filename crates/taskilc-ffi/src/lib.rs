@@ -27,7 +27,7 @@ use taskilc::online::controller::{ControlError, Controller, SafetyLimits};
 pub enum TaskilcStatus {
     /// Success.
     TaskilcOk = 0,
-    /// `q`, `qdot` or `tau` does not have one entry per joint.
+    /// `q`, `qdot` or `u` does not have one entry per joint.
     TaskilcErrJointCount = 1,
     /// A reading or the time is NaN or infinite.
     TaskilcErrNotFinite = 2,
@@ -380,11 +380,11 @@ pub unsafe extern "C" fn taskilc_controller_reset(c: *mut TaskilcController) {
     }
 }
 
-/// The torques (N m) into `tau` at time `t` (s since the trial's start) for the reading `q`
+/// The torques (N m) into `u` at time `t` (s since the trial's start) for the reading `q`
 /// (rad) and `qdot` (rad/s), each of `n` values, `n` the number of joints: eq. 2 (eq. 26 with
-/// contact), the saturation and the safety limits. On failure `tau` is zeroed (its `n`
+/// contact), the saturation and the safety limits. On failure `u` is zeroed (its `n`
 /// values) and the status and message say why; a torque that would not be finite (a reading
-/// so large that it overflows) is a failure too. `tau` must not overlap `q` or `qdot`. Does not
+/// so large that it overflows) is a failure too. `u` must not overlap `q` or `qdot`. Does not
 /// allocate, lock or block. A controller is used by one thread at a time (its message is
 /// rewritten by each call).
 #[unsafe(no_mangle)]
@@ -394,13 +394,13 @@ pub unsafe extern "C" fn taskilc_controller_torque(
     q: *const f64,
     qdot: *const f64,
     n: usize,
-    tau: *mut f64,
+    u: *mut f64,
 ) -> TaskilcStatus {
     let Some(c) = (unsafe { c.as_mut() }) else {
         return TaskilcStatus::TaskilcErrNull;
     };
-    if tau.is_null() {
-        c.message.set(format_args!("tau is a null pointer"));
+    if u.is_null() {
+        c.message.set(format_args!("u is a null pointer"));
         return TaskilcStatus::TaskilcErrNull;
     }
     // the caller's n is the length of its buffers; one that cannot be a robot's is not trusted
@@ -413,9 +413,9 @@ pub unsafe extern "C" fn taskilc_controller_torque(
         ));
         return TaskilcStatus::TaskilcErrJointCount;
     }
-    let tau = unsafe { std::slice::from_raw_parts_mut(tau, n) };
+    let u = unsafe { std::slice::from_raw_parts_mut(u, n) };
     if q.is_null() || qdot.is_null() {
-        tau.fill(0.0);
+        u.fill(0.0);
         c.message.set(format_args!("q or qdot is a null pointer"));
         return TaskilcStatus::TaskilcErrNull;
     }
@@ -425,7 +425,7 @@ pub unsafe extern "C" fn taskilc_controller_torque(
             std::slice::from_raw_parts(qdot, n),
         )
     };
-    let result = catch_unwind(AssertUnwindSafe(|| c.inner.torque(t, q, qdot, tau)));
+    let result = catch_unwind(AssertUnwindSafe(|| c.inner.torque(t, q, qdot, u)));
     match result {
         Ok(Ok(_)) => {
             c.message.clear();
@@ -441,7 +441,7 @@ pub unsafe extern "C" fn taskilc_controller_torque(
             }
         }
         Err(_) => {
-            tau.fill(0.0);
+            u.fill(0.0);
             c.message.set(format_args!(
                 "taskilc: internal error (a panic), please report it"
             ));

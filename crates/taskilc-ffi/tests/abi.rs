@@ -55,9 +55,9 @@ fn refusals_are_codes_and_messages() {
             1.132_236_973_670_769_4,
         ];
         let z = [0.0; 4];
-        let mut tau = [1.0; 4];
+        let mut u = [1.0; 4];
         assert_eq!(
-            taskilc_controller_torque(c, 0.0, q.as_ptr(), z.as_ptr(), 4, tau.as_mut_ptr()),
+            taskilc_controller_torque(c, 0.0, q.as_ptr(), z.as_ptr(), 4, u.as_mut_ptr()),
             TaskilcOk
         );
         assert!(message(c).is_empty());
@@ -72,21 +72,21 @@ fn refusals_are_codes_and_messages() {
             ("q has 3 entries, the robot has 4 joints", [0.0; 3])
         );
         let nan = [f64::NAN, 0.0, 0.0, 0.0];
-        tau = [1.0; 4];
+        u = [1.0; 4];
         assert_eq!(
-            taskilc_controller_torque(c, 0.0, nan.as_ptr(), z.as_ptr(), 4, tau.as_mut_ptr()),
+            taskilc_controller_torque(c, 0.0, nan.as_ptr(), z.as_ptr(), 4, u.as_mut_ptr()),
             TaskilcErrNotFinite
         );
         assert_eq!(
-            (message(c).as_str(), tau),
+            (message(c).as_str(), u),
             ("q[1] = NaN is not finite", [0.0; 4])
         );
         assert_eq!(
-            taskilc_controller_torque(c, -1.0, q.as_ptr(), z.as_ptr(), 4, tau.as_mut_ptr()),
+            taskilc_controller_torque(c, -1.0, q.as_ptr(), z.as_ptr(), 4, u.as_mut_ptr()),
             TaskilcErrNegativeTime
         );
         assert_eq!(
-            taskilc_controller_torque(c, 0.0, std::ptr::null(), z.as_ptr(), 4, tau.as_mut_ptr()),
+            taskilc_controller_torque(c, 0.0, std::ptr::null(), z.as_ptr(), 4, u.as_mut_ptr()),
             TaskilcErrNull
         );
         assert_eq!(
@@ -96,11 +96,11 @@ fn refusals_are_codes_and_messages() {
                 q.as_ptr(),
                 z.as_ptr(),
                 4,
-                tau.as_mut_ptr()
+                u.as_mut_ptr()
             ),
             TaskilcErrNull
         );
-        assert_eq!(tau, [0.0; 4]);
+        assert_eq!(u, [0.0; 4]);
 
         // a feedforward of the wrong size, then a non-finite one
         let v = [0.0; 10];
@@ -156,7 +156,7 @@ fn refusals_are_codes_and_messages() {
         );
         let off = [q[0] + 0.1, q[1], q[2], q[3]];
         assert_eq!(
-            taskilc_controller_torque(c, 0.1, off.as_ptr(), z.as_ptr(), 4, tau.as_mut_ptr()),
+            taskilc_controller_torque(c, 0.1, off.as_ptr(), z.as_ptr(), 4, u.as_mut_ptr()),
             TaskilcErrStopped
         );
         assert!(
@@ -165,12 +165,12 @@ fn refusals_are_codes_and_messages() {
             message(c)
         );
         assert_eq!(
-            taskilc_controller_torque(c, 0.0, q.as_ptr(), z.as_ptr(), 4, tau.as_mut_ptr()),
+            taskilc_controller_torque(c, 0.0, q.as_ptr(), z.as_ptr(), 4, u.as_mut_ptr()),
             TaskilcErrStopped
         );
         taskilc_controller_reset(c);
         assert_eq!(
-            taskilc_controller_torque(c, 0.0, q.as_ptr(), z.as_ptr(), 4, tau.as_mut_ptr()),
+            taskilc_controller_torque(c, 0.0, q.as_ptr(), z.as_ptr(), 4, u.as_mut_ptr()),
             TaskilcOk
         );
 
@@ -269,11 +269,11 @@ fn a_feedforward_file_names_the_force_correction_as_the_trial_csv_does_or_as_it_
         let c = taskilc_controller_from_preset(name.as_ptr());
         assert!(!c.is_null(), "{}", last_error());
         let torque = |c| {
-            let mut tau = vec![0.0; n];
+            let mut u = vec![0.0; n];
             let status =
-                taskilc_controller_torque(c, 0.5, q0.as_ptr(), qdot.as_ptr(), n, tau.as_mut_ptr());
+                taskilc_controller_torque(c, 0.5, q0.as_ptr(), qdot.as_ptr(), n, u.as_mut_ptr());
             assert_eq!(status, TaskilcOk, "{}", message(c));
-            tau
+            u
         };
         let without = torque(c);
         let set = taskilc_controller_set_feedforward(c, flat.as_ptr(), samples, m, sigma.as_ptr());

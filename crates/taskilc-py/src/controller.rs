@@ -89,7 +89,7 @@ pub fn force_correction_arg<'a, 'py>(
 pub struct Controller {
     loaded: Arc<Loaded>,
     inner: taskilc::online::controller::Controller,
-    tau: Vec<f64>,
+    u: Vec<f64>,
 }
 
 impl Controller {
@@ -107,8 +107,8 @@ impl Controller {
         inner
             .set_feedforward(&v, &sigma)
             .map_err(|e| errors::argument(py, &loaded.source, e))?;
-        let tau = vec![0.0; inner.dof()];
-        Ok(Self { loaded, inner, tau })
+        let u = vec![0.0; inner.dof()];
+        Ok(Self { loaded, inner, u })
     }
 
     fn tick<'py>(
@@ -121,8 +121,8 @@ impl Controller {
         let n = self.inner.dof();
         let q = arrays::vector(py, &self.loaded.source, "q", q, n)?;
         let qdot = arrays::vector(py, &self.loaded.source, "qdot", qdot, n)?;
-        match self.inner.torque(t, &q, &qdot, &mut self.tau) {
-            Ok(_) => Ok(PyArray1::from_slice(py, &self.tau)),
+        match self.inner.torque(t, &q, &qdot, &mut self.u) {
+            Ok(_) => Ok(PyArray1::from_slice(py, &self.u)),
             Err(e) => Err(errors::control(py, &e)),
         }
     }

@@ -6,7 +6,7 @@
 
 use nalgebra::{Matrix3, Matrix4, Rotation3, Unit, Vector3};
 use std::collections::HashMap;
-use taskilc::{Workspace, dynamics, kinematics};
+use taskilc::{RobotData, dynamics, kinematics};
 use taskilc_urdf::{ChainSpec, from_text};
 
 const TWISTED: &str = include_str!("data/twisted.urdf");
@@ -153,7 +153,7 @@ fn energies_of_the_reduced_chain_are_those_of_the_files_links() {
         gravity,
     };
     let robot = &chain.robot;
-    let mut ws = Workspace::new(robot);
+    let mut ws = RobotData::new(robot);
     let mut worst: [f64; 3] = [0.0; 3];
     let mut seed = 7_u64;
     let mut rand = || {

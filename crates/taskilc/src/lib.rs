@@ -24,7 +24,7 @@
 //! | [`math`] | small dense linear algebra, sines in lanes, the sample grid, seeded random streams |
 //! | [`error`] | [`ExperimentError`]: a refusal naming the parameter by its path in the file format |
 //! | [`model`] | the immutable robot ([`Robot`], Table I), joint vectors and states, joint limits |
-//! | [`kinematics`] | x(q), J(q), J-dot q-dot into a preallocated [`Workspace`]; reaching a point |
+//! | [`kinematics`] | x(q), J(q), J-dot q-dot into a preallocated [`RobotData`]; reaching a point |
 //! | [`motion`] | the desired motion x_d(t): timing laws, paths (eqs. 19, 20, 22, 29), splines, strokes, the pen's lift |
 //! | [`world`] | the imperfect world ([`Realities`]): mismatched plant, friction, disturbances, sensors |
 //! | [`dynamics`] | H(q), h(q, q-dot), forward dynamics (eq. 1); the pen's constraint (eqs. 24-25) |
@@ -52,7 +52,7 @@
 //!
 //! let robot = Robot::planar4(); // Table I
 //! let q0 = JointVector::from_degrees(&[20.0, 70.0, 40.0, 60.0]);
-//! let mut ws = taskilc::Workspace::new(&robot);
+//! let mut ws = taskilc::RobotData::new(&robot);
 //! taskilc::kinematics::forward_kinematics(&robot, &mut ws, &q0);
 //! let start = ws.task_position();
 //! let exp = Experiment {
@@ -108,6 +108,8 @@ pub mod world;
 pub use control::{Damping, FeedbackLaw, TaskGains};
 pub use error::ExperimentError;
 pub use experiment::{Experiment, Learner, Lockstep, RunError};
+pub use kinematics::RobotData;
+#[allow(deprecated)]
 pub use kinematics::Workspace;
 pub use learning::{DType, LearningLaw, PiType};
 pub use model::{

@@ -5,7 +5,7 @@ mod common;
 use nalgebra::{Matrix3, Vector2, Vector3};
 use std::sync::Arc;
 use taskilc::dynamics::{self, bias_torques, inverse_dynamics, kinetic_energy, mass_matrix};
-use taskilc::kinematics::{self, Workspace};
+use taskilc::kinematics::{self, RobotData};
 use taskilc::{
     FeedbackLaw, Joint, JointVector, Link, Robot, Simulator, SimulatorSetup, TaskGains, TimedPath,
     Timing, TrialRecord,
@@ -112,7 +112,7 @@ fn spatial_chain(rng: &mut Rng) -> Robot {
 #[test]
 fn two_link_arm_matches_its_closed_form() {
     let robot = vertical_two_link();
-    let mut ws = Workspace::new(&robot);
+    let mut ws = RobotData::new(&robot);
     let mut rng = Rng(7);
     for _ in 0..20 {
         let q = rng.joints(2, -3.0, 3.0);
@@ -145,7 +145,7 @@ fn two_link_arm_matches_its_closed_form() {
 fn inverse_dynamics_equals_h_qdd_plus_bias_on_a_spatial_chain() {
     let mut rng = Rng(11);
     let robot = spatial_chain(&mut rng);
-    let mut ws = Workspace::new(&robot);
+    let mut ws = RobotData::new(&robot);
     for _ in 0..20 {
         let q = rng.joints(5, -3.0, 3.0);
         let qdot = rng.joints(5, -2.0, 2.0);
@@ -175,7 +175,7 @@ fn mass_matrix_is_symmetric_positive_definite() {
         vertical_two_link(),
     ] {
         let n = robot.dof();
-        let mut ws = Workspace::new(&robot);
+        let mut ws = RobotData::new(&robot);
         for _ in 0..50 {
             let q = rng.joints(n, -3.1, 3.1);
             kinematics::forward_kinematics(&robot, &mut ws, &q);
@@ -192,7 +192,7 @@ fn mass_matrix_is_symmetric_positive_definite() {
 fn dmass(robot: &Robot, q: &JointVector, k: usize) -> nalgebra::DMatrix<f64> {
     let n = robot.dof();
     let eps = 1e-6;
-    let mut ws = Workspace::new(robot);
+    let mut ws = RobotData::new(robot);
     let mut at = |dq: f64| {
         let mut qq = *q;
         qq[k] += dq;
@@ -208,7 +208,7 @@ fn christoffel_coriolis_matches_rnea_and_hdot_minus_2c_is_skew() {
     let mut rng = Rng(19);
     for robot in [Robot::planar4(), spatial_chain(&mut Rng(23))] {
         let n = robot.dof();
-        let mut ws = Workspace::new(&robot);
+        let mut ws = RobotData::new(&robot);
         for _ in 0..5 {
             let q = rng.joints(n, -2.5, 2.5);
             let qdot = rng.joints(n, -2.0, 2.0);
@@ -247,8 +247,8 @@ fn jacobian_and_jdot_qdot_match_finite_differences() {
     let mut rng = Rng(29);
     let robot = spatial_chain(&mut Rng(31));
     let n = robot.dof();
-    let mut ws = Workspace::new(&robot);
-    let tool_at = |ws: &mut Workspace, q: &JointVector| {
+    let mut ws = RobotData::new(&robot);
+    let tool_at = |ws: &mut RobotData, q: &JointVector| {
         kinematics::forward_kinematics(&robot, ws, q);
         ws.tool
     };
@@ -267,7 +267,7 @@ fn jacobian_and_jdot_qdot_match_finite_differences() {
             assert!((fd - jac[k]).norm() < 1e-8);
         }
         // d/dt (J q-dot) along q(t) = q + t qdot
-        let vel = |ws: &mut Workspace, s: f64| {
+        let vel = |ws: &mut RobotData, s: f64| {
             kinematics::forward_kinematics(&robot, ws, &q.add_scaled(s, &qdot));
             ws.jac
                 .iter()
@@ -326,7 +326,7 @@ fn free_run(
     rec
 }
 
-fn energy(robot: &Robot, ws: &mut Workspace, q: &[f64], qdot: &[f64]) -> f64 {
+fn energy(robot: &Robot, ws: &mut RobotData, q: &[f64], qdot: &[f64]) -> f64 {
     kinematics::forward_kinematics(robot, ws, q);
     mass_matrix(robot, ws);
     kinetic_energy(ws, qdot) + dynamics::potential_energy(robot, ws)
@@ -336,8 +336,8 @@ fn energy(robot: &Robot, ws: &mut Workspace, q: &[f64], qdot: &[f64]) -> f64 {
 fn energy_is_conserved_without_torque() {
     // the two-link arm swinging under gravity from rest, 5 s
     let robot = vertical_two_link();
-    let mut ws = Workspace::new(&robot);
-    let drift = |dt: f64, ws: &mut Workspace| {
+    let mut ws = RobotData::new(&robot);
+    let drift = |dt: f64, ws: &mut RobotData| {
         let rec = free_run(
             &robot,
             JointVector::from_slice(&[0.3, 0.5]),
@@ -369,7 +369,7 @@ fn energy_is_conserved_without_torque() {
 fn power_balance_with_joint_damping() {
     // E(t) - E(0) = -∫ Σ c_i qd_i² dt: damping is the only non-conservative force
     let robot = vertical_two_link();
-    let mut ws = Workspace::new(&robot);
+    let mut ws = RobotData::new(&robot);
     let c = JointVector::from_slice(&[0.05, 0.02]);
     let dt = 1e-3;
     let rec = free_run(&robot, JointVector::from_slice(&[0.3, 0.5]), c, dt, 3.0);
@@ -429,7 +429,7 @@ fn planar_specialisation_agrees_with_the_general_algorithms() {
     let fast = Robot::planar4();
     let general = Robot::planar4().without_planar_specialisation();
     assert!(fast.is_planar_z() && !general.is_planar_z());
-    let (mut wf, mut wg) = (Workspace::new(&fast), Workspace::new(&general));
+    let (mut wf, mut wg) = (RobotData::new(&fast), RobotData::new(&general));
     let mut rng = Rng(37);
     for _ in 0..50 {
         let q = rng.joints(4, -3.1, 3.1);

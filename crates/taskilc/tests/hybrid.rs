@@ -7,7 +7,7 @@ use std::sync::Arc;
 use taskilc::control::{FeedbackLaw, TaskGains};
 use taskilc::dynamics::constraint::{PointOnPlane, Stabilization};
 use taskilc::dynamics::{kinetic_energy, mass_matrix, potential_energy};
-use taskilc::kinematics::{Workspace, forward_kinematics};
+use taskilc::kinematics::{RobotData, forward_kinematics};
 use taskilc::motion::strokes::Strokes;
 use taskilc::motion::trajectory::DesiredMotion;
 use taskilc::sim::{Contact, PenEvent, Simulator, SimulatorSetup};
@@ -51,7 +51,7 @@ fn a_falling_pen_loses_only_the_impact() {
     );
     // the pen 2 cm above the paper, at rest
     let q0 = JointVector::from_degrees(&[90.0, 35.0, -100.0, 0.0]);
-    let mut ws = Workspace::new(&robot);
+    let mut ws = RobotData::new(&robot);
     forward_kinematics(&robot, &mut ws, &q0);
     let height = paper.phi(&ws);
     assert!(height > 0.01, "{height}");

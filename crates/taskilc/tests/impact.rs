@@ -6,10 +6,10 @@
 use taskilc::Robot;
 use taskilc::dynamics::constraint::{PointOnPlane, plastic_impact};
 use taskilc::dynamics::{kinetic_energy, mass_matrix};
-use taskilc::kinematics::{Workspace, forward_kinematics};
+use taskilc::kinematics::{RobotData, forward_kinematics};
 use taskilc::math::random::{Rng, Stream};
 
-fn energy(robot: &Robot, ws: &mut Workspace, q: &[f64], qdot: &[f64]) -> f64 {
+fn energy(robot: &Robot, ws: &mut RobotData, q: &[f64], qdot: &[f64]) -> f64 {
     forward_kinematics(robot, ws, q);
     mass_matrix(robot, ws);
     kinetic_energy(ws, qdot)
@@ -20,7 +20,7 @@ fn touch_down_removes_the_normal_velocity_and_its_energy() {
     let robot = Robot::handwriting4();
     let n = robot.dof();
     let paper = PointOnPlane::horizontal(0.0);
-    let mut ws = Workspace::new(&robot);
+    let mut ws = RobotData::new(&robot);
     let mut rng = Rng::new(17, Stream::Sweep, 0);
     for case in 0..50 {
         let q: Vec<f64> = (0..n).map(|_| 0.8 * rng.normal()).collect();
@@ -54,7 +54,7 @@ fn touch_down_removes_the_normal_velocity_and_its_energy() {
         assert!(lost >= -1e-15);
         // the nearest velocity on the constraint in the H metric: any other tangent velocity
         // is farther from q̇⁻ in kinetic energy
-        let distance = |w: &[f64], ws: &mut Workspace| {
+        let distance = |w: &[f64], ws: &mut RobotData| {
             let d: Vec<f64> = w.iter().zip(&before).map(|(w, b)| w - b).collect();
             energy(&robot, ws, &q, &d)
         };
@@ -77,7 +77,7 @@ fn a_pen_already_tangent_loses_nothing() {
     let robot = Robot::handwriting4();
     let n = robot.dof();
     let paper = PointOnPlane::horizontal(0.0);
-    let mut ws = Workspace::new(&robot);
+    let mut ws = RobotData::new(&robot);
     let q = vec![0.3, 0.9, 0.8, 0.6][..n].to_vec();
     let (mut a, mut y) = (vec![0.0; n], vec![0.0; n]);
     // a velocity with no normal part: project once, then again

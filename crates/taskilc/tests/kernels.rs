@@ -16,7 +16,7 @@ use taskilc::learning::ForceLearning;
 use taskilc::sim::Contact;
 use taskilc::{
     Circle, DType, FeedbackLaw, Joint, JointVector, Kernel, KernelChoice, KernelError, LearningLaw,
-    Link, Robot, Simulator, SimulatorSetup, TaskGains, TimedPath, Timing, TrialRecord, Workspace,
+    Link, Robot, RobotData, Simulator, SimulatorSetup, TaskGains, TimedPath, Timing, TrialRecord,
     kinematics,
 };
 
@@ -81,7 +81,7 @@ const TRIALS: usize = 2;
 const LAMBDA_D: f64 = 0.5;
 
 fn tool_at(robot: &Robot, q: &[f64]) -> Vector3<f64> {
-    let mut ws = Workspace::new(robot);
+    let mut ws = RobotData::new(robot);
     kinematics::forward_kinematics(robot, &mut ws, q);
     ws.tool
 }
@@ -579,8 +579,8 @@ fn the_task_jacobian_and_eq_2_follow_the_task_coordinates() {
         let n = robot.dof();
         let q = random_q0(&mut rng, n, -1.0, 1.0);
         let qdot = random_q0(&mut rng, n, -1.0, 1.0);
-        let mut ws = Workspace::new(&robot);
-        let position = |ws: &mut Workspace, q: &[f64]| {
+        let mut ws = RobotData::new(&robot);
+        let position = |ws: &mut RobotData, q: &[f64]| {
             kinematics::forward_kinematics(&robot, ws, q);
             ws.task_position()
         };

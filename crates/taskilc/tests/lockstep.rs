@@ -9,8 +9,8 @@ use nalgebra::{Vector2, Vector3};
 use std::sync::Arc;
 use taskilc::sim::step_size::Substeps;
 use taskilc::{
-    DType, Damping, Experiment, JointVector, Learner, Lissajous, Lockstep, Robot, TaskGains,
-    TimedPath, Timing, TrialRecord, Workspace, kinematics,
+    DType, Damping, Experiment, JointVector, Learner, Lissajous, Lockstep, Robot, RobotData,
+    TaskGains, TimedPath, Timing, TrialRecord, kinematics,
 };
 
 /// xorshift, so that the cases are reproducible.
@@ -42,7 +42,7 @@ fn experiment(rng: &mut Rng, robot: Robot, samples: usize) -> Experiment {
     let n = robot.dof();
     let q0 =
         JointVector::from_degrees(&(0..n).map(|_| rng.uniform(50.0, 90.0)).collect::<Vec<_>>());
-    let mut ws = Workspace::new(&robot);
+    let mut ws = RobotData::new(&robot);
     kinematics::forward_kinematics(&robot, &mut ws, &q0);
     let start = ws.task_position();
     let amplitude = Vector2::new(rng.uniform(0.02, 0.06), rng.uniform(0.02, 0.06));

@@ -10,7 +10,7 @@ use nalgebra::{DMatrix, DVector};
 use taskilc::world::plant::{Friction, Mismatch};
 use taskilc::world::sensing::Sensing;
 use taskilc::{DType, Experiment, JointVector, Realities, RunError, TrialRecord, dynamics};
-use taskilc::{Workspace, kinematics};
+use taskilc::{RobotData, kinematics};
 
 fn no_friction(n: usize) -> Friction {
     Friction {
@@ -92,8 +92,8 @@ fn friction_work_closes_the_energy_balance_under_a_held_torque() {
     exp.substeps = taskilc::sim::step_size::Substeps::Fixed(1);
     let rec = &trials(&exp, 1).unwrap()[0];
     let (n, r, h) = (4, 4, exp.dt);
-    let mut ws = Workspace::new(&exp.robot);
-    let energy = |k: usize, ws: &mut Workspace| {
+    let mut ws = RobotData::new(&exp.robot);
+    let energy = |k: usize, ws: &mut RobotData| {
         kinematics::forward_kinematics(&exp.robot, ws, rec.q_at(k));
         dynamics::mass_matrix(&exp.robot, ws);
         dynamics::kinetic_energy(ws, rec.qdot_at(k))
@@ -140,7 +140,7 @@ fn the_zero_order_hold_holds_eq_2_computed_at_the_sample() {
     let rec = &recs[1];
     let c = exp.damping_values();
     let (k, zeta1) = (exp.gains.k, exp.gains.zeta1);
-    let mut ws = Workspace::new(&exp.robot);
+    let mut ws = RobotData::new(&exp.robot);
     let mut worst: f64 = 0.0;
     for j in 0..(rec.len() - 1) / 4 {
         let s = 4 * j;
@@ -286,7 +286,7 @@ fn a_longer_link_shows_as_the_gap_between_true_and_measured_error() {
     };
     let rec = &trials(&exp, 2).unwrap()[1];
     let truth = exp.realities.mismatch.apply(&exp.robot).unwrap();
-    let (mut wn, mut wt) = (Workspace::new(&exp.robot), Workspace::new(&truth));
+    let (mut wn, mut wt) = (RobotData::new(&exp.robot), RobotData::new(&truth));
     for k in (0..rec.len()).step_by(97) {
         kinematics::forward_kinematics(&exp.robot, &mut wn, rec.q_at(k));
         kinematics::forward_kinematics(&truth, &mut wt, rec.q_at(k));

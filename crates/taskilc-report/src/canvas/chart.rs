@@ -9,7 +9,7 @@ use nalgebra::Vector3;
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
-use taskilc::{Robot, Task, TrialRecord, Workspace, kinematics};
+use taskilc::{Robot, RobotData, Task, TrialRecord, kinematics};
 
 /// Axis tick text as plotters writes it, except that a tick at zero reads "0.0", never "-0.0"
 /// (a key point a rounding error below zero).
@@ -48,7 +48,7 @@ pub(crate) fn trial_color(i: usize) -> RGBColor {
 /// Points of the arm drawn as a polyline, projected on the plane of the task coordinates
 /// `plane`: base, every joint, the tool (m).
 pub fn arm_points(robot: &Robot, q: &[f64], plane: (usize, usize)) -> Vec<(f64, f64)> {
-    let mut ws = Workspace::new(robot);
+    let mut ws = RobotData::new(robot);
     kinematics::forward_kinematics(robot, &mut ws, q);
     let task = robot.task();
     let (a, b) = (task.coords()[plane.0], task.coords()[plane.1]);

@@ -12,7 +12,7 @@ use super::frame::{Entry, Heading, Key};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use taskilc::{Robot, TrialRecord, Workspace, kinematics};
+use taskilc::{Robot, RobotData, TrialRecord, kinematics};
 
 /// Figs. 3, 8, 9, 10: the desired path, endpoint paths of some trials, the arm at its initial
 /// and final posture, on equal axes.
@@ -171,7 +171,7 @@ pub struct SideFigure<'a> {
 /// Base, joints and tool in the arm's vertical plane: (signed horizontal distance along the
 /// direction of the tool, height) (m).
 fn side_points(robot: &Robot, q: &[f64]) -> Vec<(f64, f64)> {
-    let mut ws = Workspace::new(robot);
+    let mut ws = RobotData::new(robot);
     kinematics::forward_kinematics(robot, &mut ws, q);
     let dir = nalgebra::Vector2::new(ws.tool.x, ws.tool.y);
     let dir = if dir.norm() > 1e-12 {

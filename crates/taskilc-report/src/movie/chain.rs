@@ -4,7 +4,7 @@
 
 use nalgebra::{Matrix3, Unit, Vector3};
 use serde_json::{Value, json};
-use taskilc::{Joint, Link, Robot, Workspace, kinematics};
+use taskilc::{Joint, Link, Robot, RobotData, kinematics};
 
 /// The chain of a run's `summary.json` (`robot.chain`) as a robot with unit links.
 pub(crate) fn chain_robot(summary: &Value, shown: &str) -> Result<Robot, String> {
@@ -54,7 +54,7 @@ pub(crate) fn chain_robot(summary: &Value, shown: &str) -> Result<Robot, String>
 /// The base, every joint and the tool of `robot` at `q`, in the world (m): the points the
 /// player draws, computed by the core's kinematics.
 pub fn chain_points(robot: &Robot, q: &[f64]) -> Vec<[f64; 3]> {
-    let mut ws = Workspace::new(robot);
+    let mut ws = RobotData::new(robot);
     kinematics::forward_kinematics(robot, &mut ws, q);
     let mut out = vec![[0.0; 3]];
     out.extend(ws.p.iter().map(|p| [p.x, p.y, p.z]));

@@ -29,7 +29,7 @@
 
 use crate::dynamics;
 use crate::experiment::Experiment;
-use crate::kinematics::{self, Workspace};
+use crate::kinematics::{self, RobotData};
 use crate::model::JointVector;
 use crate::model::Robot;
 use crate::record::TrialRecord;
@@ -106,7 +106,7 @@ fn sym2(a: f64, b: f64, c: f64) -> (f64, f64, f64) {
 /// the condition number of J J^T.
 fn pseudo_inverse(
     robot: &Robot,
-    ws: &mut Workspace,
+    ws: &mut RobotData,
     q: &[f64],
 ) -> (DMatrix<f64>, DMatrix<f64>, f64) {
     let n = q.len();
@@ -139,7 +139,7 @@ fn pseudo_inverse(
     (jac, jplus, condition)
 }
 
-fn frame(robot: &Robot, ws: &mut Workspace, q: &[f64], p_ref: &DMatrix<f64>) -> Frame {
+fn frame(robot: &Robot, ws: &mut RobotData, q: &[f64], p_ref: &DMatrix<f64>) -> Frame {
     let n = q.len();
     let (jac, jplus, condition) = pseudo_inverse(robot, ws, q);
     let m = p_ref.ncols();
@@ -207,7 +207,7 @@ impl IdealMotion {
 
 struct Rhs<'a> {
     exp: &'a Experiment,
-    ws: Workspace,
+    ws: RobotData,
     c: JointVector,
     p_ref: DMatrix<f64>,
 }
@@ -320,7 +320,7 @@ pub fn ideal_motion(exp: &Experiment) -> Result<IdealMotion, IdealError> {
     if n < task {
         return Err(IdealError::TooFewJoints { dof: n, task });
     }
-    let mut ws = Workspace::new(&exp.robot);
+    let mut ws = RobotData::new(&exp.robot);
     // reference null-space basis: the last n - m right singular vectors of J(q(0))
     kinematics::forward_kinematics(&exp.robot, &mut ws, &exp.q0);
     let j0 = DMatrix::from_fn(task, n, |r, c| ws.task_jacobian(r, c));
@@ -355,7 +355,7 @@ pub fn ideal_motion(exp: &Experiment) -> Result<IdealMotion, IdealError> {
         worst_condition: (0.0, 0.0),
         basis_margin: 1.0,
     };
-    let mut ws = Workspace::new(&exp.robot);
+    let mut ws = RobotData::new(&exp.robot);
     for k in 0..samples {
         let t = k as f64 * dt;
         let d1 = rhs.eval(t, &q, &y)?;
@@ -432,7 +432,7 @@ pub fn analyze_trial(exp: &Experiment, ideal: &IdealMotion, rec: &TrialRecord) -
     let robot = &exp.robot;
     let n = robot.dof();
     let c = exp.damping_values();
-    let mut ws = Workspace::new(robot);
+    let mut ws = RobotData::new(robot);
     let (k, z1) = (exp.gains.k, exp.gains.zeta1);
     let len = rec.len().min(ideal.t.len());
     let mut sum_dv = 0.0;

@@ -4,7 +4,7 @@
 use crate::control::TaskGains;
 use crate::control::linear::LinearLoop;
 use crate::dynamics;
-use crate::kinematics::{self, Workspace};
+use crate::kinematics::{self, RobotData};
 use crate::model::JointVector;
 use crate::world::sensing::{MAX_DELAY, VelocityEstimate};
 use nalgebra::{Complex, DMatrix};
@@ -13,7 +13,7 @@ use nalgebra::{Complex, DMatrix};
 /// and held, linearised at rest.
 ///
 /// Between samples the true robot moves freely, `H δq̈ = u - F δq̇` (F the viscous friction:
-/// the Coulomb part's steep slope at rest does not hold once the arm moves), so over one period `(δq, δq̇)` maps by `Φ = exp(A T_c)` and the held torque enters by
+/// the Coulomb part's steep slope at rest does not hold once the arm moves), so over one period `(δq, δq̇)` maps by `A_d = exp(A T_c)` (the state transition; Φ is the learning gain) and the held torque enters by
 /// `Γ = ∫₀^T_c exp(A s) ds B` (both from one exponential of `[[A, B], [0, 0]] T_c`). The
 /// controller reads the angles (and the velocity: exact, or the low-passed difference of the
 /// readings), waits `delay` samples, and applies `u = -K δq̃ - D δq̃̇` with
@@ -39,14 +39,14 @@ fn sampled_radius(lp: &LinearLoop, q: &[f64], period: f64) -> f64 {
     let sensing = lp.sensing.copied().unwrap_or_default();
     let delay = sensing.delay_samples.min(MAX_DELAY);
     // the true robot's H, the nominal J and damping
-    let mut ws = Workspace::new(robot);
+    let mut ws = RobotData::new(robot);
     kinematics::forward_kinematics(robot, &mut ws, q);
     dynamics::mass_matrix(robot, &mut ws);
-    let h = DMatrix::from_fn(n, n, |i, j| ws.mass_matrix(i, j));
-    let Some(h_inv) = h.try_inverse() else {
+    let mass = DMatrix::from_fn(n, n, |i, j| ws.mass_matrix(i, j));
+    let Some(mass_inv) = mass.try_inverse() else {
         return f64::INFINITY;
     };
-    let mut wn = Workspace::new(lp.model);
+    let mut wn = RobotData::new(lp.model);
     kinematics::forward_kinematics(lp.model, &mut wn, q);
     let j = DMatrix::from_fn(wn.task_dim(), n, |r, col| wn.task_jacobian(r, col));
     let jtj = j.transpose() * &j;
@@ -69,10 +69,10 @@ fn sampled_radius(lp: &LinearLoop, q: &[f64], period: f64) -> f64 {
         big[(i, n + i)] = 1.0;
     }
     big.view_mut((n, n), (n, n))
-        .copy_from(&(-&h_inv * friction));
-    big.view_mut((n, 2 * n), (n, n)).copy_from(&h_inv);
+        .copy_from(&(-&mass_inv * friction));
+    big.view_mut((n, 2 * n), (n, n)).copy_from(&mass_inv);
     let e = (big * period).exp();
-    let phi = e.view((0, 0), (2 * n, 2 * n)).into_owned();
+    let transition = e.view((0, 0), (2 * n, 2 * n)).into_owned();
     let gamma = e.view((0, 2 * n), (2 * n, n)).into_owned();
     // augmented state: x (2n), the last angle reading (n), the velocity filter (n), the delay
     // line of readings (delay × 2n, newest first)
@@ -105,7 +105,8 @@ fn sampled_radius(lp: &LinearLoop, q: &[f64], period: f64) -> f64 {
         };
         let u = -(&k_gain * q_used) - &d_gain * w_used;
         let mut next = nalgebra::DVector::zeros(size);
-        next.rows_mut(0, 2 * n).copy_from(&(&phi * x + &gamma * u));
+        next.rows_mut(0, 2 * n)
+            .copy_from(&(&transition * x + &gamma * u));
         next.rows_mut(2 * n, n).copy_from(&q);
         next.rows_mut(3 * n, n).copy_from(&w);
         if delay > 0 {

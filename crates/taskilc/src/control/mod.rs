@@ -5,7 +5,7 @@ pub mod digital;
 pub mod linear;
 
 use crate::dynamics::constraint::PointOnPlane;
-use crate::kinematics::{self, Workspace};
+use crate::kinematics::{self, RobotData};
 use crate::model::JointVector;
 use crate::model::Robot;
 use crate::{dynamics, model::jvec};
@@ -24,7 +24,7 @@ pub struct TaskGains {
 
 /// Joint damping from the inertia matrix at the start posture (eq. 21):
 /// `c_i = ζ_0 √k √(Σ_j |H_ij(q(0))|)` (N m s). `ws.mass` must hold H(q(0)).
-pub fn damping_from_inertia(ws: &Workspace, k: f64, zeta0: f64) -> JointVector {
+pub fn damping_from_inertia(ws: &RobotData, k: f64, zeta0: f64) -> JointVector {
     let n = ws.n;
     let mut c = JointVector::zeros(n);
     for i in 0..n {
@@ -86,7 +86,7 @@ impl FeedbackLaw {
     #[inline]
     pub fn torque(
         &self,
-        ws: &Workspace,
+        ws: &RobotData,
         qdot: &[f64],
         dx: Vector3<f64>,
         dx_dot: Vector3<f64>,
@@ -112,7 +112,7 @@ impl FeedbackLaw {
 #[inline]
 pub fn command(
     robot: &Robot,
-    ws: &mut Workspace,
+    ws: &mut RobotData,
     law: &FeedbackLaw,
     contact: Option<(&PointOnPlane, f64)>,
     effort: Option<&JointVector>,

@@ -11,7 +11,7 @@
 //! Methods Appl. Mech. Eng. 1 (1972) 1-16. \[2\] R. Featherstone, *Rigid Body Dynamics
 //! Algorithms*, section 8.1 (constrained dynamics by the Schur complement).
 
-use crate::kinematics::{self, Workspace};
+use crate::kinematics::{self, RobotData};
 use crate::math::linalg;
 use nalgebra::Vector3;
 
@@ -35,13 +35,13 @@ impl PointOnPlane {
 
     /// φ(q) after forward kinematics (m).
     #[inline]
-    pub fn phi(&self, ws: &Workspace) -> f64 {
+    pub fn phi(&self, ws: &RobotData) -> f64 {
         self.normal.dot(&ws.tool) - self.offset
     }
 
     /// The gradient A = ∂φ/∂q into `a` (m/rad): `A_i = n · (z_i × (tool - p_i))`.
     #[inline]
-    pub fn gradient(&self, ws: &Workspace, a: &mut [f64]) {
+    pub fn gradient(&self, ws: &RobotData, a: &mut [f64]) {
         for (a, col) in a.iter_mut().zip(&ws.jac) {
             *a = self.normal.dot(col);
         }
@@ -53,7 +53,7 @@ impl PointOnPlane {
     pub fn project_positions(
         &self,
         robot: &crate::model::Robot,
-        ws: &mut Workspace,
+        ws: &mut RobotData,
         q: &mut [f64],
         a: &mut [f64],
         max_steps: usize,
@@ -80,7 +80,7 @@ impl PointOnPlane {
 
     /// Removes the part of `qdot` that leaves the constraint, `qdot -= A^T (A qdot) / (A A^T)`, after
     /// forward kinematics at the current q. `a` is scratch.
-    pub fn project_velocities(&self, ws: &Workspace, qdot: &mut [f64], a: &mut [f64]) {
+    pub fn project_velocities(&self, ws: &RobotData, qdot: &mut [f64], a: &mut [f64]) {
         self.gradient(ws, a);
         let aa: f64 = a.iter().map(|x| x * x).sum();
         let aq: f64 = a.iter().zip(qdot.iter()).map(|(a, w)| a * w).sum();
@@ -93,7 +93,7 @@ impl PointOnPlane {
 
     /// A-dot q-dot = n · (J-dot q-dot) (m/s²), the velocity-product part of φ̈.
     #[inline]
-    pub fn accel_bias(&self, ws: &Workspace, qdot: &[f64]) -> f64 {
+    pub fn accel_bias(&self, ws: &RobotData, qdot: &[f64]) -> f64 {
         self.normal.dot(&kinematics::jdot_qdot(ws, qdot))
     }
 }
@@ -163,7 +163,7 @@ pub struct Impact {
 pub fn plastic_impact(
     constraint: &PointOnPlane,
     robot: &crate::model::Robot,
-    ws: &mut Workspace,
+    ws: &mut RobotData,
     q: &[f64],
     qdot: &mut [f64],
     a: &mut [f64],
@@ -254,7 +254,7 @@ pub(crate) fn constraint_force<S: linalg::Square<Elem = f64>>(
 pub fn constrained_accelerations(
     constraint: &PointOnPlane,
     stabilization: &Stabilization,
-    ws: &Workspace,
+    ws: &RobotData,
     qdot: &[f64],
     qddot: &mut [f64],
     a: &mut [f64],

@@ -12,7 +12,7 @@
 
 pub mod constraint;
 
-use crate::kinematics::Workspace;
+use crate::kinematics::RobotData;
 use crate::math::linalg;
 use crate::model::JointVector;
 use crate::model::Robot;
@@ -38,7 +38,7 @@ pub enum DynamicsError {
 /// `N_i = n_i + r_i × f_i + N_{i+1} + (p_{i+1} - p_i) × F_{i+1}`, `tau_i = z_i · N_i`.
 pub fn inverse_dynamics(
     robot: &Robot,
-    ws: &mut Workspace,
+    ws: &mut RobotData,
     qdot: &[f64],
     qddot: Option<&[f64]>,
     with_gravity: bool,
@@ -51,7 +51,7 @@ pub fn inverse_dynamics(
 /// [`inverse_dynamics`] writing the torques into `tau` (one entry per joint).
 pub fn inverse_dynamics_into(
     robot: &Robot,
-    ws: &mut Workspace,
+    ws: &mut RobotData,
     qdot: &[f64],
     qddot: Option<&[f64]>,
     with_gravity: bool,
@@ -102,12 +102,12 @@ pub fn inverse_dynamics_into(
 
 /// Bias torques h(q, q-dot) = (1/2 H-dot + S) q-dot + g(q): Coriolis, centrifugal and gravity
 /// (eq. 1), by RNEA with q-ddot = 0.
-pub fn bias_torques(robot: &Robot, ws: &mut Workspace, qdot: &[f64]) -> JointVector {
+pub fn bias_torques(robot: &Robot, ws: &mut RobotData, qdot: &[f64]) -> JointVector {
     inverse_dynamics(robot, ws, qdot, None, true)
 }
 
 /// Gravity torques g(q) (N m): RNEA at rest.
-pub fn gravity_torques(robot: &Robot, ws: &mut Workspace) -> JointVector {
+pub fn gravity_torques(robot: &Robot, ws: &mut RobotData) -> JointVector {
     let zero = JointVector::zeros(ws.n);
     inverse_dynamics(robot, ws, &zero, None, true)
 }
@@ -119,7 +119,7 @@ pub fn gravity_torques(robot: &Robot, ws: &mut Workspace) -> JointVector {
 /// `s = Σ m c`, rotational inertia about the origin `Ī = Σ I_k + m_k [c_k]×[c_k]×^T`); its
 /// wrench for unit q-ddot_i (twist `(z_i, p_i × z_i)`) is `n = Ī z_i + s × v`,
 /// `f = M v - s × z_i`; then `H_ji = z_j · n + (p_j × z_j) · f` for `j <= i`.
-pub fn mass_matrix(robot: &Robot, ws: &mut Workspace) {
+pub fn mass_matrix(robot: &Robot, ws: &mut RobotData) {
     if robot.is_planar_z() {
         return planar::mass_matrix(robot, ws);
     }
@@ -171,7 +171,7 @@ pub(crate) fn parallel_axis(m: f64, c: &Vector3<f64>) -> nalgebra::Matrix3<f64> 
 /// Fills `ws.mass` and its Cholesky factor on the way.
 pub fn forward_dynamics(
     robot: &Robot,
-    ws: &mut Workspace,
+    ws: &mut RobotData,
     qdot: &[f64],
     tau: &[f64],
 ) -> Result<JointVector, DynamicsError> {
@@ -183,7 +183,7 @@ pub fn forward_dynamics(
 /// [`forward_dynamics`] writing q-ddot into `qddot`; allocation-free.
 pub fn forward_dynamics_into(
     robot: &Robot,
-    ws: &mut Workspace,
+    ws: &mut RobotData,
     qdot: &[f64],
     tau: &[f64],
     qddot: &mut [f64],
@@ -195,7 +195,7 @@ pub fn forward_dynamics_into(
 /// when tau leaves out a gravity compensation that would cancel it).
 pub fn forward_dynamics_with(
     robot: &Robot,
-    ws: &mut Workspace,
+    ws: &mut RobotData,
     qdot: &[f64],
     tau: &[f64],
     qddot: &mut [f64],
@@ -216,7 +216,7 @@ pub fn forward_dynamics_with(
 }
 
 /// Kinetic energy 1/2 q-dot^T H q-dot (J), after [`mass_matrix`].
-pub fn kinetic_energy(ws: &Workspace, qdot: &[f64]) -> f64 {
+pub fn kinetic_energy(ws: &RobotData, qdot: &[f64]) -> f64 {
     let n = ws.n;
     let mut e = 0.0;
     for i in 0..n {
@@ -228,7 +228,7 @@ pub fn kinetic_energy(ws: &Workspace, qdot: &[f64]) -> f64 {
 }
 
 /// Potential energy of gravity, `-Σ m_i g · c_i` (J), after forward kinematics.
-pub fn potential_energy(robot: &Robot, ws: &Workspace) -> f64 {
+pub fn potential_energy(robot: &Robot, ws: &RobotData) -> f64 {
     let g = robot.gravity();
     -robot
         .links()
@@ -255,7 +255,7 @@ mod planar {
     /// `N_i = I_zz α_i + r × f_i + N_{i+1} + (p_{i+1} - p_i) × F_{i+1}`, `tau_i = N_i`.
     pub(super) fn inverse_dynamics(
         robot: &Robot,
-        ws: &mut Workspace,
+        ws: &mut RobotData,
         qdot: &[f64],
         qddot: Option<&[f64]>,
         tau: &mut [f64],
@@ -298,7 +298,7 @@ mod planar {
     /// `I_O = Σ I_zz + m |c|²`; for unit q-ddot_i the twist at the origin is
     /// `(1, v_i = (p_i,y, -p_i,x))`, the wrench `n = I_O + s × v_i`, `f = M v_i - (s_y, -s_x)`,
     /// and `H_ji = n + v_j · f`.
-    pub(super) fn mass_matrix(robot: &Robot, ws: &mut Workspace) {
+    pub(super) fn mass_matrix(robot: &Robot, ws: &mut RobotData) {
         let n = ws.n;
         let links = robot.links();
         let (mut m_c, mut sx, mut sy, mut i_o) = (0.0, 0.0, 0.0, 0.0);

@@ -4,7 +4,7 @@
 use crate::dynamics;
 use crate::error::ExperimentError;
 use crate::experiment::problem::Experiment;
-use crate::kinematics::{self, Workspace};
+use crate::kinematics::{self, RobotData};
 use crate::model::JointVector;
 use nalgebra::Vector3;
 
@@ -46,10 +46,10 @@ impl Experiment {
                 ));
             }
         }
-        let mut ws = Workspace::new(&self.robot);
+        let mut ws = RobotData::new(&self.robot);
         kinematics::forward_kinematics(&self.robot, &mut ws, q);
         dynamics::mass_matrix(&self.robot, &mut ws);
-        let h = dynamics::bias_torques(&self.robot, &mut ws, qdot);
+        let bias = dynamics::bias_torques(&self.robot, &mut ws, qdot);
         let contact = self.contact.map(|c| {
             let mut a = JointVector::zeros(n);
             c.constraint.gradient(&ws, &mut a);
@@ -61,7 +61,7 @@ impl Experiment {
             mass_matrix: (0..n)
                 .map(|i| (0..n).map(|j| ws.mass_matrix(i, j)).collect())
                 .collect(),
-            bias_torque: h.to_vec(),
+            bias_torque: bias.to_vec(),
             jacobian: (0..ws.task_dim())
                 .map(|r| (0..n).map(|c| ws.task_jacobian(r, c)).collect())
                 .collect(),

@@ -7,7 +7,7 @@ use crate::control::digital::{DigitalLoop, digital_loop};
 use crate::control::linear::LinearLoop;
 use crate::error::ExperimentError;
 use crate::experiment::problem::Experiment;
-use crate::kinematics::{self, Workspace};
+use crate::kinematics::{self, RobotData};
 use crate::learning::convergence::{LearningLimit, learning_limit};
 use crate::model::JointVector;
 use crate::sim::step_size::{Integration, StableStep, stable_step, stable_step_over, substeps_for};
@@ -40,7 +40,7 @@ impl Experiment {
     /// instants of [0, T], after q(0) itself.
     pub fn path_postures(&self) -> Vec<JointVector> {
         let robot = &self.robot;
-        let mut ws = Workspace::new(robot);
+        let mut ws = RobotData::new(robot);
         let mut q = self.q0;
         let duration = self.motion.duration();
         let points = 64;

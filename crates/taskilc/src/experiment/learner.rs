@@ -161,7 +161,7 @@ impl Learner {
     /// A zeroed record that fits this learner's grid.
     pub fn new_record(&self) -> TrialRecord {
         let mut rec = TrialRecord::new(self.sim.samples(), self.sim.robot().dof());
-        if self.sim.is_real() {
+        if self.sim.is_imperfect() {
             rec.dx_meas = vec![Vector3::zeros(); rec.len()];
             rec.dx_dot_meas = vec![Vector3::zeros(); rec.len()];
         }

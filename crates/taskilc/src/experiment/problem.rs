@@ -7,7 +7,7 @@ use crate::control::{Damping, FeedbackLaw, TaskGains, damping_from_inertia};
 use crate::dynamics;
 use crate::dynamics::constraint::{PointOnPlane, Stabilization};
 use crate::error::ExperimentError;
-use crate::kinematics::{self, Workspace};
+use crate::kinematics::{self, RobotData};
 use crate::learning::{ForceLearning, LearningLaw, LearningOptions, Updater};
 use crate::model::{JointLimits, JointVector, Robot};
 use crate::motion::trajectory::DesiredMotion;
@@ -70,7 +70,7 @@ pub struct Experiment {
     pub gravity_compensation: bool,
     /// The pen on the paper, for constrained experiments.
     pub contact: Option<ContactSetup>,
-    /// RK4 steps per grid interval ([`Substeps::Auto`](crate::sim::step_size::Substeps::Auto): from
+    /// RK4 steps per grid interval ([`Substeps::Auto`]: from
     /// the closed loop's stable step along the path).
     pub substeps: Substeps,
     /// Joint limits: checked every trial, and with `enforce` the torques saturate; `None`: no
@@ -97,8 +97,8 @@ impl Experiment {
     }
 
     /// H(q(0)) (row-major) and the workspace evaluated at q(0).
-    pub fn start_workspace(&self) -> Workspace {
-        let mut ws = Workspace::new(&self.robot);
+    pub fn start_workspace(&self) -> RobotData {
+        let mut ws = RobotData::new(&self.robot);
         kinematics::forward_kinematics(&self.robot, &mut ws, &self.q0);
         dynamics::mass_matrix(&self.robot, &mut ws);
         ws
@@ -107,7 +107,7 @@ impl Experiment {
     /// φ(q(0)) for constrained experiments (m).
     pub fn start_constraint_value(&self) -> Option<f64> {
         let c = self.contact?;
-        let mut ws = Workspace::new(&self.robot);
+        let mut ws = RobotData::new(&self.robot);
         kinematics::forward_kinematics(&self.robot, &mut ws, &self.q0);
         Some(c.constraint.phi(&ws))
     }
@@ -116,7 +116,7 @@ impl Experiment {
     /// constrained experiments whose q(0) is off the paper.
     pub fn projected_start_posture(&self) -> Option<JointVector> {
         let c = self.contact?;
-        let mut ws = Workspace::new(&self.robot);
+        let mut ws = RobotData::new(&self.robot);
         let mut q = self.q0;
         let mut a = JointVector::zeros(q.len());
         c.constraint
@@ -131,7 +131,7 @@ impl Experiment {
     /// residual left if they do not get there (x_d(0) out of reach, or a singular posture).
     pub fn start_on_path(&self) -> Result<JointVector, f64> {
         let (target, _) = self.motion.desired(0.0);
-        let mut ws = Workspace::new(&self.robot);
+        let mut ws = RobotData::new(&self.robot);
         let mut q = self.q0;
         let n = q.len();
         let m = self.robot.task().dim();

@@ -1,17 +1,19 @@
 //! Kinematics: joint frames in the world, the task point x, the task Jacobian J and J-dot q-dot.
 //!
 //! Every function here is `algo(robot, ws, ...)`: it reads the immutable [`Robot`] and writes
-//! its results into the preallocated [`Workspace`], which later stages (dynamics, feedback law)
-//! read. Nothing allocates after [`Workspace::new`].
+//! its results into the preallocated [`RobotData`], which later stages (dynamics, feedback law)
+//! read. Nothing allocates after [`RobotData::new`].
 
 use crate::model::{Robot, Task};
 use nalgebra::{Matrix3, Vector3};
 
-/// Preallocated results and scratch for one robot (the "Data" of the Model/Data split).
+/// Preallocated results and scratch of the algorithms for one robot: the "Data" of Pinocchio's
+/// Model/Data split, the [`Robot`] being the model. (Named so, not "workspace", which robotics
+/// readers take for the reachable set.)
 ///
 /// Fields are grouped by what fills them; each vector has one entry per joint.
 #[derive(Clone, Debug)]
-pub struct Workspace {
+pub struct RobotData {
     pub(crate) n: usize,
     /// The robot's task (which tool coordinates are x).
     pub(crate) task: Task,
@@ -43,7 +45,11 @@ pub struct Workspace {
     pub(crate) moment: Vec<Vector3<f64>>,
 }
 
-impl Workspace {
+/// The former name of [`RobotData`].
+#[deprecated(note = "renamed `RobotData`: \"workspace\" is the reachable set")]
+pub type Workspace = RobotData;
+
+impl RobotData {
     /// Allocates everything a robot of this size needs, once.
     pub fn new(robot: &Robot) -> Self {
         let n = robot.dof();
@@ -131,7 +137,7 @@ fn axis_rotation(a: &Vector3<f64>, (s, c): (f64, f64)) -> Matrix3<f64> {
 /// Pass: `R_i = R_{i-1} R0_i Rot(a_i, q_i)`, `p_i = p_{i-1} + R_{i-1} o_i`, `z_i = R_{i-1} R0_i a_i`,
 /// `c_i = p_i + R_i com_i`, `I_i = R_i Ic_i R_i^T`, tool `= p_n + R_n t`,
 /// `J_i = z_i × (tool - p_i)`.
-pub fn forward_kinematics(robot: &Robot, ws: &mut Workspace, q: &[f64]) {
+pub fn forward_kinematics(robot: &Robot, ws: &mut RobotData, q: &[f64]) {
     debug_assert_eq!(q.len(), robot.dof());
     if robot.is_planar_z() {
         return forward_kinematics_planar(robot, ws, q);
@@ -273,7 +279,7 @@ pub(crate) fn place_link_turned(
 
 /// [`forward_kinematics`] for chains turning about world z only: the rotation of link i is
 /// `Rz(q_1 + ... + q_i)`, so positions need one sine and cosine per joint and 2D arithmetic.
-fn forward_kinematics_planar(robot: &Robot, ws: &mut Workspace, q: &[f64]) {
+fn forward_kinematics_planar(robot: &Robot, ws: &mut RobotData, q: &[f64]) {
     let joints = robot.joints();
     let links = robot.links();
     let rotate =
@@ -303,7 +309,7 @@ fn forward_kinematics_planar(robot: &Robot, ws: &mut Workspace, q: &[f64]) {
 ///
 /// Forward pass: `ω_i = ω_{i-1} + z_i q̇_i`, `a_{p_i} = a_{p_{i-1}} + ω_{i-1} × (ω_{i-1} × d_i)`
 /// plus `α_{i-1} × d_i` with `α_i = α_{i-1} + ω_{i-1} × z_i q̇_i`, `d_i = p_i - p_{i-1}`.
-pub fn jdot_qdot(ws: &Workspace, qdot: &[f64]) -> Vector3<f64> {
+pub fn jdot_qdot(ws: &RobotData, qdot: &[f64]) -> Vector3<f64> {
     let mut omega = Vector3::zeros();
     let mut alpha = Vector3::zeros();
     let mut a = Vector3::zeros();
@@ -327,7 +333,7 @@ pub fn jdot_qdot(ws: &Workspace, qdot: &[f64]) -> Vector3<f64> {
 /// joint metric to first order: no self-motion is added.
 pub fn reach_point(
     robot: &Robot,
-    ws: &mut Workspace,
+    ws: &mut RobotData,
     q: &mut [f64],
     target: Vector3<f64>,
     max_steps: usize,

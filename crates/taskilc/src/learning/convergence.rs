@@ -5,7 +5,7 @@
 use crate::control::TaskGains;
 use crate::control::linear::LinearLoop;
 use crate::dynamics;
-use crate::kinematics::{self, Workspace};
+use crate::kinematics::{self, RobotData};
 use crate::model::{JointVector, Robot};
 use crate::world::sensing::VelocityEstimate;
 use nalgebra::DMatrix;
@@ -57,14 +57,14 @@ pub struct LearningLimit {
 /// controller's: it applies the force through its Jᵀ and measures through its J).
 pub fn mobility(robot: &Robot, model: &Robot, q: &[f64]) -> f64 {
     let n = robot.dof();
-    let mut ws = Workspace::new(robot);
+    let mut ws = RobotData::new(robot);
     kinematics::forward_kinematics(robot, &mut ws, q);
     dynamics::mass_matrix(robot, &mut ws);
     let h = DMatrix::from_fn(n, n, |i, j| ws.mass_matrix(i, j));
     let j = if robot == model {
         DMatrix::from_fn(ws.task_dim(), n, |r, col| ws.task_jacobian(r, col))
     } else {
-        let mut wn = Workspace::new(model);
+        let mut wn = RobotData::new(model);
         kinematics::forward_kinematics(model, &mut wn, q);
         DMatrix::from_fn(wn.task_dim(), n, |r, col| wn.task_jacobian(r, col))
     };

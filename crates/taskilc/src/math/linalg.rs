@@ -167,10 +167,10 @@ pub(crate) fn ldlt_solve<S: Square>(l: &S, b: &mut [S::Elem]) {
 #[inline(always)]
 pub(crate) fn spd4_solve<S: Square>(m: &S, b: &mut [S::Elem]) -> u32 {
     debug_assert_eq!(m.dim(), 4);
-    let h = |i, j| m.get(i, j);
-    let (a00, a10, a11) = (h(0, 0), h(1, 0), h(1, 1));
-    let (b00, b01, b10, b11) = (h(2, 0), h(2, 1), h(3, 0), h(3, 1));
-    let (c00, c10, c11) = (h(2, 2), h(3, 2), h(3, 3));
+    let at = |i, j| m.get(i, j);
+    let (a00, a10, a11) = (at(0, 0), at(1, 0), at(1, 1));
+    let (b00, b01, b10, b11) = (at(2, 0), at(2, 1), at(3, 0), at(3, 1));
+    let (c00, c10, c11) = (at(2, 2), at(3, 2), at(3, 3));
     let det_a = a00 * a11 - a10 * a10;
     let ia = S::Elem::splat(1.0) / det_a;
     // W = B A⁻¹, A⁻¹ = [a11 -a10; -a10 a00] / det A
@@ -308,19 +308,19 @@ mod tests {
             let eps = 10f64.powf(-3.0 * (case % 4) as f64 / 2.0);
             let m: Vec<f64> = (0..16).map(|_| uniform()).collect();
             let scale: Vec<f64> = (0..4).map(|_| 10f64.powf(2.0 * uniform())).collect();
-            let mut h = [[0.0; 4]; 4];
+            let mut mat = [[0.0; 4]; 4];
             for i in 0..4 {
                 for j in 0..=i {
                     let mm: f64 = (0..4).map(|k| m[i * 4 + k] * m[j * 4 + k]).sum();
-                    h[i][j] = scale[i] * scale[j] * (mm + if i == j { eps } else { 0.0 });
+                    mat[i][j] = scale[i] * scale[j] * (mm + if i == j { eps } else { 0.0 });
                 }
             }
             let b: Vec<f64> = (0..4).map(|_| uniform()).collect();
             let mut x = b.clone();
-            assert_eq!(spd4_solve(&h, &mut x), 0, "case {case}");
+            assert_eq!(spd4_solve(&mat, &mut x), 0, "case {case}");
             // the residual against H itself, relative to |H| |x| (backward stable to round-off)
             for i in 0..4 {
-                let hij = |j: usize| if j <= i { h[i][j] } else { h[j][i] };
+                let hij = |j: usize| if j <= i { mat[i][j] } else { mat[j][i] };
                 let r: f64 = (0..4).map(|j| hij(j) * x[j]).sum::<f64>() - b[i];
                 let size: f64 = (0..4).map(|j| (hij(j) * x[j]).abs()).sum::<f64>() + b[i].abs();
                 assert!(
@@ -328,7 +328,7 @@ mod tests {
                     "case {case}: residual {r:e} of {size:e}"
                 );
             }
-            let mut l = h;
+            let mut l = mat;
             let mut y = b.clone();
             assert!(ldlt(&mut l));
             ldlt_solve(&l, &mut y);
@@ -342,11 +342,11 @@ mod tests {
         }
         // not positive definite: in the first block, and only in the Schur complement
         let diag = |d: [f64; 4]| {
-            let mut h = [[0.0; 4]; 4];
+            let mut mat = [[0.0; 4]; 4];
             for i in 0..4 {
-                h[i][i] = d[i];
+                mat[i][i] = d[i];
             }
-            h
+            mat
         };
         for d in [
             [-1.0, 1.0, 1.0, 1.0],
@@ -356,9 +356,9 @@ mod tests {
         ] {
             assert_eq!(spd4_solve(&diag(d), &mut [1.0; 4]), 1, "{d:?}");
         }
-        let mut h = diag([1.0, 1.0, 1.0, 1.0]);
-        h[2][0] = 2.0; // A and C fine, S = C - B A⁻¹ Bᵀ has s₀₀ = -3
-        assert_eq!(spd4_solve(&h, &mut [1.0; 4]), 1);
+        let mut mat = diag([1.0, 1.0, 1.0, 1.0]);
+        mat[2][0] = 2.0; // A and C fine, S = C - B A⁻¹ Bᵀ has s₀₀ = -3
+        assert_eq!(spd4_solve(&mat, &mut [1.0; 4]), 1);
     }
 
     #[test]

@@ -1,5 +1,5 @@
-//! The numbers under everything else: small dense linear algebra ([`linalg`]), sines and
-//! cosines in lanes ([`trig`]), the arithmetic a fused kernel is written in, for one `f64` or a
+//! The numbers under everything else: small dense linear algebra (`linalg`), sines and
+//! cosines in lanes (`trig`), the arithmetic a fused kernel is written in, for one `f64` or a
 //! pack of four ([`lanes`]), the trial's sample grid ([`grid`]) and seeded random streams
 //! ([`random`]). Nothing here knows of robots.
 

@@ -13,7 +13,7 @@
 //! | ordering | joints from base to tip, `q = (q_1, ..., q_n)` |
 //!
 //! [`Robot`] is never modified by an algorithm: every result goes into a
-//! [`Workspace`](crate::kinematics::Workspace) (the Model/Data split of Pinocchio).
+//! [`RobotData`](crate::kinematics::RobotData) (the Model/Data split of Pinocchio).
 
 pub mod jvec;
 pub mod limits;

@@ -67,20 +67,20 @@ impl Robot {
     /// the paper `r (cos q_1, sin q_1)` with `r = l_2 cos q_2 + l_3 cos(q_2 + q_3) + l_4 cos(...)`.
     pub fn handwriting(p: &HandwritingParams) -> Result<Self, ModelError> {
         let horizontal = Unit::new_normalize(Vector3::new(0.0, -1.0, 0.0));
-        let (h, m, r) = (p.column_height, p.column_mass, p.column_radius);
+        let (height, m, r) = (p.column_height, p.column_mass, p.column_radius);
         let mut joints = vec![Joint {
             origin: Vector3::zeros(),
             rotation: Matrix3::identity(),
             axis: Vector3::z_axis(),
         }];
-        // solid cylinder about its centre: I_zz = m r²/2, I_xx = I_yy = m (3 r² + h²)/12
-        let across = m * (3.0 * r * r + h * h) / 12.0;
+        // solid cylinder about its centre: I_zz = m r²/2, I_xx = I_yy = m (3 r² + height²)/12
+        let across = m * (3.0 * r * r + height * height) / 12.0;
         let mut links = vec![Link {
             mass: m,
-            com: Vector3::new(0.0, 0.0, h / 2.0),
+            com: Vector3::new(0.0, 0.0, height / 2.0),
             inertia: Matrix3::from_diagonal(&Vector3::new(across, across, m * r * r / 2.0)),
         }];
-        let mut origin = Vector3::new(0.0, 0.0, h);
+        let mut origin = Vector3::new(0.0, 0.0, height);
         for i in 0..3 {
             let (l, m) = (p.lengths[i], p.masses[i]);
             joints.push(Joint {

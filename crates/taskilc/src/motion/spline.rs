@@ -60,15 +60,15 @@ impl CubicSpline {
                 });
             }
         }
-        let h: Vec<f64> = (0..n - 1).map(|i| u[i + 1] - u[i]).collect();
-        let slope = |i: usize| (p[i + 1] - p[i]) / h[i];
+        let du: Vec<f64> = (0..n - 1).map(|i| u[i + 1] - u[i]).collect();
+        let slope = |i: usize| (p[i + 1] - p[i]) / du[i];
         // tridiagonal system a_i m_{i-1} + b_i m_i + c_i m_{i+1} = r_i
         let (mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let mut r = vec![Vector3::zeros(); n];
         for i in 1..n - 1 {
-            a[i] = h[i - 1];
-            b[i] = 2.0 * (h[i - 1] + h[i]);
-            c[i] = h[i];
+            a[i] = du[i - 1];
+            b[i] = 2.0 * (du[i - 1] + du[i]);
+            c[i] = du[i];
             r[i] = (slope(i) - slope(i - 1)) * 6.0;
         }
         match ends {
@@ -78,11 +78,11 @@ impl CubicSpline {
             }
             Ends::Clamped => {
                 // s'(u_0) = 0 and s'(u_n) = 0
-                b[0] = 2.0 * h[0];
-                c[0] = h[0];
+                b[0] = 2.0 * du[0];
+                c[0] = du[0];
                 r[0] = slope(0) * 6.0;
-                a[n - 1] = h[n - 2];
-                b[n - 1] = 2.0 * h[n - 2];
+                a[n - 1] = du[n - 2];
+                b[n - 1] = 2.0 * du[n - 2];
                 r[n - 1] = -slope(n - 2) * 6.0;
             }
         }
@@ -124,15 +124,16 @@ impl CubicSpline {
     pub fn eval(&self, u: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
         let u = u.clamp(self.u[0], self.u[self.u.len() - 1]);
         let i = self.segment(u);
-        let h = self.u[i + 1] - self.u[i];
+        let du = self.u[i + 1] - self.u[i];
         let (a, b) = (self.u[i + 1] - u, u - self.u[i]);
         let (m0, m1, p0, p1) = (self.m[i], self.m[i + 1], self.p[i], self.p[i + 1]);
         // at a knot (b = 0) the value is p0 exactly
-        let value = p0 * (a / h)
-            + p1 * (b / h)
-            + (m0 * (a * a * a / h - h * a) + m1 * (b * b * b / h - h * b)) / 6.0;
-        let first = (p1 - p0) / h + (m1 * (3.0 * b * b / h - h) - m0 * (3.0 * a * a / h - h)) / 6.0;
-        let second = (m0 * a + m1 * b) / h;
+        let value = p0 * (a / du)
+            + p1 * (b / du)
+            + (m0 * (a * a * a / du - du * a) + m1 * (b * b * b / du - du * b)) / 6.0;
+        let first =
+            (p1 - p0) / du + (m1 * (3.0 * b * b / du - du) - m0 * (3.0 * a * a / du - du)) / 6.0;
+        let second = (m0 * a + m1 * b) / du;
         (value, first, second)
     }
 }

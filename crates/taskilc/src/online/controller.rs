@@ -18,7 +18,7 @@ use crate::control::{self, FeedbackLaw};
 use crate::dynamics::constraint::PointOnPlane;
 use crate::error::ExperimentError;
 use crate::experiment::Experiment;
-use crate::kinematics::Workspace;
+use crate::kinematics::RobotData;
 use crate::learning::FeedforwardError;
 use crate::model::JointVector;
 use crate::model::Robot;
@@ -51,7 +51,7 @@ pub struct Tick {
 /// Why a tick gave a zero torque. Allocation-free: its message is formatted on display.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum ControlError {
-    /// `q`, `qdot` or `tau` does not have one entry per joint.
+    /// `q`, `qdot` or `u` does not have one entry per joint.
     #[error("{what} has {got} entries, the robot has {dof} joints")]
     JointCount {
         /// Which argument.
@@ -64,7 +64,7 @@ pub enum ControlError {
     /// A reading (or the time) is NaN or infinite, or the torque overflowed to it.
     #[error("{what}[{index}] = {value} is not finite")]
     NonFinite {
-        /// Which argument: `q`, `qdot` or `t`, or `tau` for a torque that overflowed.
+        /// Which argument: `q`, `qdot` or `t`, or `u` for a torque that overflowed.
         what: &'static str,
         /// Its entry, from 1 (1 for `t`).
         index: usize,
@@ -110,7 +110,7 @@ impl ControlError {
 #[derive(Debug)]
 pub struct Controller {
     robot: Robot,
-    ws: Workspace,
+    ws: RobotData,
     law: FeedbackLaw,
     contact: Option<(PointOnPlane, f64)>,
     effort: Option<JointVector>,
@@ -142,7 +142,7 @@ impl Controller {
         let period = exp.realities.controller_period(dt).unwrap_or(1);
         Ok(Self {
             robot: exp.robot.clone(),
-            ws: Workspace::new(&exp.robot),
+            ws: RobotData::new(&exp.robot),
             law: exp.feedback_law(),
             contact: exp.contact.map(|c| (c.constraint, c.lambda_d)),
             effort: exp.saturation(),
@@ -261,25 +261,25 @@ impl Controller {
         tick: u64,
         q: &[f64],
         qdot: &[f64],
-        tau: &mut [f64],
+        u: &mut [f64],
     ) -> Result<Tick, ControlError> {
-        self.torque(tick as f64 * self.period_s, q, qdot, tau)
+        self.torque(tick as f64 * self.period_s, q, qdot, u)
     }
 
-    /// The joint torques (N m) into `tau` at time `t` (s since the trial's start) for the
+    /// The joint torques (N m) into `u` at time `t` (s since the trial's start) for the
     /// reading (q, q-dot) (rad, rad/s): eq. 2, with contact eq. 26, then the saturation and the
-    /// safety limits. On an error `tau` is zeroed (where it has one entry per joint) and the
+    /// safety limits. On an error `u` is zeroed (where it has one entry per joint) and the
     /// error says why. No allocation, no lock, no panic.
     pub fn torque(
         &mut self,
         t: f64,
         q: &[f64],
         qdot: &[f64],
-        tau: &mut [f64],
+        u: &mut [f64],
     ) -> Result<Tick, ControlError> {
-        let result = self.command(t, q, qdot, tau);
+        let result = self.command(t, q, qdot, u);
         if result.is_err() {
-            tau.fill(0.0);
+            u.fill(0.0);
         }
         result
     }
@@ -289,10 +289,10 @@ impl Controller {
         t: f64,
         q: &[f64],
         qdot: &[f64],
-        tau: &mut [f64],
+        u: &mut [f64],
     ) -> Result<Tick, ControlError> {
         let dof = self.robot.dof();
-        for (what, len) in [("q", q.len()), ("qdot", qdot.len()), ("tau", tau.len())] {
+        for (what, len) in [("q", q.len()), ("qdot", qdot.len()), ("u", u.len())] {
             if len != dof {
                 return Err(ControlError::JointCount {
                     what,
@@ -343,14 +343,14 @@ impl Controller {
             (q, qdot),
             (v, sigma),
             (&mut self.a, &mut self.gravity),
-            tau,
+            u,
         );
         // finite readings can still overflow (1e308 rad/s): never send a non-finite torque
-        if let Some(i) = tau.iter().position(|u| !u.is_finite()) {
+        if let Some(i) = u.iter().position(|x| !x.is_finite()) {
             return Err(ControlError::NonFinite {
-                what: "tau",
+                what: "u",
                 index: i + 1,
-                value: tau[i],
+                value: u[i],
             });
         }
         let error_m = (x - desired.0).norm();
@@ -366,10 +366,10 @@ impl Controller {
             return Err(stop);
         }
         if let Some(limit) = &self.limits.torque_nm {
-            for (u, l) in tau.iter_mut().zip(limit.iter()) {
-                let limited = u.clamp(-l, *l);
-                clamped |= limited != *u;
-                *u = limited;
+            for (ui, l) in u.iter_mut().zip(limit.iter()) {
+                let limited = ui.clamp(-l, *l);
+                clamped |= limited != *ui;
+                *ui = limited;
             }
         }
         Ok(Tick { error_m, clamped })
@@ -473,7 +473,7 @@ impl std::fmt::Display for SetupError {
 impl std::error::Error for SetupError {}
 
 impl Experiment {
-    /// The controller of one trial on a real robot ([`Controller`](Controller)),
+    /// The controller of one trial on a real robot ([`Controller`]),
     /// with a zero feedforward.
     pub fn controller(&self) -> Result<Controller, SetupError> {
         Controller::new(self)

@@ -10,7 +10,7 @@
 
 use crate::error::ExperimentError;
 use crate::experiment::Experiment;
-use crate::kinematics::{self, Workspace};
+use crate::kinematics::{self, RobotData};
 use crate::learning::FeedforwardError;
 use crate::online::controller::SetupError;
 use crate::record::{TrialMetrics, TrialRecord};
@@ -83,7 +83,7 @@ impl Experiment {
         rec.trial = trial;
         rec.task = self.robot.task();
         rec.lambda_d = self.contact.map(|c| c.lambda_d);
-        let mut ws = Workspace::new(&self.robot);
+        let mut ws = RobotData::new(&self.robot);
         for k in 0..samples {
             let (q, qdot) = (
                 &log.q[k * dof..(k + 1) * dof],

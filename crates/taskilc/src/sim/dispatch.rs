@@ -168,7 +168,7 @@ pub(in crate::sim) fn auto(arm: &ClosedLoop) -> (Kernel, Dispatch) {
 mod tests {
     use super::*;
     use crate::control::{FeedbackLaw, TaskGains};
-    use crate::kinematics::Workspace;
+    use crate::kinematics::RobotData;
     use crate::model::{JointVector, Robot};
     use crate::motion::trajectory::{Circle, TimedPath, Timing};
     use crate::sim::{Simulator, SimulatorSetup};
@@ -178,7 +178,7 @@ mod tests {
     fn simulator(robot: Robot, q0_deg: &[f64], gravity: bool, choice: KernelChoice) -> Simulator {
         let n = robot.dof();
         let q0 = JointVector::from_degrees(q0_deg);
-        let mut ws = Workspace::new(&robot);
+        let mut ws = RobotData::new(&robot);
         crate::kinematics::forward_kinematics(&robot, &mut ws, &q0);
         let motion = Arc::new(TimedPath {
             path: Circle {

@@ -2,13 +2,47 @@
 //! eq. 24) under eq. 2 (or eq. 26) evaluated by the kernel `K` at each RK4 stage, the step and
 //! the trial loop compiled once per kernel and size.
 
-use crate::model::State;
+use crate::model::{JointVector, State};
 use crate::record::TrialRecord;
 use crate::sim::grid::learned_at;
 use crate::sim::kernels::Evaluate;
+use crate::sim::rk4::Stages;
 use crate::sim::stage::{ClosedLoop, SimError, SolveError, Stage, TaskSample};
 use crate::sim::trial::{Core, project, record_sample};
 use nalgebra::Vector3;
+use std::marker::PhantomData;
+
+/// RK4's later stages by the kernel `K`: the desired motion and the learned signals at each.
+struct KernelStages<'a, K> {
+    arm: &'a mut ClosedLoop,
+    u: &'a mut JointVector,
+    desired: [(Vector3<f64>, Vector3<f64>); 3],
+    learned: [(Vector3<f64>, f64); 3],
+    kernel: PhantomData<K>,
+}
+
+impl<K: Evaluate> Stages<JointVector> for KernelStages<'_, K> {
+    type Error = SolveError;
+    #[inline(always)]
+    fn stage(
+        &mut self,
+        st: usize,
+        q: &JointVector,
+        qdot: &JointVector,
+        qddot: &mut JointVector,
+    ) -> Result<(), SolveError> {
+        let stage = Stage {
+            desired: self.desired[st],
+            q,
+            qdot,
+            v: self.learned[st].0,
+            sigma: self.learned[st].1,
+            torque_out: false,
+            input: None,
+        };
+        K::evaluate(self.arm, &stage, self.u, qddot).map(|_| ())
+    }
+}
 
 impl Core {
     /// One RK4 step of length dt from t with the kernel `K`
@@ -55,22 +89,15 @@ impl Core {
         };
         let first = K::evaluate(arm, &stage, &mut sc.u_first, sc.rk4.first())?;
         // k2..k4 at t + h/2, t + h/2, t + h
-        let stage_desired = [desired[1], desired[1], desired[2]];
-        let vs = [(vm, sigma_m), (vm, sigma_m), (v1, sigma1)];
-        let u = &mut sc.u;
-        sc.rk4
-            .step(n, h, (&mut s.q, &mut s.qdot), |st, q, qdot, qddot| {
-                let stage = Stage {
-                    desired: stage_desired[st],
-                    q,
-                    qdot,
-                    v: vs[st].0,
-                    sigma: vs[st].1,
-                    torque_out: false,
-                    input: None,
-                };
-                K::evaluate(arm, &stage, u, qddot).map(|_| ())
-            })?;
+        let mut stages = KernelStages::<K> {
+            arm,
+            u: &mut sc.u,
+            desired: [desired[1], desired[1], desired[2]],
+            learned: [(vm, sigma_m), (vm, sigma_m), (v1, sigma1)],
+            kernel: PhantomData,
+        };
+        sc.rk4.step(n, h, (&mut s.q, &mut s.qdot), &mut stages)?;
+        let arm = stages.arm;
         let ClosedLoop {
             robot,
             ws,

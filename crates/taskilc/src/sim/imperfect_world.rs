@@ -38,7 +38,7 @@ use nalgebra::Vector3;
 
 /// The true robot and everything the imperfect world adds, with its preallocated scratch.
 #[derive(Debug)]
-pub(in crate::sim) struct Reality {
+pub(in crate::sim) struct ImperfectWorld {
     /// The true robot, its workspace and the contact, driven by a given torque.
     plant: ClosedLoop,
     /// The kernel that evaluates it, chosen once.
@@ -64,7 +64,7 @@ pub(in crate::sim) struct Reality {
     u_kernel: JointVector,
 }
 
-impl Reality {
+impl ImperfectWorld {
     /// The imperfect world of `realities` around the nominal `robot`, for a grid of `samples`
     /// steps of `dt`. The rate must already be checked ([`Realities::controller_period`]).
     pub(in crate::sim) fn new(
@@ -215,10 +215,10 @@ fn plant_accel(
 }
 
 impl Core {
-    /// A trial in the imperfect world of `real`: see the module's documentation.
+    /// A trial in the imperfect world of `world`: see the module's documentation.
     pub(in crate::sim) fn run_trial_imperfect(
         &mut self,
-        real: &mut Reality,
+        world: &mut ImperfectWorld,
         trial: usize,
         v: &[Vector3<f64>],
         sigma: &[f64],
@@ -233,28 +233,28 @@ impl Core {
         }
         // the start: q(0) plus the reset error, at rest, on the true paper
         let mut s = self.start;
-        if real.reset_error > 0.0 {
-            let mut rng = Rng::new(real.seed, Stream::Reset, trial as u64);
+        if world.reset_error > 0.0 {
+            let mut rng = Rng::new(world.seed, Stream::Reset, trial as u64);
             for i in 0..dof {
-                s.q[i] += real.reset_error * rng.normal();
+                s.q[i] += world.reset_error * rng.normal();
             }
         }
         if let Some(c) = &self.arm.contact {
             c.constraint.project_positions(
-                &real.plant.robot,
-                &mut real.plant.ws,
+                &world.plant.robot,
+                &mut world.plant.ws,
                 &mut s.q,
-                &mut real.a,
+                &mut world.a,
                 50,
                 1e-14,
             );
         }
-        if let Some(d) = &real.disturbance {
-            d.fill(real.seed, trial, dt, &mut real.table);
+        if let Some(d) = &world.disturbance {
+            d.fill(world.seed, trial, dt, &mut world.table);
         }
-        let mut rng = Rng::new(real.seed, Stream::Sensing, trial as u64);
-        let mut rng_speed = Rng::new(real.seed, Stream::SpeedSensing, trial as u64);
-        if let Some(sensor) = &mut real.sensor {
+        let mut rng = Rng::new(world.seed, Stream::Sensing, trial as u64);
+        let mut rng_speed = Rng::new(world.seed, Stream::SpeedSensing, trial as u64);
+        if let Some(sensor) = &mut world.sensor {
             sensor.reset();
         }
         let m = self.substeps;
@@ -265,10 +265,10 @@ impl Core {
             rec.qdot[k * dof..(k + 1) * dof].copy_from_slice(&s.qdot);
             let desired = self.desired_at(t);
             // the digital controller's sample: read, learn's view, torque to hold
-            if let Some(r) = real.period
+            if let Some(r) = world.period
                 && k % r == 0
             {
-                let sensor = real
+                let sensor = world
                     .sensor
                     .as_mut()
                     .expect("a digital controller has sensors");
@@ -276,8 +276,8 @@ impl Core {
                     &s.q,
                     &s.qdot,
                     (&mut rng, &mut rng_speed),
-                    &mut real.q_read,
-                    &mut real.qdot_read,
+                    &mut world.q_read,
+                    &mut world.qdot_read,
                 );
                 let delayed = sensor.model().delay_samples > 0;
                 let (qc, qdc) = sensor.delayed();
@@ -289,24 +289,24 @@ impl Core {
                     &qdc,
                     v[k],
                     sigma[k],
-                    &mut real.held,
+                    &mut world.held,
                 );
                 // the learning's view: this reading (the one the law used, without a delay)
                 let (xm, xdm) = if delayed {
-                    view(&mut self.arm, &real.q_read, &real.qdot_read)
+                    view(&mut self.arm, &world.q_read, &world.qdot_read)
                 } else {
                     (xc, xdc)
                 };
                 (rec.dx_meas[k], rec.dx_dot_meas[k]) = (xm - desired.0, xdm - desired.1);
-            } else if real.period.is_some() {
+            } else if world.period.is_some() {
                 // the reading is held, not its error: x_meas = dx_meas + x_d stays constant
                 rec.dx_meas[k] = rec.dx_meas[k - 1] + rec.x_d[k - 1] - desired.0;
                 rec.dx_dot_meas[k] = rec.dx_dot_meas[k - 1] + rec.xdot_d[k - 1] - desired.1;
             }
-            let dist: &[f64] = if real.table.is_empty() {
+            let dist: &[f64] = if world.table.is_empty() {
                 &[]
             } else {
-                &real.table[k * dof..(k + 1) * dof]
+                &world.table[k * dof..(k + 1) * dof]
             };
             // the sample itself: the controller (continuous) and the plant at (t_k, s)
             let at = |j: usize| {
@@ -326,7 +326,7 @@ impl Core {
                 source,
             };
             let sample = {
-                let Reality {
+                let ImperfectWorld {
                     plant,
                     stage,
                     friction,
@@ -338,7 +338,7 @@ impl Core {
                     u_stage,
                     u_kernel,
                     ..
-                } = real;
+                } = world;
                 let u: &[f64] = if period.is_some() {
                     held
                 } else {
@@ -382,7 +382,7 @@ impl Core {
             // integrate to t_k+1 in m RK4 steps of h
             for j in 0..m {
                 let tj = t + j as f64 * h;
-                self.real_step(real, &mut s, tj, h, (at(j), at(j + 1)), k, j == 0)
+                self.imperfect_step(world, &mut s, tj, h, (at(j), at(j + 1)), k, j == 0)
                     .map_err(|e| dynamics_error(tj, e))?;
                 self.check(trial, tj + h, &s)?;
             }
@@ -393,9 +393,9 @@ impl Core {
     /// One RK4 step of length h from t in the imperfect world; with `first`, the first stage's
     /// accelerations are those of the sample just evaluated.
     #[allow(clippy::too_many_arguments)]
-    fn real_step(
+    fn imperfect_step(
         &mut self,
-        real: &mut Reality,
+        world: &mut ImperfectWorld,
         s: &mut State,
         t: f64,
         h: f64,
@@ -406,7 +406,7 @@ impl Core {
         let n = s.dof();
         let (vm, sigma_m) = (0.5 * (v0 + v1), 0.5 * (sigma0 + sigma1));
         let grid = self.dt;
-        let Reality {
+        let ImperfectWorld {
             plant: true_plant,
             stage: kernel,
             friction,
@@ -420,7 +420,7 @@ impl Core {
             u_kernel,
             table,
             ..
-        } = real;
+        } = world;
         let dist: &[f64] = if table.is_empty() {
             &[]
         } else {
@@ -468,9 +468,11 @@ impl Core {
         }
         let times = [t + 0.5 * h, t + 0.5 * h, t + h];
         let vs = [(vm, sigma_m), (vm, sigma_m), (v1, sigma1)];
-        rk4.step(n, h, (&mut s.q, &mut s.qdot), |st, q, qdot, qddot| {
-            stage(times[st], q, qdot, vs[st], qddot)
-        })?;
+        let mut later =
+            |st: usize, q: &JointVector, qdot: &JointVector, qddot: &mut JointVector| {
+                stage(times[st], q, qdot, vs[st], qddot)
+            };
+        rk4.step(n, h, (&mut s.q, &mut s.qdot), &mut later)?;
         if let Some(c) = contact.as_ref().filter(|c| c.project) {
             let p = true_plant;
             c.constraint

@@ -26,8 +26,8 @@
 //! | kernel | serves | sizes |
 //! |---|---|---|
 //! | [`Kernel::Modular`] | every robot, contact and feedback law | 1..=[`MAX_DOF`](crate::MAX_DOF) |
-//! | [`Kernel::Planar`] | [`Robot::is_planar_z`], no contact, no gravity compensation | 2..=8 |
-//! | [`Kernel::Turntable`] | [`Robot::is_turntable`], no contact or a plane of normal +z | 2..=7 |
+//! | [`Kernel::Planar`] | [`Robot::is_planar_z`](crate::Robot::is_planar_z), no contact, no gravity compensation | 2..=8 |
+//! | [`Kernel::Turntable`] | [`Robot::is_turntable`](crate::Robot::is_turntable), no contact or a plane of normal +z | 2..=7 |
 //! | [`Kernel::Spatial`] | every robot and contact | 1..=7 |
 //!
 //! [`KernelChoice::Auto`] takes the first that serves, in the order planar, turntable, spatial

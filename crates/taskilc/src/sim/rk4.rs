@@ -18,8 +18,8 @@
 //! Every trial loop steps through it: the ideal world's (one copy per kernel and size), the
 //! imperfect world's, the lifting pen's and lockstep's, whose numbers are packs of four cases
 //! ([`Real`]): the same operations in the same order in every lane, so a lane computes what
-//! its case computes alone, bit for bit. The weighted slopes are summed as each stage is
-//! evaluated, in the order written above. Allocation-free.
+//! its case computes alone, bit for bit. The weighted slopes are summed in the order written
+//! above. Allocation-free.
 
 use crate::math::lanes::{Pack, Real};
 use crate::model::JointVector;
@@ -59,26 +59,41 @@ impl<const N: usize> Slots for [Pack; N] {
     }
 }
 
-/// The step's storage: the stage state and its accelerations, and the running sums of the
-/// weighted slopes.
+/// The stage hook: evaluates the closed loop at one of the three later stages. The trial loops'
+/// hooks are small types whose [`stage`](Self::stage) is `#[inline(always)]`, so that the
+/// kernel is inlined into the step (a closure would be a call of its own); any closure of the
+/// same signature is a hook too.
+pub(in crate::sim) trait Stages<V> {
+    /// Why a stage failed.
+    type Error;
+    /// Evaluates stage `st` (0, 1, 2: at t + h/2, t + h/2, t + h) at `(q, q̇)` into `q̈`.
+    fn stage(&mut self, st: usize, q: &V, qdot: &V, qddot: &mut V) -> Result<(), Self::Error>;
+}
+
+impl<V, E, F: FnMut(usize, &V, &V, &mut V) -> Result<(), E>> Stages<V> for F {
+    type Error = E;
+    #[inline(always)]
+    fn stage(&mut self, st: usize, q: &V, qdot: &V, qddot: &mut V) -> Result<(), E> {
+        self(st, q, qdot, qddot)
+    }
+}
+
+/// The step's storage: the three later stages' states and the four stages' accelerations.
 #[derive(Clone, Copy, Debug)]
 pub(in crate::sim) struct Rk4<V> {
-    q: V,
-    qdot: V,
-    qddot: V,
-    slope_q: V,
-    slope_qdot: V,
+    q: [V; 3],
+    qdot: [V; 3],
+    qddot: [V; 4],
 }
 
 impl<V: Slots> Rk4<V> {
     /// Storage shaped like `zero`.
+    #[inline(always)]
     pub(in crate::sim) fn new(zero: V) -> Self {
         Self {
-            q: zero,
-            qdot: zero,
-            qddot: zero,
-            slope_q: zero,
-            slope_qdot: zero,
+            q: [zero; 3],
+            qdot: [zero; 3],
+            qddot: [zero; 4],
         }
     }
 
@@ -86,52 +101,44 @@ impl<V: Slots> Rk4<V> {
     /// [`step`](Self::step).
     #[inline(always)]
     pub(in crate::sim) fn first(&mut self) -> &mut V {
-        &mut self.qddot
+        &mut self.qddot[0]
     }
 
     /// Advances `(q, q̇)` of `n` joints by one step of length `h` from t, k1 being in
-    /// [`first`](Self::first): `stage(i, q, q̇, q̈)` evaluates stage i = 0, 1, 2 of the three
-    /// later ones (at t + h/2, t + h/2, t + h) into `q̈`. A stage's error stops the step with
-    /// the state untouched.
+    /// [`first`](Self::first): the hook evaluates the three later stages. A stage's error
+    /// stops the step with the state untouched.
     #[inline(always)]
-    pub(in crate::sim) fn step<E>(
+    pub(in crate::sim) fn step<S: Stages<V>>(
         &mut self,
         n: usize,
         h: f64,
         (q, qdot): (&mut V, &mut V),
-        mut stage: impl FnMut(usize, &V, &V, &mut V) -> Result<(), E>,
-    ) -> Result<(), E> {
-        let two = V::Elem::splat(2.0);
-        for i in 0..n {
-            self.slope_q.set(i, qdot.get(i));
-            self.slope_qdot.set(i, self.qddot.get(i));
-            self.qdot.set(i, qdot.get(i));
-        }
+        hook: &mut S,
+    ) -> Result<(), S::Error> {
         let hs = [0.5 * h, 0.5 * h, h].map(V::Elem::splat);
         for (st, &hst) in hs.iter().enumerate() {
             // state = start + h_st * (derivative of the stage before)
+            let (qs, qdots, qddots) = (&mut self.q, &mut self.qdot, &mut self.qddot);
             for i in 0..n {
-                self.q.set(i, q.get(i) + hst * self.qdot.get(i));
-                self.qdot.set(i, qdot.get(i) + hst * self.qddot.get(i));
-            }
-            stage(st, &self.q, &self.qdot, &mut self.qddot)?;
-            for i in 0..n {
-                if st < 2 {
-                    self.slope_q
-                        .set(i, self.slope_q.get(i) + two * self.qdot.get(i));
-                    self.slope_qdot
-                        .set(i, self.slope_qdot.get(i) + two * self.qddot.get(i));
+                let (qd_prev, qdd_prev) = if st == 0 {
+                    (qdot.get(i), qddots[0].get(i))
                 } else {
-                    self.slope_q.set(i, self.slope_q.get(i) + self.qdot.get(i));
-                    self.slope_qdot
-                        .set(i, self.slope_qdot.get(i) + self.qddot.get(i));
-                }
+                    (qdots[st - 1].get(i), qddots[st].get(i))
+                };
+                qs[st].set(i, q.get(i) + hst * qd_prev);
+                qdots[st].set(i, qdot.get(i) + hst * qdd_prev);
             }
+            let (_, after) = qddots.split_at_mut(st + 1);
+            hook.stage(st, &qs[st], &qdots[st], &mut after[0])?;
         }
-        let w = V::Elem::splat(h / 6.0);
+        let (two, w) = (V::Elem::splat(2.0), V::Elem::splat(h / 6.0));
+        let (qd, qdd) = (&self.qdot, &self.qddot);
         for i in 0..n {
-            q.set(i, q.get(i) + w * self.slope_q.get(i));
-            qdot.set(i, qdot.get(i) + w * self.slope_qdot.get(i));
+            let slope_q = qdot.get(i) + two * qd[0].get(i) + two * qd[1].get(i) + qd[2].get(i);
+            let slope_qdot =
+                qdd[0].get(i) + two * qdd[1].get(i) + two * qdd[2].get(i) + qdd[3].get(i);
+            q.set(i, q.get(i) + w * slope_q);
+            qdot.set(i, qdot.get(i) + w * slope_qdot);
         }
         Ok(())
     }
@@ -150,10 +157,19 @@ mod tests {
             let steps = (1.0 / h).round() as usize;
             for _ in 0..steps {
                 rk4.first()[0] = -q[0];
-                rk4.step::<()>(1, h, (&mut q, &mut qdot), |_, q, _, qddot| {
-                    qddot[0] = -q[0];
-                    Ok(())
-                })
+                rk4.step(
+                    1,
+                    h,
+                    (&mut q, &mut qdot),
+                    &mut |_,
+                          q: &JointVector,
+                          _: &JointVector,
+                          qddot: &mut JointVector|
+                     -> Result<(), ()> {
+                        qddot[0] = -q[0];
+                        Ok(())
+                    },
+                )
                 .unwrap();
             }
             (q[0] - 1f64.cos()).abs()
@@ -173,10 +189,19 @@ mod tests {
             let (mut q, mut qdot) = (JointVector::from_slice(&[q0]), JointVector::zeros(1));
             for _ in 0..50 {
                 rk4.first()[0] = f(q[0], qdot[0]);
-                rk4.step::<()>(1, 0.01, (&mut q, &mut qdot), |_, q, qd, qdd| {
-                    qdd[0] = f(q[0], qd[0]);
-                    Ok(())
-                })
+                rk4.step(
+                    1,
+                    0.01,
+                    (&mut q, &mut qdot),
+                    &mut |_,
+                          q: &JointVector,
+                          qd: &JointVector,
+                          qdd: &mut JointVector|
+                     -> Result<(), ()> {
+                        qdd[0] = f(q[0], qd[0]);
+                        Ok(())
+                    },
+                )
                 .unwrap();
             }
             one.push((q[0], qdot[0]));
@@ -186,10 +211,15 @@ mod tests {
         let (mut q, mut qdot) = ([Pack(lanes)], [Pack::splat(0.0)]);
         for _ in 0..50 {
             rk4.first()[0] = pf(q[0], qdot[0]);
-            rk4.step::<()>(1, 0.01, (&mut q, &mut qdot), |_, q, qd, qdd| {
-                qdd[0] = pf(q[0], qd[0]);
-                Ok(())
-            })
+            rk4.step(
+                1,
+                0.01,
+                (&mut q, &mut qdot),
+                &mut |_, q: &[Pack; 1], qd: &[Pack; 1], qdd: &mut [Pack; 1]| -> Result<(), ()> {
+                    qdd[0] = pf(q[0], qd[0]);
+                    Ok(())
+                },
+            )
             .unwrap();
         }
         for (l, &(q1, qd1)) in one.iter().enumerate() {

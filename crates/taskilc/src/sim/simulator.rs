@@ -9,7 +9,7 @@ use crate::record::TrialRecord;
 use crate::sim::dispatch::{Dispatch, auto, select};
 use crate::sim::grid::DesiredTable;
 use crate::sim::hybrid::{Hybrid, PenEvent};
-use crate::sim::imperfect_world::Reality;
+use crate::sim::imperfect_world::ImperfectWorld;
 use crate::sim::kernels::{Kernel, KernelChoice, KernelError};
 use crate::sim::rk4::Rk4;
 use crate::sim::stage::{ClosedLoop, Contact, SimError, SolveError, TaskSample};
@@ -107,7 +107,7 @@ pub struct Simulator {
     kernel: Kernel,
     pub(in crate::sim) dispatch: Dispatch,
     /// The imperfect world, when the experiment is not ideal.
-    pub(in crate::sim) real: Option<Reality>,
+    pub(in crate::sim) imperfect: Option<ImperfectWorld>,
     /// The pen's unilateral contact with its phase schedule, when it lifts between strokes.
     pub(in crate::sim) hybrid: Option<Hybrid>,
 }
@@ -150,10 +150,10 @@ impl Simulator {
         let mut arm = ClosedLoop::new(robot, law, contact);
         arm.effort = torque_limits;
         let (kernel, dispatch) = auto(&arm);
-        let real = if realities.is_ideal() {
+        let imperfect = if realities.is_ideal() {
             None
         } else {
-            Some(Reality::new(&arm, &realities, dt, samples)?)
+            Some(ImperfectWorld::new(&arm, &realities, dt, samples)?)
         };
         let hybrid = pen_schedule.map(|schedule| {
             let contact = contact.expect("a pen schedule needs the contact it lifts off");
@@ -179,12 +179,12 @@ impl Simulator {
             },
             kernel,
             dispatch,
-            real,
+            imperfect,
             hybrid,
         })
     }
 
-    /// This simulator's desired table, to share ([`new_sharing`](Self::new_sharing)).
+    /// This simulator's desired table, to share ([`SimulatorSetup::table`]).
     pub fn desired_table(&self) -> DesiredTable {
         DesiredTable {
             points: self.core.desired.clone(),
@@ -194,7 +194,7 @@ impl Simulator {
 
     /// The true robot of an imperfect world (the nominal one in the ideal world).
     pub fn true_robot(&self) -> &Robot {
-        self.real
+        self.imperfect
             .as_ref()
             .map_or(&self.core.arm.robot, |r| r.robot())
     }
@@ -202,14 +202,14 @@ impl Simulator {
     /// The kernel that evaluates the true robot of an imperfect world (chosen once, as
     /// [`kernel`](Self::kernel) is for the closed loop), or `None` in the ideal world.
     pub fn true_kernel(&self) -> Option<Kernel> {
-        self.real.as_ref().map(|r| r.kernel())
+        self.imperfect.as_ref().map(|r| r.kernel())
     }
 
     /// Evaluates the true robot of an imperfect world with the kernel `choice` (for checking
     /// the fused kernels against the modular path there too); refused in the ideal world or
     /// when the kernel cannot serve the true robot.
     pub fn set_true_kernel(&mut self, choice: KernelChoice) -> Result<Kernel, KernelError> {
-        match &mut self.real {
+        match &mut self.imperfect {
             Some(r) => r.set_kernel(choice),
             None => Err(KernelError::Unsupported {
                 kernel: choice,
@@ -219,15 +219,15 @@ impl Simulator {
     }
 
     /// True when trials run in an imperfect world ([`SimulatorSetup::realities`]).
-    pub fn is_real(&self) -> bool {
-        self.real.is_some()
+    pub fn is_imperfect(&self) -> bool {
+        self.imperfect.is_some()
     }
 
     /// Whether a trial reads its record back as it runs (an imperfect world's held readings, a
     /// lifting pen's phases), so that it needs every signal: not a
     /// [`TrialRecord::for_metrics`].
     pub(crate) fn reads_record_back(&self) -> bool {
-        self.real.is_some() || self.hybrid.is_some()
+        self.imperfect.is_some() || self.hybrid.is_some()
     }
 
     /// The same simulator with the kernel `choice` (for checking one kernel against another, or
@@ -344,19 +344,19 @@ impl Simulator {
             rec.is_full() || !self.reads_record_back(),
             "a metrics-only record serves the ideal world with the pen on the paper"
         );
-        if let Some(mut real) = self.real.take() {
+        if let Some(mut world) = self.imperfect.take() {
             let result = self
                 .core
-                .run_trial_imperfect(&mut real, trial, v, sigma, rec);
-            self.real = Some(real);
+                .run_trial_imperfect(&mut world, trial, v, sigma, rec);
+            self.imperfect = Some(world);
             return result;
         }
-        if let Some(mut h) = self.hybrid.take() {
-            let result = self.core.run_trial_hybrid(&mut h, trial, v, sigma, rec);
+        if let Some(mut pen) = self.hybrid.take() {
+            let result = self.core.run_trial_hybrid(&mut pen, trial, v, sigma, rec);
             // the plant as the schedule starts, whether or not the trial finished
-            self.core.arm.contact = Some(h.contact);
+            self.core.arm.contact = Some(pen.contact);
             self.core.arm.pressing = None;
-            self.hybrid = Some(h);
+            self.hybrid = Some(pen);
             return result;
         }
         let run_trial = self.dispatch.run_trial;

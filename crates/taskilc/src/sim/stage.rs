@@ -1,12 +1,12 @@
 //! One evaluation of the closed loop, as every kernel and trial loop sees it: what it reads
-//! ([`Stage`], and the [`ClosedLoop`] it evaluates: robot, workspace, feedback law, contact),
+//! (`Stage`, and the `ClosedLoop` it evaluates: robot, workspace, feedback law, contact),
 //! what it gives ([`TaskSample`]), and why an evaluation ([`SolveError`]) or a trial
 //! ([`SimError`]) stops.
 
 use crate::control::FeedbackLaw;
 use crate::dynamics::DynamicsError;
 use crate::dynamics::constraint::{ConstraintError, ContactState, PointOnPlane, Stabilization};
-use crate::kinematics::Workspace;
+use crate::kinematics::RobotData;
 use crate::model::{JointVector, Robot};
 use nalgebra::Vector3;
 
@@ -128,7 +128,7 @@ pub(in crate::sim) struct Solve {
 #[derive(Debug)]
 pub(in crate::sim) struct ClosedLoop {
     pub(in crate::sim) robot: Robot,
-    pub(in crate::sim) ws: Workspace,
+    pub(in crate::sim) ws: RobotData,
     pub(in crate::sim) law: FeedbackLaw,
     pub(in crate::sim) contact: Option<Contact>,
     /// With no contact, a pressing force the law commands all the same (eq. 26's terms, no
@@ -146,7 +146,7 @@ impl ClosedLoop {
     pub(in crate::sim) fn new(robot: Robot, law: FeedbackLaw, contact: Option<Contact>) -> Self {
         let z = JointVector::zeros(robot.dof());
         Self {
-            ws: Workspace::new(&robot),
+            ws: RobotData::new(&robot),
             robot,
             law,
             contact,

@@ -20,7 +20,7 @@ use crate::control::digital::DigitalLoop;
 use crate::control::linear::LinearLoop;
 use crate::dynamics;
 use crate::error::ExperimentError;
-use crate::kinematics::{self, Workspace};
+use crate::kinematics::{self, RobotData};
 use crate::learning::convergence::LearningLimit;
 use crate::model::JointVector;
 use nalgebra::{Complex, DMatrix};
@@ -96,7 +96,7 @@ fn mode_limit_below(lambda: Complex<f64>, beat: f64) -> f64 {
 /// controller holds its torque between samples, so between them the integrated equations have
 /// no feedback: D is the friction alone and K = 0.
 pub fn stable_step(lp: &LinearLoop, q: &[f64]) -> StableStep {
-    let mut ws = Workspace::new(lp.plant);
+    let mut ws = RobotData::new(lp.plant);
     let c = linear_damping(lp);
     stable_step_at(lp, &mut ws, &c, q, f64::INFINITY)
 }
@@ -106,7 +106,7 @@ pub fn stable_step(lp: &LinearLoop, q: &[f64]) -> StableStep {
 pub fn stable_step_over(lp: &LinearLoop, postures: &[JointVector]) -> StableStep {
     // the damping once, for every posture
     let c = linear_damping(lp);
-    let mut ws = Workspace::new(lp.plant);
+    let mut ws = RobotData::new(lp.plant);
     // the first least limit wins; a posture's limit is wanted only when below it (each
     // posture's stiff modes alone are bisected, the result the same as with every limit exact)
     postures
@@ -142,7 +142,7 @@ fn linear_damping(lp: &LinearLoop) -> Vec<f64> {
 /// value from `beat` up to it ([`mode_limit_below`]); `f64::INFINITY` for the limit itself.
 fn stable_step_at(
     lp: &LinearLoop,
-    ws: &mut Workspace,
+    ws: &mut RobotData,
     c: &[f64],
     q: &[f64],
     beat: f64,
@@ -152,7 +152,7 @@ fn stable_step_at(
     kinematics::forward_kinematics(robot, ws, q);
     dynamics::mass_matrix(robot, ws);
     let digital = lp.digital;
-    let h = DMatrix::from_fn(n, n, |i, j| ws.mass_matrix(i, j));
+    let mass = DMatrix::from_fn(n, n, |i, j| ws.mass_matrix(i, j));
     let j = DMatrix::from_fn(ws.task_dim(), n, |r, col| ws.task_jacobian(r, col));
     let jtj = j.transpose() * &j;
     let TaskGains { k, zeta1, .. } = lp.gains;
@@ -160,7 +160,7 @@ fn stable_step_at(
     let d = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(c))
         + &jtj * (feedback * zeta1 * k.sqrt());
     let stiffness = &jtj * (feedback * k);
-    let Some(h_inv) = h.try_inverse() else {
+    let Some(mass_inv) = mass.try_inverse() else {
         return StableStep {
             limit_s: 0.0,
             stiffest_per_s: f64::INFINITY,
@@ -170,8 +170,9 @@ fn stable_step_at(
     for i in 0..n {
         a[(i, n + i)] = 1.0;
     }
-    a.view_mut((n, 0), (n, n)).copy_from(&(-&h_inv * stiffness));
-    a.view_mut((n, n), (n, n)).copy_from(&(-&h_inv * d));
+    a.view_mut((n, 0), (n, n))
+        .copy_from(&(-&mass_inv * stiffness));
+    a.view_mut((n, n), (n, n)).copy_from(&(-&mass_inv * d));
     // a bounded Schur iteration: a loop with absurd (but finite) gains must not hang
     let eig = match (a.iter().all(|x| x.is_finite()))
         .then(|| nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 10_000))

@@ -4,7 +4,7 @@
 //! paper.
 
 use crate::dynamics::constraint::PointOnPlane;
-use crate::kinematics::Workspace;
+use crate::kinematics::RobotData;
 use crate::model::{JointVector, Robot, State};
 use crate::motion::trajectory::DesiredMotion;
 use crate::record::TrialRecord;
@@ -99,6 +99,7 @@ impl Core {
         ]
     }
 
+    /// x_d and x_d-dot at grid sample k, half a step later and at sample k + 1: the half-step
     /// table's entries 2k, 2k + 1, 2k + 2 (what [`desired_step`](Self::desired_step) finds).
     #[inline(always)]
     pub(in crate::sim) fn desired_grid_step(&self, k: usize) -> [(Vector3<f64>, Vector3<f64>); 3] {
@@ -112,11 +113,6 @@ impl Core {
             self.desired[2 * k + 2],
         ]
     }
-
-    /// One RK4 step of length `dt` from t with the kernel `K` (the body of
-    /// [`step`](Self::step); a substep when `dt` is a fraction of the grid's), `desired` the
-    /// desired motion at t, t + dt/2 and t + dt.
-    #[inline(always)]
 
     /// Stops a trial whose state is not finite or whose joints run away.
     pub(in crate::sim) fn check(&self, trial: usize, time: f64, s: &State) -> Result<(), SimError> {
@@ -214,7 +210,7 @@ pub(in crate::sim) fn record_sample(
 /// A q-dot = 0. Allocation-free; `a` is scratch.
 pub(in crate::sim) fn project(
     robot: &Robot,
-    ws: &mut Workspace,
+    ws: &mut RobotData,
     c: &PointOnPlane,
     s: &mut State,
     a: &mut [f64],

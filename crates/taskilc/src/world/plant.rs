@@ -248,7 +248,7 @@ impl Disturbance {
 mod tests {
     use super::*;
     use crate::dynamics;
-    use crate::kinematics::{self, Workspace};
+    use crate::kinematics::{self, RobotData};
 
     fn friction() -> Friction {
         Friction {
@@ -297,7 +297,7 @@ mod tests {
         .apply(&robot)
         .unwrap();
         let q = [0.3, -0.4, 1.1, 0.7];
-        let (mut w0, mut w1) = (Workspace::new(&robot), Workspace::new(&heavy));
+        let (mut w0, mut w1) = (RobotData::new(&robot), RobotData::new(&heavy));
         kinematics::forward_kinematics(&robot, &mut w0, &q);
         kinematics::forward_kinematics(&heavy, &mut w1, &q);
         dynamics::mass_matrix(&robot, &mut w0);
@@ -332,7 +332,7 @@ mod tests {
         .unwrap();
         assert!((loaded.total_mass() - robot.total_mass() - p).abs() < 1e-14);
         let q = [0.2, 0.9, -0.6, 0.4];
-        let (mut w0, mut w1) = (Workspace::new(&robot), Workspace::new(&loaded));
+        let (mut w0, mut w1) = (RobotData::new(&robot), RobotData::new(&loaded));
         kinematics::forward_kinematics(&robot, &mut w0, &q);
         kinematics::forward_kinematics(&loaded, &mut w1, &q);
         let (g0, g1) = (
@@ -358,7 +358,7 @@ mod tests {
         .apply(&robot)
         .unwrap();
         let q = [0.0; 4];
-        let (mut w0, mut w1) = (Workspace::new(&robot), Workspace::new(&longer));
+        let (mut w0, mut w1) = (RobotData::new(&robot), RobotData::new(&longer));
         kinematics::forward_kinematics(&robot, &mut w0, &q);
         kinematics::forward_kinematics(&longer, &mut w1, &q);
         let l2 = robot.joints()[2].origin.norm();

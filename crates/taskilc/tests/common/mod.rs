@@ -14,7 +14,7 @@ use taskilc::{
 pub fn planar_experiment() -> Experiment {
     let robot = Robot::planar4();
     let q0 = JointVector::from_degrees(&[20.0, 70.0, 40.0, 60.0]);
-    let mut ws = taskilc::Workspace::new(&robot);
+    let mut ws = taskilc::RobotData::new(&robot);
     taskilc::kinematics::forward_kinematics(&robot, &mut ws, &q0);
     let x0 = ws.task_position();
     Experiment {

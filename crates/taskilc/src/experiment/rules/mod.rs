@@ -10,7 +10,7 @@
 use crate::control::Damping;
 use crate::error::{ExperimentError, list};
 use crate::experiment::{CONSTRAINT_TOLERANCE, Experiment};
-use crate::kinematics::{self, Workspace};
+use crate::kinematics::{self, RobotData};
 use crate::sim::step_size::Integration;
 
 mod caps;
@@ -31,8 +31,8 @@ pub use strokes::strokes_on_the_paper;
 impl Experiment {
     /// Checks every rule the algorithms rely on, before anything is allocated: finiteness,
     /// signs, list lengths, a grid of whole steps, at most
-    /// [`MAX_TRIALS`](crate::experiment::rules::MAX_TRIALS) trials and
-    /// [`MAX_SAMPLES`](crate::experiment::rules::MAX_SAMPLES) samples per trial, q(0) on the contact
+    /// [`MAX_TRIALS`] trials and
+    /// [`MAX_SAMPLES`] samples per trial, q(0) on the contact
     /// constraint, the desired path inside the arm's reach. The refusal names the parameter by
     /// its experiment-file path ([`crate::experiment::rules`]).
     pub fn validate(&self) -> Result<(), ExperimentError> {
@@ -221,19 +221,19 @@ pub(crate) fn validate(
             return Err(off_the_paper(&degrees(&e.q0), phi));
         }
         // only the pen touches the paper: every joint but the first (which stands on it) above
-        let mut ws = Workspace::new(&e.robot);
+        let mut ws = RobotData::new(&e.robot);
         kinematics::forward_kinematics(&e.robot, &mut ws, &e.q0);
         let below = ws.p.iter().enumerate().skip(1).find_map(|(i, p)| {
-            let h = c.constraint.normal.dot(p) - c.constraint.offset;
-            (h < 0.0).then_some((i + 1, h))
+            let height = c.constraint.normal.dot(p) - c.constraint.offset;
+            (height < 0.0).then_some((i + 1, height))
         });
-        if let Some((joint, h)) = below {
+        if let Some((joint, height)) = below {
             return Err(ExperimentError::new(
                 "initial.q0_deg",
                 list(&degrees(&e.q0)),
                 format!(
                     "puts joint {joint} {:.4} m below the paper: only the pen may touch it (give initial.q0_deg as a guess with the arm above the paper, e.g. elbow up)",
-                    -h
+                    -height
                 ),
             ));
         }

@@ -3,7 +3,7 @@
 
 use crate::error::{ExperimentError, list};
 use crate::experiment::{CONSTRAINT_TOLERANCE, Experiment};
-use crate::kinematics::{self, Workspace};
+use crate::kinematics::{self, RobotData};
 use crate::model::Robot;
 use nalgebra::Vector3;
 
@@ -29,7 +29,7 @@ pub fn off_the_paper(q0_deg: &[f64], phi: f64) -> ExperimentError {
 
 /// The task coordinate the arm cannot move at posture q (J of rank below m there), if any.
 pub(super) fn immobile_coordinate(e: &Experiment, q: &[f64]) -> Option<&'static str> {
-    let mut ws = Workspace::new(&e.robot);
+    let mut ws = RobotData::new(&e.robot);
     kinematics::forward_kinematics(&e.robot, &mut ws, q);
     let (m, n) = (ws.task_dim(), e.robot.dof());
     let j = nalgebra::DMatrix::from_fn(m, n, |r, c| ws.task_jacobian(r, c));

@@ -2,7 +2,7 @@
 
 use super::reach::{immobile_coordinate, outside_range};
 use crate::experiment::Experiment;
-use crate::kinematics::{self, Workspace};
+use crate::kinematics::{self, RobotData};
 use crate::sim::step_size::Integration;
 
 /// Conditions that do not stop a run but a user should know of: a learning gain outside the
@@ -94,7 +94,7 @@ pub(crate) fn warnings(e: &Experiment, integration: Option<&Integration>) -> Vec
             limit.mobility_per_kg
         ));
     }
-    let mut ws = Workspace::new(&e.robot);
+    let mut ws = RobotData::new(&e.robot);
     kinematics::forward_kinematics(&e.robot, &mut ws, &e.q0);
     let (xd0, _) = e.motion.desired(0.0);
     let gap = (ws.task_position() - xd0).norm();

@@ -1,9 +1,9 @@
 //! The closed-loop kernels and their choice: one evaluation of kinematics -> feedback law ->
-//! dynamics -> constraint force, by the modular functions ([`modular`]) or fused into one pass
-//! over stack arrays for the common shapes ([`planar`], [`turntable`], [`spatial`]), each
+//! dynamics -> constraint force, by the modular functions (`modular`) or fused into one pass
+//! over stack arrays for the common shapes (`planar`, `turntable`, `spatial`), each
 //! monomorphised per number of joints.
 //!
-//! Which kernel can serve which closed loop is [`serves`]'s to say; the choice is made once, when
+//! Which kernel can serve which closed loop is `serves`'s to say; the choice is made once, when
 //! the simulator is built (`sim/dispatch.rs`): it yields the reported [`Kernel`] and the RK4 step,
 //! evaluation and trial loop compiled for that kernel and size, so that no stage tests the robot
 //! again.
@@ -17,7 +17,7 @@ use crate::sim::stage::{ClosedLoop, SolveError, Stage, TaskSample};
 use nalgebra::Vector3;
 use std::fmt;
 
-/// Which closed-loop kernel a [`Simulator`] uses. Every kernel computes the same dynamics (the
+/// Which closed-loop kernel a [`Simulator`](crate::sim::Simulator) uses. Every kernel computes the same dynamics (the
 /// tests hold them to round-off over whole trials); the fused ones are faster.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum KernelChoice {
@@ -27,10 +27,10 @@ pub enum KernelChoice {
     Auto,
     /// The general path through the kinematics, dynamics and constraint modules: any robot.
     Modular,
-    /// Fused, for a chain in the x-y plane ([`Robot::is_planar_z`]) of 2 to 8 joints, without
+    /// Fused, for a chain in the x-y plane ([`Robot::is_planar_z`](crate::Robot::is_planar_z)) of 2 to 8 joints, without
     /// contact or gravity compensation.
     Planar,
-    /// Fused, for a turntable carrying a planar chain ([`Robot::is_turntable`]) of 2 to 7 joints
+    /// Fused, for a turntable carrying a planar chain ([`Robot::is_turntable`](crate::Robot::is_turntable)) of 2 to 7 joints
     /// in all, free or held on a plane of normal +z.
     Turntable,
     /// Fused, for any chain of 1 to 7 joints, free or held on any plane.
@@ -49,7 +49,7 @@ impl fmt::Display for KernelChoice {
     }
 }
 
-/// The kernel a [`Simulator`] resolved its [`KernelChoice`] to, with the robot's number of
+/// The kernel a [`Simulator`](crate::sim::Simulator) resolved its [`KernelChoice`] to, with the robot's number of
 /// joints (for the turntable kernel, its planar chain has one joint fewer).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Kernel {

@@ -23,7 +23,7 @@ use crate::record::TrialRecord;
 use crate::sim::grid::{half_step_index, learned_at};
 use crate::sim::kernels::Kernel;
 use crate::sim::kernels::planar::{self, MAX_PACKED, PackedArms};
-use crate::sim::rk4::Rk4;
+use crate::sim::rk4::{Rk4, Stages};
 use crate::sim::simulator::Simulator;
 use crate::sim::stage::{SimError, SolveError, TaskSample};
 use crate::sim::trial::record_sample;
@@ -47,7 +47,7 @@ impl Simulator {
         let Kernel::Planar { joints } = self.kernel() else {
             return None;
         };
-        if self.real.is_some() || self.hybrid.is_some() || joints > MAX_PACKED {
+        if self.imperfect.is_some() || self.hybrid.is_some() || joints > MAX_PACKED {
             return None;
         }
         Some(LockstepKey {
@@ -317,17 +317,18 @@ fn gather(
 /// feedforward at t and t + h. Writes the torque at t into `u_first`; returns the task signals
 /// at t and the lanes whose inertia was singular at some stage.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn substep<const N: usize>(
     arms: &PackedArms,
-    rk4: &mut Rk4<[Pack; N]>,
     d: [[Pack; 4]; 3],
     h: f64,
     (q, qdot): (&mut [Pack; N], &mut [Pack; N]),
     (v0, v1): ((Pack, Pack), (Pack, Pack)),
     u_first: &mut [Pack; N],
-    u: &mut [Pack; N],
 ) -> ([Pack; 4], u32) {
+    // the step's storage and the stages' torques: locals, kept in registers where they fit
+    let zero = Pack::splat(0.0);
+    let mut rk4 = Rk4::new([zero; N]);
+    let mut u = [zero; N];
     let half = Pack::splat(0.5);
     let vm = (half * (v0.0 + v1.0), half * (v0.1 + v1.1));
     let (x, mut failed) = planar::closed_loop::<Pack, _, N>(
@@ -338,21 +339,49 @@ fn substep<const N: usize>(
         None,
         (&mut u_first[..], rk4.first()),
     );
-    let stepped = rk4.step(N, h, (q, qdot), |st, qs, qdots, qddot| {
-        let (desired, v) = if st < 2 { (d[1], vm) } else { (d[2], v1) };
-        let (_, f) = planar::closed_loop::<Pack, _, N>(
-            arms,
-            desired,
-            (qs, qdots),
-            v,
-            None,
-            (&mut u[..], qddot),
-        );
-        failed |= f;
-        Ok::<(), std::convert::Infallible>(())
-    });
-    let Ok(()) = stepped;
+    let mut stages = PackStages {
+        arms,
+        desired: [d[1], d[1], d[2]],
+        v: [vm, vm, v1],
+        u: &mut u,
+        failed: 0,
+    };
+    let Ok(()) = rk4.step(N, h, (q, qdot), &mut stages);
+    failed |= stages.failed;
     (x, failed)
+}
+
+/// RK4's later stages of every lane by the planar kernel: the desired motion and the
+/// feedforward at each; the lanes whose inertia was singular are gathered in `failed`.
+struct PackStages<'a, const N: usize> {
+    arms: &'a PackedArms,
+    desired: [[Pack; 4]; 3],
+    v: [(Pack, Pack); 3],
+    u: &'a mut [Pack; N],
+    failed: u32,
+}
+
+impl<const N: usize> Stages<[Pack; N]> for PackStages<'_, N> {
+    type Error = std::convert::Infallible;
+    #[inline(always)]
+    fn stage(
+        &mut self,
+        st: usize,
+        q: &[Pack; N],
+        qdot: &[Pack; N],
+        qddot: &mut [Pack; N],
+    ) -> Result<(), Self::Error> {
+        let (_, f) = planar::closed_loop::<Pack, _, N>(
+            self.arms,
+            self.desired[st],
+            (q, qdot),
+            self.v[st],
+            None,
+            (&mut self.u[..], qddot),
+        );
+        self.failed |= f;
+        Ok(())
+    }
 }
 
 /// Lane l of `q` and `qdot` as a state.
@@ -387,9 +416,6 @@ fn trial<const N: usize>(
     let start: [Pack; N] = std::array::from_fn(|i| pack.start[i]);
     let (mut q, mut qdot) = (start, [zero; N]);
     let mut u_first = [zero; N];
-    // RK4's storage and the stages' torques, once for the trial
-    let mut rk4 = Rk4::new([zero; N]);
-    let mut u_stage = [zero; N];
     let (n, dt, m) = (pack.samples, pack.dt, pack.substeps);
     // the learned signals at sample k, gathered at the end of the step before (lanes that
     // left the trial since then compute on unrecorded with their values)
@@ -451,13 +477,11 @@ fn trial<const N: usize>(
                 };
                 let step = substep::<N>(
                     &pack.arms,
-                    &mut rk4,
                     d,
                     h,
                     (&mut q, &mut qdot),
                     (va, vb),
                     &mut u_first,
-                    &mut u_stage,
                 );
                 va = vb;
                 if j == 0 {

@@ -13,7 +13,7 @@ fn sims() -> Vec<Simulator> {
             let l = l as f64;
             let robot = Robot::planar4();
             let q0 = JointVector::from_degrees(&[20.0 + 5.0 * l, 70.0, 40.0 - 3.0 * l, 60.0]);
-            let mut ws = crate::Workspace::new(&robot);
+            let mut ws = crate::RobotData::new(&robot);
             crate::kinematics::forward_kinematics(&robot, &mut ws, &q0);
             let radius = 0.03 + 0.01 * l;
             let motion = Arc::new(TimedPath {
