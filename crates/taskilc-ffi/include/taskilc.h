@@ -13,7 +13,7 @@
 typedef enum TaskilcStatus {
   // Success.
   TASKILC_OK = 0,
-  // `q`, `qdot` or `tau` does not have one entry per joint.
+  // `q`, `qdot` or `u` does not have one entry per joint.
   TASKILC_ERR_JOINT_COUNT = 1,
   // A reading or the time is NaN or infinite.
   TASKILC_ERR_NOT_FINITE = 2,
@@ -99,11 +99,11 @@ enum TaskilcStatus taskilc_controller_set_limits(struct TaskilcController *c,
 // Starts a new trial: clears a latched stop.
 void taskilc_controller_reset(struct TaskilcController *c);
 
-// The torques (N m) into `tau` at time `t` (s since the trial's start) for the reading `q`
+// The torques (N m) into `u` at time `t` (s since the trial's start) for the reading `q`
 // (rad) and `qdot` (rad/s), each of `n` values, `n` the number of joints: eq. 2 (eq. 26 with
-// contact), the saturation and the safety limits. On failure `tau` is zeroed (its `n`
+// contact), the saturation and the safety limits. On failure `u` is zeroed (its `n`
 // values) and the status and message say why; a torque that would not be finite (a reading
-// so large that it overflows) is a failure too. `tau` must not overlap `q` or `qdot`. Does not
+// so large that it overflows) is a failure too. `u` must not overlap `q` or `qdot`. Does not
 // allocate, lock or block. A controller is used by one thread at a time (its message is
 // rewritten by each call).
 enum TaskilcStatus taskilc_controller_torque(struct TaskilcController *c,
@@ -111,7 +111,7 @@ enum TaskilcStatus taskilc_controller_torque(struct TaskilcController *c,
                                              const double *q,
                                              const double *qdot,
                                              size_t n,
-                                             double *tau);
+                                             double *u);
 
 // The learning update between trials, as `taskilc learn` does it: the experiment file at
 // `experiment`, the log of the trial at `log` (CSV `t, q1.., qdot1..`, ...), the feedforward
