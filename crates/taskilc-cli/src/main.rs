@@ -7,19 +7,13 @@
 // The argument docs below are clap's help text, written for a terminal, not for rustdoc.
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
+mod args;
 mod commands;
+mod print;
 
-/// `println!` that ends quietly when stdout is closed (`taskilc run | head -1`): the files are
-/// written before anything is printed, so a reader that stops early loses nothing.
-#[macro_export]
-macro_rules! say {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
-    }};
-}
+use args::ExperimentArgs;
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -40,17 +34,6 @@ use std::process::ExitCode;
 struct Cli {
     #[command(subcommand)]
     command: Command,
-}
-
-/// The experiment and the overrides applied to it.
-#[derive(Args, Clone)]
-pub struct ExperimentArgs {
-    /// Experiment file (TOML) or built-in experiment name; the built-in Lissajous if omitted.
-    pub experiment: Option<PathBuf>,
-    /// Override a parameter by its path in the file, e.g. learning.phi=6,
-    /// control.zeta1=1.5, initial.q0_deg[2]=70 (list positions count from 1); repeatable.
-    #[arg(long = "set", value_name = "PATH=VALUE")]
-    pub set: Vec<String>,
 }
 
 /// `taskilc sweep`'s subcommands.

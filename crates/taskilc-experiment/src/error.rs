@@ -1,5 +1,9 @@
 //! A refused experiment: which file, which field, which value, why, and where in the file.
 
+/// The file an override that cannot be read is refused in: a front end names it its own way
+/// ([`InputError::line_naming_overrides`]).
+pub const OVERRIDE_SOURCE: &str = "<override>";
+
 /// A refused experiment file (or override): one line naming the file, the field path as a person
 /// reads it in the file (list positions count from 1, as joints are numbered), the value and the
 /// reason, with the line when it is known.
@@ -16,9 +20,9 @@ pub struct InputError {
     pub reason: String,
     /// Line in the file, when known.
     pub line: Option<usize>,
-    /// The override that set the refused value (its `text` as given: `learning.phi=6`); `None`
-    /// for a value as the file has it. Boxed, to keep the error small.
-    pub set_by: Option<Box<crate::Override>>,
+    /// The override that set the refused value, as given (`learning.phi=6`); `None` for a value
+    /// as the file has it. Boxed, to keep the error small.
+    pub set_by: Option<Box<String>>,
 }
 
 impl InputError {
@@ -71,7 +75,7 @@ impl InputError {
     /// The line, overrides named by `flag`, else as `<override>` and "the override".
     fn line_with(&self, flag: Option<&str>) -> String {
         let file = match flag {
-            Some(flag) if self.file == crate::overrides::SOURCE => flag,
+            Some(flag) if self.file == OVERRIDE_SOURCE => flag,
             _ => self.file.as_str(),
         };
         let mut out = format!("{file}: ");
@@ -86,7 +90,7 @@ impl InputError {
         out.push_str(&self.reason);
         if let Some(o) = &self.set_by {
             let by = flag.unwrap_or("the override");
-            out.push_str(&format!(" (set by {by} {})", o.text));
+            out.push_str(&format!(" (set by {by} {o})"));
         }
         if let Some(l) = self.line {
             out.push_str(&format!(" (line {l})"));

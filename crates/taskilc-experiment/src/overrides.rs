@@ -2,7 +2,7 @@
 //! the parsed file before anything is built, so that an overridden value is checked exactly as
 //! if it had been written in the file.
 
-use crate::error::InputError;
+use crate::error::{InputError, OVERRIDE_SOURCE};
 
 /// One override: a field path (list positions from 1) and a TOML value.
 #[derive(Clone, Debug, PartialEq)]
@@ -26,7 +26,7 @@ enum Segment {
 /// Where overrides come from in messages: the file of an [`InputError`] refusing an override
 /// that cannot be read. A front end names it as it takes overrides
 /// ([`InputError::line_naming_overrides`]).
-pub const SOURCE: &str = "<override>";
+pub const SOURCE: &str = OVERRIDE_SOURCE;
 
 impl Override {
     /// Parses `path=value`. The value is TOML (`6`, `1.5`, `[1.0, 2.0]`, `"PI"`, `true`); a bare
@@ -74,7 +74,7 @@ impl Override {
 
     fn set(&self, root: &mut toml::Value) -> Result<(), InputError> {
         let fail = |reason: String| InputError {
-            set_by: Some(Box::new(self.clone())),
+            set_by: Some(Box::new(self.text.clone())),
             ..InputError::new(SOURCE, &self.path, &self.value_text, reason)
         };
         let mut here = root;

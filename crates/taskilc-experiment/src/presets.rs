@@ -3,8 +3,6 @@
 //! derived or reconstructed, as each file's comments and `[provenance]` table say); the others
 //! ([`BEYOND`]) go beyond it.
 
-use crate::{InputError, Loaded, Source};
-
 /// The built-in experiments by name, with their text.
 pub const PRESETS: [(&str, &str); 20] = [
     (
@@ -162,17 +160,4 @@ pub fn text(name: &str) -> Option<&'static str> {
 /// How a built-in experiment is named in messages: `<built-in lissajous>`.
 pub fn source_name(name: &str) -> String {
     format!("<built-in {name}>")
-}
-
-/// A built-in experiment, parsed, built and checked.
-pub fn preset(name: &str) -> Result<Loaded, InputError> {
-    Source::preset(name)?.load(&[])
-}
-
-/// Every built-in experiment, in the paper's order.
-pub fn all() -> Vec<Loaded> {
-    NAMES
-        .iter()
-        .map(|n| preset(n).expect("the built-in experiments are valid"))
-        .collect()
 }

@@ -422,7 +422,7 @@ fn overrides_are_checked_like_the_file() {
         (e.path.as_str(), e.value.as_str()),
         ("learning.phi", "\"fast\"")
     );
-    let by = e.set_by.as_ref().map(|o| o.text.as_str());
+    let by = e.set_by.as_deref().map(String::as_str);
     assert_eq!(by, Some("learning.phi=\"fast\""), "{e}");
     assert!(
         e.to_string()

@@ -1,6 +1,6 @@
 //! Paths of one's own: waypoints and sampled paths from CSV files, built from experiment files.
 
-use taskilc_experiment::{Files, InputError, Loaded, parse_in, presets};
+use taskilc_experiment::{Files, InputError, Loaded, parse_in};
 
 const LISSAJOUS: &str = include_str!("../../../experiments/lissajous.toml");
 
@@ -15,7 +15,7 @@ fn with_motion(motion: &str, dir: &std::path::Path) -> Result<Loaded, InputError
 #[test]
 fn a_run_s_desired_path_read_back_from_csv_is_the_same_path() {
     let dir = tempfile::tempdir().unwrap();
-    let lissajous = presets::preset("lissajous").unwrap().experiment;
+    let lissajous = taskilc_experiment::preset("lissajous").unwrap().experiment;
     let mut learner = lissajous.learner().unwrap();
     let mut rec = learner.new_record();
     learner.run_trial(&mut rec).unwrap();
@@ -221,7 +221,7 @@ fn the_handwriting_robot_writes_a_word_with_the_pen_on_the_paper() {
 
 #[test]
 fn the_arm_draws_a_leaf_from_an_svg_file() {
-    let l = presets::preset("svg-drawing").unwrap();
+    let l = taskilc_experiment::preset("svg-drawing").unwrap();
     assert_eq!(l.experiment.motion.kind(), "svg");
     let mut learner = l.experiment.learner().unwrap();
     let mut rec = learner.new_record();

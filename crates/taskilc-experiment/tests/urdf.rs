@@ -53,7 +53,7 @@ fn the_planar_arm_from_urdf_learns_exactly_as_the_planar_kind() {
         "[robot]\nkind = \"urdf\"\nfile = \"robots/planar4.urdf\"\ntip_link = \"tool\"\ngravity_mps2 = [0.0, 0.0, 0.0]",
     );
     let urdf = built_in(&text).unwrap();
-    let planar = presets::preset("lissajous").unwrap();
+    let planar = taskilc_experiment::preset("lissajous").unwrap();
     let (a, b) = (&urdf.experiment.robot, &planar.experiment.robot);
     assert_eq!(a.dof(), 4);
     assert_eq!(a.joints(), b.joints());
@@ -67,7 +67,7 @@ fn the_planar_arm_from_urdf_learns_exactly_as_the_planar_kind() {
     assert_eq!(kernel(&urdf), taskilc::Kernel::Planar { joints: 4 });
     same_trials(&urdf, &planar, 10, 1e-12);
     // and the built-in twin is this experiment
-    let twin = presets::preset("lissajous-urdf").unwrap();
+    let twin = taskilc_experiment::preset("lissajous-urdf").unwrap();
     assert_eq!(
         twin.experiment.robot.joints(),
         urdf.experiment.robot.joints()
@@ -83,7 +83,7 @@ fn the_handwriting_robot_from_urdf_learns_exactly_as_the_serial_kind() {
         "[robot]\nkind = \"urdf\"\nfile = \"robots/handwriting4.urdf\"\nbase_link = \"base\"\ntip_link = \"pen_tip\"\ntool_m = [0.0, 0.0, 0.0]",
     );
     let urdf = built_in(&text).unwrap();
-    let serial = presets::preset("handwriting-circle").unwrap();
+    let serial = taskilc_experiment::preset("handwriting-circle").unwrap();
     let (a, b) = (&urdf.experiment.robot, &serial.experiment.robot);
     assert_eq!(a.joints(), b.joints());
     assert_eq!(a.links(), b.links());
@@ -131,7 +131,7 @@ fn urdf_refusals_name_the_file_the_element_and_the_value() {
 
 #[test]
 fn the_seven_joint_arm_learns_a_circle_in_space() {
-    let l = presets::preset("arm7-circle").unwrap();
+    let l = taskilc_experiment::preset("arm7-circle").unwrap();
     let exp = &l.experiment;
     assert_eq!(exp.robot.dof(), 7);
     assert_eq!(exp.robot.task(), taskilc::Task::XYZ);
@@ -158,7 +158,9 @@ fn the_seven_joint_arm_learns_a_circle_in_space() {
 fn in_space_the_learned_input_tends_to_section_2s_ideal_input() {
     // v_d by the null-space integration of eqs. 30-31 (m = 3, four redundant joints), against
     // the v_n that eq. 3 learns trial by trial: two computations that share only the model
-    let exp = presets::preset("arm7-circle").unwrap().experiment;
+    let exp = taskilc_experiment::preset("arm7-circle")
+        .unwrap()
+        .experiment;
     let ideal = taskilc::analysis::ideal::ideal_motion(&exp).unwrap();
     assert!(ideal.max_path_error() < 1e-6, "{}", ideal.max_path_error());
     let mut learner = exp.learner().unwrap();

@@ -167,7 +167,12 @@ fn use_tree(b: &[u8], mut i: usize, prefix: &[String], out: &mut Vec<Vec<String>
 }
 
 fn read_sources() -> Vec<Source> {
-    let root = src_dir();
+    read_sources_in(&src_dir())
+}
+
+/// The sources of the crate whose source folder is `root`.
+fn read_sources_in(root: &Path) -> Vec<Source> {
+    let root = root.to_path_buf();
     let mut files = Vec::new();
     let mut stack = vec![root.clone()];
     while let Some(dir) = stack.pop() {
@@ -190,7 +195,10 @@ fn read_sources() -> Vec<Source> {
             .iter()
             .map(|s| s.to_string_lossy().into_owned())
             .collect();
-        if matches!(module.last().map(String::as_str), Some("mod" | "lib")) {
+        if matches!(
+            module.last().map(String::as_str),
+            Some("mod" | "lib" | "main")
+        ) {
             module.pop();
         }
         module
@@ -203,7 +211,10 @@ fn read_sources() -> Vec<Source> {
             .iter()
             .map(|s| s.to_string_lossy().into_owned())
             .collect();
-        if matches!(module.last().map(String::as_str), Some("mod" | "lib")) {
+        if matches!(
+            module.last().map(String::as_str),
+            Some("mod" | "lib" | "main")
+        ) {
             module.pop();
         }
         let text = std::fs::read_to_string(p).expect("readable source");
@@ -477,6 +488,41 @@ fn no_two_files_import_each_other() {
         circles.is_empty(),
         "files that import each other, round a circle (each file should only import files that do not import it back; move what both need into a file of its own below them):\n{}\n",
         shown.join("\n")
+    );
+}
+
+/// The rule holds in every crate of the workspace, not only in the core: the crates beside this
+/// one are read from their source folders.
+#[test]
+fn no_crate_of_the_workspace_has_files_that_import_each_other() {
+    let crates = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("crates/");
+    let mut found = Vec::new();
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(crates)
+        .expect("crates/ readable")
+        .map(|e| e.expect("entry").path().join("src"))
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.sort();
+    assert!(dirs.len() >= 9, "the workspace's crates: {dirs:?}");
+    for dir in dirs {
+        let name = dir
+            .parent()
+            .and_then(|p| p.file_name())
+            .expect("a crate's folder");
+        for circle in file_circles(&read_sources_in(&dir)) {
+            found.push(format!(
+                "{}: {}",
+                name.to_string_lossy(),
+                circle.join(" <-> ")
+            ));
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "files that import each other, round a circle (move what both need into a file of its own below them):\n{}\n",
+        found.join("\n")
     );
 }
 

@@ -1,0 +1,271 @@
+//! From the typed file to the core's [`Experiment`]: one builder per table. The builders turn
+//! units and shapes (degrees to radians, inertia lists to tensors, the path tables to motions)
+//! and name the file's fields in what the core refuses; every rule that needs no file is the
+//! core's [`Experiment::validate`], run last.
+
+use crate::error::InputError;
+use crate::files::Files;
+use crate::schema::*;
+
+mod checks;
+mod motion;
+mod robot;
+mod world;
+
+pub use motion::motion;
+use robot::with_task;
+pub use robot::{robot, urdf};
+use std::sync::Arc;
+use taskilc::dynamics::constraint::{PointOnPlane, Stabilization};
+use taskilc::error::list;
+use taskilc::experiment::{CONSTRAINT_TOLERANCE, ContactSetup};
+use taskilc::sim::step_size::Integration;
+use taskilc::sim::step_size::Substeps;
+use taskilc::{DType, Damping, Experiment, JointVector, LearningLaw, PiType, TaskGains};
+pub use world::{DEFAULT_DISTURBANCE_BANDWIDTH_HZ, DEFAULT_STRIBECK_SPEED};
+use world::{learning_options, realities};
+
+/// Builds and validates the experiment of `spec`; `source` names the file in refusals. With
+/// `known`, validated by [`Experiment::check_reusing`] with it ([`crate::Source::load_reusing`]).
+pub fn experiment(
+    spec: &ExperimentSpec,
+    source: &str,
+    files: &Files,
+    known: Option<Integration>,
+) -> Result<(Experiment, Integration), InputError> {
+    if let Some(s) = &spec.sensing
+        && s.velocity == VelocitySpec::Exact
+        && let Some(f) = s.velocity_cutoff_hz
+    {
+        return Err(InputError::new(
+            source,
+            "sensing.velocity_cutoff_hz",
+            f,
+            "applies to velocity = \"difference\" only: an exact velocity is not filtered",
+        ));
+    }
+    let (robot, limits) = robot(&spec.robot, &spec.name, source, files)?;
+    let robot = with_task(robot, spec, source)?;
+    let m = robot.task().dim();
+    let n = robot.dof();
+    let solve = spec.initial.solve.is_some() || spec.initial.q0_deg.is_none();
+    let guess = spec
+        .initial
+        .q0_deg
+        .clone()
+        .unwrap_or_else(|| vec![DEFAULT_GUESS_DEG; n]);
+    let q0 = &guess;
+    if q0.len() != n {
+        return Err(InputError::new(
+            source,
+            "initial.q0_deg",
+            list(q0),
+            format!("has {} entries, the robot has {n} joints", q0.len()),
+        ));
+    }
+    let contact = spec.contact.as_ref().map(contact);
+    if spec.initial.project_q0 && contact.is_none() {
+        return Err(InputError::new(
+            source,
+            "initial.project_q0",
+            true,
+            "needs a [contact] table: there is no constraint to project onto",
+        ));
+    }
+    let c = &spec.control;
+    let damping = match &c.damping_nms {
+        None => Damping::FromInertia,
+        Some(d) => Damping::Given(d.clone()),
+    };
+    let mut experiment = Experiment {
+        name: spec.name.clone(),
+        robot,
+        q0: JointVector::from_degrees(q0),
+        motion: motion(
+            &spec.motion,
+            m,
+            source,
+            files,
+            if spec.simulation.dt_s > 0.0 && spec.simulation.dt_s.is_finite() {
+                spec.simulation.dt_s
+            } else {
+                0.0
+            },
+        )?,
+        hold: spec.motion.hold_s,
+        gains: TaskGains {
+            k: c.k_npm,
+            zeta0: c.zeta0,
+            zeta1: c.zeta1,
+        },
+        damping,
+        learning: learning(&spec.learning, source)?,
+        trials: spec.learning.trials,
+        dt: spec.simulation.dt_s,
+        max_joint_speed: spec.simulation.max_joint_speed_radps,
+        gravity_compensation: c.gravity_compensation,
+        contact,
+        limits,
+        realities: realities(spec, n),
+        learning_options: learning_options(&spec.learning),
+        substeps: match spec.simulation.substeps {
+            SubstepsSpec::Default | SubstepsSpec::Auto(_) => Substeps::Auto,
+            SubstepsSpec::Count(m) => Substeps::Fixed(m),
+        },
+    };
+    if let Some(lift) = experiment.contact.and_then(|c| c.lift) {
+        lift_pen(&mut experiment, lift, source)?;
+    }
+    if solve {
+        solve_start(&mut experiment, &guess, source)?;
+    } else if spec.initial.project_q0 || experiment.contact.is_some() {
+        start_on_paper(&mut experiment, spec, source)?;
+    }
+    let integration = match known {
+        Some(known) => experiment.check_reusing(known),
+        None => experiment.check(),
+    }
+    .map_err(|e| InputError::from_core(source, e))?;
+    Ok((experiment, integration))
+}
+
+/// `initial.solve` (or no `q0_deg`): the posture nearest the guess whose tool is on x_d(0), and
+/// with contact whose pen is on the paper; refused with the residual if there is none near it.
+fn solve_start(experiment: &mut Experiment, guess: &[f64], source: &str) -> Result<(), InputError> {
+    if guess.iter().any(|q| !q.is_finite()) {
+        return Ok(()); // refused by validate, with the joint
+    }
+    match experiment.start_on_path() {
+        Ok(q) => {
+            experiment.q0 = q;
+            Ok(())
+        }
+        Err(residual) => {
+            let (x, _) = experiment.motion.desired(0.0);
+            Err(InputError::new(
+                source,
+                "initial.q0_deg",
+                list(guess),
+                format!(
+                    "no posture near this guess puts the tool on x_d(0) = ({}) m{}: {residual:.3e} m left after 100 Newton steps; try another guess",
+                    (0..experiment.robot.task().dim())
+                        .map(|i| format!("{:.4}", x[i]))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    if experiment.contact.is_some() {
+                        " with the pen on the paper"
+                    } else {
+                        ""
+                    }
+                ),
+            ))
+        }
+    }
+}
+
+/// With contact, a start posture off the paper: moved onto it with `project_q0`, else refused
+/// with the distance and the nearest posture on it.
+fn start_on_paper(
+    experiment: &mut Experiment,
+    spec: &ExperimentSpec,
+    source: &str,
+) -> Result<(), InputError> {
+    if experiment.q0.iter().any(|q| !q.is_finite()) {
+        return Ok(()); // refused by validate, with the joint
+    }
+    let Some(phi) = experiment
+        .start_constraint_value()
+        .filter(|phi| phi.abs() > CONSTRAINT_TOLERANCE)
+    else {
+        return Ok(());
+    };
+    let projected = experiment.projected_start_posture();
+    match (spec.initial.project_q0, projected) {
+        (true, Some(q)) => {
+            experiment.q0 = q;
+            Ok(())
+        }
+        (_, projected) => {
+            let offer = match projected {
+                Some(q) => format!(
+                    "; set initial.project_q0 = true to start from the nearest posture on it, q0_deg = {} (or initial.solve = \"nearest\" to put the pen on x_d(0) too)",
+                    list(&q.iter().map(|x| x.to_degrees()).collect::<Vec<_>>())
+                ),
+                None => "; no posture on the paper was found near it".to_string(),
+            };
+            let mut e = taskilc::experiment::rules::off_the_paper(
+                spec.initial.q0_deg.as_deref().unwrap_or_default(),
+                phi,
+            );
+            e.reason.push_str(&offer);
+            Err(InputError::from_core(source, e))
+        }
+    }
+}
+
+/// `[learning]`: D-type (eq. 3) or PI-type (eq. 23).
+pub fn learning(l: &LearningSpec, source: &str) -> Result<Arc<dyn LearningLaw>, InputError> {
+    Ok(match l.law {
+        LawSpec::D => {
+            if let Some(psi) = l.psi.filter(|p| *p != 0.0) {
+                return Err(InputError::new(
+                    source,
+                    "learning.psi",
+                    psi,
+                    "is only used by law = \"PI\" (eq. 23)",
+                ));
+            }
+            Arc::new(DType { phi: l.phi })
+        }
+        LawSpec::Pi => {
+            let Some(psi) = l.psi else {
+                return Err(InputError::about(
+                    source,
+                    "learning",
+                    "missing field `psi` (law = \"PI\", eq. 23)",
+                ));
+            };
+            Arc::new(PiType { phi: l.phi, psi })
+        }
+    })
+}
+
+/// `[contact]`: the pen on the plane z = height, Baumgarte-stabilised, pressing with λ_d.
+pub fn contact(c: &ContactSpec) -> ContactSetup {
+    ContactSetup {
+        constraint: PointOnPlane::horizontal(c.plane_height_m),
+        stabilization: Stabilization {
+            omega: c.stabilization_omega_radps,
+            zeta: c.stabilization_zeta,
+        },
+        lambda_d: c.lambda_d_n,
+        force_gain: c.force_gain,
+        project: c.project,
+        lift: c.lift_m,
+    }
+}
+
+/// `contact.lift_m`: the motion lifted by the height on its travel moves, along the task's z.
+fn lift_pen(experiment: &mut Experiment, lift: f64, source: &str) -> Result<(), InputError> {
+    let refuse = |why: String| InputError::new(source, "contact.lift_m", lift, why);
+    let Some(axis) = experiment
+        .robot
+        .task()
+        .coords()
+        .iter()
+        .position(|&c| c == 2)
+    else {
+        return Err(refuse(
+            "needs z among the task's coordinates to lift the pen ([task] coordinates = [\"x\", \"y\", \"z\"])".into(),
+        ));
+    };
+    let lifted = taskilc::motion::pen::PenLift::new(experiment.motion.clone(), axis, lift)
+        .map_err(|e| refuse(e.to_string()))?;
+    experiment.motion = Arc::new(lifted);
+    // before the start posture is solved on the first stroke: the strokes are on the paper
+    if let Some(c) = experiment.contact {
+        taskilc::experiment::rules::strokes_on_the_paper(experiment, &c.constraint)
+            .map_err(|e| InputError::from_core(source, e))?;
+    }
+    Ok(())
+}
