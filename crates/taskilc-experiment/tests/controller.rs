@@ -269,7 +269,7 @@ fn overflowing_readings_and_the_last_half_sample() {
         .torque(0.0, &exp.q0, &[1e308; 4], &mut tau)
         .unwrap_err();
     assert!(
-        matches!(e, ControlError::NonFinite { what: "tau", .. }),
+        matches!(e, ControlError::NonFinite { what: "u", .. }),
         "{e}"
     );
     assert_eq!(tau, vec![0.0; 4]);
