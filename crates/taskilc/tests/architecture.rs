@@ -206,22 +206,12 @@ fn read_sources_in(root: &Path) -> Vec<Source> {
     let modules: BTreeSet<Vec<String>> = files.iter().map(module_of).collect();
     for p in &files {
         let rel = p.strip_prefix(&root).expect("under src");
-        let mut module: Vec<String> = rel
-            .with_extension("")
-            .iter()
-            .map(|s| s.to_string_lossy().into_owned())
-            .collect();
-        if matches!(
-            module.last().map(String::as_str),
-            Some("mod" | "lib" | "main")
-        ) {
-            module.pop();
-        }
+        let module = module_of(p);
         let text = std::fs::read_to_string(p).expect("readable source");
         let (code, tests) = strip_tests(&strip_comments(&text));
         let dir = if rel
             .file_name()
-            .is_some_and(|f| f == "mod.rs" || f == "lib.rs")
+            .is_some_and(|f| f == "mod.rs" || f == "lib.rs" || f == "main.rs")
         {
             p.parent().expect("dir").to_path_buf()
         } else {
