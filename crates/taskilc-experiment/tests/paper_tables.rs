@@ -18,7 +18,7 @@ const TABLE_II_C: [f64; 4] = [0.862, 0.569, 0.129, 0.0356];
 #[test]
 fn mass_matrix_at_the_start_posture_reproduces_table_iii() {
     let exp = common::paper("lissajous");
-    let ws = exp.start_workspace();
+    let ws = exp.start_robot_data();
     for (i, row) in TABLE_III.iter().enumerate() {
         let scale = row.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
         for (j, &printed) in row.iter().enumerate() {

@@ -28,8 +28,8 @@
 //! | [`motion`] | the desired motion x_d(t): timing laws, paths (eqs. 19, 20, 22, 29), splines, strokes, the pen's lift |
 //! | [`world`] | the imperfect world ([`Realities`]): mismatched plant, friction, disturbances, sensors |
 //! | [`dynamics`] | H(q), h(q, q-dot), forward dynamics (eq. 1); the pen's constraint (eqs. 24-25) |
-//! | [`control`] | the feedback law (eq. 2, eq. 26), the damping of eq. 21, the digital loop's stability |
-//! | [`learning`] | the learning laws (eqs. 3, 23, 27), the Q-filter, the update between trials, the convergence conditions |
+//! | [`control`] | the feedback law (eq. 2, eq. 26), the damping of eq. 21, the loop at rest as its linear analyses read it, the digital loop's stability |
+//! | [`learning`] | the learning laws (eqs. 3, 23, 27), learned signals given from outside, the Q-filter, the update between trials, the convergence conditions |
 //! | [`record`] | a trial's sampled signals and its figures of merit, the verdict over trials |
 //! | [`sim`] | the closed loop integrated by RK4: kernels, the trial loops, the step size |
 //! | [`experiment`] | the problem ([`Experiment`]), its rules and warnings, the learner, lockstep, inspection |

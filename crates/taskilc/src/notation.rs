@@ -6,12 +6,13 @@
 //! |---|---|---|---|---|---|
 //! | t, T | time; duration of the motion, after which x_d(T) is held | s | `t`, `motion.duration()` | `t`, `motion.duration_s` | `Trial.t` |
 //! | dt, N | the grid step and the samples per trial, t_k = k dt | s, 1 | `dt`, `samples()` | `simulation.dt_s` | |
-//! | h | one RK4 step, dt / substeps (`h` means only this) | s | `h` (`sim::rk4`), `Substeps` | `simulation.substeps` | |
+//! | h | one RK4 step, dt / substeps (the variable `h` in code means only this; h(q, q̇) in formulas is the bias torques below) | s | `h` (`sim::rk4`), `Substeps` | `simulation.substeps` | |
 //! | x | endpoint (task) position | m | `x` | `x`, `y` | `Trial.x` |
 //! | x_d | desired endpoint position | m | `x_d` | `x_d`, `y_d` | `Trial.x_d` |
 //! | ẋ, ẋ_d | endpoint velocity and desired velocity | m/s | `xdot`, `xdot_d` | `xdot`, `ydot` | `Trial.xdot` |
 //! | Δx, Δẋ | x − x_d and ẋ − ẋ_d | m, m/s | `dx`, `dx_dot` | | |
 //! | q, q̇, q̈ | relative joint angles, velocities, accelerations | rad, rad/s, rad/s² | `q`, `qdot` (fields of `State` and `TrialRecord`), `qddot` | `q1..qn`, `qdot1..qdotn`, `initial.q0_deg` | `Trial.q`, `Trial.qdot` |
+//! | τ, τ_f, τ_d | the torque applied to the plant: u with friction and disturbances (imperfect world) | N m | `tau`, `tau_f`, `dist` (`sim/imperfect_world.rs`), `Friction::torque` | | |
 //! | u | joint torques of eq. 2 (eq. 26 with contact) | N m | `u` (`TrialRecord::u`, `Controller::torque`'s output) | `u1..un` | `Trial.u`, `Controller.torque()`; C `taskilc_controller_torque(.., u)` |
 //! | H(q) | inertia (mass) matrix of eq. 1 | kg m² | `RobotData::mass`, `mass` | `mass_matrix` (inspect) | `Robot.mass_matrix` |
 //! | h(q, q̇) | bias torques: Coriolis, centrifugal and gravity, `(½ Ḣ + S) q̇ + g(q)` | N m | `dynamics::bias_torques`, `bias` | `bias_torque` (inspect) | `Robot.bias_torque` |
@@ -29,7 +30,7 @@
 //! | A = ∂φ/∂q | constraint gradient | m/rad | `a` | `constraint_gradient` (inspect) | |
 //! | λ, λ_d | contact force (Lagrange multiplier of eq. 24), desired pressing force | N | `lambda`, `lambda_d` | `lambda_n` (trial CSV, log), `contact.lambda_d_n` | `Trial.lambda_n`, `Trial.lambda_d_n` |
 //! | Λ | force learning gain of eq. 27 | 1 | `ForceLearning::gain` | `contact.force_gain` | |
-//! | σ_n | learned force correction of trial n (eq. 27) | N | `sigma` (record, learner) | `force_correction_n` (trial CSV, feedforward file; an older file's `sigma` is read) | `Trial.force_correction_n`; C `taskilc_controller_set_feedforward(.., force_correction_n)` |
+//! | σ_n | learned force correction of trial n (eq. 27) | N | `sigma` (record, learner), `force_feedforward()` (learner, controller) | `force_correction_n` (trial CSV, feedforward file; an older file's `sigma` is read) | `Trial.force_correction_n`; C `taskilc_controller_set_feedforward(.., force_correction_n)` |
 //! | σ | path parameter in [0, 1], advanced by the timing law (eqs. 20, 29) | 1 | `Timing::eval`, `Path::point(sigma)` | | |
 //! | w = 2π σ | the angle parameter of eqs. 19 and 28 | rad | `w` | | |
 //!

@@ -318,12 +318,7 @@ fn read_sources_in(root: &Path) -> Vec<Source> {
             reexports,
         });
     }
-    let root_len = root.components().count();
-    sources.retain(|s| {
-        let p: PathBuf = root.join(&s.file);
-        let _ = root_len;
-        !test_only.contains(&p)
-    });
+    sources.retain(|s| !test_only.contains(&root.join(&s.file)));
     sources
 }
 
@@ -368,7 +363,16 @@ fn every_import_points_down_the_layer_order() {
             continue;
         };
         for (p, line) in &s.paths {
-            let Some(top) = p.first() else { continue };
+            // a name the crate root re-exports (`crate::Experiment`) counts as its module's
+            let top = match p.first() {
+                Some(top) if rank(top).is_some() => top.clone(),
+                Some(_) => match resolve(&sources, p).and_then(|t| t.module.first()) {
+                    Some(m) => m.clone(),
+                    None => continue,
+                },
+                None => continue,
+            };
+            let top = &top;
             match rank(top) {
                 Some(r) if r > own_rank => wrong.push(format!(
                     "src/{}:{line}: `{}` imports `crate::{}`, a layer above it: `{top}` comes after `{own}` in {}. Move what `{own}` needs from `{top}` down into `{own}` or a layer below, or pass it in as a parameter",

@@ -49,7 +49,7 @@ impl PointOnPlane {
 
     /// Moves `q` onto φ(q) = 0 by minimum-norm Newton steps `q -= A^T φ / (A A^T)`, at most
     /// `max_steps` of them, until |φ| < `tol` (m). Returns whether it got there; on return the
-    /// workspace holds the kinematics at the final q. Allocation-free; `a` is scratch.
+    /// robot data holds the kinematics at the final q. Allocation-free; `a` is scratch.
     pub fn project_positions(
         &self,
         robot: &crate::model::Robot,
@@ -158,7 +158,7 @@ pub struct Impact {
 /// the projection of q̇⁻ onto the constraint's tangent space in the metric of H (the nearest
 /// velocity in kinetic energy that keeps the pen on the paper). The kinetic energy lost is that
 /// of the removed normal component, `½ (A q̇⁻)² / (A H⁻¹ Aᵀ)`; nothing else changes. `qdot`
-/// holds q̇⁻ on entry and q̇⁺ on return; the workspace's kinematics and H are computed at `q`,
+/// holds q̇⁻ on entry and q̇⁺ on return; the robot data's kinematics and H are computed at `q`,
 /// `a` receives A and `y` H⁻¹ Aᵀ. Allocation-free.
 pub fn plastic_impact(
     constraint: &PointOnPlane,
@@ -216,7 +216,7 @@ pub(crate) struct ConstraintRow<'a> {
     pub accel_bias: f64,
 }
 
-/// The constraint force of eq. 24 on an LDL^T factor of H (the workspace's or a fused kernel's):
+/// The constraint force of eq. 24 on an LDL^T factor of H (the robot data's or a fused kernel's):
 /// φ̇ = A q̇, γ by the stabilisation, then the Schur complement ([`linalg::schur_complement`]).
 /// `qddot` holds the unconstrained accelerations on entry and the constrained ones on return; `y`
 /// receives H^-1 A^T. The one implementation for the modular path and every fused kernel.

@@ -96,12 +96,18 @@ impl Experiment {
         (self.horizon() / self.dt).round() as usize + 1
     }
 
-    /// H(q(0)) (row-major) and the workspace evaluated at q(0).
-    pub fn start_workspace(&self) -> RobotData {
+    /// The robot data (kinematics and H(q(0)), row-major) evaluated at q(0).
+    pub fn start_robot_data(&self) -> RobotData {
         let mut ws = RobotData::new(&self.robot);
         kinematics::forward_kinematics(&self.robot, &mut ws, &self.q0);
         dynamics::mass_matrix(&self.robot, &mut ws);
         ws
+    }
+
+    /// The former name of [`start_robot_data`](Self::start_robot_data).
+    #[deprecated(note = "renamed `start_robot_data`: \"workspace\" is the reachable set")]
+    pub fn start_workspace(&self) -> RobotData {
+        self.start_robot_data()
     }
 
     /// φ(q(0)) for constrained experiments (m).
@@ -176,7 +182,7 @@ impl Experiment {
         match &self.damping {
             Damping::Given(c) => JointVector::from_slice(c),
             Damping::FromInertia => {
-                damping_from_inertia(&self.start_workspace(), self.gains.k, self.gains.zeta0)
+                damping_from_inertia(&self.start_robot_data(), self.gains.k, self.gains.zeta0)
             }
         }
     }

@@ -32,7 +32,7 @@ pub fn condition_holds(phi: f64, gains: &TaskGains) -> bool {
 /// inside the unit circle:
 ///
 /// ```text
-/// 0 < Φ h λ_max(J H⁻¹ Jᵀ) < 2,   h = T_c (digital),  h = dt / 2 (continuous, on the grid)
+/// 0 < Φ T λ_max(J H⁻¹ Jᵀ) < 2,   T = T_c (digital),  T = dt / 2 (continuous, on the grid)
 /// ```
 ///
 /// (for the continuous controller the learned signal is interpolated linearly over each grid
@@ -42,12 +42,12 @@ pub fn condition_holds(phi: f64, gains: &TaskGains) -> bool {
 /// the sample rate's Nyquist frequency, whatever Appendix A's condition says.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LearningLimit {
-    /// h: the controller period T_c (digital; α T_c / 2 when the velocity is differenced and
+    /// T: the controller period T_c (digital; α T_c / 2 when the velocity is differenced and
     /// low-passed by α) or half the grid step (continuous) (s).
     pub step_s: f64,
     /// The largest eigenvalue of J H⁻¹ Jᵀ along the path (1/kg).
     pub mobility_per_kg: f64,
-    /// The largest Φ the sampled update converges with, 2 / (h λ_max) (N s/m).
+    /// The largest Φ the sampled update converges with, 2 / (T λ_max) (N s/m).
     pub phi_max: f64,
     /// Whether the controller is digital.
     pub digital: bool,
@@ -60,7 +60,7 @@ pub fn mobility(robot: &Robot, model: &Robot, q: &[f64]) -> f64 {
     let mut ws = RobotData::new(robot);
     kinematics::forward_kinematics(robot, &mut ws, q);
     dynamics::mass_matrix(robot, &mut ws);
-    let h = DMatrix::from_fn(n, n, |i, j| ws.mass_matrix(i, j));
+    let mass = DMatrix::from_fn(n, n, |i, j| ws.mass_matrix(i, j));
     let j = if robot == model {
         DMatrix::from_fn(ws.task_dim(), n, |r, col| ws.task_jacobian(r, col))
     } else {
@@ -68,10 +68,10 @@ pub fn mobility(robot: &Robot, model: &Robot, q: &[f64]) -> f64 {
         kinematics::forward_kinematics(model, &mut wn, q);
         DMatrix::from_fn(wn.task_dim(), n, |r, col| wn.task_jacobian(r, col))
     };
-    let Some(h_inv) = h.try_inverse() else {
+    let Some(mass_inv) = mass.try_inverse() else {
         return f64::INFINITY;
     };
-    let m = &j * h_inv * j.transpose();
+    let m = &j * mass_inv * j.transpose();
     let m = (&m + m.transpose()) * 0.5;
     nalgebra::SymmetricEigen::try_new(m, f64::EPSILON, 10_000)
         .map_or(f64::INFINITY, |e| e.eigenvalues.max())
@@ -79,7 +79,7 @@ pub fn mobility(robot: &Robot, model: &Robot, q: &[f64]) -> f64 {
 
 /// The [`LearningLimit`] of the loop `lp` over `postures` of the true robot. A digital
 /// controller that differences its angle readings sees the held force's effect on the mean
-/// velocity over the period, half the end velocity, through its low-pass α: h = α T_c / 2 then.
+/// velocity over the period, half the end velocity, through its low-pass α: T = α T_c / 2 then.
 pub fn learning_limit(lp: &LinearLoop, postures: &[JointVector]) -> LearningLimit {
     let mobility_per_kg = postures
         .iter()

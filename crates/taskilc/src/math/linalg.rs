@@ -3,7 +3,7 @@
 //! constraint row on that factor (eq. 24).
 //!
 //! One algorithm serves every storage: the fused kernels' stack arrays `[[f64; N]; N]`, whose
-//! size is known at compile time, and the workspace's row-major buffers of runtime size
+//! size is known at compile time, and the robot data's row-major buffers of runtime size
 //! ([`RowMajor`]). Both go through the same generic functions below, so the operations and
 //! their order, and hence the results, are the same to the bit.
 
@@ -379,7 +379,7 @@ mod tests {
         }
     }
 
-    /// The fixed-size storage of the fused kernels and the row-major storage of the workspace,
+    /// The fixed-size storage of the fused kernels and the row-major storage of the robot data,
     /// through the size-dispatched and the general path, give the same factor and the same
     /// solution to the bit.
     fn storages_agree<const N: usize>() {

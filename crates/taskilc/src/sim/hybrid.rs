@@ -194,6 +194,9 @@ impl Core {
             rec.q[k * dof..(k + 1) * dof].copy_from_slice(&s.q);
             rec.qdot[k * dof..(k + 1) * dof].copy_from_slice(&s.qdot);
             self.set_phase(hybrid, on_paper, writing);
+            // the learned signals at substep j, interpolated here rather than by
+            // `grid::learned_at` (at j = m this is v_k + (v_k+1 - v_k) 1, not v_k+1: the pen's
+            // numbers were made so)
             let learned = |j: f64| -> (Vector3<f64>, f64) {
                 let a = j / m as f64;
                 if k + 1 >= n || j == 0.0 {
@@ -345,7 +348,8 @@ impl Core {
 
     /// The substep of length `h` from `start` at `t` crossed the paper: finds the touch-down
     /// instant by bisection, applies the plastic impact, and integrates the rest of the
-    /// substep on the paper. Returns the state at its end.
+    /// substep on the paper. Returns the state at its end, or `None` for a pen under the paper by
+    /// round-off that is rising (no impact).
     #[allow(clippy::too_many_arguments)]
     fn touch_down(
         &mut self,

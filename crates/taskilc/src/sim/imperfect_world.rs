@@ -39,7 +39,7 @@ use nalgebra::Vector3;
 /// The true robot and everything the imperfect world adds, with its preallocated scratch.
 #[derive(Debug)]
 pub(in crate::sim) struct ImperfectWorld {
-    /// The true robot, its workspace and the contact, driven by a given torque.
+    /// The true robot, its robot data and the contact, driven by a given torque.
     plant: ClosedLoop,
     /// The kernel that evaluates it, chosen once.
     kernel: Kernel,
@@ -65,7 +65,7 @@ pub(in crate::sim) struct ImperfectWorld {
 }
 
 impl ImperfectWorld {
-    /// The imperfect world of `realities` around the nominal `robot`, for a grid of `samples`
+    /// The imperfect world of `realities` around the `nominal` closed loop, for a grid of `samples`
     /// steps of `dt`. The rate must already be checked ([`Realities::controller_period`]).
     pub(in crate::sim) fn new(
         nominal: &ClosedLoop,
@@ -138,7 +138,7 @@ impl ImperfectWorld {
 /// on the nominal model at the state it is given, saturated. Returns the nominal x and x-dot.
 #[allow(clippy::too_many_arguments)]
 fn control(
-    plant: &mut ClosedLoop,
+    nominal: &mut ClosedLoop,
     desired: (Vector3<f64>, Vector3<f64>),
     q: &[f64],
     qdot: &[f64],
@@ -154,7 +154,7 @@ fn control(
         solve,
         effort,
         ..
-    } = plant;
+    } = nominal;
     control::command(
         robot,
         ws,
@@ -170,9 +170,9 @@ fn control(
 }
 
 /// The nominal task position and velocity at a reading (the learning's view).
-fn view(plant: &mut ClosedLoop, q: &[f64], qdot: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
-    kinematics::forward_kinematics(&plant.robot, &mut plant.ws, q);
-    (plant.ws.task_position(), plant.ws.task_velocity(qdot))
+fn view(nominal: &mut ClosedLoop, q: &[f64], qdot: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
+    kinematics::forward_kinematics(&nominal.robot, &mut nominal.ws, q);
+    (nominal.ws.task_position(), nominal.ws.task_velocity(qdot))
 }
 
 /// The true robot's accelerations under the torque `u + dist + τ_f(q̇)`, with the constraint
@@ -308,7 +308,10 @@ impl Core {
             } else {
                 &world.table[k * dof..(k + 1) * dof]
             };
-            // the sample itself: the controller (continuous) and the plant at (t_k, s)
+            // the sample itself: the controller (continuous) and the plant at (t_k, s); the
+            // learned signals at substep j interpolated here, not by `grid::learned_at`: at j = m
+            // this computes v_k + (v_k+1 - v_k) 1, not v_k+1, and the imperfect world's numbers
+            // were made so (one home would change them by a rounding step with substeps)
             let at = |j: usize| {
                 let a = j as f64 / m as f64;
                 if k + 1 < n {
@@ -408,7 +411,7 @@ impl Core {
         let grid = self.dt;
         let ImperfectWorld {
             plant: true_plant,
-            stage: kernel,
+            stage: stage_fn,
             friction,
             period,
             held,
@@ -451,7 +454,7 @@ impl Core {
             };
             plant_accel(
                 true_plant,
-                *kernel,
+                *stage_fn,
                 friction.as_ref(),
                 (tau, tau_f, u_kernel),
                 q,

@@ -1,4 +1,4 @@
-//! The one RK4 driver: a classical fourth-order Runge-Kutta step of the second-order system
+//! The one RK4 driver of the trial loops: a classical fourth-order Runge-Kutta step of the second-order system
 //! q-ddot = f(t, q, q-dot), with the evaluation of f a hook of the caller's.
 //!
 //! The step is split where the controller acts, as MuJoCo's `mj_step1` / `mj_step2` split
@@ -14,6 +14,10 @@
 //! k4 = f(t + h,   q + h q̇₃,     q̇ + h k3)
 //! q  += h/6 (q̇ + 2 q̇₂ + 2 q̇₃ + q̇₄),   q̇ += h/6 (k1 + 2 k2 + 2 k3 + k4)
 //! ```
+//!
+//! where q̇₂ = q̇ + h/2 k1, q̇₃ = q̇ + h/2 k2 and q̇₄ = q̇ + h k3 are the velocities of the stage
+//! states. (Section II's ideal motion integrates eqs. 30-31 with an RK4 of its own,
+//! `analysis::ideal`.)
 //!
 //! Every trial loop steps through it: the ideal world's (one copy per kernel and size), the
 //! imperfect world's, the lifting pen's and lockstep's, whose numbers are packs of four cases

@@ -97,7 +97,7 @@ impl SimulatorSetup {
     }
 }
 
-/// Integrates trials of one experiment. Owns its robot copy and workspace.
+/// Integrates trials of one experiment. Owns its robot copy and robot data.
 #[derive(Debug)]
 pub struct Simulator {
     /// What every trial loop reads.
@@ -117,13 +117,14 @@ impl Simulator {
     /// [`with_kernel`](Self::with_kernel)). Refused when the imperfect world's true robot
     /// cannot be built ([`Mismatch::apply`](crate::world::plant::Mismatch::apply)).
     ///
-    /// A building block: it trusts the rest of its setup and allocates a table of `2 samples`
-    /// desired points. [`Experiment::learner`](crate::Experiment::learner) builds one after
+    /// A building block: it trusts the rest of its setup and allocates a table of `2 samples - 1`
+    /// desired points (none when it is given one that fits). [`Experiment::learner`](crate::Experiment::learner) builds one after
     /// [`Experiment::validate`](crate::Experiment::validate) has checked the grid and its caps.
     ///
     /// # Panics
     ///
-    /// With a pen schedule but no contact, or one whose length is not the samples'.
+    /// With a pen schedule but no contact, or one whose length is not the samples', or with a pen
+    /// schedule in an imperfect world (a pen that lifts is simulated on the ideal plant only).
     pub fn new(setup: SimulatorSetup) -> Result<Self, ModelError> {
         let SimulatorSetup {
             robot,
@@ -155,6 +156,10 @@ impl Simulator {
         } else {
             Some(ImperfectWorld::new(&arm, &realities, dt, samples)?)
         };
+        assert!(
+            imperfect.is_none() || pen_schedule.is_none(),
+            "a pen that lifts between strokes is simulated in the ideal world only"
+        );
         let hybrid = pen_schedule.map(|schedule| {
             let contact = contact.expect("a pen schedule needs the contact it lifts off");
             assert_eq!(schedule.len(), samples, "one phase per grid sample");
@@ -260,7 +265,7 @@ impl Simulator {
     pub fn samples(&self) -> usize {
         self.core.samples
     }
-    /// Step size (s).
+    /// The grid step dt (s); the RK4 step is dt / [`substeps`](Self::substeps).
     pub fn dt(&self) -> f64 {
         self.core.dt
     }

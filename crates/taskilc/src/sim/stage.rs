@@ -1,5 +1,5 @@
 //! One evaluation of the closed loop, as every kernel and trial loop sees it: what it reads
-//! (`Stage`, and the `ClosedLoop` it evaluates: robot, workspace, feedback law, contact),
+//! (`Stage`, and the `ClosedLoop` it evaluates: robot, robot data, feedback law, contact),
 //! what it gives ([`TaskSample`]), and why an evaluation ([`SolveError`]) or a trial
 //! ([`SimError`]) stops.
 
@@ -122,7 +122,7 @@ pub(in crate::sim) struct Solve {
     pub(in crate::sim) y: JointVector,
 }
 
-/// What every kernel evaluates: the robot, its workspace (the modular kernel's; the fused
+/// What every kernel evaluates: the robot, its robot data (the modular kernel's; the fused
 /// kernels leave it untouched), the feedback law, the contact, and the modular kernel's scratch.
 /// (The true robot of an imperfect world is one too, driven by a given torque.)
 #[derive(Debug)]

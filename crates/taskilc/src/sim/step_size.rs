@@ -138,7 +138,7 @@ fn linear_damping(lp: &LinearLoop) -> Vec<f64> {
     c
 }
 
-/// [`stable_step`] at q with the joint damping `c` (`ws` a workspace of the plant). Only a limit below `beat` is wanted: one of `beat` or more is returned as some
+/// [`stable_step`] at q with the joint damping `c` (`ws` the plant's robot data). Only a limit below `beat` is wanted: one of `beat` or more is returned as some
 /// value from `beat` up to it ([`mode_limit_below`]); `f64::INFINITY` for the limit itself.
 fn stable_step_at(
     lp: &LinearLoop,

@@ -26,10 +26,13 @@ pub(in crate::sim) struct Scratch {
 
 /// The simulator's core, read by every trial loop: the closed loop the kernels evaluate, the
 /// desired motion (and its half-step table), the start state, the grid, the runaway limit, the
-/// substeps and the scratch.
+/// substeps and the scratch. Its methods live with the loop they serve: the shared ones here,
+/// the ideal world's step and trial in `ideal_world.rs` (`step_with`, `substep_with`,
+/// `evaluate_with`, `run_trial_with`), the imperfect world's in `imperfect_world.rs`, the
+/// lifting pen's in `hybrid.rs`.
 #[derive(Debug)]
 pub(in crate::sim) struct Core {
-    /// Robot, workspace, feedback law, contact: what the kernel evaluates.
+    /// Robot, robot data, feedback law, contact: what the kernel evaluates.
     pub(in crate::sim) arm: ClosedLoop,
     pub(in crate::sim) motion: Arc<dyn DesiredMotion>,
     /// x_d and x_d-dot at every half step `i dt / 2`, i = 0..2N-2: the same in every trial, so

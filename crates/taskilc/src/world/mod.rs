@@ -13,7 +13,7 @@ use sensing::Sensing;
 /// How the simulated world differs from the ideal one of the paper's simulations. Every part is
 /// optional; [`Realities::default`] is the ideal world, simulated exactly as without it.
 ///
-/// The controller (eq. 2, eq. 26) always works on the nominal nominal robot (`Experiment::robot`); the plant
+/// The controller (eq. 2, eq. 26) always works on the nominal robot (`Experiment::robot`); the plant
 /// is the robot of [`Mismatch::apply`], with friction and disturbance torques. With
 /// [`sensing`](Self::sensing) or [`control_rate_hz`](Self::control_rate_hz) the controller is
 /// digital: evaluated at its sample instants from the sensors' readings, its torque held (zero

@@ -148,7 +148,7 @@ pub(in crate::sim) trait Evaluate {
 
     /// Evaluates the closed loop at `st`.
     fn evaluate(
-        plant: &mut ClosedLoop,
+        arm: &mut ClosedLoop,
         st: &Stage,
         u: &mut [f64],
         qddot: &mut [f64],

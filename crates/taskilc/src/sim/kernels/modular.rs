@@ -12,7 +12,7 @@ use crate::sim::stage::{SolveError, Stage, TaskSample};
 /// Kinematics ([`kinematics::forward_kinematics`]), the feedback law
 /// ([`FeedbackLaw::torque`](crate::control::FeedbackLaw::torque)), forward dynamics
 /// ([`dynamics::forward_dynamics_with`]), the constraint force
-/// ([`constraint::constrained_accelerations`]), all through the workspace.
+/// ([`constraint::constrained_accelerations`]), all through the robot data.
 pub(in crate::sim) struct Modular;
 
 impl Evaluate for Modular {
@@ -27,7 +27,7 @@ impl Evaluate for Modular {
     /// computed only when the applied torque is wanted (the recorded samples).
     #[inline(always)]
     fn evaluate(
-        plant: &mut ClosedLoop,
+        arm: &mut ClosedLoop,
         st: &Stage,
         u: &mut [f64],
         qddot: &mut [f64],
@@ -40,7 +40,7 @@ impl Evaluate for Modular {
             pressing,
             solve: sv,
             effort,
-        } = plant;
+        } = arm;
         let contact = contact.as_ref();
         let (x_d, xdot_d) = st.desired;
         let (q, qdot, v, sigma, torque_out) = (st.q, st.qdot, st.v, st.sigma, st.torque_out);

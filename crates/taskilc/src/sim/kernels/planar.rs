@@ -23,16 +23,16 @@ impl<const N: usize> Evaluate for Planar<N> {
     const JOINTS: usize = N;
     #[inline(always)]
     fn evaluate(
-        plant: &mut ClosedLoop,
+        arm: &mut ClosedLoop,
         st: &Stage,
         u: &mut [f64],
         qddot: &mut [f64],
     ) -> Result<TaskSample, SolveError> {
-        let arm = OneArm::<N>::new(&plant.robot, &plant.law);
+        let one = OneArm::<N>::new(&arm.robot, &arm.law);
         let (x_d, xdot_d) = st.desired;
         let input = st.input.map(|i| &i[..N]);
         let (x, failed) = closed_loop::<f64, _, N>(
-            &arm,
+            &one,
             [x_d.x, x_d.y, xdot_d.x, xdot_d.y],
             (&st.q[..N], &st.qdot[..N]),
             (st.v.x, st.v.y),

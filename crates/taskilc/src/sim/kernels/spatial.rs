@@ -18,19 +18,12 @@ impl<const N: usize> Evaluate for Spatial<N> {
     const JOINTS: usize = N;
     #[inline(always)]
     fn evaluate(
-        plant: &mut ClosedLoop,
+        arm: &mut ClosedLoop,
         st: &Stage,
         u: &mut [f64],
         qddot: &mut [f64],
     ) -> Result<TaskSample, SolveError> {
-        evaluate::<N>(
-            &plant.robot,
-            &plant.law,
-            plant.contact.as_ref(),
-            st,
-            u,
-            qddot,
-        )
+        evaluate::<N>(&arm.robot, &arm.law, arm.contact.as_ref(), st, u, qddot)
     }
 }
 
@@ -39,7 +32,7 @@ impl<const N: usize> Evaluate for Spatial<N> {
 /// eq. 2 and the contact terms of eq. 26, the bias torques (RNEA at q-ddot = 0, whose forward
 /// pass also gives J-dot q-dot), H (CRBA), LDL^T, q-ddot, and the constraint force (eq. 24).
 /// The same algorithms as [`crate::kinematics`], [`crate::dynamics`] and [`crate::dynamics::constraint`],
-/// checked against them in the tests. Leaves the workspace untouched.
+/// checked against them in the tests. Leaves the robot data untouched.
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]
 fn evaluate<const N: usize>(

@@ -19,19 +19,12 @@ impl<const M: usize> Evaluate for Turntable<M> {
     const JOINTS: usize = M + 1;
     #[inline(always)]
     fn evaluate(
-        plant: &mut ClosedLoop,
+        arm: &mut ClosedLoop,
         st: &Stage,
         u: &mut [f64],
         qddot: &mut [f64],
     ) -> Result<TaskSample, SolveError> {
-        evaluate::<M>(
-            &plant.robot,
-            &plant.law,
-            plant.contact.as_ref(),
-            st,
-            u,
-            qddot,
-        )
+        evaluate::<M>(&arm.robot, &arm.law, arm.contact.as_ref(), st, u, qddot)
     }
 }
 

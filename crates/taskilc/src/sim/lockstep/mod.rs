@@ -239,7 +239,7 @@ impl LockstepPack {
     }
 
     /// `[x_d, y_d, x_d-dot, y_d-dot]` at t in every lane: from the half-step table where t is
-    /// on it, else from each lane's motion (as [`Simulator::desired_at`] decides).
+    /// on it, else from each lane's motion (as [`Core::desired_at`](crate::sim::trial::Core::desired_at) decides).
     #[inline(always)]
     fn desired_at(&self, t: f64) -> [Pack; 4] {
         if let Some(i) = half_step_index(self.half_steps, self.dt, t) {
@@ -324,7 +324,7 @@ fn lane_state<const N: usize>(q: &[Pack; N], qdot: &[Pack; N], l: usize) -> Stat
     s
 }
 
-/// The trial loop of [`Simulator::run_trial_with`] on packs.
+/// The trial loop of [`Core::run_trial_with`](crate::sim::trial::Core::run_trial_with) on packs.
 #[inline(always)]
 fn trial<const N: usize>(
     pack: &LockstepPack,
@@ -337,10 +337,8 @@ fn trial<const N: usize>(
         if let Some(lane) = lane {
             live[l] = true;
             results[l] = Some(Ok(()));
-            let rec = &mut *lane.rec;
-            rec.trial = lane.trial;
-            rec.task = lane.sim.core.arm.robot.task();
-            rec.lambda_d = None;
+            lane.sim.core.begin_record(lane.rec, lane.trial, N, None);
+            lane.sim.core.check_learned(lane.v, lane.sigma);
         }
     }
     let start: [Pack; N] = std::array::from_fn(|i| pack.start[i]);
@@ -507,7 +505,7 @@ fn dynamics_failures(
     }
 }
 
-/// [`Simulator::check`] of every live lane without a failure yet (and not singular: its state
+/// [`Core::check`](crate::sim::trial::Core::check) of every live lane without a failure yet (and not singular: its state
 /// is then garbage and already reported) at `time`. The test runs on the packs; a lane that
 /// fails it gets the scalar check's own error.
 #[allow(clippy::too_many_arguments)]
