@@ -40,7 +40,7 @@ fn replay(exp: &Experiment) -> (f64, f64) {
     for trial in 1..=3 {
         let (v, sigma) = (
             learner.feedforward().to_vec(),
-            learner.force_feedforward().to_vec(),
+            learner.force_correction().to_vec(),
         );
         learner.run_trial(&mut rec).unwrap();
         ctrl.set_feedforward(&v, &sigma).unwrap();
@@ -60,7 +60,7 @@ fn replay(exp: &Experiment) -> (f64, f64) {
         for (a, b) in learned.v.iter().zip(learner.feedforward()) {
             dv = dv.max((a - b).norm());
         }
-        for (a, b) in learned.sigma.iter().zip(learner.force_feedforward()) {
+        for (a, b) in learned.sigma.iter().zip(learner.force_correction()) {
             dv = dv.max((a - b).abs());
         }
         assert_eq!(learned.metrics.trial, trial);

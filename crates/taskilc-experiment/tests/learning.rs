@@ -157,7 +157,7 @@ fn same_as_full(name: &str, trials: usize) -> bool {
             "{name}, trial {t}: v"
         );
         assert!(
-            full.force_feedforward() == lean.force_feedforward(),
+            full.force_correction() == lean.force_correction(),
             "{name}, trial {t}: σ"
         );
         if b.is_full() {

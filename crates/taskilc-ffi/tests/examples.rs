@@ -64,13 +64,13 @@ fn trial() -> (taskilc::Experiment, taskilc::TrialRecord, String, String) {
     let used = taskilc_output::logs::feedforward_csv(
         &exp,
         learner.feedforward(),
-        learner.force_feedforward(),
+        learner.force_correction(),
     );
     learner.run_trial(&mut rec).unwrap();
     let next = taskilc_output::logs::feedforward_csv(
         &exp,
         learner.feedforward(),
-        learner.force_feedforward(),
+        learner.force_correction(),
     );
     (exp, rec, used, next)
 }

@@ -252,7 +252,7 @@ pub fn read_feedforward(
     };
     taskilc::learning::check_feedforward(&v, exp.samples(), task.len())
         .map_err(|e| core(e.into()))?;
-    taskilc::learning::check_force_feedforward(&sigma, exp.samples(), exp.contact.is_some())
+    taskilc::learning::check_force_correction(&sigma, exp.samples(), exp.contact.is_some())
         .map_err(|e| core(e.into()))?;
     Ok((v, sigma))
 }

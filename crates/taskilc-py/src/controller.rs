@@ -50,7 +50,7 @@ pub fn feedforward_arg(
     }
     let core = |e: taskilc::learning::FeedforwardError| errors::argument(py, &loaded.source, e);
     taskilc::learning::check_feedforward(&v_out, samples, m).map_err(core)?;
-    taskilc::learning::check_force_feedforward(&sigma_out, samples, exp.contact.is_some())
+    taskilc::learning::check_force_correction(&sigma_out, samples, exp.contact.is_some())
         .map_err(|e| errors::argument(py, &loaded.source, e))?;
     Ok((v_out, sigma_out))
 }

@@ -79,7 +79,7 @@ impl Learner {
     #[getter]
     fn force_correction_n<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         (self.loaded.experiment.contact.is_some())
-            .then(|| PyArray1::from_slice(py, self.inner.force_feedforward()))
+            .then(|| PyArray1::from_slice(py, self.inner.force_correction()))
     }
 
     /// Deprecated: `force_correction_n` (DeprecationWarning).

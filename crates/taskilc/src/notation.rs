@@ -30,7 +30,7 @@
 //! | A = ∂φ/∂q | constraint gradient | m/rad | `a` | `constraint_gradient` (inspect) | |
 //! | λ, λ_d | contact force (Lagrange multiplier of eq. 24), desired pressing force | N | `lambda`, `lambda_d` | `lambda_n` (trial CSV, log), `contact.lambda_d_n` | `Trial.lambda_n`, `Trial.lambda_d_n` |
 //! | Λ | force learning gain of eq. 27 | 1 | `ForceLearning::gain` | `contact.force_gain` | |
-//! | σ_n | learned force correction of trial n (eq. 27) | N | `sigma` (record, learner), `force_feedforward()` (learner, controller) | `force_correction_n` (trial CSV, feedforward file; an older file's `sigma` is read) | `Trial.force_correction_n`; C `taskilc_controller_set_feedforward(.., force_correction_n)` |
+//! | σ_n | learned force correction of trial n (eq. 27) | N | `sigma` (record, learner), `force_correction()` (learner, controller) | `force_correction_n` (trial CSV, feedforward file; an older file's `sigma` is read) | `Trial.force_correction_n`; C `taskilc_controller_set_feedforward(.., force_correction_n)` |
 //! | σ | path parameter in [0, 1], advanced by the timing law (eqs. 20, 29) | 1 | `Timing::eval`, `Path::point(sigma)` | | |
 //! | w = 2π σ | the angle parameter of eqs. 19 and 28 | rad | `w` | | |
 //!

@@ -216,8 +216,14 @@ impl Learner {
     }
 
     /// The learned force correction σ the next trial will use (N, eq. 27); zeros without contact.
-    pub fn force_feedforward(&self) -> &[f64] {
+    pub fn force_correction(&self) -> &[f64] {
         &self.sigma
+    }
+
+    /// The former name of [`force_correction`](Self::force_correction).
+    #[deprecated(note = "renamed `force_correction`, after the force correction sigma_n")]
+    pub fn force_feedforward(&self) -> &[f64] {
+        self.force_correction()
     }
 
     /// What the pen did in the last trial, with a pen that lifts between strokes: its

@@ -29,11 +29,11 @@ pub enum Signal {
 }
 
 impl Signal {
-    /// Its name in refusals: `feedforward`, `force_feedforward`.
+    /// Its name in refusals: `feedforward`, `force_correction_n` (the trial CSV's name).
     pub fn name(self) -> &'static str {
         match self {
             Self::Feedforward => "feedforward",
-            Self::ForceCorrection => "force_feedforward",
+            Self::ForceCorrection => "force_correction_n",
         }
     }
 }
@@ -113,7 +113,7 @@ impl From<FeedforwardError> for ExperimentError {
                 ),
             ),
             FeedforwardError::WithoutContact { sample, value } => ExperimentError::new(
-                format!("force_feedforward[{sample}]"),
+                format!("force_correction_n[{sample}]"),
                 value,
                 "must be zero: the experiment has no contact",
             ),
@@ -169,7 +169,7 @@ pub fn check_feedforward(
 
 /// Checks a force correction σ_n (eq. 27): empty (zeros), or with contact one finite value per
 /// grid sample; without contact only empty or zeros.
-pub fn check_force_feedforward(
+pub fn check_force_correction(
     sigma: &[f64],
     samples: usize,
     contact: bool,
@@ -198,4 +198,14 @@ pub fn check_force_feedforward(
         });
     }
     Ok(())
+}
+
+/// The former name of [`check_force_correction`].
+#[deprecated(note = "renamed `check_force_correction`, after the force correction sigma_n")]
+pub fn check_force_feedforward(
+    sigma: &[f64],
+    samples: usize,
+    contact: bool,
+) -> Result<(), FeedforwardError> {
+    check_force_correction(sigma, samples, contact)
 }

@@ -304,8 +304,10 @@ impl Updater {
     }
 }
 
+#[allow(deprecated)]
+pub use feedforward::check_force_feedforward;
 pub use feedforward::{
-    FeedforwardError, Signal, check_feedforward, check_force_feedforward, task_vectors,
+    FeedforwardError, Signal, check_feedforward, check_force_correction, task_vectors,
 };
 
 #[cfg(test)]

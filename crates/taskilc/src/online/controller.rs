@@ -190,8 +190,14 @@ impl Controller {
     }
 
     /// The force correction σ_n in use (N, eq. 27; zeros without contact).
-    pub fn force_feedforward(&self) -> &[f64] {
+    pub fn force_correction(&self) -> &[f64] {
         &self.sigma
+    }
+
+    /// The former name of [`force_correction`](Self::force_correction).
+    #[deprecated(note = "renamed `force_correction`, after the force correction sigma_n")]
+    pub fn force_feedforward(&self) -> &[f64] {
+        self.force_correction()
     }
 
     /// Replaces the feedforward v_n and, with contact, σ_n (`sigma` empty: zeros): one finite
@@ -203,7 +209,7 @@ impl Controller {
         sigma: &[f64],
     ) -> Result<(), FeedforwardError> {
         crate::learning::check_feedforward(v, self.v.len(), self.task_dim())?;
-        crate::learning::check_force_feedforward(sigma, self.v.len(), self.contact.is_some())?;
+        crate::learning::check_force_correction(sigma, self.v.len(), self.contact.is_some())?;
         self.v.copy_from_slice(v);
         if sigma.is_empty() {
             self.sigma.fill(0.0);

@@ -69,7 +69,7 @@ impl Experiment {
         let (samples, dof, dt) = (self.samples(), self.robot.dof(), self.dt);
         let m = self.robot.task().dim();
         crate::learning::check_feedforward(v, samples, m)?;
-        crate::learning::check_force_feedforward(sigma, samples, self.contact.is_some())?;
+        crate::learning::check_force_correction(sigma, samples, self.contact.is_some())?;
         check_log(
             log,
             samples,

@@ -81,7 +81,7 @@ impl Core {
         assert_eq!(
             sigma.len(),
             n,
-            "force feedforward has {} samples, the grid {n}",
+            "force correction has {} samples, the grid {n}",
             sigma.len()
         );
     }
