@@ -1,11 +1,11 @@
 //! # taskilc-experiment
 //!
-//! Experiment files of [taskilc]: TOML in SI units (angles in degrees where a person
-//! types them), read strictly into the typed [`ExperimentSpec`], overridden by dotted path
-//! ([`Override`]), built into the core's [`Experiment`](taskilc::Experiment) and checked by the core's one rule set
-//! ([`Experiment::validate`](taskilc::Experiment::validate)). Every refusal is one [`InputError`] line naming the file, the field
-//! path as the file reads (`robot.joints[2].inertia_kgm2`, list positions from 1, as joints are
-//! numbered), the value and the reason, with the line when known.
+//! Experiment files of [taskilc]: TOML in SI units (angles in degrees where a person types them),
+//! read strictly into the typed [`ExperimentSpec`], overridden by dotted path ([`Override`]), built
+//! into the core's [`Experiment`](taskilc::Experiment) and checked by the core's one rule set
+//! ([`Experiment::validate`](taskilc::Experiment::validate)). Every refusal is one [`InputError`]
+//! line naming the file, the field path as the file reads (`robot.joints[2].inertia_kgm2`, list
+//! positions from 1, as joints are numbered), the value and the reason, with the line when known.
 //!
 //! The paper's experiments are the `experiments/*.toml` files, embedded once ([`presets`]): the
 //! one source of the paper's values.

@@ -17,7 +17,8 @@
 //! (`tests/architecture.rs` reads this line and fails on an import that points up it, and on
 //! files that import each other):
 //!
-//! math -> error -> model -> kinematics -> motion -> world -> dynamics -> control -> learning -> record -> sim -> experiment -> online -> analysis -> notation
+//! math -> error -> model -> kinematics -> motion -> world -> dynamics -> control -> learning ->
+//! record -> sim -> experiment -> online -> analysis -> notation
 //!
 //! | layer | its job |
 //! |---|---|

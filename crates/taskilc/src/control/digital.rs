@@ -12,17 +12,17 @@ use nalgebra::{Complex, DMatrix};
 /// The digital feedback loop's stability: eq. 2 evaluated every T_c from the sensors' readings
 /// and held, linearised at rest.
 ///
-/// Between samples the true robot moves freely, `H δq̈ = u - F δq̇` (F the viscous friction:
-/// the Coulomb part's steep slope at rest does not hold once the arm moves), so over one period
-/// `(δq, δq̇)` maps by the state transition `A_d = exp(A T_c)` and the held torque enters by
-/// `Γ = ∫₀^T_c exp(A s) ds B` (both from one exponential of `[[A, B], [0, 0]] T_c`). The
-/// controller reads the angles (and the velocity: exact, or the low-passed difference of the
-/// readings), waits `delay` samples, and applies `u = -K δq̃ - D δq̃̇` with
-/// `K = k Jᵀ J`, `D = C + ζ₁ √k Jᵀ J` of the nominal model. The loop is stable when the
-/// spectral radius of the map of the augmented state (the robot's, the last reading and the
-/// filter's, the delay line) is below 1, the self-motion's eigenvalues 1 aside. A continuous
-/// loop that is stable can lose stability when sampled: the light last link under its joint damping, whose continuous mode
-/// `-c_i / H_ii` is the stiffest, needs roughly `T_c < 2 H_ii / c_i`.
+/// Between samples the true robot moves freely, `H δq̈ = u - F δq̇` (F the viscous friction: the
+/// Coulomb part's steep slope at rest does not hold once the arm moves), so over one period `(δq,
+/// δq̇)` maps by the state transition `A_d = exp(A T_c)` and the held torque enters by `Γ = ∫₀^T_c
+/// exp(A s) ds B` (both from one exponential of `[[A, B], [0, 0]] T_c`). The controller reads the
+/// angles (and the velocity: exact, or the low-passed difference of the readings), waits `delay`
+/// samples, and applies `u = -K δq̃ - D δq̃̇` with `K = k Jᵀ J`, `D = C + ζ₁ √k Jᵀ J` of the
+/// nominal model. The loop is stable when the spectral radius of the map of the augmented state
+/// (the robot's, the last reading and the filter's, the delay line) is below 1, the self-motion's
+/// eigenvalues 1 aside. A continuous loop that is stable can lose stability when sampled: the light
+/// last link under its joint damping, whose continuous mode `-c_i / H_ii` is the stiffest, needs
+/// roughly `T_c < 2 H_ii / c_i`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DigitalLoop {
     /// The controller period T_c (s).

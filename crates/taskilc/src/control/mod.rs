@@ -102,12 +102,12 @@ impl FeedbackLaw {
     }
 }
 
-/// The whole command of a controller at one reading (q, q-dot): forward kinematics, eq. 2's
-/// torque, with contact eq. 26's pressing term `-A^T (λ_d - σ_n)` (`contact` = the paper and
-/// λ_d), the gravity torques g(q) when the law compensates gravity, then the actuators'
-/// saturation ±`effort`. Returns the task position and velocity at the reading. What the
-/// simulator's digital controller holds and what [`Controller`](crate::online::controller::Controller)
-/// computes each tick; `a` and `gravity` are scratch of one entry per joint. Allocation-free.
+/// The whole command of a controller at one reading (q, q-dot): forward kinematics, eq. 2's torque,
+/// with contact eq. 26's pressing term `-A^T (λ_d - σ_n)` (`contact` = the paper and λ_d), the
+/// gravity torques g(q) when the law compensates gravity, then the actuators' saturation ±`effort`.
+/// Returns the task position and velocity at the reading. What the simulator's digital controller
+/// holds and what [`Controller`](crate::online::controller::Controller) computes each tick; `a` and
+/// `gravity` are scratch of one entry per joint. Allocation-free.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub fn command(

@@ -78,8 +78,8 @@ impl PointOnPlane {
         self.phi(ws).abs() < tol
     }
 
-    /// Removes the part of `qdot` that leaves the constraint, `qdot -= A^T (A qdot) / (A A^T)`, after
-    /// forward kinematics at the current q. `a` is scratch.
+    /// Removes the part of `qdot` that leaves the constraint, `qdot -= A^T (A qdot) / (A A^T)`,
+    /// after forward kinematics at the current q. `a` is scratch.
     pub fn project_velocities(&self, ws: &RobotData, qdot: &mut [f64], a: &mut [f64]) {
         self.gradient(ws, a);
         let aa: f64 = a.iter().map(|x| x * x).sum();

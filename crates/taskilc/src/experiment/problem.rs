@@ -28,10 +28,10 @@ pub struct ContactSetup {
     pub force_gain: f64,
     /// Project onto the constraint after every step.
     pub project: bool,
-    /// The pen lifts between strokes by this height (m): the contact is unilateral and follows
-    /// the path's pen-down schedule (`sim/hybrid.rs`); the motion must then be lifted by
-    /// [`PenLift`](crate::motion::pen::PenLift) along the task's z. `None`: the pen stays on the paper
-    /// throughout, as in the paper's experiment.
+    /// The pen lifts between strokes by this height (m): the contact is unilateral and follows the
+    /// path's pen-down schedule (`sim/hybrid.rs`); the motion must then be lifted by
+    /// [`PenLift`](crate::motion::pen::PenLift) along the task's z. `None`: the pen stays on the
+    /// paper throughout, as in the paper's experiment.
     pub lift: Option<f64>,
 }
 
@@ -61,10 +61,10 @@ pub struct Experiment {
     pub trials: usize,
     /// Integration step (s); the paper's experiments use 1e-3.
     pub dt: f64,
-    /// Runaway limit on any joint speed (rad/s): a trial stops, naming the trial, the time and
-    /// the joint, when one exceeds it. This is the energy guard too: the kinetic energy
-    /// ½ q̇ᵀH(q)q̇ is at least ½ μ |q̇|², μ > 0 the least eigenvalue of H over the (compact) space of
-    /// revolute postures, so energy that grows without bound drives some joint past the limit.
+    /// Runaway limit on any joint speed (rad/s): a trial stops, naming the trial, the time and the
+    /// joint, when one exceeds it. This is the energy guard too: the kinetic energy ½ q̇ᵀH(q)q̇ is
+    /// at least ½ μ |q̇|², μ > 0 the least eigenvalue of H over the (compact) space of revolute
+    /// postures, so energy that grows without bound drives some joint past the limit.
     pub max_joint_speed: f64,
     /// Add g(q) to the torques (eq. 26).
     pub gravity_compensation: bool,

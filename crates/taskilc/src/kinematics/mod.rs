@@ -134,9 +134,9 @@ fn axis_rotation(a: &Vector3<f64>, (s, c): (f64, f64)) -> Matrix3<f64> {
 /// Places every link in the world at joint angles `q` and fills the tool position and the
 /// Jacobian columns.
 ///
-/// Pass: `R_i = R_{i-1} R0_i Rot(a_i, q_i)`, `p_i = p_{i-1} + R_{i-1} o_i`, `z_i = R_{i-1} R0_i a_i`,
-/// `c_i = p_i + R_i com_i`, `I_i = R_i Ic_i R_i^T`, tool `= p_n + R_n t`,
-/// `J_i = z_i × (tool - p_i)`.
+/// Pass: `R_i = R_{i-1} R0_i Rot(a_i, q_i)`, `p_i = p_{i-1} + R_{i-1} o_i`, `z_i = R_{i-1} R0_i
+/// a_i`, `c_i = p_i + R_i com_i`, `I_i = R_i Ic_i R_i^T`, tool `= p_n + R_n t`, `J_i = z_i × (tool
+/// - p_i)`.
 pub fn forward_kinematics(robot: &Robot, ws: &mut RobotData, q: &[f64]) {
     debug_assert_eq!(q.len(), robot.dof());
     if robot.is_planar_z() {

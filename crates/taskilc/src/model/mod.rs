@@ -516,7 +516,8 @@ impl Robot {
         self.planar_z = false;
         self
     }
-    /// Sum of the distances between consecutive joints and to the tool: an upper bound on reach (m).
+    /// Sum of the distances between consecutive joints and to the tool: an upper bound on reach
+    /// (m).
     pub fn reach(&self) -> f64 {
         self.joints
             .iter()

@@ -25,8 +25,8 @@ pub struct HandwritingParams {
     pub gravity: f64,
 }
 
-/// The default reconstruction: l_1 = 0.10 m; l_2, l_3, l_4 = 0.16, 0.14, 0.05 m; a 0.20 kg column of
-/// radius 0.01 m; rods of 0.15, 0.12, 0.05 kg; g = 9.81 m/s².
+/// The default reconstruction: l_1 = 0.10 m; l_2, l_3, l_4 = 0.16, 0.14, 0.05 m; a 0.20 kg column
+/// of radius 0.01 m; rods of 0.15, 0.12, 0.05 kg; g = 9.81 m/s².
 pub const HANDWRITING4: HandwritingParams = HandwritingParams {
     column_height: 0.10,
     column_mass: 0.20,

@@ -14,7 +14,8 @@ use crate::sim::trial::Core;
 use nalgebra::Vector3;
 use std::fmt;
 
-/// An RK4 step compiled for one kernel ([`Simulator::step`](crate::sim::Simulator::step)'s signature).
+/// An RK4 step compiled for one kernel ([`Simulator::step`](crate::sim::Simulator::step)'s
+/// signature).
 type StepFn = fn(
     &mut Core,
     f64,
@@ -23,10 +24,12 @@ type StepFn = fn(
     (Vector3<f64>, f64),
 ) -> Result<TaskSample, SolveError>;
 
-/// An evaluation compiled for one kernel ([`Simulator::evaluate`](crate::sim::Simulator::evaluate)'s signature).
+/// An evaluation compiled for one kernel
+/// ([`Simulator::evaluate`](crate::sim::Simulator::evaluate)'s signature).
 type EvaluateFn = fn(&mut Core, f64, &State, Vector3<f64>, f64) -> Result<TaskSample, SolveError>;
 
-/// A trial compiled for one kernel ([`Simulator::run_trial`](crate::sim::Simulator::run_trial)'s signature).
+/// A trial compiled for one kernel ([`Simulator::run_trial`](crate::sim::Simulator::run_trial)'s
+/// signature).
 type RunTrialFn =
     fn(&mut Core, usize, &[Vector3<f64>], &[f64], &mut TrialRecord) -> Result<(), SimError>;
 

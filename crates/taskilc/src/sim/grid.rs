@@ -6,10 +6,11 @@ use crate::motion::trajectory::DesiredMotion;
 use nalgebra::Vector3;
 use std::sync::Arc;
 
-/// A simulator's desired motion at every half step of its grid ([`Simulator::desired_table`](crate::sim::Simulator::desired_table)),
-/// for simulators of the same motion on the same grid to share rather than each compute
-/// ([`SimulatorSetup::table`](crate::sim::SimulatorSetup::table)): the cases of a sweep that differ only in their gains and
-/// learning, say. Cheap to clone.
+/// A simulator's desired motion at every half step of its grid
+/// ([`Simulator::desired_table`](crate::sim::Simulator::desired_table)), for simulators of the same
+/// motion on the same grid to share rather than each compute
+/// ([`SimulatorSetup::table`](crate::sim::SimulatorSetup::table)): the cases of a sweep that differ
+/// only in their gains and learning, say. Cheap to clone.
 #[derive(Clone, Debug)]
 pub struct DesiredTable {
     pub(in crate::sim) points: Arc<[(Vector3<f64>, Vector3<f64>)]>,

@@ -137,8 +137,9 @@ impl Core {
         K::evaluate(arm, &stage, &mut sc.u_first, sc.rk4.first())
     }
 
-    /// A trial ([`Simulator::run_trial`](crate::sim::Simulator::run_trial)) with the kernel `K`, whose steps are then inlined (into
-    /// each copy of the loop: the portable one, and for some kernels one compiled for AVX2).
+    /// A trial ([`Simulator::run_trial`](crate::sim::Simulator::run_trial)) with the kernel `K`,
+    /// whose steps are then inlined (into each copy of the loop: the portable one, and for some
+    /// kernels one compiled for AVX2).
     #[inline(always)]
     pub(in crate::sim) fn run_trial_with<K: Evaluate>(
         &mut self,

@@ -7,7 +7,7 @@
 //! given on the grid; at the half step each is the mean of its two neighbours (linear
 //! interpolation). The step does not allocate.
 //!
-//! The files follow the step, each importing only those above it: [`stage`] (what one
+//! The files follow the step, each importing only those before it: [`stage`] (what one
 //! evaluation reads and gives) -> [`kernels`] (the evaluations) -> `rk4` (the one RK4 driver,
 //! its stages a hook) -> `grid` (the signals on the trial's grid) -> `trial` (what every trial
 //! loop shares) -> `ideal_world` -> `dispatch` (the kernels compiled) -> `imperfect_world` ->
@@ -16,8 +16,8 @@
 //!
 //! One evaluation of that pipeline is a *kernel* (see [Kernels](#kernels)): the modular path
 //! through [`kinematics`](crate::kinematics), [`dynamics`](crate::dynamics) and
-//! [`constraint`](crate::dynamics::constraint), or one of the fused kernels that do the same in one pass
-//! over stack arrays for a planar chain, a turntable carrying a planar chain, or any spatial
+//! [`constraint`](crate::dynamics::constraint), or one of the fused kernels that do the same in one
+//! pass over stack arrays for a planar chain, a turntable carrying a planar chain, or any spatial
 //! chain of up to seven joints. The kernel is chosen once, when the simulator is built
 //! ([`KernelChoice`], [`Simulator::kernel`]); the RK4 step is compiled once per kernel and size.
 //!

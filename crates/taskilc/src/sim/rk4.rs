@@ -1,5 +1,5 @@
-//! The one RK4 driver of the trial loops: a classical fourth-order Runge-Kutta step of the second-order system
-//! q-ddot = f(t, q, q-dot), with the evaluation of f a hook of the caller's.
+//! The one RK4 driver of the trial loops: a classical fourth-order Runge-Kutta step of the
+//! second-order system q-ddot = f(t, q, q-dot), with the evaluation of f a hook of the caller's.
 //!
 //! The step is split where the controller acts, as MuJoCo's `mj_step1` / `mj_step2` split
 //! theirs: the caller evaluates the closed loop at the start state itself (the sample, whose

@@ -118,7 +118,8 @@ impl Simulator {
     /// cannot be built ([`Mismatch::apply`](crate::world::plant::Mismatch::apply)).
     ///
     /// A building block: it trusts the rest of its setup and allocates a table of `2 samples - 1`
-    /// desired points (none when it is given one that fits). [`Experiment::learner`](crate::Experiment::learner) builds one after
+    /// desired points (none when it is given one that fits).
+    /// [`Experiment::learner`](crate::Experiment::learner) builds one after
     /// [`Experiment::validate`](crate::Experiment::validate) has checked the grid and its caps.
     ///
     /// # Panics

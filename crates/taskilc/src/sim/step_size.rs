@@ -138,8 +138,9 @@ fn linear_damping(lp: &LinearLoop) -> Vec<f64> {
     c
 }
 
-/// [`stable_step`] at q with the joint damping `c` (`ws` the plant's robot data). Only a limit below `beat` is wanted: one of `beat` or more is returned as some
-/// value from `beat` up to it ([`mode_limit_below`]); `f64::INFINITY` for the limit itself.
+/// [`stable_step`] at q with the joint damping `c` (`ws` the plant's robot data). Only a limit
+/// below `beat` is wanted: one of `beat` or more is returned as some value from `beat` up to it
+/// ([`mode_limit_below`]); `f64::INFINITY` for the limit itself.
 fn stable_step_at(
     lp: &LinearLoop,
     ws: &mut RobotData,
@@ -225,11 +226,14 @@ pub const MAX_SUBSTEPS: usize = 1000;
 pub struct Integration {
     /// RK4 steps per grid interval dt.
     pub substeps: usize,
-    /// The closed loop's stable step along the path ([`stable_step_over`] the postures along the path).
+    /// The closed loop's stable step along the path ([`stable_step_over`] the postures along the
+    /// path).
     pub stable: StableStep,
-    /// The limit the sampled learning update sets on Φ ([`learning_limit`](crate::learning::convergence::learning_limit)).
+    /// The limit the sampled learning update sets on Φ
+    /// ([`learning_limit`](crate::learning::convergence::learning_limit)).
     pub learning: LearningLimit,
-    /// A digital controller's loop stability ([`digital_loop`](crate::control::digital::digital_loop)).
+    /// A digital controller's loop stability
+    /// ([`digital_loop`](crate::control::digital::digital_loop)).
     pub digital: Option<DigitalLoop>,
 }
 

@@ -13,12 +13,12 @@ use sensing::Sensing;
 /// How the simulated world differs from the ideal one of the paper's simulations. Every part is
 /// optional; [`Realities::default`] is the ideal world, simulated exactly as without it.
 ///
-/// The controller (eq. 2, eq. 26) always works on the nominal robot (`Experiment::robot`); the plant
-/// is the robot of [`Mismatch::apply`], with friction and disturbance torques. With
+/// The controller (eq. 2, eq. 26) always works on the nominal robot (`Experiment::robot`); the
+/// plant is the robot of [`Mismatch::apply`], with friction and disturbance torques. With
 /// [`sensing`](Self::sensing) or [`control_rate_hz`](Self::control_rate_hz) the controller is
 /// digital: evaluated at its sample instants from the sensors' readings, its torque held (zero
-/// order) while the plant is integrated; otherwise it is evaluated at every integration stage
-/// from the exact state.
+/// order) while the plant is integrated; otherwise it is evaluated at every integration stage from
+/// the exact state.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Realities {
     /// The true robot's differences from the nominal one.

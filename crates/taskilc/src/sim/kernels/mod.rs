@@ -17,8 +17,8 @@ use crate::sim::stage::{ClosedLoop, SolveError, Stage, TaskSample};
 use nalgebra::Vector3;
 use std::fmt;
 
-/// Which closed-loop kernel a [`Simulator`](crate::sim::Simulator) uses. Every kernel computes the same dynamics (the
-/// tests hold them to round-off over whole trials); the fused ones are faster.
+/// Which closed-loop kernel a [`Simulator`](crate::sim::Simulator) uses. Every kernel computes the
+/// same dynamics (the tests hold them to round-off over whole trials); the fused ones are faster.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum KernelChoice {
     /// The fastest kernel that serves the robot, contact and feedback law: planar, else
@@ -27,11 +27,12 @@ pub enum KernelChoice {
     Auto,
     /// The general path through the kinematics, dynamics and constraint modules: any robot.
     Modular,
-    /// Fused, for a chain in the x-y plane ([`Robot::is_planar_z`](crate::Robot::is_planar_z)) of 2 to 8 joints, without
-    /// contact or gravity compensation.
+    /// Fused, for a chain in the x-y plane ([`Robot::is_planar_z`](crate::Robot::is_planar_z)) of 2
+    /// to 8 joints, without contact or gravity compensation.
     Planar,
-    /// Fused, for a turntable carrying a planar chain ([`Robot::is_turntable`](crate::Robot::is_turntable)) of 2 to 7 joints
-    /// in all, free or held on a plane of normal +z.
+    /// Fused, for a turntable carrying a planar chain
+    /// ([`Robot::is_turntable`](crate::Robot::is_turntable)) of 2 to 7 joints in all, free or held
+    /// on a plane of normal +z.
     Turntable,
     /// Fused, for any chain of 1 to 7 joints, free or held on any plane.
     Spatial,
@@ -49,8 +50,8 @@ impl fmt::Display for KernelChoice {
     }
 }
 
-/// The kernel a [`Simulator`](crate::sim::Simulator) resolved its [`KernelChoice`] to, with the robot's number of
-/// joints (for the turntable kernel, its planar chain has one joint fewer).
+/// The kernel a [`Simulator`](crate::sim::Simulator) resolved its [`KernelChoice`] to, with the
+/// robot's number of joints (for the turntable kernel, its planar chain has one joint fewer).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Kernel {
     /// [`KernelChoice::Modular`].

@@ -28,10 +28,10 @@ impl<const N: usize> Evaluate for Spatial<N> {
 }
 
 /// The closed loop for a spatial chain of N joints, fused into one pass over stack arrays:
-/// kinematics (with the coordinate-axis and diagonal-inertia shortcuts), the feedback law of
-/// eq. 2 and the contact terms of eq. 26, the bias torques (RNEA at q-ddot = 0, whose forward
-/// pass also gives J-dot q-dot), H (CRBA), LDL^T, q-ddot, and the constraint force (eq. 24).
-/// The same algorithms as [`crate::kinematics`], [`crate::dynamics`] and [`crate::dynamics::constraint`],
+/// kinematics (with the coordinate-axis and diagonal-inertia shortcuts), the feedback law of eq. 2
+/// and the contact terms of eq. 26, the bias torques (RNEA at q-ddot = 0, whose forward pass also
+/// gives J-dot q-dot), H (CRBA), LDL^T, q-ddot, and the constraint force (eq. 24). The same
+/// algorithms as [`crate::kinematics`], [`crate::dynamics`] and [`crate::dynamics::constraint`],
 /// checked against them in the tests. Leaves the robot data untouched.
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]

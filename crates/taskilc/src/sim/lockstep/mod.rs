@@ -1,13 +1,14 @@
 //! Trials of several simulators integrated in lockstep, [`LANES`] cases per SIMD vector.
 //!
-//! Cases of a study share a chain shape and a time grid and differ only in their numbers
-//! (gains, link parameters, postures, paths, feedforwards): the same arithmetic on different
-//! values. A [`Pack`] carries one value per case, and the planar kernel written over
-//! [`Real`] (`sim/kernels/planar.rs`) evaluates the closed loop of every case in one pass, the RK4 step around it likewise. Each lane computes exactly what
-//! [`Simulator::run_trial`] computes for its case alone, bit for bit (`tests/lockstep.rs`), so a
-//! case's result does not depend on its lane or its neighbours. A lane whose case stops (a
-//! runaway, a non-finite state, a singular inertia) gets its error, is reset to its start and
-//! computed on without being recorded: the other lanes go on undisturbed.
+//! Cases of a study share a chain shape and a time grid and differ only in their numbers (gains,
+//! link parameters, postures, paths, feedforwards): the same arithmetic on different values. A
+//! [`Pack`] carries one value per case, and the planar kernel written over [`Real`]
+//! (`sim/kernels/planar.rs`) evaluates the closed loop of every case in one pass, the RK4 step
+//! around it likewise. Each lane computes exactly what [`Simulator::run_trial`] computes for its
+//! case alone, bit for bit (`tests/lockstep.rs`), so a case's result does not depend on its lane or
+//! its neighbours. A lane whose case stops (a runaway, a non-finite state, a singular inertia) gets
+//! its error, is reset to its start and computed on without being recorded: the other lanes go on
+//! undisturbed.
 //!
 //! Served: the planar kernel ([`Kernel::Planar`]) in the ideal world, with no pen schedule
 //! ([`Simulator::lockstep_key`]); cases that share a [`LockstepKey`] can share a pack. The
@@ -238,8 +239,9 @@ impl LockstepPack {
         }
     }
 
-    /// `[x_d, y_d, x_d-dot, y_d-dot]` at t in every lane: from the half-step table where t is
-    /// on it, else from each lane's motion (as [`Core::desired_at`](crate::sim::trial::Core::desired_at) decides).
+    /// `[x_d, y_d, x_d-dot, y_d-dot]` at t in every lane: from the half-step table where t is on
+    /// it, else from each lane's motion (as
+    /// [`Core::desired_at`](crate::sim::trial::Core::desired_at) decides).
     #[inline(always)]
     fn desired_at(&self, t: f64) -> [Pack; 4] {
         if let Some(i) = half_step_index(self.half_steps, self.dt, t) {
@@ -505,9 +507,9 @@ fn dynamics_failures(
     }
 }
 
-/// [`Core::check`](crate::sim::trial::Core::check) of every live lane without a failure yet (and not singular: its state
-/// is then garbage and already reported) at `time`. The test runs on the packs; a lane that
-/// fails it gets the scalar check's own error.
+/// [`Core::check`](crate::sim::trial::Core::check) of every live lane without a failure yet (and
+/// not singular: its state is then garbage and already reported) at `time`. The test runs on the
+/// packs; a lane that fails it gets the scalar check's own error.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn check<const N: usize>(
