@@ -14,11 +14,10 @@
 //! # Layers
 //!
 //! The modules follow the pipeline, each importing only the modules before it in this order
-//! (`tests/architecture.rs` reads this line and fails on an import that points up it, and on
-//! files that import each other):
+//! (`tests/architecture.rs` reads this line, kept on one line, and fails on an import that points
+//! up it, and on files that import each other):
 //!
-//! math -> error -> model -> kinematics -> motion -> world -> dynamics -> control -> learning ->
-//! record -> sim -> experiment -> online -> analysis -> notation
+//! math -> error -> model -> kinematics -> motion -> world -> dynamics -> control -> learning -> record -> sim -> experiment -> online -> analysis -> notation
 //!
 //! | layer | its job |
 //! |---|---|

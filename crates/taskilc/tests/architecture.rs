@@ -32,7 +32,12 @@ fn layer_order() -> Vec<String> {
         .map(str::trim)
         .find(|l| l.starts_with("math -> "))
         .expect("src/lib.rs's documentation has the layer order, a line `math -> error -> ...`");
-    line.split("->").map(|s| s.trim().to_string()).collect()
+    let order: Vec<String> = line.split("->").map(|s| s.trim().to_string()).collect();
+    assert!(
+        order.iter().all(|l| !l.is_empty()),
+        "the layer order in src/lib.rs must stay on one line: `{line}`"
+    );
+    order
 }
 
 /// `text` with comments and string literals blanked (lines kept).
