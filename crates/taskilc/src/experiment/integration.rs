@@ -81,11 +81,16 @@ impl Experiment {
     /// and with contact, whose constraint the free-arm model does not include (there it would
     /// warn of instabilities the constrained arm does not have).
     pub fn digital_loop(&self) -> Option<DigitalLoop> {
+        let postures = self.path_postures();
+        self.with_linear_loop(|lp| self.digital_loop_over(lp, &postures))
+    }
+
+    /// [`digital_loop`](Self::digital_loop) of `lp` over `postures`: none with contact.
+    fn digital_loop_over(&self, lp: &LinearLoop, postures: &[JointVector]) -> Option<DigitalLoop> {
         if self.contact.is_some() {
             return None;
         }
-        let postures = self.path_postures();
-        self.with_linear_loop(|lp| digital_loop(lp, &self.q0, &postures))
+        digital_loop(lp, &self.q0, postures)
     }
 
     /// The substeps this experiment integrates with, the stable step along its path that chose
@@ -104,11 +109,7 @@ impl Experiment {
                 substeps,
                 stable,
                 learning: learning_limit(lp, &postures),
-                digital: if self.contact.is_some() {
-                    None
-                } else {
-                    digital_loop(lp, &self.q0, &postures)
-                },
+                digital: self.digital_loop_over(lp, &postures),
             })
         })
     }
