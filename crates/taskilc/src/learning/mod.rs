@@ -4,6 +4,7 @@
 pub mod convergence;
 pub mod feedforward;
 pub mod filter;
+pub mod lifted;
 
 use crate::learning::filter::{FilterError, ZeroPhase};
 use nalgebra::Vector3;
@@ -154,6 +155,7 @@ impl LearningOptions {
 /// allocate.
 #[derive(Clone, Debug)]
 pub struct Updater {
+    samples: usize,
     period: usize,
     lead: usize,
     dim: usize,
@@ -203,6 +205,7 @@ impl Updater {
         let scratch = filter.as_ref().map_or(0, |f| f.scratch_len(points));
         let (z3, z) = (vec![Vector3::zeros(); points], vec![0.0; points]);
         Ok(Self {
+            samples,
             period,
             lead,
             dim,
@@ -224,6 +227,16 @@ impl Updater {
     /// Controller samples per trial.
     pub fn points(&self) -> usize {
         self.points
+    }
+
+    /// The controller samples whose v learns, on a grid of `n` samples: the window's, less the
+    /// last when the errors are read one sample later and it has no later one.
+    fn learned_velocity(&self, n: usize) -> usize {
+        if self.lead > 0 && (self.points - 1) * self.period + self.period >= n {
+            self.learned.min(self.points - 1)
+        } else {
+            self.learned
+        }
     }
 
     /// Updates the grid signals `v` (by `law` from the errors `dx`, `dx_dot`) and `sigma` (by
@@ -259,12 +272,7 @@ impl Updater {
             };
             self.lambda[j] = lambda[k];
         }
-        // the last sample has no later error to learn from
-        let learned = if self.lead > 0 && (self.points - 1) * r + r >= n {
-            self.learned.min(self.points - 1)
-        } else {
-            self.learned
-        };
+        let learned = self.learned_velocity(n);
         let keep = 1.0 - self.forgetting;
         for x in &mut self.v[..learned] {
             *x *= keep;

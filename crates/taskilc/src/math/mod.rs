@@ -1,9 +1,11 @@
 //! The numbers under everything else: small dense linear algebra (`linalg`), sines and
 //! cosines in lanes (`trig`), the arithmetic a fused kernel is written in, for one `f64` or a
-//! pack of four ([`lanes`]), the trial's sample grid ([`grid`]) and seeded random streams
-//! ([`random`]). Nothing here knows of robots.
+//! pack of four ([`lanes`]), the trial's sample grid ([`grid`]), seeded random streams
+//! ([`random`]) and Krylov methods for maps known by their action ([`krylov`]). Nothing here
+//! knows of robots.
 
 pub mod grid;
+pub mod krylov;
 pub mod lanes;
 pub(crate) mod linalg;
 pub mod random;
