@@ -7,6 +7,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
+/// Steps between two looks at the bidiagonal's singular values (each costs O(k³)).
+const CHECK_EVERY: usize = 8;
+
 /// The largest singular value of a map and its singular vectors: `A right = sigma left`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SingularTriplet {
@@ -55,12 +58,13 @@ pub fn start_vector(n: usize) -> Vec<f64> {
     x
 }
 
-/// ‖A‖₂ of the map `apply: x ↦ A x` (from `n` to `m` entries) with its transpose
-/// `apply_t: y ↦ Aᵀ y`, by Golub-Kahan-Lanczos bidiagonalisation with full
-/// reorthogonalisation, started from [`start_vector`]: after k steps the largest singular value
-/// of the k×(k+1) bidiagonal matrix `U_kᵀ A V_{k+1}` is a lower bound on ‖A‖₂ that rises to it. Stops when it changes
-/// by less than `tol` (relative) over two steps, when the space is exhausted (exact then), or
-/// after `max_iter` steps (`converged = false`). Each step costs one `apply` and one `apply_t`.
+/// ‖A‖₂ of the map `apply: x ↦ A x` (from `n` to `m` entries) with its transpose `apply_t: y ↦ Aᵀ
+/// y`, by Golub-Kahan-Lanczos bidiagonalisation with full reorthogonalisation, started from
+/// [`start_vector`]: after k steps the largest singular value of the k×(k+1) bidiagonal matrix
+/// `U_kᵀ A V_{k+1}` is a lower bound on ‖A‖₂ that rises to it. Stops when it changes by less than
+/// `tol` (relative) between two looks ([`CHECK_EVERY`] steps apart), when the space is exhausted
+/// (exact then), or after `max_iter` steps (`converged = false`). Each step costs one `apply` and
+/// one `apply_t`.
 pub fn top_singular(
     n: usize,
     m: usize,
@@ -75,7 +79,7 @@ pub fn top_singular(
     let (mut alpha, mut beta): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     let mut u = vec![0.0; m];
     let mut v = vec![0.0; n];
-    let mut history: Vec<f64> = Vec::new();
+    let (mut previous, mut iterations, mut scale) = (None, 0, 0.0_f64);
     let mut converged = false;
     let mut best = (0.0, DVector::zeros(1), DVector::zeros(1));
     for k in 0..cap {
@@ -97,8 +101,14 @@ pub fn top_singular(
         }
         vs.push(v.clone());
         beta.push(b);
-        // the (k + 1) x (k + 2) upper bidiagonal U_kᵀ A V_{k+1} of the steps so far
+        scale = scale.max(a).max(b);
         let size = k + 1;
+        let exhausted = b <= 1e-14 * scale || a == 0.0;
+        let last = exhausted || size == n.min(m) || size == cap;
+        if size % CHECK_EVERY != 0 && !last {
+            continue;
+        }
+        // the (k + 1) x (k + 2) upper bidiagonal U_kᵀ A V_{k+1} of the steps so far
         let mut bd = DMatrix::zeros(size, size + 1);
         for i in 0..size {
             bd[(i, i)] = alpha[i];
@@ -121,15 +131,15 @@ pub fn top_singular(
             .into_owned();
         let right = svd.v_t.as_ref().expect("asked for").row(i_max).transpose();
         best = (s_max, left, right);
-        history.push(s_max);
-        let exhausted = b <= 1e-14 * s_max.max(f64::MIN_POSITIVE) || a == 0.0;
-        if k >= 2 && (s_max - history[k - 2]).abs() <= tol * s_max {
+        iterations = size;
+        if previous.is_some_and(|p: f64| (s_max - p).abs() <= tol * s_max) {
             converged = true;
         }
+        previous = Some(s_max);
         if exhausted || size == n.min(m) {
             converged = true;
         }
-        if converged {
+        if converged || last {
             break;
         }
     }
@@ -150,7 +160,7 @@ pub fn top_singular(
         sigma,
         right,
         left,
-        iterations: history.len(),
+        iterations,
         converged,
     }
 }

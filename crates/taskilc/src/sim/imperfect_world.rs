@@ -113,6 +113,12 @@ impl ImperfectWorld {
         })
     }
 
+    /// The digital controller's sensor model and its period in grid steps (`None`: a
+    /// continuous controller).
+    pub(in crate::sim) fn digital(&self) -> Option<(&crate::world::sensing::Sensing, usize)> {
+        Some((self.sensor.as_ref()?.model(), self.period?))
+    }
+
     /// The true robot.
     pub(in crate::sim) fn robot(&self) -> &Robot {
         &self.plant.robot
@@ -391,6 +397,98 @@ impl Core {
             }
         }
         Ok(())
+    }
+
+    /// One controller sample of the imperfect world from `s`, at controller sample `j` (grid
+    /// sample `j r`), as the linearisation sees it (`sim/linearize.rs`): the learning's view of
+    /// the error there and the pen's force into `y` = (Δx, Δx-dot, λ) (`dim` coordinates each,
+    /// λ with contact), then, unless the trial ends there, the plant integrated to the next
+    /// controller sample with the learned signals `now` here and `next` there (interpolated
+    /// between by a continuous controller, held by a digital one). The readings are exact: no
+    /// noise, quantisation or delay; the disturbance is the table's as filled.
+    #[allow(clippy::too_many_arguments)]
+    pub(in crate::sim) fn controller_step(
+        &mut self,
+        world: &mut ImperfectWorld,
+        j: usize,
+        s: &mut State,
+        now: (Vector3<f64>, f64),
+        next: (Vector3<f64>, f64),
+        y: &mut [f64],
+        dim: usize,
+    ) -> Result<(), SolveError> {
+        let (n, dt, m) = (self.samples, self.dt, self.substeps);
+        let dof = s.dof();
+        let digital = world.period.is_some();
+        let r = world.period.unwrap_or(1);
+        let k0 = j * r;
+        let desired = self.desired_at(k0 as f64 * dt);
+        let out = if digital {
+            &mut world.held
+        } else {
+            &mut world.u_stage
+        };
+        let (x, xdot) = control(&mut self.arm, desired, &s.q, &s.qdot, now.0, now.1, out);
+        for c in 0..dim {
+            y[c] = x[c] - desired.0[c];
+            y[dim + c] = xdot[c] - desired.1[c];
+        }
+        if self.arm.contact.is_some() {
+            let ImperfectWorld {
+                plant,
+                stage,
+                friction,
+                held,
+                tau,
+                tau_f,
+                rk4,
+                u_stage,
+                u_kernel,
+                table,
+                ..
+            } = world;
+            let dist: &[f64] = if table.is_empty() {
+                &[]
+            } else {
+                &table[k0 * dof..(k0 + 1) * dof]
+            };
+            let u: &[f64] = if digital { held } else { u_stage };
+            let sample = plant_accel(
+                plant,
+                *stage,
+                friction.as_ref(),
+                (tau, tau_f, u_kernel),
+                &s.q,
+                &s.qdot,
+                u,
+                dist,
+                rk4.first(),
+                true,
+            )?;
+            y[2 * dim] = sample.contact.map_or(0.0, |c| c.lambda);
+        }
+        let h = dt / m as f64;
+        let at = |i: usize| {
+            if digital {
+                return now;
+            }
+            let a = i as f64 / m as f64;
+            (now.0 + (next.0 - now.0) * a, now.1 + (next.1 - now.1) * a)
+        };
+        for k in k0..(k0 + r).min(n.saturating_sub(1)) {
+            for i in 0..m {
+                let t = k as f64 * dt + i as f64 * h;
+                self.imperfect_step(world, s, t, h, (at(i), at(i + 1)), k, false)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Fills the disturbance table with trial number `trial`'s, as a trial does at its start.
+    pub(in crate::sim) fn fill_disturbance(&self, world: &mut ImperfectWorld, trial: usize) {
+        if let Some(d) = &world.disturbance {
+            d.fill(world.seed, trial, self.dt, &mut world.table);
+        }
     }
 
     /// One RK4 step of length h from t in the imperfect world; with `first`, the first stage's

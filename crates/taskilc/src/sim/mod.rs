@@ -11,8 +11,8 @@
 //! evaluation reads and gives) -> [`kernels`] (the evaluations) -> `rk4` (the one RK4 driver,
 //! its stages a hook) -> `grid` (the signals on the trial's grid) -> `trial` (what every trial
 //! loop shares) -> `ideal_world` -> `dispatch` (the kernels compiled) -> `imperfect_world` ->
-//! `hybrid` (a pen that lifts) -> `simulator` ([`Simulator`]) -> [`lockstep`]; [`step_size`]
-//! (the stable RK4 step) stands apart.
+//! `hybrid` (a pen that lifts) -> `simulator` ([`Simulator`]) -> [`lockstep`], [`linearize`]
+//! (the trial as a lifted linear map); [`step_size`] (the stable RK4 step) stands apart.
 //!
 //! One evaluation of that pipeline is a *kernel* (see [Kernels](#kernels)): the modular path
 //! through [`kinematics`](crate::kinematics), [`dynamics`](crate::dynamics) and
@@ -39,6 +39,7 @@ mod hybrid;
 mod ideal_world;
 mod imperfect_world;
 pub mod kernels;
+pub mod linearize;
 pub mod lockstep;
 mod rk4;
 mod simulator;
@@ -49,6 +50,7 @@ mod trial;
 pub use grid::DesiredTable;
 pub use hybrid::{PenEvent, pen_metrics};
 pub use kernels::{Kernel, KernelChoice, KernelError};
+pub use linearize::{Linearization, LinearizeError};
 pub use lockstep::LockstepKey;
 pub use simulator::{Simulator, SimulatorSetup};
 pub use stage::{Contact, SimError, SolveError, TaskSample};

@@ -33,7 +33,11 @@ pub struct TrialMap<'a> {
 
 /// Iteration cap of the norm's Lanczos iteration, and its tolerance.
 const NORM_STEPS: usize = 300;
-const NORM_TOL: f64 = 1e-12;
+const NORM_TOL: f64 = 1e-10;
+/// The same in a boundary's bisection, which needs only the side of 1.
+const SEARCH_NORM_STEPS: usize = 120;
+/// Halvings below the given gain a boundary search tries before it gives up.
+const SEARCH_HALVINGS: usize = 12;
 
 impl<'a> TrialMap<'a> {
     /// The map of `law` on `plant`.
@@ -51,10 +55,19 @@ impl<'a> TrialMap<'a> {
         Self { plant, law }
     }
 
-    /// The input coordinates that learn (sample-major indices).
+    /// The input coordinates that learn (sample-major indices): the law's
+    /// ([`LawMap::is_active`]), less v at the first sample when its update reads the error
+    /// there and no input changes that error (a trial starts from the same state: a
+    /// continuous controller's Δx(0) and Δx-dot(0)). Such a coordinate's deviation from the
+    /// fixed point neither grows nor decays (E is the identity on it) and only shifts the
+    /// fixed point of the rest: it is left out, as the samples a learning window freezes are.
     pub fn active(&self) -> Vec<usize> {
+        let start_fixed = !self.law.is_filtered()
+            && self.law.lead() == 0
+            && self.plant.output_ignores_input(0, 2 * self.law.dim());
+        let dim = self.law.dim();
         (0..self.plant.points() * self.plant.inputs())
-            .filter(|&i| self.law.is_active(i))
+            .filter(|&i| self.law.is_active(i) && !(start_fixed && i < dim))
             .collect()
     }
 
@@ -85,11 +98,13 @@ impl<'a> TrialMap<'a> {
     pub fn spectral_radius(&self) -> (f64, RadiusMethod) {
         if self.is_causal() {
             let nz = self.plant.inputs();
+            let mut active = vec![false; self.plant.points() * nz];
+            for i in self.active() {
+                active[i] = true;
+            }
             let mut worst = (0.0, 0);
             for j in 0..self.plant.points() {
-                let keep: Vec<usize> = (0..nz)
-                    .filter(|&c| self.law.is_active(j * nz + c))
-                    .collect();
+                let keep: Vec<usize> = (0..nz).filter(|&c| active[j * nz + c]).collect();
                 if keep.is_empty() {
                     continue;
                 }
@@ -144,6 +159,11 @@ impl<'a> TrialMap<'a> {
     /// coordinate (zero where nothing learns): the right one is the input deviation E stretches
     /// most, the left one where it lands.
     pub fn norm(&self) -> SingularTriplet {
+        self.norm_with(NORM_STEPS)
+    }
+
+    /// [`norm`](Self::norm) with at most `steps` Lanczos steps.
+    pub fn norm_with(&self, steps: usize) -> SingularTriplet {
         let active = self.active();
         let n = active.len();
         let mut t = krylov::top_singular(
@@ -151,7 +171,7 @@ impl<'a> TrialMap<'a> {
             n,
             |x, y| self.apply_active(&active, x, y),
             |x, y| self.apply_t_active(&active, x, y),
-            NORM_STEPS,
+            steps,
             NORM_TOL,
         );
         let full = self.plant.points() * self.plant.inputs();
@@ -193,17 +213,21 @@ pub enum Criterion {
     Monotone,
 }
 
-/// The number a criterion compares with 1, for `law` on `plant`.
-pub fn criterion_value(plant: &LiftedPlant, law: &LawMap, criterion: Criterion) -> f64 {
+/// Whether `criterion` holds for `law` on `plant`: ρ(E) < 1, or ‖E‖₂ < 1 with the Lanczos
+/// estimate settled (an estimate from below that has not settled proves nothing below 1).
+pub fn criterion_holds(plant: &LiftedPlant, law: &LawMap, criterion: Criterion) -> bool {
     let map = TrialMap::new(plant, law);
     match criterion {
-        Criterion::Asymptotic => map.spectral_radius().0,
-        Criterion::Monotone => map.norm().sigma,
+        Criterion::Asymptotic => map.spectral_radius().0 < 1.0,
+        Criterion::Monotone => {
+            let t = map.norm_with(SEARCH_NORM_STEPS);
+            t.converged && t.sigma < 1.0
+        }
     }
 }
 
 /// The largest gain g (from `law_at(g)`) at which `criterion` holds: from `from`, or the first
-/// gain halving it finds where it holds (`None` after 40 halvings), by doubling to a failing
+/// gain halving it finds where it holds (`None` after [`SEARCH_HALVINGS`] halvings), by doubling to a failing
 /// gain, then bisection to a relative width of `rel_tol`. A boundary beyond `cap` returns
 /// `cap`: the criterion holds there. (For E affine in g the set where ‖E‖ < 1 is an interval,
 /// ‖·‖ being convex; the radius's need not be, and the search finds the end of the interval
@@ -216,7 +240,7 @@ pub fn largest_gain(
     cap: f64,
     rel_tol: f64,
 ) -> Option<f64> {
-    let holds = |g: f64| criterion_value(plant, &law_at(g), criterion) < 1.0;
+    let holds = |g: f64| criterion_holds(plant, &law_at(g), criterion);
     if !(from > 0.0 && from.is_finite()) {
         return None;
     }
@@ -226,7 +250,7 @@ pub fn largest_gain(
     while !holds(lo) {
         lo *= 0.5;
         tries += 1;
-        if tries > 40 {
+        if tries > SEARCH_HALVINGS {
             return None;
         }
     }

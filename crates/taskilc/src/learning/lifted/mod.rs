@@ -126,6 +126,24 @@ impl LiftedPlant {
         &self.d[j * self.ny * self.nz..(j + 1) * self.ny * self.nz]
     }
 
+    /// Whether the first `rows` outputs of sample j do not depend on its own input (those rows
+    /// of D_j are zero) nor, at j = 0, on any input (the state at sample 0 is the start).
+    pub fn output_ignores_input(&self, j: usize, rows: usize) -> bool {
+        let nz = self.nz;
+        let d = self.d(j);
+        let feedthrough =
+            (0..rows.min(self.ny)).all(|r| d[r * nz..(r + 1) * nz].iter().all(|&x| x == 0.0));
+        let earlier = j == 0
+            || (0..rows.min(self.ny)).all(|r| {
+                (0..nz).all(|c| {
+                    let c_row = &self.c(j)[r * self.nx..(r + 1) * self.nx];
+                    let f = self.f(j - 1);
+                    (0..self.nx).map(|k| c_row[k] * f[k * nz + c]).sum::<f64>() == 0.0
+                })
+            });
+        feedthrough && earlier
+    }
+
     /// Whether every F_j is zero: the input of a sample first acts after it (a held input).
     pub fn holds_input(&self) -> bool {
         self.f.iter().all(|&x| x == 0.0)
