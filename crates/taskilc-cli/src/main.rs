@@ -67,6 +67,29 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Will the learning converge, and how fast? Linearise the trial (about the last one run, a given one, or the desired motion), and compute the trial-to-trial map's spectral radius and 2-norm, the predicted errors of the next trials against simulated ones, the largest gains and plant mass errors that keep it converging: certificate.json and figures
+    Certify {
+        #[command(flatten)]
+        experiment: ExperimentArgs,
+        /// The motion linearised about: last (the experiment's last trial), desired (the trial run with the ideal input v_d), or trial N
+        #[arg(long, num_args = 1..=2, value_names = ["last|desired|trial", "N"], default_value = "last")]
+        about: Vec<String>,
+        /// Trials after the reference to predict and simulate
+        #[arg(long, default_value_t = 10)]
+        predict: usize,
+        /// Skip the gain boundaries (the bisections on Phi and the force gain)
+        #[arg(long)]
+        no_boundary: bool,
+        /// Skip the plant's mass-scale range
+        #[arg(long)]
+        no_robustness: bool,
+        /// Number of trials (default: the experiment's learning.trials; --about last takes the last)
+        #[arg(long, allow_negative_numbers = true)]
+        trials: Option<usize>,
+        /// Output folder (default: out/<experiment name>-certificate)
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Compare the learned input with the ideal one (eqs. 30-31), check eigenvalues and energy.
     Analyze {
         #[command(flatten)]
@@ -228,6 +251,25 @@ fn main() -> ExitCode {
             q,
             qdot,
         } => commands::inspect(&experiment, q, qdot),
+        Command::Certify {
+            experiment,
+            about,
+            predict,
+            no_boundary,
+            no_robustness,
+            trials,
+            out,
+        } => commands::parse_about(&about)
+            .map_err(Into::into)
+            .and_then(|about| {
+                commands::certify(
+                    &experiment,
+                    trials,
+                    about,
+                    (predict, !no_boundary, !no_robustness),
+                    out.as_deref(),
+                )
+            }),
         Command::Paths { experiment, out } => commands::paths(&experiment, out.as_deref()),
         Command::Animate {
             run_dir,

@@ -197,6 +197,7 @@ pub fn write_figures(dir: &Path, run: &Run) -> Result<Vec<&'static str>, String>
             heading: Heading::new("RMS endpoint error per trial", run.metadata.title(name)),
             quantity: "RMS endpoint error (m)",
             log: true,
+            first_trial: 1,
             series: vec![(
                 name.clone(),
                 out.metrics.iter().map(|m| m.rms_error_m).collect(),

@@ -22,7 +22,8 @@
 //!    4. `canvas::figure`: the `Figure` trait, and writing a figure as PNG and SVG
 //!    5. `canvas::frame`: heading, key, windows of equal scales
 //!    6. `canvas::chart`: colours, ticks, the arm, trial and desired paths, charts of the plane
-//!    7. `canvas::paths`, `canvas::time`, `canvas::convergence`: the figures of runs
+//!    7. `canvas::paths`, `canvas::time`, `canvas::convergence`, `canvas::signals`: the figures
+//!       of runs
 //! 2. `movie`: a run folder made into frames, and the GIF
 //!    1. `movie::chain`: the kinematic chain read back from `summary.json`
 //!    2. `movie::frames`: the `Movie`, its trials decimated to the player's frames
@@ -31,9 +32,9 @@
 //!    1. `html::page`: escaping, and the reports' head
 //!    2. `html::player`, `html::tables`: the player's page; the tables about one experiment
 //!    3. `html::run`, `html::paper`: the report of one run; the paper's report
-//! 4. `figures`, `analysis`, `preview`, `sweep`, `studies`: the figures of one experiment's
-//!    run as the paper draws them; Section II's analysis; a path before it runs; a sweep's
-//!    figures; the imperfect-world studies
+//! 4. `figures`, `analysis`, `certificate`, `preview`, `sweep`, `studies`: the figures of one
+//!    experiment's run as the paper draws them; Section II's analysis; the convergence
+//!    certificate; a path before it runs; a sweep's figures; the imperfect-world studies
 //!    1. `studies::plan`: what each study asks and its experiments
 //!    2. `studies::run`: running them
 //!    3. `studies::report`: their figures, `studies.json` and `report.html`
@@ -48,6 +49,7 @@
 pub mod analysis;
 pub mod animate;
 pub mod canvas;
+pub mod certificate;
 pub mod figures;
 pub mod html;
 pub mod movie;

@@ -179,6 +179,7 @@ pub fn write_paper(
             ),
             quantity: "RMS endpoint error (m)",
             log: true,
+            first_trial: 1,
             series: runs
                 .iter()
                 .map(|r| {

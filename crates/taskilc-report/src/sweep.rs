@@ -295,6 +295,7 @@ pub fn write_figures(
                 ],
                 quantity: "RMS endpoint error (m)",
                 log: true,
+                first_trial: 1,
             },
             dir,
             "band",

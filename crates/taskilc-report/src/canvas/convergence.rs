@@ -20,6 +20,8 @@ pub struct ConvergenceFigure {
     pub quantity: &'static str,
     /// A log scale.
     pub log: bool,
+    /// The number of the first trial of every series (1 for a run's).
+    pub first_trial: usize,
 }
 
 impl Figure for ConvergenceFigure {
@@ -37,7 +39,9 @@ impl Figure for ConvergenceFigure {
         let area = self.heading.draw(root)?;
         let area = Key::new(entries, 16).draw_above(&area)?;
         let n = self.series.iter().map(|(_, v)| v.len()).max().unwrap_or(1);
-        let all = self.series.iter().flat_map(|(_, v)| v.iter().copied());
+        let all = (self.series.iter())
+            .flat_map(|(_, v)| v.iter().copied())
+            .filter(|v| v.is_finite());
         let (lo, hi) = if self.log {
             // a log scale shows the positive values only
             let lo = (all.clone().filter(|v| *v > 0.0))
@@ -53,7 +57,8 @@ impl Figure for ConvergenceFigure {
             b.margin(20).x_label_area_size(50).y_label_area_size(90);
             b
         };
-        let x_range = 0.5..n as f64 + 0.5;
+        let first = self.first_trial as f64;
+        let x_range = first - 0.5..first + n as f64 - 0.5;
         if self.log {
             let mut chart = builder(&area).build_cartesian_2d(x_range, (lo..hi).log_scale())?;
             self.mesh(&mut chart, n, &|y| format!("{y:.0e}"))?;
@@ -105,8 +110,8 @@ impl ConvergenceFigure {
             let pts: Vec<(f64, f64)> = values
                 .iter()
                 .enumerate()
-                .map(|(k, &e)| ((k + 1) as f64, e))
-                .filter(|&(_, e)| !self.log || e > 0.0)
+                .map(|(k, &e)| ((k + self.first_trial) as f64, e))
+                .filter(|&(_, e)| e.is_finite() && (!self.log || e > 0.0))
                 .collect();
             chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))?;
             if pts.len() <= 60 {

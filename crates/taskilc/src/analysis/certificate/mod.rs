@@ -194,6 +194,8 @@ pub struct Certificate {
     pub force_gain: Option<Boundary>,
     /// The mass scale range that keeps it monotone.
     pub robustness: Option<Robustness>,
+    /// RMS of |Δx| over the controller's samples of the reference trial (m).
+    pub reference_rms_m: f64,
     /// The predicted and simulated trials after the reference.
     pub predicted: Vec<Predicted>,
     /// The first predicted trial whose error differs from the simulated one by more than 10 %

@@ -169,6 +169,7 @@ pub fn certify(exp: &Experiment, options: &CertifyOptions) -> Result<Certificate
         phi: phi_boundary,
         force_gain: force_boundary,
         robustness,
+        reference_rms_m: reference_rms,
         predicted,
         departs_at,
         replay_error_m,
