@@ -366,6 +366,86 @@ impl Experiment {
         crate::controller::learn(py, self.loaded.clone(), log, feedforward, sigma, trial)
     }
 
+    /// The convergence certificate of the learning (what `taskilc certify` computes and writes
+    /// to certificate.json): the trial linearised about `about` ("last", the experiment's last
+    /// trial; "desired", the trial run with the ideal input v_d; or a trial number from 1), the
+    /// trial-to-trial map's spectral radius and 2-norm, the verdict, the `predict` trials after
+    /// the reference predicted by the linear model and simulated, the largest gains
+    /// (`boundary`) and plant mass scales (`robustness`) that keep it converging. A dict with
+    /// the JSON file's keys; the growth direction's signals are numpy arrays. Raises
+    /// ExperimentError for what the certificate cannot cover (a pen that lifts, a delayed
+    /// sensor, a law that is not linear), SimulationError if a trial blows up first.
+    #[pyo3(signature = (about = None, predict = 10, boundary = true, robustness = true))]
+    fn certify<'py>(
+        &self,
+        py: Python<'py>,
+        about: Option<&Bound<'py, PyAny>>,
+        predict: i64,
+        boundary: bool,
+        robustness: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        use taskilc::analysis::certificate::{About, CertifyError, CertifyOptions};
+        let source = &self.loaded.source;
+        let refuse = |path: &str, value: String, why: &str| {
+            errors::input(py, &InputError::new(source, path, value, why))
+        };
+        let about = match about {
+            None => About::Last,
+            Some(a) if a.is_none() => About::Last,
+            Some(a) => match (a.extract::<String>(), a.extract::<i64>()) {
+                (Ok(s), _) if s == "last" => About::Last,
+                (Ok(s), _) if s == "desired" => About::Desired,
+                (_, Ok(n)) if n >= 1 => About::Trial(n as usize),
+                _ => {
+                    return Err(refuse(
+                        "about",
+                        a.repr().map(|r| r.to_string()).unwrap_or_default(),
+                        "must be \"last\", \"desired\" or a trial number from 1",
+                    ));
+                }
+            },
+        };
+        if predict < 0 {
+            return Err(refuse("predict", predict.to_string(), "must be at least 0"));
+        }
+        let options = CertifyOptions {
+            about,
+            predict: predict as usize,
+            boundary,
+            robustness,
+        };
+        let loaded = self.loaded.clone();
+        let result = py.detach(|| loaded.experiment.certify(&options));
+        let c = result.map_err(|e| match e {
+            CertifyError::Trial(sim) => {
+                errors::run(py, &self.loaded, &taskilc::RunError::Simulation(sim))
+            }
+            CertifyError::Invalid(core) => errors::argument(py, source, core),
+            other => {
+                let err = errors::ExperimentError::new_err(format!("{source}: {other}"));
+                let v = err.value(py);
+                let _ = v.setattr("file", source);
+                let _ = v.setattr("reason", other.to_string());
+                err
+            }
+        })?;
+        let json = taskilc_report::certificate::certificate_json(
+            &self.loaded.experiment,
+            &self.loaded.metadata(),
+            &c,
+        );
+        let dict = convert::from_json(py, &json)?;
+        // the growth direction's signals as numpy arrays
+        let numpy = py.import("numpy")?;
+        let direction = dict.get_item("growth_direction")?;
+        for key in direction.call_method0("keys")?.try_iter()? {
+            let key = key?;
+            let array = numpy.call_method1("asarray", (direction.get_item(&key)?, "float64"))?;
+            direction.set_item(&key, array)?;
+        }
+        Ok(dict)
+    }
+
     /// The robot's kinematics and dynamics (numpy in and out, radians).
     #[getter]
     fn robot(&self) -> Robot {

@@ -87,6 +87,13 @@ class Experiment:
         records: Union[str, Sequence[int], None] = None,
     ) -> "Result": ...
     def learner(self) -> "Learner": ...
+    def certify(
+        self,
+        about: Union[str, int, None] = None,
+        predict: int = 10,
+        boundary: bool = True,
+        robustness: bool = True,
+    ) -> Dict[str, Any]: ...
     def controller(
         self,
         feedforward: Union[_ArrayLike, _Path, None] = None,
