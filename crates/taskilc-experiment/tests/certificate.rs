@@ -299,3 +299,39 @@ fn on_the_digital_controller_the_predicted_curve_not_the_radius_decides() {
     let c = exp.certify(&options(About::Trial(1), 0)).unwrap();
     assert_eq!(c.convergence, Convergence::Diverges, "{}", c.verdict());
 }
+
+#[test]
+fn the_continuous_controllers_sampled_limit_sees_the_feedback_within_the_step() {
+    // the Lissajous experiment on a 10 ms grid: the open-loop estimate 2 / ((h/2) λ_max) = 3.40
+    // cried wolf at the paper's Φ = 8; the closed loop's diagonal block at rest gives 21.3, the
+    // certificate's along trial 1 agrees to a few per cent, and the run converges without a
+    // warning of growth
+    let mut exp = experiment("lissajous");
+    exp.dt = 0.01;
+    let limit = exp.learning_limit();
+    assert!(
+        !limit.digital && (20.0..23.0).contains(&limit.phi_max),
+        "{limit:?}"
+    );
+    let open_loop = 2.0 / (0.5 * exp.dt * limit.mobility_per_kg);
+    assert!((open_loop - 3.40).abs() < 0.01, "{open_loop}");
+    let c = exp.certify(&options(About::Trial(1), 0)).unwrap();
+    let along = c.phi.unwrap().asymptotic.unwrap();
+    assert!(
+        (along / limit.phi_max - 1.0).abs() < 0.05,
+        "{along} against {}",
+        limit.phi_max
+    );
+    let check = exp.check().unwrap();
+    assert!(
+        !exp.warnings_with(&check)
+            .iter()
+            .any(|w| w.contains("sampled update")),
+        "{:?}",
+        exp.warnings_with(&check)
+    );
+    exp.trials = 60;
+    let recs = exp.run(|_, _| {}).unwrap();
+    let m: Vec<f64> = recs.iter().map(|r| r.metrics(2.0).rms_error_m).collect();
+    assert!(m[59] < m[0] / 300.0, "{} -> {}", m[0], m[59]);
+}

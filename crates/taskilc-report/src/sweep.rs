@@ -53,6 +53,9 @@ struct Map<'a> {
     cells: Vec<(usize, usize, f64, bool)>,
     /// Appendix A's bound as a curve x(y) or y(x), in data coordinates.
     bound: Option<Vec<(f64, f64)>>,
+    /// The cells the certificate's linear model predicts to converge (with `certify = true`):
+    /// (x index, y index, predicted to converge).
+    predicted: Vec<(usize, usize, bool)>,
 }
 
 fn edges(v: &[f64]) -> Vec<f64> {
@@ -133,6 +136,27 @@ impl Figure for Map<'_> {
             chart.draw_series(LineSeries::new(b.clone(), WHITE.stroke_width(3)))?;
             chart.draw_series(LineSeries::new(b.clone(), RED.stroke_width(1)))?;
         }
+        // the certificate's boundary: the edges between cells predicted to converge and not
+        let predicted: std::collections::BTreeMap<(usize, usize), bool> = self
+            .predicted
+            .iter()
+            .map(|&(i, j, p)| ((i, j), p))
+            .collect();
+        let edge =
+            |a: Option<&bool>, b: Option<&bool>| matches!((a, b), (Some(x), Some(y)) if x != y);
+        let mut segments = Vec::new();
+        for (&(i, j), p) in &predicted {
+            if edge(Some(p), predicted.get(&(i + 1, j))) {
+                segments.push([(ex[i + 1], ey[j]), (ex[i + 1], ey[j + 1])]);
+            }
+            if edge(Some(p), predicted.get(&(i, j + 1))) {
+                segments.push([(ex[i], ey[j + 1]), (ex[i + 1], ey[j + 1])]);
+            }
+        }
+        for s in segments {
+            chart.draw_series(LineSeries::new(s.to_vec(), BLACK.stroke_width(4)))?;
+            chart.draw_series(LineSeries::new(s.to_vec(), CYAN.stroke_width(2)))?;
+        }
         // the colour bar: log10 of the final RMS error
         let mut cb = ChartBuilder::on(&bar)
             .margin_top(20)
@@ -191,19 +215,39 @@ pub fn write_figures(
                 )
             })
             .collect();
+        let mut predicted: Vec<(usize, usize, bool)> = cases
+            .iter()
+            .filter_map(|c| {
+                let p = c.certificate.as_ref()?.predicts_convergence()?;
+                Some((c.id / n1, c.id % n1, p))
+            })
+            .collect();
         let (mut x, mut y) = ((columns[0].as_str(), xs), (columns[1].as_str(), ys));
         if y.0 == "learning.phi" {
             std::mem::swap(&mut x, &mut y);
             for c in &mut cells {
                 std::mem::swap(&mut c.0, &mut c.1);
             }
+            for c in &mut predicted {
+                std::mem::swap(&mut c.0, &mut c.1);
+            }
         }
-        let k = cases.iter().find_map(|c| {
-            c.parameters
-                .iter()
-                .find(|(p, _)| p == "control.k_npm")
-                .and_then(|(_, v)| v.parse::<f64>().ok())
-        });
+        // k as a case set it, else the base experiment's with the sweep's fixed overrides
+        let k = cases
+            .iter()
+            .find_map(|c| {
+                c.parameters
+                    .iter()
+                    .find(|(p, _)| p == "control.k_npm")
+                    .and_then(|(_, v)| v.parse::<f64>().ok())
+            })
+            .or_else(|| {
+                sweep
+                    .base
+                    .load(&sweep.set)
+                    .ok()
+                    .map(|l| l.experiment.gains.k)
+            });
         let bound = match (x.0, y.0, k) {
             ("learning.phi", "control.zeta1", Some(k)) => {
                 let (lo, hi) = (
@@ -225,11 +269,16 @@ pub fn write_figures(
             heading: Heading::new(
                 "Final RMS error over the grid",
                 format!(
-                    "{title}; crossed: not converged{}",
+                    "{title}; crossed: not converged{}{}",
                     if bound.is_some() {
                         "; red: Appendix A's bound Phi = 2 zeta1 sqrt(k)"
                     } else {
                         ""
+                    },
+                    if predicted.is_empty() {
+                        ""
+                    } else {
+                        "; cyan: the certificate's edge"
                     }
                 ),
             ),
@@ -237,6 +286,7 @@ pub fn write_figures(
             y,
             cells,
             bound,
+            predicted,
         };
         write_figure(&map, dir, "map")?;
         stems.push("map".into());

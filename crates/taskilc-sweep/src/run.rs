@@ -26,6 +26,100 @@ pub struct CaseResult {
     /// The parameters the sweep sets, as the case resolved them (path and value as in the
     /// file; for a list element, the whole list).
     pub parameters: Vec<(String, String)>,
+    /// The case's convergence certificate about its first trial, when the sweep asks for it.
+    pub certificate: Option<CaseCertificate>,
+}
+
+/// What a sweep keeps of a case's convergence certificate (linearised about trial 1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseCertificate {
+    /// `monotone`, `asymptotic`, `undecided` or `diverges`; or `refused: ...` when the
+    /// certificate cannot cover the case.
+    pub convergence: String,
+    /// ρ(E).
+    pub spectral_radius: f64,
+    /// ‖E‖₂.
+    pub norm: f64,
+    /// The RMS error of each trial as the linear model predicts it: trial 1's own, then the
+    /// predicted trials 2..N.
+    pub predicted_rms_m: Vec<f64>,
+}
+
+impl CaseCertificate {
+    /// Whether the predicted errors converge by the rule the simulated ones are judged by
+    /// ([`taskilc::Verdict::of`]): the last below the first, fewer than two trials growing
+    /// at the end, and the last less than twice the least.
+    pub fn predicts_convergence(&self) -> Option<bool> {
+        let e = &self.predicted_rms_m;
+        let (first, last) = (*e.first()?, *e.last()?);
+        if e.len() < 2 || !e.iter().all(|x| x.is_finite()) {
+            return (e.len() >= 2).then_some(false);
+        }
+        let least = e.iter().copied().fold(f64::INFINITY, f64::min);
+        let growing = e.windows(2).rev().take_while(|w| w[1] > w[0]).count();
+        Some(last < first && growing < 2 && last / least < 2.0)
+    }
+
+    /// The certificate of `exp` about its first trial, predicting its other trials.
+    fn of(exp: &taskilc::Experiment) -> Self {
+        use taskilc::analysis::certificate::{About, CertifyOptions, Convergence};
+        let options = CertifyOptions {
+            about: About::Trial(1),
+            predict: exp.trials.saturating_sub(1),
+            boundary: false,
+            robustness: false,
+        };
+        match exp.certify(&options) {
+            Ok(c) => Self {
+                convergence: match c.convergence {
+                    Convergence::Monotone => "monotone",
+                    Convergence::Asymptotic => "asymptotic",
+                    Convergence::Undecided => "undecided",
+                    Convergence::Diverges => "diverges",
+                }
+                .into(),
+                spectral_radius: c.spectral_radius,
+                norm: c.norm,
+                predicted_rms_m: std::iter::once(c.reference_rms_m)
+                    .chain(c.predicted.iter().map(|p| p.predicted_rms_m))
+                    .collect(),
+            },
+            Err(e) => Self {
+                convergence: format!("refused: {e}"),
+                spectral_radius: f64::NAN,
+                norm: f64::NAN,
+                predicted_rms_m: Vec::new(),
+            },
+        }
+    }
+
+    /// Its JSON (`cases.json`, the shards).
+    pub fn to_json(&self) -> serde_json::Value {
+        let num = |x: f64| {
+            if x.is_finite() {
+                json!(x)
+            } else {
+                serde_json::Value::Null
+            }
+        };
+        json!({
+            "convergence": self.convergence,
+            "spectral_radius": num(self.spectral_radius),
+            "norm": num(self.norm),
+            "predicted_rms_m": self.predicted_rms_m.iter().map(|&x| num(x)).collect::<Vec<_>>(),
+            "predicts_convergence": self.predicts_convergence(),
+        })
+    }
+
+    fn from_json(v: &serde_json::Value) -> Option<Self> {
+        let f = |x: &serde_json::Value| x.as_f64().unwrap_or(f64::NAN);
+        Some(Self {
+            convergence: v["convergence"].as_str()?.to_string(),
+            spectral_radius: f(&v["spectral_radius"]),
+            norm: f(&v["norm"]),
+            predicted_rms_m: v["predicted_rms_m"].as_array()?.iter().map(f).collect(),
+        })
+    }
 }
 
 /// The per-trial metrics of the results table, by column name.
@@ -165,6 +259,7 @@ fn prepare(
         trials: Vec::new(),
         converged: None,
         parameters: Vec::new(),
+        certificate: None,
     };
     let overrides = sweep.overrides(id);
     let key = Integrations::key(&overrides, &["learning"]);
@@ -200,6 +295,9 @@ fn prepare(
         .map(|p| (p.path.clone(), p.value.clone()))
         .collect();
     let exp = &loaded.experiment;
+    if sweep.certify {
+        result.certificate = Some(CaseCertificate::of(exp));
+    }
     let motion = Integrations::key(&overrides, &["learning", "control"]);
     let table = integrations.table(&motion);
     match exp.learner_sharing(loaded.integration, table.as_ref()) {
@@ -346,6 +444,7 @@ impl CaseResult {
             "converged": self.converged,
             "trials": self.trials.iter().map(|r| r.iter().map(|&x| num(x)).collect::<Vec<_>>()).collect::<Vec<_>>(),
             "parameters": self.parameters,
+            "certificate": self.certificate.as_ref().map(CaseCertificate::to_json),
         })
     }
 
@@ -386,6 +485,7 @@ impl CaseResult {
             trials,
             converged: v["converged"].as_bool(),
             parameters,
+            certificate: CaseCertificate::from_json(&v["certificate"]),
         })
     }
 }

@@ -537,6 +537,10 @@ pub fn write_cases_json(
             "converged": c.converged,
             "parameters": c.parameters.iter().cloned().collect::<std::collections::BTreeMap<_, _>>(),
         });
+        let mut case = case;
+        if let Some(cert) = &c.certificate {
+            case["certificate"] = cert.to_json();
+        }
         let sep = if i + 1 < cases.len() { "," } else { "" };
         writeln!(w, "{case}{sep}")?;
     }

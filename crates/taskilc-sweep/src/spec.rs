@@ -82,6 +82,9 @@ pub struct Sweep {
     pub grid: Vec<Axis>,
     /// The Monte Carlo, if any.
     pub random: Option<Random>,
+    /// Each case's convergence certificate too, linearised about its first trial
+    /// ([`taskilc::analysis::certificate`]): `certify = true`.
+    pub certify: bool,
 }
 
 /// Most cases a sweep may have.
@@ -121,12 +124,12 @@ impl Sweep {
             InputError::about(name, "", format!("not a TOML file: {}", e.message()))
         })?;
         for key in table.keys() {
-            if !["base", "trials", "set", "grid", "random"].contains(&key.as_str()) {
+            if !["base", "trials", "certify", "set", "grid", "random"].contains(&key.as_str()) {
                 return Err(err(
                     name,
                     key,
                     "",
-                    "unknown field: a sweep file has base, trials, [set], [grid] and [random]",
+                    "unknown field: a sweep file has base, trials, certify, [set], [grid] and [random]",
                 ));
             }
         }
@@ -199,7 +202,13 @@ impl Sweep {
             None => None,
             Some(t) => Some(random(name, t)?),
         };
+        let certify = match table.get("certify") {
+            None => false,
+            Some(toml::Value::Boolean(b)) => *b,
+            Some(v) => return Err(err(name, "certify", v, "must be true or false")),
+        };
         let sweep = Self {
+            certify,
             name: name.to_string(),
             text: text.to_string(),
             base,

@@ -6,6 +6,7 @@ use crate::print::say;
 use std::path::Path;
 use std::time::Instant;
 use taskilc::analysis::certificate::{About, CertifyError, CertifyOptions};
+use taskilc::sim::LinearizeError;
 use taskilc_output::{self as output, StagedDir};
 use taskilc_report::certificate as report;
 
@@ -54,8 +55,11 @@ pub fn certify(
     };
     let started = Instant::now();
     let c = exp.certify(&options).map_err(|e| {
+        // a blow-up is numerical; what the certificate cannot cover is the input's
         let code = match e {
-            CertifyError::Trial(_) | CertifyError::Linearize(_) => NUMERICAL,
+            CertifyError::Trial(_) | CertifyError::Linearize(LinearizeError::Dynamics { .. }) => {
+                NUMERICAL
+            }
             _ => super::common::BAD_INPUT,
         };
         Failure {

@@ -91,9 +91,7 @@ impl Simulator {
         (v, sigma): (&[Vector3<f64>], &[f64]),
         learns_force: bool,
     ) -> Result<Linearization, LinearizeError> {
-        if self.hybrid.is_some() {
-            return Err(LinearizeError::PenLifts);
-        }
+        self.linearizable()?;
         let n = self.core.samples;
         if v.len() != n || sigma.len() != n {
             return Err(LinearizeError::Signals {
@@ -116,6 +114,23 @@ impl Simulator {
         result
     }
 
+    /// Whether [`linearize`](Self::linearize) can linearise this simulator's trials: refused
+    /// for a pen that lifts, a sensor that delays its readings or differences the angles.
+    pub fn linearizable(&self) -> Result<(), LinearizeError> {
+        if self.hybrid.is_some() {
+            return Err(LinearizeError::PenLifts);
+        }
+        if let Some((sensing, _)) = self.imperfect.as_ref().and_then(|w| w.digital()) {
+            if sensing.delay_samples > 0 {
+                return Err(LinearizeError::SensorDelay(sensing.delay_samples));
+            }
+            if !matches!(sensing.velocity, VelocityEstimate::Exact) {
+                return Err(LinearizeError::VelocityEstimate);
+            }
+        }
+        Ok(())
+    }
+
     fn linearize_in(
         &mut self,
         world: &mut ImperfectWorld,
@@ -124,14 +139,6 @@ impl Simulator {
         (v, sigma): (&[Vector3<f64>], &[f64]),
         learns_force: bool,
     ) -> Result<Linearization, LinearizeError> {
-        if let Some((sensing, _)) = world.digital() {
-            if sensing.delay_samples > 0 {
-                return Err(LinearizeError::SensorDelay(sensing.delay_samples));
-            }
-            if !matches!(sensing.velocity, VelocityEstimate::Exact) {
-                return Err(LinearizeError::VelocityEstimate);
-            }
-        }
         let core = &mut self.core;
         core.fill_disturbance(world, trial);
         let (n, dt) = (core.samples, core.dt);

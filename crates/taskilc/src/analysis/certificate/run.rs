@@ -31,6 +31,8 @@ pub fn certify(exp: &Experiment, options: &CertifyOptions) -> Result<Certificate
     let force = exp.force_learning();
     let learns_force = force.is_some();
     let mut learner = exp.learner_with(integration)?;
+    // refused before any trial runs
+    learner.simulator().linearizable()?;
     if let Some(v) = &start_input {
         learner
             .set_feedforward(v)

@@ -86,12 +86,22 @@ pub(crate) fn warnings(e: &Experiment, integration: Option<&Integration>) -> Vec
         ));
     }
     if phi > 0.0 && phi >= limit.phi_max {
+        let how = if limit.digital {
+            format!(
+                "2 / (T_c lambda_max(J H^-1 J^T)) = {:.4} (T_c = {:.4} ms; lambda_max = {:.4} 1/kg along the path)",
+                limit.phi_max,
+                limit.step_s * 1e3,
+                limit.mobility_per_kg
+            )
+        } else {
+            format!(
+                "{:.4} (the closed loop's response over one {:.4} ms grid step, at rest along the path)",
+                limit.phi_max,
+                limit.step_s * 1e3
+            )
+        };
         out.push(format!(
-            "learning.phi = {phi} is beyond the sampled update's limit 2 / (h lambda_max(J H^-1 J^T)) = {:.4} (h = {:.4} ms, {}; lambda_max = {:.4} 1/kg along the path): expect the error to grow trial after trial at the sample rate",
-            limit.phi_max,
-            limit.step_s * 1e3,
-            if limit.digital { "the controller period" } else { "half the grid step" },
-            limit.mobility_per_kg
+            "learning.phi = {phi} is beyond the sampled update's limit {how}: the trial-to-trial map's diagonal leaves the unit circle, so the error grows trial after trial at the sample rate (`taskilc certify` computes it along the trial)"
         ));
     }
     let mut ws = RobotData::new(&e.robot);
