@@ -258,7 +258,80 @@ fn realities(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, kernels, trials, growth, arm7, realities);
+/// The certificate's pieces on the Lissajous trial (3001 samples, task dimension 2): the
+/// linearisation, the forward and adjoint passes of G, one application of E and its transpose,
+/// and the whole certificate as `taskilc certify` computes it.
+fn certificate(c: &mut Criterion) {
+    use taskilc::analysis::certificate::{About, CertifyOptions};
+    use taskilc::learning::lifted::{law::LawMap, map::TrialMap};
+    let exp = paper("lissajous");
+    let mut group = c.benchmark_group("certificate");
+    group.sample_size(10);
+    let mut learner = exp.learner().unwrap();
+    let mut rec = learner.new_record();
+    let (v, sigma) = (
+        learner.feedforward().to_vec(),
+        learner.force_correction().to_vec(),
+    );
+    learner.run_trial(&mut rec).unwrap();
+    let start = learner.simulator().start();
+    group.bench_function("linearise the trial (central differences)", |b| {
+        b.iter(|| {
+            learner
+                .simulator()
+                .linearize(1, &start, (&v, &sigma), false)
+                .unwrap()
+        })
+    });
+    let lin = learner
+        .simulator()
+        .linearize(1, &start, (&v, &sigma), false)
+        .unwrap();
+    let g = &lin.plant;
+    let z = vec![0.3; g.points() * g.inputs()];
+    let w = vec![0.2; g.points() * g.outputs()];
+    let (mut y, mut zt) = (vec![0.0; w.len()], vec![0.0; z.len()]);
+    group.bench_function("G z (forward pass)", |b| {
+        b.iter(|| g.forward(black_box(&z), &mut y))
+    });
+    group.bench_function("G^T w (adjoint pass)", |b| {
+        b.iter(|| g.adjoint(black_box(&w), &mut zt))
+    });
+    let law = LawMap::new(&exp.updater().unwrap(), exp.learning.as_ref(), None, false).unwrap();
+    let map = TrialMap::new(g, &law);
+    let mut out = vec![0.0; z.len()];
+    group.bench_function("E z and E^T z", |b| {
+        b.iter(|| {
+            map.apply_full(black_box(&z), &mut out);
+            map.apply_t_full(black_box(&z), &mut out);
+        })
+    });
+    group.bench_function(
+        "the whole certificate (10 predicted trials, both boundaries)",
+        |b| {
+            b.iter(|| {
+                exp.certify(&CertifyOptions {
+                    about: About::Last,
+                    predict: 10,
+                    boundary: true,
+                    robustness: false,
+                })
+                .unwrap()
+            })
+        },
+    );
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    kernels,
+    trials,
+    growth,
+    arm7,
+    realities,
+    certificate
+);
 criterion_main!(benches);
 
 /// A built-in experiment of the paper, by name.
