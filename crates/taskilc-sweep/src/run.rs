@@ -30,6 +30,15 @@ pub struct CaseResult {
     pub certificate: Option<CaseCertificate>,
 }
 
+/// A number as JSON: null where it is not finite (JSON has no NaN).
+fn finite_or_null(x: f64) -> serde_json::Value {
+    if x.is_finite() {
+        json!(x)
+    } else {
+        serde_json::Value::Null
+    }
+}
+
 /// What a sweep keeps of a case's convergence certificate (linearised about trial 1).
 #[derive(Clone, Debug, PartialEq)]
 pub struct CaseCertificate {
@@ -95,13 +104,7 @@ impl CaseCertificate {
 
     /// Its JSON (`cases.json`, the shards).
     pub fn to_json(&self) -> serde_json::Value {
-        let num = |x: f64| {
-            if x.is_finite() {
-                json!(x)
-            } else {
-                serde_json::Value::Null
-            }
-        };
+        let num = finite_or_null;
         json!({
             "convergence": self.convergence,
             "spectral_radius": num(self.spectral_radius),
@@ -429,13 +432,7 @@ pub fn run_cases_sharing(
 impl CaseResult {
     /// One line of a shard file (JSON).
     pub fn to_json(&self) -> serde_json::Value {
-        let num = |x: f64| {
-            if x.is_finite() {
-                json!(x)
-            } else {
-                serde_json::Value::Null
-            }
-        };
+        let num = finite_or_null;
         json!({
             "case": self.id,
             "values": self.values.iter().map(|v| v.to_string()).collect::<Vec<_>>(),

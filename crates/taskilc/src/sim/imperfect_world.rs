@@ -181,6 +181,16 @@ fn view(nominal: &mut ClosedLoop, q: &[f64], qdot: &[f64]) -> (Vector3<f64>, Vec
     (nominal.ws.task_position(), nominal.ws.task_velocity(qdot))
 }
 
+/// The disturbance torques of grid sample k (n joints) from a sample-major table; none when the
+/// world has no disturbance (an empty table).
+fn disturbance_at(table: &[f64], k: usize, n: usize) -> &[f64] {
+    if table.is_empty() {
+        &[]
+    } else {
+        &table[k * n..(k + 1) * n]
+    }
+}
+
 /// The true robot's accelerations under the torque `u + dist + τ_f(q̇)`, with the constraint
 /// force under contact, by the plant's kernel.
 #[allow(clippy::too_many_arguments)]
@@ -309,11 +319,7 @@ impl Core {
                 rec.dx_meas[k] = rec.dx_meas[k - 1] + rec.x_d[k - 1] - desired.0;
                 rec.dx_dot_meas[k] = rec.dx_dot_meas[k - 1] + rec.xdot_d[k - 1] - desired.1;
             }
-            let dist: &[f64] = if world.table.is_empty() {
-                &[]
-            } else {
-                &world.table[k * dof..(k + 1) * dof]
-            };
+            let dist = disturbance_at(&world.table, k, dof);
             // the sample itself: the controller (continuous) and the plant at (t_k, s); the
             // learned signals at substep j interpolated here, not by `grid::learned_at`: at j = m
             // this computes v_k + (v_k+1 - v_k) 1, not v_k+1, and the imperfect world's numbers
@@ -447,11 +453,7 @@ impl Core {
                 table,
                 ..
             } = world;
-            let dist: &[f64] = if table.is_empty() {
-                &[]
-            } else {
-                &table[k0 * dof..(k0 + 1) * dof]
-            };
+            let dist = disturbance_at(table, k0, dof);
             let u: &[f64] = if digital { held } else { u_stage };
             let sample = plant_accel(
                 plant,
@@ -522,11 +524,7 @@ impl Core {
             table,
             ..
         } = world;
-        let dist: &[f64] = if table.is_empty() {
-            &[]
-        } else {
-            &table[k * n..(k + 1) * n]
-        };
+        let dist = disturbance_at(table, k, n);
         let Core {
             arm,
             desired,
