@@ -519,8 +519,8 @@ mod tests {
 
     #[test]
     fn cases_sharing_desired_tables_give_the_results_of_cases_run_alone() {
-        // the gains (and the joint damping of eq. 21) change nothing of the desired motion, the amplitude
-        // does: two tables for eight cases, each case's results those it has alone
+        // the gains (and the joint damping of eq. 21) change nothing of the desired motion, the
+        // amplitude does: two tables for eight cases, each case's results those it has alone
         let text = "base = \"lissajous\"\ntrials = 2\n[grid]\n\
             \"control.k_npm\" = [10.0, 14.0]\n\"control.zeta0\" = [0.5, 0.8]\n\
             \"motion.lissajous.amplitude_m\" = [[0.075, 0.10], [0.06, 0.08]]\n";

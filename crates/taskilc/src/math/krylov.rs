@@ -62,7 +62,7 @@ pub fn start_vector(n: usize) -> Vec<f64> {
 /// y`, by Golub-Kahan-Lanczos bidiagonalisation with full reorthogonalisation, started from
 /// [`start_vector`]: after k steps the largest singular value of the k×(k+1) bidiagonal matrix
 /// `U_kᵀ A V_{k+1}` is a lower bound on ‖A‖₂ that rises to it. Stops when it changes by less than
-/// `tol` (relative) between two looks ([`CHECK_EVERY`] steps apart), when the space is exhausted
+/// `tol` (relative) between two looks (8 steps apart), when the space is exhausted
 /// (exact then), or after `max_iter` steps (`converged = false`). Each step costs one `apply` and
 /// one `apply_t`.
 pub fn top_singular(

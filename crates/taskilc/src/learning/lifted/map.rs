@@ -227,7 +227,7 @@ pub fn criterion_holds(plant: &LiftedPlant, law: &LawMap, criterion: Criterion) 
 }
 
 /// The largest gain g (from `law_at(g)`) at which `criterion` holds: from `from`, or the first
-/// gain halving it finds where it holds (`None` after [`SEARCH_HALVINGS`] halvings), by doubling to a failing
+/// gain halving it finds where it holds (`None` after 12 halvings), by doubling to a failing
 /// gain, then bisection to a relative width of `rel_tol`. A boundary beyond `cap` returns
 /// `cap`: the criterion holds there. (For E affine in g the set where ‖E‖ < 1 is an interval,
 /// ‖·‖ being convex; the radius's need not be, and the search finds the end of the interval
