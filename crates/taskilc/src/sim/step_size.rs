@@ -138,6 +138,13 @@ fn linear_damping(lp: &LinearLoop) -> Vec<f64> {
     c
 }
 
+/// A loop whose modes cannot be computed (a singular H or constraint, a matrix that is not
+/// finite, a Schur iteration that does not converge): no step is stable.
+const UNSTABLE: StableStep = StableStep {
+    limit_s: 0.0,
+    stiffest_per_s: f64::INFINITY,
+};
+
 /// [`stable_step`] at q with the joint damping `c` (`ws` the plant's robot data). Only a limit
 /// below `beat` is wanted: one of `beat` or more is returned as some value from `beat` up to it
 /// ([`mode_limit_below`]); `f64::INFINITY` for the limit itself.
@@ -161,36 +168,16 @@ fn stable_step_at(
     let d = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(c))
         + &jtj * (feedback * zeta1 * k.sqrt());
     let stiffness = &jtj * (feedback * k);
-    let Some(mass_inv) = mass.try_inverse() else {
-        return StableStep {
-            limit_s: 0.0,
-            stiffest_per_s: f64::INFINITY,
-        };
-    };
-    let mut a = DMatrix::zeros(2 * n, 2 * n);
-    for i in 0..n {
-        a[(i, n + i)] = 1.0;
-    }
-    a.view_mut((n, 0), (n, n))
-        .copy_from(&(-&mass_inv * stiffness));
-    a.view_mut((n, n), (n, n)).copy_from(&(-&mass_inv * d));
-    // a bounded Schur iteration: a loop with absurd (but finite) gains must not hang
-    let eig = match (a.iter().all(|x| x.is_finite()))
-        .then(|| nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 10_000))
-        .flatten()
-    {
-        Some(schur) => schur.complex_eigenvalues(),
-        None => {
-            return StableStep {
-                limit_s: 0.0,
-                stiffest_per_s: f64::INFINITY,
-            };
-        }
-    };
+    modes(&mass, &d, &stiffness).map_or(UNSTABLE, |eig| step_of(&eig, beat))
+}
+
+/// The stable step of a loop whose modes are `eig`: the least [`mode_limit_below`] `beat`, and
+/// the largest |λ|. The redundant joints' positions have no stiffness: their eigenvalues are
+/// zero, computed to round-off, and are no constraint on the step; a complex pair (exact
+/// conjugates from the Schur form's 2x2 blocks) sets one limit, RK4's R having real
+/// coefficients.
+fn step_of(eig: &[Complex<f64>], beat: f64) -> StableStep {
     let stiffest_per_s = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
-    // the redundant joints' positions have no stiffness: their eigenvalues are zero, computed
-    // to round-off, and are no constraint on the step; a complex pair (exact conjugates from
-    // the Schur form's 2x2 blocks) sets one limit, RK4's R having real coefficients
     let limit_s = eig
         .iter()
         .filter(|l| l.im >= 0.0 && l.norm() > 1e-9 * stiffest_per_s)
@@ -201,6 +188,33 @@ fn stable_step_at(
         limit_s,
         stiffest_per_s,
     }
+}
+
+/// The modes of `M δq̈ + D δq̇ + K δq = 0`: the eigenvalues of `[[0, I], [-M⁻¹K, -M⁻¹D]]`
+/// (none for a loop of no coordinates); `None` when M is singular, the matrix not finite or its
+/// Schur iteration does not converge (bounded: a loop with absurd but finite gains must not
+/// hang).
+fn modes(
+    mass: &DMatrix<f64>,
+    d: &DMatrix<f64>,
+    stiffness: &DMatrix<f64>,
+) -> Option<Vec<Complex<f64>>> {
+    let n = mass.nrows();
+    if n == 0 {
+        return Some(Vec::new());
+    }
+    let mass_inv = mass.clone().try_inverse()?;
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    for i in 0..n {
+        a[(i, n + i)] = 1.0;
+    }
+    a.view_mut((n, 0), (n, n))
+        .copy_from(&(-&mass_inv * stiffness));
+    a.view_mut((n, n), (n, n)).copy_from(&(-&mass_inv * d));
+    let schur = (a.iter().all(|x| x.is_finite()))
+        .then(|| nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 10_000))
+        .flatten()?;
+    Some(schur.complex_eigenvalues().iter().copied().collect())
 }
 
 /// How many RK4 steps integrate each grid interval dt.
