@@ -137,11 +137,23 @@ impl Experiment {
     /// residual left if they do not get there (x_d(0) out of reach, or a singular posture).
     pub fn start_on_path(&self) -> Result<JointVector, f64> {
         let (target, _) = self.motion.desired(0.0);
+        let paper = self.contact.as_ref().map(|c| &c.constraint);
+        self.reach_on_paper(self.q0, target, paper)
+    }
+
+    /// The posture nearest `from` whose endpoint is at `target` (m) and, with `paper`, whose pen
+    /// is on it: the Newton steps of [`start_on_path`](Self::start_on_path), from `from`.
+    pub(crate) fn reach_on_paper(
+        &self,
+        from: JointVector,
+        target: nalgebra::Vector3<f64>,
+        paper: Option<&PointOnPlane>,
+    ) -> Result<JointVector, f64> {
         let mut ws = RobotData::new(&self.robot);
-        let mut q = self.q0;
+        let mut q = from;
         let n = q.len();
         let m = self.robot.task().dim();
-        let rows = if self.contact.is_some() { m + 1 } else { m };
+        let rows = if paper.is_some() { m + 1 } else { m };
         let mut a = JointVector::zeros(n);
         let mut residual = f64::INFINITY;
         for _ in 0..100 {
@@ -151,9 +163,9 @@ impl Experiment {
             let mut g = nalgebra::DMatrix::from_fn(rows, n, |i, j| {
                 if i < m { ws.task_jacobian(i, j) } else { 0.0 }
             });
-            if let Some(c) = &self.contact {
-                c.constraint.gradient(&ws, &mut a);
-                r[m] = -c.constraint.phi(&ws);
+            if let Some(paper) = paper {
+                paper.gradient(&ws, &mut a);
+                r[m] = -paper.phi(&ws);
                 for j in 0..n {
                     g[(m, j)] = a[j];
                 }
