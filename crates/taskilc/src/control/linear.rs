@@ -6,12 +6,30 @@
 //! H(q) δq̈ + D δq̇ + K δq = 0,   D = C + ζ_1 √k Jᵀ J,   K = k Jᵀ J
 //! ```
 //!
-//! with H of the true robot and J, C of the controller's model.
+//! with H of the true robot and J, C of the controller's model. With the pen held on the paper
+//! ([`LinearContact`]) the loop is that of eq. 24 under eq. 26: the constraint force removes the
+//! motion normal to the paper and Baumgarte's stabilisation adds the modes of φ itself.
 
 use crate::control::TaskGains;
+use crate::dynamics::constraint::{PointOnPlane, Stabilization};
 use crate::model::Robot;
 use crate::world::plant::Friction;
 use crate::world::sensing::Sensing;
+
+/// The pen held on the paper, as the linear analyses read it: the constraint φ(q) = 0 of eq. 25
+/// on the plant, its Baumgarte stabilisation and whether each step is projected back onto it
+/// (the simulator's [`Contact`](crate::sim::Contact)), and whether the pen lifts between strokes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinearContact {
+    /// The constraint φ(q) = n · p_tool(q) - offset (m).
+    pub constraint: PointOnPlane,
+    /// Its drift stabilisation: φ̈ + 2 ζ ω φ̇ + ω² φ = 0.
+    pub stabilization: Stabilization,
+    /// q and q-dot are projected back onto the constraint after every RK4 step.
+    pub project: bool,
+    /// The pen lifts between strokes (a unilateral contact): in flight the arm is free.
+    pub lifts: bool,
+}
 
 /// What the linear analyses of the closed loop read: the controller's model, the robot it
 /// drives, the gains and damping of eq. 2, the plant's friction and how the controller samples.
@@ -35,4 +53,6 @@ pub struct LinearLoop<'a> {
     pub period_s: Option<f64>,
     /// The grid step dt (s).
     pub dt: f64,
+    /// The pen held on the paper (eqs. 24-26); `None`: a free endpoint (eq. 1).
+    pub contact: Option<LinearContact>,
 }

@@ -1,10 +1,11 @@
 //! How a valid experiment is integrated ([`Integration`]): the closed loop of the experiment
 //! as its linear analyses read it ([`LinearLoop`]), over postures along the desired path, gives
 //! the stable RK4 step and so the substeps, the sampled learning update's limit on Φ and the
-//! digital loop's stability.
+//! digital loop's stability. With the pen on the paper the stable step is that of the
+//! constrained loop (eq. 24 under eq. 26), at postures along the path held on the paper.
 
 use crate::control::digital::{DigitalLoop, digital_loop};
-use crate::control::linear::LinearLoop;
+use crate::control::linear::{LinearContact, LinearLoop};
 use crate::error::ExperimentError;
 use crate::experiment::problem::Experiment;
 use crate::kinematics::{self, RobotData};
@@ -32,6 +33,12 @@ impl Experiment {
                 .controller_period(self.dt)
                 .map(|steps| steps as f64 * self.dt),
             dt: self.dt,
+            contact: self.contact.map(|c| LinearContact {
+                constraint: c.constraint,
+                stabilization: c.stabilization,
+                project: c.project,
+                lifts: c.lift.is_some(),
+            }),
         };
         f(&lp)
     }
@@ -54,19 +61,48 @@ impl Experiment {
         postures
     }
 
+    /// The postures the stable step is scanned at: [`path_postures`](Self::path_postures), and
+    /// with contact those where the pen writes moved onto the paper as well (on x_d(t) and
+    /// φ = 0, [`start_on_path`](Self::start_on_path)'s Newton steps from the path's posture; the
+    /// path's posture itself where they fail): a task of x and y alone leaves the pen's height
+    /// free, and the constrained loop is linearised on the paper. Free endpoints: `postures`.
+    fn step_postures(&self, postures: &[JointVector]) -> Vec<JointVector> {
+        let Some(c) = &self.contact else {
+            return postures.to_vec();
+        };
+        let duration = self.motion.duration();
+        let last = postures.len().saturating_sub(1).max(1);
+        postures
+            .iter()
+            .enumerate()
+            .map(|(i, q)| {
+                let t = duration * i as f64 / last as f64;
+                let writes = c.lift.is_none() || self.motion.pen_down(t).unwrap_or(true);
+                if !writes {
+                    return *q;
+                }
+                let (target, _) = self.motion.desired(t);
+                self.reach_on_paper(*q, target, Some(&c.constraint))
+                    .unwrap_or(*q)
+            })
+            .collect()
+    }
+
     /// The stable RK4 step of the closed loop linearised at rest at posture `q` (rad): in an
     /// imperfect world the plant is the true robot and its friction adds its slope at rest to
     /// the damping; a digital controller holds its torque between samples, so between them the
-    /// integrated equations have no feedback.
+    /// integrated equations have no feedback; with the pen on the paper the loop is the
+    /// constrained one of eq. 24 under eq. 26
+    /// ([`stable_step`](crate::sim::step_size::stable_step)).
     pub fn stable_step(&self, q: &[f64]) -> StableStep {
         self.with_linear_loop(|lp| stable_step(lp, q))
     }
 
-    /// The least stable step along the desired path, over [`path_postures`](Self::path_postures).
-    /// The closed loop's postures differ by their self-motion, so this is an estimate, not a
-    /// bound.
+    /// The least stable step along the desired path, over [`path_postures`](Self::path_postures)
+    /// (with contact, those where the pen writes moved onto the paper). The closed loop's
+    /// postures differ by their self-motion, so this is an estimate, not a bound.
     pub fn stable_step_along_path(&self) -> StableStep {
-        let postures = self.path_postures();
+        let postures = self.step_postures(&self.path_postures());
         self.with_linear_loop(|lp| stable_step_over(lp, &postures))
     }
 
@@ -102,8 +138,12 @@ impl Experiment {
     pub fn integration(&self) -> Result<Integration, ExperimentError> {
         // the postures once, for the three estimates
         let postures = self.path_postures();
+        let on_paper = self
+            .contact
+            .is_some()
+            .then(|| self.step_postures(&postures));
         self.with_linear_loop(|lp| {
-            let stable = stable_step_over(lp, &postures);
+            let stable = stable_step_over(lp, on_paper.as_deref().unwrap_or(&postures));
             let substeps = substeps_for(self.dt, self.substeps, &stable)?;
             Ok(Integration {
                 substeps,

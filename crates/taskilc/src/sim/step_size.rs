@@ -14,16 +14,26 @@
 //! `|R(λ h)| <= 1`, `R(z) = 1 + z + z²/2 + z³/6 + z⁴/24` (on the negative real axis up to
 //! `|λ h| = 2.785`). A light last link under its joint damping c_i is the stiffest mode: its
 //! eigenvalue is about `-c_i / H_ii`, which is why 2 ms is too long a step for the paper's arm.
+//!
+//! With the pen held on the paper the simulator integrates another loop, eq. 24 under eq. 26:
+//! the contact force removes the motion normal to the paper, and Baumgarte's stabilisation gives
+//! the constraint error φ dynamics of its own. Its modes are those of the spring and damper
+//! projected onto the paper, `Nᵀ H N`, `Nᵀ D N`, `Nᵀ K N` with N a basis of the joint motions
+//! that keep φ = 0, and the roots of `s² + 2 ζ ω s + ω²` unless every step is projected back
+//! onto the paper. The free arm's stiffest mode may be one the paper stops (the hand-writing
+//! robot's pen link turning alone under its joint damping moves the tip into the paper), and
+//! Baumgarte's may be stiffer than any of the arm's.
 
 use crate::control::TaskGains;
 use crate::control::digital::DigitalLoop;
-use crate::control::linear::LinearLoop;
+use crate::control::linear::{LinearContact, LinearLoop};
 use crate::dynamics;
+use crate::dynamics::constraint::Stabilization;
 use crate::error::ExperimentError;
 use crate::kinematics::{self, RobotData};
 use crate::learning::convergence::LearningLimit;
 use crate::model::JointVector;
-use nalgebra::{Complex, DMatrix};
+use nalgebra::{Complex, DMatrix, DVector};
 
 /// The stable step of an experiment's closed loop at one posture.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -89,7 +99,9 @@ fn mode_limit_below(lambda: Complex<f64>, beat: f64) -> f64 {
     top
 }
 
-/// The stable RK4 step of the closed loop `lp` linearised at rest at posture `q` (rad).
+/// The stable RK4 step of the closed loop `lp` linearised at rest at posture `q` (rad): of the
+/// free arm (eq. 1 under eq. 2), or with `lp.contact` of the arm held on the paper (eq. 24 under
+/// eq. 26, whose modes the module documentation gives).
 ///
 /// In an imperfect world the plant is the true robot and its friction adds its slope at rest
 /// ([`Friction::damping_at_rest`](crate::world::plant::Friction::damping_at_rest)) to D; a digital
@@ -147,7 +159,10 @@ const UNSTABLE: StableStep = StableStep {
 
 /// [`stable_step`] at q with the joint damping `c` (`ws` the plant's robot data). Only a limit
 /// below `beat` is wanted: one of `beat` or more is returned as some value from `beat` up to it
-/// ([`mode_limit_below`]); `f64::INFINITY` for the limit itself.
+/// ([`mode_limit_below`]); `f64::INFINITY` for the limit itself. With the pen on the paper the
+/// modes are those of the constrained loop ([`constrained_modes`]); a pen that lifts flies at
+/// some postures, so there the free loop's modes count as well, and on the paper (|φ| at most
+/// [`ON_THE_PAPER_M`]) both do.
 fn stable_step_at(
     lp: &LinearLoop,
     ws: &mut RobotData,
@@ -168,7 +183,23 @@ fn stable_step_at(
     let d = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(c))
         + &jtj * (feedback * zeta1 * k.sqrt());
     let stiffness = &jtj * (feedback * k);
-    modes(&mass, &d, &stiffness).map_or(UNSTABLE, |eig| step_of(&eig, beat))
+    let free = lp.contact.is_none_or(|pen| pen.lifts);
+    let on_paper = lp
+        .contact
+        .filter(|pen| !pen.lifts || pen.constraint.phi(ws).abs() <= ON_THE_PAPER_M);
+    let mut least: Option<StableStep> = None;
+    if free {
+        least = Some(modes(&mass, &d, &stiffness).map_or(UNSTABLE, |eig| step_of(&eig, beat)));
+    }
+    if let Some(pen) = on_paper {
+        let beat = least.map_or(beat, |l| beat.min(l.limit_s));
+        let s = constrained_modes(&pen, ws, &mass, &d, &stiffness)
+            .map_or(UNSTABLE, |eig| step_of(&eig, beat));
+        if least.is_none_or(|l| s.limit_s < l.limit_s) {
+            least = Some(s);
+        }
+    }
+    least.unwrap_or(UNSTABLE)
 }
 
 /// The stable step of a loop whose modes are `eig`: the least [`mode_limit_below`] `beat`, and
@@ -215,6 +246,95 @@ fn modes(
         .then(|| nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 10_000))
         .flatten()?;
     Some(schur.complex_eigenvalues().iter().copied().collect())
+}
+
+/// |φ| (m) up to which a posture of a pen that lifts is on the paper, where the constrained
+/// loop's modes count (the rules' tolerance for q(0) on the paper).
+pub const ON_THE_PAPER_M: f64 = 1e-9;
+
+/// The modes of the loop with the pen held on the paper at the posture of `ws` (kinematics done),
+/// `mass`, `d` and `stiffness` the free loop's H, D and K there.
+///
+/// The integrated equations are eq. 24 under eq. 26: `H q̈ = u - h + Aᵀ λ` with λ from
+/// `A q̈ = -Ȧq̇ - 2 ζ ω φ̇ - ω² φ` (Baumgarte). Linearised at rest on the paper they are
+///
+/// ```text
+/// δq̈ = P H⁻¹ (-K δq - D δq̇) - Y S⁻¹ (2 ζ ω A δq̇ + ω² A δq),
+/// Y = H⁻¹ Aᵀ,  S = A Y,  P = I - Y S⁻¹ A
+/// ```
+///
+/// (eq. 26's pressing force -Aᵀ (λ_d - σ_n) is taken up by the contact force whatever q is,
+/// P H⁻¹ Aᵀ = 0, so neither it nor the curvature of φ adds stiffness, the controller's A being
+/// the plant's; gravity and the velocity products are left out as for the free loop). `A δq̈ = -2 ζ ω A δq̇ - ω² A δq`: the constraint
+/// error (φ, φ̇) moves by itself, with the roots of `s² + 2 ζ ω s + ω²` ([`baumgarte_modes`]),
+/// and the motions on the paper (A δq = A δq̇ = 0) stay on it. Those, δq = N a with N an
+/// orthonormal basis of A's null space ([`tangent_basis`]), obey the projected spring and damper
+///
+/// ```text
+/// Nᵀ H N ä + Nᵀ D N ȧ + Nᵀ K N a = 0
+/// ```
+///
+/// (Nᵀ removes the contact force, Nᵀ Aᵀ = 0): the motion normal to the paper is gone, and with it
+/// the stiff modes it may have had. The modes are those on the paper and, unless every RK4 step is
+/// projected back onto the paper (which removes the constraint error the step leaves, so that
+/// Baumgarte's modes never act over a step), Baumgarte's two. `None` where the constraint is
+/// singular (A = 0) or the modes cannot be computed.
+fn constrained_modes(
+    pen: &LinearContact,
+    ws: &RobotData,
+    mass: &DMatrix<f64>,
+    d: &DMatrix<f64>,
+    stiffness: &DMatrix<f64>,
+) -> Option<Vec<Complex<f64>>> {
+    let mut a = vec![0.0; mass.nrows()];
+    pen.constraint.gradient(ws, &mut a);
+    let basis = tangent_basis(&a)?;
+    let reduce = |m: &DMatrix<f64>| basis.transpose() * m * &basis;
+    let mut eig = modes(&reduce(mass), &reduce(d), &reduce(stiffness))?;
+    if !pen.project {
+        eig.extend(baumgarte_modes(&pen.stabilization));
+    }
+    Some(eig)
+}
+
+/// An orthonormal basis of A's null space, the joint motions that keep the pen on the paper
+/// (n × (n - 1)): the columns but the k-th of the Householder reflection `I - 2 v vᵀ / (vᵀ v)`,
+/// `v = Aᵀ + sign(A_k) |A| e_k` with k A's largest entry, which maps Aᵀ onto e_k. `None` for A = 0
+/// (|A|² at most 1e-300, where the simulator's constraint solve fails too).
+fn tangent_basis(a: &[f64]) -> Option<DMatrix<f64>> {
+    let n = a.len();
+    let norm_sq: f64 = a.iter().map(|x| x * x).sum();
+    if !(norm_sq > 1e-300 && norm_sq.is_finite()) {
+        return None;
+    }
+    let k = (0..n).fold(0, |k, i| if a[i].abs() > a[k].abs() { i } else { k });
+    let mut v = DVector::from_column_slice(a);
+    v[k] += norm_sq.sqrt().copysign(a[k]);
+    let scale = 2.0 / v.norm_squared();
+    let reflection = DMatrix::identity(n, n) - &v * v.transpose() * scale;
+    Some(reflection.remove_column(k))
+}
+
+/// The modes of Baumgarte's constraint error, `φ̈ + 2 ζ ω φ̇ + ω² φ = 0`: the roots of
+/// `s² + 2 ζ ω s + ω²`, `-ζ ω ± ω √(ζ² - 1)` (1/s; the slower real root as ω² over the faster,
+/// free of cancellation; both zero for ω = 0, no stabilisation).
+fn baumgarte_modes(stabilization: &Stabilization) -> [Complex<f64>; 2] {
+    let Stabilization { omega, zeta } = *stabilization;
+    if zeta >= 1.0 {
+        let fast = -omega * (zeta + (zeta * zeta - 1.0).sqrt());
+        let slow = if fast == 0.0 {
+            0.0
+        } else {
+            omega * omega / fast
+        };
+        [Complex::new(fast, 0.0), Complex::new(slow, 0.0)]
+    } else {
+        let im = omega * (1.0 - zeta * zeta).sqrt();
+        [
+            Complex::new(-zeta * omega, im),
+            Complex::new(-zeta * omega, -im),
+        ]
+    }
 }
 
 /// How many RK4 steps integrate each grid interval dt.
@@ -308,6 +428,44 @@ mod tests {
 
     fn mode_limit(lambda: Complex<f64>) -> f64 {
         mode_limit_below(lambda, f64::INFINITY)
+    }
+
+    #[test]
+    fn baumgarte_modes_are_the_roots_of_its_characteristic_polynomial() {
+        for (omega, zeta) in [
+            (50.0, 1.0),
+            (2000.0, 0.3),
+            (900.0, 3.0),
+            (1e4, 1e4),
+            (0.0, 1.0),
+        ] {
+            for s in baumgarte_modes(&Stabilization { omega, zeta }) {
+                let p = s * s + s * (2.0 * zeta * omega) + omega * omega;
+                assert!(
+                    p.norm() <= 1e-12 * (omega * omega).max(1.0),
+                    "{omega} {zeta}: {s}"
+                );
+                assert!(s.re <= 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn the_tangent_basis_is_orthonormal_and_normal_to_the_gradient() {
+        for a in [
+            vec![0.1, -0.3, 0.02, 0.0],
+            vec![0.0, 0.0, -2.0],
+            vec![1e-8, 3e-9],
+        ] {
+            let n = a.len();
+            let basis = tangent_basis(&a).unwrap();
+            assert_eq!(basis.shape(), (n, n - 1));
+            let gram = basis.transpose() * &basis - DMatrix::<f64>::identity(n - 1, n - 1);
+            assert!(gram.amax() < 1e-15, "{gram}");
+            let along = DMatrix::from_row_slice(1, n, &a) * &basis;
+            assert!(along.amax() < 1e-15 * a.iter().fold(1.0, |m: f64, x| m.max(x.abs())));
+        }
+        assert!(tangent_basis(&[0.0, 0.0]).is_none());
     }
 
     #[test]
