@@ -93,7 +93,7 @@ impl Experiment {
     /// the damping; a digital controller holds its torque between samples, so between them the
     /// integrated equations have no feedback; with the pen on the paper the loop is the
     /// constrained one of eq. 24 under eq. 26
-    /// ([`stable_step`](crate::sim::step_size::stable_step)).
+    /// ([`stable_step`]).
     pub fn stable_step(&self, q: &[f64]) -> StableStep {
         self.with_linear_loop(|lp| stable_step(lp, q))
     }
