@@ -7,7 +7,7 @@ use std::io::Write;
 use std::path::Path;
 use taskilc::experiment::StateReport;
 use taskilc::sim::step_size::Integration;
-use taskilc::{Experiment, TrialMetrics};
+use taskilc::{Experiment, TrialMetrics, Verdict};
 
 /// Writes a JSON value, pretty-printed, with a trailing newline.
 pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), String> {
@@ -139,18 +139,8 @@ pub fn summary_json(run: &Run) -> serde_json::Value {
         "trials": out.metrics.iter().map(metrics_json).collect::<Vec<_>>(),
         "timing": { "simulate_s": out.simulate_s },
     });
-    if let (Some(v), Some(obj)) = (out.verdict(), summary.as_object_mut()) {
-        obj.insert(
-            "verdict".into(),
-            json!({
-                "converged": v.converged,
-                "best_trial": v.best_trial,
-                "best_rms_error_m": v.best_rms_error_m,
-                "growth": v.growth,
-                "growing_trials": v.growing_trials,
-                "text": v.describe(&out.metrics),
-            }),
-        );
+    if let (Some(v), Some(obj)) = (run.verdict(), summary.as_object_mut()) {
+        obj.insert("verdict".into(), verdict_json(&v));
     }
     if let (true, Some(obj)) = (
         out.written.trials.len() != out.metrics.len(),
@@ -165,6 +155,38 @@ pub fn summary_json(run: &Run) -> serde_json::Value {
         obj.insert("overrides".into(), json!(about.overrides));
     }
     summary
+}
+
+/// A run's verdict as `summary.json` has it: `converged` (every learned quantity settled),
+/// the path's course (`best_trial`, `best_rms_error_m`, `growth` = last over least,
+/// `growing_trials`) and the `text`; `force` when learning did not settle the force error
+/// (eq. 27).
+fn verdict_json(v: &Verdict) -> serde_json::Value {
+    let p = &v.path;
+    let mut out = json!({
+        "converged": v.converged,
+        "best_trial": p.best_trial,
+        "best_rms_error_m": p.least,
+        "growth": p.growth,
+        "growing_trials": p.growing_trials,
+        "text": v.describe(),
+    });
+    if let (Some(obj), Some(f)) = (out.as_object_mut(), v.unsettled_force()) {
+        obj.insert(
+            "force".into(),
+            json!({
+                "converged": false,
+                "first_rms_force_error_n": f.first,
+                "best_trial": f.best_trial,
+                "best_rms_force_error_n": f.least,
+                "last_rms_force_error_n": f.last,
+                "growth": f.growth,
+                "growing_trials": f.growing_trials,
+                "growth_per_trial": f.growth_per_trial,
+            }),
+        );
+    }
+    out
 }
 
 /// The sampled learning update's limit on Φ (`taskilc::sim::step_size::learning_limit`).

@@ -43,6 +43,13 @@ pub struct Run<'a> {
     pub outcome: &'a Outcome,
 }
 
+impl Run<'_> {
+    /// What its trials say about learning as a whole ([`Outcome::verdict`]).
+    pub fn verdict(&self) -> Option<taskilc::Verdict> {
+        self.outcome.verdict(self.experiment)
+    }
+}
+
 /// The recorded trials of one experiment and their figures of merit.
 #[derive(Debug)]
 pub struct Outcome {
@@ -69,9 +76,10 @@ pub struct Written {
 }
 
 impl Outcome {
-    /// What the trials say about learning as a whole, with two trials or more.
-    pub fn verdict(&self) -> Option<taskilc::Verdict> {
-        taskilc::Verdict::of(&self.metrics)
+    /// What the trials of `exp` say about learning as a whole ([`taskilc::Verdict`]): the
+    /// path's error and, when `exp` learns the force, the force error. With two trials or more.
+    pub fn verdict(&self, exp: &Experiment) -> Option<taskilc::Verdict> {
+        taskilc::Verdict::of(&self.metrics, exp.learns_force())
     }
 
     /// The outcome of `exp`'s trials: each record's metrics, and the warning of every trial

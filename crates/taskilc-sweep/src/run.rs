@@ -247,12 +247,12 @@ impl Integrations {
     }
 }
 
-/// Case `id` loaded and built: its result so far, and its learner unless it was refused.
-fn prepare(
-    sweep: &Sweep,
-    id: usize,
-    integrations: &Integrations,
-) -> (CaseResult, Option<(Learner, usize)>) {
+/// A case built: its learner, and its trials and whether it learns the force (which its
+/// verdict then judges).
+type Built = (Learner, (usize, bool));
+
+/// Case `id` loaded and built: its result so far, and unless it was refused, the [`Built`].
+fn prepare(sweep: &Sweep, id: usize, integrations: &Integrations) -> (CaseResult, Option<Built>) {
     let values = sweep.values(id);
     let mut result = CaseResult {
         id,
@@ -308,7 +308,7 @@ fn prepare(
             if table.is_none() {
                 integrations.put_table(motion, learner.desired_table());
             }
-            (result, Some((learner, exp.trials)))
+            (result, Some((learner, (exp.trials, exp.learns_force()))))
         }
         Err(e) => {
             result.status = "invalid".into();
@@ -337,7 +337,8 @@ pub fn run_sharing(
         .iter()
         .map(|&id| prepare(sweep, id, integrations))
         .unzip();
-    let (cases, (learners, trials)): (Vec<usize>, (Vec<Learner>, Vec<usize>)) = built
+    type Cases = (Vec<usize>, (Vec<Learner>, (Vec<usize>, Vec<bool>)));
+    let (cases, (learners, (trials, learns_force))): Cases = built
         .into_iter()
         .enumerate()
         .filter_map(|(i, b)| b.map(|b| (i, b)))
@@ -377,8 +378,8 @@ pub fn run_sharing(
     }
     for (j, &i) in cases.iter().enumerate() {
         let result = &mut results[i];
-        result.converged =
-            taskilc::Verdict::of(&metrics[j]).map(|v| v.converged && result.status == "ok");
+        result.converged = taskilc::Verdict::of(&metrics[j], learns_force[j])
+            .map(|v| v.converged && result.status == "ok");
     }
     results
 }

@@ -225,8 +225,8 @@ pub fn run(
     std::fs::write(&page, html).map_err(|e| format!("{}: {e}", page.display()))?;
     let dir = staged.commit()?;
     print_table(&loaded, &outcome);
-    if let Some(v) = outcome.verdict() {
-        say!("{}", v.describe(&outcome.metrics));
+    if let Some(v) = run.verdict() {
+        say!("{}", v.describe());
     }
     say!("wrote {}", dir.display());
     Ok(())

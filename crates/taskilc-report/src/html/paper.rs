@@ -51,7 +51,7 @@ compute. Values the paper lost and the project reconstructed are marked
             esc(&about.description),
             esc(&about.source)
         );
-        findings(&mut h, about, o);
+        findings(&mut h, run);
         player_frame(&mut h, &format!("{}/{}", e.name, PLAYER_FILE));
         trial_table(&mut h, o);
         parameter_table(&mut h, e, about);

@@ -22,7 +22,7 @@ pub fn report_html(run: &Run, stems: &[&str], player: bool) -> String {
         o.metrics.len(),
         o.simulate_s
     );
-    findings(&mut h, run.metadata, o);
+    findings(&mut h, run);
     if player {
         player_frame(&mut h, PLAYER_FILE);
     }

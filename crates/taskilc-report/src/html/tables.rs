@@ -4,7 +4,7 @@
 use super::page::esc;
 use std::fmt::Write;
 use taskilc::Experiment;
-use taskilc_output::{Metadata, Outcome};
+use taskilc_output::{Metadata, Outcome, Run};
 
 /// The run's animated player in its own frame, with a link to open it alone.
 pub(crate) fn player_frame(h: &mut String, src: &str) {
@@ -110,9 +110,10 @@ pub(crate) fn parameter_table(h: &mut String, e: &Experiment, metadata: &Metadat
 }
 
 /// What the run says: its verdict and every warning.
-pub(crate) fn findings(h: &mut String, metadata: &Metadata, o: &Outcome) {
-    if let Some(v) = o.verdict() {
-        let _ = writeln!(h, "<p><b>{}</b></p>", esc(&v.describe(&o.metrics)));
+pub(crate) fn findings(h: &mut String, run: &Run) {
+    let (metadata, o) = (run.metadata, run.outcome);
+    if let Some(v) = run.verdict() {
+        let _ = writeln!(h, "<p><b>{}</b></p>", esc(&v.describe()));
     }
     let warnings: Vec<&String> = metadata.warnings.iter().chain(&o.warnings).collect();
     if !warnings.is_empty() {

@@ -254,6 +254,12 @@ impl Experiment {
         .map_err(|e| ExperimentError::about("learning.q_filter", e.to_string()))
     }
 
+    /// Whether the pressing force is learned (eq. 27 with Λ > 0), so that a run's verdict
+    /// judges its error too ([`Verdict`](crate::Verdict)).
+    pub fn learns_force(&self) -> bool {
+        self.contact.is_some_and(|c| c.force_gain > 0.0)
+    }
+
     /// The force learning of eq. 27 with contact.
     pub fn force_learning(&self) -> Option<ForceLearning> {
         self.contact.map(|c| ForceLearning {

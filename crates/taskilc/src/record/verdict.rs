@@ -1,74 +1,174 @@
-//! What the trials of a run say about learning as a whole ([`Verdict`]).
+//! What the trials of a run say about learning as a whole ([`Verdict`]): each learned quantity
+//! judged by its course over the trials ([`Trend`]), the path's RMS error (learned by eq. 3)
+//! and, with force learning (eq. 27), the RMS force error λ - λ_d.
 
 use crate::record::metrics::TrialMetrics;
 
-/// What the trials of a run say about learning as a whole.
+/// The course of one learned quantity over a run's trials (the path's RMS error, or the RMS
+/// force error), and whether learning settled it.
+///
+/// It *converged* when it fell, first trial to last, is not growing at the end (fewer than two
+/// trials each above the one before) and ends below twice its least.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Verdict {
-    /// The RMS error fell from the first trial to the last and is not growing at the end.
-    pub converged: bool,
-    /// The trial of least RMS error.
+pub struct Trend {
+    /// The first trial's value.
+    pub first: f64,
+    /// The least value.
+    pub least: f64,
+    /// The trial of the least value (the first such).
     pub best_trial: usize,
-    /// Its RMS error (m).
-    pub best_rms_error_m: f64,
-    /// Last trial's RMS error over the least: 1 when the last trial is the best.
+    /// The last trial's value.
+    pub last: f64,
+    /// The last trial.
+    pub last_trial: usize,
+    /// Last over least: 1 when the last trial is the best.
     pub growth: f64,
-    /// How many trials at the end each had a larger RMS error than the one before.
+    /// How many trials at the end each had a larger value than the one before.
     pub growing_trials: usize,
+    /// The growth a trial over those trials (geometric mean); 1 when none grew.
+    pub growth_per_trial: f64,
+    /// It fell and is not growing at the end (see above).
+    pub converged: bool,
 }
 
-impl Verdict {
-    /// The verdict on trials' metrics, in order; `None` for fewer than two trials.
-    pub fn of(metrics: &[TrialMetrics]) -> Option<Self> {
-        let (first, last) = (metrics.first()?, metrics.last()?);
-        if metrics.len() < 2 {
-            return None;
-        }
-        let best = metrics.iter().fold(
-            first,
-            |b, m| if m.rms_error_m < b.rms_error_m { m } else { b },
-        );
-        let growing_trials = metrics
-            .windows(2)
-            .rev()
-            .take_while(|w| w[1].rms_error_m > w[0].rms_error_m)
-            .count();
-        let growth = last.rms_error_m / best.rms_error_m;
+impl Trend {
+    /// The course of `values`, one per trial, numbered from 1; `None` for no trials.
+    pub fn of(values: &[f64]) -> Option<Self> {
+        let (&first, &last) = (values.first()?, values.last()?);
+        let (best, least) =
+            values.iter().enumerate().fold(
+                (0, first),
+                |(b, l), (i, &v)| if v < l { (i, v) } else { (b, l) },
+            );
+        let growing_trials = values.windows(2).rev().take_while(|w| w[1] > w[0]).count();
+        let growth = last / least;
+        let growth_per_trial = if growing_trials == 0 {
+            1.0
+        } else {
+            let before = values[values.len() - 1 - growing_trials];
+            (last / before).powf(1.0 / growing_trials as f64)
+        };
+        let converged = last < first && growing_trials < 2 && growth < 2.0;
         Some(Self {
-            converged: last.rms_error_m < first.rms_error_m && growing_trials < 2 && growth < 2.0,
-            best_trial: best.trial,
-            best_rms_error_m: best.rms_error_m,
+            first,
+            least,
+            best_trial: best + 1,
+            last,
+            last_trial: values.len(),
             growth,
             growing_trials,
+            growth_per_trial,
+            converged,
         })
     }
 
-    /// One line for people: `learning converged: ...` or `learning did not converge: ...`.
-    pub fn describe(&self, metrics: &[TrialMetrics]) -> String {
-        let (first, last) = (&metrics[0], &metrics[metrics.len() - 1]);
-        if self.converged {
-            format!(
-                "learning converged: RMS error {:.3e} m at trial 1, {:.3e} m at trial {} ({:.1} times lower)",
-                first.rms_error_m,
-                last.rms_error_m,
-                last.trial,
-                first.rms_error_m / last.rms_error_m
-            )
+    /// Learning settled it: it converged.
+    pub fn settled(&self) -> bool {
+        self.converged
+    }
+
+    /// `RMS error 2.3e-2 m at trial 1, least ..., ... at trial 12 (10.54 times the least)`, with
+    /// how it grows at the end: `, growing over the last 3 trials`, or with `rate`
+    /// `, growing 1.10-fold a trial over the last 3 trials`.
+    fn course(&self, name: &str, unit: &str, rate: bool) -> String {
+        let growing = match (self.growing_trials, rate) {
+            (0, _) => String::new(),
+            (n, false) => format!(", growing over the last {n} trials"),
+            (n, true) => format!(
+                ", growing {:.2}-fold a trial over the last {n} trials",
+                self.growth_per_trial
+            ),
+        };
+        format!(
+            "{name} {:.3e} {unit} at trial 1, least {:.3e} {unit} at trial {}, {:.3e} {unit} at trial {} ({:.2} times the least{growing})",
+            self.first, self.least, self.best_trial, self.last, self.last_trial, self.growth,
+        )
+    }
+
+    /// How it settled: `RMS error ... at trial 1, ... at trial 10 (25.2 times lower)`.
+    fn settled_course(&self, name: &str, unit: &str) -> String {
+        format!(
+            "{name} {:.3e} {unit} at trial 1, {:.3e} {unit} at trial {} ({:.1} times lower)",
+            self.first,
+            self.last,
+            self.last_trial,
+            self.first / self.last
+        )
+    }
+}
+
+/// What the trials of a run say about learning as a whole: every learned quantity's
+/// [`Trend`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Verdict {
+    /// Learning settled every learned quantity: the path's error, and with force learning the
+    /// force error, each converged.
+    pub converged: bool,
+    /// The path's RMS error (m), learned by eq. 3.
+    pub path: Trend,
+    /// With force learning (eq. 27, Λ > 0): the RMS force error λ - λ_d (N).
+    pub force: Option<Trend>,
+}
+
+impl Verdict {
+    /// The verdict on a run's trials' metrics, in order: the force error judged too when
+    /// `force_learning`. `None` for fewer than two trials.
+    pub fn of(metrics: &[TrialMetrics], force_learning: bool) -> Option<Self> {
+        if metrics.len() < 2 {
+            return None;
+        }
+        let errors: Vec<f64> = metrics.iter().map(|m| m.rms_error_m).collect();
+        let path = Trend::of(&errors)?;
+        let force: Vec<f64> = (metrics.iter())
+            .filter_map(|m| m.contact.map(|c| c.rms_force_error_n))
+            .collect();
+        let force = if force_learning && force.len() == metrics.len() {
+            Trend::of(&force)
         } else {
-            format!(
-                "learning did not converge: RMS error {:.3e} m at trial 1, least {:.3e} m at trial {}, {:.3e} m at trial {} ({:.2} times the least{})",
-                first.rms_error_m,
-                self.best_rms_error_m,
-                self.best_trial,
-                last.rms_error_m,
-                last.trial,
-                self.growth,
-                if self.growing_trials > 0 {
-                    format!(", growing over the last {} trials", self.growing_trials)
+            None
+        };
+        Some(Self {
+            converged: path.settled() && force.is_none_or(|f| f.settled()),
+            path,
+            force,
+        })
+    }
+
+    /// The force error, when it is learned and learning did not settle it.
+    pub fn unsettled_force(&self) -> Option<&Trend> {
+        self.force.as_ref().filter(|f| !f.settled())
+    }
+
+    /// One line for people: `learning converged: ...` or `learning did not converge: ...`
+    /// (naming the quantity that did not).
+    pub fn describe(&self) -> String {
+        let path = &self.path;
+        let force_course = |f: &Trend| f.course("RMS force error", "N", true);
+        match (path.settled(), self.unsettled_force()) {
+            (true, None) => format!(
+                "learning converged: {}",
+                path.settled_course("RMS error", "m")
+            ),
+            (true, Some(f)) => format!(
+                "learning did not converge: the force error {}: {}; the path's {}",
+                if f.growing_trials > 0 {
+                    "grows"
                 } else {
-                    String::new()
+                    "did not settle"
+                },
+                force_course(f),
+                path.settled_course("RMS error", "m")
+            ),
+            (false, f) => {
+                let mut text = format!(
+                    "learning did not converge: {}",
+                    path.course("RMS error", "m", false)
+                );
+                if let Some(f) = f {
+                    text.push_str(&format!("; the force error too: {}", force_course(f)));
                 }
-            )
+                text
+            }
         }
     }
 }

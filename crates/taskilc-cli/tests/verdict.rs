@@ -1,0 +1,72 @@
+//! The verdict a run prints and writes, on the shipped experiments: a force error that grows
+//! while the path converges.
+
+mod common;
+
+use common::{json, stderr, taskilc};
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+fn experiment(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../experiments/{name}.toml"))
+}
+
+/// `taskilc run <experiment> --quiet --out <out> <args>` in `dir`.
+fn run(dir: &Path, name: &str, out: &str, args: &[&str]) -> Output {
+    let file = experiment(name);
+    let mut all = vec!["run", file.to_str().unwrap(), "--quiet", "--out", out];
+    all.extend_from_slice(args);
+    taskilc(&all, dir)
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// The line of `text` that starts with `start`.
+fn line<'a>(text: &'a str, start: &str) -> &'a str {
+    (text.lines())
+        .find(|l| l.starts_with(start))
+        .unwrap_or_else(|| panic!("no line starting {start:?} in:\n{text}"))
+}
+
+#[test]
+fn a_force_error_that_grows_is_not_converged() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run(
+        dir.path(),
+        "handwriting-circle",
+        "hw",
+        &["--set", "contact.force_gain=2.1", "--trials", "40"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    // the path fell 1e5-fold; the force error grew 1.1-fold a trial from trial 2
+    assert_eq!(
+        line(&out, "learning "),
+        "learning did not converge: the force error grows: RMS force error 2.513e-1 N at trial 1, least 2.006e-1 N at trial 2, 8.393e0 N at trial 40 (41.83 times the least, growing 1.10-fold a trial over the last 38 trials); the path's RMS error 1.682e-2 m at trial 1, 1.578e-7 m at trial 40 (106582.5 times lower)"
+    );
+    let s = json(&dir.path().join("hw/summary.json"));
+    let v = &s["verdict"];
+    assert_eq!(v["converged"], false);
+    assert_eq!(v["best_trial"], 40, "the path's best, as before");
+    assert_eq!(v["force"]["best_trial"], 2);
+    assert_eq!(v["force"]["growing_trials"], 38);
+    let rate = v["force"]["growth_per_trial"].as_f64().unwrap();
+    assert!((rate - 1.103).abs() < 1e-3, "{rate}");
+    let last = s["trials"][39]["rms_force_error_n"].as_f64().unwrap();
+    assert_eq!(v["force"]["last_rms_force_error_n"].as_f64(), Some(last));
+    let html = std::fs::read_to_string(dir.path().join("hw/report.html")).unwrap();
+    assert!(html.contains("learning did not converge: the force error grows"));
+
+    // the shipped experiment's force error falls with its path: converged, as before
+    let o = run(dir.path(), "handwriting-circle", "ok", &[]);
+    assert!(o.status.success());
+    assert_eq!(
+        line(&stdout(&o), "learning "),
+        "learning converged: RMS error 1.682e-2 m at trial 1, 4.335e-4 m at trial 10 (38.8 times lower)"
+    );
+    let s = json(&dir.path().join("ok/summary.json"));
+    assert!(s["verdict"].get("force").is_none());
+    assert_eq!(s["warnings"].as_array().unwrap().len(), 1);
+}

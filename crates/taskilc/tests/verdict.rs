@@ -1,0 +1,89 @@
+//! The verdict over a run's trials, on made-up courses of the errors: every learned quantity
+//! judged (the path, and with force learning the force error). The shipped experiments that
+//! show each are run end to end in `crates/taskilc-cli/tests/verdict.rs`.
+
+use taskilc::record::ContactMetrics;
+use taskilc::{TrialMetrics, Verdict};
+
+/// Trials with these path errors (m), and with these force errors (N) if any.
+fn trials(path: &[f64], force: Option<&[f64]>) -> Vec<TrialMetrics> {
+    (path.iter().enumerate())
+        .map(|(i, &e)| TrialMetrics {
+            trial: i + 1,
+            rms_error_m: e,
+            max_error_m: e,
+            final_error_m: e,
+            rms_velocity_error_mps: e,
+            max_joint_speed_after_t_radps: 0.0,
+            max_torque_nm: 0.0,
+            saturation_s: None,
+            measured: None,
+            contact: force.map(|f| contact(f[i], 0.5)),
+            limits: None,
+            pen: None,
+        })
+        .collect()
+}
+
+fn contact(force_error: f64, min_lambda: f64) -> ContactMetrics {
+    ContactMetrics {
+        rms_force_error_n: force_error,
+        max_constraint_violation_m: 0.0,
+        min_joint_height_m: 0.03,
+        min_lambda_n: min_lambda,
+        min_lambda_t_s: 0.7,
+        first_lift_off_t_s: (min_lambda < 0.0).then_some(0.6),
+    }
+}
+
+/// `n` values from `from`, each `factor` times the one before.
+fn geometric(from: f64, factor: f64, n: usize) -> Vec<f64> {
+    (0..n).map(|i| from * factor.powi(i as i32)).collect()
+}
+
+#[test]
+fn a_run_that_falls_to_the_last_trial_reads_as_before() {
+    let m = trials(&geometric(2.316e-2, 0.7, 10), None);
+    let v = Verdict::of(&m, false).unwrap();
+    assert!(v.converged && v.path.converged);
+    assert_eq!((v.path.best_trial, v.path.growing_trials), (10, 0));
+    // the wording of the verdict before floors and forces, to the byte
+    assert_eq!(
+        v.describe(),
+        "learning converged: RMS error 2.316e-2 m at trial 1, 9.346e-4 m at trial 10 (24.8 times lower)"
+    );
+    // one trial says nothing about learning
+    assert!(Verdict::of(&m[..1], false).is_none());
+}
+
+#[test]
+fn with_force_learning_a_growing_force_error_is_not_converged() {
+    // the path 1e5-fold lower while the force error grows 1.1-fold a trial
+    let path = geometric(1.68e-2, 0.74, 40);
+    let mut force = vec![0.2513, 0.2006];
+    force.extend(geometric(0.2006 * 1.1, 1.1, 38));
+    let m = trials(&path, Some(&force));
+    let v = Verdict::of(&m, true).unwrap();
+    assert!(v.path.converged && !v.converged);
+    let f = v.unsettled_force().expect("the force error judged");
+    assert_eq!((f.best_trial, f.growing_trials), (2, 38));
+    assert!((f.growth_per_trial - 1.1).abs() < 1e-9);
+    let text = v.describe();
+    assert!(
+        text.starts_with("learning did not converge: the force error grows: RMS force error 2.513e-1 N at trial 1, least 2.006e-1 N at trial 2, "),
+        "{text}"
+    );
+    assert!(text.contains("growing 1.10-fold a trial over the last 38 trials); the path's RMS error 1.680e-2 m at trial 1, "), "{text}");
+    // without force learning (Λ = 0) the force error is not a learned quantity
+    let v = Verdict::of(&m, false).unwrap();
+    assert!(v.converged && v.force.is_none());
+    assert!(v.describe().starts_with("learning converged: "));
+    // a force error that falls with the path leaves the verdict as the path's alone
+    let falling = geometric(0.25, 0.7, 40);
+    let v = Verdict::of(&trials(&path, Some(&falling)), true).unwrap();
+    assert!(v.converged && v.unsettled_force().is_none());
+    assert_eq!(
+        v.describe(),
+        Verdict::of(&trials(&path, None), false).unwrap().describe()
+    );
+}
