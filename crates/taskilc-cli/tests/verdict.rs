@@ -1,5 +1,5 @@
 //! The verdict a run prints and writes, on the shipped experiments: a force error that grows
-//! while the path converges.
+//! while the path converges and a run at its numerical floor, a run that grows after its fall.
 
 mod common;
 
@@ -69,4 +69,48 @@ fn a_force_error_that_grows_is_not_converged() {
     let s = json(&dir.path().join("ok/summary.json"));
     assert!(s["verdict"].get("force").is_none());
     assert_eq!(s["warnings"].as_array().unwrap().len(), 1);
+}
+
+#[test]
+fn a_run_at_its_floor_is_converged_and_one_that_grows_after_its_fall_is_not() {
+    let dir = tempfile::tempdir().unwrap();
+    // 519-fold down by trial 28, then held to 1.00 times, creeping up by parts in a million
+    let o = run(
+        dir.path(),
+        "lissajous",
+        "floor",
+        &["--set", "simulation.dt_s=0.01", "--trials", "100"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        line(&stdout(&o), "learning "),
+        "learning converged to a floor: RMS error 2.313e-2 m at trial 1, floor 4.458e-5 m from trial 28 on (518.8 times lower), 4.458e-5 m at trial 100 (1.00 times the floor)"
+    );
+    let v = &json(&dir.path().join("floor/summary.json"))["verdict"];
+    assert_eq!(v["converged"], true);
+    assert_eq!(v["best_trial"], 86);
+    assert_eq!(v["growing_trials"], 14);
+    assert_eq!(v["floor"]["trial"], 28);
+    let fall = v["floor"]["fall"].as_f64().unwrap();
+    assert!((fall - 518.8).abs() < 0.1, "{fall}");
+    assert_eq!(v["floor"]["rms_error_m"], v["best_rms_error_m"]);
+
+    // rate-1000 at Φ = 12 falls for 68 trials, then grows about 2.3-fold a trial
+    let o = run(
+        dir.path(),
+        "rate-1000",
+        "grows",
+        &["--set", "learning.phi=12", "--trials", "75"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let verdict = line(&out, "learning ");
+    assert!(
+        verdict.starts_with("learning did not converge: RMS error 2.315e-2 m at trial 1, least 6.833e-7 m at trial 68, 1.568e-4 m at trial 75 (")
+            && verdict.ends_with(" times the least, growing over the last 7 trials)"),
+        "{verdict}"
+    );
+    let v = &json(&dir.path().join("grows/summary.json"))["verdict"];
+    assert_eq!(v["converged"], false);
+    assert!(v.get("floor").is_none());
 }

@@ -159,7 +159,8 @@ pub fn summary_json(run: &Run) -> serde_json::Value {
 
 /// A run's verdict as `summary.json` has it: `converged` (every learned quantity settled),
 /// the path's course (`best_trial`, `best_rms_error_m`, `growth` = last over least,
-/// `growing_trials`) and the `text`; `force` when learning did not settle the force error
+/// `growing_trials`) and the `text`; `floor` when the path's error converged to its floor
+/// rather than falling to the last trial, `force` when learning did not settle the force error
 /// (eq. 27).
 fn verdict_json(v: &Verdict) -> serde_json::Value {
     let p = &v.path;
@@ -171,20 +172,28 @@ fn verdict_json(v: &Verdict) -> serde_json::Value {
         "growing_trials": p.growing_trials,
         "text": v.describe(),
     });
-    if let (Some(obj), Some(f)) = (out.as_object_mut(), v.unsettled_force()) {
-        obj.insert(
-            "force".into(),
-            json!({
-                "converged": false,
-                "first_rms_force_error_n": f.first,
-                "best_trial": f.best_trial,
-                "best_rms_force_error_n": f.least,
-                "last_rms_force_error_n": f.last,
-                "growth": f.growth,
-                "growing_trials": f.growing_trials,
-                "growth_per_trial": f.growth_per_trial,
-            }),
-        );
+    if let Some(obj) = out.as_object_mut() {
+        if let Some(f) = p.floor {
+            obj.insert(
+                "floor".into(),
+                json!({ "rms_error_m": f.value, "trial": f.trial, "fall": f.fall }),
+            );
+        }
+        if let Some(f) = v.unsettled_force() {
+            obj.insert(
+                "force".into(),
+                json!({
+                    "converged": false,
+                    "first_rms_force_error_n": f.first,
+                    "best_trial": f.best_trial,
+                    "best_rms_force_error_n": f.least,
+                    "last_rms_force_error_n": f.last,
+                    "growth": f.growth,
+                    "growing_trials": f.growing_trials,
+                    "growth_per_trial": f.growth_per_trial,
+                }),
+            );
+        }
     }
     out
 }

@@ -1,6 +1,7 @@
 //! The verdict over a run's trials, on made-up courses of the errors: every learned quantity
-//! judged (the path, and with force learning the force error). The shipped experiments that
-//! show each are run end to end in `crates/taskilc-cli/tests/verdict.rs`.
+//! judged (the path, and with force learning the force error), and a floor told from a growth.
+//! The shipped experiments that show each are run end to end in
+//! `crates/taskilc-cli/tests/verdict.rs`.
 
 use taskilc::record::ContactMetrics;
 use taskilc::{TrialMetrics, Verdict};
@@ -45,7 +46,7 @@ fn geometric(from: f64, factor: f64, n: usize) -> Vec<f64> {
 fn a_run_that_falls_to_the_last_trial_reads_as_before() {
     let m = trials(&geometric(2.316e-2, 0.7, 10), None);
     let v = Verdict::of(&m, false).unwrap();
-    assert!(v.converged && v.path.converged);
+    assert!(v.converged && v.path.converged && v.path.floor.is_none());
     assert_eq!((v.path.best_trial, v.path.growing_trials), (10, 0));
     // the wording of the verdict before floors and forces, to the byte
     assert_eq!(
@@ -54,6 +55,82 @@ fn a_run_that_falls_to_the_last_trial_reads_as_before() {
     );
     // one trial says nothing about learning
     assert!(Verdict::of(&m[..1], false).is_none());
+}
+
+#[test]
+fn a_fall_to_a_floor_held_to_parts_in_a_million_is_converged() {
+    // 519-fold down to 4.458e-5 m by trial 28, then drifting up by 2e-6 a trial for 72
+    // trials, each above the one before (as lissajous at dt = 10 ms does)
+    let fall = (4.4578e-5_f64 / 2.313e-2).powf(1.0 / 27.0);
+    let mut e = geometric(2.313e-2, fall, 28);
+    e.extend(geometric(4.4578e-5 * 1.000_002, 1.000_002, 72));
+    let m = trials(&e, None);
+    let v = Verdict::of(&m, false).unwrap();
+    assert!(!v.path.converged, "growing at the end: not the fall rule");
+    let f = v.path.floor.expect("a floor");
+    assert!(v.converged);
+    assert_eq!(v.path.growing_trials, 72);
+    assert!((f.value - e[27]).abs() < 1e-18 && f.trial == 28, "{f:?}");
+    assert!((f.fall - e[0] / e[27]).abs() < 1e-9 && f.fall > 500.0);
+    let text = v.describe();
+    assert!(
+        text.starts_with("learning converged to a floor: RMS error 2.313e-2 m at trial 1, floor 4.458e-5 m from trial 28 on ("),
+        "{text}"
+    );
+    assert!(
+        text.ends_with("4.458e-5 m at trial 100 (1.00 times the floor)"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_run_that_grows_after_its_fall_has_no_floor() {
+    // falls 34 000-fold for 68 trials, then grows 2.4-fold a trial
+    let mut e = geometric(2.3e-2, 0.86, 68);
+    let low = *e.last().unwrap();
+    e.extend(geometric(low * 2.4, 2.4, 12));
+    let v = Verdict::of(&trials(&e, None), false).unwrap();
+    assert!(!v.converged && v.path.floor.is_none());
+    assert_eq!((v.path.best_trial, v.path.growing_trials), (68, 12));
+    assert!((v.path.growth_per_trial - 2.4).abs() < 1e-9);
+    assert!(
+        v.describe()
+            .starts_with("learning did not converge: RMS error 2.300e-2 m at trial 1, least "),
+        "{}",
+        v.describe()
+    );
+    assert!(v.describe().ends_with(", growing over the last 12 trials)"));
+}
+
+#[test]
+fn a_floor_needs_a_fall_a_narrow_band_and_no_sustained_growth() {
+    let floor = |e: &[f64]| Verdict::of(&trials(e, None), false).unwrap().path.floor;
+    // the reference: a 100-fold fall, then five trials within 1 % of the least
+    let mut held = geometric(1e-2, 0.6, 8);
+    held.push(1e-4);
+    held.extend([1.002e-4, 1.001e-4, 1.003e-4, 1.004e-4, 1.005e-4]);
+    assert!(floor(&held).is_some());
+    // a fall of only 5 times is no floor
+    let mut shallow = vec![5e-4];
+    shallow.extend([1e-4, 1.002e-4, 1.001e-4, 1.003e-4, 1.004e-4, 1.005e-4]);
+    assert!(floor(&shallow).is_none());
+    // leaving the band of 1.2 times the least
+    let mut out = held.clone();
+    out.push(1.25e-4);
+    assert!(floor(&out).is_none());
+    // inside the band but growing 4 % a trial: the last five grow 1.17-fold
+    let mut drifting = geometric(1e-2, 0.6, 8);
+    drifting.push(1e-4);
+    drifting.extend(geometric(1.0e-4 * 1.04, 1.04, 4));
+    assert!(drifting[8..].iter().all(|&x| x <= 1.2e-4));
+    assert!(floor(&drifting).is_none());
+    // fewer than five trials in the band (and growing, so that the fall rule fails)
+    let mut short = geometric(1e-2, 0.6, 8);
+    short.extend([1e-4, 1.001e-4, 1.002e-4, 1.003e-4]);
+    let v = Verdict::of(&trials(&short, None), false).unwrap();
+    assert!(!v.path.converged && v.path.floor.is_none());
+    short.push(1.004e-4);
+    assert!(floor(&short).is_some());
 }
 
 #[test]

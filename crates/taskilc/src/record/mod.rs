@@ -5,7 +5,7 @@ pub mod metrics;
 pub mod verdict;
 
 pub use metrics::{ContactMetrics, LimitMetrics, MeasuredMetrics, PenMetrics, TrialMetrics};
-pub use verdict::{Trend, Verdict};
+pub use verdict::{Floor, Trend, Verdict};
 
 use crate::model::Task;
 use nalgebra::Vector3;

@@ -1,14 +1,46 @@
 //! What the trials of a run say about learning as a whole ([`Verdict`]): each learned quantity
 //! judged by its course over the trials ([`Trend`]), the path's RMS error (learned by eq. 3)
-//! and, with force learning (eq. 27), the RMS force error λ - λ_d.
+//! and, with force learning (eq. 27), the RMS force error λ - λ_d; a quantity that fell to its
+//! numerical floor and held it ([`Floor`]).
 
 use crate::record::metrics::TrialMetrics;
+
+/// A floor needs the quantity to have fallen at least this many times, first trial over least.
+pub const FLOOR_FALL: f64 = 10.0;
+/// A floor's band: every trial from the one that reached the floor on is at most this many
+/// times the least.
+pub const FLOOR_BAND: f64 = 1.2;
+/// A floor is held by at least this many trials at the end of the run, all inside the band.
+pub const FLOOR_TRIALS: usize = 5;
+/// The most a floor's last [`FLOOR_TRIALS`] trials may grow, last over first of them: more is
+/// a sustained growth that would soon leave the band, not a floor.
+pub const FLOOR_DRIFT: f64 = 1.05;
+
+/// Where a quantity's fall ended: the least value, which it held to within [`FLOOR_BAND`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Floor {
+    /// The floor: the least value over the run (m for the path, N for the force).
+    pub value: f64,
+    /// The trial that reached it: the first from which every trial is inside the band.
+    pub trial: usize,
+    /// The fall, the first trial's value over the floor.
+    pub fall: f64,
+}
 
 /// The course of one learned quantity over a run's trials (the path's RMS error, or the RMS
 /// force error), and whether learning settled it.
 ///
 /// It *converged* when it fell, first trial to last, is not growing at the end (fewer than two
-/// trials each above the one before) and ends below twice its least.
+/// trials each above the one before) and ends below twice its least. Failing that it reached a
+/// [`Floor`] when all of these hold:
+/// 1. it fell at least [`FLOOR_FALL`] times, first trial over least;
+/// 2. the last [`FLOOR_TRIALS`] trials (and every trial from the one that reached the floor
+///    on) are inside the band, at most [`FLOOR_BAND`] times the least;
+/// 3. no sustained growth: the last of those trials is at most [`FLOOR_DRIFT`] times the first
+///    of them.
+///
+/// A run at its numerical floor (the grid's, the integrator's, the feedforward's resolution)
+/// drifts up and down by parts in a million there; one that truly grows leaves the band.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Trend {
     /// The first trial's value.
@@ -29,6 +61,8 @@ pub struct Trend {
     pub growth_per_trial: f64,
     /// It fell and is not growing at the end (see above).
     pub converged: bool,
+    /// When it did not converge so: the floor it fell to and held, if it did.
+    pub floor: Option<Floor>,
 }
 
 impl Trend {
@@ -59,12 +93,17 @@ impl Trend {
             growing_trials,
             growth_per_trial,
             converged,
+            floor: if converged {
+                None
+            } else {
+                floor(values, least)
+            },
         })
     }
 
-    /// Learning settled it: it converged.
+    /// Learning settled it: it converged, or reached its floor and held it.
     pub fn settled(&self) -> bool {
-        self.converged
+        self.converged || self.floor.is_some()
     }
 
     /// `RMS error 2.3e-2 m at trial 1, least ..., ... at trial 12 (10.54 times the least)`, with
@@ -85,16 +124,43 @@ impl Trend {
         )
     }
 
-    /// How it settled: `RMS error ... at trial 1, ... at trial 10 (25.2 times lower)`.
+    /// How it settled: `RMS error ... at trial 1, ... at trial 10 (25.2 times lower)`, or its
+    /// floor.
     fn settled_course(&self, name: &str, unit: &str) -> String {
-        format!(
-            "{name} {:.3e} {unit} at trial 1, {:.3e} {unit} at trial {} ({:.1} times lower)",
-            self.first,
-            self.last,
-            self.last_trial,
-            self.first / self.last
-        )
+        match self.floor {
+            Some(f) => format!(
+                "{name} {:.3e} {unit} at trial 1, floor {:.3e} {unit} from trial {} on ({:.1} times lower), {:.3e} {unit} at trial {} ({:.2} times the floor)",
+                self.first, f.value, f.trial, f.fall, self.last, self.last_trial, self.growth
+            ),
+            None => format!(
+                "{name} {:.3e} {unit} at trial 1, {:.3e} {unit} at trial {} ({:.1} times lower)",
+                self.first,
+                self.last,
+                self.last_trial,
+                self.first / self.last
+            ),
+        }
     }
+}
+
+/// The floor of `values` whose least is `least`, if they reached one (see [`Trend`]).
+fn floor(values: &[f64], least: f64) -> Option<Floor> {
+    let n = values.len();
+    let band = FLOOR_BAND * least;
+    let fall = values[0] / least;
+    let fell = fall >= FLOOR_FALL && least > 0.0;
+    if n < FLOOR_TRIALS || !fell {
+        return None;
+    }
+    // the first trial from which every later one is inside the band
+    let inside = values.iter().rev().take_while(|&&v| v <= band).count();
+    let tail = &values[n - FLOOR_TRIALS..];
+    let drift = tail[FLOOR_TRIALS - 1] / tail[0];
+    (inside >= FLOOR_TRIALS && drift <= FLOOR_DRIFT).then_some(Floor {
+        value: least,
+        trial: n - inside + 1,
+        fall,
+    })
 }
 
 /// What the trials of a run say about learning as a whole: every learned quantity's
@@ -102,7 +168,7 @@ impl Trend {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Verdict {
     /// Learning settled every learned quantity: the path's error, and with force learning the
-    /// force error, each converged.
+    /// force error, each converged or held its floor.
     pub converged: bool,
     /// The path's RMS error (m), learned by eq. 3.
     pub path: Trend,
@@ -139,12 +205,16 @@ impl Verdict {
         self.force.as_ref().filter(|f| !f.settled())
     }
 
-    /// One line for people: `learning converged: ...` or `learning did not converge: ...`
-    /// (naming the quantity that did not).
+    /// One line for people: `learning converged: ...`, `learning converged to a floor: ...` or
+    /// `learning did not converge: ...` (naming the quantity that did not).
     pub fn describe(&self) -> String {
         let path = &self.path;
         let force_course = |f: &Trend| f.course("RMS force error", "N", true);
         match (path.settled(), self.unsettled_force()) {
+            (true, None) if path.floor.is_some() => format!(
+                "learning converged to a floor: {}",
+                path.settled_course("RMS error", "m")
+            ),
             (true, None) => format!(
                 "learning converged: {}",
                 path.settled_course("RMS error", "m")
