@@ -31,7 +31,7 @@ fn line<'a>(text: &'a str, start: &str) -> &'a str {
 }
 
 #[test]
-fn a_force_error_that_grows_is_not_converged() {
+fn a_force_error_that_grows_is_not_converged_and_the_pen_pulling_is_warned_once() {
     let dir = tempfile::tempdir().unwrap();
     let o = run(
         dir.path(),
@@ -40,7 +40,7 @@ fn a_force_error_that_grows_is_not_converged() {
         &["--set", "contact.force_gain=2.1", "--trials", "40"],
     );
     assert!(o.status.success(), "{}", stderr(&o));
-    let out = stdout(&o);
+    let (out, err) = (stdout(&o), stderr(&o));
     // the path fell 1e5-fold; the force error grew 1.1-fold a trial from trial 2
     assert_eq!(
         line(&out, "learning "),
@@ -56,6 +56,28 @@ fn a_force_error_that_grows_is_not_converged() {
     assert!((rate - 1.103).abs() < 1e-3, "{rate}");
     let last = s["trials"][39]["rms_force_error_n"].as_f64().unwrap();
     assert_eq!(v["force"]["last_rms_force_error_n"].as_f64(), Some(last));
+    // λ < 0 in 37 of the 40 trials: one warning, naming the first and the lowest
+    let pulls: Vec<&str> = (err.lines())
+        .filter(|l| l.contains("contact force turns negative"))
+        .collect();
+    assert_eq!(pulls.len(), 1, "{err}");
+    assert!(
+        pulls[0].contains("trial 1: the contact force turns negative at t = 0.587 s (lowest -0.0430 N at t = 0.680 s)"),
+        "{}",
+        pulls[0]
+    );
+    assert!(
+        pulls[0].ends_with("it turns negative in 37 of 40 trials, lowest -16.3579 N in trial 39 at t = 0.709 s: a pen cannot pull the paper, so the held contact of eq. 25 is not physical there"),
+        "{}",
+        pulls[0]
+    );
+    let warnings = s["warnings"].as_array().unwrap();
+    assert_eq!(
+        (warnings.iter())
+            .filter(|w| w.as_str().unwrap().contains("turns negative"))
+            .count(),
+        1
+    );
     let html = std::fs::read_to_string(dir.path().join("hw/report.html")).unwrap();
     assert!(html.contains("learning did not converge: the force error grows"));
 

@@ -97,10 +97,12 @@ impl Outcome {
                 m
             })
             .collect();
-        let mut warnings: Vec<String> = metrics
-            .iter()
+        // a lifting pen's warnings trial by trial, a held pen's pulling on the paper once
+        let mut warnings: Vec<String> = (metrics.iter())
+            .filter(|m| m.pen.is_some())
             .filter_map(|m| m.lift_off_warning())
             .collect();
+        warnings.extend(TrialMetrics::negative_force_summary(&metrics));
         let saturates = exp.limits.as_ref().is_some_and(|l| l.enforce);
         warnings.extend(TrialMetrics::limit_summary(&metrics, saturates));
         Self {

@@ -23,7 +23,8 @@ pub enum StreamError {
 /// The outcome's `simulate_s` counts the compute alone (the learner, its record and the
 /// trials, as the criterion bench `lissajous/10-trial learning run, checked at load` times
 /// them), not the time spent in `each`; its warnings are those of the trials (a stray from the
-/// path, a pen lifting off, the joint limits); `written` is left empty for the caller.
+/// path, a pen lifting off or, held on the paper, pulling it, the joint limits); `written` is
+/// left empty for the caller.
 pub fn stream_trials(
     exp: &Experiment,
     integration: Integration,
@@ -37,17 +38,26 @@ pub fn stream_trials(
     let mut rec = learner.new_record();
     let mut simulate_s = started.elapsed().as_secs_f64();
     let (mut records, mut metrics, mut warnings) = (Vec::new(), Vec::new(), Vec::new());
+    // where the warning of a held pen pulling on the paper goes: at its first trial
+    let mut pulled_at = None;
     for _ in 0..exp.trials {
         let started = Instant::now();
         let m = (learner.run_trial(&mut rec)).map_err(|e| StreamError::Run(RunError::from(e)))?;
         simulate_s += started.elapsed().as_secs_f64();
         each(&rec, &m).map_err(StreamError::Output)?;
         warnings.extend(rec.stray_warning());
-        warnings.extend(m.lift_off_warning());
+        match (m.pen, m.lift_off_warning()) {
+            (Some(_), w) => warnings.extend(w),
+            (None, Some(_)) if pulled_at.is_none() => pulled_at = Some(warnings.len()),
+            _ => {}
+        }
         if keep(m.trial) {
             records.push(rec.clone());
         }
         metrics.push(m);
+    }
+    if let (Some(at), Some(w)) = (pulled_at, TrialMetrics::negative_force_summary(&metrics)) {
+        warnings.insert(at, w);
     }
     let saturates = exp.limits.as_ref().is_some_and(|l| l.enforce);
     warnings.extend(TrialMetrics::limit_summary(&metrics, saturates));

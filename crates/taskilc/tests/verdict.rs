@@ -1,7 +1,7 @@
 //! The verdict over a run's trials, on made-up courses of the errors: every learned quantity
-//! judged (the path, and with force learning the force error), and a floor told from a growth.
-//! The shipped experiments that show each are run end to end in
-//! `crates/taskilc-cli/tests/verdict.rs`.
+//! judged (the path, and with force learning the force error), a floor told from a growth, and
+//! the held pen's one warning about pulling on the paper. The shipped experiments that show
+//! each are run end to end in `crates/taskilc-cli/tests/verdict.rs`.
 
 use taskilc::record::ContactMetrics;
 use taskilc::{TrialMetrics, Verdict};
@@ -162,5 +162,29 @@ fn with_force_learning_a_growing_force_error_is_not_converged() {
     assert_eq!(
         v.describe(),
         Verdict::of(&trials(&path, None), false).unwrap().describe()
+    );
+}
+
+#[test]
+fn a_held_pen_pulling_on_the_paper_is_warned_about_once() {
+    let mut m = trials(&geometric(1e-2, 0.5, 6), Some(&[0.3; 6]));
+    assert!(TrialMetrics::negative_force_summary(&m).is_none());
+    // one trial: its own warning, as before
+    m[1].contact = Some(contact(0.3, -0.043));
+    let one = TrialMetrics::negative_force_summary(&m).unwrap();
+    assert_eq!(one, m[1].lift_off_warning().unwrap());
+    assert!(
+        one.starts_with(
+            "trial 2: the contact force turns negative at t = 0.600 s (lowest -0.0430 N"
+        )
+    );
+    // several: the first, how many, the lowest of all
+    m[3].contact = Some(contact(0.3, -11.9207));
+    m[4].contact = Some(contact(0.3, -2.5));
+    let all = TrialMetrics::negative_force_summary(&m).unwrap();
+    assert!(all.starts_with(&one), "{all}");
+    assert!(
+        all.ends_with("; it turns negative in 3 of 6 trials, lowest -11.9207 N in trial 4 at t = 0.700 s: a pen cannot pull the paper, so the held contact of eq. 25 is not physical there"),
+        "{all}"
     );
 }

@@ -304,8 +304,6 @@ impl TrialRecord {
 }
 
 impl TrialMetrics {
-    /// A contact force that turned negative means a real pen would lift off the paper: the
-    /// warning for this trial, if it did.
     /// A trial that left a joint's range or met an effort limit: the warning, naming the
     /// joint, the time and the excess, or the time at the limit.
     pub fn limit_warning(&self, saturates: bool) -> Option<String> {
@@ -349,6 +347,39 @@ impl TrialMetrics {
         } else {
             format!("{count}; first {first}; last {last}")
         })
+    }
+
+    /// The one warning of a run whose pen is held on the paper (no lift between strokes) and
+    /// met a contact force λ < 0 in some trial: the first such trial's
+    /// [`lift_off_warning`](Self::lift_off_warning) (its time and least λ), and when later
+    /// trials did so too, how many and the lowest λ of all, for a pen cannot pull the paper:
+    /// the held (holonomic) contact of eq. 25 is then not physical.
+    pub fn negative_force_summary(metrics: &[TrialMetrics]) -> Option<String> {
+        let pulled: Vec<(usize, ContactMetrics)> = (metrics.iter())
+            .filter(|m| m.pen.is_none())
+            .filter_map(|m| {
+                (m.contact)
+                    .filter(|c| c.first_lift_off_t_s.is_some())
+                    .map(|c| (m.trial, c))
+            })
+            .collect();
+        let (first, _) = pulled.first()?;
+        let first = metrics
+            .iter()
+            .find(|m| m.trial == *first)?
+            .lift_off_warning()?;
+        if pulled.len() == 1 {
+            return Some(first);
+        }
+        let (worst, c) =
+            (pulled.iter()).min_by(|a, b| a.1.min_lambda_n.total_cmp(&b.1.min_lambda_n))?;
+        Some(format!(
+            "{first}; it turns negative in {} of {} trials, lowest {:.4} N in trial {worst} at t = {:.3} s: a pen cannot pull the paper, so the held contact of eq. 25 is not physical there",
+            pulled.len(),
+            metrics.len(),
+            c.min_lambda_n,
+            c.min_lambda_t_s
+        ))
     }
 
     /// A trial whose pen lifted off the paper: the warning, with the time.
