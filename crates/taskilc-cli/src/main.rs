@@ -29,7 +29,9 @@ use std::process::ExitCode;
                   (experiments/lissajous.toml).\n\nExit codes: 0 the run finished (converged or \
                   not: the verdict is printed and in summary.json); 2 bad input (the file, an \
                   override, an argument, the output folder); 3 a trial that failed numerically \
-                  (its state blew up). Failures print one line on stderr and write nothing."
+                  (its state blew up). Failures print one line on stderr and write nothing, \
+                  but a run whose trial blows up after others finished writes and prints those, \
+                  marked as stopped."
 )]
 struct Cli {
     #[command(subcommand)]

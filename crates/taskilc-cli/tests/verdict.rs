@@ -1,5 +1,6 @@
 //! The verdict a run prints and writes, on the shipped experiments: a force error that grows
-//! while the path converges and a run at its numerical floor, a run that grows after its fall.
+//! while the path converges, a run at its numerical floor, a run that grows after its fall and
+//! a run that a blow-up stops, whose trials before it are still printed and written.
 
 mod common;
 
@@ -135,4 +136,104 @@ fn a_run_at_its_floor_is_converged_and_one_that_grows_after_its_fall_is_not() {
     let v = &json(&dir.path().join("grows/summary.json"))["verdict"];
     assert_eq!(v["converged"], false);
     assert!(v.get("floor").is_none());
+    // run on, it blows up in trial 81
+    let o = run(
+        dir.path(),
+        "rate-1000",
+        "blows",
+        &["--set", "learning.phi=12", "--trials", "90"],
+    );
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let out = stdout(&o);
+    let verdict = line(&out, "learning ");
+    assert!(
+        verdict.starts_with("learning stopped in trial 81 at t = 1.1610 s: q-dot of joint 4 = ")
+            && verdict.ends_with(", growing 2.25-fold a trial over the last 12 trials)"),
+        "{verdict}"
+    );
+}
+
+#[test]
+fn a_run_that_blows_up_keeps_the_trials_before_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let set = [
+        "--set",
+        "control.k_npm=4",
+        "--set",
+        "control.zeta1=0.8",
+        "--set",
+        "learning.phi=12.8",
+    ];
+    let o = run(
+        dir.path(),
+        "lissajous",
+        "stopped",
+        &[&set[..], &["--trials", "100"]].concat(),
+    );
+    let (out, err) = (stdout(&o), stderr(&o));
+    // exit code 3, the error last, as a failed trial always had
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    let last = err.trim_end().lines().last().unwrap();
+    assert!(
+        last.starts_with("error: ")
+            && last.contains("trial 13, t = 0.5590 s: q-dot of joint 4 = 1.2157e3 rad/s"),
+        "{last}"
+    );
+    // ... but the twelve trials before it printed, with their warnings and the verdict
+    assert!(out.contains("lissajous: 12 trials, "), "{out}");
+    assert!(out.contains("\n   12     4.488373e-1 "), "{out}");
+    assert!(!out.contains("\n   13 "), "{out}");
+    assert_eq!(
+        line(&out, "learning "),
+        "learning stopped in trial 13 at t = 0.5590 s: q-dot of joint 4 = 1.2157e3 rad/s exceeds the runaway limit 1.0000e3 rad/s; before it, RMS error 4.257e-2 m at trial 1, least 4.257e-2 m at trial 1, 4.488e-1 m at trial 12 (10.54 times the least)"
+    );
+    assert_eq!(err.matches("warning: ").count(), 11, "{err}");
+    let s = json(&dir.path().join("stopped/summary.json"));
+    assert_eq!(s["trials"].as_array().unwrap().len(), 12);
+    assert_eq!(s["stopped"]["trial"], 13);
+    assert_eq!(s["stopped"]["completed_trials"], 12);
+    assert_eq!(s["stopped"]["t_s"], 0.559);
+    assert!(
+        (s["stopped"]["reason"].as_str().unwrap())
+            .starts_with("q-dot of joint 4 = 1.2157e3 rad/s exceeds the runaway limit")
+    );
+    assert_eq!(s["verdict"]["converged"], false);
+    assert!(
+        std::fs::read_to_string(dir.path().join("stopped/report.html"))
+            .unwrap()
+            .contains("<p class=\"warn\"><b>learning stopped in trial 13 at t = 0.5590 s")
+    );
+
+    // the files are those of a run of the twelve trials: the CSVs (named as such a run names
+    // them), the figures, the player, byte for byte; no CSV of the trial that failed
+    let o = run(
+        dir.path(),
+        "lissajous",
+        "twelve",
+        &[&set[..], &["--trials", "12"]].concat(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let names = |d: &str| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir.path().join(d))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(names("stopped"), names("twelve"));
+    assert!(names("stopped").contains(&"trial-12.csv".to_string()));
+    for f in names("twelve") {
+        if f == "summary.json" || f == "report.html" {
+            continue;
+        }
+        let read = |d: &str| std::fs::read(dir.path().join(d).join(&f)).unwrap();
+        assert!(read("stopped") == read("twelve"), "{f} differs");
+    }
+    // no staging folder left beside them
+    let left: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(left.iter().all(|n| !n.starts_with('.')), "{left:?}");
 }

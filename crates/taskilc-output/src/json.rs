@@ -142,6 +142,18 @@ pub fn summary_json(run: &Run) -> serde_json::Value {
     if let (Some(v), Some(obj)) = (run.verdict(), summary.as_object_mut()) {
         obj.insert("verdict".into(), verdict_json(&v));
     }
+    if let (Some(e), Some(obj)) = (&out.stopped, summary.as_object_mut()) {
+        let stop = e.stop();
+        obj.insert(
+            "stopped".into(),
+            json!({
+                "trial": stop.trial,
+                "t_s": stop.time_s,
+                "reason": stop.reason,
+                "completed_trials": out.metrics.len(),
+            }),
+        );
+    }
     if let (true, Some(obj)) = (
         out.written.trials.len() != out.metrics.len(),
         summary.as_object_mut(),
@@ -157,11 +169,12 @@ pub fn summary_json(run: &Run) -> serde_json::Value {
     summary
 }
 
-/// A run's verdict as `summary.json` has it: `converged` (every learned quantity settled),
-/// the path's course (`best_trial`, `best_rms_error_m`, `growth` = last over least,
-/// `growing_trials`) and the `text`; `floor` when the path's error converged to its floor
-/// rather than falling to the last trial, `force` when learning did not settle the force error
-/// (eq. 27).
+/// A run's verdict as `summary.json` has it: `converged` (every learned quantity settled and
+/// the run finished), the path's course (`best_trial`, `best_rms_error_m`, `growth` = last
+/// over least, `growing_trials`) and the `text`; `floor` when the path's error converged to its
+/// floor rather than falling to the last trial, `force` when learning did not settle the force
+/// error (eq. 27). A run that a trial stopped says so in its `text` (and the summary's
+/// `stopped`).
 fn verdict_json(v: &Verdict) -> serde_json::Value {
     let p = &v.path;
     let mut out = json!({

@@ -64,6 +64,9 @@ pub struct Outcome {
     pub warnings: Vec<String>,
     /// The trials whose CSV was written, and why only those if not all.
     pub written: Written,
+    /// The trial that failed numerically and stopped the run, if one did: `records` and
+    /// `metrics` are then those of the trials before it.
+    pub stopped: Option<taskilc::SimError>,
 }
 
 /// Which trials' CSVs a run wrote.
@@ -77,9 +80,11 @@ pub struct Written {
 
 impl Outcome {
     /// What the trials of `exp` say about learning as a whole ([`taskilc::Verdict`]): the
-    /// path's error and, when `exp` learns the force, the force error. With two trials or more.
+    /// path's error and, when `exp` learns the force, the force error; and the stop, if a
+    /// trial stopped the run. With two trials or more, or one before a stop.
     pub fn verdict(&self, exp: &Experiment) -> Option<taskilc::Verdict> {
-        taskilc::Verdict::of(&self.metrics, exp.learns_force())
+        let stop = self.stopped.as_ref().map(taskilc::SimError::stop);
+        taskilc::Verdict::of(&self.metrics, exp.learns_force(), stop)
     }
 
     /// The outcome of `exp`'s trials: each record's metrics, and the warning of every trial
@@ -114,6 +119,7 @@ impl Outcome {
             metrics,
             simulate_s,
             warnings,
+            stopped: None,
         }
     }
 }

@@ -6,10 +6,12 @@ use std::time::Instant;
 use taskilc::sim::step_size::Integration;
 use taskilc::{Experiment, RunError, TrialMetrics, TrialRecord};
 
-/// Why [`stream_trials`] stopped: the run itself, or what the caller did with a trial.
+/// Why [`stream_trials`] gave no outcome: the experiment refused, or what the caller did with
+/// a trial failed. A trial that fails numerically does not: it stops the run, whose outcome
+/// says so ([`Outcome::stopped`]).
 #[derive(Debug)]
 pub enum StreamError {
-    /// The experiment was refused or a trial failed numerically.
+    /// The experiment was refused.
     Run(RunError),
     /// The caller's handling of a trial failed (a file that could not be written).
     Output(String),
@@ -25,6 +27,10 @@ pub enum StreamError {
 /// them), not the time spent in `each`; its warnings are those of the trials (a stray from the
 /// path, a pen lifting off or, held on the paper, pulling it, the joint limits); `written` is
 /// left empty for the caller.
+///
+/// A trial that fails numerically stops the run: the outcome holds the trials before it, the
+/// failure in `stopped`, and (when `keep` accepts the planned last trial, as the figures'
+/// choice does) the record of the last trial that finished, which stands in for it.
 pub fn stream_trials(
     exp: &Experiment,
     integration: Integration,
@@ -35,26 +41,41 @@ pub fn stream_trials(
     let mut learner = exp
         .learner_with(integration)
         .map_err(|e| StreamError::Run(RunError::from(e)))?;
-    let mut rec = learner.new_record();
+    // two records, taken in turn: a trial that fails leaves the one before it whole
+    let (mut rec, mut done) = (learner.new_record(), learner.new_record());
     let mut simulate_s = started.elapsed().as_secs_f64();
     let (mut records, mut metrics, mut warnings) = (Vec::new(), Vec::new(), Vec::new());
     // where the warning of a held pen pulling on the paper goes: at its first trial
     let mut pulled_at = None;
+    let mut stopped = None;
     for _ in 0..exp.trials {
         let started = Instant::now();
-        let m = (learner.run_trial(&mut rec)).map_err(|e| StreamError::Run(RunError::from(e)))?;
+        let m = learner.run_trial(&mut rec);
         simulate_s += started.elapsed().as_secs_f64();
-        each(&rec, &m).map_err(StreamError::Output)?;
-        warnings.extend(rec.stray_warning());
+        let m = match m {
+            Ok(m) => m,
+            Err(e) => {
+                stopped = Some(e);
+                break;
+            }
+        };
+        std::mem::swap(&mut rec, &mut done);
+        each(&done, &m).map_err(StreamError::Output)?;
+        warnings.extend(done.stray_warning());
         match (m.pen, m.lift_off_warning()) {
             (Some(_), w) => warnings.extend(w),
             (None, Some(_)) if pulled_at.is_none() => pulled_at = Some(warnings.len()),
             _ => {}
         }
         if keep(m.trial) {
-            records.push(rec.clone());
+            records.push(done.clone());
         }
         metrics.push(m);
+    }
+    let last = metrics.last().map(|m| m.trial);
+    let kept_last = records.last().map(|r| r.trial) == last;
+    if stopped.is_some() && last.is_some() && !kept_last && keep(exp.trials) {
+        records.push(done);
     }
     if let (Some(at), Some(w)) = (pulled_at, TrialMetrics::negative_force_summary(&metrics)) {
         warnings.insert(at, w);
@@ -67,6 +88,7 @@ pub fn stream_trials(
         simulate_s,
         warnings,
         written: Written::default(),
+        stopped,
     })
 }
 

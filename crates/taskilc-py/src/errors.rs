@@ -15,7 +15,7 @@ create_exception!(
     taskilc,
     SimulationError,
     pyo3::exceptions::PyRuntimeError,
-    "A trial that failed numerically (a state that blew up): the message is the command line's, with the trial, the time and what to try; `trial` and `time` are attributes."
+    "A trial that failed numerically (a state that blew up): the message is the command line's, with the trial, the time and what to try; `trial` and `time` are attributes, and from Experiment.run `result` is the Result of the trials before it (None if none)."
 );
 
 create_exception!(
@@ -58,13 +58,10 @@ pub fn run(py: Python<'_>, loaded: &taskilc_experiment::Loaded, e: &taskilc::Run
         taskilc::RunError::Simulation(sim) => {
             let err = SimulationError::new_err(loaded.run_error_message(e));
             let v = err.value(py);
-            let (trial, time) = match sim {
-                taskilc::SimError::NonFinite { trial, time, .. }
-                | taskilc::SimError::Runaway { trial, time, .. }
-                | taskilc::SimError::Dynamics { trial, time, .. } => (*trial, *time),
-            };
-            let _ = v.setattr("trial", trial);
-            let _ = v.setattr("time", time);
+            let _ = v.setattr("trial", sim.trial());
+            let _ = v.setattr("time", sim.time());
+            // Experiment.run sets the trials before the stop
+            let _ = v.setattr("result", py.None());
             err
         }
     }

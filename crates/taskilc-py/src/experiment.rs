@@ -262,7 +262,9 @@ impl Experiment {
     /// interpreter free for other threads; Ctrl-C stops it after the current trial.
     /// `records`: the trials whose records to keep: "all" (default), "none", "last", or a list
     /// of trial numbers; every trial's metrics are kept. Raises SimulationError if a trial
-    /// blows up.
+    /// blows up; its `result` is then the Result of the trials before it (None if there were
+    /// none), whose summary says the run stopped ("stopped", the verdict), with the last of
+    /// them kept when the last trial was to be.
     #[pyo3(signature = (trials = None, records = None))]
     fn run(
         &self,
@@ -305,11 +307,26 @@ impl Experiment {
                 .take()
                 .unwrap_or_else(|| pyo3::exceptions::PyRuntimeError::new_err(message)),
         })?;
+        let Some(stop) = outcome.stopped.clone() else {
+            outcome.written = taskilc_output::Written {
+                trials: keep,
+                note: None,
+            };
+            return RunResult::new(py, loaded, outcome);
+        };
+        // a trial stopped the run: the error carries the trials before it as a Result
         outcome.written = taskilc_output::Written {
-            trials: keep,
+            trials: outcome.records.iter().map(|r| r.trial).collect(),
             note: None,
         };
-        RunResult::new(py, loaded, outcome)
+        let err = errors::run(py, &loaded, &taskilc::RunError::Simulation(stop));
+        let before = if outcome.metrics.is_empty() {
+            None
+        } else {
+            Some(Py::new(py, RunResult::new(py, loaded, outcome)?)?)
+        };
+        err.value(py).setattr("result", before)?;
+        Err(err)
     }
 
     /// The learning loop, to step yourself: run_trial() runs the next trial and applies the

@@ -129,6 +129,7 @@ impl RunResult {
             simulate_s: self.outcome.simulate_s,
             warnings: self.outcome.warnings.clone(),
             written: self.outcome.written.clone(),
+            stopped: self.outcome.stopped.clone(),
         };
         let metadata = self.loaded.metadata();
         taskilc_output::write_data(staged.path(), &self.run(&metadata, &outcome)).map_err(fail)?;

@@ -1,5 +1,7 @@
 """Refusals are exceptions carrying the command line's one-line message and field path."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -68,7 +70,25 @@ def test_simulation_error_is_the_cli_message(cli, tmp_path):
     )
     assert code == 3 and str(caught.value) == message
     assert caught.value.trial >= 2
-    assert not (tmp_path / "o").exists()
+    # the trials before the stop are kept: the error's result, and the command line's folder,
+    # both marked as stopped, with the same verdict
+    before = caught.value.result
+    assert len(before.metrics) == caught.value.trial - 1
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert before.summary["stopped"] == summary["stopped"]
+    assert summary["stopped"]["trial"] == caught.value.trial
+    assert summary["stopped"]["completed_trials"] == caught.value.trial - 1
+    text = before.summary["verdict"]["text"]
+    assert text == summary["verdict"]["text"]
+    assert text.startswith(f"learning stopped in trial {caught.value.trial} at t = ")
+    assert before.summary["verdict"]["converged"] is False
+
+
+def test_simulation_error_in_the_first_trial_has_no_result():
+    exp = taskilc.Experiment.preset("lissajous").with_params({"simulation.max_joint_speed_radps": 0.2})
+    with pytest.raises(taskilc.SimulationError) as caught:
+        exp.run(trials=3)
+    assert caught.value.trial == 1 and caught.value.result is None
 
 
 def test_bad_arguments():

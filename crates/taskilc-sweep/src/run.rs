@@ -378,7 +378,7 @@ pub fn run_sharing(
     }
     for (j, &i) in cases.iter().enumerate() {
         let result = &mut results[i];
-        result.converged = taskilc::Verdict::of(&metrics[j], learns_force[j])
+        result.converged = taskilc::Verdict::of(&metrics[j], learns_force[j], None)
             .map(|v| v.converged && result.status == "ok");
     }
     results

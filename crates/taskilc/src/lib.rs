@@ -119,6 +119,8 @@ pub use model::{
 pub use motion::trajectory::{
     Circle, DesiredMotion, Lissajous, Path, PathError, Polyline, TimedPath, Timing,
 };
-pub use record::{LimitMetrics, MeasuredMetrics, PenMetrics, TrialMetrics, TrialRecord, Verdict};
+pub use record::{
+    LimitMetrics, MeasuredMetrics, PenMetrics, Stop, TrialMetrics, TrialRecord, Verdict,
+};
 pub use sim::{Kernel, KernelChoice, KernelError, SimError, Simulator, SimulatorSetup};
 pub use world::Realities;

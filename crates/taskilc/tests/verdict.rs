@@ -1,10 +1,10 @@
 //! The verdict over a run's trials, on made-up courses of the errors: every learned quantity
-//! judged (the path, and with force learning the force error), a floor told from a growth, and
-//! the held pen's one warning about pulling on the paper. The shipped experiments that show
-//! each are run end to end in `crates/taskilc-cli/tests/verdict.rs`.
+//! judged (the path, and with force learning the force error), a floor told from a growth, a
+//! stopped run, and the held pen's one warning about pulling on the paper. The shipped
+//! experiments that show each are run end to end in `crates/taskilc-cli/tests/verdict.rs`.
 
 use taskilc::record::ContactMetrics;
-use taskilc::{TrialMetrics, Verdict};
+use taskilc::{Stop, TrialMetrics, Verdict};
 
 /// Trials with these path errors (m), and with these force errors (N) if any.
 fn trials(path: &[f64], force: Option<&[f64]>) -> Vec<TrialMetrics> {
@@ -45,7 +45,7 @@ fn geometric(from: f64, factor: f64, n: usize) -> Vec<f64> {
 #[test]
 fn a_run_that_falls_to_the_last_trial_reads_as_before() {
     let m = trials(&geometric(2.316e-2, 0.7, 10), None);
-    let v = Verdict::of(&m, false).unwrap();
+    let v = Verdict::of(&m, false, None).unwrap();
     assert!(v.converged && v.path.converged && v.path.floor.is_none());
     assert_eq!((v.path.best_trial, v.path.growing_trials), (10, 0));
     // the wording of the verdict before floors and forces, to the byte
@@ -54,7 +54,7 @@ fn a_run_that_falls_to_the_last_trial_reads_as_before() {
         "learning converged: RMS error 2.316e-2 m at trial 1, 9.346e-4 m at trial 10 (24.8 times lower)"
     );
     // one trial says nothing about learning
-    assert!(Verdict::of(&m[..1], false).is_none());
+    assert!(Verdict::of(&m[..1], false, None).is_none());
 }
 
 #[test]
@@ -65,7 +65,7 @@ fn a_fall_to_a_floor_held_to_parts_in_a_million_is_converged() {
     let mut e = geometric(2.313e-2, fall, 28);
     e.extend(geometric(4.4578e-5 * 1.000_002, 1.000_002, 72));
     let m = trials(&e, None);
-    let v = Verdict::of(&m, false).unwrap();
+    let v = Verdict::of(&m, false, None).unwrap();
     assert!(!v.path.converged, "growing at the end: not the fall rule");
     let f = v.path.floor.expect("a floor");
     assert!(v.converged);
@@ -89,7 +89,7 @@ fn a_run_that_grows_after_its_fall_has_no_floor() {
     let mut e = geometric(2.3e-2, 0.86, 68);
     let low = *e.last().unwrap();
     e.extend(geometric(low * 2.4, 2.4, 12));
-    let v = Verdict::of(&trials(&e, None), false).unwrap();
+    let v = Verdict::of(&trials(&e, None), false, None).unwrap();
     assert!(!v.converged && v.path.floor.is_none());
     assert_eq!((v.path.best_trial, v.path.growing_trials), (68, 12));
     assert!((v.path.growth_per_trial - 2.4).abs() < 1e-9);
@@ -104,7 +104,12 @@ fn a_run_that_grows_after_its_fall_has_no_floor() {
 
 #[test]
 fn a_floor_needs_a_fall_a_narrow_band_and_no_sustained_growth() {
-    let floor = |e: &[f64]| Verdict::of(&trials(e, None), false).unwrap().path.floor;
+    let floor = |e: &[f64]| {
+        Verdict::of(&trials(e, None), false, None)
+            .unwrap()
+            .path
+            .floor
+    };
     // the reference: a 100-fold fall, then five trials within 1 % of the least
     let mut held = geometric(1e-2, 0.6, 8);
     held.push(1e-4);
@@ -127,7 +132,7 @@ fn a_floor_needs_a_fall_a_narrow_band_and_no_sustained_growth() {
     // fewer than five trials in the band (and growing, so that the fall rule fails)
     let mut short = geometric(1e-2, 0.6, 8);
     short.extend([1e-4, 1.001e-4, 1.002e-4, 1.003e-4]);
-    let v = Verdict::of(&trials(&short, None), false).unwrap();
+    let v = Verdict::of(&trials(&short, None), false, None).unwrap();
     assert!(!v.path.converged && v.path.floor.is_none());
     short.push(1.004e-4);
     assert!(floor(&short).is_some());
@@ -140,7 +145,7 @@ fn with_force_learning_a_growing_force_error_is_not_converged() {
     let mut force = vec![0.2513, 0.2006];
     force.extend(geometric(0.2006 * 1.1, 1.1, 38));
     let m = trials(&path, Some(&force));
-    let v = Verdict::of(&m, true).unwrap();
+    let v = Verdict::of(&m, true, None).unwrap();
     assert!(v.path.converged && !v.converged);
     let f = v.unsettled_force().expect("the force error judged");
     assert_eq!((f.best_trial, f.growing_trials), (2, 38));
@@ -152,17 +157,43 @@ fn with_force_learning_a_growing_force_error_is_not_converged() {
     );
     assert!(text.contains("growing 1.10-fold a trial over the last 38 trials); the path's RMS error 1.680e-2 m at trial 1, "), "{text}");
     // without force learning (Λ = 0) the force error is not a learned quantity
-    let v = Verdict::of(&m, false).unwrap();
+    let v = Verdict::of(&m, false, None).unwrap();
     assert!(v.converged && v.force.is_none());
     assert!(v.describe().starts_with("learning converged: "));
     // a force error that falls with the path leaves the verdict as the path's alone
     let falling = geometric(0.25, 0.7, 40);
-    let v = Verdict::of(&trials(&path, Some(&falling)), true).unwrap();
+    let v = Verdict::of(&trials(&path, Some(&falling)), true, None).unwrap();
     assert!(v.converged && v.unsettled_force().is_none());
     assert_eq!(
         v.describe(),
-        Verdict::of(&trials(&path, None), false).unwrap().describe()
+        Verdict::of(&trials(&path, None), false, None)
+            .unwrap()
+            .describe()
     );
+}
+
+#[test]
+fn a_stopped_run_says_where_and_why_and_is_not_converged() {
+    let stop = Stop {
+        trial: 13,
+        time_s: 0.559,
+        reason: "q-dot of joint 4 = 1.2157e3 rad/s exceeds the runaway limit 1.0000e3 rad/s".into(),
+    };
+    let e = geometric(1e-2, 0.5, 12);
+    let v = Verdict::of(&trials(&e, None), false, Some(stop.clone())).unwrap();
+    assert!(!v.converged && v.path.converged);
+    assert!(
+        v.describe().starts_with("learning stopped in trial 13 at t = 0.5590 s: q-dot of joint 4 = 1.2157e3 rad/s exceeds the runaway limit 1.0000e3 rad/s; before it, RMS error 1.000e-2 m at trial 1, "),
+        "{}",
+        v.describe()
+    );
+    // one trial before the stop is enough to say so; none is not
+    let v = Verdict::of(&trials(&e[..1], None), false, Some(stop.clone())).unwrap();
+    assert!(
+        v.describe()
+            .ends_with("; before it, RMS error 1.000e-2 m in trial 1")
+    );
+    assert!(Verdict::of(&[], false, Some(stop)).is_none());
 }
 
 #[test]

@@ -153,7 +153,9 @@ pub(super) fn plot_list(trials: &[usize]) -> String {
 
 /// Runs the trials one by one into `dir`: each trial's CSV is written as it finishes (if it is
 /// to be), and only the records the figures draw are kept, so memory does not grow with the
-/// number of trials.
+/// number of trials. A trial that fails numerically stops the run: with no trial before it
+/// that is the failure, else the outcome of the trials before it, marked as stopped, their CSVs
+/// named as a run of that many trials names them.
 pub(super) fn stream(
     loaded: &Loaded,
     dir: &Path,
@@ -177,17 +179,55 @@ pub(super) fn stream(
         output::StreamError::Output(message) => Failure::from(message),
     })?;
     progress.finish_and_clear();
+    if let (Some(e), true) = (&outcome.stopped, outcome.metrics.is_empty()) {
+        return Err(run_failure(
+            loaded,
+            taskilc::RunError::Simulation(e.clone()),
+        ));
+    }
     for w in &outcome.warnings {
         eprintln!("warning: {}: {w}", loaded.source);
     }
-    if let Some(note) = &written.note {
+    outcome.written = if outcome.stopped.is_some() {
+        stopped_files(loaded, dir, written, outcome.metrics.len())?
+    } else {
+        written
+    };
+    if let Some(note) = &outcome.written.note {
         eprintln!("note: {}: {note}", loaded.source);
     }
-    outcome.written = written;
     Ok(outcome)
 }
 
-/// `taskilc run`.
+/// The CSVs of a run stopped after `done` trials: those of the trials it ran, renamed as a run
+/// of `done` trials names them (`trial-001.csv` of 100 planned is `trial-01.csv` of 12), which
+/// is how the run's folder is read back; the note, if only some were written, says which.
+fn stopped_files(
+    loaded: &Loaded,
+    dir: &Path,
+    written: output::Written,
+    done: usize,
+) -> Result<output::Written, Failure> {
+    let planned = loaded.experiment.trials;
+    let trials: Vec<usize> = written.trials.into_iter().filter(|&t| t <= done).collect();
+    for &t in &trials {
+        let (from, to) = (output::trial_file(t, planned), output::trial_file(t, done));
+        if from != to {
+            std::fs::rename(dir.join(&from), dir.join(&to))
+                .map_err(|e| format!("{}: {e}", dir.join(&from).display()))?;
+        }
+    }
+    let note = written.note.map(|_| {
+        format!(
+            "wrote the CSVs of trials {} only (the figures' trials): --records all writes every one",
+            plot_list(&trials)
+        )
+    });
+    Ok(output::Written { trials, note })
+}
+
+/// `taskilc run`: a run that a trial stopped writes and prints the trials before it, then
+/// fails with exit code 3.
 pub fn run(
     args: &ExperimentArgs,
     trials: Option<usize>,
@@ -229,5 +269,8 @@ pub fn run(
         say!("{}", v.describe());
     }
     say!("wrote {}", dir.display());
-    Ok(())
+    match outcome.stopped {
+        Some(e) => Err(run_failure(&loaded, taskilc::RunError::Simulation(e))),
+        None => Ok(()),
+    }
 }

@@ -17,7 +17,8 @@ The Rust core, from Python, numpy in and out:
 
 Experiments are the command line's TOML files (Experiment.load, from_toml, from_dict,
 preset), checked by the same rules: a refusal raises ExperimentError with the command line's
-one-line message; a trial that blows up raises SimulationError. Experiment.learner() steps
+one-line message; a trial that blows up raises SimulationError (from Experiment.run with the
+trials before it as its `result`). Experiment.learner() steps
 the learning loop yourself; Experiment.robot gives H(q), h(q, qdot), J(q) and x(q);
 taskilc.sweep runs a sweep file's cases on every core into a pandas table. On a real robot
 (or a plant you simulate, MuJoCo say), Experiment.controller() gives the torque of each tick

@@ -51,6 +51,7 @@ class SimulationError(RuntimeError):
 
     trial: int
     time: float
+    result: Optional["Result"]
 
 def animate(folder: _Path, gif: Optional[_Path] = None, trials: Optional[str] = None) -> Path:
     """Rebuilds a run folder's animated player (animation.html), and with gif an animated GIF of the trials named; returns the player's path."""

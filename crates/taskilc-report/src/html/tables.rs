@@ -109,11 +109,17 @@ pub(crate) fn parameter_table(h: &mut String, e: &Experiment, metadata: &Metadat
     );
 }
 
-/// What the run says: its verdict and every warning.
+/// What the run says: its verdict (a run that a trial stopped marked as a warning) and every
+/// warning.
 pub(crate) fn findings(h: &mut String, run: &Run) {
     let (metadata, o) = (run.metadata, run.outcome);
     if let Some(v) = run.verdict() {
-        let _ = writeln!(h, "<p><b>{}</b></p>", esc(&v.describe()));
+        let class = if v.stopped.is_some() {
+            " class=\"warn\""
+        } else {
+            ""
+        };
+        let _ = writeln!(h, "<p{class}><b>{}</b></p>", esc(&v.describe()));
     }
     let warnings: Vec<&String> = metadata.warnings.iter().chain(&o.warnings).collect();
     if !warnings.is_empty() {

@@ -1,7 +1,7 @@
 //! What the trials of a run say about learning as a whole ([`Verdict`]): each learned quantity
 //! judged by its course over the trials ([`Trend`]), the path's RMS error (learned by eq. 3)
 //! and, with force learning (eq. 27), the RMS force error λ - λ_d; a quantity that fell to its
-//! numerical floor and held it ([`Floor`]).
+//! numerical floor and held it ([`Floor`]); a run stopped by a trial that failed ([`Stop`]).
 
 use crate::record::metrics::TrialMetrics;
 
@@ -110,6 +110,9 @@ impl Trend {
     /// how it grows at the end: `, growing over the last 3 trials`, or with `rate`
     /// `, growing 1.10-fold a trial over the last 3 trials`.
     fn course(&self, name: &str, unit: &str, rate: bool) -> String {
+        if self.last_trial == 1 {
+            return format!("{name} {:.3e} {unit} in trial 1", self.first);
+        }
         let growing = match (self.growing_trials, rate) {
             (0, _) => String::new(),
             (n, false) => format!(", growing over the last {n} trials"),
@@ -163,24 +166,42 @@ fn floor(values: &[f64], least: f64) -> Option<Floor> {
     })
 }
 
+/// Why a run stopped before its last trial: the trial that failed numerically, when, and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stop {
+    /// The trial that did not finish, from 1.
+    pub trial: usize,
+    /// When in it (s).
+    pub time_s: f64,
+    /// What happened, e.g. `q-dot of joint 4 = 1.2157e3 rad/s exceeds the runaway limit ...`.
+    pub reason: String,
+}
+
 /// What the trials of a run say about learning as a whole: every learned quantity's
-/// [`Trend`].
+/// [`Trend`], and whether the run stopped early.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Verdict {
-    /// Learning settled every learned quantity: the path's error, and with force learning the
-    /// force error, each converged or held its floor.
+    /// The run finished and learning settled every learned quantity: the path's error, and
+    /// with force learning the force error, each converged or held its floor.
     pub converged: bool,
     /// The path's RMS error (m), learned by eq. 3.
     pub path: Trend,
     /// With force learning (eq. 27, Λ > 0): the RMS force error λ - λ_d (N).
     pub force: Option<Trend>,
+    /// The trial that stopped the run, if one did.
+    pub stopped: Option<Stop>,
 }
 
 impl Verdict {
     /// The verdict on a run's trials' metrics, in order: the force error judged too when
-    /// `force_learning`. `None` for fewer than two trials.
-    pub fn of(metrics: &[TrialMetrics], force_learning: bool) -> Option<Self> {
-        if metrics.len() < 2 {
+    /// `force_learning`; `stopped` when a trial after them failed. `None` for fewer than two
+    /// trials of a run that finished, or none of one that stopped.
+    pub fn of(
+        metrics: &[TrialMetrics],
+        force_learning: bool,
+        stopped: Option<Stop>,
+    ) -> Option<Self> {
+        if metrics.len() < if stopped.is_some() { 1 } else { 2 } {
             return None;
         }
         let errors: Vec<f64> = metrics.iter().map(|m| m.rms_error_m).collect();
@@ -194,9 +215,10 @@ impl Verdict {
             None
         };
         Some(Self {
-            converged: path.settled() && force.is_none_or(|f| f.settled()),
+            converged: stopped.is_none() && path.settled() && force.is_none_or(|f| f.settled()),
             path,
             force,
+            stopped,
         })
     }
 
@@ -205,11 +227,25 @@ impl Verdict {
         self.force.as_ref().filter(|f| !f.settled())
     }
 
-    /// One line for people: `learning converged: ...`, `learning converged to a floor: ...` or
-    /// `learning did not converge: ...` (naming the quantity that did not).
+    /// One line for people: `learning converged: ...`, `learning converged to a floor: ...`,
+    /// `learning did not converge: ...` (naming the quantity that did not) or
+    /// `learning stopped in trial 13 at t = ...: <reason>; before it, ...`.
     pub fn describe(&self) -> String {
-        let path = &self.path;
+        let (path, force) = (&self.path, self.force.as_ref());
         let force_course = |f: &Trend| f.course("RMS force error", "N", true);
+        if let Some(s) = &self.stopped {
+            let mut text = format!(
+                "learning stopped in trial {} at t = {:.4} s: {}; before it, {}",
+                s.trial,
+                s.time_s,
+                s.reason,
+                path.course("RMS error", "m", true)
+            );
+            if let Some(f) = force {
+                text.push_str(&format!("; {}", force_course(f)));
+            }
+            return text;
+        }
         match (path.settled(), self.unsettled_force()) {
             (true, None) if path.floor.is_some() => format!(
                 "learning converged to a floor: {}",

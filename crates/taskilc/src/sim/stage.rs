@@ -8,6 +8,7 @@ use crate::dynamics::DynamicsError;
 use crate::dynamics::constraint::{ConstraintError, ContactState, PointOnPlane, Stabilization};
 use crate::kinematics::RobotData;
 use crate::model::{JointVector, Robot};
+use crate::record::Stop;
 use nalgebra::Vector3;
 
 /// A trial that had to stop: the state left the physically meaningful range.
@@ -51,6 +52,38 @@ pub enum SimError {
         /// The failure.
         source: SolveError,
     },
+}
+
+impl SimError {
+    /// The trial that stopped, from 1.
+    pub fn trial(&self) -> usize {
+        match self {
+            Self::NonFinite { trial, .. }
+            | Self::Runaway { trial, .. }
+            | Self::Dynamics { trial, .. } => *trial,
+        }
+    }
+
+    /// When in the trial it stopped (s).
+    pub fn time(&self) -> f64 {
+        match self {
+            Self::NonFinite { time, .. }
+            | Self::Runaway { time, .. }
+            | Self::Dynamics { time, .. } => *time,
+        }
+    }
+
+    /// The stop as a run's verdict tells it: the trial, the time, and what happened (this
+    /// error's message without its `trial N, t = ... s: `).
+    pub fn stop(&self) -> Stop {
+        let text = self.to_string();
+        let head = format!("trial {}, t = {:.4} s: ", self.trial(), self.time());
+        Stop {
+            trial: self.trial(),
+            time_s: self.time(),
+            reason: text.strip_prefix(&head).unwrap_or(&text).to_string(),
+        }
+    }
 }
 
 /// Why one evaluation of the closed loop failed.
