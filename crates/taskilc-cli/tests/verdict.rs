@@ -1,6 +1,6 @@
 //! The verdict a run prints and writes, on the shipped experiments: a force error that grows
-//! while the path converges, a run at its numerical floor, a run that grows after its fall and
-//! a run that a blow-up stops, whose trials before it are still printed and written.
+//! while the path converges, a run at its numerical floor, a run that grows after its fall,
+//! and a run that a blow-up stops, whose trials before it are still printed and written.
 
 mod common;
 
@@ -79,6 +79,13 @@ fn a_force_error_that_grows_is_not_converged_and_the_pen_pulling_is_warned_once(
             .count(),
         1
     );
+    // the growth noticed as it happened, once
+    let note = line(&err, "note: ");
+    assert!(
+        note.contains("the RMS force error has grown 7 trials running")
+            && note.contains("in trial 9"),
+        "{note}"
+    );
     let html = std::fs::read_to_string(dir.path().join("hw/report.html")).unwrap();
     assert!(html.contains("learning did not converge: the force error grows"));
 
@@ -109,6 +116,7 @@ fn a_run_at_its_floor_is_converged_and_one_that_grows_after_its_fall_is_not() {
         line(&stdout(&o), "learning "),
         "learning converged to a floor: RMS error 2.313e-2 m at trial 1, floor 4.458e-5 m from trial 28 on (518.8 times lower), 4.458e-5 m at trial 100 (1.00 times the floor)"
     );
+    assert!(!stderr(&o).contains("grown"), "{}", stderr(&o));
     let v = &json(&dir.path().join("floor/summary.json"))["verdict"];
     assert_eq!(v["converged"], true);
     assert_eq!(v["best_trial"], 86);
@@ -136,6 +144,14 @@ fn a_run_at_its_floor_is_converged_and_one_that_grows_after_its_fall_is_not() {
     let v = &json(&dir.path().join("grows/summary.json"))["verdict"];
     assert_eq!(v["converged"], false);
     assert!(v.get("floor").is_none());
+    // said as it happened: three trials of growth after the fall
+    let err = stderr(&o);
+    assert!(
+        line(&err, "note: ").contains(
+            "the RMS error has grown 3 trials running, 6.43-fold, to 4.392e-6 m in trial 71"
+        ),
+        "{err}"
+    );
     // run on, it blows up in trial 81
     let o = run(
         dir.path(),

@@ -1,9 +1,10 @@
 //! The verdict over a run's trials, on made-up courses of the errors: every learned quantity
 //! judged (the path, and with force learning the force error), a floor told from a growth, a
-//! stopped run, and the held pen's one warning about pulling on the paper. The shipped
-//! experiments that show each are run end to end in `crates/taskilc-cli/tests/verdict.rs`.
+//! stopped run, the watch that notices a growth as it happens, and the held pen's one warning
+//! about pulling on the paper. The shipped experiments that show each are run end to end in
+//! `crates/taskilc-cli/tests/verdict.rs`.
 
-use taskilc::record::ContactMetrics;
+use taskilc::record::{ContactMetrics, Watch};
 use taskilc::{Stop, TrialMetrics, Verdict};
 
 /// Trials with these path errors (m), and with these force errors (N) if any.
@@ -194,6 +195,50 @@ fn a_stopped_run_says_where_and_why_and_is_not_converged() {
             .ends_with("; before it, RMS error 1.000e-2 m in trial 1")
     );
     assert!(Verdict::of(&[], false, Some(stop)).is_none());
+}
+
+#[test]
+fn the_watch_speaks_once_when_a_fallen_error_has_grown_three_trials_running() {
+    let said = |path: &[f64], force: Option<&[f64]>| -> Vec<(usize, String)> {
+        let mut w = Watch::new(force.is_some());
+        (trials(path, force).iter())
+            .flat_map(|m| w.push(m).into_iter().map(move |s| (m.trial, s)))
+            .collect()
+    };
+    // falls for 68 trials, then grows 2.4-fold a trial: said in trial 71, once
+    let mut e = geometric(2.3e-2, 0.86, 68);
+    let low = *e.last().unwrap();
+    e.extend(geometric(low * 2.4, 2.4, 12));
+    let notes = said(&e, None);
+    assert_eq!(notes.len(), 1, "{notes:?}");
+    assert_eq!(notes[0].0, 71);
+    assert!(
+        notes[0]
+            .1
+            .starts_with("the RMS error has grown 3 trials running, 13.82-fold, to "),
+        "{}",
+        notes[0].1
+    );
+    // a floor that drifts up by parts in a million, or a run that never fell, says nothing
+    let mut floor = geometric(2.3e-2, 0.8, 28);
+    floor.extend(geometric(4.4578e-5, 1.000_002, 72));
+    assert!(said(&floor, None).is_empty());
+    assert!(said(&geometric(1e-2, 1.5, 10), None).is_empty());
+    // noise: up three trials by less than twice
+    let noisy = [1e-2, 1e-3, 0.9e-3, 1.1e-3, 1.3e-3, 1.5e-3, 0.8e-3, 1e-3];
+    assert!(said(&noisy, None).is_empty());
+    // the force error, watched with force learning
+    let path = geometric(1.68e-2, 0.74, 12);
+    let mut force = vec![0.2513, 0.2006];
+    force.extend(geometric(0.2006 * 1.1, 1.1, 10));
+    let notes = said(&path, Some(&force));
+    assert_eq!(notes.len(), 1);
+    assert_eq!(notes[0].0, 10, "{notes:?}");
+    assert!(
+        notes[0]
+            .1
+            .starts_with("the RMS force error has grown 8 trials running")
+    );
 }
 
 #[test]

@@ -153,9 +153,10 @@ pub(super) fn plot_list(trials: &[usize]) -> String {
 
 /// Runs the trials one by one into `dir`: each trial's CSV is written as it finishes (if it is
 /// to be), and only the records the figures draw are kept, so memory does not grow with the
-/// number of trials. A trial that fails numerically stops the run: with no trial before it
-/// that is the failure, else the outcome of the trials before it, marked as stopped, their CSVs
-/// named as a run of that many trials names them.
+/// number of trials. A learned quantity that starts to grow is noted on stderr as it happens.
+/// A trial that fails numerically stops the run: with no trial before it that is the failure,
+/// else the outcome of the trials before it, marked as stopped, their CSVs named as a run of
+/// that many trials names them.
 pub(super) fn stream(
     loaded: &Loaded,
     dir: &Path,
@@ -166,9 +167,13 @@ pub(super) fn stream(
     let progress = progress_bar(exp, quiet);
     let keep = figures::figure_trials(exp.trials, exp.contact.is_some());
     let keep = |trial| keep.contains(&trial);
+    let mut watch = taskilc::record::Watch::new(exp.learns_force());
     let mut outcome = output::stream_trials(exp, loaded.integration, &keep, |rec, m| {
         progress.set_message(format!("rms {:.3e} m", m.rms_error_m));
         progress.inc(1);
+        for note in watch.push(m) {
+            progress.suspend(|| eprintln!("note: {}: {note}", loaded.source));
+        }
         if written.trials.binary_search(&m.trial).is_ok() {
             output::write_trial_csv(&dir.join(output::trial_file(m.trial, exp.trials)), rec)?;
         }

@@ -5,7 +5,7 @@ pub mod metrics;
 pub mod verdict;
 
 pub use metrics::{ContactMetrics, LimitMetrics, MeasuredMetrics, PenMetrics, TrialMetrics};
-pub use verdict::{Floor, Stop, Trend, Verdict};
+pub use verdict::{Floor, Stop, Trend, Verdict, Watch};
 
 use crate::model::Task;
 use nalgebra::Vector3;

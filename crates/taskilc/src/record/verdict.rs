@@ -2,6 +2,7 @@
 //! judged by its course over the trials ([`Trend`]), the path's RMS error (learned by eq. 3)
 //! and, with force learning (eq. 27), the RMS force error λ - λ_d; a quantity that fell to its
 //! numerical floor and held it ([`Floor`]); a run stopped by a trial that failed ([`Stop`]).
+//! [`Watch`] notices, as a run goes, a quantity that starts to grow.
 
 use crate::record::metrics::TrialMetrics;
 
@@ -15,6 +16,11 @@ pub const FLOOR_TRIALS: usize = 5;
 /// The most a floor's last [`FLOOR_TRIALS`] trials may grow, last over first of them: more is
 /// a sustained growth that would soon leave the band, not a floor.
 pub const FLOOR_DRIFT: f64 = 1.05;
+/// [`Watch`] speaks when a quantity has grown this many trials running ...
+pub const WATCH_TRIALS: usize = 3;
+/// ... and by at least this factor over them, to at least this many times its least so far:
+/// a noisy run's error wanders up and down by less.
+pub const WATCH_GROWTH: f64 = 2.0;
 
 /// Where a quantity's fall ended: the least value, which it held to within [`FLOOR_BAND`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -276,5 +282,92 @@ impl Verdict {
                 text
             }
         }
+    }
+}
+
+/// Watches a run as it goes, trial by trial, for a learned quantity that has started to grow:
+/// one that fell, then grew [`WATCH_TRIALS`] trials running or more, by at least
+/// [`WATCH_GROWTH`] over them, to at least [`WATCH_GROWTH`] times its least so far. Says so
+/// once for each quantity; the verdict at the end judges the run.
+#[derive(Clone, Debug, Default)]
+pub struct Watch {
+    path: Watched,
+    force: Option<Watched>,
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Watched {
+    first: Option<f64>,
+    least: (usize, f64),
+    previous: f64,
+    growing: usize,
+    /// The value before the trials that have been growing.
+    base: f64,
+    said: bool,
+}
+
+impl Watched {
+    /// Takes the value of trial `trial`; true the first time it has grown as [`Watch`] says.
+    fn push(&mut self, trial: usize, value: f64) -> bool {
+        let Some(first) = self.first else {
+            (self.first, self.least, self.previous) = (Some(value), (trial, value), value);
+            return false;
+        };
+        if value > self.previous {
+            if self.growing == 0 {
+                self.base = self.previous;
+            }
+            self.growing += 1;
+        } else {
+            self.growing = 0;
+        }
+        self.previous = value;
+        if value < self.least.1 {
+            self.least = (trial, value);
+        }
+        let speak = !self.said
+            && self.least.1 < first
+            && self.growing >= WATCH_TRIALS
+            && value >= WATCH_GROWTH * self.base
+            && value >= WATCH_GROWTH * self.least.1;
+        self.said |= speak;
+        speak
+    }
+
+    fn say(&self, trial: usize, name: &str, unit: &str) -> String {
+        format!(
+            "the {name} has grown {} trials running, {:.2}-fold, to {:.3e} {unit} in trial {trial}, {:.2} times its least so far ({:.3e} {unit} in trial {}): learning may be diverging",
+            self.growing,
+            self.previous / self.base,
+            self.previous,
+            self.previous / self.least.1,
+            self.least.1,
+            self.least.0
+        )
+    }
+}
+
+impl Watch {
+    /// A watch on the path's error, and on the force error when `force_learning`.
+    pub fn new(force_learning: bool) -> Self {
+        Self {
+            path: Watched::default(),
+            force: force_learning.then(Watched::default),
+        }
+    }
+
+    /// Takes the next trial's metrics; returns what to say the first time a quantity has
+    /// started to grow.
+    pub fn push(&mut self, m: &TrialMetrics) -> Vec<String> {
+        let mut said = Vec::new();
+        if self.path.push(m.trial, m.rms_error_m) {
+            said.push(self.path.say(m.trial, "RMS error", "m"));
+        }
+        if let (Some(w), Some(c)) = (&mut self.force, m.contact)
+            && w.push(m.trial, c.rms_force_error_n)
+        {
+            said.push(w.say(m.trial, "RMS force error", "N"));
+        }
+        said
     }
 }
