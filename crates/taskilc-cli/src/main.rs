@@ -68,6 +68,10 @@ enum Command {
         /// Do not show the progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Also certify the learning about the last trial (as `taskilc certify` does, 5 trials
+        /// predicted): certificate.json, its figures and its verdict in report.html
+        #[arg(long)]
+        certify: bool,
     },
     /// Will the learning converge, and how fast? Linearise the trial (about the last one run, a given one, or the desired motion), and compute the trial-to-trial map's spectral radius and 2-norm, the predicted errors of the next trials against simulated ones, the largest gains and plant mass errors that keep it converging: certificate.json and figures
     Certify {
@@ -212,12 +216,13 @@ fn main() -> ExitCode {
             records,
             out,
             quiet,
+            certify,
         } => commands::run(
             &experiment,
             trials,
             records.as_deref(),
             out.as_deref(),
-            quiet,
+            (quiet, certify),
         ),
         Command::Paper { out, quiet } => commands::paper(out.as_deref(), quiet),
         Command::Studies { out, quiet } => commands::studies(out.as_deref(), quiet),

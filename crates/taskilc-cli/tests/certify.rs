@@ -168,3 +168,73 @@ fn a_sweep_certifies_every_case() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("certify"), "{}", stderr(&o));
 }
+
+#[test]
+fn run_certify_adds_the_verdict_to_the_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = taskilc(
+        &[
+            "run",
+            "lissajous",
+            "--trials",
+            "3",
+            "--certify",
+            "--quiet",
+            "--out",
+            "r",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("certificate about trial 3: converges, not monotonically in l2"),
+        "{out}"
+    );
+    let r = dir.path().join("r");
+    let c = json(&r.join("certificate.json"));
+    assert_eq!(c["trial"], 3);
+    assert_eq!(c["predicted"].as_array().unwrap().len(), 5);
+    let html = std::fs::read_to_string(r.join("report.html")).unwrap();
+    assert!(html.contains("<h2>Convergence certificate</h2>"));
+    assert!(html.contains("certificate-prediction.png"));
+    assert!(r.join("certificate-prediction.png").exists());
+    // without --certify, none of it
+    let o = taskilc(
+        &[
+            "run",
+            "lissajous",
+            "--trials",
+            "2",
+            "--quiet",
+            "--out",
+            "plain",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!dir.path().join("plain/certificate.json").exists());
+    let html = std::fs::read_to_string(dir.path().join("plain/report.html")).unwrap();
+    assert!(!html.contains("Convergence certificate"));
+}
+
+#[test]
+fn run_certify_refuses_a_lifting_pen_before_it_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = taskilc(
+        &[
+            "run",
+            "handwriting-word",
+            "--certify",
+            "--quiet",
+            "--out",
+            "w",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("contact.lift"), "{err}");
+    assert!(!dir.path().join("w").exists());
+}

@@ -335,3 +335,65 @@ fn the_continuous_controllers_sampled_limit_sees_the_feedback_within_the_step() 
     let m: Vec<f64> = recs.iter().map(|r| r.metrics(2.0).rms_error_m).collect();
     assert!(m[59] < m[0] / 300.0, "{} -> {}", m[0], m[59]);
 }
+
+/// The verdict of `exp` run as it is: whether its learning settled.
+fn settles(exp: &Experiment) -> bool {
+    let recs = exp.run(|_, _| {}).unwrap();
+    let metrics: Vec<_> = recs
+        .iter()
+        .zip(1..)
+        .map(|(r, n)| {
+            let mut m = r.metrics(exp.motion.duration());
+            m.trial = n;
+            m
+        })
+        .collect();
+    taskilc::Verdict::of(&metrics, exp.learns_force(), None)
+        .unwrap()
+        .converged
+}
+
+#[test]
+fn the_mass_scale_range_holds_in_simulation_at_its_ends() {
+    // the paper's Lissajous run keeps asymptotic convergence (rho about 0.99 to 0.9995) for
+    // plants 1/8 to 8 times as heavy as the model; simulated at both ends, learning settles (the
+    // heavy arm slowly: |E| is about 380 there, and it wanders for 100 trials before it falls)
+    let exp = experiment("lissajous");
+    let c = exp
+        .certify(&CertifyOptions {
+            boundary: false,
+            robustness: true,
+            ..options(About::Last, 0)
+        })
+        .unwrap();
+    let r = c.robustness.unwrap();
+    assert_eq!((r.low, r.high), (None, None), "{r:?}");
+    for (scale, trials) in [(0.125, 30), (8.0, 150)] {
+        let mut e = exp.clone();
+        e.realities.mismatch.mass_scale = scale;
+        e.trials = trials;
+        assert!(settles(&e), "mass scale {scale}: learning did not settle");
+    }
+}
+
+#[test]
+fn the_mass_scales_are_judged_at_the_scaled_plants_own_step() {
+    // a lighter hand-writing arm is stiffer: at a third of the masses, the nominal step (and
+    // even the scaled plant's automatic one) is at RK4's edge, which once showed as a mass
+    // limit of 0.341; integrated finely, the learning keeps converging at 1/8, as simulated
+    let exp = experiment("handwriting-circle");
+    let c = exp
+        .certify(&CertifyOptions {
+            boundary: false,
+            robustness: true,
+            ..options(About::Trial(1), 0)
+        })
+        .unwrap();
+    let r = c.robustness.unwrap();
+    assert_eq!(r.low, None, "{r:?}");
+    let mut e = exp.clone();
+    e.realities.mismatch.mass_scale = 0.125;
+    e.substeps = taskilc::sim::step_size::Substeps::Fixed(8);
+    e.trials = 30;
+    assert!(settles(&e), "mass scale 1/8: learning did not settle");
+}

@@ -47,3 +47,33 @@ def test_what_the_certificate_cannot_cover_is_refused(repo):
     word = taskilc.Experiment.load(repo / "experiments" / "handwriting-word.toml")
     with pytest.raises(taskilc.ExperimentError, match="contact.lift"):
         word.certify(predict=0, boundary=False, robustness=False)
+
+
+def test_a_certifying_sweep_has_the_certificate_per_case():
+    table = taskilc.sweep(
+        {
+            "base": "lissajous",
+            "trials": 4,
+            "certify": True,
+            "grid": {"learning.phi": [4.0, 300.0]},
+        },
+        jobs=2,
+    )
+    for column in [
+        "certificate",
+        "spectral_radius",
+        "lifted_norm",
+        "predicts_convergence",
+        "predicted_rms_error_m",
+    ]:
+        assert column in table.columns, column
+    calm = table[table["learning.phi"] == 4.0]
+    assert (calm["certificate"] == "asymptotic").all()
+    assert (calm["spectral_radius"] < 1.0).all()
+    # the linear model's first trial is the simulated one; its later ones, made from trial 1, within 25 %
+    first = calm[calm["trial"] == 1].iloc[0]
+    assert first["predicted_rms_error_m"] == pytest.approx(first["rms_error_m"], rel=1e-9)
+    assert (abs(calm["predicted_rms_error_m"] / calm["rms_error_m"] - 1.0) < 0.25).all()
+    # the verdicts agree with the simulated ones on these two cases
+    for _, case in table.groupby("case"):
+        assert case["predicts_convergence"].iloc[0] == case["converged"].iloc[0]

@@ -22,7 +22,7 @@ fn an_experiment_without_a_file_writes_the_files_of_a_run() {
     let dir = tempfile::tempdir().expect("a temporary folder");
     taskilc_output::write_data(dir.path(), &run).expect("summary.json and the CSVs");
     let stems = taskilc_report::figures::write_figures(dir.path(), &run).expect("the figures");
-    let html = taskilc_report::html::run::report_html(&run, &stems, false);
+    let html = taskilc_report::html::run::report_html(&run, &stems, false, None);
 
     let summary: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(dir.path().join("summary.json")).expect("summary.json"),

@@ -15,8 +15,8 @@ pub mod shard;
 pub mod spec;
 
 pub use run::{
-    CaseCertificate, CaseResult, Integrations, METRICS, run_case, run_cases, run_cases_sharing,
-    run_sharing, run_together,
+    CERTIFICATE_COLUMNS, CaseCertificate, CaseResult, Integrations, METRICS, run_case, run_cases,
+    run_cases_sharing, run_sharing, run_together,
 };
 pub use shard::{JobArray, Shard, ShardError, ShardRunError, merge, run_shard};
 pub use spec::{Axis, Distribution, Draw, Random, Sweep};

@@ -3,7 +3,7 @@
 //! Written with the parquet crate's column writers (no arrow): one row group, uncompressed;
 //! missing metrics (a failed trial, a metric that does not apply) are nulls.
 
-use crate::run::{CaseResult, METRICS};
+use crate::run::{CERTIFICATE_COLUMNS, CaseCertificate, CaseResult, METRICS};
 use crate::spec::Sweep;
 use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
 use parquet::file::properties::WriterProperties;
@@ -57,6 +57,18 @@ pub fn results_parquet(sweep: &Sweep, cases: &[CaseResult]) -> Result<Vec<u8>, S
     }
     names.push("converged".into());
     data.push(Column::Bool(Vec::new()));
+    if sweep.certify {
+        for (name, column) in CERTIFICATE_COLUMNS.iter().zip([
+            Column::Text(Vec::new()),
+            Column::Double(Vec::new()),
+            Column::Double(Vec::new()),
+            Column::Bool(Vec::new()),
+            Column::Double(Vec::new()),
+        ]) {
+            names.push((*name).into());
+            data.push(column);
+        }
+    }
     names.push("message".into());
     data.push(Column::Text(Vec::new()));
     let finite = |x: f64| x.is_finite().then_some(x);
@@ -108,6 +120,28 @@ pub fn results_parquet(sweep: &Sweep, cases: &[CaseResult]) -> Result<Vec<u8>, S
             }
             if let Column::Bool(v) = next() {
                 v.push(c.converged);
+            }
+            if sweep.certify {
+                let cert = c.certificate.as_ref();
+                if let Column::Text(v) = next() {
+                    v.push(cert.map(|c| c.convergence.clone()));
+                }
+                if let Column::Double(v) = next() {
+                    v.push(cert.and_then(|c| finite(c.spectral_radius)));
+                }
+                if let Column::Double(v) = next() {
+                    v.push(cert.and_then(|c| finite(c.norm)));
+                }
+                if let Column::Bool(v) = next() {
+                    v.push(cert.and_then(CaseCertificate::predicts_convergence));
+                }
+                if let Column::Double(v) = next() {
+                    let simulated = metrics.map(|_| trial as usize);
+                    v.push(
+                        cert.and_then(|c| simulated.and_then(|t| c.predicted_at(t)))
+                            .and_then(finite),
+                    );
+                }
             }
             if let Column::Text(v) = next() {
                 v.push(message.map(str::to_string));

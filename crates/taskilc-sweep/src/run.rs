@@ -54,19 +54,30 @@ pub struct CaseCertificate {
     pub predicted_rms_m: Vec<f64>,
 }
 
+/// The results table's columns a certifying sweep adds after `converged`: the case's
+/// certificate verdict, ρ(E), ‖E‖₂, whether its predicted errors converge, and each trial's
+/// predicted RMS error.
+pub const CERTIFICATE_COLUMNS: [&str; 5] = [
+    "certificate",
+    "spectral_radius",
+    "lifted_norm",
+    "predicts_convergence",
+    "predicted_rms_error_m",
+];
+
 impl CaseCertificate {
-    /// Whether the predicted errors converge by the rule the simulated ones are judged by
-    /// ([`taskilc::Verdict::of`]): the last below the first, fewer than two trials growing
-    /// at the end, and the last less than twice the least.
+    /// The predicted RMS error of trial `trial` (from 1), if predicted.
+    pub fn predicted_at(&self, trial: usize) -> Option<f64> {
+        trial
+            .checked_sub(1)
+            .and_then(|i| self.predicted_rms_m.get(i))
+            .copied()
+    }
+
+    /// Whether the predicted errors (from the reference trial on) converge by the rule the
+    /// simulated ones are judged by ([`taskilc::Trend::settles`]).
     pub fn predicts_convergence(&self) -> Option<bool> {
-        let e = &self.predicted_rms_m;
-        let (first, last) = (*e.first()?, *e.last()?);
-        if e.len() < 2 || !e.iter().all(|x| x.is_finite()) {
-            return (e.len() >= 2).then_some(false);
-        }
-        let least = e.iter().copied().fold(f64::INFINITY, f64::min);
-        let growing = e.windows(2).rev().take_while(|w| w[1] > w[0]).count();
-        Some(last < first && growing < 2 && last / least < 2.0)
+        taskilc::Trend::settles(&self.predicted_rms_m)
     }
 
     /// The certificate of `exp` about its first trial, predicting its other trials.

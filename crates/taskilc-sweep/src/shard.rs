@@ -9,7 +9,7 @@
 //! writes `results.csv`, `cases.json` and (with the `parquet` feature) `results.parquet`
 //! sorted by case: the same bytes whether the sweep ran whole or in shards.
 
-use crate::run::{CaseResult, METRICS};
+use crate::run::{CERTIFICATE_COLUMNS, CaseCertificate, CaseResult, METRICS};
 use crate::spec::Sweep;
 use serde_json::json;
 use std::io::{BufRead, Write};
@@ -463,7 +463,11 @@ pub fn write_results_csv(
     header.extend(sweep.columns());
     header.extend(["trial", "status"].map(String::from));
     header.extend(METRICS.map(String::from));
-    header.extend(["converged", "message"].map(String::from));
+    header.push("converged".into());
+    if sweep.certify {
+        header.extend(CERTIFICATE_COLUMNS.map(String::from));
+    }
+    header.push("message".into());
     out.push_str(
         &header
             .iter()
@@ -505,6 +509,12 @@ pub fn write_results_csv(
                 None => fields.extend(METRICS.iter().map(|_| String::new())),
             }
             fields.push(converged.clone());
+            if sweep.certify {
+                fields.extend(certificate_fields(
+                    c.certificate.as_ref(),
+                    metrics.map(|_| trial),
+                ));
+            }
             fields.push(csv_field(message));
             out.push_str(&fields.join(","));
             out.push('\n');
@@ -513,6 +523,23 @@ pub fn write_results_csv(
         out.clear();
     }
     w.write_all(out.as_bytes())
+}
+
+/// A certifying sweep's fields of one row ([`CERTIFICATE_COLUMNS`]); the predicted error only
+/// on a simulated trial's row.
+fn certificate_fields(c: Option<&CaseCertificate>, trial: Option<usize>) -> [String; 5] {
+    let Some(c) = c else {
+        return Default::default();
+    };
+    let predicted = trial.and_then(|t| c.predicted_at(t));
+    [
+        csv_field(&c.convergence),
+        num(c.spectral_radius),
+        num(c.norm),
+        c.predicts_convergence()
+            .map_or(String::new(), |b| b.to_string()),
+        predicted.map_or(String::new(), num),
+    ]
 }
 
 /// `cases.json` written to `w` case by case: the sweep, its columns, and each case's swept

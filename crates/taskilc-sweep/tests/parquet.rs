@@ -8,8 +8,22 @@ use parquet::record::Field;
 
 #[test]
 fn parquet_rows_equal_the_csv_rows() {
-    let dir = tempfile::tempdir().unwrap();
     let text = "base = \"lissajous\"\ntrials = 4\n[grid]\n\"learning.phi\" = [4.0, 300.0]\n\"motion.timing\" = [\"min-jerk\", \"cubic\"]\n";
+    rows_equal(text);
+}
+
+#[test]
+fn a_certifying_sweeps_columns_are_in_both() {
+    let text = "base = \"lissajous\"\ntrials = 4\ncertify = true\n[grid]\n\"learning.phi\" = [4.0, 300.0]\n";
+    let header = rows_equal(text);
+    for c in taskilc_sweep::CERTIFICATE_COLUMNS {
+        assert!(header.contains(&c.to_string()), "{c}");
+    }
+}
+
+/// Runs the sweep `text` and checks its two tables row by row; the header.
+fn rows_equal(text: &str) -> Vec<String> {
+    let dir = tempfile::tempdir().unwrap();
     let sweep = taskilc_sweep::Sweep::parse(text, "s.toml", dir.path()).unwrap();
     let cases = taskilc_sweep::run_all(&sweep, dir.path(), Some(2), &|_, _| {}).unwrap();
     let csv = std::fs::read_to_string(dir.path().join("results.csv")).unwrap();
@@ -44,4 +58,5 @@ fn parquet_rows_equal_the_csv_rows() {
         }
     }
     assert!(cases.iter().any(|c| c.status == "failed"));
+    header.iter().map(|h| h.to_string()).collect()
 }

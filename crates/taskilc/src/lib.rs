@@ -120,7 +120,7 @@ pub use motion::trajectory::{
     Circle, DesiredMotion, Lissajous, Path, PathError, Polyline, TimedPath, Timing,
 };
 pub use record::{
-    LimitMetrics, MeasuredMetrics, PenMetrics, Stop, TrialMetrics, TrialRecord, Verdict,
+    LimitMetrics, MeasuredMetrics, PenMetrics, Stop, Trend, TrialMetrics, TrialRecord, Verdict,
 };
 pub use sim::{Kernel, KernelChoice, KernelError, SimError, Simulator, SimulatorSetup};
 pub use world::Realities;

@@ -7,6 +7,7 @@ use std::path::Path;
 use std::time::Instant;
 use taskilc::analysis::certificate::{About, CertifyError, CertifyOptions};
 use taskilc::sim::LinearizeError;
+use taskilc_experiment::Loaded;
 use taskilc_output::{self as output, StagedDir};
 use taskilc_report::certificate as report;
 
@@ -28,6 +29,21 @@ pub fn parse_about(words: &[String]) -> Result<About, String> {
         [w, n] if w == "trial" => number(n),
         [n] => number(n),
         _ => Err(bad()),
+    }
+}
+
+/// A certificate's error as the CLI reports it: a blow-up is numerical (exit 3); what the
+/// certificate cannot cover is the input's (exit 2).
+pub(super) fn certify_failure(loaded: &Loaded, e: CertifyError) -> Failure {
+    let code = match e {
+        CertifyError::Trial(_) | CertifyError::Linearize(LinearizeError::Dynamics { .. }) => {
+            NUMERICAL
+        }
+        _ => super::common::BAD_INPUT,
+    };
+    Failure {
+        code,
+        message: format!("{}: {e}", loaded.source),
     }
 }
 
@@ -54,19 +70,9 @@ pub fn certify(
         robustness,
     };
     let started = Instant::now();
-    let c = exp.certify(&options).map_err(|e| {
-        // a blow-up is numerical; what the certificate cannot cover is the input's
-        let code = match e {
-            CertifyError::Trial(_) | CertifyError::Linearize(LinearizeError::Dynamics { .. }) => {
-                NUMERICAL
-            }
-            _ => super::common::BAD_INPUT,
-        };
-        Failure {
-            code,
-            message: format!("{}: {e}", loaded.source),
-        }
-    })?;
+    let c = exp
+        .certify(&options)
+        .map_err(|e| certify_failure(&loaded, e))?;
     let seconds = started.elapsed().as_secs_f64();
     output::write_json(
         &staged.path().join("certificate.json"),

@@ -1,9 +1,11 @@
 //! `taskilc run`: the trials streamed to their folder, the records kept as asked, the table.
 
+use super::certify::certify_failure;
 use super::common::{Failure, load, movie_message, out_dir, progress_bar, run_failure};
 use crate::args::ExperimentArgs;
 use crate::print::say;
 use std::path::Path;
+use taskilc::analysis::certificate;
 use taskilc_experiment::Loaded;
 use taskilc_output::{self as output, Outcome, StagedDir};
 use taskilc_report::figures;
@@ -238,9 +240,13 @@ pub fn run(
     trials: Option<usize>,
     records: Option<&str>,
     out: Option<&Path>,
-    quiet: bool,
+    (quiet, certify): (bool, bool),
 ) -> Result<(), Failure> {
     let loaded = load(args, trials)?;
+    if certify {
+        // refused before anything runs
+        certificate::certifiable(&loaded.experiment).map_err(|e| certify_failure(&loaded, e))?;
+    }
     let written = records_to_write(records, &loaded, loaded.experiment.trials)?;
     // the output folder is checked (and staged) before anything is simulated
     let staged = StagedDir::new(&out_dir(out, &loaded.experiment.name), "summary.json")?;
@@ -265,13 +271,43 @@ pub fn run(
     } else {
         eprintln!("note: no animation.html: the run kept no trial records (--records none)");
     }
-    let html = taskilc_report::html::run::report_html(&run, &stems, player);
+    // the certificate about the last trial, of a run that finished
+    let cert = match (certify, &outcome.stopped) {
+        (true, None) => {
+            let options = certificate::CertifyOptions {
+                predict: 5,
+                ..Default::default()
+            };
+            let c = certificate::certify(&loaded.experiment, &options)
+                .map_err(|e| certify_failure(&loaded, e))?;
+            output::write_json(
+                &staged.path().join("certificate.json"),
+                &taskilc_report::certificate::certificate_json(&loaded.experiment, &metadata, &c),
+            )?;
+            taskilc_report::certificate::write_certificate_figures(
+                staged.path(),
+                &loaded.experiment,
+                &metadata,
+                &c,
+            )?;
+            Some(c)
+        }
+        (true, Some(_)) => {
+            eprintln!("note: {}: no certificate: the run stopped", loaded.source);
+            None
+        }
+        _ => None,
+    };
+    let html = taskilc_report::html::run::report_html(&run, &stems, player, cert.as_ref());
     let page = staged.path().join("report.html");
     std::fs::write(&page, html).map_err(|e| format!("{}: {e}", page.display()))?;
     let dir = staged.commit()?;
     print_table(&loaded, &outcome);
     if let Some(v) = run.verdict() {
         say!("{}", v.describe());
+    }
+    if let Some(c) = &cert {
+        say!("certificate about trial {}: {}", c.trial, c.verdict());
     }
     say!("wrote {}", dir.display());
     match outcome.stopped {

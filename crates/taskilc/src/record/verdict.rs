@@ -112,6 +112,19 @@ impl Trend {
         self.converged || self.floor.is_some()
     }
 
+    /// Whether a series of one value per trial (simulated or predicted) settles by the rule a
+    /// run's verdict judges its learned quantities by ([`settled`](Self::settled)): `None` for
+    /// fewer than two values, `false` for one that is not finite.
+    pub fn settles(values: &[f64]) -> Option<bool> {
+        if values.len() < 2 {
+            return None;
+        }
+        if !values.iter().all(|x| x.is_finite()) {
+            return Some(false);
+        }
+        Self::of(values).map(|t| t.settled())
+    }
+
     /// `RMS error 2.3e-2 m at trial 1, least ..., ... at trial 12 (10.54 times the least)`, with
     /// how it grows at the end: `, growing over the last 3 trials`, or with `rate`
     /// `, growing 1.10-fold a trial over the last 3 trials`.

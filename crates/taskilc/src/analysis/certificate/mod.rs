@@ -23,7 +23,7 @@
 
 mod run;
 
-pub use run::certify;
+pub use run::{certifiable, certify};
 
 use crate::ExperimentError;
 use crate::analysis::ideal::IdealError;

@@ -13,14 +13,31 @@ use crate::learning::lifted::law::LawMap;
 use crate::learning::lifted::map::{Criterion, TrialMap, criterion_holds, largest_gain};
 use crate::model::{JointVector, State};
 use crate::sim::Linearization;
-use crate::sim::step_size::Integration;
+use crate::sim::step_size::{Integration, Substeps};
 use crate::{ExperimentError, TrialRecord};
 
 /// The relative width the gain and mass-scale bisections stop at.
 const BISECTION_TOL: f64 = 1e-3;
 
+/// Refuses, before any trial runs, what [`certify`] would refuse of `exp` whatever the motion:
+/// an experiment that breaks a rule, a world that cannot be linearised (a pen that lifts, a
+/// sensor delay, a differenced velocity), a law with no linear lifted map.
+pub fn certifiable(exp: &Experiment) -> Result<(), CertifyError> {
+    let integration = exp.check()?;
+    exp.learner_with(integration)?.simulator().linearizable()?;
+    let force = exp.force_learning();
+    LawMap::new(
+        &exp.updater()?,
+        exp.learning.as_ref(),
+        force.as_ref(),
+        exp.contact.is_some(),
+    )?;
+    Ok(())
+}
+
 /// The certificate of `exp`: see the [module documentation](super).
 pub fn certify(exp: &Experiment, options: &CertifyOptions) -> Result<Certificate, CertifyError> {
+    certifiable(exp)?;
     let integration = exp.check()?;
     let (trial, start_input) = match options.about {
         About::Last => (exp.trials.max(1), None),
@@ -302,7 +319,14 @@ fn mass_scales(
     let holds = |s: f64| -> bool {
         let mut e = exp.clone();
         e.realities.mismatch.mass_scale *= s;
-        let Ok(mut learner) = e.learner_with(integration) else {
+        // the scaled plant integrated as stably as the nominal one: a lighter arm is stiffer,
+        // and the nominal step's RK4 edge is not the learning's
+        e.substeps = Substeps::Auto;
+        let scaled = e.check().map(|i| Integration {
+            substeps: 2 * i.substeps.max(integration.substeps),
+            ..i
+        });
+        let Ok(mut learner) = scaled.and_then(|i| e.learner_with(i)) else {
             return false;
         };
         let lin = learner.simulator().linearize(
