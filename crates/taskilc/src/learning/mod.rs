@@ -4,101 +4,15 @@
 pub mod convergence;
 pub mod feedforward;
 pub mod filter;
+pub mod laws;
 pub mod lifted;
+pub mod model_based;
 
 use crate::learning::filter::{FilterError, ZeroPhase};
+use crate::learning::lifted::LiftedPlant;
+use crate::learning::model_based::{ModelStep, TrialModel};
+pub use laws::{DType, ForceLearning, LearningLaw, PType, PdType, PiType};
 use nalgebra::Vector3;
-
-/// A trial-to-trial update of the learned task-space feedforward v (N).
-///
-/// After trial n-1 has been run with `v` (= v_{n-1}), [`update`](LearningLaw::update) turns `v`
-/// into v_n in place, reading the sampled errors Δx = x - x_d (m) and Δx-dot (m/s) of that trial.
-pub trait LearningLaw: Send + Sync + std::fmt::Debug {
-    /// Short name for reports ("D", "PI").
-    fn name(&self) -> &'static str;
-    /// The velocity-error gain Φ whose range the convergence condition restricts.
-    fn phi(&self) -> f64;
-    /// The law's gains by their experiment-file names (`("phi", Φ)`, `("psi", Ψ)`), each of which
-    /// must be finite; checked by [`Experiment::validate`](crate::Experiment::validate).
-    fn gains(&self) -> Vec<(&'static str, f64)> {
-        vec![("phi", self.phi())]
-    }
-    /// Updates `v` in place. The three slices have one entry per sample the update works on,
-    /// in order: the grid's, or a digital controller's samples (whose errors [`Updater`] reads
-    /// one sample later), and a window of them with `learn_until`.
-    fn update(&self, v: &mut [Vector3<f64>], dx: &[Vector3<f64>], dx_dot: &[Vector3<f64>]);
-}
-
-/// D-type learning (eq. 3): `v_n = v_{n-1} - Φ Δx-dot_{n-1}`.
-///
-/// Convergence is guaranteed (a sufficient condition, Section II) for `0 < Φ < 2 ζ_1 √k`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DType {
-    /// Learning gain Φ (N s/m).
-    pub phi: f64,
-}
-
-impl LearningLaw for DType {
-    fn name(&self) -> &'static str {
-        "D"
-    }
-    fn phi(&self) -> f64 {
-        self.phi
-    }
-    fn update(&self, v: &mut [Vector3<f64>], _dx: &[Vector3<f64>], dx_dot: &[Vector3<f64>]) {
-        for (v, e) in v.iter_mut().zip(dx_dot) {
-            *v -= self.phi * e;
-        }
-    }
-}
-
-/// PI-type learning (eq. 23): `v_n = v_{n-1} - (Φ Δx-dot_{n-1} + Ψ Δx_{n-1})`. "PI" in the
-/// velocity error Δx-dot (Δx is its integral); in position terms it is PD-type.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PiType {
-    /// Velocity-error gain Φ (N s/m).
-    pub phi: f64,
-    /// Position-error gain Ψ (N/m).
-    pub psi: f64,
-}
-
-impl LearningLaw for PiType {
-    fn name(&self) -> &'static str {
-        "PI"
-    }
-    fn gains(&self) -> Vec<(&'static str, f64)> {
-        vec![("phi", self.phi), ("psi", self.psi)]
-    }
-    fn phi(&self) -> f64 {
-        self.phi
-    }
-    fn update(&self, v: &mut [Vector3<f64>], dx: &[Vector3<f64>], dx_dot: &[Vector3<f64>]) {
-        for ((v, e), ed) in v.iter_mut().zip(dx).zip(dx_dot) {
-            *v -= self.phi * ed + self.psi * e;
-        }
-    }
-}
-
-/// Learning of the pressing force (eq. 27): `σ_n = σ_{n-1} + Λ (λ_{n-1} - λ_d)`.
-///
-/// σ_n is subtracted from the commanded force in eq. 26: a trial that pressed too hard presses
-/// less the next time.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ForceLearning {
-    /// Desired contact force λ_d (N).
-    pub lambda_d: f64,
-    /// Learning gain Λ (dimensionless).
-    pub gain: f64,
-}
-
-impl ForceLearning {
-    /// Updates σ in place from the contact force λ of the trial just run.
-    pub fn update(&self, sigma: &mut [f64], lambda: &[f64]) {
-        for (s, l) in sigma.iter_mut().zip(lambda) {
-            *s += self.gain * (l - self.lambda_d);
-        }
-    }
-}
 
 /// Which part of the trial the learning update changes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -240,7 +154,8 @@ impl Updater {
     }
 
     /// Updates the grid signals `v` (by `law` from the errors `dx`, `dx_dot`) and `sigma` (by
-    /// `force` from the contact force `lambda`) in place. Does not allocate.
+    /// `force` from the contact force `lambda`) in place. Does not allocate. A model-based law
+    /// needs [`update_with_model`](Self::update_with_model): here it leaves v as it is.
     #[allow(clippy::too_many_arguments)]
     pub fn update(
         &mut self,
@@ -259,20 +174,8 @@ impl Updater {
             }
             return;
         }
-        let (r, n) = (self.period, v.len());
-        for j in 0..self.points {
-            let k = j * r;
-            let ke = k + self.lead * r;
-            self.v[j] = v[k];
-            self.sigma[j] = sigma[k];
-            (self.e[j], self.e_dot[j]) = if ke < n {
-                (dx[ke], dx_dot[ke])
-            } else {
-                (Vector3::zeros(), Vector3::zeros())
-            };
-            self.lambda[j] = lambda[k];
-        }
-        let learned = self.learned_velocity(n);
+        self.gather(v, sigma, dx, dx_dot, lambda, self.lead);
+        let learned = self.learned_velocity(v.len());
         let keep = 1.0 - self.forgetting;
         for x in &mut self.v[..learned] {
             *x *= keep;
@@ -282,6 +185,86 @@ impl Updater {
             &self.e[..learned],
             &self.e_dot[..learned],
         );
+        self.finish(force, v, sigma);
+    }
+
+    /// The update of a model-based law ([`LearningLaw::model_based`]) on `plant`, the lifted
+    /// model of the trial just run (its first `dim` inputs of each sample v, its first `dim`
+    /// outputs Δx): the law's step on the learned samples from the position errors at every
+    /// controller sample (the model carries a digital controller's delay, so they are read
+    /// where they are), after forgetting; σ by eq. 27 and the Q-filter as for any law.
+    /// Allocates (the solver's vectors). `None` for a law that is not model-based, which is
+    /// updated as [`update`](Self::update) does.
+    #[allow(clippy::too_many_arguments)]
+    pub fn update_with_model(
+        &mut self,
+        law: &dyn LearningLaw,
+        force: Option<&ForceLearning>,
+        plant: &LiftedPlant,
+        v: &mut [Vector3<f64>],
+        sigma: &mut [f64],
+        (dx, dx_dot): (&[Vector3<f64>], &[Vector3<f64>]),
+        lambda: &[f64],
+    ) -> Option<ModelStep> {
+        let Some(model_law) = law.model_based() else {
+            self.update(law, force, v, sigma, dx, dx_dot, lambda);
+            return None;
+        };
+        self.gather(v, sigma, dx, dx_dot, lambda, 0);
+        let (dim, learned) = (self.dim, self.learned);
+        let keep = 1.0 - self.forgetting;
+        let mut flat = vec![0.0; learned * dim];
+        for j in 0..learned {
+            for c in 0..dim {
+                flat[j * dim + c] = keep * self.v[j][c];
+            }
+        }
+        let mut e = vec![0.0; self.points * dim];
+        for j in 0..self.points {
+            for c in 0..dim {
+                e[j * dim + c] = self.e[j][c];
+            }
+        }
+        let mut model = TrialModel::new(plant, dim, learned);
+        let step = model_law.step(&mut model, &e, &mut flat);
+        for j in 0..learned {
+            for c in 0..dim {
+                self.v[j][c] = flat[j * dim + c];
+            }
+        }
+        self.finish(force, v, sigma);
+        Some(step)
+    }
+
+    /// The grid's signals at the controller's samples, the errors `lead` samples later.
+    fn gather(
+        &mut self,
+        v: &[Vector3<f64>],
+        sigma: &[f64],
+        dx: &[Vector3<f64>],
+        dx_dot: &[Vector3<f64>],
+        lambda: &[f64],
+        lead: usize,
+    ) {
+        let (r, n) = (self.period, v.len());
+        for j in 0..self.points {
+            let k = j * r;
+            let ke = k + lead * r;
+            self.v[j] = v[k];
+            self.sigma[j] = sigma[k];
+            (self.e[j], self.e_dot[j]) = if ke < n {
+                (dx[ke], dx_dot[ke])
+            } else {
+                (Vector3::zeros(), Vector3::zeros())
+            };
+            self.lambda[j] = lambda[k];
+        }
+    }
+
+    /// σ by eq. 27 (after forgetting), the Q-filter on both, and the samples held over the grid.
+    fn finish(&mut self, force: Option<&ForceLearning>, v: &mut [Vector3<f64>], sigma: &mut [f64]) {
+        let (r, n) = (self.period, v.len());
+        let keep = 1.0 - self.forgetting;
         if let Some(f) = force {
             for s in &mut self.sigma[..self.learned] {
                 *s *= keep;
@@ -335,6 +318,19 @@ mod tests {
         PiType { phi: 8.0, psi: 4.0 }.update(&mut w, &dx, &dxd);
         assert_eq!(w[0], Vector3::new(-8.0 - 0.04, -16.0 + 0.08, 0.0));
         assert_eq!(w[1], Vector3::new(24.0, -2.0 - 2.0, 0.0));
+        // P reads the position error alone; PD both, as PI does with Ψ = Φ_p
+        let mut p = [Vector3::zeros(); 2];
+        PType { phi_p: 4.0 }.update(&mut p, &dx, &dxd);
+        assert_eq!(p[0], Vector3::new(-0.04, 0.08, 0.0));
+        assert_eq!(p[1], Vector3::new(0.0, -2.0, 0.0));
+        let mut pd = [Vector3::zeros(); 2];
+        PdType {
+            phi_p: 4.0,
+            phi: 8.0,
+        }
+        .update(&mut pd, &dx, &dxd);
+        assert_eq!(pd, w);
+        assert!(!PType { phi_p: 1.0 }.appendix_a() && DType { phi: 1.0 }.appendix_a());
     }
 
     fn updater(options: LearningOptions, samples: usize, period: usize, digital: bool) -> Updater {

@@ -9,4 +9,5 @@ pub mod krylov;
 pub mod lanes;
 pub(crate) mod linalg;
 pub mod random;
+pub mod solve;
 pub(crate) mod trig;

@@ -1,0 +1,350 @@
+//! Model-based learning laws: norm-optimal, gradient and inverse-model ILC in task space, on the
+//! lifted model of the trial just run.
+//!
+//! With v as the input and the endpoint's position error Δx = x - x_d as the output, the
+//! redundant arm under eq. 2 is a square system in task space: the lifted model of a trial,
+//! δΔx = G δv over the controller's samples ([`TrialModel`], from the
+//! [`LiftedPlant`](crate::learning::lifted::LiftedPlant) of the trial linearised), is m·P × m·P
+//! for m task coordinates and P samples, causal, and never formed: G is applied by a forward
+//! pass and Gᵀ by a backward (adjoint) pass, O(P) each. The laws, with e = Δx_{n-1} of the
+//! trial just run and the learner's sign (v enters eq. 2 as `+ Jᵀ v`: a positive v pushes the
+//! endpoint in +x, so Δx falls with `-Gᵀ Δx`):
+//!
+//! ```text
+//! norm-optimal  v_n = v_{n-1} + d,  d = argmin ‖e + G d‖²_Q + ‖d‖²_R + ‖v_{n-1} + d‖²_S
+//!                 = -(GᵀQG + R + S)⁻¹ (GᵀQ e + S v_{n-1})            (Amann, Owens, Rogers 1996)
+//! gradient      v_n = v_{n-1} - β GᵀQ e                               (steepest descent of ‖e‖²_Q)
+//! inverse       v_n = v_{n-1} - β (GᵀG + α I)⁻¹ Gᵀ e                   (Tikhonov-regularised G⁺)
+//! ```
+//!
+//! Q, R, S are diagonal, one weight per task coordinate, the same at every sample (the costs
+//! are sums over the samples; only their ratios matter). The norm-optimal step is solved by
+//! conjugate gradients on its normal equations, which are symmetric positive definite for R > 0,
+//! each iteration one forward and one adjoint pass: O(P) per iteration, never the O(P³) of a
+//! dense solve, and it works on the lifted plant exactly as linearised (a continuous
+//! controller's interpolated input, the digital controller's hold and delay, the pen's
+//! constraint) with no second derivation (a Riccati sweep would need the state-space blocks in
+//! a standard form the interpolating input F_j does not have). R bounds its condition number by
+//! 1 + q‖G‖²/r. The inverse step is LSQR on G with damping √α, which is better conditioned than
+//! CG on GᵀG, and stopped after a few iterations is itself a regularisation. β = "auto" of the
+//! gradient law is [`GRADIENT_MARGIN`] times the largest step that makes the linear model's
+//! error fall monotonically in the Q-norm, 2 / ‖Q^½ G‖², with ‖Q^½ G‖ by Lanczos.
+
+use crate::learning::LearningLaw;
+use crate::learning::lifted::LiftedPlant;
+use crate::math::krylov::top_singular;
+use crate::math::solve::{Solved, conjugate_gradient, lsqr};
+use nalgebra::Vector3;
+
+/// The fraction of the monotone limit 2 / ‖Q^½ G‖² the gradient law's β = "auto" takes: 1/2, the
+/// step that removes the error along G's top singular direction in one trial and shrinks every
+/// other direction's.
+pub const GRADIENT_MARGIN: f64 = 0.5;
+
+/// Relative residual the norm-optimal law's conjugate gradients stop at.
+pub const CG_TOLERANCE: f64 = 1e-11;
+/// Most conjugate-gradient iterations per update.
+pub const CG_MAX_ITERATIONS: usize = 300;
+
+/// The lifted model a model-based law learns with: δΔx = G δv on the controller's samples,
+/// from a lifted plant whose first `dim` inputs of each sample are v and first `dim` outputs
+/// are Δx; v of the samples from `learned` on is held (not an input). Vectors are
+/// sample-major: `inputs()` = learned·dim entries, `outputs()` = P·dim.
+#[derive(Debug)]
+pub struct TrialModel<'a> {
+    plant: &'a LiftedPlant,
+    dim: usize,
+    learned: usize,
+    z: Vec<f64>,
+    y: Vec<f64>,
+}
+
+impl<'a> TrialModel<'a> {
+    /// The model of `plant` for `dim` task coordinates, v learned on the first `learned` samples.
+    pub fn new(plant: &'a LiftedPlant, dim: usize, learned: usize) -> Self {
+        assert!(
+            dim <= plant.inputs() && dim <= plant.outputs(),
+            "task coordinates"
+        );
+        let p = plant.points();
+        Self {
+            plant,
+            dim,
+            learned: learned.min(p),
+            z: vec![0.0; p * plant.inputs()],
+            y: vec![0.0; p * plant.outputs()],
+        }
+    }
+
+    /// Entries of an input vector: learned samples × task coordinates.
+    pub fn inputs(&self) -> usize {
+        self.learned * self.dim
+    }
+
+    /// Entries of an output vector: samples × task coordinates.
+    pub fn outputs(&self) -> usize {
+        self.plant.points() * self.dim
+    }
+
+    /// Task coordinates.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// `de = G dv` by the forward pass.
+    pub fn forward(&mut self, dv: &[f64], de: &mut [f64]) {
+        let (nz, ny, m) = (self.plant.inputs(), self.plant.outputs(), self.dim);
+        self.z.fill(0.0);
+        for j in 0..self.learned {
+            self.z[j * nz..j * nz + m].copy_from_slice(&dv[j * m..(j + 1) * m]);
+        }
+        self.plant.forward(&self.z, &mut self.y);
+        for j in 0..self.plant.points() {
+            de[j * m..(j + 1) * m].copy_from_slice(&self.y[j * ny..j * ny + m]);
+        }
+    }
+
+    /// `dv = Gᵀ w` by the adjoint pass.
+    pub fn adjoint(&mut self, w: &[f64], dv: &mut [f64]) {
+        let (nz, ny, m) = (self.plant.inputs(), self.plant.outputs(), self.dim);
+        self.y.fill(0.0);
+        for j in 0..self.plant.points() {
+            self.y[j * ny..j * ny + m].copy_from_slice(&w[j * m..(j + 1) * m]);
+        }
+        self.plant.adjoint(&self.y, &mut self.z);
+        for j in 0..self.learned {
+            dv[j * m..(j + 1) * m].copy_from_slice(&self.z[j * nz..j * nz + m]);
+        }
+    }
+
+    /// ‖Q^½ G‖₂ for the per-coordinate weights `q`, by Lanczos.
+    pub fn weighted_norm(&mut self, q: &[f64; 3]) -> f64 {
+        let (n, m, dim) = (self.inputs(), self.outputs(), self.dim);
+        let mut w = vec![0.0; m];
+        let top = {
+            let this = std::cell::RefCell::new(&mut *self);
+            top_singular(
+                n,
+                m,
+                |x, y| {
+                    this.borrow_mut().forward(x, y);
+                    scale(y, q, dim, 0.5);
+                },
+                |y, x| {
+                    w.copy_from_slice(y);
+                    scale(&mut w, q, dim, 0.5);
+                    this.borrow_mut().adjoint(&w, x);
+                },
+                60,
+                1e-6,
+            )
+        };
+        top.sigma
+    }
+}
+
+/// `x[j·dim + c] *= weights[c]^power`.
+fn scale(x: &mut [f64], weights: &[f64; 3], dim: usize, power: f64) {
+    for (i, xi) in x.iter_mut().enumerate() {
+        *xi *= weights[i % dim].powf(power);
+    }
+}
+
+/// What one model-based update did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelStep {
+    /// The iterative solve (none for the gradient law).
+    pub solve: Option<Solved>,
+    /// The step β used (gradient, inverse).
+    pub beta: Option<f64>,
+    /// ‖Q^½ G‖ when β = "auto" computed it.
+    pub model_norm: Option<f64>,
+}
+
+/// A learning law that needs the lifted model of the trial just run.
+pub trait ModelLaw: Send + Sync + std::fmt::Debug {
+    /// Updates `v` (the learned samples' v, `model.inputs()` entries) in place from the trial's
+    /// position errors `e` (`model.outputs()` entries), on `model`.
+    fn step(&self, model: &mut TrialModel, e: &[f64], v: &mut [f64]) -> ModelStep;
+}
+
+/// Norm-optimal ILC (Amann, Owens and Rogers 1996) in task space: the v that minimises the
+/// predicted `‖e_n‖²_Q + ‖v_n - v_{n-1}‖²_R + ‖v_n‖²_S` on the model of the trial just run
+/// (see the [module documentation](self)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NormOptimal {
+    /// Weights of the position error, per task coordinate (1/m²).
+    pub q: [f64; 3],
+    /// Weights of the change of v, per task coordinate (1/N²).
+    pub r: [f64; 3],
+    /// Weights of v itself, per task coordinate (1/N²): zeros for none.
+    pub s: [f64; 3],
+}
+
+impl ModelLaw for NormOptimal {
+    fn step(&self, model: &mut TrialModel, e: &[f64], v: &mut [f64]) -> ModelStep {
+        let dim = model.dim();
+        let (n, m) = (model.inputs(), model.outputs());
+        // b = -(Gᵀ Q e + S v)
+        let mut qe = e.to_vec();
+        scale(&mut qe, &self.q, dim, 1.0);
+        let mut b = vec![0.0; n];
+        model.adjoint(&qe, &mut b);
+        for (i, bi) in b.iter_mut().enumerate() {
+            *bi = -(*bi + self.s[i % dim] * v[i]);
+        }
+        let mut gd = vec![0.0; m];
+        let mut d = vec![0.0; n];
+        let solve = conjugate_gradient(
+            |p, out| {
+                model.forward(p, &mut gd);
+                scale(&mut gd, &self.q, dim, 1.0);
+                model.adjoint(&gd, out);
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o += (self.r[i % dim] + self.s[i % dim]) * p[i];
+                }
+            },
+            &b,
+            &mut d,
+            CG_TOLERANCE,
+            CG_MAX_ITERATIONS,
+        );
+        for (vi, di) in v.iter_mut().zip(&d) {
+            *vi += di;
+        }
+        ModelStep {
+            solve: Some(solve),
+            beta: None,
+            model_norm: None,
+        }
+    }
+}
+
+/// Gradient ILC in task space: `v_n = v_{n-1} - β Gᵀ Q e` (see the [module documentation](self)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gradient {
+    /// The step β (N² for Q in 1/m²: Gᵀ Q e is in 1/N), or `None` for "auto":
+    /// [`GRADIENT_MARGIN`] × 2 / ‖Q^½ G‖² of each trial's model.
+    pub beta: Option<f64>,
+    /// Weights of the position error, per task coordinate.
+    pub q: [f64; 3],
+}
+
+impl ModelLaw for Gradient {
+    fn step(&self, model: &mut TrialModel, e: &[f64], v: &mut [f64]) -> ModelStep {
+        let dim = model.dim();
+        let (beta, model_norm) = match self.beta {
+            Some(b) => (b, None),
+            None => {
+                let norm = model.weighted_norm(&self.q);
+                let beta = if norm > 0.0 {
+                    GRADIENT_MARGIN * 2.0 / (norm * norm)
+                } else {
+                    0.0
+                };
+                (beta, Some(norm))
+            }
+        };
+        let mut qe = e.to_vec();
+        scale(&mut qe, &self.q, dim, 1.0);
+        let mut g = vec![0.0; model.inputs()];
+        model.adjoint(&qe, &mut g);
+        for (vi, gi) in v.iter_mut().zip(&g) {
+            *vi -= beta * gi;
+        }
+        ModelStep {
+            solve: None,
+            beta: Some(beta),
+            model_norm,
+        }
+    }
+}
+
+/// Inverse-model ILC in task space: `v_n = v_{n-1} - β (GᵀG + α I)⁻¹ Gᵀ e` by LSQR (see the
+/// [module documentation](self)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inverse {
+    /// The step β in (0, 1].
+    pub beta: f64,
+    /// Tikhonov's α (m²/N²): 0 for the plain pseudo-inverse.
+    pub regularization: f64,
+    /// Most LSQR iterations per update.
+    pub iterations: usize,
+}
+
+impl ModelLaw for Inverse {
+    fn step(&self, model: &mut TrialModel, e: &[f64], v: &mut [f64]) -> ModelStep {
+        let n = model.inputs();
+        let minus_e: Vec<f64> = e.iter().map(|x| -x).collect();
+        let model = std::cell::RefCell::new(model);
+        let (d, solve) = lsqr(
+            n,
+            |x, y| model.borrow_mut().forward(x, y),
+            |y, x| model.borrow_mut().adjoint(y, x),
+            &minus_e,
+            self.regularization.sqrt(),
+            1e-10,
+            self.iterations,
+        );
+        for (vi, di) in v.iter_mut().zip(&d) {
+            *vi += self.beta * di;
+        }
+        ModelStep {
+            solve: Some(solve),
+            beta: Some(self.beta),
+            model_norm: None,
+        }
+    }
+}
+
+/// [`LearningLaw`] for a model-based law: its name and parameters for the reports; no velocity
+/// gain Φ, so Appendix A's condition does not apply; the update is [`ModelLaw::step`].
+macro_rules! model_law {
+    ($t:ty, $name:expr, |$s:ident| $gains:expr) => {
+        impl LearningLaw for $t {
+            fn name(&self) -> &'static str {
+                $name
+            }
+            fn phi(&self) -> f64 {
+                0.0
+            }
+            fn appendix_a(&self) -> bool {
+                false
+            }
+            fn gains(&self) -> Vec<(&'static str, f64)> {
+                let $s = self;
+                $gains
+            }
+            fn update(&self, _: &mut [Vector3<f64>], _: &[Vector3<f64>], _: &[Vector3<f64>]) {}
+            fn model_based(&self) -> Option<&dyn ModelLaw> {
+                Some(self)
+            }
+        }
+    };
+}
+
+fn weights(name: &'static [&'static str; 3], w: &[f64; 3]) -> Vec<(&'static str, f64)> {
+    name.iter().copied().zip(w.iter().copied()).collect()
+}
+
+model_law!(NormOptimal, "norm-optimal", |s| {
+    let mut g = weights(&["q_x", "q_y", "q_z"], &s.q);
+    g.extend(weights(&["r_x", "r_y", "r_z"], &s.r));
+    g.extend(weights(&["s_x", "s_y", "s_z"], &s.s));
+    g
+});
+model_law!(Gradient, "gradient", |s| {
+    let mut g = weights(&["q_x", "q_y", "q_z"], &s.q);
+    if let Some(b) = s.beta {
+        g.push(("beta", b));
+    }
+    g
+});
+model_law!(Inverse, "inverse", |s| vec![
+    ("beta", s.beta),
+    ("regularization", s.regularization),
+    ("iterations", s.iterations as f64),
+]);
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,198 @@
+//! The model-based laws against their closed-form lifted formulas on a linear time-varying
+//! plant small enough to form densely (two task coordinates plus a force input and output, an
+//! interpolating input share F_j, a learning window), through the [`Updater`] as a learner
+//! calls it.
+
+use super::{GRADIENT_MARGIN, Gradient, Inverse, NormOptimal, TrialModel};
+use crate::learning::lifted::LiftedPlant;
+use crate::learning::{LearnUntil, LearningLaw, LearningOptions, Updater};
+use nalgebra::{DMatrix, DVector, Vector3};
+
+const DIM: usize = 2;
+const POINTS: usize = 24;
+
+/// A pseudo-random stream in [-0.5, 0.5).
+fn noise(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed | 1;
+    move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+}
+
+/// A stable LTV plant: 4 states, inputs (v_x, v_y, σ), outputs (Δx_x, Δx_y, Δẋ_x, Δẋ_y, λ).
+fn plant() -> LiftedPlant {
+    let (nx, nz, ny) = (4, 3, 5);
+    let mut r = noise(7);
+    let mut p = LiftedPlant::new(nx, nz, ny, POINTS);
+    for j in 0..POINTS - 1 {
+        let a: Vec<f64> = (0..nx * nx)
+            .map(|i| if i % (nx + 1) == 0 { 0.9 } else { 0.15 * r() })
+            .collect();
+        let b: Vec<f64> = (0..nx * nz).map(|_| 0.3 * r() + 0.05).collect();
+        let f: Vec<f64> = (0..nx * nz).map(|_| 0.1 * r()).collect();
+        p.set_step(j, &a, &b, &f);
+    }
+    for j in 0..POINTS {
+        let c: Vec<f64> = (0..ny * nx).map(|_| r()).collect();
+        let d: Vec<f64> = (0..ny * nz).map(|_| 0.2 * r()).collect();
+        p.set_output(j, &c, &d);
+    }
+    p
+}
+
+/// G_x densely: the Δx rows and the v columns of the learned samples.
+fn dense_gx(p: &LiftedPlant, learned: usize) -> DMatrix<f64> {
+    let g = p.dense();
+    let (nz, ny) = (p.inputs(), p.outputs());
+    DMatrix::from_fn(POINTS * DIM, learned * DIM, |row, col| {
+        let (j, c) = (row / DIM, row % DIM);
+        let (i, d) = (col / DIM, col % DIM);
+        g[(j * ny + c, i * nz + d)]
+    })
+}
+
+fn signals(seed: u64) -> (Vec<Vector3<f64>>, Vec<Vector3<f64>>) {
+    let mut r = noise(seed);
+    let v = (0..POINTS).map(|_| Vector3::new(r(), r(), 0.0)).collect();
+    let e = (0..POINTS)
+        .map(|_| Vector3::new(0.01 * r(), 0.01 * r(), 0.0))
+        .collect();
+    (v, e)
+}
+
+fn flat(x: &[Vector3<f64>], n: usize) -> DVector<f64> {
+    DVector::from_fn(n * DIM, |i, _| x[i / DIM][i % DIM])
+}
+
+/// The update of `law` through the Updater (a continuous controller's grid, with `learn_until`
+/// = T at sample 15 when `window`), and the samples it learned.
+fn updated(
+    law: &dyn LearningLaw,
+    window: bool,
+) -> (DVector<f64>, usize, DVector<f64>, DVector<f64>) {
+    let p = plant();
+    let dt = 0.01;
+    let options = LearningOptions {
+        learn_until: if window {
+            LearnUntil::Motion
+        } else {
+            LearnUntil::End
+        },
+        ..Default::default()
+    };
+    let end = 15.0 * dt;
+    let mut up = Updater::new(&options, POINTS, dt, 1, false, DIM, end).unwrap();
+    let learned = if window { 16 } else { POINTS };
+    let (v0, e) = signals(3);
+    let mut v = v0.clone();
+    let mut sigma = vec![0.0; POINTS];
+    let zeros = vec![Vector3::zeros(); POINTS];
+    let step = up.update_with_model(
+        law,
+        None,
+        &p,
+        &mut v,
+        &mut sigma,
+        (&e, &zeros),
+        &vec![0.0; POINTS],
+    );
+    assert!(step.is_some());
+    // the samples after the window keep their value
+    for k in learned..POINTS {
+        assert_eq!(v[k], v0[k], "sample {k}");
+    }
+    (
+        flat(&v, learned) - flat(&v0, learned),
+        learned,
+        flat(&v0, learned),
+        flat(&e, POINTS),
+    )
+}
+
+#[test]
+fn the_models_passes_are_dual() {
+    let p = plant();
+    let mut m = TrialModel::new(&p, DIM, 16);
+    let mut r = noise(11);
+    let x: Vec<f64> = (0..m.inputs()).map(|_| r()).collect();
+    let y: Vec<f64> = (0..m.outputs()).map(|_| r()).collect();
+    let (mut gx, mut gty) = (vec![0.0; m.outputs()], vec![0.0; m.inputs()]);
+    m.forward(&x, &mut gx);
+    m.adjoint(&y, &mut gty);
+    let lhs: f64 = gx.iter().zip(&y).map(|(a, b)| a * b).sum();
+    let rhs: f64 = x.iter().zip(&gty).map(|(a, b)| a * b).sum();
+    assert!(
+        (lhs - rhs).abs() < 1e-12 * lhs.abs().max(1.0),
+        "{lhs} against {rhs}"
+    );
+    let dense = dense_gx(&p, 16) * DVector::from_column_slice(&x);
+    let err = (dense - DVector::from_column_slice(&gx)).norm();
+    assert!(err < 1e-12, "{err}");
+}
+
+#[test]
+fn norm_optimal_is_its_closed_form() {
+    let (q, r, s) = ([4.0, 1.0, 0.0], [1e-2, 3e-2, 0.0], [1e-3, 0.0, 0.0]);
+    for window in [false, true] {
+        let law = NormOptimal { q, r, s };
+        let (d, learned, v0, e) = updated(&law, window);
+        let g = dense_gx(&plant(), learned);
+        let n = learned * DIM;
+        let w = |x: &[f64; 3], len: usize| {
+            DMatrix::from_fn(len, len, |i, j| if i == j { x[i % DIM] } else { 0.0 })
+        };
+        let (qm, rm, sm) = (w(&q, POINTS * DIM), w(&r, n), w(&s, n));
+        let lhs = g.transpose() * &qm * &g + &rm + &sm;
+        let rhs = -(g.transpose() * &qm * &e + &sm * &v0);
+        let exact = lhs.lu().solve(&rhs).unwrap();
+        let err = (&d - &exact).norm() / exact.norm();
+        assert!(err < 1e-10, "window {window}: relative error {err}");
+    }
+}
+
+#[test]
+fn gradient_is_its_closed_form_and_auto_is_half_the_monotone_limit() {
+    let q = [2.0, 0.5, 0.0];
+    for beta in [Some(3.0), None] {
+        let law = Gradient { beta, q };
+        let (d, learned, _, e) = updated(&law, false);
+        let g = dense_gx(&plant(), learned);
+        let qm = DMatrix::from_fn(POINTS * DIM, POINTS * DIM, |i, j| {
+            if i == j { q[i % DIM] } else { 0.0 }
+        });
+        let b = beta.unwrap_or_else(|| {
+            let sq = qm.map(f64::sqrt) * &g;
+            let top = sq.singular_values().max();
+            GRADIENT_MARGIN * 2.0 / (top * top)
+        });
+        let exact = -(g.transpose() * &qm * &e) * b;
+        let err = (&d - &exact).norm() / exact.norm();
+        // auto: the Lanczos estimate of the norm, to its tolerance
+        let tol = if beta.is_some() { 1e-12 } else { 1e-6 };
+        assert!(err < tol, "beta {beta:?}: relative error {err}");
+    }
+}
+
+#[test]
+fn inverse_is_the_tikhonov_inverse() {
+    for (beta, alpha) in [(1.0, 0.0), (0.5, 1e-3), (0.8, 0.1)] {
+        let law = Inverse {
+            beta,
+            regularization: alpha,
+            iterations: 200,
+        };
+        let (d, learned, _, e) = updated(&law, true);
+        let g = dense_gx(&plant(), learned);
+        let n = learned * DIM;
+        let lhs = g.transpose() * &g + DMatrix::identity(n, n) * alpha;
+        let exact = -lhs.lu().solve(&(g.transpose() * &e)).unwrap() * beta;
+        let err = (&d - &exact).norm() / exact.norm();
+        assert!(
+            err < 1e-9,
+            "beta {beta}, alpha {alpha}: relative error {err}"
+        );
+    }
+}
