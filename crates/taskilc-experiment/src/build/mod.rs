@@ -19,6 +19,7 @@ use std::sync::Arc;
 use taskilc::dynamics::constraint::{PointOnPlane, Stabilization};
 use taskilc::error::list;
 use taskilc::experiment::{CONSTRAINT_TOLERANCE, ContactSetup};
+use taskilc::learning::{PType, PdType};
 use taskilc::sim::step_size::Integration;
 use taskilc::sim::step_size::Substeps;
 use taskilc::{DType, Damping, Experiment, JointVector, LearningLaw, PiType, TaskGains};
@@ -99,7 +100,7 @@ pub fn experiment(
             zeta1: c.zeta1,
         },
         damping,
-        learning: learning(&spec.learning, source)?,
+        learning: learning(&spec.learning, m, source)?,
         trials: spec.learning.trials,
         dt: spec.simulation.dt_s,
         max_joint_speed: spec.simulation.max_joint_speed_radps,
@@ -203,32 +204,108 @@ fn start_on_paper(
     }
 }
 
-/// `[learning]`: D-type (eq. 3) or PI-type (eq. 23).
-pub fn learning(l: &LearningSpec, source: &str) -> Result<Arc<dyn LearningLaw>, InputError> {
-    Ok(match l.law {
-        LawSpec::D => {
-            if let Some(psi) = l.psi.filter(|p| *p != 0.0) {
-                return Err(InputError::new(
-                    source,
-                    "learning.psi",
-                    psi,
-                    "is only used by law = \"PI\" (eq. 23)",
-                ));
-            }
-            Arc::new(DType { phi: l.phi })
-        }
-        LawSpec::Pi => {
-            let Some(psi) = l.psi else {
+/// `[learning]`: the law and its own parameters (another law's, given too, are not used).
+pub fn learning(
+    l: &LearningSpec,
+    dim: usize,
+    source: &str,
+) -> Result<Arc<dyn LearningLaw>, InputError> {
+    use taskilc::learning::model_based::{Gradient, Inverse, NormOptimal};
+    let name = match l.law {
+        LawSpec::D => "D",
+        LawSpec::Pi => "PI",
+        LawSpec::P => "P",
+        LawSpec::Pd => "PD",
+        LawSpec::NormOptimal => "norm-optimal",
+        LawSpec::Gradient => "gradient",
+        LawSpec::Inverse => "inverse",
+    };
+    // another law's parameters are left unused: a file's phi does not stop a sweep over laws
+    let need = |x: Option<f64>, field: &str| {
+        x.ok_or_else(|| {
+            InputError::about(
+                source,
+                "learning",
+                format!("missing field `{field}` (law = \"{name}\")"),
+            )
+        })
+    };
+    let weights = |w: &Option<WeightsSpec>, field: &str, default: f64| {
+        let mut out = [0.0; 3];
+        match w {
+            None => out[..dim].fill(default),
+            Some(WeightsSpec::One(x)) => out[..dim].fill(*x),
+            Some(WeightsSpec::Each(v)) if v.len() == dim => out[..dim].copy_from_slice(v),
+            Some(WeightsSpec::Each(v)) => {
                 return Err(InputError::about(
                     source,
-                    "learning",
-                    "missing field `psi` (law = \"PI\", eq. 23)",
+                    format!("learning.{field}"),
+                    format!(
+                        "has {} entries, the task has {dim} coordinates (or give one number for all)",
+                        v.len()
+                    ),
                 ));
-            };
-            Arc::new(PiType { phi: l.phi, psi })
+            }
         }
+        Ok(out)
+    };
+    let beta = |default: Option<f64>| -> Result<Option<f64>, InputError> {
+        match &l.beta {
+            None => Ok(default),
+            Some(StepSpec::Value(b)) => Ok(Some(*b)),
+            Some(StepSpec::Word(w)) if w == "auto" && l.law == LawSpec::Gradient => Ok(None),
+            Some(StepSpec::Word(w)) => Err(InputError::new(
+                source,
+                "learning.beta",
+                w.as_str(),
+                if l.law == LawSpec::Gradient {
+                    "must be a number or \"auto\""
+                } else {
+                    "must be a number in (0, 1]"
+                },
+            )),
+        }
+    };
+    Ok(match l.law {
+        LawSpec::D => Arc::new(DType {
+            phi: need(l.phi, "phi")?,
+        }),
+        LawSpec::Pi => Arc::new(PiType {
+            phi: need(l.phi, "phi")?,
+            psi: need(l.psi, "psi")?,
+        }),
+        LawSpec::P => Arc::new(PType {
+            phi_p: need(l.phi_p, "phi_p")?,
+        }),
+        LawSpec::Pd => Arc::new(PdType {
+            phi_p: need(l.phi_p, "phi_p")?,
+            phi: need(l.phi, "phi")?,
+        }),
+        LawSpec::NormOptimal => Arc::new(NormOptimal {
+            q: weights(&l.q, "q", DEFAULT_Q)?,
+            r: weights(&l.r, "r", DEFAULT_R)?,
+            s: weights(&l.s, "s", 0.0)?,
+        }),
+        LawSpec::Gradient => Arc::new(Gradient {
+            beta: beta(None)?,
+            q: weights(&l.q, "q", DEFAULT_Q)?,
+        }),
+        LawSpec::Inverse => Arc::new(Inverse {
+            beta: beta(Some(1.0))?.unwrap_or(1.0),
+            regularization: l.regularization.unwrap_or(0.0),
+            iterations: l.iterations.unwrap_or(DEFAULT_LSQR_ITERATIONS),
+        }),
     })
 }
+
+/// The default weight of the position error of the norm-optimal and gradient laws (1/m²).
+pub const DEFAULT_Q: f64 = 1.0;
+/// The default weight of the change of v of the norm-optimal law (1/N²): with Q = 1, an error of
+/// 1 mm costs as much as a change of 1 N. On the paper's Lissajous run it reaches the D-type
+/// law's 10-trial error in 3 trials.
+pub const DEFAULT_R: f64 = 1e-6;
+/// The default iterations of the inverse law's LSQR.
+pub const DEFAULT_LSQR_ITERATIONS: usize = 20;
 
 /// `[contact]`: the pen on the plane z = height, Baumgarte-stabilised, pressing with λ_d.
 pub fn contact(c: &ContactSpec) -> ContactSetup {

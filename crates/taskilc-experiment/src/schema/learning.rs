@@ -33,6 +33,41 @@ pub enum LawSpec {
     /// PI-type, eq. 23.
     #[serde(rename = "PI", alias = "pi")]
     Pi,
+    /// P-type: v_n = v_{n-1} - Φ_p Δx_{n-1}.
+    #[serde(rename = "P", alias = "p")]
+    P,
+    /// PD-type: v_n = v_{n-1} - Φ_p Δx_{n-1} - Φ Δẋ_{n-1}.
+    #[serde(rename = "PD", alias = "pd")]
+    Pd,
+    /// Norm-optimal ILC on the trial's lifted model.
+    #[serde(rename = "norm-optimal")]
+    NormOptimal,
+    /// Gradient ILC with the adjoint pass.
+    #[serde(rename = "gradient")]
+    Gradient,
+    /// Inverse-model ILC by LSQR.
+    #[serde(rename = "inverse")]
+    Inverse,
+}
+
+/// A weight per task coordinate, or one for all.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum WeightsSpec {
+    /// The same for every coordinate.
+    One(f64),
+    /// One per task coordinate.
+    Each(Vec<f64>),
+}
+
+/// A step: a number, or `"auto"`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum StepSpec {
+    /// This step.
+    Value(f64),
+    /// A word (`"auto"`).
+    Word(String),
 }
 
 /// `[learning]`.
@@ -41,10 +76,24 @@ pub enum LawSpec {
 pub struct LearningSpec {
     /// The learning law.
     pub law: LawSpec,
-    /// Φ (N s/m).
-    pub phi: f64,
+    /// Φ (N s/m): D, PI, PD.
+    pub phi: Option<f64>,
     /// Ψ (N/m), PI-type only.
     pub psi: Option<f64>,
+    /// Φ_p (N/m): P, PD.
+    pub phi_p: Option<f64>,
+    /// Weights of the position error (norm-optimal, gradient).
+    pub q: Option<WeightsSpec>,
+    /// Weights of the change of v (norm-optimal).
+    pub r: Option<WeightsSpec>,
+    /// Weights of v (norm-optimal).
+    pub s: Option<WeightsSpec>,
+    /// The step β (gradient: a number or "auto"; inverse: in (0, 1]).
+    pub beta: Option<StepSpec>,
+    /// Tikhonov's α (inverse, m²/N²).
+    pub regularization: Option<f64>,
+    /// Most LSQR iterations (inverse).
+    pub iterations: Option<usize>,
     /// Number of trials.
     pub trials: usize,
     /// The zero-phase Q-filter applied to the learned signals.

@@ -3,11 +3,13 @@
 
 use crate::error::ExperimentError;
 use crate::experiment::problem::Experiment;
+use crate::learning::lifted::LiftedPlant;
+use crate::learning::model_based::ModelStep;
 use crate::learning::{FeedforwardError, ForceLearning, LearningLaw, Updater};
 use crate::model::{JointLimits, JointVector};
 use crate::record::{TrialMetrics, TrialRecord};
 use crate::sim::step_size::Integration;
-use crate::sim::{Contact, SimError, Simulator, SimulatorSetup};
+use crate::sim::{Contact, LinearizeError, SimError, Simulator, SimulatorSetup};
 use nalgebra::Vector3;
 use std::sync::Arc;
 
@@ -68,7 +70,31 @@ impl Experiment {
         };
         let sim =
             Simulator::new(setup).map_err(|e| ExperimentError::about("plant", e.to_string()))?;
+        if self.learning.model_based().is_some() {
+            sim.linearizable().map_err(|e| {
+                ExperimentError::about(
+                    "learning.law",
+                    format!(
+                        "\"{}\" learns on the trial's linear model, and {e}",
+                        self.learning.name()
+                    ),
+                )
+            })?;
+        }
+        // a model-based law linearises the nominal model, not the world it runs in
+        let model = match self.learning.model_based() {
+            Some(_) if self.realities.model() != self.realities => {
+                let nominal = Experiment {
+                    realities: self.realities.model(),
+                    ..self.clone()
+                };
+                Some(Box::new(nominal.learner_sharing(integration, None)?.sim))
+            }
+            _ => None,
+        };
         Ok(Learner {
+            model,
+            last_step: None,
             integration,
             sim,
             law: self.learning.clone(),
@@ -91,6 +117,34 @@ impl Experiment {
             },
             force_mask: schedule,
         })
+    }
+
+    /// The lifted model a model-based law learns with after trial `trial` was run with the
+    /// learned signals `(v, σ)`: the nominal model ([`Realities::model`](crate::Realities::model))
+    /// linearised about its own trial with them from q(0). For learning from a logged trial.
+    pub fn model_plant(
+        &self,
+        trial: usize,
+        (v, sigma): (&[Vector3<f64>], &[f64]),
+    ) -> Result<LiftedPlant, RunError> {
+        let nominal = Experiment {
+            realities: self.realities.model(),
+            ..self.clone()
+        };
+        let mut learner = nominal.learner()?;
+        let zeros;
+        let sigma = if sigma.is_empty() {
+            zeros = vec![0.0; v.len()];
+            &zeros
+        } else {
+            sigma
+        };
+        Ok(linearize_model(
+            &mut learner.sim,
+            trial,
+            (v, sigma),
+            self.force_learning().is_some(),
+        )?)
     }
 
     /// Runs every trial, calling `on_trial` after each, and returns all records.
@@ -137,6 +191,10 @@ pub enum RunError {
 /// The learning loop: runs a trial with the current v_n, then applies the learning law.
 #[derive(Debug)]
 pub struct Learner {
+    /// A model-based law's nominal model, when the simulator's world is not it (else the
+    /// simulator is linearised).
+    model: Option<Box<Simulator>>,
+    last_step: Option<ModelStep>,
     integration: Integration,
     pub(super) sim: Simulator,
     law: Arc<dyn LearningLaw>,
@@ -248,12 +306,23 @@ impl Learner {
     pub fn run_trial(&mut self, rec: &mut TrialRecord) -> Result<TrialMetrics, SimError> {
         let trial = self.trials_done + 1;
         self.sim.run_trial(trial, &self.v, &self.sigma, rec)?;
-        Ok(self.learn_from_trial(trial, rec))
+        self.learn_from_trial(trial, rec)
+    }
+
+    /// What the model-based law's last update did (its solve, its step): `None` for other laws
+    /// or before the first update.
+    pub fn last_model_step(&self) -> Option<ModelStep> {
+        self.last_step
     }
 
     /// After trial number `trial` ran into `rec`: updates v (and σ) by the learning law and
-    /// returns the trial's metrics.
-    pub(super) fn learn_from_trial(&mut self, trial: usize, rec: &TrialRecord) -> TrialMetrics {
+    /// returns the trial's metrics. A model-based law first linearises the nominal model
+    /// about its own trial with the same v and σ from q(0); that can fail as a trial does.
+    pub(super) fn learn_from_trial(
+        &mut self,
+        trial: usize,
+        rec: &TrialRecord,
+    ) -> Result<TrialMetrics, SimError> {
         let (dx, dx_dot) = rec.learning_errors();
         let lambda: &[f64] = match (&self.force_mask, &self.force) {
             (Some(mask), Some(f)) => {
@@ -264,15 +333,30 @@ impl Learner {
             }
             _ => &rec.lambda,
         };
-        self.updater.update(
-            self.law.as_ref(),
-            self.force.as_ref(),
-            &mut self.v,
-            &mut self.sigma,
-            dx,
-            dx_dot,
-            lambda,
-        );
+        if self.law.model_based().is_some() {
+            let model = self.model.as_deref_mut().unwrap_or(&mut self.sim);
+            let plant =
+                linearize_model(model, trial, (&self.v, &self.sigma), self.force.is_some())?;
+            self.last_step = self.updater.update_with_model(
+                self.law.as_ref(),
+                self.force.as_ref(),
+                &plant,
+                &mut self.v,
+                &mut self.sigma,
+                (dx, dx_dot),
+                lambda,
+            );
+        } else {
+            self.updater.update(
+                self.law.as_ref(),
+                self.force.as_ref(),
+                &mut self.v,
+                &mut self.sigma,
+                dx,
+                dx_dot,
+                lambda,
+            );
+        }
         self.trials_done = trial;
         let mut metrics = rec.metrics(self.motion_end);
         metrics.limits = (self.limits.as_ref()).map(|l| rec.limit_metrics(l, self.sim.dt()));
@@ -288,6 +372,26 @@ impl Learner {
                 ..crate::sim::pen_metrics(self.sim.pen_events())
             });
         }
-        metrics
+        Ok(metrics)
+    }
+}
+
+/// The lifted model a model-based law learns with: `model` linearised about its own trial
+/// `trial` with the learned signals `(v, σ)` from its start. Its failure is the trial's.
+pub(crate) fn linearize_model(
+    model: &mut Simulator,
+    trial: usize,
+    (v, sigma): (&[Vector3<f64>], &[f64]),
+    learns_force: bool,
+) -> Result<LiftedPlant, SimError> {
+    let start = model.start();
+    match model.linearize(trial, &start, (v, sigma), learns_force) {
+        Ok(lin) => Ok(lin.plant),
+        Err(LinearizeError::Dynamics { time, source }) => Err(SimError::Dynamics {
+            trial,
+            time,
+            source,
+        }),
+        Err(e) => unreachable!("refused by the experiment's rules: {e}"),
     }
 }

@@ -124,7 +124,7 @@ impl Lockstep {
                     continue;
                 };
                 let learner = &mut self.learners[i];
-                out[i] = Some(result.map(|()| {
+                out[i] = Some(result.and_then(|()| {
                     let trial = learner.trials_done + 1;
                     learner.learn_from_trial(trial, rec)
                 }));

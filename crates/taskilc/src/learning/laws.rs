@@ -34,6 +34,12 @@ pub trait LearningLaw: Send + Sync + std::fmt::Debug {
     fn model_based(&self) -> Option<&dyn ModelLaw> {
         None
     }
+    /// The first parameter out of its range, as `(field of [learning], value, what it must
+    /// be)`; checked by [`Experiment::validate`](crate::Experiment::validate) after every gain
+    /// is found finite.
+    fn out_of_range(&self) -> Option<(&'static str, f64, &'static str)> {
+        None
+    }
 }
 
 /// P-type learning: `v_n = v_{n-1} - Φ_p Δx_{n-1}`, from the position error alone.

@@ -126,15 +126,37 @@ impl Experiment {
             sigma.to_vec()
         };
         let mut updater = self.updater().map_err(SetupError::from)?;
-        updater.update(
-            self.learning.as_ref(),
-            self.force_learning().as_ref(),
-            &mut next_v,
-            &mut next_sigma,
-            &rec.dx,
-            &rec.dx_dot,
-            &rec.lambda,
-        );
+        if self.learning.model_based().is_some() {
+            let plant = self.model_plant(trial, (v, &next_sigma)).map_err(|e| {
+                let e = match e {
+                    crate::RunError::Experiment(e) => e,
+                    crate::RunError::Simulation(e) => ExperimentError::about(
+                        "learning.law",
+                        format!("the model's trial for the update: {e}"),
+                    ),
+                };
+                LogError::Setup(SetupError::Experiment(e))
+            })?;
+            updater.update_with_model(
+                self.learning.as_ref(),
+                self.force_learning().as_ref(),
+                &plant,
+                &mut next_v,
+                &mut next_sigma,
+                (&rec.dx, &rec.dx_dot),
+                &rec.lambda,
+            );
+        } else {
+            updater.update(
+                self.learning.as_ref(),
+                self.force_learning().as_ref(),
+                &mut next_v,
+                &mut next_sigma,
+                &rec.dx,
+                &rec.dx_dot,
+                &rec.lambda,
+            );
+        }
         Ok(Learned {
             v: next_v,
             sigma: next_sigma,

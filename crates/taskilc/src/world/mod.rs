@@ -51,6 +51,19 @@ impl Realities {
             && self.disturbance.is_none()
     }
 
+    /// The world a model-based learning law's model knows: the controller as it is (digital
+    /// rate, sensors, actuator limits), the robot nominal (no mass error, friction, reset error
+    /// or disturbance).
+    pub fn model(&self) -> Self {
+        Self {
+            sensing: self.sensing,
+            control_rate_hz: self.control_rate_hz,
+            torque_limit: self.torque_limit,
+            seed: self.seed,
+            ..Self::default()
+        }
+    }
+
     /// True when the controller is digital (sensors or a rate given).
     pub fn is_digital(&self) -> bool {
         self.sensing.is_some() || self.control_rate_hz.is_some()

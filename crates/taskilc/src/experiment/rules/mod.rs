@@ -122,6 +122,13 @@ pub(crate) fn validate(
     for (gain, value) in e.learning.gains() {
         finite(&format!("learning.{gain}"), value)?;
     }
+    if let Some((field, value, why)) = e.learning.out_of_range() {
+        return Err(ExperimentError::new(
+            format!("learning.{field}"),
+            value,
+            why,
+        ));
+    }
     if e.trials == 0 {
         return Err(ExperimentError::new(
             "learning.trials",

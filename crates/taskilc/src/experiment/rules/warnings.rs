@@ -35,7 +35,9 @@ pub(crate) fn warnings(e: &Experiment, integration: Option<&Integration>) -> Vec
         ));
     }
     let phi = e.learning.phi();
-    if phi == 0.0 {
+    if !e.learning.appendix_a() {
+        // P-type and the model-based laws: no velocity gain for Appendix A to bound
+    } else if phi == 0.0 {
         out.push(
             "learning.phi = 0: no learning; v_n stays zero and every trial repeats the first"
                 .to_string(),

@@ -25,6 +25,11 @@ pub enum LawMapError {
         /// The relative difference found.
         mismatch: f64,
     },
+    /// A model-based law: its update depends on the model of each trial.
+    #[error(
+        "learning.law = \"{0}\": a model-based law relinearises its model every trial, and its trial-to-trial map is not yet certified (the D, PI, P and PD laws are)"
+    )]
+    ModelBased(&'static str),
     /// Fewer than two controller samples.
     #[error("a trial of {points} controller samples is too short to certify")]
     TooShort {
@@ -74,6 +79,9 @@ impl LawMap {
         force: Option<&ForceLearning>,
         contact: bool,
     ) -> Result<Self, LawMapError> {
+        if law.model_based().is_some() {
+            return Err(LawMapError::ModelBased(law.name()));
+        }
         let points = updater.points;
         if points < 2 {
             return Err(LawMapError::TooShort { points });

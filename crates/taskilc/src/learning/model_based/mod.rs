@@ -319,8 +319,98 @@ macro_rules! model_law {
             fn model_based(&self) -> Option<&dyn ModelLaw> {
                 Some(self)
             }
+            fn out_of_range(&self) -> Option<(&'static str, f64, &'static str)> {
+                out_of_range_of(self)
+            }
         }
     };
+}
+
+/// The parameter ranges of each model-based law.
+trait Ranges {
+    fn ranges(&self) -> Vec<(&'static str, f64, bool, &'static str)>;
+}
+
+fn out_of_range_of(law: &impl Ranges) -> Option<(&'static str, f64, &'static str)> {
+    law.ranges()
+        .into_iter()
+        .find(|(_, _, ok, _)| !ok)
+        .map(|(f, v, _, why)| (f, v, why))
+}
+
+/// `(field, value, in range, what it must be)` for each weight of `w`.
+fn weight_ranges(
+    field: &'static str,
+    w: &[f64; 3],
+    ok: fn(f64) -> bool,
+    why: &'static str,
+) -> Vec<(&'static str, f64, bool, &'static str)> {
+    w.iter().map(|&x| (field, x, ok(x), why)).collect()
+}
+
+impl Ranges for NormOptimal {
+    fn ranges(&self) -> Vec<(&'static str, f64, bool, &'static str)> {
+        let mut r = weight_ranges("q", &self.q, |x| x >= 0.0, "must be at least 0");
+        let top = self.q.iter().copied().fold(0.0, f64::max);
+        r.push(("q", top, top > 0.0, "must have a weight above 0"));
+        let rmax = self.r.iter().copied().fold(0.0, f64::max);
+        r.extend(weight_ranges(
+            "r",
+            &self.r,
+            |x| x >= 0.0,
+            "must be at least 0",
+        ));
+        r.push((
+            "r",
+            rmax,
+            rmax > 0.0,
+            "must be above 0 (the change of v must cost something)",
+        ));
+        r.extend(weight_ranges(
+            "s",
+            &self.s,
+            |x| x >= 0.0,
+            "must be at least 0",
+        ));
+        r
+    }
+}
+
+impl Ranges for Gradient {
+    fn ranges(&self) -> Vec<(&'static str, f64, bool, &'static str)> {
+        let mut r = weight_ranges("q", &self.q, |x| x >= 0.0, "must be at least 0");
+        let top = self.q.iter().copied().fold(0.0, f64::max);
+        r.push(("q", top, top > 0.0, "must have a weight above 0"));
+        if let Some(b) = self.beta {
+            r.push(("beta", b, b > 0.0, "must be above 0, or \"auto\""));
+        }
+        r
+    }
+}
+
+impl Ranges for Inverse {
+    fn ranges(&self) -> Vec<(&'static str, f64, bool, &'static str)> {
+        vec![
+            (
+                "beta",
+                self.beta,
+                self.beta > 0.0 && self.beta <= 1.0,
+                "must be in (0, 1]",
+            ),
+            (
+                "regularization",
+                self.regularization,
+                self.regularization >= 0.0,
+                "must be at least 0",
+            ),
+            (
+                "iterations",
+                self.iterations as f64,
+                (1..=1000).contains(&self.iterations),
+                "must be 1 to 1000",
+            ),
+        ]
+    }
 }
 
 fn weights(name: &'static [&'static str; 3], w: &[f64; 3]) -> Vec<(&'static str, f64)> {
@@ -328,13 +418,13 @@ fn weights(name: &'static [&'static str; 3], w: &[f64; 3]) -> Vec<(&'static str,
 }
 
 model_law!(NormOptimal, "norm-optimal", |s| {
-    let mut g = weights(&["q_x", "q_y", "q_z"], &s.q);
-    g.extend(weights(&["r_x", "r_y", "r_z"], &s.r));
-    g.extend(weights(&["s_x", "s_y", "s_z"], &s.s));
+    let mut g = weights(&["q[1]", "q[2]", "q[3]"], &s.q);
+    g.extend(weights(&["r[1]", "r[2]", "r[3]"], &s.r));
+    g.extend(weights(&["s[1]", "s[2]", "s[3]"], &s.s));
     g
 });
 model_law!(Gradient, "gradient", |s| {
-    let mut g = weights(&["q_x", "q_y", "q_z"], &s.q);
+    let mut g = weights(&["q[1]", "q[2]", "q[3]"], &s.q);
     if let Some(b) = s.beta {
         g.push(("beta", b));
     }

@@ -1,0 +1,106 @@
+//! The learning laws of the field on the paper's arm, from experiment files: P, PD and the
+//! model-based norm-optimal, gradient and inverse-model laws; their parameters validated as
+//! every field is.
+
+use taskilc::Experiment;
+use taskilc_experiment::Override;
+
+fn with(sets: &[&str]) -> Result<Experiment, String> {
+    let overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+    taskilc_experiment::load(None, &overrides)
+        .map(|l| l.experiment)
+        .map_err(|e| e.to_string())
+}
+
+fn errors(exp: &Experiment) -> Vec<f64> {
+    exp.run(|_, _| {})
+        .unwrap()
+        .iter()
+        .map(|r| r.metrics(exp.motion.duration()).rms_error_m)
+        .collect()
+}
+
+#[test]
+fn norm_optimal_falls_every_trial_and_beats_the_d_law() {
+    let d = errors(&with(&["learning.trials=10"]).unwrap());
+    let n = errors(&with(&["learning.law=\"norm-optimal\"", "learning.trials=5"]).unwrap());
+    for w in n.windows(2) {
+        assert!(w[1] < w[0], "norm-optimal rose: {n:?}");
+    }
+    // the D-type law's 10-trial error within 3 trials
+    assert!(n[2] < d[9], "norm-optimal {n:?} against D's {}", d[9]);
+}
+
+#[test]
+fn gradient_with_auto_step_never_rises_and_inverse_converges_fast() {
+    let g = errors(&with(&["learning.law=\"gradient\"", "learning.trials=5"]).unwrap());
+    for w in g.windows(2) {
+        assert!(w[1] <= w[0], "gradient rose: {g:?}");
+    }
+    let i = errors(&with(&["learning.law=\"inverse\"", "learning.trials=5"]).unwrap());
+    assert!(i[4] < 1e-2 * i[0], "inverse: {i:?}");
+}
+
+#[test]
+fn p_and_pd_are_the_position_laws() {
+    // PD with Φ_p = Ψ is the paper's PI law, to the bit
+    let pd = errors(
+        &with(&[
+            "learning.law=\"PD\"",
+            "learning.phi_p=4",
+            "learning.trials=3",
+        ])
+        .unwrap(),
+    );
+    let pi =
+        errors(&with(&["learning.law=\"PI\"", "learning.psi=4", "learning.trials=3"]).unwrap());
+    assert_eq!(pd, pi);
+    let p = with(&["learning.law=\"P\"", "learning.phi_p=20"]).unwrap();
+    assert_eq!(p.learning.name(), "P");
+    assert!(!p.learning.appendix_a());
+}
+
+#[test]
+fn the_laws_parameters_are_refused_on_one_line() {
+    for (sets, field) in [
+        (vec!["learning.law=\"P\""], "phi_p"),
+        (
+            vec!["learning.law=\"inverse\"", "learning.beta=1.5"],
+            "learning.beta",
+        ),
+        (
+            vec!["learning.law=\"inverse\"", "learning.iterations=0"],
+            "learning.iterations",
+        ),
+        (
+            vec!["learning.law=\"gradient\"", "learning.beta=\"fast\""],
+            "learning.beta",
+        ),
+        (
+            vec!["learning.law=\"gradient\"", "learning.beta=-1"],
+            "learning.beta",
+        ),
+        (
+            vec!["learning.law=\"norm-optimal\"", "learning.r=0"],
+            "learning.r",
+        ),
+        (
+            vec!["learning.law=\"norm-optimal\"", "learning.q=[1, -1]"],
+            "learning.q",
+        ),
+        (
+            vec!["learning.law=\"norm-optimal\"", "learning.s=[1, 2, 3]"],
+            "learning.s",
+        ),
+        (
+            vec!["learning.law=\"norm-optimal\"", "learning.q=nan"],
+            "learning.q",
+        ),
+        (vec!["learning.law=\"newton\""], "learning.law"),
+    ] {
+        let e = with(&sets).and_then(|e| e.check().map(|_| ()).map_err(|e| e.to_string()));
+        let message = e.expect_err(&format!("{sets:?} accepted"));
+        assert!(message.contains(field), "{sets:?}: {message}");
+        assert_eq!(message.lines().count(), 1, "{message}");
+    }
+}
