@@ -97,7 +97,7 @@ fn updated(
         &mut v,
         &mut sigma,
         (&e, &zeros),
-        &vec![0.0; POINTS],
+        &[0.0; POINTS],
     );
     assert!(step.is_some());
     // the samples after the window keep their value
