@@ -165,11 +165,11 @@ const CASES: [Case; 31] = [
     ),
     (
         LISSAJOUS,
-        "phi = 8.0",
-        "phi = 8.0\npsi = 1.0",
-        "learning.psi",
-        "1",
-        "only used by law = \"PI\"",
+        "law = \"D\"",
+        "law = \"inverse\"\nbeta = 1.5",
+        "learning.beta",
+        "1.5",
+        "must be in (0, 1]",
     ),
     (
         LISSAJOUS,
