@@ -20,7 +20,7 @@ pub trait LearningLaw: Send + Sync + std::fmt::Debug {
         vec![("phi", self.phi())]
     }
     /// Updates `v` in place. The three slices have one entry per sample the update works on,
-    /// in order: the grid's, or a digital controller's samples (whose errors [`Updater`] reads
+    /// in order: the grid's, or a digital controller's samples (whose errors [`Updater`](super::Updater) reads
     /// one sample later), and a window of them with `learn_until`.
     fn update(&self, v: &mut [Vector3<f64>], dx: &[Vector3<f64>], dx_dot: &[Vector3<f64>]);
     /// Whether Appendix A's sufficient condition 0 < Φ < 2 ζ₁ √k speaks of this law: the laws

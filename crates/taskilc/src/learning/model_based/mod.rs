@@ -4,7 +4,7 @@
 //! With v as the input and the endpoint's position error Δx = x - x_d as the output, the
 //! redundant arm under eq. 2 is a square system in task space: the lifted model of a trial,
 //! δΔx = G δv over the controller's samples ([`TrialModel`], from the
-//! [`LiftedPlant`](crate::learning::lifted::LiftedPlant) of the trial linearised), is m·P × m·P
+//! [`LiftedPlant`] of the trial linearised), is m·P × m·P
 //! for m task coordinates and P samples, causal, and never formed: G is applied by a forward
 //! pass and Gᵀ by a backward (adjoint) pass, O(P) each. The laws, with e = Δx_{n-1} of the
 //! trial just run and the learner's sign (v enters eq. 2 as `+ Jᵀ v`: a positive v pushes the
