@@ -2,7 +2,7 @@
 //! pressing force (eq. 27); the [`LearningLaw`] trait every law implements, the model-based
 //! ones of [`model_based`](super::model_based) too.
 
-use crate::learning::model_based::ModelLaw;
+use crate::learning::model_based::model::ModelLaw;
 use nalgebra::Vector3;
 
 /// A trial-to-trial update of the learned task-space feedforward v (N).
