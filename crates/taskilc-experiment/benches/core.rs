@@ -323,6 +323,64 @@ fn certificate(c: &mut Criterion) {
     group.finish();
 }
 
+/// The linearisation for the learning laws that relinearise after every trial
+/// (`LinearizeOptions::for_learning`) against the certificate's exact one, and the trial itself
+/// for their ratio, on the shipped experiments the fast one was measured on: its budget is three
+/// times the trial.
+fn linearize(c: &mut Criterion) {
+    use taskilc::sim::LinearizeOptions;
+    let mut group = c.benchmark_group("linearize");
+    group.sample_size(10);
+    for name in [
+        "lissajous",
+        "handwriting-circle",
+        "rate-1000",
+        "arm7-circle",
+    ] {
+        let exp = paper(name);
+        let force = exp.force_learning().is_some();
+        let mut learner = exp.learner().unwrap();
+        let mut rec = learner.new_record();
+        learner.run_trial(&mut rec).unwrap();
+        let (v, sigma) = (
+            learner.feedforward().to_vec(),
+            learner.force_correction().to_vec(),
+        );
+        let sim = learner.simulator();
+        let start = sim.start();
+        group.bench_function(format!("{name}: the trial itself"), |b| {
+            b.iter(|| sim.run_trial(2, &v, &sigma, &mut rec).unwrap())
+        });
+        group.bench_function(
+            format!("{name}: exact (central differences, every sample)"),
+            |b| b.iter(|| sim.linearize(2, &start, (&v, &sigma), force).unwrap()),
+        );
+        let fast = LinearizeOptions::for_learning();
+        group.bench_function(
+            format!("{name}: fast (for_learning), a new linearisation"),
+            |b| {
+                b.iter(|| {
+                    sim.linearize_with(2, &start, (&v, &sigma), force, &fast)
+                        .unwrap()
+                })
+            },
+        );
+        let mut lin = sim
+            .linearize_with(2, &start, (&v, &sigma), force, &fast)
+            .unwrap();
+        group.bench_function(
+            format!("{name}: fast (for_learning), into the last one"),
+            |b| {
+                b.iter(|| {
+                    sim.linearize_into(&mut lin, 2, &start, (&v, &sigma), force, &fast)
+                        .unwrap()
+                })
+            },
+        );
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
     kernels,
@@ -330,7 +388,8 @@ criterion_group!(
     growth,
     arm7,
     realities,
-    certificate
+    certificate,
+    linearize
 );
 criterion_main!(benches);
 

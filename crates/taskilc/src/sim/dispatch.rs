@@ -33,6 +33,17 @@ type EvaluateFn = fn(&mut Core, f64, &State, Vector3<f64>, f64) -> Result<TaskSa
 type RunTrialFn =
     fn(&mut Core, usize, &[Vector3<f64>], &[f64], &mut TrialRecord) -> Result<(), SimError>;
 
+/// One grid interval compiled for one kernel (`Core::sample_with`): the sample at grid sample
+/// k, then its substeps to k + 1 unless it is the last.
+pub(in crate::sim) type SampleFn = fn(
+    &mut Core,
+    usize,
+    &mut State,
+    (Vector3<f64>, f64),
+    (Vector3<f64>, f64),
+    bool,
+) -> Result<TaskSample, SolveError>;
+
 /// One kernel evaluation ([`Evaluate::evaluate`] of the chosen kernel).
 pub(in crate::sim) type StageFn =
     fn(&mut ClosedLoop, &Stage, &mut [f64], &mut [f64]) -> Result<TaskSample, SolveError>;
@@ -43,6 +54,8 @@ pub(in crate::sim) struct Dispatch {
     pub(in crate::sim) step: StepFn,
     pub(in crate::sim) evaluate: EvaluateFn,
     pub(in crate::sim) run_trial: RunTrialFn,
+    /// One grid interval as the trial loop takes it (the linearisation's replay).
+    pub(in crate::sim) sample: SampleFn,
     /// The kernel's evaluation itself (the plant of an imperfect world uses it alone).
     pub(in crate::sim) stage: StageFn,
 }
@@ -59,6 +72,7 @@ impl Dispatch {
             step: Core::step_with::<K>,
             evaluate: Core::evaluate_with::<K>,
             run_trial: Core::run_trial_with::<K>,
+            sample: Core::sample_with::<K>,
             stage: K::evaluate,
         }
     }
@@ -74,6 +88,7 @@ impl Dispatch {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             dispatch.run_trial = run_trial_avx2::<K>;
+            dispatch.sample = sample_avx2::<K>;
         }
         dispatch
     }
@@ -103,6 +118,34 @@ fn run_trial_avx2<K: Evaluate>(
     }
     // SAFETY: the CPU has AVX2 (checked just above; the detection is cached).
     unsafe { with_avx2::<K>(sim, trial, v, sigma, rec) }
+}
+
+/// [`Core::sample_with`] compiled with AVX2 enabled (see [`Dispatch::of_avx2`]).
+#[cfg(target_arch = "x86_64")]
+fn sample_avx2<K: Evaluate>(
+    sim: &mut Core,
+    k: usize,
+    s: &mut State,
+    now: (Vector3<f64>, f64),
+    next: (Vector3<f64>, f64),
+    last: bool,
+) -> Result<TaskSample, SolveError> {
+    #[target_feature(enable = "avx2")]
+    fn with_avx2<K: Evaluate>(
+        sim: &mut Core,
+        k: usize,
+        s: &mut State,
+        now: (Vector3<f64>, f64),
+        next: (Vector3<f64>, f64),
+        last: bool,
+    ) -> Result<TaskSample, SolveError> {
+        sim.sample_with::<K>(k, s, now, next, last)
+    }
+    if !std::arch::is_x86_feature_detected!("avx2") {
+        return sim.sample_with::<K>(k, s, now, next, last);
+    }
+    // SAFETY: the CPU has AVX2 (checked just above; the detection is cached).
+    unsafe { with_avx2::<K>(sim, k, s, now, next, last) }
 }
 
 /// The fused kernels' instances: `$kernel<M>` for `n` joints, by the table `n => M` (the

@@ -137,6 +137,49 @@ impl Core {
         K::evaluate(arm, &stage, &mut sc.u_first, sc.rk4.first())
     }
 
+    /// Grid sample k of a trial with the kernel `K`, as [`run_trial_with`](Self::run_trial_with)
+    /// takes it from `s` with the learned signals `now` there and `next` at k + 1: the sample's
+    /// task signals, then (unless `last`) `s` integrated to k + 1 by the substeps. For the
+    /// linearisation (`sim/linearize.rs`), which steps the trial one sample at a time.
+    #[inline(always)]
+    pub(in crate::sim) fn sample_with<K: Evaluate>(
+        &mut self,
+        k: usize,
+        s: &mut State,
+        now: (Vector3<f64>, f64),
+        next: (Vector3<f64>, f64),
+        last: bool,
+    ) -> Result<TaskSample, SolveError> {
+        let t = k as f64 * self.dt;
+        if last {
+            return self.evaluate_with::<K>(t, s, now.0, now.1);
+        }
+        if self.substeps == 1 {
+            let d = self.desired_grid_step(k);
+            return self.substep_with::<K>(d, self.dt, s, now, next);
+        }
+        // as `learned_at` interpolates between the two samples
+        let m = self.substeps;
+        let h = self.dt / m as f64;
+        let at = |j: usize| {
+            if j == 0 {
+                now
+            } else if j == m {
+                next
+            } else {
+                let a = j as f64 / m as f64;
+                (now.0 + (next.0 - now.0) * a, now.1 + (next.1 - now.1) * a)
+            }
+        };
+        let mut sample = None;
+        for j in 0..m {
+            let d = self.desired_step(t + j as f64 * h, h);
+            let step = self.substep_with::<K>(d, h, s, at(j), at(j + 1))?;
+            sample.get_or_insert(step);
+        }
+        Ok(sample.expect("at least one substep"))
+    }
+
     /// A trial ([`Simulator::run_trial`](crate::sim::Simulator::run_trial)) with the kernel `K`,
     /// whose steps are then inlined (into each copy of the loop: the portable one, and for some
     /// kernels one compiled for AVX2).

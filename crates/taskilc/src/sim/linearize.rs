@@ -11,10 +11,20 @@
 //! very arithmetic a trial runs, to the differences' accuracy (about 1e-9 relative with steps
 //! of 1e-5), not of a second model of it.
 //!
+//! [`Simulator::linearize_with`] trades that exactness for speed, for the learning laws that
+//! linearise after every trial ([`LinearizeOptions`]): every `stride`-th sample differentiated
+//! and the blocks between interpolated, forward differences from the replay's own step, and in
+//! the ideal world the replay and its perturbations stepped by the simulator's compiled kernel
+//! (as its trials are) instead of the imperfect world's general step.
+//! [`LinearizeOptions::for_learning`] is the measured compromise.
+//!
 //! The linearisation sees the world without its randomness: sensor readings exact (no noise,
 //! quantisation), the disturbance of the trial given held as it was. Sensor delay and a
 //! differenced velocity estimate add state the lifted plant does not carry, and a pen that
 //! lifts switches its dynamics: those are refused.
+
+mod blocks;
+mod engine;
 
 use crate::learning::lifted::LiftedPlant;
 use crate::model::State;
@@ -23,6 +33,8 @@ use crate::sim::simulator::Simulator;
 use crate::sim::stage::SolveError;
 use crate::world::Realities;
 use crate::world::sensing::VelocityEstimate;
+use blocks::Shape;
+use engine::{Compiled, General, SampleMap};
 use nalgebra::Vector3;
 
 /// Why a simulator's trial cannot be linearised.
@@ -77,20 +89,153 @@ pub struct Linearization {
     pub period: usize,
 }
 
-/// Relative step of the central differences.
-const STEP: f64 = 1e-5;
+/// How [`Simulator::linearize_with`] differentiates a trial: [`exact`](Self::exact) is
+/// [`Simulator::linearize`]'s, [`for_learning`](Self::for_learning) the fast default of the
+/// learning laws that relinearise after every trial.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinearizeOptions {
+    /// Differentiate every `stride`-th controller sample (and the last two, which close the
+    /// trial), and fill the blocks of the samples between from theirs, entry by entry
+    /// ([`interpolation`](Self::interpolation)). 1: every sample differentiated; 0 is taken
+    /// as 1.
+    pub stride: usize,
+    /// The differentiated samples at most this far apart (s): the stride is cut to the
+    /// controller samples that fit in it (at least one), so that a slow digital controller's
+    /// samples, far apart, are not skipped by a stride meant for fast ones. Infinity: the
+    /// stride alone.
+    pub max_spacing_s: f64,
+    /// Forward differences from the replay's own step instead of central ones: per
+    /// differentiated sample, nx + nz steps (+ nz for F with a continuous controller) beside
+    /// the replay's, instead of twice as many; about 1e-7 relative instead of 1e-9.
+    pub one_sided: bool,
+    /// In the ideal world, step the replay and its perturbations by the simulator's compiled
+    /// kernel ([`Simulator::kernel`]), exactly as its trials are stepped, rather than by the
+    /// imperfect world's general per-sample step (the nominal model's modular controller and
+    /// the plant's kernel): the same closed loop, to rounding, two to three times faster.
+    /// Ignored in an imperfect world.
+    pub compiled_kernel: bool,
+    /// How the blocks between the differentiated samples are filled.
+    pub interpolation: Interpolation,
+}
+
+/// How [`LinearizeOptions::stride`] fills the blocks between the differentiated samples, entry
+/// by entry.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interpolation {
+    /// Linearly between the two differentiated samples around: an error of order stride².
+    Linear,
+    /// By the cubic through the four nearest differentiated samples (Lagrange's, two on each
+    /// side but at the ends): an error of order stride⁴ where the blocks vary smoothly.
+    Cubic,
+}
+
+impl LinearizeOptions {
+    /// [`Simulator::linearize`]'s: every sample, central differences, the general step.
+    pub const fn exact() -> Self {
+        Self {
+            stride: 1,
+            max_spacing_s: f64::INFINITY,
+            one_sided: false,
+            compiled_kernel: false,
+            interpolation: Interpolation::Linear,
+        }
+    }
+
+    /// The learning laws' default: every 20th controller sample but at most 20 ms apart,
+    /// cubic interpolation between, forward differences, the compiled kernel. Measured on the
+    /// shipped experiments (`crates/taskilc-experiment/tests/fast_linearize.rs`): G z and Gᵀ w
+    /// for smooth z and w within 0.06 % of the exact plant's (the interpolation's error; the
+    /// differences' is 1e-6), in 1.6 to 2.4 times the trial's own simulation time with
+    /// [`Simulator::linearize_into`] (the exact linearisation takes 20 to 160 times). Blocks
+    /// that change within the spacing are smeared: friction's smoothed Coulomb term at a
+    /// joint's reversal (`mismatch-friction`: 1.3 %).
+    pub const fn for_learning() -> Self {
+        Self {
+            stride: 20,
+            max_spacing_s: 0.02,
+            one_sided: true,
+            compiled_kernel: true,
+            interpolation: Interpolation::Cubic,
+        }
+    }
+
+    /// The stride on controller samples `period_s` apart: [`stride`](Self::stride), cut to
+    /// [`max_spacing_s`](Self::max_spacing_s).
+    pub fn stride_at(&self, period_s: f64) -> usize {
+        // the spacing's samples, a rounding short of a whole number counted whole
+        let fit = (self.max_spacing_s / period_s * (1.0 + 1e-9)).floor();
+        let fit = if fit >= usize::MAX as f64 {
+            usize::MAX
+        } else {
+            fit as usize
+        };
+        self.stride.min(fit).max(1)
+    }
+}
+
+impl Default for LinearizeOptions {
+    /// [`exact`](Self::exact).
+    fn default() -> Self {
+        Self::exact()
+    }
+}
 
 impl Simulator {
     /// Linearises trial number `trial` (its disturbance is that trial's), run from `start` with
     /// the learned signals `v`, `sigma` on the grid, about its own motion: see the
     /// [module documentation](self). `learns_force`: σ is an input (eq. 27 learns it).
+    /// [`linearize_with`](Self::linearize_with) the [exact](LinearizeOptions::exact) options.
     pub fn linearize(
         &mut self,
         trial: usize,
         start: &State,
-        (v, sigma): (&[Vector3<f64>], &[f64]),
+        signals: (&[Vector3<f64>], &[f64]),
         learns_force: bool,
     ) -> Result<Linearization, LinearizeError> {
+        self.linearize_with(
+            trial,
+            start,
+            signals,
+            learns_force,
+            &LinearizeOptions::exact(),
+        )
+    }
+
+    /// [`linearize`](Self::linearize) as `options` say: the same model, approximated for
+    /// speed (see [`LinearizeOptions`]). Allocates its result and its scratch per call; the
+    /// steps themselves do not allocate.
+    pub fn linearize_with(
+        &mut self,
+        trial: usize,
+        start: &State,
+        signals: (&[Vector3<f64>], &[f64]),
+        learns_force: bool,
+        options: &LinearizeOptions,
+    ) -> Result<Linearization, LinearizeError> {
+        let mut lin = Linearization {
+            plant: LiftedPlant::new(0, 0, 0, 0),
+            inputs: Vec::new(),
+            outputs: Vec::new(),
+            states: Vec::new(),
+            period: 1,
+        };
+        self.linearize_into(&mut lin, trial, start, signals, learns_force, options)?;
+        Ok(lin)
+    }
+
+    /// [`linearize_with`](Self::linearize_with) into `lin`, reusing its storage: a learning
+    /// law that relinearises after every trial keeps one and saves the allocations (and the
+    /// first touch of fresh memory, a good part of a fast linearisation's time). On an error
+    /// `lin` holds a partial result.
+    pub fn linearize_into(
+        &mut self,
+        lin: &mut Linearization,
+        trial: usize,
+        start: &State,
+        (v, sigma): (&[Vector3<f64>], &[f64]),
+        learns_force: bool,
+        options: &LinearizeOptions,
+    ) -> Result<(), LinearizeError> {
         self.linearizable()?;
         let n = self.core.samples;
         if v.len() != n || sigma.len() != n {
@@ -98,6 +243,12 @@ impl Simulator {
                 got: v.len().min(sigma.len()),
                 expected: n,
             });
+        }
+        let dim = self.core.arm.robot.task().dim();
+        if self.imperfect.is_none() && options.compiled_kernel {
+            let sample = self.dispatch.sample;
+            let mut map = Compiled::new(&mut self.core, sample, dim, learns_force);
+            return linearize_by(&mut map, 1, start, (v, sigma), options, lin);
         }
         // the simulator's own imperfect world, given back after; or the ideal one
         let own = self.imperfect.take();
@@ -107,7 +258,10 @@ impl Simulator {
             None => ImperfectWorld::new(&self.core.arm, &Realities::default(), self.core.dt, n)
                 .expect("the ideal world's plant is the nominal robot"),
         };
-        let result = self.linearize_in(&mut world, trial, start, (v, sigma), learns_force);
+        self.core.fill_disturbance(&mut world, trial);
+        let r = world.digital().map_or(1, |(_, r)| r);
+        let mut map = General::new(&mut self.core, &mut world, dim, learns_force);
+        let result = linearize_by(&mut map, r, start, (v, sigma), options, lin);
         if kept {
             self.imperfect = Some(world);
         }
@@ -130,153 +284,60 @@ impl Simulator {
         }
         Ok(())
     }
+}
 
-    fn linearize_in(
-        &mut self,
-        world: &mut ImperfectWorld,
-        trial: usize,
-        start: &State,
-        (v, sigma): (&[Vector3<f64>], &[f64]),
-        learns_force: bool,
-    ) -> Result<Linearization, LinearizeError> {
-        let core = &mut self.core;
-        core.fill_disturbance(world, trial);
-        let (n, dt) = (core.samples, core.dt);
-        let r = world.digital().map_or(1, |(_, r)| r);
-        let points = (n - 1) / r + 1;
-        let dim = core.arm.robot.task().dim();
-        let dof = start.dof();
-        let contact = core.arm.contact.is_some();
-        let (nx, nz, ny) = (
-            2 * dof,
-            dim + usize::from(learns_force),
-            2 * dim + usize::from(contact),
-        );
-        let mut inputs = vec![0.0; points * nz];
-        for j in 0..points {
-            for c in 0..dim {
-                inputs[j * nz + c] = v[j * r][c];
-            }
-            if learns_force {
-                inputs[j * nz + dim] = sigma[j * r];
-            }
+/// The trial linearised through `map` into `lin`, on the controller samples `r` grid steps
+/// apart: the inputs read off the grid, the reference replayed, the blocks differentiated.
+fn linearize_by<M: SampleMap>(
+    map: &mut M,
+    r: usize,
+    start: &State,
+    (v, sigma): (&[Vector3<f64>], &[f64]),
+    options: &LinearizeOptions,
+    lin: &mut Linearization,
+) -> Result<(), LinearizeError> {
+    let (n, dim, learns_force) = (map.samples(), map.dim(), map.learns_force());
+    let points = (n - 1) / r + 1;
+    let dof = start.dof();
+    let shape = Shape {
+        nx: 2 * dof,
+        nz: dim + usize::from(learns_force),
+        ny: 2 * dim + usize::from(map.contact()),
+        points,
+        held: map.holds_input(),
+    };
+    let nz = shape.nz;
+    lin.period = r;
+    let inputs = &mut lin.inputs;
+    inputs.resize(points * nz, 0.0);
+    for j in 0..points {
+        for c in 0..dim {
+            inputs[j * nz + c] = v[j * r][c];
         }
-        let signal = |z: &[f64]| {
-            let mut w = Vector3::zeros();
-            w.as_mut_slice()[..dim].copy_from_slice(&z[..dim]);
-            (w, if learns_force { z[dim] } else { 0.0 })
-        };
-        let fail = |j: usize| {
-            move |source| LinearizeError::Dynamics {
-                time: (j * r) as f64 * dt,
-                source,
-            }
-        };
-        // the reference: the trial replayed
-        let mut outputs = vec![0.0; points * ny];
-        let mut states = Vec::with_capacity(points);
-        let mut s = *start;
-        for j in 0..points {
-            states.push(s);
-            let now = signal(&inputs[j * nz..]);
-            let next = if j + 1 < points {
-                signal(&inputs[(j + 1) * nz..])
-            } else {
-                now
-            };
-            core.controller_step(
-                world,
-                j,
-                &mut s,
-                now,
-                next,
-                &mut outputs[j * ny..(j + 1) * ny],
-                dim,
-            )
-            .map_err(fail(j))?;
+        if learns_force {
+            inputs[j * nz + dim] = sigma[j * r];
         }
-        // each sample's map differentiated
-        let mut plant = LiftedPlant::new(nx, nz, ny, points);
-        let (mut a, mut b, mut f) = (vec![0.0; nx * nx], vec![0.0; nx * nz], vec![0.0; nx * nz]);
-        let (mut c, mut d) = (vec![0.0; ny * nx], vec![0.0; ny * nz]);
-        let (mut y_plus, mut y_minus) = (vec![0.0; ny], vec![0.0; ny]);
-        let mut z_now = vec![0.0; nz];
-        let mut z_next = vec![0.0; nz];
-        let get = |s: &State, i: usize| if i < dof { s.q[i] } else { s.qdot[i - dof] };
-        for j in 0..points {
-            let last = j + 1 == points;
-            z_now.copy_from_slice(&inputs[j * nz..(j + 1) * nz]);
-            if !last {
-                z_next.copy_from_slice(&inputs[(j + 1) * nz..(j + 2) * nz]);
-            }
-            // one evaluation of the sample's map, perturbed
-            let mut eval =
-                |s0: State, zn: &[f64], zx: &[f64], y: &mut [f64]| -> Result<State, SolveError> {
-                    let mut s = s0;
-                    let (now, next) = (signal(zn), if last { signal(zn) } else { signal(zx) });
-                    core.controller_step(world, j, &mut s, now, next, y, dim)?;
-                    Ok(s)
-                };
-            for i in 0..nx {
-                let x = get(&states[j], i);
-                let h = STEP * x.abs().max(1.0);
-                let (mut sp, mut sm) = (states[j], states[j]);
-                if i < dof {
-                    sp.q[i] = x + h;
-                    sm.q[i] = x - h;
-                } else {
-                    sp.qdot[i - dof] = x + h;
-                    sm.qdot[i - dof] = x - h;
-                }
-                let ep = eval(sp, &z_now, &z_next, &mut y_plus).map_err(fail(j))?;
-                let em = eval(sm, &z_now, &z_next, &mut y_minus).map_err(fail(j))?;
-                for row in 0..nx {
-                    a[row * nx + i] = (get(&ep, row) - get(&em, row)) / (2.0 * h);
-                }
-                for row in 0..ny {
-                    c[row * nx + i] = (y_plus[row] - y_minus[row]) / (2.0 * h);
-                }
-            }
-            for which in 0..2 {
-                if which == 1 && last {
-                    break;
-                }
-                for col in 0..nz {
-                    let base = if which == 0 { z_now[col] } else { z_next[col] };
-                    let h = STEP * base.abs().max(1.0);
-                    let (mut np, mut nm) = (z_now.clone(), z_now.clone());
-                    let (mut xp, mut xm) = (z_next.clone(), z_next.clone());
-                    if which == 0 {
-                        np[col] = base + h;
-                        nm[col] = base - h;
-                    } else {
-                        xp[col] = base + h;
-                        xm[col] = base - h;
-                    }
-                    let ep = eval(states[j], &np, &xp, &mut y_plus).map_err(fail(j))?;
-                    let em = eval(states[j], &nm, &xm, &mut y_minus).map_err(fail(j))?;
-                    let m = if which == 0 { &mut b } else { &mut f };
-                    for row in 0..nx {
-                        m[row * nz + col] = (get(&ep, row) - get(&em, row)) / (2.0 * h);
-                    }
-                    if which == 0 {
-                        for row in 0..ny {
-                            d[row * nz + col] = (y_plus[row] - y_minus[row]) / (2.0 * h);
-                        }
-                    }
-                }
-            }
-            if !last {
-                plant.set_step(j, &a, &b, &f);
-            }
-            plant.set_output(j, &c, &d);
-        }
-        Ok(Linearization {
-            plant,
-            inputs,
-            outputs,
-            states,
-            period: r,
-        })
     }
+    let dt = map.dt();
+    let fail = |(j, source): (usize, SolveError)| LinearizeError::Dynamics {
+        time: (j * r) as f64 * dt,
+        source,
+    };
+    blocks::replay(
+        map,
+        &shape,
+        start,
+        inputs,
+        (&mut lin.outputs, &mut lin.states),
+    )
+    .map_err(fail)?;
+    blocks::differentiate(
+        map,
+        &shape,
+        inputs,
+        (&lin.states, &lin.outputs),
+        (options.stride_at(r as f64 * dt), options),
+        &mut lin.plant,
+    )
+    .map_err(fail)
 }

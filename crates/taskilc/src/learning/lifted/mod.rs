@@ -50,6 +50,57 @@ fn mul_add(m: &[f64], rows: usize, cols: usize, x: &[f64], y: &mut [f64]) {
     }
 }
 
+/// Fills the blocks (each `size` entries, block j at `j size`) of the samples between
+/// consecutive `knots` from the knots' own: each entry interpolated linearly between the two
+/// knots around it, or with `cubic` by the cubic through the four nearest (two on each side
+/// where there are, the span's two and the next two at the ends).
+fn fill_between(v: &mut [f64], size: usize, knots: &[usize], cubic: bool) {
+    let k = knots.len();
+    let mut nodes_at = vec![0.0; 4 * size];
+    for w in 0..k.saturating_sub(1) {
+        let (j0, j1) = (knots[w], knots[w + 1]);
+        if j1 <= j0 + 1 {
+            continue;
+        }
+        let nodes = if cubic && k >= 4 {
+            let i0 = w.saturating_sub(1).min(k - 4);
+            &knots[i0..i0 + 4]
+        } else {
+            &knots[w..w + 2]
+        };
+        for (i, &n) in nodes.iter().enumerate() {
+            nodes_at[i * size..(i + 1) * size].copy_from_slice(&v[n * size..(n + 1) * size]);
+        }
+        for j in j0 + 1..j1 {
+            // Lagrange's weights of the nodes at j
+            let x = j as f64;
+            let mut weight = [0.0; 4];
+            for (i, &ni) in nodes.iter().enumerate() {
+                weight[i] = nodes
+                    .iter()
+                    .filter(|&&nm| nm != ni)
+                    .map(|&nm| (x - nm as f64) / (ni as f64 - nm as f64))
+                    .product();
+            }
+            let out = &mut v[j * size..(j + 1) * size];
+            if let [w0, w1] = weight[..nodes.len()] {
+                let (a, b) = nodes_at[..2 * size].split_at(size);
+                for ((o, a), b) in out.iter_mut().zip(a).zip(b) {
+                    *o = w0 * a + w1 * b;
+                }
+            } else {
+                let [w0, w1, w2, w3] = weight;
+                let (a, rest) = nodes_at.split_at(size);
+                let (b, rest) = rest.split_at(size);
+                let (c, d) = rest.split_at(size);
+                for ((((o, a), b), c), d) in out.iter_mut().zip(a).zip(b).zip(c).zip(d) {
+                    *o = w0 * a + w1 * b + w2 * c + w3 * d;
+                }
+            }
+        }
+    }
+}
+
 /// `x (+)= Mᵀ y` for a row-major `rows × cols` block M.
 fn mul_add_t(m: &[f64], rows: usize, cols: usize, y: &[f64], x: &mut [f64]) {
     for (r, &yr) in y.iter().enumerate().take(rows) {
@@ -76,6 +127,56 @@ impl LiftedPlant {
             c: vec![0.0; points * ny * nx],
             d: vec![0.0; points * ny * nz],
         }
+    }
+
+    /// The same plant reshaped to `points` samples of `nx`, `nz`, `ny`, keeping its storage
+    /// (a linearisation after every trial reuses the last one's): the blocks are left as they
+    /// were, to be set.
+    pub(crate) fn reshape(&mut self, nx: usize, nz: usize, ny: usize, points: usize) {
+        let steps = points.saturating_sub(1);
+        (self.nx, self.nz, self.ny, self.points) = (nx, nz, ny, points);
+        self.a.resize(steps * nx * nx, 0.0);
+        self.b.resize(steps * nx * nz, 0.0);
+        self.f.resize(steps * nx * nz, 0.0);
+        self.c.resize(points * ny * nx, 0.0);
+        self.d.resize(points * ny * nz, 0.0);
+    }
+
+    /// The blocks of sample j to write: A_j, B_j, F_j (none at the last sample), C_j, D_j.
+    #[allow(clippy::type_complexity)]
+    pub(crate) fn blocks_mut(
+        &mut self,
+        j: usize,
+    ) -> (
+        Option<(&mut [f64], &mut [f64], &mut [f64])>,
+        &mut [f64],
+        &mut [f64],
+    ) {
+        let (nx, nz, ny) = (self.nx, self.nz, self.ny);
+        let step = (j + 1 < self.points).then(|| {
+            (
+                &mut self.a[j * nx * nx..(j + 1) * nx * nx],
+                &mut self.b[j * nx * nz..(j + 1) * nx * nz],
+                &mut self.f[j * nx * nz..(j + 1) * nx * nz],
+            )
+        });
+        (
+            step,
+            &mut self.c[j * ny * nx..(j + 1) * ny * nx],
+            &mut self.d[j * ny * nz..(j + 1) * ny * nz],
+        )
+    }
+
+    /// Fills the blocks of the samples between the differentiated ones from theirs
+    /// (`fill_between`): the steps' A, B, F between the samples `steps`, the outputs' C, D
+    /// between the samples `outputs` (each sorted, from 0 to the last step's or output's).
+    pub(crate) fn interpolate(&mut self, steps: &[usize], outputs: &[usize], cubic: bool) {
+        let (nx, nz, ny) = (self.nx, self.nz, self.ny);
+        fill_between(&mut self.a, nx * nx, steps, cubic);
+        fill_between(&mut self.b, nx * nz, steps, cubic);
+        fill_between(&mut self.f, nx * nz, steps, cubic);
+        fill_between(&mut self.c, ny * nx, outputs, cubic);
+        fill_between(&mut self.d, ny * nz, outputs, cubic);
     }
 
     /// Samples P.
