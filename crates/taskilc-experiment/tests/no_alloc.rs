@@ -1,25 +1,25 @@
 //! Nothing allocates inside a trial: a counting global allocator proves it for the RK4 step and
 //! the trial loop (simulate, record, learn), free and constrained. Only allocations made on the
-//! test's own thread while counting is on are counted, so the harness cannot disturb it.
+//! test's own thread while counting is on are counted, on that thread, so that neither the
+//! harness nor another test counting at the same time can disturb it.
 
 mod common;
 
 use nalgebra::Vector3;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use taskilc::Kernel;
 use taskilc::KernelChoice::{Auto, Modular};
 
 struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 thread_local! {
     static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
 }
 
 fn note() {
     if COUNTING.with(|c| c.get()) {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        ALLOCATIONS.with(|a| a.set(a.get() + 1));
     }
 }
 
@@ -42,11 +42,11 @@ static GLOBAL: Counting = Counting;
 
 /// Allocations made by `f` on this thread.
 fn allocations(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = ALLOCATIONS.with(|a| a.get());
     COUNTING.with(|c| c.set(true));
     f();
     COUNTING.with(|c| c.set(false));
-    ALLOCATIONS.load(Ordering::Relaxed) - before
+    ALLOCATIONS.with(|a| a.get()) - before
 }
 
 #[test]
@@ -151,5 +151,38 @@ fn the_controller_tick_does_not_allocate() {
             count, 0,
             "{name}: the controller tick allocated {count} times"
         );
+    }
+}
+
+#[test]
+fn the_linearisation_allocates_per_call_not_per_step() {
+    // into a kept linearisation: its scratch only (16 allocations: the differentiated samples'
+    // list, a few blocks' worth), not per step, per differentiated sample (151) or per sample
+    // (3001); the exact one in the ideal world builds the general step's world besides (30)
+    use taskilc::sim::LinearizeOptions;
+    for name in ["lissajous", "handwriting-circle", "rate-1000"] {
+        let exp = common::paper(name);
+        let force = exp.force_learning().is_some();
+        let mut learner = exp.learner().unwrap();
+        let (v, sigma) = (
+            learner.feedforward().to_vec(),
+            learner.force_correction().to_vec(),
+        );
+        let sim = learner.simulator();
+        let start = sim.start();
+        for options in [LinearizeOptions::for_learning(), LinearizeOptions::exact()] {
+            let mut lin = sim
+                .linearize_with(1, &start, (&v, &sigma), force, &options)
+                .unwrap();
+            let n = allocations(|| {
+                sim.linearize_into(&mut lin, 1, &start, (&v, &sigma), force, &options)
+                    .unwrap();
+            });
+            assert!(
+                n <= 40,
+                "{name} ({options:?}): {n} allocations for {} samples",
+                lin.plant.points()
+            );
+        }
     }
 }
