@@ -345,6 +345,57 @@ fn measure() {
     }
 }
 
+/// The default's times against the trial's and the exact linearisation's, measured in turns
+/// (the least of each over the rounds), so that a machine whose load changes gives honest
+/// ratios: `cargo test --release -p taskilc-experiment --test fast_linearize -- --ignored
+/// --nocapture ratios`.
+#[test]
+#[ignore]
+fn ratios() {
+    let fast = LinearizeOptions::for_learning();
+    for (name, trial) in CASES {
+        let mut case = Case::new(name, trial);
+        let exact = case.linearize(&LinearizeOptions::exact());
+        let new = case.linearize(&fast);
+        let (forward, adjoint) = errors(&new, &exact);
+        let mut kept = new.clone();
+        let (t, start, force) = (case.trial, case.start, case.force);
+        let (v, sigma) = (case.v.clone(), case.sigma.clone());
+        let mut least = [f64::INFINITY; 4];
+        for round in 0..10 {
+            let times = [
+                case.trial_time(3),
+                if round < 3 {
+                    case.time(1, |c| c.linearize(&LinearizeOptions::exact()))
+                } else {
+                    f64::INFINITY
+                },
+                case.time(3, |c| c.linearize(&fast)),
+                case.time(3, |c| {
+                    c.sim()
+                        .linearize_into(&mut kept, t, &start, (&v, &sigma), force, &fast)
+                        .unwrap()
+                }),
+            ];
+            for (l, t) in least.iter_mut().zip(times) {
+                *l = l.min(t);
+            }
+        }
+        let [trial, exact, new, into] = least;
+        println!(
+            "{name}: trial {:.2} ms; exact {:.1} ms ({:.0} x); fast {:.2} ms ({:.2} x), \
+             into a kept one {:.2} ms ({:.2} x); G z {forward:.1e}, G'w {adjoint:.1e}",
+            1e3 * trial,
+            1e3 * exact,
+            exact / trial,
+            1e3 * new,
+            new / trial,
+            1e3 * into,
+            into / trial
+        );
+    }
+}
+
 #[test]
 #[ignore]
 fn profile() {
