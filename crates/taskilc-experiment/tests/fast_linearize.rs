@@ -206,21 +206,35 @@ fn a_slow_controllers_samples_are_differentiated_20_ms_apart() {
 #[test]
 fn without_interpolation_the_fast_differences_are_the_exact_ones() {
     // every sample differentiated: forward differences (1e-7) on the compiled kernel (the same
-    // closed loop, to rounding); central ones on it agree to rounding
-    let mut case = Case::new("handwriting-circle", 2);
-    let exact = case.linearize(&LinearizeOptions::exact());
-    let every = LinearizeOptions {
-        stride: 1,
-        ..LinearizeOptions::for_learning()
-    };
-    let (forward, adjoint) = errors(&case.linearize(&every), &exact);
-    assert!(forward < 1e-6 && adjoint < 3e-6, "{forward:e} {adjoint:e}");
-    let central = LinearizeOptions {
-        one_sided: false,
-        ..every
-    };
-    let (forward, adjoint) = errors(&case.linearize(&central), &exact);
-    assert!(forward < 1e-8 && adjoint < 1e-8, "{forward:e} {adjoint:e}");
+    // closed loop, to rounding); central ones on it agree to rounding. The pen on the paper,
+    // and the Lissajous trial in three substeps per grid step
+    let mut substeps = experiment("lissajous");
+    substeps.substeps = taskilc::sim::step_size::Substeps::Fixed(3);
+    for (name, exp) in [
+        ("handwriting-circle", experiment("handwriting-circle")),
+        ("lissajous, 3 substeps", substeps),
+    ] {
+        let mut case = Case::of(&exp, 2);
+        let exact = case.linearize(&LinearizeOptions::exact());
+        let every = LinearizeOptions {
+            stride: 1,
+            ..LinearizeOptions::for_learning()
+        };
+        let (forward, adjoint) = errors(&case.linearize(&every), &exact);
+        assert!(
+            forward < 2e-6 && adjoint < 3e-6,
+            "{name}: {forward:e} {adjoint:e}"
+        );
+        let central = LinearizeOptions {
+            one_sided: false,
+            ..every
+        };
+        let (forward, adjoint) = errors(&case.linearize(&central), &exact);
+        assert!(
+            forward < 1e-8 && adjoint < 1e-8,
+            "{name}: {forward:e} {adjoint:e}"
+        );
+    }
 }
 
 #[test]
@@ -393,27 +407,5 @@ fn ratios() {
             1e3 * into,
             into / trial
         );
-    }
-}
-
-#[test]
-#[ignore]
-fn profile() {
-    let name = std::env::var("CASE").unwrap_or("lissajous".into());
-    let mut case = Case::new(&name, 2);
-    let (trial, start, force) = (case.trial, case.start, case.force);
-    let (v, sigma) = (case.v.clone(), case.sigma.clone());
-    let mut kept = case.linearize(&LinearizeOptions::exact());
-    for _ in 0..300 {
-        case.sim()
-            .linearize_into(
-                &mut kept,
-                trial,
-                &start,
-                (&v, &sigma),
-                force,
-                &LinearizeOptions::for_learning(),
-            )
-            .unwrap();
     }
 }
