@@ -33,7 +33,7 @@ use crate::sim::simulator::Simulator;
 use crate::sim::stage::SolveError;
 use crate::world::Realities;
 use crate::world::sensing::VelocityEstimate;
-use blocks::Shape;
+use blocks::{Differencing, Shape};
 use engine::{Compiled, General, SampleMap};
 use nalgebra::Vector3;
 
@@ -336,7 +336,11 @@ fn linearize_by<M: SampleMap>(
         &shape,
         inputs,
         (&lin.states, &lin.outputs),
-        (options.stride_at(r as f64 * dt), options),
+        Differencing {
+            stride: options.stride_at(r as f64 * dt),
+            one_sided: options.one_sided,
+            cubic: options.interpolation == Interpolation::Cubic,
+        },
         &mut lin.plant,
     )
     .map_err(fail)

@@ -2,7 +2,6 @@
 //! differences of a [`SampleMap`], the samples between interpolated.
 
 use super::engine::SampleMap;
-use super::{Interpolation, LinearizeOptions};
 use crate::learning::lifted::LiftedPlant;
 use crate::model::State;
 use crate::sim::stage::SolveError;
@@ -22,6 +21,15 @@ pub(super) struct Shape {
     pub(super) ny: usize,
     pub(super) points: usize,
     pub(super) held: bool,
+}
+
+/// How the blocks are differentiated: every `stride`-th sample (at least 1), by forward or
+/// central differences, the samples between by cubic or linear interpolation.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Differencing {
+    pub(super) stride: usize,
+    pub(super) one_sided: bool,
+    pub(super) cubic: bool,
 }
 
 /// A failure at a controller sample.
@@ -97,14 +105,13 @@ enum Along {
 }
 
 /// The lifted plant about the reference `(states, outputs)` of `inputs`, differentiated as
-/// `options` say with every `stride`-th sample differentiated, into `plant` (reshaped,
-/// whatever it held).
+/// `how` says, into `plant` (reshaped, whatever it held).
 pub(super) fn differentiate<M: SampleMap>(
     map: &mut M,
     shape: &Shape,
     inputs: &[f64],
     (states, outputs): (&[State], &[f64]),
-    (stride, options): (usize, &LinearizeOptions),
+    how: Differencing,
     plant: &mut LiftedPlant,
 ) -> Result<(), Failure> {
     let Shape {
@@ -115,7 +122,7 @@ pub(super) fn differentiate<M: SampleMap>(
         held,
     } = *shape;
     let dof = nx / 2;
-    let knots = knots(points, stride.max(1));
+    let knots = knots(points, how.stride.max(1));
     plant.reshape(nx, nz, ny, points);
     // the last sample's step blocks (it has outputs only): scratch
     let (mut a_last, mut b_last, mut f_last) =
@@ -163,7 +170,7 @@ pub(super) fn differentiate<M: SampleMap>(
                 Along::Now(col) => z_now[col],
                 Along::Next(col) => z_next[col],
             };
-            if options.one_sided {
+            if how.one_sided {
                 let h = FORWARD_STEP * base.abs().max(1.0);
                 perturbed(along, base + h, &mut s_plus, &mut y_plus)?;
                 let h = (base + h) - base;
@@ -201,6 +208,6 @@ pub(super) fn differentiate<M: SampleMap>(
         }
     }
     let steps = &knots[..knots.len() - 1];
-    plant.interpolate(steps, &knots, options.interpolation == Interpolation::Cubic);
+    plant.interpolate(steps, &knots, how.cubic);
     Ok(())
 }
