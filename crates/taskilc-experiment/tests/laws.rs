@@ -104,3 +104,44 @@ fn the_laws_parameters_are_refused_on_one_line() {
         assert_eq!(message.lines().count(), 1, "{message}");
     }
 }
+
+#[test]
+fn every_law_runs_in_every_world() {
+    // the digital controller, noise, mismatch with friction, reset errors, saturation and the
+    // pen held on the paper with force learning (eq. 27 unchanged): every law runs; the
+    // model-based ones, learning on the nominal model, lower the error in three trials
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments");
+    for world in [
+        "rate-1000",
+        "noise",
+        "mismatch-friction",
+        "reset-errors",
+        "saturation",
+        "handwriting-circle",
+    ] {
+        for law in ["P", "PD", "norm-optimal", "gradient", "inverse"] {
+            let sets = [
+                format!("learning.law=\"{law}\""),
+                "learning.phi_p=4".to_string(),
+                "learning.trials=3".to_string(),
+            ];
+            let overrides: Vec<Override> =
+                sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+            let exp =
+                taskilc_experiment::load(Some(&dir.join(format!("{world}.toml"))), &overrides)
+                    .unwrap_or_else(|e| panic!("{world}, {law}: {e}"))
+                    .experiment;
+            let recs = exp
+                .run(|_, _| {})
+                .unwrap_or_else(|e| panic!("{world}, {law}: {e}"));
+            let e: Vec<f64> = recs
+                .iter()
+                .map(|r| r.metrics(exp.motion.duration()).rms_error_m)
+                .collect();
+            assert!(e.iter().all(|x| x.is_finite()), "{world}, {law}: {e:?}");
+            if exp.learning.model_based().is_some() {
+                assert!(e[2] < e[0], "{world}, {law}: {e:?}");
+            }
+        }
+    }
+}

@@ -120,6 +120,7 @@ pub fn summary_json(run: &Run) -> serde_json::Value {
         "computed": {
             "damping_nms": exp.damping_values().to_vec(),
             "learning_law": exp.learning.name(),
+            "law": law_json(exp),
             "motion_duration_s": exp.motion.duration(),
             "samples_per_trial": exp.samples(),
             "q0_deg": exp.q0.iter().map(|q| q.to_degrees()).collect::<Vec<_>>(),
@@ -291,6 +292,7 @@ pub fn inspect_json(
         "phi_bound": exp.phi_bound(),
         "condition_holds": exp.condition_holds(),
         "learning_law": exp.learning.name(),
+        "law": law_json(exp),
         "sampled": sampled_json(exp, integration),
         "world": world_json(exp, integration),
     });
@@ -308,4 +310,32 @@ pub fn inspect_json(
         );
     }
     report
+}
+
+/// The learning law: its name, its parameters (the weights one per task coordinate, `q[1]`,
+/// ...), whether Appendix A's condition speaks of it, and for a model-based law the model it
+/// learns with.
+pub fn law_json(exp: &Experiment) -> serde_json::Value {
+    let dim = exp.robot.task().dim();
+    let mut parameters = serde_json::Map::new();
+    for (name, value) in exp.learning.gains() {
+        let index = name
+            .split_once('[')
+            .and_then(|(_, i)| i.trim_end_matches(']').parse::<usize>().ok());
+        if index.is_none_or(|i| i <= dim) {
+            parameters.insert(name.into(), json!(value));
+        }
+    }
+    if exp.learning.name() == "gradient" && !parameters.contains_key("beta") {
+        parameters.insert("beta".into(), json!("auto"));
+    }
+    json!({
+        "name": exp.learning.name(),
+        "parameters": parameters,
+        "appendix_a_applies": exp.learning.appendix_a(),
+        "model": exp.learning.model_based().map(|_| json!({
+            "linearised": "the nominal model (the controller's rate, sensors and actuator limits; no mass error, friction, reset error or disturbance) about its own trial with the same v and sigma from q(0), after every trial",
+            "method": "forward differences of the controller step at every 20th controller sample (at most 20 ms apart), cubic between (LinearizeOptions::for_learning)",
+        })),
+    })
 }

@@ -265,12 +265,20 @@ impl Experiment {
     /// blows up; its `result` is then the Result of the trials before it (None if there were
     /// none), whose summary says the run stopped ("stopped", the verdict), with the last of
     /// them kept when the last trial was to be.
-    #[pyo3(signature = (trials = None, records = None))]
+    /// `law`: a learning law of your own in place of the experiment's, a function
+    /// `law(e_prev, v_prev, context) -> v_next` called after each trial with the position
+    /// errors Δx at the controller's samples (shape (points, task), m), the v it ran with on the
+    /// learned samples (shape (learned, task), N) and a LawContext whose apply_G and apply_GT
+    /// apply the lifted model of that trial (the nominal model linearised about its own trial
+    /// with v_prev); eq. 27, the Q-filter and forgetting apply as for any law. An exception in
+    /// it stops the run after the trial and is raised.
+    #[pyo3(signature = (trials = None, records = None, law = None))]
     fn run(
         &self,
         py: Python<'_>,
         trials: Option<i64>,
         records: Option<&Bound<'_, PyAny>>,
+        law: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<RunResult> {
         let loaded = match trials {
             Some(n) if n < 1 => {
@@ -282,6 +290,24 @@ impl Experiment {
             Some(n) => self.with(py, vec![Override::trials(n as usize)])?.loaded,
             None => self.loaded.clone(),
         };
+        let (loaded, law_error) = match law {
+            Some(f) => {
+                let (experiment, error) = crate::law::with_law(py, &loaded, f)?;
+                let l = &*loaded;
+                let own = taskilc_experiment::Loaded {
+                    experiment,
+                    integration: l.integration,
+                    spec: l.spec.clone(),
+                    source: l.source.clone(),
+                    description: l.description.clone(),
+                    warnings: l.warnings.clone(),
+                    parameters: l.parameters.clone(),
+                    overrides: l.overrides.clone(),
+                };
+                (Arc::new(own), Some(error))
+            }
+            None => (loaded, None),
+        };
         let keep = records_list(py, &loaded, records)?;
         check_memory(py, &loaded, keep.len())?;
         let interrupted = std::sync::Mutex::new(None);
@@ -291,6 +317,11 @@ impl Experiment {
                 loaded.integration,
                 &|trial| keep.binary_search(&trial).is_ok(),
                 |_, _| {
+                    // the user's law failed after this trial: the run stops, its error raised
+                    if let Some(e) = law_error.as_ref().and_then(|e| e.lock().ok()?.take()) {
+                        *interrupted.lock().expect("not poisoned") = Some(e);
+                        return Err("the learning law failed".into());
+                    }
                     Python::attach(|py| py.check_signals()).map_err(|e| {
                         let message = e.to_string();
                         *interrupted.lock().expect("not poisoned") = Some(e);

@@ -13,6 +13,7 @@ mod controller;
 mod convert;
 mod errors;
 mod experiment;
+mod law;
 mod learner;
 mod result;
 mod robot;
@@ -26,6 +27,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<result::RunResult>()?;
     m.add_class::<result::Trial>()?;
     m.add_class::<learner::Learner>()?;
+    m.add_class::<law::LawContext>()?;
     m.add_class::<robot::Robot>()?;
     m.add_class::<controller::Controller>()?;
     m.add_class::<controller::Learned>()?;
@@ -43,6 +45,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
             "Controller",
             "Experiment",
             "ExperimentError",
+            "LawContext",
             "Learned",
             "Learner",
             "Result",

@@ -2,7 +2,7 @@
 
 from os import PathLike
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -14,6 +14,7 @@ __all__ = [
     "Controller",
     "Experiment",
     "ExperimentError",
+    "LawContext",
     "Learned",
     "Learner",
     "Result",
@@ -86,6 +87,7 @@ class Experiment:
         self,
         trials: Optional[int] = None,
         records: Union[str, Sequence[int], None] = None,
+        law: Optional[Callable[[_Array2, _Array2, "LawContext"], _ArrayLike]] = None,
     ) -> "Result": ...
     def learner(self) -> "Learner": ...
     def certify(
@@ -219,6 +221,18 @@ class Trial:
     def __len__(self) -> int: ...
 
 @final
+class LawContext:
+    """The lifted model of the trial just run, for a learning law written in Python."""
+
+    @property
+    def trial(self) -> int: ...
+    @property
+    def points(self) -> int: ...
+    @property
+    def learned(self) -> int: ...
+    def apply_G(self, dv: _ArrayLike) -> _Array2: ...
+    def apply_GT(self, w: _ArrayLike) -> _Array2: ...
+
 class Learner:
     """The learning loop, stepped from Python; feedforward (v_n) can be read and replaced."""
 

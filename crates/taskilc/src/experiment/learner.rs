@@ -9,7 +9,9 @@ use crate::learning::{FeedforwardError, ForceLearning, LearningLaw, Updater};
 use crate::model::{JointLimits, JointVector};
 use crate::record::{TrialMetrics, TrialRecord};
 use crate::sim::step_size::Integration;
-use crate::sim::{Contact, LinearizeError, SimError, Simulator, SimulatorSetup};
+use crate::sim::{
+    Contact, Linearization, LinearizeError, LinearizeOptions, SimError, Simulator, SimulatorSetup,
+};
 use nalgebra::Vector3;
 use std::sync::Arc;
 
@@ -94,6 +96,7 @@ impl Experiment {
         };
         Ok(Learner {
             model,
+            linearization: None,
             last_step: None,
             integration,
             sim,
@@ -139,12 +142,15 @@ impl Experiment {
         } else {
             sigma
         };
-        Ok(linearize_model(
+        let mut lin = empty_linearization();
+        linearize_model(
             &mut learner.sim,
+            &mut lin,
             trial,
             (v, sigma),
             self.force_learning().is_some(),
-        )?)
+        )?;
+        Ok(lin.plant)
     }
 
     /// Runs every trial, calling `on_trial` after each, and returns all records.
@@ -194,6 +200,8 @@ pub struct Learner {
     /// A model-based law's nominal model, when the simulator's world is not it (else the
     /// simulator is linearised).
     model: Option<Box<Simulator>>,
+    /// Its last linearisation, whose storage the next reuses.
+    linearization: Option<Box<Linearization>>,
     last_step: Option<ModelStep>,
     integration: Integration,
     pub(super) sim: Simulator,
@@ -335,12 +343,20 @@ impl Learner {
         };
         if self.law.model_based().is_some() {
             let model = self.model.as_deref_mut().unwrap_or(&mut self.sim);
-            let plant =
-                linearize_model(model, trial, (&self.v, &self.sigma), self.force.is_some())?;
+            let lin = self
+                .linearization
+                .get_or_insert_with(|| Box::new(empty_linearization()));
+            linearize_model(
+                model,
+                lin,
+                trial,
+                (&self.v, &self.sigma),
+                self.force.is_some(),
+            )?;
             self.last_step = self.updater.update_with_model(
                 self.law.as_ref(),
                 self.force.as_ref(),
-                &plant,
+                &lin.plant,
                 &mut self.v,
                 &mut self.sigma,
                 (dx, dx_dot),
@@ -376,17 +392,33 @@ impl Learner {
     }
 }
 
-/// The lifted model a model-based law learns with: `model` linearised about its own trial
-/// `trial` with the learned signals `(v, σ)` from its start. Its failure is the trial's.
+/// A linearisation with no storage yet, for [`linearize_model`] to fill.
+fn empty_linearization() -> Linearization {
+    Linearization {
+        plant: LiftedPlant::new(0, 0, 0, 0),
+        inputs: Vec::new(),
+        outputs: Vec::new(),
+        states: Vec::new(),
+        period: 1,
+    }
+}
+
+/// The lifted model a model-based law learns with, into `lin` (its storage reused from the
+/// trial before): `model` linearised about its own trial `trial` with the learned signals
+/// `(v, σ)` from its start, by [`LinearizeOptions::for_learning`] (every 20th controller
+/// sample differenced, cubic between: within 0.06 % of the exact G on the paper's
+/// experiments). Its failure is the trial's.
 pub(crate) fn linearize_model(
     model: &mut Simulator,
+    lin: &mut Linearization,
     trial: usize,
     (v, sigma): (&[Vector3<f64>], &[f64]),
     learns_force: bool,
-) -> Result<LiftedPlant, SimError> {
+) -> Result<(), SimError> {
     let start = model.start();
-    match model.linearize(trial, &start, (v, sigma), learns_force) {
-        Ok(lin) => Ok(lin.plant),
+    let options = LinearizeOptions::for_learning();
+    match model.linearize_into(lin, trial, &start, (v, sigma), learns_force, &options) {
+        Ok(()) => Ok(()),
         Err(LinearizeError::Dynamics { time, source }) => Err(SimError::Dynamics {
             trial,
             time,

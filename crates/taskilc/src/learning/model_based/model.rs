@@ -51,6 +51,11 @@ impl<'a> TrialModel<'a> {
         self.dim
     }
 
+    /// The lifted plant it restricts.
+    pub fn plant(&self) -> &LiftedPlant {
+        self.plant
+    }
+
     /// `de = G dv` by the forward pass.
     pub fn forward(&mut self, dv: &[f64], de: &mut [f64]) {
         let (nz, ny, m) = (self.plant.inputs(), self.plant.outputs(), self.dim);
