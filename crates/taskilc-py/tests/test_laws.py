@@ -31,7 +31,9 @@ def test_a_python_law_with_the_adjoint_is_the_gradient_law():
         records="none"
     )
     np.testing.assert_allclose(
-        mine.metrics["rms_error_m"], builtin.metrics["rms_error_m"], rtol=1e-12
+        [m["rms_error_m"] for m in mine.metrics],
+        [m["rms_error_m"] for m in builtin.metrics],
+        rtol=1e-12,
     )
     assert seen == [(1, (3001, 2), (3001, 2)), (2, (3001, 2), (3001, 2)), (3, (3001, 2), (3001, 2))]
     assert mine.summary["computed"]["learning_law"] == "python"

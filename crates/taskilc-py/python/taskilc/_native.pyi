@@ -233,6 +233,7 @@ class LawContext:
     def apply_G(self, dv: _ArrayLike) -> _Array2: ...
     def apply_GT(self, w: _ArrayLike) -> _Array2: ...
 
+@final
 class Learner:
     """The learning loop, stepped from Python; feedforward (v_n) can be read and replaced."""
 
