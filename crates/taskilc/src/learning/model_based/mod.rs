@@ -44,8 +44,10 @@ use nalgebra::Vector3;
 /// other direction's.
 pub const GRADIENT_MARGIN: f64 = 0.5;
 
-/// Relative residual the norm-optimal law's conjugate gradients stop at.
-pub const CG_TOLERANCE: f64 = 1e-11;
+/// Relative residual the norm-optimal law's conjugate gradients stop at by default: on the
+/// paper's Lissajous run the errors of 10 trials agree with those at 1e-11 to 0.2 % and cost
+/// half as much.
+pub const CG_TOLERANCE: f64 = 1e-6;
 /// Most conjugate-gradient iterations per update.
 pub const CG_MAX_ITERATIONS: usize = 300;
 
@@ -60,6 +62,8 @@ pub struct NormOptimal {
     pub r: [f64; 3],
     /// Weights of v itself, per task coordinate (1/N²): zeros for none.
     pub s: [f64; 3],
+    /// Relative residual the conjugate gradients stop at ([`CG_TOLERANCE`] by default).
+    pub tolerance: f64,
 }
 
 impl ModelLaw for NormOptimal {
@@ -87,7 +91,7 @@ impl ModelLaw for NormOptimal {
             },
             &b,
             &mut d,
-            CG_TOLERANCE,
+            self.tolerance,
             CG_MAX_ITERATIONS,
         );
         for (vi, di) in v.iter_mut().zip(&d) {

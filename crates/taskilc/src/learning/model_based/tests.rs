@@ -137,7 +137,12 @@ fn the_models_passes_are_dual() {
 fn norm_optimal_is_its_closed_form() {
     let (q, r, s) = ([4.0, 1.0, 0.0], [1e-2, 3e-2, 0.0], [1e-3, 0.0, 0.0]);
     for window in [false, true] {
-        let law = NormOptimal { q, r, s };
+        let law = NormOptimal {
+            q,
+            r,
+            s,
+            tolerance: 1e-13,
+        };
         let (d, learned, v0, e) = updated(&law, window);
         let g = dense_gx(&plant(), learned);
         let n = learned * DIM;
