@@ -409,3 +409,42 @@ fn ratios() {
         );
     }
 }
+
+/// About the trial a simulator just ran, its record is the reference the replay would be: the
+/// same plant, bit for bit, in the ideal world (the record read, no replay), with the pen on
+/// the paper, on seven joints, and in a world it replays (a digital controller).
+#[test]
+fn a_linearisation_about_the_record_is_the_replayed_one() {
+    for name in [
+        "lissajous",
+        "handwriting-circle",
+        "arm7-circle",
+        "rate-1000",
+    ] {
+        let exp = experiment(name);
+        let force = exp.force_learning().is_some();
+        let mut learner = exp.learner().unwrap();
+        let mut rec = learner.new_record();
+        learner.run_trial(&mut rec).unwrap();
+        let (v, sigma) = (
+            learner.feedforward().to_vec(),
+            learner.force_correction().to_vec(),
+        );
+        let sim = learner.simulator();
+        sim.run_trial(2, &v, &sigma, &mut rec).unwrap();
+        let options = LinearizeOptions::for_learning();
+        let start = sim.start();
+        let replayed = sim
+            .linearize_with(2, &start, (&v, &sigma), force, &options)
+            .unwrap();
+        let mut about = sim
+            .linearize_with(1, &start, (&v, &sigma), force, &LinearizeOptions::exact())
+            .unwrap();
+        sim.linearize_about(&mut about, &rec, force, &options)
+            .unwrap();
+        assert_eq!(about.states, replayed.states, "{name}");
+        assert_eq!(about.outputs, replayed.outputs, "{name}");
+        assert_eq!(about.inputs, replayed.inputs, "{name}");
+        assert!(about.plant == replayed.plant, "{name}: the plants differ");
+    }
+}

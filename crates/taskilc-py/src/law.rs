@@ -7,7 +7,6 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use std::sync::{Arc, Mutex};
 use taskilc::learning::LearningLaw;
-use taskilc::learning::lifted::LiftedPlant;
 use taskilc::learning::model_based::{ModelLaw, ModelStep, TrialModel};
 
 /// A user's law: `law(e_prev, v_prev, context) -> v_next`. The first exception it raises (or a
@@ -88,7 +87,7 @@ impl PythonLaw {
         let context = Py::new(
             py,
             LawContext {
-                plant: model.plant().clone(),
+                model: model.clone(),
                 dim,
                 learned,
                 trial,
@@ -124,7 +123,7 @@ impl PythonLaw {
 /// its forward and adjoint passes, on the controller's samples.
 #[pyclass(module = "taskilc", name = "LawContext")]
 pub struct LawContext {
-    plant: LiftedPlant,
+    model: TrialModel,
     dim: usize,
     learned: usize,
     trial: usize,
@@ -141,7 +140,7 @@ impl LawContext {
     /// Controller samples of the errors: the rows of e_prev and of apply_G's result.
     #[getter]
     fn points(&self) -> usize {
-        self.plant.points()
+        self.model.points()
     }
 
     /// Samples whose v learns: the rows of v_prev and of apply_GT's result (fewer than points
@@ -163,11 +162,10 @@ impl LawContext {
             (self.learned, self.dim),
             "a change of v on the learned samples",
         )?;
-        let mut model = TrialModel::new(&self.plant, self.dim, self.learned);
-        let mut y = vec![0.0; model.outputs()];
-        model.forward(&x, &mut y);
+        let mut y = vec![0.0; self.model.outputs()];
+        self.model.forward(&x, &mut y);
         Ok(PyArray1::from_vec(py, y)
-            .reshape([self.plant.points(), self.dim])?
+            .reshape([self.model.points(), self.dim])?
             .into_any())
     }
 
@@ -180,12 +178,11 @@ impl LawContext {
             "LawContext",
             "w",
             w,
-            (self.plant.points(), self.dim),
+            (self.model.points(), self.dim),
             "a signal on the errors' samples",
         )?;
-        let mut model = TrialModel::new(&self.plant, self.dim, self.learned);
-        let mut x = vec![0.0; model.inputs()];
-        model.adjoint(&y, &mut x);
+        let mut x = vec![0.0; self.model.inputs()];
+        self.model.adjoint(&y, &mut x);
         Ok(PyArray1::from_vec(py, x)
             .reshape([self.learned, self.dim])?
             .into_any())
@@ -195,7 +192,7 @@ impl LawContext {
         format!(
             "LawContext(trial {}: the lifted model on {} controller samples, {} learned, {} task coordinates)",
             self.trial,
-            self.plant.points(),
+            self.model.points(),
             self.learned,
             self.dim
         )

@@ -285,7 +285,6 @@ pub fn learning(
             q: weights(&l.q, "q", DEFAULT_Q)?,
             r: weights(&l.r, "r", DEFAULT_R)?,
             s: weights(&l.s, "s", 0.0)?,
-            tolerance: taskilc::learning::model_based::CG_TOLERANCE,
         }),
         LawSpec::Gradient => Arc::new(Gradient {
             beta: beta(None)?,

@@ -342,17 +342,28 @@ impl Learner {
             _ => &rec.lambda,
         };
         if self.law.model_based().is_some() {
-            let model = self.model.as_deref_mut().unwrap_or(&mut self.sim);
             let lin = self
                 .linearization
                 .get_or_insert_with(|| Box::new(empty_linearization()));
-            linearize_model(
-                model,
-                lin,
-                trial,
-                (&self.v, &self.sigma),
-                self.force.is_some(),
-            )?;
+            match self.model.as_deref_mut() {
+                Some(model) => linearize_model(
+                    model,
+                    lin,
+                    trial,
+                    (&self.v, &self.sigma),
+                    self.force.is_some(),
+                )?,
+                // the plant is the model, and `rec` its trial with this v and σ
+                None => linearized(
+                    self.sim.linearize_about(
+                        lin,
+                        rec,
+                        self.force.is_some(),
+                        &LinearizeOptions::for_learning(),
+                    ),
+                    trial,
+                )?,
+            }
             self.last_step = self.updater.update_with_model(
                 self.law.as_ref(),
                 self.force.as_ref(),
@@ -417,7 +428,15 @@ pub(crate) fn linearize_model(
 ) -> Result<(), SimError> {
     let start = model.start();
     let options = LinearizeOptions::for_learning();
-    match model.linearize_into(lin, trial, &start, (v, sigma), learns_force, &options) {
+    linearized(
+        model.linearize_into(lin, trial, &start, (v, sigma), learns_force, &options),
+        trial,
+    )
+}
+
+/// A linearisation's failure as the trial's.
+fn linearized(result: Result<(), LinearizeError>, trial: usize) -> Result<(), SimError> {
+    match result {
         Ok(()) => Ok(()),
         Err(LinearizeError::Dynamics { time, source }) => Err(SimError::Dynamics {
             trial,

@@ -86,6 +86,9 @@ pub struct Updater {
     lambda: Vec<f64>,
     signal: Vec<f64>,
     scratch: Vec<f64>,
+    /// The model-based laws' model of the last trial (its storage and its top direction kept
+    /// for the next).
+    model: TrialModel,
 }
 
 impl Updater {
@@ -135,6 +138,7 @@ impl Updater {
             lambda: z.clone(),
             signal: z,
             scratch: vec![0.0; scratch],
+            model: TrialModel::default(),
         })
     }
 
@@ -225,8 +229,8 @@ impl Updater {
                 e[j * dim + c] = self.e[j][c];
             }
         }
-        let mut model = TrialModel::new(plant, dim, learned);
-        let step = model_law.step(&mut model, &e, &mut flat);
+        self.model.rebuild(plant, dim, learned);
+        let step = model_law.step(&mut self.model, &e, &mut flat);
         for j in 0..learned {
             for c in 0..dim {
                 self.v[j][c] = flat[j * dim + c];

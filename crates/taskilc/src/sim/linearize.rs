@@ -27,7 +27,8 @@ mod blocks;
 mod engine;
 
 use crate::learning::lifted::LiftedPlant;
-use crate::model::State;
+use crate::model::{JointVector, State};
+use crate::record::TrialRecord;
 use crate::sim::imperfect_world::ImperfectWorld;
 use crate::sim::simulator::Simulator;
 use crate::sim::stage::SolveError;
@@ -268,6 +269,75 @@ impl Simulator {
         result
     }
 
+    /// [`linearize_into`](Self::linearize_into) about the trial `rec` this simulator just ran
+    /// from its start with the signals `rec` holds: in the ideal world, with the compiled
+    /// kernel, the trial's recorded states and errors are the reference (the replay they would
+    /// be would give the same numbers), so only the differentiated samples are stepped; in any
+    /// other world, or for a trial of another length, the reference is replayed as
+    /// `linearize_into` does.
+    pub fn linearize_about(
+        &mut self,
+        lin: &mut Linearization,
+        rec: &TrialRecord,
+        learns_force: bool,
+        options: &LinearizeOptions,
+    ) -> Result<(), LinearizeError> {
+        self.linearizable()?;
+        let n = self.core.samples;
+        let dim = self.core.arm.robot.task().dim();
+        let dof = self.core.arm.robot.dof();
+        let recorded = rec.t.len() == n
+            && rec.v.len() == n
+            && rec.sigma.len() == n
+            && rec.q.len() == n * dof
+            && rec.qdot.len() == n * dof;
+        if self.imperfect.is_some() || !options.compiled_kernel || !recorded {
+            let start = self.start();
+            return self.linearize_into(
+                lin,
+                rec.trial,
+                &start,
+                (&rec.v, &rec.sigma),
+                learns_force,
+                options,
+            );
+        }
+        let sample = self.dispatch.sample;
+        let mut map = Compiled::new(&mut self.core, sample, dim, learns_force);
+        let shape = shape_of(&map, 1, dof);
+        let ny = shape.ny;
+        fill_inputs(&mut lin.inputs, &shape, (1, dim), (&rec.v, &rec.sigma));
+        lin.period = 1;
+        lin.states.clear();
+        lin.states.extend((0..n).map(|k| State {
+            q: JointVector::from_slice(&rec.q[k * dof..(k + 1) * dof]),
+            qdot: JointVector::from_slice(&rec.qdot[k * dof..(k + 1) * dof]),
+        }));
+        lin.outputs.resize(n * ny, 0.0);
+        for (k, y) in lin.outputs.chunks_exact_mut(ny).enumerate() {
+            for c in 0..dim {
+                y[c] = rec.dx[k][c];
+                y[dim + c] = rec.dx_dot[k][c];
+            }
+            if map.contact() {
+                y[2 * dim] = rec.lambda[k];
+            }
+        }
+        let dt = map.dt();
+        blocks::differentiate(
+            &mut map,
+            &shape,
+            &lin.inputs,
+            (&lin.states, &lin.outputs),
+            differencing(options, dt),
+            &mut lin.plant,
+        )
+        .map_err(|(j, source)| LinearizeError::Dynamics {
+            time: j as f64 * dt,
+            source,
+        })
+    }
+
     /// Whether [`linearize`](Self::linearize) can linearise this simulator's trials: refused
     /// for a pen that lifts, a sensor that delays its readings or differences the angles.
     pub fn linearizable(&self) -> Result<(), LinearizeError> {
@@ -296,28 +366,11 @@ fn linearize_by<M: SampleMap>(
     options: &LinearizeOptions,
     lin: &mut Linearization,
 ) -> Result<(), LinearizeError> {
-    let (n, dim, learns_force) = (map.samples(), map.dim(), map.learns_force());
-    let points = (n - 1) / r + 1;
     let dof = start.dof();
-    let shape = Shape {
-        nx: 2 * dof,
-        nz: dim + usize::from(learns_force),
-        ny: 2 * dim + usize::from(map.contact()),
-        points,
-        held: map.holds_input(),
-    };
-    let nz = shape.nz;
+    let shape = shape_of(map, r, dof);
     lin.period = r;
-    let inputs = &mut lin.inputs;
-    inputs.resize(points * nz, 0.0);
-    for j in 0..points {
-        for c in 0..dim {
-            inputs[j * nz + c] = v[j * r][c];
-        }
-        if learns_force {
-            inputs[j * nz + dim] = sigma[j * r];
-        }
-    }
+    fill_inputs(&mut lin.inputs, &shape, (r, map.dim()), (v, sigma));
+    let inputs = &lin.inputs;
     let dt = map.dt();
     let fail = |(j, source): (usize, SolveError)| LinearizeError::Dynamics {
         time: (j * r) as f64 * dt,
@@ -336,12 +389,48 @@ fn linearize_by<M: SampleMap>(
         &shape,
         inputs,
         (&lin.states, &lin.outputs),
-        Differencing {
-            stride: options.stride_at(r as f64 * dt),
-            one_sided: options.one_sided,
-            cubic: options.interpolation == Interpolation::Cubic,
-        },
+        differencing(options, r as f64 * dt),
         &mut lin.plant,
     )
     .map_err(fail)
+}
+
+/// The shape of the lifted plant of `map`'s trial on controller samples `r` grid steps apart,
+/// for an arm of `dof` joints.
+fn shape_of<M: SampleMap>(map: &M, r: usize, dof: usize) -> Shape {
+    let (n, dim, learns_force) = (map.samples(), map.dim(), map.learns_force());
+    Shape {
+        nx: 2 * dof,
+        nz: dim + usize::from(learns_force),
+        ny: 2 * dim + usize::from(map.contact()),
+        points: (n - 1) / r + 1,
+        held: map.holds_input(),
+    }
+}
+
+/// The reference inputs z_j = (v, σ) read off the grid at the controller samples `r` apart,
+/// into `inputs`: `dim` coordinates of v, then σ if the shape has an input more.
+fn fill_inputs(
+    inputs: &mut Vec<f64>,
+    shape: &Shape,
+    (r, dim): (usize, usize),
+    (v, sigma): (&[Vector3<f64>], &[f64]),
+) {
+    let (nz, points) = (shape.nz, shape.points);
+    inputs.resize(points * nz, 0.0);
+    for (j, z) in inputs.chunks_exact_mut(nz).enumerate() {
+        z[..dim].copy_from_slice(&v[j * r].as_slice()[..dim]);
+        if nz > dim {
+            z[dim] = sigma[j * r];
+        }
+    }
+}
+
+/// How `options` differentiate controller samples `period_s` apart.
+fn differencing(options: &LinearizeOptions, period_s: f64) -> Differencing {
+    Differencing {
+        stride: options.stride_at(period_s),
+        one_sided: options.one_sided,
+        cubic: options.interpolation == Interpolation::Cubic,
+    }
 }

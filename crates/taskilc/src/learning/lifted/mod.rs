@@ -211,6 +211,27 @@ impl LiftedPlant {
         self.d[j * ny * nz..(j + 1) * ny * nz].copy_from_slice(d);
     }
 
+    /// A_j, row-major.
+    pub(crate) fn a_block(&self, j: usize) -> &[f64] {
+        self.a(j)
+    }
+    /// B_j, row-major.
+    pub(crate) fn b_block(&self, j: usize) -> &[f64] {
+        self.b(j)
+    }
+    /// F_j, row-major.
+    pub(crate) fn f_block(&self, j: usize) -> &[f64] {
+        self.f(j)
+    }
+    /// C_j, row-major.
+    pub(crate) fn c_block(&self, j: usize) -> &[f64] {
+        self.c(j)
+    }
+    /// D_j, row-major.
+    pub(crate) fn d_block(&self, j: usize) -> &[f64] {
+        self.d(j)
+    }
+
     fn a(&self, j: usize) -> &[f64] {
         &self.a[j * self.nx * self.nx..(j + 1) * self.nx * self.nx]
     }

@@ -18,24 +18,27 @@
 //! ```
 //!
 //! Q, R, S are diagonal, one weight per task coordinate, the same at every sample (the costs
-//! are sums over the samples; only their ratios matter). The norm-optimal step is solved by
-//! conjugate gradients on its normal equations, which are symmetric positive definite for R > 0,
-//! each iteration one forward and one adjoint pass: O(P) per iteration, never the O(P³) of a
-//! dense solve, and it works on the lifted plant exactly as linearised (a continuous
+//! are sums over the samples; only their ratios matter). The norm-optimal step is solved
+//! exactly by one backward Riccati sweep and one forward pass on the model in its standard form
+//! ([`riccati`]): O(P·nx³) once, never the O(P³) of a dense solve, and unlike conjugate
+//! gradients on the normal equations (whose condition number 1 + q‖G‖²/r is about 10⁴ at the
+//! default weights, some 100 iterations of a forward and an adjoint pass each) its cost does not
+//! grow as R shrinks. It works on the lifted plant exactly as linearised (a continuous
 //! controller's interpolated input, the digital controller's hold and delay, the pen's
-//! constraint) with no second derivation (a Riccati sweep would need the state-space blocks in
-//! a standard form the interpolating input F_j does not have). R bounds its condition number by
-//! 1 + q‖G‖²/r. The inverse step is LSQR on G with damping √α, which is better conditioned than
-//! CG on GᵀG, and stopped after a few iterations is itself a regularisation. β = "auto" of the
-//! gradient law is [`GRADIENT_MARGIN`] times the largest step that makes the linear model's
-//! error fall monotonically in the Q-norm, 2 / ‖Q^½ G‖², with ‖Q^½ G‖ by Lanczos.
+//! constraint): the interpolated input's share F_j is folded into the standard form's B̃ and D̃
+//! ([`TrialModel`]). The inverse step is LSQR on G with damping √α, which is better conditioned
+//! than CG on GᵀG, and stopped after a few iterations is itself a regularisation. β = "auto" of
+//! the gradient law is [`GRADIENT_MARGIN`] times the largest step that makes the linear model's
+//! error fall monotonically in the Q-norm, 2 / ‖Q^½ G‖², with ‖Q^½ G‖ by Lanczos on the first
+//! trial and by power iterations from the last trial's top direction after it.
 
 pub mod model;
+pub mod riccati;
 
 pub use model::{ModelLaw, ModelStep, TrialModel};
 
 use crate::learning::laws::LearningLaw;
-use crate::math::solve::{conjugate_gradient, lsqr};
+use crate::math::solve::lsqr;
 use model::scale;
 use nalgebra::Vector3;
 
@@ -43,13 +46,6 @@ use nalgebra::Vector3;
 /// step that removes the error along G's top singular direction in one trial and shrinks every
 /// other direction's.
 pub const GRADIENT_MARGIN: f64 = 0.5;
-
-/// Relative residual the norm-optimal law's conjugate gradients stop at by default: on the
-/// paper's Lissajous run the errors of 10 trials agree with those at 1e-11 to 0.2 % and cost
-/// half as much.
-pub const CG_TOLERANCE: f64 = 1e-6;
-/// Most conjugate-gradient iterations per update.
-pub const CG_MAX_ITERATIONS: usize = 300;
 
 /// Norm-optimal ILC (Amann, Owens and Rogers 1996) in task space: the v that minimises the
 /// predicted `‖e_n‖²_Q + ‖v_n - v_{n-1}‖²_R + ‖v_n‖²_S` on the model of the trial just run
@@ -62,43 +58,17 @@ pub struct NormOptimal {
     pub r: [f64; 3],
     /// Weights of v itself, per task coordinate (1/N²): zeros for none.
     pub s: [f64; 3],
-    /// Relative residual the conjugate gradients stop at ([`CG_TOLERANCE`] by default).
-    pub tolerance: f64,
 }
 
 impl ModelLaw for NormOptimal {
     fn step(&self, model: &mut TrialModel, e: &[f64], v: &mut [f64]) -> ModelStep {
-        let dim = model.dim();
-        let (n, m) = (model.inputs(), model.outputs());
-        // b = -(Gᵀ Q e + S v)
-        let mut qe = e.to_vec();
-        scale(&mut qe, &self.q, dim, 1.0);
-        let mut b = vec![0.0; n];
-        model.adjoint(&qe, &mut b);
-        for (i, bi) in b.iter_mut().enumerate() {
-            *bi = -(*bi + self.s[i % dim] * v[i]);
-        }
-        let mut gd = vec![0.0; m];
-        let mut d = vec![0.0; n];
-        let solve = conjugate_gradient(
-            |p, out| {
-                model.forward(p, &mut gd);
-                scale(&mut gd, &self.q, dim, 1.0);
-                model.adjoint(&gd, out);
-                for (i, o) in out.iter_mut().enumerate() {
-                    *o += (self.r[i % dim] + self.s[i % dim]) * p[i];
-                }
-            },
-            &b,
-            &mut d,
-            self.tolerance,
-            CG_MAX_ITERATIONS,
-        );
+        let mut d = vec![0.0; model.inputs()];
+        model.norm_optimal_change((&self.q, &self.r, &self.s), e, v, &mut d);
         for (vi, di) in v.iter_mut().zip(&d) {
             *vi += di;
         }
         ModelStep {
-            solve: Some(solve),
+            solve: None,
             beta: None,
             model_norm: None,
         }
@@ -161,11 +131,10 @@ impl ModelLaw for Inverse {
     fn step(&self, model: &mut TrialModel, e: &[f64], v: &mut [f64]) -> ModelStep {
         let n = model.inputs();
         let minus_e: Vec<f64> = e.iter().map(|x| -x).collect();
-        let model = std::cell::RefCell::new(model);
         let (d, solve) = lsqr(
             n,
-            |x, y| model.borrow_mut().forward(x, y),
-            |y, x| model.borrow_mut().adjoint(y, x),
+            |x, y| model.forward(x, y),
+            |y, x| model.adjoint(y, x),
             &minus_e,
             self.regularization.sqrt(),
             1e-10,

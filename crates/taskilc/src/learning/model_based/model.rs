@@ -6,33 +6,112 @@ use crate::learning::lifted::LiftedPlant;
 use crate::math::krylov::top_singular;
 use crate::math::solve::Solved;
 
+/// Power iterations at most when ‖Q^½ G‖ is estimated from the last trial's top direction.
+const WARM_ITERATIONS: usize = 30;
+/// Relative change of the warm estimate of ‖Q^½ G‖² between two iterations it stops at: β
+/// needs no more (its margin leaves room for an estimate 29 % low).
+const WARM_TOLERANCE: f64 = 1e-4;
+
 /// The lifted model a model-based law learns with: δΔx = G δv on the controller's samples,
 /// from a lifted plant whose first `dim` inputs of each sample are v and first `dim` outputs
 /// are Δx; v of the samples from `learned` on is held (not an input). Vectors are
 /// sample-major: `inputs()` = learned·dim entries, `outputs()` = P·dim.
-#[derive(Debug)]
-pub struct TrialModel<'a> {
-    plant: &'a LiftedPlant,
+///
+/// It holds the plant's blocks restricted to v and Δx and in the standard form of a linear
+/// time-varying system: with ξ_j = δs_j - F_{j-1} δz_j (the state less the share of the
+/// sample's own input, F_{-1} = 0) the plant's `δs_{j+1} = A_j δs_j + B_j δz_j + F_j δz_{j+1}`,
+/// `δy_j = C_j δs_j + D_j δz_j` becomes
+///
+/// ```text
+/// ξ_{j+1} = A_j ξ_j + B̃_j δv_j,   B̃_j = A_j F_{j-1} + B_j
+/// δΔx_j   = C_j ξ_j + D̃_j δv_j,   D̃_j = C_j F_{j-1} + D_j
+/// ```
+///
+/// the form the forward and adjoint passes run on, and the norm-optimal law's Riccati sweep
+/// ([`riccati`](super::riccati)) needs.
+#[derive(Clone, Debug, Default)]
+pub struct TrialModel {
+    nx: usize,
     dim: usize,
+    points: usize,
     learned: usize,
-    z: Vec<f64>,
-    y: Vec<f64>,
+    /// A_j (nx × nx) for j = 0..P-2, row-major.
+    pub(super) a: Vec<f64>,
+    /// B̃_j (nx × dim) for j = 0..P-2.
+    pub(super) b: Vec<f64>,
+    /// C_j (dim × nx) for j = 0..P-1.
+    pub(super) c: Vec<f64>,
+    /// D̃_j (dim × dim) for j = 0..P-1.
+    pub(super) d: Vec<f64>,
+    /// The top right singular vector of Q^½ G found last (a warm start for the next trial's).
+    top: Vec<f64>,
 }
 
-impl<'a> TrialModel<'a> {
+impl TrialModel {
     /// The model of `plant` for `dim` task coordinates, v learned on the first `learned` samples.
-    pub fn new(plant: &'a LiftedPlant, dim: usize, learned: usize) -> Self {
+    pub fn new(plant: &LiftedPlant, dim: usize, learned: usize) -> Self {
+        let mut m = Self::default();
+        m.rebuild(plant, dim, learned);
+        m
+    }
+
+    /// The model of another trial's `plant` into this one's storage, keeping the top direction
+    /// of the last ‖Q^½ G‖ as the start of the next where the sizes agree.
+    pub fn rebuild(&mut self, plant: &LiftedPlant, dim: usize, learned: usize) {
         assert!(
             dim <= plant.inputs() && dim <= plant.outputs(),
             "task coordinates"
         );
-        let p = plant.points();
-        Self {
-            plant,
-            dim,
-            learned: learned.min(p),
-            z: vec![0.0; p * plant.inputs()],
-            y: vec![0.0; p * plant.outputs()],
+        let (nx, nz, p) = (plant.states(), plant.inputs(), plant.points());
+        let learned = learned.min(p);
+        if (nx, dim, p, learned) != (self.nx, self.dim, self.points, self.learned) {
+            self.top.clear();
+        }
+        (self.nx, self.dim, self.points, self.learned) = (nx, dim, p, learned);
+        let steps = p.saturating_sub(1);
+        self.a.resize(steps * nx * nx, 0.0);
+        self.b.resize(steps * nx * dim, 0.0);
+        self.c.resize(p * dim * nx, 0.0);
+        self.d.resize(p * dim * dim, 0.0);
+        // F_{j-1}'s first dim columns, each contiguous: dim × nx
+        let mut f = vec![0.0; dim * nx];
+        for j in 0..p {
+            let c_full = plant.c_block(j);
+            let d_full = plant.d_block(j);
+            self.c[j * dim * nx..(j + 1) * dim * nx].copy_from_slice(&c_full[..dim * nx]);
+            let folds = j >= 1 && {
+                let f_full = plant.f_block(j - 1);
+                for (k, full) in f_full.chunks_exact(nz).enumerate() {
+                    for c in 0..dim {
+                        f[c * nx + k] = full[c];
+                    }
+                }
+                f.iter().any(|&x| x != 0.0)
+            };
+            let d = &mut self.d[j * dim * dim..(j + 1) * dim * dim];
+            fold(
+                d,
+                dim,
+                &d_full[..dim * nz],
+                nz,
+                &c_full[..dim * nx],
+                nx,
+                folds.then_some(&f[..]),
+            );
+            if j + 1 < p {
+                let a_full = plant.a_block(j);
+                self.a[j * nx * nx..(j + 1) * nx * nx].copy_from_slice(a_full);
+                let b = &mut self.b[j * nx * dim..(j + 1) * nx * dim];
+                fold(
+                    b,
+                    dim,
+                    plant.b_block(j),
+                    nz,
+                    a_full,
+                    nx,
+                    folds.then_some(&f[..]),
+                );
+            }
         }
     }
 
@@ -43,7 +122,7 @@ impl<'a> TrialModel<'a> {
 
     /// Entries of an output vector: samples × task coordinates.
     pub fn outputs(&self) -> usize {
-        self.plant.points() * self.dim
+        self.points * self.dim
     }
 
     /// Task coordinates.
@@ -51,74 +130,217 @@ impl<'a> TrialModel<'a> {
         self.dim
     }
 
-    /// The lifted plant it restricts.
-    pub fn plant(&self) -> &LiftedPlant {
-        self.plant
+    /// Controller samples P.
+    pub fn points(&self) -> usize {
+        self.points
+    }
+
+    /// Samples whose v is learned.
+    pub fn learned(&self) -> usize {
+        self.learned
+    }
+
+    /// State dimension.
+    pub fn states(&self) -> usize {
+        self.nx
     }
 
     /// `de = G dv` by the forward pass.
-    pub fn forward(&mut self, dv: &[f64], de: &mut [f64]) {
-        let (nz, ny, m) = (self.plant.inputs(), self.plant.outputs(), self.dim);
-        self.z.fill(0.0);
-        for j in 0..self.learned {
-            self.z[j * nz..j * nz + m].copy_from_slice(&dv[j * m..(j + 1) * m]);
-        }
-        self.plant.forward(&self.z, &mut self.y);
-        for j in 0..self.plant.points() {
-            de[j * m..(j + 1) * m].copy_from_slice(&self.y[j * ny..j * ny + m]);
-        }
-    }
-
-    /// `dv = Gᵀ w` by the adjoint pass.
-    pub fn adjoint(&mut self, w: &[f64], dv: &mut [f64]) {
-        let (nz, ny, m) = (self.plant.inputs(), self.plant.outputs(), self.dim);
-        self.y.fill(0.0);
-        for j in 0..self.plant.points() {
-            self.y[j * ny..j * ny + m].copy_from_slice(&w[j * m..(j + 1) * m]);
-        }
-        self.plant.adjoint(&self.y, &mut self.z);
-        for j in 0..self.learned {
-            dv[j * m..(j + 1) * m].copy_from_slice(&self.z[j * nz..j * nz + m]);
+    pub fn forward(&self, dv: &[f64], de: &mut [f64]) {
+        let (nx, m, p) = (self.nx, self.dim, self.points);
+        assert!(dv.len() == self.inputs() && de.len() == self.outputs());
+        let mut xi = vec![0.0; nx];
+        let mut next = vec![0.0; nx];
+        for j in 0..p {
+            let dej = &mut de[j * m..(j + 1) * m];
+            gemv(&self.c[j * m * nx..(j + 1) * m * nx], nx, &xi, dej);
+            let input = (j < self.learned).then(|| &dv[j * m..(j + 1) * m]);
+            if let Some(u) = input {
+                gemv_add(&self.d[j * m * m..(j + 1) * m * m], m, u, dej);
+            }
+            if j + 1 < p {
+                gemv(&self.a[j * nx * nx..(j + 1) * nx * nx], nx, &xi, &mut next);
+                if let Some(u) = input {
+                    gemv_add(&self.b[j * nx * m..(j + 1) * nx * m], m, u, &mut next);
+                }
+                std::mem::swap(&mut xi, &mut next);
+            }
         }
     }
 
-    /// ‖Q^½ G‖₂ for the per-coordinate weights `q`, by Lanczos.
+    /// `dv = Gᵀ w` by the adjoint pass: the costate `p_j = C_jᵀ w_j + A_jᵀ p_{j+1}` and
+    /// `dv_j = D̃_jᵀ w_j + B̃_jᵀ p_{j+1}`.
+    pub fn adjoint(&self, w: &[f64], dv: &mut [f64]) {
+        let (nx, m, p) = (self.nx, self.dim, self.points);
+        assert!(w.len() == self.outputs() && dv.len() == self.inputs());
+        // p_{j+1}, then p_j
+        let mut later = vec![0.0; nx];
+        let mut here = vec![0.0; nx];
+        for j in (0..p).rev() {
+            let wj = &w[j * m..(j + 1) * m];
+            if j < self.learned {
+                let dvj = &mut dv[j * m..(j + 1) * m];
+                dvj.fill(0.0);
+                gemv_t_add(&self.d[j * m * m..(j + 1) * m * m], m, wj, dvj);
+                if j + 1 < p {
+                    gemv_t_add(&self.b[j * nx * m..(j + 1) * nx * m], m, &later, dvj);
+                }
+            }
+            here.fill(0.0);
+            gemv_t_add(&self.c[j * m * nx..(j + 1) * m * nx], nx, wj, &mut here);
+            if j + 1 < p {
+                gemv_t_add(
+                    &self.a[j * nx * nx..(j + 1) * nx * nx],
+                    nx,
+                    &later,
+                    &mut here,
+                );
+            }
+            std::mem::swap(&mut later, &mut here);
+        }
+    }
+
+    /// ‖Q^½ G‖₂ for the per-coordinate weights `q`: by Lanczos the first time, and from then on
+    /// (the next trial's model, through [`rebuild`](Self::rebuild)) by power iterations on
+    /// GᵀQG from the last top direction, which the model hardly turns between trials. Both
+    /// estimates are lower bounds that rise to the norm.
     pub fn weighted_norm(&mut self, q: &[f64; 3]) -> f64 {
         let (n, m, dim) = (self.inputs(), self.outputs(), self.dim);
+        if n == 0 {
+            return 0.0;
+        }
         let mut w = vec![0.0; m];
-        let top = {
-            let this = std::cell::RefCell::new(&mut *self);
-            top_singular(
-                n,
-                m,
-                |x, y| {
-                    this.borrow_mut().forward(x, y);
-                    scale(y, q, dim, 0.5);
-                },
-                |y, x| {
-                    w.copy_from_slice(y);
-                    scale(&mut w, q, dim, 0.5);
-                    this.borrow_mut().adjoint(&w, x);
-                },
-                60,
-                1e-6,
-            )
-        };
+        if self.top.len() == n {
+            let mut x = std::mem::take(&mut self.top);
+            let mut y = vec![0.0; n];
+            let mut previous = 0.0;
+            let mut estimate = 0.0;
+            for _ in 0..WARM_ITERATIONS {
+                // y = Gᵀ Q G x for a unit x: ‖y‖ ≤ ‖Q^½ G‖², rising to it
+                self.forward(&x, &mut w);
+                scale(&mut w, q, dim, 1.0);
+                self.adjoint(&w, &mut y);
+                estimate = norm(&y);
+                if estimate == 0.0 {
+                    break;
+                }
+                x.iter_mut()
+                    .zip(&y)
+                    .for_each(|(xi, yi)| *xi = yi / estimate);
+                if (estimate - previous).abs() <= WARM_TOLERANCE * estimate {
+                    break;
+                }
+                previous = estimate;
+            }
+            self.top = x;
+            return estimate.sqrt();
+        }
+        let top = top_singular(
+            n,
+            m,
+            |x, y| {
+                self.forward(x, y);
+                scale(y, q, dim, 0.5);
+            },
+            |y, x| {
+                w.copy_from_slice(y);
+                scale(&mut w, q, dim, 0.5);
+                self.adjoint(&w, x);
+            },
+            60,
+            1e-6,
+        );
+        self.top = top.right;
         top.sigma
+    }
+}
+
+/// `out = base[:, ..dim] + M F` (row-major; `base` of `base_cols` columns, M of `nx`, F given
+/// by its `dim` columns, each contiguous): B̃ = B + A F or D̃ = D + C F, or the base alone
+/// without F.
+fn fold(
+    out: &mut [f64],
+    dim: usize,
+    base: &[f64],
+    base_cols: usize,
+    m: &[f64],
+    nx: usize,
+    f: Option<&[f64]>,
+) {
+    for (r, row) in out.chunks_exact_mut(dim).enumerate() {
+        row.copy_from_slice(&base[r * base_cols..r * base_cols + dim]);
+        if let Some(f) = f {
+            let m_row = &m[r * nx..(r + 1) * nx];
+            for (o, f_col) in row.iter_mut().zip(f.chunks_exact(nx)) {
+                *o += dot(m_row, f_col);
+            }
+        }
+    }
+}
+
+fn norm(x: &[f64]) -> f64 {
+    x.iter().map(|v| v * v).sum::<f64>().sqrt()
+}
+
+/// `a · b` in four lanes (which the compiler keeps in one vector register).
+#[inline(always)]
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for i in 0..4 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// `y = M x` for a row-major M of `cols` columns and `y.len()` rows.
+#[inline(always)]
+pub(super) fn gemv(m: &[f64], cols: usize, x: &[f64], y: &mut [f64]) {
+    for (yr, row) in y.iter_mut().zip(m.chunks_exact(cols)) {
+        *yr = dot(row, x);
+    }
+}
+
+/// `y += M x` for a row-major M of `cols` columns and `y.len()` rows.
+#[inline(always)]
+pub(super) fn gemv_add(m: &[f64], cols: usize, x: &[f64], y: &mut [f64]) {
+    for (yr, row) in y.iter_mut().zip(m.chunks_exact(cols)) {
+        *yr += dot(row, x);
+    }
+}
+
+/// `x += Mᵀ y` for a row-major M of `cols` columns and `y.len()` rows.
+#[inline(always)]
+pub(super) fn gemv_t_add(m: &[f64], cols: usize, y: &[f64], x: &mut [f64]) {
+    for (&yr, row) in y.iter().zip(m.chunks_exact(cols)) {
+        for (xc, a) in x.iter_mut().zip(row) {
+            *xc += a * yr;
+        }
     }
 }
 
 /// `x[j·dim + c] *= weights[c]^power`.
 pub(super) fn scale(x: &mut [f64], weights: &[f64; 3], dim: usize, power: f64) {
-    for (i, xi) in x.iter_mut().enumerate() {
-        *xi *= weights[i % dim].powf(power);
+    let w: Vec<f64> = (0..dim).map(|c| weights[c].powf(power)).collect();
+    for chunk in x.chunks_exact_mut(dim) {
+        for (xi, wi) in chunk.iter_mut().zip(&w) {
+            *xi *= wi;
+        }
     }
 }
 
 /// What one model-based update did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ModelStep {
-    /// The iterative solve (none for the gradient law).
+    /// The iterative solve (LSQR for the inverse law; none for the others).
     pub solve: Option<Solved>,
     /// The step β used (gradient, inverse).
     pub beta: Option<f64>,

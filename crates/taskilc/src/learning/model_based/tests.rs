@@ -115,7 +115,7 @@ fn updated(
 #[test]
 fn the_models_passes_are_dual() {
     let p = plant();
-    let mut m = TrialModel::new(&p, DIM, 16);
+    let m = TrialModel::new(&p, DIM, 16);
     let mut r = noise(11);
     let x: Vec<f64> = (0..m.inputs()).map(|_| r()).collect();
     let y: Vec<f64> = (0..m.outputs()).map(|_| r()).collect();
@@ -137,12 +137,7 @@ fn the_models_passes_are_dual() {
 fn norm_optimal_is_its_closed_form() {
     let (q, r, s) = ([4.0, 1.0, 0.0], [1e-2, 3e-2, 0.0], [1e-3, 0.0, 0.0]);
     for window in [false, true] {
-        let law = NormOptimal {
-            q,
-            r,
-            s,
-            tolerance: 1e-13,
-        };
+        let law = NormOptimal { q, r, s };
         let (d, learned, v0, e) = updated(&law, window);
         let g = dense_gx(&plant(), learned);
         let n = learned * DIM;
@@ -200,4 +195,41 @@ fn inverse_is_the_tikhonov_inverse() {
             "beta {beta}, alpha {alpha}: relative error {err}"
         );
     }
+}
+
+/// ‖Q^½ G‖ of the next trial's model, by power iterations from the last one's top direction:
+/// a lower bound within the warm tolerance of the dense norm, after a model that differs.
+#[test]
+fn the_warm_norm_of_the_next_model_is_its_norm() {
+    let q: [f64; 3] = [2.0, 0.5, 0.0];
+    let dense_norm = |p: &LiftedPlant| {
+        let g = dense_gx(p, POINTS);
+        let sq = DMatrix::from_fn(POINTS * DIM, POINTS * DIM, |i, j| {
+            if i == j { q[i % DIM].sqrt() } else { 0.0 }
+        });
+        (sq * g).singular_values().max()
+    };
+    let first = plant();
+    let mut m = TrialModel::new(&first, DIM, POINTS);
+    let cold = m.weighted_norm(&q);
+    assert!((cold - dense_norm(&first)).abs() < 1e-9 * cold, "{cold}");
+    // the next trial's model: every block 3 % off
+    let mut next = first.clone();
+    let mut r = noise(5);
+    for j in 0..POINTS - 1 {
+        let scaled = |b: &[f64], r: &mut dyn FnMut() -> f64| -> Vec<f64> {
+            b.iter().map(|x| x * (1.0 + 0.06 * r())).collect()
+        };
+        let (a, b, f) = (
+            scaled(first.a_block(j), &mut r),
+            scaled(first.b_block(j), &mut r),
+            scaled(first.f_block(j), &mut r),
+        );
+        next.set_step(j, &a, &b, &f);
+    }
+    m.rebuild(&next, DIM, POINTS);
+    let warm = m.weighted_norm(&q);
+    let exact = dense_norm(&next);
+    assert!(warm <= exact * (1.0 + 1e-12), "{warm} above {exact}");
+    assert!((exact - warm) < 1e-4 * exact, "{warm} against {exact}");
 }
