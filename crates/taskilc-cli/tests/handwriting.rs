@@ -247,12 +247,16 @@ fn studies_write_figures_numbers_and_a_report() {
         "reset.png",
         "saturation.png",
         "saturation-saturated.png",
+        "laws.png",
+        "laws-pen.svg",
+        "inverse.png",
+        "inverse-roughness.png",
     ] {
         assert!(out.join(f).exists(), "{f} missing");
     }
     let j = json(&out.join("studies.json"));
     let studies = j["studies"].as_array().unwrap();
-    assert_eq!(studies.len(), 5);
+    assert_eq!(studies.len(), 8);
     let variant = |s: usize, v: usize| &studies[s]["variants"][v];
     // the noise floor lies far above the noiseless run's, and the Q-filter keeps v smooth
     let floor = |s, v| variant(s, v)["floor_rms_error_m"].as_f64().unwrap();
@@ -273,6 +277,36 @@ fn studies_write_figures_numbers_and_a_report() {
     assert!(floor(3, 2) > 10.0 * floor(3, 0));
     // saturation holds the error far above the unlimited run's
     assert!(floor(4, 1) > 100.0 * floor(4, 0));
+    // the laws: norm-optimal and the inverse far below the D-type law in 10 trials, on the
+    // Lissajous figure and on the hand-writing circle; the gradient law never rises
+    let errors = |s: usize, v: usize| -> Vec<f64> {
+        let m = variant(s, v)["rms_error_m"].as_array().unwrap();
+        m.iter().map(|x| x.as_f64().unwrap()).collect()
+    };
+    for (s, d, fast) in [(5, 0, [2, 4, 5]), (6, 0, [1, 3, 3])] {
+        for v in fast {
+            assert!(floor(s, v) < 0.1 * floor(s, d), "study {s}, law {v}");
+        }
+    }
+    for s in [5, 6] {
+        let g = errors(s, if s == 5 { 3 } else { 2 });
+        assert!(g.windows(2).all(|w| w[1] <= w[0]), "{g:?}");
+    }
+    // the inverse law: noise makes its v rough, regularisation smooths it; on a plant lighter
+    // than its model it runs away where the D-type law and the regularised inverse converge
+    let rough = |s: usize, v: usize| {
+        let r = variant(s, v)["v_roughness_n"].as_array().unwrap();
+        r.last().unwrap().as_f64().unwrap()
+    };
+    assert!(
+        rough(7, 1) > 5.0 * rough(7, 2),
+        "{} {}",
+        rough(7, 1),
+        rough(7, 2)
+    );
+    assert!(floor(7, 3) < 1e-6, "{}", floor(7, 3));
+    assert!(floor(7, 5) > 10.0 * errors(7, 5)[0], "{}", floor(7, 5));
+    assert!(floor(7, 4) < 1e-5 && floor(7, 6) < 1e-4);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("report:"), "{stdout}");
 }

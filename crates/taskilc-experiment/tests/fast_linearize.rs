@@ -440,7 +440,7 @@ fn a_linearisation_about_the_record_is_the_replayed_one() {
         let mut about = sim
             .linearize_with(1, &start, (&v, &sigma), force, &LinearizeOptions::exact())
             .unwrap();
-        sim.linearize_about(&mut about, &rec, force, &options)
+        sim.linearize_about(&mut about, &rec, (&v, &sigma), force, &options)
             .unwrap();
         assert_eq!(about.states, replayed.states, "{name}");
         assert_eq!(about.outputs, replayed.outputs, "{name}");

@@ -1,5 +1,6 @@
 //! What the studies are: each a question and the built-in experiments, with overrides, that
-//! answer it; the five of issue 13 ([`STUDIES`]).
+//! answer it ([`STUDIES`]): the five of an imperfect world, and three of the field's learning
+//! laws.
 
 /// One experiment of a study: a built-in experiment, with overrides.
 #[derive(Clone, Copy, Debug)]
@@ -40,8 +41,8 @@ const fn v(label: &'static str, preset: &'static str, set: &'static [&'static st
     Variant { label, preset, set }
 }
 
-/// The five studies of issue 13.
-pub const STUDIES: [Study; 5] = [
+/// The studies: five of an imperfect world, three of the field's learning laws.
+pub const STUDIES: [Study; 8] = [
     Study {
         slug: "noise",
         title: "1. Measurement noise over 200 trials, with and without a Q-filter",
@@ -112,6 +113,117 @@ pub const STUDIES: [Study; 5] = [
             v("saturating at 1.0, 0.5, 0.1, 0.02 N m", "saturation", &[]),
         ],
         second: Some(Quantity::Saturation),
+    },
+    Study {
+        slug: "laws",
+        title: "6. The field's learning laws on the Lissajous figure",
+        question: "How fast does each of the field's standard learning laws learn the paper's Lissajous figure in task space, through the Jacobian's transpose and with no inverse kinematics, and which of them fall every trial?",
+        variants: &[
+            v("D-type (eq. 3)", "lissajous", &[]),
+            v(
+                "PD, phi_p = 20",
+                "lissajous",
+                &["learning.law=PD", "learning.phi_p=20"],
+            ),
+            v("norm-optimal", "lissajous", &["learning.law=norm-optimal"]),
+            v(
+                "gradient, beta auto",
+                "lissajous",
+                &["learning.law=gradient"],
+            ),
+            v(
+                "inverse, 20 LSQR iterations",
+                "lissajous",
+                &["learning.law=inverse"],
+            ),
+            v(
+                "inverse, 100 LSQR iterations",
+                "lissajous",
+                &["learning.law=inverse", "learning.iterations=100"],
+            ),
+        ],
+        second: None,
+    },
+    Study {
+        slug: "laws-pen",
+        title: "7. The learning laws on the hand-writing circle, the pressing force learned too",
+        question: "Do the model-based laws carry over to the hand-writing robot, whose pen is held on the paper by a constraint and whose pressing force is learned by eq. 27 alongside?",
+        variants: &[
+            v("D-type (eq. 3)", "handwriting-circle", &[]),
+            v(
+                "norm-optimal",
+                "handwriting-circle",
+                &["learning.law=norm-optimal"],
+            ),
+            v(
+                "gradient, beta auto",
+                "handwriting-circle",
+                &["learning.law=gradient"],
+            ),
+            v(
+                "inverse, 20 LSQR iterations",
+                "handwriting-circle",
+                &["learning.law=inverse"],
+            ),
+        ],
+        second: None,
+    },
+    Study {
+        slug: "inverse",
+        title: "8. The inverse-model law where the model is wrong",
+        question: "The inverse law trusts the nominal model: what do sensor noise, a heavier plant and a lighter one, both with friction, do to it, and what does Tikhonov's regularisation buy?",
+        variants: &[
+            v("noise, D-type (eq. 3)", "noise", &["learning.trials=40"]),
+            v(
+                "noise, inverse, alpha = 0",
+                "noise",
+                &[
+                    "learning.trials=40",
+                    "learning.law=inverse",
+                    "learning.iterations=100",
+                ],
+            ),
+            v(
+                "noise, inverse, alpha = 1e-4",
+                "noise",
+                &[
+                    "learning.trials=40",
+                    "learning.law=inverse",
+                    "learning.iterations=100",
+                    "learning.regularization=1e-4",
+                ],
+            ),
+            v(
+                "1.2 x heavier, friction, inverse, alpha = 0",
+                "mismatch-friction",
+                &["learning.law=inverse", "learning.iterations=100"],
+            ),
+            v(
+                "0.3 x lighter, friction, D-type",
+                "mismatch-friction",
+                &["plant.mass_scale=0.3"],
+            ),
+            v(
+                "0.3 x lighter, friction, inverse, alpha = 0",
+                "mismatch-friction",
+                &[
+                    "plant.mass_scale=0.3",
+                    "learning.law=inverse",
+                    "learning.iterations=100",
+                ],
+            ),
+            v(
+                "0.3 x lighter, friction, inverse, alpha = 1e-5",
+                "mismatch-friction",
+                &[
+                    "plant.mass_scale=0.3",
+                    "learning.law=inverse",
+                    "learning.iterations=100",
+                    "learning.regularization=1e-5",
+                ],
+            ),
+        ],
+        second: Some(Quantity::Roughness),
     },
 ];
 

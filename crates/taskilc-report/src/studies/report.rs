@@ -98,11 +98,13 @@ fn variant_json(o: &VariantOutcome) -> serde_json::Value {
 }
 
 fn report_html(outcomes: &[Vec<VariantOutcome>]) -> String {
-    let mut h = head("taskilc: a real robot is not the model");
+    let mut h = head("taskilc: studies");
     h.push_str(
-        r#"<h1>A real robot is not the model</h1>
+        r#"<h1>Studies: a real robot is not the model, and the field's learning laws</h1>
 <p>Five studies of the Lissajous experiment of Section III in an imperfect world: sensor noise,
 a mismatched plant with friction, a digital controller, reset errors, saturating actuators.
+Three of the field's learning laws in task space: on the Lissajous figure, on the hand-writing
+circle, and the inverse-model law where the model is wrong.
 Every experiment is built in (<code>taskilc run NAME</code>); every number is in
 <a href="studies.json">studies.json</a>. The floor is the mean RMS error over the last tenth of
 the trials.</p>

@@ -358,6 +358,7 @@ impl Learner {
                     self.sim.linearize_about(
                         lin,
                         rec,
+                        (&self.v, &self.sigma),
                         self.force.is_some(),
                         &LinearizeOptions::for_learning(),
                     ),

@@ -270,15 +270,16 @@ impl Simulator {
     }
 
     /// [`linearize_into`](Self::linearize_into) about the trial `rec` this simulator just ran
-    /// from its start with the signals `rec` holds: in the ideal world, with the compiled
-    /// kernel, the trial's recorded states and errors are the reference (the replay they would
-    /// be would give the same numbers), so only the differentiated samples are stepped; in any
-    /// other world, or for a trial of another length, the reference is replayed as
-    /// `linearize_into` does.
+    /// from its start with the learned signals `(v, σ)`: in the ideal world, with the compiled
+    /// kernel, the trial's recorded states and errors are the reference (the replay would give
+    /// the same numbers, bit for bit), so only the differentiated samples are stepped; in any
+    /// other world, or from a record that does not hold every sample's state and errors (a
+    /// sweep's lean record), the reference is replayed as `linearize_into` does.
     pub fn linearize_about(
         &mut self,
         lin: &mut Linearization,
         rec: &TrialRecord,
+        (v, sigma): (&[Vector3<f64>], &[f64]),
         learns_force: bool,
         options: &LinearizeOptions,
     ) -> Result<(), LinearizeError> {
@@ -286,27 +287,26 @@ impl Simulator {
         let n = self.core.samples;
         let dim = self.core.arm.robot.task().dim();
         let dof = self.core.arm.robot.dof();
-        let recorded = rec.t.len() == n
-            && rec.v.len() == n
-            && rec.sigma.len() == n
-            && rec.q.len() == n * dof
-            && rec.qdot.len() == n * dof;
+        let recorded = rec.q.len() == n * dof
+            && rec.qdot.len() == n * dof
+            && rec.dx.len() == n
+            && rec.dx_dot.len() == n
+            && rec.lambda.len() == n;
         if self.imperfect.is_some() || !options.compiled_kernel || !recorded {
             let start = self.start();
-            return self.linearize_into(
-                lin,
-                rec.trial,
-                &start,
-                (&rec.v, &rec.sigma),
-                learns_force,
-                options,
-            );
+            return self.linearize_into(lin, rec.trial, &start, (v, sigma), learns_force, options);
         }
         let sample = self.dispatch.sample;
         let mut map = Compiled::new(&mut self.core, sample, dim, learns_force);
         let shape = shape_of(&map, 1, dof);
         let ny = shape.ny;
-        fill_inputs(&mut lin.inputs, &shape, (1, dim), (&rec.v, &rec.sigma));
+        if v.len() != n || sigma.len() != n {
+            return Err(LinearizeError::Signals {
+                got: v.len().min(sigma.len()),
+                expected: n,
+            });
+        }
+        fill_inputs(&mut lin.inputs, &shape, (1, dim), (v, sigma));
         lin.period = 1;
         lin.states.clear();
         lin.states.extend((0..n).map(|k| State {
