@@ -381,6 +381,34 @@ fn linearize(c: &mut Criterion) {
     group.finish();
 }
 
+/// A trial of each learning law's run against the D-type law's, on the Lissajous figure and the
+/// hand-writing circle: ten trials from the start (the model-based laws' linearisation and
+/// update included), per trial.
+fn laws(c: &mut Criterion) {
+    let mut group = c.benchmark_group("laws");
+    group.sample_size(10);
+    for name in ["lissajous", "handwriting-circle"] {
+        for law in ["D", "norm-optimal", "gradient", "inverse"] {
+            let set = taskilc_experiment::Override::parse(&format!("learning.law={law}")).unwrap();
+            let exp = taskilc_experiment::Source::preset(name)
+                .unwrap()
+                .load(&[set])
+                .unwrap();
+            let (exp, integration) = (exp.experiment, exp.integration);
+            group.bench_function(format!("{name}: 10 trials, {law}"), |b| {
+                b.iter(|| {
+                    let mut learner = exp.learner_with(integration).unwrap();
+                    let mut rec = learner.new_record();
+                    for _ in 0..10 {
+                        learner.run_trial(&mut rec).unwrap();
+                    }
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
     kernels,
@@ -389,7 +417,8 @@ criterion_group!(
     arm7,
     realities,
     certificate,
-    linearize
+    linearize,
+    laws
 );
 criterion_main!(benches);
 

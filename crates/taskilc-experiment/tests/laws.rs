@@ -145,3 +145,34 @@ fn every_law_runs_in_every_world() {
         }
     }
 }
+
+/// A model-based law is refused at load where the trial has no linear model (a pen that lifts,
+/// a delayed sensor, a differenced velocity), on one line naming the law and the reason, as
+/// every command that loads the file refuses it; the paper's laws run there.
+#[test]
+fn a_model_based_law_is_refused_at_load_where_there_is_no_linear_model() {
+    for (preset, sets, reason) in [
+        ("handwriting-word", vec![], "contact.lift"),
+        ("rate-1000", vec!["sensing.delay_samples=1"], "delay"),
+        (
+            "rate-1000",
+            vec!["sensing.velocity=\"difference\""],
+            "velocity",
+        ),
+    ] {
+        for law in ["norm-optimal", "gradient", "inverse"] {
+            let mut all: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+            all.push(Override::parse(&format!("learning.law={law}")).unwrap());
+            let source = taskilc_experiment::Source::preset(preset).unwrap();
+            let message = source.load(&all).map(|_| ()).expect_err(preset).to_string();
+            assert!(
+                message.contains("learning.law") && message.contains(reason),
+                "{preset} {law}: {message}"
+            );
+            assert_eq!(message.lines().count(), 1, "{message}");
+        }
+        let all: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+        let source = taskilc_experiment::Source::preset(preset).unwrap();
+        assert!(source.load(&all).is_ok(), "{preset}: the D-type law");
+    }
+}

@@ -224,5 +224,8 @@ pub fn with_law(
         source: loaded.source.clone(),
         calls: Mutex::new(0),
     });
+    // the rules a law has a part in (a model-based law needs a linearisable world)
+    exp.check_reusing(loaded.integration)
+        .map_err(|e| errors::argument(py, &loaded.source, e))?;
     Ok((exp, error))
 }

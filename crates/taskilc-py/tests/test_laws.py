@@ -67,3 +67,13 @@ def test_a_failing_law_stops_the_run_with_its_error():
         exp.run(law=lambda e, v, c: v[:10])
     with pytest.raises(taskilc.ExperimentError, match="law"):
         exp.run(law=3)
+
+
+def test_a_python_law_is_refused_where_there_is_no_linear_model():
+    # a pen that lifts between strokes switches its dynamics: no lifted model to give a law,
+    # refused before any trial as the CLI refuses a model-based law there
+    exp = taskilc.Experiment.preset("handwriting-word").with_params({"learning.trials": 1})
+    with pytest.raises(taskilc.ExperimentError, match="contact.lift"):
+        exp.run(law=lambda e, v, c: v)
+    with pytest.raises(taskilc.ExperimentError, match="linear model"):
+        exp.with_params({"learning.law": "norm-optimal"})

@@ -72,17 +72,6 @@ impl Experiment {
         };
         let sim =
             Simulator::new(setup).map_err(|e| ExperimentError::about("plant", e.to_string()))?;
-        if self.learning.model_based().is_some() {
-            sim.linearizable().map_err(|e| {
-                ExperimentError::about(
-                    "learning.law",
-                    format!(
-                        "\"{}\" learns on the trial's linear model, and {e}",
-                        self.learning.name()
-                    ),
-                )
-            })?;
-        }
         // a model-based law linearises the nominal model, not the world it runs in
         let model = match self.learning.model_based() {
             Some(_) if self.realities.model() != self.realities => {

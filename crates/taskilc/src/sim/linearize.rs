@@ -33,7 +33,7 @@ use crate::sim::imperfect_world::ImperfectWorld;
 use crate::sim::simulator::Simulator;
 use crate::sim::stage::SolveError;
 use crate::world::Realities;
-use crate::world::sensing::VelocityEstimate;
+use crate::world::sensing::{Sensing, VelocityEstimate};
 use blocks::{Differencing, Shape};
 use engine::{Compiled, General, SampleMap};
 use nalgebra::Vector3;
@@ -341,19 +341,27 @@ impl Simulator {
     /// Whether [`linearize`](Self::linearize) can linearise this simulator's trials: refused
     /// for a pen that lifts, a sensor that delays its readings or differences the angles.
     pub fn linearizable(&self) -> Result<(), LinearizeError> {
-        if self.hybrid.is_some() {
-            return Err(LinearizeError::PenLifts);
-        }
-        if let Some((sensing, _)) = self.imperfect.as_ref().and_then(|w| w.digital()) {
-            if sensing.delay_samples > 0 {
-                return Err(LinearizeError::SensorDelay(sensing.delay_samples));
-            }
-            if !matches!(sensing.velocity, VelocityEstimate::Exact) {
-                return Err(LinearizeError::VelocityEstimate);
-            }
-        }
-        Ok(())
+        let sensing = self.imperfect.as_ref().and_then(|w| w.digital());
+        linearizable(self.hybrid.is_some(), sensing.map(|(s, _)| s))
     }
+}
+
+/// Whether a trial can be linearised: not with a pen that lifts (`pen_lifts`), nor a digital
+/// controller's `sensing` that delays its readings or differences the angles. The one rule
+/// [`Simulator::linearizable`] and an experiment's model-based law are refused by.
+pub fn linearizable(pen_lifts: bool, sensing: Option<&Sensing>) -> Result<(), LinearizeError> {
+    if pen_lifts {
+        return Err(LinearizeError::PenLifts);
+    }
+    if let Some(sensing) = sensing {
+        if sensing.delay_samples > 0 {
+            return Err(LinearizeError::SensorDelay(sensing.delay_samples));
+        }
+        if !matches!(sensing.velocity, VelocityEstimate::Exact) {
+            return Err(LinearizeError::VelocityEstimate);
+        }
+    }
+    Ok(())
 }
 
 /// The trial linearised through `map` into `lin`, on the controller samples `r` grid steps

@@ -50,7 +50,7 @@ mod trial;
 pub use grid::DesiredTable;
 pub use hybrid::{PenEvent, pen_metrics};
 pub use kernels::{Kernel, KernelChoice, KernelError};
-pub use linearize::{Interpolation, Linearization, LinearizeError, LinearizeOptions};
+pub use linearize::{Interpolation, Linearization, LinearizeError, LinearizeOptions, linearizable};
 pub use lockstep::LockstepKey;
 pub use simulator::{Simulator, SimulatorSetup};
 pub use stage::{Contact, SimError, SolveError, TaskSample};

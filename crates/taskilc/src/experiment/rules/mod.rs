@@ -129,6 +129,18 @@ pub(crate) fn validate(
             why,
         ));
     }
+    if e.learning.model_based().is_some() {
+        let lifts = e.contact.is_some_and(|c| c.lift.is_some());
+        crate::sim::linearizable(lifts, e.realities.sensing.as_ref()).map_err(|why| {
+            ExperimentError::about(
+                "learning.law",
+                format!(
+                    "\"{}\" learns on the trial's linear model, and {why}",
+                    e.learning.name()
+                ),
+            )
+        })?;
+    }
     if e.trials == 0 {
         return Err(ExperimentError::new(
             "learning.trials",
