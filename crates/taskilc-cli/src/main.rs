@@ -145,7 +145,7 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
-    /// Run the imperfect-world studies (sensor noise with and without a Q-filter, a heavier robot with friction, digital controllers at 1000, 250 and 100 Hz, reset errors, torque saturation): their figures, studies.json and an HTML report
+    /// Run the studies: five of an imperfect world (sensor noise with and without a Q-filter, a heavier robot with friction, digital controllers at 1000, 250 and 100 Hz, reset errors, torque saturation) and three of the learning laws (on the Lissajous figure, on the hand-writing circle, the inverse law where the model is wrong): their figures, studies.json and an HTML report
     Studies {
         /// Output folder (default: out/studies).
         #[arg(long)]
