@@ -147,21 +147,38 @@ impl TrialModel {
 
     /// `de = G dv` by the forward pass.
     pub fn forward(&self, dv: &[f64], de: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx2")]
+            fn with_avx2(model: &TrialModel, dv: &[f64], de: &mut [f64]) {
+                model.forward_with::<true>(dv, de)
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2 (checked just above).
+                return unsafe { with_avx2(self, dv, de) };
+            }
+        }
+        self.forward_with::<false>(dv, de)
+    }
+
+    /// [`forward`](Self::forward), four lanes at a time with `WIDE`.
+    #[inline(always)]
+    pub(super) fn forward_with<const WIDE: bool>(&self, dv: &[f64], de: &mut [f64]) {
         let (nx, m, p) = (self.nx, self.dim, self.points);
         assert!(dv.len() == self.inputs() && de.len() == self.outputs());
         let mut xi = vec![0.0; nx];
         let mut next = vec![0.0; nx];
         for j in 0..p {
             let dej = &mut de[j * m..(j + 1) * m];
-            gemv(&self.c[j * m * nx..(j + 1) * m * nx], nx, &xi, dej);
+            gemv::<WIDE>(&self.c[j * m * nx..(j + 1) * m * nx], nx, &xi, dej);
             let input = (j < self.learned).then(|| &dv[j * m..(j + 1) * m]);
             if let Some(u) = input {
-                gemv_add(&self.d[j * m * m..(j + 1) * m * m], m, u, dej);
+                gemv_add::<WIDE>(&self.d[j * m * m..(j + 1) * m * m], m, u, dej);
             }
             if j + 1 < p {
-                gemv(&self.a[j * nx * nx..(j + 1) * nx * nx], nx, &xi, &mut next);
+                gemv::<WIDE>(&self.a[j * nx * nx..(j + 1) * nx * nx], nx, &xi, &mut next);
                 if let Some(u) = input {
-                    gemv_add(&self.b[j * nx * m..(j + 1) * nx * m], m, u, &mut next);
+                    gemv_add::<WIDE>(&self.b[j * nx * m..(j + 1) * nx * m], m, u, &mut next);
                 }
                 std::mem::swap(&mut xi, &mut next);
             }
@@ -171,6 +188,23 @@ impl TrialModel {
     /// `dv = Gᵀ w` by the adjoint pass: the costate `p_j = C_jᵀ w_j + A_jᵀ p_{j+1}` and
     /// `dv_j = D̃_jᵀ w_j + B̃_jᵀ p_{j+1}`.
     pub fn adjoint(&self, w: &[f64], dv: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx2")]
+            fn with_avx2(model: &TrialModel, w: &[f64], dv: &mut [f64]) {
+                model.adjoint_with::<true>(w, dv)
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2 (checked just above).
+                return unsafe { with_avx2(self, w, dv) };
+            }
+        }
+        self.adjoint_with::<false>(w, dv)
+    }
+
+    /// [`adjoint`](Self::adjoint), four lanes at a time with `WIDE`.
+    #[inline(always)]
+    pub(super) fn adjoint_with<const WIDE: bool>(&self, w: &[f64], dv: &mut [f64]) {
         let (nx, m, p) = (self.nx, self.dim, self.points);
         assert!(w.len() == self.outputs() && dv.len() == self.inputs());
         // p_{j+1}, then p_j
@@ -181,15 +215,15 @@ impl TrialModel {
             if j < self.learned {
                 let dvj = &mut dv[j * m..(j + 1) * m];
                 dvj.fill(0.0);
-                gemv_t_add(&self.d[j * m * m..(j + 1) * m * m], m, wj, dvj);
+                gemv_t_add::<WIDE>(&self.d[j * m * m..(j + 1) * m * m], m, wj, dvj);
                 if j + 1 < p {
-                    gemv_t_add(&self.b[j * nx * m..(j + 1) * nx * m], m, &later, dvj);
+                    gemv_t_add::<WIDE>(&self.b[j * nx * m..(j + 1) * nx * m], m, &later, dvj);
                 }
             }
             here.fill(0.0);
-            gemv_t_add(&self.c[j * m * nx..(j + 1) * m * nx], nx, wj, &mut here);
+            gemv_t_add::<WIDE>(&self.c[j * m * nx..(j + 1) * m * nx], nx, wj, &mut here);
             if j + 1 < p {
-                gemv_t_add(
+                gemv_t_add::<WIDE>(
                     &self.a[j * nx * nx..(j + 1) * nx * nx],
                     nx,
                     &later,
@@ -272,7 +306,7 @@ fn fold(
         if let Some(f) = f {
             let m_row = &m[r * nx..(r + 1) * nx];
             for (o, f_col) in row.iter_mut().zip(f.chunks_exact(nx)) {
-                *o += dot(m_row, f_col);
+                *o += dot::<false>(m_row, f_col);
             }
         }
     }
@@ -282,18 +316,68 @@ fn norm(x: &[f64]) -> f64 {
     x.iter().map(|v| v * v).sum::<f64>().sqrt()
 }
 
-/// `a · b` in four lanes (which the compiler keeps in one vector register).
+/// `y += alpha x`: with `WIDE`, four entries at a time in AVX2 registers (a multiply, then an
+/// add: the scalar code's operations, the same bits).
 #[inline(always)]
-pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+pub(super) fn axpy<const WIDE: bool>(alpha: f64, x: &[f64], y: &mut [f64]) {
+    let n = y.len().min(x.len());
+    let mut done = 0;
+    #[cfg(target_arch = "x86_64")]
+    if WIDE {
+        use std::arch::x86_64::{
+            _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd,
+        };
+        // SAFETY: WIDE is set only by code compiled with AVX2 enabled, called once the CPU
+        // is known to have it; every load and store is of four entries below n.
+        unsafe {
+            let a = _mm256_set1_pd(alpha);
+            while done + 4 <= n {
+                let xv = _mm256_loadu_pd(x.as_ptr().add(done));
+                let yv = _mm256_loadu_pd(y.as_ptr().add(done));
+                _mm256_storeu_pd(
+                    y.as_mut_ptr().add(done),
+                    _mm256_add_pd(yv, _mm256_mul_pd(a, xv)),
+                );
+                done += 4;
+            }
+        }
+    }
+    for (yi, xi) in y[done..n].iter_mut().zip(&x[done..n]) {
+        *yi += alpha * xi;
+    }
+}
+
+/// `a · b` in four lanes, summed `(l0 + l1) + (l2 + l3)` and then the tail: with `WIDE` the
+/// lanes are one AVX2 register (the same operations in the same order, the same bits).
+#[inline(always)]
+pub(super) fn dot<const WIDE: bool>(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let body = n - n % 4;
+    let tail: f64 = a[body..n].iter().zip(&b[body..n]).map(|(x, y)| x * y).sum();
+    #[cfg(target_arch = "x86_64")]
+    if WIDE {
+        use std::arch::x86_64::{
+            _mm_add_sd, _mm_cvtsd_f64, _mm_hadd_pd, _mm_unpackhi_pd, _mm256_add_pd,
+            _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_loadu_pd, _mm256_mul_pd,
+            _mm256_setzero_pd,
+        };
+        // SAFETY: WIDE is set only by code compiled with AVX2 enabled, called once the CPU is
+        // known to have it; every load is of four entries below `body`.
+        let lanes = unsafe {
+            let mut s = _mm256_setzero_pd();
+            for i in (0..body).step_by(4) {
+                let x = _mm256_loadu_pd(a.as_ptr().add(i));
+                let y = _mm256_loadu_pd(b.as_ptr().add(i));
+                s = _mm256_add_pd(s, _mm256_mul_pd(x, y));
+            }
+            // (l0 + l1), (l2 + l3), then their sum
+            let pairs = _mm_hadd_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd(s, 1));
+            _mm_cvtsd_f64(_mm_add_sd(pairs, _mm_unpackhi_pd(pairs, pairs)))
+        };
+        return lanes + tail;
+    }
     let mut acc = [0.0; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    for (x, y) in ca.zip(cb) {
+    for (x, y) in a[..body].chunks_exact(4).zip(b[..body].chunks_exact(4)) {
         for i in 0..4 {
             acc[i] += x[i] * y[i];
         }
@@ -303,27 +387,25 @@ pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// `y = M x` for a row-major M of `cols` columns and `y.len()` rows.
 #[inline(always)]
-pub(super) fn gemv(m: &[f64], cols: usize, x: &[f64], y: &mut [f64]) {
+pub(super) fn gemv<const WIDE: bool>(m: &[f64], cols: usize, x: &[f64], y: &mut [f64]) {
     for (yr, row) in y.iter_mut().zip(m.chunks_exact(cols)) {
-        *yr = dot(row, x);
+        *yr = dot::<WIDE>(row, x);
     }
 }
 
 /// `y += M x` for a row-major M of `cols` columns and `y.len()` rows.
 #[inline(always)]
-pub(super) fn gemv_add(m: &[f64], cols: usize, x: &[f64], y: &mut [f64]) {
+pub(super) fn gemv_add<const WIDE: bool>(m: &[f64], cols: usize, x: &[f64], y: &mut [f64]) {
     for (yr, row) in y.iter_mut().zip(m.chunks_exact(cols)) {
-        *yr += dot(row, x);
+        *yr += dot::<WIDE>(row, x);
     }
 }
 
 /// `x += Mᵀ y` for a row-major M of `cols` columns and `y.len()` rows.
 #[inline(always)]
-pub(super) fn gemv_t_add(m: &[f64], cols: usize, y: &[f64], x: &mut [f64]) {
+pub(super) fn gemv_t_add<const WIDE: bool>(m: &[f64], cols: usize, y: &[f64], x: &mut [f64]) {
     for (&yr, row) in y.iter().zip(m.chunks_exact(cols)) {
-        for (xc, a) in x.iter_mut().zip(row) {
-            *xc += a * yr;
-        }
+        axpy::<WIDE>(yr, row, x);
     }
 }
 

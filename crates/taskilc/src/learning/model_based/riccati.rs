@@ -21,15 +21,7 @@
 //! (for the samples after the learning window, where v is held, H, K and g drop out), and then
 //! the forward pass from ξ_0 = 0 gives d. It is the same d as `(GᵀQG + R + S)⁻¹(-GᵀQe - S v)`.
 
-use super::model::{TrialModel, gemv, gemv_add, gemv_t_add};
-
-/// `y += alpha x`.
-#[inline(always)]
-fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
-    for (yi, xi) in y.iter_mut().zip(x) {
-        *yi += alpha * xi;
-    }
-}
+use super::model::{TrialModel, axpy, gemv, gemv_add, gemv_t_add};
 
 /// The factors of a small symmetric positive semi-definite matrix, `H = L diag(d) Lᵀ`; a pivot
 /// below `1e-13` of the largest diagonal entry is a direction H does not weigh, solved as 0
@@ -105,7 +97,7 @@ impl TrialModel {
                 v: &[f64],
                 d: &mut [f64],
             ) {
-                model.sweep_any(weights, e, v, d)
+                model.sweep_any::<true>(weights, e, v, d)
             }
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU has AVX2 (checked just above). Without FMA the operations and
@@ -113,33 +105,48 @@ impl TrialModel {
                 return unsafe { with_avx2(self, weights, e, v, d) };
             }
         }
-        self.sweep_any(weights, e, v, d)
+        self.sweep_any::<false>(weights, e, v, d)
     }
 
-    /// The sweep for this model's state dimension: compiled for each of 4 to 14 states (2 to 7
-    /// joints), where the blocks' sizes are constants the compiler unrolls, else for any.
+    /// The sweep for this model's sizes: compiled for each of 4 to 14 states (2 to 7 joints) and
+    /// 2 or 3 task coordinates, where the blocks' sizes are constants the compiler unrolls, else
+    /// for any.
     #[inline(always)]
-    fn sweep_any(
+    pub(super) fn sweep_any<const WIDE: bool>(
         &self,
         weights: (&[f64; 3], &[f64; 3], &[f64; 3]),
         e: &[f64],
         v: &[f64],
         d: &mut [f64],
     ) {
-        match self.states() {
-            4 => self.sweep::<4>(weights, e, v, d),
-            6 => self.sweep::<6>(weights, e, v, d),
-            8 => self.sweep::<8>(weights, e, v, d),
-            10 => self.sweep::<10>(weights, e, v, d),
-            12 => self.sweep::<12>(weights, e, v, d),
-            14 => self.sweep::<14>(weights, e, v, d),
-            _ => self.sweep::<0>(weights, e, v, d),
+        macro_rules! sizes {
+            ($(($nx:literal, $m:literal)),*) => {
+                match (self.states(), self.dim()) {
+                    $(($nx, $m) => self.sweep::<$nx, $m, WIDE>(weights, e, v, d),)*
+                    _ => self.sweep::<0, 0, WIDE>(weights, e, v, d),
+                }
+            };
         }
+        sizes!(
+            (4, 2),
+            (6, 2),
+            (8, 2),
+            (10, 2),
+            (12, 2),
+            (14, 2),
+            (4, 3),
+            (6, 3),
+            (8, 3),
+            (10, 3),
+            (12, 3),
+            (14, 3)
+        )
     }
 
-    /// [`norm_optimal_change`](Self::norm_optimal_change)'s sweep for `NX` states (0: any).
+    /// [`norm_optimal_change`](Self::norm_optimal_change)'s sweep for `NX` states and `M` task
+    /// coordinates (0: any).
     #[inline(always)]
-    fn sweep<const NX: usize>(
+    fn sweep<const NX: usize, const M: usize, const WIDE: bool>(
         &self,
         (q, r, s): (&[f64; 3], &[f64; 3], &[f64; 3]),
         e: &[f64],
@@ -147,8 +154,10 @@ impl TrialModel {
         d: &mut [f64],
     ) {
         let nx = if NX == 0 { self.states() } else { NX };
-        let (m, p, l) = (self.dim(), self.points(), self.learned());
-        assert!(nx == self.states() && e.len() == p * m && v.len() == l * m && d.len() == l * m);
+        let m = if M == 0 { self.dim() } else { M };
+        let (p, l) = (self.points(), self.learned());
+        assert!(nx == self.states() && m == self.dim());
+        assert!(e.len() == p * m && v.len() == l * m && d.len() == l * m);
         let (mut pm, mut pnew, mut pa) =
             (vec![0.0; nx * nx], vec![0.0; nx * nx], vec![0.0; nx * nx]);
         let (mut pv, mut pvn) = (vec![0.0; nx], vec![0.0; nx]);
@@ -170,24 +179,24 @@ impl TrialModel {
                 for i in 0..nx {
                     let pa_i = &mut pa[i * nx..(i + 1) * nx];
                     for kk in 0..nx {
-                        axpy(pm[i * nx + kk], &a[kk * nx..(kk + 1) * nx], pa_i);
+                        axpy::<WIDE>(pm[i * nx + kk], &a[kk * nx..(kk + 1) * nx], pa_i);
                     }
                 }
                 for kk in 0..nx {
                     let pa_k = &pa[kk * nx..(kk + 1) * nx];
                     for i in 0..nx {
-                        axpy(a[kk * nx + i], pa_k, &mut pnew[i * nx..(i + 1) * nx]);
+                        axpy::<WIDE>(a[kk * nx + i], pa_k, &mut pnew[i * nx..(i + 1) * nx]);
                     }
                 }
-                gemv_t_add(a, nx, &pv, &mut pvn);
+                gemv_t_add::<WIDE>(a, nx, &pv, &mut pvn);
             }
             // + CᵀQC, + CᵀQe
             for c in 0..m {
                 let row = &cj[c * nx..(c + 1) * nx];
                 for i in 0..nx {
-                    axpy(q[c] * row[i], row, &mut pnew[i * nx..(i + 1) * nx]);
+                    axpy::<WIDE>(q[c] * row[i], row, &mut pnew[i * nx..(i + 1) * nx]);
                 }
-                axpy(q[c] * ej[c], row, &mut pvn);
+                axpy::<WIDE>(q[c] * ej[c], row, &mut pvn);
             }
             if j < l {
                 let dj = &self.d[j * m * m..(j + 1) * m * m];
@@ -199,7 +208,7 @@ impl TrialModel {
                     let k_a = &mut k[a * nx..(a + 1) * nx];
                     k_a.fill(0.0);
                     for c in 0..m {
-                        axpy(dj[c * m + a] * q[c], &cj[c * nx..(c + 1) * nx], k_a);
+                        axpy::<WIDE>(dj[c * m + a] * q[c], &cj[c * nx..(c + 1) * nx], k_a);
                     }
                     g[a] = (0..m).map(|c| dj[c * m + a] * q[c] * ej[c]).sum::<f64>()
                         + s[a] * v[j * m + a];
@@ -210,7 +219,7 @@ impl TrialModel {
                     for i in 0..nx {
                         let pb_i = &mut pb[i * m..(i + 1) * m];
                         for kk in 0..nx {
-                            axpy(pm[i * nx + kk], &bj[kk * m..(kk + 1) * m], pb_i);
+                            axpy::<WIDE>(pm[i * nx + kk], &bj[kk * m..(kk + 1) * m], pb_i);
                         }
                     }
                     for kk in 0..nx {
@@ -218,7 +227,7 @@ impl TrialModel {
                             for b in 0..m {
                                 h[a * m + b] += bj[kk * m + a] * pb[kk * m + b];
                             }
-                            axpy(
+                            axpy::<WIDE>(
                                 pb[kk * m + a],
                                 &a_mat[kk * nx..(kk + 1) * nx],
                                 &mut k[a * nx..(a + 1) * nx],
@@ -245,9 +254,9 @@ impl TrialModel {
                 for a in 0..m {
                     let (k_a, gain_a) = (&k[a * nx..(a + 1) * nx], &gain[a * nx..(a + 1) * nx]);
                     for i in 0..nx {
-                        axpy(-k_a[i], gain_a, &mut pnew[i * nx..(i + 1) * nx]);
+                        axpy::<WIDE>(-k_a[i], gain_a, &mut pnew[i * nx..(i + 1) * nx]);
                     }
-                    axpy(-offset[a], k_a, &mut pvn);
+                    axpy::<WIDE>(-offset[a], k_a, &mut pvn);
                 }
             }
             for i in 0..nx {
@@ -264,13 +273,13 @@ impl TrialModel {
         let (mut xi, mut next) = (vec![0.0; nx], vec![0.0; nx]);
         for j in 0..l {
             let dj = &mut d[j * m..(j + 1) * m];
-            gemv(&gains[j * m * nx..(j + 1) * m * nx], nx, &xi, dj);
+            gemv::<WIDE>(&gains[j * m * nx..(j + 1) * m * nx], nx, &xi, dj);
             for (x, o) in dj.iter_mut().zip(&offsets[j * m..(j + 1) * m]) {
                 *x = -(*x + o);
             }
             if j + 1 < l {
-                gemv(&self.a[j * nx * nx..(j + 1) * nx * nx], nx, &xi, &mut next);
-                gemv_add(&self.b[j * nx * m..(j + 1) * nx * m], m, dj, &mut next);
+                gemv::<WIDE>(&self.a[j * nx * nx..(j + 1) * nx * nx], nx, &xi, &mut next);
+                gemv_add::<WIDE>(&self.b[j * nx * m..(j + 1) * nx * m], m, dj, &mut next);
                 std::mem::swap(&mut xi, &mut next);
             }
         }

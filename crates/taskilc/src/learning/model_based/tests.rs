@@ -233,3 +233,40 @@ fn the_warm_norm_of_the_next_model_is_its_norm() {
     assert!(warm <= exact * (1.0 + 1e-12), "{warm} above {exact}");
     assert!((exact - warm) < 1e-4 * exact, "{warm} against {exact}");
 }
+
+/// The AVX2 passes and sweep are the scalar ones bit for bit (a multiply then an add, the same
+/// order), so results do not depend on the machine.
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn the_wide_passes_and_sweep_are_the_scalar_ones_bit_for_bit() {
+    let p = plant();
+    let m = TrialModel::new(&p, DIM, 16);
+    let mut r = noise(13);
+    let x: Vec<f64> = (0..m.inputs()).map(|_| r()).collect();
+    let y: Vec<f64> = (0..m.outputs()).map(|_| r()).collect();
+    let (mut a, mut b) = (vec![0.0; m.outputs()], vec![0.0; m.outputs()]);
+    m.forward_with::<false>(&x, &mut a);
+    let (mut c, mut d) = (vec![0.0; m.inputs()], vec![0.0; m.inputs()]);
+    m.adjoint_with::<false>(&y, &mut c);
+    let w = ([4.0, 1.0, 0.0], [1e-2, 3e-2, 0.0], [1e-3, 0.0, 0.0]);
+    let (mut s1, mut s2) = (vec![0.0; m.inputs()], vec![0.0; m.inputs()]);
+    m.sweep_any::<false>((&w.0, &w.1, &w.2), &y, &x, &mut s1);
+    if !std::arch::is_x86_feature_detected!("avx2") {
+        return;
+    }
+    #[target_feature(enable = "avx2")]
+    fn wide(
+        m: &TrialModel,
+        (x, y, w): (&[f64], &[f64], &([f64; 3], [f64; 3], [f64; 3])),
+        (b, d, s2): (&mut [f64], &mut [f64], &mut [f64]),
+    ) {
+        m.forward_with::<true>(x, b);
+        m.adjoint_with::<true>(y, d);
+        m.sweep_any::<true>((&w.0, &w.1, &w.2), y, x, s2);
+    }
+    // SAFETY: the CPU has AVX2 (checked above).
+    unsafe { wide(&m, (&x, &y, &w), (&mut b, &mut d, &mut s2)) };
+    assert_eq!(a, b);
+    assert_eq!(c, d);
+    assert_eq!(s1, s2);
+}
