@@ -254,10 +254,11 @@ fn the_wide_passes_and_sweep_are_the_scalar_ones_bit_for_bit() {
     if !std::arch::is_x86_feature_detected!("avx2") {
         return;
     }
+    type Weights = ([f64; 3], [f64; 3], [f64; 3]);
     #[target_feature(enable = "avx2")]
     fn wide(
         m: &TrialModel,
-        (x, y, w): (&[f64], &[f64], &([f64; 3], [f64; 3], [f64; 3])),
+        (x, y, w): (&[f64], &[f64], &Weights),
         (b, d, s2): (&mut [f64], &mut [f64], &mut [f64]),
     ) {
         m.forward_with::<true>(x, b);
