@@ -33,9 +33,21 @@ fn norm_optimal_falls_every_trial_and_beats_the_d_law() {
 
 #[test]
 fn gradient_with_auto_step_never_rises_and_inverse_converges_fast() {
-    let g = errors(&with(&["learning.law=\"gradient\"", "learning.trials=5"]).unwrap());
-    for w in g.windows(2) {
-        assert!(w[1] <= w[0], "gradient rose: {g:?}");
+    // on every experiment of the paper, ten trials each
+    for name in [
+        "lissajous",
+        "lissajous-posture2",
+        "triangle",
+        "triangle-pi",
+        "handwriting-circle",
+    ] {
+        let set = Override::parse("learning.law=gradient").unwrap();
+        let source = taskilc_experiment::Source::preset(name).unwrap();
+        let g = errors(&source.load(&[set]).unwrap().experiment);
+        assert_eq!(g.len(), 10, "{name}");
+        for w in g.windows(2) {
+            assert!(w[1] <= w[0], "{name}: gradient rose: {g:?}");
+        }
     }
     let i = errors(&with(&["learning.law=\"inverse\"", "learning.trials=5"]).unwrap());
     assert!(i[4] < 1e-2 * i[0], "inverse: {i:?}");
