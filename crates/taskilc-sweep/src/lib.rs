@@ -8,6 +8,7 @@
 //! how the cases were split ([`shard`]).
 #![warn(missing_docs)]
 
+pub mod benchmark;
 #[cfg(feature = "parquet")]
 pub mod parquet_out;
 pub mod run;

@@ -181,7 +181,7 @@ pub struct ContactMetrics {
 }
 
 /// Figures of merit of one trial.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TrialMetrics {
     /// Trial number, from 1.
     pub trial: usize,
