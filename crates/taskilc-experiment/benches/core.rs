@@ -381,9 +381,9 @@ fn linearize(c: &mut Criterion) {
     group.finish();
 }
 
-/// A trial of each learning law's run against the D-type law's, on the Lissajous figure and the
-/// hand-writing circle: ten trials from the start (the model-based laws' linearisation and
-/// update included), per trial.
+/// Each learning law's run against the D-type law's, on the Lissajous figure and the
+/// hand-writing circle: ten trials from the learner's set-up (the model-based laws'
+/// linearisation and update included), per run of ten.
 fn laws(c: &mut Criterion) {
     let mut group = c.benchmark_group("laws");
     group.sample_size(10);

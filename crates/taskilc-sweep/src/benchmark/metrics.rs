@@ -1,5 +1,5 @@
 //! The benchmark's metrics of one cell (a task in a world learned by a law), from its trials'
-//! metrics, and the ranking of the laws: each defined once here and in docs/benchmark.md.
+//! metrics, and the ranking of the laws: each defined once, here.
 //!
 //! With e_n the true RMS endpoint error of trial n (m, against the desired path, whatever the
 //! sensors read), N the trials run:
@@ -13,7 +13,8 @@
 //! self_motion             the largest joint speed over the hold after T, last trial (rad/s)
 //! max_torque              the largest |u_i| over every trial (N m)
 //! force_rms               the contact force's RMS error, last trial (N; contact tasks)
-//! lift_offs               unplanned lift-offs over every trial (contact tasks)
+//! lift_offs               unplanned lift-offs over every trial (contact tasks; a pen held on
+//!                         the paper counts each trial in which it left it)
 //! measured_rms            the error the noisy sensors saw, last trial (m; imperfect worlds)
 //! ```
 
@@ -69,10 +70,15 @@ impl CellMetrics {
             trials_to_tenfold: first
                 .and_then(|e1| e.iter().position(|&x| x <= e1 / 10.0))
                 .map(|i| i + 1),
-            rises: e.windows(2).filter(|w| w[1] > w[0]).count(),
-            peak_transient: first.map(|e1| e.iter().fold(0.0_f64, |a, &x| a.max(x)) / e1),
+            // a NaN error (never expected of a trial that finished) counts as a rise and as
+            // the peak, not as nothing
+            rises: e
+                .windows(2)
+                .filter(|w| w[1] > w[0] || w[1].is_nan())
+                .count(),
+            peak_transient: first.map(|e1| e.iter().fold(0.0_f64, |a, &x| nan_max(a, x)) / e1),
             self_motion_radps: trials.last().map(|m| m.max_joint_speed_after_t_radps),
-            max_torque_nm: trials.iter().map(|m| m.max_torque_nm).reduce(f64::max),
+            max_torque_nm: trials.iter().map(|m| m.max_torque_nm).reduce(nan_max),
             force_rms_n: trials
                 .last()
                 .and_then(|m| m.contact.as_ref())
@@ -96,7 +102,7 @@ impl CellMetrics {
 
     /// The key a cell's law is ranked by among the laws of its task and world, lower first:
     /// trials to a tenfold reduction (never: after every count), then the error after 30
-    /// trials (or the last one's, for a cell that stopped), a cell that failed last.
+    /// trials (or the last trial's, for a cell that ran fewer), a cell that failed last.
     pub fn rank_key(&self, failed: bool) -> (bool, usize, f64) {
         let rms = self
             .rms_at_30_m
@@ -107,6 +113,15 @@ impl CellMetrics {
             self.trials_to_tenfold.unwrap_or(usize::MAX),
             if rms.is_nan() { f64::INFINITY } else { rms },
         )
+    }
+}
+
+/// The larger of `a` and `x`, NaN if either is.
+fn nan_max(a: f64, x: f64) -> f64 {
+    if a.is_nan() || x.is_nan() {
+        f64::NAN
+    } else {
+        a.max(x)
     }
 }
 

@@ -11,6 +11,9 @@ const WARM_ITERATIONS: usize = 30;
 /// Relative change of the warm estimate of ‖Q^½ G‖² between two iterations it stops at: β
 /// needs no more (its margin leaves room for an estimate 29 % low).
 const WARM_TOLERANCE: f64 = 1e-4;
+/// A warm estimate of ‖Q^½ G‖ below this fraction of the last trial's is checked by Lanczos: a
+/// power iteration from a direction that turned away may settle near a lower singular value.
+const WARM_FLOOR: f64 = 0.9;
 
 /// The lifted model a model-based law learns with: δΔx = G δv on the controller's samples,
 /// from a lifted plant whose first `dim` inputs of each sample are v and first `dim` outputs
@@ -43,8 +46,10 @@ pub struct TrialModel {
     pub(super) c: Vec<f64>,
     /// D̃_j (dim × dim) for j = 0..P-1.
     pub(super) d: Vec<f64>,
-    /// The top right singular vector of Q^½ G found last (a warm start for the next trial's).
+    /// The top right singular vector of Q^½ G found last (a warm start for the next trial's),
+    /// and ‖Q^½ G‖ then.
     top: Vec<f64>,
+    top_sigma: f64,
 }
 
 impl TrialModel {
@@ -150,35 +155,47 @@ impl TrialModel {
         #[cfg(target_arch = "x86_64")]
         {
             #[target_feature(enable = "avx2")]
-            fn with_avx2(model: &TrialModel, dv: &[f64], de: &mut [f64]) {
-                model.forward_with::<true>(dv, de)
+            fn with_avx2(model: &TrialModel, lanes: Avx2, dv: &[f64], de: &mut [f64]) {
+                model.forward_with(lanes, dv, de)
             }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU has AVX2 (checked just above).
-                return unsafe { with_avx2(self, dv, de) };
+            if let Some(lanes) = Avx2::detect() {
+                // SAFETY: `lanes` proves the CPU has AVX2.
+                return unsafe { with_avx2(self, lanes, dv, de) };
             }
         }
-        self.forward_with::<false>(dv, de)
+        self.forward_with(Plain, dv, de)
     }
 
-    /// [`forward`](Self::forward), four lanes at a time with `WIDE`.
+    /// [`forward`](Self::forward), in `lanes`.
     #[inline(always)]
-    pub(super) fn forward_with<const WIDE: bool>(&self, dv: &[f64], de: &mut [f64]) {
+    pub(super) fn forward_with<L: Lanes>(&self, lanes: L, dv: &[f64], de: &mut [f64]) {
         let (nx, m, p) = (self.nx, self.dim, self.points);
         assert!(dv.len() == self.inputs() && de.len() == self.outputs());
         let mut xi = vec![0.0; nx];
         let mut next = vec![0.0; nx];
         for j in 0..p {
             let dej = &mut de[j * m..(j + 1) * m];
-            gemv::<WIDE>(&self.c[j * m * nx..(j + 1) * m * nx], nx, &xi, dej);
+            gemv(lanes, &self.c[j * m * nx..(j + 1) * m * nx], nx, &xi, dej);
             let input = (j < self.learned).then(|| &dv[j * m..(j + 1) * m]);
             if let Some(u) = input {
-                gemv_add::<WIDE>(&self.d[j * m * m..(j + 1) * m * m], m, u, dej);
+                gemv_add(lanes, &self.d[j * m * m..(j + 1) * m * m], m, u, dej);
             }
             if j + 1 < p {
-                gemv::<WIDE>(&self.a[j * nx * nx..(j + 1) * nx * nx], nx, &xi, &mut next);
+                gemv(
+                    lanes,
+                    &self.a[j * nx * nx..(j + 1) * nx * nx],
+                    nx,
+                    &xi,
+                    &mut next,
+                );
                 if let Some(u) = input {
-                    gemv_add::<WIDE>(&self.b[j * nx * m..(j + 1) * nx * m], m, u, &mut next);
+                    gemv_add(
+                        lanes,
+                        &self.b[j * nx * m..(j + 1) * nx * m],
+                        m,
+                        u,
+                        &mut next,
+                    );
                 }
                 std::mem::swap(&mut xi, &mut next);
             }
@@ -191,20 +208,20 @@ impl TrialModel {
         #[cfg(target_arch = "x86_64")]
         {
             #[target_feature(enable = "avx2")]
-            fn with_avx2(model: &TrialModel, w: &[f64], dv: &mut [f64]) {
-                model.adjoint_with::<true>(w, dv)
+            fn with_avx2(model: &TrialModel, lanes: Avx2, w: &[f64], dv: &mut [f64]) {
+                model.adjoint_with(lanes, w, dv)
             }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU has AVX2 (checked just above).
-                return unsafe { with_avx2(self, w, dv) };
+            if let Some(lanes) = Avx2::detect() {
+                // SAFETY: `lanes` proves the CPU has AVX2.
+                return unsafe { with_avx2(self, lanes, w, dv) };
             }
         }
-        self.adjoint_with::<false>(w, dv)
+        self.adjoint_with(Plain, w, dv)
     }
 
-    /// [`adjoint`](Self::adjoint), four lanes at a time with `WIDE`.
+    /// [`adjoint`](Self::adjoint), in `lanes`.
     #[inline(always)]
-    pub(super) fn adjoint_with<const WIDE: bool>(&self, w: &[f64], dv: &mut [f64]) {
+    pub(super) fn adjoint_with<L: Lanes>(&self, lanes: L, w: &[f64], dv: &mut [f64]) {
         let (nx, m, p) = (self.nx, self.dim, self.points);
         assert!(w.len() == self.outputs() && dv.len() == self.inputs());
         // p_{j+1}, then p_j
@@ -215,15 +232,22 @@ impl TrialModel {
             if j < self.learned {
                 let dvj = &mut dv[j * m..(j + 1) * m];
                 dvj.fill(0.0);
-                gemv_t_add::<WIDE>(&self.d[j * m * m..(j + 1) * m * m], m, wj, dvj);
+                gemv_t_add(lanes, &self.d[j * m * m..(j + 1) * m * m], m, wj, dvj);
                 if j + 1 < p {
-                    gemv_t_add::<WIDE>(&self.b[j * nx * m..(j + 1) * nx * m], m, &later, dvj);
+                    gemv_t_add(lanes, &self.b[j * nx * m..(j + 1) * nx * m], m, &later, dvj);
                 }
             }
             here.fill(0.0);
-            gemv_t_add::<WIDE>(&self.c[j * m * nx..(j + 1) * m * nx], nx, wj, &mut here);
+            gemv_t_add(
+                lanes,
+                &self.c[j * m * nx..(j + 1) * m * nx],
+                nx,
+                wj,
+                &mut here,
+            );
             if j + 1 < p {
-                gemv_t_add::<WIDE>(
+                gemv_t_add(
+                    lanes,
                     &self.a[j * nx * nx..(j + 1) * nx * nx],
                     nx,
                     &later,
@@ -236,8 +260,9 @@ impl TrialModel {
 
     /// ‖Q^½ G‖₂ for the per-coordinate weights `q`: by Lanczos the first time, and from then on
     /// (the next trial's model, through [`rebuild`](Self::rebuild)) by power iterations on
-    /// GᵀQG from the last top direction, which the model hardly turns between trials. Both
-    /// estimates are lower bounds that rise to the norm.
+    /// GᵀQG from the last top direction, which the model hardly turns between trials (unless
+    /// the estimate falls below 0.9 of the last norm, when Lanczos checks it). Both estimates
+    /// are lower bounds that rise to the norm.
     pub fn weighted_norm(&mut self, q: &[f64; 3]) -> f64 {
         let (n, m, dim) = (self.inputs(), self.outputs(), self.dim);
         if n == 0 {
@@ -266,8 +291,13 @@ impl TrialModel {
                 }
                 previous = estimate;
             }
-            self.top = x;
-            return estimate.sqrt();
+            // a warm estimate well below the last norm may have stalled on a lower singular
+            // value (the top direction turned): Lanczos decides then
+            if estimate.sqrt() >= WARM_FLOOR * self.top_sigma {
+                self.top = x;
+                self.top_sigma = estimate.sqrt();
+                return self.top_sigma;
+            }
         }
         let top = top_singular(
             n,
@@ -285,6 +315,7 @@ impl TrialModel {
             1e-6,
         );
         self.top = top.right;
+        self.top_sigma = top.sigma;
         top.sigma
     }
 }
@@ -306,7 +337,7 @@ fn fold(
         if let Some(f) = f {
             let m_row = &m[r * nx..(r + 1) * nx];
             for (o, f_col) in row.iter_mut().zip(f.chunks_exact(nx)) {
-                *o += dot::<false>(m_row, f_col);
+                *o += Plain.dot(m_row, f_col);
             }
         }
     }
@@ -316,19 +347,80 @@ fn norm(x: &[f64]) -> f64 {
     x.iter().map(|v| v * v).sum::<f64>().sqrt()
 }
 
-/// `y += alpha x`: with `WIDE`, four entries at a time in AVX2 registers (a multiply, then an
-/// add: the scalar code's operations, the same bits).
-#[inline(always)]
-pub(super) fn axpy<const WIDE: bool>(alpha: f64, x: &[f64], y: &mut [f64]) {
-    let n = y.len().min(x.len());
-    let mut done = 0;
-    #[cfg(target_arch = "x86_64")]
-    if WIDE {
+/// How the passes and the Riccati sweep do their arithmetic: [`Plain`] loops, or [`Avx2`]'s four
+/// lanes at a time, which do the same multiplies and adds in the same order (no fused
+/// multiply-add), so both give the same bits.
+pub(super) trait Lanes: Copy {
+    /// `y += alpha x`.
+    fn axpy(self, alpha: f64, x: &[f64], y: &mut [f64]);
+    /// `a · b`, summed in four lanes `(l0 + l1) + (l2 + l3)` and then the tail.
+    fn dot(self, a: &[f64], b: &[f64]) -> f64;
+}
+
+/// Plain loops.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Plain;
+
+/// AVX2 registers: a value is the proof that the CPU has AVX2 ([`detect`](Self::detect) is the
+/// only way to make one).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Avx2(());
+
+impl Avx2 {
+    /// The proof, where the CPU has AVX2.
+    pub(super) fn detect() -> Option<Self> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return Some(Self(()));
+        }
+        None
+    }
+}
+
+impl Lanes for Plain {
+    #[inline(always)]
+    fn axpy(self, alpha: f64, x: &[f64], y: &mut [f64]) {
+        for (yi, xi) in y.iter_mut().zip(x) {
+            *yi += alpha * xi;
+        }
+    }
+
+    #[inline(always)]
+    fn dot(self, a: &[f64], b: &[f64]) -> f64 {
+        let n = a.len().min(b.len());
+        let body = n - n % 4;
+        let mut acc = [0.0; 4];
+        for (x, y) in a[..body].chunks_exact(4).zip(b[..body].chunks_exact(4)) {
+            for i in 0..4 {
+                acc[i] += x[i] * y[i];
+            }
+        }
+        let tail: f64 = a[body..n].iter().zip(&b[body..n]).map(|(x, y)| x * y).sum();
+        (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+impl Lanes for Avx2 {
+    fn axpy(self, alpha: f64, x: &[f64], y: &mut [f64]) {
+        Plain.axpy(alpha, x, y)
+    }
+    fn dot(self, a: &[f64], b: &[f64]) -> f64 {
+        Plain.dot(a, b)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Lanes for Avx2 {
+    #[inline(always)]
+    fn axpy(self, alpha: f64, x: &[f64], y: &mut [f64]) {
         use std::arch::x86_64::{
             _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd,
         };
-        // SAFETY: WIDE is set only by code compiled with AVX2 enabled, called once the CPU
-        // is known to have it; every load and store is of four entries below n.
+        let n = y.len().min(x.len());
+        let mut done = 0;
+        // SAFETY: `self` proves the CPU has AVX2; every load and store is of four entries
+        // below n.
         unsafe {
             let a = _mm256_set1_pd(alpha);
             while done + 4 <= n {
@@ -341,28 +433,20 @@ pub(super) fn axpy<const WIDE: bool>(alpha: f64, x: &[f64], y: &mut [f64]) {
                 done += 4;
             }
         }
+        Plain.axpy(alpha, &x[done..n], &mut y[done..n]);
     }
-    for (yi, xi) in y[done..n].iter_mut().zip(&x[done..n]) {
-        *yi += alpha * xi;
-    }
-}
 
-/// `a · b` in four lanes, summed `(l0 + l1) + (l2 + l3)` and then the tail: with `WIDE` the
-/// lanes are one AVX2 register (the same operations in the same order, the same bits).
-#[inline(always)]
-pub(super) fn dot<const WIDE: bool>(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let body = n - n % 4;
-    let tail: f64 = a[body..n].iter().zip(&b[body..n]).map(|(x, y)| x * y).sum();
-    #[cfg(target_arch = "x86_64")]
-    if WIDE {
+    #[inline(always)]
+    fn dot(self, a: &[f64], b: &[f64]) -> f64 {
         use std::arch::x86_64::{
             _mm_add_sd, _mm_cvtsd_f64, _mm_hadd_pd, _mm_unpackhi_pd, _mm256_add_pd,
             _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_loadu_pd, _mm256_mul_pd,
             _mm256_setzero_pd,
         };
-        // SAFETY: WIDE is set only by code compiled with AVX2 enabled, called once the CPU is
-        // known to have it; every load is of four entries below `body`.
+        let n = a.len().min(b.len());
+        let body = n - n % 4;
+        let tail: f64 = a[body..n].iter().zip(&b[body..n]).map(|(x, y)| x * y).sum();
+        // SAFETY: `self` proves the CPU has AVX2; every load is of four entries below `body`.
         let lanes = unsafe {
             let mut s = _mm256_setzero_pd();
             for i in (0..body).step_by(4) {
@@ -374,38 +458,31 @@ pub(super) fn dot<const WIDE: bool>(a: &[f64], b: &[f64]) -> f64 {
             let pairs = _mm_hadd_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd(s, 1));
             _mm_cvtsd_f64(_mm_add_sd(pairs, _mm_unpackhi_pd(pairs, pairs)))
         };
-        return lanes + tail;
+        lanes + tail
     }
-    let mut acc = [0.0; 4];
-    for (x, y) in a[..body].chunks_exact(4).zip(b[..body].chunks_exact(4)) {
-        for i in 0..4 {
-            acc[i] += x[i] * y[i];
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// `y = M x` for a row-major M of `cols` columns and `y.len()` rows.
 #[inline(always)]
-pub(super) fn gemv<const WIDE: bool>(m: &[f64], cols: usize, x: &[f64], y: &mut [f64]) {
+pub(super) fn gemv<L: Lanes>(lanes: L, m: &[f64], cols: usize, x: &[f64], y: &mut [f64]) {
     for (yr, row) in y.iter_mut().zip(m.chunks_exact(cols)) {
-        *yr = dot::<WIDE>(row, x);
+        *yr = lanes.dot(row, x);
     }
 }
 
 /// `y += M x` for a row-major M of `cols` columns and `y.len()` rows.
 #[inline(always)]
-pub(super) fn gemv_add<const WIDE: bool>(m: &[f64], cols: usize, x: &[f64], y: &mut [f64]) {
+pub(super) fn gemv_add<L: Lanes>(lanes: L, m: &[f64], cols: usize, x: &[f64], y: &mut [f64]) {
     for (yr, row) in y.iter_mut().zip(m.chunks_exact(cols)) {
-        *yr += dot::<WIDE>(row, x);
+        *yr += lanes.dot(row, x);
     }
 }
 
 /// `x += Mᵀ y` for a row-major M of `cols` columns and `y.len()` rows.
 #[inline(always)]
-pub(super) fn gemv_t_add<const WIDE: bool>(m: &[f64], cols: usize, y: &[f64], x: &mut [f64]) {
+pub(super) fn gemv_t_add<L: Lanes>(lanes: L, m: &[f64], cols: usize, y: &[f64], x: &mut [f64]) {
     for (&yr, row) in y.iter().zip(m.chunks_exact(cols)) {
-        axpy::<WIDE>(yr, row, x);
+        lanes.axpy(yr, row, x);
     }
 }
 

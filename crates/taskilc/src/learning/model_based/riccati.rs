@@ -21,7 +21,7 @@
 //! (for the samples after the learning window, where v is held, H, K and g drop out), and then
 //! the forward pass from ξ_0 = 0 gives d. It is the same d as `(GᵀQG + R + S)⁻¹(-GᵀQe - S v)`.
 
-use super::model::{TrialModel, axpy, gemv, gemv_add, gemv_t_add};
+use super::model::{Avx2, Lanes, Plain, TrialModel, gemv, gemv_add, gemv_t_add};
 
 /// The factors of a small symmetric positive semi-definite matrix, `H = L diag(d) Lᵀ`; a pivot
 /// below `1e-13` of the largest diagonal entry is a direction H does not weigh, solved as 0
@@ -92,28 +92,29 @@ impl TrialModel {
             #[target_feature(enable = "avx2")]
             fn with_avx2(
                 model: &TrialModel,
+                lanes: Avx2,
                 weights: (&[f64; 3], &[f64; 3], &[f64; 3]),
-                e: &[f64],
-                v: &[f64],
+                (e, v): (&[f64], &[f64]),
                 d: &mut [f64],
             ) {
-                model.sweep_any::<true>(weights, e, v, d)
+                model.sweep_any(lanes, weights, e, v, d)
             }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU has AVX2 (checked just above). Without FMA the operations and
-                // their order are the scalar code's: the same bits.
-                return unsafe { with_avx2(self, weights, e, v, d) };
+            if let Some(lanes) = Avx2::detect() {
+                // SAFETY: `lanes` proves the CPU has AVX2. Without FMA the operations and their
+                // order are the plain code's: the same bits.
+                return unsafe { with_avx2(self, lanes, weights, (e, v), d) };
             }
         }
-        self.sweep_any::<false>(weights, e, v, d)
+        self.sweep_any(Plain, weights, e, v, d)
     }
 
     /// The sweep for this model's sizes: compiled for each of 4 to 14 states (2 to 7 joints) and
     /// 2 or 3 task coordinates, where the blocks' sizes are constants the compiler unrolls, else
     /// for any.
     #[inline(always)]
-    pub(super) fn sweep_any<const WIDE: bool>(
+    pub(super) fn sweep_any<L: Lanes>(
         &self,
+        lanes: L,
         weights: (&[f64; 3], &[f64; 3], &[f64; 3]),
         e: &[f64],
         v: &[f64],
@@ -122,8 +123,8 @@ impl TrialModel {
         macro_rules! sizes {
             ($(($nx:literal, $m:literal)),*) => {
                 match (self.states(), self.dim()) {
-                    $(($nx, $m) => self.sweep::<$nx, $m, WIDE>(weights, e, v, d),)*
-                    _ => self.sweep::<0, 0, WIDE>(weights, e, v, d),
+                    $(($nx, $m) => self.sweep::<$nx, $m, L>(lanes, weights, e, v, d),)*
+                    _ => self.sweep::<0, 0, L>(lanes, weights, e, v, d),
                 }
             };
         }
@@ -146,8 +147,9 @@ impl TrialModel {
     /// [`norm_optimal_change`](Self::norm_optimal_change)'s sweep for `NX` states and `M` task
     /// coordinates (0: any).
     #[inline(always)]
-    fn sweep<const NX: usize, const M: usize, const WIDE: bool>(
+    fn sweep<const NX: usize, const M: usize, L: Lanes>(
         &self,
+        lanes: L,
         (q, r, s): (&[f64; 3], &[f64; 3], &[f64; 3]),
         e: &[f64],
         v: &[f64],
@@ -179,24 +181,24 @@ impl TrialModel {
                 for i in 0..nx {
                     let pa_i = &mut pa[i * nx..(i + 1) * nx];
                     for kk in 0..nx {
-                        axpy::<WIDE>(pm[i * nx + kk], &a[kk * nx..(kk + 1) * nx], pa_i);
+                        lanes.axpy(pm[i * nx + kk], &a[kk * nx..(kk + 1) * nx], pa_i);
                     }
                 }
                 for kk in 0..nx {
                     let pa_k = &pa[kk * nx..(kk + 1) * nx];
                     for i in 0..nx {
-                        axpy::<WIDE>(a[kk * nx + i], pa_k, &mut pnew[i * nx..(i + 1) * nx]);
+                        lanes.axpy(a[kk * nx + i], pa_k, &mut pnew[i * nx..(i + 1) * nx]);
                     }
                 }
-                gemv_t_add::<WIDE>(a, nx, &pv, &mut pvn);
+                gemv_t_add(lanes, a, nx, &pv, &mut pvn);
             }
             // + CᵀQC, + CᵀQe
             for c in 0..m {
                 let row = &cj[c * nx..(c + 1) * nx];
                 for i in 0..nx {
-                    axpy::<WIDE>(q[c] * row[i], row, &mut pnew[i * nx..(i + 1) * nx]);
+                    lanes.axpy(q[c] * row[i], row, &mut pnew[i * nx..(i + 1) * nx]);
                 }
-                axpy::<WIDE>(q[c] * ej[c], row, &mut pvn);
+                lanes.axpy(q[c] * ej[c], row, &mut pvn);
             }
             if j < l {
                 let dj = &self.d[j * m * m..(j + 1) * m * m];
@@ -208,7 +210,7 @@ impl TrialModel {
                     let k_a = &mut k[a * nx..(a + 1) * nx];
                     k_a.fill(0.0);
                     for c in 0..m {
-                        axpy::<WIDE>(dj[c * m + a] * q[c], &cj[c * nx..(c + 1) * nx], k_a);
+                        lanes.axpy(dj[c * m + a] * q[c], &cj[c * nx..(c + 1) * nx], k_a);
                     }
                     g[a] = (0..m).map(|c| dj[c * m + a] * q[c] * ej[c]).sum::<f64>()
                         + s[a] * v[j * m + a];
@@ -219,7 +221,7 @@ impl TrialModel {
                     for i in 0..nx {
                         let pb_i = &mut pb[i * m..(i + 1) * m];
                         for kk in 0..nx {
-                            axpy::<WIDE>(pm[i * nx + kk], &bj[kk * m..(kk + 1) * m], pb_i);
+                            lanes.axpy(pm[i * nx + kk], &bj[kk * m..(kk + 1) * m], pb_i);
                         }
                     }
                     for kk in 0..nx {
@@ -227,7 +229,7 @@ impl TrialModel {
                             for b in 0..m {
                                 h[a * m + b] += bj[kk * m + a] * pb[kk * m + b];
                             }
-                            axpy::<WIDE>(
+                            lanes.axpy(
                                 pb[kk * m + a],
                                 &a_mat[kk * nx..(kk + 1) * nx],
                                 &mut k[a * nx..(a + 1) * nx],
@@ -254,9 +256,9 @@ impl TrialModel {
                 for a in 0..m {
                     let (k_a, gain_a) = (&k[a * nx..(a + 1) * nx], &gain[a * nx..(a + 1) * nx]);
                     for i in 0..nx {
-                        axpy::<WIDE>(-k_a[i], gain_a, &mut pnew[i * nx..(i + 1) * nx]);
+                        lanes.axpy(-k_a[i], gain_a, &mut pnew[i * nx..(i + 1) * nx]);
                     }
-                    axpy::<WIDE>(-offset[a], k_a, &mut pvn);
+                    lanes.axpy(-offset[a], k_a, &mut pvn);
                 }
             }
             for i in 0..nx {
@@ -273,13 +275,25 @@ impl TrialModel {
         let (mut xi, mut next) = (vec![0.0; nx], vec![0.0; nx]);
         for j in 0..l {
             let dj = &mut d[j * m..(j + 1) * m];
-            gemv::<WIDE>(&gains[j * m * nx..(j + 1) * m * nx], nx, &xi, dj);
+            gemv(lanes, &gains[j * m * nx..(j + 1) * m * nx], nx, &xi, dj);
             for (x, o) in dj.iter_mut().zip(&offsets[j * m..(j + 1) * m]) {
                 *x = -(*x + o);
             }
             if j + 1 < l {
-                gemv::<WIDE>(&self.a[j * nx * nx..(j + 1) * nx * nx], nx, &xi, &mut next);
-                gemv_add::<WIDE>(&self.b[j * nx * m..(j + 1) * nx * m], m, dj, &mut next);
+                gemv(
+                    lanes,
+                    &self.a[j * nx * nx..(j + 1) * nx * nx],
+                    nx,
+                    &xi,
+                    &mut next,
+                );
+                gemv_add(
+                    lanes,
+                    &self.b[j * nx * m..(j + 1) * nx * m],
+                    m,
+                    dj,
+                    &mut next,
+                );
                 std::mem::swap(&mut xi, &mut next);
             }
         }

@@ -232,6 +232,20 @@ fn the_warm_norm_of_the_next_model_is_its_norm() {
     let exact = dense_norm(&next);
     assert!(warm <= exact * (1.0 + 1e-12), "{warm} above {exact}");
     assert!((exact - warm) < 1e-4 * exact, "{warm} against {exact}");
+    // a model whose norm halves: the warm estimate falls below 0.9 of the last, Lanczos decides
+    let mut half = next.clone();
+    for j in 0..POINTS {
+        let c: Vec<f64> = half.c_block(j).iter().map(|x| 0.5 * x).collect();
+        let d: Vec<f64> = half.d_block(j).iter().map(|x| 0.5 * x).collect();
+        half.set_output(j, &c, &d);
+    }
+    m.rebuild(&half, DIM, POINTS);
+    let lanczos = m.weighted_norm(&q);
+    let exact = dense_norm(&half);
+    assert!(
+        (exact - lanczos).abs() < 1e-9 * exact,
+        "{lanczos} against {exact}"
+    );
 }
 
 /// The AVX2 passes and sweep are the scalar ones bit for bit (a multiply then an add, the same
@@ -239,34 +253,59 @@ fn the_warm_norm_of_the_next_model_is_its_norm() {
 #[cfg(target_arch = "x86_64")]
 #[test]
 fn the_wide_passes_and_sweep_are_the_scalar_ones_bit_for_bit() {
-    let p = plant();
+    use super::model::{Avx2, Plain};
+    // 6 states: four lanes and a remainder of two
+    let p = {
+        let (nx, nz, ny) = (6, 3, 5);
+        let mut r = noise(17);
+        let mut p = LiftedPlant::new(nx, nz, ny, POINTS);
+        for j in 0..POINTS - 1 {
+            let a: Vec<f64> = (0..nx * nx)
+                .map(|i| if i % (nx + 1) == 0 { 0.9 } else { 0.1 * r() })
+                .collect();
+            let b: Vec<f64> = (0..nx * nz).map(|_| 0.3 * r()).collect();
+            let f: Vec<f64> = (0..nx * nz).map(|_| 0.1 * r()).collect();
+            p.set_step(j, &a, &b, &f);
+        }
+        for j in 0..POINTS {
+            let c: Vec<f64> = (0..ny * nx).map(|_| r()).collect();
+            let d: Vec<f64> = (0..ny * nz).map(|_| 0.2 * r()).collect();
+            p.set_output(j, &c, &d);
+        }
+        p
+    };
     let m = TrialModel::new(&p, DIM, 16);
     let mut r = noise(13);
     let x: Vec<f64> = (0..m.inputs()).map(|_| r()).collect();
     let y: Vec<f64> = (0..m.outputs()).map(|_| r()).collect();
     let (mut a, mut b) = (vec![0.0; m.outputs()], vec![0.0; m.outputs()]);
-    m.forward_with::<false>(&x, &mut a);
+    m.forward_with(Plain, &x, &mut a);
     let (mut c, mut d) = (vec![0.0; m.inputs()], vec![0.0; m.inputs()]);
-    m.adjoint_with::<false>(&y, &mut c);
+    m.adjoint_with(Plain, &y, &mut c);
     let w = ([4.0, 1.0, 0.0], [1e-2, 3e-2, 0.0], [1e-3, 0.0, 0.0]);
     let (mut s1, mut s2) = (vec![0.0; m.inputs()], vec![0.0; m.inputs()]);
-    m.sweep_any::<false>((&w.0, &w.1, &w.2), &y, &x, &mut s1);
-    if !std::arch::is_x86_feature_detected!("avx2") {
+    m.sweep_any(Plain, (&w.0, &w.1, &w.2), &y, &x, &mut s1);
+    let Some(lanes) = Avx2::detect() else {
         return;
-    }
+    };
     type Weights = ([f64; 3], [f64; 3], [f64; 3]);
     #[target_feature(enable = "avx2")]
     fn wide(
         m: &TrialModel,
+        lanes: Avx2,
         (x, y, w): (&[f64], &[f64], &Weights),
         (b, d, s2): (&mut [f64], &mut [f64], &mut [f64]),
     ) {
-        m.forward_with::<true>(x, b);
-        m.adjoint_with::<true>(y, d);
-        m.sweep_any::<true>((&w.0, &w.1, &w.2), y, x, s2);
+        m.forward_with(lanes, x, b);
+        m.adjoint_with(lanes, y, d);
+        m.sweep_any(lanes, (&w.0, &w.1, &w.2), y, x, s2);
     }
-    // SAFETY: the CPU has AVX2 (checked above).
-    unsafe { wide(&m, (&x, &y, &w), (&mut b, &mut d, &mut s2)) };
+    // SAFETY: `lanes` proves the CPU has AVX2.
+    unsafe { wide(&m, lanes, (&x, &y, &w), (&mut b, &mut d, &mut s2)) };
+    // and called outside code compiled for AVX2, the same
+    let mut b2 = vec![0.0; m.outputs()];
+    m.forward_with(lanes, &x, &mut b2);
+    assert_eq!(b, b2);
     assert_eq!(a, b);
     assert_eq!(c, d);
     assert_eq!(s1, s2);
