@@ -181,25 +181,28 @@ impl TrialModel {
                 gemv_add(lanes, &self.d[j * m * m..(j + 1) * m * m], m, u, dej);
             }
             if j + 1 < p {
-                gemv(
-                    lanes,
-                    &self.a[j * nx * nx..(j + 1) * nx * nx],
-                    nx,
-                    &xi,
-                    &mut next,
-                );
-                if let Some(u) = input {
-                    gemv_add(
-                        lanes,
-                        &self.b[j * nx * m..(j + 1) * nx * m],
-                        m,
-                        u,
-                        &mut next,
-                    );
-                }
-                std::mem::swap(&mut xi, &mut next);
+                self.advance(lanes, j, &mut xi, input, &mut next);
             }
         }
+    }
+
+    /// `xi = A_j xi + B̃_j u` (u = none: v held), by way of `next`: the standard form's step from
+    /// sample j, which the forward pass and the norm-optimal sweep's forward pass both take.
+    #[inline(always)]
+    pub(super) fn advance<L: Lanes>(
+        &self,
+        lanes: L,
+        j: usize,
+        xi: &mut Vec<f64>,
+        u: Option<&[f64]>,
+        next: &mut Vec<f64>,
+    ) {
+        let (nx, m) = (self.nx, self.dim);
+        gemv(lanes, &self.a[j * nx * nx..(j + 1) * nx * nx], nx, xi, next);
+        if let Some(u) = u {
+            gemv_add(lanes, &self.b[j * nx * m..(j + 1) * nx * m], m, u, next);
+        }
+        std::mem::swap(xi, next);
     }
 
     /// `dv = Gᵀ w` by the adjoint pass: the costate `p_j = C_jᵀ w_j + A_jᵀ p_{j+1}` and

@@ -21,7 +21,7 @@
 //! (for the samples after the learning window, where v is held, H, K and g drop out), and then
 //! the forward pass from ξ_0 = 0 gives d. It is the same d as `(GᵀQG + R + S)⁻¹(-GᵀQe - S v)`.
 
-use super::model::{Avx2, Lanes, Plain, TrialModel, gemv, gemv_add, gemv_t_add};
+use super::model::{Avx2, Lanes, Plain, TrialModel, gemv, gemv_t_add};
 
 /// The factors of a small symmetric positive semi-definite matrix, `H = L diag(d) Lᵀ`; a pivot
 /// below `1e-13` of the largest diagonal entry is a direction H does not weigh, solved as 0
@@ -280,21 +280,7 @@ impl TrialModel {
                 *x = -(*x + o);
             }
             if j + 1 < l {
-                gemv(
-                    lanes,
-                    &self.a[j * nx * nx..(j + 1) * nx * nx],
-                    nx,
-                    &xi,
-                    &mut next,
-                );
-                gemv_add(
-                    lanes,
-                    &self.b[j * nx * m..(j + 1) * nx * m],
-                    m,
-                    dj,
-                    &mut next,
-                );
-                std::mem::swap(&mut xi, &mut next);
+                self.advance(lanes, j, &mut xi, Some(dj), &mut next);
             }
         }
     }
