@@ -22,6 +22,7 @@
 pub mod law;
 pub mod map;
 
+use crate::math::simd::Avx2;
 use nalgebra::DMatrix;
 
 /// The lifted plant G of one trial: the blocks of the linear time-varying system above, in
@@ -55,6 +56,24 @@ fn mul_add(m: &[f64], rows: usize, cols: usize, x: &[f64], y: &mut [f64]) {
 /// knots around it, or with `cubic` by the cubic through the four nearest (two on each side
 /// where there are, the span's two and the next two at the ends).
 fn fill_between(v: &mut [f64], size: usize, knots: &[usize], cubic: bool) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        fn with_avx2(_: Avx2, v: &mut [f64], size: usize, knots: &[usize], cubic: bool) {
+            fill_between_in(v, size, knots, cubic)
+        }
+        if let Some(lanes) = Avx2::detect() {
+            // SAFETY: `lanes` proves the CPU has AVX2; the sums are entry by entry, so the
+            // vector code gives the plain code's bits.
+            return unsafe { with_avx2(lanes, v, size, knots, cubic) };
+        }
+    }
+    fill_between_in(v, size, knots, cubic)
+}
+
+/// [`fill_between`], inlined into its AVX2 copy.
+#[inline(always)]
+fn fill_between_in(v: &mut [f64], size: usize, knots: &[usize], cubic: bool) {
     let k = knots.len();
     let mut nodes_at = vec![0.0; 4 * size];
     for w in 0..k.saturating_sub(1) {

@@ -4,6 +4,7 @@
 
 use crate::learning::lifted::LiftedPlant;
 use crate::math::krylov::top_singular;
+pub(super) use crate::math::simd::{Avx2, Lanes, Plain, gemv, gemv_add, gemv_t_add};
 use crate::math::solve::Solved;
 
 /// Power iterations at most when ‖Q^½ G‖ is estimated from the last trial's top direction.
@@ -14,6 +15,30 @@ const WARM_TOLERANCE: f64 = 1e-4;
 /// A warm estimate of ‖Q^½ G‖ below this fraction of the last trial's is checked by Lanczos: a
 /// power iteration from a direction that turned away may settle near a lower singular value.
 const WARM_FLOOR: f64 = 0.9;
+
+/// `model.method::<NX, M, L>(args)` compiled for each of 4 to 14 states (2 to 7 joints) and 2
+/// or 3 task coordinates, where the blocks' sizes are constants the compiler unrolls, and for
+/// any other sizes (`NX = M = 0`).
+macro_rules! by_size {
+    ($model:expr, $method:ident, $lanes:ty, ($($arg:expr),*)) => {
+        match ($model.states(), $model.dim()) {
+            (4, 2) => $model.$method::<4, 2, $lanes>($($arg),*),
+            (6, 2) => $model.$method::<6, 2, $lanes>($($arg),*),
+            (8, 2) => $model.$method::<8, 2, $lanes>($($arg),*),
+            (10, 2) => $model.$method::<10, 2, $lanes>($($arg),*),
+            (12, 2) => $model.$method::<12, 2, $lanes>($($arg),*),
+            (14, 2) => $model.$method::<14, 2, $lanes>($($arg),*),
+            (4, 3) => $model.$method::<4, 3, $lanes>($($arg),*),
+            (6, 3) => $model.$method::<6, 3, $lanes>($($arg),*),
+            (8, 3) => $model.$method::<8, 3, $lanes>($($arg),*),
+            (10, 3) => $model.$method::<10, 3, $lanes>($($arg),*),
+            (12, 3) => $model.$method::<12, 3, $lanes>($($arg),*),
+            (14, 3) => $model.$method::<14, 3, $lanes>($($arg),*),
+            _ => $model.$method::<0, 0, $lanes>($($arg),*),
+        }
+    };
+}
+pub(super) use by_size;
 
 /// The lifted model a model-based law learns with: δΔx = G δv on the controller's samples,
 /// from a lifted plant whose first `dim` inputs of each sample are v and first `dim` outputs
@@ -67,7 +92,7 @@ impl TrialModel {
             dim <= plant.inputs() && dim <= plant.outputs(),
             "task coordinates"
         );
-        let (nx, nz, p) = (plant.states(), plant.inputs(), plant.points());
+        let (nx, p) = (plant.states(), plant.points());
         let learned = learned.min(p);
         if (nx, dim, p, learned) != (self.nx, self.dim, self.points, self.learned) {
             self.top.clear();
@@ -78,6 +103,14 @@ impl TrialModel {
         self.b.resize(steps * nx * dim, 0.0);
         self.c.resize(p * dim * nx, 0.0);
         self.d.resize(p * dim * dim, 0.0);
+        by_size!(self, fill, Plain, (plant))
+    }
+
+    /// [`rebuild`](Self::rebuild)'s blocks for `NX` states and `M` task coordinates (0: any).
+    #[inline(always)]
+    fn fill<const NX: usize, const M: usize, L: Lanes>(&mut self, plant: &LiftedPlant) {
+        let (nx, dim) = self.sizes::<NX, M>();
+        let (nz, p) = (plant.inputs(), self.points);
         // F_{j-1}'s first dim columns, each contiguous: dim × nx
         let mut f = vec![0.0; dim * nx];
         for j in 0..p {
@@ -166,10 +199,22 @@ impl TrialModel {
         self.forward_with(Plain, dv, de)
     }
 
-    /// [`forward`](Self::forward), in `lanes`.
+    /// [`forward`](Self::forward), in `lanes`, compiled for this model's sizes.
     #[inline(always)]
     pub(super) fn forward_with<L: Lanes>(&self, lanes: L, dv: &[f64], de: &mut [f64]) {
-        let (nx, m, p) = (self.nx, self.dim, self.points);
+        by_size!(self, forward_sized, L, (lanes, dv, de))
+    }
+
+    /// [`forward`](Self::forward) for `NX` states and `M` task coordinates (0: any).
+    #[inline(always)]
+    pub(super) fn forward_sized<const NX: usize, const M: usize, L: Lanes>(
+        &self,
+        lanes: L,
+        dv: &[f64],
+        de: &mut [f64],
+    ) {
+        let (nx, m) = self.sizes::<NX, M>();
+        let p = self.points;
         assert!(dv.len() == self.inputs() && de.len() == self.outputs());
         let mut xi = vec![0.0; nx];
         let mut next = vec![0.0; nx];
@@ -181,15 +226,24 @@ impl TrialModel {
                 gemv_add(lanes, &self.d[j * m * m..(j + 1) * m * m], m, u, dej);
             }
             if j + 1 < p {
-                self.advance(lanes, j, &mut xi, input, &mut next);
+                self.advance::<NX, M, L>(lanes, j, &mut xi, input, &mut next);
             }
         }
+    }
+
+    /// The state and task dimensions, `NX` and `M` where they are given (not 0).
+    #[inline(always)]
+    pub(super) fn sizes<const NX: usize, const M: usize>(&self) -> (usize, usize) {
+        let nx = if NX == 0 { self.nx } else { NX };
+        let m = if M == 0 { self.dim } else { M };
+        assert!(nx == self.nx && m == self.dim, "compiled sizes");
+        (nx, m)
     }
 
     /// `xi = A_j xi + B̃_j u` (u = none: v held), by way of `next`: the standard form's step from
     /// sample j, which the forward pass and the norm-optimal sweep's forward pass both take.
     #[inline(always)]
-    pub(super) fn advance<L: Lanes>(
+    pub(super) fn advance<const NX: usize, const M: usize, L: Lanes>(
         &self,
         lanes: L,
         j: usize,
@@ -197,7 +251,7 @@ impl TrialModel {
         u: Option<&[f64]>,
         next: &mut Vec<f64>,
     ) {
-        let (nx, m) = (self.nx, self.dim);
+        let (nx, m) = self.sizes::<NX, M>();
         gemv(lanes, &self.a[j * nx * nx..(j + 1) * nx * nx], nx, xi, next);
         if let Some(u) = u {
             gemv_add(lanes, &self.b[j * nx * m..(j + 1) * nx * m], m, u, next);
@@ -222,10 +276,22 @@ impl TrialModel {
         self.adjoint_with(Plain, w, dv)
     }
 
-    /// [`adjoint`](Self::adjoint), in `lanes`.
+    /// [`adjoint`](Self::adjoint), in `lanes`, compiled for this model's sizes.
     #[inline(always)]
     pub(super) fn adjoint_with<L: Lanes>(&self, lanes: L, w: &[f64], dv: &mut [f64]) {
-        let (nx, m, p) = (self.nx, self.dim, self.points);
+        by_size!(self, adjoint_sized, L, (lanes, w, dv))
+    }
+
+    /// [`adjoint`](Self::adjoint) for `NX` states and `M` task coordinates (0: any).
+    #[inline(always)]
+    pub(super) fn adjoint_sized<const NX: usize, const M: usize, L: Lanes>(
+        &self,
+        lanes: L,
+        w: &[f64],
+        dv: &mut [f64],
+    ) {
+        let (nx, m) = self.sizes::<NX, M>();
+        let p = self.points;
         assert!(w.len() == self.outputs() && dv.len() == self.inputs());
         // p_{j+1}, then p_j
         let mut later = vec![0.0; nx];
@@ -326,6 +392,7 @@ impl TrialModel {
 /// `out = base[:, ..dim] + M F` (row-major; `base` of `base_cols` columns, M of `nx`, F given
 /// by its `dim` columns, each contiguous): B̃ = B + A F or D̃ = D + C F, or the base alone
 /// without F.
+#[inline(always)]
 fn fold(
     out: &mut [f64],
     dim: usize,
@@ -348,145 +415,6 @@ fn fold(
 
 fn norm(x: &[f64]) -> f64 {
     x.iter().map(|v| v * v).sum::<f64>().sqrt()
-}
-
-/// How the passes and the Riccati sweep do their arithmetic: [`Plain`] loops, or [`Avx2`]'s four
-/// lanes at a time, which do the same multiplies and adds in the same order (no fused
-/// multiply-add), so both give the same bits.
-pub(super) trait Lanes: Copy {
-    /// `y += alpha x`.
-    fn axpy(self, alpha: f64, x: &[f64], y: &mut [f64]);
-    /// `a · b`, summed in four lanes `(l0 + l1) + (l2 + l3)` and then the tail.
-    fn dot(self, a: &[f64], b: &[f64]) -> f64;
-}
-
-/// Plain loops.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Plain;
-
-/// AVX2 registers: a value is the proof that the CPU has AVX2 ([`detect`](Self::detect) is the
-/// only way to make one).
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Avx2(());
-
-impl Avx2 {
-    /// The proof, where the CPU has AVX2.
-    pub(super) fn detect() -> Option<Self> {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            return Some(Self(()));
-        }
-        None
-    }
-}
-
-impl Lanes for Plain {
-    #[inline(always)]
-    fn axpy(self, alpha: f64, x: &[f64], y: &mut [f64]) {
-        for (yi, xi) in y.iter_mut().zip(x) {
-            *yi += alpha * xi;
-        }
-    }
-
-    #[inline(always)]
-    fn dot(self, a: &[f64], b: &[f64]) -> f64 {
-        let n = a.len().min(b.len());
-        let body = n - n % 4;
-        let mut acc = [0.0; 4];
-        for (x, y) in a[..body].chunks_exact(4).zip(b[..body].chunks_exact(4)) {
-            for i in 0..4 {
-                acc[i] += x[i] * y[i];
-            }
-        }
-        let tail: f64 = a[body..n].iter().zip(&b[body..n]).map(|(x, y)| x * y).sum();
-        (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
-    }
-}
-
-#[cfg(not(target_arch = "x86_64"))]
-impl Lanes for Avx2 {
-    fn axpy(self, alpha: f64, x: &[f64], y: &mut [f64]) {
-        Plain.axpy(alpha, x, y)
-    }
-    fn dot(self, a: &[f64], b: &[f64]) -> f64 {
-        Plain.dot(a, b)
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-impl Lanes for Avx2 {
-    #[inline(always)]
-    fn axpy(self, alpha: f64, x: &[f64], y: &mut [f64]) {
-        use std::arch::x86_64::{
-            _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd,
-        };
-        let n = y.len().min(x.len());
-        let mut done = 0;
-        // SAFETY: `self` proves the CPU has AVX2; every load and store is of four entries
-        // below n.
-        unsafe {
-            let a = _mm256_set1_pd(alpha);
-            while done + 4 <= n {
-                let xv = _mm256_loadu_pd(x.as_ptr().add(done));
-                let yv = _mm256_loadu_pd(y.as_ptr().add(done));
-                _mm256_storeu_pd(
-                    y.as_mut_ptr().add(done),
-                    _mm256_add_pd(yv, _mm256_mul_pd(a, xv)),
-                );
-                done += 4;
-            }
-        }
-        Plain.axpy(alpha, &x[done..n], &mut y[done..n]);
-    }
-
-    #[inline(always)]
-    fn dot(self, a: &[f64], b: &[f64]) -> f64 {
-        use std::arch::x86_64::{
-            _mm_add_sd, _mm_cvtsd_f64, _mm_hadd_pd, _mm_unpackhi_pd, _mm256_add_pd,
-            _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_loadu_pd, _mm256_mul_pd,
-            _mm256_setzero_pd,
-        };
-        let n = a.len().min(b.len());
-        let body = n - n % 4;
-        let tail: f64 = a[body..n].iter().zip(&b[body..n]).map(|(x, y)| x * y).sum();
-        // SAFETY: `self` proves the CPU has AVX2; every load is of four entries below `body`.
-        let lanes = unsafe {
-            let mut s = _mm256_setzero_pd();
-            for i in (0..body).step_by(4) {
-                let x = _mm256_loadu_pd(a.as_ptr().add(i));
-                let y = _mm256_loadu_pd(b.as_ptr().add(i));
-                s = _mm256_add_pd(s, _mm256_mul_pd(x, y));
-            }
-            // (l0 + l1), (l2 + l3), then their sum
-            let pairs = _mm_hadd_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd(s, 1));
-            _mm_cvtsd_f64(_mm_add_sd(pairs, _mm_unpackhi_pd(pairs, pairs)))
-        };
-        lanes + tail
-    }
-}
-
-/// `y = M x` for a row-major M of `cols` columns and `y.len()` rows.
-#[inline(always)]
-pub(super) fn gemv<L: Lanes>(lanes: L, m: &[f64], cols: usize, x: &[f64], y: &mut [f64]) {
-    for (yr, row) in y.iter_mut().zip(m.chunks_exact(cols)) {
-        *yr = lanes.dot(row, x);
-    }
-}
-
-/// `y += M x` for a row-major M of `cols` columns and `y.len()` rows.
-#[inline(always)]
-pub(super) fn gemv_add<L: Lanes>(lanes: L, m: &[f64], cols: usize, x: &[f64], y: &mut [f64]) {
-    for (yr, row) in y.iter_mut().zip(m.chunks_exact(cols)) {
-        *yr += lanes.dot(row, x);
-    }
-}
-
-/// `x += Mᵀ y` for a row-major M of `cols` columns and `y.len()` rows.
-#[inline(always)]
-pub(super) fn gemv_t_add<L: Lanes>(lanes: L, m: &[f64], cols: usize, y: &[f64], x: &mut [f64]) {
-    for (&yr, row) in y.iter().zip(m.chunks_exact(cols)) {
-        lanes.axpy(yr, row, x);
-    }
 }
 
 /// `x[j·dim + c] *= weights[c]^power`.

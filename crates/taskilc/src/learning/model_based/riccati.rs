@@ -21,7 +21,7 @@
 //! (for the samples after the learning window, where v is held, H, K and g drop out), and then
 //! the forward pass from ξ_0 = 0 gives d. It is the same d as `(GᵀQG + R + S)⁻¹(-GᵀQe - S v)`.
 
-use super::model::{Avx2, Lanes, Plain, TrialModel, gemv, gemv_t_add};
+use super::model::{Avx2, Lanes, Plain, TrialModel, by_size, gemv, gemv_t_add};
 
 /// The factors of a small symmetric positive semi-definite matrix, `H = L diag(d) Lᵀ`; a pivot
 /// below `1e-13` of the largest diagonal entry is a direction H does not weigh, solved as 0
@@ -108,9 +108,7 @@ impl TrialModel {
         self.sweep_any(Plain, weights, e, v, d)
     }
 
-    /// The sweep for this model's sizes: compiled for each of 4 to 14 states (2 to 7 joints) and
-    /// 2 or 3 task coordinates, where the blocks' sizes are constants the compiler unrolls, else
-    /// for any.
+    /// The sweep compiled for this model's sizes.
     #[inline(always)]
     pub(super) fn sweep_any<L: Lanes>(
         &self,
@@ -120,34 +118,13 @@ impl TrialModel {
         v: &[f64],
         d: &mut [f64],
     ) {
-        macro_rules! sizes {
-            ($(($nx:literal, $m:literal)),*) => {
-                match (self.states(), self.dim()) {
-                    $(($nx, $m) => self.sweep::<$nx, $m, L>(lanes, weights, e, v, d),)*
-                    _ => self.sweep::<0, 0, L>(lanes, weights, e, v, d),
-                }
-            };
-        }
-        sizes!(
-            (4, 2),
-            (6, 2),
-            (8, 2),
-            (10, 2),
-            (12, 2),
-            (14, 2),
-            (4, 3),
-            (6, 3),
-            (8, 3),
-            (10, 3),
-            (12, 3),
-            (14, 3)
-        )
+        by_size!(self, sweep, L, (lanes, weights, e, v, d))
     }
 
     /// [`norm_optimal_change`](Self::norm_optimal_change)'s sweep for `NX` states and `M` task
     /// coordinates (0: any).
     #[inline(always)]
-    fn sweep<const NX: usize, const M: usize, L: Lanes>(
+    pub(super) fn sweep<const NX: usize, const M: usize, L: Lanes>(
         &self,
         lanes: L,
         (q, r, s): (&[f64; 3], &[f64; 3], &[f64; 3]),
@@ -155,10 +132,8 @@ impl TrialModel {
         v: &[f64],
         d: &mut [f64],
     ) {
-        let nx = if NX == 0 { self.states() } else { NX };
-        let m = if M == 0 { self.dim() } else { M };
+        let (nx, m) = self.sizes::<NX, M>();
         let (p, l) = (self.points(), self.learned());
-        assert!(nx == self.states() && m == self.dim());
         assert!(e.len() == p * m && v.len() == l * m && d.len() == l * m);
         let (mut pm, mut pnew, mut pa) =
             (vec![0.0; nx * nx], vec![0.0; nx * nx], vec![0.0; nx * nx]);
@@ -280,7 +255,7 @@ impl TrialModel {
                 *x = -(*x + o);
             }
             if j + 1 < l {
-                self.advance(lanes, j, &mut xi, Some(dj), &mut next);
+                self.advance::<NX, M, L>(lanes, j, &mut xi, Some(dj), &mut next);
             }
         }
     }

@@ -197,6 +197,30 @@ fn inverse_is_the_tikhonov_inverse() {
     }
 }
 
+#[test]
+fn tikhonovs_inverse_is_the_norm_optimal_step_with_unit_q_and_r_alpha() {
+    // (GᵀG + αI)⁻¹Gᵀe minimises ‖e + G d‖² + α‖d‖²: the inverse law at β = 1 solved to
+    // convergence by LSQR is the norm-optimal law's Riccati step with q = 1, r = α, s = 0
+    for alpha in [1e-3, 0.1] {
+        let inverse = Inverse {
+            beta: 1.0,
+            regularization: alpha,
+            iterations: 200,
+        };
+        let norm_optimal = NormOptimal {
+            q: [1.0; 3],
+            r: [alpha; 3],
+            s: [0.0; 3],
+        };
+        for window in [false, true] {
+            let (by_lsqr, ..) = updated(&inverse, window);
+            let (by_sweep, ..) = updated(&norm_optimal, window);
+            let err = (&by_lsqr - &by_sweep).norm() / by_sweep.norm();
+            assert!(err < 1e-9, "alpha {alpha}, window {window}: {err}");
+        }
+    }
+}
+
 /// ‖Q^½ G‖ of the next trial's model, by power iterations from the last one's top direction:
 /// a lower bound within the warm tolerance of the dense norm, after a model that differs.
 #[test]
@@ -285,6 +309,16 @@ fn the_wide_passes_and_sweep_are_the_scalar_ones_bit_for_bit() {
     let w = ([4.0, 1.0, 0.0], [1e-2, 3e-2, 0.0], [1e-3, 0.0, 0.0]);
     let (mut s1, mut s2) = (vec![0.0; m.inputs()], vec![0.0; m.inputs()]);
     m.sweep_any(Plain, (&w.0, &w.1, &w.2), &y, &x, &mut s1);
+    // the code compiled for 6 states and 2 coordinates is the code for any sizes, bit for bit
+    let (mut a0, mut c0, mut s0) = (
+        vec![0.0; m.outputs()],
+        vec![0.0; m.inputs()],
+        vec![0.0; m.inputs()],
+    );
+    m.forward_sized::<0, 0, Plain>(Plain, &x, &mut a0);
+    m.adjoint_sized::<0, 0, Plain>(Plain, &y, &mut c0);
+    m.sweep::<0, 0, Plain>(Plain, (&w.0, &w.1, &w.2), &y, &x, &mut s0);
+    assert_eq!((&a0, &c0, &s0), (&a, &c, &s1));
     let Some(lanes) = Avx2::detect() else {
         return;
     };
