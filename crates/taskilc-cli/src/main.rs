@@ -119,6 +119,36 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// The open benchmark (taskilc benchmark v1): every task in every world learned by every law, scored by the same metrics and ranked; leaderboard.csv, leaderboard.parquet, leaderboard.md, benchmark.json and each task's results under tasks/ (definitions: docs/benchmark.md)
+    Benchmark {
+        /// Tasks, comma-separated (default: every one): lissajous, triangle, pen-circle, pen-word, write-ilc, arm7-circle, panda-circle
+        #[arg(long)]
+        tasks: Option<String>,
+        /// Worlds, comma-separated (default: every one): ideal, noise, mismatch, digital-250, reset, saturation
+        #[arg(long)]
+        worlds: Option<String>,
+        /// Laws, comma-separated (default: every one): D, PI, P, PD, norm-optimal, gradient, inverse
+        #[arg(long)]
+        laws: Option<String>,
+        /// Trials per cell (default 30)
+        #[arg(long, allow_negative_numbers = true)]
+        trials: Option<usize>,
+        /// Worker threads (default: every core)
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Output folder (default: out/benchmark)
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run one slice K/N of every task's cells (0-based); default from SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT, else all
+        #[arg(long)]
+        shard: Option<String>,
+        /// Only merge the shards already run in --out (the same --tasks, --worlds, --laws and --trials) into the leaderboard
+        #[arg(long)]
+        merge: bool,
+        /// Do not show the progress bar
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Sweep parameters of an experiment (a full-factorial grid and a seeded Monte Carlo) on every core or in shards of a cluster's job array: results.csv and results.parquet (one row per case and trial), cases.json and figures; `taskilc sweep merge DIR` merges the shards
     #[command(args_conflicts_with_subcommands = true)]
     Sweep {
@@ -226,6 +256,23 @@ fn main() -> ExitCode {
         ),
         Command::Paper { out, quiet } => commands::paper(out.as_deref(), quiet),
         Command::Studies { out, quiet } => commands::studies(out.as_deref(), quiet),
+        Command::Benchmark {
+            tasks,
+            worlds,
+            laws,
+            trials,
+            jobs,
+            out,
+            shard,
+            merge,
+            quiet,
+        } => commands::benchmark(
+            (tasks.as_deref(), worlds.as_deref(), laws.as_deref(), trials),
+            jobs,
+            out.as_deref(),
+            shard.as_deref(),
+            (merge, quiet),
+        ),
         Command::Sweep {
             action: Some(SweepAction::Merge { dir }),
             ..

@@ -20,7 +20,7 @@ pub use run::{
     run_cases_sharing, run_sharing, run_together,
 };
 pub use shard::{JobArray, Shard, ShardError, ShardRunError, merge, run_shard};
-pub use spec::{Axis, Distribution, Draw, Random, Sweep};
+pub use spec::{Axis, Distribution, Draw, Listed, Random, Sweep};
 
 /// Runs every case of `sweep` into `dir` as one shard and merges: the same files the shards of
 /// a cluster run merge into.

@@ -19,7 +19,7 @@ type Row<'a> = (
 );
 
 /// One column's values, with nulls where absent.
-enum Column {
+pub(crate) enum Column {
     Int(Vec<i64>),
     Double(Vec<Option<f64>>),
     Text(Vec<Option<String>>),
@@ -148,10 +148,20 @@ pub fn results_parquet(sweep: &Sweep, cases: &[CaseResult]) -> Result<Vec<u8>, S
             }
         }
     }
+    table_parquet("results", &names, data)
+}
+
+/// A table as parquet bytes: `names[i]` the name of column `data[i]`; `file` names it in
+/// errors.
+pub(crate) fn table_parquet(
+    file: &str,
+    names: &[String],
+    data: Vec<Column>,
+) -> Result<Vec<u8>, String> {
     // the schema, built field by field (the paths' dots and brackets are no parser's names)
     use parquet::basic::{ConvertedType, Repetition, Type as Physical};
     use parquet::schema::types::Type;
-    let fail = |e: parquet::errors::ParquetError| format!("results.parquet: {e}");
+    let fail = |e: parquet::errors::ParquetError| format!("{file}.parquet: {e}");
     let schema_fields = names
         .iter()
         .zip(&data)
@@ -170,7 +180,7 @@ pub fn results_parquet(sweep: &Sweep, cases: &[CaseResult]) -> Result<Vec<u8>, S
         })
         .collect::<Result<Vec<_>, _>>()
         .map_err(fail)?;
-    let schema = Type::group_type_builder("results")
+    let schema = Type::group_type_builder(file)
         .with_fields(schema_fields)
         .build()
         .map_err(fail)?;

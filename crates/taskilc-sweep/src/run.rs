@@ -137,7 +137,7 @@ impl CaseCertificate {
 }
 
 /// The per-trial metrics of the results table, by column name.
-pub const METRICS: [&str; 9] = [
+pub const METRICS: [&str; 10] = [
     "rms_error_m",
     "max_error_m",
     "final_error_m",
@@ -147,9 +147,13 @@ pub const METRICS: [&str; 9] = [
     "measured_rms_error_m",
     "rms_force_error_n",
     "saturation_s",
+    "lift_offs",
 ];
 
-fn row(m: &TrialMetrics) -> [f64; METRICS.len()] {
+/// A trial's row of [`METRICS`]: NaN where a metric does not apply (the measured error without
+/// sensors' imperfections, the force and the lift-offs without contact). `lift_offs` counts a
+/// lifting pen's unplanned lift-offs, or 1 for a pen held on the paper that left it.
+pub fn row(m: &TrialMetrics) -> [f64; METRICS.len()] {
     [
         m.rms_error_m,
         m.max_error_m,
@@ -160,6 +164,11 @@ fn row(m: &TrialMetrics) -> [f64; METRICS.len()] {
         m.measured.map_or(f64::NAN, |e| e.rms_error_m),
         m.contact.map_or(f64::NAN, |c| c.rms_force_error_n),
         m.saturation_s.unwrap_or(f64::NAN),
+        match (&m.pen, &m.contact) {
+            (Some(p), _) => p.unplanned_lift_offs as f64,
+            (None, Some(c)) => f64::from(u8::from(c.first_lift_off_t_s.is_some())),
+            (None, None) => f64::NAN,
+        },
     ]
 }
 

@@ -85,6 +85,19 @@ pub struct Sweep {
     /// Each case's convergence certificate too, linearised about its first trial
     /// ([`taskilc::analysis::certificate`]): `certify = true`.
     pub certify: bool,
+    /// Cases listed one by one instead of a grid (a benchmark's cells): built in code, not
+    /// read from a sweep file.
+    pub listed: Option<Listed>,
+}
+
+/// Cases listed one by one: their columns' names, and for each case its values in those
+/// columns and its overrides (after the sweep's fixed ones).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Listed {
+    /// The columns' names.
+    pub columns: Vec<String>,
+    /// Each case's values (one per column) and overrides.
+    pub cases: Vec<(Vec<toml::Value>, Vec<Override>)>,
 }
 
 /// Most cases a sweep may have.
@@ -208,6 +221,7 @@ impl Sweep {
             Some(v) => return Err(err(name, "certify", v, "must be true or false")),
         };
         let sweep = Self {
+            listed: None,
             certify,
             name: name.to_string(),
             text: text.to_string(),
@@ -230,6 +244,9 @@ impl Sweep {
     }
 
     fn cases_checked(&self) -> Result<usize, InputError> {
+        if let Some(l) = &self.listed {
+            return Ok(l.cases.len());
+        }
         let mut n: usize = self.random.as_ref().map_or(1, |r| r.samples);
         for a in &self.grid {
             n = n
@@ -248,6 +265,9 @@ impl Sweep {
 
     /// The columns of the swept values: the grid's paths, then the random draws'.
     pub fn columns(&self) -> Vec<String> {
+        if let Some(l) = &self.listed {
+            return l.columns.clone();
+        }
         let mut c: Vec<String> = self.grid.iter().map(|a| a.path.clone()).collect();
         if let Some(r) = &self.random {
             c.extend(r.draws.iter().map(|d| d.path.clone()));
@@ -257,6 +277,9 @@ impl Sweep {
 
     /// The swept values of case `id` (0-based), in the order of [`columns`](Self::columns).
     pub fn values(&self, id: usize) -> Vec<toml::Value> {
+        if let Some(l) = &self.listed {
+            return l.cases[id].0.clone();
+        }
         let samples = self.random.as_ref().map_or(1, |r| r.samples);
         let (mut g, sample) = (id / samples, id % samples);
         let mut values = vec![toml::Value::Integer(0); self.grid.len()];
@@ -285,6 +308,10 @@ impl Sweep {
     /// The overrides of case `id`: the fixed ones, then the swept values.
     pub fn overrides(&self, id: usize) -> Vec<Override> {
         let mut o = self.set.clone();
+        if let Some(l) = &self.listed {
+            o.extend(l.cases[id].1.iter().cloned());
+            return o;
+        }
         for (path, v) in self.columns().iter().zip(self.values(id)) {
             o.push(
                 Override::parse(&format!("{path}={v}")).expect("checked when the sweep was read"),

@@ -18,6 +18,7 @@
 //! measured_rms            the error the noisy sensors saw, last trial (m; imperfect worlds)
 //! ```
 
+use crate::run::{METRICS, row};
 use taskilc::TrialMetrics;
 
 /// The metrics of one cell; see the [module documentation](self).
@@ -55,12 +56,26 @@ pub struct CellMetrics {
 impl CellMetrics {
     /// The metrics of a cell whose trials, in order from trial 1, had `trials`.
     pub fn of(trials: &[TrialMetrics]) -> Self {
-        let e: Vec<f64> = trials.iter().map(|m| m.rms_error_m).collect();
+        let rows: Vec<_> = trials.iter().map(row).collect();
+        Self::from_rows(&rows)
+    }
+
+    /// The metrics of a cell from its trials' rows of the sweep's [`METRICS`] (a sweep's
+    /// [`CaseResult::trials`](crate::CaseResult::trials)).
+    pub fn from_rows(rows: &[[f64; METRICS.len()]]) -> Self {
+        let col = |name: &str| {
+            METRICS
+                .iter()
+                .position(|m| *m == name)
+                .expect("a metric of the sweep")
+        };
+        let applies = |x: f64| (!x.is_nan()).then_some(x);
+        let last = |name: &str| rows.last().and_then(|r| applies(r[col(name)]));
+        let e: Vec<f64> = rows.iter().map(|r| r[col("rms_error_m")]).collect();
         let first = e.first().copied();
         let at = |n: usize| e.get(n - 1).copied();
-        let contact = trials
-            .iter()
-            .any(|m| m.contact.is_some() || m.pen.is_some());
+        let lifts = col("lift_offs");
+        let contact = rows.iter().any(|r| !r[lifts].is_nan());
         Self {
             trials_run: e.len(),
             first_rms_m: first,
@@ -77,26 +92,15 @@ impl CellMetrics {
                 .filter(|w| w[1] > w[0] || w[1].is_nan())
                 .count(),
             peak_transient: first.map(|e1| e.iter().fold(0.0_f64, |a, &x| nan_max(a, x)) / e1),
-            self_motion_radps: trials.last().map(|m| m.max_joint_speed_after_t_radps),
-            max_torque_nm: trials.iter().map(|m| m.max_torque_nm).reduce(nan_max),
-            force_rms_n: trials
-                .last()
-                .and_then(|m| m.contact.as_ref())
-                .map(|c| c.rms_force_error_n),
+            self_motion_radps: rows.last().map(|r| r[col("max_joint_speed_after_T_radps")]),
+            max_torque_nm: rows.iter().map(|r| r[col("max_torque_nm")]).reduce(nan_max),
+            force_rms_n: last("rms_force_error_n"),
             lift_offs: contact.then(|| {
-                trials
-                    .iter()
-                    .map(|m| match (&m.pen, &m.contact) {
-                        (Some(p), _) => p.unplanned_lift_offs,
-                        (None, Some(c)) => usize::from(c.first_lift_off_t_s.is_some()),
-                        (None, None) => 0,
-                    })
+                rows.iter()
+                    .map(|r| applies(r[lifts]).map_or(0, |x| x as usize))
                     .sum()
             }),
-            measured_rms_m: trials
-                .last()
-                .and_then(|m| m.measured.as_ref())
-                .map(|m| m.rms_error_m),
+            measured_rms_m: last("measured_rms_error_m"),
         }
     }
 

@@ -1,7 +1,301 @@
 //! The open benchmark of learning control on redundant arms: tasks, worlds and laws in a grid
 //! of cells run by the sweep machinery, each cell scored by the same metrics and the laws
-//! ranked by one rule ([`metrics`]).
+//! ranked by one rule ([`metrics`]); the catalogue and its rules ([`catalogue`]); the
+//! leaderboard ([`board`]).
+//!
+//! Each task is one sweep of listed cases, a case per world and law
+//! ([`Listed`](crate::Listed)), run into `tasks/<task>/` of the output folder: on every core,
+//! in shards, resumable, its results table the sweep's. The leaderboard is made from the
+//! merged results, so it is the same bytes however the cases were split.
 
+pub mod board;
+pub mod catalogue;
 pub mod metrics;
 
+pub use board::Cell;
+pub use catalogue::{Calibration, LAWS, TASKS, Task, VERSION, WORLDS};
 pub use metrics::{CellMetrics, places};
+
+use crate::shard::{Shard, merge, run_shard, write_atomically};
+use crate::spec::{Listed, Sweep};
+use serde_json::json;
+use std::path::Path;
+use taskilc_experiment::{InputError, Override, Source};
+
+/// The cells to run: tasks, worlds and laws by name (each in the catalogue's order), trials per
+/// cell.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Selection {
+    /// Task names.
+    pub tasks: Vec<String>,
+    /// World names.
+    pub worlds: Vec<String>,
+    /// Law names.
+    pub laws: Vec<String>,
+    /// Trials per cell.
+    pub trials: usize,
+}
+
+/// Trials per cell by default.
+pub const DEFAULT_TRIALS: usize = 30;
+
+impl Default for Selection {
+    /// The whole grid, [`DEFAULT_TRIALS`] trials a cell.
+    fn default() -> Self {
+        Self {
+            tasks: TASKS.iter().map(|t| t.name.to_string()).collect(),
+            worlds: WORLDS.iter().map(|(w, _)| w.to_string()).collect(),
+            laws: LAWS.iter().map(|(l, _)| l.to_string()).collect(),
+            trials: DEFAULT_TRIALS,
+        }
+    }
+}
+
+impl Selection {
+    /// The selection from comma-separated lists (`None`: every one) and a trial count.
+    pub fn parse(
+        tasks: Option<&str>,
+        worlds: Option<&str>,
+        laws: Option<&str>,
+        trials: Option<usize>,
+    ) -> Result<Self, InputError> {
+        let all = Self::default();
+        let pick = |field: &str, given: Option<&str>, known: &[String]| match given {
+            None => Ok(known.to_vec()),
+            Some(list) => {
+                let mut out: Vec<String> = Vec::new();
+                for name in list.split(',').map(str::trim) {
+                    if !known.iter().any(|k| k == name) {
+                        return Err(InputError::new(
+                            "benchmark",
+                            field,
+                            name,
+                            format!(
+                                "no such {} (there are {})",
+                                &field[..field.len() - 1],
+                                known.join(", ")
+                            ),
+                        ));
+                    }
+                    if out.iter().any(|o| o == name) {
+                        return Err(InputError::new("benchmark", field, name, "named twice"));
+                    }
+                    out.push(name.to_string());
+                }
+                // the catalogue's order, whatever the order given
+                Ok(known.iter().filter(|k| out.contains(k)).cloned().collect())
+            }
+        };
+        let trials = trials.unwrap_or(DEFAULT_TRIALS);
+        if trials == 0 {
+            return Err(InputError::new(
+                "benchmark",
+                "trials",
+                0,
+                "must be at least 1",
+            ));
+        }
+        Ok(Self {
+            tasks: pick("tasks", tasks, &all.tasks)?,
+            worlds: pick("worlds", worlds, &all.worlds)?,
+            laws: pick("laws", laws, &all.laws)?,
+            trials,
+        })
+    }
+}
+
+/// A task of the selection, ready to run, or why it is skipped.
+#[derive(Debug)]
+pub struct Planned {
+    /// The task.
+    pub task: Task,
+    /// Its sweep of cells and its calibration, or the reason it is skipped.
+    pub ready: Result<(Sweep, Calibration), String>,
+}
+
+/// The tasks of `selection`, each calibrated and turned into its sweep of cells.
+pub fn plan(selection: &Selection) -> Vec<Planned> {
+    TASKS
+        .iter()
+        .filter(|t| selection.tasks.iter().any(|n| n == t.name))
+        .map(|&task| Planned {
+            task,
+            ready: catalogue::source(&task).and_then(|source| {
+                let cal = catalogue::calibrate(&source).map_err(|e| format!("skipped: {e}"))?;
+                let sweep = sweep_of(&task, source, &cal, selection)
+                    .map_err(|e| format!("skipped: {e}"))?;
+                Ok((sweep, cal))
+            }),
+        })
+        .collect()
+}
+
+/// The sweep of a task's cells: for each world, each law, the world's overrides, the law's
+/// (from the task in that world) and the trials.
+fn sweep_of(
+    task: &Task,
+    source: Source,
+    cal: &Calibration,
+    selection: &Selection,
+) -> Result<Sweep, InputError> {
+    let mut cases = Vec::new();
+    let mut text = format!(
+        "taskilc benchmark {VERSION}: task {} ({})\n",
+        task.name, source.name
+    );
+    for world in &selection.worlds {
+        let w = catalogue::world_overrides(world, cal).expect("a world of the catalogue");
+        // a world the task cannot be run in (a lifting pen on an imperfect plant) gives cells
+        // its load refuses: `n/a`, with the reason; the laws' rules then read the task alone
+        let exp = match source.load(&w) {
+            Ok(l) => l.experiment,
+            Err(_) => source.load(&[])?.experiment,
+        };
+        for law in &selection.laws {
+            let mut o = w.clone();
+            o.extend(catalogue::law_overrides(law, &exp)?);
+            o.push(Override::trials(selection.trials));
+            let texts: Vec<&str> = o.iter().map(|x| x.text.as_str()).collect();
+            text.push_str(&format!("{world} {law}: {}\n", texts.join(" ")));
+            cases.push((
+                vec![
+                    toml::Value::String(world.clone()),
+                    toml::Value::String(law.clone()),
+                ],
+                o,
+            ));
+        }
+    }
+    Ok(Sweep {
+        name: format!("benchmark {VERSION} {}", task.name),
+        text,
+        base: source,
+        set: Vec::new(),
+        grid: Vec::new(),
+        random: None,
+        certify: false,
+        listed: Some(Listed {
+            columns: vec!["world".into(), "law".into()],
+            cases,
+        }),
+    })
+}
+
+/// The folder a task's sweep runs in.
+pub fn task_dir(dir: &Path, task: &Task) -> std::path::PathBuf {
+    dir.join("tasks").join(task.name)
+}
+
+/// The cells of the planned tasks that run.
+pub fn cases(planned: &[Planned]) -> usize {
+    planned
+        .iter()
+        .filter_map(|p| p.ready.as_ref().ok())
+        .map(|(s, _)| s.cases())
+        .sum()
+}
+
+/// Runs `shard` of every planned task's cells into `dir` (`tasks/<task>/`), with `progress`
+/// told the cells done of those in the shard; the cells run now.
+pub fn run(
+    planned: &[Planned],
+    shard: Shard,
+    dir: &Path,
+    jobs: Option<usize>,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<usize, String> {
+    let total: usize = planned
+        .iter()
+        .filter_map(|p| p.ready.as_ref().ok())
+        .map(|(s, _)| shard.cases(s.cases()).len())
+        .sum();
+    let mut before = 0;
+    let mut ran = 0;
+    for p in planned {
+        let Ok((sweep, _)) = &p.ready else { continue };
+        let here = shard.cases(sweep.cases()).len();
+        ran += run_shard(sweep, shard, &task_dir(dir, &p.task), jobs, &|done, _| {
+            progress(before + done, total)
+        })
+        .map_err(|e| e.to_string())?;
+        before += here;
+    }
+    Ok(ran)
+}
+
+/// Merges every planned task's shards and writes the leaderboard (`leaderboard.csv`, `.md`,
+/// `.parquet` with that feature, and `benchmark.json`) into `dir`; the cells.
+pub fn merge_all(
+    planned: &[Planned],
+    selection: &Selection,
+    dir: &Path,
+) -> Result<Vec<Cell>, String> {
+    let mut cells = Vec::new();
+    for p in planned {
+        let Ok((sweep, _)) = &p.ready else { continue };
+        let cases = merge(&task_dir(dir, &p.task), sweep)?;
+        cells.extend(board::cells(p.task.name, &cases));
+    }
+    let head = head(planned, selection);
+    write_atomically(&dir.join("leaderboard.csv"), board::csv(&cells).as_bytes())?;
+    write_atomically(
+        &dir.join("leaderboard.md"),
+        board::markdown(&head, &cells, &selection.laws).as_bytes(),
+    )?;
+    #[cfg(feature = "parquet")]
+    write_atomically(&dir.join("leaderboard.parquet"), &board::parquet(&cells)?)?;
+    let described = serde_json::to_string_pretty(&description(planned, selection))
+        .expect("JSON of strings and numbers");
+    write_atomically(&dir.join("benchmark.json"), described.as_bytes())?;
+    Ok(cells)
+}
+
+/// The Markdown leaderboard's head: the version, the selection, the tasks skipped.
+fn head(planned: &[Planned], selection: &Selection) -> String {
+    let mut h = format!(
+        "# taskilc benchmark {VERSION}: leaderboard\n\n{} trials a cell; worlds: {}; laws: {}. Ranked within each task and world by trials to a tenfold fall of the first trial's RMS error, then the RMS error after 30 trials (the last trial's when fewer ran); a failed cell last; `n/a`: the law does not apply there. Definitions: docs/benchmark.md.\n",
+        selection.trials,
+        selection.worlds.join(", "),
+        selection.laws.join(", ")
+    );
+    for p in planned {
+        if let Err(why) = &p.ready {
+            h.push_str(&format!("\nTask {}: {why}\n", p.task.name));
+        }
+    }
+    h
+}
+
+/// `benchmark.json`: the version, the selection, each task's experiment, fingerprint and
+/// calibration (or why it was skipped), the worlds' and laws' rules.
+fn description(planned: &[Planned], selection: &Selection) -> serde_json::Value {
+    let tasks: Vec<serde_json::Value> = planned
+        .iter()
+        .map(|p| match &p.ready {
+            Ok((sweep, cal)) => json!({
+                "name": p.task.name,
+                "about": p.task.about,
+                "experiment": sweep.base.name,
+                "fingerprint": sweep.fingerprint(),
+                "calibration": {
+                    "joint_damping_nms": cal.damping,
+                    "peak_torque_nm": cal.peak_torque_nm,
+                    "digital_halvings": cal.digital.0,
+                    "digital_k_npm": cal.digital.1,
+                    "digital_zeta0": cal.digital.2,
+                    "digital_zeta1": cal.digital.3,
+                },
+            }),
+            Err(why) => json!({"name": p.task.name, "about": p.task.about, "skipped": why}),
+        })
+        .collect();
+    json!({
+        "benchmark": format!("taskilc benchmark {VERSION}"),
+        "trials": selection.trials,
+        "tasks": tasks,
+        "worlds": WORLDS.iter().filter(|(w, _)| selection.worlds.iter().any(|s| s == w))
+            .map(|(w, about)| json!({"name": w, "rule": about})).collect::<Vec<_>>(),
+        "laws": LAWS.iter().filter(|(l, _)| selection.laws.iter().any(|s| s == l))
+            .map(|(l, rule)| json!({"name": l, "rule": rule})).collect::<Vec<_>>(),
+    })
+}

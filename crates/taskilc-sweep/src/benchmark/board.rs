@@ -1,0 +1,301 @@
+//! The leaderboard: one row per cell (task, world, law) with its status, its place among the
+//! laws of its task and world and every metric of [`CellMetrics`]; a summary per law; written
+//! as CSV, Markdown and (with the `parquet` feature) Parquet, byte for byte the same for the same
+//! cells.
+
+use super::metrics::{CellMetrics, places};
+use crate::run::CaseResult;
+
+/// One cell of the leaderboard.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cell {
+    /// The task's name.
+    pub task: String,
+    /// The world's name.
+    pub world: String,
+    /// The law's name.
+    pub law: String,
+    /// `ok`; `failed` (a trial ran away or stopped); `n/a` (the law does not apply to the
+    /// task in this world: a model-based law where the trial cannot be linearised).
+    pub status: String,
+    /// The place among the laws of the task and world (1 the best); none for `n/a`.
+    pub place: Option<usize>,
+    /// The metrics of the trials that ran.
+    pub metrics: CellMetrics,
+    /// Why it failed or does not apply.
+    pub note: String,
+}
+
+/// The leaderboard's columns after task, world, law, place and status (and before note).
+pub const COLUMNS: [&str; 13] = [
+    "trials_run",
+    "first_rms_m",
+    "rms_at_10_m",
+    "rms_at_30_m",
+    "final_rms_m",
+    "trials_to_tenfold",
+    "rises",
+    "peak_transient",
+    "self_motion_radps",
+    "max_torque_nm",
+    "force_rms_n",
+    "lift_offs",
+    "measured_rms_m",
+];
+
+/// The values of [`COLUMNS`], none where absent.
+fn values(m: &CellMetrics) -> [Option<f64>; COLUMNS.len()] {
+    let int = |x: Option<usize>| x.map(|n| n as f64);
+    [
+        Some(m.trials_run as f64),
+        m.first_rms_m,
+        m.rms_at_10_m,
+        m.rms_at_30_m,
+        m.final_rms_m,
+        int(m.trials_to_tenfold),
+        Some(m.rises as f64),
+        m.peak_transient,
+        m.self_motion_radps,
+        m.max_torque_nm,
+        m.force_rms_n,
+        int(m.lift_offs),
+        m.measured_rms_m,
+    ]
+}
+
+/// Whether column `i` of [`COLUMNS`] holds counts.
+fn is_count(i: usize) -> bool {
+    matches!(
+        COLUMNS[i],
+        "trials_run" | "trials_to_tenfold" | "rises" | "lift_offs"
+    )
+}
+
+/// The cells of one task from its sweep's cases (world and law the first two values of each),
+/// placed among the laws of each world.
+pub fn cells(task: &str, cases: &[CaseResult]) -> Vec<Cell> {
+    let mut out: Vec<Cell> = cases
+        .iter()
+        .map(|c| {
+            let text = |i: usize| {
+                c.values
+                    .get(i)
+                    .and_then(|v| v.as_str())
+                    .unwrap_or("")
+                    .to_string()
+            };
+            let status = match c.status.as_str() {
+                "ok" => "ok",
+                "invalid" => "n/a",
+                _ => "failed",
+            };
+            Cell {
+                task: task.to_string(),
+                world: text(0),
+                law: text(1),
+                status: status.into(),
+                place: None,
+                metrics: CellMetrics::from_rows(&c.trials),
+                note: c.message.clone().unwrap_or_default(),
+            }
+        })
+        .collect();
+    let mut worlds: Vec<String> = out.iter().map(|c| c.world.clone()).collect();
+    worlds.dedup();
+    for w in worlds {
+        let at: Vec<usize> = (0..out.len())
+            .filter(|&i| out[i].world == w && out[i].status != "n/a")
+            .collect();
+        let keys: Vec<_> = at
+            .iter()
+            .map(|&i| out[i].metrics.rank_key(out[i].status != "ok"))
+            .collect();
+        // a failed cell shares the last place, however many failed
+        for (&i, p) in at.iter().zip(places(&keys)) {
+            out[i].place = Some(if out[i].status == "ok" { p } else { at.len() });
+        }
+    }
+    out
+}
+
+/// A number as the tables write it: Rust's shortest exact form; empty when absent or NaN.
+fn num(x: Option<f64>) -> String {
+    match x {
+        Some(v) if !v.is_nan() => format!("{v}"),
+        _ => String::new(),
+    }
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// `leaderboard.csv`.
+pub fn csv(cells: &[Cell]) -> String {
+    let mut out = String::from("task,world,law,place,status,");
+    out.push_str(&COLUMNS.join(","));
+    out.push_str(",note\n");
+    for c in cells {
+        let mut f = vec![
+            c.task.clone(),
+            c.world.clone(),
+            c.law.clone(),
+            c.place.map_or(String::new(), |p| p.to_string()),
+            c.status.clone(),
+        ];
+        f.extend(values(&c.metrics).iter().map(|&v| num(v)));
+        f.push(c.note.clone());
+        let f: Vec<String> = f.iter().map(|s| csv_field(s)).collect();
+        out.push_str(&f.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// Per law: first places, the mean place over the cells it was placed in, the cells whose error
+/// fell tenfold, the cells placed and failed.
+pub struct LawSummary {
+    /// The law.
+    pub law: String,
+    /// Cells placed first.
+    pub wins: usize,
+    /// Mean place over the cells placed.
+    pub mean_place: Option<f64>,
+    /// Cells whose error fell tenfold.
+    pub tenfold: usize,
+    /// Cells placed (ok or failed).
+    pub placed: usize,
+    /// Cells failed.
+    pub failed: usize,
+}
+
+/// The summary of every law in `laws`' order.
+pub fn summary(cells: &[Cell], laws: &[String]) -> Vec<LawSummary> {
+    laws.iter()
+        .map(|law| {
+            let mine: Vec<&Cell> = cells.iter().filter(|c| &c.law == law).collect();
+            let placed: Vec<usize> = mine.iter().filter_map(|c| c.place).collect();
+            LawSummary {
+                law: law.clone(),
+                wins: placed.iter().filter(|&&p| p == 1).count(),
+                mean_place: (!placed.is_empty())
+                    .then(|| placed.iter().sum::<usize>() as f64 / placed.len() as f64),
+                tenfold: mine
+                    .iter()
+                    .filter(|c| c.status == "ok" && c.metrics.trials_to_tenfold.is_some())
+                    .count(),
+                placed: placed.len(),
+                failed: mine.iter().filter(|c| c.status == "failed").count(),
+            }
+        })
+        .collect()
+}
+
+/// A metric for the Markdown tables: three significant digits; a dash when absent.
+fn short(x: Option<f64>, count: bool) -> String {
+    match x {
+        Some(v) if v.is_nan() => "-".into(),
+        Some(v) if count => format!("{v:.0}"),
+        Some(v) => format!("{v:.3e}"),
+        None => "-".into(),
+    }
+}
+
+/// `leaderboard.md`: the summary per law, then for each task and world its laws in place order
+/// with the full metrics; `head` goes first (the version and the run's settings).
+pub fn markdown(head: &str, cells: &[Cell], laws: &[String]) -> String {
+    let mut out = String::from(head);
+    out.push_str("\n## Summary per law\n\n");
+    out.push_str("| law | first places | mean place | error fell tenfold | cells placed | failed |\n|---|---|---|---|---|---|\n");
+    for s in summary(cells, laws) {
+        out.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} |\n",
+            s.law,
+            s.wins,
+            s.mean_place.map_or("-".into(), |m| format!("{m:.2}")),
+            s.tenfold,
+            s.placed,
+            s.failed
+        ));
+    }
+    let mut groups: Vec<(String, String)> = cells
+        .iter()
+        .map(|c| (c.task.clone(), c.world.clone()))
+        .collect();
+    groups.dedup();
+    let mut task = String::new();
+    for (t, w) in groups {
+        if t != task {
+            out.push_str(&format!("\n## {t}\n"));
+            task = t.clone();
+        }
+        out.push_str(&format!(
+            "\n### {t} in the {w} world\n\n| place | law | status |"
+        ));
+        for c in COLUMNS {
+            out.push_str(&format!(" {c} |"));
+        }
+        out.push_str("\n|---|---|---|");
+        out.push_str(&"---|".repeat(COLUMNS.len()));
+        out.push('\n');
+        let mut here: Vec<&Cell> = cells
+            .iter()
+            .filter(|c| c.task == t && c.world == w)
+            .collect();
+        here.sort_by_key(|c| c.place.unwrap_or(usize::MAX));
+        for c in here {
+            out.push_str(&format!(
+                "| {} | {} | {} |",
+                c.place.map_or("-".into(), |p| p.to_string()),
+                c.law,
+                c.status
+            ));
+            for (i, v) in values(&c.metrics).iter().enumerate() {
+                out.push_str(&format!(" {} |", short(*v, is_count(i))));
+            }
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// `leaderboard.parquet`: the CSV's table, column for column, nulls where the CSV is empty.
+#[cfg(feature = "parquet")]
+pub fn parquet(cells: &[Cell]) -> Result<Vec<u8>, String> {
+    use crate::parquet_out::{Column, table_parquet};
+    let text =
+        |f: &dyn Fn(&Cell) -> String| Column::Text(cells.iter().map(|c| Some(f(c))).collect());
+    let mut names: Vec<String> = ["task", "world", "law"].map(String::from).to_vec();
+    let mut data = vec![
+        text(&|c| c.task.clone()),
+        text(&|c| c.world.clone()),
+        text(&|c| c.law.clone()),
+    ];
+    names.push("place".into());
+    data.push(Column::Double(
+        cells.iter().map(|c| c.place.map(|p| p as f64)).collect(),
+    ));
+    names.push("status".into());
+    data.push(text(&|c| c.status.clone()));
+    for (i, name) in COLUMNS.iter().enumerate() {
+        names.push(name.to_string());
+        data.push(Column::Double(
+            cells
+                .iter()
+                .map(|c| values(&c.metrics)[i].filter(|x| !x.is_nan()))
+                .collect(),
+        ));
+    }
+    names.push("note".into());
+    data.push(Column::Text(
+        cells
+            .iter()
+            .map(|c| (!c.note.is_empty()).then(|| c.note.clone()))
+            .collect(),
+    ));
+    table_parquet("leaderboard", &names, data)
+}
