@@ -228,6 +228,8 @@ pub struct Calibration {
     /// (its sampled loop at rest, then two D-type trials that run through), and the resulting
     /// k, ζ_0 and ζ_1.
     pub digital: (u32, f64, f64, f64),
+    /// A cell's relative cost: controller samples × joints, to order the tasks by.
+    pub work: f64,
 }
 
 /// The speed over which the mismatched world's Coulomb friction turns from -F_c to F_c
@@ -288,6 +290,7 @@ pub fn calibrate(source: &Source) -> Result<Calibration, InputError> {
         }
     }
     Ok(Calibration {
+        work: (exp.samples() * exp.robot.dof()) as f64,
         damping,
         peak_torque_nm: peak,
         digital,

@@ -113,21 +113,35 @@ pub struct Planned {
     pub ready: Result<(Sweep, Calibration), String>,
 }
 
-/// The tasks of `selection`, each calibrated and turned into its sweep of cells.
+/// The tasks of `selection`, each calibrated and turned into its sweep of cells (the tasks at
+/// once, a thread each).
 pub fn plan(selection: &Selection) -> Vec<Planned> {
-    TASKS
+    let tasks: Vec<Task> = TASKS
         .iter()
         .filter(|t| selection.tasks.iter().any(|n| n == t.name))
-        .map(|&task| Planned {
-            task,
-            ready: catalogue::source(&task).and_then(|source| {
-                let cal = catalogue::calibrate(&source).map_err(|e| format!("skipped: {e}"))?;
-                let sweep = sweep_of(&task, source, &cal, selection)
-                    .map_err(|e| format!("skipped: {e}"))?;
-                Ok((sweep, cal))
-            }),
-        })
-        .collect()
+        .copied()
+        .collect();
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = tasks
+            .iter()
+            .map(|&task| {
+                scope.spawn(move || Planned {
+                    task,
+                    ready: catalogue::source(&task).and_then(|source| {
+                        let cal =
+                            catalogue::calibrate(&source).map_err(|e| format!("skipped: {e}"))?;
+                        let sweep = sweep_of(&task, source, &cal, selection)
+                            .map_err(|e| format!("skipped: {e}"))?;
+                        Ok((sweep, cal))
+                    }),
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a task's plan does not panic"))
+            .collect()
+    })
 }
 
 /// The sweep of a task's cells: for each world, each law, the world's overrides, the law's
@@ -196,7 +210,9 @@ pub fn cases(planned: &[Planned]) -> usize {
 }
 
 /// Runs `shard` of every planned task's cells into `dir` (`tasks/<task>/`), with `progress`
-/// told the cells done of those in the shard; the cells run now.
+/// told the cells done of those in the shard; the cells run now. With `jobs` threads (every
+/// core by default) the tasks run side by side, a thread each, the costliest first (cells ×
+/// samples × joints), so that no core idles behind one long task; a task alone gets them all.
 pub fn run(
     planned: &[Planned],
     shard: Shard,
@@ -204,23 +220,51 @@ pub fn run(
     jobs: Option<usize>,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<usize, String> {
-    let total: usize = planned
+    let mut ready: Vec<(&Planned, &Sweep, &Calibration)> = planned
         .iter()
-        .filter_map(|p| p.ready.as_ref().ok())
-        .map(|(s, _)| shard.cases(s.cases()).len())
+        .filter_map(|p| p.ready.as_ref().ok().map(|(s, c)| (p, s, c)))
+        .collect();
+    ready.sort_by(|a, b| {
+        let work = |(_, s, c): &(&Planned, &Sweep, &Calibration)| s.cases() as f64 * c.work;
+        work(b).total_cmp(&work(a))
+    });
+    let total: usize = ready
+        .iter()
+        .map(|(_, s, _)| shard.cases(s.cases()).len())
         .sum();
-    let mut before = 0;
-    let mut ran = 0;
-    for p in planned {
-        let Ok((sweep, _)) = &p.ready else { continue };
-        let here = shard.cases(sweep.cases()).len();
-        ran += run_shard(sweep, shard, &task_dir(dir, &p.task), jobs, &|done, _| {
-            progress(before + done, total)
-        })
-        .map_err(|e| e.to_string())?;
-        before += here;
-    }
-    Ok(ran)
+    let threads = jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let workers = threads.min(ready.len()).max(1);
+    let per_task = Some((threads / workers).max(1));
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let done = std::sync::Mutex::new(vec![0usize; ready.len()]);
+    let outcome = std::sync::Mutex::new(Ok(0usize));
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    let Some((p, sweep, _)) = ready.get(i) else {
+                        break;
+                    };
+                    let ran =
+                        run_shard(sweep, shard, &task_dir(dir, &p.task), per_task, &|d, _| {
+                            let mut all = done.lock().expect("no panics");
+                            all[i] = d;
+                            progress(all.iter().sum(), total);
+                        });
+                    let mut o = outcome.lock().expect("no panics");
+                    match (ran, &mut *o) {
+                        (Ok(n), Ok(sum)) => *sum += n,
+                        (Err(e), Ok(_)) => *o = Err(e.to_string()),
+                        (_, Err(_)) => {}
+                    }
+                }
+            });
+        }
+    });
+    outcome.into_inner().expect("no panics")
 }
 
 /// Merges every planned task's shards and writes the leaderboard (`leaderboard.csv`, `.md`,
