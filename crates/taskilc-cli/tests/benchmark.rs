@@ -93,7 +93,7 @@ fn one_job_two_jobs_and_two_shards_give_the_same_bytes() {
         "pen-word noise P",
         "pen-word noise norm-optimal",
     ] {
-        assert_eq!(status(k), "n/a", "{k}");
+        assert_eq!(status(k), "not-applicable", "{k}");
         assert_eq!(place(k), "", "{k}");
     }
     assert_eq!(status("pen-word ideal D"), "ok");

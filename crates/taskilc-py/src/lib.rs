@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 
 mod animate;
 mod arrays;
+mod benchmark;
 mod controller;
 mod convert;
 mod errors;
@@ -35,6 +36,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ExperimentError", py.get_type::<errors::ExperimentError>())?;
     m.add("SimulationError", py.get_type::<errors::SimulationError>())?;
     m.add_function(wrap_pyfunction!(animate::animate, m)?)?;
+    m.add_function(wrap_pyfunction!(benchmark::benchmark, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::presets, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
@@ -54,6 +56,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
             "Trial",
             "__version__",
             "animate",
+            "benchmark",
             "presets",
             "sweep",
         ],

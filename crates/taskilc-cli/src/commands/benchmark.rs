@@ -70,7 +70,10 @@ pub fn benchmark(
     }
     let cells = benchmark::merge_all(&planned, &selection, &dir)?;
     let failed = cells.iter().filter(|c| c.status == "failed").count();
-    let na = cells.iter().filter(|c| c.status == "n/a").count();
+    let na = cells
+        .iter()
+        .filter(|c| c.status == "not-applicable")
+        .count();
     say!(
         "benchmark {}: {} cells ({ran} run now) in {:.1} s: {} ok, {failed} failed, {na} not applicable",
         benchmark::VERSION,

@@ -23,6 +23,7 @@ __all__ = [
     "Trial",
     "__version__",
     "animate",
+    "benchmark",
     "presets",
     "sweep",
 ]
@@ -59,6 +60,19 @@ def animate(folder: _Path, gif: Optional[_Path] = None, trials: Optional[str] = 
 
 def presets() -> List[str]:
     """The names of the built-in experiments."""
+
+def benchmark(
+    law: Optional[Callable[..., Any]] = None,
+    *,
+    name: Optional[str] = None,
+    tasks: Optional[List[str]] = None,
+    worlds: Optional[List[str]] = None,
+    laws: Optional[List[str]] = None,
+    trials: Optional[int] = None,
+    jobs: Optional[int] = None,
+    out: Optional[_Path] = None,
+) -> Any:
+    """The open benchmark (taskilc benchmark), a law of your own ranked in it; the leaderboard as a pandas DataFrame."""
 
 def sweep(sweep: Union[_Path, Dict[str, Any]], jobs: Optional[int] = None) -> Any:
     """Runs a sweep (file or dict) on every core; the results table as a pandas DataFrame."""

@@ -15,10 +15,10 @@ pub struct Cell {
     pub world: String,
     /// The law's name.
     pub law: String,
-    /// `ok`; `failed` (a trial ran away or stopped); `n/a` (the law does not apply to the
+    /// `ok`; `failed` (a trial ran away or stopped); `not-applicable` (the law does not apply to the
     /// task in this world: a model-based law where the trial cannot be linearised).
     pub status: String,
-    /// The place among the laws of the task and world (1 the best); none for `n/a`.
+    /// The place among the laws of the task and world (1 the best); none for `not-applicable`.
     pub place: Option<usize>,
     /// The metrics of the trials that ran.
     pub metrics: CellMetrics,
@@ -72,9 +72,9 @@ fn is_count(i: usize) -> bool {
 }
 
 /// The cells of one task from its sweep's cases (world and law the first two values of each),
-/// placed among the laws of each world.
+/// not yet placed ([`place`]).
 pub fn cells(task: &str, cases: &[CaseResult]) -> Vec<Cell> {
-    let mut out: Vec<Cell> = cases
+    cases
         .iter()
         .map(|c| {
             let text = |i: usize| {
@@ -86,7 +86,7 @@ pub fn cells(task: &str, cases: &[CaseResult]) -> Vec<Cell> {
             };
             let status = match c.status.as_str() {
                 "ok" => "ok",
-                "invalid" => "n/a",
+                "invalid" => "not-applicable",
                 _ => "failed",
             };
             Cell {
@@ -99,23 +99,40 @@ pub fn cells(task: &str, cases: &[CaseResult]) -> Vec<Cell> {
                 note: c.message.clone().unwrap_or_default(),
             }
         })
-        .collect();
-    let mut worlds: Vec<String> = out.iter().map(|c| c.world.clone()).collect();
-    worlds.dedup();
-    for w in worlds {
-        let at: Vec<usize> = (0..out.len())
-            .filter(|&i| out[i].world == w && out[i].status != "n/a")
+        .collect()
+}
+
+/// Sorts cells by task, world and law, each in the order given (a name not given last).
+pub fn sort(cells: &mut [Cell], tasks: &[String], worlds: &[String], laws: &[String]) {
+    let at = |names: &[String], x: &str| names.iter().position(|n| n == x).unwrap_or(usize::MAX);
+    cells.sort_by_key(|c| (at(tasks, &c.task), at(worlds, &c.world), at(laws, &c.law)));
+}
+
+/// Places every cell among the laws of its task and world by [`CellMetrics::rank_key`]; a
+/// failed cell shares the last place, however many failed; an `not-applicable` cell has none. The cells'
+/// order is kept.
+pub fn place(cells: &mut [Cell]) {
+    let mut groups: Vec<(String, String)> = Vec::new();
+    for c in cells.iter() {
+        let g = (c.task.clone(), c.world.clone());
+        if !groups.contains(&g) {
+            groups.push(g);
+        }
+    }
+    for (t, w) in groups {
+        let at: Vec<usize> = (0..cells.len())
+            .filter(|&i| {
+                cells[i].task == t && cells[i].world == w && cells[i].status != "not-applicable"
+            })
             .collect();
         let keys: Vec<_> = at
             .iter()
-            .map(|&i| out[i].metrics.rank_key(out[i].status != "ok"))
+            .map(|&i| cells[i].metrics.rank_key(cells[i].status != "ok"))
             .collect();
-        // a failed cell shares the last place, however many failed
         for (&i, p) in at.iter().zip(places(&keys)) {
-            out[i].place = Some(if out[i].status == "ok" { p } else { at.len() });
+            cells[i].place = Some(if cells[i].status == "ok" { p } else { at.len() });
         }
     }
-    out
 }
 
 /// A number as the tables write it: Rust's shortest exact form; empty when absent or NaN.
@@ -222,11 +239,13 @@ pub fn markdown(head: &str, cells: &[Cell], laws: &[String]) -> String {
             s.failed
         ));
     }
-    let mut groups: Vec<(String, String)> = cells
-        .iter()
-        .map(|c| (c.task.clone(), c.world.clone()))
-        .collect();
-    groups.dedup();
+    let mut groups: Vec<(String, String)> = Vec::new();
+    for c in cells {
+        let g = (c.task.clone(), c.world.clone());
+        if !groups.contains(&g) {
+            groups.push(g);
+        }
+    }
     let mut task = String::new();
     for (t, w) in groups {
         if t != task {

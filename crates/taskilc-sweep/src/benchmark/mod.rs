@@ -160,7 +160,7 @@ fn sweep_of(
     for world in &selection.worlds {
         let w = catalogue::world_overrides(world, cal).expect("a world of the catalogue");
         // a world the task cannot be run in (a lifting pen on an imperfect plant) gives cells
-        // its load refuses: `n/a`, with the reason; the laws' rules then read the task alone
+        // its load refuses: `not-applicable`, with the reason; the laws' rules then read the task alone
         let exp = match source.load(&w) {
             Ok(l) => l.experiment,
             Err(_) => source.load(&[])?.experiment,
@@ -274,30 +274,50 @@ pub fn merge_all(
     selection: &Selection,
     dir: &Path,
 ) -> Result<Vec<Cell>, String> {
+    let mut cells = collect(planned, dir)?;
+    board::place(&mut cells);
+    write(planned, selection, &selection.laws, &cells, dir)?;
+    Ok(cells)
+}
+
+/// The cells of every planned task, from its merged shards in `dir`, not yet placed.
+pub fn collect(planned: &[Planned], dir: &Path) -> Result<Vec<Cell>, String> {
     let mut cells = Vec::new();
     for p in planned {
         let Ok((sweep, _)) = &p.ready else { continue };
         let cases = merge(&task_dir(dir, &p.task), sweep)?;
         cells.extend(board::cells(p.task.name, &cases));
     }
+    Ok(cells)
+}
+
+/// Writes the leaderboard of `cells` (placed; `laws` in the summary's order) into `dir`.
+pub fn write(
+    planned: &[Planned],
+    selection: &Selection,
+    laws: &[String],
+    cells: &[Cell],
+    dir: &Path,
+) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let head = head(planned, selection);
-    write_atomically(&dir.join("leaderboard.csv"), board::csv(&cells).as_bytes())?;
+    write_atomically(&dir.join("leaderboard.csv"), board::csv(cells).as_bytes())?;
     write_atomically(
         &dir.join("leaderboard.md"),
-        board::markdown(&head, &cells, &selection.laws).as_bytes(),
+        board::markdown(&head, cells, laws).as_bytes(),
     )?;
     #[cfg(feature = "parquet")]
-    write_atomically(&dir.join("leaderboard.parquet"), &board::parquet(&cells)?)?;
+    write_atomically(&dir.join("leaderboard.parquet"), &board::parquet(cells)?)?;
     let described = serde_json::to_string_pretty(&description(planned, selection))
         .expect("JSON of strings and numbers");
     write_atomically(&dir.join("benchmark.json"), described.as_bytes())?;
-    Ok(cells)
+    Ok(())
 }
 
 /// The Markdown leaderboard's head: the version, the selection, the tasks skipped.
 fn head(planned: &[Planned], selection: &Selection) -> String {
     let mut h = format!(
-        "# taskilc benchmark {VERSION}: leaderboard\n\n{} trials a cell; worlds: {}; laws: {}. Ranked within each task and world by trials to a tenfold fall of the first trial's RMS error, then the RMS error after 30 trials (the last trial's when fewer ran); a failed cell last; `n/a`: the law does not apply there. Definitions: docs/benchmark.md.\n",
+        "# taskilc benchmark {VERSION}: leaderboard\n\n{} trials a cell; worlds: {}; laws: {}. Ranked within each task and world by trials to a tenfold fall of the first trial's RMS error, then the RMS error after 30 trials (the last trial's when fewer ran); a failed cell last; `not-applicable`: the law does not apply there. Definitions: docs/benchmark.md.\n",
         selection.trials,
         selection.worlds.join(", "),
         selection.laws.join(", ")

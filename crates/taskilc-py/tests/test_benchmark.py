@@ -1,0 +1,56 @@
+"""taskilc.benchmark: the command's leaderboard from Python, and a law written in Python
+ranked in it from the 20-line example."""
+
+import runpy
+
+import pandas as pd
+import pytest
+
+import taskilc
+
+SMALL = dict(tasks=["lissajous", "pen-word"], worlds=["ideal", "noise"], trials=4)
+
+
+def test_the_built_in_laws_give_the_commands_leaderboard(cli, tmp_path):
+    board = taskilc.benchmark(laws=["D", "norm-optimal"], **SMALL)
+    cli("benchmark", "--tasks", "lissajous,pen-word", "--worlds", "ideal,noise",
+        "--laws", "D,norm-optimal", "--trials", 4, "--quiet", "--out", tmp_path)
+    pd.testing.assert_frame_equal(board, pd.read_csv(tmp_path / "leaderboard.csv"))
+
+
+def test_a_python_law_enters_the_leaderboard_from_the_example(repo, tmp_path):
+    example = runpy.run_path(str(repo / "examples" / "python" / "benchmark_law.py"))
+    board = example["main"](str(tmp_path), tasks=["lissajous", "pen-word"], trials=6)
+    mine = board[board.law == "steepest"].set_index(["task", "world"])
+    # steepest descent with an exact line search on the model: the error falls every trial,
+    # faster than the gradient law's half-the-monotone-limit step, and it is placed among the
+    # built-in laws
+    ok = mine.loc[("lissajous", "ideal")]
+    assert ok.status == "ok" and ok.rises == 0 and ok.final_rms_m < 0.8 * ok.first_rms_m
+    gradient = board[(board.law == "gradient") & (board.task == "lissajous") & (board.world == "ideal")]
+    assert ok.final_rms_m < gradient.final_rms_m.item()
+    assert 1 <= ok.place <= 8
+    # a lifting pen has no linear model, nor runs in an imperfect world: not applicable
+    assert (mine.loc["pen-word"].status == "not-applicable").all()
+    assert set(board.law) == {"D", "PI", "P", "PD", "norm-optimal", "gradient", "inverse", "steepest"}
+    written = pd.read_csv(tmp_path / "leaderboard.csv")
+    pd.testing.assert_frame_equal(board, written)
+    assert "| steepest |" in (tmp_path / "leaderboard.md").read_text()
+
+
+def test_the_users_law_alone_and_refusals():
+    alone = taskilc.benchmark(lambda e, v, c: v - 300.0 * c.apply_GT(e), name="g300",
+                              laws=[], tasks=["lissajous"], worlds=["ideal"], trials=3)
+    assert list(alone.law) == ["g300"] and alone.place.tolist() == [1]
+    with pytest.raises(taskilc.ExperimentError, match="built-in"):
+        taskilc.benchmark(lambda e, v, c: v, name="D", tasks=["lissajous"], trials=2)
+    with pytest.raises(taskilc.ExperimentError, match="nope"):
+        taskilc.benchmark(tasks=["nope"])
+    with pytest.raises(taskilc.ExperimentError, match="trials"):
+        taskilc.benchmark(trials=0)
+
+    def broken(e, v, context):
+        raise ValueError("my law is broken")
+
+    with pytest.raises(ValueError, match="my law is broken"):
+        taskilc.benchmark(broken, laws=[], tasks=["lissajous"], worlds=["ideal"], trials=3)
