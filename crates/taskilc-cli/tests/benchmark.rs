@@ -27,11 +27,13 @@ fn bench(dir: &Path, out: &str, extra: &[&str]) -> std::process::Output {
     o
 }
 
-const FILES: [&str; 4] = [
+const FILES: [&str; 6] = [
     "leaderboard.csv",
     "leaderboard.md",
     "leaderboard.parquet",
     "benchmark.json",
+    "benchmark.html",
+    "figures/convergence-lissajous.png",
 ];
 
 #[test]
@@ -104,6 +106,8 @@ fn one_job_two_jobs_and_two_shards_give_the_same_bytes() {
     let md = std::fs::read_to_string(d.join("one/leaderboard.md")).unwrap();
     assert!(md.starts_with("# taskilc benchmark v1"), "{md}");
     assert!(md.contains("### lissajous in the noise world"), "{md}");
+    let html = std::fs::read_to_string(d.join("one/benchmark.html")).unwrap();
+    assert!(html.contains("<h2>Places</h2>") && html.contains("convergence-pen-word.png"));
 }
 
 #[test]

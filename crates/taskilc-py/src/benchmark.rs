@@ -110,6 +110,14 @@ pub fn benchmark<'py>(
     grid::board::place(&mut cells);
     if let Some(d) = &out {
         grid::write(&planned, &selection, &all_laws, &cells, d)
+            .and_then(|_| {
+                taskilc_report::benchmark::write_report(
+                    d,
+                    &grid::title_line(&selection),
+                    &cells,
+                    &all_laws,
+                )
+            })
             .map_err(pyo3::exceptions::PyRuntimeError::new_err)?;
     }
     let csv = grid::board::csv(&cells);
@@ -135,6 +143,7 @@ fn users_cell(
         place: None,
         metrics: CellMetrics::from_rows(rows),
         note,
+        rms_m: rows.iter().map(|r| r[0]).collect(),
     };
     let loaded = match sweep.base.load(overrides) {
         Ok(l) => l,

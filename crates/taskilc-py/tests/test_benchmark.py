@@ -36,6 +36,8 @@ def test_a_python_law_enters_the_leaderboard_from_the_example(repo, tmp_path):
     written = pd.read_csv(tmp_path / "leaderboard.csv")
     pd.testing.assert_frame_equal(board, written)
     assert "| steepest |" in (tmp_path / "leaderboard.md").read_text()
+    assert "steepest" in (tmp_path / "benchmark.html").read_text()
+    assert (tmp_path / "figures" / "convergence-lissajous.png").stat().st_size > 10_000
 
 
 def test_the_users_law_alone_and_refusals():

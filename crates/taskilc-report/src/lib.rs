@@ -48,6 +48,7 @@
 
 pub mod analysis;
 pub mod animate;
+pub mod benchmark;
 pub mod canvas;
 pub mod certificate;
 pub mod figures;

@@ -69,6 +69,12 @@ pub fn benchmark(
         return Ok(());
     }
     let cells = benchmark::merge_all(&planned, &selection, &dir)?;
+    taskilc_report::benchmark::write_report(
+        &dir,
+        &benchmark::title_line(&selection),
+        &cells,
+        &selection.laws,
+    )?;
     let failed = cells.iter().filter(|c| c.status == "failed").count();
     let na = cells
         .iter()

@@ -24,6 +24,8 @@ pub struct Cell {
     pub metrics: CellMetrics,
     /// Why it failed or does not apply.
     pub note: String,
+    /// Each trial's RMS endpoint error e_n (m), from trial 1.
+    pub rms_m: Vec<f64>,
 }
 
 /// The leaderboard's columns after task, world, law, place and status (and before note).
@@ -44,7 +46,7 @@ pub const COLUMNS: [&str; 13] = [
 ];
 
 /// The values of [`COLUMNS`], none where absent.
-fn values(m: &CellMetrics) -> [Option<f64>; COLUMNS.len()] {
+pub fn values(m: &CellMetrics) -> [Option<f64>; COLUMNS.len()] {
     let int = |x: Option<usize>| x.map(|n| n as f64);
     [
         Some(m.trials_run as f64),
@@ -97,6 +99,7 @@ pub fn cells(task: &str, cases: &[CaseResult]) -> Vec<Cell> {
                 place: None,
                 metrics: CellMetrics::from_rows(&c.trials),
                 note: c.message.clone().unwrap_or_default(),
+                rms_m: c.trials.iter().map(|r| r[0]).collect(),
             }
         })
         .collect()

@@ -314,13 +314,21 @@ pub fn write(
     Ok(())
 }
 
-/// The Markdown leaderboard's head: the version, the selection, the tasks skipped.
-fn head(planned: &[Planned], selection: &Selection) -> String {
-    let mut h = format!(
-        "# taskilc benchmark {VERSION}: leaderboard\n\n{} trials a cell; worlds: {}; laws: {}. Ranked within each task and world by trials to a tenfold fall of the first trial's RMS error, then the RMS error after 30 trials (the last trial's when fewer ran); a failed cell last; `not-applicable`: the law does not apply there. Definitions: docs/benchmark.md.\n",
+/// One line on a run of `selection`: its trials, worlds and laws, and the ranking rule.
+pub fn title_line(selection: &Selection) -> String {
+    format!(
+        "{} trials a cell; worlds: {}; laws: {}. Ranked within each task and world by trials to a tenfold fall of the first trial's RMS error, then the RMS error after 30 trials (the last trial's when fewer ran); a failed cell last; `not-applicable`: the law does not apply there. Definitions: docs/benchmark.md.",
         selection.trials,
         selection.worlds.join(", "),
         selection.laws.join(", ")
+    )
+}
+
+/// The Markdown leaderboard's head: the version, the selection, the tasks skipped.
+fn head(planned: &[Planned], selection: &Selection) -> String {
+    let mut h = format!(
+        "# taskilc benchmark {VERSION}: leaderboard\n\n{}\n",
+        title_line(selection)
     );
     for p in planned {
         if let Err(why) = &p.ready {
