@@ -91,25 +91,34 @@ pub fn benchmark<'py>(
     if !selection.laws.is_empty() {
         py.detach(|| grid::run(&planned, taskilc_sweep::Shard::ALL, &dir, jobs, &|_, _| {}))
             .map_err(pyo3::exceptions::PyRuntimeError::new_err)?;
-        cells = grid::collect(&planned, &dir).map_err(pyo3::exceptions::PyRuntimeError::new_err)?;
+        cells = grid::collect(&planned, &selection, &dir)
+            .map_err(pyo3::exceptions::PyRuntimeError::new_err)?;
     }
-    let mut all_laws = selection.laws.clone();
+    let builtin_laws = selection.laws.clone();
     if let (Some(f), Some(name)) = (law, &name) {
         for p in &planned {
             let Ok((sweep, cal)) = &p.ready else { continue };
             for world in &selection.worlds {
-                let mut o =
-                    catalogue::world_overrides(world, cal).expect("a world of the catalogue");
-                o.push(Override::trials(selection.trials));
-                cells.push(users_cell(py, f, (p.task.name, world, name), sweep, &o)?);
+                match catalogue::world_overrides(world, cal).expect("a world of the catalogue") {
+                    Ok(mut o) => {
+                        o.push(Override::trials(selection.trials));
+                        cells.push(users_cell(py, f, (p.task.name, world, name), sweep, &o)?);
+                    }
+                    Err(why) => cells.push(Cell::not_applicable(p.task.name, world, name, &why)),
+                }
             }
         }
+    }
+    // the leaderboard's heads and benchmark.json name every law, the user's too
+    let mut all_laws = builtin_laws;
+    if let Some(name) = &name {
         all_laws.push(name.clone());
     }
+    selection.laws = all_laws.clone();
     grid::board::sort(&mut cells, &selection.tasks, &selection.worlds, &all_laws);
     grid::board::place(&mut cells);
     if let Some(d) = &out {
-        grid::write(&planned, &selection, &all_laws, &cells, d)
+        grid::write(&planned, &selection, &cells, d)
             .and_then(|_| {
                 taskilc_report::benchmark::write_report(
                     d,
@@ -156,9 +165,11 @@ fn users_cell(
         }
         Err(e) => return Err(e),
     };
-    let mut learner = exp
-        .learner_with(loaded.integration)
-        .map_err(|e| errors::argument(py, &loaded.source, e))?;
+    // refused as a built-in law's cell is: not applicable, with the reason
+    let mut learner = match exp.learner_with(loaded.integration) {
+        Ok(l) => l,
+        Err(e) => return Ok(cell("not-applicable", &[], e.to_string())),
+    };
     let mut rec = learner.new_record();
     let mut rows = Vec::new();
     for _ in 0..exp.trials {

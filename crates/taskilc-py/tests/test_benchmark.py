@@ -56,3 +56,23 @@ def test_the_users_law_alone_and_refusals():
 
     with pytest.raises(ValueError, match="my law is broken"):
         taskilc.benchmark(broken, laws=[], tasks=["lissajous"], worlds=["ideal"], trials=3)
+
+
+def test_the_public_arm_from_a_package_registry_learns(cli, tmp_path, monkeypatch):
+    """Franka's Panda of example-robot-data (pip), the benchmark's seventh task: its URDF read,
+    its cells run and ranked; the model-based law's error falls tenfold."""
+    import sysconfig
+    from pathlib import Path
+
+    urdf = Path(sysconfig.get_paths()["purelib"]) / (
+        "cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf")
+    if not urdf.is_file():
+        pytest.skip("example-robot-data is not installed")
+    monkeypatch.setenv("TASKILC_PANDA_URDF", str(urdf))
+    cli("benchmark", "--tasks", "panda-circle", "--worlds", "ideal", "--laws", "D,norm-optimal",
+        "--trials", 4, "--quiet", "--out", tmp_path)
+    board = pd.read_csv(tmp_path / "leaderboard.csv").set_index("law")
+    assert list(board.task.unique()) == ["panda-circle"]
+    assert (board.status == "ok").all()
+    assert board.loc["norm-optimal", "trials_to_tenfold"] <= 4
+    assert board.loc["norm-optimal", "place"] == 1

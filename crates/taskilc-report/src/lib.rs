@@ -3,7 +3,7 @@
 //! Pictures of runs: the figures of one run ([`figures`]) and the paper's report ([`paper`]),
 //! Section II's analysis of the learned input against the ideal one ([`analysis`], Figs.
 //! 13-14), the preview of a desired path ([`preview`]), a sweep's figures ([`sweep`]), the
-//! imperfect-world studies ([`studies`]) and the animated player of a run with its GIF
+//! imperfect-world studies ([`studies`]), the open benchmark's page ([`benchmark`]) and the animated player of a run with its GIF
 //! ([`animate`]). Every figure is drawn as PNG and SVG with an embedded font ([`canvas`]), so
 //! that the same input gives byte-identical files.
 //!
@@ -32,9 +32,10 @@
 //!    1. `html::page`: escaping, and the reports' head
 //!    2. `html::player`, `html::tables`: the player's page; the tables about one experiment
 //!    3. `html::run`, `html::paper`: the report of one run; the paper's report
-//! 4. `figures`, `analysis`, `certificate`, `preview`, `sweep`, `studies`: the figures of one
-//!    experiment's run as the paper draws them; Section II's analysis; the convergence
-//!    certificate; a path before it runs; a sweep's figures; the imperfect-world studies
+//! 4. `figures`, `analysis`, `certificate`, `preview`, `sweep`, `studies`, `benchmark`: the
+//!    figures of one experiment's run as the paper draws them; Section II's analysis; the
+//!    convergence certificate; a path before it runs; a sweep's figures; the imperfect-world
+//!    studies; the open benchmark's page
 //!    1. `studies::plan`: what each study asks and its experiments
 //!    2. `studies::run`: running them
 //!    3. `studies::report`: their figures, `studies.json` and `report.html`

@@ -28,6 +28,22 @@ pub struct Cell {
     pub rms_m: Vec<f64>,
 }
 
+impl Cell {
+    /// A cell whose law or world does not apply to its task, with the reason.
+    pub fn not_applicable(task: &str, world: &str, law: &str, why: &str) -> Self {
+        Self {
+            task: task.into(),
+            world: world.into(),
+            law: law.into(),
+            status: "not-applicable".into(),
+            place: None,
+            metrics: CellMetrics::default(),
+            note: why.into(),
+            rms_m: Vec::new(),
+        }
+    }
+}
+
 /// The leaderboard's columns after task, world, law, place and status (and before note).
 pub const COLUMNS: [&str; 13] = [
     "trials_run",

@@ -78,7 +78,7 @@ pub const WORLDS: [(&str, &str); 6] = [
     ),
     (
         "mismatch",
-        "every mass and inertia 20 % heavier than the model; viscous friction b_i and Coulomb friction F_c,i (smoothed over 0.1 rad/s) at 10 % of the controller's joint damping c_i",
+        "every mass and inertia 20 % heavier than the model; viscous friction b_i = 0.1 c_i and Coulomb friction F_c,i = c_i x 0.1 rad/s (smoothed over 0.1 rad/s), c_i the controller's joint damping",
     ),
     (
         "digital-250",
@@ -90,7 +90,7 @@ pub const WORLDS: [(&str, &str); 6] = [
     ),
     (
         "saturation",
-        "every actuator saturates at 80 % of the largest torque of the ideal world's first trial",
+        "actuator i saturates at 0.2 G_i + 0.8 P_i (at least G_i): P_i its largest torque in the ideal world's first D-type trial, G_i its largest gravity torque along it",
     ),
 ];
 
@@ -192,7 +192,16 @@ pub fn source(task: &Task) -> Result<Source, String> {
                 "skipped: Franka's Panda URDF is not installed (pip install example-robot-data, or set TASKILC_PANDA_URDF)".to_string()
             })?;
             let dir = urdf.parent().unwrap_or(Path::new(".")).to_path_buf();
-            let text = PANDA.replace("panda.urdf", &urdf_name(&urdf));
+            // the robot file's bytes in the text, so that the fingerprint of the task's cells
+            // changes with them (shards run against another version do not merge)
+            let bytes =
+                std::fs::read(&urdf).map_err(|e| format!("skipped: {}: {e}", urdf.display()))?;
+            let text = format!(
+                "# robot file {} (FNV-1a {:016x})\n{}",
+                urdf.display(),
+                fnv(&bytes),
+                PANDA.replace("panda.urdf", &urdf_name(&urdf))
+            );
             Ok(Source {
                 text,
                 name: format!("<benchmark {}>", task.name),
@@ -200,6 +209,13 @@ pub fn source(task: &Task) -> Result<Source, String> {
             })
         }
     }
+}
+
+/// FNV-1a, 64 bits.
+fn fnv(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }
 
 fn urdf_name(p: &Path) -> String {
@@ -222,12 +238,14 @@ fn list(values: &[f64]) -> String {
 pub struct Calibration {
     /// The controller's joint damping c_i (N m s).
     pub damping: Vec<f64>,
-    /// The largest |u_i| of the ideal world's first trial with the D-type law (N m).
-    pub peak_torque_nm: f64,
-    /// The halvings of the gains k, ζ_0 and ζ_1 that make the 250 Hz controller's loop stable
-    /// (its sampled loop at rest, then two D-type trials that run through), and the resulting
-    /// k, ζ_0 and ζ_1.
-    pub digital: (u32, f64, f64, f64),
+    /// Each actuator's limit in the saturating world (N m): 0.2 G_i + 0.8 P_i, at least G_i,
+    /// with P_i the largest |u_i| of the ideal world's first trial with the D-type law and G_i
+    /// the largest gravity torque |g_i(q)| along it.
+    pub saturation_nm: Vec<f64>,
+    /// The digital world's gains: the halvings of k, ζ_0 and ζ_1 that make the 250 Hz
+    /// controller's loop stable (its sampled loop at rest, then two D-type trials that run
+    /// through); `None` when no halving does (the world does not apply to the task).
+    pub digital: Option<DigitalGains>,
     /// A cell's relative cost: controller samples × joints, to order the tasks by.
     pub work: f64,
 }
@@ -236,6 +254,19 @@ pub struct Calibration {
 /// (rad/s): its slope F_c / 0.1 is then the controller's own joint damping, not ten times it,
 /// which would only make the world stiff to integrate.
 pub const SMOOTHING_RADPS: f64 = 0.1;
+
+/// The digital world's gains for a task.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DigitalGains {
+    /// Halvings of the task's gains.
+    pub halvings: u32,
+    /// k (N/m).
+    pub k_npm: f64,
+    /// ζ_0.
+    pub zeta0: f64,
+    /// ζ_1.
+    pub zeta1: f64,
+}
 
 /// The rate of the digital world (Hz).
 pub const DIGITAL_RATE_HZ: f64 = 250.0;
@@ -255,12 +286,12 @@ pub fn calibrate(source: &Source) -> Result<Calibration, InputError> {
         .learner_with(ideal.integration)
         .map_err(|e| InputError::about(&source.name, "", e.to_string()))?;
     let mut rec = learner.new_record();
-    let peak = learner
+    learner
         .run_trial(&mut rec)
-        .map_err(|e| InputError::about(&source.name, "", e.to_string()))?
-        .max_torque_nm;
+        .map_err(|e| InputError::about(&source.name, "", e.to_string()))?;
+    let saturation = saturation_limits(&ideal.experiment.robot, &rec);
     let (k, z0, z1) = (exp.gains.k, exp.gains.zeta0, exp.gains.zeta1);
-    let mut digital = (MAX_HALVINGS, k, z0, z1);
+    let mut digital = None;
     for h in 0..=MAX_HALVINGS {
         let scale = 0.5_f64.powi(h as i32);
         let gains = (k * scale, z0 * scale, z1 * scale);
@@ -285,14 +316,19 @@ pub fn calibrate(source: &Source) -> Result<Calibration, InputError> {
                 (0..2).all(|_| learner.run_trial(&mut rec).is_ok())
             });
         if runs {
-            digital = (h, gains.0, gains.1, gains.2);
+            digital = Some(DigitalGains {
+                halvings: h,
+                k_npm: gains.0,
+                zeta0: gains.1,
+                zeta1: gains.2,
+            });
             break;
         }
     }
     Ok(Calibration {
         work: (exp.samples() * exp.robot.dof()) as f64,
         damping,
-        peak_torque_nm: peak,
+        saturation_nm: saturation,
         digital,
     })
 }
@@ -313,10 +349,11 @@ fn with_trials(o: &[Override], n: usize) -> Vec<Override> {
     o
 }
 
-/// A world's overrides for a task with `calibration`; `None` for an unknown world.
-pub fn world_overrides(world: &str, c: &Calibration) -> Option<Vec<Override>> {
+/// A world's overrides for a task with `calibration`: `Err` with the reason where the world
+/// does not apply to the task; `None` for an unknown world.
+pub fn world_overrides(world: &str, c: &Calibration) -> Option<Result<Vec<Override>, String>> {
     let seed = set("seed", SEED);
-    Some(match world {
+    Some(Ok(match world {
         "ideal" => Vec::new(),
         "noise" => vec![
             seed,
@@ -332,18 +369,43 @@ pub fn world_overrides(world: &str, c: &Calibration) -> Option<Vec<Override>> {
                 set("plant.smoothing_speed_radps", SMOOTHING_RADPS),
             ]
         }
-        "digital-250" => {
-            let (_, k, z0, z1) = c.digital;
-            digital_overrides((k, z0, z1))
-        }
+        "digital-250" => match c.digital {
+            Some(g) => digital_overrides((g.k_npm, g.zeta0, g.zeta1)),
+            None => {
+                return Some(Err(format!(
+                    "no halving of the gains k, zeta_0 and zeta_1 (up to {MAX_HALVINGS}) makes the {DIGITAL_RATE_HZ} Hz controller's loop stable"
+                )));
+            }
+        },
         "reset" => vec![seed, set("trials.reset_error_deg", 0.2)],
-        "saturation" => vec![set("plant.torque_limit_nm", 0.8 * c.peak_torque_nm)],
+        "saturation" => vec![set("plant.torque_limit_nm", list(&c.saturation_nm))],
         _ => return None,
-    })
+    }))
 }
 
-/// A law's overrides for the task and world of `exp` (the experiment with the world's overrides
-/// already applied: the digital world's gains and sampled limit set Φ).
+/// Each joint's limit in the saturating world from the ideal first trial `rec` of `robot`: see
+/// [`Calibration::saturation_nm`].
+fn saturation_limits(robot: &taskilc::Robot, rec: &taskilc::TrialRecord) -> Vec<f64> {
+    let n = robot.dof();
+    let (mut peak, mut gravity) = (vec![0.0_f64; n], vec![0.0_f64; n]);
+    let mut ws = taskilc::RobotData::new(robot);
+    for (u, q) in rec.u.chunks_exact(n).zip(rec.q.chunks_exact(n)) {
+        taskilc::kinematics::forward_kinematics(robot, &mut ws, q);
+        let g = taskilc::dynamics::gravity_torques(robot, &mut ws);
+        for i in 0..n {
+            peak[i] = peak[i].max(u[i].abs());
+            gravity[i] = gravity[i].max(g[i].abs());
+        }
+    }
+    peak.iter()
+        .zip(&gravity)
+        .map(|(&p, &g)| (0.2 * g + 0.8 * p).max(g))
+        .collect()
+}
+
+/// A law's overrides for the task of `exp` (the task with the world's controller, its
+/// `control.*` overrides, applied: the digital world's gains and sampled limit set Φ; never
+/// the true plant, which the law does not know).
 pub fn law_overrides(law: &str, exp: &taskilc::Experiment) -> Result<Vec<Override>, InputError> {
     let k = exp.gains.k;
     let limit = exp.learning_limit().phi_max;

@@ -4,7 +4,7 @@
 //! leaderboard ([`board`]).
 //!
 //! Each task is one sweep of listed cases, a case per world and law
-//! ([`Listed`](crate::Listed)), run into `tasks/<task>/` of the output folder: on every core,
+//! ([`Listed`]), run into `tasks/<task>/` of the output folder: on every core,
 //! in shards, resumable, its results table the sweep's. The leaderboard is made from the
 //! merged results, so it is the same bytes however the cases were split.
 
@@ -65,6 +65,14 @@ impl Selection {
             Some(list) => {
                 let mut out: Vec<String> = Vec::new();
                 for name in list.split(',').map(str::trim) {
+                    if name.is_empty() {
+                        return Err(InputError::new(
+                            "benchmark",
+                            field,
+                            format!("{list:?}"),
+                            "names an empty one: give names separated by commas",
+                        ));
+                    }
                     if !known.iter().any(|k| k == name) {
                         return Err(InputError::new(
                             "benchmark",
@@ -158,13 +166,20 @@ fn sweep_of(
         task.name, source.name
     );
     for world in &selection.worlds {
-        let w = catalogue::world_overrides(world, cal).expect("a world of the catalogue");
-        // a world the task cannot be run in (a lifting pen on an imperfect plant) gives cells
-        // its load refuses: `not-applicable`, with the reason; the laws' rules then read the task alone
-        let exp = match source.load(&w) {
-            Ok(l) => l.experiment,
-            Err(_) => source.load(&[])?.experiment,
+        let Ok(w) = catalogue::world_overrides(world, cal).expect("a world of the catalogue")
+        else {
+            // not applicable: no cells run (see `unavailable`)
+            continue;
         };
+        // the laws' rules read the task with the world's controller, not its plant or sensors;
+        // a world the task cannot run in (a lifting pen on an imperfect plant) gives cells its
+        // load refuses: `not-applicable`, with the reason
+        let controller: Vec<Override> = w
+            .iter()
+            .filter(|o| o.text.starts_with("control."))
+            .cloned()
+            .collect();
+        let exp = source.load(&controller)?.experiment;
         for law in &selection.laws {
             let mut o = w.clone();
             o.extend(catalogue::law_overrides(law, &exp)?);
@@ -193,6 +208,18 @@ fn sweep_of(
             cases,
         }),
     })
+}
+
+/// The worlds of `selection` that do not apply to a task with `cal`, with the reason.
+pub fn unavailable(cal: &Calibration, selection: &Selection) -> Vec<(String, String)> {
+    selection
+        .worlds
+        .iter()
+        .filter_map(|w| match catalogue::world_overrides(w, cal) {
+            Some(Err(why)) => Some((w.clone(), why)),
+            _ => None,
+        })
+        .collect()
 }
 
 /// The folder a task's sweep runs in.
@@ -257,6 +284,11 @@ pub fn run(
                     let mut o = outcome.lock().expect("no panics");
                     match (ran, &mut *o) {
                         (Ok(n), Ok(sum)) => *sum += n,
+                        (Err(crate::ShardRunError::AnotherSweep(what)), Ok(_)) => {
+                            *o = Err(format!(
+                                "{what}: this folder holds a benchmark of another selection (--tasks, --worlds, --laws, --trials) or version: use another --out"
+                            ))
+                        }
                         (Err(e), Ok(_)) => *o = Err(e.to_string()),
                         (_, Err(_)) => {}
                     }
@@ -274,31 +306,44 @@ pub fn merge_all(
     selection: &Selection,
     dir: &Path,
 ) -> Result<Vec<Cell>, String> {
-    let mut cells = collect(planned, dir)?;
+    let mut cells = collect(planned, selection, dir)?;
     board::place(&mut cells);
-    write(planned, selection, &selection.laws, &cells, dir)?;
+    write(planned, selection, &cells, dir)?;
     Ok(cells)
 }
 
 /// The cells of every planned task, from its merged shards in `dir`, not yet placed.
-pub fn collect(planned: &[Planned], dir: &Path) -> Result<Vec<Cell>, String> {
+pub fn collect(
+    planned: &[Planned],
+    selection: &Selection,
+    dir: &Path,
+) -> Result<Vec<Cell>, String> {
     let mut cells = Vec::new();
     for p in planned {
-        let Ok((sweep, _)) = &p.ready else { continue };
+        let Ok((sweep, cal)) = &p.ready else { continue };
         let cases = merge(&task_dir(dir, &p.task), sweep)?;
         cells.extend(board::cells(p.task.name, &cases));
+        // the worlds that do not apply to the task, each law's cell with the reason
+        for (world, why) in unavailable(cal, selection) {
+            for law in &selection.laws {
+                cells.push(Cell::not_applicable(p.task.name, &world, law, &why));
+            }
+        }
     }
+    let tasks: Vec<String> = TASKS.iter().map(|t| t.name.to_string()).collect();
+    board::sort(&mut cells, &tasks, &selection.worlds, &selection.laws);
     Ok(cells)
 }
 
-/// Writes the leaderboard of `cells` (placed; `laws` in the summary's order) into `dir`.
+/// Writes the leaderboard of `cells` (placed; the selection's laws in the summary's order)
+/// into `dir`.
 pub fn write(
     planned: &[Planned],
     selection: &Selection,
-    laws: &[String],
     cells: &[Cell],
     dir: &Path,
 ) -> Result<(), String> {
+    let laws = &selection.laws;
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let head = head(planned, selection);
     write_atomically(&dir.join("leaderboard.csv"), board::csv(cells).as_bytes())?;
@@ -351,12 +396,15 @@ fn description(planned: &[Planned], selection: &Selection) -> serde_json::Value 
                 "fingerprint": sweep.fingerprint(),
                 "calibration": {
                     "joint_damping_nms": cal.damping,
-                    "peak_torque_nm": cal.peak_torque_nm,
-                    "digital_halvings": cal.digital.0,
-                    "digital_k_npm": cal.digital.1,
-                    "digital_zeta0": cal.digital.2,
-                    "digital_zeta1": cal.digital.3,
+                    "saturation_nm": cal.saturation_nm,
+                    "digital": cal.digital.map(|g| json!({
+                        "halvings": g.halvings,
+                        "k_npm": g.k_npm,
+                        "zeta0": g.zeta0,
+                        "zeta1": g.zeta1,
+                    })),
                 },
+                "cells": sweep.text,
             }),
             Err(why) => json!({"name": p.task.name, "about": p.task.about, "skipped": why}),
         })
@@ -367,7 +415,10 @@ fn description(planned: &[Planned], selection: &Selection) -> serde_json::Value 
         "tasks": tasks,
         "worlds": WORLDS.iter().filter(|(w, _)| selection.worlds.iter().any(|s| s == w))
             .map(|(w, about)| json!({"name": w, "rule": about})).collect::<Vec<_>>(),
-        "laws": LAWS.iter().filter(|(l, _)| selection.laws.iter().any(|s| s == l))
-            .map(|(l, rule)| json!({"name": l, "rule": rule})).collect::<Vec<_>>(),
+        "laws": selection.laws.iter().map(|l| {
+            let rule = LAWS.iter().find(|(n, _)| n == l)
+                .map_or("a law of the user's own (taskilc.benchmark)", |(_, r)| r);
+            json!({"name": l, "rule": rule})
+        }).collect::<Vec<_>>(),
     })
 }
