@@ -268,10 +268,11 @@ fn parse_checked(
     }
     let spec = read_spec(text, &table, source, overrides)?;
     let parameters = parameters(&table, &spec.provenance, overrides, source)?;
-    let (experiment, integration) = build::experiment(&spec, source, files, known)?;
+    let (experiment, integration, mut warnings) = build::experiment(&spec, source, files, known)?;
+    warnings.extend(experiment.warnings_with(&integration));
     Ok(Loaded {
         integration,
-        warnings: experiment.warnings_with(&integration),
+        warnings,
         experiment,
         description: spec.description.clone(),
         spec,

@@ -372,3 +372,38 @@ fn a_start_outside_a_joint_range_is_refused_when_enforced_and_warned_when_report
         "{e}"
     );
 }
+
+/// A published model's rounding (example-robot-data's romeo is 0.2 % outside): within 1 % a
+/// warning naming the URDF file, the joint, the link and the margin, the model mended; with
+/// `robot.inertia = "strict"` a one-line refusal.
+#[test]
+fn an_inertia_a_little_outside_the_triangle_inequality_warns_or_is_refused_when_strict() {
+    // link1 is a cylinder with I_xx = I_yy = 0.0169333: I_zz = 0.0339 is 0.099 % above their sum
+    let edit = |u: String| u.replacen("izz=\"0.0072\"", "izz=\"0.0339\"", 1);
+    let warned = arm7_with(edit, "report");
+    let w: Vec<&String> = warned
+        .warnings
+        .iter()
+        .filter(|w| w.contains("triangle inequality"))
+        .collect();
+    assert_eq!(w.len(), 1, "{:?}", warned.warnings);
+    for part in ["arm7.urdf", "\"joint1\"", "\"link1\"", "0.099 %"] {
+        assert!(w[0].contains(part), "{part} not in {}", w[0]);
+    }
+    assert!(trials(&warned, 2).len() == 2);
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("robots")).unwrap();
+    let urdf = presets::robot_file("robots/arm7.urdf").unwrap().to_string();
+    std::fs::write(dir.path().join("robots/arm7.urdf"), edit(urdf)).unwrap();
+    let text = presets::text("arm7-circle").unwrap().replace(
+        "gravity_mps2 = [0.0, 0.0, -9.81]",
+        "gravity_mps2 = [0.0, 0.0, -9.81]\ninertia = \"strict\"",
+    );
+    let e = parse_in(&text, "arm7.toml", &[], &Files::Dir(dir.path().into()))
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e.lines().count(), 1, "{e}");
+    for part in ["arm7.urdf", "joint1", "0.099 %", "\"warn\""] {
+        assert!(e.contains(part), "{part} not in {e}");
+    }
+}

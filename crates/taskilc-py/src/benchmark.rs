@@ -152,7 +152,7 @@ fn users_cell(
         place: None,
         metrics: CellMetrics::from_rows(rows),
         note,
-        rms_m: rows.iter().map(|r| r[0]).collect(),
+        rms_m: grid::board::rms_of(rows),
     };
     let loaded = match sweep.base.load(overrides) {
         Ok(l) => l,

@@ -8,7 +8,7 @@ use crate::canvas::frame::Heading;
 use crate::html::page::{esc, head};
 use std::path::Path;
 use taskilc_sweep::benchmark::Cell;
-use taskilc_sweep::benchmark::board::{COLUMNS, summary};
+use taskilc_sweep::benchmark::board::{COLUMNS, groups, summary};
 
 /// The background of a place among `n`: green for the first, through yellow, to red for the
 /// last.
@@ -20,18 +20,6 @@ fn colour(place: usize, n: usize) -> String {
     };
     // hue 120 (green) to 0 (red)
     format!("hsl({:.0}, 70%, 80%)", 120.0 * (1.0 - f))
-}
-
-/// The groups (task, world) of `cells`, in their first appearance's order.
-fn groups(cells: &[Cell]) -> Vec<(String, String)> {
-    let mut g: Vec<(String, String)> = Vec::new();
-    for c in cells {
-        let k = (c.task.clone(), c.world.clone());
-        if !g.contains(&k) {
-            g.push(k);
-        }
-    }
-    g
 }
 
 /// Writes `benchmark.html` and its figures into `dir`: `title_line` under the heading (the

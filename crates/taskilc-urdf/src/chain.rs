@@ -15,7 +15,27 @@ pub struct ChainSpec {
     pub tool: Vector3<f64>,
     /// Gravity in the base link's frame (m/s²).
     pub gravity: Vector3<f64>,
+    /// What an inertia tensor a little outside the physical ones does (see [`InertiaCheck`]).
+    pub inertia: InertiaCheck,
 }
+
+/// What a moving body's inertia tensor whose principal moments break the triangle inequality
+/// (the largest above the sum of the other two, which no rigid body has) does. Published
+/// models carry such rounding.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum InertiaCheck {
+    /// Refused (beyond round-off, 1e-9 of the largest moment).
+    Strict,
+    /// Within [`INERTIA_TOLERANCE`] of the largest moment, a warning naming the link and the
+    /// margin, and the largest moment lowered to the sum of the other two (its principal axes
+    /// kept); beyond it, refused.
+    #[default]
+    Warn,
+}
+
+/// The largest violation of the triangle inequality [`InertiaCheck::Warn`] mends, relative to
+/// the largest principal moment: 1 %.
+pub const INERTIA_TOLERANCE: f64 = 0.01;
 
 /// The limits `<limit>` gives one joint of the chain; `None` where the file gives none.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -43,4 +63,6 @@ pub struct UrdfChain {
     pub base_link: String,
     /// The tip link used.
     pub tip_link: String,
+    /// What the file's reading warns of (an inertia mended), one line each.
+    pub warnings: Vec<String>,
 }

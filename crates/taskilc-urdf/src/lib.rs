@@ -15,7 +15,9 @@
 //!   above it: its links' masses and inertias are merged into that moving body, about the
 //!   combined centre of mass (parallel-axis theorem);
 //! - a link's `<inertial>` origin places its centre of mass and, with its rpy, the axes of its
-//!   inertia tensor; a link without `<inertial>` is massless;
+//!   inertia tensor; a link without `<inertial>` is massless; a moving body whose principal
+//!   moments break the triangle inequality by at most 1 % is mended with a warning (or refused,
+//!   [`InertiaCheck`]);
 //! - `<visual>`, `<collision>` and meshes (`package://` paths or files) are never read;
 //! - `<limit>` of a revolute joint gives its position range and its effort (torque) and
 //!   velocity limits ([`JointLimits`]); a continuous joint has no position range;
@@ -31,6 +33,6 @@ mod error;
 mod markup;
 mod reduce;
 
-pub use chain::{ChainSpec, JointLimits, UrdfChain};
+pub use chain::{ChainSpec, INERTIA_TOLERANCE, InertiaCheck, JointLimits, UrdfChain};
 pub use error::UrdfError;
 pub use reduce::{from_text, load};

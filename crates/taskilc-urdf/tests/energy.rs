@@ -140,6 +140,7 @@ fn energies_of_the_reduced_chain_are_those_of_the_files_links() {
         tip_link: Some("tcp".into()),
         tool: Vector3::new(0.01, -0.02, 0.03),
         gravity,
+        inertia: taskilc_urdf::InertiaCheck::Warn,
     };
     let chain = from_text(TWISTED, "twisted.urdf", &spec).unwrap();
     assert_eq!(chain.joint_names, ["j1", "j2", "j3"]);

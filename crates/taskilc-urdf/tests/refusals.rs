@@ -40,7 +40,64 @@ fn spec() -> ChainSpec {
         tip_link: None,
         tool: Vector3::zeros(),
         gravity: Vector3::new(0.0, 0.0, -9.81),
+        inertia: taskilc_urdf::InertiaCheck::Warn,
     }
+}
+
+/// A one-joint arm whose moving link has principal moments (1, 1, 2 + excess) × 1e-3 kg m²,
+/// turned off its axes so the tensor is full.
+fn lopsided(excess: f64) -> String {
+    let (a, c) = (1e-3, (2.0 + excess) * 1e-3);
+    // Rx(90°) swaps y and z: ixx = a, iyy = c, izz = a
+    format!(
+        r#"<robot name="r"><link name="base"/>
+      <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+        <limit lower="-1" upper="1" effort="5" velocity="2"/></joint>
+      <link name="arm"><inertial><origin xyz="0.1 0 0" rpy="1.5707963267948966 0 0"/><mass value="1"/>
+        <inertia ixx="{a}" ixy="0" ixz="0" iyy="{a}" iyz="0" izz="{c}"/></inertial></link></robot>"#
+    )
+}
+
+#[test]
+fn an_inertia_a_little_outside_the_triangle_inequality_is_mended_with_a_warning() {
+    // 0.2 % over, as example-robot-data's romeo: loaded, the largest moment lowered to the sum
+    // of the other two, a warning naming the joint, the link and the margin
+    let chain = from_text(&lopsided(0.004), "arm.urdf", &spec()).unwrap();
+    assert_eq!(chain.warnings.len(), 1, "{:?}", chain.warnings);
+    let w = &chain.warnings[0];
+    for part in ["arm.urdf", "\"j\"", "\"arm\"", "0.200 %", "strict"] {
+        assert!(w.contains(part), "{part} not in {w}");
+    }
+    let eig = nalgebra::SymmetricEigen::new(chain.robot.links()[0].inertia).eigenvalues;
+    let (mut v, n) = (eig.as_slice().to_vec(), 3);
+    v.sort_by(f64::total_cmp);
+    assert_eq!(v.len(), n);
+    assert!((v[2] - (v[0] + v[1])).abs() < 1e-15, "{v:?}");
+    assert!(
+        (v[0] - 1e-3).abs() < 1e-15 && (v[1] - 1e-3).abs() < 1e-15,
+        "{v:?}"
+    );
+    // a physical tensor: no warning
+    assert!(
+        from_text(&lopsided(0.0), "arm.urdf", &spec())
+            .unwrap()
+            .warnings
+            .is_empty()
+    );
+    // strict: refused, naming the margin and the way to allow it
+    let strict = ChainSpec {
+        inertia: taskilc_urdf::InertiaCheck::Strict,
+        ..spec()
+    };
+    let e = from_text(&lopsided(0.004), "arm.urdf", &strict)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("0.200 %") && e.contains("\"warn\""), "{e}");
+    // 4.8 % over: refused either way
+    let e = from_text(&lopsided(0.1), "arm.urdf", &spec())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("4.762 %") && e.contains("beyond the 1 %"), "{e}");
 }
 
 fn refused(text: &str, want: &str) {
@@ -137,7 +194,7 @@ fn every_malformed_chain_is_refused_with_its_element() {
             ),
             "",
         ),
-        "joint \"elbow\": the body it moves (link \"fore\" and what is fixed to it): inertia tensor breaks the triangle inequality",
+        "joint \"elbow\": the body it moves (link \"fore\" and what is fixed to it): its inertia breaks the triangle inequality",
     );
     refused(
         &arm(J2, &L2.replace("ixx=\"0.0005\"", "ixx=\"-0.0005\""), ""),

@@ -26,14 +26,15 @@ use taskilc::{DType, Damping, Experiment, JointVector, LearningLaw, PiType, Task
 pub use world::{DEFAULT_DISTURBANCE_BANDWIDTH_HZ, DEFAULT_STRIBECK_SPEED};
 use world::{learning_options, realities};
 
-/// Builds and validates the experiment of `spec`; `source` names the file in refusals. With
+/// Builds and validates the experiment of `spec`, with what reading its files warns of;
+/// `source` names the file in refusals. With
 /// `known`, validated by [`Experiment::check_reusing`] with it ([`crate::Source::load_reusing`]).
 pub fn experiment(
     spec: &ExperimentSpec,
     source: &str,
     files: &Files,
     known: Option<Integration>,
-) -> Result<(Experiment, Integration), InputError> {
+) -> Result<(Experiment, Integration, Vec<String>), InputError> {
     if let Some(s) = &spec.sensing
         && s.velocity == VelocitySpec::Exact
         && let Some(f) = s.velocity_cutoff_hz
@@ -45,7 +46,7 @@ pub fn experiment(
             "applies to velocity = \"difference\" only: an exact velocity is not filtered",
         ));
     }
-    let (robot, limits) = robot(&spec.robot, &spec.name, source, files)?;
+    let (robot, limits, file_warnings) = robot(&spec.robot, &spec.name, source, files)?;
     let robot = with_task(robot, spec, source)?;
     let m = robot.task().dim();
     let n = robot.dof();
@@ -127,7 +128,7 @@ pub fn experiment(
         None => experiment.check(),
     }
     .map_err(|e| InputError::from_core(source, e))?;
-    Ok((experiment, integration))
+    Ok((experiment, integration, file_warnings))
 }
 
 /// `initial.solve` (or no `q0_deg`): the posture nearest the guess whose tool is on x_d(0), and

@@ -11,16 +11,17 @@ use taskilc::error::list;
 use taskilc::{Joint, Link, ModelError, Robot};
 
 /// `[robot]`: a planar chain from link lists, a serial chain joint by joint, or a chain of a
-/// URDF file (found in `files`), with the joint limits the file gives (as `robot.limits` asks).
+/// URDF file (found in `files`), with the joint limits the file gives (as `robot.limits` asks)
+/// and what reading the file warns of.
 pub fn robot(
     spec: &RobotSpec,
     name: &str,
     source: &str,
     files: &Files,
-) -> Result<(Robot, Option<JointLimits>), InputError> {
+) -> Result<(Robot, Option<JointLimits>, Vec<String>), InputError> {
     match spec {
-        RobotSpec::Planar(p) => planar(p, name, source).map(|r| (r, None)),
-        RobotSpec::Serial(s) => serial(s, name, source).map(|r| (r, None)),
+        RobotSpec::Planar(p) => planar(p, name, source).map(|r| (r, None, Vec::new())),
+        RobotSpec::Serial(s) => serial(s, name, source).map(|r| (r, None, Vec::new())),
         RobotSpec::Urdf(u) => urdf(u, source, files).map(|chain| {
             let given = chain
                 .limits
@@ -31,7 +32,7 @@ pub fn robot(
                 effort: chain.limits.iter().map(|l| l.effort).collect(),
                 enforce: u.limits == LimitsSpec::Enforce,
             });
-            (chain.robot, limits)
+            (chain.robot, limits, chain.warnings)
         }),
     }
 }
@@ -58,6 +59,10 @@ pub fn urdf(
         tip_link: u.tip_link.clone(),
         tool: u.tool_m.into(),
         gravity: u.gravity_mps2.into(),
+        inertia: match u.inertia {
+            InertiaSpec::Warn => taskilc_urdf::InertiaCheck::Warn,
+            InertiaSpec::Strict => taskilc_urdf::InertiaCheck::Strict,
+        },
     };
     taskilc_urdf::from_text(&text, &shown, &spec).map_err(|e| {
         if e.element.starts_with("robot.") {

@@ -47,6 +47,23 @@ pub struct UrdfRobotSpec {
     /// What the file's joint limits do: `"report"` (default), `"enforce"`, `"ignore"`.
     #[serde(default)]
     pub limits: LimitsSpec,
+    /// What an inertia tensor just outside the physical ones does: `"warn"` (default: within
+    /// 1 % a warning, and mended) or `"strict"` (refused).
+    #[serde(default)]
+    pub inertia: InertiaSpec,
+}
+
+/// `robot.inertia`: what a moving body's inertia whose principal moments break the triangle
+/// inequality does (`taskilc_urdf::InertiaCheck`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum InertiaSpec {
+    /// Within 1 % of the largest moment: a warning, and the largest moment lowered to the sum
+    /// of the other two; beyond it, refused.
+    #[default]
+    Warn,
+    /// Refused beyond round-off.
+    Strict,
 }
 
 /// `robot.limits`: what the joint limits of a URDF file do.

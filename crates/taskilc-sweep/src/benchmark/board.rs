@@ -115,10 +115,31 @@ pub fn cells(task: &str, cases: &[CaseResult]) -> Vec<Cell> {
                 place: None,
                 metrics: CellMetrics::from_rows(&c.trials),
                 note: c.message.clone().unwrap_or_default(),
-                rms_m: c.trials.iter().map(|r| r[0]).collect(),
+                rms_m: rms_of(&c.trials),
             }
         })
         .collect()
+}
+
+/// The (task, world) pairs of `cells`, each once, in the order they first appear.
+pub fn groups(cells: &[Cell]) -> Vec<(String, String)> {
+    let mut g: Vec<(String, String)> = Vec::new();
+    for c in cells {
+        let k = (c.task.clone(), c.world.clone());
+        if !g.contains(&k) {
+            g.push(k);
+        }
+    }
+    g
+}
+
+/// Each trial's RMS error from a sweep row of [`METRICS`](crate::METRICS).
+pub fn rms_of(rows: &[[f64; crate::METRICS.len()]]) -> Vec<f64> {
+    let at = crate::METRICS
+        .iter()
+        .position(|m| *m == "rms_error_m")
+        .expect("a metric of the sweep");
+    rows.iter().map(|r| r[at]).collect()
 }
 
 /// Sorts cells by task, world and law, each in the order given (a name not given last).
@@ -131,14 +152,7 @@ pub fn sort(cells: &mut [Cell], tasks: &[String], worlds: &[String], laws: &[Str
 /// failed cell shares the last place, however many failed; an `not-applicable` cell has none. The cells'
 /// order is kept.
 pub fn place(cells: &mut [Cell]) {
-    let mut groups: Vec<(String, String)> = Vec::new();
-    for c in cells.iter() {
-        let g = (c.task.clone(), c.world.clone());
-        if !groups.contains(&g) {
-            groups.push(g);
-        }
-    }
-    for (t, w) in groups {
+    for (t, w) in groups(cells) {
         let at: Vec<usize> = (0..cells.len())
             .filter(|&i| {
                 cells[i].task == t && cells[i].world == w && cells[i].status != "not-applicable"
@@ -258,15 +272,8 @@ pub fn markdown(head: &str, cells: &[Cell], laws: &[String]) -> String {
             s.failed
         ));
     }
-    let mut groups: Vec<(String, String)> = Vec::new();
-    for c in cells {
-        let g = (c.task.clone(), c.world.clone());
-        if !groups.contains(&g) {
-            groups.push(g);
-        }
-    }
     let mut task = String::new();
-    for (t, w) in groups {
+    for (t, w) in groups(cells) {
         if t != task {
             out.push_str(&format!("\n## {t}\n"));
             task = t.clone();
