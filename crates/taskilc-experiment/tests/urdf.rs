@@ -179,15 +179,21 @@ fn in_space_the_learned_input_tends_to_section_2s_ideal_input() {
 
 /// arm7-circle in a folder of its own, its URDF edited by `edit`, with `robot.limits = mode`.
 fn arm7_with(edit: impl Fn(String) -> String, mode: &str) -> Loaded {
+    arm7_parsed(edit, &format!("limits = \"{mode}\"")).unwrap()
+}
+
+/// arm7-circle in a folder of its own, its URDF edited by `edit`, `robot_line` added to its
+/// `[robot]`, parsed.
+fn arm7_parsed(edit: impl Fn(String) -> String, robot_line: &str) -> Result<Loaded, InputError> {
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir(dir.path().join("robots")).unwrap();
     let urdf = presets::robot_file("robots/arm7.urdf").unwrap().to_string();
     std::fs::write(dir.path().join("robots/arm7.urdf"), edit(urdf)).unwrap();
     let text = presets::text("arm7-circle").unwrap().replace(
         "gravity_mps2 = [0.0, 0.0, -9.81]",
-        &format!("gravity_mps2 = [0.0, 0.0, -9.81]\nlimits = \"{mode}\""),
+        &format!("gravity_mps2 = [0.0, 0.0, -9.81]\n{robot_line}"),
     );
-    parse_in(&text, "arm7.toml", &[], &Files::Dir(dir.path().into())).unwrap()
+    parse_in(&text, "arm7.toml", &[], &Files::Dir(dir.path().into()))
 }
 
 fn trials(l: &Loaded, n: usize) -> Vec<(taskilc::TrialMetrics, taskilc::TrialRecord)> {
@@ -391,15 +397,7 @@ fn an_inertia_a_little_outside_the_triangle_inequality_warns_or_is_refused_when_
         assert!(w[0].contains(part), "{part} not in {}", w[0]);
     }
     assert!(trials(&warned, 2).len() == 2);
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::create_dir(dir.path().join("robots")).unwrap();
-    let urdf = presets::robot_file("robots/arm7.urdf").unwrap().to_string();
-    std::fs::write(dir.path().join("robots/arm7.urdf"), edit(urdf)).unwrap();
-    let text = presets::text("arm7-circle").unwrap().replace(
-        "gravity_mps2 = [0.0, 0.0, -9.81]",
-        "gravity_mps2 = [0.0, 0.0, -9.81]\ninertia = \"strict\"",
-    );
-    let e = parse_in(&text, "arm7.toml", &[], &Files::Dir(dir.path().into()))
+    let e = arm7_parsed(edit, "inertia = \"strict\"")
         .unwrap_err()
         .to_string();
     assert_eq!(e.lines().count(), 1, "{e}");

@@ -425,7 +425,8 @@ fn ryu_like(x: f64) -> String {
     s
 }
 
-fn csv_field(s: &str) -> String {
+/// A CSV field: quoted (quotes doubled) where it holds a comma, a quote or a line break.
+pub(crate) fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {

@@ -349,14 +349,16 @@ impl Sweep {
 
     /// A fingerprint of the sweep (its text and its base's): shards of different sweeps differ.
     pub fn fingerprint(&self) -> String {
-        // FNV-1a, 64 bits
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in self.text.bytes().chain([0]).chain(self.base.text.bytes()) {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
+        let h = fnv1a(self.text.bytes().chain([0]).chain(self.base.text.bytes()));
         format!("{h:016x}")
     }
+}
+
+/// FNV-1a, 64 bits, of `bytes`: the fingerprints of sweeps and of the benchmark's robot files.
+pub(crate) fn fnv1a(bytes: impl IntoIterator<Item = u8>) -> u64 {
+    bytes.into_iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }
 
 /// A grid axis' values: a non-empty list, or `{ from, to, steps }` (linear, `steps` >= 1).

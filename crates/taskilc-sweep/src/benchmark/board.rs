@@ -5,6 +5,7 @@
 
 use super::metrics::{CellMetrics, places};
 use crate::run::CaseResult;
+use crate::shard::csv_field;
 
 /// One cell of the leaderboard.
 #[derive(Clone, Debug, PartialEq)]
@@ -173,14 +174,6 @@ fn num(x: Option<f64>) -> String {
     match x {
         Some(v) if !v.is_nan() => format!("{v}"),
         _ => String::new(),
-    }
-}
-
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
     }
 }
 

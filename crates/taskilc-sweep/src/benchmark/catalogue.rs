@@ -199,7 +199,7 @@ pub fn source(task: &Task) -> Result<Source, String> {
             let text = format!(
                 "# robot file {} (FNV-1a {:016x})\n{}",
                 urdf.display(),
-                fnv(&bytes),
+                crate::spec::fnv1a(bytes.iter().copied()),
                 PANDA.replace("panda.urdf", &urdf_name(&urdf))
             );
             Ok(Source {
@@ -209,13 +209,6 @@ pub fn source(task: &Task) -> Result<Source, String> {
             })
         }
     }
-}
-
-/// FNV-1a, 64 bits.
-fn fnv(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
-    })
 }
 
 fn urdf_name(p: &Path) -> String {

@@ -24,14 +24,20 @@ fn noise(seed: u64) -> impl FnMut() -> f64 {
 
 /// A stable LTV plant: 4 states, inputs (v_x, v_y, σ), outputs (Δx_x, Δx_y, Δẋ_x, Δẋ_y, λ).
 fn plant() -> LiftedPlant {
-    let (nx, nz, ny) = (4, 3, 5);
-    let mut r = noise(7);
+    random_plant(4, 7, 0.15, 0.05)
+}
+
+/// A random stable LTV plant of `nx` states, 3 inputs and 5 outputs from the seed: A_j with 0.9
+/// on its diagonal and off-diagonal entries up to `off`/2, B_j's entries offset by `bias`.
+fn random_plant(nx: usize, seed: u64, off: f64, bias: f64) -> LiftedPlant {
+    let (nz, ny) = (3, 5);
+    let mut r = noise(seed);
     let mut p = LiftedPlant::new(nx, nz, ny, POINTS);
     for j in 0..POINTS - 1 {
         let a: Vec<f64> = (0..nx * nx)
-            .map(|i| if i % (nx + 1) == 0 { 0.9 } else { 0.15 * r() })
+            .map(|i| if i % (nx + 1) == 0 { 0.9 } else { off * r() })
             .collect();
-        let b: Vec<f64> = (0..nx * nz).map(|_| 0.3 * r() + 0.05).collect();
+        let b: Vec<f64> = (0..nx * nz).map(|_| 0.3 * r() + bias).collect();
         let f: Vec<f64> = (0..nx * nz).map(|_| 0.1 * r()).collect();
         p.set_step(j, &a, &b, &f);
     }
@@ -279,25 +285,7 @@ fn the_warm_norm_of_the_next_model_is_its_norm() {
 fn the_wide_passes_and_sweep_are_the_scalar_ones_bit_for_bit() {
     use super::model::{Avx2, Plain};
     // 6 states: four lanes and a remainder of two
-    let p = {
-        let (nx, nz, ny) = (6, 3, 5);
-        let mut r = noise(17);
-        let mut p = LiftedPlant::new(nx, nz, ny, POINTS);
-        for j in 0..POINTS - 1 {
-            let a: Vec<f64> = (0..nx * nx)
-                .map(|i| if i % (nx + 1) == 0 { 0.9 } else { 0.1 * r() })
-                .collect();
-            let b: Vec<f64> = (0..nx * nz).map(|_| 0.3 * r()).collect();
-            let f: Vec<f64> = (0..nx * nz).map(|_| 0.1 * r()).collect();
-            p.set_step(j, &a, &b, &f);
-        }
-        for j in 0..POINTS {
-            let c: Vec<f64> = (0..ny * nx).map(|_| r()).collect();
-            let d: Vec<f64> = (0..ny * nz).map(|_| 0.2 * r()).collect();
-            p.set_output(j, &c, &d);
-        }
-        p
-    };
+    let p = random_plant(6, 17, 0.1, 0.0);
     let m = TrialModel::new(&p, DIM, 16);
     let mut r = noise(13);
     let x: Vec<f64> = (0..m.inputs()).map(|_| r()).collect();
