@@ -394,6 +394,93 @@ fn power_balance_with_joint_damping() {
 }
 
 #[test]
+fn the_robots_own_damping_and_armature_close_the_power_balance() {
+    // the same balance with the damping in the robot (MuJoCo's joint damping) rather than the
+    // controller, and rotor inertia on H's diagonal: E = ½ q̇ᵀ (H + A) q̇ + V
+    let (a, c) = ([0.03, 0.01], [0.05, 0.02]);
+    let robot = vertical_two_link()
+        .with_armature(a)
+        .unwrap()
+        .with_joint_damping(c)
+        .unwrap();
+    let mut ws = RobotData::new(&robot);
+    let dt = 1e-3;
+    let rec = free_run(
+        &robot,
+        JointVector::from_slice(&[0.3, 0.5]),
+        JointVector::zeros(2),
+        dt,
+        3.0,
+    );
+    let e0 = energy(&robot, &mut ws, rec.q_at(0), rec.qdot_at(0));
+    let p = |k: usize| -> f64 { (0..2).map(|i| c[i] * rec.qdot_at(k)[i].powi(2)).sum() };
+    let mut dissipated = 0.0;
+    let mut worst = 0.0_f64;
+    for k in (2..rec.len()).step_by(2) {
+        dissipated += dt / 3.0 * (p(k - 2) + 4.0 * p(k - 1) + p(k));
+        let e = energy(&robot, &mut ws, rec.q_at(k), rec.qdot_at(k));
+        worst = worst.max((e0 - e - dissipated).abs());
+    }
+    assert!(
+        worst < 1e-8,
+        "power balance off by {worst:.3e} J (dissipated {dissipated:.4} J)"
+    );
+    assert!(
+        dissipated > 0.1,
+        "damping should take out energy: {dissipated}"
+    );
+    // H gains exactly the armature on its diagonal, nothing elsewhere
+    let bare = vertical_two_link();
+    let mut wb = RobotData::new(&bare);
+    for (r, w) in [(&robot, &mut ws), (&bare, &mut wb)] {
+        kinematics::forward_kinematics(r, w, &[0.3, -0.7]);
+        mass_matrix(r, w);
+    }
+    for i in 0..2 {
+        for j in 0..2 {
+            let extra = if i == j { a[i] } else { 0.0 };
+            assert_eq!(ws.mass_matrix(i, j), wb.mass_matrix(i, j) + extra);
+        }
+    }
+    // and inverse dynamics includes A q̈ while the bias torques do not include D q̇
+    let (qd, qdd) = ([0.4, -1.1], [2.0, 0.5]);
+    let t_arm = inverse_dynamics(&robot, &mut ws, &qd, Some(&qdd), true);
+    let t_bare = inverse_dynamics(&bare, &mut wb, &qd, Some(&qdd), true);
+    for i in 0..2 {
+        assert!((t_arm[i] - t_bare[i] - a[i] * qdd[i]).abs() < 1e-14);
+    }
+    let (h_arm, h_bare) = (
+        bias_torques(&robot, &mut ws, &qd),
+        bias_torques(&bare, &mut wb, &qd),
+    );
+    assert_eq!(h_arm[0], h_bare[0]);
+}
+
+#[test]
+fn a_rotor_on_a_single_joint_slows_it_as_its_inertia_says() {
+    // one link about z, no gravity, a constant torque from rest: q = u t² / (2 (I + m r² + a))
+    let (m, r, iz, a, u) = (1.5, 0.2, 0.01, 0.04, 0.3);
+    let robot = Robot::planar("one", &[0.4], &[r], &[m], &[iz])
+        .unwrap()
+        .with_armature([a])
+        .unwrap();
+    let mut ws = RobotData::new(&robot);
+    kinematics::forward_kinematics(&robot, &mut ws, &[0.2]);
+    let qdd = dynamics::forward_dynamics(&robot, &mut ws, &[0.0], &[u]).unwrap();
+    let expected = u / (iz + m * r * r + a);
+    assert!(
+        (qdd[0] - expected).abs() < 1e-15 * expected,
+        "{} vs {expected}",
+        qdd[0]
+    );
+    // refused: a negative or non-finite armature, a list of the wrong length
+    let bare = Robot::planar("one", &[0.4], &[r], &[m], &[iz]).unwrap();
+    assert!(bare.clone().with_armature([-0.1]).is_err());
+    assert!(bare.clone().with_joint_damping([f64::NAN]).is_err());
+    assert!(bare.with_armature([0.1, 0.2]).is_err());
+}
+
+#[test]
 fn rk4_error_falls_sixteen_fold_when_dt_halves() {
     // trial 1 of a Lissajous experiment, state at t = 3 s against a fine reference
     let exp = common::planar_experiment();

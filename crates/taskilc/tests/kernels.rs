@@ -158,6 +158,59 @@ fn spatial_kernel_agrees_with_modular_for_every_size() {
 }
 
 #[test]
+fn the_joints_armature_and_damping_in_the_spatial_kernel_agree_with_modular() {
+    let mut rng = Rng(0x5851f42d4c957f2d);
+    let mut report = Vec::new();
+    for n in [2, 4, 7] {
+        let a: Vec<f64> = (0..n).map(|_| rng.uniform(0.0, 0.05)).collect();
+        let d: Vec<f64> = (0..n).map(|_| rng.uniform(0.0, 0.5)).collect();
+        let robot = random_spatial(&mut rng, n)
+            .with_armature(&a)
+            .unwrap()
+            .with_joint_damping(&d)
+            .unwrap();
+        let q0 = random_q0(&mut rng, n, -1.0, 1.0);
+        for gravity_compensation in [false, true] {
+            let case = Case {
+                name: format!("{} with armature and damping", robot.name),
+                robot: robot.clone(),
+                q0,
+                contact: None,
+                gravity_compensation,
+            };
+            let spatial = Kernel::Spatial { joints: n };
+            assert_eq!(
+                simulator(&case, KernelChoice::Auto).unwrap().kernel(),
+                spatial
+            );
+            let dev = agrees_with_modular(&case, KernelChoice::Spatial, spatial);
+            report.push(format!("{} {dev:.1e}", case.name));
+        }
+    }
+    // a planar chain with armature: the planar kernel refuses it, auto takes the spatial one
+    let planar = taskilc::Robot::planar4().with_armature([0.01; 4]).unwrap();
+    let case = Case {
+        name: "planar4 with armature".into(),
+        robot: planar,
+        q0: taskilc::JointVector::from_degrees(&[-20.0, 100.0, 30.0, 20.0]),
+        contact: None,
+        gravity_compensation: false,
+    };
+    assert!(simulator(&case, KernelChoice::Planar).is_err());
+    let spatial = Kernel::Spatial { joints: 4 };
+    assert_eq!(
+        simulator(&case, KernelChoice::Auto).unwrap().kernel(),
+        spatial
+    );
+    let dev = agrees_with_modular(&case, KernelChoice::Spatial, spatial);
+    report.push(format!("{} {dev:.1e}", case.name));
+    eprintln!(
+        "armature and damping, spatial kernel vs modular: {}",
+        report.join(", ")
+    );
+}
+
+#[test]
 fn the_spatial_kernel_serves_tasks_of_any_coordinates() {
     let mut rng = Rng(0x9e3779b97f4a7c15);
     let mut report = Vec::new();

@@ -336,7 +336,7 @@ pub fn ideal_motion(exp: &Experiment) -> Result<IdealMotion, IdealError> {
     let mut rhs = Rhs {
         exp,
         ws,
-        c: exp.damping_values(),
+        c: exp.loop_damping(),
         p_ref,
     };
     let samples = exp.samples();
@@ -427,11 +427,11 @@ pub struct TrialAnalysis {
 ///
 /// In the linearised view of eqs. 15-18, (Δx-dot, Δy-dot) = Q_d^-1 Δq-dot, so
 /// `E_dn = 1/2 Δq-dot^T H(q_d) Δq-dot + 1/2 k |Δx|²` and the dissipation's second term is
-/// `Δq-dot^T C Δq-dot`, whatever the choice of P.
+/// `Δq-dot^T C Δq-dot` (C with the robot's own joint damping added), whatever the choice of P.
 pub fn analyze_trial(exp: &Experiment, ideal: &IdealMotion, rec: &TrialRecord) -> TrialAnalysis {
     let robot = &exp.robot;
     let n = robot.dof();
-    let c = exp.damping_values();
+    let c = exp.loop_damping();
     let mut ws = RobotData::new(robot);
     let (k, z1) = (exp.gains.k, exp.gains.zeta1);
     let len = rec.len().min(ideal.t.len());

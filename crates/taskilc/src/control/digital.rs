@@ -59,10 +59,8 @@ fn sampled_radius(lp: &LinearLoop, q: &[f64], period: f64) -> f64 {
     // the viscous part only: the Coulomb slope at rest, (F_c + F_s) / ε, holds for |q̇| < ε
     // alone, and counting it would call a moving arm's loop stable when it is not
     let mut friction = DMatrix::zeros(n, n);
-    if let Some(f) = lp.friction {
-        for i in 0..n {
-            friction[(i, i)] = f.viscous[i];
-        }
+    for i in 0..n {
+        friction[(i, i)] = robot.joint_damping()[i] + lp.friction.map_or(0.0, |f| f.viscous[i]);
     }
     // [[A, B], [0, 0]] T_c, A = [[0, I], [0, -H^-1 F]], B = [0; H^-1]
     let mut big = DMatrix::zeros(3 * n, 3 * n);

@@ -1,6 +1,11 @@
 //! Dynamics of the free chain: H(q) by the composite-rigid-body algorithm, bias torques
 //! h(q, q-dot) = (1/2 H-dot + S) q-dot + g(q) by recursive Newton-Euler, and forward dynamics
-//! H q-ddot = tau - h (eq. 1).
+//! H q-ddot = tau - h - D q-dot (eq. 1).
+//!
+//! A robot's joint armature ([`Robot::armature`]) is part of H (its diagonal); its joint
+//! damping D ([`Robot::joint_damping`]) is a passive torque of the plant, kept out of the bias
+//! torques (as MuJoCo keeps `qfrc_passive` out of `qfrc_bias`) and applied by the forward
+//! dynamics.
 //!
 //! All quantities are in the world frame (see [`crate::model`]); each function expects
 //! [`forward_kinematics`](crate::kinematics::forward_kinematics) to have been run on `ws` at the
@@ -35,7 +40,8 @@ pub enum DynamicsError {
 /// `a_{c_i} = a_{p_i} + α_i × r_i + ω_i × (ω_i × r_i)` with `r_i = c_i - p_i`;
 /// `f_i = m_i a_{c_i}`, `n_i = I_i α_i + ω_i × I_i ω_i`.
 /// Backward pass: `F_i = f_i + F_{i+1}`,
-/// `N_i = n_i + r_i × f_i + N_{i+1} + (p_{i+1} - p_i) × F_{i+1}`, `tau_i = z_i · N_i`.
+/// `N_i = n_i + r_i × f_i + N_{i+1} + (p_{i+1} - p_i) × F_{i+1}`, `tau_i = z_i · N_i`,
+/// plus `a_i qdd_i` of the joint's armature. The joint damping's torque is not included.
 pub fn inverse_dynamics(
     robot: &Robot,
     ws: &mut RobotData,
@@ -58,8 +64,26 @@ pub fn inverse_dynamics_into(
     tau: &mut [f64],
 ) {
     if robot.is_planar_z() {
-        return planar::inverse_dynamics(robot, ws, qdot, qddot, tau);
+        planar::inverse_dynamics(robot, ws, qdot, qddot, tau);
+    } else {
+        spatial_inverse_dynamics(robot, ws, qdot, qddot, with_gravity, tau);
     }
+    if let Some(qddot) = qddot {
+        for ((t, a), w) in tau.iter_mut().zip(robot.armature()).zip(qddot) {
+            *t += a * w;
+        }
+    }
+}
+
+/// [`inverse_dynamics_into`] of the rigid bodies, for any chain.
+fn spatial_inverse_dynamics(
+    robot: &Robot,
+    ws: &mut RobotData,
+    qdot: &[f64],
+    qddot: Option<&[f64]>,
+    with_gravity: bool,
+    tau: &mut [f64],
+) {
     let n = ws.n;
     let links = robot.links();
     let mut omega = Vector3::zeros();
@@ -118,11 +142,24 @@ pub fn gravity_torques(robot: &Robot, ws: &mut RobotData) -> JointVector {
 /// For `i = n..1`: accumulate the composite of links `i..n` (mass `M`, first moment
 /// `s = Σ m c`, rotational inertia about the origin `Ī = Σ I_k + m_k [c_k]×[c_k]×^T`); its
 /// wrench for unit q-ddot_i (twist `(z_i, p_i × z_i)`) is `n = Ī z_i + s × v`,
-/// `f = M v - s × z_i`; then `H_ji = z_j · n + (p_j × z_j) · f` for `j <= i`.
+/// `f = M v - s × z_i`; then `H_ji = z_j · n + (p_j × z_j) · f` for `j <= i`. Each joint's
+/// armature is added to its diagonal entry.
 pub fn mass_matrix(robot: &Robot, ws: &mut RobotData) {
     if robot.is_planar_z() {
-        return planar::mass_matrix(robot, ws);
+        planar::mass_matrix(robot, ws);
+    } else {
+        spatial_mass_matrix(robot, ws);
     }
+    if robot.has_joint_terms() {
+        let n = ws.n;
+        for (i, a) in robot.armature().iter().enumerate() {
+            ws.mass[i * n + i] += a;
+        }
+    }
+}
+
+/// [`mass_matrix`] of the rigid bodies, for any chain.
+fn spatial_mass_matrix(robot: &Robot, ws: &mut RobotData) {
     let n = ws.n;
     let links = robot.links();
     let mut m_c = 0.0;
@@ -167,7 +204,8 @@ pub(crate) fn parallel_axis(m: f64, c: &Vector3<f64>) -> nalgebra::Matrix3<f64> 
     )
 }
 
-/// Forward dynamics of the free chain (eq. 1): q-ddot = H(q)^-1 (tau - h(q, q-dot)).
+/// Forward dynamics of the free chain (eq. 1): q-ddot = H(q)^-1 (tau - h(q, q-dot) - D q-dot),
+/// D the joints' own damping.
 /// Fills `ws.mass` and its Cholesky factor on the way.
 pub fn forward_dynamics(
     robot: &Robot,
@@ -202,10 +240,11 @@ pub fn forward_dynamics_with(
     with_gravity: bool,
 ) -> Result<(), DynamicsError> {
     let n = ws.n;
-    // h into qddot, then tau - h, then solve H qddot = tau - h
+    // h into qddot, then tau - h - D qdot, then solve H qddot = tau - h - D qdot
     inverse_dynamics_into(robot, ws, qdot, None, with_gravity, qddot);
+    let d = robot.joint_damping();
     for i in 0..n {
-        qddot[i] = tau[i] - qddot[i];
+        qddot[i] = tau[i] - qddot[i] - d[i] * qdot[i];
     }
     mass_matrix(robot, ws);
     if !linalg::ldlt_rows(&ws.mass, &mut ws.chol, n) {

@@ -199,6 +199,17 @@ impl Experiment {
         }
     }
 
+    /// The joint damping the closed loop feels: the controller's C of eq. 21
+    /// ([`damping_values`](Self::damping_values)) plus the robot's own damping D
+    /// ([`Robot::joint_damping`](crate::Robot::joint_damping)), C + D (N m s/rad).
+    pub fn loop_damping(&self) -> JointVector {
+        let mut c = self.damping_values();
+        for (c, d) in c.iter_mut().zip(self.robot.joint_damping()) {
+            *c += d;
+        }
+        c
+    }
+
     /// The torque each actuator saturates at (N m, infinity for none), from the enforced effort
     /// limits and [`Realities::torque_limit`]; `None` when nothing saturates.
     pub fn saturation(&self) -> Option<JointVector> {

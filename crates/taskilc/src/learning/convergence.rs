@@ -144,10 +144,12 @@ fn interval_limit(lp: &LinearLoop, q: &[f64]) -> f64 {
     let j = DMatrix::from_fn(m, n, |r, col| wn.task_jacobian(r, col));
     let jtj = j.transpose() * &j;
     let TaskGains { k, zeta1, .. } = lp.gains;
-    // D = C + ζ₁ √k JᵀJ (+ the plant's viscous friction), K = k JᵀJ, both through H⁻¹
+    // D = C + ζ₁ √k JᵀJ (+ the plant's own damping and viscous friction), K = k JᵀJ, both
+    // through H⁻¹
     let mut damping = &jtj * (zeta1 * k.sqrt());
     for i in 0..n {
-        damping[(i, i)] += lp.damping[i] + lp.friction.map_or(0.0, |f| f.viscous[i]);
+        damping[(i, i)] +=
+            lp.damping[i] + robot.joint_damping()[i] + lp.friction.map_or(0.0, |f| f.viscous[i]);
     }
     let stiff = &mass_inv * (&jtj * k);
     let damp = &mass_inv * damping;

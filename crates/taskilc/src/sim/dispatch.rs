@@ -191,7 +191,8 @@ pub(in crate::sim) fn select(
 /// [`KernelChoice::Auto`]: the first kernel that serves, planar, turntable, spatial (for a
 /// chain not in the x-y plane), else modular; modular for saturated actuators.
 pub(in crate::sim) fn auto(arm: &ClosedLoop) -> (Kernel, Dispatch) {
-    let spatial = !arm.robot.is_planar_z();
+    // a planar chain the planar kernel cannot serve (armature, damping) goes to the spatial one
+    let spatial = !arm.robot.is_planar_z() || arm.robot.has_joint_terms();
     if arm.effort.is_some() {
         let joints = arm.robot.dof();
         return (Kernel::Modular { joints }, Dispatch::of::<Modular>());

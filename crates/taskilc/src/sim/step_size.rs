@@ -135,13 +135,16 @@ pub fn stable_step_over(lp: &LinearLoop, postures: &[JointVector]) -> StableStep
 }
 
 /// The joint damping the linearised loop integrates with: the law's (none between a digital
-/// controller's samples) and the friction's slope at rest.
+/// controller's samples), the plant's own joint damping and the friction's slope at rest.
 fn linear_damping(lp: &LinearLoop) -> Vec<f64> {
     let mut c = if lp.digital {
         vec![0.0; lp.plant.dof()]
     } else {
         lp.damping.to_vec()
     };
+    for (c, d) in c.iter_mut().zip(lp.plant.joint_damping()) {
+        *c += d;
+    }
     if let Some(f) = lp.friction {
         for (i, c) in c.iter_mut().enumerate() {
             *c += f.damping_at_rest(i);

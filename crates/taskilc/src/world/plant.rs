@@ -121,7 +121,7 @@ impl Mismatch {
     /// into the last link (its mass added, the centre of mass moved to the composite one, the
     /// inertia about it by the parallel-axis theorem). The task and name are kept. A factor
     /// list of another length than the chain's, or a factor that is not positive and finite, is
-    /// refused.
+    /// refused. The joints' armature and damping are kept.
     pub fn apply(&self, robot: &Robot) -> Result<Robot, ModelError> {
         let n = robot.dof();
         for (what, list) in [
@@ -179,7 +179,10 @@ impl Mismatch {
             let last = &mut links[n - 1];
             *last = with_point_mass(last, self.payload_kg, tool);
         }
-        let true_robot = Robot::new(robot.name.clone(), joints, links, tool, *robot.gravity())?;
+        // the drives' armature and damping are not the links': kept as they are
+        let true_robot = Robot::new(robot.name.clone(), joints, links, tool, *robot.gravity())?
+            .with_armature(robot.armature())?
+            .with_joint_damping(robot.joint_damping())?;
         Ok(true_robot.with_task(robot.task()))
     }
 }

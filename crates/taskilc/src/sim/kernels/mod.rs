@@ -28,11 +28,11 @@ pub enum KernelChoice {
     /// The general path through the kinematics, dynamics and constraint modules: any robot.
     Modular,
     /// Fused, for a chain in the x-y plane ([`Robot::is_planar_z`](crate::Robot::is_planar_z)) of 2
-    /// to 8 joints, without contact or gravity compensation.
+    /// to 8 joints, without contact, gravity compensation, joint armature or joint damping.
     Planar,
     /// Fused, for a turntable carrying a planar chain
     /// ([`Robot::is_turntable`](crate::Robot::is_turntable)) of 2 to 7 joints in all, free or held
-    /// on a plane of normal +z.
+    /// on a plane of normal +z, without joint armature or joint damping.
     Turntable,
     /// Fused, for any chain of 1 to 7 joints, free or held on any plane.
     Spatial,
@@ -167,6 +167,9 @@ pub(in crate::sim) fn serves(choice: KernelChoice, arm: &ClosedLoop) -> Result<(
     }
     match choice {
         KernelChoice::Auto | KernelChoice::Modular | KernelChoice::Spatial => Ok(()),
+        KernelChoice::Planar | KernelChoice::Turntable if robot.has_joint_terms() => {
+            unsupported(choice, "it does not model the joints' armature or damping")
+        }
         KernelChoice::Planar => {
             if !robot.is_planar_z() {
                 return unsupported(choice, "the chain does not move in the x-y plane");

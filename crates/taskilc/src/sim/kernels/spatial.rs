@@ -30,7 +30,8 @@ impl<const N: usize> Evaluate for Spatial<N> {
 /// The closed loop for a spatial chain of N joints, fused into one pass over stack arrays:
 /// kinematics (with the coordinate-axis and diagonal-inertia shortcuts), the feedback law of eq. 2
 /// and the contact terms of eq. 26, the bias torques (RNEA at q-ddot = 0, whose forward pass also
-/// gives J-dot q-dot), H (CRBA), LDL^T, q-ddot, and the constraint force (eq. 24). The same
+/// gives J-dot q-dot), H (CRBA, the joints' armature on its diagonal), LDL^T, q-ddot (the
+/// joints' own damping included), and the constraint force (eq. 24). The same
 /// algorithms as [`crate::kinematics`], [`crate::dynamics`] and [`crate::dynamics::constraint`],
 /// checked against them in the tests. Leaves the robot data untouched.
 #[allow(clippy::needless_range_loop)]
@@ -146,6 +147,14 @@ fn evaluate<const N: usize>(
         f_next += force[i];
         qddot[i] = u[i] - z[i].dot(&n_next);
     }
+    // the joints' own damping and armature (dynamics::forward_dynamics_with)
+    let extras = robot.has_joint_terms();
+    if extras {
+        let damping = robot.joint_damping();
+        for i in 0..N {
+            qddot[i] -= damping[i] * qdot[i];
+        }
+    }
     // H by composite bodies about the origin (as dynamics::mass_matrix)
     let mut twist = [Vector3::zeros(); N];
     for j in 0..N {
@@ -162,6 +171,12 @@ fn evaluate<const N: usize>(
         let fi = m_c * twist[i] - s_c.cross(&z[i]);
         for j in 0..=i {
             mass[i][j] = z[j].dot(&nn) + twist[j].dot(&fi);
+        }
+    }
+    if extras {
+        let armature = robot.armature();
+        for i in 0..N {
+            mass[i][i] += armature[i];
         }
     }
     // q-ddot = H^-1 (u - h) by LDL^T
