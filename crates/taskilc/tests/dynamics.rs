@@ -436,9 +436,9 @@ fn the_robots_own_damping_and_armature_close_the_power_balance() {
         kinematics::forward_kinematics(r, w, &[0.3, -0.7]);
         mass_matrix(r, w);
     }
-    for i in 0..2 {
+    for (i, a_i) in a.iter().enumerate() {
         for j in 0..2 {
-            let extra = if i == j { a[i] } else { 0.0 };
+            let extra = if i == j { *a_i } else { 0.0 };
             assert_eq!(ws.mass_matrix(i, j), wb.mass_matrix(i, j) + extra);
         }
     }
