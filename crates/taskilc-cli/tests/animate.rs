@@ -179,17 +179,24 @@ fn animate_refuses_what_it_cannot_draw_on_one_line_with_exit_2() {
 }
 
 /// The cases the page's pure functions are checked on, computed by the core: forward
-/// kinematics of three chains at random postures, float32 decoding, frame lookup.
+/// kinematics of four chains at random postures (the seven-joint arm from its URDF and its
+/// MJCF file), float32 decoding, frame lookup.
 fn fixture() -> serde_json::Value {
     let mut rng = taskilc::math::random::Rng::from_state([18, 1, 2, 3]);
     let arm7 = taskilc_experiment::load(Some(&repo().join("experiments/arm7-circle.toml")), &[])
         .unwrap()
         .experiment
         .robot;
+    let arm7_mjcf =
+        taskilc_experiment::load(Some(&repo().join("experiments/arm7-mjcf-circle.toml")), &[])
+            .unwrap()
+            .experiment
+            .robot;
     let robots = [
         taskilc::Robot::planar4(),
         taskilc::Robot::handwriting4(),
         arm7,
+        arm7_mjcf,
     ];
     let mut fk = Vec::new();
     for robot in &robots {

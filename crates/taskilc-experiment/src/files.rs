@@ -14,6 +14,21 @@ pub enum Files {
 }
 
 impl Files {
+    /// The folder on disk the file `name` lies in (where the files it names are found);
+    /// `None` for a built-in file.
+    pub fn folder_of(&self, name: &str) -> Option<std::path::PathBuf> {
+        let path = match self {
+            Files::Dir(dir) if dir.as_os_str() != "." => dir.join(name),
+            Files::Dir(_) => std::path::PathBuf::from(name),
+            Files::BuiltIn if std::path::Path::new(name).is_absolute() => name.into(),
+            Files::BuiltIn => return None,
+        };
+        Some(match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => std::path::PathBuf::from("."),
+        })
+    }
+
     /// The text of the file `name` and how it is named in messages.
     pub fn read(&self, name: &str) -> Result<(String, String), String> {
         match self {

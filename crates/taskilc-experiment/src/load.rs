@@ -295,13 +295,13 @@ fn read_spec(
         .and_then(|r| r.get("kind"))
         .and_then(|k| k.as_str());
     if let Some(k) = kind
-        && !["planar", "serial", "urdf"].contains(&k)
+        && !["planar", "serial", "urdf", "mjcf"].contains(&k)
     {
         let mut e = InputError::new(
             source,
             "robot.kind",
             format!("{k:?}"),
-            "must be \"planar\", \"serial\" or \"urdf\"",
+            "must be \"planar\", \"serial\", \"urdf\" or \"mjcf\"",
         );
         if let Some(o) = overrides.iter().find(|o| o.path == "robot.kind") {
             e.set_by = Some(Box::new(o.text.clone()));
@@ -360,6 +360,7 @@ fn read_spec(
     match kind {
         Some("serial") => read.with_robot::<SerialRobotSpec>(path),
         Some("urdf") => read.with_robot::<UrdfRobotSpec>(path),
+        Some("mjcf") => read.with_robot::<MjcfRobotSpec>(path),
         _ => read.with_robot::<PlanarRobotSpec>(path),
     }
 }

@@ -4,7 +4,7 @@
 //! ([`BEYOND`]) go beyond it.
 
 /// The built-in experiments by name, with their text.
-pub const PRESETS: [(&str, &str); 20] = [
+pub const PRESETS: [(&str, &str); 21] = [
     (
         "lissajous",
         include_str!("../../../experiments/lissajous.toml"),
@@ -82,10 +82,14 @@ pub const PRESETS: [(&str, &str); 20] = [
         "saturation",
         include_str!("../../../experiments/saturation.toml"),
     ),
+    (
+        "arm7-mjcf-circle",
+        include_str!("../../../experiments/arm7-mjcf-circle.toml"),
+    ),
 ];
 
 /// The files the built-in experiments name (`robot.file`, `motion.svg.file`), by that name.
-pub const ROBOTS: [(&str, &str); 4] = [
+pub const ROBOTS: [(&str, &str); 5] = [
     (
         "robots/planar4.urdf",
         include_str!("../../../experiments/robots/planar4.urdf"),
@@ -97,6 +101,10 @@ pub const ROBOTS: [(&str, &str); 4] = [
     (
         "robots/arm7.urdf",
         include_str!("../../../experiments/robots/arm7.urdf"),
+    ),
+    (
+        "robots/arm7.xml",
+        include_str!("../../../experiments/robots/arm7.xml"),
     ),
     (
         "drawings/leaf.svg",
@@ -111,8 +119,9 @@ pub fn robot_file(name: &str) -> Option<&'static str> {
 }
 
 /// The built-in experiments beyond the paper: the planar arm and the hand-writing robot from
-/// their URDF files, a seven-joint arm drawing in space, waypoints, and written text.
-pub const BEYOND: [&str; 7] = [
+/// their URDF files, a seven-joint arm drawing in space (from its URDF and its MJCF file),
+/// waypoints, and written text.
+pub const BEYOND: [&str; 8] = [
     PRESETS[5].0,
     PRESETS[6].0,
     PRESETS[7].0,
@@ -120,19 +129,20 @@ pub const BEYOND: [&str; 7] = [
     PRESETS[9].0,
     PRESETS[10].0,
     PRESETS[11].0,
+    PRESETS[20].0,
 ];
 
 /// The built-in experiments of the imperfect-world studies (`taskilc studies`): noisy sensors
 /// with and without a Q-filter, a heavier robot with friction, digital controllers, reset
 /// errors, saturating actuators.
 pub const STUDIES: [&str; 7] = [
-    PRESETS[12].0,
     PRESETS[13].0,
     PRESETS[14].0,
     PRESETS[15].0,
     PRESETS[16].0,
     PRESETS[17].0,
     PRESETS[18].0,
+    PRESETS[19].0,
 ];
 
 /// Every built-in experiment's name, the paper's first.

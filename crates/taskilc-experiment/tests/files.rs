@@ -89,7 +89,7 @@ const CASES: [Case; 31] = [
         "kind = \"planr\"",
         "robot.kind",
         "\"planr\"",
-        "must be \"planar\", \"serial\" or \"urdf\"",
+        "must be \"planar\", \"serial\", \"urdf\" or \"mjcf\"",
     ),
     (
         LISSAJOUS,

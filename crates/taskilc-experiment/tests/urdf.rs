@@ -334,8 +334,9 @@ fn review_cases_are_refused_or_warned_as_they_should_be() {
     // a misspelt kind is named as such
     let e = load("lissajous", &["robot.kind=\"urdf2\""]).unwrap_err();
     assert!(
-        e.to_string()
-            .contains("robot.kind = \"urdf2\": must be \"planar\", \"serial\" or \"urdf\""),
+        e.to_string().contains(
+            "robot.kind = \"urdf2\": must be \"planar\", \"serial\", \"urdf\" or \"mjcf\""
+        ),
         "{e}"
     );
     // a built-in experiment may name a URDF file on disk by its absolute path

@@ -7,18 +7,37 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use std::sync::Arc;
 use taskilc::experiment::StateReport;
-use taskilc_experiment::Loaded;
+use taskilc_experiment::schema::{
+    FromFile, InertiaSpec, LimitsSpec, MjcfRobotSpec, RobotKind, RobotSpec, UrdfRobotSpec,
+};
+use taskilc_experiment::{Files, Loaded};
 
-/// The robot of an experiment: n joints, a task of m coordinates. Angles in radians, SI units;
-/// q and qdot are arrays (or sequences) of n numbers.
+/// The robot of an experiment, or of a robot file ([`Robot::from_mjcf`], [`Robot::from_urdf`]):
+/// n joints, a task of m coordinates. Angles in radians, SI units; q and qdot are arrays (or
+/// sequences) of n numbers.
 #[pyclass(module = "taskilc", frozen)]
 pub struct Robot {
-    loaded: Arc<Loaded>,
+    robot: taskilc::Robot,
+    /// The experiment it belongs to (its q(0) and contact), if any.
+    loaded: Option<Arc<Loaded>>,
+    /// Where it came from, for messages: the experiment's source or the robot file.
+    source: String,
+    /// The joints' names in the file, base to tip; `q1`... for a robot given joint by joint.
+    joint_names: Vec<String>,
+    warnings: Vec<String>,
 }
 
 impl Robot {
     pub(crate) fn new(loaded: Arc<Loaded>) -> Self {
-        Self { loaded }
+        let robot = loaded.experiment.robot.clone();
+        let joint_names = (1..=robot.dof()).map(|i| format!("q{i}")).collect();
+        Self {
+            robot,
+            source: loaded.source.clone(),
+            loaded: Some(loaded),
+            joint_names,
+            warnings: Vec::new(),
+        }
     }
 
     fn report(
@@ -27,16 +46,129 @@ impl Robot {
         q: &Bound<'_, PyAny>,
         qdot: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<StateReport> {
-        let (source, n) = (&self.loaded.source, self.loaded.experiment.robot.dof());
+        let (source, n) = (&self.source, self.robot.dof());
         let q = crate::arrays::vector(py, source, "q", q, n)?;
         let qdot = match qdot {
             Some(v) => crate::arrays::vector(py, source, "qdot", v, n)?,
             None => vec![0.0; q.len()],
         };
-        self.loaded
-            .experiment
-            .state_report(&q, &qdot)
-            .map_err(|e| errors::argument(py, &self.loaded.source, e))
+        let report = match &self.loaded {
+            Some(l) => l.experiment.state_report(&q, &qdot),
+            None => StateReport::of_robot(&self.robot, &q, &qdot),
+        };
+        report.map_err(|e| errors::argument(py, source, e))
+    }
+
+    /// A robot file's chain with the task `task` ("xy", "xyz", ...): what `[robot]` and `[task]`
+    /// of an experiment file would make of it, refused as the command line refuses them.
+    fn from_file(
+        py: Python<'_>,
+        path: &std::path::Path,
+        spec: RobotSpec,
+        task: &str,
+        shown: &str,
+    ) -> PyResult<Self> {
+        let source = path.display().to_string();
+        let dir = path
+            .parent()
+            .map_or_else(|| ".".into(), |p| p.to_path_buf());
+        let files = Files::Dir(if dir.as_os_str().is_empty() {
+            ".".into()
+        } else {
+            dir
+        });
+        let input = |e: taskilc_experiment::InputError| errors::input(py, &e);
+        let coords: Vec<usize> = task
+            .chars()
+            .map(|c| match c {
+                'x' => Ok(0),
+                'y' => Ok(1),
+                'z' => Ok(2),
+                _ => Err(()),
+            })
+            .collect::<Result<_, _>>()
+            .unwrap_or_default();
+        let Some(task_coords) = taskilc::Task::new(&coords) else {
+            return Err(input(taskilc_experiment::InputError::new(
+                shown,
+                "task",
+                format!("{task:?}"),
+                "must name 2 or 3 of x, y, z, each once (\"xy\", \"xyz\", ...)",
+            )));
+        };
+        let (robot, names, warnings) = match &spec {
+            RobotSpec::Mjcf(m) => {
+                let c = taskilc_experiment::build::mjcf(m, shown, &files).map_err(input)?;
+                (c.robot, c.joint_names, c.warnings)
+            }
+            RobotSpec::Urdf(u) => {
+                let c = taskilc_experiment::build::urdf(u, shown, &files).map_err(input)?;
+                (c.robot, c.joint_names, c.warnings)
+            }
+            _ => unreachable!("a robot file"),
+        };
+        if task_coords.dim() > robot.dof() {
+            return Err(input(taskilc_experiment::InputError::new(
+                shown,
+                "task",
+                format!("{task:?}"),
+                format!(
+                    "has {} coordinates, more than the robot's {} joints",
+                    task_coords.dim(),
+                    robot.dof()
+                ),
+            )));
+        }
+        Ok(Self {
+            robot: robot.with_task(task_coords),
+            loaded: None,
+            source,
+            joint_names: names,
+            warnings,
+        })
+    }
+}
+
+/// The name of a file for `[robot] file`: the file's own name, found in its folder.
+fn file_name(path: &std::path::Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// `"file"` or `"ignore"`, as `robot.armature` and `robot.damping` take them.
+fn from_file_word(py: Python<'_>, field: &str, word: &str) -> PyResult<FromFile> {
+    let shown = "Robot.from_mjcf";
+    match word {
+        "file" => Ok(FromFile::File),
+        "ignore" => Ok(FromFile::Ignore),
+        other => Err(errors::input(
+            py,
+            &taskilc_experiment::InputError::new(
+                shown,
+                field,
+                format!("{other:?}"),
+                "must be \"file\" or \"ignore\"",
+            ),
+        )),
+    }
+}
+
+/// `"warn"` or `"strict"`, as `robot.inertia` takes them.
+fn inertia_word(py: Python<'_>, shown: &str, word: &str) -> PyResult<InertiaSpec> {
+    match word {
+        "warn" => Ok(InertiaSpec::Warn),
+        "strict" => Ok(InertiaSpec::Strict),
+        other => Err(errors::input(
+            py,
+            &taskilc_experiment::InputError::new(
+                shown,
+                "inertia",
+                format!("{other:?}"),
+                "must be \"warn\" or \"strict\"",
+            ),
+        )),
     }
 }
 
@@ -49,31 +181,132 @@ impl Robot {
     /// The robot's name.
     #[getter]
     fn name(&self) -> String {
-        self.loaded.experiment.robot.name.clone()
+        self.robot.name.clone()
     }
 
     /// The number of joints n.
     #[getter]
     fn dof(&self) -> usize {
-        self.loaded.experiment.robot.dof()
+        self.robot.dof()
     }
 
     /// The task's coordinate names (m of them), e.g. ["x", "y"].
     #[getter]
     fn task(&self) -> Vec<&'static str> {
-        self.loaded.experiment.robot.task().names()
+        self.robot.task().names()
     }
 
     /// The total mass (kg).
     #[getter]
     fn total_mass(&self) -> f64 {
-        self.loaded.experiment.robot.total_mass()
+        self.robot.total_mass()
     }
 
-    /// The experiment's initial posture q0 (rad), shape (n,).
+    /// The experiment's initial posture q0 (rad), shape (n,); for a robot read from a file,
+    /// zeros (the file's reference posture).
     #[getter]
     fn q0<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.loaded.experiment.q0.to_vec())
+        let q0 = match &self.loaded {
+            Some(l) => l.experiment.q0.to_vec(),
+            None => vec![0.0; self.robot.dof()],
+        };
+        PyArray1::from_vec(py, q0)
+    }
+
+    /// The joints' names, base to tip: the file's for a robot read from a URDF or MJCF file
+    /// by `from_urdf` / `from_mjcf`; `q1`, `q2`, ... otherwise.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.joint_names.clone()
+    }
+
+    /// Each joint's armature (kg m², on the diagonal of H), shape (n,): zeros unless the robot
+    /// file gives it.
+    #[getter]
+    fn armature<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.robot.armature())
+    }
+
+    /// Each joint's own viscous damping (N m s/rad; the plant's torque -d q-dot, besides the
+    /// controller's C of eq. 21), shape (n,): zeros unless the robot file gives it.
+    #[getter]
+    fn joint_damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.robot.joint_damping())
+    }
+
+    /// What reading the robot file warned of (an inertia mended, a value ignored), one line
+    /// each.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.warnings.clone()
+    }
+
+    /// The chain of an MJCF (MuJoCo XML) file, as an experiment's `[robot] kind = "mjcf"`
+    /// reads it: from `base_body` (default the world body) to `tip_body` or `tip_site`
+    /// (default the only leaf body), the tool point `tool_m` in the tip's frame, gravity from
+    /// the file unless given, the joints' armature and damping `"file"` or `"ignore"`; `task`
+    /// names the task coordinates ("xyz" default). Refused as the command line refuses the
+    /// same `[robot]` table (ExperimentError).
+    #[staticmethod]
+    #[pyo3(signature = (path, *, base_body = None, tip_body = None, tip_site = None, tool_m = None, gravity_mps2 = None, armature = "file", damping = "file", inertia = "warn", task = "xyz"))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_mjcf(
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        base_body: Option<String>,
+        tip_body: Option<String>,
+        tip_site: Option<String>,
+        tool_m: Option<[f64; 3]>,
+        gravity_mps2: Option<[f64; 3]>,
+        armature: &str,
+        damping: &str,
+        inertia: &str,
+        task: &str,
+    ) -> PyResult<Self> {
+        let spec = MjcfRobotSpec {
+            kind: RobotKind::Mjcf,
+            file: file_name(&path),
+            base_body,
+            tip_body,
+            tip_site,
+            tool_m: tool_m.unwrap_or_default(),
+            gravity_mps2,
+            limits: LimitsSpec::Report,
+            inertia: inertia_word(py, "Robot.from_mjcf", inertia)?,
+            armature: from_file_word(py, "armature", armature)?,
+            damping: from_file_word(py, "damping", damping)?,
+        };
+        Self::from_file(py, &path, RobotSpec::Mjcf(spec), task, "Robot.from_mjcf")
+    }
+
+    /// The chain of a URDF file, as an experiment's `[robot] kind = "urdf"` reads it: from
+    /// `base_link` (default the root link) to `tip_link` (default the only leaf link), the
+    /// tool point `tool_m` in the tip link's frame, gravity in the base frame (default
+    /// [0, 0, -9.81]); `task` names the task coordinates ("xyz" default).
+    #[staticmethod]
+    #[pyo3(signature = (path, *, base_link = None, tip_link = None, tool_m = None, gravity_mps2 = None, inertia = "warn", task = "xyz"))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_urdf(
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        base_link: Option<String>,
+        tip_link: Option<String>,
+        tool_m: Option<[f64; 3]>,
+        gravity_mps2: Option<[f64; 3]>,
+        inertia: &str,
+        task: &str,
+    ) -> PyResult<Self> {
+        let spec = UrdfRobotSpec {
+            kind: RobotKind::Urdf,
+            file: file_name(&path),
+            base_link,
+            tip_link,
+            tool_m: tool_m.unwrap_or_default(),
+            gravity_mps2: gravity_mps2.unwrap_or([0.0, 0.0, -9.81]),
+            limits: LimitsSpec::Report,
+            inertia: inertia_word(py, "Robot.from_urdf", inertia)?,
+        };
+        Self::from_file(py, &path, RobotSpec::Urdf(spec), task, "Robot.from_urdf")
     }
 
     /// The inertia matrix H(q) (kg m²), shape (n, n).
@@ -126,7 +359,7 @@ impl Robot {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let m = self.loaded.experiment.robot.task().dim();
+        let m = self.robot.task().dim();
         let x = self.report(py, q, None)?.x;
         Ok(PyArray1::from_slice(py, &x.as_slice()[..m]))
     }
@@ -138,7 +371,7 @@ impl Robot {
         q: &Bound<'py, PyAny>,
         qdot: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let m = self.loaded.experiment.robot.task().dim();
+        let m = self.robot.task().dim();
         let v = self.report(py, q, Some(qdot))?.xdot;
         Ok(PyArray1::from_slice(py, &v.as_slice()[..m]))
     }
@@ -157,7 +390,7 @@ impl Robot {
     }
 
     fn __repr__(&self) -> String {
-        let r = &self.loaded.experiment.robot;
+        let r = &self.robot;
         format!(
             "<taskilc.Robot {:?}: {} joints, task {}>",
             r.name,

@@ -87,3 +87,56 @@ def test_constraint_with_contact():
     phi, grad = robot.constraint(robot.q0)
     assert abs(phi) < 1e-9 and grad.shape == (robot.dof,)
     assert taskilc.Experiment.preset("lissajous").robot.constraint([0, 0, 0, 0]) is None
+
+
+def test_a_robot_file_read_from_python_is_the_experiments_robot(repo):
+    # Robot.from_mjcf and Robot.from_urdf read the file as [robot] kind = "mjcf" / "urdf" does
+    mjcf = taskilc.Robot.from_mjcf(repo / "experiments/robots/arm7.xml", tip_site="tool")
+    exp = taskilc.Experiment.load(repo / "experiments/arm7-mjcf-circle.toml")
+    q = exp.robot.q0
+    assert mjcf.joint_names == [f"joint{i}" for i in range(1, 8)]
+    assert np.array_equal(mjcf.mass_matrix(q), exp.robot.mass_matrix(q))
+    assert np.array_equal(mjcf.armature, [0.05] * 4 + [0.01] * 3)
+    assert np.array_equal(mjcf.joint_damping, [0.5] * 4 + [0.1] * 3)
+    assert np.array_equal(exp.robot.armature, mjcf.armature)
+    # armature and damping ignored: the URDF twin, to its six-digit rounding
+    bare = taskilc.Robot.from_mjcf(
+        repo / "experiments/robots/arm7.xml", tip_site="tool", armature="ignore", damping="ignore"
+    )
+    urdf = taskilc.Robot.from_urdf(
+        repo / "experiments/robots/arm7.urdf", tip_link="flange", tool_m=[0, 0, 0.1]
+    )
+    assert np.all(bare.armature == 0) and np.all(urdf.armature == 0)
+    h_bare, h_urdf = bare.mass_matrix(q), urdf.mass_matrix(q)
+    assert np.abs(h_bare - h_urdf).max() < 1e-6 * np.abs(h_urdf).max()
+    assert np.abs(mjcf.mass_matrix(q) - h_bare - np.diag(mjcf.armature)).max() < 1e-15
+    assert np.abs(bare.tool_position(q) - urdf.tool_position(q)).max() < 1e-15
+    # the task names the coordinates; a planar task has two rows
+    xy = taskilc.Robot.from_mjcf(repo / "experiments/robots/arm7.xml", tip_site="tool", task="xy")
+    assert xy.task == ["x", "y"] and xy.jacobian(q).shape == (2, 7)
+    # and the experiment learns from Python as from the command line
+    run = exp.run(trials=3, records="none")
+    assert run.metrics[2]["rms_error_m"] < 0.6 * run.metrics[0]["rms_error_m"]
+
+
+@pytest.mark.parametrize(
+    "kwargs,expected",
+    [
+        ({"tip_site": "pen"}, 'robot.tip_site = "pen": no such site'),
+        ({"tip_site": "tool", "tip_body": "flange"}, "not both"),
+        ({"tip_site": "tool", "armature": "yes"}, 'armature = "yes": must be "file" or "ignore"'),
+        ({"tip_site": "tool", "task": "xw"}, 'task = "xw"'),
+        ({"tip_site": "tool", "inertia": "loose"}, 'inertia = "loose"'),
+    ],
+)
+def test_robot_file_refusals_are_one_line_experiment_errors(repo, kwargs, expected):
+    with pytest.raises(taskilc.ExperimentError) as e:
+        taskilc.Robot.from_mjcf(repo / "experiments/robots/arm7.xml", **kwargs)
+    assert expected in str(e.value) and "\n" not in str(e.value), str(e.value)
+
+
+def test_a_missing_robot_file_is_refused_naming_it(tmp_path):
+    with pytest.raises(taskilc.ExperimentError, match="cannot read the MJCF file"):
+        taskilc.Robot.from_mjcf(tmp_path / "nowhere.xml")
+    with pytest.raises(taskilc.ExperimentError, match="cannot read the URDF file"):
+        taskilc.Robot.from_urdf(tmp_path / "nowhere.urdf")

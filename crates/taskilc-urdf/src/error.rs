@@ -1,13 +1,15 @@
-//! A refused URDF file: the file, the element, the value, what is wrong.
+//! A refused URDF or MJCF file: the file, the element, the value, what is wrong.
 
-/// Why a URDF file could not be made into a robot: the file, the element (`joint "elbow"`,
-/// `link "forearm"`, or empty for the whole file), the value and the reason.
+/// Why a URDF or MJCF file could not be made into a robot: the file, the element (`joint
+/// "elbow"`, `link "forearm"`, `body "arm"/geom[1]` for an unnamed one, or empty for the whole
+/// file), the value and the reason.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{}", self.line())]
 pub struct UrdfError {
-    /// The URDF file, as the user named it.
+    /// The file, as the user named it (for MJCF, the included file the element is in).
     pub file: String,
-    /// The element: `joint "NAME"`, `link "NAME"`, or empty.
+    /// The element: `joint "NAME"`, `link "NAME"`, `body "NAME"`, a place such as
+    /// `worldbody/body[0]/joint[1]`, or empty.
     pub element: String,
     /// The offending value as text, or empty.
     pub value: String,

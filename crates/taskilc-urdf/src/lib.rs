@@ -1,4 +1,7 @@
-//! URDF robot descriptions as taskilc robots.
+//! URDF and MJCF (MuJoCo XML) robot descriptions as taskilc robots.
+//!
+//! [`load`] and [`from_text`] read URDF; [`mjcf::load`] and [`mjcf::from_text`] read MJCF,
+//! compiled as MuJoCo's own compiler compiles it (the [`mjcf`] module says how).
 //!
 //! A URDF file describes a tree of links joined by joints. taskilc simulates a serial chain, so
 //! [`load`] takes the chain from a base link to a tip link and reduces the tree to it, the way
@@ -31,8 +34,11 @@ mod body;
 mod chain;
 mod error;
 mod markup;
+pub mod mjcf;
 mod reduce;
+mod triangle;
 
 pub use chain::{ChainSpec, INERTIA_TOLERANCE, InertiaCheck, JointLimits, UrdfChain};
 pub use error::UrdfError;
+pub use mjcf::{MjcfChain, MjcfSpec, MjcfTip};
 pub use reduce::{from_text, load};

@@ -2,9 +2,10 @@
 //! into the moving link above them.
 
 use crate::body::{Body, link_body, pose};
-use crate::chain::{ChainSpec, INERTIA_TOLERANCE, InertiaCheck, JointLimits, UrdfChain};
+use crate::chain::{ChainSpec, JointLimits, UrdfChain};
 use crate::error::UrdfError;
 use crate::markup::{fmt3, without_appearance};
+use crate::triangle::mend_inertia;
 use nalgebra::{Matrix3, Unit, Vector3};
 use std::collections::HashMap;
 use std::path::Path;
@@ -303,45 +304,19 @@ pub fn from_text(text: &str, file: &str, spec: &ChainSpec) -> Result<UrdfChain, 
         .collect();
     let mut warnings = Vec::new();
     for (i, l) in robot_links.iter_mut().enumerate() {
-        let Some((excess, mended)) = triangle_excess(&l.inertia) else {
-            continue;
-        };
         let what = format!(
-            "the body it moves (link {:?} and what is fixed to it): its inertia breaks the triangle inequality by {:.3} % of its largest principal moment (no rigid body has one above the sum of the other two)",
-            link_names[i],
-            100.0 * excess
+            "the body it moves (link {:?} and what is fixed to it)",
+            link_names[i]
         );
-        match spec.inertia {
-            InertiaCheck::Warn if excess <= INERTIA_TOLERANCE => {
-                l.inertia = mended;
-                warnings.push(format!(
-                    "{file}: joint {:?}: {what}; lowered to that sum (robot.inertia = \"strict\" refuses it)",
-                    joint_names[i]
-                ));
-            }
-            InertiaCheck::Warn => {
-                return Err(UrdfError::new(
-                    file,
-                    joint_el(&joint_names[i]),
-                    "",
-                    format!(
-                        "{what}, beyond the {:.0} % a published model's rounding may leave",
-                        100.0 * INERTIA_TOLERANCE
-                    ),
-                ));
-            }
-            InertiaCheck::Strict => {
-                return Err(UrdfError::new(
-                    file,
-                    joint_el(&joint_names[i]),
-                    "",
-                    format!(
-                        "{what} (robot.inertia = \"warn\" mends up to {:.0} %)",
-                        100.0 * INERTIA_TOLERANCE
-                    ),
-                ));
-            }
-        }
+        let (mended, warning) = mend_inertia(
+            &l.inertia,
+            spec.inertia,
+            file,
+            &joint_el(&joint_names[i]),
+            &what,
+        )?;
+        l.inertia = mended;
+        warnings.extend(warning);
     }
     let name = if urdf.name.is_empty() {
         "urdf".to_string()
@@ -377,28 +352,6 @@ pub fn from_text(text: &str, file: &str, spec: &ChainSpec) -> Result<UrdfChain, 
         tip_link: tip,
         warnings,
     })
-}
-
-/// How far an inertia tensor's largest principal moment exceeds the sum of the other two,
-/// relative to it, and the tensor with that moment lowered to the sum (its principal axes
-/// kept); `None` within round-off (1e-9) or for a tensor the robot's own check refuses anyway.
-fn triangle_excess(inertia: &nalgebra::Matrix3<f64>) -> Option<(f64, nalgebra::Matrix3<f64>)> {
-    let e = nalgebra::SymmetricEigen::try_new(*inertia, f64::EPSILON, 10_000)?;
-    let v = e.eigenvalues;
-    if !v.iter().all(|x| x.is_finite()) || v.min() < 0.0 {
-        return None;
-    }
-    let top = v.imax();
-    let c = v[top];
-    let others = v.sum() - c;
-    let excess = (c - others) / c;
-    if !(c > 0.0 && excess > 1e-9) {
-        return None;
-    }
-    let mut mended = v;
-    mended[top] = others;
-    let m = e.eigenvectors * nalgebra::Matrix3::from_diagonal(&mended) * e.eigenvectors.transpose();
-    Some((excess, (m + m.transpose()) * 0.5))
 }
 
 /// The limits of a revolute (position, effort, velocity) or continuous (effort, velocity)

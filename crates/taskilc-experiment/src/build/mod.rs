@@ -14,7 +14,7 @@ mod world;
 
 pub use motion::motion;
 use robot::with_task;
-pub use robot::{robot, urdf};
+pub use robot::{mjcf, robot, urdf};
 use std::sync::Arc;
 use taskilc::dynamics::constraint::{PointOnPlane, Stabilization};
 use taskilc::error::list;

@@ -1,5 +1,5 @@
 //! The `[robot]` table as a [`Robot`](taskilc::Robot): a planar chain, a serial chain joint by
-//! joint, or a URDF file, with its task coordinates.
+//! joint, a URDF file or an MJCF file, with its task coordinates.
 
 use super::checks::{finite, positive_reason};
 use crate::error::InputError;
@@ -23,17 +23,45 @@ pub fn robot(
         RobotSpec::Planar(p) => planar(p, name, source).map(|r| (r, None, Vec::new())),
         RobotSpec::Serial(s) => serial(s, name, source).map(|r| (r, None, Vec::new())),
         RobotSpec::Urdf(u) => urdf(u, source, files).map(|chain| {
-            let given = chain
-                .limits
-                .iter()
-                .any(|l| l.position.is_some() || l.effort.is_some());
-            let limits = (u.limits != LimitsSpec::Ignore && given).then(|| JointLimits {
-                position: chain.limits.iter().map(|l| l.position).collect(),
-                effort: chain.limits.iter().map(|l| l.effort).collect(),
-                enforce: u.limits == LimitsSpec::Enforce,
-            });
+            let limits = file_limits(&chain.limits, u.limits);
             (chain.robot, limits, chain.warnings)
         }),
+        RobotSpec::Mjcf(m) => mjcf(m, source, files).map(|chain| {
+            let limits = file_limits(&chain.limits, m.limits);
+            (chain.robot, limits, chain.warnings)
+        }),
+    }
+}
+
+/// The joint limits a robot file gives, as `robot.limits` asks; `None` where it gives none.
+fn file_limits(given: &[taskilc_urdf::JointLimits], spec: LimitsSpec) -> Option<JointLimits> {
+    let any = given
+        .iter()
+        .any(|l| l.position.is_some() || l.effort.is_some());
+    (spec != LimitsSpec::Ignore && any).then(|| JointLimits {
+        position: given.iter().map(|l| l.position).collect(),
+        effort: given.iter().map(|l| l.effort).collect(),
+        enforce: spec == LimitsSpec::Enforce,
+    })
+}
+
+/// A robot file's refusal as an input error: one about a `robot.*` field names the experiment
+/// file and the field (and the robot file in the reason), one about the file's content names
+/// the robot file and its element.
+fn file_error(e: taskilc_urdf::UrdfError, source: &str, shown: &str) -> InputError {
+    if e.element.starts_with("robot.") {
+        let mut err = InputError::new(source, e.element, format!("{:?}", e.value), e.reason);
+        err.reason.push_str(&format!(" ({shown})"));
+        err
+    } else {
+        InputError {
+            file: e.file,
+            path: e.element,
+            value: e.value,
+            reason: e.reason,
+            line: None,
+            set_by: None,
+        }
     }
 }
 
@@ -64,22 +92,56 @@ pub fn urdf(
             InertiaSpec::Strict => taskilc_urdf::InertiaCheck::Strict,
         },
     };
-    taskilc_urdf::from_text(&text, &shown, &spec).map_err(|e| {
-        if e.element.starts_with("robot.") {
-            let mut err = InputError::new(source, e.element, format!("{:?}", e.value), e.reason);
-            err.reason.push_str(&format!(" ({shown})"));
-            err
-        } else {
-            InputError {
-                file: e.file,
-                path: e.element,
-                value: e.value,
-                reason: e.reason,
-                line: None,
-                set_by: None,
-            }
+    taskilc_urdf::from_text(&text, &shown, &spec).map_err(|e| file_error(e, source, &shown))
+}
+
+/// The chain of an MJCF robot, its `<include>`s read beside it. Refusals as for
+/// [`urdf`]; `tip_body` and `tip_site` together are refused.
+pub fn mjcf(
+    m: &MjcfRobotSpec,
+    source: &str,
+    files: &Files,
+) -> Result<taskilc_urdf::mjcf::MjcfChain, InputError> {
+    if let Some(g) = &m.gravity_mps2 {
+        finite(source, "robot.gravity_mps2", g)?;
+    }
+    finite(source, "robot.tool_m", &m.tool_m)?;
+    let tip = match (&m.tip_body, &m.tip_site) {
+        (Some(_), Some(site)) => {
+            return Err(InputError::new(
+                source,
+                "robot.tip_site",
+                format!("{site:?}"),
+                "give robot.tip_body or robot.tip_site, not both",
+            ));
         }
-    })
+        (Some(body), None) => taskilc_urdf::mjcf::MjcfTip::Body(body.clone()),
+        (None, Some(site)) => taskilc_urdf::mjcf::MjcfTip::Site(site.clone()),
+        (None, None) => taskilc_urdf::mjcf::MjcfTip::Default,
+    };
+    let (text, shown) = files.read(&m.file).map_err(|why| {
+        InputError::new(
+            source,
+            "robot.file",
+            format!("{:?}", m.file),
+            format!("cannot read the MJCF file: {why}"),
+        )
+    })?;
+    let spec = taskilc_urdf::mjcf::MjcfSpec {
+        base_body: m.base_body.clone(),
+        tip,
+        tool: m.tool_m.into(),
+        gravity: m.gravity_mps2.map(Into::into),
+        armature: m.armature == FromFile::File,
+        damping: m.damping == FromFile::File,
+        inertia: match m.inertia {
+            InertiaSpec::Warn => taskilc_urdf::InertiaCheck::Warn,
+            InertiaSpec::Strict => taskilc_urdf::InertiaCheck::Strict,
+        },
+    };
+    let dir = files.folder_of(&m.file);
+    taskilc_urdf::mjcf::from_text(&text, &shown, dir.as_deref(), &spec)
+        .map_err(|e| file_error(e, source, &shown))
 }
 
 pub(super) fn planar(p: &PlanarRobotSpec, name: &str, source: &str) -> Result<Robot, InputError> {

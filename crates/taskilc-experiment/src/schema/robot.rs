@@ -1,4 +1,4 @@
-//! `[robot]` (planar, serial, URDF), `[task]` and `[initial]`.
+//! `[robot]` (planar, serial, URDF, MJCF), `[task]` and `[initial]`.
 
 use serde::Deserialize;
 
@@ -11,6 +11,8 @@ pub enum RobotSpec {
     Serial(SerialRobotSpec),
     /// `kind = "urdf"`.
     Urdf(UrdfRobotSpec),
+    /// `kind = "mjcf"`.
+    Mjcf(MjcfRobotSpec),
 }
 
 /// The values `robot.kind` may take.
@@ -23,6 +25,8 @@ pub enum RobotKind {
     Serial,
     /// A chain of a URDF file.
     Urdf,
+    /// A chain of an MJCF (MuJoCo) file.
+    Mjcf,
 }
 
 /// A chain of a URDF file, from `base_link` (whose frame is the world) to `tip_link`
@@ -51,6 +55,56 @@ pub struct UrdfRobotSpec {
     /// 1 % a warning, and mended) or `"strict"` (refused).
     #[serde(default)]
     pub inertia: InertiaSpec,
+}
+
+/// A chain of an MJCF (MuJoCo XML) file, from `base_body` (whose frame is the world) to
+/// `tip_body` or `tip_site` (`taskilc_urdf::mjcf` says how the file becomes a robot).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MjcfRobotSpec {
+    /// `"mjcf"`.
+    pub kind: RobotKind,
+    /// The MJCF file, relative to the experiment file (absolute accepted); its `<include>`s
+    /// are found beside it.
+    pub file: String,
+    /// The chain's base body; default the world body.
+    pub base_body: Option<String>,
+    /// The chain's tip body (the tool point is in its frame); default the only leaf body.
+    pub tip_body: Option<String>,
+    /// A site whose frame holds the tool point instead of a body's (not with `tip_body`).
+    pub tip_site: Option<String>,
+    /// The tool point in the tip's frame (m); default its origin.
+    #[serde(default)]
+    pub tool_m: [f64; 3],
+    /// Gravity in the base body's frame (m/s²); default the file's `<option gravity>` (MuJoCo's
+    /// default [0, 0, -9.81]).
+    pub gravity_mps2: Option<[f64; 3]>,
+    /// What the file's joint limits do: `"report"` (default), `"enforce"`, `"ignore"`.
+    #[serde(default)]
+    pub limits: LimitsSpec,
+    /// What an inertia tensor just outside the physical ones does: `"warn"` (default) or
+    /// `"strict"`.
+    #[serde(default)]
+    pub inertia: InertiaSpec,
+    /// The joints' `armature` (rotor inertia on H's diagonal): `"file"` (default) or
+    /// `"ignore"`.
+    #[serde(default)]
+    pub armature: FromFile,
+    /// The joints' `damping` (the robot's own viscous torque -d q̇, on top of the controller's
+    /// C of eq. 21): `"file"` (default) or `"ignore"`.
+    #[serde(default)]
+    pub damping: FromFile,
+}
+
+/// Whether a value the robot file gives is used.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FromFile {
+    /// As the file gives it.
+    #[default]
+    File,
+    /// Left out (zero).
+    Ignore,
 }
 
 /// `robot.inertia`: what a moving body's inertia whose principal moments break the triangle

@@ -185,6 +185,12 @@ impl From<UrdfRobotSpec> for RobotSpec {
     }
 }
 
+impl From<MjcfRobotSpec> for RobotSpec {
+    fn from(r: MjcfRobotSpec) -> Self {
+        Self::Mjcf(r)
+    }
+}
+
 impl<R: Into<RobotSpec>, M: Into<MotionSpec>> From<FileShape<R, M>> for ExperimentSpec {
     fn from(f: FileShape<R, M>) -> Self {
         Self {

@@ -2,7 +2,7 @@
 
 from os import PathLike
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union, final
+from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -268,8 +268,34 @@ class Learner:
 
 @final
 class Robot:
-    """The experiment's robot: kinematics and dynamics at a state (radians, SI units)."""
+    """An experiment's robot, or a robot file's chain: kinematics and dynamics at a state
+    (radians, SI units)."""
 
+    @staticmethod
+    def from_mjcf(
+        path: _Path,
+        *,
+        base_body: Optional[str] = None,
+        tip_body: Optional[str] = None,
+        tip_site: Optional[str] = None,
+        tool_m: Optional[Sequence[float]] = None,
+        gravity_mps2: Optional[Sequence[float]] = None,
+        armature: Literal["file", "ignore"] = "file",
+        damping: Literal["file", "ignore"] = "file",
+        inertia: Literal["warn", "strict"] = "warn",
+        task: str = "xyz",
+    ) -> "Robot": ...
+    @staticmethod
+    def from_urdf(
+        path: _Path,
+        *,
+        base_link: Optional[str] = None,
+        tip_link: Optional[str] = None,
+        tool_m: Optional[Sequence[float]] = None,
+        gravity_mps2: Optional[Sequence[float]] = None,
+        inertia: Literal["warn", "strict"] = "warn",
+        task: str = "xyz",
+    ) -> "Robot": ...
     @property
     def name(self) -> str: ...
     @property
@@ -280,6 +306,14 @@ class Robot:
     def total_mass(self) -> float: ...
     @property
     def q0(self) -> _Array1: ...
+    @property
+    def joint_names(self) -> List[str]: ...
+    @property
+    def armature(self) -> _Array1: ...
+    @property
+    def joint_damping(self) -> _Array1: ...
+    @property
+    def warnings(self) -> List[str]: ...
     def mass_matrix(self, q: _ArrayLike) -> _Array2: ...
     def bias_torque(self, q: _ArrayLike, qdot: _ArrayLike) -> _Array1: ...
     def gravity_torque(self, q: _ArrayLike) -> _Array1: ...

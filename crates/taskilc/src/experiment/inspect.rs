@@ -5,7 +5,7 @@ use crate::dynamics;
 use crate::error::ExperimentError;
 use crate::experiment::problem::Experiment;
 use crate::kinematics::{self, RobotData};
-use crate::model::JointVector;
+use crate::model::{JointVector, Robot};
 use nalgebra::Vector3;
 
 /// The robot's kinematics and dynamics at one state, for inspection (`taskilc inspect`).
@@ -29,7 +29,27 @@ impl Experiment {
     /// Kinematics and dynamics at the state (q, q-dot) (rad, rad/s); each must have one finite
     /// entry per joint, else the refusal names `q` or `qdot`.
     pub fn state_report(&self, q: &[f64], qdot: &[f64]) -> Result<StateReport, ExperimentError> {
-        let n = self.robot.dof();
+        let mut report = StateReport::of_robot(&self.robot, q, qdot)?;
+        report.contact = self.contact.map(|c| {
+            let mut ws = RobotData::new(&self.robot);
+            kinematics::forward_kinematics(&self.robot, &mut ws, q);
+            let mut a = JointVector::zeros(self.robot.dof());
+            c.constraint.gradient(&ws, &mut a);
+            (c.constraint.phi(&ws), a.to_vec())
+        });
+        Ok(report)
+    }
+}
+
+impl StateReport {
+    /// A robot's kinematics and dynamics at the state (q, q-dot), without contact; refused as
+    /// [`Experiment::state_report`] refuses.
+    pub fn of_robot(
+        robot: &Robot,
+        q: &[f64],
+        qdot: &[f64],
+    ) -> Result<StateReport, ExperimentError> {
+        let n = robot.dof();
         for (name, v) in [("q", q), ("qdot", qdot)] {
             if v.len() != n {
                 return Err(ExperimentError::new(
@@ -46,15 +66,10 @@ impl Experiment {
                 ));
             }
         }
-        let mut ws = RobotData::new(&self.robot);
-        kinematics::forward_kinematics(&self.robot, &mut ws, q);
-        dynamics::mass_matrix(&self.robot, &mut ws);
-        let bias = dynamics::bias_torques(&self.robot, &mut ws, qdot);
-        let contact = self.contact.map(|c| {
-            let mut a = JointVector::zeros(n);
-            c.constraint.gradient(&ws, &mut a);
-            (c.constraint.phi(&ws), a.to_vec())
-        });
+        let mut ws = RobotData::new(robot);
+        kinematics::forward_kinematics(robot, &mut ws, q);
+        dynamics::mass_matrix(robot, &mut ws);
+        let bias = dynamics::bias_torques(robot, &mut ws, qdot);
         Ok(StateReport {
             x: ws.task_position(),
             xdot: ws.task_velocity(qdot),
@@ -65,7 +80,7 @@ impl Experiment {
             jacobian: (0..ws.task_dim())
                 .map(|r| (0..n).map(|c| ws.task_jacobian(r, c)).collect())
                 .collect(),
-            contact,
+            contact: None,
         })
     }
 }

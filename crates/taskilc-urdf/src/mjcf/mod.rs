@@ -1,0 +1,191 @@
+//! MJCF (MuJoCo XML) robot files as taskilc robots, compiled as MuJoCo 4.2's compiler
+//! compiles them.
+//!
+//! [`load`] takes the chain of bodies from a base body (the world body unless named) down to a
+//! tip body or site and reduces the body tree to it:
+//!
+//! - the world frame is the base body's frame: what lies above or beside the base is ignored,
+//!   and so is everything rigidly attached to it; gravity, unless given, is the file's
+//!   `<option gravity>` (default 0 0 -9.81, zero under `<flag gravity="disable">`) turned into
+//!   the base body's frame;
+//! - each chain body below the base with a hinge joint is one robot joint, base to tip: the
+//!   body turns about the line through the joint's `pos` along its `axis` (normalised), both in
+//!   the body's frame; a chain body without joints is fixed to the moving body above it, and
+//!   every subtree hanging off a moving body (whatever its joints: they are held at their
+//!   `qpos0`, the pose the file draws) is merged into that body by the parallel-axis theorem;
+//! - a body, site, geom, joint or `<frame>` is placed by `pos` and one of `quat` (w x y z,
+//!   normalised), `axisangle` (axis, then angle), `xyaxes` (x, then y made orthogonal to it),
+//!   `zaxis` (the smallest rotation taking z to it) or `euler` (`<compiler eulerseq>`, default
+//!   "xyz": lower case about the moving axes, upper case about the fixed ones); two of them on
+//!   one element are refused; angles (euler, axisangle, a hinge's `range` and `ref`) are in
+//!   degrees unless `<compiler angle="radian">`; `<frame>`s place what they hold;
+//! - `<default>` classes, nested, supply what an element does not give: its `class`, else the
+//!   nearest `childclass` of an enclosing body or frame, else "main" (a class is a copy of its
+//!   parent's, then its own values); a list such as `size` or `damping` given in part keeps the
+//!   default's later entries, as MuJoCo reads it;
+//! - a body's mass is MuJoCo's: its `<inertial>` (`diaginertia` in its orientation, or
+//!   `fullinertia`), or (`<compiler inertiafromgeom>`: "auto" without `<inertial>`, "true"
+//!   always) the sum of its geoms in `inertiagrouprange` (default 0 to 5): solid spheres,
+//!   capsules (hemispheres included), cylinders, ellipsoids and boxes of `density` (default
+//!   1000) or of their `mass`, `fromto` resolved; then `boundmass` and `boundinertia` (on the
+//!   principal moments, for every body, with or without joints), and `balanceinertia`; a body
+//!   whose moments break the triangle inequality is otherwise mended or refused as
+//!   [`InertiaCheck`] says;
+//! - each chain joint's `armature` and `damping` (and those of the actuators that drive it
+//!   through a joint transmission, times their gear squared, as MuJoCo 4.2 adds them) are the
+//!   robot's [`armature`](taskilc::Robot::armature) and
+//!   [`joint_damping`](taskilc::Robot::joint_damping); its `range` (when limited: MuJoCo's
+//!   `limited="auto"` is limited iff a range is given) and `actuatorfrcrange` its
+//!   [`JointLimits`]; `frictionloss` is ignored with a warning (a
+//!   constraint, in neither H nor the bias);
+//! - `<include file>`s are read from beside the top file (then beside the including file);
+//!   assets, visuals, sensors, contacts, keyframes, cameras and lights are never read, and
+//!   meshes never are: a mesh, hfield or sdf geom whose mass is needed is refused by name.
+//!
+//! Refused by name, each a one-line [`UrdfError`] (the file, the element: its name, or its
+//! place such as `body "arm"/geom[1]`, the value and why, with its line): slide, ball and free
+//! joints, several joints in one body, a nonzero `ref`, springs (`stiffness`, `springdamper`)
+//! and nonlinear damping on the chain; `gravcomp`, planes, `replicate`, `attach`,
+//! `composite`, `flexcomp` and `plugin` on a moving body; tendons, equality constraints and
+//! flexes on the chain's joints or moving bodies; `settotalmass`, `coordinate="global"`,
+//! `shellinertia`, `fitscale`; unknown elements and attributes (as MuJoCo refuses them), a
+//! malformed or non-finite number; and hostile input: a `<!DOCTYPE>` (no entity is ever
+//! expanded), nesting deeper than [`MAX_DEPTH`], a file above [`MAX_FILE_BYTES`], an attribute
+//! above [`MAX_ATTRIBUTE_BYTES`], more than [`MAX_ELEMENTS`] elements or [`MAX_BODIES`]
+//! bodies or joints, includes beyond [`MAX_INCLUDES`] files or [`MAX_INCLUDE_DEPTH`] deep.
+
+mod chain;
+mod coupling;
+mod elements;
+mod inertia;
+mod model;
+mod schema;
+mod tree;
+mod values;
+mod xml;
+
+pub use tree::MAX_BODIES;
+pub use xml::{
+    MAX_ATTRIBUTE_BYTES, MAX_DEPTH, MAX_ELEMENTS, MAX_FILE_BYTES, MAX_INCLUDE_DEPTH, MAX_INCLUDES,
+};
+
+use crate::chain::{InertiaCheck, JointLimits};
+use crate::error::UrdfError;
+use nalgebra::Vector3;
+use std::path::Path;
+
+/// Where the chain ends, and whose frame holds the tool point.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum MjcfTip {
+    /// The body of this name.
+    Body(String),
+    /// The site of this name (its body ends the chain; the tool point is in its frame).
+    Site(String),
+    /// The only leaf body below the base (refused, listing them, if there are several).
+    Default,
+}
+
+/// Which chain of an MJCF file to take, and what the file does not say.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MjcfSpec {
+    /// The chain's base body, whose frame is the world; `None`: the world body.
+    pub base_body: Option<String>,
+    /// The chain's tip.
+    pub tip: MjcfTip,
+    /// The tool point in the tip body's (or site's) frame (m).
+    pub tool: Vector3<f64>,
+    /// Gravity in the base body's frame (m/s²); `None`: the file's `<option gravity>` (world
+    /// frame, default 0 0 -9.81) turned into the base body's frame.
+    pub gravity: Option<Vector3<f64>>,
+    /// `true`: the joints' (and their actuators') armature as the file gives it; `false`:
+    /// none.
+    pub armature: bool,
+    /// `true`: the joints' (and their actuators') damping as the file gives it; `false`: none.
+    pub damping: bool,
+    /// What a body's inertia a little outside the physical ones does.
+    pub inertia: InertiaCheck,
+}
+
+impl Default for MjcfSpec {
+    /// The world body to the only leaf body, the tool at its origin, the file's gravity,
+    /// armature and damping.
+    fn default() -> Self {
+        MjcfSpec {
+            base_body: None,
+            tip: MjcfTip::Default,
+            tool: Vector3::zeros(),
+            gravity: None,
+            armature: true,
+            damping: true,
+            inertia: InertiaCheck::Warn,
+        }
+    }
+}
+
+/// A chain of an MJCF file, ready to simulate.
+#[derive(Clone, Debug)]
+pub struct MjcfChain {
+    /// The robot (named by `<mujoco model>`, default "mjcf"): one joint per hinge of the
+    /// chain, fixed bodies merged, with the armature and damping below.
+    pub robot: taskilc::Robot,
+    /// The chain's joints' names, base to tip (the order of q); an unnamed one by its place.
+    pub joint_names: Vec<String>,
+    /// The moving bodies' names (each joint's body), base to tip.
+    pub body_names: Vec<String>,
+    /// Each joint's limits: position from `range` when limited, effort from
+    /// `actuatorfrcrange`, no velocity limit (MJCF has none).
+    pub limits: Vec<JointLimits>,
+    /// Each joint's armature (kg m²), as given to the robot (zeros when ignored).
+    pub armature: Vec<f64>,
+    /// Each joint's viscous damping (N m s/rad), as given to the robot (zeros when ignored).
+    pub damping: Vec<f64>,
+    /// The gravity the robot feels, in the base body's frame (m/s²).
+    pub gravity: Vector3<f64>,
+    /// The base body used ("world" for the world body).
+    pub base_body: String,
+    /// The tip body or site used.
+    pub tip: String,
+    /// What the file's reading warns of (an inertia mended, a friction loss ignored), one line
+    /// each.
+    pub warnings: Vec<String>,
+}
+
+/// Reads the MJCF file at `path` (its includes beside it) and takes its chain
+/// ([`from_text`]); `shown` names the file in errors (as the user wrote it).
+pub fn load(path: &Path, shown: &str, spec: &MjcfSpec) -> Result<MjcfChain, UrdfError> {
+    let fail = |why: String| UrdfError::new(shown, "", "", why);
+    let size = std::fs::metadata(path)
+        .map_err(|e| fail(read_error(&e)))?
+        .len();
+    if size > MAX_FILE_BYTES as u64 {
+        return Err(fail(format!(
+            "is larger than {} MiB: not read",
+            MAX_FILE_BYTES >> 20
+        )));
+    }
+    let bytes = std::fs::read(path).map_err(|e| fail(read_error(&e)))?;
+    let text = String::from_utf8(bytes).map_err(|_| fail("is not UTF-8 text".into()))?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    from_text(&text, shown, Some(dir), spec)
+}
+
+fn read_error(e: &std::io::Error) -> String {
+    match e.kind() {
+        std::io::ErrorKind::NotFound => "cannot read the MJCF file: no such file".into(),
+        _ => format!("cannot read the MJCF file: {e}"),
+    }
+}
+
+/// Takes the chain `spec` names from MJCF text; `shown` names it in errors; its includes
+/// are read from `dir` (`None`: an include is refused).
+pub fn from_text(
+    text: &str,
+    shown: &str,
+    dir: Option<&Path>,
+    spec: &MjcfSpec,
+) -> Result<MjcfChain, UrdfError> {
+    let doc = xml::read_document(text, shown, dir)?;
+    let model = model::read_model(&doc)?;
+    let bodies = tree::read_bodies(&model)?;
+    chain::reduce(&model, &bodies, spec)
+}
