@@ -4,9 +4,10 @@
 
 use super::inertia::{BodyMass, body_mass};
 use super::model::Model;
-use super::tree::{BodyDef, JointDef, JointKind, Pose};
+use super::spec::{MjcfChain, MjcfSpec, MjcfTip};
+use super::tree::{BodyDef, JointDef, JointKind};
+use super::values::Pose;
 use super::values::{Src, refuse};
-use super::{MjcfChain, MjcfSpec, MjcfTip};
 use crate::body::Body;
 use crate::chain::JointLimits;
 use crate::error::UrdfError;
@@ -186,11 +187,12 @@ pub(crate) fn reduce(
                             .iter()
                             .flat_map(|b| b.sites.iter().filter_map(|s| s.name.as_deref())),
                     );
-                    return whole(
-                        "robot.tip_site",
-                        n.clone(),
-                        format!("no such site in the file ({sites})"),
-                    );
+                    let why = if sites.is_empty() {
+                        "no such site: the file names none".to_string()
+                    } else {
+                        format!("no such site in the file ({sites})")
+                    };
+                    return whole("robot.tip_site", n.clone(), why);
                 }
             }
         }

@@ -3,8 +3,7 @@
 //! its body's frame, the `<frame>`s around it folded in.
 
 use super::model::Model;
-use super::tree::Pose;
-use super::values::{Attrs, EPS, Src, z_to};
+use super::values::{Attrs, EPS, Pose, Src, z_to};
 use crate::error::UrdfError;
 use nalgebra::{Matrix3, Vector3};
 

@@ -5,36 +5,14 @@ pub(crate) use super::elements::{GeomDef, GeomKind, InertialDef, JointDef, Joint
 use super::elements::{free_joint, geom, inertial, joint, site_pose};
 use super::model::{Model, known_attributes};
 use super::schema;
-use super::values::{Attrs, Src, refuse};
+use super::values::{Attrs, Pose, Src, refuse};
 use super::xml::Element;
 use crate::error::UrdfError;
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::Vector3;
 use std::collections::{HashMap, HashSet};
 
 /// The most bodies, and the most joints, a file may have: 10 000 each.
 pub const MAX_BODIES: usize = 10_000;
-
-/// A placement: a translation and a rotation.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Pose {
-    pub pos: Vector3<f64>,
-    pub rot: UnitQuaternion<f64>,
-}
-
-impl Pose {
-    pub const IDENTITY: Pose = Pose {
-        pos: Vector3::new(0.0, 0.0, 0.0),
-        rot: UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(1.0, 0.0, 0.0, 0.0)),
-    };
-
-    /// `inner` (given in this pose's frame) in the frame this pose is given in.
-    pub fn then(&self, inner: &Pose) -> Pose {
-        Pose {
-            pos: self.pos + self.rot * inner.pos,
-            rot: UnitQuaternion::new_normalize(*(self.rot * inner.rot).quaternion()),
-        }
-    }
-}
 
 /// A body, compiled.
 #[derive(Clone, Debug)]

@@ -342,3 +342,25 @@ pub(crate) fn z_to(v: &Vector3<f64>) -> Option<UnitQuaternion<f64>> {
         u.z,
     )))
 }
+
+/// A placement: a translation and a rotation.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Pose {
+    pub pos: Vector3<f64>,
+    pub rot: UnitQuaternion<f64>,
+}
+
+impl Pose {
+    pub const IDENTITY: Pose = Pose {
+        pos: Vector3::new(0.0, 0.0, 0.0),
+        rot: UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(1.0, 0.0, 0.0, 0.0)),
+    };
+
+    /// `inner` (given in this pose's frame) in the frame this pose is given in.
+    pub fn then(&self, inner: &Pose) -> Pose {
+        Pose {
+            pos: self.pos + self.rot * inner.pos,
+            rot: UnitQuaternion::new_normalize(*(self.rot * inner.rot).quaternion()),
+        }
+    }
+}
