@@ -30,13 +30,13 @@
 //!   1000) or of their `mass`, `fromto` resolved; then `boundmass` and `boundinertia` (on the
 //!   principal moments, for every body, with or without joints), and `balanceinertia`; a body
 //!   whose moments break the triangle inequality is otherwise mended or refused as
-//!   [`InertiaCheck`] says;
+//!   [`InertiaCheck`](crate::InertiaCheck) says;
 //! - each chain joint's `armature` and `damping` (and those of the actuators that drive it
 //!   through a joint transmission, times their gear squared, as MuJoCo 4.2 adds them) are the
 //!   robot's [`armature`](taskilc::Robot::armature) and
 //!   [`joint_damping`](taskilc::Robot::joint_damping); its `range` (when limited: MuJoCo's
 //!   `limited="auto"` is limited iff a range is given) and `actuatorfrcrange` its
-//!   [`JointLimits`]; `frictionloss` is ignored with a warning (a
+//!   [`JointLimits`](crate::JointLimits); `frictionloss` is ignored with a warning (a
 //!   constraint, in neither H nor the bias);
 //! - `<include file>`s are read from beside the top file (then beside the including file);
 //!   assets, visuals, sensors, contacts, keyframes, cameras and lights are never read, and
