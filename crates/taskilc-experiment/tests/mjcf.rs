@@ -192,3 +192,71 @@ fn an_mjcf_file_beside_the_experiment_finds_its_includes_beside_it() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_robots_own_damping_is_the_plants_viscous_friction_of_the_same_size() {
+    // -D q̇ of the robot (MuJoCo's joint damping) and the world's viscous friction -b q̇ with
+    // b = D are one torque: the step-size check, the learning limit and the trials agree,
+    // though one runs the ideal world's simulator and the other the imperfect world's
+    let own = taskilc_experiment::preset("arm7-mjcf-circle").unwrap();
+    let text = format!(
+        "{}\n[plant]\nviscous_nms = [0.5, 0.5, 0.5, 0.5, 0.1, 0.1, 0.1]\n",
+        with_robot(
+            "[robot]\nkind = \"mjcf\"\nfile = \"robots/arm7.xml\"\ntip_site = \"tool\"\ndamping = \"ignore\""
+        )
+    );
+    let world = built_in(&text).unwrap();
+    assert!(
+        world
+            .experiment
+            .robot
+            .joint_damping()
+            .iter()
+            .all(|&d| d == 0.0)
+    );
+    let (a, b) = (&own.integration, &world.integration);
+    assert_eq!(a.substeps, b.substeps);
+    let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(y.abs());
+    assert!(
+        rel(a.stable.limit_s, b.stable.limit_s) < 1e-12,
+        "{a:?} {b:?}"
+    );
+    assert!(
+        rel(a.learning.phi_max, b.learning.phi_max) < 1e-12,
+        "{a:?} {b:?}"
+    );
+    let (mut la, mut lb) = (
+        own.experiment.learner().unwrap(),
+        world.experiment.learner().unwrap(),
+    );
+    let (mut ra, mut rb) = (la.new_record(), lb.new_record());
+    let mut worst: f64 = 0.0;
+    for _ in 0..3 {
+        let (ma, mb) = (
+            la.run_trial(&mut ra).unwrap(),
+            lb.run_trial(&mut rb).unwrap(),
+        );
+        assert!(rel(ma.rms_error_m, mb.rms_error_m) < 1e-9, "{ma:?} {mb:?}");
+        for k in 0..ra.len() {
+            for (p, q) in ra.q_at(k).iter().zip(rb.q_at(k)) {
+                worst = worst.max((p - q).abs());
+            }
+        }
+    }
+    eprintln!("robot damping against world viscous friction: q apart by {worst:.1e} rad");
+    assert!(worst < 1e-10, "{worst:e}");
+    // a heavier true robot keeps the drives' armature and damping
+    let heavy = built_in(&format!(
+        "{}\n[plant]\nmass_scale = 1.2\n",
+        with_robot("[robot]\nkind = \"mjcf\"\nfile = \"robots/arm7.xml\"\ntip_site = \"tool\"")
+    ))
+    .unwrap();
+    let mut learner = heavy.experiment.learner().unwrap();
+    let true_robot = learner.simulator().true_robot();
+    assert_eq!(true_robot.armature(), own.experiment.robot.armature());
+    assert_eq!(
+        true_robot.joint_damping(),
+        own.experiment.robot.joint_damping()
+    );
+    assert!((true_robot.total_mass() - 1.2 * own.experiment.robot.total_mass()).abs() < 1e-12);
+}

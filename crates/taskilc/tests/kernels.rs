@@ -170,12 +170,17 @@ fn the_joints_armature_and_damping_in_the_spatial_kernel_agree_with_modular() {
             .with_joint_damping(&d)
             .unwrap();
         let q0 = random_q0(&mut rng, n, -1.0, 1.0);
-        for gravity_compensation in [false, true] {
+        for (contact, gravity_compensation) in [(false, false), (false, true), (true, true)] {
+            let contact = contact.then(|| contact_through_tool(&robot, &q0, Vector3::z()));
             let case = Case {
-                name: format!("{} with armature and damping", robot.name),
+                name: format!(
+                    "{} with armature and damping{}",
+                    robot.name,
+                    if contact.is_some() { " on a plane" } else { "" }
+                ),
                 robot: robot.clone(),
                 q0,
-                contact: None,
+                contact,
                 gravity_compensation,
             };
             let spatial = Kernel::Spatial { joints: n };
@@ -197,6 +202,24 @@ fn the_joints_armature_and_damping_in_the_spatial_kernel_agree_with_modular() {
         gravity_compensation: false,
     };
     assert!(simulator(&case, KernelChoice::Planar).is_err());
+    let spatial = Kernel::Spatial { joints: 4 };
+    assert_eq!(
+        simulator(&case, KernelChoice::Auto).unwrap().kernel(),
+        spatial
+    );
+    let dev = agrees_with_modular(&case, KernelChoice::Spatial, spatial);
+    report.push(format!("{} {dev:.1e}", case.name));
+    // and the turntable kernel refuses the hand-writing robot with damping
+    let case = Case {
+        name: "handwriting4 with damping".into(),
+        robot: taskilc::Robot::handwriting4()
+            .with_joint_damping([0.01, 0.01, 1e-3, 1e-4])
+            .unwrap(),
+        q0: taskilc::JointVector::from_degrees(&[10.0, 40.0, 60.0, 30.0]),
+        contact: None,
+        gravity_compensation: true,
+    };
+    assert!(simulator(&case, KernelChoice::Turntable).is_err());
     let spatial = Kernel::Spatial { joints: 4 };
     assert_eq!(
         simulator(&case, KernelChoice::Auto).unwrap().kernel(),
