@@ -26,6 +26,8 @@ pub struct Loaded {
     pub source: String,
     /// One-line description from the file.
     pub description: String,
+    /// The robot's joints' names, base to tip: its URDF or MJCF file's, else `q1`, `q2`, ...
+    pub joint_names: Vec<String>,
     /// Conditions that do not stop a run but a user should know of.
     pub warnings: Vec<String>,
     /// Every parameter of the file, flattened, with where its value comes from.
@@ -268,13 +270,15 @@ fn parse_checked(
     }
     let spec = read_spec(text, &table, source, overrides)?;
     let parameters = parameters(&table, &spec.provenance, overrides, source)?;
-    let (experiment, integration, mut warnings) = build::experiment(&spec, source, files, known)?;
+    let (experiment, integration, mut warnings, joint_names) =
+        build::experiment(&spec, source, files, known)?;
     warnings.extend(experiment.warnings_with(&integration));
     Ok(Loaded {
         integration,
         warnings,
         experiment,
         description: spec.description.clone(),
+        joint_names,
         spec,
         source: source.to_string(),
         parameters,

@@ -406,3 +406,52 @@ fn an_inertia_a_little_outside_the_triangle_inequality_warns_or_is_refused_when_
         assert!(e.contains(part), "{part} not in {e}");
     }
 }
+
+#[test]
+fn a_urdf_joints_damping_is_applied_when_asked_and_never_dropped_silently() {
+    // <dynamics damping> on every joint of arm7.urdf
+    let damped = |urdf: String| {
+        urdf.replace(
+            "<axis xyz=\"0 0 1\"/>",
+            "<axis xyz=\"0 0 1\"/><dynamics damping=\"0.3\" friction=\"0\"/>",
+        )
+    };
+    let applied = arm7_parsed(damped, "damping = \"file\"").unwrap();
+    let d = applied.experiment.robot.joint_damping();
+    // joints 1, 3, 5 and 7 turn about z
+    assert_eq!(d, &[0.3, 0.0, 0.3, 0.0, 0.3, 0.0, 0.3]);
+    assert!(!applied.warnings.iter().any(|w| w.contains("damping")));
+    let unset = arm7_parsed(damped, "").unwrap();
+    assert!(
+        unset
+            .experiment
+            .robot
+            .joint_damping()
+            .iter()
+            .all(|&d| d == 0.0)
+    );
+    let warning = unset
+        .warnings
+        .iter()
+        .find(|w| w.contains("<dynamics damping>"));
+    assert!(
+        warning.is_some_and(|w| w.contains("robot.damping = \"file\"")),
+        "{:?}",
+        unset.warnings
+    );
+    let ignored = arm7_parsed(damped, "damping = \"ignore\"").unwrap();
+    assert!(!ignored.warnings.iter().any(|w| w.contains("damping")));
+    // a negative damping is refused naming the joint
+    let e = arm7_parsed(
+        |u| {
+            u.replace(
+                "<axis xyz=\"0 0 1\"/>",
+                "<axis xyz=\"0 0 1\"/><dynamics damping=\"-1\"/>",
+            )
+        },
+        "damping = \"file\"",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("joint \"joint1\" = damping -1"), "{e}");
+}

@@ -113,6 +113,9 @@ pub fn summary_json(run: &Run) -> serde_json::Value {
             "name": exp.robot.name,
             "dof": exp.robot.dof(),
             "chain": chain_json(&exp.robot),
+            // the joints' own terms (a robot file's armature and damping; zeros otherwise)
+            "armature_kgm2": exp.robot.armature(),
+            "joint_damping_nms": exp.robot.joint_damping(),
         },
         "parameters": parameters,
         "derived": origin("derived"),
@@ -285,6 +288,8 @@ pub fn inspect_json(
         "bias_torque": s.bias_torque,
         "jacobian": s.jacobian,
         "damping": exp.damping_values().to_vec(),
+        "armature_kgm2": exp.robot.armature(),
+        "joint_damping_nms": exp.robot.joint_damping(),
         "k": exp.gains.k,
         "zeta0": exp.gains.zeta0,
         "zeta1": exp.gains.zeta1,

@@ -300,6 +300,7 @@ impl Experiment {
                     spec: l.spec.clone(),
                     source: l.source.clone(),
                     description: l.description.clone(),
+                    joint_names: l.joint_names.clone(),
                     warnings: l.warnings.clone(),
                     parameters: l.parameters.clone(),
                     overrides: l.overrides.clone(),

@@ -8,7 +8,8 @@ use pyo3::prelude::*;
 use std::sync::Arc;
 use taskilc::experiment::StateReport;
 use taskilc_experiment::schema::{
-    FromFile, InertiaSpec, LimitsSpec, MjcfRobotSpec, RobotKind, RobotSpec, UrdfRobotSpec,
+    FromFile, InertiaSpec, LimitsSpec, MjcfRobotSpec, RobotKind, RobotSpec, TaskCoordinate,
+    UrdfRobotSpec,
 };
 use taskilc_experiment::{Files, Loaded};
 
@@ -29,13 +30,11 @@ pub struct Robot {
 
 impl Robot {
     pub(crate) fn new(loaded: Arc<Loaded>) -> Self {
-        let robot = loaded.experiment.robot.clone();
-        let joint_names = (1..=robot.dof()).map(|i| format!("q{i}")).collect();
         Self {
-            robot,
+            robot: loaded.experiment.robot.clone(),
             source: loaded.source.clone(),
+            joint_names: loaded.joint_names.clone(),
             loaded: Some(loaded),
-            joint_names,
             warnings: Vec::new(),
         }
     }
@@ -78,53 +77,31 @@ impl Robot {
             dir
         });
         let input = |e: taskilc_experiment::InputError| errors::input(py, &e);
-        let coords: Vec<usize> = task
+        // the task as [task] coordinates, refused as the file's are
+        let coordinates: Vec<TaskCoordinate> = task
             .chars()
             .map(|c| match c {
-                'x' => Ok(0),
-                'y' => Ok(1),
-                'z' => Ok(2),
-                _ => Err(()),
+                'x' => Some(TaskCoordinate::X),
+                'y' => Some(TaskCoordinate::Y),
+                'z' => Some(TaskCoordinate::Z),
+                _ => None,
             })
-            .collect::<Result<_, _>>()
+            .collect::<Option<_>>()
             .unwrap_or_default();
-        let Some(task_coords) = taskilc::Task::new(&coords) else {
-            return Err(input(taskilc_experiment::InputError::new(
-                shown,
-                "task",
-                format!("{task:?}"),
-                "must name 2 or 3 of x, y, z, each once (\"xy\", \"xyz\", ...)",
-            )));
-        };
-        let (robot, names, warnings) = match &spec {
-            RobotSpec::Mjcf(m) => {
-                let c = taskilc_experiment::build::mjcf(m, shown, &files).map_err(input)?;
-                (c.robot, c.joint_names, c.warnings)
-            }
-            RobotSpec::Urdf(u) => {
-                let c = taskilc_experiment::build::urdf(u, shown, &files).map_err(input)?;
-                (c.robot, c.joint_names, c.warnings)
-            }
-            _ => unreachable!("a robot file"),
-        };
-        if task_coords.dim() > robot.dof() {
-            return Err(input(taskilc_experiment::InputError::new(
-                shown,
-                "task",
-                format!("{task:?}"),
-                format!(
-                    "has {} coordinates, more than the robot's {} joints",
-                    task_coords.dim(),
-                    robot.dof()
-                ),
-            )));
-        }
+        let built =
+            taskilc_experiment::build::robot(&spec, "robot", shown, &files).map_err(input)?;
+        let robot = built.robot;
+        let robot = taskilc_experiment::build::with_task(robot, &coordinates, shown, "task")
+            .map_err(|mut e| {
+                e.value = format!("{task:?}");
+                input(e)
+            })?;
         Ok(Self {
-            robot: robot.with_task(task_coords),
+            robot,
             loaded: None,
             source,
-            joint_names: names,
-            warnings,
+            joint_names: built.joint_names,
+            warnings: built.warnings,
         })
     }
 }
@@ -137,9 +114,32 @@ fn file_name(path: &std::path::Path) -> String {
     )
 }
 
+/// A vector of three numbers (`tool_m`, `gravity_mps2`), refused as an experiment's field of
+/// another length is.
+fn vec3(
+    py: Python<'_>,
+    shown: &str,
+    field: &str,
+    v: Option<Vec<f64>>,
+) -> PyResult<Option<[f64; 3]>> {
+    match v {
+        None => Ok(None),
+        Some(v) => <[f64; 3]>::try_from(v.as_slice()).map(Some).map_err(|_| {
+            errors::input(
+                py,
+                &taskilc_experiment::InputError::new(
+                    shown,
+                    field,
+                    taskilc::error::list(&v),
+                    format!("must have 3 entries, not {}", v.len()),
+                ),
+            )
+        }),
+    }
+}
+
 /// `"file"` or `"ignore"`, as `robot.armature` and `robot.damping` take them.
-fn from_file_word(py: Python<'_>, field: &str, word: &str) -> PyResult<FromFile> {
-    let shown = "Robot.from_mjcf";
+fn from_file_word(py: Python<'_>, shown: &str, field: &str, word: &str) -> PyResult<FromFile> {
     match word {
         "file" => Ok(FromFile::File),
         "ignore" => Ok(FromFile::Ignore),
@@ -213,8 +213,9 @@ impl Robot {
         PyArray1::from_vec(py, q0)
     }
 
-    /// The joints' names, base to tip: the file's for a robot read from a URDF or MJCF file
-    /// by `from_urdf` / `from_mjcf`; `q1`, `q2`, ... otherwise.
+    /// The joints' names, base to tip: its URDF or MJCF file's (an experiment's robot from a
+    /// file, or `from_urdf` / `from_mjcf`); `q1`, `q2`, ... for a chain an experiment file
+    /// gives joint by joint, as the trial CSVs name its columns.
     #[getter]
     fn joint_names(&self) -> Vec<String> {
         self.joint_names.clone()
@@ -235,7 +236,7 @@ impl Robot {
     }
 
     /// What reading the robot file warned of (an inertia mended, a value ignored), one line
-    /// each.
+    /// each, for `from_urdf` / `from_mjcf`; an experiment's are among `Experiment.warnings`.
     #[getter]
     fn warnings(&self) -> Vec<String> {
         self.warnings.clone()
@@ -256,8 +257,8 @@ impl Robot {
         base_body: Option<String>,
         tip_body: Option<String>,
         tip_site: Option<String>,
-        tool_m: Option<[f64; 3]>,
-        gravity_mps2: Option<[f64; 3]>,
+        tool_m: Option<Vec<f64>>,
+        gravity_mps2: Option<Vec<f64>>,
         armature: &str,
         damping: &str,
         inertia: &str,
@@ -269,12 +270,12 @@ impl Robot {
             base_body,
             tip_body,
             tip_site,
-            tool_m: tool_m.unwrap_or_default(),
-            gravity_mps2,
+            tool_m: vec3(py, "Robot.from_mjcf", "tool_m", tool_m)?.unwrap_or_default(),
+            gravity_mps2: vec3(py, "Robot.from_mjcf", "gravity_mps2", gravity_mps2)?,
             limits: LimitsSpec::Report,
             inertia: inertia_word(py, "Robot.from_mjcf", inertia)?,
-            armature: from_file_word(py, "armature", armature)?,
-            damping: from_file_word(py, "damping", damping)?,
+            armature: from_file_word(py, "Robot.from_mjcf", "armature", armature)?,
+            damping: from_file_word(py, "Robot.from_mjcf", "damping", damping)?,
         };
         Self::from_file(py, &path, RobotSpec::Mjcf(spec), task, "Robot.from_mjcf")
     }
@@ -282,29 +283,37 @@ impl Robot {
     /// The chain of a URDF file, as an experiment's `[robot] kind = "urdf"` reads it: from
     /// `base_link` (default the root link) to `tip_link` (default the only leaf link), the
     /// tool point `tool_m` in the tip link's frame, gravity in the base frame (default
-    /// [0, 0, -9.81]); `task` names the task coordinates ("xyz" default).
+    /// [0, 0, -9.81]), the joints' `<dynamics damping>` applied with `damping="file"`;
+    /// `task` names the task coordinates ("xyz" default).
     #[staticmethod]
-    #[pyo3(signature = (path, *, base_link = None, tip_link = None, tool_m = None, gravity_mps2 = None, inertia = "warn", task = "xyz"))]
+    #[pyo3(signature = (path, *, base_link = None, tip_link = None, tool_m = None, gravity_mps2 = None, damping = None, inertia = "warn", task = "xyz"))]
     #[allow(clippy::too_many_arguments)]
     fn from_urdf(
         py: Python<'_>,
         path: std::path::PathBuf,
         base_link: Option<String>,
         tip_link: Option<String>,
-        tool_m: Option<[f64; 3]>,
-        gravity_mps2: Option<[f64; 3]>,
+        tool_m: Option<Vec<f64>>,
+        gravity_mps2: Option<Vec<f64>>,
+        damping: Option<&str>,
         inertia: &str,
         task: &str,
     ) -> PyResult<Self> {
+        let damping = match damping {
+            Some(word) => Some(from_file_word(py, "Robot.from_urdf", "damping", word)?),
+            None => None,
+        };
         let spec = UrdfRobotSpec {
             kind: RobotKind::Urdf,
             file: file_name(&path),
             base_link,
             tip_link,
-            tool_m: tool_m.unwrap_or_default(),
-            gravity_mps2: gravity_mps2.unwrap_or([0.0, 0.0, -9.81]),
+            tool_m: vec3(py, "Robot.from_urdf", "tool_m", tool_m)?.unwrap_or_default(),
+            gravity_mps2: vec3(py, "Robot.from_urdf", "gravity_mps2", gravity_mps2)?
+                .unwrap_or([0.0, 0.0, -9.81]),
             limits: LimitsSpec::Report,
             inertia: inertia_word(py, "Robot.from_urdf", inertia)?,
+            damping,
         };
         Self::from_file(py, &path, RobotSpec::Urdf(spec), task, "Robot.from_urdf")
     }
@@ -318,8 +327,9 @@ impl Robot {
         rows(py, &self.report(py, q, None)?.mass_matrix)
     }
 
-    /// The bias torques h(q, q-dot) of H q-ddot + h = u: Coriolis, centrifugal and gravity
-    /// (N m), shape (n,).
+    /// The bias torques h(q, q-dot) of H q-ddot + h = u - D q-dot: Coriolis, centrifugal and
+    /// gravity (N m), shape (n,); the robot's own joint damping D q-dot is not included (as
+    /// MuJoCo's qfrc_bias leaves out its passive forces).
     fn bias_torque<'py>(
         &self,
         py: Python<'py>,

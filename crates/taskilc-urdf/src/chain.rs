@@ -63,6 +63,9 @@ pub struct UrdfChain {
     pub base_link: String,
     /// The tip link used.
     pub tip_link: String,
+    /// Each joint's `<dynamics damping>` (N m s/rad; 0 where the file gives none), base to
+    /// tip: not applied to the robot (the caller chooses, see `robot.damping`).
+    pub damping: Vec<f64>,
     /// What the file's reading warns of (an inertia mended), one line each.
     pub warnings: Vec<String>,
 }

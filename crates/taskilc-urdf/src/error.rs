@@ -2,7 +2,8 @@
 
 /// Why a URDF or MJCF file could not be made into a robot: the file, the element (`joint
 /// "elbow"`, `link "forearm"`, `body "arm"/geom[1]` for an unnamed one, or empty for the whole
-/// file), the value and the reason.
+/// file), the value and the reason, each on one line (a control character in any of them, such
+/// as a line break a value holds, is written escaped, as `\n`).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{}", self.line())]
 pub struct UrdfError {
@@ -29,10 +30,10 @@ impl UrdfError {
             value = value.chars().take(77).collect::<String>() + "...";
         }
         UrdfError {
-            file: file.to_string(),
-            element: element.into(),
-            value,
-            reason: reason.into(),
+            file: one_line(file),
+            element: one_line(&element.into()),
+            value: one_line(&value),
+            reason: one_line(&reason.into()),
         }
     }
 
@@ -50,4 +51,26 @@ impl UrdfError {
         out.push_str(&self.reason);
         out
     }
+}
+
+/// `text` on one line: every control character (a line break, a tab, an escape, C1 codes) and
+/// the Unicode line and paragraph separators written as Rust escapes (`\n`, `\u{1b}`), the
+/// rest as it is.
+pub(crate) fn one_line(text: &str) -> String {
+    if !text.chars().any(breaks) {
+        return text.to_string();
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        if breaks(c) {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+fn breaks(c: char) -> bool {
+    c.is_control() || c == '\u{2028}' || c == '\u{2029}'
 }

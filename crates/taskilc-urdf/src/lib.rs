@@ -28,14 +28,18 @@
 //!   chain, are refused by name (the dynamics are of revolute chains with independent joints).
 //!
 //! Every refusal is a [`UrdfError`]: the file, the element (a link or joint by name), the value
-//! and what is wrong.
+//! and what is wrong, on one line. [`load`] reads only a regular file (links followed: a FIFO
+//! or a device is refused, never opened for reading), of at most
+//! [`mjcf::MAX_FILE_BYTES`].
 
 mod body;
 mod chain;
 mod error;
+mod files;
 mod markup;
 pub mod mjcf;
 mod reduce;
+mod robot_error;
 mod triangle;
 
 pub use chain::{ChainSpec, INERTIA_TOLERANCE, InertiaCheck, JointLimits, UrdfChain};

@@ -4,23 +4,28 @@
 use crate::body::{Body, link_body, pose};
 use crate::chain::{ChainSpec, JointLimits, UrdfChain};
 use crate::error::UrdfError;
+use crate::files::{MAX_FILE_BYTES, Unread, read_regular};
 use crate::markup::{fmt3, without_appearance};
+use crate::robot_error::robot_error;
 use crate::triangle::mend_inertia;
 use nalgebra::{Matrix3, Unit, Vector3};
 use std::collections::HashMap;
 use std::path::Path;
-use taskilc::{Joint, Link, ModelError, Robot};
+use taskilc::{Joint, Link, Robot};
 
 /// Reads the URDF file at `path` and takes its chain ([`from_text`]); `shown` names the file in
-/// errors (as the user wrote it).
+/// errors (as the user wrote it). Only a regular file (symbolic links followed) of at most
+/// [`MAX_FILE_BYTES`](crate::mjcf::MAX_FILE_BYTES) is read.
 pub fn load(path: &Path, shown: &str, spec: &ChainSpec) -> Result<UrdfChain, UrdfError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        let why = match e.kind() {
-            std::io::ErrorKind::NotFound => "no such file".to_string(),
-            _ => e.to_string(),
-        };
-        UrdfError::new(shown, "", "", format!("cannot read the URDF file: {why}"))
+    let fail = |why: String| UrdfError::new(shown, "", "", why);
+    let bytes = read_regular(path, MAX_FILE_BYTES).map_err(|e| match e {
+        Unread::TooLarge | Unread::NotRegular => fail(e.why(MAX_FILE_BYTES)),
+        _ => fail(format!(
+            "cannot read the URDF file: {}",
+            e.why(MAX_FILE_BYTES)
+        )),
     })?;
+    let text = String::from_utf8(bytes).map_err(|_| fail("is not UTF-8 text".into()))?;
     from_text(&text, shown, spec)
 }
 
@@ -214,6 +219,7 @@ pub fn from_text(text: &str, file: &str, spec: &ChainSpec) -> Result<UrdfChain, 
     let mut joint_names = Vec::new();
     let mut link_names = Vec::new();
     let mut limits = Vec::new();
+    let mut damping = Vec::new();
     // the frame of the link reached, in the current moving frame (or the base frame)
     let (mut origin, mut rotation) = (Vector3::zeros(), Matrix3::identity());
     let mut link = base.as_str();
@@ -264,6 +270,15 @@ pub fn from_text(text: &str, file: &str, spec: &ChainSpec) -> Result<UrdfChain, 
                 joint_names.push(j.name.clone());
                 link_names.push(j.child.link.clone());
                 limits.push(joint_limits(j, file)?);
+                let d = j.dynamics.as_ref().map_or(0.0, |d| d.damping);
+                if !(d.is_finite() && d >= 0.0) {
+                    return err(
+                        joint_el(&j.name),
+                        format!("damping {d}"),
+                        "the joint's <dynamics damping> must be finite and not negative".into(),
+                    );
+                }
+                damping.push(d);
                 (origin, rotation) = (Vector3::zeros(), Matrix3::identity());
             }
             ref other => {
@@ -324,29 +339,19 @@ pub fn from_text(text: &str, file: &str, spec: &ChainSpec) -> Result<UrdfChain, 
         urdf.name.clone()
     };
     let robot = Robot::new(name, joints, robot_links, tool, spec.gravity).map_err(|e| {
-        let (index, reason) = match &e {
-            ModelError::NotPositive { index, value, .. } => (
-                Some(*index),
-                format!(
-                    "the body it moves (link {:?} and what is fixed to it) has mass {value}: a moving body needs mass",
-                    link_names[*index]
-                ),
-            ),
-            ModelError::BadLink { index, reason } => (
-                Some(*index),
-                format!("the body it moves (link {:?} and what is fixed to it): {reason}", link_names[*index]),
-            ),
-            other => (None, other.to_string()),
-        };
-        match index {
-            Some(i) => UrdfError::new(file, joint_el(&joint_names[i]), "", reason),
-            None => UrdfError::new(file, "", "", reason),
-        }
+        robot_error(
+            &e,
+            "link",
+            &link_names,
+            |i, reason| UrdfError::new(file, joint_el(&joint_names[i]), "", reason),
+            |reason| UrdfError::new(file, "", "", reason),
+        )
     })?;
     Ok(UrdfChain {
         robot,
         joint_names,
         link_names,
+        damping,
         limits,
         base_link: base,
         tip_link: tip,

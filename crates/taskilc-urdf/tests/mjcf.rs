@@ -223,10 +223,16 @@ fn the_features_file_reads_its_includes_classes_actuators_and_warnings() {
     assert_eq!(c.robot.joint_damping(), c.damping.as_slice());
     // gravity as the file gives it
     assert_eq!(c.gravity, Vector3::new(0.3, -0.4, -9.6));
-    // the class big's friction loss is not modelled: one warning per joint that has it
-    assert_eq!(c.warnings.len(), 2, "{:?}", c.warnings);
+    // the class big's friction loss is not modelled: one warning per joint that has it; and
+    // one naming the joints off the chain the robot carries, held where the file draws them
+    assert_eq!(c.warnings.len(), 3, "{:?}", c.warnings);
     assert!(
         c.warnings[0].starts_with("features.xml: joint \"shoulder\": frictionloss 0.1 is ignored")
+    );
+    assert!(
+        c.warnings[2].starts_with("features.xml: joints \"side_slide\", body \"side_ball\"/joint[0], \"finger\" off the chain are held at their reference pose (qpos0"),
+        "{}",
+        c.warnings[2]
     );
     // the range in degrees
     let (lo, hi) = c.limits[0].position.unwrap();
@@ -382,4 +388,75 @@ fn a_deep_side_subtree_reads() {
     };
     let c = read_with(&xml, &spec);
     assert_relative_eq!(c.robot.links()[0].mass, 1.9, max_relative = 1e-12);
+}
+
+#[test]
+fn a_later_top_level_default_is_not_in_the_classes_made_before_it() {
+    // MuJoCo 4.2 (probed): class "a" is a copy of "main" when made, so the damping a second
+    // top-level <default> gives "main" reaches the second joint but not the first
+    let c = read(
+        r#"<mujoco><default><default class="a"><geom size="0.1"/></default></default>
+  <default><joint damping="1"/></default>
+  <worldbody><body><joint class="a"/><geom class="a"/>
+    <body><joint/><geom size="0.1"/></body></body></worldbody></mujoco>"#,
+    );
+    assert_eq!(c.damping, [0.0, 1.0]);
+}
+
+#[test]
+fn joints_off_the_chain_are_named_in_a_warning() {
+    let xml = r#"<mujoco><worldbody>
+  <body name="upper"><joint name="j1"/><geom size="0.1"/>
+    <body name="side"><joint name="j3"/><geom size="0.1"/></body>
+    <body name="fore"><joint name="j2"/><geom size="0.1"/>
+      <body name="hand"><joint name="j5"/><geom size="0.1"/>
+        <body><joint/><geom size="0.1"/></body></body></body></body>
+  <body name="other"><joint name="j9"/><geom size="0.1"/></body>
+</worldbody></mujoco>"#;
+    let tip = |t: &str| MjcfSpec {
+        tip: MjcfTip::Body(t.into()),
+        ..MjcfSpec::default()
+    };
+    // the tip above the leaves, and a side subtree with a joint: the robot carries them rigid
+    // (j9 is beside the chain, on the fixed world: not carried, not named)
+    let c = read_with(xml, &tip("fore"));
+    assert_eq!(c.joint_names, ["j1", "j2"]);
+    assert_eq!(
+        c.warnings,
+        [
+            "t.xml: joints \"j3\", \"j5\", body \"hand\"/body[0]/joint[0] off the chain are held at their reference pose (qpos0, as the file draws them): the bodies they move ride rigidly on the moving body above"
+        ]
+    );
+    let c = read_with(xml, &tip("side"));
+    assert_eq!(c.joint_names, ["j1", "j3"]);
+    assert!(
+        c.warnings[0].starts_with("t.xml: joints \"j2\", \"j5\", body"),
+        "{:?}",
+        c.warnings
+    );
+    // one joint
+    let one = read_with(
+        r#"<mujoco><worldbody><body><joint/><geom size="0.1"/>
+  <body name="tip"><geom size="0.1"/><body><joint name="last"/><geom size="0.1"/></body></body>
+  </body></worldbody></mujoco>"#,
+        &tip("tip"),
+    );
+    assert_eq!(
+        one.warnings,
+        [
+            "t.xml: joint \"last\" off the chain is held at its reference pose (qpos0, as the file draws them): the bodies they move ride rigidly on the moving body above"
+        ]
+    );
+    // the whole tree on the chain: no warning
+    assert!(
+        read_with(
+            xml,
+            &MjcfSpec {
+                base_body: Some("hand".into()),
+                ..MjcfSpec::default()
+            }
+        )
+        .warnings
+        .is_empty()
+    );
 }

@@ -1,11 +1,10 @@
 //! What the chain of an MJCF file may not carry, and a chain that is not there, refused by
-//! name; includes read beside the file, within limits.
+//! name (includes and files on disk: `mjcf_files`).
 
 mod mjcf_common;
 
 use mjcf_common::{arm, refused, refused_with, spec};
-use std::path::Path;
-use taskilc_urdf::mjcf::{MjcfSpec, MjcfTip, from_text, load};
+use taskilc_urdf::mjcf::{MjcfSpec, MjcfTip, from_text};
 
 #[test]
 fn what_the_chain_cannot_carry_is_refused_by_name() {
@@ -34,17 +33,61 @@ fn what_the_chain_cannot_carry_is_refused_by_name() {
         &arm("", "", "", "").replace(hinge, "name=\"elbow\" ref=\"10\""),
         "joint \"elbow\" = ref=\"10\": a chain joint's reference position must be zero",
     );
+    // values as written, with their line
+    refused(
+        &arm("", "", "", "").replace(hinge, "name=\"elbow\" ref=\"1e-300\""),
+        "joint \"elbow\" = ref=\"1e-300\": a chain joint's reference position must be zero",
+    );
+    refused(
+        &arm("", "", "", "").replace(hinge, "name=\"elbow\" armature=\"-1\""),
+        "joint \"elbow\" = armature=\"-1\": a chain joint's armature must not be negative (MuJoCo accepts it; taskilc's plant does not) (line 9)",
+    );
+    refused(
+        &arm("", "", "", "").replace(hinge, "name=\"elbow\" damping=\"-0.5\""),
+        "joint \"elbow\" = damping=\"-0.5\": a chain joint's damping must not be negative",
+    );
+    // an actuator making the sum negative: the joint named, with its line
+    refused(
+        &arm(
+            "",
+            "",
+            "<actuator><motor joint=\"elbow\" armature=\"-1\"/></actuator>",
+            "",
+        ),
+        "joint \"elbow\": its armature -1 must be finite and not negative (line 9)",
+    );
+    refused(
+        &arm("", "", "", "").replace(hinge, "name=\"elbow\" limited=\"true\""),
+        "joint \"elbow\" = limited=\"true\": range[0] must be below range[1] (no range is given) (line 9)",
+    );
+    refused(
+        &arm("", "", "", "").replace(hinge, "name=\"elbow\" limited=\"true\" range=\"0 0\""),
+        "joint \"elbow\" = range=\"0 0\": range[0] must be below range[1] (line 9)",
+    );
+    refused(
+        &arm("", "<geom type=\"capsule\" size=\"0.02\"/>", "", ""),
+        "body \"fore\"/geom[1] = size=\"0.02\": size 1 must be positive for this geom type",
+    );
+    refused(
+        &arm(
+            "",
+            "",
+            "<default><joint damping=\"0.1 0.2\"/></default>",
+            "",
+        ),
+        "joint \"shoulder\" = damping=\"0.1 0.2\": nonlinear damping",
+    );
     refused(
         &arm("", "", "", "").replace(hinge, "name=\"elbow\" stiffness=\"3\""),
-        "joint \"elbow\" = stiffness=\"3 0 0\": a joint spring on the chain",
+        "joint \"elbow\" = stiffness=\"3\": a joint spring on the chain",
     );
     refused(
         &arm("", "", "", "").replace(hinge, "name=\"elbow\" springdamper=\"0.1 1\""),
-        "joint \"elbow\" = stiffness=\"0 0 0\": a joint spring on the chain",
+        "joint \"elbow\" = springdamper=\"0.1 1\": a joint spring on the chain",
     );
     refused(
         &arm("", "", "", "").replace(hinge, "name=\"elbow\" damping=\"1 0.5\""),
-        "joint \"elbow\" = damping=\"1 0.5 0\": nonlinear damping",
+        "joint \"elbow\" = damping=\"1 0.5\": nonlinear damping",
     );
     refused(
         &arm("", "", "", "").replace("name=\"fore\"", "name=\"fore\" gravcomp=\"1\""),
@@ -163,7 +206,7 @@ fn what_the_chain_cannot_carry_is_refused_by_name() {
             "<actuator><motor joint=\"elbow\" damping=\"1 2\"/></actuator>",
             "",
         ),
-        "actuator/motor[0] = damping=\"1 2 0\": nonlinear damping",
+        "actuator/motor[0] = damping=\"1 2\": nonlinear damping",
     );
     refused(
         &arm("", "", "<actuator><bogus/></actuator>", ""),
@@ -231,7 +274,49 @@ fn a_chain_that_is_not_there_is_refused() {
     refused_with(
         fixed,
         &MjcfSpec::default(),
-        "the chain from \"world\" to \"a\" has no hinge joint",
+        "t.xml: robot.tip_body = a: the chain from \"world\" to \"a\" has no hinge joint",
+    );
+    // the chain's field named: the tip site's, or the base's when it leaves the joints above
+    refused_with(
+        &arm("<site name=\"s\"/>", "", "", ""),
+        &with(MjcfSpec {
+            base_body: Some("upper".into()),
+            tip: MjcfTip::Site("s".into()),
+            ..spec()
+        }),
+        "robot.tip_site = s: the tip is on the base body: the chain has no joint",
+    );
+    let below = arm(
+        "",
+        "<body name=\"hand\"><geom size=\"0.1\"/></body>",
+        "",
+        "",
+    );
+    refused_with(
+        &below,
+        &with(MjcfSpec {
+            base_body: Some("fore".into()),
+            tip: MjcfTip::Body("hand".into()),
+            ..spec()
+        }),
+        "t.xml: robot.base_body = fore: the chain from \"fore\" to \"hand\" has no hinge joint",
+    );
+    // the world as the tip
+    refused_with(
+        &arm("", "", "", ""),
+        &with(MjcfSpec {
+            tip: MjcfTip::Body("world".into()),
+            ..spec()
+        }),
+        "t.xml: robot.tip_body = world: the tip cannot be the world body",
+    );
+    refused_with(
+        &arm("", "", "", "").replace("<worldbody>", "<worldbody><site name=\"w\"/>"),
+        &with(MjcfSpec {
+            tip: MjcfTip::Site("w".into()),
+            ..spec()
+        }),
+        "t.xml: robot.tip_site = w: the site is on the world body: the tip cannot be the world body",
     );
     refused("<mujoco/>", "has no <worldbody>");
     // more joints than taskilc simulates
@@ -246,95 +331,4 @@ fn a_chain_that_is_not_there_is_refused() {
         &MjcfSpec::default(),
         "a chain needs between 1 and 32 joints, got 40",
     );
-}
-
-/// A fresh folder under the system's temporary one.
-fn folder(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("taskilc-mjcf-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-#[test]
-fn includes_are_read_beside_the_file_within_limits() {
-    let dir = folder("includes");
-    let write = |name: &str, text: &str| std::fs::write(dir.join(name), text).unwrap();
-    let top = |inc: &str| arm("", "", &format!("<include file=\"{inc}\"/>"), "");
-    let run = |inc: &str| {
-        load(
-            &{
-                write("top.xml", &top(inc));
-                dir.join("top.xml")
-            },
-            "robot/top.xml",
-            &spec(),
-        )
-    };
-    let e = |inc: &str| run(inc).unwrap_err().to_string();
-    // text has no folder: refused
-    refused(
-        &top("x.xml"),
-        "<include> = file=\"x.xml\": includes are read only from a file on disk",
-    );
-    // a missing file, named
-    assert!(e("missing.xml").starts_with("robot/top.xml: <include> = file=\"missing.xml\": no such file beside the including file (line 16)"), "{}", e("missing.xml"));
-    // an absolute path
-    let abs = dir.join("a.xml").to_string_lossy().into_owned();
-    assert!(e(&abs).contains("must be named relative"), "{}", e(&abs));
-    // a file that includes itself
-    write("loop.xml", "<mujoco><include file=\"loop.xml\"/></mujoco>");
-    assert!(
-        e("loop.xml")
-            .contains("robot/loop.xml: <include> = file=\"loop.xml\": is already included"),
-        "{}",
-        e("loop.xml")
-    );
-    // a chain of includes too deep
-    for i in 0..20 {
-        write(
-            &format!("d{i}.xml"),
-            &format!("<mujoco><include file=\"d{}.xml\"/></mujoco>", i + 1),
-        );
-    }
-    assert!(
-        e("d0.xml").contains("includes nest deeper than 16 files"),
-        "{}",
-        e("d0.xml")
-    );
-    // an empty root, and a broken file, named as shown beside the top file
-    write("empty.xml", "<mujoco/>");
-    assert!(
-        e("empty.xml").contains("root element is empty"),
-        "{}",
-        e("empty.xml")
-    );
-    write("bad.xml", "<mujoco><x></mujoco>");
-    assert!(
-        e("bad.xml").starts_with("robot/bad.xml: not well-formed XML at line 1"),
-        "{}",
-        e("bad.xml")
-    );
-    // an error inside an included file names that file and its line
-    write(
-        "sub.xml",
-        "<mujoco>\n<default>\n<joint bogus=\"1\"/>\n</default>\n</mujoco>",
-    );
-    assert!(e("sub.xml").starts_with("robot/sub.xml: <default>/joint = bogus=\"1\": unknown attribute bogus of <joint> (MuJoCo refuses it) (line 3)"), "{}", e("sub.xml"));
-    // a good include loads; load itself names a missing or non-UTF-8 file
-    write("good.xml", "<mujoco><option gravity=\"0 0 -1\"/></mujoco>");
-    assert_eq!(
-        run("good.xml").unwrap().gravity,
-        nalgebra::Vector3::new(0.0, 0.0, -1.0)
-    );
-    let missing = load(Path::new("/nonexistent/x.xml"), "x.xml", &spec())
-        .unwrap_err()
-        .to_string();
-    assert_eq!(missing, "x.xml: cannot read the MJCF file: no such file");
-    std::fs::write(dir.join("latin.xml"), [0x3c, 0xe9, 0x3e]).unwrap();
-    let latin = load(&dir.join("latin.xml"), "latin.xml", &spec())
-        .unwrap_err()
-        .to_string();
-    assert_eq!(latin, "latin.xml: is not UTF-8 text");
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -106,6 +106,44 @@ fn malformed_xml_and_hostile_input_are_refused() {
 }
 
 #[test]
+fn a_message_is_one_line_whatever_the_values_hold() {
+    // a line break or a tab written in a value is a space, as XML normalises it
+    refused(
+        &arm("", "", "", "").replace("pos=\"0 0 0.1\"", "pos=\"0\r\n0\t1e400\n\""),
+        "body \"upper\" = pos=\"0 0 1e400 \": pos \"1e400\" is not a finite number (line 4)",
+    );
+    // and numbers split at it as MuJoCo splits them
+    let c = from_text(
+        &arm("", "", "", "").replace("pos=\"0 0 0.1\"", "pos=\"0\n0\n0.1\""),
+        "t.xml",
+        None,
+        &spec(),
+    )
+    .unwrap();
+    assert_eq!(c.joint_names, ["shoulder", "elbow"]);
+    // a line break written as a reference stays one, shown escaped; so is any control
+    // character, in the value, the element and the file's name
+    refused(
+        &arm(
+            "",
+            "<body name=\"a&#10;b\"/><body name=\"a&#10;b\"/>",
+            "",
+            "",
+        ),
+        "body \"a\\nb\" = name=\"a\\nb\": repeated body name",
+    );
+    refused(
+        &arm("", "", "", "").replace("pos=\"0 0 0.1\"", "pos=\"0 0 \u{1b}[31m&#13;\""),
+        "body \"upper\" = pos=\"0 0 \\u{1b}[31m\\r\": pos \"\\u{1b}[31m\" is not a number (line 4)",
+    );
+    let e = from_text("<mujoco/>", "a\nb.xml", None, &spec()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "a\\nb.xml: has no <worldbody>: there is no chain to read"
+    );
+}
+
+#[test]
 fn what_mujoco_refuses_is_refused() {
     refused(
         "<robot name=\"r\"/>",
@@ -172,7 +210,7 @@ fn what_mujoco_refuses_is_refused() {
     );
     refused(
         &arm("<geom/>", "", "", ""),
-        "body \"upper\"/geom[1] = size=\"0 0 0\": size 0 must be positive",
+        "body \"upper\"/geom[1]: size 0 must be positive for this geom type (no size is given) (line 7)",
     );
     refused(
         &arm(
@@ -225,7 +263,12 @@ fn what_mujoco_refuses_is_refused() {
     );
     refused(
         &arm("<geom size=\"0.1\" mass=\"-1\"/>", "", "", ""),
-        "body \"upper\"/geom[1] = mass -1: a geom's mass and density must not be negative",
+        "body \"upper\"/geom[1] = mass=\"-1\": a geom's mass and density must not be negative",
+    );
+    // the density as written, not the mass it gives
+    refused(
+        &arm("<geom size=\"0.1\" density=\"-1\"/>", "", "", ""),
+        "body \"upper\"/geom[1] = density=\"-1\": a geom's mass and density must not be negative",
     );
     refused(
         &arm("", "<body name=\"upper\"/>", "", ""),
@@ -284,11 +327,20 @@ fn what_mujoco_refuses_is_refused() {
     );
 }
 
+/// Whether `text` is one line: no control character (line breaks, tabs, escapes, C1 codes)
+/// nor a Unicode line or paragraph separator.
+fn one_line(text: &str) -> bool {
+    !text
+        .chars()
+        .any(|c| c.is_control() || c == '\u{2028}' || c == '\u{2029}')
+}
+
 /// The outcome of reading `text`: loaded, or refused on one line; a panic fails the test.
 fn survives(text: &str, spec: &MjcfSpec) -> bool {
     let dir = data("");
     match std::panic::catch_unwind(|| from_text(text, "f.xml", Some(&dir), spec)) {
         Ok(Ok(c)) => {
+            assert!(c.warnings.iter().all(|w| one_line(w)), "{:?}", c.warnings);
             assert!(
                 c.robot
                     .links()
@@ -298,7 +350,7 @@ fn survives(text: &str, spec: &MjcfSpec) -> bool {
             true
         }
         Ok(Err(e)) => {
-            assert!(!e.to_string().contains('\n'), "{e}");
+            assert!(one_line(&e.to_string()), "{e:?}");
             false
         }
         Err(_) => panic!("the reader panicked on:\n{text}"),
@@ -361,12 +413,43 @@ fn mangled_files_are_read_or_refused_never_a_panic() {
         "\u{feff}",
         "é",
     ];
+    // line breaks and control characters, raw or as references, inside a value
+    let breaks = [
+        "\n",
+        "\r\n",
+        "\r",
+        "\t",
+        "&#10;",
+        "&#13;",
+        "&#9;",
+        "&#x85;",
+        "&#x2028;",
+        "\u{1b}[31m",
+        "\u{7}",
+        "\u{85}",
+        "\u{2029}",
+        " \n 1e400",
+        "\n&#10;x",
+    ];
     let (mut loaded, mut refused) = (0, 0);
     for round in 0..1500 {
         let (file, tip) = &files[round % files.len()];
         let mut t = std::fs::read_to_string(data(file)).unwrap();
         for _ in 0..=pick(3) {
-            if round % 2 == 0 {
+            if round % 4 == 3 {
+                // a line break or a control character inserted inside a value (names too)
+                let quotes: Vec<usize> = t.match_indices('"').map(|(i, _)| i).collect();
+                if quotes.len() < 2 {
+                    continue;
+                }
+                let k = pick(quotes.len() / 2) * 2;
+                let (a, b) = (quotes[k], quotes[k + 1]);
+                let mut at = a + 1 + pick(b - a);
+                while !t.is_char_boundary(at) {
+                    at -= 1;
+                }
+                t.insert_str(at.max(a + 1), breaks[pick(breaks.len())]);
+            } else if round % 2 == 0 {
                 // an attribute's value replaced (not a name or a file)
                 let quotes: Vec<usize> = t.match_indices('"').map(|(i, _)| i).collect();
                 if quotes.len() < 2 {

@@ -13,8 +13,7 @@ mod robot;
 mod world;
 
 pub use motion::motion;
-use robot::with_task;
-pub use robot::{mjcf, robot, urdf};
+pub use robot::{BuiltRobot, mjcf, robot, urdf, with_task};
 use std::sync::Arc;
 use taskilc::dynamics::constraint::{PointOnPlane, Stabilization};
 use taskilc::error::list;
@@ -26,15 +25,15 @@ use taskilc::{DType, Damping, Experiment, JointVector, LearningLaw, PiType, Task
 pub use world::{DEFAULT_DISTURBANCE_BANDWIDTH_HZ, DEFAULT_STRIBECK_SPEED};
 use world::{learning_options, realities};
 
-/// Builds and validates the experiment of `spec`, with what reading its files warns of;
-/// `source` names the file in refusals. With
+/// Builds and validates the experiment of `spec`, with what reading its files warns of and its
+/// robot's joint names (see [`BuiltRobot`]); `source` names the file in refusals. With
 /// `known`, validated by [`Experiment::check_reusing`] with it ([`crate::Source::load_reusing`]).
 pub fn experiment(
     spec: &ExperimentSpec,
     source: &str,
     files: &Files,
     known: Option<Integration>,
-) -> Result<(Experiment, Integration, Vec<String>), InputError> {
+) -> Result<(Experiment, Integration, Vec<String>, Vec<String>), InputError> {
     if let Some(s) = &spec.sensing
         && s.velocity == VelocitySpec::Exact
         && let Some(f) = s.velocity_cutoff_hz
@@ -46,8 +45,13 @@ pub fn experiment(
             "applies to velocity = \"difference\" only: an exact velocity is not filtered",
         ));
     }
-    let (robot, limits, file_warnings) = robot(&spec.robot, &spec.name, source, files)?;
-    let robot = with_task(robot, spec, source)?;
+    let BuiltRobot {
+        robot,
+        limits,
+        warnings: file_warnings,
+        joint_names,
+    } = robot(&spec.robot, &spec.name, source, files)?;
+    let robot = with_task(robot, &spec.task.coordinates, source, "task.coordinates")?;
     let m = robot.task().dim();
     let n = robot.dof();
     let solve = spec.initial.solve.is_some() || spec.initial.q0_deg.is_none();
@@ -128,7 +132,7 @@ pub fn experiment(
         None => experiment.check(),
     }
     .map_err(|e| InputError::from_core(source, e))?;
-    Ok((experiment, integration, file_warnings))
+    Ok((experiment, integration, file_warnings, joint_names))
 }
 
 /// `initial.solve` (or no `q0_deg`): the posture nearest the guess whose tool is on x_d(0), and

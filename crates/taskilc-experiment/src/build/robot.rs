@@ -10,25 +10,76 @@ use taskilc::JointLimits;
 use taskilc::error::list;
 use taskilc::{Joint, Link, ModelError, Robot};
 
+/// The `[robot]` table built: the robot, the joint limits its file gives (as `robot.limits`
+/// asks), what reading the file warns of, and the joints' names (the file's, base to tip; `q1`,
+/// `q2`, ... for a chain given in the experiment file, as the trial CSVs name its columns).
+#[derive(Clone, Debug)]
+pub struct BuiltRobot {
+    /// The robot, its task not yet set.
+    pub robot: Robot,
+    /// The joint limits of its file, if it gives any and `robot.limits` reads them.
+    pub limits: Option<JointLimits>,
+    /// What reading its file warns of, one line each.
+    pub warnings: Vec<String>,
+    /// The joints' names, base to tip.
+    pub joint_names: Vec<String>,
+}
+
 /// `[robot]`: a planar chain from link lists, a serial chain joint by joint, or a chain of a
-/// URDF file (found in `files`), with the joint limits the file gives (as `robot.limits` asks)
-/// and what reading the file warns of.
+/// URDF or MJCF file (found in `files`).
 pub fn robot(
     spec: &RobotSpec,
     name: &str,
     source: &str,
     files: &Files,
-) -> Result<(Robot, Option<JointLimits>, Vec<String>), InputError> {
+) -> Result<BuiltRobot, InputError> {
+    let given = |robot: Robot| {
+        let joint_names = (1..=robot.dof()).map(|i| format!("q{i}")).collect();
+        BuiltRobot {
+            robot,
+            limits: None,
+            warnings: Vec::new(),
+            joint_names,
+        }
+    };
     match spec {
-        RobotSpec::Planar(p) => planar(p, name, source).map(|r| (r, None, Vec::new())),
-        RobotSpec::Serial(s) => serial(s, name, source).map(|r| (r, None, Vec::new())),
-        RobotSpec::Urdf(u) => urdf(u, source, files).map(|chain| {
-            let limits = file_limits(&chain.limits, u.limits);
-            (chain.robot, limits, chain.warnings)
-        }),
-        RobotSpec::Mjcf(m) => mjcf(m, source, files).map(|chain| {
-            let limits = file_limits(&chain.limits, m.limits);
-            (chain.robot, limits, chain.warnings)
+        RobotSpec::Planar(p) => planar(p, name, source).map(given),
+        RobotSpec::Serial(s) => serial(s, name, source).map(given),
+        RobotSpec::Urdf(u) => {
+            let chain = urdf(u, source, files)?;
+            let mut warnings = chain.warnings;
+            let given = chain.damping.iter().any(|&d| d != 0.0);
+            let robot = match u.damping {
+                Some(FromFile::File) => {
+                    chain
+                        .robot
+                        .with_joint_damping(&chain.damping)
+                        .map_err(|e| {
+                            InputError::new(source, "robot.damping", "\"file\"", e.to_string())
+                        })?
+                }
+                None if given => {
+                    warnings.push(format!(
+                        "{}: the file's joint damping ({} N m s/rad, <dynamics damping>) is left out: robot.damping = \"file\" applies it, \"ignore\" says so",
+                        u.file,
+                        list(&chain.damping)
+                    ));
+                    chain.robot
+                }
+                _ => chain.robot,
+            };
+            Ok(BuiltRobot {
+                limits: file_limits(&chain.limits, u.limits),
+                robot,
+                warnings,
+                joint_names: chain.joint_names,
+            })
+        }
+        RobotSpec::Mjcf(m) => mjcf(m, source, files).map(|chain| BuiltRobot {
+            limits: file_limits(&chain.limits, m.limits),
+            robot: chain.robot,
+            warnings: chain.warnings,
+            joint_names: chain.joint_names,
         }),
     }
 }
@@ -257,13 +308,15 @@ pub(super) fn serial(s: &SerialRobotSpec, name: &str, source: &str) -> Result<Ro
     })
 }
 
-/// `[task]`: the robot with its task coordinates; a planar chain's are x and y.
-pub(super) fn with_task(
+/// `[task]`: the robot with its task coordinates `coordinates` (`field` names them in
+/// refusals: `task.coordinates` in a file); a planar chain's are x and y.
+pub fn with_task(
     robot: Robot,
-    spec: &ExperimentSpec,
+    coordinates: &[TaskCoordinate],
     source: &str,
+    field: &str,
 ) -> Result<Robot, InputError> {
-    let coords: Vec<usize> = (spec.task.coordinates.iter())
+    let coords: Vec<usize> = (coordinates.iter())
         .map(|c| match c {
             TaskCoordinate::X => 0,
             TaskCoordinate::Y => 1,
@@ -275,7 +328,7 @@ pub(super) fn with_task(
     let Some(task) = taskilc::Task::new(&coords) else {
         return Err(InputError::new(
             source,
-            "task.coordinates",
+            field,
             shown,
             "must name 2 or 3 of \"x\", \"y\", \"z\", each once",
         ));
@@ -283,7 +336,7 @@ pub(super) fn with_task(
     if task.dim() > robot.dof() {
         return Err(InputError::new(
             source,
-            "task.coordinates",
+            field,
             shown,
             format!(
                 "has {} coordinates, more than the robot's {} joints",

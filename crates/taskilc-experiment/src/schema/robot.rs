@@ -55,6 +55,10 @@ pub struct UrdfRobotSpec {
     /// 1 % a warning, and mended) or `"strict"` (refused).
     #[serde(default)]
     pub inertia: InertiaSpec,
+    /// The joints' `<dynamics damping>` (the robot's own viscous torque -d q̇, besides the
+    /// controller's C of eq. 21): `"file"` uses it, `"ignore"` leaves it out; unset, it is left
+    /// out with a warning where the file gives one (taskilc before MJCF did not read it).
+    pub damping: Option<FromFile>,
 }
 
 /// A chain of an MJCF (MuJoCo XML) file, from `base_body` (whose frame is the world) to

@@ -293,6 +293,7 @@ class Robot:
         tip_link: Optional[str] = None,
         tool_m: Optional[Sequence[float]] = None,
         gravity_mps2: Optional[Sequence[float]] = None,
+        damping: Optional[Literal["file", "ignore"]] = None,
         inertia: Literal["warn", "strict"] = "warn",
         task: str = "xyz",
     ) -> "Robot": ...

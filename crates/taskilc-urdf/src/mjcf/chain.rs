@@ -2,6 +2,7 @@
 //! tip, bodies without joints and subtrees off the chain merged into the moving body above
 //! them, the joints' armature and damping and the actuators' added to them.
 
+use super::actuators::{actuate, effort};
 use super::inertia::{BodyMass, body_mass};
 use super::model::Model;
 use super::spec::{MjcfChain, MjcfSpec, MjcfTip};
@@ -11,10 +12,12 @@ use super::values::{Src, refuse};
 use crate::body::Body;
 use crate::chain::JointLimits;
 use crate::error::UrdfError;
+use crate::error::one_line;
 use crate::reduce::names;
+use crate::robot_error::robot_error;
 use nalgebra::{Matrix3, Unit, Vector3};
 use std::collections::{HashMap, HashSet};
-use taskilc::{Joint, Link, ModelError, Robot};
+use taskilc::{Joint, Link, Robot};
 
 /// What the reduction needs at hand.
 struct Reducer<'a, 'm> {
@@ -120,7 +123,13 @@ impl<'a> Reducer<'a, '_> {
 }
 
 fn label_of(def: &BodyDef) -> String {
-    def.name.clone().unwrap_or_else(|| def.src.label.clone())
+    def.name
+        .clone()
+        .unwrap_or_else(|| def.src.label.to_string())
+}
+
+fn joint_label(j: &JointDef) -> String {
+    j.name.clone().unwrap_or_else(|| j.src.label.to_string())
 }
 
 /// The chain `spec` names, reduced to a robot.
@@ -217,6 +226,24 @@ pub(crate) fn reduce(
         }
     };
     let base_label = label_of(&bodies[base]);
+    let tip_field = match &spec.tip {
+        MjcfTip::Site(_) => "robot.tip_site",
+        _ => "robot.tip_body",
+    };
+    if tip == 0 {
+        let why = match &spec.tip {
+            MjcfTip::Site(_) => "the site is on the world body: the tip cannot be the world body",
+            _ => "the tip cannot be the world body",
+        };
+        return whole(tip_field, tip_name, why.into());
+    }
+    if tip == base {
+        return whole(
+            tip_field,
+            tip_name,
+            "the tip is on the base body: the chain has no joint".into(),
+        );
+    }
     if !below(tip) {
         return whole(
             "robot.base_body",
@@ -299,25 +326,54 @@ pub(crate) fn reduce(
         *last = last.merged(&here.moved(&rotation, &origin));
     }
     if joints.is_empty() {
+        // the base's field when it cuts off joints above it on the way to the tip
+        let mut above = false;
+        let mut at = base;
+        while let Some(p) = bodies[at].parent {
+            above |= !bodies[at].joints.is_empty();
+            at = p;
+        }
+        let field = if spec.base_body.is_some() && above {
+            ("robot.base_body", base_label.clone())
+        } else {
+            (tip_field, tip_name.clone())
+        };
         return whole(
-            "",
-            String::new(),
+            field.0,
+            field.1,
             format!("the chain from {base_label:?} to {tip_name:?} has no hinge joint"),
         );
     }
-    let tool = origin + rotation * (tip_pose.pos + rot(&tip_pose) * spec.tool);
-    let joint_names: Vec<String> = chain_joints
+    // the joints the robot carries but does not move: held where the file draws them
+    // (a body of the path has one joint at most, on the chain: the others are off it)
+    let mut off_path: Vec<usize> = r
+        .moving
         .iter()
-        .map(|j| j.name.clone().unwrap_or_else(|| j.src.label.clone()))
+        .copied()
+        .filter(|b| !path.contains(b))
         .collect();
-    let mut limits = Vec::new();
-    for j in &chain_joints {
-        limits.push(JointLimits {
-            position: j.range,
-            effort: effort(j, &mut r.warnings, file),
-            velocity: None,
-        });
+    off_path.sort_unstable();
+    let frozen: Vec<String> = off_path
+        .iter()
+        .flat_map(|&b| bodies[b].joints.iter())
+        .map(|j| match &j.name {
+            Some(n) => format!("{n:?}"),
+            None => j.src.label.to_string(),
+        })
+        .collect();
+    if !frozen.is_empty() {
+        let (what, are, their) = if frozen.len() == 1 {
+            ("joint", "is", "its")
+        } else {
+            ("joints", "are", "their")
+        };
+        r.warnings.push(format!(
+            "{file}: {what} {} off the chain {are} held at {their} reference pose (qpos0, as the file draws them): the bodies they move ride rigidly on the moving body above",
+            listed(&frozen)
+        ));
     }
+    let tool = origin + rotation * (tip_pose.pos + rot(&tip_pose) * spec.tool);
+    let joint_names: Vec<String> = chain_joints.iter().map(|j| joint_label(j)).collect();
     let mut armature: Vec<f64> = chain_joints.iter().map(|j| j.armature).collect();
     let mut damping: Vec<f64> = chain_joints.iter().map(|j| j.damping[0]).collect();
     let coupled = super::coupling::Coupled {
@@ -327,7 +383,17 @@ pub(crate) fn reduce(
         chain: &chain_joints,
         damping_read: spec.damping && options.damper,
     };
-    coupled.check(&mut armature, &mut damping)?;
+    coupled.check()?;
+    let torque = actuate(&coupled, &mut armature, &mut damping, &mut r.warnings)?;
+    let limits: Vec<JointLimits> = chain_joints
+        .iter()
+        .zip(&torque)
+        .map(|(j, t)| JointLimits {
+            position: j.range,
+            effort: effort(j, *t, &mut r.warnings, file),
+            velocity: None,
+        })
+        .collect();
     if !spec.armature {
         armature.iter_mut().for_each(|a| *a = 0.0);
     }
@@ -352,36 +418,14 @@ pub(crate) fn reduce(
             inertia: (b.inertia + b.inertia.transpose()) * 0.5,
         })
         .collect();
-    let joint_el = |i: usize| match &chain_joints[i].name {
-        Some(n) => format!("joint {n:?}"),
-        None => chain_joints[i].src.label.clone(),
-    };
-    let to_error = |e: ModelError| {
-        let (index, reason) = match &e {
-            ModelError::NotPositive { index, value, .. } => (
-                Some(*index),
-                format!(
-                    "the body it moves (body {:?} and what is fixed to it) has mass {value}: a moving body needs mass",
-                    body_names[*index]
-                ),
-            ),
-            ModelError::BadLink { index, reason } => (
-                Some(*index),
-                format!(
-                    "the body it moves (body {:?} and what is fixed to it): {reason}",
-                    body_names[*index]
-                ),
-            ),
-            ModelError::Negative { index, what, value } => (
-                Some(*index),
-                format!("its {what} {value} must be finite and not negative"),
-            ),
-            other => (None, other.to_string()),
-        };
-        match index {
-            Some(i) => UrdfError::new(file, joint_el(i), "", reason),
-            None => UrdfError::new(file, "", "", reason),
-        }
+    let to_error = |e: taskilc::ModelError| {
+        robot_error(
+            &e,
+            "body",
+            &body_names,
+            |i, reason| refuse(model.files, &chain_joints[i].src, "", reason),
+            |reason| UrdfError::new(file, "", "", reason),
+        )
     };
     let robot =
         Robot::new(model.name.clone(), joints, robot_links, tool, gravity).map_err(to_error)?;
@@ -400,28 +444,43 @@ pub(crate) fn reduce(
         gravity,
         base_body: base_label,
         tip: tip_name,
-        warnings: r.warnings,
+        warnings: r.warnings.iter().map(|w| one_line(w)).collect(),
     })
 }
 
 /// Refuses what a chain joint may not have; the warning of its friction loss, if any.
 fn check_joint(r: &Reducer, j: &JointDef) -> Result<Option<String>, UrdfError> {
     let o = &r.model.options;
+    let w = &j.written;
     if j.reference != 0.0 {
-        return Err(r.fail(&j.src, format!("ref=\"{}\"", j.reference), "a chain joint's reference position must be zero (taskilc's q = 0 is the pose the file draws)"));
+        return Err(r.fail(&j.src, w.show("ref"), "a chain joint's reference position must be zero (taskilc's q = 0 is the pose the file draws)"));
     }
     if o.spring && (j.stiffness != [0.0; 3] || j.springdamper != [0.0; 2]) {
+        let value = match w.show("springdamper") {
+            s if s.is_empty() || j.springdamper == [0.0; 2] => w.show("stiffness"),
+            s => s,
+        };
         return Err(r.fail(
             &j.src,
-            format!(
-                "stiffness=\"{} {} {}\"",
-                j.stiffness[0], j.stiffness[1], j.stiffness[2]
-            ),
+            value,
             "a joint spring on the chain (a passive torque, not in H or the bias) is not supported",
         ));
     }
-    if r.spec.damping && o.damper && (j.damping[1] != 0.0 || j.damping[2] != 0.0) {
-        return Err(r.fail(&j.src, format!("damping=\"{} {} {}\"", j.damping[0], j.damping[1], j.damping[2]), "nonlinear damping (more than one coefficient) is not supported: taskilc's joint damping is viscous"));
+    let damping = r.spec.damping && o.damper;
+    if damping && (j.damping[1] != 0.0 || j.damping[2] != 0.0) {
+        return Err(r.fail(&j.src, w.show("damping"), "nonlinear damping (more than one coefficient) is not supported: taskilc's joint damping is viscous"));
+    }
+    for (key, value, read) in [
+        ("armature", j.armature, r.spec.armature),
+        ("damping", j.damping[0], damping),
+    ] {
+        if read && value < 0.0 {
+            return Err(r.fail(
+                &j.src,
+                w.show(key),
+                format!("a chain joint's {key} must not be negative (MuJoCo accepts it; taskilc's plant does not)"),
+            ));
+        }
     }
     if j.frictionloss != 0.0 && o.frictionloss {
         let file = &r.files()[j.src.el.file];
@@ -433,16 +492,11 @@ fn check_joint(r: &Reducer, j: &JointDef) -> Result<Option<String>, UrdfError> {
     Ok(None)
 }
 
-/// A joint's effort limit from its actuatorfrcrange: the smaller magnitude of the two bounds.
-fn effort(j: &JointDef, warnings: &mut Vec<String>, file: &str) -> Option<f64> {
-    let (lo, hi) = j.actuator_range?;
-    let name = j.name.clone().unwrap_or_else(|| j.src.label.clone());
-    if !(lo < 0.0 && hi > 0.0) {
-        warnings.push(format!("{file}: joint {name:?}: actuatorfrcrange {lo} {hi} does not hold zero: no effort limit is read from it"));
-        return None;
+/// Up to 8 items, then how many in all.
+fn listed(items: &[String]) -> String {
+    if items.len() > 8 {
+        format!("{}, ... {} in all", items[..8].join(", "), items.len())
+    } else {
+        items.join(", ")
     }
-    if -lo != hi {
-        warnings.push(format!("{file}: joint {name:?}: actuatorfrcrange {lo} {hi} is not symmetric: the effort limit is the smaller bound, {}", hi.min(-lo)));
-    }
-    Some(hi.min(-lo))
 }

@@ -1,11 +1,11 @@
-//! What acts on the chain from outside the body tree: the actuators' armature and damping
-//! (added to their joints'), and the tendons, equality constraints and flexes that would
-//! couple its joints or bodies (refused).
+//! What acts on the chain from outside the body tree: the tendons, equality constraints and
+//! flexes that would couple its joints or bodies (refused); the actuators are read in
+//! `actuators`.
 
 use super::model::Model;
 use super::schema;
 use super::tree::{BodyDef, JointDef};
-use super::values::{Attrs, Src, refuse};
+use super::values::{Src, refuse};
 use crate::error::UrdfError;
 use std::collections::{HashMap, HashSet};
 
@@ -22,21 +22,22 @@ pub(crate) struct Coupled<'a, 'm> {
 }
 
 impl Coupled<'_, '_> {
-    fn files(&self) -> &[String] {
+    pub fn files(&self) -> &[String] {
         self.model.files
     }
 
-    /// Adds each actuator's armature and damping on a chain joint (times its gear squared, as
-    /// MuJoCo does) and refuses what couples the chain.
-    pub fn check(&self, armature: &mut [f64], damping: &mut [f64]) -> Result<(), UrdfError> {
-        let joint_index: HashMap<&str, usize> = self
-            .chain
+    /// Each named chain joint's place on the chain.
+    pub fn joint_index(&self) -> HashMap<&str, usize> {
+        self.chain
             .iter()
             .enumerate()
             .filter_map(|(i, j)| j.name.as_deref().map(|n| (n, i)))
-            .collect();
-        // which body each named body, site and geom is (or is on)
-        let mut body_of: HashMap<(&str, &str), usize> = HashMap::new();
+            .collect()
+    }
+
+    /// Which body each named body, site and geom is (or is on), by kind and name.
+    pub fn places(&self) -> HashMap<(&'static str, &str), usize> {
+        let mut body_of = HashMap::new();
         for (i, b) in self.bodies.iter().enumerate() {
             if let Some(n) = b.name.as_deref() {
                 body_of.insert(("body", n), i);
@@ -52,67 +53,25 @@ impl Coupled<'_, '_> {
                 }
             }
         }
-        let moves = |kind: &str, name: Option<&str>| {
-            name.and_then(|n| body_of.get(&(kind, n)))
-                .is_some_and(|b| self.moving.contains(b))
-        };
-        for section in &self.model.actuators {
-            for (i, el) in section.children.iter().enumerate() {
-                let src = label(el, "actuator", i);
-                if !schema::ACTUATORS.contains(&el.tag.as_str()) {
-                    return Err(refuse(
-                        self.files(),
-                        &src,
-                        "",
-                        "unknown element in <actuator> (MuJoCo refuses it)",
-                    ));
-                }
-                let class = el.attr("class").unwrap_or("main");
-                let Some(c) = self.model.classes.get(class) else {
-                    return Err(refuse(
-                        self.files(),
-                        &src,
-                        format!("class=\"{class}\""),
-                        "unknown default class",
-                    ));
-                };
-                let mut layers = c.actuator.clone();
-                layers.push(src.clone());
-                let a = Attrs {
-                    layers,
-                    files: self.files(),
-                };
-                let arm = a.number("armature")?.unwrap_or(0.0);
-                let damp = a.overlay("damping", [0.0; 3])?;
-                let gear = a.overlay("gear", [1.0, 0.0, 0.0, 0.0, 0.0, 0.0])?[0];
-                let joint = el.attr("joint").or(el.attr("jointinparent"));
-                if let Some(&k) = joint.and_then(|j| joint_index.get(j)) {
-                    if self.damping_read && (damp[1] != 0.0 || damp[2] != 0.0) {
-                        return Err(refuse(
-                            self.files(),
-                            &src,
-                            format!("damping=\"{} {} {}\"", damp[0], damp[1], damp[2]),
-                            "nonlinear damping (more than one coefficient) is not supported: taskilc's joint damping is viscous",
-                        ));
-                    }
-                    armature[k] += gear * gear * arm;
-                    damping[k] += gear * gear * damp[0];
-                } else if arm != 0.0 || damp != [0.0; 3] {
-                    let on_chain = moves("site", el.attr("site"))
-                        || moves("site", el.attr("cranksite"))
-                        || moves("site", el.attr("slidersite"))
-                        || moves("body", el.attr("body"));
-                    if on_chain {
-                        return Err(refuse(
-                            self.files(),
-                            &src,
-                            "",
-                            "an actuator with armature or damping that moves the chain through a site or body is not supported (only through a joint)",
-                        ));
-                    }
-                }
-            }
-        }
+        body_of
+    }
+
+    /// Whether the body, site or geom `name` (of `kind`) is on a body the robot carries.
+    pub fn moves(
+        &self,
+        places: &HashMap<(&str, &str), usize>,
+        kind: &str,
+        name: Option<&str>,
+    ) -> bool {
+        name.and_then(|n| places.get(&(kind, n)))
+            .is_some_and(|b| self.moving.contains(b))
+    }
+
+    /// Refuses the tendons, equality constraints and flexes that couple the chain.
+    pub fn check(&self) -> Result<(), UrdfError> {
+        let joint_index = self.joint_index();
+        let places = self.places();
+        let moves = |kind: &str, name: Option<&str>| self.moves(&places, kind, name);
         for section in &self.model.tendons {
             for (i, t) in section.children.iter().enumerate() {
                 let src = label(t, "tendon", i);
@@ -204,12 +163,13 @@ impl Coupled<'_, '_> {
 }
 
 /// How messages name an element of a section: by name, else by place.
-fn label<'a>(el: &'a super::xml::Element, section: &str, index: usize) -> Src<'a> {
+pub(crate) fn label<'a>(el: &'a super::xml::Element, section: &str, index: usize) -> Src<'a> {
     Src {
         el,
         label: match el.attr("name") {
             Some(n) => format!("{} {n:?}", el.tag),
             None => format!("{section}/{}[{index}]", el.tag),
-        },
+        }
+        .into(),
     }
 }

@@ -3,7 +3,7 @@
 //! its body's frame, the `<frame>`s around it folded in.
 
 use super::model::Model;
-use super::values::{Attrs, EPS, Pose, Src, z_to};
+use super::values::{Attrs, EPS, Pose, Src, Written, z_to};
 use crate::error::UrdfError;
 use nalgebra::{Matrix3, Vector3};
 
@@ -32,6 +32,8 @@ pub(crate) struct JointDef<'a> {
     pub springdamper: [f64; 2],
     pub reference: f64,
     pub frictionloss: f64,
+    /// The attributes the chain may refuse later, as written.
+    pub written: Written<'a>,
 }
 
 /// A geom's kind.
@@ -74,6 +76,8 @@ pub(crate) struct GeomDef<'a> {
     pub mesh: Option<String>,
     pub shell: bool,
     pub fitscale: f64,
+    /// Its mass and density as written, for the messages that refuse them.
+    pub written: Written<'a>,
 }
 
 /// A site: its name and pose in its body's frame.
@@ -109,17 +113,19 @@ pub(crate) fn free_joint(src: Src<'_>, name: Option<String>) -> JointDef<'_> {
         springdamper: [0.0; 2],
         reference: 0.0,
         frictionloss: 0.0,
+        written: Written::default(),
     }
 }
 
 /// Whether a range is in force: `limited` "true", or "auto" and a range given (MuJoCo's
-/// autolimits), refused as MuJoCo refuses it.
-fn limited(
+/// autolimits), refused as MuJoCo refuses it; `owner` names what has it in messages.
+pub(crate) fn limited(
     a: &Attrs,
     key: &str,
     range_key: &str,
     range: [f64; 2],
     autolimits: bool,
+    owner: &str,
 ) -> Result<bool, UrdfError> {
     let given = !(range[0] == 0.0 && range[1] == 0.0);
     match a
@@ -129,10 +135,22 @@ fn limited(
         "true" => Ok(true),
         "false" => Ok(false),
         _ if given && !autolimits => Err(a.refuse(
-            format!("{range_key}=\"{} {}\"", range[0], range[1]),
-            format!("the joint has {range_key} but not {key}, and compiler autolimits is false"),
+            a.written(range_key),
+            format!("{owner} has {range_key} but not {key}, and compiler autolimits is false"),
         )),
         _ => Ok(range[0] < range[1]),
+    }
+}
+
+/// The refusal of a range in force that is empty: the range as written, or (none written) the
+/// `limited` that puts it in force.
+pub(crate) fn empty_range(a: &Attrs, key: &str, range_key: &str) -> UrdfError {
+    match a.written(range_key) {
+        r if r.is_empty() => a.refuse(
+            a.written(key),
+            format!("{range_key}[0] must be below {range_key}[1] (no {range_key} is given)"),
+        ),
+        r => a.refuse(r, format!("{range_key}[0] must be below {range_key}[1]")),
     }
 }
 
@@ -152,17 +170,16 @@ pub(crate) fn joint<'a>(
     let springdamper = a.fixed::<2>("springdamper")?.unwrap_or_default();
     if springdamper != [0.0; 2] && (springdamper[0] <= 0.0 || springdamper[1] <= 0.0) {
         return Err(a.refuse(
-            format!("springdamper=\"{} {}\"", springdamper[0], springdamper[1]),
+            a.written("springdamper"),
             "springdamper values must be positive when given",
         ));
     }
     let range = a.fixed::<2>("range")?.unwrap_or_default();
-    let range = if kind != JointKind::Free && limited(a, "limited", "range", range, c.autolimits)? {
+    let range = if kind != JointKind::Free
+        && limited(a, "limited", "range", range, c.autolimits, "the joint")?
+    {
         if range[0] >= range[1] && kind != JointKind::Ball {
-            return Err(a.refuse(
-                format!("range=\"{} {}\"", range[0], range[1]),
-                "range[0] must be below range[1]",
-            ));
+            return Err(empty_range(a, "limited", "range"));
         }
         let scale = |x: f64| {
             if kind == JointKind::Hinge {
@@ -183,12 +200,10 @@ pub(crate) fn joint<'a>(
             "actuatorfrcrange",
             afr,
             c.autolimits,
+            "the joint",
         )? {
         if afr[0] >= afr[1] {
-            return Err(a.refuse(
-                format!("actuatorfrcrange=\"{} {}\"", afr[0], afr[1]),
-                "actuatorfrcrange[0] must be below actuatorfrcrange[1]",
-            ));
+            return Err(empty_range(a, "actuatorfrclimited", "actuatorfrcrange"));
         }
         Some((afr[0], afr[1]))
     } else {
@@ -229,6 +244,10 @@ pub(crate) fn joint<'a>(
         springdamper,
         reference: a.number("ref")?.unwrap_or(0.0),
         frictionloss: a.number("frictionloss")?.unwrap_or(0.0),
+        written: Written::of(
+            a,
+            &["ref", "stiffness", "springdamper", "damping", "armature"],
+        ),
     })
 }
 
@@ -300,16 +319,17 @@ pub(crate) fn geom<'a>(
     if mesh.is_none()
         && let Some(i) = (0..needed).find(|&i| size[i] <= 0.0)
     {
+        let (value, given) = match a.written("size") {
+            v if v.is_empty() => (v, " (no size is given)"),
+            v => (v, ""),
+        };
         return Err(a.refuse(
-            format!("size=\"{} {} {}\"", size[0], size[1], size[2]),
-            format!("size {i} must be positive for this geom type"),
+            value,
+            format!("size {i} must be positive for this geom type{given}"),
         ));
     }
     if kind == GeomKind::Plane && size[2] <= 0.0 {
-        return Err(a.refuse(
-            format!("size=\"{} {} {}\"", size[0], size[1], size[2]),
-            "a plane's size 2 must be positive",
-        ));
+        return Err(a.refuse(a.written("size"), "a plane's size 2 must be positive"));
     }
     Ok(GeomDef {
         src: a.own().clone(),
@@ -322,6 +342,7 @@ pub(crate) fn geom<'a>(
         mesh,
         shell: a.boolean("shellinertia")?.unwrap_or(false),
         fitscale: a.number("fitscale")?.unwrap_or(1.0),
+        written: Written::of(a, &["mass", "density"]),
     })
 }
 

@@ -131,11 +131,16 @@ fn geom_mass(g: &GeomDef, files: &[String]) -> Result<f64, UrdfError> {
         }
     };
     if m < 0.0 {
+        // the value as written: the mass if given (it overrides the density), else the density
+        let value = match g.mass {
+            Some(_) => g.written.show("mass"),
+            None => g.written.show("density"),
+        };
         return Err(refuse(
             files,
             &g.src,
-            format!("mass {m}"),
-            "a geom's mass and density must not be negative",
+            value,
+            "a geom's mass and density must not be negative (MuJoCo refuses it in a body other than the world)",
         ));
     }
     Ok(m)

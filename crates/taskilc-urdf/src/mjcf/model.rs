@@ -39,19 +39,95 @@ pub(crate) struct Options {
     pub damper: bool,
     pub spring: bool,
     pub frictionloss: bool,
+    /// Whether controls are clamped to their `ctrlrange` (the clampctrl flag).
+    pub clampctrl: bool,
     /// `density` or `viscosity` is not zero (MuJoCo's fluid forces).
     pub fluid: bool,
 }
 
-/// The defaults of one class: for each kind of element, the default elements it takes its
-/// values from, outermost class first (each class a copy of its parent's when it was made,
-/// as MuJoCo makes them).
-#[derive(Clone, Debug, Default)]
-pub(crate) struct Class<'a> {
-    pub joint: Vec<Src<'a>>,
-    pub geom: Vec<Src<'a>>,
-    pub site: Vec<Src<'a>>,
-    pub actuator: Vec<Src<'a>>,
+/// The kinds of element a default class gives defaults to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Kind {
+    Joint,
+    Geom,
+    Site,
+    /// Every actuator (they all set one shared set of actuator defaults).
+    Actuator,
+}
+
+/// One default class: its parent, when it was made, and its own default elements, each with
+/// when it was read (a class is a copy of its parent's as the parent was when the class was
+/// made, as MuJoCo makes them: what a later top-level `<default>` adds to "main" is not in
+/// the classes made before it).
+#[derive(Debug)]
+struct Class<'a> {
+    parent: Option<usize>,
+    born: usize,
+    own: Vec<(Kind, usize, Src<'a>)>,
+}
+
+/// The default classes: each stored once, as its parent and its own layer (memory linear in
+/// the file, however deep the nesting), its defaults collected up its ancestors when asked.
+#[derive(Debug)]
+pub(crate) struct Classes<'a> {
+    by_name: HashMap<String, usize>,
+    list: Vec<Class<'a>>,
+    /// Default elements read so far (each one's time stamp).
+    read: usize,
+}
+
+impl<'a> Classes<'a> {
+    fn new() -> Self {
+        let mut c = Classes {
+            by_name: HashMap::new(),
+            list: Vec::new(),
+            read: 0,
+        };
+        c.add("main", None);
+        c
+    }
+
+    fn add(&mut self, name: &str, parent: Option<usize>) -> usize {
+        self.list.push(Class {
+            parent,
+            born: self.read,
+            own: Vec::new(),
+        });
+        self.by_name.insert(name.to_string(), self.list.len() - 1);
+        self.list.len() - 1
+    }
+
+    fn push(&mut self, class: usize, kind: Kind, src: Src<'a>) {
+        self.list[class].own.push((kind, self.read, src));
+        self.read += 1;
+    }
+
+    /// Whether the class `name` exists.
+    pub fn contains(&self, name: &str) -> bool {
+        self.by_name.contains_key(name)
+    }
+
+    /// The default elements of `kind` an element of class `name` takes its values from,
+    /// outermost first; `None` for an unknown class.
+    pub fn layers(&self, name: &str, kind: Kind) -> Option<Vec<Src<'a>>> {
+        let mut at = *self.by_name.get(name)?;
+        let (mut before, mut out) = (usize::MAX, Vec::new());
+        loop {
+            let c = &self.list[at];
+            for (k, when, src) in c.own.iter().rev() {
+                if *k == kind && *when < before {
+                    out.push(src.clone());
+                }
+            }
+            before = c.born;
+            match c.parent {
+                Some(p) => at = p,
+                None => break,
+            }
+        }
+        out.reverse();
+        Some(out)
+    }
 }
 
 /// The file read as MuJoCo reads it, but for the bodies (see `tree`).
@@ -60,7 +136,7 @@ pub(crate) struct Model<'a> {
     pub name: String,
     pub compiler: Compiler,
     pub options: Options,
-    pub classes: HashMap<String, Class<'a>>,
+    pub classes: Classes<'a>,
     /// The `<worldbody>` sections, in order.
     pub worldbodies: Vec<&'a Element>,
     /// The `<tendon>`, `<equality>`, `<actuator>` and `<deformable>` sections.
@@ -123,7 +199,7 @@ pub(crate) fn read_model(doc: &Document) -> Result<Model<'_>, UrdfError> {
         if !schema::SECTIONS.contains(&s.tag.as_str()) {
             let src = Src {
                 el: s,
-                label: format!("<{}>", s.tag),
+                label: format!("<{}>", s.tag).into(),
             };
             return Err(refuse(
                 files,
@@ -137,8 +213,7 @@ pub(crate) fn read_model(doc: &Document) -> Result<Model<'_>, UrdfError> {
     let mut take = |tag: &str| by_tag.remove(tag).unwrap_or_default();
     let compiler = read_compiler(files, &take("compiler"))?;
     let options = read_options(files, &take("option"))?;
-    let mut classes = HashMap::new();
-    classes.insert("main".to_string(), Class::default());
+    let mut classes = Classes::new();
     for d in take("default") {
         read_default(files, d, None, &mut classes)?;
     }
@@ -165,7 +240,7 @@ fn layers<'a>(sections: &[&'a Element], label: &str) -> Vec<Src<'a>> {
         .iter()
         .map(|el| Src {
             el,
-            label: label.to_string(),
+            label: label.into(),
         })
         .collect()
 }
@@ -180,7 +255,7 @@ fn read_compiler(files: &[String], sections: &[&Element]) -> Result<Compiler, Ur
         if let Some(c) = s.el.children.iter().find(|c| c.tag != "lengthrange") {
             let src = Src {
                 el: c,
-                label: format!("<compiler>/<{}>", c.tag),
+                label: format!("<compiler>/<{}>", c.tag).into(),
             };
             return Err(refuse(files, &src, "", "unknown element in <compiler>"));
         }
@@ -264,7 +339,7 @@ fn read_options(files: &[String], sections: &[&Element]) -> Result<Options, Urdf
         for c in &s.el.children {
             let src = Src {
                 el: c,
-                label: format!("<option>/<{}>", c.tag),
+                label: format!("<option>/<{}>", c.tag).into(),
             };
             if c.tag != "flag" {
                 return Err(refuse(files, &src, "", "unknown element in <option>"));
@@ -292,17 +367,18 @@ fn read_options(files: &[String], sections: &[&Element]) -> Result<Options, Urdf
         damper: on("damper")?,
         spring: on("spring")?,
         frictionloss: on("frictionloss")? && on("constraint")?,
+        clampctrl: on("clampctrl")?,
         fluid,
     })
 }
 
 /// Reads a `<default>` section into `classes`: the top-level one is class "main"; a nested one
-/// a new class, a copy of its parent's.
+/// a new class under `parent`.
 fn read_default<'a>(
     files: &[String],
     section: &'a Element,
-    parent: Option<&str>,
-    classes: &mut HashMap<String, Class<'a>>,
+    parent: Option<usize>,
+    classes: &mut Classes<'a>,
 ) -> Result<(), UrdfError> {
     let label = match section.attr("class") {
         Some(c) => format!("default class {c:?}"),
@@ -310,11 +386,11 @@ fn read_default<'a>(
     };
     let src = Src {
         el: section,
-        label: label.clone(),
+        label: label.as_str().into(),
     };
     known_attributes(files, &src, &["class"], false)?;
     let class = section.attr("class").unwrap_or("");
-    let name = match parent {
+    let index = match parent {
         None => {
             if !class.is_empty() && class != "main" {
                 return Err(refuse(
@@ -324,7 +400,7 @@ fn read_default<'a>(
                     "the top-level default class is \"main\" and cannot be renamed",
                 ));
             }
-            "main".to_string()
+            0
         }
         Some(p) => {
             if class.is_empty() {
@@ -335,7 +411,7 @@ fn read_default<'a>(
                     "a nested default needs a class name",
                 ));
             }
-            if classes.contains_key(class) {
+            if classes.contains(class) {
                 return Err(refuse(
                     files,
                     &src,
@@ -343,9 +419,7 @@ fn read_default<'a>(
                     "repeated default class name",
                 ));
             }
-            let copy = classes[p].clone();
-            classes.insert(class.to_string(), copy);
-            class.to_string()
+            classes.add(class, Some(p))
         }
     };
     let mut seen: Vec<&str> = Vec::new();
@@ -354,7 +428,7 @@ fn read_default<'a>(
         if !schema::DEFAULT_CHILDREN.contains(&tag) {
             let src = Src {
                 el: c,
-                label: format!("{label}/<{tag}>"),
+                label: format!("{label}/<{tag}>").into(),
             };
             return Err(refuse(
                 files,
@@ -368,13 +442,7 @@ fn read_default<'a>(
         }
         let src = Src {
             el: c,
-            label: format!("{label}/{tag}"),
-        };
-        // all actuators of a class set one set of actuator defaults
-        let kind = if schema::ACTUATORS.contains(&tag) {
-            "actuator"
-        } else {
-            tag
+            label: format!("{label}/{tag}").into(),
         };
         if seen.contains(&tag) {
             return Err(refuse(
@@ -385,26 +453,21 @@ fn read_default<'a>(
             ));
         }
         seen.push(tag);
-        let entry = classes.get_mut(&name).expect("the class was made");
-        match kind {
-            "joint" => {
-                known_attributes(files, &src, schema::JOINT, false)?;
-                entry.joint.push(src);
-            }
-            "geom" => {
-                known_attributes(files, &src, schema::GEOM, false)?;
-                entry.geom.push(src);
-            }
-            "site" => {
-                known_attributes(files, &src, schema::SITE, false)?;
-                entry.site.push(src);
-            }
-            "actuator" => entry.actuator.push(src),
-            _ => {}
+        // all actuators of a class set one set of actuator defaults
+        let (kind, allowed) = match tag {
+            "joint" => (Kind::Joint, schema::JOINT),
+            "geom" => (Kind::Geom, schema::GEOM),
+            "site" => (Kind::Site, schema::SITE),
+            _ if schema::ACTUATORS.contains(&tag) => (Kind::Actuator, &[][..]),
+            _ => continue,
+        };
+        if kind != Kind::Actuator {
+            known_attributes(files, &src, allowed, false)?;
         }
+        classes.push(index, kind, src);
     }
     for c in section.children.iter().filter(|c| c.tag == "default") {
-        read_default(files, c, Some(&name), classes)?;
+        read_default(files, c, Some(index), classes)?;
     }
     Ok(())
 }

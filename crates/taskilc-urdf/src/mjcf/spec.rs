@@ -61,8 +61,10 @@ pub struct MjcfChain {
     pub joint_names: Vec<String>,
     /// The moving bodies' names (each joint's body), base to tip.
     pub body_names: Vec<String>,
-    /// Each joint's limits: position from `range` when limited, effort from
-    /// `actuatorfrcrange`, no velocity limit (MJCF has none).
+    /// Each joint's limits: position from `range` when limited, effort from the torque its
+    /// actuators can apply (their `forcerange` times gear, clamped to the joint's
+    /// `actuatorfrcrange`, as the [module](crate::mjcf) says), no velocity limit (MJCF has
+    /// none).
     pub limits: Vec<JointLimits>,
     /// Each joint's armature (kg m²), as given to the robot (zeros when ignored).
     pub armature: Vec<f64>,
@@ -74,7 +76,7 @@ pub struct MjcfChain {
     pub base_body: String,
     /// The tip body or site used.
     pub tip: String,
-    /// What the file's reading warns of (an inertia mended, a friction loss ignored), one line
-    /// each.
+    /// What the file's reading warns of (an inertia mended, a friction loss ignored, joints
+    /// off the chain held at their reference pose), one line each.
     pub warnings: Vec<String>,
 }

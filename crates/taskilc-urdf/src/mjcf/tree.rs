@@ -3,7 +3,7 @@
 
 pub(crate) use super::elements::{GeomDef, GeomKind, InertialDef, JointDef, JointKind, SiteDef};
 use super::elements::{free_joint, geom, inertial, joint, site_pose};
-use super::model::{Model, known_attributes};
+use super::model::{Kind, Model, known_attributes};
 use super::schema;
 use super::values::{Attrs, Pose, Src, refuse};
 use super::xml::Element;
@@ -112,10 +112,10 @@ impl<'a, 'm> Builder<'a, 'm> {
         &self,
         src: Src<'a>,
         around: &str,
-        kind: for<'c> fn(&'c super::model::Class<'a>) -> &'c Vec<Src<'a>>,
+        kind: Kind,
     ) -> Result<Attrs<'a, 'm>, UrdfError> {
         let class = src.el.attr("class").unwrap_or(around);
-        let Some(c) = self.model.classes.get(class) else {
+        let Some(mut layers) = self.model.classes.layers(class, kind) else {
             return Err(refuse(
                 self.files(),
                 &src,
@@ -123,7 +123,6 @@ impl<'a, 'm> Builder<'a, 'm> {
                 "unknown default class",
             ));
         };
-        let mut layers = kind(c).clone();
         layers.push(src);
         Ok(Attrs {
             layers,
@@ -153,7 +152,7 @@ impl<'a, 'm> Builder<'a, 'm> {
     fn childclass(&self, src: &Src, around: &str) -> Result<String, UrdfError> {
         match src.el.attr("childclass") {
             None => Ok(around.to_string()),
-            Some(c) if self.model.classes.contains_key(c) => Ok(c.to_string()),
+            Some(c) if self.model.classes.contains(c) => Ok(c.to_string()),
             Some(c) => Err(refuse(
                 self.files(),
                 src,
@@ -173,7 +172,7 @@ impl<'a, 'm> Builder<'a, 'm> {
             body: usize,
             frame: Pose,
             class: String,
-            label: String,
+            label: std::rc::Rc<str>,
             count: HashMap<&'a str, usize>,
         }
         let level = |el, body, frame, class, label| Level {
@@ -190,7 +189,7 @@ impl<'a, 'm> Builder<'a, 'm> {
             0,
             Pose::IDENTITY,
             "main".to_string(),
-            "worldbody".to_string(),
+            "worldbody".into(),
         )];
         while let Some(top) = stack.last_mut() {
             let Some(c) = top.el.children.get(top.next) else {
@@ -210,9 +209,9 @@ impl<'a, 'm> Builder<'a, 'm> {
                             "body" | "joint" | "geom" | "site" | "frame" | "freejoint"
                         ) =>
                     {
-                        format!("{tag} {n:?}")
+                        format!("{tag} {n:?}").into()
                     }
-                    _ => place(&top.label, tag, *index),
+                    _ => place(&top.label, tag, *index).into(),
                 },
             };
             *index += 1;
@@ -237,7 +236,7 @@ impl<'a, 'm> Builder<'a, 'm> {
                 "frame" => {
                     known_attributes(self.files(), &src, schema::FRAME, false)?;
                     let class = match c.attr("class") {
-                        Some(k) if self.model.classes.contains_key(k) => k.to_string(),
+                        Some(k) if self.model.classes.contains(k) => k.to_string(),
                         Some(k) => {
                             return Err(refuse(
                                 self.files(),
@@ -268,7 +267,7 @@ impl<'a, 'm> Builder<'a, 'm> {
                     self.unique("joint", &name, &src)?;
                     let j = if tag == "joint" {
                         known_attributes(self.files(), &src, schema::JOINT, true)?;
-                        let a = self.with_class(src, &class, |c| &c.joint)?;
+                        let a = self.with_class(src, &class, Kind::Joint)?;
                         joint(&a, name, &frame, self.model)?
                     } else {
                         known_attributes(self.files(), &src, schema::FREEJOINT, false)?;
@@ -287,14 +286,14 @@ impl<'a, 'm> Builder<'a, 'm> {
                 "geom" => {
                     known_attributes(self.files(), &src, schema::GEOM, true)?;
                     self.unique("geom", &name, &src)?;
-                    let a = self.with_class(src, &class, |c| &c.geom)?;
+                    let a = self.with_class(src, &class, Kind::Geom)?;
                     let g = geom(&a, &frame, self.model)?;
                     self.bodies[body].geoms.push(g);
                 }
                 "site" => {
                     known_attributes(self.files(), &src, schema::SITE, true)?;
                     self.unique("site", &name, &src)?;
-                    let a = self.with_class(src, &class, |c| &c.site)?;
+                    let a = self.with_class(src, &class, Kind::Site)?;
                     let pose = site_pose(&a, self.model)?;
                     self.bodies[body].sites.push(SiteDef {
                         name,

@@ -29,11 +29,12 @@ impl Angles {
 }
 
 /// One source of attribute values: an element of the file (the element itself, or an element
-/// of a default class it takes its defaults from) and how messages name it.
+/// of a default class it takes its defaults from) and how messages name it (shared: a class's
+/// layer is handed to every element of the class).
 #[derive(Clone, Debug)]
 pub(crate) struct Src<'a> {
     pub el: &'a Element,
-    pub label: String,
+    pub label: std::rc::Rc<str>,
 }
 
 /// The refusal of a value of `src`: the file it was written in, its label, the value, the
@@ -46,7 +47,7 @@ pub(crate) fn refuse(
 ) -> UrdfError {
     UrdfError::new(
         &files[src.el.file],
-        src.label.clone(),
+        &*src.label,
         value,
         format!("{reason} (line {})", src.el.line),
     )
@@ -57,6 +58,31 @@ pub(crate) fn refuse(
 pub(crate) struct Attrs<'a, 'f> {
     pub layers: Vec<Src<'a>>,
     pub files: &'f [String],
+}
+
+/// Attributes of a compiled element as written (the innermost layer's text), kept for the
+/// messages that refuse it later.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Written<'a>(Vec<(&'static str, &'a str)>);
+
+impl<'a> Written<'a> {
+    /// The texts of those of `keys` the element or its defaults give.
+    pub fn of(a: &Attrs<'a, '_>, keys: &[&'static str]) -> Self {
+        Written(
+            keys.iter()
+                .filter_map(|&k| a.text(k).map(|v| (k, v)))
+                .collect(),
+        )
+    }
+
+    /// `key="text"` as written, or empty when not given.
+    pub fn show(&self, key: &str) -> String {
+        self.0
+            .iter()
+            .find(|(k, _)| *k == key)
+            .map(|(k, v)| format!("{k}=\"{v}\""))
+            .unwrap_or_default()
+    }
 }
 
 const ORIENTATIONS: [&str; 5] = ["quat", "axisangle", "xyaxes", "zaxis", "euler"];
@@ -98,6 +124,13 @@ impl<'a> Attrs<'a, '_> {
             .iter()
             .rev()
             .find_map(|s| s.el.attr(key).map(|v| (v, s)))
+    }
+
+    /// `key="text"` as the innermost layer giving it writes it, or empty when none does.
+    pub fn written(&self, key: &str) -> String {
+        self.last(key)
+            .map(|(v, _)| format!("{key}=\"{v}\""))
+            .unwrap_or_default()
     }
 
     /// Whether the element or its defaults give `key`.

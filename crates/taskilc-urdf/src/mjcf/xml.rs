@@ -3,10 +3,10 @@
 //! size.
 
 use crate::error::UrdfError;
+use crate::files::{Unread, read_regular};
 use std::path::{Path, PathBuf};
 
-/// The largest file, and the largest sum of a file and its includes (bytes): 64 MiB.
-pub const MAX_FILE_BYTES: usize = 64 << 20;
+pub use crate::files::MAX_FILE_BYTES;
 /// The longest attribute value (bytes): 1 MiB.
 pub const MAX_ATTRIBUTE_BYTES: usize = 1 << 20;
 /// The deepest nesting of elements, includes counted where they are spliced: 200.
@@ -18,8 +18,9 @@ pub const MAX_INCLUDES: usize = 256;
 /// The deepest chain of includes (a file including a file including ...): 16.
 pub const MAX_INCLUDE_DEPTH: usize = 16;
 
-/// One XML element: its tag, its attributes as written (entities resolved), its child
-/// elements, and where it was written (an index into [`Document::files`] and a line).
+/// One XML element: its tag, its attributes as XML reads them (normalised, references
+/// resolved), its child elements, and where it was written (an index into
+/// [`Document::files`] and a line).
 #[derive(Debug)]
 pub(crate) struct Element {
     pub tag: String,
@@ -221,12 +222,15 @@ fn element_of(
                 ),
             ));
         }
-        let value = a.unescape_value().map_err(|err| {
-            bad(format!(
-                "<{tag} {key}>: {err} (no entity but XML's five is read)"
-            ))
-        })?;
-        attrs.push((key, value.into_owned()));
+        let raw = String::from_utf8_lossy(&a.value);
+        let value = quick_xml::escape::unescape(&normalised(&raw))
+            .map_err(|err| {
+                bad(format!(
+                    "<{tag} {key}>: {err} (no entity but XML's five is read)"
+                ))
+            })?
+            .into_owned();
+        attrs.push((key, value));
     }
     Ok(Element {
         tag,
@@ -235,6 +239,17 @@ fn element_of(
         file,
         line: here,
     })
+}
+
+/// An attribute's value as XML normalises it before resolving references: each line break
+/// (CR LF, CR or LF) and each tab one space (a `&#10;` written stays a line break).
+fn normalised(raw: &str) -> std::borrow::Cow<'_, str> {
+    if !raw.contains(['\t', '\r', '\n']) {
+        return raw.into();
+    }
+    raw.replace("\r\n", " ")
+        .replace(['\t', '\r', '\n'], " ")
+        .into()
 }
 
 /// Closes the innermost open element: appends it to its parent (an `<include>` spliced in
@@ -264,7 +279,9 @@ fn close(
     Ok(())
 }
 
-/// The children of the root element of the file an `<include>` names.
+/// The children of the root element of the file an `<include>` names: as MuJoCo finds it,
+/// the path (relative, `..` allowed, or absolute) taken from the top file's folder first, then
+/// from the including file's; only a regular file is read.
 fn include(
     element: &Element,
     dir: Option<&Path>,
@@ -287,7 +304,7 @@ fn include(
     if let Some((k, _)) = element.attrs.iter().find(|(k, _)| k != "file") {
         return fail(k.clone(), format!("unknown attribute {k} of an include"));
     }
-    let Some(name) = element.attr("file") else {
+    let Some(name) = element.attr("file").filter(|n| !n.is_empty()) else {
         return fail(String::new(), "an include needs a file attribute".into());
     };
     let value = format!("file=\"{name}\"");
@@ -297,13 +314,6 @@ fn include(
             "includes are read only from a file on disk (this text has no folder)".into(),
         );
     };
-    let relative = Path::new(name);
-    if name.is_empty() || relative.is_absolute() || relative.has_root() {
-        return fail(
-            value,
-            "an included file must be named relative to the including file's folder".into(),
-        );
-    }
     if includes + 1 > MAX_INCLUDE_DEPTH {
         return fail(
             value,
@@ -316,12 +326,29 @@ fn include(
             format!("more than {MAX_INCLUDES} files are included"),
         );
     }
-    // MuJoCo's order: beside the top file first, then beside the including file
-    let found = [top.join(relative), here.join(relative)]
+    let relative = Path::new(name);
+    // MuJoCo's order: from the top file's folder first, then from the including file's; each
+    // named as the user would find it (the shown folder joined)
+    let shown_dir = |file: &str| {
+        Path::new(file)
+            .parent()
+            .map(|p| p.join(relative))
+            .unwrap_or_else(|| relative.to_path_buf())
+    };
+    let candidates = [
+        (top.join(relative), shown_dir(&reading.files[0])),
+        (here.join(relative), shown_dir(&shown)),
+    ];
+    // a path that exists, whatever it is (a device is refused as one, not as missing)
+    let found = candidates
         .into_iter()
-        .find(|p| p.is_file());
-    let Some(path) = found else {
-        return fail(value, "no such file beside the including file".into());
+        .find(|(p, _)| std::fs::metadata(p).is_ok());
+    let Some((path, shown_here)) = found else {
+        return fail(
+            value,
+            "no such file (looked for from the top file's folder, then from the including file's)"
+                .into(),
+        );
     };
     let canonical = path.canonicalize().unwrap_or_else(|_| path.clone());
     if reading.included.contains(&canonical) {
@@ -331,28 +358,25 @@ fn include(
         );
     }
     reading.included.push(canonical);
-    let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
-    if size as usize > MAX_FILE_BYTES || reading.bytes + size as usize > MAX_FILE_BYTES {
-        return fail(
-            value,
-            format!(
-                "the file is larger than {} MiB (with what includes it): not read",
-                MAX_FILE_BYTES >> 20
-            ),
-        );
-    }
-    let bytes = match std::fs::read(&path) {
+    let bytes = match read_regular(&path, MAX_FILE_BYTES.saturating_sub(reading.bytes)) {
         Ok(b) => b,
-        Err(e) => return fail(value, format!("cannot read the file: {e}")),
+        Err(Unread::TooLarge) => {
+            return fail(
+                value,
+                format!(
+                    "the file is larger than {} MiB (with what includes it): not read",
+                    MAX_FILE_BYTES >> 20
+                ),
+            );
+        }
+        Err(Unread::NotRegular) => {
+            return fail(value, format!("the file {}", Unread::NotRegular.why(0)));
+        }
+        Err(e) => return fail(value, format!("cannot read the file: {}", e.why(0))),
     };
     let Ok(text) = String::from_utf8(bytes) else {
         return fail(value, "the file is not UTF-8 text".into());
     };
-    // the included file named as the user would find it: the including file's folder joined
-    let shown_here = Path::new(&shown)
-        .parent()
-        .map(|p| p.join(relative))
-        .unwrap_or_else(|| relative.to_path_buf());
     reading
         .files
         .push(shown_here.to_string_lossy().into_owned());

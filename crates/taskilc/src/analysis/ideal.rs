@@ -409,13 +409,16 @@ pub struct TrialAnalysis {
     pub trial: usize,
     /// RMS over t of |v_n(t) - v_d(t)| (N).
     pub rms_input_error: f64,
-    /// Smallest eigenvalue of (J_n^+)^T C J_n^+ over the trial (N s/m), and when.
+    /// Smallest eigenvalue of (J_n^+)^T C J_n^+ over the trial (N s/m), and when; C here is
+    /// the loop's joint damping, the controller's plus the robot's own
+    /// ([`Experiment::loop_damping`]).
     pub min_eigenvalue: (f64, f64),
     /// The m eigenvalues at every sample, ascending.
     pub eigenvalues: Vec<Vec<f64>>,
     /// E_dn at the end of the trial (eq. 18, linearised about q_d) (J).
     pub energy_final: f64,
-    /// ∫ ζ_1 √k |Δx-dot|² + Δq-dot^T C Δq-dot dt over the trial, the integral of eq. 17 (J).
+    /// ∫ ζ_1 √k |Δx-dot|² + Δq-dot^T C Δq-dot dt over the trial (C as above), the integral of
+    /// eq. 17 (J).
     pub dissipation: f64,
     /// ∫ Δx-dot^T Δv dt, the supply of eq. 17 (J).
     pub supply: f64,

@@ -3,10 +3,11 @@
 //! q-dot = 0, v_n frozen, where eq. 2 is the joint-space spring and damper
 //!
 //! ```text
-//! H(q) δq̈ + D δq̇ + K δq = 0,   D = C + ζ_1 √k Jᵀ J,   K = k Jᵀ J
+//! H(q) δq̈ + D δq̇ + K δq = 0,   D = C + D_r + ζ_1 √k Jᵀ J,   K = k Jᵀ J
 //! ```
 //!
-//! with H of the true robot and J, C of the controller's model. With the pen held on the paper
+//! with H of the true robot (its armature on the diagonal), D_r its own joint damping
+//! ([`Robot::joint_damping`](crate::Robot::joint_damping)) and J, C of the controller's model. With the pen held on the paper
 //! ([`LinearContact`]) the loop is that of eq. 24 under eq. 26: the constraint force removes the
 //! motion normal to the paper and Baumgarte's stabilisation adds the modes of φ itself.
 
