@@ -368,19 +368,30 @@ fn energy_is_conserved_without_torque() {
 #[test]
 fn power_balance_with_joint_damping() {
     // E(t) - E(0) = -∫ Σ c_i qd_i² dt: damping is the only non-conservative force
-    let robot = vertical_two_link();
-    let mut ws = RobotData::new(&robot);
     let c = JointVector::from_slice(&[0.05, 0.02]);
+    power_balance(&vertical_two_link(), c.clone(), &c);
+}
+
+/// Runs `robot` freely from rest at (0.3, 0.5) rad for 3 s under the law's joint damping
+/// `law_damping`, and checks E(t) - E(0) = -∫ Σ c_i qd_i² dt with `c` all the damping there is.
+fn power_balance(robot: &Robot, law_damping: JointVector, c: &[f64]) {
+    let mut ws = RobotData::new(robot);
     let dt = 1e-3;
-    let rec = free_run(&robot, JointVector::from_slice(&[0.3, 0.5]), c, dt, 3.0);
-    let e0 = energy(&robot, &mut ws, rec.q_at(0), rec.qdot_at(0));
+    let rec = free_run(
+        robot,
+        JointVector::from_slice(&[0.3, 0.5]),
+        law_damping,
+        dt,
+        3.0,
+    );
+    let e0 = energy(robot, &mut ws, rec.q_at(0), rec.qdot_at(0));
     let p = |k: usize| -> f64 { (0..2).map(|i| c[i] * rec.qdot_at(k)[i].powi(2)).sum() };
     // Simpson's rule over pairs of steps, so that quadrature error (~dt^4) stays below the check
     let mut dissipated = 0.0;
     let mut worst = 0.0_f64;
     for k in (2..rec.len()).step_by(2) {
         dissipated += dt / 3.0 * (p(k - 2) + 4.0 * p(k - 1) + p(k));
-        let e = energy(&robot, &mut ws, rec.q_at(k), rec.qdot_at(k));
+        let e = energy(robot, &mut ws, rec.q_at(k), rec.qdot_at(k));
         worst = worst.max((e0 - e - dissipated).abs());
     }
     assert!(
@@ -403,32 +414,8 @@ fn the_robots_own_damping_and_armature_close_the_power_balance() {
         .unwrap()
         .with_joint_damping(c)
         .unwrap();
+    power_balance(&robot, JointVector::zeros(2), &c);
     let mut ws = RobotData::new(&robot);
-    let dt = 1e-3;
-    let rec = free_run(
-        &robot,
-        JointVector::from_slice(&[0.3, 0.5]),
-        JointVector::zeros(2),
-        dt,
-        3.0,
-    );
-    let e0 = energy(&robot, &mut ws, rec.q_at(0), rec.qdot_at(0));
-    let p = |k: usize| -> f64 { (0..2).map(|i| c[i] * rec.qdot_at(k)[i].powi(2)).sum() };
-    let mut dissipated = 0.0;
-    let mut worst = 0.0_f64;
-    for k in (2..rec.len()).step_by(2) {
-        dissipated += dt / 3.0 * (p(k - 2) + 4.0 * p(k - 1) + p(k));
-        let e = energy(&robot, &mut ws, rec.q_at(k), rec.qdot_at(k));
-        worst = worst.max((e0 - e - dissipated).abs());
-    }
-    assert!(
-        worst < 1e-8,
-        "power balance off by {worst:.3e} J (dissipated {dissipated:.4} J)"
-    );
-    assert!(
-        dissipated > 0.1,
-        "damping should take out energy: {dissipated}"
-    );
     // H gains exactly the armature on its diagonal, nothing elsewhere
     let bare = vertical_two_link();
     let mut wb = RobotData::new(&bare);
