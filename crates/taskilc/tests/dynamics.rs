@@ -369,7 +369,7 @@ fn energy_is_conserved_without_torque() {
 fn power_balance_with_joint_damping() {
     // E(t) - E(0) = -∫ Σ c_i qd_i² dt: damping is the only non-conservative force
     let c = JointVector::from_slice(&[0.05, 0.02]);
-    power_balance(&vertical_two_link(), c.clone(), &c);
+    power_balance(&vertical_two_link(), c, &c);
 }
 
 /// Runs `robot` freely from rest at (0.3, 0.5) rad for 3 s under the law's joint damping
