@@ -12,6 +12,9 @@
 // Build (from the repository's root, after `cargo build --release -p taskilc-ffi`):
 //   c++ -std=c++17 -O2 -Icrates/taskilc-ffi/include examples/cpp/controller.cpp \
 //       target/release/libtaskilc_ffi.a -lm -lpthread -ldl -o controller
+//
+// On a ROS 2 robot the nodes in ros/ (taskilc-ros-controller) run this controller and its
+// learning on ros2_control's topics with no glue code: see examples/cpp/README.md.
 
 #include <cstdio>
 #include <cstdlib>
