@@ -13,8 +13,10 @@ to the run folder in the format `taskilc learn` reads, the experiment's law lear
 feedforward from it (`Experiment.learn`, the file `taskilc learn` writes), and the next trial runs
 with it. `~/trial_result` (std_msgs/String, JSON) tells how each trial ended.
 
-Safety: a joint state older than `state_timeout_s`, a NaN reading, a joint missing from the
-message, no subscriber on the command topic, a joint speed beyond `max_joint_speed_radps`, a
+Safety: a joint state older than `state_timeout_s` (aged from the middleware's reception time),
+a NaN reading, a joint missing from the message or named twice, with tick:=joint_states a stamp
+of 0 at the start, a stamp not past the one before or no tick run for `state_timeout_s`, no
+subscriber on the command topic, a joint speed beyond `max_joint_speed_radps`, a
 torque beyond `torque_limit_nm` or a tracking error beyond `tracking_error_limit_m` sends zero
 torque and ends the trial with the reason; no torque is ever computed from such a reading. The
 trial is then repeated with the same feedforward on the next `~/start_trial`.

@@ -13,7 +13,8 @@ Services: `~/reset` (std_srvs/Trigger) puts the arm at rest at q(0) with zero ef
 as JSON, the timing since the last reset (updates, commands received, updates without a new
 command, commands overwritten before being applied, state to command latency). The parameter
 `fault` injects a fault at run time, for tests and demos: "none", "nan" or "nan:JOINT" (a NaN
-position), "drop:JOINT" (the joint left out of the message), "freeze" (no updates, no messages), "stamp:hold" / "stamp:zero" (the stamps stop advancing / are 0),
+position), "drop:JOINT" (the joint left out of the message), "freeze" (no updates, no messages), "stamp:hold" / "stamp:zero" / "stamp:slow" (the stamps stop advancing / are 0 /
+advance a hundredth of a period an update),
 "unsubscribe" (the command subscription removed; "none" makes it again).
 
     taskilc-ros-sim --ros-args -p experiment:=lissajous-250hz
@@ -73,7 +74,7 @@ class SimNode(Node):
         d("joint_states_topic", "/joint_states", "where the states go")
         d("command_topic", "/effort_controller/commands", "the efforts to apply (Float64MultiArray, joint_names order)")
         d("realtime_priority", 0, "above 0: run SCHED_FIFO at this priority (1-99; needs the right to)")
-        d("fault", "none", "a fault to inject: none, nan, nan:JOINT, drop:JOINT, freeze, unsubscribe, stamp:hold, stamp:zero", False)
+        d("fault", "none", "a fault to inject: none, nan, nan:JOINT, drop:JOINT, freeze, unsubscribe, stamp:hold, stamp:zero, stamp:slow", False)
 
         exp = None
         spec = P.as_str("experiment", P.value(self, "experiment"))
@@ -132,11 +133,11 @@ class SimNode(Node):
 
     def _set_fault(self, fault: str) -> None:
         kind, _, joint = fault.partition(":")
-        choices = "none, nan, nan:JOINT, drop:JOINT, freeze, unsubscribe, stamp:hold or stamp:zero"
+        choices = "none, nan, nan:JOINT, drop:JOINT, freeze, unsubscribe, stamp:hold, stamp:zero or stamp:slow"
         if kind not in ("none", "nan", "drop", "freeze", "unsubscribe", "stamp") or (kind == "drop" and not joint):
             raise P.ParameterError(f"fault = {fault!r}: {choices}")
         if kind == "stamp":
-            if joint not in ("hold", "zero"):
+            if joint not in ("hold", "zero", "slow"):
                 raise P.ParameterError(f"fault = {fault!r}: {choices}")
         elif joint and joint not in self.names:
             raise P.ParameterError(f"fault = {fault!r}: {joint} is not one of {', '.join(self.names)}")
@@ -237,8 +238,11 @@ class SimNode(Node):
             keep = [i for i, x in enumerate(names) if x != joint]
             names, q, qdot, effort = [names[i] for i in keep], q[keep], qdot[keep], effort[keep]
         if kind == "stamp":
-            self.held_stamp = stamp if self.held_stamp is None else self.held_stamp
-            stamp = self.held_stamp if joint == "hold" else 0.0
+            if self.held_stamp is None:
+                self.held_stamp = stamp
+            elif joint == "slow":
+                self.held_stamp += 0.01 * self.period
+            stamp = 0.0 if joint == "zero" else self.held_stamp
         else:
             self.held_stamp = None
         m = self.msg

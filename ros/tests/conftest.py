@@ -186,33 +186,43 @@ class RosWorld:
             self._executor = op.executor
         return op
 
+    def parameter_client(self, node: str, timeout: float = 10.0):
+        """The node's set_parameters client, created once and waited for (before the trials, so
+        that a fault set during one lands without a discovery delay)."""
+        from rcl_interfaces.srv import SetParameters
+
+        if not hasattr(self, "_param_clients"):
+            self._param_clients = {}
+        client = self._param_clients.get(node)
+        if client is None:
+            client = self.node.create_client(SetParameters, f"{node}/set_parameters")
+            self._param_clients[node] = client
+        end = time.monotonic() + timeout
+        while not client.service_is_ready():
+            if time.monotonic() > end:
+                raise AssertionError(f"{node}/set_parameters not available")
+            self.executor.spin_once(timeout_sec=0.02)
+        return client
+
     def set_parameter(self, node: str, name: str, value, timeout: float = 5.0) -> None:
         """Sets a node's parameter through its set_parameters service (with retries)."""
         from rcl_interfaces.srv import SetParameters
         from rclpy.parameter import Parameter
 
-        client = self.node.create_client(SetParameters, f"{node}/set_parameters")
+        client = self.parameter_client(node, timeout)
         executor = self.executor
-        try:
-            end = time.monotonic() + timeout
-            while not client.service_is_ready():
-                if time.monotonic() > end:
-                    raise AssertionError(f"{node}/set_parameters not available")
+        for _ in range(5):
+            req = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
+            future = client.call_async(req)
+            end = time.monotonic() + 2.0
+            while not future.done() and time.monotonic() < end:
                 executor.spin_once(timeout_sec=0.02)
-            for _ in range(5):
-                req = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
-                future = client.call_async(req)
-                end = time.monotonic() + 2.0
-                while not future.done() and time.monotonic() < end:
-                    executor.spin_once(timeout_sec=0.02)
-                if future.done():
-                    result = future.result().results[0]
-                    assert result.successful, f"{node}: {name} = {value!r} refused: {result.reason}"
-                    return
-                client.remove_pending_request(future)
-            raise AssertionError(f"{node}/set_parameters: no reply")
-        finally:
-            self.node.destroy_client(client)
+            if future.done():
+                result = future.result().results[0]
+                assert result.successful, f"{node}: {name} = {value!r} refused: {result.reason}"
+                return
+            client.remove_pending_request(future)
+        raise AssertionError(f"{node}/set_parameters: no reply")
 
     def check_alive(self) -> None:
         for p in self.procs:

@@ -7,19 +7,18 @@ joint name the robot does not have is refused at the node's start, with the robo
 
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import sys
 import time
 
 
-from conftest import ROS
+from conftest import PRIORITY, ROS
 
 EXPERIMENT = ROS / "taskilc_ros" / "experiments" / "lissajous-250hz.toml"
-# short trials: the figure in 0.6 s and 0.2 s of hold (200 ticks at 250 Hz)
-SHORT = ["motion.duration_s=0.6", "motion.hold_s=0.2"]
-PRIORITY = os.environ.get("TASKILC_ROS_PRIORITY", "10")
+# short trials: the figure in 0.6 s and 1.4 s of hold (500 ticks at 250 Hz): a fault injected
+# 0.2 s in, even a second late (a loaded machine's service call), lands inside the trial
+SHORT = ["motion.duration_s=0.6", "motion.hold_s=1.4"]
 
 
 def zero_efforts(ros, topic="/joint_states", count=3, timeout=3.0) -> float:
@@ -60,6 +59,9 @@ def test_faults_stop_the_trial_and_the_node_runs_the_next(ros, tmp_path):
     )  # fmt: skip
     op = ros.operator()
     op.wait_ready(timeout=60)
+    # the parameter clients created and discovered once, before the trials
+    ros.parameter_client("/taskilc_sim")
+    ros.parameter_client("/taskilc_controller")
     trial = op.run_trial(timeout=20)
     assert trial["status"] == "learned", trial
     n = 1
@@ -81,7 +83,7 @@ def test_faults_stop_the_trial_and_the_node_runs_the_next(ros, tmp_path):
 
     # the robot's process stopped mid-trial: no state for longer than the timeout (5 ticks)
     r = fault_case(sim.pause, sim.resume, "joint state stale", "stale")
-    assert 0.15 < r["t"] < 0.5, r
+    assert 0.15 < r["t"] < 1.5, r
     # a NaN position
     fault_case(
         lambda: ros.set_parameter("/taskilc_sim", "fault", "nan:q2"),
@@ -103,6 +105,29 @@ def test_faults_stop_the_trial_and_the_node_runs_the_next(ros, tmp_path):
         "no subscriber on /effort_controller/commands",
         "unsubscribed",
     )
+    # stamps that stop advancing, or advance too little to reach the next tick: the trial stops
+    # (the robot would otherwise hold the last torque while the states look fresh)
+    fault_case(
+        lambda: ros.set_parameter("/taskilc_sim", "fault", "stamp:hold"),
+        lambda: ros.set_parameter("/taskilc_sim", "fault", "none"),
+        "does not advance past the one before",
+        "repeated stamps",
+    )
+    fault_case(
+        lambda: ros.set_parameter("/taskilc_sim", "fault", "stamp:slow"),
+        lambda: ros.set_parameter("/taskilc_sim", "fault", "none"),
+        "no tick run for",
+        "slow stamps",
+    )
+    # unstamped states (0) at the start: the start succeeds, tick 0 is refused
+    n += 1
+    ros.set_parameter("/taskilc_sim", "fault", "stamp:zero")
+    result = op.run_trial(timeout=20)
+    assert result["status"] == "stopped" and result["trial"] == n and "stamped 0" in result["reason"], result
+    ros.set_parameter("/taskilc_sim", "fault", "none")
+    zero_efforts(ros)
+    again = op.run_trial(timeout=20)
+    assert again["status"] == "learned" and again["trial"] == n, again
     # the limits, set between trials as ROS parameters
     ros.set_parameter("/taskilc_controller", "tracking_error_limit_m", 1e-4)
     fault_case(lambda: None, lambda: ros.set_parameter("/taskilc_controller", "tracking_error_limit_m", 0.5), "exceeded the limit 1.0000e-4 m", "tracking error")
@@ -143,3 +168,25 @@ def test_unknown_joint_name_refused_at_start(ros, tmp_path):
     )
     assert done.returncode == 2, done.stdout + done.stderr
     assert "joint_names: elbow not joints of the robot's MJCF file; its joints are q1, q2, q3, q4" in done.stderr, done.stderr
+
+
+def test_a_joint_named_twice_is_refused(ros, tmp_path):
+    """A JointState naming a joint twice: which reading is which is unknown, the message is
+    refused with a clear line (no DDS traffic needed: the node's reading of one message)."""
+    from rclpy.parameter import Parameter
+    from sensor_msgs.msg import JointState
+
+    from taskilc_ros.controller import ControllerNode
+
+    node = ControllerNode(
+        context=ros.context,
+        parameter_overrides=[Parameter("experiment", value=str(EXPERIMENT)), Parameter("out", value=str(tmp_path / "run"))],
+    )
+    try:
+        m = JointState(name=["q1", "q2", "q2", "q4"], position=[0.0] * 4, velocity=[0.0] * 4)
+        fault = node._read(m, time.monotonic())
+        assert "names q2 more than once" in fault, fault
+        m = JointState(name=["q1", "q2", "q3", "q4"], position=[0.0] * 4, velocity=[0.0] * 4)
+        assert node._read(m, time.monotonic()) == ""
+    finally:
+        node.destroy_node()

@@ -138,3 +138,39 @@ def test_names_and_overrides(tmp_path):
         load_experiment("lissajous", ["simulation.dt_s=0"])
     with pytest.raises(Refused, match="torque_limit_nm"):
         TrialSession(load_experiment("lissajous"), tmp_path, limits=Limits(torque_nm=np.array([1.0, 2.0])))
+
+
+def test_joint_names_in_another_order(tmp_path):
+    """A URDF/MJCF robot's joint_names in another order than its file's: the readings are taken
+    in the file's order, and the command array goes out in joint_names' order (the default of
+    command_joint_names), not in the file's."""
+    from taskilc_ros.session import resolve_joint_names
+
+    robot = ["q1", "q2", "q3", "q4"]
+    names, cmd, order = resolve_joint_names("mjcf", robot, ["q3", "q1", "q4", "q2"], [])
+    assert names == robot and cmd == ["q3", "q1", "q4", "q2"]
+    u = np.array([1.0, 2.0, 3.0, 4.0])  # u1..u4, the robot's order
+    assert u[order].tolist() == [3.0, 1.0, 4.0, 2.0]
+    # given explicitly, command_joint_names wins
+    _, cmd, order = resolve_joint_names("mjcf", robot, ["q3", "q1", "q4", "q2"], ["q4", "q3", "q2", "q1"])
+    assert cmd == ["q4", "q3", "q2", "q1"] and u[order].tolist() == [4.0, 3.0, 2.0, 1.0]
+    # a planar robot's names are labels of q1..qn in order
+    names, cmd, order = resolve_joint_names("planar", robot, ["a", "b", "c", "d"], [])
+    assert names == cmd == ["a", "b", "c", "d"] and order.tolist() == [0, 1, 2, 3]
+    with pytest.raises(Refused, match="not joints of the robot's MJCF file"):
+        resolve_joint_names("mjcf", robot, ["q1", "q2", "q3", "elbow"], [])
+    with pytest.raises(Refused, match="one distinct name each"):
+        resolve_joint_names("mjcf", robot, ["q1", "q1", "q3", "q4"], [])
+    with pytest.raises(Refused, match="command_joint_names"):
+        resolve_joint_names("mjcf", robot, [], ["q1", "q2", "q3"])
+
+
+def test_the_torque_limit_defaults_to_the_experiments(tmp_path):
+    exp = load_experiment(str(EXPERIMENT))
+    assert default_limits(exp).torque_nm is None  # none in the experiment: no torque check
+    one = load_experiment(str(EXPERIMENT), ["plant.torque_limit_nm=5.0"])
+    np.testing.assert_array_equal(default_limits(one).torque_nm, [5.0] * 4)
+    each = load_experiment(str(EXPERIMENT), ["plant.torque_limit_nm=[4.0, 3.0, 2.0, 1.0]"])
+    np.testing.assert_array_equal(default_limits(each).torque_nm, [4.0, 3.0, 2.0, 1.0])
+    s = TrialSession(each, tmp_path, trials=1, limits=default_limits(each), log=lambda *a: None)
+    np.testing.assert_array_equal(s.limits.torque_nm, [4.0, 3.0, 2.0, 1.0])
