@@ -37,6 +37,22 @@ pub struct Loaded {
 }
 
 impl Loaded {
+    /// The same loaded experiment with its core experiment replaced (a learning law given from
+    /// outside the file, say): everything read from the file kept.
+    pub fn with_experiment(&self, experiment: Experiment) -> Loaded {
+        Loaded {
+            experiment,
+            integration: self.integration,
+            spec: self.spec.clone(),
+            source: self.source.clone(),
+            description: self.description.clone(),
+            joint_names: self.joint_names.clone(),
+            warnings: self.warnings.clone(),
+            parameters: self.parameters.clone(),
+            overrides: self.overrides.clone(),
+        }
+    }
+
     /// The one line that reports a run of this experiment that stopped: a trial that failed
     /// numerically (with what to try), or the refused experiment, prefixed by its source. What
     /// the command line prints and the Python module raises.

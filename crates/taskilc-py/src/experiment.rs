@@ -293,19 +293,7 @@ impl Experiment {
         let (loaded, law_error) = match law {
             Some(f) => {
                 let (experiment, error) = crate::law::with_law(py, &loaded, f)?;
-                let l = &*loaded;
-                let own = taskilc_experiment::Loaded {
-                    experiment,
-                    integration: l.integration,
-                    spec: l.spec.clone(),
-                    source: l.source.clone(),
-                    description: l.description.clone(),
-                    joint_names: l.joint_names.clone(),
-                    warnings: l.warnings.clone(),
-                    parameters: l.parameters.clone(),
-                    overrides: l.overrides.clone(),
-                };
-                (Arc::new(own), Some(error))
+                (Arc::new(loaded.with_experiment(experiment)), Some(error))
             }
             None => (loaded, None),
         };

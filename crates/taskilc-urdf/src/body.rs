@@ -26,6 +26,16 @@ impl Body {
         }
     }
 
+    /// The robot's link of this body: its inertia made symmetric (to round-off after the
+    /// rotations that carried it into the link frame).
+    pub(crate) fn link(&self) -> taskilc::Link {
+        taskilc::Link {
+            mass: self.mass,
+            com: self.com,
+            inertia: (self.inertia + self.inertia.transpose()) * 0.5,
+        }
+    }
+
     /// The two bodies as one rigid body: masses added, inertias carried to the combined centre
     /// of mass by the parallel-axis theorem.
     pub(crate) fn merged(&self, other: &Body) -> Body {

@@ -308,15 +308,7 @@ pub fn from_text(text: &str, file: &str, spec: &ChainSpec) -> Result<UrdfChain, 
         );
     }
     let tool = origin + rotation * spec.tool;
-    let mut robot_links: Vec<Link> = bodies
-        .iter()
-        .map(|b| Link {
-            mass: b.mass,
-            com: b.com,
-            // symmetric to round-off after the rotations
-            inertia: (b.inertia + b.inertia.transpose()) * 0.5,
-        })
-        .collect();
+    let mut robot_links: Vec<Link> = bodies.iter().map(Body::link).collect();
     let mut warnings = Vec::new();
     for (i, l) in robot_links.iter_mut().enumerate() {
         let what = format!(

@@ -410,14 +410,7 @@ pub(crate) fn reduce(
     let gravity = spec
         .gravity
         .unwrap_or_else(|| base_rot.transpose() * options.gravity);
-    let robot_links: Vec<Link> = links
-        .iter()
-        .map(|b| Link {
-            mass: b.mass,
-            com: b.com,
-            inertia: (b.inertia + b.inertia.transpose()) * 0.5,
-        })
-        .collect();
+    let robot_links: Vec<Link> = links.iter().map(Body::link).collect();
     let to_error = |e: taskilc::ModelError| {
         robot_error(
             &e,
