@@ -335,7 +335,7 @@ fn the_player_seeks_from_the_url_in_a_headless_browser() {
                 .find("id=\"taskilc-errors\"")
                 .map(|i| &dom[i..i + dom[i..].find("</pre>").unwrap_or(0)]);
             assert!(
-                errors.is_none_or(|e| !e.contains("Error")),
+                errors.is_none_or(|e| !e.to_lowercase().contains("error")),
                 "{name}: {errors:?}"
             );
         }

@@ -17,7 +17,7 @@ mod trials;
 pub use crate::csv::{trial_columns, trial_header, trial_row, write_trial_csv};
 pub use json::{chain_json, inspect_json, metrics_json, summary_json, write_json};
 pub use staged::StagedDir;
-pub use trials::{StreamError, parse_trials, stream_trials};
+pub use trials::{StreamError, parse_trials, stream_trials, stream_trials_while};
 
 pub use taskilc_experiment::Metadata;
 

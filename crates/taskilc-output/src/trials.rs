@@ -37,6 +37,18 @@ pub fn stream_trials(
     keep: &dyn Fn(usize) -> bool,
     mut each: impl FnMut(&TrialRecord, &TrialMetrics) -> Result<(), String>,
 ) -> Result<Outcome, StreamError> {
+    stream_trials_while(exp, integration, keep, |rec, m| each(rec, m).map(|()| true))
+}
+
+/// [`stream_trials`] whose `each` may also end the run after a trial, keeping it and every
+/// trial before: `Ok(false)` stops (an interrupt that leaves what finished), `Ok(true)` goes
+/// on. The outcome then holds fewer trials than the experiment's.
+pub fn stream_trials_while(
+    exp: &Experiment,
+    integration: Integration,
+    keep: &dyn Fn(usize) -> bool,
+    mut each: impl FnMut(&TrialRecord, &TrialMetrics) -> Result<bool, String>,
+) -> Result<Outcome, StreamError> {
     let started = Instant::now();
     let mut learner = exp
         .learner_with(integration)
@@ -48,6 +60,7 @@ pub fn stream_trials(
     // where the warning of a held pen pulling on the paper goes: at its first trial
     let mut pulled_at = None;
     let mut stopped = None;
+    let mut ended_early = false;
     for _ in 0..exp.trials {
         let started = Instant::now();
         let m = learner.run_trial(&mut rec);
@@ -60,7 +73,7 @@ pub fn stream_trials(
             }
         };
         std::mem::swap(&mut rec, &mut done);
-        each(&done, &m).map_err(StreamError::Output)?;
+        let go_on = each(&done, &m).map_err(StreamError::Output)?;
         warnings.extend(done.stray_warning());
         match (m.pen, m.lift_off_warning()) {
             (Some(_), w) => warnings.extend(w),
@@ -71,10 +84,14 @@ pub fn stream_trials(
             records.push(done.clone());
         }
         metrics.push(m);
+        if !go_on {
+            ended_early = true;
+            break;
+        }
     }
     let last = metrics.last().map(|m| m.trial);
     let kept_last = records.last().map(|r| r.trial) == last;
-    if stopped.is_some() && last.is_some() && !kept_last && keep(exp.trials) {
+    if (stopped.is_some() || ended_early) && last.is_some() && !kept_last && keep(exp.trials) {
         records.push(done);
     }
     if let (Some(at), Some(w)) = (pulled_at, TrialMetrics::negative_force_summary(&metrics)) {

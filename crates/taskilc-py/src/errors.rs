@@ -46,6 +46,14 @@ pub fn input(py: Python<'_>, e: &taskilc_experiment::InputError) -> PyErr {
     err
 }
 
+/// A refusal of the argument `path` = `value` of a call from `source`, for `reason`.
+pub fn refusal(py: Python<'_>, source: &str, path: &str, value: &str, reason: &str) -> PyErr {
+    input(
+        py,
+        &taskilc_experiment::InputError::new(source, path, value, reason),
+    )
+}
+
 /// A refusal of an argument of a call (`records`, `q`, a feedforward), named by its path.
 pub fn argument(py: Python<'_>, source: &str, e: impl Into<taskilc::ExperimentError>) -> PyErr {
     input(py, &taskilc_experiment::InputError::from_core(source, e))

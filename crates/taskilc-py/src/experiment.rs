@@ -6,6 +6,7 @@ use crate::errors;
 use crate::learner::Learner;
 use crate::result::RunResult;
 use crate::robot::Robot;
+use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::sync::Arc;
@@ -272,13 +273,14 @@ impl Experiment {
     /// apply the lifted model of that trial (the nominal model linearised about its own trial
     /// with v_prev); eq. 27, the Q-filter and forgetting apply as for any law. An exception in
     /// it stops the run after the trial and is raised.
-    #[pyo3(signature = (trials = None, records = None, law = None))]
+    #[pyo3(signature = (trials = None, records = None, law = None, progress = None))]
     fn run(
         &self,
         py: Python<'_>,
         trials: Option<i64>,
         records: Option<&Bound<'_, PyAny>>,
         law: Option<&Bound<'_, PyAny>>,
+        progress: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<RunResult> {
         let loaded = match trials {
             Some(n) if n < 1 => {
@@ -299,34 +301,77 @@ impl Experiment {
         };
         let keep = records_list(py, &loaded, records)?;
         check_memory(py, &loaded, keep.len())?;
-        let interrupted = std::sync::Mutex::new(None);
+        let planned = loaded.experiment.trials;
+        let progress_module = py.import("taskilc._progress")?;
+        let bar = progress_module
+            .call_method1(
+                "bar",
+                (planned, loaded.experiment.name.clone(), "trial", progress),
+            )?
+            .unbind();
+        // an error raised in Python between trials (the law's, the progress callback's)
+        let raised = std::sync::Mutex::new(None);
+        let mut interrupted = false;
         let outcome = py.detach(|| {
-            taskilc_output::stream_trials(
+            taskilc_output::stream_trials_while(
                 &loaded.experiment,
                 loaded.integration,
                 &|trial| keep.binary_search(&trial).is_ok(),
-                |_, _| {
+                |_, m| {
                     // the user's law failed after this trial: the run stops, its error raised
                     if let Some(e) = law_error.as_ref().and_then(|e| e.lock().ok()?.take()) {
-                        *interrupted.lock().expect("not poisoned") = Some(e);
+                        *raised.lock().expect("not poisoned") = Some(e);
                         return Err("the learning law failed".into());
                     }
-                    Python::attach(|py| py.check_signals()).map_err(|e| {
-                        let message = e.to_string();
-                        *interrupted.lock().expect("not poisoned") = Some(e);
-                        message
+                    Python::attach(|py| {
+                        let note = format!("rms error {:.3e} m", m.rms_error_m);
+                        let signals = bar
+                            .bind(py)
+                            .call_method1("update", (m.trial, note))
+                            .and_then(|_| py.check_signals());
+                        match signals {
+                            Ok(()) => Ok(true),
+                            // the interrupt button: stop here, keeping the trials done
+                            Err(e) if e.is_instance_of::<PyKeyboardInterrupt>(py) => {
+                                interrupted = true;
+                                Ok(false)
+                            }
+                            Err(e) => {
+                                let message = e.to_string();
+                                *raised.lock().expect("not poisoned") = Some(e);
+                                Err(message)
+                            }
+                        }
                     })
                 },
             )
         });
+        bar.bind(py).call_method0("close")?;
         let mut outcome = outcome.map_err(|e| match e {
             taskilc_output::StreamError::Run(e) => errors::run(py, &loaded, &e),
-            taskilc_output::StreamError::Output(message) => interrupted
+            taskilc_output::StreamError::Output(message) => raised
                 .lock()
                 .expect("not poisoned")
                 .take()
                 .unwrap_or_else(|| pyo3::exceptions::PyRuntimeError::new_err(message)),
         })?;
+        if interrupted {
+            let done = outcome.metrics.len();
+            outcome.written = taskilc_output::Written {
+                trials: outcome.records.iter().map(|r| r.trial).collect(),
+                note: None,
+            };
+            let result = Py::new(py, RunResult::new(py, loaded.clone(), outcome)?)?;
+            let message = format!(
+                "{}: interrupted after {done} of {planned} trials; the exception's `result` holds \
+                 them (in a notebook: sys.last_value.result)",
+                loaded.experiment.name
+            );
+            let err = progress_module
+                .getattr("Interrupted")?
+                .call1((message, result))?;
+            return Err(PyErr::from_value(err));
+        }
         let Some(stop) = outcome.stopped.clone() else {
             outcome.written = taskilc_output::Written {
                 trials: keep,
@@ -421,66 +466,7 @@ impl Experiment {
         boundary: bool,
         robustness: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
-        use taskilc::analysis::certificate::{About, CertifyError, CertifyOptions};
-        let source = &self.loaded.source;
-        let refuse = |path: &str, value: String, why: &str| {
-            errors::input(py, &InputError::new(source, path, value, why))
-        };
-        let about = match about {
-            None => About::Last,
-            Some(a) if a.is_none() => About::Last,
-            Some(a) => match (a.extract::<String>(), a.extract::<i64>()) {
-                (Ok(s), _) if s == "last" => About::Last,
-                (Ok(s), _) if s == "desired" => About::Desired,
-                (_, Ok(n)) if n >= 1 => About::Trial(n as usize),
-                _ => {
-                    return Err(refuse(
-                        "about",
-                        a.repr().map(|r| r.to_string()).unwrap_or_default(),
-                        "must be \"last\", \"desired\" or a trial number from 1",
-                    ));
-                }
-            },
-        };
-        if predict < 0 {
-            return Err(refuse("predict", predict.to_string(), "must be at least 0"));
-        }
-        let options = CertifyOptions {
-            about,
-            predict: predict as usize,
-            boundary,
-            robustness,
-        };
-        let loaded = self.loaded.clone();
-        let result = py.detach(|| loaded.experiment.certify(&options));
-        let c = result.map_err(|e| match e {
-            CertifyError::Trial(sim) => {
-                errors::run(py, &self.loaded, &taskilc::RunError::Simulation(sim))
-            }
-            CertifyError::Invalid(core) => errors::argument(py, source, core),
-            other => {
-                let err = errors::ExperimentError::new_err(format!("{source}: {other}"));
-                let v = err.value(py);
-                let _ = v.setattr("file", source);
-                let _ = v.setattr("reason", other.to_string());
-                err
-            }
-        })?;
-        let json = taskilc_report::certificate::certificate_json(
-            &self.loaded.experiment,
-            &self.loaded.metadata(),
-            &c,
-        );
-        let dict = convert::from_json(py, &json)?;
-        // the growth direction's signals as numpy arrays
-        let numpy = py.import("numpy")?;
-        let direction = dict.get_item("growth_direction")?;
-        for key in direction.call_method0("keys")?.try_iter()? {
-            let key = key?;
-            let array = numpy.call_method1("asarray", (direction.get_item(&key)?, "float64"))?;
-            direction.set_item(&key, array)?;
-        }
-        Ok(dict)
+        crate::certify::certify(py, &self.loaded, about, predict, boundary, robustness)
     }
 
     /// The robot's kinematics and dynamics (numpy in and out, radians).
@@ -557,6 +543,11 @@ impl Experiment {
             })
             .collect::<PyResult<Vec<_>>>()?;
         PyList::new(py, items)
+    }
+
+    /// The notebook's display: the name, the source, the parameters with their provenance.
+    fn _repr_html_(slf: &Bound<'_, Self>) -> PyResult<String> {
+        crate::display(slf.py(), "experiment_html", slf.as_any())
     }
 
     fn __repr__(&self) -> String {

@@ -10,6 +10,7 @@ use pyo3::prelude::*;
 mod animate;
 mod arrays;
 mod benchmark;
+mod certify;
 mod controller;
 mod convert;
 mod errors;
@@ -19,6 +20,14 @@ mod learner;
 mod result;
 mod robot;
 mod sweep;
+
+/// The notebook display of `obj`: the HTML the function `name` of `taskilc._display` makes of
+/// it (written in Python, where HTML is easiest to write and to read).
+pub(crate) fn display(py: Python<'_>, name: &str, obj: &Bound<'_, PyAny>) -> PyResult<String> {
+    py.import("taskilc._display")?
+        .call_method1(name, (obj,))?
+        .extract()
+}
 
 /// The compiled part of the `taskilc` package.
 #[pymodule]
@@ -38,7 +47,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(animate::animate, m)?)?;
     m.add_function(wrap_pyfunction!(benchmark::benchmark, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::presets, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    sweep::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add(
         "__all__",

@@ -51,6 +51,27 @@ impl RunResult {
             outcome,
         }
     }
+
+    /// The outcome with the kept trials' records back in it, as the output crate takes it.
+    fn whole_outcome(&self) -> Outcome {
+        Outcome {
+            records: self.trials.iter().map(|t| t.get().rec.clone()).collect(),
+            metrics: self.outcome.metrics.clone(),
+            simulate_s: self.outcome.simulate_s,
+            warnings: self.outcome.warnings.clone(),
+            written: self.outcome.written.clone(),
+            stopped: self.outcome.stopped.clone(),
+        }
+    }
+
+    /// Writes the run's data files into `folder`, created whole or not at all.
+    fn write_into(&self, folder: &std::path::Path) -> Result<std::path::PathBuf, String> {
+        let staged = taskilc_output::StagedDir::new(folder, "summary.json")?;
+        let outcome = self.whole_outcome();
+        let metadata = self.loaded.metadata();
+        taskilc_output::write_data(staged.path(), &self.run(&metadata, &outcome))?;
+        staged.commit()
+    }
 }
 
 #[pymethods]
@@ -121,19 +142,80 @@ impl RunResult {
     /// Writes the command line's files into `folder` (created whole or not at all): one CSV
     /// per kept trial and summary.json. Returns the folder.
     fn write(&self, folder: std::path::PathBuf) -> PyResult<std::path::PathBuf> {
-        let fail = pyo3::exceptions::PyOSError::new_err;
-        let staged = taskilc_output::StagedDir::new(&folder, "summary.json").map_err(fail)?;
-        let outcome = Outcome {
-            records: self.trials.iter().map(|t| t.get().rec.clone()).collect(),
-            metrics: self.outcome.metrics.clone(),
-            simulate_s: self.outcome.simulate_s,
-            warnings: self.outcome.warnings.clone(),
-            written: self.outcome.written.clone(),
-            stopped: self.outcome.stopped.clone(),
-        };
+        self.write_into(&folder)
+            .map_err(pyo3::exceptions::PyOSError::new_err)
+    }
+
+    /// The stems of the figures `taskilc run` draws for this run, the names `figure` takes:
+    /// paths, path-panels, position, velocity, joints, (with contact) side and force, and
+    /// convergence.
+    #[getter]
+    fn figures(&self) -> Vec<&'static str> {
+        let contact = self.loaded.experiment.contact.is_some();
+        taskilc_report::figures::kinds(contact)
+            .into_iter()
+            .map(|(_, stem)| stem)
+            .collect()
+    }
+
+    /// One of the run's figures (`figures` names them) as a taskilc.Figure: shown inline as
+    /// SVG in a notebook, `save("paths.svg")` or `save("paths.png")` to keep it. The figure
+    /// `taskilc run` writes as `<name>.svg`, drawn from the kept trials (1, 3 and the last of
+    /// them, as the paper's figures). A name that is not one of them raises ExperimentError.
+    fn figure<'py>(slf: &Bound<'py, Self>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        let py = slf.py();
+        let this = slf.get();
+        let outcome = this.whole_outcome();
+        let metadata = this.loaded.metadata();
+        let run = this.run(&metadata, &outcome);
+        let svg = py
+            .detach(|| taskilc_report::figures::svg(name, &run))
+            .map_err(|e| errors::refusal(py, &this.loaded.source, "figure", name, &e))?;
+        let png = py
+            .import("functools")?
+            .call_method1("partial", (slf.getattr("_figure_png")?, name))?;
+        py.import("taskilc._figure")?
+            .getattr("Figure")?
+            .call1((name, svg, png))
+    }
+
+    /// Draws the figure `name` as PNG into `path` (written whole or not at all).
+    fn _figure_png(&self, py: Python<'_>, name: &str, path: std::path::PathBuf) -> PyResult<()> {
+        let outcome = self.whole_outcome();
         let metadata = self.loaded.metadata();
-        taskilc_output::write_data(staged.path(), &self.run(&metadata, &outcome)).map_err(fail)?;
-        staged.commit().map_err(fail)
+        let run = self.run(&metadata, &outcome);
+        py.detach(|| -> Result<(), String> {
+            let dir = tempfile::tempdir().map_err(|e| format!("a temporary folder: {e}"))?;
+            taskilc_report::figures::write_one(name, &run, dir.path())?;
+            let bytes = std::fs::read(dir.path().join(format!("{name}.png")))
+                .map_err(|e| format!("{name}.png: {e}"))?;
+            taskilc_output::logs::write_file_atomically(&path, bytes)
+        })
+        .map_err(pyo3::exceptions::PyOSError::new_err)
+    }
+
+    /// The animated player of the kept trials, one self-contained HTML page (no network):
+    /// the page `taskilc run` writes as animation.html, drawn from the same files. The
+    /// notebook display shows it inline; `open("animation.html", "w").write(...)` keeps it.
+    /// A run that kept no records raises ExperimentError.
+    fn player_html(&self, py: Python<'_>) -> PyResult<String> {
+        py.detach(|| -> Result<String, String> {
+            let dir = tempfile::tempdir().map_err(|e| format!("a temporary folder: {e}"))?;
+            let folder = self.write_into(&dir.path().join("run"))?;
+            taskilc_report::animate::player_page(&folder).map_err(|e| match e {
+                taskilc_report::movie::frames::MovieError::NoRecords { .. } => {
+                    "the run kept no trial records: run it with records=\"all\" (or \"first,last\")"
+                        .to_string()
+                }
+                other => other.to_string(),
+            })
+        })
+        .map_err(|e| errors::refusal(py, &self.loaded.source, "records", "", &e))
+    }
+
+    /// The notebook's display: the verdict, the per-trial table and the player.
+    fn _repr_html_(slf: &Bound<'_, Self>) -> PyResult<String> {
+        crate::display(slf.py(), "result_html", slf.as_any())
     }
 
     fn __len__(&self) -> usize {
@@ -406,6 +488,11 @@ impl Trial {
 
     fn __len__(&self) -> usize {
         self.rec.len()
+    }
+
+    /// The notebook's display: the trial's metrics and its path against the desired one.
+    fn _repr_html_(slf: &Bound<'_, Self>) -> PyResult<String> {
+        crate::display(slf.py(), "trial_html", slf.as_any())
     }
 
     fn __repr__(&self) -> String {

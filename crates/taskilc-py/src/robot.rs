@@ -5,6 +5,7 @@
 use crate::errors;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
 use std::sync::Arc;
 use taskilc::experiment::StateReport;
 use taskilc_experiment::schema::{
@@ -397,6 +398,42 @@ impl Robot {
         Ok(report
             .contact
             .map(|(phi, grad)| (phi, PyArray1::from_vec(py, grad))))
+    }
+
+    /// The chain, base to tip, as a dict: per joint its name, origin in the parent's frame
+    /// (m), axis, link mass (kg), centre of mass (m) and inertia tensor about it (kg m², rows), all in the link's frame,
+    /// armature and damping; the tool point (m) and gravity (m/s²). What the notebook display
+    /// tabulates.
+    fn chain<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let r = &self.robot;
+        let v3 = |v: &nalgebra::Vector3<f64>| vec![v.x, v.y, v.z];
+        let joints = PyList::empty(py);
+        for (i, (j, l)) in r.joints().iter().zip(r.links()).enumerate() {
+            let d = PyDict::new(py);
+            let name = (self.joint_names.get(i).cloned()).unwrap_or_else(|| format!("q{}", i + 1));
+            d.set_item("name", name)?;
+            d.set_item("origin_m", v3(&j.origin))?;
+            d.set_item("axis", v3(&j.axis))?;
+            d.set_item("mass_kg", l.mass)?;
+            d.set_item("com_m", v3(&l.com))?;
+            let rows: Vec<Vec<f64>> = (0..3)
+                .map(|a| (0..3).map(|b| l.inertia[(a, b)]).collect())
+                .collect();
+            d.set_item("inertia_kgm2", rows)?;
+            d.set_item("armature_kgm2", r.armature()[i])?;
+            d.set_item("damping_nms", r.joint_damping()[i])?;
+            joints.append(d)?;
+        }
+        let out = PyDict::new(py);
+        out.set_item("joints", joints)?;
+        out.set_item("tool_m", v3(r.tool()))?;
+        out.set_item("gravity_mps2", v3(r.gravity()))?;
+        Ok(out)
+    }
+
+    /// The notebook's display: the chain and its dynamics at q(0).
+    fn _repr_html_(slf: &Bound<'_, Self>) -> PyResult<String> {
+        crate::display(slf.py(), "robot_html", slf.as_any())
     }
 
     fn __repr__(&self) -> String {

@@ -14,7 +14,12 @@ function reportError(msg) {
   errPre.textContent += (errPre.textContent ? '\n' : '') + msg;
   errPre.hidden = false;
 }
-window.addEventListener('error', (e) => reportError('error: ' + (e.message || (e.error && e.error.message) || 'unknown')));
+window.addEventListener('error', (e) => {
+  const message = e.message || (e.error && e.error.message) || 'unknown';
+  // the browser's note that a resize was put off to the next frame is not an error
+  if (/ResizeObserver loop/.test(message)) return;
+  reportError('error: ' + message);
+});
 window.addEventListener('unhandledrejection', (e) => reportError('error: ' + String(e.reason)));
 try { main(); } catch (e) { reportError('error: ' + ((e && e.stack) || String(e))); }
 
@@ -697,6 +702,22 @@ function main() {
     draw();
   }
   window.addEventListener('hashchange', applyHash);
+
+  // --- embedded (a notebook's <iframe srcdoc>, same origin): the frame takes the page's height
+  let host = null;
+  try { host = window.frameElement; } catch (e) { host = null; }
+  if (host) {
+    const fit = () => {
+      // the body's own extent: the document's would never shrink below the frame
+      const b = document.body;
+      const h = Math.ceil(b.getBoundingClientRect().bottom +
+        parseFloat(window.getComputedStyle(b).marginBottom || '0')) + 2;
+      if (host.style.height !== h + 'px') host.style.height = h + 'px';
+    };
+    window.addEventListener('load', fit);
+    // after the observer's delivery, not in it: the frame's new height lays the page out again
+    if (window.ResizeObserver) new ResizeObserver(() => window.setTimeout(fit, 0)).observe(document.body);
+  }
 
   // --- first frame, now
   select(st.sel);

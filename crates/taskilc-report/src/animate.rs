@@ -14,6 +14,13 @@ pub fn write_player(dir: &Path) -> Result<Movie, MovieError> {
     write_player_of(&taskilc_output::run_dir::open_run(dir)?)
 }
 
+/// The player page [`write_player`] would write into the run folder `dir`, as text; nothing
+/// is written.
+pub fn player_page(dir: &Path) -> Result<String, MovieError> {
+    let run = taskilc_output::run_dir::open_run(dir)?;
+    Ok(player::page(&Movie::from_run(&run, None)?))
+}
+
 /// [`write_player`] of a run folder already open.
 fn write_player_of(run: &RunFolder) -> Result<Movie, MovieError> {
     let movie = Movie::from_run(run, None)?;

@@ -27,5 +27,20 @@ and Experiment.learn() the next trial's feedforward from what was logged.
 
 from . import _native
 from ._native import *  # noqa: F401,F403  (the names are the compiled module's __all__)
+from ._sweep import sweep  # noqa: F811  (on clusters, with progress)
+from ._certificate import Certificate
+from ._errors import _show_in_notebooks
+from ._figure import Figure
+from ._progress import Interrupted
 
 __all__ = list(_native.__all__)
+__all__ += ["Certificate", "Figure", "Interrupted", "SweepResult"]
+_show_in_notebooks()
+
+
+def __getattr__(name: str):  # taskilc.SweepResult, a DataFrame: pandas imported when named
+    if name == "SweepResult":
+        from ._sweep import _result_class
+
+        return _result_class()
+    raise AttributeError(f"module 'taskilc' has no attribute {name!r}")

@@ -36,6 +36,13 @@ pub fn write_figure(fig: &impl Figure, dir: &Path, stem: &str) -> Result<(), Str
             .map_err(|e| format!("{}: cannot draw: {e}", png.display()))?;
     }
     let svg = dir.join(format!("{stem}.svg"));
+    let text = svg_text(fig).map_err(|e| format!("{}: {e}", svg.display()))?;
+    std::fs::write(&svg, text).map_err(|e| format!("{}: cannot write: {e}", svg.display()))
+}
+
+/// The figure as SVG text, as [`write_figure`] writes it to `<stem>.svg`.
+pub fn svg_text(fig: &impl Figure) -> Result<String, String> {
+    ensure_font();
     let mut buf = String::new();
     let texts = Texts::default();
     {
@@ -43,8 +50,38 @@ pub fn write_figure(fig: &impl Figure, dir: &Path, stem: &str) -> Result<(), Str
         let root = backend.into_drawing_area();
         fig.draw(&root)
             .and_then(|_| root.present().map_err(|e| e.into()))
-            .map_err(|e| format!("{}: cannot draw: {e}", svg.display()))?;
+            .map_err(|e| format!("cannot draw: {e}"))?;
     }
-    std::fs::write(&svg, finish(&buf, &texts))
-        .map_err(|e| format!("{}: cannot write: {e}", svg.display()))
+    Ok(finish(&buf, &texts))
+}
+
+/// Where a drawn figure goes: [`Files`] or [`SvgOnly`].
+pub trait Sink {
+    /// Takes the figure.
+    fn take(&mut self, fig: &impl Figure) -> Result<(), String>;
+}
+
+/// `<stem>.png` and `<stem>.svg` in `dir` ([`write_figure`]).
+pub struct Files<'a> {
+    /// The folder.
+    pub dir: &'a Path,
+    /// The files' name without extension.
+    pub stem: &'a str,
+}
+
+impl Sink for Files<'_> {
+    fn take(&mut self, fig: &impl Figure) -> Result<(), String> {
+        write_figure(fig, self.dir, self.stem)
+    }
+}
+
+/// The SVG text alone, in memory ([`svg_text`]).
+#[derive(Default)]
+pub struct SvgOnly(pub String);
+
+impl Sink for SvgOnly {
+    fn take(&mut self, fig: &impl Figure) -> Result<(), String> {
+        self.0 = svg_text(fig)?;
+        Ok(())
+    }
 }
