@@ -547,7 +547,7 @@ impl Experiment {
 
     /// The notebook's display: the name, the source, the parameters with their provenance.
     fn _repr_html_(slf: &Bound<'_, Self>) -> PyResult<String> {
-        crate::display(slf.py(), "experiment_html", slf.as_any())
+        crate::display::html(slf.py(), "experiment_html", slf.as_any())
     }
 
     fn __repr__(&self) -> String {

@@ -13,6 +13,7 @@ mod benchmark;
 mod certify;
 mod controller;
 mod convert;
+mod display;
 mod errors;
 mod experiment;
 mod law;
@@ -20,14 +21,6 @@ mod learner;
 mod result;
 mod robot;
 mod sweep;
-
-/// The notebook display of `obj`: the HTML the function `name` of `taskilc._display` makes of
-/// it (written in Python, where HTML is easiest to write and to read).
-pub(crate) fn display(py: Python<'_>, name: &str, obj: &Bound<'_, PyAny>) -> PyResult<String> {
-    py.import("taskilc._display")?
-        .call_method1(name, (obj,))?
-        .extract()
-}
 
 /// The compiled part of the `taskilc` package.
 #[pymodule]

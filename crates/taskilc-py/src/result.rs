@@ -215,7 +215,7 @@ impl RunResult {
 
     /// The notebook's display: the verdict, the per-trial table and the player.
     fn _repr_html_(slf: &Bound<'_, Self>) -> PyResult<String> {
-        crate::display(slf.py(), "result_html", slf.as_any())
+        crate::display::html(slf.py(), "result_html", slf.as_any())
     }
 
     fn __len__(&self) -> usize {
@@ -492,7 +492,7 @@ impl Trial {
 
     /// The notebook's display: the trial's metrics and its path against the desired one.
     fn _repr_html_(slf: &Bound<'_, Self>) -> PyResult<String> {
-        crate::display(slf.py(), "trial_html", slf.as_any())
+        crate::display::html(slf.py(), "trial_html", slf.as_any())
     }
 
     fn __repr__(&self) -> String {

@@ -433,7 +433,7 @@ impl Robot {
 
     /// The notebook's display: the chain and its dynamics at q(0).
     fn _repr_html_(slf: &Bound<'_, Self>) -> PyResult<String> {
-        crate::display(slf.py(), "robot_html", slf.as_any())
+        crate::display::html(slf.py(), "robot_html", slf.as_any())
     }
 
     fn __repr__(&self) -> String {
