@@ -331,11 +331,14 @@ fn the_player_seeks_from_the_url_in_a_headless_browser() {
                 dom.contains(&format!("trial {trial} · t = {t} s")),
                 "{name}: no status for trial {trial} at {t} s"
             );
-            let errors = dom
-                .find("id=\"taskilc-errors\"")
-                .map(|i| &dom[i..i + dom[i..].find("</pre>").unwrap_or(0)]);
+            // the error box's text (after its tag), empty: no error caught by the page
+            let errors = dom.find("id=\"taskilc-errors\"").map(|i| {
+                let rest = &dom[i..];
+                let open = rest.find('>').map_or(0, |o| o + 1);
+                &rest[open..rest.find("</pre>").unwrap_or(open).max(open)]
+            });
             assert!(
-                errors.is_none_or(|e| !e.to_lowercase().contains("error")),
+                errors.is_none_or(|e| e.trim().is_empty()),
                 "{name}: {errors:?}"
             );
         }

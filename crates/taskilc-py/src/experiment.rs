@@ -260,7 +260,11 @@ impl Experiment {
     }
 
     /// Runs the trials (all of the experiment's, or `trials`), learning between them, with the
-    /// interpreter free for other threads; Ctrl-C stops it after the current trial.
+    /// interpreter free for other threads. Ctrl-C (a notebook's interrupt button) stops it
+    /// after the current trial and raises taskilc.Interrupted, whose `result` is the Result of
+    /// the trials that finished. `progress`: None shows a progress bar in a notebook or a
+    /// terminal once the run has taken half a second, True always, False never; a function
+    /// `progress(done, total)` is called after each trial instead.
     /// `records`: the trials whose records to keep: "all" (default), "none", "last", or a list
     /// of trial numbers; every trial's metrics are kept. Raises SimulationError if a trial
     /// blows up; its `result` is then the Result of the trials before it (None if there were
@@ -320,6 +324,12 @@ impl Experiment {
                 |_, m| {
                     // the user's law failed after this trial: the run stops, its error raised
                     if let Some(e) = law_error.as_ref().and_then(|e| e.lock().ok()?.take()) {
+                        // the interrupt button pressed while the law ran: an interrupt, not
+                        // the law's failure (the law's last update is not applied)
+                        if Python::attach(|py| e.is_instance_of::<PyKeyboardInterrupt>(py)) {
+                            interrupted = true;
+                            return Ok(false);
+                        }
                         *raised.lock().expect("not poisoned") = Some(e);
                         return Err("the learning law failed".into());
                     }
@@ -346,7 +356,13 @@ impl Experiment {
                 },
             )
         });
-        bar.bind(py).call_method0("close")?;
+        // a second interrupt while the bar closes is the first one's
+        let closed = bar.bind(py).call_method0("close");
+        if let Err(e) = closed
+            && !e.is_instance_of::<PyKeyboardInterrupt>(py)
+        {
+            return Err(e);
+        }
         let mut outcome = outcome.map_err(|e| match e {
             taskilc_output::StreamError::Run(e) => errors::run(py, &loaded, &e),
             taskilc_output::StreamError::Output(message) => raised
@@ -355,7 +371,8 @@ impl Experiment {
                 .take()
                 .unwrap_or_else(|| pyo3::exceptions::PyRuntimeError::new_err(message)),
         })?;
-        if interrupted {
+        // an interrupt after the last trial: the run is whole
+        if interrupted && outcome.metrics.len() < planned {
             let done = outcome.metrics.len();
             outcome.written = taskilc_output::Written {
                 trials: outcome.records.iter().map(|r| r.trial).collect(),

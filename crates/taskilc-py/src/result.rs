@@ -18,6 +18,8 @@ pub struct RunResult {
     loaded: Arc<Loaded>,
     outcome: Outcome,
     trials: Vec<Py<Trial>>,
+    /// The player's page, made the first time it is asked for (a result does not change).
+    player: std::sync::OnceLock<String>,
 }
 
 impl RunResult {
@@ -34,6 +36,7 @@ impl RunResult {
             loaded,
             outcome,
             trials,
+            player: std::sync::OnceLock::new(),
         })
     }
 
@@ -199,18 +202,25 @@ impl RunResult {
     /// notebook display shows it inline; `open("animation.html", "w").write(...)` keeps it.
     /// A run that kept no records raises ExperimentError.
     fn player_html(&self, py: Python<'_>) -> PyResult<String> {
-        py.detach(|| -> Result<String, String> {
-            let dir = tempfile::tempdir().map_err(|e| format!("a temporary folder: {e}"))?;
-            let folder = self.write_into(&dir.path().join("run"))?;
-            taskilc_report::animate::player_page(&folder).map_err(|e| match e {
+        if let Some(page) = self.player.get() {
+            return Ok(page.clone());
+        }
+        let page = py
+            .detach(|| -> Result<String, String> {
+                let dir = tempfile::tempdir().map_err(|e| format!("a temporary folder: {e}"))?;
+                let folder = self.write_into(&dir.path().join("run"))?;
+                taskilc_report::animate::player_page(&folder).map_err(|e| {
+                    match e {
                 taskilc_report::movie::frames::MovieError::NoRecords { .. } => {
                     "the run kept no trial records: run it with records=\"all\" (or \"first,last\")"
                         .to_string()
                 }
                 other => other.to_string(),
+            }
+                })
             })
-        })
-        .map_err(|e| errors::refusal(py, &self.loaded.source, "records", "", &e))
+            .map_err(|e| errors::refusal(py, &self.loaded.source, "records", "", &e))?;
+        Ok(self.player.get_or_init(|| page).clone())
     }
 
     /// The notebook's display: the verdict, the per-trial table and the player.

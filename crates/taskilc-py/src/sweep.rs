@@ -77,6 +77,7 @@ fn payload_of(sweep: &Sweep) -> String {
         "dir": dir.display().to_string(),
         "base_name": sweep.base.name,
         "fingerprint": sweep.fingerprint(),
+        "taskilc": env!("CARGO_PKG_VERSION"),
         "cases": sweep.cases(),
         "columns": sweep.columns(),
     })
@@ -100,6 +101,14 @@ fn rebuild(py: Python<'_>, payload: &str) -> PyResult<Sweep> {
         v[k].as_str()
             .ok_or_else(|| bad(format!("{k}: missing or not a string")))
     };
+    // another build may compute other bytes: the workers' taskilc must be this one
+    if v["taskilc"].as_str() != Some(env!("CARGO_PKG_VERSION")) {
+        return Err(bad(format!(
+            "made by taskilc {}, this worker has taskilc {}: install the same on every worker",
+            v["taskilc"],
+            env!("CARGO_PKG_VERSION")
+        )));
+    }
     let (name, text, dir) = (field("name")?, field("text")?, field("dir")?);
     let mut sweep = Sweep::parse(text, name, Path::new(dir)).map_err(|e| errors::input(py, &e))?;
     sweep.base.name = field("base_name")?.to_string();
@@ -399,8 +408,9 @@ fn run_local(
                 stopped = Some(e);
             }
         }
-        let panicked = workers.into_iter().any(|w| w.join().is_err());
-        if panicked {
+        // every thread joined, then looked at (one that panicked does not leave the others)
+        let joined: Vec<bool> = workers.into_iter().map(|w| w.join().is_err()).collect();
+        if joined.contains(&true) {
             Err("a worker thread panicked".to_string())
         } else {
             Ok(())

@@ -52,10 +52,11 @@ def local(sweep_file):
 
 
 @pytest.fixture(scope="module")
-def client():
+def client(tmp_path_factory):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+        local_directory=str(tmp_path_factory.mktemp("dask")),
     ) as cluster, distributed.Client(cluster) as c:
         yield c
 
@@ -134,7 +135,8 @@ SMALL = {"base": "lissajous", "trials": 2, "grid": {"learning.phi": [2.0, 4.0, 6
 
 
 def test_progress_counts_up_to_the_total():
-    for kwargs in ({"jobs": 1}, {"executor": concurrent.futures.ThreadPoolExecutor(2)}):
+    pool = concurrent.futures.ThreadPoolExecutor(2)
+    for kwargs in ({"jobs": 1}, {"executor": pool}):
         calls = []
         taskilc.sweep(SMALL, progress=lambda done, total: calls.append((done, total)), **kwargs)
         assert calls and calls[-1] == (4, 4), calls
@@ -142,6 +144,20 @@ def test_progress_counts_up_to_the_total():
         assert [d for d, _ in calls] == sorted(d for d, _ in calls)
     # chunk by chunk: each chunk's cases as it comes
     assert [d for d, _ in calls] == [1, 2, 3, 4]
+    pool.shutdown()
+
+
+def test_a_chunk_that_raises_is_raised_as_itself_the_rest_cancelled():
+    # a worker that cannot run its chunk (here: a payload it refuses) fails the sweep with
+    # that error, not a half table
+    class Broken(concurrent.futures.ThreadPoolExecutor):
+        def submit(self, fn, payload, ids, jobs):
+            if ids[0] == 2:
+                return super().submit(fn, payload.replace('"taskilc":', '"taskilc_other":'), ids, jobs)
+            return super().submit(fn, payload, ids, jobs)
+
+    with Broken(2) as pool, pytest.raises(ValueError, match="this worker has taskilc"):
+        taskilc.sweep(SMALL, executor=pool, chunk_size=1)
 
 
 def test_an_interrupted_sweep_keeps_what_finished():

@@ -194,6 +194,30 @@ def test_the_interrupt_signal_stops_a_long_run_between_trials():
     assert r.trials[-1].trial == len(r.metrics)
 
 
+def test_the_interrupt_button_while_a_python_law_runs_is_an_interrupt():
+    # the law runs between trials, on the main thread: the interrupt lands in it
+    calls = []
+
+    def law(e, v, context):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return v
+
+    with pytest.raises(taskilc.Interrupted) as e:
+        taskilc.Experiment.preset("lissajous").run(trials=10, law=law)
+    assert len(e.value.result.metrics) == 2
+
+
+def test_an_interrupt_after_the_last_trial_leaves_the_run_whole():
+    def stop_at_end(n, total):
+        if n == total:
+            raise KeyboardInterrupt
+
+    r = taskilc.Experiment.preset("lissajous").run(trials=3, progress=stop_at_end)
+    assert len(r.metrics) == 3
+
+
 def test_a_refusal_reads_as_one_line_in_ipython():
     with pytest.raises(taskilc.ExperimentError) as e:
         taskilc.Experiment.preset("lissajous").with_params({"learning.phi": "six"})

@@ -25,6 +25,8 @@ taskilc.sweep runs a sweep file's cases on every core into a pandas table. On a 
 and Experiment.learn() the next trial's feedforward from what was logged.
 """
 
+from importlib.util import find_spec as _find_spec
+
 from . import _native
 from ._native import *  # noqa: F401,F403  (the names are the compiled module's __all__)
 from ._sweep import sweep  # noqa: F811  (on clusters, with progress)
@@ -34,7 +36,9 @@ from ._figure import Figure
 from ._progress import Interrupted
 
 __all__ = list(_native.__all__)
-__all__ += ["Certificate", "Figure", "Interrupted", "SweepResult"]
+__all__ += ["Certificate", "Figure", "Interrupted"]
+if _find_spec("pandas") is not None:  # `from taskilc import *` must not need pandas
+    __all__ += ["SweepResult"]
 _show_in_notebooks()
 
 

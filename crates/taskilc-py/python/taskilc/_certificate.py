@@ -16,10 +16,12 @@ class Certificate(dict):  # type: ignore[type-arg]
         return certificate_html(self)
 
     def __repr__(self) -> str:
+        from ._display import num
+
         return (
             f"<taskilc.Certificate {self.get('experiment', '')!r}: {self.get('verdict', '')}; "
-            f"spectral radius {self.get('spectral_radius', float('nan')):.6g}, "
-            f"norm {self.get('norm', float('nan')):.6g}>"
+            f"spectral radius {num(self.get('spectral_radius'), 6) or 'none'}, "
+            f"norm {num(self.get('norm'), 6) or 'none'}>"
         )
 
     def to_dict(self) -> "dict[str, Any]":

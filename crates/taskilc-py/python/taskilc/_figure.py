@@ -36,14 +36,20 @@ class Figure:
             return path
         if ext != ".svg":
             raise ValueError(f"{path}: give a file ending in .svg or .png")
-        folder, base = os.path.split(os.path.abspath(path))
-        staged = os.path.join(folder, f".{base}.{os.getpid()}.{uuid.uuid4().hex[:8]}.part")
-        try:
-            with open(staged, "x", encoding="utf-8") as f:
-                f.write(self.svg)
-            os.replace(staged, path)
-        except BaseException:
-            if os.path.exists(staged):
-                os.unlink(staged)
-            raise
+        write_atomically(path, self.svg.encode("utf-8"))
         return path
+
+
+def write_atomically(path: str, data: bytes) -> None:
+    """Writes `data` to `path` whole or not at all: into a new file beside it, then renamed
+    over it (its permissions the umask's, as any new file's)."""
+    folder, base = os.path.split(os.path.abspath(path))
+    staged = os.path.join(folder, f".{base}.{os.getpid()}.{uuid.uuid4().hex[:8]}.part")
+    try:
+        with open(staged, "xb") as f:
+            f.write(data)
+        os.replace(staged, path)
+    except BaseException:
+        if os.path.exists(staged):
+            os.unlink(staged)
+        raise

@@ -38,7 +38,10 @@ def _in_notebook() -> bool:
         ip = shell.get_ipython()  # type: ignore[attr-defined]
     except Exception:
         return False
-    return ip is not None and ip.__class__.__name__ == "ZMQInteractiveShell"
+    # a Jupyter kernel (JupyterLab, the Notebook, VS Code, Colab's shell too) runs IPKernelApp
+    return ip is not None and (
+        ip.__class__.__name__ == "ZMQInteractiveShell" or "IPKernelApp" in getattr(ip, "config", {})
+    )
 
 
 def _interactive() -> bool:

@@ -13,9 +13,11 @@ so nothing is counted twice, and a case missing at the end is refused.
 from __future__ import annotations
 
 import hashlib
+import html
 import io
 import json
 import math
+import operator
 import os
 import uuid
 from typing import Any, Dict, List, Optional, Sequence
@@ -80,8 +82,12 @@ def sweep(
     Without `client` or `executor` the cases run on `jobs` threads of this process (default:
     every core). With `client` (a dask.distributed.Client) or `executor` (any
     concurrent.futures.Executor: a ProcessPoolExecutor, Ray's) they go out in chunks of
-    `chunk_size` cases (default: about eight chunks per worker), each run on `jobs` threads
-    of its worker (default 1); the workers need the sweep's files at the same path.
+    `chunk_size` cases (default: about eight chunks per worker; locally, where cases are
+    taken four at a time by each thread, it is not used), each run on `jobs` threads of its
+    worker (default 1); the workers need the sweep's files at the same paths (the sweep and
+    its base file are compared, the files they name are not). A chunk lost with its Dask
+    worker is run again by Dask; an executor's failure (a process pool's BrokenProcessPool,
+    an exception in a chunk) is raised as itself, the chunks still waiting cancelled.
 
     Returns a SweepResult: the results table (a pandas DataFrame, the rows of
     `taskilc sweep`'s results.csv, the same bytes wherever the cases ran) with the cases
@@ -92,10 +98,15 @@ def sweep(
     cases done."""
     if client is not None and executor is not None:
         raise _refuse("client", "given with executor", "give client (Dask) or executor, not both")
-    if chunk_size is not None and (
-        isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1
-    ):
-        raise _refuse("chunk_size", chunk_size, "must be a whole number of at least 1")
+    if chunk_size is not None:
+        try:
+            if isinstance(chunk_size, bool):
+                raise TypeError
+            chunk_size = operator.index(chunk_size)
+        except TypeError:
+            raise _refuse("chunk_size", chunk_size, "must be a whole number of at least 1") from None
+        if chunk_size < 1:
+            raise _refuse("chunk_size", chunk_size, "must be a whole number of at least 1")
     result = _result_class()  # pandas missing: said before anything runs
     payload = _native._sweep_payload(sweep, jobs)
     info = json.loads(payload)
@@ -121,34 +132,50 @@ def _distributed(
     """The chunks on a Dask cluster or an executor, consumed as they complete."""
     chunks = [list(range(i, min(i + size, total))) for i in range(0, total, size)]
     lines: Dict[int, str] = {}
-    if client is not None:
-        from distributed import as_completed
+    futures: List[Any] = []
 
-        # a key per sweep call and chunk, named for the dashboard: a chunk recomputed (its
-        # worker lost) is the same task; a call after an interrupted one does not meet the
-        # keys still being cancelled
-        call = hashlib.sha1(f"{payload}\0{jobs}\0{uuid.uuid4()}".encode()).hexdigest()[:16]
-        futures = [
-            client.submit(
-                _run_chunk, payload, ids, jobs, key=f"taskilc-sweep-{call}-{ids[0]}-{len(ids)}"
-            )
-            for ids in chunks
-        ]
-        wanted = dict(zip((f.key for f in futures), chunks))
-        waiting = as_completed(futures)
-
-        def cancel() -> None:
+    def cancel() -> None:
+        if client is not None:
             client.cancel(futures)
-    else:
-        from concurrent.futures import as_completed as cf_completed
-
-        futures = [executor.submit(_run_chunk, payload, ids, jobs) for ids in chunks]
-        wanted = dict(zip(map(id, futures), chunks))
-        waiting = cf_completed(futures)
-
-        def cancel() -> None:
+        else:
             for f in futures:
                 f.cancel()
+
+    def interrupted() -> BaseException:
+        cancel()
+        done = _native._sweep_cases(payload, list(lines.values()), False)
+        return _progress.Interrupted(
+            f"interrupted after {len(done)} of {total} cases: the cases done are this "
+            "exception's `result` (in a notebook: sys.last_value.result)",
+            _result_class()._of(done),
+        )
+
+    try:
+        if client is not None:
+            from distributed import as_completed
+
+            # a key per sweep call and chunk, named for the dashboard: a chunk recomputed (its
+            # worker lost) is the same task; a call after an interrupted one does not meet the
+            # keys still being cancelled
+            call = hashlib.sha1(f"{payload}\0{jobs}\0{uuid.uuid4()}".encode()).hexdigest()[:16]
+            for ids in chunks:
+                futures.append(client.submit(
+                    _run_chunk, payload, ids, jobs,
+                    key=f"taskilc-sweep-{call}-{ids[0]}-{len(ids)}",
+                ))
+            wanted = dict(zip((f.key for f in futures), chunks))
+            waiting = as_completed(futures)
+        else:
+            from concurrent.futures import as_completed as cf_completed
+
+            futures.extend(executor.submit(_run_chunk, payload, ids, jobs) for ids in chunks)
+            wanted = dict(zip(map(id, futures), chunks))
+            waiting = cf_completed(futures)
+    except KeyboardInterrupt:
+        raise interrupted() from None
+    except BaseException:
+        cancel()
+        raise
 
     try:
         for future in waiting:
@@ -163,13 +190,7 @@ def _distributed(
                 lines[case] = line
             bar.update(len(lines))
     except KeyboardInterrupt:
-        cancel()
-        done = _native._sweep_cases(payload, list(lines.values()), False)
-        raise _progress.Interrupted(
-            f"interrupted after {len(done)} of {total} cases: the cases done are this "
-            "exception's .result",
-            _result_class()._of(done),
-        ) from None
+        raise interrupted() from None
     except BaseException:
         cancel()
         raise
@@ -177,41 +198,12 @@ def _distributed(
 
 
 def _figure(cases: Any, stem: str) -> Any:
-    svg = cases.figure_svg(stem)
-    try:
-        from ._figure import Figure
-    except ImportError:  # the package's Figure not there: a bare one that shows and saves
-        return _Svg(stem, svg)
+    from ._figure import Figure, write_atomically
 
     def png(path: str) -> None:
-        from pathlib import Path
+        write_atomically(path, cases.figure_png(stem))
 
-        Path(path).write_bytes(cases.figure_png(stem))
-
-    return Figure(stem, svg, png)
-
-
-class _Svg:
-    """A figure as SVG text: shown inline in Jupyter, saved as .svg."""
-
-    def __init__(self, name: str, svg: str):
-        self.name, self.svg = name, svg
-
-    def _repr_svg_(self) -> str:
-        return self.svg
-
-    def save(self, path: Any) -> Any:
-        import pathlib
-
-        path = pathlib.Path(path)
-        path.write_text(self.svg)
-        return path
-
-
-def _html_escape(text: str) -> str:
-    import html
-
-    return html.escape(text, quote=True)
+    return Figure(stem, cases.figure_svg(stem), png)
 
 
 def _define() -> Any:
@@ -272,7 +264,7 @@ def _define() -> Any:
             table = pandas.DataFrame._repr_html_(self)
             if getattr(self, "cases", None) is None:
                 return table
-            parts = [f"<p><b>{_html_escape(self._header())}</b></p>"]
+            parts = [f"<p><b>{html.escape(self._header(), quote=True)}</b></p>"]
             try:
                 names = self.cases.figure_names()
             except Exception:  # a figure that cannot be drawn leaves the table

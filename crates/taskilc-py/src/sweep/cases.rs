@@ -11,7 +11,7 @@ use taskilc_sweep::run::CaseResult;
 
 /// The cases of a sweep that came back, sorted by case: the whole sweep (`complete`), or the
 /// part an interrupted one finished. Writes and draws exactly what `taskilc sweep` does.
-#[pyclass(module = "taskilc", frozen)]
+#[pyclass(module = "taskilc._native", frozen)]
 pub struct SweepCases {
     sweep: Arc<Sweep>,
     /// The payload the sweep was rebuilt from (what a pickle holds).
@@ -53,22 +53,25 @@ impl SweepCases {
     }
 
     /// The figures as `taskilc sweep` draws them, drawn into a temporary folder and read back.
-    fn figures(&self) -> PyResult<&[Drawn]> {
-        let drawn = self.figures.get_or_init(|| {
-            let tmp = tempfile::tempdir().map_err(|e| format!("a temporary folder: {e}"))?;
-            let dir = tmp.path();
-            let stems = taskilc_report::sweep::write_figures(dir, &self.sweep, &self.cases)?;
-            let read = |p: &Path| std::fs::read(p).map_err(|e| format!("{}: {e}", p.display()));
-            stems
-                .into_iter()
-                .map(|s| {
-                    let svg = dir.join(format!("{s}.svg"));
-                    let text = String::from_utf8(read(&svg)?)
-                        .map_err(|e| format!("{}: {e}", svg.display()))?;
-                    let png = read(&dir.join(format!("{s}.png")))?;
-                    Ok((s, text, png))
-                })
-                .collect()
+    fn figures(&self, py: Python<'_>) -> PyResult<&[Drawn]> {
+        // drawn once, the interpreter free meanwhile
+        let drawn = py.detach(|| {
+            self.figures.get_or_init(|| {
+                let tmp = tempfile::tempdir().map_err(|e| format!("a temporary folder: {e}"))?;
+                let dir = tmp.path();
+                let stems = taskilc_report::sweep::write_figures(dir, &self.sweep, &self.cases)?;
+                let read = |p: &Path| std::fs::read(p).map_err(|e| format!("{}: {e}", p.display()));
+                stems
+                    .into_iter()
+                    .map(|s| {
+                        let svg = dir.join(format!("{s}.svg"));
+                        let text = String::from_utf8(read(&svg)?)
+                            .map_err(|e| format!("{}: {e}", svg.display()))?;
+                        let png = read(&dir.join(format!("{s}.png")))?;
+                        Ok((s, text, png))
+                    })
+                    .collect()
+            })
         });
         drawn
             .as_deref()
@@ -76,8 +79,8 @@ impl SweepCases {
     }
 
     /// Figure `stem`, or a refusal naming those there are.
-    fn figure(&self, stem: &str) -> PyResult<&Drawn> {
-        let figures = self.figures()?;
+    fn figure(&self, py: Python<'_>, stem: &str) -> PyResult<&Drawn> {
+        let figures = self.figures(py)?;
         figures.iter().find(|(s, _, _)| s == stem).ok_or_else(|| {
             let names: Vec<&str> = figures.iter().map(|(s, _, _)| s.as_str()).collect();
             PyValueError::new_err(format!(
@@ -174,18 +177,23 @@ impl SweepCases {
 
     /// The stems of the figures the sweep's shape allows ("map", "axis", "band",
     /// "histogram"), as `taskilc sweep` names its files.
-    fn figure_names(&self) -> PyResult<Vec<String>> {
-        Ok(self.figures()?.iter().map(|(s, _, _)| s.clone()).collect())
+    fn figure_names(&self, py: Python<'_>) -> PyResult<Vec<String>> {
+        Ok(self
+            .figures(py)?
+            .iter()
+            .map(|(s, _, _)| s.clone())
+            .collect())
     }
 
     /// The SVG text of figure `stem`, the bytes of `taskilc sweep`'s `stem.svg`.
-    fn figure_svg(&self, stem: &str) -> PyResult<String> {
-        self.figure(stem).map(|(_, svg, _)| svg.clone())
+    fn figure_svg(&self, py: Python<'_>, stem: &str) -> PyResult<String> {
+        self.figure(py, stem).map(|(_, svg, _)| svg.clone())
     }
 
     /// The PNG bytes of figure `stem`, the bytes of `taskilc sweep`'s `stem.png`.
     fn figure_png<'py>(&self, py: Python<'py>, stem: &str) -> PyResult<Bound<'py, PyBytes>> {
-        self.figure(stem).map(|(_, _, png)| PyBytes::new(py, png))
+        self.figure(py, stem)
+            .map(|(_, _, png)| PyBytes::new(py, png))
     }
 
     /// What the cases did: `cases` (the sweep's), `done` (here), `ok`, `failed` (a trial
