@@ -75,6 +75,9 @@ def test_faults_stop_the_trial_and_the_node_runs_the_next(ros, tmp_path):
         assert expect in result["reason"], (name, result["reason"])
         undo()
         zero_efforts(ros)
+        # as an operator would: the robot's states flowing again (a resumed process catches up
+        # on its timer first, which on a loaded machine takes some ticks) before the rerun
+        wait(op, 0.5)
         log = ctl.text()
         assert f"trial {n} (attempt 1) stopped at t = " in log and expect in log and "zero torque sent" in log, log[-2000:]
         again = op.run_trial(timeout=20)

@@ -162,10 +162,10 @@ enum Command {
         /// Output folder (default: out/<sweep file name>)
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Run one slice K/N of the cases (0-based); default from SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT or JOB_COMPLETION_INDEX with --shard-count, else all
+        /// Run one slice K/N of the cases (0-based); default: K from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX, N from --shard-count, else from the shard files already in --out, else (Slurm) SLURM_ARRAY_TASK_COUNT; else all. An N that contradicts --out's shard files is refused
         #[arg(long)]
         shard: Option<String>,
-        /// The number of shards of a Kubernetes Indexed Job (its completions)
+        /// The number of shards of a job array: a Kubernetes Indexed Job's completions, or a Slurm array's (give it when rerunning some tasks alone, e.g. `sbatch --array=2`)
         #[arg(long)]
         shard_count: Option<usize>,
         /// Cases whose trials are also written as CSVs (records/case-N/trial-XX.csv): case numbers from 0, comma-separated
@@ -341,7 +341,8 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("error: {}", f.message);
+            // whatever piece of input a message echoes, no control byte reaches the terminal
+            eprintln!("error: {}", taskilc::error::one_line(&f.message));
             ExitCode::from(f.code)
         }
     }

@@ -237,3 +237,22 @@ fn bad_overrides_are_refused_like_bad_files() {
         assert!(!dir.path().join("res").exists());
     }
 }
+
+#[test]
+fn a_trial_count_given_as_a_flag_is_named_as_the_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    for command in ["run", "analyze", "certify"] {
+        for (n, reason) in [("0", "must be at least 1"), ("1000000000000", "more than")] {
+            let o = taskilc(&[command, "lissajous", "--trials", n], dir.path());
+            let line = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{command} --trials {n}: {line}");
+            assert!(
+                line.starts_with(&format!("error: --trials = {n}: {reason}")),
+                "{command} --trials {n}: {line}"
+            );
+            assert!(!line.contains("learning.trials"), "{line}");
+            assert_eq!(line.lines().count(), 1, "{line}");
+        }
+    }
+    assert!(std::fs::read_dir(dir.path()).unwrap().next().is_none());
+}

@@ -54,7 +54,7 @@ impl InputError {
         Self {
             file: source.to_string(),
             path: e.path,
-            value: e.value,
+            value: taskilc::error::cut_long(&e.value),
             reason: e.reason,
             line: None,
             set_by: None,
@@ -72,25 +72,29 @@ impl InputError {
         self.line_with(None)
     }
 
-    /// The line, overrides named by `flag`, else as `<override>` and "the override".
+    /// The line, overrides named by `flag`, else as `<override>` and "the override". Every
+    /// piece of input it echoes (the file, the path, the value, the override, a text the reason
+    /// quotes) is on one line, control characters escaped (`\u{1b}`), and cut at a readable
+    /// length saying how long it was ([`taskilc::error::shown`]).
     fn line_with(&self, flag: Option<&str>) -> String {
+        use taskilc::error::{shown, shown_reason};
         let file = match flag {
             Some(flag) if self.file == OVERRIDE_SOURCE => flag,
             _ => self.file.as_str(),
         };
-        let mut out = format!("{file}: ");
+        let mut out = format!("{}: ", shown(file));
         if !self.path.is_empty() {
-            out.push_str(&self.path);
+            out.push_str(&shown(&self.path));
             if !self.value.is_empty() {
                 out.push_str(" = ");
-                out.push_str(&self.value);
+                out.push_str(&shown(&self.value));
             }
             out.push_str(": ");
         }
-        out.push_str(&self.reason);
+        out.push_str(&shown_reason(&self.reason));
         if let Some(o) = &self.set_by {
             let by = flag.unwrap_or("the override");
-            out.push_str(&format!(" (set by {by} {o})"));
+            out.push_str(&format!(" (set by {by} {})", shown(o)));
         }
         if let Some(l) = self.line {
             out.push_str(&format!(" (line {l})"));

@@ -1,17 +1,34 @@
 //! Drawings as strokes: the paths of an SVG file (lines, arcs, quadratic and cubic Béziers, with
 //! their transforms, as usvg resolves them), flattened to polylines and scaled into a box of the
 //! task plane keeping their aspect ratio, the SVG's y (down) turned up.
+//!
+//! Elements nesting deeper than [`MAX_DEPTH`] (256) are refused with their line ("nests
+//! deeper than 256 elements at line N"), and so is an entity declared to hold elements: both
+//! checked in one pass over the text, without recursion, before the SVG's parser and usvg,
+//! which recurse once per element, read it.
 
 use nalgebra::Vector3;
 
 /// Points per Bézier segment when flattening.
 const PER_CURVE: usize = 24;
 
+/// The deepest nesting of elements an SVG file may have: 256 (the root `<svg>` is 1).
+pub const MAX_DEPTH: usize = 256;
+
 /// The subpaths of the SVG `text` (of the element `element_id` and what it holds, if given), as
 /// polylines in SVG user units, transforms applied.
 pub fn subpaths(text: &str, element_id: Option<&str>) -> Result<Vec<Vec<(f64, f64)>>, String> {
-    let tree = usvg::Tree::from_str(text, &usvg::Options::default())
-        .map_err(|e| format!("not a readable SVG file: {e}"))?;
+    let unreadable = |e: &dyn std::fmt::Display| format!("not a readable SVG file: {e}");
+    // as usvg::Tree::from_str parses it
+    let options = usvg::roxmltree::ParsingOptions {
+        allow_dtd: true,
+        ..Default::default()
+    };
+    check_depth(text)?;
+    let doc =
+        usvg::roxmltree::Document::parse_with_options(text, options).map_err(|e| unreadable(&e))?;
+    let tree =
+        usvg::Tree::from_xmltree(&doc, &usvg::Options::default()).map_err(|e| unreadable(&e))?;
     let mut out = Vec::new();
     let root = tree.root();
     let start: Vec<&usvg::Node> = match element_id {
@@ -31,6 +48,71 @@ pub fn subpaths(text: &str, element_id: Option<&str>) -> Result<Vec<Vec<(f64, f6
         });
     }
     Ok(out)
+}
+
+/// Refuses elements nesting deeper than [`MAX_DEPTH`], naming the line of the first one, and
+/// an entity declared to hold markup (which would nest elements where it is used); one pass
+/// over the text, lines counted as it goes, without recursion. What the scan cannot read is
+/// refused too: the parser after it (roxmltree) recurses once per element.
+fn check_depth(text: &str) -> Result<(), String> {
+    use quick_xml::events::Event;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut reader = quick_xml::Reader::from_str(text);
+    let (mut counted, mut line) = (0_usize, 1_usize);
+    let mut line_at = |at: usize| {
+        let at = at.min(text.len());
+        if at > counted {
+            line += text.as_bytes()[counted..at]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count();
+            counted = at;
+        }
+        line
+    };
+    let mut depth = 0_usize;
+    loop {
+        let before = reader.buffer_position() as usize;
+        let event = match reader.read_event() {
+            Ok(event) => event,
+            Err(e) => {
+                let at = line_at(reader.error_position() as usize);
+                return Err(format!("not a readable SVG file: at line {at}: {e}"));
+            }
+        };
+        match event {
+            Event::Start(_) | Event::Empty(_) if depth >= MAX_DEPTH => {
+                let at = line_at(before);
+                return Err(format!(
+                    "nests deeper than {MAX_DEPTH} elements at line {at}: not read"
+                ));
+            }
+            Event::Start(_) => depth += 1,
+            Event::End(_) => depth = depth.saturating_sub(1),
+            Event::DocType(d) if entity_holds_markup(&d) => {
+                let at = line_at(before);
+                return Err(format!(
+                    "not a readable SVG file: at line {at}: an entity holding elements is refused"
+                ));
+            }
+            Event::Eof => return Ok(()),
+            _ => {}
+        }
+    }
+}
+
+/// Whether a `<!DOCTYPE>`'s internal subset declares an entity whose value holds a `<`.
+fn entity_holds_markup(doctype: &[u8]) -> bool {
+    let text = String::from_utf8_lossy(doctype);
+    text.split("<!ENTITY").skip(1).any(|decl| {
+        let Some(open) = decl.find(['"', '\'']) else {
+            return false;
+        };
+        let quote = decl.as_bytes()[open] as char;
+        let value = &decl[open + 1..];
+        let value = value.find(quote).map_or(value, |end| &value[..end]);
+        value.contains('<')
+    })
 }
 
 fn find<'a>(group: &'a usvg::Group, id: &str) -> Option<&'a usvg::Node> {

@@ -496,7 +496,7 @@ fn the_start_posture_can_be_solved_from_the_path() {
     let l = parse(&text, "my.toml").unwrap();
     assert!(end_gap(&l) < 1e-12);
     assert!(l.experiment.start_constraint_value().unwrap().abs() < 1e-12);
-    // an unreachable start, and a solution with a joint under the paper, are refused
+    // an unreachable start is refused, saying what was tried
     let text = no_provenance(&edit(
         LISSAJOUS,
         "center_m = [0.0, 0.40]",
@@ -513,15 +513,15 @@ fn the_start_posture_can_be_solved_from_the_path() {
             .contains("no posture near this guess puts the tool on x_d(0) = (0.0750, 0.8000) m"),
         "{e}"
     );
+    // the hand-writing robot without a guess: the default guess's nearest posture has a joint
+    // under the paper, so another branch is taken, one above it (issue 36)
     let text = no_provenance(&edit(
         HANDWRITING,
         "q0_deg = [90.0, 31.823, -110.724, 8.902]\nproject_q0 = true",
         "",
     ));
-    let e = refusal(&text);
-    assert!(
-        e.reason
-            .contains("below the paper: only the pen may touch it"),
-        "{e}"
-    );
+    let l = parse(&text, "my.toml").unwrap();
+    assert!(end_gap(&l) < 1e-12);
+    assert!(l.experiment.start_constraint_value().unwrap().abs() < 1e-12);
+    assert!(l.experiment.check_start().is_ok());
 }

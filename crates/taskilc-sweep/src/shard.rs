@@ -8,6 +8,10 @@
 //! reads the N manifests and lines, checks that they are complete and of the same sweep, and
 //! writes `results.csv`, `cases.json` and (with the `parquet` feature) `results.parquet`
 //! sorted by case: the same bytes whether the sweep ran whole or in shards.
+//!
+//! A job array's task finds its shard with [`Shard::resolve`]: its index from the cluster, the
+//! number of shards from what the user states or the output folder records, never only from
+//! the size of the array that happens to run (one task resubmitted alone is an array of one).
 
 use crate::run::{CERTIFICATE_COLUMNS, CaseCertificate, CaseResult, METRICS};
 use crate::spec::Sweep;
@@ -31,6 +35,72 @@ pub enum ShardError {
     /// `JOB_COMPLETION_INDEX` is set, but the Job's completions (the number of shards) were not
     /// given.
     NoJobCount,
+    /// A job array's index that is not a shard of the number of shards: the index as its
+    /// variable holds it, the count and where the count came from.
+    NotAShard {
+        /// The index, as text.
+        index: String,
+        /// The job array it came from.
+        array: JobArray,
+        /// The number of shards.
+        n: usize,
+        /// Where that number came from.
+        count: Count,
+    },
+    /// The number of shards contradicts the one the output folder's files record (a shard
+    /// of another count would never merge with them).
+    Contradicts {
+        /// This run's number of shards.
+        n: usize,
+        /// Where it came from.
+        count: Count,
+        /// The folder's.
+        recorded: usize,
+        /// A file of the folder that records it.
+        file: PathBuf,
+    },
+    /// The output folder's shard files are of two counts, or the folder cannot be read: one
+    /// line.
+    Folder(String),
+}
+
+/// Where a run's number of shards came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Count {
+    /// Given with the shard, as `K/N`.
+    Shard,
+    /// Given by the caller (the command line's `--shard-count`).
+    Given,
+    /// Recorded by the output folder's shard files (`shard-K-of-N.json`, `.jsonl`).
+    Folder,
+    /// The size of the Slurm array that runs (`SLURM_ARRAY_TASK_COUNT`): the last resort, as
+    /// an array resubmitted for one failed task has one task.
+    ArraySize,
+    /// None given and no job array: the whole sweep, one shard.
+    Whole,
+}
+
+impl Count {
+    /// This crate's words for it.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Count::Shard => "as given",
+            Count::Given => "the number of shards given",
+            Count::Folder => "as the output folder records",
+            Count::ArraySize => "the size of the job array, SLURM_ARRAY_TASK_COUNT",
+            Count::Whole => "the whole sweep",
+        }
+    }
+}
+
+impl JobArray {
+    /// The variable holding a task's index.
+    pub fn index_variable(self) -> &'static str {
+        match self {
+            JobArray::Slurm => "SLURM_ARRAY_TASK_ID",
+            JobArray::Kubernetes => "JOB_COMPLETION_INDEX",
+        }
+    }
 }
 
 /// A cluster's job array, whose variables give a shard.
@@ -67,6 +137,31 @@ impl std::fmt::Display for ShardError {
                 f,
                 "JOB_COMPLETION_INDEX is set: give the Job's completions, the number of shards"
             ),
+            ShardError::NotAShard {
+                index,
+                array,
+                n,
+                count,
+            } => write!(
+                f,
+                "{} = {index}: not a shard of {n} ({}): must be 0 to {}",
+                array.index_variable(),
+                count.describe(),
+                n.saturating_sub(1)
+            ),
+            ShardError::Contradicts {
+                n,
+                count,
+                recorded,
+                file,
+            } => write!(
+                f,
+                "{n} shards ({}) contradicts the output folder, whose {} is of {recorded}: \
+                 run {recorded} shards there, or use another output folder",
+                count.describe(),
+                file.display()
+            ),
+            ShardError::Folder(message) => f.write_str(message),
         }
     }
 }
@@ -162,6 +257,66 @@ impl Shard {
         Ok(None)
     }
 
+    /// The shard to run into `dir`: `given` (`K/N`) if any; else a job array's task, whose
+    /// index is `SLURM_ARRAY_TASK_ID` (or Kubernetes' `JOB_COMPLETION_INDEX`) and whose number
+    /// of shards is, in order, `count` (what the user states), the one `dir`'s shard files
+    /// record (all must agree), and for Slurm only the size of the array that runs
+    /// (`SLURM_ARRAY_TASK_COUNT`: a task resubmitted alone is an array of one, so this is
+    /// the last resort); else the whole sweep. A number of shards that contradicts `dir`'s
+    /// files is refused, whichever way it came: such a shard would never merge with them.
+    /// Returns the shard and where its number came from.
+    pub fn resolve(
+        given: Option<Shard>,
+        count: Option<usize>,
+        var: &dyn Fn(&str) -> Option<String>,
+        dir: &Path,
+    ) -> Result<(Self, Count), ShardError> {
+        let recorded = recorded_count(dir)?;
+        let index = [JobArray::Slurm, JobArray::Kubernetes]
+            .into_iter()
+            .find_map(|a| var(a.index_variable()).map(|i| (a, i)));
+        let (shard, from) = match (given, index) {
+            (Some(s), _) => (s, Count::Shard),
+            (None, Some((array, index))) => {
+                let (n, from) = match (count, &recorded, array) {
+                    (Some(n), _, _) => (n, Count::Given),
+                    (None, Some((n, _)), _) => (*n, Count::Folder),
+                    (None, None, JobArray::Slurm) => {
+                        let n = var("SLURM_ARRAY_TASK_COUNT").ok_or(ShardError::NoSlurmCount)?;
+                        let n = n.trim().parse().map_err(|_| ShardError::NotKOfN {
+                            text: format!("{index}/{n}"),
+                            from: Some(JobArray::Slurm),
+                        })?;
+                        (n, Count::ArraySize)
+                    }
+                    (None, None, JobArray::Kubernetes) => return Err(ShardError::NoJobCount),
+                };
+                let k = index
+                    .trim()
+                    .parse::<usize>()
+                    .ok()
+                    .filter(|&k| k < n)
+                    .ok_or(ShardError::NotAShard {
+                        index,
+                        array,
+                        n,
+                        count: from,
+                    })?;
+                (Shard { k, n }, from)
+            }
+            (None, None) => (Shard::ALL, Count::Whole),
+        };
+        match recorded {
+            Some((recorded, file)) if recorded != shard.n => Err(ShardError::Contradicts {
+                n: shard.n,
+                count: from,
+                recorded,
+                file,
+            }),
+            _ => Ok((shard, from)),
+        }
+    }
+
     /// The cases of this shard among `cases`.
     pub fn cases(&self, cases: usize) -> Vec<usize> {
         (self.k..cases).step_by(self.n).collect()
@@ -180,6 +335,53 @@ impl Shard {
     pub fn manifest(&self, dir: &Path) -> PathBuf {
         dir.join(format!("{}.json", self.stem()))
     }
+}
+
+/// The number of shards the shard files in `dir` record in their names
+/// (`shard-K-of-N.json` and `.jsonl`), with one of those files; `None` when there are none
+/// (or no `dir`). Files of two counts are refused.
+pub fn recorded_count(dir: &Path) -> Result<Option<(usize, PathBuf)>, ShardError> {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(ShardError::Folder(format!("{}: {e}", dir.display()))),
+    };
+    let mut found: Option<(usize, PathBuf)> = None;
+    let mut names: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    names.sort();
+    for path in names {
+        let Some(n) = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .and_then(shard_file_count)
+        else {
+            continue;
+        };
+        match &found {
+            Some((m, first)) if *m != n => {
+                return Err(ShardError::Folder(format!(
+                    "{}: holds shards of {m} ({}) and of {n} ({}): they never merge; remove \
+                     one count's files",
+                    dir.display(),
+                    first.display(),
+                    path.display()
+                )));
+            }
+            Some(_) => {}
+            None => found = Some((n, path)),
+        }
+    }
+    Ok(found)
+}
+
+/// N of a file named `shard-K-of-N.json` or `shard-K-of-N.jsonl`.
+fn shard_file_count(name: &str) -> Option<usize> {
+    let stem = name
+        .strip_suffix(".jsonl")
+        .or_else(|| name.strip_suffix(".json"))?;
+    let (k, n) = stem.strip_prefix("shard-")?.split_once("-of-")?;
+    let (k, n): (usize, usize) = (k.parse().ok()?, n.parse().ok()?);
+    (k < n).then_some(n)
 }
 
 /// Reads the finished cases of a lines file; a line cut short (a stopped run) is skipped.
@@ -591,4 +793,118 @@ pub fn merge(dir: &Path, sweep: &Sweep) -> Result<Vec<CaseResult>, String> {
         &crate::parquet_out::results_parquet(sweep, &cases)?,
     )?;
     Ok(cases)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn env<'a>(vars: &'a [(&'a str, &'a str)]) -> impl Fn(&str) -> Option<String> + 'a {
+        move |v| {
+            vars.iter()
+                .find(|(k, _)| *k == v)
+                .map(|(_, x)| x.to_string())
+        }
+    }
+
+    fn touch(dir: &Path, names: &[&str]) {
+        for n in names {
+            std::fs::write(dir.join(n), "").unwrap();
+        }
+    }
+
+    #[test]
+    fn a_task_resubmitted_alone_takes_its_count_from_the_folder_or_the_user() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        // `sbatch --array=2`: an array of one task, 2
+        let alone = [
+            ("SLURM_ARRAY_TASK_ID", "2"),
+            ("SLURM_ARRAY_TASK_COUNT", "1"),
+        ];
+        // a fresh folder and no count stated: the array's size, which 2 is not a shard of
+        let e = Shard::resolve(None, None, &env(&alone), d).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                ShardError::NotAShard {
+                    n: 1,
+                    count: Count::ArraySize,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        // stated: 2 of 4
+        assert_eq!(
+            Shard::resolve(None, Some(4), &env(&alone), d).unwrap(),
+            (Shard { k: 2, n: 4 }, Count::Given)
+        );
+        // the folder of the first array (task 2 cancelled half-way: its lines, no manifest)
+        touch(
+            d,
+            &[
+                "shard-0-of-4.json",
+                "shard-0-of-4.jsonl",
+                "shard-2-of-4.jsonl",
+                "results.csv",
+                "shard-1-of-4.partial",
+            ],
+        );
+        assert_eq!(
+            Shard::resolve(None, None, &env(&alone), d).unwrap(),
+            (Shard { k: 2, n: 4 }, Count::Folder)
+        );
+        assert_eq!(recorded_count(d).unwrap().unwrap().0, 4);
+        // a count that contradicts the folder, however it came, is refused
+        for (given, count, vars) in [
+            (None, Some(8), &alone[..]),
+            (Some(Shard { k: 0, n: 2 }), None, &[][..]),
+            (None, None, &[][..]),
+        ] {
+            let e = Shard::resolve(given, count, &env(vars), d).unwrap_err();
+            assert!(
+                matches!(e, ShardError::Contradicts { recorded: 4, .. }),
+                "{e:?}"
+            );
+            let text = e.to_string();
+            assert!(text.contains("shard-0-of-4.json"), "{text}");
+        }
+        // a folder of two counts is refused too
+        touch(d, &["shard-1-of-8.jsonl"]);
+        let e = Shard::resolve(None, Some(4), &env(&alone), d).unwrap_err();
+        assert!(matches!(e, ShardError::Folder(_)), "{e:?}");
+    }
+
+    #[test]
+    fn a_whole_array_and_kubernetes_still_shard_as_before() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let full = [
+            ("SLURM_ARRAY_TASK_ID", "3"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ];
+        assert_eq!(
+            Shard::resolve(None, None, &env(&full), d).unwrap(),
+            (Shard { k: 3, n: 4 }, Count::ArraySize)
+        );
+        assert_eq!(
+            Shard::resolve(None, None, &env(&[]), d).unwrap(),
+            (Shard::ALL, Count::Whole)
+        );
+        let k8s = [("JOB_COMPLETION_INDEX", "1")];
+        assert_eq!(
+            Shard::resolve(None, Some(2), &env(&k8s), d).unwrap(),
+            (Shard { k: 1, n: 2 }, Count::Given)
+        );
+        assert_eq!(
+            Shard::resolve(None, None, &env(&k8s), d).unwrap_err(),
+            ShardError::NoJobCount
+        );
+        let e = Shard::resolve(None, Some(4), &env(&[("SLURM_ARRAY_TASK_ID", "4")]), d);
+        assert!(
+            matches!(e, Err(ShardError::NotAShard { n: 4, .. })),
+            "{e:?}"
+        );
+    }
 }

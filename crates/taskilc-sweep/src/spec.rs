@@ -200,21 +200,25 @@ impl Sweep {
                 set.push(parse_override(&format!("set.\"{path}\""), path, v)?);
             }
         }
+        // the Monte Carlo first: its samples, and each axis' length, are checked against
+        // MAX_CASES before any axis is built (a range of 10^9 steps is refused, not allocated)
+        let random = match as_table("random")? {
+            None => None,
+            Some(t) => Some(random(name, t)?),
+        };
+        let mut cases = random.as_ref().map_or(1, |r| r.samples);
         let mut grid = Vec::new();
         if let Some(t) = as_table("grid")? {
             for (path, v) in t {
                 let field = format!("grid.\"{path}\"");
-                let values = axis_values(name, &field, v)?;
+                let values = axis_values(name, &field, v, MAX_CASES / cases)?;
+                cases *= values.len();
                 grid.push(Axis {
                     path: path.clone(),
                     values,
                 });
             }
         }
-        let random = match as_table("random")? {
-            None => None,
-            Some(t) => Some(random(name, t)?),
-        };
         let certify = match table.get("certify") {
             None => false,
             Some(toml::Value::Boolean(b)) => *b,
@@ -361,9 +365,31 @@ pub(crate) fn fnv1a(bytes: impl IntoIterator<Item = u8>) -> u64 {
     })
 }
 
-/// A grid axis' values: a non-empty list, or `{ from, to, steps }` (linear, `steps` >= 1).
-fn axis_values(file: &str, field: &str, v: &toml::Value) -> Result<Vec<toml::Value>, InputError> {
+/// The refusal of a sweep of more than [`MAX_CASES`] cases, at `field` (its value `value`).
+fn too_many(file: &str, field: &str, value: impl std::fmt::Display) -> InputError {
+    err(
+        file,
+        field,
+        value,
+        &format!("makes more than {MAX_CASES} cases: shard it into several sweeps"),
+    )
+}
+
+/// A grid axis' values: a non-empty list, or `{ from, to, steps }` (linear, `steps` >= 1); at
+/// most `most` of them (the cases the axes before it and the samples leave), checked before
+/// they are made.
+fn axis_values(
+    file: &str,
+    field: &str,
+    v: &toml::Value,
+    most: usize,
+) -> Result<Vec<toml::Value>, InputError> {
     match v {
+        toml::Value::Array(a) if a.len() > most => Err(too_many(
+            file,
+            field,
+            format!("a list of {} values", a.len()),
+        )),
         toml::Value::Array(a) if !a.is_empty() => Ok(a.clone()),
         toml::Value::Array(_) => Err(err(file, field, v, "must list at least one value")),
         toml::Value::Table(t) => {
@@ -402,6 +428,9 @@ fn axis_values(file: &str, field: &str, v: &toml::Value) -> Result<Vec<toml::Val
                     ));
                 }
             };
+            if steps > most {
+                return Err(too_many(file, &format!("{field}.steps"), steps));
+            }
             Ok((0..steps)
                 .map(|k| {
                     let x = if steps == 1 {
@@ -425,6 +454,9 @@ fn axis_values(file: &str, field: &str, v: &toml::Value) -> Result<Vec<toml::Val
 /// `[random]`.
 fn random(file: &str, t: &toml::Table) -> Result<Random, InputError> {
     let samples = match t.get("samples").and_then(|s| s.as_integer()) {
+        Some(n) if n > MAX_CASES as i64 => {
+            return Err(too_many(file, "random.samples", n));
+        }
         Some(n) if n >= 1 => n as usize,
         _ => {
             return Err(err(

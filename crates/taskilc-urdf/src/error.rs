@@ -29,11 +29,13 @@ impl UrdfError {
         if value.chars().count() > 80 {
             value = value.chars().take(77).collect::<String>() + "...";
         }
+        // the pieces of input echoed as every front end echoes them: on one line, a long
+        // file name or element cut with its length
         UrdfError {
-            file: one_line(file),
-            element: one_line(&element.into()),
+            file: taskilc::error::shown(file),
+            element: taskilc::error::shown(&element.into()),
             value: one_line(&value),
-            reason: one_line(&reason.into()),
+            reason: taskilc::error::shown_reason(&reason.into()),
         }
     }
 
@@ -55,22 +57,7 @@ impl UrdfError {
 
 /// `text` on one line: every control character (a line break, a tab, an escape, C1 codes) and
 /// the Unicode line and paragraph separators written as Rust escapes (`\n`, `\u{1b}`), the
-/// rest as it is.
+/// rest as it is ([`taskilc::error::one_line`], shared by every front end).
 pub(crate) fn one_line(text: &str) -> String {
-    if !text.chars().any(breaks) {
-        return text.to_string();
-    }
-    let mut out = String::with_capacity(text.len() + 8);
-    for c in text.chars() {
-        if breaks(c) {
-            out.extend(c.escape_default());
-        } else {
-            out.push(c);
-        }
-    }
-    out
-}
-
-fn breaks(c: char) -> bool {
-    c.is_control() || c == '\u{2028}' || c == '\u{2029}'
+    taskilc::error::one_line(text)
 }

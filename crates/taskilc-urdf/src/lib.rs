@@ -30,7 +30,9 @@
 //! Every refusal is a [`UrdfError`]: the file, the element (a link or joint by name), the value
 //! and what is wrong, on one line. [`load`] reads only a regular file (links followed: a FIFO
 //! or a device is refused, never opened for reading), of at most
-//! [`mjcf::MAX_FILE_BYTES`].
+//! [`mjcf::MAX_FILE_BYTES`]; elements nesting deeper than [`mjcf::MAX_DEPTH`] (200) are
+//! refused with their line ("nests deeper than 200 elements at line N"), before the parser
+//! sees them.
 
 mod body;
 mod chain;

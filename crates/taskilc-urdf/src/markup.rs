@@ -1,7 +1,44 @@
 //! The file's text checked element by element before it is parsed: appearance (visual,
-//! collision, meshes) left out, numbers checked where they are read.
+//! collision, meshes) left out, numbers checked where they are read, and elements nesting
+//! deeper than [`MAX_DEPTH`](crate::mjcf::MAX_DEPTH) (200, as in MJCF) refused with their line ("nests deeper than
+//! 200 elements at line N"), in one pass linear in the text, before the parser (which
+//! recurses) sees it.
 
 use crate::error::UrdfError;
+use crate::mjcf::MAX_DEPTH;
+
+/// Lines counted incrementally: the line of each position asked, in increasing order, costs
+/// the newlines since the last one asked (an earlier position is counted from the start).
+struct Lines<'a> {
+    text: &'a [u8],
+    counted: usize,
+    line: usize,
+}
+
+impl Lines<'_> {
+    fn at(&mut self, at: usize) -> usize {
+        let at = at.min(self.text.len());
+        if at < self.counted {
+            return self.text[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+        }
+        self.line += self.text[self.counted..at]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
+        self.counted = at;
+        self.line
+    }
+}
+
+/// The refusal of an element nesting deeper than [`MAX_DEPTH`], at `line` of `file`.
+pub(crate) fn too_deep(file: &str, line: usize) -> UrdfError {
+    UrdfError::new(
+        file,
+        "",
+        "",
+        format!("nests deeper than {MAX_DEPTH} elements at line {line}: not read"),
+    )
+}
 
 pub(crate) fn fmt3(v: &[f64; 3]) -> String {
     format!("{} {} {}", v[0], v[1], v[2])
@@ -13,12 +50,16 @@ pub(crate) fn fmt3(v: &[f64; 3]) -> String {
 pub(crate) fn without_appearance(text: &str, file: &str) -> Result<String, UrdfError> {
     use quick_xml::events::{BytesStart, Event};
     let appearance = |name: &[u8]| matches!(name, b"visual" | b"collision" | b"material");
-    let line_at = |at: usize| text[..at.min(text.len())].matches('\n').count() + 1;
+    let mut lines = Lines {
+        text: text.as_bytes(),
+        counted: 0,
+        line: 1,
+    };
     let bad = |why: String| UrdfError::new(file, "", "", format!("not well-formed XML{why}"));
     let mut reader = quick_xml::Reader::from_str(text);
     let mut cuts: Vec<(usize, usize)> = Vec::new();
-    // the elements open, innermost last: name and where each opened; and the appearance
-    // element being cut, with the depth it opened at
+    // the elements open, innermost last: name and the line each opened at; and the appearance
+    // element being cut, with where and at which depth it opened
     let mut open: Vec<(String, usize)> = Vec::new();
     let mut skip = None::<(usize, usize)>;
     // the link or joint being read (for messages), and the children it must have seen
@@ -26,24 +67,29 @@ pub(crate) fn without_appearance(text: &str, file: &str) -> Result<String, UrdfE
     let mut seen: Vec<&'static str> = Vec::new();
     loop {
         let before = reader.buffer_position() as usize;
-        let event = reader.read_event().map_err(|e| {
-            bad(format!(
-                " at line {}: {e}",
-                line_at(reader.error_position() as usize)
-            ))
-        })?;
+        let event = match reader.read_event() {
+            Ok(event) => event,
+            Err(e) => {
+                let line = lines.at(reader.error_position() as usize);
+                return Err(bad(format!(" at line {line}: {e}")));
+            }
+        };
+        let here = lines.at(before);
         // only the robot's own links and joints (not a <transmission>'s <joint>, say)
         let dynamics = |open: &[(String, usize)]| {
             open.len() >= 2 && matches!(open[1].0.as_str(), "link" | "joint")
         };
         let element = |e: &BytesStart, owner: &mut String, seen: &mut Vec<&'static str>| {
-            check_element(e, owner, seen, file, line_at(before))
+            check_element(e, owner, seen, file, here)
         };
+        if matches!(event, Event::Start(_) | Event::Empty(_)) && open.len() >= MAX_DEPTH {
+            return Err(too_deep(file, here));
+        }
         match event {
             Event::Start(e) => {
                 open.push((
                     String::from_utf8_lossy(e.name().as_ref()).into_owned(),
-                    before,
+                    here,
                 ));
                 if skip.is_none() && appearance(e.name().as_ref()) {
                     skip = Some((before, open.len()));
@@ -64,7 +110,7 @@ pub(crate) fn without_appearance(text: &str, file: &str) -> Result<String, UrdfE
                     && skip.is_none()
                     && inside
                 {
-                    finish_element(e.name().as_ref(), &owner, &seen, file, line_at(at))?;
+                    finish_element(e.name().as_ref(), &owner, &seen, file, at)?;
                 }
             }
             Event::Empty(e) if skip.is_none() && appearance(e.name().as_ref()) => {
@@ -73,20 +119,17 @@ pub(crate) fn without_appearance(text: &str, file: &str) -> Result<String, UrdfE
             Event::Empty(e) if skip.is_none() => {
                 open.push((
                     String::from_utf8_lossy(e.name().as_ref()).into_owned(),
-                    before,
+                    here,
                 ));
                 if dynamics(&open) {
                     element(&e, &mut owner, &mut seen)?;
-                    finish_element(e.name().as_ref(), &owner, &seen, file, line_at(before))?;
+                    finish_element(e.name().as_ref(), &owner, &seen, file, here)?;
                 }
                 open.pop();
             }
             Event::Eof => {
                 if let Some((name, at)) = open.last() {
-                    return Err(bad(format!(
-                        ": <{name}> at line {} is never closed",
-                        line_at(*at)
-                    )));
+                    return Err(bad(format!(": <{name}> at line {at} is never closed")));
                 }
                 break;
             }

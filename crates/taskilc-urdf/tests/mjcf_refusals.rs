@@ -44,7 +44,7 @@ fn malformed_xml_and_hostile_input_are_refused() {
     );
     // nesting deeper than 200
     let deep = format!("<mujoco><worldbody>{}", "<body>".repeat(300));
-    refused(&deep, "nests elements deeper than 200 (line 1): not read");
+    refused(&deep, "nests deeper than 200 elements at line 1: not read");
     // an attribute over 1 MiB
     let huge = format!("<mujoco model=\"{}\"/>", "x".repeat((1 << 20) + 1));
     refused(&huge, "attribute model is longer than 1 MiB");

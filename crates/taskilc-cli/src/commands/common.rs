@@ -94,7 +94,11 @@ pub(super) fn load(args: &ExperimentArgs, trials: Option<usize>) -> Result<Loade
     }
     let loaded = Source::resolve(args.experiment.as_deref())
         .and_then(|s| s.load(&overrides))
-        .map_err(|e| e.line_naming_overrides(SET))?;
+        .map_err(|e| match trials {
+            // the count the user typed as --trials, named so
+            Some(n) if e.path == "learning.trials" => format!("--trials = {n}: {}", e.reason),
+            _ => e.line_naming_overrides(SET),
+        })?;
     for w in &loaded.warnings {
         eprintln!("warning: {}: {w}", loaded.source);
     }

@@ -25,19 +25,29 @@ pub fn sweep(
     if jobs == Some(0) {
         return Err("--jobs = 0: must be at least 1".to_string().into());
     }
+    if shard_count == Some(0) {
+        return Err("--shard-count = 0: must be at least 1".to_string().into());
+    }
     let sweep = Sweep::load(file).map_err(|e| e.to_string())?;
-    let shard = match shard {
-        Some(s) => Some(Shard::parse(s).map_err(shard_message)?),
-        None => Shard::from_env(&|v| std::env::var(v).ok(), shard_count).map_err(shard_message)?,
-    };
+    let given = shard.map(Shard::parse).transpose().map_err(shard_message)?;
+    if let (Some(s), Some(n)) = (given, shard_count)
+        && s.n != n
+    {
+        return Err(format!(
+            "--shard = {}/{} and --shard-count = {n} disagree: give one",
+            s.k, s.n
+        )
+        .into());
+    }
     let stem = file.file_stem().and_then(|s| s.to_str()).unwrap_or("sweep");
     let dir = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| Path::new("out").join(stem));
-    let (shard, whole) = match shard {
-        Some(s) => (s, s.n == 1),
-        None => (Shard::ALL, true),
-    };
+    // the number of shards from what the user states or the folder records, never only from
+    // the size of the array that runs (a task resubmitted alone is an array of one)
+    let (shard, _) = Shard::resolve(given, shard_count, &|v| std::env::var(v).ok(), &dir)
+        .map_err(resolve_message)?;
+    let whole = shard.n == 1;
     let keep: Vec<usize> = match keep_records {
         None => Vec::new(),
         Some(list) => list
@@ -99,6 +109,50 @@ pub fn sweep(
         );
     }
     Ok(())
+}
+
+/// A shard that could not be resolved, in the command line's terms.
+fn resolve_message(e: taskilc_sweep::ShardError) -> String {
+    use taskilc_sweep::ShardError;
+    use taskilc_sweep::shard::Count;
+    let from = |count: Count| match count {
+        Count::Shard => "--shard",
+        Count::Given => "--shard-count",
+        Count::Folder => "as --out's shard files record",
+        Count::ArraySize => "SLURM_ARRAY_TASK_COUNT, the size of the job array running",
+        Count::Whole => "no --shard and no job array: the whole sweep",
+    };
+    match e {
+        ShardError::NotAShard {
+            index,
+            array,
+            n,
+            count,
+        } => {
+            let hint = if count == Count::ArraySize {
+                "; state the number of shards with --shard-count N (deploy/slurm.sh's third argument)"
+            } else {
+                ""
+            };
+            format!(
+                "{} = {index}: not a shard of {n} ({}): must be 0 to {}{hint}",
+                array.index_variable(),
+                from(count),
+                n.saturating_sub(1)
+            )
+        }
+        ShardError::Contradicts {
+            n,
+            count,
+            recorded,
+            file,
+        } => format!(
+            "{}: the output folder's shards are of {recorded}, this run's of {n} ({}): run it as one of {recorded} (--shard-count {recorded}), or use another --out",
+            file.display(),
+            from(count)
+        ),
+        other => shard_message(other),
+    }
 }
 
 /// Runs case `id` of `sweep` again and writes each trial's CSV into `records/case-ID/` under

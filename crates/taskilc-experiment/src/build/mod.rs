@@ -10,14 +10,16 @@ use crate::schema::*;
 mod checks;
 mod motion;
 mod robot;
+mod start;
 mod world;
 
 pub use motion::motion;
 pub use robot::{BuiltRobot, mjcf, robot, urdf, with_task};
+use start::{solve_start, start_on_paper};
 use std::sync::Arc;
 use taskilc::dynamics::constraint::{PointOnPlane, Stabilization};
 use taskilc::error::list;
-use taskilc::experiment::{CONSTRAINT_TOLERANCE, ContactSetup};
+use taskilc::experiment::ContactSetup;
 use taskilc::learning::{PType, PdType};
 use taskilc::sim::step_size::Integration;
 use taskilc::sim::step_size::Substeps;
@@ -133,80 +135,6 @@ pub fn experiment(
     }
     .map_err(|e| InputError::from_core(source, e))?;
     Ok((experiment, integration, file_warnings, joint_names))
-}
-
-/// `initial.solve` (or no `q0_deg`): the posture nearest the guess whose tool is on x_d(0), and
-/// with contact whose pen is on the paper; refused with the residual if there is none near it.
-fn solve_start(experiment: &mut Experiment, guess: &[f64], source: &str) -> Result<(), InputError> {
-    if guess.iter().any(|q| !q.is_finite()) {
-        return Ok(()); // refused by validate, with the joint
-    }
-    match experiment.start_on_path() {
-        Ok(q) => {
-            experiment.q0 = q;
-            Ok(())
-        }
-        Err(residual) => {
-            let (x, _) = experiment.motion.desired(0.0);
-            Err(InputError::new(
-                source,
-                "initial.q0_deg",
-                list(guess),
-                format!(
-                    "no posture near this guess puts the tool on x_d(0) = ({}) m{}: {residual:.3e} m left after 100 Newton steps; try another guess",
-                    (0..experiment.robot.task().dim())
-                        .map(|i| format!("{:.4}", x[i]))
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                    if experiment.contact.is_some() {
-                        " with the pen on the paper"
-                    } else {
-                        ""
-                    }
-                ),
-            ))
-        }
-    }
-}
-
-/// With contact, a start posture off the paper: moved onto it with `project_q0`, else refused
-/// with the distance and the nearest posture on it.
-fn start_on_paper(
-    experiment: &mut Experiment,
-    spec: &ExperimentSpec,
-    source: &str,
-) -> Result<(), InputError> {
-    if experiment.q0.iter().any(|q| !q.is_finite()) {
-        return Ok(()); // refused by validate, with the joint
-    }
-    let Some(phi) = experiment
-        .start_constraint_value()
-        .filter(|phi| phi.abs() > CONSTRAINT_TOLERANCE)
-    else {
-        return Ok(());
-    };
-    let projected = experiment.projected_start_posture();
-    match (spec.initial.project_q0, projected) {
-        (true, Some(q)) => {
-            experiment.q0 = q;
-            Ok(())
-        }
-        (_, projected) => {
-            let offer = match projected {
-                Some(q) => format!(
-                    "; set initial.project_q0 = true to start from the nearest posture on it, q0_deg = {} (or initial.solve = \"nearest\" to put the pen on x_d(0) too)",
-                    list(&q.iter().map(|x| x.to_degrees()).collect::<Vec<_>>())
-                ),
-                None => "; no posture on the paper was found near it".to_string(),
-            };
-            let mut e = taskilc::experiment::rules::off_the_paper(
-                spec.initial.q0_deg.as_deref().unwrap_or_default(),
-                phi,
-            );
-            e.reason.push_str(&offer);
-            Err(InputError::from_core(source, e))
-        }
-    }
 }
 
 /// `[learning]`: the law and its own parameters (another law's, given too, are not used).

@@ -4,6 +4,7 @@
 //! `[motion.<path>]` sub-table) is read into it by [`crate::parse`].
 
 mod control;
+pub(crate) mod fixed;
 mod joints;
 mod learning;
 mod motion;

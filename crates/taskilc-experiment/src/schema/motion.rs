@@ -62,6 +62,7 @@ pub struct SvgSpec {
     pub element_id: Option<String>,
     /// The box `[x0, y0, x1, y1]` in the first two task coordinates (m); the drawing keeps its
     /// aspect ratio, centred.
+    #[serde(deserialize_with = "crate::schema::fixed::box2")]
     pub box_m: [f64; 4],
     /// With a third task coordinate, where the drawing lies along it (m).
     #[serde(default)]
@@ -149,8 +150,10 @@ pub struct LissajousSpec {
     /// two.
     pub center_m: Vec<f64>,
     /// Amplitudes (m).
+    #[serde(deserialize_with = "crate::schema::fixed::xy")]
     pub amplitude_m: [f64; 2],
     /// Harmonic numbers n_x, n_y.
+    #[serde(deserialize_with = "crate::schema::fixed::harmonics")]
     pub harmonics: [f64; 2],
 }
 

@@ -43,10 +43,13 @@ pub struct UrdfRobotSpec {
     /// The chain's tip link; default the file's only leaf link.
     pub tip_link: Option<String>,
     /// The tool point in the tip link's frame (m); default its origin.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::schema::fixed::xyz")]
     pub tool_m: [f64; 3],
     /// Gravity in the base link's frame (m/s²); default [0, 0, -9.81].
-    #[serde(default = "standard_gravity")]
+    #[serde(
+        default = "standard_gravity",
+        deserialize_with = "crate::schema::fixed::xyz"
+    )]
     pub gravity_mps2: [f64; 3],
     /// What the file's joint limits do: `"report"` (default), `"enforce"`, `"ignore"`.
     #[serde(default)]
@@ -78,10 +81,11 @@ pub struct MjcfRobotSpec {
     /// A site whose frame holds the tool point instead of a body's (not with `tip_body`).
     pub tip_site: Option<String>,
     /// The tool point in the tip's frame (m); default its origin.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::schema::fixed::xyz")]
     pub tool_m: [f64; 3],
     /// Gravity in the base body's frame (m/s²); default the file's `<option gravity>` (MuJoCo's
     /// default [0, 0, -9.81]).
+    #[serde(default, deserialize_with = "crate::schema::fixed::xyz_opt")]
     pub gravity_mps2: Option<[f64; 3]>,
     /// What the file's joint limits do: `"report"` (default), `"enforce"`, `"ignore"`.
     #[serde(default)]
@@ -166,8 +170,10 @@ pub struct SerialRobotSpec {
     /// `"serial"`.
     pub kind: RobotKind,
     /// Gravity in the world frame (m/s²).
+    #[serde(deserialize_with = "crate::schema::fixed::xyz")]
     pub gravity_mps2: [f64; 3],
     /// Tool point in the last link's frame (m).
+    #[serde(deserialize_with = "crate::schema::fixed::xyz")]
     pub tool_m: [f64; 3],
     /// `[[robot.joints]]`, base to tip.
     pub joints: Vec<JointSpec>,
@@ -178,16 +184,21 @@ pub struct SerialRobotSpec {
 #[serde(deny_unknown_fields)]
 pub struct JointSpec {
     /// Joint position in the parent link's frame (m).
+    #[serde(deserialize_with = "crate::schema::fixed::xyz")]
     pub origin_m: [f64; 3],
     /// Fixed rotation from the parent frame to the joint frame at q = 0, roll-pitch-yaw (deg).
+    #[serde(default, deserialize_with = "crate::schema::fixed::rpy_opt")]
     pub rotation_rpy_deg: Option<[f64; 3]>,
     /// Rotation axis in the joint frame (any length but zero).
+    #[serde(deserialize_with = "crate::schema::fixed::xyz")]
     pub axis: [f64; 3],
     /// Link mass (kg).
     pub mass_kg: f64,
     /// Centre of mass in the link frame (m).
+    #[serde(deserialize_with = "crate::schema::fixed::xyz")]
     pub com_m: [f64; 3],
     /// Inertia about the centre of mass, link frame: [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] (kg m²).
+    #[serde(deserialize_with = "crate::schema::fixed::inertia")]
     pub inertia_kgm2: [f64; 6],
 }
 

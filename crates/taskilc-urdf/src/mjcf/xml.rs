@@ -1,6 +1,8 @@
 //! MJCF text as a tree of elements, `<include>`s spliced in, within fixed limits: no entity is
-//! ever expanded, and no input makes the reader allocate more than a bounded multiple of its
-//! size.
+//! ever expanded, no input makes the reader allocate more than a bounded multiple of its size,
+//! and elements nesting deeper than [`MAX_DEPTH`] (200) are refused as they open ("nests deeper
+//! than 200 elements at line N"), so that nothing after it recurses deeper; lines are counted
+//! incrementally, the reading linear in the text.
 
 use crate::error::UrdfError;
 use crate::files::{Unread, read_regular};
@@ -196,7 +198,7 @@ fn element_of(
     if depth + 1 > MAX_DEPTH {
         return Err(too_big(
             shown,
-            format!("nests elements deeper than {MAX_DEPTH} (line {here}): not read"),
+            format!("nests deeper than {MAX_DEPTH} elements at line {here}: not read"),
         ));
     }
     reading.elements += 1;

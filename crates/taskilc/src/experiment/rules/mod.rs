@@ -9,7 +9,7 @@
 
 use crate::control::Damping;
 use crate::error::{ExperimentError, list};
-use crate::experiment::{CONSTRAINT_TOLERANCE, Experiment};
+use crate::experiment::{CONSTRAINT_TOLERANCE, ContactSetup, Experiment};
 use crate::kinematics::{self, RobotData};
 use crate::sim::step_size::Integration;
 
@@ -55,6 +55,16 @@ impl Experiment {
     /// caller vouches for the likeness; nothing here can tell.
     pub fn check_reusing(&self, integration: Integration) -> Result<Integration, ExperimentError> {
         crate::experiment::rules::validate(self, Some(integration))
+    }
+
+    /// The rules of the start posture q(0) alone: with contact the arm above the paper but for
+    /// the pen (the joints may not touch it), and inside the joint limits. What a search for a
+    /// start posture tries its candidates by; [`check`](Self::check) checks them among the rest.
+    pub fn check_start(&self) -> Result<(), ExperimentError> {
+        if let Some(c) = &self.contact {
+            arm_above_paper(self, c)?;
+        }
+        reach::start_in_limits(self)
     }
 
     /// Conditions that do not stop a run but a user should know of: Φ outside the sufficient
@@ -239,23 +249,7 @@ pub(crate) fn validate(
         if phi.is_nan() || phi.abs() > CONSTRAINT_TOLERANCE {
             return Err(off_the_paper(&degrees(&e.q0), phi));
         }
-        // only the pen touches the paper: every joint but the first (which stands on it) above
-        let mut ws = RobotData::new(&e.robot);
-        kinematics::forward_kinematics(&e.robot, &mut ws, &e.q0);
-        let below = ws.p.iter().enumerate().skip(1).find_map(|(i, p)| {
-            let height = c.constraint.normal.dot(p) - c.constraint.offset;
-            (height < 0.0).then_some((i + 1, height))
-        });
-        if let Some((joint, height)) = below {
-            return Err(ExperimentError::new(
-                "initial.q0_deg",
-                list(&degrees(&e.q0)),
-                format!(
-                    "puts joint {joint} {:.4} m below the paper: only the pen may touch it (give initial.q0_deg as a guess with the arm above the paper, e.g. elbow up)",
-                    -height
-                ),
-            ));
-        }
+        arm_above_paper(e, c)?;
     }
     world::realities(e)?;
     learning::learning_options(e)?;
@@ -268,6 +262,28 @@ pub(crate) fn validate(
     reach::start_in_limits(e)?;
     // [simulation] substeps: the step against the closed loop's stable step along the path
     e.integration()
+}
+
+/// With contact, only the pen touches the paper at q(0): every joint but the first (which
+/// stands on it) above it.
+fn arm_above_paper(e: &Experiment, c: &ContactSetup) -> Result<(), ExperimentError> {
+    let mut ws = RobotData::new(&e.robot);
+    kinematics::forward_kinematics(&e.robot, &mut ws, &e.q0);
+    let below = ws.p.iter().enumerate().skip(1).find_map(|(i, p)| {
+        let height = c.constraint.normal.dot(p) - c.constraint.offset;
+        (height < 0.0).then_some((i + 1, height))
+    });
+    match below {
+        Some((joint, height)) => Err(ExperimentError::new(
+            "initial.q0_deg",
+            list(&degrees(&e.q0)),
+            format!(
+                "puts joint {joint} {:.4} m below the paper: only the pen may touch it (give initial.q0_deg as a guess with the arm above the paper, e.g. elbow up)",
+                -height
+            ),
+        )),
+        None => Ok(()),
+    }
 }
 
 /// The experiment's name names its output folder: letters, digits, '-' and '_'.
