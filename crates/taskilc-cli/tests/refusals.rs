@@ -221,10 +221,7 @@ fn bad_overrides_are_refused_like_bad_files() {
             &["--set", "initial.q0_deg[2]=nan"][..],
             "initial.q0_deg[2] = NaN: must be finite",
         ),
-        (
-            &["--trials", "0"][..],
-            "learning.trials = 0: must be at least 1",
-        ),
+        (&["--trials", "0"][..], "--trials = 0: must be at least 1"),
     ] {
         let mut all = vec!["run", "--quiet", "--out", "res"];
         all.extend_from_slice(args);
